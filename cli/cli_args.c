@@ -1,0 +1,346 @@
+/* cli_args.c -- flag parsing, progress and the render-and-write step that
+ * the subcommands share. */
+#include "cli_args.h"
+
+#include "splinecast_image.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+const char CLI_VIEW_HELP[] =
+    "Volume:\n"
+    "  --coeffs FILE.npy        coefficients, float32/float64, shape (nu, nv, nw)\n"
+    "  --order O | Ou,Ov,Ow     B-spline order per axis, 1..4 (default 4 = cubic)\n"
+    "  --domain valid|full      rendered domain D (default valid)\n"
+    "  --placement a11,..,b3    affine placement x = A p + b, 12 numbers row-major [A|b]\n"
+    "Camera (orthographic unless --eye is given):\n"
+    "  --axis +x|-x|+y|-y|+z|-z axis view (rays travel along that axis; default +z)\n"
+    "  --dir dx,dy,dz           orthographic view direction\n"
+    "  --center x,y,z           orthographic centre (default: centre of D)\n"
+    "  --pixel-size h           world units per pixel (default: frame D, 5% margin)\n"
+    "  --eye x,y,z              perspective eye\n"
+    "  --target x,y,z           perspective target (default: centre of D)\n"
+    "  --fovy DEG               perspective vertical field of view (default 40)\n"
+    "  --up x,y,z               up hint (default +y, or +z when looking along y)\n"
+    "  --size WxH               image size (default 512x512)\n"
+    "Output:\n"
+    "  --iso Q0                 find the iso-surface q = Q0 and shade it (paper: 50)\n"
+    "  --blend B                shaded/transparent blend in R,G,B (default 0.7)\n"
+    "  --sigma S|auto           display density scale for Y = 1 - exp(-S tau);\n"
+    "                           auto (default) = 1 / (3 * mean tau) over pixels that meet D\n"
+    "  --out FILE.exr           OpenEXR: tau, Y, A (+ Z, N.X, N.Y, N.Z, R, G, B)\n"
+    "  --png FILE.png           8-bit preview of the display image\n"
+    "  --threads N              worker threads (default: one per CPU)\n";
+
+void cli_view_init(cli_view *v)
+{
+    memset(v, 0, sizeof *v);
+    v->order[0] = v->order[1] = v->order[2] = 4;
+    v->domain = SC_DOMAIN_VALID;
+    for (int a = 0; a < 3; a++)
+        v->placement[4 * a + a] = 1;
+    sc_camera_desc_init(&v->cam, 512, 512);
+    v->iso = 50;
+    v->blend = 0.7;
+    v->sigma = 0;
+}
+
+int cli_parse_list(const char *s, double *out, int n)
+{
+    const char *p = s;
+    for (int k = 0; k < n; k++) {
+        char *end;
+        out[k] = strtod(p, &end);
+        if (end == p || !isfinite(out[k]))
+            return 0;
+        p = end;
+        if (k + 1 < n) {
+            if (*p != ',')
+                return 0;
+            p++;
+        }
+    }
+    return *p == '\0';
+}
+
+int cli_parse_size(const char *s, int32_t *w, int32_t *h)
+{
+    char *end;
+    long a = strtol(s, &end, 10);
+    if (end == s || (*end != 'x' && *end != 'X'))
+        return 0;
+    const char *q = end + 1;
+    long b = strtol(q, &end, 10);
+    if (end == q || *end != '\0' || a < 1 || b < 1 || a > 1 << 20 || b > 1 << 20)
+        return 0;
+    *w = (int32_t)a;
+    *h = (int32_t)b;
+    return 1;
+}
+
+static int cli__bad(const char *flag, const char *value, const char *why)
+{
+    fprintf(stderr, "splinecast: %s %s: %s\n", flag, value ? value : "(missing)", why);
+    return -1;
+}
+
+int cli_view_flag(cli_view *v, int argc, char **argv, int *i)
+{
+    const char *f = argv[*i];
+    static const char *const with_value[] = {
+        "--coeffs", "--order", "--domain", "--placement", "--axis", "--dir", "--center",
+        "--pixel-size", "--eye", "--target", "--fovy", "--up", "--size", "--iso",
+        "--blend", "--sigma", "--out", "--png", "--threads", NULL};
+    int known = 0;
+    for (int k = 0; with_value[k]; k++)
+        if (strcmp(f, with_value[k]) == 0)
+            known = 1;
+    if (!known)
+        return 0;
+    /* The value is always the next word, even if it starts with '-'
+     * (--axis -y, --dir -1,0,0). */
+    if (*i + 1 >= argc)
+        return cli__bad(f, NULL, "needs a value");
+    const char *val = argv[++*i];
+    double x[12];
+    if (!strcmp(f, "--coeffs")) {
+        v->coeffs = val;
+    } else if (!strcmp(f, "--order")) {
+        if (cli_parse_list(val, x, 1))
+            x[1] = x[2] = x[0];
+        else if (!cli_parse_list(val, x, 3))
+            return cli__bad(f, val, "expected O or Ou,Ov,Ow");
+        for (int a = 0; a < 3; a++) {
+            if (x[a] != floor(x[a]) || x[a] < 1 || x[a] > 4)
+                return cli__bad(f, val, "orders must be integers 1..4");
+            v->order[a] = (int)x[a];
+        }
+    } else if (!strcmp(f, "--domain")) {
+        if (!strcmp(val, "valid"))
+            v->domain = SC_DOMAIN_VALID;
+        else if (!strcmp(val, "full"))
+            v->domain = SC_DOMAIN_FULL;
+        else
+            return cli__bad(f, val, "expected valid or full");
+    } else if (!strcmp(f, "--placement")) {
+        if (!cli_parse_list(val, v->placement, 12))
+            return cli__bad(f, val, "expected 12 comma-separated numbers (row-major [A|b])");
+    } else if (!strcmp(f, "--axis")) {
+        if (sc_camera_desc_axis(&v->cam, val) != SC_OK)
+            return cli__bad(f, val, "expected one of +x -x +y -y +z -z");
+        v->have_axis = 1;
+    } else if (!strcmp(f, "--dir")) {
+        if (!cli_parse_list(val, v->cam.dir, 3))
+            return cli__bad(f, val, "expected dx,dy,dz");
+        v->have_dir = 1;
+    } else if (!strcmp(f, "--center")) {
+        if (!cli_parse_list(val, v->cam.center, 3))
+            return cli__bad(f, val, "expected x,y,z");
+        v->cam.flags |= SC_CAMERA_HAS_CENTER;
+    } else if (!strcmp(f, "--pixel-size")) {
+        if (!cli_parse_list(val, &v->cam.pixel_size, 1) || !(v->cam.pixel_size > 0))
+            return cli__bad(f, val, "expected a positive number");
+        v->cam.flags |= SC_CAMERA_HAS_PIXEL_SIZE;
+    } else if (!strcmp(f, "--eye")) {
+        if (!cli_parse_list(val, v->cam.eye, 3))
+            return cli__bad(f, val, "expected x,y,z");
+        v->have_eye = 1;
+    } else if (!strcmp(f, "--target")) {
+        if (!cli_parse_list(val, v->cam.target, 3))
+            return cli__bad(f, val, "expected x,y,z");
+        v->cam.flags |= SC_CAMERA_HAS_TARGET;
+    } else if (!strcmp(f, "--fovy")) {
+        if (!cli_parse_list(val, &v->cam.fovy_deg, 1))
+            return cli__bad(f, val, "expected degrees");
+    } else if (!strcmp(f, "--up")) {
+        if (!cli_parse_list(val, v->cam.up, 3))
+            return cli__bad(f, val, "expected x,y,z");
+        v->cam.flags |= SC_CAMERA_HAS_UP;
+    } else if (!strcmp(f, "--size")) {
+        if (!cli_parse_size(val, &v->cam.width, &v->cam.height))
+            return cli__bad(f, val, "expected WxH, e.g. 512x512");
+    } else if (!strcmp(f, "--iso")) {
+        if (!cli_parse_list(val, &v->iso, 1))
+            return cli__bad(f, val, "expected a number");
+        v->shading = 1;
+    } else if (!strcmp(f, "--blend")) {
+        if (!cli_parse_list(val, &v->blend, 1) || v->blend < 0 || v->blend > 1)
+            return cli__bad(f, val, "expected a number in [0, 1]");
+    } else if (!strcmp(f, "--sigma")) {
+        if (!strcmp(val, "auto"))
+            v->sigma = 0;
+        else if (!cli_parse_list(val, &v->sigma, 1) || !(v->sigma > 0))
+            return cli__bad(f, val, "expected a positive number or auto");
+    } else if (!strcmp(f, "--out")) {
+        v->out = val;
+    } else if (!strcmp(f, "--png")) {
+        v->png = val;
+    } else if (!strcmp(f, "--threads")) {
+        if (!cli_parse_list(val, x, 1) || x[0] != floor(x[0]) || x[0] < 0 || x[0] > 256)
+            return cli__bad(f, val, "expected an integer 0..256 (0 = one per CPU)");
+        v->threads = (int)x[0];
+    }
+    return 1;
+}
+
+int cli_view_finish(cli_view *v, const char *cmd)
+{
+    if (v->have_eye && (v->have_axis || v->have_dir)) {
+        fprintf(stderr, "splinecast %s: --eye (perspective) cannot be combined with --axis or --dir\n", cmd);
+        return 0;
+    }
+    if (v->have_axis && v->have_dir) {
+        fprintf(stderr, "splinecast %s: give --axis or --dir, not both\n", cmd);
+        return 0;
+    }
+    if (v->have_eye)
+        v->cam.projection = SC_PERSPECTIVE;
+    return 1;
+}
+
+void cli_report(sc_context *ctx, const char *cmd)
+{
+    const char *msg;
+    sc_status st = sc_context_error(ctx, &msg);
+    fprintf(stderr, "splinecast %s: %s\n", cmd, st != SC_OK && msg[0] ? msg : sc_status_string(st));
+}
+
+double cli_now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+
+void cli_progress_init(cli_progress *p, const char *label)
+{
+    p->label = label;
+    p->start = cli_now();
+    p->tty = isatty(2);
+    p->last = -1;
+}
+
+int cli_progress_cb(void *user, double fraction)
+{
+    cli_progress *p = user;
+    if (!p->tty)
+        return 1;
+    int pct = (int)(fraction * 100);
+    if (pct == p->last)
+        return 1;
+    p->last = pct;
+    double el = cli_now() - p->start;
+    double eta = fraction > 0.01 ? el * (1 - fraction) / fraction : 0;
+    char bar[31];
+    int fill = (int)(fraction * 30);
+    for (int k = 0; k < 30; k++)
+        bar[k] = k < fill ? '#' : '.';
+    bar[30] = '\0';
+    fprintf(stderr, "\r%-12s [%s] %3d%%  %.1fs  eta %.1fs ", p->label, bar, pct, el, eta);
+    return 1;
+}
+
+void cli_progress_done(cli_progress *p)
+{
+    if (p->tty && p->last >= 0)
+        fprintf(stderr, "\r%80s\r", "");
+}
+
+sc_status cli_load_volume(sc_context *ctx, const cli_view *v, sc_volume **vol)
+{
+    double *data;
+    int64_t dims[3];
+    sc_status st = sc_npy_read(ctx, v->coeffs, &data, dims);
+    if (st != SC_OK)
+        return st;
+    sc_volume_desc vd;
+    sc_volume_desc_init(&vd);
+    for (int a = 0; a < 3; a++) {
+        vd.dims[a] = (int32_t)dims[a];
+        vd.order[a] = v->order[a];
+    }
+    vd.domain = v->domain;
+    memcpy(vd.placement, v->placement, sizeof vd.placement);
+    vd.coeffs = data;
+    vd.copy_coeffs = 1; /* the volume keeps its own copy */
+    st = sc_volume_create(ctx, &vd, vol);
+    sc_free(ctx, data);
+    return st;
+}
+
+/* auto sigma: 1 / (3 mean tau) over the pixels whose ray meets D, so that
+ * thin parts stay visible and dense ones do not all saturate. */
+static double cli__display_sigma(const cli_view *v, sc_image *img)
+{
+    if (v->sigma > 0)
+        return v->sigma;
+    int32_t w, h;
+    sc_image_size(img, &w, &h);
+    const double *tau = sc_image_tau(img), *a = sc_image_alpha(img);
+    double sum = 0;
+    size_t n = 0;
+    for (size_t x = 0; x < (size_t)w * h; x++)
+        if (a[x] > 0) {
+            sum += fabs(tau[x]);
+            n++;
+        }
+    return n && sum > 0 ? n / (3.0 * sum) : 1.0;
+}
+
+int cli_render_and_write(sc_context *ctx, const char *cmd, const cli_view *v,
+                         const sc_volume *vol, const char *label, const char *out,
+                         const char *png, double *seconds)
+{
+    sc_camera *cam = NULL;
+    sc_image *img = NULL;
+    int rc = CLI_FAIL;
+    if (sc_camera_create(ctx, &v->cam, vol, &cam) != SC_OK ||
+        sc_image_create(ctx, v->cam.width, v->cam.height, &img) != SC_OK) {
+        cli_report(ctx, cmd);
+        rc = CLI_USAGE;
+        goto done;
+    }
+    sc_render_opts ro;
+    sc_render_opts_init(&ro);
+    ro.threads = v->threads;
+    ro.shading = v->shading;
+    ro.iso = v->iso;
+    cli_progress prog;
+    cli_progress_init(&prog, label);
+    ro.progress = cli_progress_cb;
+    ro.progress_user = &prog;
+    double t0 = cli_now();
+    sc_status st = sc_render(vol, cam, &ro, img);
+    double dt = cli_now() - t0;
+    cli_progress_done(&prog);
+    if (seconds)
+        *seconds = dt;
+    if (st != SC_OK) {
+        cli_report(ctx, cmd);
+        goto done;
+    }
+    double sigma = cli__display_sigma(v, img);
+    if (out) {
+        if (sc_image_write_exr(ctx, img, out, sigma, v->blend) != SC_OK) {
+            cli_report(ctx, cmd);
+            goto done;
+        }
+        printf("wrote %s\n", out);
+    }
+    if (png) {
+        if (sc_image_write_png(ctx, img, png, sigma, v->blend) != SC_OK) {
+            cli_report(ctx, cmd);
+            goto done;
+        }
+        printf("wrote %s\n", png);
+    }
+    rc = CLI_OK;
+done:
+    sc_image_destroy(img);
+    sc_camera_destroy(cam);
+    return rc;
+}

@@ -1,0 +1,65 @@
+/* cli_args.h -- shared flag parsing for the splinecast subcommands. */
+#ifndef CLI_ARGS_H
+#define CLI_ARGS_H
+
+#include "splinecast.h"
+
+/* Exit statuses: 0 success, 1 failure while working, 2 bad usage or bad
+ * input file. */
+enum { CLI_OK = 0, CLI_FAIL = 1, CLI_USAGE = 2 };
+
+/* Volume and camera flags common to render, preprocess and sculpt. */
+typedef struct cli_view {
+    const char *coeffs;
+    int order[3];
+    sc_domain domain;
+    double placement[12];
+    sc_camera_desc cam;
+    int have_dir, have_axis, have_eye;
+    int threads;
+    int shading;
+    double iso;
+    double sigma; /* display sigma; <= 0 means auto */
+    double blend;
+    const char *out, *png;
+} cli_view;
+
+void cli_view_init(cli_view *v);
+/* If argv[*i] is a view flag, consume it (and its value) and return 1;
+ * return 0 if it is not one, -1 (after printing why) if its value is bad. */
+int cli_view_flag(cli_view *v, int argc, char **argv, int *i);
+/* Check the combination of flags; print why and return 0 if wrong. */
+int cli_view_finish(cli_view *v, const char *cmd);
+/* Help text for the view flags. */
+extern const char CLI_VIEW_HELP[];
+
+/* Parse "a,b,c" (exactly n numbers) / "WxH"; 1 on success. */
+int cli_parse_list(const char *s, double *out, int n);
+int cli_parse_size(const char *s, int32_t *w, int32_t *h);
+
+/* Print the context's pending error as "splinecast CMD: message". */
+void cli_report(sc_context *ctx, const char *cmd);
+
+/* Monotonic seconds. */
+double cli_now(void);
+
+/* Terminal progress bar on stderr (quiet when stderr is not a terminal):
+ * pass as sc_render_opts.progress with a cli_progress as user data. */
+typedef struct cli_progress {
+    const char *label;
+    double start;
+    int tty;
+    int last;
+} cli_progress;
+void cli_progress_init(cli_progress *p, const char *label);
+int cli_progress_cb(void *user, double fraction);
+void cli_progress_done(cli_progress *p);
+
+/* Load the coefficients named by v->coeffs and create the volume. */
+sc_status cli_load_volume(sc_context *ctx, const cli_view *v, sc_volume **vol);
+/* Render, write --out/--png; prints what it wrote. */
+int cli_render_and_write(sc_context *ctx, const char *cmd, const cli_view *v,
+                         const sc_volume *vol, const char *label, const char *out,
+                         const char *png, double *seconds);
+
+#endif

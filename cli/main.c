@@ -1,0 +1,37 @@
+/* main.c -- the splinecast command: subcommand dispatch and help. */
+#include "cli_args.h"
+#include "cli_commands.h"
+
+#include <stdio.h>
+#include <string.h>
+
+static const char USAGE[] =
+    "usage: splinecast COMMAND [FLAGS]\n"
+    "\n"
+    "Exact direct rendering of trivariate B-spline volumes (Raviv & Elber).\n"
+    "\n"
+    "Commands:\n"
+    "  render    direct render of a volume (no store) to OpenEXR / PNG\n"
+    "  demo      build the built-in chair scene, render it transparent and shaded\n"
+    "\n"
+    "Run 'splinecast COMMAND --help' for the flags of a command.\n"
+    "Exit status: 0 success, 1 failure while working, 2 bad usage or input file.\n";
+
+int main(int argc, char **argv)
+{
+    if (argc < 2 || !strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") ||
+        !strcmp(argv[1], "help")) {
+        fputs(USAGE, argc < 2 ? stderr : stdout);
+        return argc < 2 ? CLI_USAGE : CLI_OK;
+    }
+    if (!strcmp(argv[1], "--version")) {
+        printf("splinecast %d.%d.%d\n", SC_VERSION_MAJOR, SC_VERSION_MINOR, SC_VERSION_PATCH);
+        return CLI_OK;
+    }
+    if (!strcmp(argv[1], "render"))
+        return cli_cmd_render(argc - 1, argv + 1);
+    if (!strcmp(argv[1], "demo"))
+        return cli_cmd_demo(argc - 1, argv + 1);
+    fprintf(stderr, "splinecast: unknown command '%s'\n\n%s", argv[1], USAGE);
+    return CLI_USAGE;
+}

@@ -1,0 +1,48 @@
+# The minimal core: plain C99, libc, libm and pthreads only.
+set(SC_CORE_SOURCES
+  sc_context.c sc_basis.c sc_volume.c sc_camera.c sc_traverse.c
+  sc_iso.c sc_raycast.c sc_ray.c sc_render.c sc_image.c sc_npy.c)
+
+add_library(splinecast_objects OBJECT ${SC_CORE_SOURCES})
+target_include_directories(splinecast_objects PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
+set_target_properties(splinecast_objects PROPERTIES C_VISIBILITY_PRESET hidden)
+if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
+  # Fused multiply-add in the kernels (ISO mode turns contraction off).
+  target_compile_options(splinecast_objects PRIVATE -ffp-contract=fast)
+endif()
+
+add_library(splinecast SHARED $<TARGET_OBJECTS:splinecast_objects>)
+add_library(splinecast_static STATIC $<TARGET_OBJECTS:splinecast_objects>)
+set_target_properties(splinecast_static PROPERTIES OUTPUT_NAME splinecast)
+set_target_properties(splinecast PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+foreach(t splinecast splinecast_static)
+  target_include_directories(${t} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(${t} PUBLIC Threads::Threads m)
+endforeach()
+add_library(splinecast::splinecast ALIAS splinecast)
+add_library(splinecast::splinecast_static ALIAS splinecast_static)
+
+install(FILES splinecast.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS splinecast splinecast_static EXPORT splinecastTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT splinecastTargets NAMESPACE splinecast::
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/splinecast)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(${CMAKE_CURRENT_SOURCE_DIR}/splinecastConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/splinecastConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/splinecast)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/splinecastConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/splinecastConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/splinecastConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/splinecast)
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/splinecast.pc.in
+  ${CMAKE_CURRENT_BINARY_DIR}/splinecast.pc @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/splinecast.pc
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

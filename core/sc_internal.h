@@ -1,0 +1,84 @@
+/* sc_internal.h -- object layouts and helpers shared inside the core.
+ * Nothing here is part of the public interface. */
+#ifndef SC_INTERNAL_H
+#define SC_INTERNAL_H
+
+#include "splinecast.h"
+
+#include <pthread.h>
+#include <stdarg.h>
+
+#define SC__MSG_MAX 512
+
+struct sc_context {
+    sc_allocator alloc;
+    pthread_mutex_t lock; /* guards the error record */
+    sc_status err_code;   /* first unread error, SC_OK if none */
+    char err_msg[SC__MSG_MAX];
+    char out_msg[SC__MSG_MAX]; /* message handed out by sc_context_error */
+};
+
+/* Record an error (only the first one until read) and return code, so
+ * that callers can write `return sc__fail(ctx, SC_RANGE, "...", ...)`. */
+sc_status sc__fail(sc_context *ctx, sc_status code, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+
+void *sc__alloc(sc_context *ctx, size_t size);
+void *sc__calloc(sc_context *ctx, size_t count, size_t size);
+void sc__free(sc_context *ctx, void *ptr);
+/* a*b*c without overflow into *out; 0 on overflow. */
+int sc__mul_size(size_t a, size_t b, size_t *out);
+
+struct sc_volume {
+    sc_context *ctx;
+    int32_t n[3], o[3];
+    sc_domain domain;
+    double A[9], b[3];  /* world = A p + b */
+    double Ainv[9];     /* p = Ainv (x - b) */
+    double lo[3], hi[3]; /* parametric domain box */
+    int cell_lo[3], cell_hi[3]; /* inclusive range of knot cells in D */
+    const double *coeffs;
+    double *owned;      /* == coeffs when copied, else NULL */
+    int gauss_n;        /* Gauss-Legendre nodes per segment */
+    int blocks_inside;  /* every cell's block exists (valid domain) */
+};
+
+struct sc_camera {
+    sc_context *ctx;
+    sc_camera_info info;
+    double origin0[3]; /* ortho: origin of the ray through image point (0,0) */
+    double tan_half;   /* perspective */
+};
+
+struct sc_image {
+    sc_context *ctx;
+    int32_t w, h;
+    int has_shading;
+    double *tau, *alpha, *z, *normal, *shade;
+};
+
+/* Small vector helpers. */
+static inline double sc__dot3(const double a[3], const double b[3])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+static inline void sc__cross3(const double a[3], const double b[3], double r[3])
+{
+    r[0] = a[1] * b[2] - a[2] * b[1];
+    r[1] = a[2] * b[0] - a[0] * b[2];
+    r[2] = a[0] * b[1] - a[1] * b[0];
+}
+static inline void sc__mat3_vec(const double m[9], const double v[3], double r[3])
+{
+    r[0] = m[0] * v[0] + m[1] * v[1] + m[2] * v[2];
+    r[1] = m[3] * v[0] + m[4] * v[1] + m[5] * v[2];
+    r[2] = m[6] * v[0] + m[7] * v[1] + m[8] * v[2];
+}
+
+/* Number of online CPUs (at least 1). */
+int sc__cpu_count(void);
+
+#endif

@@ -1,0 +1,199 @@
+/* sc_iso.c -- see sc_iso.h. */
+#include "sc_iso.h"
+
+#include "sc_basis.h"
+
+#include <math.h>
+#include <string.h>
+
+/* p(t) of a piece c (in the local coordinate f) along f = f0 + L t. */
+static void sc__compose(const double c[4], int deg, double f0, double L,
+                        double out[4])
+{
+    double r[4] = {c[deg], 0, 0, 0};
+    for (int n = deg - 1; n >= 0; n--) {
+        /* r = r * (f0 + L t) + c[n] */
+        for (int k = deg - n; k >= 1; k--)
+            r[k] = r[k] * f0 + r[k - 1] * L;
+        r[0] = r[0] * f0 + c[n];
+    }
+    memcpy(out, r, sizeof r);
+}
+
+static double sc__horner(const double *a, int deg, double t)
+{
+    double v = a[deg];
+    for (int n = deg - 1; n >= 0; n--)
+        v = v * t + a[n];
+    return v;
+}
+
+static const double SC_BINOM[SC_MAX_DEGREE + 1][SC_MAX_DEGREE + 1] = {
+    {1},
+    {1, 1},
+    {1, 2, 1},
+    {1, 3, 3, 1},
+    {1, 4, 6, 4, 1},
+    {1, 5, 10, 10, 5, 1},
+    {1, 6, 15, 20, 15, 6, 1},
+    {1, 7, 21, 35, 35, 21, 7, 1},
+    {1, 8, 28, 56, 70, 56, 28, 8, 1},
+    {1, 9, 36, 84, 126, 126, 84, 36, 9, 1},
+};
+
+typedef struct sc__poly_root {
+    const double *mono; /* q - iso, monomial in global t */
+    int deg;
+} sc__poly_root;
+
+/* Bisection for the boundary between f < 0 at lo and f >= 0 at hi. */
+static double sc__bisect(const sc__poly_root *pr, double lo, double hi)
+{
+    for (int it = 0; it < 200; it++) {
+        double mid = 0.5 * (lo + hi);
+        if (mid <= lo || mid >= hi)
+            break;
+        if (sc__horner(pr->mono, pr->deg, mid) >= 0)
+            hi = mid;
+        else
+            lo = mid;
+    }
+    return hi;
+}
+
+/* b: Bernstein coefficients of f on [t0, t1].  First root, or 0. */
+static int sc__first_root(const sc__poly_root *pr, const double *b, double t0,
+                          double t1, int depth, double *out)
+{
+    int n = pr->deg;
+    if (b[0] >= 0) {
+        *out = t0;
+        return 1;
+    }
+    int changes = 0, pos = 0;
+    for (int k = 1; k <= n; k++) {
+        int p = b[k] >= 0;
+        pos |= p;
+        if (p != (b[k - 1] >= 0))
+            changes++;
+    }
+    if (!pos)
+        return 0; /* every coefficient negative: f < 0 on [t0, t1] */
+    if (changes == 1) {
+        *out = sc__bisect(pr, t0, t1);
+        return 1;
+    }
+    if (depth >= 52 || !(t1 - t0 > 1e-15)) {
+        /* An unresolved tangency: decide by the value at the end. */
+        if (sc__horner(pr->mono, n, t1) >= 0) {
+            *out = t1;
+            return 1;
+        }
+        return 0;
+    }
+    /* de Casteljau split at the midpoint. */
+    double left[SC_MAX_DEGREE + 1], right[SC_MAX_DEGREE + 1],
+        w[SC_MAX_DEGREE + 1];
+    memcpy(w, b, sizeof(double) * (n + 1));
+    for (int r = 0; r <= n; r++) {
+        left[r] = w[0];
+        right[n - r] = w[n - r];
+        for (int k = 0; k < n - r; k++)
+            w[k] = 0.5 * (w[k] + w[k + 1]);
+    }
+    double tm = 0.5 * (t0 + t1);
+    if (sc__first_root(pr, left, t0, tm, depth + 1, out))
+        return 1;
+    return sc__first_root(pr, right, tm, t1, depth + 1, out);
+}
+
+int sc__seg_first_hit(const double *P, ptrdiff_t si, ptrdiff_t sj,
+                      const int o[3], const double f0[3], const double L[3],
+                      double iso, double *t)
+{
+    double U[SC_MAX_ORDER][4], V[SC_MAX_ORDER][4], Wp[SC_MAX_ORDER][4];
+    for (int r = 0; r < o[0]; r++)
+        sc__compose(SC_PIECE[o[0] - 1][r], o[0] - 1, f0[0], L[0], U[r]);
+    for (int r = 0; r < o[1]; r++)
+        sc__compose(SC_PIECE[o[1] - 1][r], o[1] - 1, f0[1], L[1], V[r]);
+    for (int r = 0; r < o[2]; r++)
+        sc__compose(SC_PIECE[o[2] - 1][r], o[2] - 1, f0[2], L[2], Wp[r]);
+    int du = o[0] - 1, dv = o[1] - 1, dw = o[2] - 1;
+    int deg = du + dv + dw;
+    double Q[SC_MAX_DEGREE + 1] = {0};
+    for (int a = 0; a < o[0]; a++) {
+        double G[7] = {0}; /* degree dv + dw <= 6 */
+        for (int b = 0; b < o[1]; b++) {
+            const double *row = P + a * si + b * sj;
+            double F[4] = {0};
+            for (int c = 0; c < o[2]; c++)
+                for (int m = 0; m <= dw; m++)
+                    F[m] += row[c] * Wp[c][m];
+            for (int m = 0; m <= dw; m++)
+                for (int l = 0; l <= dv; l++)
+                    G[m + l] += F[m] * V[b][l];
+        }
+        for (int m = 0; m <= dv + dw; m++)
+            for (int l = 0; l <= du; l++)
+                Q[m + l] += G[m] * U[a][l];
+    }
+    Q[0] -= iso;
+    /* Monomial to Bernstein on [0, 1]; partition of unity lets the iso
+     * shift go into the constant term above. */
+    double B[SC_MAX_DEGREE + 1];
+    for (int k = 0; k <= deg; k++) {
+        double s = 0;
+        for (int j = 0; j <= k; j++)
+            s += SC_BINOM[k][j] / SC_BINOM[deg][j] * Q[j];
+        B[k] = s;
+    }
+    sc__poly_root pr = {Q, deg};
+    return sc__first_root(&pr, B, 0.0, 1.0, 0, t);
+}
+
+void sc__block_eval(const double *P, ptrdiff_t si, ptrdiff_t sj,
+                    const int o[3], const double f[3], double *q,
+                    double grad[3])
+{
+    double bu[4], bv[4], bw[4], du[4], dv[4], dw[4];
+    sc__basis_eval(o[0], f[0], bu);
+    sc__basis_eval(o[1], f[1], bv);
+    sc__basis_eval(o[2], f[2], bw);
+    sc__basis_deriv(o[0], f[0], du);
+    sc__basis_deriv(o[1], f[1], dv);
+    sc__basis_deriv(o[2], f[2], dw);
+    double v = 0, gu = 0, gv = 0, gw = 0;
+    for (int a = 0; a < o[0]; a++)
+        for (int b = 0; b < o[1]; b++) {
+            const double *row = P + a * si + b * sj;
+            double r0 = 0, r1 = 0;
+            for (int c = 0; c < o[2]; c++) {
+                r0 += row[c] * bw[c];
+                r1 += row[c] * dw[c];
+            }
+            v += bu[a] * bv[b] * r0;
+            gu += du[a] * bv[b] * r0;
+            gv += bu[a] * dv[b] * r0;
+            gw += bu[a] * bv[b] * r1;
+        }
+    *q = v;
+    if (grad) {
+        grad[0] = gu;
+        grad[1] = gv;
+        grad[2] = gw;
+    }
+}
+
+double sc__block_max(const double *P, ptrdiff_t si, ptrdiff_t sj,
+                     const int o[3])
+{
+    double m = -INFINITY;
+    for (int a = 0; a < o[0]; a++)
+        for (int b = 0; b < o[1]; b++)
+            for (int c = 0; c < o[2]; c++) {
+                double v = P[a * si + b * sj + c];
+                if (v > m)
+                    m = v;
+            }
+    return m;
+}

@@ -1,0 +1,34 @@
+/* sc_iso.h -- the first iso-surface crossing inside one cell segment.
+ *
+ * Inside a cell, q restricted to a segment is a polynomial in the segment
+ * parameter t in [0, 1] of degree <= (ou-1)+(ov-1)+(ow-1).  We build it
+ * exactly (compose each axis' pieces with the linear map of the segment,
+ * contract with the block), convert q - q0 to Bernstein form on [0, 1] and
+ * isolate the first root by de Casteljau subdivision: all coefficients
+ * negative means no crossing (convex hull), a single sign change means
+ * exactly one root, which bisection then pins to the last bit.  No
+ * fixed-step sampling, so thin features are never stepped over. */
+#ifndef SC_ISO_H
+#define SC_ISO_H
+
+#include <stddef.h>
+
+#define SC_MAX_DEGREE 9
+
+/* First t in [0, 1] where q >= iso on the segment whose local coordinates
+ * are f0 + t L (f0 at the segment start, relative to the cell).  Returns 1
+ * and *t on a hit, 0 otherwise. */
+int sc__seg_first_hit(const double *P, ptrdiff_t si, ptrdiff_t sj,
+                      const int o[3], const double f0[3], const double L[3],
+                      double iso, double *t);
+
+/* q and its parametric gradient at local point f of a block. */
+void sc__block_eval(const double *P, ptrdiff_t si, ptrdiff_t sj,
+                    const int o[3], const double f[3], double *q,
+                    double grad[3]);
+
+/* Largest coefficient of a block: q <= it everywhere in the cell. */
+double sc__block_max(const double *P, ptrdiff_t si, ptrdiff_t sj,
+                     const int o[3]);
+
+#endif

@@ -1,0 +1,282 @@
+/* sc_npy.c -- NumPy .npy files: 3-D float32/float64 in, float64 out.
+ * Format: "\x93NUMPY", major, minor, header length (u16 for 1.x, u32 for
+ * 2.x/3.x, little endian), a Python dict literal, then the raw data. */
+#include "sc_internal.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#define SC__NPY_MAX_HEADER 65536
+
+/* Find the value after 'key': in the header dict; NULL if absent. */
+static const char *sc__npy_key(const char *h, size_t n, const char *key)
+{
+    size_t kl = strlen(key);
+    for (size_t i = 0; i + kl + 2 <= n; i++) {
+        if ((h[i] == '\'' || h[i] == '"') && memcmp(h + i + 1, key, kl) == 0 &&
+            h[i + 1 + kl] == h[i]) {
+            size_t j = i + kl + 2;
+            while (j < n && (h[j] == ' ' || h[j] == '\t'))
+                j++;
+            if (j >= n || h[j] != ':')
+                return NULL;
+            j++;
+            while (j < n && (h[j] == ' ' || h[j] == '\t'))
+                j++;
+            return j < n ? h + j : NULL;
+        }
+    }
+    return NULL;
+}
+
+sc_status sc_npy_parse(sc_context *ctx, const char *name, const void *bytes, size_t size,
+                       double **data, int64_t dims[3])
+{
+    const unsigned char *b = bytes;
+    if (!data || !dims)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "%s: NULL output", name);
+    *data = NULL;
+    if (size < 10 || memcmp(b, "\x93NUMPY", 6) != 0)
+        return sc__fail(ctx, SC_FORMAT, "%s: not a .npy file (bad magic)", name);
+    int major = b[6];
+    size_t hl, off;
+    if (major == 1) {
+        hl = b[8] | (size_t)b[9] << 8;
+        off = 10;
+    } else if (major == 2 || major == 3) {
+        if (size < 12)
+            return sc__fail(ctx, SC_FORMAT, "%s: truncated header", name);
+        hl = b[8] | (size_t)b[9] << 8 | (size_t)b[10] << 16 | (size_t)b[11] << 24;
+        off = 12;
+    } else {
+        return sc__fail(ctx, SC_FORMAT, "%s: unsupported .npy format version %d.%d", name, major,
+                        b[7]);
+    }
+    if (hl > SC__NPY_MAX_HEADER || hl > size - off)
+        return sc__fail(ctx, SC_FORMAT, "%s: header length %zu exceeds the file", name, hl);
+    const char *h = (const char *)b + off;
+    const char *v = sc__npy_key(h, hl, "descr");
+    if (!v || (v[0] != '\'' && v[0] != '"') || (size_t)(v - h) + 5 > hl || v[4] != v[0])
+        return sc__fail(ctx, SC_FORMAT, "%s: header has no readable 'descr'", name);
+    char bo = v[1], kind = v[2], sz = v[3];
+    int big;
+    if (bo == '<' || bo == '=' || bo == '|')
+        big = 0;
+    else if (bo == '>')
+        big = 1;
+    else
+        return sc__fail(ctx, SC_FORMAT, "%s: unknown byte order '%c'", name, bo);
+    if (kind != 'f' || (sz != '4' && sz != '8'))
+        return sc__fail(ctx, SC_FORMAT, "%s: dtype '%c%c%c' is not float32 or float64", name, bo,
+                        kind, sz);
+    size_t item = sz == '4' ? 4 : 8;
+    v = sc__npy_key(h, hl, "fortran_order");
+    if (!v)
+        return sc__fail(ctx, SC_FORMAT, "%s: header has no 'fortran_order'", name);
+    if ((size_t)(v - h) + 4 <= hl && memcmp(v, "True", 4) == 0)
+        return sc__fail(ctx, SC_FORMAT, "%s: Fortran-order arrays are not supported (use C order)",
+                        name);
+    if ((size_t)(v - h) + 5 > hl || memcmp(v, "False", 5) != 0)
+        return sc__fail(ctx, SC_FORMAT, "%s: unreadable 'fortran_order'", name);
+    v = sc__npy_key(h, hl, "shape");
+    if (!v || *v != '(')
+        return sc__fail(ctx, SC_FORMAT, "%s: header has no readable 'shape'", name);
+    const char *end = h + hl;
+    const char *p = v + 1;
+    int nd = 0;
+    int64_t shape[8];
+    for (;;) {
+        while (p < end && (*p == ' ' || *p == ','))
+            p++;
+        if (p >= end)
+            return sc__fail(ctx, SC_FORMAT, "%s: unterminated 'shape'", name);
+        if (*p == ')')
+            break;
+        if (*p < '0' || *p > '9')
+            return sc__fail(ctx, SC_FORMAT, "%s: bad character in 'shape'", name);
+        int64_t x = 0;
+        while (p < end && *p >= '0' && *p <= '9') {
+            if (x > (INT64_MAX - 9) / 10)
+                return sc__fail(ctx, SC_FORMAT, "%s: dimension too large in 'shape'", name);
+            x = x * 10 + (*p - '0');
+            p++;
+        }
+        if (nd >= 8)
+            return sc__fail(ctx, SC_FORMAT, "%s: too many dimensions", name);
+        shape[nd++] = x;
+    }
+    if (nd != 3) {
+        char buf[160];
+        int w = snprintf(buf, sizeof buf, "(");
+        for (int i = 0; i < nd && w < 120; i++)
+            w += snprintf(buf + w, sizeof buf - w, i ? ", %lld" : "%lld", (long long)shape[i]);
+        snprintf(buf + w, sizeof buf - w, nd == 1 ? ",)" : ")");
+        return sc__fail(ctx, SC_FORMAT, "%s: shape %s is not 3-D", name, buf);
+    }
+    size_t count = 1;
+    for (int i = 0; i < 3; i++) {
+        if (shape[i] <= 0)
+            return sc__fail(ctx, SC_FORMAT, "%s: shape has an empty dimension", name);
+        if (shape[i] > INT32_MAX || !sc__mul_size(count, (size_t)shape[i], &count))
+            return sc__fail(ctx, SC_RANGE, "%s: shape is too large", name);
+        dims[i] = shape[i];
+    }
+    size_t nbytes;
+    if (!sc__mul_size(count, item, &nbytes) || count > SIZE_MAX / sizeof(double))
+        return sc__fail(ctx, SC_RANGE, "%s: array is too large", name);
+    size_t have = size - off - hl;
+    if (have < nbytes)
+        return sc__fail(ctx, SC_FORMAT, "%s: truncated: %zu data bytes, %zu expected", name, have,
+                        nbytes);
+    if (have > nbytes)
+        return sc__fail(ctx, SC_FORMAT, "%s: %zu trailing bytes after the data", name,
+                        have - nbytes);
+    double *out = sc__alloc(ctx, count * sizeof(double));
+    if (!out)
+        return SC_OUT_OF_MEMORY;
+    const unsigned char *src = b + off + hl;
+    for (size_t x = 0; x < count; x++) {
+        unsigned char tmp[8];
+        for (size_t k = 0; k < item; k++) /* to little endian */
+            tmp[k] = big ? src[x * item + item - 1 - k] : src[x * item + k];
+        uint64_t u = 0;
+        for (size_t k = item; k-- > 0;)
+            u = u << 8 | tmp[k];
+        if (item == 4) {
+            uint32_t u32 = (uint32_t)u;
+            float f;
+            memcpy(&f, &u32, 4);
+            out[x] = f;
+        } else {
+            memcpy(&out[x], &u, 8);
+        }
+    }
+    *data = out;
+    return SC_OK;
+}
+
+sc_status sc_npy_read(sc_context *ctx, const char *path, double **data, int64_t dims[3])
+{
+    if (!path)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "npy: path is NULL");
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return sc__fail(ctx, SC_IO, "%s: cannot open: %s", path, strerror(errno));
+    struct stat sb;
+    if (fstat(fileno(f), &sb) != 0 || !S_ISREG(sb.st_mode)) {
+        fclose(f);
+        return sc__fail(ctx, SC_IO, "%s: not a regular file", path);
+    }
+    size_t size = (size_t)sb.st_size;
+    unsigned char *buf = sc__alloc(ctx, size ? size : 1);
+    if (!buf) {
+        fclose(f);
+        return SC_OUT_OF_MEMORY;
+    }
+    size_t got = fread(buf, 1, size, f);
+    int err = ferror(f);
+    fclose(f);
+    if (err || got != size) {
+        sc__free(ctx, buf);
+        return sc__fail(ctx, SC_IO, "%s: read error", path);
+    }
+    sc_status st = sc_npy_parse(ctx, path, buf, size, data, dims);
+    sc__free(ctx, buf);
+    return st;
+}
+
+static int sc__write_all(int fd, const void *p, size_t n)
+{
+    const char *c = p;
+    while (n > 0) {
+        ssize_t w = write(fd, c, n);
+        if (w < 0) {
+            if (errno == EINTR)
+                continue;
+            return -1;
+        }
+        c += w;
+        n -= (size_t)w;
+    }
+    return 0;
+}
+
+sc_status sc_npy_write(sc_context *ctx, const char *path, const double *data, int ndim,
+                       const int64_t *dims)
+{
+    if (!path || !data || !dims || ndim < 1 || ndim > 3)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "npy write: bad arguments");
+    char shape[128];
+    int w = 0;
+    size_t count = 1;
+    for (int i = 0; i < ndim; i++) {
+        if (dims[i] < 0 || !sc__mul_size(count, (size_t)dims[i], &count))
+            return sc__fail(ctx, SC_RANGE, "npy write: bad shape");
+        w += snprintf(shape + w, sizeof shape - w, i ? ", %lld" : "%lld", (long long)dims[i]);
+    }
+    if (ndim == 1)
+        snprintf(shape + w, sizeof shape - w, ",");
+    char header[256];
+    int hl = snprintf(header, sizeof header,
+                      "{'descr': '<f8', 'fortran_order': False, 'shape': (%s), }", shape);
+    int total = 10 + hl + 1;
+    int pad = (64 - total % 64) % 64;
+    memset(header + hl, ' ', (size_t)pad);
+    header[hl + pad] = '\n';
+    hl += pad + 1;
+    unsigned char pre[10] = {0x93, 'N', 'U', 'M', 'P', 'Y', 1, 0, (unsigned char)(hl & 0xff),
+                             (unsigned char)(hl >> 8)};
+    size_t pl = strlen(path);
+    char *tmp = sc__alloc(ctx, pl + 16);
+    if (!tmp)
+        return SC_OUT_OF_MEMORY;
+    memcpy(tmp, path, pl);
+    memcpy(tmp + pl, ".tmp.XXXXXX", 12);
+    int fd = mkstemp(tmp);
+    if (fd < 0) {
+        sc_status st = sc__fail(ctx, SC_IO, "%s: cannot create a temporary file: %s", path,
+                                strerror(errno));
+        sc__free(ctx, tmp);
+        return st;
+    }
+    int bad = sc__write_all(fd, pre, 10) || sc__write_all(fd, header, (size_t)hl);
+    /* Values go out little endian whatever the host. */
+    unsigned char chunk[8192];
+    size_t x = 0;
+    while (!bad && x < count) {
+        size_t k = 0;
+        for (; k < sizeof chunk / 8 && x < count; k++, x++) {
+            uint64_t u;
+            memcpy(&u, &data[x], 8);
+            for (int byte = 0; byte < 8; byte++)
+                chunk[8 * k + byte] = (unsigned char)(u >> (8 * byte));
+        }
+        bad = sc__write_all(fd, chunk, 8 * k);
+    }
+    int saved = errno;
+    if (!bad && fsync(fd) != 0) {
+        bad = 1;
+        saved = errno;
+    }
+    if (close(fd) != 0 && !bad) {
+        bad = 1;
+        saved = errno;
+    }
+    if (!bad && rename(tmp, path) != 0) {
+        bad = 1;
+        saved = errno;
+    }
+    sc_status st = SC_OK;
+    if (bad) {
+        unlink(tmp);
+        st = sc__fail(ctx, SC_IO, "%s: write failed: %s", path, strerror(saved));
+    }
+    sc__free(ctx, tmp);
+    return st;
+}

@@ -1,0 +1,158 @@
+/* sc_raycast.c -- see sc_raycast.h. */
+#include "sc_raycast.h"
+
+#include "sc_iso.h"
+#include "sc_segment.h"
+
+#include <math.h>
+#include <string.h>
+
+static void sc__hit_normal(const sc_volume *vol, const sc__ray *r, const double *P,
+                           ptrdiff_t si, ptrdiff_t sj, const double f[3], double n[3])
+{
+    double q, gp[3], g[3];
+    sc__block_eval(P, si, sj, vol->o, f, &q, gp);
+    for (int a = 0; a < 3; a++)
+        g[a] = vol->Ainv[a] * gp[0] + vol->Ainv[3 + a] * gp[1] + vol->Ainv[6 + a] * gp[2];
+    double l = sqrt(sc__dot3(g, g));
+    if (!(l > 0) || !isfinite(l)) {
+        for (int a = 0; a < 3; a++)
+            n[a] = -r->d[a];
+        return;
+    }
+    for (int a = 0; a < 3; a++)
+        n[a] = -g[a] / l;
+    if (sc__dot3(n, r->d) > 0) /* turn it to face the viewer */
+        for (int a = 0; a < 3; a++)
+            n[a] = -n[a];
+}
+
+void sc__trace(const sc_volume *vol, const sc__ray *r, int want_hit, double iso,
+               const float *cellmax, sc__trace_out *out)
+{
+    const int cubic = vol->o[0] == 4 && vol->o[1] == 4 && vol->o[2] == 4;
+    const int ou = vol->o[0], ov = vol->o[1], ow = vol->o[2], G = vol->gauss_n;
+    const int C1 = vol->cell_hi[1] - vol->cell_lo[1] + 1;
+    const int C2 = vol->cell_hi[2] - vol->cell_lo[2] + 1;
+    double tau = 0;
+    int need_hit = want_hit;
+    out->hit = 0;
+    out->s = INFINITY;
+    memset(out->normal, 0, sizeof out->normal);
+    sc__walker w;
+    sc__walker_init(&w, vol, r);
+    sc__segment seg = {0};
+    double local[64];
+    while (sc__walker_next(&w, &seg)) {
+        ptrdiff_t si, sj;
+        const double *P = sc__block(vol, seg.cell, local, &si, &sj);
+        double fm[3], hd[3], half;
+        sc__seg_local(r, &seg, fm, hd, &half);
+        if (cubic) /* constant orders: the compiler specialises the kernel */
+            tau += sc__seg_tau444(P, si, sj, fm, hd, half);
+        else
+            tau += sc__seg_tau(P, si, sj, ou, ov, ow, G, fm, hd, half);
+        if (!need_hit)
+            continue;
+        double bound;
+        if (cellmax) {
+            size_t ci = ((size_t)(seg.cell[0] - vol->cell_lo[0]) * C1 +
+                         (size_t)(seg.cell[1] - vol->cell_lo[1])) * C2 +
+                        (size_t)(seg.cell[2] - vol->cell_lo[2]);
+            bound = cellmax[ci];
+        } else {
+            bound = sc__block_max(P, si, sj, vol->o);
+            if (P == local && bound < 0)
+                bound = 0; /* missing coefficients count as 0 */
+        }
+        if (bound < iso)
+            continue;
+        double f0[3], L[3], t;
+        for (int a = 0; a < 3; a++) {
+            f0[a] = fm[a] - hd[a];
+            L[a] = 2.0 * hd[a];
+        }
+        if (sc__seg_first_hit(P, si, sj, vol->o, f0, L, iso, &t)) {
+            double f[3];
+            for (int a = 0; a < 3; a++)
+                f[a] = f0[a] + t * L[a];
+            out->hit = 1;
+            out->s = seg.s0 + t * (seg.s1 - seg.s0);
+            sc__hit_normal(vol, r, P, si, sj, f, out->normal);
+            need_hit = 0;
+        }
+    }
+    out->tau = tau;
+}
+
+/* Running max over the o-wide block window along one axis.  src has
+ * extents ext[3]; along `axis` it has n coefficients and becomes C cells
+ * starting at cell c0.  Windows that leave [0, n) also take 0. */
+static void sc__max_pass(const double *src, const int ext[3], int axis, int n, int o,
+                         int c0, int C, double *dst)
+{
+    int e[3] = {ext[0], ext[1], ext[2]};
+    e[axis] = C;
+    ptrdiff_t sstride = axis == 2 ? 1 : axis == 1 ? ext[2] : (ptrdiff_t)ext[1] * ext[2];
+    ptrdiff_t dstride = axis == 2 ? 1 : axis == 1 ? e[2] : (ptrdiff_t)e[1] * e[2];
+    int oth[2], on = 0;
+    for (int a = 0; a < 3; a++)
+        if (a != axis)
+            oth[on++] = a;
+    for (int x = 0; x < ext[oth[0]]; x++)
+        for (int y = 0; y < ext[oth[1]]; y++) {
+            ptrdiff_t sb = 0, db = 0;
+            int idx[3];
+            idx[oth[0]] = x;
+            idx[oth[1]] = y;
+            idx[axis] = 0;
+            sb = ((ptrdiff_t)idx[0] * ext[1] + idx[1]) * ext[2] + idx[2];
+            db = ((ptrdiff_t)idx[0] * e[1] + idx[1]) * e[2] + idx[2];
+            for (int c = 0; c < C; c++) {
+                int cell = c0 + c, first = cell - o + 1;
+                double m = -INFINITY;
+                for (int i = first; i <= cell; i++) {
+                    double v = (i < 0 || i >= n) ? 0.0 : src[sb + i * sstride];
+                    if (v > m)
+                        m = v;
+                }
+                dst[db + c * dstride] = m;
+            }
+        }
+}
+
+float *sc__cellmax_build(const sc_volume *vol)
+{
+    sc_context *ctx = vol->ctx;
+    int C[3];
+    for (int a = 0; a < 3; a++)
+        C[a] = vol->cell_hi[a] - vol->cell_lo[a] + 1;
+    int e0[3] = {vol->n[0], vol->n[1], vol->n[2]};
+    int e1[3] = {vol->n[0], vol->n[1], C[2]};
+    int e2[3] = {vol->n[0], C[1], C[2]};
+    double *t1 = sc__calloc(ctx, (size_t)e1[0] * e1[1] * e1[2], sizeof(double));
+    double *t2 = sc__calloc(ctx, (size_t)e2[0] * e2[1] * e2[2], sizeof(double));
+    double *t3 = sc__calloc(ctx, (size_t)C[0] * C[1] * C[2], sizeof(double));
+    float *out = sc__calloc(ctx, (size_t)C[0] * C[1] * C[2], sizeof(float));
+    if (!t1 || !t2 || !t3 || !out) {
+        sc__free(ctx, t1);
+        sc__free(ctx, t2);
+        sc__free(ctx, t3);
+        sc__free(ctx, out);
+        return NULL;
+    }
+    sc__max_pass(vol->coeffs, e0, 2, vol->n[2], vol->o[2], vol->cell_lo[2], C[2], t1);
+    sc__max_pass(t1, e1, 1, vol->n[1], vol->o[1], vol->cell_lo[1], C[1], t2);
+    sc__max_pass(t2, e2, 0, vol->n[0], vol->o[0], vol->cell_lo[0], C[0], t3);
+    size_t total = (size_t)C[0] * C[1] * C[2];
+    for (size_t x = 0; x < total; x++) {
+        float f = (float)t3[x];
+        if ((double)f < t3[x])
+            f = nextafterf(f, INFINITY);
+        out[x] = f;
+    }
+    sc__free(ctx, t1);
+    sc__free(ctx, t2);
+    sc__free(ctx, t3);
+    return out;
+}

@@ -1,0 +1,26 @@
+/* sc_raycast.h -- one ray through the volume: optical depth and first
+ * iso-surface hit in a single walk. */
+#ifndef SC_RAYCAST_H
+#define SC_RAYCAST_H
+
+#include "sc_traverse.h"
+
+typedef struct sc__trace_out {
+    double tau;       /* integral of q over the chord */
+    int hit;          /* iso-surface found */
+    double s;         /* hit s along the ray */
+    double normal[3]; /* world unit normal facing the ray origin */
+} sc__trace_out;
+
+/* Trace r (set up by sc__ray_setup).  With want_hit, also find the first
+ * point with q >= iso; cellmax (may be NULL) holds an upper bound of q per
+ * cell of D (see sc__cellmax_build) to skip cells that cannot reach iso. */
+void sc__trace(const sc_volume *vol, const sc__ray *r, int want_hit, double iso,
+               const float *cellmax, sc__trace_out *out);
+
+/* Per-cell upper bound of q (the largest coefficient of the cell's block,
+ * 0 included where coefficients are missing), rounded up to float.  Cells
+ * are those of D in C order.  NULL on allocation failure (ctx has why). */
+float *sc__cellmax_build(const sc_volume *vol);
+
+#endif

@@ -1,0 +1,172 @@
+/* sc_render.c -- direct full render, threaded over tiles.
+ *
+ * Each pixel is computed by the same code whatever thread runs it, and no
+ * value is reduced across pixels, so the image is identical for every
+ * thread count.  Threads take 16x16 tiles from a shared counter. */
+#include "sc_internal.h"
+
+#include "sc_raycast.h"
+
+#include <math.h>
+#include <string.h>
+
+#define SC__TILE 16
+
+void sc_render_opts_init(sc_render_opts *opts)
+{
+    memset(opts, 0, sizeof *opts);
+    opts->iso = 50;
+    opts->ambient = 0.15;
+    opts->diffuse = 0.85;
+}
+
+typedef struct sc__render_job {
+    const sc_volume *vol;
+    const sc_camera *cam;
+    const sc_render_opts *opts;
+    sc_image *img;
+    const float *cellmax;
+    int tiles_x, tiles;
+    pthread_mutex_t lock;
+    int next_tile, done_tiles, cancel;
+} sc__render_job;
+
+static void sc__render_tile(sc__render_job *job, int tile)
+{
+    const sc_volume *vol = job->vol;
+    sc_image *img = job->img;
+    const sc_render_opts *opts = job->opts;
+    int tx = tile % job->tiles_x, ty = tile / job->tiles_x;
+    int x0 = tx * SC__TILE, y0 = ty * SC__TILE;
+    int x1 = x0 + SC__TILE < img->w ? x0 + SC__TILE : img->w;
+    int y1 = y0 + SC__TILE < img->h ? y0 + SC__TILE : img->h;
+    for (int y = y0; y < y1; y++)
+        for (int x = x0; x < x1; x++) {
+            size_t px = (size_t)y * img->w + x;
+            double o[3], d[3], smin;
+            sc_camera_pixel_ray(job->cam, x, y, o, d, &smin);
+            sc__ray r;
+            sc__trace_out t = {0};
+            t.s = INFINITY;
+            int inside = sc__ray_setup(vol, o, d, smin, &r) == 1;
+            if (inside)
+                sc__trace(vol, &r, opts->shading, opts->iso, job->cellmax, &t);
+            img->tau[px] = inside ? t.tau : 0.0;
+            img->alpha[px] = inside ? 1.0 : 0.0;
+            if (opts->shading) {
+                img->z[px] = t.hit ? t.s : INFINITY;
+                memcpy(img->normal + 3 * px, t.normal, sizeof t.normal);
+                double c = -sc__dot3(t.normal, d);
+                img->shade[px] = t.hit ? opts->ambient + opts->diffuse * (c > 0 ? c : 0) : 0.0;
+            }
+        }
+}
+
+/* Take tiles until none are left; returns the number this call did. */
+static int sc__render_take(sc__render_job *job, int max_tiles)
+{
+    int did = 0;
+    while (did < max_tiles) {
+        pthread_mutex_lock(&job->lock);
+        int tile = job->cancel ? job->tiles : job->next_tile++;
+        pthread_mutex_unlock(&job->lock);
+        if (tile >= job->tiles)
+            break;
+        sc__render_tile(job, tile);
+        pthread_mutex_lock(&job->lock);
+        job->done_tiles++;
+        pthread_mutex_unlock(&job->lock);
+        did++;
+    }
+    return did;
+}
+
+static void *sc__render_worker(void *arg)
+{
+    sc__render_take(arg, 1 << 30);
+    return NULL;
+}
+
+sc_status sc_render(const sc_volume *vol, const sc_camera *cam, const sc_render_opts *opts,
+                    sc_image *img)
+{
+    if (!vol || !cam || !img)
+        return sc__fail(vol ? vol->ctx : cam ? cam->ctx : img ? img->ctx : NULL,
+                        SC_INVALID_ARGUMENT, "render: volume, camera or image is NULL");
+    sc_context *ctx = vol->ctx;
+    sc_render_opts defaults;
+    if (!opts) {
+        sc_render_opts_init(&defaults);
+        opts = &defaults;
+    }
+    if (img->w != cam->info.width || img->h != cam->info.height)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "render: image is %dx%d but the camera is %dx%d",
+                        (int)img->w, (int)img->h, (int)cam->info.width, (int)cam->info.height);
+    if (opts->threads < 0)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "render: thread count %d is negative",
+                        opts->threads);
+    if (opts->shading && !isfinite(opts->iso))
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "render: iso level is not finite");
+    sc_status st = sc_volume_check_coeffs(vol); /* borrowed arrays may change */
+    if (st != SC_OK)
+        return st;
+
+    sc__render_job job;
+    memset(&job, 0, sizeof job);
+    job.vol = vol;
+    job.cam = cam;
+    job.opts = opts;
+    job.img = img;
+    job.tiles_x = (img->w + SC__TILE - 1) / SC__TILE;
+    job.tiles = job.tiles_x * ((img->h + SC__TILE - 1) / SC__TILE);
+    if (opts->shading) {
+        job.cellmax = sc__cellmax_build(vol);
+        if (!job.cellmax)
+            return SC_OUT_OF_MEMORY;
+    }
+    if (pthread_mutex_init(&job.lock, NULL) != 0) {
+        sc__free(ctx, (void *)job.cellmax);
+        return sc__fail(ctx, SC_OUT_OF_MEMORY, "render: cannot create a mutex");
+    }
+    int nthreads = opts->threads ? opts->threads : sc__cpu_count();
+    if (nthreads > job.tiles)
+        nthreads = job.tiles;
+    if (nthreads > 256)
+        nthreads = 256;
+    pthread_t workers[256];
+    int started = 0;
+    for (int t = 1; t < nthreads; t++) {
+        if (pthread_create(&workers[started], NULL, sc__render_worker, &job) != 0)
+            break; /* fewer threads: same image, just slower */
+        started++;
+    }
+    /* The calling thread works too, and alone reports progress. */
+    int cancelled = 0;
+    for (;;) {
+        int did = sc__render_take(&job, 1);
+        if (opts->progress) {
+            pthread_mutex_lock(&job.lock);
+            double frac = (double)job.done_tiles / job.tiles;
+            pthread_mutex_unlock(&job.lock);
+            if (!opts->progress(opts->progress_user, frac)) {
+                pthread_mutex_lock(&job.lock);
+                job.cancel = 1;
+                pthread_mutex_unlock(&job.lock);
+                cancelled = 1;
+                break;
+            }
+        }
+        if (!did)
+            break;
+    }
+    for (int t = 0; t < started; t++)
+        pthread_join(workers[t], NULL);
+    pthread_mutex_destroy(&job.lock);
+    sc__free(ctx, (void *)job.cellmax);
+    if (cancelled)
+        return sc__fail(ctx, SC_CANCELLED, "render: cancelled by the progress callback");
+    if (opts->progress)
+        opts->progress(opts->progress_user, 1.0);
+    img->has_shading = opts->shading != 0;
+    return SC_OK;
+}

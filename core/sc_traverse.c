@@ -1,0 +1,92 @@
+/* sc_traverse.c -- see sc_traverse.h for the method and its guarantees. */
+#include "sc_traverse.h"
+
+#include <math.h>
+
+int sc__ray_setup(const sc_volume *vol, const double origin[3],
+                  const double dir[3], double smin, sc__ray *r)
+{
+    double len = sqrt(sc__dot3(dir, dir));
+    if (!(len > 0) || !isfinite(len))
+        return -1;
+    double rel[3];
+    for (int a = 0; a < 3; a++) {
+        r->d[a] = dir[a] / len;
+        rel[a] = origin[a] - vol->b[a];
+    }
+    /* Work in patch-local parametric coordinates from here on. */
+    sc__mat3_vec(vol->Ainv, rel, r->p0);
+    sc__mat3_vec(vol->Ainv, r->d, r->dp);
+    for (int a = 0; a < 3; a++)
+        r->inv_dp[a] = r->dp[a] != 0 ? 1.0 / r->dp[a] : 0.0;
+    double sa = smin, sb = INFINITY;
+    if (isnan(sa))
+        return -1;
+    for (int a = 0; a < 3; a++) {
+        double lo = vol->lo[a], hi = vol->hi[a];
+        if (r->dp[a] == 0) {
+            /* Parallel to the slab: inside iff within the closed interval. */
+            if (r->p0[a] < lo || r->p0[a] > hi)
+                return 0;
+            continue;
+        }
+        double t1 = (lo - r->p0[a]) / r->dp[a];
+        double t2 = (hi - r->p0[a]) / r->dp[a];
+        if (t1 > t2) {
+            double t = t1;
+            t1 = t2;
+            t2 = t;
+        }
+        if (t1 > sa)
+            sa = t1;
+        if (t2 < sb)
+            sb = t2;
+    }
+    if (!(sb > sa) || !isfinite(sa) || !isfinite(sb))
+        return 0;
+    r->sa = sa;
+    r->sb = sb;
+    return 1;
+}
+
+static double sc__plane_time(const sc__ray *r, int a, double m)
+{
+    return (m - r->p0[a]) * r->inv_dp[a];
+}
+
+void sc__walker_init(sc__walker *w, const sc_volume *vol, const sc__ray *r)
+{
+    w->ray = r;
+    w->cur = r->sa;
+    for (int a = 0; a < 3; a++) {
+        w->cell_lo[a] = vol->cell_lo[a];
+        w->cell_hi[a] = vol->cell_hi[a];
+        if (r->dp[a] == 0) {
+            w->step[a] = 0;
+            w->m[a] = 0;
+            w->next_t[a] = INFINITY;
+            continue;
+        }
+        double pa = r->p0[a] + r->sa * r->dp[a];
+        double st = r->dp[a] > 0 ? 1.0 : -1.0;
+        double m = st > 0 ? floor(pa) + 1 : ceil(pa) - 1;
+        /* Rounding in pa may leave the first plane at or behind sa. */
+        while (sc__plane_time(r, a, m) <= r->sa)
+            m += st;
+        /* ... or put one plane ahead of a skipped one. */
+        while (sc__plane_time(r, a, m - st) > r->sa)
+            m -= st;
+        w->step[a] = st;
+        w->m[a] = m;
+        w->next_t[a] = sc__plane_time(r, a, m);
+    }
+    /* The first segment's cell: floor at its midpoint. */
+    double first = r->sb;
+    for (int a = 0; a < 3; a++)
+        if (w->next_t[a] < first)
+            first = w->next_t[a];
+    double mid = 0.5 * (r->sa + first);
+    for (int a = 0; a < 3; a++)
+        w->cell[a] = (int)floor(r->p0[a] + mid * r->dp[a]);
+}
+

@@ -1,0 +1,87 @@
+/* sc_traverse.h -- clipping a ray to D and walking its knot-cell segments.
+ *
+ * The walk does not step a DDA incrementally.  Each axis' knot-plane
+ * crossings are computed directly as s = (m - p0) / dp, the three sorted
+ * sequences are merged, and every maximal interval between consecutive
+ * distinct breakpoints is one segment.  The first segment's cell is the
+ * floor of its midpoint, clamped into D; after that the cell steps by one
+ * along every axis whose crossing ends a segment, which is the same floor
+ * without recomputing it.  So segments are disjoint and cover the
+ * chord exactly (no cell counted twice, none skipped), coincident
+ * crossings (edges, corners) give no empty segment, and a ray running in a
+ * knot plane takes the cell on the plane's upper side (the half-open
+ * convention [c, c+1) of the basis; at D's upper face the cell below). */
+#ifndef SC_TRAVERSE_H
+#define SC_TRAVERSE_H
+
+#include "sc_internal.h"
+
+typedef struct sc__ray {
+    double p0[3]; /* parametric point at s = 0 */
+    double dp[3]; /* parametric change per unit of world arc length */
+    double sa, sb; /* the chord through D: s in [sa, sb], sb > sa */
+    double d[3];  /* unit world direction */
+    double inv_dp[3]; /* 1 / dp (0 where dp is 0) */
+} sc__ray;
+
+/* Set up r for the world ray origin + s dir, s >= smin.  dir need not be
+ * unit.  Returns 1 if the ray meets D in a chord of positive length, 0 if
+ * it misses, -1 if dir is zero or not finite. */
+int sc__ray_setup(const sc_volume *vol, const double origin[3],
+                  const double dir[3], double smin, sc__ray *r);
+
+typedef struct sc__walker {
+    const sc__ray *ray;
+    double cur;      /* start of the next segment */
+    double next_t[3]; /* next crossing per axis (+inf if none) */
+    double m[3];     /* index of the next knot plane per axis */
+    double step[3];  /* +1 / -1 / 0 */
+    int cell[3];     /* cell of the segment that starts at cur, unclamped */
+    int cell_lo[3], cell_hi[3];
+} sc__walker;
+
+typedef struct sc__segment {
+    double s0, s1;
+    int cell[3];
+} sc__segment;
+
+void sc__walker_init(sc__walker *w, const sc_volume *vol, const sc__ray *r);
+/* Next segment in order of increasing s; returns 0 when the chord is done.
+ * Inline: it runs once per cell segment, in the innermost loop. */
+static inline int sc__walker_next(sc__walker *w, sc__segment *seg)
+{
+    const sc__ray *r = w->ray;
+    for (;;) {
+        if (!(w->cur < r->sb))
+            return 0;
+        double nxt = r->sb;
+        for (int a = 0; a < 3; a++)
+            if (w->next_t[a] < nxt)
+                nxt = w->next_t[a];
+        double s0 = w->cur;
+        int emit = nxt > s0;
+        if (emit) {
+            seg->s0 = s0;
+            seg->s1 = nxt;
+            for (int a = 0; a < 3; a++) {
+                int c = w->cell[a];
+                seg->cell[a] = c < w->cell_lo[a] ? w->cell_lo[a]
+                             : c > w->cell_hi[a] ? w->cell_hi[a] : c;
+            }
+        }
+        /* Consume every crossing at nxt (several at an edge or corner);
+         * each moves the cell one step along its axis. */
+        for (int a = 0; a < 3; a++) {
+            while (w->next_t[a] <= nxt) {
+                w->m[a] += w->step[a];
+                w->cell[a] += (int)w->step[a];
+                w->next_t[a] = (w->m[a] - r->p0[a]) * r->inv_dp[a];
+            }
+        }
+        w->cur = nxt;
+        if (emit)
+            return 1;
+    }
+}
+
+#endif

@@ -1,0 +1,359 @@
+/*
+ * splinecast.h -- the public interface of the splinecast core.
+ *
+ * This header is the manual: every function says what its parameters are,
+ * who owns what, whether it is thread-safe, and how to test its result.
+ * Sections go from simple to advanced:
+ *
+ *   1. Status codes and the context (errors, allocator)
+ *   2. Volumes: a trivariate uniform B-spline scalar function
+ *   3. Cameras: orthographic, the six axis views, perspective
+ *   4. Images and direct rendering (tau, iso-surface, shading)
+ *   5. Single rays: exact weights, optical depth, point evaluation
+ *   6. .npy files
+ *
+ * Conventions (the project's SPEC.md is the contract): coefficients are
+ * P[i][j][k] in C order (k fastest), uniform integer knots, B_i(t) =
+ * N_o(t - i) with N_o the cardinal B-spline of order o; a ray is
+ * x(s) = o + s d with |d| = 1 in world space and s world arc length.
+ *
+ * Every fallible function returns an sc_status; SC_OK (0) is success.  On
+ * failure the context that owns the object records a specific message
+ * ("coefficient (3, 0, 7) is NaN"), read with sc_context_error().
+ */
+#ifndef SPLINECAST_H
+#define SPLINECAST_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#if defined(_WIN32) && defined(SC_SHARED_BUILD)
+#define SC_API __declspec(dllexport)
+#elif defined(__GNUC__)
+#define SC_API __attribute__((visibility("default")))
+#else
+#define SC_API
+#endif
+
+#define SC_VERSION_MAJOR 0
+#define SC_VERSION_MINOR 1
+#define SC_VERSION_PATCH 0
+
+/* ======================================================================
+ * 1. Status codes and the context
+ * ====================================================================== */
+
+/* One list generates the enum and the strings.  Codes are stable: new
+ * codes are appended, never renumbered. */
+#define SC_STATUS_MAP(X)                                              \
+    X(OK, 0, "success")                                               \
+    X(INVALID_ARGUMENT, 1, "invalid argument")                        \
+    X(OUT_OF_MEMORY, 2, "out of memory")                              \
+    X(RANGE, 3, "value or size out of range")                         \
+    X(IO, 4, "input/output error")                                    \
+    X(FORMAT, 5, "malformed or unsupported file")                     \
+    X(CANCELLED, 6, "cancelled by the progress callback")             \
+    X(UNSUPPORTED, 7, "unsupported feature")
+
+typedef enum sc_status {
+#define SC__STATUS_ENUM(name, code, text) SC_##name = code,
+    SC_STATUS_MAP(SC__STATUS_ENUM)
+#undef SC__STATUS_ENUM
+    SC_STATUS_COUNT__
+} sc_status;
+
+/* Short constant description of a status code; never NULL. */
+SC_API const char *sc_status_string(sc_status status);
+
+/* Caller-supplied heap.  alloc(user, size) returns NULL on failure;
+ * free(user, NULL) must be harmless.  Both must be thread-safe when the
+ * library runs threads (render with threads != 1). */
+typedef struct sc_allocator {
+    void *(*alloc)(void *user, size_t size);
+    void (*free)(void *user, void *ptr);
+    void *user;
+} sc_allocator;
+
+/* The root object: it owns the allocator and the error record of every
+ * object created from it.  There is no global state; two contexts are
+ * independent. */
+typedef struct sc_context sc_context;
+
+/* Create a context.  allocator may be NULL (malloc/free); it is copied.
+ * Returns NULL only when memory for the context itself is not available. */
+SC_API sc_context *sc_context_create(const sc_allocator *allocator);
+/* Destroy a context.  Accepts NULL.  Destroy every object created from it
+ * first. */
+SC_API void sc_context_destroy(sc_context *ctx);
+
+/* The first error recorded since the last call, and clear it.  Returns its
+ * code (SC_OK if none); *message (if not NULL) receives a pointer to the
+ * message, valid until the next call on this context.  The record is
+ * protected by a lock, so calls from several threads are safe, but which
+ * thread's error is "first" is then a race: use a context per thread when
+ * the message matters. */
+SC_API sc_status sc_context_error(sc_context *ctx, const char **message);
+
+/* Record an error on ctx (kept only if no unread error is pending) and
+ * return code.  For layers built on the core (image files, stores, the
+ * CLI) so that their messages reach the same record. */
+SC_API sc_status sc_context_fail(sc_context *ctx, sc_status code, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+
+/* ======================================================================
+ * 2. Volumes
+ * ====================================================================== */
+
+typedef enum sc_domain {
+    /* [o-1, n] per axis: the basis is a partition of unity there. */
+    SC_DOMAIN_VALID = 0,
+    /* [0, n+o-1] per axis: the union of all supports. */
+    SC_DOMAIN_FULL = 1
+} sc_domain;
+
+typedef struct sc_volume_desc {
+    int32_t dims[3];       /* nu, nv, nw; each >= its order */
+    int32_t order[3];      /* 1..4 each; 4 (cubic) by default */
+    sc_domain domain;      /* SC_DOMAIN_VALID by default */
+    /* Affine placement x = A p + b, row-major [A | b] (3 rows of 4).
+     * Identity by default.  A must be invertible. */
+    double placement[12];
+    /* nu*nv*nw values, C order.  Must not be NULL. */
+    const double *coeffs;
+    /* 1 (default): the volume copies coeffs and owns the copy.
+     * 0: the volume borrows coeffs; the caller keeps the array alive and
+     *    unchanged while the volume is used (sc_volume_coeffs then returns
+     *    NULL). */
+    int copy_coeffs;
+} sc_volume_desc;
+
+typedef struct sc_volume sc_volume;
+
+/* Fill desc with the defaults above (dims 0, coeffs NULL). */
+SC_API void sc_volume_desc_init(sc_volume_desc *desc);
+
+/* Create a volume.  Checks orders (1..4), dims (n >= o, product fits in
+ * memory), every coefficient finite, A invertible and finite.  On success
+ * *out is the new volume; on failure *out is NULL and ctx has the reason.
+ * Thread-safe on distinct contexts. */
+SC_API sc_status sc_volume_create(sc_context *ctx, const sc_volume_desc *desc,
+                                  sc_volume **out);
+/* Destroy a volume (accepts NULL). */
+SC_API void sc_volume_destroy(sc_volume *vol);
+
+/* The volume's description (coeffs points at the array in use). */
+SC_API void sc_volume_get_desc(const sc_volume *vol, sc_volume_desc *desc);
+
+/* Owned coefficients, writable: NULL for a borrowed volume.  After
+ * writing, call sc_volume_check_coeffs if the values come from outside. */
+SC_API double *sc_volume_coeffs(sc_volume *vol);
+
+/* Check that every coefficient is finite; names the first bad one. */
+SC_API sc_status sc_volume_check_coeffs(const sc_volume *vol);
+
+/* The domain D as a parametric box lo[3]..hi[3] and its world-space axis
+ * aligned bounding box (of the 8 placed corners). Either may be NULL. */
+SC_API void sc_volume_domain_box(const sc_volume *vol, double param_lo[3],
+                                 double param_hi[3], double world_lo[3],
+                                 double world_hi[3]);
+
+/* ======================================================================
+ * 3. Cameras
+ * ====================================================================== */
+
+typedef enum sc_projection {
+    SC_ORTHOGRAPHIC = 0,
+    SC_PERSPECTIVE = 1
+} sc_projection;
+
+/* Which optional fields of sc_camera_desc are set (bit flags). */
+enum {
+    SC_CAMERA_HAS_UP = 1,         /* up[] given, else +y (+z if d || y) */
+    SC_CAMERA_HAS_CENTER = 2,     /* ortho centre given, else centre of D */
+    SC_CAMERA_HAS_PIXEL_SIZE = 4, /* pixel_size given, else framing rule */
+    SC_CAMERA_HAS_TARGET = 8      /* perspective target, else centre of D */
+};
+
+typedef struct sc_camera_desc {
+    sc_projection projection;
+    int32_t width, height; /* pixels, >= 1 each */
+    unsigned flags;        /* SC_CAMERA_HAS_* */
+    double dir[3];         /* orthographic view direction (any length > 0) */
+    double up[3];
+    double center[3];      /* orthographic */
+    double pixel_size;     /* orthographic, world units, > 0 */
+    double eye[3];         /* perspective */
+    double target[3];      /* perspective */
+    double fovy_deg;       /* perspective vertical field of view, (0, 180) */
+} sc_camera_desc;
+
+typedef struct sc_camera sc_camera;
+
+/* Fill desc with an orthographic +z view of width x height, no options. */
+SC_API void sc_camera_desc_init(sc_camera_desc *desc, int32_t width,
+                                int32_t height);
+
+/* Set desc's direction to an axis view: "+x" "-x" "+y" "-y" "+z" "-z"
+ * (rays travel along that axis).  SC_INVALID_ARGUMENT for anything else
+ * (no context: the caller reports it). */
+SC_API sc_status sc_camera_desc_axis(sc_camera_desc *desc, const char *axis);
+
+/* Create a camera.  framing supplies D for the defaults (centre, pixel
+ * size, target, R); it may be NULL only when every default is overridden
+ * (orthographic: center and pixel_size; perspective: target).  Fails on a
+ * zero or non-finite direction, up parallel to the direction, eye equal to
+ * target, fovy outside (0, 180), zero-size image. */
+SC_API sc_status sc_camera_create(sc_context *ctx, const sc_camera_desc *desc,
+                                  const sc_volume *framing, sc_camera **out);
+SC_API void sc_camera_destroy(sc_camera *cam);
+
+/* The resolved camera: frame, pixel size, ray origin offset. */
+typedef struct sc_camera_info {
+    sc_projection projection;
+    int32_t width, height;
+    double dir[3], right[3], upv[3]; /* orthonormal, right-handed frame */
+    double center[3];                /* ortho centre / perspective target */
+    double eye[3];                   /* perspective */
+    double pixel_size;               /* ortho */
+    double half_diagonal;            /* ortho R: origins are c - R d + ... */
+    double fovy_deg;
+} sc_camera_info;
+SC_API void sc_camera_get_info(const sc_camera *cam, sc_camera_info *info);
+
+/* The ray through the centre of pixel (col, row), row 0 at the top.
+ * *smin is where the ray starts: -infinity for orthographic rays (whole
+ * lines), 0 for perspective rays (they start at the eye).  Thread-safe. */
+SC_API void sc_camera_pixel_ray(const sc_camera *cam, int32_t col, int32_t row,
+                                double origin[3], double dir[3], double *smin);
+
+/* ======================================================================
+ * 4. Images and direct rendering
+ * ====================================================================== */
+
+/* Planes of an image, each width*height, row-major, row 0 at the top. */
+typedef struct sc_image sc_image;
+
+SC_API sc_status sc_image_create(sc_context *ctx, int32_t width,
+                                 int32_t height, sc_image **out);
+SC_API void sc_image_destroy(sc_image *img);
+SC_API void sc_image_size(const sc_image *img, int32_t *width,
+                          int32_t *height);
+
+/* Plane pointers, owned by the image, valid until it is destroyed.
+ * tau: optical depth (sigma = 1).  alpha: 1 where the ray meets D.
+ * z: hit s (+inf where none).  normal: 3 per pixel (world, unit, facing
+ * the viewer; 0 where none).  shade: the lit surface intensity (0 where
+ * none).  sc_image_has_shading says whether the last render filled z,
+ * normal and shade. */
+SC_API double *sc_image_tau(sc_image *img);
+SC_API double *sc_image_alpha(sc_image *img);
+SC_API double *sc_image_z(sc_image *img);
+SC_API double *sc_image_normal(sc_image *img);
+SC_API double *sc_image_shade(sc_image *img);
+SC_API int sc_image_has_shading(const sc_image *img);
+
+/* Derived display values for n = width*height pixels; any output may be
+ * NULL.  T = exp(-sigma tau); Y = 1 - T (display gray, brighter = denser,
+ * as in the paper); rgb (3 per pixel) = blend * shade + (1 - blend) * Y
+ * where shading is present, else Y.  Thread-safe for distinct outputs. */
+SC_API void sc_image_derive(const sc_image *img, double sigma, double blend,
+                            float *T, float *Y, float *rgb);
+
+/* Progress callback: fraction done in [0, 1]; return 0 to cancel.  Called
+ * from the calling thread only. */
+typedef int (*sc_progress_fn)(void *user, double fraction);
+
+typedef struct sc_render_opts {
+    int threads;           /* 0: one per online CPU; results never depend
+                              on the thread count */
+    int shading;           /* 1: find the iso-surface, fill z/normal/shade */
+    double iso;            /* iso level q0, default 50 */
+    double ambient;        /* shade = ambient + diffuse * max(0, n.(-d)) */
+    double diffuse;        /* defaults 0.15 and 0.85: a headlight */
+    sc_progress_fn progress; /* may be NULL */
+    void *progress_user;
+} sc_render_opts;
+
+SC_API void sc_render_opts_init(sc_render_opts *opts);
+
+/* Direct full render (no store): tau and alpha for every pixel, plus the
+ * iso-surface outputs when opts->shading.  The image must have the
+ * camera's size.  Exact integration (Gauss-Legendre per cell segment with
+ * the node count exact for the orders).  Deterministic for any thread
+ * count.  The volume, camera and image must not be modified during the
+ * call; several renders into distinct images may run concurrently. */
+SC_API sc_status sc_render(const sc_volume *vol, const sc_camera *cam,
+                           const sc_render_opts *opts, sc_image *img);
+
+/* ======================================================================
+ * 5. Single rays
+ * ====================================================================== */
+
+/* One coefficient's weight on a ray: index = (i*nv + j)*nw + k. */
+typedef struct sc_weight {
+    int64_t index;
+    double weight;
+} sc_weight;
+
+/* Every coefficient with positive weight on the ray x(s) = origin + s dir,
+ * s >= smin (dir need not be unit: it is normalised, s is world arc
+ * length), sorted by index, each once.  Writes at most cap entries; *count
+ * receives the number there are.  SC_RANGE (with *count set) when cap is
+ * too small.  Thread-safe. */
+SC_API sc_status sc_ray_weights(const sc_volume *vol, const double origin[3],
+                                const double dir[3], double smin,
+                                sc_weight *out, size_t cap, size_t *count);
+
+/* Optical depth tau (sigma = 1) and chord length through D of one ray
+ * (chord may be NULL).  Thread-safe. */
+SC_API sc_status sc_ray_tau(const sc_volume *vol, const double origin[3],
+                            const double dir[3], double smin, double *tau,
+                            double *chord);
+
+/* First iso-surface hit on a ray: *hit = 1 and *s, normal[3] (world unit
+ * normal facing the ray origin) when q >= iso somewhere in D, else *hit =
+ * 0.  normal may be NULL.  Thread-safe. */
+SC_API sc_status sc_ray_iso_hit(const sc_volume *vol, const double origin[3],
+                                const double dir[3], double smin, double iso,
+                                int *hit, double *s, double normal[3]);
+
+/* q and its world-space gradient at a world point (grad may be NULL).
+ * Points outside D get SC_RANGE. */
+SC_API sc_status sc_volume_eval(const sc_volume *vol, const double x[3],
+                                double *q, double grad[3]);
+
+/* ======================================================================
+ * 6. .npy files
+ * ====================================================================== */
+
+/* Read a 3-D float32/float64 .npy (format 1.0-3.0, either byte order, C
+ * order) into a new array of doubles allocated from ctx's allocator
+ * (release with sc_free).  dims receives the shape.  SC_IO for a file that
+ * cannot be read, SC_FORMAT for one that is not such an array; the
+ * message names the file and the problem. */
+SC_API sc_status sc_npy_read(sc_context *ctx, const char *path,
+                             double **data, int64_t dims[3]);
+/* Same, from memory; name is used in messages. */
+SC_API sc_status sc_npy_parse(sc_context *ctx, const char *name,
+                              const void *bytes, size_t size, double **data,
+                              int64_t dims[3]);
+/* Write a float64 little-endian C-order .npy of ndim (1..3) dims.  The
+ * file is written under a temporary name and renamed into place only when
+ * complete, so a failure never leaves a partial file at path. */
+SC_API sc_status sc_npy_write(sc_context *ctx, const char *path,
+                              const double *data, int ndim,
+                              const int64_t *dims);
+/* Release memory that the library handed out from ctx's allocator. */
+SC_API void sc_free(sc_context *ctx, void *ptr);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* SPLINECAST_H */

@@ -1,0 +1,40 @@
+/* splinecast_image.h -- image files for splinecast: OpenEXR and PNG.
+ *
+ * A layer above the core, compiled only with the libraries it needs
+ * (SPLINECAST_WITH_OPENEXR, SPLINECAST_WITH_PNG); a function whose library
+ * is absent returns SC_UNSUPPORTED with a message saying so.  Files are
+ * written under a temporary name and renamed into place when complete. */
+#ifndef SPLINECAST_IMAGE_H
+#define SPLINECAST_IMAGE_H
+
+#include "splinecast.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct sc_exr_channel {
+    const char *name;  /* e.g. "tau", "N.X" */
+    const float *data; /* width*height values, row 0 at the top */
+} sc_exr_channel;
+
+/* Scanline OpenEXR with FLOAT channels (ZIP compression). */
+sc_status sc_exr_write(sc_context *ctx, const char *path, int32_t width, int32_t height,
+                       const sc_exr_channel *channels, int count);
+
+/* 8-bit PNG of values in [0, 1] (clamped): 1 channel (gray) or 3 (RGB). */
+sc_status sc_png_write(sc_context *ctx, const char *path, int32_t width, int32_t height,
+                       int channels, const float *values);
+
+/* The image as the SPEC's EXR: tau (sigma = 1), Y (with display sigma),
+ * A and, when the image has shading, Z, N.X, N.Y, N.Z, R, G, B. */
+sc_status sc_image_write_exr(sc_context *ctx, sc_image *img, const char *path,
+                             double sigma, double blend);
+/* The display image (RGB when shaded, else Y) as PNG. */
+sc_status sc_image_write_png(sc_context *ctx, sc_image *img, const char *path,
+                             double sigma, double blend);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
