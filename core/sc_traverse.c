@@ -65,6 +65,7 @@ void sc__walker_init(sc__walker *w, const sc_volume *vol, const sc__ray *r)
             w->step[a] = 0;
             w->m[a] = 0;
             w->next_t[a] = INFINITY;
+            w->cell[a] = (int)floor(r->p0[a]); /* in a knot plane: the upper cell */
             continue;
         }
         double pa = r->p0[a] + r->sa * r->dp[a];
@@ -76,17 +77,18 @@ void sc__walker_init(sc__walker *w, const sc_volume *vol, const sc__ray *r)
         /* ... or put one plane ahead of a skipped one. */
         while (sc__plane_time(r, a, m - st) > r->sa)
             m -= st;
+        /* D's own faces are crossed only at sa and sb. */
+        if (st > 0 && m < vol->lo[a] + 1)
+            m = vol->lo[a] + 1;
+        if (st < 0 && m > vol->hi[a] - 1)
+            m = vol->hi[a] - 1;
         w->step[a] = st;
         w->m[a] = m;
         w->next_t[a] = sc__plane_time(r, a, m);
+        /* The cell before plane m, so that the cell and the crossings
+         * agree by construction, whatever the rounding near sa. */
+        w->cell[a] = st > 0 ? (int)m - 1 : (int)m;
     }
-    /* The first segment's cell: floor at its midpoint. */
-    double first = r->sb;
-    for (int a = 0; a < 3; a++)
-        if (w->next_t[a] < first)
-            first = w->next_t[a];
-    double mid = 0.5 * (r->sa + first);
-    for (int a = 0; a < 3; a++)
-        w->cell[a] = (int)floor(r->p0[a] + mid * r->dp[a]);
 }
+
 

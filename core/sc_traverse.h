@@ -3,10 +3,11 @@
  * The walk does not step a DDA incrementally.  Each axis' knot-plane
  * crossings are computed directly as s = (m - p0) / dp, the three sorted
  * sequences are merged, and every maximal interval between consecutive
- * distinct breakpoints is one segment.  The first segment's cell is the
- * floor of its midpoint, clamped into D; after that the cell steps by one
- * along every axis whose crossing ends a segment, which is the same floor
- * without recomputing it.  So segments are disjoint and cover the
+ * distinct breakpoints is one segment.  Per axis the cell starts as the one
+ * just before the first plane crossed and steps by one at each crossing,
+ * so cells and breakpoints agree by construction (no rounding can leave a
+ * cell off by one); cells are clamped into D.  Segments are disjoint and
+ * cover the
  * chord exactly (no cell counted twice, none skipped), coincident
  * crossings (edges, corners) give no empty segment, and a ray running in a
  * knot plane takes the cell on the plane's upper side (the half-open

@@ -1,1 +1,14 @@
+# C unit tests (one binary, registered list) and the Python suite, all
+# under CTest.
+add_executable(test_core c/test_main.c c/test_util.c c/test_core.c)
+target_include_directories(test_core PRIVATE c ${PROJECT_SOURCE_DIR}/core)
+target_link_libraries(test_core PRIVATE splinecast_static m)
+add_test(NAME core COMMAND test_core WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_FOUND)
+  add_test(NAME python
+    COMMAND ${Python3_EXECUTABLE} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python PROPERTIES ENVIRONMENT
+    "SPLINECAST_LIB=$<TARGET_FILE:splinecast>;SPLINECAST_CLI=$<TARGET_FILE:splinecast_cli>;SPLINECAST_BUILD=${PROJECT_BINARY_DIR};SPLINECAST_SOURCE=${PROJECT_SOURCE_DIR}")
+endif()

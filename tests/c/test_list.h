@@ -1,0 +1,29 @@
+/* test_list.h -- the registered C unit tests (one binary, run under CTest):
+ * `test_core` runs them all, `test_core NAME` runs one. */
+#ifndef TEST_LIST_H
+#define TEST_LIST_H
+
+#define TEST_LIST(X)              \
+    X(basis_partition_of_unity)   \
+    X(basis_integral_symmetry)    \
+    X(basis_continuity)           \
+    X(segment_exactness)          \
+    X(weights_sum_and_tau)        \
+    X(constant_field_chord)       \
+    X(extreme_rays)               \
+    X(linear_precision_iso)       \
+    X(iso_first_crossing)         \
+    X(render_threads_identical)   \
+    X(render_matches_single_rays) \
+    X(camera_framing)             \
+    X(perspective_eye_inside)     \
+    X(error_paths)                \
+    X(npy_round_trip)             \
+    X(npy_errors)                 \
+    X(custom_allocator)
+
+#define TEST_DECLARE(name) void test_##name(void);
+TEST_LIST(TEST_DECLARE)
+#undef TEST_DECLARE
+
+#endif

@@ -1,0 +1,35 @@
+/* test_main.c -- runs the registered tests (all, or those named). */
+#include "test_list.h"
+#include "test_util.h"
+
+#include <string.h>
+
+typedef struct {
+    const char *name;
+    void (*fn)(void);
+} test_entry;
+
+static const test_entry TESTS[] = {
+#define TEST_ENTRY(name) {#name, test_##name},
+    TEST_LIST(TEST_ENTRY)
+#undef TEST_ENTRY
+};
+
+int main(int argc, char **argv)
+{
+    int passed = 0, failed = 0;
+    for (size_t t = 0; t < sizeof TESTS / sizeof TESTS[0]; t++) {
+        int wanted = argc < 2;
+        for (int a = 1; a < argc; a++)
+            wanted |= strcmp(argv[a], TESTS[t].name) == 0;
+        if (!wanted)
+            continue;
+        int before = test_failures;
+        TESTS[t].fn();
+        int ok = test_failures == before;
+        printf("%s %s\n", ok ? "ok  " : "FAIL", TESTS[t].name);
+        ok ? passed++ : failed++;
+    }
+    printf("%d passed, %d failed\n", passed, failed);
+    return failed ? 1 : 0;
+}

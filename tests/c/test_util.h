@@ -1,0 +1,64 @@
+/* test_util.h -- assertions and an independent reference for the tests.
+ * The reference does not use the library's basis tables or quadrature:
+ * Cox-de Boor recursion for the basis, and composite 16-point
+ * Gauss-Legendre on sub-intervals split at every knot crossing. */
+#ifndef TEST_UTIL_H
+#define TEST_UTIL_H
+
+#include "splinecast.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+
+extern int test_failures;
+
+#define CHECK(cond)                                                            \
+    do {                                                                       \
+        if (!(cond)) {                                                         \
+            fprintf(stderr, "%s:%d: CHECK failed: %s\n", __FILE__, __LINE__, #cond); \
+            test_failures++;                                                   \
+        }                                                                      \
+    } while (0)
+
+#define CHECK_CLOSE(a, b, rel, abs_)                                           \
+    do {                                                                       \
+        double ca_ = (a), cb_ = (b);                                           \
+        double tol_ = (abs_) + (rel) * (fabs(ca_) > fabs(cb_) ? fabs(ca_) : fabs(cb_)); \
+        if (!(fabs(ca_ - cb_) <= tol_)) {                                      \
+            fprintf(stderr, "%s:%d: %s = %.17g vs %s = %.17g (diff %.3g > %.3g)\n", \
+                    __FILE__, __LINE__, #a, ca_, #b, cb_, fabs(ca_ - cb_), tol_); \
+            test_failures++;                                                   \
+        }                                                                      \
+    } while (0)
+
+#define CHECK_OK(expr)                                                         \
+    do {                                                                       \
+        sc_status st_ = (expr);                                                \
+        if (st_ != SC_OK) {                                                    \
+            fprintf(stderr, "%s:%d: %s returned %s\n", __FILE__, __LINE__, #expr, \
+                    sc_status_string(st_));                                    \
+            test_failures++;                                                   \
+        }                                                                      \
+    } while (0)
+
+/* Deterministic xorshift random numbers in [0, 1). */
+double test_rand(unsigned long long *state);
+
+/* Cox-de Boor: B-spline of order o on integer knots i..i+o at x. */
+double ref_basis(int i, int o, double x);
+
+/* Reference line integral of B_i B_j B_k (coefficient c) or of q (c NULL,
+ * with coefficients P) over the chord of the parametric ray p0 + s dp,
+ * s in [sa, sb]. */
+double ref_integral(const int n[3], const int o[3], const double *P, const int *c,
+                    const double p0[3], const double dp[3], double sa, double sb);
+
+/* Clip a parametric ray to the box lo..hi: 1 if the chord is non-empty. */
+int ref_clip(const double lo[3], const double hi[3], const double p0[3], const double dp[3],
+             double smin, double *sa, double *sb);
+
+/* A volume of random coefficients in [lo, hi). */
+sc_volume *test_volume(sc_context *ctx, int n0, int n1, int n2, int o0, int o1, int o2,
+                       sc_domain dom, double lo, double hi, unsigned long long seed);
+
+#endif
