@@ -1,0 +1,9 @@
+# Builds the example host against an installed splinecast:
+#   cmake -S docs/examples -B build-host -DCMAKE_PREFIX_PATH=/install/prefix
+cmake_minimum_required(VERSION 3.16)
+project(splinecast_host C)
+find_package(splinecast REQUIRED)
+add_executable(host host.c)
+target_link_libraries(host PRIVATE splinecast::splinecast)
+add_executable(host_static host.c)
+target_link_libraries(host_static PRIVATE splinecast::splinecast_static)

@@ -1,0 +1,40 @@
+/* host.c -- a host application linking the installed splinecast: render
+ * a small volume and print the optical depth of the centre pixel. */
+#include <splinecast.h>
+
+#include <stdio.h>
+#include <stdlib.h>
+
+int main(void)
+{
+    enum { N = 16 };
+    static double P[N * N * N];
+    for (int x = 0; x < N * N * N; x++)
+        P[x] = 1.0; /* constant field: tau = chord length */
+    sc_context *ctx = sc_context_create(NULL);
+    sc_volume_desc vd;
+    sc_volume_desc_init(&vd);
+    vd.dims[0] = vd.dims[1] = vd.dims[2] = N;
+    vd.coeffs = P;
+    vd.copy_coeffs = 0;
+    sc_volume *vol;
+    sc_camera *cam;
+    sc_image *img;
+    sc_camera_desc cd;
+    sc_camera_desc_init(&cd, 33, 33);
+    if (sc_volume_create(ctx, &vd, &vol) != SC_OK || sc_camera_create(ctx, &cd, vol, &cam) != SC_OK ||
+        sc_image_create(ctx, 33, 33, &img) != SC_OK || sc_render(vol, cam, NULL, img) != SC_OK) {
+        const char *msg;
+        sc_context_error(ctx, &msg);
+        fprintf(stderr, "host: %s\n", msg);
+        return 1;
+    }
+    /* The centre ray runs along z through D = [3, 16]^3: chord 13. */
+    double tau = sc_image_tau(img)[16 * 33 + 16];
+    printf("centre tau = %.12f\n", tau);
+    sc_image_destroy(img);
+    sc_camera_destroy(cam);
+    sc_volume_destroy(vol);
+    sc_context_destroy(ctx);
+    return (tau > 13 - 1e-9 && tau < 13 + 1e-9) ? 0 : 1;
+}

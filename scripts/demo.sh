@@ -1,0 +1,6 @@
+#!/usr/bin/env bash
+# Set up, build, and run `splinecast demo` on the built-in scene.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh
+./build/cli/splinecast demo --out-dir splinecast-demo "$@"

@@ -1,0 +1,121 @@
+"""The CLI end to end; EXR files read back with the OpenEXR package."""
+import os
+import subprocess
+
+import numpy as np
+import OpenEXR
+import pytest
+
+import reference as ref
+from splinecast_ctypes import Volume
+
+CLI = os.environ.get("SPLINECAST_CLI", "splinecast")
+
+
+def run(*args, cwd=None):
+    return subprocess.run([CLI, *map(str, args)], capture_output=True, text=True, cwd=cwd)
+
+
+def channels(path):
+    with OpenEXR.File(str(path), separate_channels=True) as f:
+        return {k: np.array(v.pixels) for k, v in f.channels().items()}
+
+
+@pytest.fixture
+def coeffs(tmp_path):
+    rng = np.random.default_rng(5)
+    P = (100 * rng.random((9, 8, 10))).astype(">f4")  # big-endian float32
+    path = tmp_path / "c.npy"
+    np.save(path, P)
+    return path, P.astype(np.float64)
+
+
+def test_render_exr_channels_and_values(tmp_path, coeffs):
+    path, P = coeffs
+    out = tmp_path / "o.exr"
+    r = run("render", "--coeffs", path, "--dir", "-1,0.5,2", "--size", "24x16", "--out", out,
+            "--png", tmp_path / "o.png", "--threads", "2")
+    assert r.returncode == 0, r.stderr
+    ch = channels(out)
+    assert set(ch) == {"tau", "Y", "A"}
+    assert ch["tau"].shape == (16, 24)
+    vol = Volume(P)
+    cam = vol.camera(width=24, height=16, dir=(-1, 0.5, 2))
+    for row, col in [(0, 0), (8, 12), (15, 23), (5, 7)]:
+        o, d, smin = vol.pixel_ray(cam, col, row)
+        tau, chord = vol.tau(o, d, smin)
+        assert ch["tau"][row, col] == pytest.approx(tau, rel=1e-6)  # FLOAT channel
+        assert ch["A"][row, col] == (1.0 if chord > 0 else 0.0)
+    assert (tmp_path / "o.png").stat().st_size > 100
+    vol.close()
+
+
+def test_render_shaded_channels(tmp_path, coeffs):
+    path, P = coeffs
+    out = tmp_path / "s.exr"
+    r = run("render", "--coeffs", path, "--axis", "-y", "--size", "20x20", "--iso", "50",
+            "--out", out)
+    assert r.returncode == 0, r.stderr
+    ch = channels(out)
+    assert {"tau", "Y", "A", "Z", "N.X", "N.Y", "N.Z", "R", "G", "B"} <= set(ch)
+    hit = np.isfinite(ch["Z"])
+    assert hit.any()
+    nn = np.sqrt(ch["N.X"] ** 2 + ch["N.Y"] ** 2 + ch["N.Z"] ** 2)
+    assert np.allclose(nn[hit], 1, atol=1e-5) and np.all(nn[~hit] == 0)
+    # facing the viewer: rays travel along -y, so N.Y >= 0
+    assert np.all(ch["N.Y"][hit] >= -1e-6)
+
+
+def test_perspective_render(tmp_path, coeffs):
+    path, P = coeffs
+    r = run("render", "--coeffs", path, "--eye", "20,15,-10", "--fovy", "45", "--size", "8x8",
+            "--out", tmp_path / "p.exr")
+    assert r.returncode == 0, r.stderr
+    assert channels(tmp_path / "p.exr")["A"].sum() > 0
+
+
+@pytest.mark.parametrize("content,needle", [
+    (b"garbage", "not a .npy file"),
+    (None, "is not 3-D"),
+])
+def test_bad_npy_exit_2(tmp_path, content, needle):
+    path = tmp_path / "bad.npy"
+    if content is None:
+        np.save(path, np.zeros((12, 3)))
+    else:
+        path.write_bytes(content)
+    r = run("render", "--coeffs", path, "--out", tmp_path / "x.exr")
+    assert r.returncode == 2
+    assert str(path) in r.stderr and needle in r.stderr
+    assert not (tmp_path / "x.exr").exists()
+
+
+def test_bad_flags(tmp_path, coeffs):
+    path, _ = coeffs
+    assert run("render", "--coeffs", path, "--axis", "+q", "--out", "x.exr").returncode == 2
+    r = run("render", "--coeffs", path, "--order", "5", "--out", "x.exr")
+    assert r.returncode == 2 and "1..4" in r.stderr
+    r = run("render", "--coeffs", path, "--order", "4,4,11", "--out", "x.exr")
+    assert r.returncode == 2
+    r = run("render", "--coeffs", path, "--size", "0x4", "--out", "x.exr")
+    assert r.returncode == 2
+    r = run("render", "--coeffs", tmp_path / "missing.npy", "--out", "x.exr")
+    assert r.returncode == 2 and "missing.npy" in r.stderr
+
+
+def test_help_lists_flags():
+    r = run("--help")
+    assert r.returncode == 0 and "render" in r.stdout and "demo" in r.stdout
+    r = run("render", "--help")
+    for flag in ["--coeffs", "--order", "--domain", "--axis", "--dir", "--eye", "--target",
+                 "--fovy", "--up", "--size", "--pixel-size", "--iso", "--out", "--png"]:
+        assert flag in r.stdout
+
+
+def test_demo(tmp_path):
+    r = run("demo", "--out-dir", tmp_path / "d", "--size", "64x64", "--mesh", "40")
+    assert r.returncode == 0, r.stderr
+    for name in ["transparent.exr", "transparent.png", "shaded.exr", "shaded.png"]:
+        assert (tmp_path / "d" / name).exists()
+    ch = channels(tmp_path / "d" / "shaded.exr")
+    assert np.isfinite(ch["Z"]).any()
