@@ -28,7 +28,7 @@ static void sc__hit_normal(const sc_volume *vol, const sc__ray *r, const double 
 }
 
 void sc__trace(const sc_volume *vol, const sc__ray *r, int want_hit, double iso,
-               const float *cellmax, sc__trace_out *out)
+               const sc__cell_bounds *bounds, sc__trace_out *out)
 {
     const int cubic = vol->o[0] == 4 && vol->o[1] == 4 && vol->o[2] == 4;
     const int ou = vol->o[0], ov = vol->o[1], ow = vol->o[2], G = vol->gauss_n;
@@ -43,7 +43,14 @@ void sc__trace(const sc_volume *vol, const sc__ray *r, int want_hit, double iso,
     sc__walker_init(&w, vol, r);
     sc__segment seg = {0};
     double local[64];
+    const float *cellmax = bounds ? bounds->max : NULL;
+    const float *absmax = bounds ? bounds->absmax : NULL;
     while (sc__walker_next(&w, &seg)) {
+        size_t ci = ((size_t)(seg.cell[0] - vol->cell_lo[0]) * C1 +
+                     (size_t)(seg.cell[1] - vol->cell_lo[1])) * C2 +
+                    (size_t)(seg.cell[2] - vol->cell_lo[2]);
+        if (absmax && absmax[ci] == 0 && (!need_hit || iso > 0))
+            continue; /* q = 0 in this cell: no tau, no crossing */
         ptrdiff_t si, sj;
         const double *P = sc__block(vol, seg.cell, local, &si, &sj);
         double fm[3], hd[3], half;
@@ -56,9 +63,6 @@ void sc__trace(const sc_volume *vol, const sc__ray *r, int want_hit, double iso,
             continue;
         double bound;
         if (cellmax) {
-            size_t ci = ((size_t)(seg.cell[0] - vol->cell_lo[0]) * C1 +
-                         (size_t)(seg.cell[1] - vol->cell_lo[1])) * C2 +
-                        (size_t)(seg.cell[2] - vol->cell_lo[2]);
             bound = cellmax[ci];
         } else {
             bound = sc__block_max(P, si, sj, vol->o);
@@ -89,7 +93,7 @@ void sc__trace(const sc_volume *vol, const sc__ray *r, int want_hit, double iso,
  * extents ext[3]; along `axis` it has n coefficients and becomes C cells
  * starting at cell c0.  Windows that leave [0, n) also take 0. */
 static void sc__max_pass(const double *src, const int ext[3], int axis, int n, int o,
-                         int c0, int C, double *dst)
+                         int c0, int C, int use_abs, double *dst)
 {
     int e[3] = {ext[0], ext[1], ext[2]};
     e[axis] = C;
@@ -113,6 +117,8 @@ static void sc__max_pass(const double *src, const int ext[3], int axis, int n, i
                 double m = -INFINITY;
                 for (int i = first; i <= cell; i++) {
                     double v = (i < 0 || i >= n) ? 0.0 : src[sb + i * sstride];
+                    if (use_abs)
+                        v = fabs(v);
                     if (v > m)
                         m = v;
                 }
@@ -121,7 +127,7 @@ static void sc__max_pass(const double *src, const int ext[3], int axis, int n, i
         }
 }
 
-float *sc__cellmax_build(const sc_volume *vol)
+float *sc__cellmax_build(const sc_volume *vol, int use_abs)
 {
     sc_context *ctx = vol->ctx;
     int C[3];
@@ -141,9 +147,9 @@ float *sc__cellmax_build(const sc_volume *vol)
         sc__free(ctx, out);
         return NULL;
     }
-    sc__max_pass(vol->coeffs, e0, 2, vol->n[2], vol->o[2], vol->cell_lo[2], C[2], t1);
-    sc__max_pass(t1, e1, 1, vol->n[1], vol->o[1], vol->cell_lo[1], C[1], t2);
-    sc__max_pass(t2, e2, 0, vol->n[0], vol->o[0], vol->cell_lo[0], C[0], t3);
+    sc__max_pass(vol->coeffs, e0, 2, vol->n[2], vol->o[2], vol->cell_lo[2], C[2], use_abs, t1);
+    sc__max_pass(t1, e1, 1, vol->n[1], vol->o[1], vol->cell_lo[1], C[1], 0, t2);
+    sc__max_pass(t2, e2, 0, vol->n[0], vol->o[0], vol->cell_lo[0], C[0], 0, t3);
     size_t total = (size_t)C[0] * C[1] * C[2];
     for (size_t x = 0; x < total; x++) {
         float f = (float)t3[x];

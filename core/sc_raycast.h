@@ -12,15 +12,20 @@ typedef struct sc__trace_out {
     double normal[3]; /* world unit normal facing the ray origin */
 } sc__trace_out;
 
-/* Trace r (set up by sc__ray_setup).  With want_hit, also find the first
- * point with q >= iso; cellmax (may be NULL) holds an upper bound of q per
- * cell of D (see sc__cellmax_build) to skip cells that cannot reach iso. */
-void sc__trace(const sc_volume *vol, const sc__ray *r, int want_hit, double iso,
-               const float *cellmax, sc__trace_out *out);
+/* Per-cell bounds that let a ray skip work, both optional (NULL). */
+typedef struct sc__cell_bounds {
+    const float *max;   /* upper bound of q: skip cells that cannot reach iso */
+    const float *absmax; /* 0 where the block is all zero: q = 0, skip it */
+} sc__cell_bounds;
 
-/* Per-cell upper bound of q (the largest coefficient of the cell's block,
- * 0 included where coefficients are missing), rounded up to float.  Cells
+/* Trace r (set up by sc__ray_setup).  With want_hit, also find the first
+ * point with q >= iso. */
+void sc__trace(const sc_volume *vol, const sc__ray *r, int want_hit, double iso,
+               const sc__cell_bounds *bounds, sc__trace_out *out);
+
+/* Per-cell largest coefficient of the cell's block (of |P| with use_abs),
+ * 0 included where coefficients are missing, rounded up to float.  Cells
  * are those of D in C order.  NULL on allocation failure (ctx has why). */
-float *sc__cellmax_build(const sc_volume *vol);
+float *sc__cellmax_build(const sc_volume *vol, int use_abs);
 
 #endif

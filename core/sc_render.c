@@ -25,7 +25,7 @@ typedef struct sc__render_job {
     const sc_camera *cam;
     const sc_render_opts *opts;
     sc_image *img;
-    const float *cellmax;
+    sc__cell_bounds bounds;
     int tiles_x, tiles;
     pthread_mutex_t lock;
     int next_tile, done_tiles, cancel;
@@ -50,7 +50,7 @@ static void sc__render_tile(sc__render_job *job, int tile)
             t.s = INFINITY;
             int inside = sc__ray_setup(vol, o, d, smin, &r) == 1;
             if (inside)
-                sc__trace(vol, &r, opts->shading, opts->iso, job->cellmax, &t);
+                sc__trace(vol, &r, opts->shading, opts->iso, &job->bounds, &t);
             img->tau[px] = inside ? t.tau : 0.0;
             img->alpha[px] = inside ? 1.0 : 0.0;
             if (opts->shading) {
@@ -119,13 +119,21 @@ sc_status sc_render(const sc_volume *vol, const sc_camera *cam, const sc_render_
     job.img = img;
     job.tiles_x = (img->w + SC__TILE - 1) / SC__TILE;
     job.tiles = job.tiles_x * ((img->h + SC__TILE - 1) / SC__TILE);
-    if (opts->shading) {
-        job.cellmax = sc__cellmax_build(vol);
-        if (!job.cellmax)
-            return SC_OUT_OF_MEMORY;
+    /* Empty-space skipping: cells whose block is all zero contribute
+     * nothing; for shading, cells whose block stays below iso cannot hold
+     * the crossing.  Both bounds are exact, so the image is unchanged. */
+    float *absmax = sc__cellmax_build(vol, 1), *cellmax = NULL;
+    if (!absmax)
+        return SC_OUT_OF_MEMORY;
+    if (opts->shading && !(cellmax = sc__cellmax_build(vol, 0))) {
+        sc__free(ctx, absmax);
+        return SC_OUT_OF_MEMORY;
     }
+    job.bounds.absmax = absmax;
+    job.bounds.max = cellmax;
     if (pthread_mutex_init(&job.lock, NULL) != 0) {
-        sc__free(ctx, (void *)job.cellmax);
+        sc__free(ctx, absmax);
+        sc__free(ctx, cellmax);
         return sc__fail(ctx, SC_OUT_OF_MEMORY, "render: cannot create a mutex");
     }
     int nthreads = opts->threads ? opts->threads : sc__cpu_count();
@@ -162,7 +170,8 @@ sc_status sc_render(const sc_volume *vol, const sc_camera *cam, const sc_render_
     for (int t = 0; t < started; t++)
         pthread_join(workers[t], NULL);
     pthread_mutex_destroy(&job.lock);
-    sc__free(ctx, (void *)job.cellmax);
+    sc__free(ctx, absmax);
+    sc__free(ctx, cellmax);
     if (cancelled)
         return sc__fail(ctx, SC_CANCELLED, "render: cancelled by the progress callback");
     if (opts->progress)

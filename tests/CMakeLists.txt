@@ -15,3 +15,8 @@ endif()
 
 add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh
   ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+
+# Benchmarks: built, never run by the test suite.
+add_executable(bench_render bench/bench_render.c)
+target_include_directories(bench_render PRIVATE ${PROJECT_SOURCE_DIR}/core)
+target_link_libraries(bench_render PRIVATE splinecast_static splinecast_demo)

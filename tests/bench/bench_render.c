@@ -1,0 +1,121 @@
+/* bench_render.c -- the foundation issue's render targets: a 121^3 cubic
+ * mesh at 512x512, oblique orthographic view (--dir 1,2,3), transparent
+ * and shaded; prints medians over several runs, rays/s, segments/s.
+ *   usage: bench_render [runs=7] [threads=0] [n=121] [size=512] [scene]
+ * scene: blobs (default; 0 = empty space around soft spheres) or dense
+ * (blobs + 1: no all-zero cell, so no empty-space skipping). */
+#include <string.h>
+#include "sc_traverse.h"
+#include "demo_scene.h"
+#include "splinecast.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+#include <unistd.h>
+
+static double now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+
+static int cmp(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static double median(double *v, int n)
+{
+    qsort(v, n, sizeof *v, cmp);
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+int main(int argc, char **argv)
+{
+    int runs = argc > 1 ? atoi(argv[1]) : 7, threads = argc > 2 ? atoi(argv[2]) : 0;
+    int n = argc > 3 ? atoi(argv[3]) : 121, size = argc > 4 ? atoi(argv[4]) : 512;
+    double *P = malloc(sizeof(double) * n * n * n);
+    const char *scene = argc > 5 ? argv[5] : "blobs";
+    demo_blobs(n, n, n, P);
+    if (!strcmp(scene, "dense"))
+        for (long x = 0; x < (long)n * n * n; x++)
+            P[x] += 1.0;
+    sc_context *ctx = sc_context_create(NULL);
+    sc_volume_desc vd;
+    sc_volume_desc_init(&vd);
+    vd.dims[0] = vd.dims[1] = vd.dims[2] = n;
+    vd.coeffs = P;
+    vd.copy_coeffs = 0;
+    sc_volume *vol;
+    sc_camera *cam;
+    sc_image *img;
+    sc_camera_desc cd;
+    sc_camera_desc_init(&cd, size, size);
+    cd.dir[0] = 1, cd.dir[1] = 2, cd.dir[2] = 3;
+    if (sc_volume_create(ctx, &vd, &vol) || sc_camera_create(ctx, &cd, vol, &cam) ||
+        sc_image_create(ctx, size, size, &img))
+        return 1;
+    /* Count cell segments and rays that meet D, with the library's walk. */
+    long segs = 0, rays = 0;
+    for (int r = 0; r < size; r++)
+        for (int c = 0; c < size; c++) {
+            double o[3], d[3], smin;
+            sc_camera_pixel_ray(cam, c, r, o, d, &smin);
+            sc__ray ray;
+            if (sc__ray_setup(vol, o, d, smin, &ray) != 1)
+                continue;
+            rays++;
+            sc__walker w;
+            sc__segment s;
+            sc__walker_init(&w, vol, &ray);
+            while (sc__walker_next(&w, &s))
+                segs++;
+        }
+    FILE *cpu = fopen("/proc/cpuinfo", "r");
+    char line[256], model[256] = "unknown";
+    while (cpu && fgets(line, sizeof line, cpu))
+        if (sscanf(line, "model name : %255[^\n]", model) == 1)
+            break;
+    if (cpu)
+        fclose(cpu);
+    printf("machine: %ld cores, %s\n", (long)sysconf(_SC_NPROCESSORS_ONLN), model);
+    printf("scene: %d^3 cubic coefficients (%s), %dx%d, --dir 1,2,3, threads=%d, %d runs\n", n,
+           scene, size, size, threads, runs);
+    printf("rays meeting D: %ld, cell segments: %ld\n", rays, segs);
+    for (int shading = 0; shading < 2; shading++) {
+        sc_render_opts ro;
+        sc_render_opts_init(&ro);
+        ro.threads = threads;
+        ro.shading = shading;
+        ro.iso = 50;
+        double t[64];
+        if (runs > 64)
+            runs = 64;
+        sc_render(vol, cam, &ro, img); /* warm up */
+        for (int k = 0; k < runs; k++) {
+            double t0 = now();
+            if (sc_render(vol, cam, &ro, img) != SC_OK)
+                return 1;
+            t[k] = now() - t0;
+        }
+        double lo = t[0], hi = t[0];
+        for (int k = 1; k < runs; k++) {
+            lo = t[k] < lo ? t[k] : lo;
+            hi = t[k] > hi ? t[k] : hi;
+        }
+        double m = median(t, runs);
+        printf("%-12s median %.3f s (min %.3f, max %.3f)  %.2f Mrays/s  %.1f Msegments/s\n",
+               shading ? "shaded" : "transparent", m, lo, hi, size * (double)size / m / 1e6,
+               segs / m / 1e6);
+    }
+    printf("paper (180 MHz R10000, 121^3 face): 491 s transparent, 65 s shaded\n");
+    sc_image_destroy(img);
+    sc_camera_destroy(cam);
+    sc_volume_destroy(vol);
+    sc_context_destroy(ctx);
+    free(P);
+    return 0;
+}
