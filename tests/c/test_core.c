@@ -467,6 +467,11 @@ void test_render_matches_single_rays(void)
 {
     sc_context *ctx = sc_context_create(NULL);
     sc_volume *vol = test_volume(ctx, 10, 11, 12, 3, 4, 2, SC_DOMAIN_VALID, 0, 100, 41);
+    /* Zero a slab so that the render's empty-space skipping is exercised:
+     * skipped cells must leave tau and the hit bit-identical. */
+    double *P = sc_volume_coeffs(vol);
+    for (int x = 0; x < 4 * 11 * 12; x++)
+        P[x] = 0;
     for (int persp = 0; persp < 2; persp++) {
         sc_camera_desc cd;
         sc_camera_desc_init(&cd, 31, 23);
