@@ -82,6 +82,27 @@ int cli_parse_size(const char *s, int32_t *w, int32_t *h)
     return 1;
 }
 
+int cli_parse_bytes(const char *s, size_t *out)
+{
+    char *end;
+    double v = strtod(s, &end);
+    if (end == s || !(v > 0))
+        return 0;
+    double mul = 1;
+    if (*end == 'K' || *end == 'k')
+        mul = 1024.0, end++;
+    else if (*end == 'M' || *end == 'm')
+        mul = 1024.0 * 1024, end++;
+    else if (*end == 'G' || *end == 'g')
+        mul = 1024.0 * 1024 * 1024, end++;
+    if (*end == 'B' || *end == 'b')
+        end++;
+    if (*end != '\0' || v * mul > 1e18)
+        return 0;
+    *out = (size_t)(v * mul);
+    return 1;
+}
+
 static int cli__bad(const char *flag, const char *value, const char *why)
 {
     fprintf(stderr, "splinecast: %s %s: %s\n", flag, value ? value : "(missing)", why);
@@ -107,6 +128,12 @@ int cli_view_flag(cli_view *v, int argc, char **argv, int *i)
         return cli__bad(f, NULL, "needs a value");
     const char *val = argv[++*i];
     double x[12];
+    static const char *const geometry[] = {
+        "--order", "--domain", "--placement", "--axis", "--dir", "--center", "--pixel-size",
+        "--eye", "--target", "--fovy", "--up", "--size", NULL};
+    for (int k = 0; geometry[k]; k++)
+        if (!strcmp(f, geometry[k]))
+            v->geometry_flag = geometry[k];
     if (!strcmp(f, "--coeffs")) {
         v->coeffs = val;
     } else if (!strcmp(f, "--order")) {
@@ -291,6 +318,27 @@ static double cli__display_sigma(const cli_view *v, sc_image *img)
     return n && sum > 0 ? n / (3.0 * sum) : 1.0;
 }
 
+int cli_write_image(sc_context *ctx, const char *cmd, const cli_view *v, sc_image *img,
+                    const char *out, const char *png)
+{
+    double sigma = cli__display_sigma(v, img);
+    if (out) {
+        if (sc_image_write_exr(ctx, img, out, sigma, v->blend) != SC_OK) {
+            cli_report(ctx, cmd);
+            return CLI_FAIL;
+        }
+        printf("wrote %s\n", out);
+    }
+    if (png) {
+        if (sc_image_write_png(ctx, img, png, sigma, v->blend) != SC_OK) {
+            cli_report(ctx, cmd);
+            return CLI_FAIL;
+        }
+        printf("wrote %s\n", png);
+    }
+    return CLI_OK;
+}
+
 int cli_render_and_write(sc_context *ctx, const char *cmd, const cli_view *v,
                          const sc_volume *vol, const char *label, const char *out,
                          const char *png, double *seconds)
@@ -323,21 +371,8 @@ int cli_render_and_write(sc_context *ctx, const char *cmd, const cli_view *v,
         cli_report(ctx, cmd);
         goto done;
     }
-    double sigma = cli__display_sigma(v, img);
-    if (out) {
-        if (sc_image_write_exr(ctx, img, out, sigma, v->blend) != SC_OK) {
-            cli_report(ctx, cmd);
-            goto done;
-        }
-        printf("wrote %s\n", out);
-    }
-    if (png) {
-        if (sc_image_write_png(ctx, img, png, sigma, v->blend) != SC_OK) {
-            cli_report(ctx, cmd);
-            goto done;
-        }
-        printf("wrote %s\n", png);
-    }
+    if (cli_write_image(ctx, cmd, v, img, out, png) != CLI_OK)
+        goto done;
     rc = CLI_OK;
 done:
     sc_image_destroy(img);

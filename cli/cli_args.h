@@ -22,6 +22,7 @@ typedef struct cli_view {
     double sigma; /* display sigma; <= 0 means auto */
     double blend;
     const char *out, *png;
+    const char *geometry_flag; /* last volume-shape or camera flag given */
 } cli_view;
 
 void cli_view_init(cli_view *v);
@@ -57,6 +58,12 @@ void cli_progress_done(cli_progress *p);
 
 /* Load the coefficients named by v->coeffs and create the volume. */
 sc_status cli_load_volume(sc_context *ctx, const cli_view *v, sc_volume **vol);
+/* Write img to out (EXR) and/or png (either may be NULL) with v's display
+ * settings; prints what it wrote. */
+int cli_write_image(sc_context *ctx, const char *cmd, const cli_view *v, sc_image *img,
+                    const char *out, const char *png);
+/* Parse a byte count: 1048576, 64K, 64M, 2G. */
+int cli_parse_bytes(const char *s, size_t *out);
 /* Render, write --out/--png; prints what it wrote. */
 int cli_render_and_write(sc_context *ctx, const char *cmd, const cli_view *v,
                          const sc_volume *vol, const char *label, const char *out,

@@ -2,20 +2,109 @@
 #include "cli_args.h"
 #include "cli_commands.h"
 
+#include "splinecast_store.h"
+
 #include <stdio.h>
 #include <string.h>
 
 static const char HELP[] =
     "usage: splinecast render --coeffs FILE.npy [FLAGS]\n"
+    "       splinecast render --store STORE --coeffs FILE.npy [--mem SIZE] [OUTPUT FLAGS]\n"
     "\n"
     "Integrate the volume exactly along one ray per pixel and write the\n"
-    "optical depth (and, with --iso, the shaded iso-surface).\n"
+    "optical depth (and, with --iso, the shaded iso-surface).  With --store,\n"
+    "tau is summed from the store's quantized weights instead (the view, mesh\n"
+    "shape and orders come from the store); --iso then shades by ray casting\n"
+    "the same view.\n"
+    "\n"
+    "Store:\n"
+    "  --store STORE            render through this store\n"
+    "  --mem SIZE               page cache budget (default 64M)\n"
     "\n";
+
+/* render --store: tau from the store, shading (if asked) cast directly. */
+static int render_from_store(const cli_view *v, const char *path, size_t mem)
+{
+    sc_context *ctx = sc_context_create(NULL);
+    if (!ctx)
+        return CLI_FAIL;
+    int rc = CLI_USAGE;
+    sc_store *s = NULL;
+    sc_volume *vol = NULL;
+    sc_camera *cam = NULL;
+    sc_image *img = NULL;
+    double *data = NULL;
+    sc_store_open_opts oo;
+    sc_store_open_opts_init(&oo);
+    oo.mem_budget = mem;
+    if (sc_store_open(ctx, path, &oo, &s) != SC_OK)
+        goto fail;
+    sc_store_info in;
+    sc_store_get_info(s, &in);
+    int64_t dims[3];
+    if (sc_npy_read(ctx, v->coeffs, &data, dims) != SC_OK)
+        goto fail;
+    if (dims[0] != in.dims[0] || dims[1] != in.dims[1] || dims[2] != in.dims[2]) {
+        sc_context_fail(ctx, SC_INVALID_ARGUMENT,
+                        "%s has shape (%lld, %lld, %lld) but the store's mesh is %dx%dx%d",
+                        v->coeffs, (long long)dims[0], (long long)dims[1], (long long)dims[2],
+                        in.dims[0], in.dims[1], in.dims[2]);
+        goto fail;
+    }
+    sc_volume_desc vd;
+    sc_store_volume_desc(s, &vd);
+    vd.coeffs = data;
+    if (sc_volume_create(ctx, &vd, &vol) != SC_OK || sc_store_camera(s, &cam) != SC_OK ||
+        sc_image_create(ctx, in.camera.width, in.camera.height, &img) != SC_OK)
+        goto fail;
+    rc = CLI_FAIL;
+    double t0 = cli_now();
+    if (v->shading) {
+        sc_render_opts ro;
+        sc_render_opts_init(&ro);
+        ro.threads = v->threads;
+        ro.shading = 1;
+        ro.iso = v->iso;
+        if (sc_render(vol, cam, &ro, img) != SC_OK)
+            goto fail;
+        /* keep the shading planes, take tau from the store */
+        sc_image *tmp = NULL;
+        if (sc_image_create(ctx, in.camera.width, in.camera.height, &tmp) != SC_OK)
+            goto fail;
+        sc_status st = sc_store_render(s, data, v->threads, tmp);
+        if (st == SC_OK)
+            memcpy(sc_image_tau(img), sc_image_tau(tmp),
+                   sizeof(double) * in.camera.width * in.camera.height);
+        sc_image_destroy(tmp);
+        if (st != SC_OK)
+            goto fail;
+    } else if (sc_store_render(s, data, v->threads, img) != SC_OK) {
+        goto fail;
+    }
+    double dt = cli_now() - t0;
+    rc = cli_write_image(ctx, "render", v, img, v->out, v->png);
+    if (rc == CLI_OK)
+        fprintf(stderr, "render: %dx%d from %s in %.3f s\n", in.camera.width, in.camera.height,
+                path, dt);
+    goto done;
+fail:
+    cli_report(ctx, "render");
+done:
+    sc_free(ctx, data);
+    sc_image_destroy(img);
+    sc_camera_destroy(cam);
+    sc_volume_destroy(vol);
+    sc_store_close(s);
+    sc_context_destroy(ctx);
+    return rc;
+}
 
 int cli_cmd_render(int argc, char **argv)
 {
     cli_view v;
     cli_view_init(&v);
+    const char *store = NULL;
+    size_t mem = (size_t)64 << 20;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
             printf("%s%s", HELP, CLI_VIEW_HELP);
@@ -24,6 +113,20 @@ int cli_cmd_render(int argc, char **argv)
         int k = cli_view_flag(&v, argc, argv, &i);
         if (k < 0)
             return CLI_USAGE;
+        if (k == 0 && (!strcmp(argv[i], "--store") || !strcmp(argv[i], "--mem"))) {
+            if (i + 1 >= argc) {
+                fprintf(stderr, "splinecast render: %s needs a value\n", argv[i]);
+                return CLI_USAGE;
+            }
+            if (!strcmp(argv[i], "--store")) {
+                store = argv[++i];
+            } else if (!cli_parse_bytes(argv[++i], &mem)) {
+                fprintf(stderr, "splinecast render: --mem %s: expected a size like 64M\n",
+                        argv[i]);
+                return CLI_USAGE;
+            }
+            continue;
+        }
         if (k == 0) {
             fprintf(stderr, "splinecast render: unknown flag '%s' (see --help)\n", argv[i]);
             return CLI_USAGE;
@@ -38,6 +141,16 @@ int cli_cmd_render(int argc, char **argv)
     if (!v.out && !v.png) {
         fprintf(stderr, "splinecast render: give --out FILE.exr and/or --png FILE.png\n");
         return CLI_USAGE;
+    }
+    if (store) {
+        if (v.geometry_flag) {
+            fprintf(stderr,
+                    "splinecast render: %s cannot be used with --store (the store fixes the "
+                    "view and the mesh)\n",
+                    v.geometry_flag);
+            return CLI_USAGE;
+        }
+        return render_from_store(&v, store, mem);
     }
     sc_context *ctx = sc_context_create(NULL);
     if (!ctx) {

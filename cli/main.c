@@ -11,8 +11,10 @@ static const char USAGE[] =
     "Exact direct rendering of trivariate B-spline volumes (Raviv & Elber).\n"
     "\n"
     "Commands:\n"
-    "  render    direct render of a volume (no store) to OpenEXR / PNG\n"
-    "  demo      build the built-in chair scene, render it transparent and shaded\n"
+    "  render      render a volume to OpenEXR / PNG, directly or through a store\n"
+    "  preprocess  build a weight store for one view\n"
+    "  info        describe a store\n"
+    "  demo        build the built-in chair scene, render it transparent and shaded\n"
     "\n"
     "Run 'splinecast COMMAND --help' for the flags of a command.\n"
     "Exit status: 0 success, 1 failure while working, 2 bad usage or input file.\n";
@@ -30,6 +32,10 @@ int main(int argc, char **argv)
     }
     if (!strcmp(argv[1], "render"))
         return cli_cmd_render(argc - 1, argv + 1);
+    if (!strcmp(argv[1], "preprocess"))
+        return cli_cmd_preprocess(argc - 1, argv + 1);
+    if (!strcmp(argv[1], "info"))
+        return cli_cmd_info(argc - 1, argv + 1);
     if (!strcmp(argv[1], "demo"))
         return cli_cmd_demo(argc - 1, argv + 1);
     fprintf(stderr, "splinecast: unknown command '%s'\n\n%s", argv[1], USAGE);

@@ -3,9 +3,19 @@ set(SC_CORE_SOURCES
   sc_context.c sc_basis.c sc_volume.c sc_camera.c sc_traverse.c
   sc_iso.c sc_raycast.c sc_ray.c sc_render.c sc_image.c sc_npy.c)
 
-add_library(splinecast_objects OBJECT ${SC_CORE_SOURCES})
+# The weight store (../store) builds on the core's internals (the cell
+# walk, the segment kernels) and so ships in the same library, behind its
+# own header; it too needs only libc, libm and pthreads.
+set(SC_STORE_DIR ${PROJECT_SOURCE_DIR}/store)
+set(SC_STORE_SOURCES
+  ${SC_STORE_DIR}/sc_crc32c.c ${SC_STORE_DIR}/sc_io_posix.c
+  ${SC_STORE_DIR}/sc_store_write.c ${SC_STORE_DIR}/sc_store_read.c
+  ${SC_STORE_DIR}/sc_page_cache.c ${SC_STORE_DIR}/sc_store_render.c)
+
+add_library(splinecast_objects OBJECT ${SC_CORE_SOURCES} ${SC_STORE_SOURCES})
 target_include_directories(splinecast_objects PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+  $<BUILD_INTERFACE:${SC_STORE_DIR}>)
 set_target_properties(splinecast_objects PROPERTIES C_VISIBILITY_PRESET hidden)
 if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
   # Fused multiply-add in the kernels (ISO mode turns contraction off).
@@ -19,13 +29,14 @@ set_target_properties(splinecast PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION
 foreach(t splinecast splinecast_static)
   target_include_directories(${t} PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+    $<BUILD_INTERFACE:${SC_STORE_DIR}>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(${t} PUBLIC Threads::Threads m)
 endforeach()
 add_library(splinecast::splinecast ALIAS splinecast)
 add_library(splinecast::splinecast_static ALIAS splinecast_static)
 
-install(FILES splinecast.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES splinecast.h ${SC_STORE_DIR}/splinecast_store.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS splinecast splinecast_static EXPORT splinecastTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -242,3 +242,19 @@ void sc_camera_pixel_ray(const sc_camera *cam, int32_t col, int32_t row,
             *smin = 0;
     }
 }
+
+sc_status sc__camera_from_info(sc_context *ctx, const sc_camera_info *info, sc_camera **out)
+{
+    *out = NULL;
+    sc_camera *cam = sc__calloc(ctx, 1, sizeof *cam);
+    if (!cam)
+        return SC_OUT_OF_MEMORY;
+    cam->ctx = ctx;
+    cam->info = *info;
+    cam->tan_half = info->projection == SC_PERSPECTIVE
+                        ? tan(0.5 * info->fovy_deg * SC__PI / 180.0) : 0;
+    for (int a = 0; a < 3; a++)
+        cam->origin0[a] = info->center[a] - info->half_diagonal * info->dir[a];
+    *out = cam;
+    return SC_OK;
+}

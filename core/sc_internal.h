@@ -60,6 +60,11 @@ struct sc_image {
     double *tau, *alpha, *z, *normal, *shade;
 };
 
+/* A camera with exactly the frame of info (no defaults, no checks): how
+ * a stored view is brought back bit for bit. */
+sc_status sc__camera_from_info(sc_context *ctx, const sc_camera_info *info,
+                               sc_camera **out);
+
 /* Small vector helpers. */
 static inline double sc__dot3(const double a[3], const double b[3])
 {

@@ -56,11 +56,47 @@ static double sc__plane_time(const sc__ray *r, int a, double m)
 
 void sc__walker_init(sc__walker *w, const sc_volume *vol, const sc__ray *r)
 {
+    sc__walker_init_box(w, vol->lo, vol->hi, r);
+}
+
+int sc__ray_clip_box(const sc__ray *r, const double lo[3], const double hi[3],
+                     sc__ray *out)
+{
+    double sa = r->sa, sb = r->sb;
+    for (int a = 0; a < 3; a++) {
+        if (r->dp[a] == 0) {
+            if (r->p0[a] < lo[a] || r->p0[a] > hi[a])
+                return 0;
+            continue;
+        }
+        double t1 = (lo[a] - r->p0[a]) * r->inv_dp[a];
+        double t2 = (hi[a] - r->p0[a]) * r->inv_dp[a];
+        if (t1 > t2) {
+            double t = t1;
+            t1 = t2;
+            t2 = t;
+        }
+        if (t1 > sa)
+            sa = t1;
+        if (t2 < sb)
+            sb = t2;
+    }
+    if (!(sb > sa))
+        return 0;
+    *out = *r;
+    out->sa = sa;
+    out->sb = sb;
+    return 1;
+}
+
+void sc__walker_init_box(sc__walker *w, const double lo[3], const double hi[3],
+                         const sc__ray *r)
+{
     w->ray = r;
     w->cur = r->sa;
     for (int a = 0; a < 3; a++) {
-        w->cell_lo[a] = vol->cell_lo[a];
-        w->cell_hi[a] = vol->cell_hi[a];
+        w->cell_lo[a] = (int)lo[a];
+        w->cell_hi[a] = (int)hi[a] - 1;
         if (r->dp[a] == 0) {
             w->step[a] = 0;
             w->m[a] = 0;
@@ -78,10 +114,10 @@ void sc__walker_init(sc__walker *w, const sc_volume *vol, const sc__ray *r)
         while (sc__plane_time(r, a, m - st) > r->sa)
             m -= st;
         /* D's own faces are crossed only at sa and sb. */
-        if (st > 0 && m < vol->lo[a] + 1)
-            m = vol->lo[a] + 1;
-        if (st < 0 && m > vol->hi[a] - 1)
-            m = vol->hi[a] - 1;
+        if (st > 0 && m < lo[a] + 1)
+            m = lo[a] + 1;
+        if (st < 0 && m > hi[a] - 1)
+            m = hi[a] - 1;
         w->step[a] = st;
         w->m[a] = m;
         w->next_t[a] = sc__plane_time(r, a, m);

@@ -47,6 +47,15 @@ typedef struct sc__segment {
 } sc__segment;
 
 void sc__walker_init(sc__walker *w, const sc_volume *vol, const sc__ray *r);
+/* The same walk restricted to a box of whole knot cells inside D (lo, hi
+ * integral): r must already be clipped to it (sc__ray_clip_box).  Cells
+ * and crossings inside the box are those of the walk through D. */
+void sc__walker_init_box(sc__walker *w, const double lo[3], const double hi[3],
+                         const sc__ray *r);
+/* Clip a set-up ray's chord to the box [lo, hi]; 1 and *out if a chord of
+ * positive length is left, else 0. */
+int sc__ray_clip_box(const sc__ray *r, const double lo[3], const double hi[3],
+                     sc__ray *out);
 /* Next segment in order of increasing s; returns 0 when the chord is done.
  * Inline: it runs once per cell segment, in the innermost loop. */
 static inline int sc__walker_next(sc__walker *w, sc__segment *seg)

@@ -1,0 +1,187 @@
+/* cmd_preprocess.c -- `splinecast preprocess`: build a weight store. */
+#include "cli_args.h"
+#include "cli_commands.h"
+
+#include "splinecast_store.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const char HELP[] =
+    "usage: splinecast preprocess --coeffs FILE.npy [VIEW FLAGS] -o STORE [FLAGS]\n"
+    "\n"
+    "Store, for the view, every coefficient's footprint (the pixels its weight\n"
+    "reaches) with its weights quantized to --bits bits with error dispersion.\n"
+    "The mesh comes from --coeffs; its values matter only with --editable.\n"
+    "\n"
+    "Store:\n"
+    "  -o, --output STORE       the store file (written atomically)\n"
+    "  --bits B                 bits per weight, 4..16 (default 8)\n"
+    "  --bound tight|paper      quantization bound: the largest weight in each page\n"
+    "                           (tight, default) or the a-priori bound of the paper\n"
+    "  --seed S                 dither seed (default 1)\n"
+    "  --brick N                coefficients per page edge (default 8)\n"
+    "  --mem SIZE               memory for finished pages awaiting writing (default 64M)\n"
+    "  --editable i0:i1,j0:j1,k0:k1\n"
+    "                           store only these coefficients (half-open ranges); the\n"
+    "                           others are baked into a base image from --coeffs\n"
+    "\n";
+
+/* "i0:i1,j0:j1,k0:k1" */
+static int parse_editable(const char *s, int32_t lo[3], int32_t hi[3])
+{
+    const char *p = s;
+    for (int a = 0; a < 3; a++) {
+        char *end;
+        long x = strtol(p, &end, 10);
+        if (end == p || *end != ':')
+            return 0;
+        p = end + 1;
+        long y = strtol(p, &end, 10);
+        if (end == p || (a < 2 && *end != ',') || (a == 2 && *end != '\0') || x < 0 ||
+            y <= x || y > 1 << 30)
+            return 0;
+        lo[a] = (int32_t)x;
+        hi[a] = (int32_t)y;
+        p = end + 1;
+    }
+    return 1;
+}
+
+int cli_cmd_preprocess(int argc, char **argv)
+{
+    cli_view v;
+    cli_view_init(&v);
+    sc_preprocess_opts po;
+    sc_preprocess_opts_init(&po);
+    const char *store = NULL;
+    for (int i = 1; i < argc; i++) {
+        const char *f = argv[i];
+        if (!strcmp(f, "--help") || !strcmp(f, "-h")) {
+            printf("%s%s", HELP, CLI_VIEW_HELP);
+            return CLI_OK;
+        }
+        int k = cli_view_flag(&v, argc, argv, &i);
+        if (k < 0)
+            return CLI_USAGE;
+        if (k > 0)
+            continue;
+        const char *val = i + 1 < argc ? argv[i + 1] : NULL;
+        double x;
+        if (!strcmp(f, "-o") || !strcmp(f, "--output")) {
+            if (!val)
+                goto missing;
+            store = val;
+        } else if (!strcmp(f, "--bits")) {
+            if (!val || !cli_parse_list(val, &x, 1) || x != floor(x) || x < 4 || x > 16) {
+                fprintf(stderr, "splinecast preprocess: --bits %s: expected an integer 4..16\n",
+                        val ? val : "(missing)");
+                return CLI_USAGE;
+            }
+            po.bits = (int)x;
+        } else if (!strcmp(f, "--bound")) {
+            if (val && !strcmp(val, "tight"))
+                po.bound = SC_BOUND_TIGHT;
+            else if (val && !strcmp(val, "paper"))
+                po.bound = SC_BOUND_PAPER;
+            else {
+                fprintf(stderr, "splinecast preprocess: --bound %s: expected tight or paper\n",
+                        val ? val : "(missing)");
+                return CLI_USAGE;
+            }
+        } else if (!strcmp(f, "--seed")) {
+            char *end;
+            if (!val)
+                goto missing;
+            po.seed = strtoull(val, &end, 0);
+            if (end == val || *end) {
+                fprintf(stderr, "splinecast preprocess: --seed %s: expected an integer\n", val);
+                return CLI_USAGE;
+            }
+        } else if (!strcmp(f, "--brick")) {
+            if (!val || !cli_parse_list(val, &x, 1) || x != floor(x) || x < 1 || x > 64) {
+                fprintf(stderr, "splinecast preprocess: --brick %s: expected an integer 1..64\n",
+                        val ? val : "(missing)");
+                return CLI_USAGE;
+            }
+            po.brick = (int)x;
+        } else if (!strcmp(f, "--mem")) {
+            if (!val || !cli_parse_bytes(val, &po.mem_budget)) {
+                fprintf(stderr, "splinecast preprocess: --mem %s: expected a size like 64M\n",
+                        val ? val : "(missing)");
+                return CLI_USAGE;
+            }
+        } else if (!strcmp(f, "--editable")) {
+            if (!val || !parse_editable(val, po.editable_lo, po.editable_hi)) {
+                fprintf(stderr,
+                        "splinecast preprocess: --editable %s: expected i0:i1,j0:j1,k0:k1 with "
+                        "i0 < i1 etc.\n",
+                        val ? val : "(missing)");
+                return CLI_USAGE;
+            }
+            po.has_editable = 1;
+        } else {
+            fprintf(stderr, "splinecast preprocess: unknown flag '%s' (see --help)\n", f);
+            return CLI_USAGE;
+        }
+        i++;
+        continue;
+    missing:
+        fprintf(stderr, "splinecast preprocess: %s needs a value\n", f);
+        return CLI_USAGE;
+    }
+    if (!cli_view_finish(&v, "preprocess"))
+        return CLI_USAGE;
+    if (!v.coeffs || !store) {
+        fprintf(stderr, "splinecast preprocess: --coeffs FILE.npy and -o STORE are required\n");
+        return CLI_USAGE;
+    }
+    if (v.shading || v.out || v.png) {
+        fprintf(stderr, "splinecast preprocess: --iso, --out and --png belong to render\n");
+        return CLI_USAGE;
+    }
+    po.threads = v.threads;
+    sc_context *ctx = sc_context_create(NULL);
+    if (!ctx)
+        return CLI_FAIL;
+    sc_volume *vol = NULL;
+    sc_camera *cam = NULL;
+    int rc = CLI_FAIL;
+    if (cli_load_volume(ctx, &v, &vol) != SC_OK || sc_camera_create(ctx, &v.cam, vol, &cam) != SC_OK) {
+        cli_report(ctx, "preprocess");
+        rc = CLI_USAGE;
+        goto done;
+    }
+    cli_progress prog;
+    cli_progress_init(&prog, "preprocess");
+    po.progress = cli_progress_cb;
+    po.progress_user = &prog;
+    double t0 = cli_now();
+    sc_status st = sc_preprocess(vol, cam, store, &po);
+    double dt = cli_now() - t0;
+    cli_progress_done(&prog);
+    if (st != SC_OK) {
+        cli_report(ctx, "preprocess");
+        rc = st == SC_INVALID_ARGUMENT || st == SC_RANGE ? CLI_USAGE : CLI_FAIL;
+        goto done;
+    }
+    sc_store *s = NULL;
+    if (sc_store_open(ctx, store, NULL, &s) != SC_OK) {
+        cli_report(ctx, "preprocess");
+        goto done;
+    }
+    sc_store_info in;
+    sc_store_get_info(s, &in);
+    sc_store_close(s);
+    printf("wrote %s: %llu entries, %.1f MB, %.3f bytes per weight, %.2f s\n", store,
+           (unsigned long long)in.entries, in.file_bytes / 1e6,
+           in.entries ? (double)in.file_bytes / in.entries : 0.0, dt);
+    rc = CLI_OK;
+done:
+    sc_camera_destroy(cam);
+    sc_volume_destroy(vol);
+    sc_context_destroy(ctx);
+    return rc;
+}

@@ -1,0 +1,200 @@
+/* sc_page_cache.c -- the page cache: CLOCK (second chance) over the
+ * resident pages, under a hard budget of bytes.
+ *
+ * A direct table maps a page number to its resident entry.  get pins a
+ * page (loading it if needed, outside the lock, while other readers of
+ * the same page wait); put unpins it.  To make room, the clock hand
+ * sweeps the resident pages: a page referenced since the last sweep gets
+ * a second chance, an unpinned one without is evicted.  Why CLOCK: a hit
+ * costs one flag store under the lock, where LRU would relink a list, and
+ * it approximates LRU's choice of victim. */
+#include "sc_store_internal.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct sc__centry {
+    sc__page pg;
+    unsigned char *buf;
+    uint64_t page;
+    size_t bytes;
+    int pins, ref, loading;
+    size_t ring_pos;
+} sc__centry;
+
+struct sc__cache {
+    sc_store *s;
+    pthread_mutex_t lock;
+    pthread_cond_t cond;
+    sc__centry **table; /* page -> entry or NULL */
+    sc__centry **ring;  /* resident entries */
+    size_t nring, hand;
+    size_t budget, resident, peak;
+    uint64_t hits, misses, evictions;
+};
+
+sc_status sc__cache_create(sc_store *s, size_t budget, sc__cache **out)
+{
+    sc_context *ctx = s->ctx;
+    *out = NULL;
+    sc__cache *c = sc__calloc(ctx, 1, sizeof *c);
+    if (!c)
+        return SC_OUT_OF_MEMORY;
+    uint64_t np = s->info.page_count;
+    c->s = s;
+    c->budget = budget;
+    c->table = sc__calloc(ctx, (size_t)np, sizeof *c->table);
+    c->ring = sc__calloc(ctx, (size_t)np, sizeof *c->ring);
+    if (!c->table || !c->ring || pthread_mutex_init(&c->lock, NULL) != 0) {
+        sc__free(ctx, c->table);
+        sc__free(ctx, c->ring);
+        sc__free(ctx, c);
+        return SC_OUT_OF_MEMORY;
+    }
+    pthread_cond_init(&c->cond, NULL);
+    *out = c;
+    return SC_OK;
+}
+
+static void sc__centry_drop(sc__cache *c, sc__centry *e)
+{
+    size_t pos = e->ring_pos;
+    c->ring[pos] = c->ring[--c->nring];
+    c->ring[pos]->ring_pos = pos;
+    if (c->hand >= c->nring)
+        c->hand = 0;
+    c->table[e->page] = NULL;
+    c->resident -= e->bytes;
+    sc__free(c->s->ctx, e->buf);
+    sc__free(c->s->ctx, e);
+}
+
+void sc__cache_destroy(sc__cache *c)
+{
+    if (!c)
+        return;
+    while (c->nring)
+        sc__centry_drop(c, c->ring[0]);
+    pthread_cond_destroy(&c->cond);
+    pthread_mutex_destroy(&c->lock);
+    sc_context *ctx = c->s->ctx;
+    sc__free(ctx, c->table);
+    sc__free(ctx, c->ring);
+    sc__free(ctx, c);
+}
+
+/* Evict until `need` more bytes fit; 0 if the pinned pages leave no
+ * room.  Under lock. */
+static int sc__cache_make_room(sc__cache *c, size_t need)
+{
+    /* Two full turns: the first may only clear reference bits. */
+    size_t budget_steps = 2 * c->nring + 2;
+    while (c->resident + need > c->budget) {
+        if (c->nring == 0 || budget_steps-- == 0)
+            return 0;
+        sc__centry *e = c->ring[c->hand];
+        if (e->pins || e->loading) {
+            c->hand = (c->hand + 1) % c->nring;
+        } else if (e->ref) {
+            e->ref = 0;
+            c->hand = (c->hand + 1) % c->nring;
+        } else {
+            sc__centry_drop(c, e); /* the hand now points at the next */
+            c->evictions++;
+            budget_steps = 2 * c->nring + 2;
+        }
+    }
+    return 1;
+}
+
+sc_status sc__cache_get(sc__cache *c, uint64_t page, const sc__page **out)
+{
+    sc_store *s = c->s;
+    sc_context *ctx = s->ctx;
+    pthread_mutex_lock(&c->lock);
+    for (;;) {
+        sc__centry *e = c->table[page];
+        if (!e)
+            break;
+        if (e->loading) {
+            pthread_cond_wait(&c->cond, &c->lock);
+            continue;
+        }
+        e->pins++;
+        e->ref = 1;
+        c->hits++;
+        pthread_mutex_unlock(&c->lock);
+        *out = &e->pg;
+        return SC_OK;
+    }
+    c->misses++;
+    /* What the page will hold: its bytes and its decoded offsets. */
+    uint32_t ncoef;
+    {
+        int32_t c0[3], c1[3];
+        sc__grid_page_box(&s->grid, page, c0, c1);
+        ncoef = (uint32_t)((c1[0] - c0[0]) * (c1[1] - c0[1]) * (c1[2] - c0[2]));
+    }
+    size_t bytes = sizeof(sc__centry) + sc__index_size(s, page) + 4 * ((size_t)ncoef + 1);
+    if (bytes > c->budget || !sc__cache_make_room(c, bytes)) {
+        size_t resident = c->resident;
+        pthread_mutex_unlock(&c->lock);
+        return sc__fail(ctx, SC_RANGE,
+                        "store: page cache budget of %zu bytes cannot hold page %llu (%zu bytes) "
+                        "besides the %zu bytes of pages in use",
+                        c->budget, (unsigned long long)page, bytes, resident);
+    }
+    sc__centry *e = sc__calloc(ctx, 1, sizeof *e);
+    if (!e) {
+        pthread_mutex_unlock(&c->lock);
+        return SC_OUT_OF_MEMORY;
+    }
+    e->page = page;
+    e->bytes = bytes;
+    e->pins = 1;
+    e->loading = 1;
+    e->ring_pos = c->nring;
+    c->ring[c->nring++] = e;
+    c->table[page] = e;
+    c->resident += bytes;
+    if (c->resident > c->peak)
+        c->peak = c->resident;
+    pthread_mutex_unlock(&c->lock);
+
+    sc_status st = sc__page_load(s, page, &e->buf, &e->pg);
+
+    pthread_mutex_lock(&c->lock);
+    e->loading = 0;
+    if (st != SC_OK) {
+        sc__centry_drop(c, e);
+        e = NULL;
+    }
+    pthread_cond_broadcast(&c->cond);
+    pthread_mutex_unlock(&c->lock);
+    if (st != SC_OK)
+        return st;
+    *out = &e->pg;
+    return SC_OK;
+}
+
+void sc__cache_put(sc__cache *c, const sc__page *pg)
+{
+    pthread_mutex_lock(&c->lock);
+    sc__centry *e = c->table[pg->id];
+    if (e && e->pins > 0)
+        e->pins--;
+    pthread_cond_broadcast(&c->cond);
+    pthread_mutex_unlock(&c->lock);
+}
+
+void sc__cache_stats(sc__cache *c, sc_cache_stats *st)
+{
+    pthread_mutex_lock(&c->lock);
+    st->budget = c->budget;
+    st->resident = c->resident;
+    st->peak_resident = c->peak;
+    st->hits = c->hits;
+    st->misses = c->misses;
+    st->evictions = c->evictions;
+    pthread_mutex_unlock(&c->lock);
+}

@@ -1,0 +1,145 @@
+/* sc_store_internal.h -- the store object, its page grid and page cache,
+ * shared by the writer, the reader and the renderer.  Not public. */
+#ifndef SC_STORE_INTERNAL_H
+#define SC_STORE_INTERNAL_H
+
+#include "sc_internal.h"
+#include "sc_store_format.h"
+#include "splinecast_store.h"
+
+/* The page grid: bricks of `brick` coefficients per axis tiling the
+ * editable box [lo, hi), in C order of (pi, pj, pk). */
+typedef struct sc__grid {
+    int32_t lo[3], hi[3], brick[3], pages[3];
+} sc__grid;
+
+static inline void sc__grid_page_box(const sc__grid *g, uint64_t page, int32_t c0[3],
+                                     int32_t c1[3])
+{
+    int64_t pk = (int64_t)(page % (uint64_t)g->pages[2]);
+    int64_t pj = (int64_t)(page / (uint64_t)g->pages[2] % (uint64_t)g->pages[1]);
+    int64_t pi = (int64_t)(page / ((uint64_t)g->pages[2] * (uint64_t)g->pages[1]));
+    int64_t p[3] = {pi, pj, pk};
+    for (int a = 0; a < 3; a++) {
+        c0[a] = (int32_t)(g->lo[a] + p[a] * g->brick[a]);
+        c1[a] = c0[a] + g->brick[a] < g->hi[a] ? c0[a] + g->brick[a] : g->hi[a];
+    }
+}
+
+/* A parsed page: rec[c] .. rec[c+1] are the bytes of local coefficient c
+ * (C order inside the brick). */
+typedef struct sc__page {
+    uint64_t id;
+    int32_t c0[3], c1[3];
+    uint32_t ncoef;
+    double delta;
+    const uint32_t *rec; /* ncoef + 1 offsets into data */
+    const unsigned char *data;
+    size_t bytes;        /* what the cache accounts */
+} sc__page;
+
+typedef struct sc__cache sc__cache;
+
+struct sc_store {
+    sc_context *ctx;
+    const sc_io *io;
+    void *file;
+    sc_store_info info;
+    sc__grid grid;
+    int wide;            /* 2 bytes per weight (bits > 8) */
+    unsigned char *index; /* page_count * SC_STORE_INDEX_ENTRY bytes */
+    double *base;        /* base tau, or NULL */
+    uint32_t baked_crc;
+    sc__cache *cache;
+};
+
+/* Index entry fields of page p. */
+static inline uint64_t sc__index_offset(const sc_store *s, uint64_t p)
+{
+    return sc__get_u64(s->index + p * SC_STORE_INDEX_ENTRY);
+}
+static inline uint32_t sc__index_size(const sc_store *s, uint64_t p)
+{
+    return sc__get_u32(s->index + p * SC_STORE_INDEX_ENTRY + 8);
+}
+static inline uint32_t sc__index_crc(const sc_store *s, uint64_t p)
+{
+    return sc__get_u32(s->index + p * SC_STORE_INDEX_ENTRY + 12);
+}
+
+/* CRC32C of the coefficients outside the editable box, as LE doubles in C
+ * order: what the base image was baked from. */
+uint32_t sc__baked_crc(const int32_t dims[3], const int32_t lo[3], const int32_t hi[3],
+                       const double *coeffs);
+
+/* Page cache: pages are pinned by get and unpinned by put; the cache never
+ * holds more than its budget of bytes (a get that cannot make room fails).
+ * Thread-safe. */
+sc_status sc__cache_create(sc_store *s, size_t budget, sc__cache **out);
+void sc__cache_destroy(sc__cache *c);
+sc_status sc__cache_get(sc__cache *c, uint64_t page, const sc__page **out);
+void sc__cache_put(sc__cache *c, const sc__page *page);
+void sc__cache_stats(sc__cache *c, sc_cache_stats *st);
+
+/* Read page p from the file into a fresh buffer, check its checksum and
+ * every offset in it; fills *pg (pg->data points into *buf). */
+sc_status sc__page_load(sc_store *s, uint64_t p, unsigned char **buf, sc__page *pg);
+
+/* Decoding one coefficient record, row by row; weights are bytes or LE
+ * u16 (wide).  The page was checked when loaded, so this does not check
+ * again. */
+typedef struct sc__row {
+    int32_t row, col0, len;
+    const unsigned char *w;
+} sc__row;
+/* Iterate: *p starts at the record; fills r and returns 1 per row. */
+typedef struct sc__rec_iter {
+    const unsigned char *p, *end, *w;
+    uint64_t rows_left;
+    int64_t row, col;
+    int wide;
+} sc__rec_iter;
+static inline void sc__rec_begin(sc__rec_iter *it, const sc__page *pg, uint32_t c, int wide)
+{
+    const unsigned char *p = pg->data + pg->rec[c], *end = pg->data + pg->rec[c + 1];
+    uint64_t r0 = 0, nrows = 0, nent = 0;
+    it->rows_left = 0;
+    it->wide = wide;
+    it->p = it->end = it->w = p;
+    it->row = it->col = 0;
+    if (p == end)
+        return;
+    /* r0, rows, entries; the entries' weights; then 2 varints a row. */
+    sc__get_varint(&p, end, &r0);
+    sc__get_varint(&p, end, &nrows);
+    sc__get_varint(&p, end, &nent);
+    it->row = (int64_t)r0 - 1;
+    it->col = 0;
+    it->rows_left = nrows;
+    it->w = p;
+    it->p = p + (nent << wide);
+    it->end = end;
+}
+static inline int sc__rec_next(sc__rec_iter *it, sc__row *row)
+{
+    if (!it->rows_left)
+        return 0;
+    uint64_t dc = 0, len = 0;
+    sc__get_varint(&it->p, it->end, &dc);
+    sc__get_varint(&it->p, it->end, &len);
+    it->rows_left--;
+    it->row++;
+    it->col += sc__unzigzag(dc);
+    row->row = (int32_t)it->row;
+    row->col0 = (int32_t)it->col;
+    row->len = (int32_t)len;
+    row->w = it->w;
+    it->w += len << it->wide;
+    return 1;
+}
+static inline uint32_t sc__qv_at(const unsigned char *w, int32_t t, int wide)
+{
+    return wide ? (uint32_t)w[2 * t] | (uint32_t)w[2 * t + 1] << 8 : w[t];
+}
+
+#endif

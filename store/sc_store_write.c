@@ -1,0 +1,914 @@
+/* sc_store_write.c -- preprocessing: every coefficient's footprint and
+ * quantized weights, brick by brick, written as pages in brick order.
+ *
+ * A brick of coefficients is processed on its own: the pixels its support
+ * box (clipped to D) projects onto are traced, each ray only through that
+ * box, and only the brick's coefficients are integrated.  The box's faces
+ * are knot planes, so its cells and segments are exactly those of the
+ * whole ray's walk, and a coefficient's support lies inside the box, so
+ * each weight is complete.  Memory is one brick per thread plus the pages
+ * waiting for their turn to be written; nothing grows with the store.
+ * Workers take bricks in order and the page of brick b is written only
+ * after pages 0..b-1, so the file does not depend on the thread count. */
+#include "sc_store_internal.h"
+
+#include "sc_segment.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+void sc_preprocess_opts_init(sc_preprocess_opts *opts)
+{
+    memset(opts, 0, sizeof *opts);
+    opts->bits = 8;
+    opts->bound = SC_BOUND_TIGHT;
+    opts->seed = 1;
+    opts->brick = 8;
+    opts->mem_budget = (size_t)64 << 20;
+}
+
+uint32_t sc__baked_crc(const int32_t dims[3], const int32_t lo[3], const int32_t hi[3],
+                       const double *coeffs)
+{
+    uint32_t crc = 0;
+    unsigned char buf[8 * 256];
+    size_t nb = 0;
+    for (int32_t i = 0; i < dims[0]; i++)
+        for (int32_t j = 0; j < dims[1]; j++)
+            for (int32_t k = 0; k < dims[2]; k++) {
+                if (i >= lo[0] && i < hi[0] && j >= lo[1] && j < hi[1] && k >= lo[2] &&
+                    k < hi[2])
+                    continue;
+                sc__put_f64(buf + nb, coeffs[((int64_t)i * dims[1] + j) * dims[2] + k]);
+                nb += 8;
+                if (nb == sizeof buf) {
+                    crc = sc__crc32c(crc, buf, nb);
+                    nb = 0;
+                }
+            }
+    return sc__crc32c(crc, buf, nb);
+}
+
+/* Largest eigenvalue of a symmetric 3x3 matrix (trigonometric method). */
+static double sc__sym3_max_eig(const double m[9])
+{
+    double p1 = m[1] * m[1] + m[2] * m[2] + m[5] * m[5];
+    double q = (m[0] + m[4] + m[8]) / 3;
+    if (p1 == 0) {
+        double r = m[0] > m[4] ? m[0] : m[4];
+        return r > m[8] ? r : m[8];
+    }
+    double p2 = (m[0] - q) * (m[0] - q) + (m[4] - q) * (m[4] - q) + (m[8] - q) * (m[8] - q) +
+                2 * p1;
+    double p = sqrt(p2 / 6);
+    double b[9];
+    for (int i = 0; i < 9; i++)
+        b[i] = (m[i] - (i % 4 == 0 ? q : 0)) / p;
+    double det = b[0] * (b[4] * b[8] - b[5] * b[7]) - b[1] * (b[3] * b[8] - b[5] * b[6]) +
+                 b[2] * (b[3] * b[7] - b[4] * b[6]);
+    double r = det / 2;
+    r = r < -1 ? -1 : r > 1 ? 1 : r;
+    return q + 2 * p * cos(acos(r) / 3);
+}
+
+/* SPEC section 4's a-priori bound.  Along the axis the ray advances
+ * fastest, |dp/ds| >= 1 / (sqrt(3) sigma_max(A)), so that basis
+ * integrates to at most sqrt(3) sigma_max(A); the other two are at most
+ * their maxima.  Equal cubic orders, identity placement: 4 sqrt(3) / 9. */
+static double sc__paper_bound(const sc_volume *vol)
+{
+    static const double NMAX[5] = {0, 1, 1, 0.75, 2.0 / 3.0};
+    double m[3] = {NMAX[vol->o[0]], NMAX[vol->o[1]], NMAX[vol->o[2]]};
+    /* product of the two largest maxima */
+    double lo = m[0] < m[1] ? (m[0] < m[2] ? m[0] : m[2]) : (m[1] < m[2] ? m[1] : m[2]);
+    double prod = m[0] * m[1] * m[2] / lo;
+    double ata[9];
+    for (int r = 0; r < 3; r++)
+        for (int c = 0; c < 3; c++)
+            ata[r * 3 + c] = vol->A[r] * vol->A[c] + vol->A[3 + r] * vol->A[3 + c] +
+                             vol->A[6 + r] * vol->A[6 + c];
+    double smax = sqrt(sc__sym3_max_eig(ata));
+    return sqrt(3.0) * smax * prod * (1 + 1e-12);
+}
+
+/* ---------------------------------------------------------------------
+ * One brick: footprints with exact weights, then the encoded page.
+ * --------------------------------------------------------------------- */
+
+typedef struct sc__entry {
+    int64_t pixel;
+    double w;
+} sc__entry;
+
+typedef struct sc__list {
+    sc__entry *e;
+    size_t n, cap;
+} sc__list;
+
+typedef struct sc__builder {
+    sc_context *ctx;
+    sc__list *lists;  /* per local coefficient */
+    double *acc;      /* per local coefficient, this ray */
+    uint32_t *stamp;  /* ray serial that last touched it */
+    uint32_t *touched;
+    uint32_t cap;     /* local coefficients allocated */
+    uint32_t serial;
+} sc__builder;
+
+typedef struct sc__page_out {
+    unsigned char *buf;
+    size_t size;
+    uint64_t entries, coefficients, weight_bytes, index_bytes;
+    double delta, maxw;
+    uint64_t hist[SC_STORE_HIST_BINS];
+} sc__page_out;
+
+typedef struct sc__writer {
+    const sc_volume *vol;
+    const sc_camera *cam;
+    const sc_preprocess_opts *opts;
+    sc__grid grid;
+    uint64_t npages;
+    double paper_bound;
+    const sc_io *io;
+    void *file;
+    uint64_t next_offset; /* where the next page goes */
+    unsigned char *index;
+    /* shared state, under lock */
+    pthread_mutex_t lock;
+    pthread_cond_t cond;
+    uint64_t next_brick, next_write;
+    sc__page_out *slots; /* ring, indexed by brick % nslots */
+    int *slot_full;
+    uint64_t nslots;
+    size_t held_bytes;
+    int failed, cancel;
+    sc_status fail_code;
+    char fail_msg[256];
+    /* totals, added in page order */
+    uint64_t entries, coefficients, weight_bytes, index_bytes;
+    double maxw;
+    uint64_t hist[SC_STORE_HIST_BINS];
+} sc__writer;
+
+static int sc__list_push(sc_context *ctx, sc__list *l, int64_t pixel, double w)
+{
+    if (l->n == l->cap) {
+        size_t nc = l->cap ? 2 * l->cap : 64;
+        sc__entry *e = sc__alloc(ctx, nc * sizeof *e);
+        if (!e)
+            return 0;
+        if (l->n)
+            memcpy(e, l->e, l->n * sizeof *e);
+        sc__free(ctx, l->e);
+        l->e = e;
+        l->cap = nc;
+    }
+    l->e[l->n].pixel = pixel;
+    l->e[l->n].w = w;
+    l->n++;
+    return 1;
+}
+
+static void sc__builder_free(sc__builder *b)
+{
+    if (b->lists)
+        for (uint32_t c = 0; c < b->cap; c++)
+            sc__free(b->ctx, b->lists[c].e);
+    sc__free(b->ctx, b->lists);
+    sc__free(b->ctx, b->acc);
+    sc__free(b->ctx, b->stamp);
+    sc__free(b->ctx, b->touched);
+    memset(b, 0, sizeof *b);
+}
+
+static int sc__builder_init(sc__builder *b, sc_context *ctx, uint32_t cap)
+{
+    memset(b, 0, sizeof *b);
+    b->ctx = ctx;
+    b->cap = cap;
+    b->lists = sc__calloc(ctx, cap, sizeof *b->lists);
+    b->acc = sc__calloc(ctx, cap, sizeof *b->acc);
+    b->stamp = sc__calloc(ctx, cap, sizeof *b->stamp);
+    b->touched = sc__calloc(ctx, cap, sizeof *b->touched);
+    if (!b->lists || !b->acc || !b->stamp || !b->touched) {
+        sc__builder_free(b);
+        return 0;
+    }
+    return 1;
+}
+
+/* Pixel rectangle that can see the parametric box [lo, hi]: the 8 corners
+ * projected, one pixel of margin; 0 if it is empty. */
+static int sc__box_pixels(const sc_volume *vol, const sc_camera *cam, const double lo[3],
+                          const double hi[3], int32_t px[2], int32_t py[2])
+{
+    const sc_camera_info *ci = &cam->info;
+    double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+    int whole = 0;
+    for (int c = 0; c < 8 && !whole; c++) {
+        double p[3] = {(c & 1) ? hi[0] : lo[0], (c & 2) ? hi[1] : lo[1], (c & 4) ? hi[2] : lo[2]};
+        double x[3];
+        sc__mat3_vec(vol->A, p, x);
+        double X, Y;
+        if (ci->projection == SC_ORTHOGRAPHIC) {
+            double rel[3] = {x[0] + vol->b[0] - ci->center[0], x[1] + vol->b[1] - ci->center[1],
+                             x[2] + vol->b[2] - ci->center[2]};
+            X = sc__dot3(rel, ci->right) / ci->pixel_size + 0.5 * ci->width;
+            Y = -sc__dot3(rel, ci->upv) / ci->pixel_size + 0.5 * ci->height;
+        } else {
+            double rel[3] = {x[0] + vol->b[0] - ci->eye[0], x[1] + vol->b[1] - ci->eye[1],
+                             x[2] + vol->b[2] - ci->eye[2]};
+            double z = sc__dot3(rel, ci->dir);
+            if (!(z > 1e-9 * sqrt(sc__dot3(rel, rel)))) {
+                whole = 1; /* the box reaches behind the eye */
+                break;
+            }
+            double aspect = (double)ci->width / ci->height;
+            double a = sc__dot3(rel, ci->right) / (z * cam->tan_half * aspect);
+            double bb = -sc__dot3(rel, ci->upv) / (z * cam->tan_half);
+            X = (a + 1) * 0.5 * ci->width;
+            Y = (bb + 1) * 0.5 * ci->height;
+        }
+        x0 = X < x0 ? X : x0;
+        x1 = X > x1 ? X : x1;
+        y0 = Y < y0 ? Y : y0;
+        y1 = Y > y1 ? Y : y1;
+    }
+    if (whole) {
+        px[0] = 0, px[1] = ci->width - 1, py[0] = 0, py[1] = ci->height - 1;
+        return 1;
+    }
+    /* pixel p's centre is p + 0.5 */
+    double c0 = floor(x0 - 0.5) - 1, c1 = ceil(x1 - 0.5) + 1;
+    double r0 = floor(y0 - 0.5) - 1, r1 = ceil(y1 - 0.5) + 1;
+    if (!(c1 >= 0 && r1 >= 0 && c0 <= ci->width - 1 && r0 <= ci->height - 1))
+        return 0;
+    px[0] = c0 < 0 ? 0 : (int32_t)c0;
+    px[1] = c1 > ci->width - 1 ? ci->width - 1 : (int32_t)c1;
+    py[0] = r0 < 0 ? 0 : (int32_t)r0;
+    py[1] = r1 > ci->height - 1 ? ci->height - 1 : (int32_t)r1;
+    return 1;
+}
+
+/* Weights of the block coefficients a in [a0, a1), b in [b0, b1), c in
+ * [k0, k1) on one segment, added into acc via the brick's local numbering. */
+static void sc__segment_into_brick(sc__builder *bd, const sc_volume *vol, const sc__ray *r,
+                                   const sc__segment *seg, const int32_t c0[3],
+                                   const int32_t c1[3], const int32_t bn[3])
+{
+    const int *o = vol->o;
+    int base[3], lo[3], hi[3];
+    for (int a = 0; a < 3; a++) {
+        base[a] = seg->cell[a] - o[a] + 1; /* first coefficient of the block */
+        lo[a] = c0[a] - base[a] > 0 ? c0[a] - base[a] : 0;
+        hi[a] = c1[a] - base[a] < o[a] ? c1[a] - base[a] : o[a];
+        if (lo[a] >= hi[a])
+            return;
+    }
+    double fm[3], hd[3], half;
+    sc__seg_local(r, seg, fm, hd, &half);
+    const int G = vol->gauss_n;
+    double bu[SC_MAX_ORDER][SC_LANES], bv[SC_MAX_ORDER][SC_LANES], bw[SC_MAX_ORDER][SC_LANES];
+    sc__seg_basis(o[0], G, fm[0], hd[0], bu);
+    sc__seg_basis(o[1], G, fm[1], hd[1], bv);
+    sc__seg_basis(o[2], G, fm[2], hd[2], bw);
+    const double *W = SC_GAUSS_W[G];
+    for (int a = lo[0]; a < hi[0]; a++)
+        for (int b = lo[1]; b < hi[1]; b++) {
+            double uv[SC_LANES];
+            for (int g = 0; g < SC_LANES; g++)
+                uv[g] = W[g] * bu[a][g] * bv[b][g];
+            uint32_t row = ((uint32_t)(base[0] + a - c0[0]) * (uint32_t)bn[1] +
+                            (uint32_t)(base[1] + b - c0[1])) * (uint32_t)bn[2];
+            for (int c = lo[2]; c < hi[2]; c++) {
+                double s = 0;
+                for (int g = 0; g < SC_LANES; g++)
+                    s += uv[g] * bw[c][g];
+                uint32_t l = row + (uint32_t)(base[2] + c - c0[2]);
+                if (bd->stamp[l] != bd->serial) {
+                    bd->stamp[l] = bd->serial;
+                    bd->acc[l] = 0;
+                    bd->touched[0]++;
+                    bd->touched[bd->touched[0]] = l;
+                }
+                bd->acc[l] += half * s;
+            }
+        }
+}
+
+static sc_status sc__brick_footprints(sc__builder *bd, const sc__writer *wr, const int32_t c0[3],
+                                      const int32_t c1[3], const int32_t bn[3])
+{
+    const sc_volume *vol = wr->vol;
+    const sc_camera *cam = wr->cam;
+    uint32_t ncoef = (uint32_t)bn[0] * (uint32_t)bn[1] * (uint32_t)bn[2];
+    for (uint32_t c = 0; c < ncoef; c++)
+        bd->lists[c].n = 0;
+    double lo[3], hi[3];
+    for (int a = 0; a < 3; a++) {
+        lo[a] = c0[a] > vol->lo[a] ? c0[a] : vol->lo[a];
+        hi[a] = c1[a] - 1 + vol->o[a] < vol->hi[a] ? c1[a] - 1 + vol->o[a] : vol->hi[a];
+        if (!(lo[a] < hi[a]))
+            return SC_OK;
+    }
+    int32_t px[2], py[2];
+    if (!sc__box_pixels(vol, cam, lo, hi, px, py))
+        return SC_OK;
+    const int64_t W = cam->info.width;
+    for (int32_t row = py[0]; row <= py[1]; row++)
+        for (int32_t col = px[0]; col <= px[1]; col++) {
+            double org[3], dir[3], smin;
+            sc_camera_pixel_ray(cam, col, row, org, dir, &smin);
+            sc__ray rd, rb;
+            if (sc__ray_setup(vol, org, dir, smin, &rd) != 1)
+                continue;
+            if (!sc__ray_clip_box(&rd, lo, hi, &rb))
+                continue;
+            /* serial 0 is never used, so a zeroed stamp means untouched */
+            if (++bd->serial == 0) {
+                memset(bd->stamp, 0, bd->cap * sizeof *bd->stamp);
+                bd->serial = 1;
+            }
+            bd->touched[0] = 0;
+            sc__walker w;
+            sc__walker_init_box(&w, lo, hi, &rb);
+            sc__segment seg = {0, 0, {0, 0, 0}};
+            while (sc__walker_next(&w, &seg))
+                sc__segment_into_brick(bd, vol, &rb, &seg, c0, c1, bn);
+            int64_t pixel = row * W + col;
+            for (uint32_t t = 1; t <= bd->touched[0]; t++) {
+                uint32_t l = bd->touched[t];
+                if (bd->acc[l] > 0 && !sc__list_push(bd->ctx, &bd->lists[l], pixel, bd->acc[l]))
+                    return SC_OUT_OF_MEMORY;
+            }
+        }
+    return SC_OK;
+}
+
+static int sc__hist_bin(uint64_t n)
+{
+    int b = 0;
+    while (n && b < SC_STORE_HIST_BINS - 1) {
+        n >>= 1;
+        b++;
+    }
+    return b;
+}
+
+/* Slots a record stores: each row spans its first to last pixel. */
+static uint64_t sc__record_slots(const sc__list *l, int32_t W)
+{
+    uint64_t nent = 0;
+    for (size_t e = 0; e < l->n;) {
+        int64_t r = l->e[e].pixel / W;
+        size_t f = e;
+        while (f + 1 < l->n && l->e[f + 1].pixel / W == r)
+            f++;
+        nent += (uint64_t)(l->e[f].pixel - l->e[e].pixel + 1);
+        e = f + 1;
+    }
+    return nent;
+}
+
+/* Quantize and encode the brick's lists as page `id` (layout in
+ * docs/store-format.md). */
+static sc_status sc__encode_page(const sc__builder *bd, const sc__writer *wr, uint64_t id,
+                                 const int32_t c0[3], const int32_t bn[3], sc__page_out *out)
+{
+    memset(out, 0, sizeof *out);
+    const sc_volume *vol = wr->vol;
+    const int32_t W = wr->cam->info.width;
+    const int bits = wr->opts->bits, wide = bits > 8;
+    const uint32_t qmax = (1u << bits) - 1;
+    uint32_t ncoef = (uint32_t)bn[0] * (uint32_t)bn[1] * (uint32_t)bn[2];
+    double maxw = 0;
+    size_t bound = SC_STORE_PAGE_HEAD + 4 * ((size_t)ncoef + 1);
+    for (uint32_t c = 0; c < ncoef; c++) {
+        const sc__list *l = &bd->lists[c];
+        for (size_t e = 0; e < l->n; e++)
+            maxw = l->e[e].w > maxw ? l->e[e].w : maxw;
+        /* 3 varints, 2 varints a row, and the slots (gaps within a row
+         * are filled with zeros) */
+        bound += 15;
+        if (l->n)
+            bound += 10 * (size_t)(l->e[l->n - 1].pixel / W - l->e[0].pixel / W + 1) +
+                     ((size_t)sc__record_slots(l, W) << wide);
+    }
+    double C = wr->opts->bound == SC_BOUND_PAPER ? wr->paper_bound : maxw;
+    double delta = C > 0 ? C / qmax : 0;
+    double inv = delta > 0 ? 1.0 / delta : 0;
+    unsigned char *buf = sc__alloc(wr->vol->ctx, bound);
+    if (!buf)
+        return SC_OUT_OF_MEMORY;
+    sc__put_u32(buf, SC_STORE_PAGE_MAGIC);
+    sc__put_u32(buf + 4, (uint32_t)id);
+    sc__put_u32(buf + 8, ncoef);
+    sc__put_u32(buf + 12, (uint32_t)(id >> 32));
+    sc__put_f64(buf + 16, delta);
+    unsigned char *offs = buf + SC_STORE_PAGE_HEAD;
+    unsigned char *recs = offs + 4 * ((size_t)ncoef + 1), *p = recs;
+    unsigned char rowbuf[16];
+    for (uint32_t c = 0; c < ncoef; c++) {
+        sc__put_u32(offs + 4 * c, (uint32_t)(p - recs));
+        const sc__list *l = &bd->lists[c];
+        out->hist[sc__hist_bin(l->n)]++;
+        if (!l->n)
+            continue;
+        out->coefficients++;
+        int32_t li = (int32_t)(c / ((uint32_t)bn[1] * bn[2]));
+        int32_t lj = (int32_t)(c / (uint32_t)bn[2] % (uint32_t)bn[1]);
+        int32_t lk = (int32_t)(c % (uint32_t)bn[2]);
+        uint64_t coef = ((uint64_t)(c0[0] + li) * vol->n[1] + (uint64_t)(c0[1] + lj)) * vol->n[2] +
+                        (uint64_t)(c0[2] + lk);
+        int64_t r0 = l->e[0].pixel / W, r1 = l->e[l->n - 1].pixel / W;
+        uint64_t nent = sc__record_slots(l, W);
+        p = sc__put_varint(p, (uint64_t)r0);
+        p = sc__put_varint(p, (uint64_t)(r1 - r0 + 1));
+        p = sc__put_varint(p, nent);
+        unsigned char *wp = p;
+        unsigned char *rp = p + (nent << wide);
+        int64_t prev_col = 0, cur_row = r0;
+        for (size_t e = 0; e < l->n;) {
+            int64_t r = l->e[e].pixel / W;
+            for (; cur_row < r; cur_row++) { /* an empty row: no run */
+                rp = sc__put_varint(rp, sc__zigzag(0));
+                rp = sc__put_varint(rp, 0);
+            }
+            size_t f = e;
+            while (f + 1 < l->n && l->e[f + 1].pixel / W == r)
+                f++;
+            int64_t col0 = l->e[e].pixel % W, col1 = l->e[f].pixel % W;
+            unsigned char *q = sc__put_varint(rowbuf, sc__zigzag(col0 - prev_col));
+            q = sc__put_varint(q, (uint64_t)(col1 - col0 + 1));
+            memcpy(rp, rowbuf, (size_t)(q - rowbuf));
+            rp += q - rowbuf;
+            prev_col = col0;
+            size_t x = e;
+            for (int64_t col = col0; col <= col1; col++) {
+                uint32_t qv = 0;
+                if (x <= f && l->e[x].pixel % W == col) {
+                    double v = floor(l->e[x].w * inv + sc__dither(wr->opts->seed, coef,
+                                                                  (uint64_t)l->e[x].pixel));
+                    qv = v >= qmax ? qmax : (uint32_t)v;
+                    x++;
+                }
+                if (wide) {
+                    wp[0] = (unsigned char)qv;
+                    wp[1] = (unsigned char)(qv >> 8);
+                    wp += 2;
+                } else {
+                    *wp++ = (unsigned char)qv;
+                }
+            }
+            cur_row = r + 1;
+            e = f + 1;
+        }
+        out->entries += nent;
+        out->weight_bytes += nent << wide;
+        p = rp;
+    }
+    sc__put_u32(offs + 4 * ncoef, (uint32_t)(p - recs));
+    out->buf = buf;
+    out->size = (size_t)(p - buf);
+    out->index_bytes = out->size - out->weight_bytes;
+    out->delta = delta;
+    out->maxw = maxw;
+    return SC_OK;
+}
+
+/* ---------------------------------------------------------------------
+ * Workers and in-order writing
+ * --------------------------------------------------------------------- */
+
+static void sc__writer_fail(sc__writer *wr, sc_status code, const char *fmt, ...)
+{
+    if (!wr->failed) {
+        wr->failed = 1;
+        wr->fail_code = code;
+        va_list ap;
+        va_start(ap, fmt);
+        vsnprintf(wr->fail_msg, sizeof wr->fail_msg, fmt, ap);
+        va_end(ap);
+    }
+    pthread_cond_broadcast(&wr->cond);
+}
+
+/* Write every consecutive finished page from next_write on (under lock). */
+static void sc__write_ready(sc__writer *wr)
+{
+    while (!wr->failed && wr->next_write < wr->npages &&
+           wr->slot_full[wr->next_write % wr->nslots]) {
+        uint64_t b = wr->next_write;
+        sc__page_out *po = &wr->slots[b % wr->nslots];
+        int rc = wr->io->write_at(wr->file, po->buf, po->size, wr->next_offset);
+        if (rc) {
+            sc__writer_fail(wr, SC_IO, "preprocess: writing page %llu: %s",
+                            (unsigned long long)b, strerror(rc));
+            return;
+        }
+        unsigned char *ix = wr->index + b * SC_STORE_INDEX_ENTRY;
+        sc__put_u64(ix, wr->next_offset);
+        sc__put_u32(ix + 8, (uint32_t)po->size);
+        sc__put_u32(ix + 12, sc__crc32c(0, po->buf, po->size));
+        sc__put_u64(ix + 16, po->entries);
+        sc__put_f64(ix + 24, po->delta);
+        wr->next_offset += po->size;
+        wr->entries += po->entries;
+        wr->coefficients += po->coefficients;
+        wr->weight_bytes += po->weight_bytes;
+        wr->index_bytes += po->index_bytes;
+        wr->maxw = po->maxw > wr->maxw ? po->maxw : wr->maxw;
+        for (int h = 0; h < SC_STORE_HIST_BINS; h++)
+            wr->hist[h] += po->hist[h];
+        wr->held_bytes -= po->size;
+        sc__free(wr->vol->ctx, po->buf);
+        po->buf = NULL;
+        wr->slot_full[b % wr->nslots] = 0;
+        wr->next_write++;
+    }
+    pthread_cond_broadcast(&wr->cond);
+}
+
+/* Take, build and hand over one brick; 0 when there is nothing left. */
+static int sc__writer_step(sc__writer *wr, sc__builder *bd)
+{
+    pthread_mutex_lock(&wr->lock);
+    /* Bound what waits to be written: the ring, and the memory budget. */
+    while (!wr->failed && !wr->cancel && wr->next_brick < wr->npages &&
+           (wr->next_brick >= wr->next_write + wr->nslots ||
+            (wr->held_bytes > wr->opts->mem_budget && wr->next_brick > wr->next_write)))
+        pthread_cond_wait(&wr->cond, &wr->lock);
+    if (wr->failed || wr->cancel || wr->next_brick >= wr->npages) {
+        pthread_mutex_unlock(&wr->lock);
+        return 0;
+    }
+    uint64_t b = wr->next_brick++;
+    pthread_mutex_unlock(&wr->lock);
+
+    int32_t c0[3], c1[3], bn[3];
+    sc__grid_page_box(&wr->grid, b, c0, c1);
+    for (int a = 0; a < 3; a++)
+        bn[a] = c1[a] - c0[a];
+    sc__page_out po;
+    sc_status st = sc__brick_footprints(bd, wr, c0, c1, bn);
+    if (st == SC_OK)
+        st = sc__encode_page(bd, wr, b, c0, bn, &po);
+
+    pthread_mutex_lock(&wr->lock);
+    if (st != SC_OK) {
+        sc__writer_fail(wr, st, "preprocess: out of memory building page %llu",
+                        (unsigned long long)b);
+    } else {
+        wr->slots[b % wr->nslots] = po;
+        wr->slot_full[b % wr->nslots] = 1;
+        wr->held_bytes += po.size;
+        sc__write_ready(wr);
+    }
+    pthread_mutex_unlock(&wr->lock);
+    return st == SC_OK;
+}
+
+typedef struct sc__worker_arg {
+    sc__writer *wr;
+    sc__builder bd;
+} sc__worker_arg;
+
+static void *sc__writer_worker(void *p)
+{
+    sc__worker_arg *arg = p;
+    while (sc__writer_step(arg->wr, &arg->bd))
+        ;
+    return NULL;
+}
+
+/* ---------------------------------------------------------------------
+ * The file: header, index, base image; temporary name and rename.
+ * --------------------------------------------------------------------- */
+
+static void sc__header_encode(const sc__writer *wr, unsigned char *h, uint64_t index_off,
+                              uint64_t base_off, uint64_t file_bytes, uint32_t baked_crc)
+{
+    const sc_volume *vol = wr->vol;
+    const sc_camera_info *ci = &wr->cam->info;
+    memset(h, 0, SC_STORE_HEADER_BYTES);
+    memcpy(h + SH_MAGIC, SC_STORE_MAGIC, 8);
+    sc__put_u32(h + SH_VERSION, SC_STORE_VERSION);
+    sc__put_u32(h + SH_BOM, SC_STORE_BOM);
+    sc__put_u32(h + SH_HEADER_BYTES, SC_STORE_HEADER_BYTES);
+    sc__put_u32(h + SH_FLAGS, base_off ? SC_STORE_FLAG_BASE : 0);
+    for (int a = 0; a < 3; a++) {
+        sc__put_u32(h + SH_DIMS + 4 * a, (uint32_t)vol->n[a]);
+        sc__put_u32(h + SH_ORDERS + 4 * a, (uint32_t)vol->o[a]);
+        sc__put_u32(h + SH_BRICK + 4 * a, (uint32_t)wr->grid.brick[a]);
+        sc__put_u32(h + SH_EDIT_LO + 4 * a, (uint32_t)wr->grid.lo[a]);
+        sc__put_u32(h + SH_EDIT_HI + 4 * a, (uint32_t)wr->grid.hi[a]);
+        sc__put_u32(h + SH_PAGES + 4 * a, (uint32_t)wr->grid.pages[a]);
+    }
+    sc__put_u32(h + SH_DOMAIN, (uint32_t)vol->domain);
+    sc__put_u32(h + SH_BITS, (uint32_t)wr->opts->bits);
+    sc__put_u32(h + SH_BOUND, (uint32_t)wr->opts->bound);
+    sc__put_u64(h + SH_SEED, wr->opts->seed);
+    for (int r = 0; r < 3; r++) {
+        for (int c = 0; c < 3; c++)
+            sc__put_f64(h + SH_PLACEMENT + 8 * (4 * r + c), vol->A[3 * r + c]);
+        sc__put_f64(h + SH_PLACEMENT + 8 * (4 * r + 3), vol->b[r]);
+    }
+    sc__put_u32(h + SH_PROJECTION, (uint32_t)ci->projection);
+    sc__put_u32(h + SH_WIDTH, (uint32_t)ci->width);
+    sc__put_u32(h + SH_HEIGHT, (uint32_t)ci->height);
+    const double *cam[6] = {ci->dir, ci->right, ci->upv, ci->center, ci->eye, NULL};
+    for (int v = 0; v < 5; v++)
+        for (int a = 0; a < 3; a++)
+            sc__put_f64(h + SH_CAMERA + 8 * (3 * v + a), cam[v][a]);
+    sc__put_f64(h + SH_CAMERA + 8 * 15, ci->pixel_size);
+    sc__put_f64(h + SH_CAMERA + 8 * 16, ci->half_diagonal);
+    sc__put_f64(h + SH_CAMERA + 8 * 17, ci->fovy_deg);
+    sc__put_u64(h + SH_PAGE_COUNT, wr->npages);
+    sc__put_u64(h + SH_INDEX_OFFSET, index_off);
+    sc__put_u64(h + SH_BASE_OFFSET, base_off);
+    sc__put_u64(h + SH_FILE_BYTES, file_bytes);
+    sc__put_u64(h + SH_ENTRIES, wr->entries);
+    sc__put_u64(h + SH_COEFFICIENTS, wr->coefficients);
+    sc__put_f64(h + SH_PAPER_BOUND, wr->paper_bound);
+    sc__put_f64(h + SH_MAX_WEIGHT, wr->maxw);
+    sc__put_u32(h + SH_BAKED_CRC, baked_crc);
+    for (int b = 0; b < SC_STORE_HIST_BINS; b++)
+        sc__put_u64(h + SH_HIST + 8 * b, wr->hist[b]);
+    sc__put_u64(h + SH_WEIGHT_BYTES, wr->weight_bytes);
+    sc__put_u64(h + SH_INDEX_BYTES, wr->index_bytes);
+    sc__put_u32(h + SH_CRC, sc__crc32c(0, h, SH_CRC));
+}
+
+/* Exact tau of the coefficients outside the editable box. */
+static sc_status sc__base_image(const sc__writer *wr, double **out, uint32_t *baked_crc)
+{
+    const sc_volume *vol = wr->vol;
+    sc_context *ctx = vol->ctx;
+    const int32_t *n = vol->n;
+    size_t count = (size_t)n[0] * n[1] * n[2];
+    double *co = sc__alloc(ctx, count * sizeof *co);
+    if (!co)
+        return SC_OUT_OF_MEMORY;
+    memcpy(co, vol->coeffs, count * sizeof *co);
+    const int32_t *lo = wr->grid.lo, *hi = wr->grid.hi;
+    for (int32_t i = lo[0]; i < hi[0]; i++)
+        for (int32_t j = lo[1]; j < hi[1]; j++)
+            for (int32_t k = lo[2]; k < hi[2]; k++)
+                co[((int64_t)i * n[1] + j) * n[2] + k] = 0;
+    *baked_crc = sc__baked_crc(n, lo, hi, vol->coeffs);
+    sc_volume_desc d;
+    sc_volume_get_desc(vol, &d);
+    d.coeffs = co;
+    d.copy_coeffs = 0;
+    sc_volume *v2 = NULL;
+    sc_image *img = NULL;
+    sc_status st = sc_volume_create(ctx, &d, &v2);
+    if (st == SC_OK)
+        st = sc_image_create(ctx, wr->cam->info.width, wr->cam->info.height, &img);
+    if (st == SC_OK) {
+        sc_render_opts ro;
+        sc_render_opts_init(&ro);
+        ro.threads = wr->opts->threads;
+        st = sc_render(v2, wr->cam, &ro, img);
+    }
+    double *base = NULL;
+    if (st == SC_OK) {
+        size_t np = (size_t)wr->cam->info.width * wr->cam->info.height;
+        base = sc__alloc(ctx, np * sizeof *base);
+        if (!base)
+            st = SC_OUT_OF_MEMORY;
+        else
+            memcpy(base, img->tau, np * sizeof *base);
+    }
+    sc_image_destroy(img);
+    sc_volume_destroy(v2);
+    sc__free(ctx, co);
+    *out = base;
+    return st;
+}
+
+static sc_status sc__write_tail(sc__writer *wr, const double *base, uint32_t baked_crc)
+{
+    sc_context *ctx = wr->vol->ctx;
+    uint64_t index_off = wr->next_offset;
+    size_t ib = (size_t)wr->npages * SC_STORE_INDEX_ENTRY;
+    unsigned char crc[4];
+    sc__put_u32(crc, sc__crc32c(0, wr->index, ib));
+    int rc = wr->io->write_at(wr->file, wr->index, ib, index_off);
+    if (!rc)
+        rc = wr->io->write_at(wr->file, crc, 4, index_off + ib);
+    uint64_t end = index_off + ib + 4, base_off = 0;
+    if (!rc && base) {
+        base_off = end;
+        size_t np = (size_t)wr->cam->info.width * wr->cam->info.height;
+        unsigned char *bb = sc__alloc(ctx, np * 8);
+        if (!bb)
+            return SC_OUT_OF_MEMORY;
+        for (size_t p = 0; p < np; p++)
+            sc__put_f64(bb + 8 * p, base[p]);
+        sc__put_u32(crc, sc__crc32c(0, bb, np * 8));
+        rc = wr->io->write_at(wr->file, bb, np * 8, base_off);
+        if (!rc)
+            rc = wr->io->write_at(wr->file, crc, 4, base_off + np * 8);
+        sc__free(ctx, bb);
+        end = base_off + np * 8 + 4;
+    }
+    if (!rc) {
+        unsigned char h[SC_STORE_HEADER_BYTES];
+        sc__header_encode(wr, h, index_off, base_off, end, baked_crc);
+        rc = wr->io->write_at(wr->file, h, sizeof h, 0);
+    }
+    if (!rc)
+        rc = wr->io->sync(wr->file);
+    if (rc)
+        return sc__fail(ctx, SC_IO, "preprocess: writing the store's index and header: %s",
+                        strerror(rc));
+    return SC_OK;
+}
+
+static sc_status sc__preprocess_check(const sc_volume *vol, const sc_camera *cam,
+                                      const char *path, const sc_preprocess_opts *o,
+                                      sc__grid *g)
+{
+    sc_context *ctx = vol->ctx;
+    if (!cam || !path || !*path)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "preprocess: camera or path is missing");
+    if (o->bits < 4 || o->bits > 16)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "preprocess: %d bits per weight is outside 4..16",
+                        o->bits);
+    if (o->bound != SC_BOUND_TIGHT && o->bound != SC_BOUND_PAPER)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "preprocess: unknown bound mode %d",
+                        (int)o->bound);
+    if (o->threads < 0)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "preprocess: thread count %d is negative",
+                        o->threads);
+    if (o->brick < 1 || o->brick > 64)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "preprocess: brick edge %d is outside 1..64",
+                        o->brick);
+    if (cam->info.width > 65535 * 64 || cam->info.height > 65535 * 64)
+        return sc__fail(ctx, SC_RANGE, "preprocess: image %dx%d is too large for a store",
+                        (int)cam->info.width, (int)cam->info.height);
+    for (int a = 0; a < 3; a++) {
+        g->lo[a] = 0;
+        g->hi[a] = vol->n[a];
+        if (o->has_editable) {
+            if (o->editable_lo[a] < 0 || o->editable_hi[a] > vol->n[a] ||
+                o->editable_lo[a] >= o->editable_hi[a])
+                return sc__fail(ctx, SC_RANGE,
+                                "preprocess: editable range %d:%d on axis %c is empty or outside "
+                                "0:%d",
+                                (int)o->editable_lo[a], (int)o->editable_hi[a], "ijk"[a],
+                                (int)vol->n[a]);
+            g->lo[a] = o->editable_lo[a];
+            g->hi[a] = o->editable_hi[a];
+        }
+        g->brick[a] = o->brick;
+        g->pages[a] = (g->hi[a] - g->lo[a] + o->brick - 1) / o->brick;
+    }
+    if (o->has_editable) {
+        sc_status st = sc_volume_check_coeffs(vol);
+        if (st != SC_OK)
+            return st;
+    }
+    return SC_OK;
+}
+
+sc_status sc_preprocess(const sc_volume *vol, const sc_camera *cam, const char *path,
+                        const sc_preprocess_opts *opts)
+{
+    if (!vol)
+        return SC_INVALID_ARGUMENT;
+    sc_context *ctx = vol->ctx;
+    sc_preprocess_opts defaults;
+    if (!opts) {
+        sc_preprocess_opts_init(&defaults);
+        opts = &defaults;
+    }
+    sc__writer wr;
+    memset(&wr, 0, sizeof wr);
+    sc_status st = sc__preprocess_check(vol, cam, path, opts, &wr.grid);
+    if (st != SC_OK)
+        return st;
+    wr.vol = vol;
+    wr.cam = cam;
+    wr.opts = opts;
+    wr.io = opts->io ? opts->io : sc_io_posix();
+    wr.npages = (uint64_t)wr.grid.pages[0] * wr.grid.pages[1] * wr.grid.pages[2];
+    wr.paper_bound = sc__paper_bound(vol);
+    wr.next_offset = opts->page_base > SC_STORE_HEADER_BYTES ? opts->page_base
+                                                             : SC_STORE_HEADER_BYTES;
+    int nthreads = opts->threads ? opts->threads : sc__cpu_count();
+    if ((uint64_t)nthreads > wr.npages)
+        nthreads = (int)wr.npages;
+    if (nthreads > 64)
+        nthreads = 64;
+    wr.nslots = 2 * (uint64_t)nthreads;
+
+    double *base = NULL;
+    uint32_t baked_crc = 0;
+    if (opts->has_editable && (st = sc__base_image(&wr, &base, &baked_crc)) != SC_OK)
+        return st;
+
+    /* A temporary name beside the target, so that rename is atomic. */
+    size_t plen = strlen(path);
+    char *tmp = sc__alloc(ctx, plen + 40);
+    wr.index = sc__calloc(ctx, wr.npages, SC_STORE_INDEX_ENTRY);
+    wr.slots = sc__calloc(ctx, wr.nslots, sizeof *wr.slots);
+    wr.slot_full = sc__calloc(ctx, wr.nslots, sizeof *wr.slot_full);
+    sc__worker_arg *args = sc__calloc(ctx, (size_t)nthreads, sizeof *args);
+    if (!tmp || !wr.index || !wr.slots || !wr.slot_full || !args) {
+        st = SC_OUT_OF_MEMORY;
+        goto out_free;
+    }
+    int rc = EEXIST;
+    for (int attempt = 0; attempt < 100 && rc == EEXIST; attempt++) {
+        uint64_t r = sc__mix64((uint64_t)time(NULL) ^ ((uint64_t)getpid() << 20) ^
+                               (uint64_t)(uintptr_t)&wr ^ (uint64_t)attempt);
+        snprintf(tmp, plen + 40, "%s.tmp-%016llx", path, (unsigned long long)r);
+        rc = wr.io->open(wr.io->user, tmp, SC_IO_CREATE, &wr.file);
+    }
+    if (rc) {
+        st = sc__fail(ctx, SC_IO, "preprocess: cannot create '%s': %s", tmp, strerror(rc));
+        goto out_free;
+    }
+    uint32_t cap = (uint32_t)(opts->brick * opts->brick * opts->brick);
+    int nb = 0;
+    for (; nb < nthreads; nb++) {
+        args[nb].wr = &wr;
+        if (!sc__builder_init(&args[nb].bd, ctx, cap))
+            break;
+    }
+    if (nb < nthreads || pthread_mutex_init(&wr.lock, NULL) != 0) {
+        for (int t = 0; t < nb; t++)
+            sc__builder_free(&args[t].bd);
+        wr.io->close(wr.file);
+        wr.io->remove(wr.io->user, tmp);
+        st = SC_OUT_OF_MEMORY;
+        goto out_free;
+    }
+    pthread_cond_init(&wr.cond, NULL);
+    pthread_t workers[64];
+    int started = 0;
+    for (int t = 1; t < nthreads; t++) {
+        if (pthread_create(&workers[started], NULL, sc__writer_worker, &args[t]) != 0)
+            break;
+        started++;
+    }
+    /* The calling thread works too, and alone reports progress. */
+    while (sc__writer_step(&wr, &args[0].bd)) {
+        if (opts->progress) {
+            pthread_mutex_lock(&wr.lock);
+            double f = (double)wr.next_write / (double)wr.npages;
+            pthread_mutex_unlock(&wr.lock);
+            if (!opts->progress(opts->progress_user, f)) {
+                pthread_mutex_lock(&wr.lock);
+                wr.cancel = 1;
+                pthread_cond_broadcast(&wr.cond);
+                pthread_mutex_unlock(&wr.lock);
+            }
+        }
+    }
+    for (int t = 0; t < started; t++)
+        pthread_join(workers[t], NULL);
+    /* A helper thread that failed to start leaves work undone only if no
+     * thread at all ran; the calling thread always drains the queue. */
+    if (wr.failed)
+        st = sc__fail(ctx, wr.fail_code, "%s", wr.fail_msg);
+    else if (wr.cancel)
+        st = sc__fail(ctx, SC_CANCELLED, "preprocess: cancelled by the progress callback");
+    else if (wr.next_write != wr.npages)
+        st = sc__fail(ctx, SC_IO, "preprocess: %llu of %llu pages written",
+                      (unsigned long long)wr.next_write, (unsigned long long)wr.npages);
+    else
+        st = sc__write_tail(&wr, base, baked_crc);
+    for (uint64_t s = 0; s < wr.nslots; s++)
+        sc__free(ctx, wr.slots[s].buf);
+    for (int t = 0; t < nthreads; t++)
+        sc__builder_free(&args[t].bd);
+    pthread_cond_destroy(&wr.cond);
+    pthread_mutex_destroy(&wr.lock);
+    rc = wr.io->close(wr.file);
+    if (st == SC_OK && rc)
+        st = sc__fail(ctx, SC_IO, "preprocess: closing '%s': %s", tmp, strerror(rc));
+    if (st == SC_OK && (rc = wr.io->rename(wr.io->user, tmp, path)) != 0)
+        st = sc__fail(ctx, SC_IO, "preprocess: renaming '%s' to '%s': %s", tmp, path,
+                      strerror(rc));
+    if (st != SC_OK)
+        wr.io->remove(wr.io->user, tmp);
+    if (st == SC_OK && opts->progress)
+        opts->progress(opts->progress_user, 1.0);
+out_free:
+    sc__free(ctx, args);
+    sc__free(ctx, wr.slot_full);
+    sc__free(ctx, wr.slots);
+    sc__free(ctx, wr.index);
+    sc__free(ctx, tmp);
+    sc__free(ctx, base);
+    return st;
+}

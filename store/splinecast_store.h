@@ -1,0 +1,196 @@
+/*
+ * splinecast_store.h -- the paged on-disk weight store.
+ *
+ * For one view (a volume's mesh, orders, domain and placement, and a
+ * camera), preprocessing stores every coefficient's footprint: the pixels
+ * whose ray it weighs on, and the weight, quantized to b bits with error
+ * dispersion (SPEC section 4).  The store is then read under a fixed RAM
+ * budget through a page cache; a page holds one brick of coefficients, so
+ * that a brush touches few pages.  docs/store-format.md is the byte layout.
+ *
+ * Sections:
+ *   1. The I/O interface (positioned reads and writes; replaceable, e.g.
+ *      to inject faults in tests)
+ *   2. Preprocessing: building a store
+ *   3. Opening a store, what it describes, its cache
+ *   4. Reading footprints and rendering from a store
+ *
+ * Errors are reported as in splinecast.h: an sc_status, and a message in
+ * the context.  No function leaves a partly written store behind: a store
+ * is written to a temporary file beside the target and renamed into place
+ * only once complete and synced.
+ */
+#ifndef SPLINECAST_STORE_H
+#define SPLINECAST_STORE_H
+
+#include "splinecast.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ======================================================================
+ * 1. The I/O interface
+ * ====================================================================== */
+
+/* Every store read and write goes through these methods (in the spirit of
+ * SQLite's VFS).  Each returns 0 on success, or a positive errno-style
+ * code; read_at must fill all n bytes or fail (a short read past the end
+ * of the file is an error, EIO or similar).  read_at and write_at on one
+ * open file may be called from several threads at once. */
+enum { SC_IO_READ = 0, SC_IO_CREATE = 1 /* new file, fails if it exists */ };
+typedef struct sc_io {
+    void *user;
+    int (*open)(void *user, const char *path, int mode, void **file);
+    int (*read_at)(void *file, void *buf, size_t n, uint64_t offset);
+    int (*write_at)(void *file, const void *buf, size_t n, uint64_t offset);
+    int (*size)(void *file, uint64_t *size);
+    int (*sync)(void *file);
+    int (*close)(void *file);
+    int (*rename)(void *user, const char *from, const char *to);
+    int (*remove)(void *user, const char *path);
+} sc_io;
+
+/* pread/pwrite on POSIX file descriptors; a static object. */
+SC_API const sc_io *sc_io_posix(void);
+
+/* ======================================================================
+ * 2. Preprocessing
+ * ====================================================================== */
+
+typedef enum sc_bound_mode {
+    SC_BOUND_TIGHT = 0, /* delta from the largest weight met in each page */
+    SC_BOUND_PAPER = 1  /* delta from the a-priori supremum (paper 2.3) */
+} sc_bound_mode;
+
+typedef struct sc_preprocess_opts {
+    int bits;            /* 4..16 bits per weight (default 8) */
+    sc_bound_mode bound; /* default SC_BOUND_TIGHT */
+    uint64_t seed;       /* dither seed (default 1) */
+    int threads;         /* 0: one per online CPU; the file never depends
+                            on it */
+    int brick;           /* coefficients per page edge (default 8) */
+    /* Editable region, half-open coefficient index ranges [lo, hi) per
+     * axis.  Only these coefficients get footprints; the others' exact
+     * contribution, with the volume's current coefficients, is baked into
+     * a base tau image in the store.  has_editable = 0: all of them. */
+    int has_editable;
+    int32_t editable_lo[3], editable_hi[3];
+    size_t mem_budget;   /* bytes of finished pages held for in-order
+                            writing (default 64 MiB) */
+    const sc_io *io;     /* NULL: sc_io_posix() */
+    uint64_t page_base;  /* first page at this file offset (0: right after
+                            the header); larger values leave a sparse
+                            hole, to exercise offsets past 4 GiB */
+    sc_progress_fn progress; /* fraction of pages done; returning 0 cancels */
+    void *progress_user;
+} sc_preprocess_opts;
+
+SC_API void sc_preprocess_opts_init(sc_preprocess_opts *opts);
+
+/* Build the store of (vol, cam) at path (replaced atomically if it
+ * exists).  vol's coefficients are read only for the base image of an
+ * editable region.  Memory use is bounded by the brick size and thread
+ * count, not by the size of the store. */
+SC_API sc_status sc_preprocess(const sc_volume *vol, const sc_camera *cam,
+                               const char *path,
+                               const sc_preprocess_opts *opts);
+
+/* ======================================================================
+ * 3. Opening a store
+ * ====================================================================== */
+
+typedef struct sc_store sc_store;
+
+typedef struct sc_store_open_opts {
+    size_t mem_budget; /* page cache bytes (default 64 MiB); the cache
+                          never holds more */
+    const sc_io *io;   /* NULL: sc_io_posix() */
+} sc_store_open_opts;
+
+SC_API void sc_store_open_opts_init(sc_store_open_opts *opts);
+
+/* Open and check a store: header and index checksums, version, sizes.
+ * A foreign, truncated, corrupted or future-version file gets
+ * SC_FORMAT with a message saying which; pages are checked as they are
+ * read.  The store keeps using ctx for its errors. */
+SC_API sc_status sc_store_open(sc_context *ctx, const char *path,
+                               const sc_store_open_opts *opts,
+                               sc_store **out);
+SC_API void sc_store_close(sc_store *store);
+
+#define SC_STORE_HIST_BINS 32
+typedef struct sc_store_info {
+    uint32_t version;
+    int32_t dims[3], orders[3];
+    sc_domain domain;
+    double placement[12];
+    sc_camera_info camera;
+    int bits;
+    sc_bound_mode bound;
+    uint64_t seed;
+    int32_t brick[3];
+    int32_t editable_lo[3], editable_hi[3]; /* the whole mesh if none */
+    int has_base;          /* a base tau image is stored */
+    int32_t pages[3];      /* page grid */
+    uint64_t page_count;
+    uint64_t entries;      /* stored (coefficient, pixel) weights */
+    uint64_t coefficients; /* coefficients with a record */
+    uint64_t file_bytes;
+    uint64_t weight_bytes; /* bytes of quantized weights */
+    uint64_t index_bytes;  /* bytes of pixel indices (runs) and record
+                              offsets */
+    double paper_bound;    /* the a-priori bound C of SPEC section 4 */
+    double max_weight;     /* the largest exact weight met */
+    /* footprint sizes: hist[0] counts empty footprints, hist[b] those of
+     * 2^(b-1) .. 2^b - 1 pixels */
+    uint64_t hist[SC_STORE_HIST_BINS];
+} sc_store_info;
+
+SC_API void sc_store_get_info(const sc_store *store, sc_store_info *info);
+
+/* The store's view: a camera with exactly the stored frame, and a volume
+ * description (dims, orders, domain, placement; coefficients NULL). */
+SC_API sc_status sc_store_camera(const sc_store *store, sc_camera **out);
+SC_API void sc_store_volume_desc(const sc_store *store, sc_volume_desc *desc);
+
+typedef struct sc_cache_stats {
+    size_t budget;
+    size_t resident;      /* bytes of pages held now */
+    size_t peak_resident; /* most ever held */
+    uint64_t hits, misses, evictions;
+} sc_cache_stats;
+SC_API void sc_store_cache_stats(const sc_store *store, sc_cache_stats *st);
+
+/* ======================================================================
+ * 4. Footprints and rendering
+ * ====================================================================== */
+
+typedef struct sc_store_entry {
+    int32_t col, row;
+    uint32_t qv;   /* the stored integer */
+    double weight; /* qv * delta */
+} sc_store_entry;
+
+/* The stored footprint of coefficient (i, j, k), in raster order.  As in
+ * sc_ray_weights: *count is the number of entries; SC_RANGE if cap is too
+ * small (out holds the first cap).  SC_RANGE also if the coefficient is
+ * outside the mesh or the editable region.  Thread-safe. */
+SC_API sc_status sc_store_footprint(sc_store *store, int32_t i, int32_t j,
+                                    int32_t k, sc_store_entry *out,
+                                    size_t cap, size_t *count);
+
+/* tau of every pixel from the store: base + sum of P_c * weight over all
+ * stored entries.  coeffs is the whole mesh (dims of the store, C order);
+ * with an editable region the coefficients outside it must equal those
+ * baked in (checked, SC_INVALID_ARGUMENT otherwise).  img gets tau and
+ * alpha (pixels whose ray meets D); it must have the store's image size.
+ * threads: 0 = one per CPU; the result never depends on it. */
+SC_API sc_status sc_store_render(sc_store *store, const double *coeffs,
+                                 int threads, sc_image *img);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif
