@@ -161,7 +161,8 @@ sc_status sc__cache_get(sc__cache *c, uint64_t page, const sc__page **out)
         c->peak = c->resident;
     pthread_mutex_unlock(&c->lock);
 
-    sc_status st = sc__page_load(s, page, &e->buf, &e->pg);
+    size_t cap = 0;
+    sc_status st = sc__page_load(s, page, &e->buf, &cap, &e->pg);
 
     pthread_mutex_lock(&c->lock);
     e->loading = 0;

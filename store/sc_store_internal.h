@@ -81,13 +81,20 @@ sc_status sc__cache_get(sc__cache *c, uint64_t page, const sc__page **out);
 void sc__cache_put(sc__cache *c, const sc__page *page);
 void sc__cache_stats(sc__cache *c, sc_cache_stats *st);
 
-/* Read page p from the file into a fresh buffer, check its checksum and
- * every offset in it; fills *pg (pg->data points into *buf). */
-sc_status sc__page_load(sc_store *s, uint64_t p, unsigned char **buf, sc__page *pg);
+/* Read page p from the file into *buf (grown if *cap is too small; the
+ * caller frees it), check its checksum and every offset in it; fills *pg
+ * (pg->data points into *buf). */
+sc_status sc__page_load(sc_store *s, uint64_t p, unsigned char **buf, size_t *cap,
+                        sc__page *pg);
 
 /* Decoding one coefficient record, row by row; weights are bytes or LE
  * u16 (wide).  The page was checked when loaded, so this does not check
  * again. */
+/* tau += P_c * weight over the entries of page pg (coeffs: the whole
+ * mesh). */
+void sc__page_accumulate(const sc_store *s, const sc__page *pg, const double *coeffs,
+                         double *tau);
+
 typedef struct sc__row {
     int32_t row, col0, len;
     const unsigned char *w;

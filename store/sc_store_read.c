@@ -248,30 +248,32 @@ void sc_store_volume_desc(const sc_store *s, sc_volume_desc *d)
 
 void sc_store_cache_stats(const sc_store *s, sc_cache_stats *st) { sc__cache_stats(s->cache, st); }
 
-sc_status sc__page_load(sc_store *s, uint64_t p, unsigned char **bufp, sc__page *pg)
+sc_status sc__page_load(sc_store *s, uint64_t p, unsigned char **bufp, size_t *capp,
+                        sc__page *pg)
 {
     sc_context *ctx = s->ctx;
-    *bufp = NULL;
     uint64_t off = sc__index_offset(s, p);
     size_t size = sc__index_size(s, p);
     int32_t c0[3], c1[3];
     sc__grid_page_box(&s->grid, p, c0, c1);
     uint32_t ncoef = (uint32_t)((c1[0] - c0[0]) * (c1[1] - c0[1]) * (c1[2] - c0[2]));
     /* The decoded offsets sit after the page's bytes, 4-aligned. */
-    size_t at = (size + 3) & ~(size_t)3;
-    unsigned char *buf = sc__alloc(ctx, at + 4 * ((size_t)ncoef + 1));
-    if (!buf)
-        return SC_OUT_OF_MEMORY;
+    size_t at = (size + 3) & ~(size_t)3, need = at + 4 * ((size_t)ncoef + 1);
+    if (*capp < need) {
+        sc__free(ctx, *bufp);
+        *capp = 0;
+        if (!(*bufp = sc__alloc(ctx, need)))
+            return SC_OUT_OF_MEMORY;
+        *capp = need;
+    }
+    unsigned char *buf = *bufp;
     char what[64];
     snprintf(what, sizeof what, "page %llu", (unsigned long long)p);
     sc_status st = sc__read(s, what, buf, size, off);
-    if (st != SC_OK) {
-        sc__free(ctx, buf);
+    if (st != SC_OK)
         return st;
-    }
 #define SC__PAGE_BAD(why)                                                                     \
     do {                                                                                       \
-        sc__free(ctx, buf);                                                                    \
         return sc__fail(ctx, SC_FORMAT, "store: page %llu (offset %llu) is corrupted: %s",     \
                         (unsigned long long)p, (unsigned long long)off, why);                  \
     } while (0)
@@ -328,7 +330,6 @@ sc_status sc__page_load(sc_store *s, uint64_t p, unsigned char **bufp, sc__page 
     pg->rec = rec;
     pg->data = data;
     pg->bytes = size;
-    *bufp = buf;
     return SC_OK;
 }
 

@@ -14,23 +14,25 @@
 #include <math.h>
 #include <string.h>
 
-#define SC__BAND 8 /* rows per band */
+/* Pages are split into a fixed number of groups (contiguous page ranges),
+ * each summed into its own image by whichever thread takes it, and the
+ * images are added in group order: the same terms in the same order
+ * whatever the thread count. */
+#define SC__GROUPS 4
 
 typedef struct sc__srender {
     sc_store *s;
     const double *coeffs;
-    double *tau;
-    int nthreads;
+    double *acc[SC__GROUPS];
     pthread_mutex_t lock;
+    int next_group;
     sc_status st;
 } sc__srender;
 
-typedef struct sc__srender_arg {
-    sc__srender *job;
-    int t;
-} sc__srender_arg;
-
-static void sc__add_run(double *t, const unsigned char *w, int32_t len, double f, int wide)
+/* restrict: the weights are bytes, which may alias anything, and would
+ * otherwise keep the compiler from vectorising. */
+static void sc__add_run(double *restrict t, const unsigned char *restrict w, int32_t len,
+                        double f, int wide)
 {
     if (wide)
         for (int32_t x = 0; x < len; x++)
@@ -40,48 +42,59 @@ static void sc__add_run(double *t, const unsigned char *w, int32_t len, double f
             t[x] += f * (double)w[x];
 }
 
-static void *sc__srender_worker(void *p)
+/* Add page pg's entries, weighted by the coefficients, into tau. */
+void sc__page_accumulate(const sc_store *s, const sc__page *pg, const double *coeffs,
+                         double *tau)
 {
-    sc__srender_arg *arg = p;
-    sc__srender *job = arg->job;
-    sc_store *s = job->s;
     const int32_t W = s->info.camera.width;
     const int32_t *n = s->info.dims;
-    const int T = job->nthreads, me = arg->t;
-    for (uint64_t page = 0; page < s->info.page_count; page++) {
-        const sc__page *pg;
-        sc_status st = sc__cache_get(s->cache, page, &pg);
-        if (st != SC_OK) {
-            pthread_mutex_lock(&job->lock);
-            if (job->st == SC_OK)
-                job->st = st;
-            pthread_mutex_unlock(&job->lock);
-            return NULL;
-        }
-        uint32_t c = 0;
-        for (int32_t i = pg->c0[0]; i < pg->c1[0]; i++)
-            for (int32_t j = pg->c0[1]; j < pg->c1[1]; j++) {
-                const double *P = job->coeffs + ((int64_t)i * n[1] + j) * n[2];
-                for (int32_t k = pg->c0[2]; k < pg->c1[2]; k++, c++) {
-                    double f = P[k] * pg->delta;
-                    if (f == 0)
-                        continue;
-                    sc__rec_iter it;
-                    sc__row row;
-                    sc__rec_begin(&it, pg, c, s->wide);
-                    while (sc__rec_next(&it, &row))
-                        if ((row.row / SC__BAND) % T == me)
-                            sc__add_run(job->tau + (int64_t)row.row * W + row.col0, row.w,
-                                        row.len, f, s->wide);
-                }
+    uint32_t c = 0;
+    for (int32_t i = pg->c0[0]; i < pg->c1[0]; i++)
+        for (int32_t j = pg->c0[1]; j < pg->c1[1]; j++) {
+            const double *P = coeffs + ((int64_t)i * n[1] + j) * n[2];
+            for (int32_t k = pg->c0[2]; k < pg->c1[2]; k++, c++) {
+                double f = P[k] * pg->delta;
+                if (f == 0)
+                    continue;
+                sc__rec_iter it;
+                sc__row row;
+                sc__rec_begin(&it, pg, c, s->wide);
+                while (sc__rec_next(&it, &row))
+                    sc__add_run(tau + (int64_t)row.row * W + row.col0, row.w, row.len, f,
+                                s->wide);
             }
-        sc__cache_put(s->cache, pg);
+        }
+}
+
+/* A full render reads every page once, so it streams them through one
+ * reused buffer per thread rather than through the cache. */
+static void *sc__srender_worker(void *p)
+{
+    sc__srender *job = p;
+    sc_store *s = job->s;
+    const uint64_t np = s->info.page_count;
+    unsigned char *buf = NULL;
+    size_t cap = 0;
+    for (;;) {
         pthread_mutex_lock(&job->lock);
-        int stop = job->st != SC_OK;
+        int g = job->st == SC_OK && job->next_group < SC__GROUPS ? job->next_group++ : -1;
         pthread_mutex_unlock(&job->lock);
-        if (stop)
-            return NULL;
+        if (g < 0)
+            break;
+        for (uint64_t page = np * g / SC__GROUPS; page < np * (g + 1) / SC__GROUPS; page++) {
+            sc__page pg;
+            sc_status st = sc__page_load(s, page, &buf, &cap, &pg);
+            if (st != SC_OK) {
+                pthread_mutex_lock(&job->lock);
+                if (job->st == SC_OK)
+                    job->st = st;
+                pthread_mutex_unlock(&job->lock);
+                break;
+            }
+            sc__page_accumulate(s, &pg, job->coeffs, job->acc[g]);
+        }
     }
+    sc__free(s->ctx, buf);
     return NULL;
 }
 
@@ -141,35 +154,30 @@ sc_status sc_store_render(sc_store *s, const double *coeffs, int threads, sc_ima
     memset(&job, 0, sizeof job);
     job.s = s;
     job.coeffs = coeffs;
-    job.tau = tau;
+    for (int g = 0; g < SC__GROUPS; g++)
+        if (!(job.acc[g] = sc__calloc(ctx, np, sizeof(double))))
+            st = SC_OUT_OF_MEMORY;
     int T = threads ? threads : sc__cpu_count();
-    int bands = (ci->height + SC__BAND - 1) / SC__BAND;
-    T = T > bands ? bands : T;
-    T = T > 64 ? 64 : T;
-    job.nthreads = T;
+    T = T > SC__GROUPS ? SC__GROUPS : T;
     pthread_mutex_init(&job.lock, NULL);
-    pthread_t workers[64];
-    sc__srender_arg args[64];
+    pthread_t workers[SC__GROUPS];
     int started = 0;
-    for (int t = 1; t < T; t++) {
-        args[t].job = &job;
-        args[t].t = t;
-        if (pthread_create(&workers[started], NULL, sc__srender_worker, &args[t]) != 0)
-            break;
+    job.st = st;
+    for (int t = 1; t < T && st == SC_OK; t++) {
+        if (pthread_create(&workers[started], NULL, sc__srender_worker, &job) != 0)
+            break; /* fewer threads: the same image */
         started++;
     }
-    if (started != T - 1) {
-        /* Bands are fixed by T: a missing thread's rows would be lost. */
-        job.st = sc__fail(ctx, SC_OUT_OF_MEMORY, "store render: cannot start %d threads", T);
-    } else {
-        args[0].job = &job;
-        args[0].t = 0;
-        sc__srender_worker(&args[0]);
-    }
+    sc__srender_worker(&job);
     for (int t = 0; t < started; t++)
         pthread_join(workers[t], NULL);
     pthread_mutex_destroy(&job.lock);
     st = job.st;
+    for (int g = 0; g < SC__GROUPS && st == SC_OK; g++)
+        for (size_t x = 0; x < np; x++)
+            tau[x] += job.acc[g][x];
+    for (int g = 0; g < SC__GROUPS; g++)
+        sc__free(ctx, job.acc[g]);
     if (st == SC_OK) {
         memcpy(img->tau, tau, np * sizeof *tau);
         for (int32_t r = 0; r < ci->height; r++)
