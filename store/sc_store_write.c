@@ -101,7 +101,7 @@ static double sc__paper_bound(const sc_volume *vol)
  * --------------------------------------------------------------------- */
 
 typedef struct sc__entry {
-    int64_t pixel;
+    int32_t row, col; /* kept apart: encoding would otherwise divide */
     double w;
 } sc__entry;
 
@@ -156,7 +156,7 @@ typedef struct sc__writer {
     uint64_t hist[SC_STORE_HIST_BINS];
 } sc__writer;
 
-static int sc__list_push(sc_context *ctx, sc__list *l, int64_t pixel, double w)
+static int sc__list_push(sc_context *ctx, sc__list *l, int32_t row, int32_t col, double w)
 {
     if (l->n == l->cap) {
         size_t nc = l->cap ? 2 * l->cap : 64;
@@ -169,7 +169,8 @@ static int sc__list_push(sc_context *ctx, sc__list *l, int64_t pixel, double w)
         l->e = e;
         l->cap = nc;
     }
-    l->e[l->n].pixel = pixel;
+    l->e[l->n].row = row;
+    l->e[l->n].col = col;
     l->e[l->n].w = w;
     l->n++;
     return 1;
@@ -195,7 +196,7 @@ static int sc__builder_init(sc__builder *b, sc_context *ctx, uint32_t cap)
     b->lists = sc__calloc(ctx, cap, sizeof *b->lists);
     b->acc = sc__calloc(ctx, cap, sizeof *b->acc);
     b->stamp = sc__calloc(ctx, cap, sizeof *b->stamp);
-    b->touched = sc__calloc(ctx, cap, sizeof *b->touched);
+    b->touched = sc__calloc(ctx, (size_t)cap + 1, sizeof *b->touched); /* [0]: count */
     if (!b->lists || !b->acc || !b->stamp || !b->touched) {
         sc__builder_free(b);
         return 0;
@@ -256,13 +257,16 @@ static int sc__box_pixels(const sc_volume *vol, const sc_camera *cam, const doub
     return 1;
 }
 
-/* Weights of the block coefficients a in [a0, a1), b in [b0, b1), c in
- * [k0, k1) on one segment, added into acc via the brick's local numbering. */
-static void sc__segment_into_brick(sc__builder *bd, const sc_volume *vol, const sc__ray *r,
-                                   const sc__segment *seg, const int32_t c0[3],
-                                   const int32_t c1[3], const int32_t bn[3])
+/* Weights on one segment of the block coefficients that lie in the brick
+ * [c0, c1), added into acc by the brick's local numbering.  Inline with
+ * constant orders and node count for the cubic case, so that the loops
+ * unroll and run over the G real nodes only (the padding lanes have
+ * weight 0, so the sums are the same). */
+static inline void sc__segment_into_brick_o(sc__builder *bd, const sc__ray *r,
+                                            const sc__segment *seg, const int32_t c0[3],
+                                            const int32_t c1[3], const int32_t bn[3],
+                                            const int o[3], const int G)
 {
-    const int *o = vol->o;
     int base[3], lo[3], hi[3];
     for (int a = 0; a < 3; a++) {
         base[a] = seg->cell[a] - o[a] + 1; /* first coefficient of the block */
@@ -273,7 +277,6 @@ static void sc__segment_into_brick(sc__builder *bd, const sc_volume *vol, const 
     }
     double fm[3], hd[3], half;
     sc__seg_local(r, seg, fm, hd, &half);
-    const int G = vol->gauss_n;
     double bu[SC_MAX_ORDER][SC_LANES], bv[SC_MAX_ORDER][SC_LANES], bw[SC_MAX_ORDER][SC_LANES];
     sc__seg_basis(o[0], G, fm[0], hd[0], bu);
     sc__seg_basis(o[1], G, fm[1], hd[1], bv);
@@ -282,13 +285,13 @@ static void sc__segment_into_brick(sc__builder *bd, const sc_volume *vol, const 
     for (int a = lo[0]; a < hi[0]; a++)
         for (int b = lo[1]; b < hi[1]; b++) {
             double uv[SC_LANES];
-            for (int g = 0; g < SC_LANES; g++)
+            for (int g = 0; g < G; g++)
                 uv[g] = W[g] * bu[a][g] * bv[b][g];
             uint32_t row = ((uint32_t)(base[0] + a - c0[0]) * (uint32_t)bn[1] +
                             (uint32_t)(base[1] + b - c0[1])) * (uint32_t)bn[2];
             for (int c = lo[2]; c < hi[2]; c++) {
                 double s = 0;
-                for (int g = 0; g < SC_LANES; g++)
+                for (int g = 0; g < G; g++)
                     s += uv[g] * bw[c][g];
                 uint32_t l = row + (uint32_t)(base[2] + c - c0[2]);
                 if (bd->stamp[l] != bd->serial) {
@@ -300,6 +303,17 @@ static void sc__segment_into_brick(sc__builder *bd, const sc_volume *vol, const 
                 bd->acc[l] += half * s;
             }
         }
+}
+
+static void sc__segment_into_brick(sc__builder *bd, const sc_volume *vol, const sc__ray *r,
+                                   const sc__segment *seg, const int32_t c0[3],
+                                   const int32_t c1[3], const int32_t bn[3])
+{
+    static const int CUBIC[3] = {4, 4, 4};
+    if (vol->o[0] == 4 && vol->o[1] == 4 && vol->o[2] == 4 && vol->gauss_n == 5)
+        sc__segment_into_brick_o(bd, r, seg, c0, c1, bn, CUBIC, 5);
+    else
+        sc__segment_into_brick_o(bd, r, seg, c0, c1, bn, vol->o, vol->gauss_n);
 }
 
 static sc_status sc__brick_footprints(sc__builder *bd, const sc__writer *wr, const int32_t c0[3],
@@ -320,7 +334,6 @@ static sc_status sc__brick_footprints(sc__builder *bd, const sc__writer *wr, con
     int32_t px[2], py[2];
     if (!sc__box_pixels(vol, cam, lo, hi, px, py))
         return SC_OK;
-    const int64_t W = cam->info.width;
     for (int32_t row = py[0]; row <= py[1]; row++)
         for (int32_t col = px[0]; col <= px[1]; col++) {
             double org[3], dir[3], smin;
@@ -341,10 +354,9 @@ static sc_status sc__brick_footprints(sc__builder *bd, const sc__writer *wr, con
             sc__segment seg = {0, 0, {0, 0, 0}};
             while (sc__walker_next(&w, &seg))
                 sc__segment_into_brick(bd, vol, &rb, &seg, c0, c1, bn);
-            int64_t pixel = row * W + col;
             for (uint32_t t = 1; t <= bd->touched[0]; t++) {
                 uint32_t l = bd->touched[t];
-                if (bd->acc[l] > 0 && !sc__list_push(bd->ctx, &bd->lists[l], pixel, bd->acc[l]))
+                if (bd->acc[l] > 0 && !sc__list_push(bd->ctx, &bd->lists[l], row, col, bd->acc[l]))
                     return SC_OUT_OF_MEMORY;
             }
         }
@@ -362,15 +374,14 @@ static int sc__hist_bin(uint64_t n)
 }
 
 /* Slots a record stores: each row spans its first to last pixel. */
-static uint64_t sc__record_slots(const sc__list *l, int32_t W)
+static uint64_t sc__record_slots(const sc__list *l)
 {
     uint64_t nent = 0;
     for (size_t e = 0; e < l->n;) {
-        int64_t r = l->e[e].pixel / W;
         size_t f = e;
-        while (f + 1 < l->n && l->e[f + 1].pixel / W == r)
+        while (f + 1 < l->n && l->e[f + 1].row == l->e[e].row)
             f++;
-        nent += (uint64_t)(l->e[f].pixel - l->e[e].pixel + 1);
+        nent += (uint64_t)(l->e[f].col - l->e[e].col + 1);
         e = f + 1;
     }
     return nent;
@@ -397,8 +408,8 @@ static sc_status sc__encode_page(const sc__builder *bd, const sc__writer *wr, ui
          * are filled with zeros) */
         bound += 15;
         if (l->n)
-            bound += 10 * (size_t)(l->e[l->n - 1].pixel / W - l->e[0].pixel / W + 1) +
-                     ((size_t)sc__record_slots(l, W) << wide);
+            bound += 10 * (size_t)(l->e[l->n - 1].row - l->e[0].row + 1) +
+                     ((size_t)sc__record_slots(l) << wide);
     }
     double C = wr->opts->bound == SC_BOUND_PAPER ? wr->paper_bound : maxw;
     double delta = C > 0 ? C / qmax : 0;
@@ -426,8 +437,8 @@ static sc_status sc__encode_page(const sc__builder *bd, const sc__writer *wr, ui
         int32_t lk = (int32_t)(c % (uint32_t)bn[2]);
         uint64_t coef = ((uint64_t)(c0[0] + li) * vol->n[1] + (uint64_t)(c0[1] + lj)) * vol->n[2] +
                         (uint64_t)(c0[2] + lk);
-        int64_t r0 = l->e[0].pixel / W, r1 = l->e[l->n - 1].pixel / W;
-        uint64_t nent = sc__record_slots(l, W);
+        int64_t r0 = l->e[0].row, r1 = l->e[l->n - 1].row;
+        uint64_t nent = sc__record_slots(l);
         p = sc__put_varint(p, (uint64_t)r0);
         p = sc__put_varint(p, (uint64_t)(r1 - r0 + 1));
         p = sc__put_varint(p, nent);
@@ -435,15 +446,15 @@ static sc_status sc__encode_page(const sc__builder *bd, const sc__writer *wr, ui
         unsigned char *rp = p + (nent << wide);
         int64_t prev_col = 0, cur_row = r0;
         for (size_t e = 0; e < l->n;) {
-            int64_t r = l->e[e].pixel / W;
+            int64_t r = l->e[e].row;
             for (; cur_row < r; cur_row++) { /* an empty row: no run */
                 rp = sc__put_varint(rp, sc__zigzag(0));
                 rp = sc__put_varint(rp, 0);
             }
             size_t f = e;
-            while (f + 1 < l->n && l->e[f + 1].pixel / W == r)
+            while (f + 1 < l->n && l->e[f + 1].row == r)
                 f++;
-            int64_t col0 = l->e[e].pixel % W, col1 = l->e[f].pixel % W;
+            int64_t col0 = l->e[e].col, col1 = l->e[f].col;
             unsigned char *q = sc__put_varint(rowbuf, sc__zigzag(col0 - prev_col));
             q = sc__put_varint(q, (uint64_t)(col1 - col0 + 1));
             memcpy(rp, rowbuf, (size_t)(q - rowbuf));
@@ -452,9 +463,9 @@ static sc_status sc__encode_page(const sc__builder *bd, const sc__writer *wr, ui
             size_t x = e;
             for (int64_t col = col0; col <= col1; col++) {
                 uint32_t qv = 0;
-                if (x <= f && l->e[x].pixel % W == col) {
-                    double v = floor(l->e[x].w * inv + sc__dither(wr->opts->seed, coef,
-                                                                  (uint64_t)l->e[x].pixel));
+                if (x <= f && l->e[x].col == col) {
+                    uint64_t pixel = (uint64_t)r * (uint64_t)W + (uint64_t)col;
+                    double v = floor(l->e[x].w * inv + sc__dither(wr->opts->seed, coef, pixel));
                     qv = v >= qmax ? qmax : (uint32_t)v;
                     x++;
                 }

@@ -20,7 +20,18 @@
     X(error_paths)                \
     X(npy_round_trip)             \
     X(npy_errors)                 \
-    X(custom_allocator)
+    X(custom_allocator)           \
+    X(store_crc32c)               \
+    X(store_round_trip)           \
+    X(store_dither_unbiased)      \
+    X(store_threads_identical)    \
+    X(store_render_vs_direct)     \
+    X(store_editable)             \
+    X(store_cache_budget)         \
+    X(store_damage)               \
+    X(store_offsets_64bit)        \
+    X(store_io_faults)            \
+    X(store_bad_options)
 
 #define TEST_DECLARE(name) void test_##name(void);
 TEST_LIST(TEST_DECLARE)

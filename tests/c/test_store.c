@@ -1,0 +1,707 @@
+/* test_store.c -- the weight store: round trip against exact weights,
+ * unbiased dither, thread-independent files, the cache budget, damaged
+ * files, 64-bit offsets, injected I/O faults, store render vs direct. */
+#include "sc_store_format.h"
+#include "splinecast_store.h"
+#include "test_list.h"
+#include "test_util.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdint.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <dirent.h>
+
+/* ---- helpers -------------------------------------------------------- */
+
+static char tmpdir[256];
+
+static const char *tpath(const char *name)
+{
+    static char buf[8][512];
+    static int k;
+    if (!tmpdir[0]) {
+        snprintf(tmpdir, sizeof tmpdir, "/tmp/splinecast-test-XXXXXX");
+        if (!mkdtemp(tmpdir)) {
+            perror("mkdtemp");
+            exit(1);
+        }
+    }
+    k = (k + 1) % 8;
+    snprintf(buf[k], sizeof buf[k], "%s/%s", tmpdir, name);
+    return buf[k];
+}
+
+/* Number of entries in the test directory (to see that nothing is left). */
+static int dir_entries(void)
+{
+    DIR *d = opendir(tmpdir);
+    int n = 0;
+    struct dirent *e;
+    while ((e = readdir(d)))
+        if (e->d_name[0] != '.')
+            n++;
+    closedir(d);
+    return n;
+}
+
+static unsigned char *slurp(const char *path, size_t *n)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return NULL;
+    fseek(f, 0, SEEK_END);
+    long len = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    unsigned char *b = malloc((size_t)len + 1);
+    *n = fread(b, 1, (size_t)len, f);
+    fclose(f);
+    return b;
+}
+
+static void spit(const char *path, const unsigned char *b, size_t n)
+{
+    FILE *f = fopen(path, "wb");
+    fwrite(b, 1, n, f);
+    fclose(f);
+}
+
+typedef struct view {
+    sc_context *ctx;
+    sc_volume *vol;
+    sc_camera *cam;
+} view;
+
+/* A small oblique view of a random cubic mesh. */
+static view make_view(int n0, int n1, int n2, int w, int h, double lo, unsigned long long seed)
+{
+    view v;
+    v.ctx = sc_context_create(NULL);
+    v.vol = test_volume(v.ctx, n0, n1, n2, 4, 4, 4, SC_DOMAIN_VALID, lo, 100, seed);
+    sc_camera_desc cd;
+    sc_camera_desc_init(&cd, w, h);
+    cd.dir[0] = 1, cd.dir[1] = 2, cd.dir[2] = 3;
+    v.cam = NULL;
+    CHECK_OK(sc_camera_create(v.ctx, &cd, v.vol, &v.cam));
+    return v;
+}
+
+static void free_view(view *v)
+{
+    sc_camera_destroy(v->cam);
+    sc_volume_destroy(v->vol);
+    sc_context_destroy(v->ctx);
+}
+
+static sc_preprocess_opts small_opts(void)
+{
+    sc_preprocess_opts o;
+    sc_preprocess_opts_init(&o);
+    o.brick = 4;
+    return o;
+}
+
+/* ---- tests ---------------------------------------------------------- */
+
+void test_store_crc32c(void)
+{
+    CHECK(sc__crc32c(0, "123456789", 9) == 0xE3069283u);
+    /* incremental = one shot, any split */
+    const char *m = "The quick brown fox jumps over the lazy dog, twice over.";
+    uint32_t one = sc__crc32c(0, m, strlen(m));
+    for (size_t k = 0; k <= strlen(m); k++)
+        CHECK(sc__crc32c(sc__crc32c(0, m, k), m + k, strlen(m) - k) == one);
+}
+
+/* Every stored footprint against the exact weights of every pixel ray:
+ * the same pixels, and each weight within one quantization step. */
+void test_store_round_trip(void)
+{
+    view v = make_view(11, 9, 10, 40, 36, 0, 21);
+    sc_preprocess_opts o = small_opts();
+    const char *path = tpath("rt.scs");
+    CHECK_OK(sc_preprocess(v.vol, v.cam, path, &o));
+    sc_store *s = NULL;
+    CHECK_OK(sc_store_open(v.ctx, path, NULL, &s));
+    if (!s) {
+        free_view(&v);
+        return;
+    }
+    sc_store_info in;
+    sc_store_get_info(s, &in);
+    CHECK(in.dims[0] == 11 && in.dims[1] == 9 && in.dims[2] == 10 && in.bits == 8);
+    CHECK(in.pages[0] == 3 && in.pages[1] == 3 && in.pages[2] == 3 && in.page_count == 27);
+    sc_camera_info a, b;
+    sc_camera_get_info(v.cam, &a);
+    sc_camera *c2 = NULL;
+    CHECK_OK(sc_store_camera(s, &c2));
+    sc_camera_get_info(c2, &b);
+    CHECK(memcmp(a.dir, b.dir, sizeof a.dir) == 0 && a.pixel_size == b.pixel_size);
+    /* exact weights of every pixel */
+    const int W = 40, H = 36, N = 11 * 9 * 10;
+    double *exact = calloc((size_t)W * H * N, sizeof *exact);
+    sc_weight ws[4096];
+    for (int r = 0; r < H; r++)
+        for (int c = 0; c < W; c++) {
+            double org[3], dir[3], smin;
+            size_t cnt;
+            sc_camera_pixel_ray(v.cam, c, r, org, dir, &smin);
+            CHECK_OK(sc_ray_weights(v.vol, org, dir, smin, ws, 4096, &cnt));
+            for (size_t e = 0; e < cnt; e++)
+                exact[((size_t)r * W + c) * N + ws[e].index] = ws[e].weight;
+        }
+    sc_store_entry *ent = malloc(sizeof *ent * W * H);
+    uint64_t total = 0;
+    int bad_pixels = 0, bad_weights = 0;
+    for (int i = 0; i < 11; i++)
+        for (int j = 0; j < 9; j++)
+            for (int k = 0; k < 10; k++) {
+                size_t cnt = 0;
+                CHECK_OK(sc_store_footprint(s, i, j, k, ent, (size_t)W * H, &cnt));
+                int64_t idx = (i * 9 + j) * 10 + k;
+                char *seen = calloc((size_t)W * H, 1);
+                /* delta of this coefficient's page: the largest weight
+                 * over the page is qmax * delta, so bound it by C */
+                double delta = in.max_weight / 255 * (1 + 1e-12);
+                for (size_t e = 0; e < cnt; e++) {
+                    double w = exact[((size_t)ent[e].row * W + ent[e].col) * N + idx];
+                    seen[ent[e].row * W + ent[e].col] = 1;
+                    if (!(fabs(ent[e].weight - w) < delta + 1e-15))
+                        bad_weights++;
+                    if (w == 0 && ent[e].qv != 0)
+                        bad_weights++;
+                }
+                for (int p = 0; p < W * H; p++)
+                    if (exact[(size_t)p * N + idx] > 0 && !seen[p])
+                        bad_pixels++;
+                total += cnt;
+                free(seen);
+            }
+    CHECK(bad_pixels == 0);
+    CHECK(bad_weights == 0);
+    CHECK(total == in.entries);
+    size_t cnt;
+    CHECK(sc_store_footprint(s, 11, 0, 0, ent, 10, &cnt) == SC_RANGE);
+    CHECK(sc_store_footprint(s, 5, 5, 5, ent, 1, &cnt) == SC_RANGE && cnt > 1);
+    sc_context_error(v.ctx, NULL);
+    free(ent);
+    free(exact);
+    sc_camera_destroy(c2);
+    sc_store_close(s);
+    free_view(&v);
+    unlink(path);
+}
+
+/* Dithered rounding is unbiased: over many entries the mean error is 0
+ * within its predicted spread (error of one entry: -f with probability
+ * 1 - f, 1 - f with probability f, f the fractional part of w / delta). */
+void test_store_dither_unbiased(void)
+{
+    view v = make_view(10, 10, 10, 48, 48, 0, 5);
+    sc_preprocess_opts o = small_opts();
+    o.bits = 4; /* coarse steps make a bias easy to see */
+    o.bound = SC_BOUND_PAPER;
+    const char *path = tpath("dither.scs");
+    CHECK_OK(sc_preprocess(v.vol, v.cam, path, &o));
+    sc_store *s = NULL;
+    CHECK_OK(sc_store_open(v.ctx, path, NULL, &s));
+    sc_store_info in;
+    sc_store_get_info(s, &in);
+    double delta = in.paper_bound / 15;
+    const int W = 48;
+    sc_store_entry *ent = malloc(sizeof *ent * W * W);
+    double sum = 0, var = 0, sum_trunc = 0;
+    uint64_t n = 0;
+    sc_weight ws[4096];
+    for (int i = 0; i < 10; i += 3)
+        for (int j = 0; j < 10; j += 2)
+            for (int k = 0; k < 10; k++) {
+                size_t cnt = 0;
+                CHECK_OK(sc_store_footprint(s, i, j, k, ent, (size_t)W * W, &cnt));
+                int64_t idx = (i * 10 + j) * 10 + k;
+                for (size_t e = 0; e < cnt; e++) {
+                    double org[3], dir[3], smin, w = 0;
+                    size_t wc;
+                    sc_camera_pixel_ray(v.cam, ent[e].col, ent[e].row, org, dir, &smin);
+                    CHECK_OK(sc_ray_weights(v.vol, org, dir, smin, ws, 4096, &wc));
+                    for (size_t x = 0; x < wc; x++)
+                        if (ws[x].index == idx)
+                            w = ws[x].weight;
+                    double f = w / delta - floor(w / delta);
+                    sum += ent[e].weight - w;
+                    sum_trunc += floor(w / delta) * delta - w; /* plain truncation */
+                    var += f * (1 - f) * delta * delta;
+                    n++;
+                }
+            }
+    double sd = sqrt(var) / n, mean = sum / n;
+    fprintf(stderr, "  dither: %llu entries, mean error %.3g, predicted sd %.3g, "
+            "truncation bias %.3g\n", (unsigned long long)n, mean, sd, sum_trunc / n);
+    CHECK(n > 10000);
+    CHECK(fabs(mean) < 5 * sd);
+    CHECK(fabs(sum_trunc / n) > 50 * sd); /* without dither the bias is plain */
+    free(ent);
+    sc_store_close(s);
+    free_view(&v);
+    unlink(path);
+}
+
+void test_store_threads_identical(void)
+{
+    view v = make_view(13, 12, 11, 64, 50, 0, 7);
+    unsigned char *first = NULL;
+    size_t n0 = 0;
+    for (int t = 1; t <= 3; t++) {
+        sc_preprocess_opts o = small_opts();
+        o.threads = t;
+        o.mem_budget = t == 3 ? 1 : o.mem_budget; /* also: a budget forcing in-order waits */
+        const char *path = tpath("thr.scs");
+        CHECK_OK(sc_preprocess(v.vol, v.cam, path, &o));
+        size_t n = 0;
+        unsigned char *b = slurp(path, &n);
+        if (!first) {
+            first = b;
+            n0 = n;
+        } else {
+            CHECK(n == n0 && memcmp(b, first, n) == 0);
+            free(b);
+        }
+        unlink(path);
+    }
+    free(first);
+    free_view(&v);
+}
+
+static double max_abs_diff(const double *a, const double *b, size_t n)
+{
+    double m = 0;
+    for (size_t x = 0; x < n; x++)
+        m = fabs(a[x] - b[x]) > m ? fabs(a[x] - b[x]) : m;
+    return m;
+}
+
+/* |tau_store - tau_direct| <= sum over the pixel's entries of |P_c| delta_c
+ * (each dithered weight is within one step of the exact one); the same
+ * image for any thread count. */
+static void check_render_bound(view *v, sc_store *s, const double *coeffs)
+{
+    sc_store_info in;
+    sc_store_get_info(s, &in);
+    int W = in.camera.width, H = in.camera.height;
+    size_t np = (size_t)W * H;
+    sc_image *ds = NULL, *ss = NULL, *s3 = NULL;
+    CHECK_OK(sc_image_create(v->ctx, W, H, &ds));
+    CHECK_OK(sc_image_create(v->ctx, W, H, &ss));
+    CHECK_OK(sc_image_create(v->ctx, W, H, &s3));
+    CHECK_OK(sc_render(v->vol, v->cam, NULL, ds));
+    CHECK_OK(sc_store_render(s, coeffs, 1, ss));
+    CHECK_OK(sc_store_render(s, coeffs, 3, s3));
+    CHECK(max_abs_diff(sc_image_tau(ss), sc_image_tau(s3), np) == 0);
+    CHECK(max_abs_diff(sc_image_alpha(ss), sc_image_alpha(ds), np) == 0);
+    /* the bound, from the stored entries */
+    double *bound = calloc(np, sizeof *bound);
+    sc_store_entry *ent = malloc(sizeof *ent * np);
+    double step = (in.bound == SC_BOUND_PAPER ? in.paper_bound : in.max_weight) /
+                  ((1 << in.bits) - 1) * (1 + 1e-12);
+    for (int i = in.editable_lo[0]; i < in.editable_hi[0]; i++)
+        for (int j = in.editable_lo[1]; j < in.editable_hi[1]; j++)
+            for (int k = in.editable_lo[2]; k < in.editable_hi[2]; k++) {
+                size_t cnt = 0;
+                CHECK_OK(sc_store_footprint(s, i, j, k, ent, np, &cnt));
+                double P = coeffs[((size_t)i * in.dims[1] + j) * in.dims[2] + k];
+                for (size_t e = 0; e < cnt; e++)
+                    bound[(size_t)ent[e].row * W + ent[e].col] += fabs(P) * step;
+            }
+    int over = 0;
+    double worst = 0, tmax = 0;
+    for (size_t x = 0; x < np; x++) {
+        double err = fabs(sc_image_tau(ss)[x] - sc_image_tau(ds)[x]);
+        if (err > bound[x] + 1e-9 * (1 + fabs(sc_image_tau(ds)[x])))
+            over++;
+        worst = err > worst ? err : worst;
+        tmax = fabs(sc_image_tau(ds)[x]) > tmax ? fabs(sc_image_tau(ds)[x]) : tmax;
+    }
+    CHECK(over == 0);
+    CHECK(worst < 0.05 * tmax); /* and far below the worst case in practice */
+    free(ent);
+    free(bound);
+    sc_image_destroy(ds);
+    sc_image_destroy(ss);
+    sc_image_destroy(s3);
+}
+
+void test_store_render_vs_direct(void)
+{
+    for (int mode = 0; mode < 2; mode++) {
+        view v = make_view(14, 12, 13, 56, 48, 0, 11 + mode);
+        sc_preprocess_opts o = small_opts();
+        o.bound = mode ? SC_BOUND_PAPER : SC_BOUND_TIGHT;
+        const char *path = tpath("rvd.scs");
+        CHECK_OK(sc_preprocess(v.vol, v.cam, path, &o));
+        sc_store *s = NULL;
+        CHECK_OK(sc_store_open(v.ctx, path, NULL, &s));
+        if (s)
+            check_render_bound(&v, s, sc_volume_coeffs(v.vol));
+        sc_store_close(s);
+        free_view(&v);
+        unlink(path);
+    }
+}
+
+/* An editable region: only its coefficients are stored, the rest baked
+ * into the base image; edits inside match a direct render, edits outside
+ * are refused. */
+void test_store_editable(void)
+{
+    view v = make_view(14, 12, 13, 56, 48, 0, 31);
+    sc_preprocess_opts o = small_opts();
+    o.has_editable = 1;
+    int32_t lo[3] = {3, 2, 4}, hi[3] = {9, 7, 10};
+    memcpy(o.editable_lo, lo, sizeof lo);
+    memcpy(o.editable_hi, hi, sizeof hi);
+    const char *path = tpath("edit.scs");
+    CHECK_OK(sc_preprocess(v.vol, v.cam, path, &o));
+    sc_store *s = NULL;
+    CHECK_OK(sc_store_open(v.ctx, path, NULL, &s));
+    if (!s) {
+        free_view(&v);
+        return;
+    }
+    sc_store_info in;
+    sc_store_get_info(s, &in);
+    CHECK(in.has_base && in.pages[0] == 2 && in.pages[1] == 2 && in.pages[2] == 2);
+    CHECK(in.coefficients <= 6 * 5 * 6);
+    double *co = sc_volume_coeffs(v.vol);
+    check_render_bound(&v, s, co);
+    co[(5 * 12 + 4) * 13 + 6] += 40; /* inside: still matches */
+    check_render_bound(&v, s, co);
+    size_t cnt;
+    CHECK(sc_store_footprint(s, 0, 0, 0, NULL, 0, &cnt) == SC_RANGE);
+    co[0] += 1; /* outside: refused */
+    sc_image *img = NULL;
+    CHECK_OK(sc_image_create(v.ctx, 56, 48, &img));
+    CHECK(sc_store_render(s, co, 1, img) == SC_INVALID_ARGUMENT);
+    const char *msg = NULL;
+    sc_context_error(v.ctx, &msg);
+    CHECK(msg && strstr(msg, "editable"));
+    sc_image_destroy(img);
+    sc_store_close(s);
+    /* a bad region is refused */
+    o.editable_hi[1] = 13;
+    CHECK(sc_preprocess(v.vol, v.cam, path, &o) == SC_RANGE);
+    sc_context_error(v.ctx, NULL);
+    free_view(&v);
+    unlink(path);
+}
+
+/* The cache never holds more than its budget, evicts to stay under it,
+ * and refuses a budget smaller than a page. */
+void test_store_cache_budget(void)
+{
+    view v = make_view(20, 20, 20, 64, 64, 0, 3);
+    sc_preprocess_opts o = small_opts();
+    const char *path = tpath("budget.scs");
+    CHECK_OK(sc_preprocess(v.vol, v.cam, path, &o));
+    sc_store_open_opts oo;
+    sc_store_open_opts_init(&oo);
+    oo.mem_budget = 64 * 1024;
+    sc_store *s = NULL;
+    CHECK_OK(sc_store_open(v.ctx, path, &oo, &s));
+    sc_store_info in;
+    sc_store_get_info(s, &in);
+    CHECK(in.file_bytes > 8 * oo.mem_budget); /* a store well beyond the budget */
+    unsigned long long rs = 9;
+    sc_store_entry ent[8192];
+    for (int it = 0; it < 3000; it++) {
+        size_t cnt;
+        int i = (int)(20 * test_rand(&rs)), j = (int)(20 * test_rand(&rs)),
+            k = (int)(20 * test_rand(&rs));
+        CHECK_OK(sc_store_footprint(s, i, j, k, ent, 8192, &cnt));
+        sc_cache_stats st;
+        sc_store_cache_stats(s, &st);
+        if (st.resident > oo.mem_budget) {
+            CHECK(st.resident <= oo.mem_budget);
+            break;
+        }
+    }
+    sc_cache_stats st;
+    sc_store_cache_stats(s, &st);
+    CHECK(st.peak_resident <= oo.mem_budget && st.peak_resident > oo.mem_budget / 2);
+    CHECK(st.evictions > 0 && st.hits > 0 && st.misses > st.evictions);
+    fprintf(stderr, "  cache: budget %zu, peak %zu, hits %llu, misses %llu, evictions %llu\n",
+            st.budget, st.peak_resident, (unsigned long long)st.hits,
+            (unsigned long long)st.misses, (unsigned long long)st.evictions);
+    sc_store_close(s);
+    oo.mem_budget = 1000; /* smaller than any page */
+    CHECK_OK(sc_store_open(v.ctx, path, &oo, &s));
+    size_t cnt;
+    CHECK(sc_store_footprint(s, 10, 10, 10, ent, 8192, &cnt) == SC_RANGE);
+    const char *msg = NULL;
+    sc_context_error(v.ctx, &msg);
+    CHECK(msg && strstr(msg, "budget"));
+    sc_store_close(s);
+    free_view(&v);
+    unlink(path);
+}
+
+static sc_status open_status(sc_context *ctx, const char *path, const char *expect)
+{
+    sc_store *s = NULL;
+    sc_status st = sc_store_open(ctx, path, NULL, &s);
+    const char *msg = NULL;
+    sc_context_error(ctx, &msg);
+    if (expect && (!msg || !strstr(msg, expect))) {
+        fprintf(stderr, "  expected '%s' in: %s\n", expect, msg ? msg : "(none)");
+        test_failures++;
+    }
+    sc_store_close(s);
+    return st;
+}
+
+/* Damaged files: every kind is an SC_FORMAT (or SC_IO) error with a
+ * message, never a crash or an image. */
+void test_store_damage(void)
+{
+    view v = make_view(10, 10, 10, 32, 32, 0, 4);
+    sc_preprocess_opts o = small_opts();
+    const char *good = tpath("good.scs"), *bad = tpath("bad.scs");
+    CHECK_OK(sc_preprocess(v.vol, v.cam, good, &o));
+    size_t n = 0;
+    unsigned char *b = slurp(good, &n);
+    unsigned char *c = malloc(n);
+    CHECK(open_status(v.ctx, good, NULL) == SC_OK);
+    CHECK(open_status(v.ctx, tpath("missing.scs"), "cannot open") == SC_IO);
+    /* wrong magic */
+    memcpy(c, b, n);
+    memcpy(c, "NOTSTORE", 8);
+    spit(bad, c, n);
+    CHECK(open_status(v.ctx, bad, "not a splinecast store") == SC_FORMAT);
+    /* a future version (with a valid checksum) */
+    memcpy(c, b, n);
+    sc__put_u32(c + SH_VERSION, 99);
+    sc__put_u32(c + SH_CRC, sc__crc32c(0, c, SH_CRC));
+    spit(bad, c, n);
+    CHECK(open_status(v.ctx, bad, "newer") == SC_FORMAT);
+    /* header bytes flipped */
+    memcpy(c, b, n);
+    c[SH_DIMS] ^= 1;
+    spit(bad, c, n);
+    CHECK(open_status(v.ctx, bad, "header checksum") == SC_FORMAT);
+    /* truncated anywhere */
+    size_t cuts[4] = {3, 500, n / 2, n - 1};
+    for (int k = 0; k < 4; k++) {
+        spit(bad, b, cuts[k]);
+        CHECK(open_status(v.ctx, bad, NULL) == SC_FORMAT);
+    }
+    /* the index */
+    uint64_t ix = sc__get_u64(b + SH_INDEX_OFFSET);
+    memcpy(c, b, n);
+    c[ix + 5] ^= 0x10;
+    spit(bad, c, n);
+    CHECK(open_status(v.ctx, bad, "index checksum") == SC_FORMAT);
+    /* a page: found when the page is read */
+    unsigned long long rs = 77;
+    sc_image *img = NULL;
+    CHECK_OK(sc_image_create(v.ctx, 32, 32, &img));
+    for (int it = 0; it < 20; it++) {
+        memcpy(c, b, n);
+        size_t at = SC_STORE_HEADER_BYTES + (size_t)((ix - SC_STORE_HEADER_BYTES) * test_rand(&rs));
+        c[at] ^= (unsigned char)(1 + 254 * test_rand(&rs));
+        spit(bad, c, n);
+        sc_store *s = NULL;
+        CHECK_OK(sc_store_open(v.ctx, bad, NULL, &s));
+        if (!s)
+            continue;
+        CHECK(sc_store_render(s, sc_volume_coeffs(v.vol), 2, img) == SC_FORMAT);
+        const char *msg = NULL;
+        sc_context_error(v.ctx, &msg);
+        CHECK(msg && strstr(msg, "corrupted"));
+        sc_store_close(s);
+    }
+    sc_image_destroy(img);
+    free(b);
+    free(c);
+    free_view(&v);
+    unlink(good);
+    unlink(bad);
+}
+
+/* Pages placed past 4 GiB (a sparse hole before them) read back exactly
+ * like the same store without the hole. */
+void test_store_offsets_64bit(void)
+{
+    view v = make_view(10, 9, 8, 32, 30, 0, 8);
+    sc_preprocess_opts o = small_opts();
+    const char *near_ = tpath("near.scs"), *far_ = tpath("far.scs");
+    CHECK_OK(sc_preprocess(v.vol, v.cam, near_, &o));
+    o.page_base = (uint64_t)5 << 30;
+    sc_status st = sc_preprocess(v.vol, v.cam, far_, &o);
+    if (st != SC_OK) { /* a file system without sparse files or large files */
+        const char *msg = NULL;
+        sc_context_error(v.ctx, &msg);
+        fprintf(stderr, "  64-bit offsets skipped: %s\n", msg ? msg : "?");
+        free_view(&v);
+        unlink(near_);
+        return;
+    }
+    sc_store *a = NULL, *b = NULL;
+    CHECK_OK(sc_store_open(v.ctx, near_, NULL, &a));
+    CHECK_OK(sc_store_open(v.ctx, far_, NULL, &b));
+    sc_store_info ia, ib;
+    sc_store_get_info(a, &ia);
+    sc_store_get_info(b, &ib);
+    CHECK(ib.file_bytes > ((uint64_t)5 << 30) && ib.entries == ia.entries);
+    sc_image *x = NULL, *y = NULL;
+    CHECK_OK(sc_image_create(v.ctx, 32, 30, &x));
+    CHECK_OK(sc_image_create(v.ctx, 32, 30, &y));
+    CHECK_OK(sc_store_render(a, sc_volume_coeffs(v.vol), 1, x));
+    CHECK_OK(sc_store_render(b, sc_volume_coeffs(v.vol), 1, y));
+    CHECK(max_abs_diff(sc_image_tau(x), sc_image_tau(y), 32 * 30) == 0);
+    sc_image_destroy(x);
+    sc_image_destroy(y);
+    sc_store_close(a);
+    sc_store_close(b);
+    free_view(&v);
+    unlink(near_);
+    unlink(far_);
+}
+
+/* I/O methods that fail after a number of calls, to show that a failed
+ * write leaves nothing behind and a failed read is an error. */
+typedef struct faulty {
+    int calls, fail_at;
+} faulty;
+static faulty fault;
+static int f_open(void *u, const char *p, int m, void **f)
+{
+    return sc_io_posix()->open(u, p, m, f);
+}
+static int f_read(void *f, void *b, size_t n, uint64_t o)
+{
+    if (++fault.calls == fault.fail_at)
+        return EIO;
+    return sc_io_posix()->read_at(f, b, n, o);
+}
+static int f_write(void *f, const void *b, size_t n, uint64_t o)
+{
+    if (++fault.calls == fault.fail_at)
+        return ENOSPC;
+    return sc_io_posix()->write_at(f, b, n, o);
+}
+static int f_size(void *f, uint64_t *s) { return sc_io_posix()->size(f, s); }
+static int f_sync(void *f) { return sc_io_posix()->sync(f); }
+static int f_close(void *f) { return sc_io_posix()->close(f); }
+static int f_rename(void *u, const char *a, const char *b)
+{
+    if (++fault.calls == fault.fail_at)
+        return EXDEV;
+    return sc_io_posix()->rename(u, a, b);
+}
+static int f_remove(void *u, const char *p) { return sc_io_posix()->remove(u, p); }
+
+void test_store_io_faults(void)
+{
+    static const sc_io io = {NULL, f_open, f_read, f_write, f_size, f_sync, f_close, f_rename,
+                             f_remove};
+    view v = make_view(10, 10, 10, 32, 32, 0, 6);
+    sc_preprocess_opts o = small_opts();
+    o.io = &io;
+    char path[512];
+    snprintf(path, sizeof path, "%s", tpath("faulty.scs"));
+    /* a good store at path, that a failed rewrite must leave intact */
+    fault.fail_at = -1;
+    CHECK_OK(sc_preprocess(v.vol, v.cam, path, &o));
+    size_t n0 = 0;
+    unsigned char *orig = slurp(path, &n0);
+    int files = dir_entries();
+    int total = fault.calls;
+    CHECK(total > 10);
+    for (int at = 1; at <= total; at += (at < 5 ? 1 : 7)) {
+        fault.calls = 0;
+        fault.fail_at = at;
+        sc_status st = sc_preprocess(v.vol, v.cam, path, &o);
+        CHECK(st == SC_IO);
+        const char *msg = NULL;
+        sc_context_error(v.ctx, &msg);
+        CHECK(msg && strlen(msg) > 10);
+        CHECK(dir_entries() == files); /* no temporary left behind */
+        size_t n;
+        unsigned char *now = slurp(path, &n);
+        if (!(now && n == n0 && memcmp(now, orig, n) == 0)) {
+            fprintf(stderr, "  fault at call %d of %d changed the store (%zu vs %zu bytes): %s\n",
+                    at, total, n, n0, msg ? msg : "?");
+            for (size_t q = 0; now && q < n && q < n0; q++)
+                if (now[q] != orig[q]) {
+                    fprintf(stderr, "  first difference at byte %zu\n", q);
+                    break;
+                }
+            test_failures++;
+        }
+        free(now);
+    }
+    /* reads */
+    sc_store_open_opts oo;
+    sc_store_open_opts_init(&oo);
+    oo.io = &io;
+    sc_image *img = NULL;
+    CHECK_OK(sc_image_create(v.ctx, 32, 32, &img));
+    for (int at = 1; at <= 6; at++) {
+        fault.calls = 0;
+        fault.fail_at = at;
+        sc_store *s = NULL;
+        sc_status st = sc_store_open(v.ctx, path, &oo, &s);
+        if (st == SC_OK)
+            st = sc_store_render(s, sc_volume_coeffs(v.vol), 1, img);
+        CHECK(st == SC_IO);
+        sc_context_error(v.ctx, NULL);
+        sc_store_close(s);
+    }
+    sc_image_destroy(img);
+    free(orig);
+    free_view(&v);
+    unlink(path);
+}
+
+void test_store_bad_options(void)
+{
+    view v = make_view(8, 8, 8, 16, 16, 0, 2);
+    sc_preprocess_opts o = small_opts();
+    const char *path = tpath("opts.scs");
+    o.bits = 3;
+    CHECK(sc_preprocess(v.vol, v.cam, path, &o) == SC_INVALID_ARGUMENT);
+    sc_context_error(v.ctx, NULL);
+    o.bits = 17;
+    CHECK(sc_preprocess(v.vol, v.cam, path, &o) == SC_INVALID_ARGUMENT);
+    sc_context_error(v.ctx, NULL);
+    o = small_opts();
+    o.brick = 0;
+    CHECK(sc_preprocess(v.vol, v.cam, path, &o) == SC_INVALID_ARGUMENT);
+    sc_context_error(v.ctx, NULL);
+    o = small_opts();
+    CHECK(sc_preprocess(v.vol, v.cam, "/nonexistent-dir/x.scs", &o) == SC_IO);
+    const char *msg = NULL;
+    sc_context_error(v.ctx, &msg);
+    CHECK(msg && strstr(msg, "nonexistent-dir"));
+    /* 16 bits round trip: weights within a 16-bit step */
+    o.bits = 16;
+    CHECK_OK(sc_preprocess(v.vol, v.cam, path, &o));
+    sc_store *s = NULL;
+    CHECK_OK(sc_store_open(v.ctx, path, NULL, &s));
+    sc_image *x = NULL, *d = NULL;
+    CHECK_OK(sc_image_create(v.ctx, 16, 16, &x));
+    CHECK_OK(sc_image_create(v.ctx, 16, 16, &d));
+    CHECK_OK(sc_store_render(s, sc_volume_coeffs(v.vol), 0, x));
+    CHECK_OK(sc_render(v.vol, v.cam, NULL, d));
+    double tmax = 0;
+    for (int p = 0; p < 256; p++)
+        tmax = sc_image_tau(d)[p] > tmax ? sc_image_tau(d)[p] : tmax;
+    CHECK(max_abs_diff(sc_image_tau(x), sc_image_tau(d), 256) < 1e-3 * tmax);
+    sc_image_destroy(x);
+    sc_image_destroy(d);
+    sc_store_close(s);
+    free_view(&v);
+    unlink(path);
+    rmdir(tmpdir);
+}
