@@ -277,9 +277,10 @@ void cli_progress_done(cli_progress *p)
         fprintf(stderr, "\r%80s\r", "");
 }
 
-sc_status cli_load_volume(sc_context *ctx, const cli_view *v, sc_volume **vol)
+sc_status cli_load_volume(sc_context *ctx, const cli_view *v, sc_volume **vol, double **data_out)
 {
     double *data;
+    *data_out = NULL;
     int64_t dims[3];
     sc_status st = sc_npy_read(ctx, v->coeffs, &data, dims);
     if (st != SC_OK)
@@ -293,9 +294,12 @@ sc_status cli_load_volume(sc_context *ctx, const cli_view *v, sc_volume **vol)
     vd.domain = v->domain;
     memcpy(vd.placement, v->placement, sizeof vd.placement);
     vd.coeffs = data;
-    vd.copy_coeffs = 1; /* the volume keeps its own copy */
+    vd.copy_coeffs = 0; /* borrowed: one copy of a large mesh, not two */
     st = sc_volume_create(ctx, &vd, vol);
-    sc_free(ctx, data);
+    if (st != SC_OK)
+        sc_free(ctx, data);
+    else
+        *data_out = data;
     return st;
 }
 

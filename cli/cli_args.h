@@ -56,8 +56,9 @@ void cli_progress_init(cli_progress *p, const char *label);
 int cli_progress_cb(void *user, double fraction);
 void cli_progress_done(cli_progress *p);
 
-/* Load the coefficients named by v->coeffs and create the volume. */
-sc_status cli_load_volume(sc_context *ctx, const cli_view *v, sc_volume **vol);
+/* Load the coefficients named by v->coeffs and create the volume, which
+ * borrows them: sc_free(ctx, *data) after destroying the volume. */
+sc_status cli_load_volume(sc_context *ctx, const cli_view *v, sc_volume **vol, double **data);
 /* Write img to out (EXR) and/or png (either may be NULL) with v's display
  * settings; prints what it wrote. */
 int cli_write_image(sc_context *ctx, const char *cmd, const cli_view *v, sc_image *img,

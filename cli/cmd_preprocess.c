@@ -148,8 +148,9 @@ int cli_cmd_preprocess(int argc, char **argv)
         return CLI_FAIL;
     sc_volume *vol = NULL;
     sc_camera *cam = NULL;
+    double *data = NULL;
     int rc = CLI_FAIL;
-    if (cli_load_volume(ctx, &v, &vol) != SC_OK || sc_camera_create(ctx, &v.cam, vol, &cam) != SC_OK) {
+    if (cli_load_volume(ctx, &v, &vol, &data) != SC_OK || sc_camera_create(ctx, &v.cam, vol, &cam) != SC_OK) {
         cli_report(ctx, "preprocess");
         rc = CLI_USAGE;
         goto done;
@@ -182,6 +183,7 @@ int cli_cmd_preprocess(int argc, char **argv)
 done:
     sc_camera_destroy(cam);
     sc_volume_destroy(vol);
+    sc_free(ctx, data);
     sc_context_destroy(ctx);
     return rc;
 }

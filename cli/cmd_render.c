@@ -54,6 +54,7 @@ static int render_from_store(const cli_view *v, const char *path, size_t mem)
     sc_volume_desc vd;
     sc_store_volume_desc(s, &vd);
     vd.coeffs = data;
+    vd.copy_coeffs = 0;
     if (sc_volume_create(ctx, &vd, &vol) != SC_OK || sc_store_camera(s, &cam) != SC_OK ||
         sc_image_create(ctx, in.camera.width, in.camera.height, &img) != SC_OK)
         goto fail;
@@ -90,10 +91,10 @@ static int render_from_store(const cli_view *v, const char *path, size_t mem)
 fail:
     cli_report(ctx, "render");
 done:
-    sc_free(ctx, data);
     sc_image_destroy(img);
     sc_camera_destroy(cam);
     sc_volume_destroy(vol);
+    sc_free(ctx, data);
     sc_store_close(s);
     sc_context_destroy(ctx);
     return rc;
@@ -158,8 +159,9 @@ int cli_cmd_render(int argc, char **argv)
         return CLI_FAIL;
     }
     sc_volume *vol = NULL;
+    double *data = NULL;
     int rc;
-    if (cli_load_volume(ctx, &v, &vol) != SC_OK) {
+    if (cli_load_volume(ctx, &v, &vol, &data) != SC_OK) {
         cli_report(ctx, "render");
         rc = CLI_USAGE;
     } else {
@@ -169,6 +171,7 @@ int cli_cmd_render(int argc, char **argv)
             fprintf(stderr, "render: %dx%d in %.3f s\n", (int)v.cam.width, (int)v.cam.height, dt);
     }
     sc_volume_destroy(vol);
+    sc_free(ctx, data);
     sc_context_destroy(ctx);
     return rc;
 }

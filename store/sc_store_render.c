@@ -129,6 +129,7 @@ sc_status sc_store_render(sc_store *s, const double *coeffs, int threads, sc_ima
     sc_volume_desc d;
     sc_store_volume_desc(s, &d);
     d.coeffs = coeffs;
+    d.copy_coeffs = 0;
     sc_volume *vol = NULL;
     sc_camera *cam = NULL;
     sc_status st = sc_volume_create(ctx, &d, &vol);

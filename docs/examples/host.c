@@ -1,6 +1,8 @@
 /* host.c -- a host application linking the installed splinecast: render
- * a small volume and print the optical depth of the centre pixel. */
+ * a small volume and print the optical depth of the centre pixel, then
+ * the same through a weight store. */
 #include <splinecast.h>
+#include <splinecast_store.h>
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -32,6 +34,22 @@ int main(void)
     /* The centre ray runs along z through D = [3, 16]^3: chord 13. */
     double tau = sc_image_tau(img)[16 * 33 + 16];
     printf("centre tau = %.12f\n", tau);
+    /* Preprocess the view into a store, render through it. */
+    const char *path = "host-example.scs";
+    sc_store *store = NULL;
+    if (sc_preprocess(vol, cam, path, NULL) != SC_OK || sc_store_open(ctx, path, NULL, &store) != SC_OK ||
+        sc_store_render(store, P, 0, img) != SC_OK) {
+        const char *msg;
+        sc_context_error(ctx, &msg);
+        fprintf(stderr, "host: %s\n", msg);
+        return 1;
+    }
+    double tau_store = sc_image_tau(img)[16 * 33 + 16];
+    printf("centre tau from the store = %.6f\n", tau_store);
+    sc_store_close(store);
+    remove(path);
+    if (!(tau_store > 13 - 0.05 && tau_store < 13 + 0.05))
+        return 1;
     sc_image_destroy(img);
     sc_camera_destroy(cam);
     sc_volume_destroy(vol);
