@@ -12,10 +12,16 @@ set(SC_STORE_SOURCES
   ${SC_STORE_DIR}/sc_store_write.c ${SC_STORE_DIR}/sc_store_read.c
   ${SC_STORE_DIR}/sc_page_cache.c ${SC_STORE_DIR}/sc_store_render.c)
 
-add_library(splinecast_objects OBJECT ${SC_CORE_SOURCES} ${SC_STORE_SOURCES})
+# Sessions (../session): the incremental updater on top of the store.
+set(SC_SESSION_DIR ${PROJECT_SOURCE_DIR}/session)
+set(SC_SESSION_SOURCES
+  ${SC_SESSION_DIR}/sc_session.c ${SC_SESSION_DIR}/sc_brush.c ${SC_SESSION_DIR}/sc_reshade.c)
+
+add_library(splinecast_objects OBJECT ${SC_CORE_SOURCES} ${SC_STORE_SOURCES} ${SC_SESSION_SOURCES})
 target_include_directories(splinecast_objects PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
-  $<BUILD_INTERFACE:${SC_STORE_DIR}>)
+  $<BUILD_INTERFACE:${SC_STORE_DIR}>
+  $<BUILD_INTERFACE:${SC_SESSION_DIR}>)
 set_target_properties(splinecast_objects PROPERTIES C_VISIBILITY_PRESET hidden)
 if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
   # Fused multiply-add in the kernels (ISO mode turns contraction off).
@@ -30,13 +36,15 @@ foreach(t splinecast splinecast_static)
   target_include_directories(${t} PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
     $<BUILD_INTERFACE:${SC_STORE_DIR}>
+    $<BUILD_INTERFACE:${SC_SESSION_DIR}>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(${t} PUBLIC Threads::Threads m)
 endforeach()
 add_library(splinecast::splinecast ALIAS splinecast)
 add_library(splinecast::splinecast_static ALIAS splinecast_static)
 
-install(FILES splinecast.h ${SC_STORE_DIR}/splinecast_store.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES splinecast.h ${SC_STORE_DIR}/splinecast_store.h
+  ${SC_SESSION_DIR}/splinecast_session.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS splinecast splinecast_static EXPORT splinecastTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -89,6 +89,43 @@ void sc__trace(const sc_volume *vol, const sc__ray *r, int want_hit, double iso,
     out->tau = tau;
 }
 
+int sc__trace_hit(const sc_volume *vol, const sc__ray *r, double iso, double s_from,
+                  double s_stop, double *s, double normal[3])
+{
+    sc__walker w;
+    sc__walker_init(&w, vol, r);
+    sc__segment seg = {0};
+    double local[64];
+    while (sc__walker_next(&w, &seg)) {
+        if (seg.s1 <= s_from)
+            continue; /* the same walk as the full render, so the same segments */
+        if (seg.s0 >= s_stop)
+            return 0;
+        ptrdiff_t si, sj;
+        const double *P = sc__block(vol, seg.cell, local, &si, &sj);
+        double bound = sc__block_max(P, si, sj, vol->o);
+        if (P == local && bound < 0)
+            bound = 0;
+        if (bound < iso)
+            continue;
+        double fm[3], hd[3], half, f0[3], L[3], t;
+        sc__seg_local(r, &seg, fm, hd, &half);
+        for (int a = 0; a < 3; a++) {
+            f0[a] = fm[a] - hd[a];
+            L[a] = 2.0 * hd[a];
+        }
+        if (sc__seg_first_hit(P, si, sj, vol->o, f0, L, iso, &t)) {
+            double f[3];
+            for (int a = 0; a < 3; a++)
+                f[a] = f0[a] + t * L[a];
+            *s = seg.s0 + t * (seg.s1 - seg.s0);
+            sc__hit_normal(vol, r, P, si, sj, f, normal);
+            return 1;
+        }
+    }
+    return 0;
+}
+
 /* Running max over the o-wide block window along one axis.  src has
  * extents ext[3]; along `axis` it has n coefficients and becomes C cells
  * starting at cell c0.  Windows that leave [0, n) also take 0. */

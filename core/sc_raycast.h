@@ -23,6 +23,13 @@ typedef struct sc__cell_bounds {
 void sc__trace(const sc_volume *vol, const sc__ray *r, int want_hit, double iso,
                const sc__cell_bounds *bounds, sc__trace_out *out);
 
+/* The first iso hit on r's chord among the segments that end after
+ * s_from and start before s_stop, found exactly as sc__trace finds it
+ * (the same walk, segments and root isolation; earlier segments are only
+ * stepped over), without tau: 1 and *s, normal if found. */
+int sc__trace_hit(const sc_volume *vol, const sc__ray *r, double iso, double s_from,
+                  double s_stop, double *s, double normal[3]);
+
 /* Per-cell largest coefficient of the cell's block (of |P| with use_abs),
  * 0 included where coefficients are missing, rounded up to float.  Cells
  * are those of D in C order.  NULL on allocation failure (ctx has why). */

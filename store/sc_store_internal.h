@@ -26,6 +26,24 @@ static inline void sc__grid_page_box(const sc__grid *g, uint64_t page, int32_t c
     }
 }
 
+/* Page and local index of coefficient (i, j, k); 0 if it has no record. */
+static inline int sc__grid_locate(const sc__grid *g, const int32_t ijk[3], uint64_t *page,
+                                  uint32_t *local)
+{
+    int64_t p[3], l[3], bn[3];
+    for (int a = 0; a < 3; a++) {
+        if (ijk[a] < g->lo[a] || ijk[a] >= g->hi[a])
+            return 0;
+        p[a] = (ijk[a] - g->lo[a]) / g->brick[a];
+        l[a] = (ijk[a] - g->lo[a]) % g->brick[a];
+        int64_t c0 = g->lo[a] + p[a] * g->brick[a];
+        bn[a] = c0 + g->brick[a] < g->hi[a] ? g->brick[a] : g->hi[a] - c0;
+    }
+    *page = ((uint64_t)p[0] * g->pages[1] + (uint64_t)p[1]) * g->pages[2] + (uint64_t)p[2];
+    *local = (uint32_t)((l[0] * bn[1] + l[1]) * bn[2] + l[2]);
+    return 1;
+}
+
 /* A parsed page: rec[c] .. rec[c+1] are the bytes of local coefficient c
  * (C order inside the brick). */
 typedef struct sc__page {
@@ -144,6 +162,20 @@ static inline int sc__rec_next(sc__rec_iter *it, sc__row *row)
     it->w += len << it->wide;
     return 1;
 }
+/* t[x] += f * qv[x] over a run.  restrict: the weights are bytes, which
+ * may alias anything, and would otherwise keep the compiler from
+ * vectorising. */
+static inline void sc__add_run(double *restrict t, const unsigned char *restrict w, int32_t len,
+                               double f, int wide)
+{
+    if (wide)
+        for (int32_t x = 0; x < len; x++)
+            t[x] += f * (double)((uint32_t)w[2 * x] | (uint32_t)w[2 * x + 1] << 8);
+    else
+        for (int32_t x = 0; x < len; x++)
+            t[x] += f * (double)w[x];
+}
+
 static inline uint32_t sc__qv_at(const unsigned char *w, int32_t t, int wide)
 {
     return wide ? (uint32_t)w[2 * t] | (uint32_t)w[2 * t + 1] << 8 : w[t];

@@ -333,24 +333,6 @@ sc_status sc__page_load(sc_store *s, uint64_t p, unsigned char **bufp, size_t *c
     return SC_OK;
 }
 
-/* Page and local index of coefficient (i, j, k); 0 if it has no record. */
-static int sc__locate(const sc_store *s, const int32_t ijk[3], uint64_t *page, uint32_t *local)
-{
-    const sc__grid *g = &s->grid;
-    int64_t p[3], l[3], bn[3];
-    for (int a = 0; a < 3; a++) {
-        if (ijk[a] < g->lo[a] || ijk[a] >= g->hi[a])
-            return 0;
-        p[a] = (ijk[a] - g->lo[a]) / g->brick[a];
-        l[a] = (ijk[a] - g->lo[a]) % g->brick[a];
-        int64_t c0 = g->lo[a] + p[a] * g->brick[a];
-        bn[a] = c0 + g->brick[a] < g->hi[a] ? g->brick[a] : g->hi[a] - c0;
-    }
-    *page = ((uint64_t)p[0] * g->pages[1] + (uint64_t)p[1]) * g->pages[2] + (uint64_t)p[2];
-    *local = (uint32_t)((l[0] * bn[1] + l[1]) * bn[2] + l[2]);
-    return 1;
-}
-
 sc_status sc_store_footprint(sc_store *s, int32_t i, int32_t j, int32_t k, sc_store_entry *out,
                              size_t cap, size_t *count)
 {
@@ -360,7 +342,7 @@ sc_status sc_store_footprint(sc_store *s, int32_t i, int32_t j, int32_t k, sc_st
     int32_t ijk[3] = {i, j, k};
     uint64_t page;
     uint32_t local;
-    if (!sc__locate(s, ijk, &page, &local))
+    if (!sc__grid_locate(&s->grid, ijk, &page, &local))
         return sc__fail(s->ctx, SC_RANGE,
                         "footprint: coefficient (%d, %d, %d) is outside the store's editable "
                         "region",

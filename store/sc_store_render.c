@@ -29,19 +29,6 @@ typedef struct sc__srender {
     sc_status st;
 } sc__srender;
 
-/* restrict: the weights are bytes, which may alias anything, and would
- * otherwise keep the compiler from vectorising. */
-static void sc__add_run(double *restrict t, const unsigned char *restrict w, int32_t len,
-                        double f, int wide)
-{
-    if (wide)
-        for (int32_t x = 0; x < len; x++)
-            t[x] += f * (double)((uint32_t)w[2 * x] | (uint32_t)w[2 * x + 1] << 8);
-    else
-        for (int32_t x = 0; x < len; x++)
-            t[x] += f * (double)w[x];
-}
-
 /* Add page pg's entries, weighted by the coefficients, into tau. */
 void sc__page_accumulate(const sc_store *s, const sc__page *pg, const double *coeffs,
                          double *tau)

@@ -31,7 +31,13 @@
     X(store_damage)               \
     X(store_offsets_64bit)        \
     X(store_io_faults)            \
-    X(store_bad_options)
+    X(store_bad_options)          \
+    X(session_incremental_equals_full) \
+    X(session_shading_incremental) \
+    X(session_multiplicative_underflow) \
+    X(session_brush_semantics)    \
+    X(session_atomic)             \
+    X(session_storeless_vs_store)
 
 #define TEST_DECLARE(name) void test_##name(void);
 TEST_LIST(TEST_DECLARE)

@@ -627,7 +627,7 @@ void test_store_io_faults(void)
         sc_context_error(v.ctx, &msg);
         CHECK(msg && strlen(msg) > 10);
         CHECK(dir_entries() == files); /* no temporary left behind */
-        size_t n;
+        size_t n = 0;
         unsigned char *now = slurp(path, &n);
         if (!(now && n == n0 && memcmp(now, orig, n) == 0)) {
             fprintf(stderr, "  fault at call %d of %d changed the store (%zu vs %zu bytes): %s\n",

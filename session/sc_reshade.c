@@ -1,0 +1,77 @@
+/* sc_reshade.c -- incremental shading: after an edit, only the rays in
+ * the edited footprints can see a different iso-surface, and on each of
+ * them only from where the ray enters the edited region E (the box of the
+ * changed coefficients' supports): before E the function is unchanged.
+ *
+ * With the old first hit s_old:
+ *   s_old before E          -> unchanged;
+ *   a hit inside E          -> that is the new first hit;
+ *   none inside E, s_old after E (or none at all) -> unchanged;
+ *   none inside E, s_old was inside E -> search on from E's far side.
+ * Each search is sc__trace_hit: the full render's walk, stepped over up
+ * to E, and its root finding, so the result equals a full shaded render
+ * of the edited coefficients bit for bit. */
+#include "sc_session_internal.h"
+
+#include "sc_raycast.h"
+
+#include <math.h>
+#include <string.h>
+
+void sc__reshade(sc_session *s, const sc__change *ch, size_t nc)
+{
+    const sc_volume *vol = s->vol;
+    double blo[3], bhi[3];
+    for (int a = 0; a < 3; a++) {
+        blo[a] = INFINITY;
+        bhi[a] = -INFINITY;
+    }
+    for (size_t c = 0; c < nc; c++)
+        for (int a = 0; a < 3; a++) {
+            double l = ch[c].ijk[a], h = ch[c].ijk[a] + vol->o[a];
+            blo[a] = l < blo[a] ? l : blo[a];
+            bhi[a] = h > bhi[a] ? h : bhi[a];
+        }
+    for (int a = 0; a < 3; a++) {
+        blo[a] = blo[a] > vol->lo[a] ? blo[a] : vol->lo[a];
+        bhi[a] = bhi[a] < vol->hi[a] ? bhi[a] : vol->hi[a];
+        if (!(blo[a] < bhi[a]))
+            return; /* the changes do not reach D */
+    }
+    const double iso = s->opts.iso;
+    for (size_t t = 0; t < s->ntouched; t++) {
+        int64_t p = s->touched[t];
+        int32_t row = (int32_t)(p / s->w), col = (int32_t)(p % s->w);
+        double o[3], d[3], smin;
+        sc_camera_pixel_ray(s->cam, col, row, o, d, &smin);
+        sc__ray r, e;
+        if (sc__ray_setup(vol, o, d, smin, &r) != 1 || !sc__ray_clip_box(&r, blo, bhi, &e))
+            continue;
+        /* E's entry and D's are computed differently (product with 1/dp
+         * vs quotient), so an old hit at D's entry can sit an ulp before
+         * E's: only a hit clearly before E is kept without looking.
+         * Looking again is always safe: the same segment with the same
+         * coefficients gives the same root. */
+        double s_old = s->z[p];
+        if (s_old < e.sa - 1e-9 * (1 + fabs(e.sa)))
+            continue;
+        double s_from = s_old < e.sa ? s_old : e.sa;
+        s->stats.recast++;
+        double hs, n[3];
+        /* An old hit beyond E stays unless E now holds one; an old hit
+         * inside E may move anywhere after E's entry. */
+        int hit = sc__trace_hit(vol, &r, iso, s_from, s_old > e.sb ? e.sb : INFINITY, &hs, n);
+        if (!hit && s_old > e.sb)
+            continue;
+        if (hit) {
+            s->z[p] = hs;
+            memcpy(s->normal + 3 * p, n, sizeof n);
+            double c = -sc__dot3(n, d);
+            s->shade[p] = s->opts.ambient + s->opts.diffuse * (c > 0 ? c : 0);
+        } else {
+            s->z[p] = INFINITY;
+            memset(s->normal + 3 * p, 0, 3 * sizeof(double));
+            s->shade[p] = 0;
+        }
+    }
+}

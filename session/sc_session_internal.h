@@ -1,0 +1,56 @@
+/* sc_session_internal.h -- the session object, shared by the updater,
+ * the brushes and the incremental shading.  Not public. */
+#ifndef SC_SESSION_INTERNAL_H
+#define SC_SESSION_INTERNAL_H
+
+#include "sc_footprint.h"
+#include "sc_store_internal.h"
+#include "splinecast_session.h"
+
+/* One changed coefficient of a batch. */
+typedef struct sc__change {
+    int64_t index;  /* global C-order index */
+    int32_t ijk[3];
+    double before, after;
+} sc__change;
+
+struct sc_session {
+    sc_context *ctx;
+    sc_store *store;   /* NULL: storeless */
+    sc_volume *vol;    /* owns the current coefficients */
+    sc_camera *cam;
+    sc_session_opts opts;
+    int32_t w, h;
+    int32_t n[3];
+    int32_t lo[3], hi[3]; /* editable box */
+    double *tau;       /* SC_UPDATE_TAU */
+    double *T;         /* SC_UPDATE_MULTIPLICATIVE */
+    double *alpha;
+    double *z, *normal, *shade; /* with shading */
+    /* The batch journal: pixels touched by the current batch, each once
+     * (stamp == serial), with its value before the batch, so that a
+     * failure can put every pixel back. */
+    uint32_t *stamp;
+    uint32_t serial;
+    int64_t *touched;
+    double *old_value;
+    size_t ntouched;
+    sc_rect dirty;
+    /* batch scratch */
+    sc__change *changes;
+    size_t changes_cap;
+    sc_edit *edits;    /* brush -> edits */
+    size_t edits_cap;
+    sc__builder bd;    /* storeless footprints */
+    sc_session_stats stats;
+};
+
+/* Turn a brush into edits of the coefficients it reaches (s->edits);
+ * *n gets their count.  Checks the brush. */
+sc_status sc__brush_edits(sc_session *s, const sc_brush *b, size_t *n);
+
+/* Cast the touched rays again for the iso-surface, after the
+ * coefficients of `changes` were committed. */
+void sc__reshade(sc_session *s, const sc__change *changes, size_t nchanges);
+
+#endif

@@ -1,0 +1,131 @@
+/*
+ * splinecast_session.h -- interactive sculpting: edits of the coefficients
+ * update the image incrementally (the paper's Eq. 14, SPEC section 5).
+ *
+ * A session holds the current coefficients and the current image of one
+ * view.  Changing P_c by dP changes tau by dP * w_c on every pixel of c's
+ * footprint, and nothing else; the footprint and weights come from a
+ * store (quantized, fast) or, in a storeless session, are integrated
+ * exactly on the fly (no preprocessing, more work per edit).  With an iso
+ * level, only the rays in the edited footprints are cast again, and on
+ * each only the part that can change.
+ *
+ * Every edit call is atomic: a batch with any invalid element is refused
+ * whole, naming the element, and an I/O error while reading pages
+ * restores every pixel already touched; in both cases nothing changes.
+ * A session is used by one thread at a time.
+ */
+#ifndef SPLINECAST_SESSION_H
+#define SPLINECAST_SESSION_H
+
+#include "splinecast.h"
+#include "splinecast_store.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct sc_session sc_session;
+
+typedef enum sc_update_mode {
+    /* tau per pixel in double precision, T derived (SPEC section 5). */
+    SC_UPDATE_TAU = 0,
+    /* The literal Eq. 14: T_new = T_old * exp(-sigma dP w), T kept per
+     * pixel.  For the stability comparison: once T underflows to 0 it
+     * cannot come back, whatever later edits do. */
+    SC_UPDATE_MULTIPLICATIVE = 1
+} sc_update_mode;
+
+typedef struct sc_session_opts {
+    sc_update_mode mode;
+    double sigma;   /* density scale of T = exp(-sigma tau), default 1 */
+    int shading;    /* keep the iso-surface, normals and shade current */
+    double iso;     /* default 50 */
+    double ambient, diffuse; /* headlight as in sc_render_opts */
+    int threads;    /* for the initial render; 0 = one per CPU */
+} sc_session_opts;
+
+SC_API void sc_session_opts_init(sc_session_opts *opts);
+
+/* A session on a store, starting from coeffs (the whole mesh, copied).
+ * The store must stay open while the session lives; its camera is the
+ * session's view.  The initial image is a full render from the store. */
+SC_API sc_status sc_session_create(sc_context *ctx, sc_store *store, const double *coeffs,
+                                   const sc_session_opts *opts, sc_session **out);
+
+/* A storeless session: vol's coefficients are copied, footprints are
+ * integrated exactly per edit.  The initial image is a direct render. */
+SC_API sc_status sc_session_create_storeless(sc_context *ctx, const sc_volume *vol,
+                                             const sc_camera *cam,
+                                             const sc_session_opts *opts, sc_session **out);
+
+SC_API void sc_session_destroy(sc_session *s);
+
+/* Pixel rectangle [x0, x1) x [y0, y1); empty when x0 >= x1. */
+typedef struct sc_rect {
+    int32_t x0, y0, x1, y1;
+} sc_rect;
+
+typedef enum sc_edit_op { SC_EDIT_SET = 0, SC_EDIT_ADD = 1 } sc_edit_op;
+
+typedef struct sc_edit {
+    sc_edit_op op;
+    int32_t i, j, k; /* coefficient, global index of the mesh */
+    double value;    /* the new value (SET) or the change (ADD) */
+} sc_edit;
+
+/* Apply a batch in order (several edits of one coefficient compose).
+ * *dirty (may be NULL) gets the rectangle of pixels that changed.
+ * Refused whole (SC_INVALID_ARGUMENT or SC_RANGE, the message naming the
+ * element) if any edit has an unknown op, an index outside the mesh (or
+ * the store's editable region), or a value or result that is not finite. */
+SC_API sc_status sc_session_edit(sc_session *s, const sc_edit *edits, size_t n, sc_rect *dirty);
+
+/* Brushes: spherical, centre and radius in world space.  Coefficient c
+ * sits at the world image of the centre of its support, x_c = A (i + ou/2,
+ * j + ov/2, k + ow/2) + b; at distance d < radius it gets the falloff
+ * f = (1 - (d / radius)^2)^2 (1 at the centre, 0 with zero slope at the
+ * rim), and:
+ *   ADD     P += amount * f
+ *   SUB     P -= amount * f
+ *   SET     P += f * (amount - P)         (toward the level `amount`)
+ *   SMOOTH  P += amount * f * (mean of its 6 face neighbours - P),
+ *           amount in [0, 1], neighbours taken before the stroke.
+ * A brush is one batch of edits. */
+typedef enum sc_brush_op {
+    SC_BRUSH_ADD = 0, SC_BRUSH_SUB = 1, SC_BRUSH_SMOOTH = 2, SC_BRUSH_SET = 3
+} sc_brush_op;
+
+typedef struct sc_brush {
+    sc_brush_op op;
+    double center[3];
+    double radius;
+    double amount;
+} sc_brush;
+
+SC_API sc_status sc_session_brush(sc_session *s, const sc_brush *brush, sc_rect *dirty);
+
+/* The current image: tau, alpha and (with shading) z, normal, shade, into
+ * img (the view's size); T, Y and the blend then come from
+ * sc_image_derive.  In multiplicative mode tau is -log(T) / sigma
+ * (+infinity where T has underflowed). */
+SC_API sc_status sc_session_image(const sc_session *s, sc_image *img);
+
+/* The current coefficients (C order, the whole mesh), owned by the
+ * session, valid until the next edit or destroy. */
+SC_API const double *sc_session_coeffs(const sc_session *s);
+
+/* Statistics of the session so far. */
+typedef struct sc_session_stats {
+    uint64_t edits;        /* calls that changed something */
+    uint64_t coefficients; /* coefficients changed, summed over calls */
+    uint64_t entries;      /* (coefficient, pixel) updates */
+    uint64_t recast;       /* rays cast again for shading */
+} sc_session_stats;
+SC_API void sc_session_get_stats(const sc_session *s, sc_session_stats *st);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif
