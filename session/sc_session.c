@@ -28,6 +28,8 @@ void sc_session_destroy(sc_session *s)
     if (!s)
         return;
     sc_context *ctx = s->ctx;
+    if (s->held)
+        sc__cache_put(s->store->cache, s->held);
     sc_volume_destroy(s->vol);
     sc_camera_destroy(s->cam);
     double *planes[7] = {s->tau, s->T, s->alpha, s->z, s->normal, s->shade, s->old_value};
@@ -228,12 +230,21 @@ static void sc__journal_rollback(sc_session *s)
     s->ntouched = 0;
 }
 
-/* Pixels [p0, p0 + len) of row `row` are about to change. */
-static inline void sc__journal_run(sc_session *s, int32_t row, int32_t col0, int32_t len)
+/* Pixels [p0, p0 + len) of row `row` are about to change.  A batch of
+ * one coefficient from a store cannot fail once its page is in hand, and
+ * touches each pixel once: it needs no old values, and (for shading) no
+ * stamps to list the pixels once. */
+static inline void sc__journal_run(sc_session *s, int32_t row, int32_t col0, int32_t len,
+                                   int single)
 {
     const double *v = s->opts.mode == SC_UPDATE_TAU ? s->tau : s->T;
     int64_t p0 = (int64_t)row * s->w + col0;
-    for (int32_t x = 0; x < len; x++) {
+    if (single && s->opts.shading) {
+        for (int32_t x = 0; x < len; x++)
+            s->touched[s->ntouched + x] = p0 + x;
+        s->ntouched += (size_t)len;
+    }
+    for (int32_t x = 0; x < len && !single; x++) {
         int64_t p = p0 + x;
         if (s->stamp[p] != s->serial) {
             s->stamp[p] = s->serial;
@@ -261,16 +272,21 @@ static sc_status sc__apply_store(sc_session *s, const sc__change *ch, size_t nc)
         uint32_t local;
         if (!sc__grid_locate(&st->grid, ch[c].ijk, &page, &local))
             continue; /* checked before: cannot happen */
-        const sc__page *pg;
-        sc_status r = sc__cache_get(st->cache, page, &pg);
-        if (r != SC_OK)
-            return r;
+        if (!s->held || s->held->id != page) {
+            if (s->held)
+                sc__cache_put(st->cache, s->held);
+            s->held = NULL;
+            sc_status r = sc__cache_get(st->cache, page, &s->held);
+            if (r != SC_OK)
+                return r;
+        }
+        const sc__page *pg = s->held;
         double f = (ch[c].after - ch[c].before) * pg->delta;
         sc__rec_iter it;
         sc__row row;
         sc__rec_begin(&it, pg, local, wide);
         while (sc__rec_next(&it, &row)) {
-            sc__journal_run(s, row.row, row.col0, row.len);
+            sc__journal_run(s, row.row, row.col0, row.len, nc == 1);
             int64_t p0 = (int64_t)row.row * W + row.col0;
             if (s->opts.mode == SC_UPDATE_TAU) {
                 sc__add_run(s->tau + p0, row.w, row.len, f, wide);
@@ -280,7 +296,6 @@ static sc_status sc__apply_store(sc_session *s, const sc__change *ch, size_t nc)
             }
             s->stats.entries += (uint64_t)row.len;
         }
-        sc__cache_put(st->cache, pg);
     }
     return SC_OK;
 }
@@ -296,7 +311,7 @@ static void sc__apply_list(sc_session *s, const sc__list *l, double dP)
                l->e[f + 1].col == l->e[f].col + 1)
             f++;
         int32_t row = l->e[e].row, col0 = l->e[e].col, len = (int32_t)(f - e + 1);
-        sc__journal_run(s, row, col0, len);
+        sc__journal_run(s, row, col0, len, 0);
         int64_t p0 = (int64_t)row * s->w + col0;
         for (int32_t x = 0; x < len; x++) {
             if (s->opts.mode == SC_UPDATE_TAU)

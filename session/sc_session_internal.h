@@ -42,6 +42,8 @@ struct sc_session {
     sc_edit *edits;    /* brush -> edits */
     size_t edits_cap;
     sc__builder bd;    /* storeless footprints */
+    const sc__page *held; /* the last page used, kept pinned between edits
+                             (brushes and strokes stay in one brick) */
     sc_session_stats stats;
 };
 

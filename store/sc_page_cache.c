@@ -31,6 +31,7 @@ struct sc__cache {
     size_t nring, hand;
     size_t budget, resident, peak;
     uint64_t hits, misses, evictions;
+    int waiters; /* threads waiting for a page being loaded */
 };
 
 sc_status sc__cache_create(sc_store *s, size_t budget, sc__cache **out)
@@ -117,7 +118,9 @@ sc_status sc__cache_get(sc__cache *c, uint64_t page, const sc__page **out)
         if (!e)
             break;
         if (e->loading) {
+            c->waiters++;
             pthread_cond_wait(&c->cond, &c->lock);
+            c->waiters--;
             continue;
         }
         e->pins++;
@@ -170,7 +173,8 @@ sc_status sc__cache_get(sc__cache *c, uint64_t page, const sc__page **out)
         sc__centry_drop(c, e);
         e = NULL;
     }
-    pthread_cond_broadcast(&c->cond);
+    if (c->waiters)
+        pthread_cond_broadcast(&c->cond);
     pthread_mutex_unlock(&c->lock);
     if (st != SC_OK)
         return st;
@@ -184,7 +188,6 @@ void sc__cache_put(sc__cache *c, const sc__page *pg)
     sc__centry *e = c->table[pg->id];
     if (e && e->pins > 0)
         e->pins--;
-    pthread_cond_broadcast(&c->cond);
     pthread_mutex_unlock(&c->lock);
 }
 

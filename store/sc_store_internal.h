@@ -30,16 +30,18 @@ static inline void sc__grid_page_box(const sc__grid *g, uint64_t page, int32_t c
 static inline int sc__grid_locate(const sc__grid *g, const int32_t ijk[3], uint64_t *page,
                                   uint32_t *local)
 {
-    int64_t p[3], l[3], bn[3];
+    int32_t p[3], l[3], bn[3]; /* 32-bit division: this runs once an edit */
     for (int a = 0; a < 3; a++) {
         if (ijk[a] < g->lo[a] || ijk[a] >= g->hi[a])
             return 0;
-        p[a] = (ijk[a] - g->lo[a]) / g->brick[a];
-        l[a] = (ijk[a] - g->lo[a]) % g->brick[a];
-        int64_t c0 = g->lo[a] + p[a] * g->brick[a];
+        int32_t r = ijk[a] - g->lo[a];
+        p[a] = r / g->brick[a];
+        l[a] = r - p[a] * g->brick[a];
+        int32_t c0 = g->lo[a] + p[a] * g->brick[a];
         bn[a] = c0 + g->brick[a] < g->hi[a] ? g->brick[a] : g->hi[a] - c0;
     }
-    *page = ((uint64_t)p[0] * g->pages[1] + (uint64_t)p[1]) * g->pages[2] + (uint64_t)p[2];
+    *page = ((uint64_t)p[0] * (uint64_t)g->pages[1] + (uint64_t)p[1]) * (uint64_t)g->pages[2] +
+            (uint64_t)p[2];
     *local = (uint32_t)((l[0] * bn[1] + l[1]) * bn[2] + l[2]);
     return 1;
 }

@@ -22,3 +22,5 @@ add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh
 add_executable(bench_render bench/bench_render.c)
 target_include_directories(bench_render PRIVATE ${PROJECT_SOURCE_DIR}/core)
 target_link_libraries(bench_render PRIVATE splinecast_static splinecast_demo)
+add_executable(bench_session bench/bench_session.c)
+target_link_libraries(bench_session PRIVATE splinecast_static splinecast_demo)

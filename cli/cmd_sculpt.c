@@ -1,0 +1,299 @@
+/* cmd_sculpt.c -- `splinecast sculpt`: apply an edit script to a session
+ * (on a store, or storeless) and write frames. */
+#include "cli_args.h"
+#include "cli_commands.h"
+#include "edit_script.h"
+#include "sculpt.h"
+
+#include "splinecast_image.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+static const char HELP[] =
+    "usage: splinecast sculpt --store STORE --coeffs C.npy --edits SCRIPT [FLAGS]\n"
+    "       splinecast sculpt --coeffs C.npy [VIEW FLAGS] --edits SCRIPT [FLAGS]  (storeless)\n"
+    "\n"
+    "Open a session on the store's view (or, without --store, on the view given\n"
+    "by the view flags, integrating each edited footprint exactly on the fly),\n"
+    "apply the edit script and write its frames.  Edit script, one operation a\n"
+    "line ('#' starts a comment):\n"
+    "  set i j k VALUE          coefficient (i, j, k) = VALUE\n"
+    "  add i j k DELTA          coefficient (i, j, k) += DELTA\n"
+    "  brush add|sub|smooth|set X Y Z RADIUS AMOUNT\n"
+    "                           spherical brush in world space; coefficient c at\n"
+    "                           distance d < RADIUS from (X, Y, Z) gets the falloff\n"
+    "                           f = (1 - (d/RADIUS)^2)^2: add P += AMOUNT f, sub\n"
+    "                           P -= AMOUNT f, set P += f (AMOUNT - P), smooth\n"
+    "                           P += AMOUNT f (mean of 6 neighbours - P), AMOUNT in\n"
+    "                           [0, 1]; c sits at the world image of its support's\n"
+    "                           centre, (i + 2, j + 2, k + 2) for cubic identity\n"
+    "  frame NAME               write the current image as FRAMES/NAME.exr\n"
+    "The whole script is checked first; an error names the line and column and\n"
+    "nothing is applied.\n"
+    "\n"
+    "Session:\n"
+    "  --store STORE            the weight store (its view, mesh and orders)\n"
+    "  --edits SCRIPT           the edit script (required)\n"
+    "  --frames DIR             where frames go (default: the current directory;\n"
+    "                           created if missing)\n"
+    "  --out-coeffs OUT.npy     write the final coefficients (atomically)\n"
+    "  --mode tau|multiplicative  keep tau (default) or the literal Eq. 14 T\n"
+    "  --mem SIZE               page cache budget (default 64M)\n"
+    "  --stats                  print 'edits=N p50_us=X p99_us=Y' last\n"
+    "  --png                    also write FRAMES/NAME.png\n"
+    "  --iso Q0                 keep the shaded iso-surface current\n"
+    "  --sigma, --blend, --threads as for render\n"
+    "\n";
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+double sculpt_percentile(double *v, size_t n, double q)
+{
+    if (!n)
+        return 0;
+    qsort(v, n, sizeof *v, cmp_double);
+    size_t k = (size_t)ceil(q * (double)n) - 1;
+    return v[k >= n ? n - 1 : k];
+}
+
+int sculpt_run(sc_context *ctx, const char *cmd, sc_session *s, const script *sc,
+               const char *frames, int png, cli_view *v, double *lat_us, size_t *nlat)
+{
+    int32_t w = v->cam.width, h = v->cam.height;
+    sc_image *img = NULL;
+    if (sc_image_create(ctx, w, h, &img) != SC_OK || sc_session_image(s, img) != SC_OK) {
+        cli_report(ctx, cmd);
+        sc_image_destroy(img);
+        return CLI_FAIL;
+    }
+    /* One display sigma for every frame, from the first image. */
+    if (v->sigma <= 0) {
+        const double *tau = sc_image_tau(img), *a = sc_image_alpha(img);
+        double sum = 0;
+        size_t cnt = 0;
+        for (size_t p = 0; p < (size_t)w * h; p++)
+            if (a[p] > 0 && isfinite(tau[p])) {
+                sum += fabs(tau[p]);
+                cnt++;
+            }
+        v->sigma = cnt && sum > 0 ? cnt / (3.0 * sum) : 1.0;
+    }
+    *nlat = 0;
+    int rc = CLI_OK;
+    for (size_t o = 0; o < sc->n && rc == CLI_OK; o++) {
+        const script_op *op = &sc->ops[o];
+        if (op->kind == SCRIPT_FRAME) {
+            char exr[4096], pngp[4096];
+            snprintf(exr, sizeof exr, "%s/%s.exr", frames, op->name);
+            snprintf(pngp, sizeof pngp, "%s/%s.png", frames, op->name);
+            if (sc_session_image(s, img) != SC_OK) {
+                cli_report(ctx, cmd);
+                rc = CLI_FAIL;
+                break;
+            }
+            rc = cli_write_image(ctx, cmd, v, img, exr, png ? pngp : NULL);
+            continue;
+        }
+        double t0 = cli_now();
+        sc_status st = op->kind == SCRIPT_EDIT ? sc_session_edit(s, &op->edit, 1, NULL)
+                                               : sc_session_brush(s, &op->brush, NULL);
+        lat_us[(*nlat)++] = (cli_now() - t0) * 1e6;
+        if (st != SC_OK) {
+            const char *msg = NULL;
+            sc_context_error(ctx, &msg);
+            fprintf(stderr, "splinecast %s: line %d: %s\n", cmd, op->line, msg ? msg : "failed");
+            rc = CLI_FAIL;
+        }
+    }
+    sc_image_destroy(img);
+    return rc;
+}
+
+int cli_cmd_sculpt(int argc, char **argv)
+{
+    cli_view v;
+    cli_view_init(&v);
+    const char *store_path = NULL, *edits = NULL, *frames = ".", *out_coeffs = NULL;
+    size_t mem = (size_t)64 << 20;
+    int stats = 0, png = 0;
+    sc_session_opts so;
+    sc_session_opts_init(&so);
+    for (int i = 1; i < argc; i++) {
+        const char *f = argv[i];
+        if (!strcmp(f, "--help") || !strcmp(f, "-h")) {
+            printf("%s%s", HELP, CLI_VIEW_HELP);
+            return CLI_OK;
+        }
+        if (!strcmp(f, "--stats")) {
+            stats = 1;
+            continue;
+        }
+        if (!strcmp(f, "--png")) {
+            png = 1; /* a switch here: each frame gets NAME.png */
+            continue;
+        }
+        int k = cli_view_flag(&v, argc, argv, &i);
+        if (k < 0)
+            return CLI_USAGE;
+        if (k > 0)
+            continue;
+        const char *val = i + 1 < argc ? argv[i + 1] : NULL;
+        if (!val) {
+            fprintf(stderr, "splinecast sculpt: %s needs a value (or is unknown; see --help)\n", f);
+            return CLI_USAGE;
+        }
+        if (!strcmp(f, "--store"))
+            store_path = val;
+        else if (!strcmp(f, "--edits"))
+            edits = val;
+        else if (!strcmp(f, "--frames"))
+            frames = val;
+        else if (!strcmp(f, "--out-coeffs"))
+            out_coeffs = val;
+        else if (!strcmp(f, "--mem")) {
+            if (!cli_parse_bytes(val, &mem)) {
+                fprintf(stderr, "splinecast sculpt: --mem %s: expected a size like 64M\n", val);
+                return CLI_USAGE;
+            }
+        } else if (!strcmp(f, "--mode")) {
+            if (!strcmp(val, "tau"))
+                so.mode = SC_UPDATE_TAU;
+            else if (!strcmp(val, "multiplicative"))
+                so.mode = SC_UPDATE_MULTIPLICATIVE;
+            else {
+                fprintf(stderr, "splinecast sculpt: --mode %s: expected tau or multiplicative\n",
+                        val);
+                return CLI_USAGE;
+            }
+        } else {
+            fprintf(stderr, "splinecast sculpt: unknown flag '%s' (see --help)\n", f);
+            return CLI_USAGE;
+        }
+        i++;
+    }
+    if (!cli_view_finish(&v, "sculpt"))
+        return CLI_USAGE;
+    if (!v.coeffs || !edits) {
+        fprintf(stderr, "splinecast sculpt: --coeffs FILE.npy and --edits SCRIPT are required\n");
+        return CLI_USAGE;
+    }
+    if (v.out) {
+        fprintf(stderr, "splinecast sculpt: frames come from 'frame NAME' lines; --out belongs "
+                        "to render\n");
+        return CLI_USAGE;
+    }
+    if (store_path && v.geometry_flag) {
+        fprintf(stderr, "splinecast sculpt: %s cannot be used with --store (the store fixes the "
+                        "view and the mesh)\n", v.geometry_flag);
+        return CLI_USAGE;
+    }
+    so.shading = v.shading;
+    so.iso = v.iso;
+    so.threads = v.threads;
+    sc_context *ctx = sc_context_create(NULL);
+    if (!ctx)
+        return CLI_FAIL;
+    int rc = CLI_USAGE;
+    sc_store *store = NULL;
+    sc_volume *vol = NULL;
+    sc_camera *cam = NULL;
+    sc_session *s = NULL;
+    double *data = NULL, *lat = NULL;
+    script sc = {0};
+    int32_t dims[3], lo[3], hi[3];
+    if (store_path) {
+        sc_store_open_opts oo;
+        sc_store_open_opts_init(&oo);
+        oo.mem_budget = mem;
+        if (sc_store_open(ctx, store_path, &oo, &store) != SC_OK)
+            goto report;
+        sc_store_info in;
+        sc_store_get_info(store, &in);
+        int64_t nd[3];
+        if (sc_npy_read(ctx, v.coeffs, &data, nd) != SC_OK)
+            goto report;
+        for (int a = 0; a < 3; a++) {
+            if (nd[a] != in.dims[a]) {
+                sc_context_fail(ctx, SC_INVALID_ARGUMENT,
+                                "%s has shape (%lld, %lld, %lld) but the store's mesh is %dx%dx%d",
+                                v.coeffs, (long long)nd[0], (long long)nd[1], (long long)nd[2],
+                                in.dims[0], in.dims[1], in.dims[2]);
+                goto report;
+            }
+            dims[a] = in.dims[a];
+            lo[a] = in.editable_lo[a];
+            hi[a] = in.editable_hi[a];
+        }
+        v.cam.width = in.camera.width;
+        v.cam.height = in.camera.height;
+    } else {
+        if (cli_load_volume(ctx, &v, &vol, &data) != SC_OK ||
+            sc_camera_create(ctx, &v.cam, vol, &cam) != SC_OK)
+            goto report;
+        sc_volume_desc vd;
+        sc_volume_get_desc(vol, &vd);
+        for (int a = 0; a < 3; a++) {
+            dims[a] = vd.dims[a];
+            lo[a] = 0;
+            hi[a] = vd.dims[a];
+        }
+    }
+    char err[1024];
+    if (!script_load(edits, dims, lo, hi, &sc, err, sizeof err)) {
+        fprintf(stderr, "splinecast sculpt: %s\n", err);
+        goto done;
+    }
+    if (sc.frames && mkdir(frames, 0777) != 0 && errno != EEXIST) {
+        fprintf(stderr, "splinecast sculpt: cannot create %s: %s\n", frames, strerror(errno));
+        rc = CLI_FAIL;
+        goto done;
+    }
+    rc = CLI_FAIL;
+    double t0 = cli_now();
+    sc_status st = store ? sc_session_create(ctx, store, data, &so, &s)
+                         : sc_session_create_storeless(ctx, vol, cam, &so, &s);
+    if (st != SC_OK)
+        goto report;
+    fprintf(stderr, "sculpt: session ready in %.3f s (%s)\n", cli_now() - t0,
+            store ? "store" : "storeless");
+    lat = malloc((sc.n + 1) * sizeof *lat);
+    size_t nlat = 0;
+    if (!lat)
+        goto done;
+    rc = sculpt_run(ctx, "sculpt", s, &sc, frames, png, &v, lat, &nlat);
+    if (rc == CLI_OK && out_coeffs) {
+        int64_t nd[3] = {dims[0], dims[1], dims[2]};
+        if (sc_npy_write(ctx, out_coeffs, sc_session_coeffs(s), 3, nd) != SC_OK) {
+            cli_report(ctx, "sculpt");
+            rc = CLI_FAIL;
+        } else {
+            printf("wrote %s\n", out_coeffs);
+        }
+    }
+    if (rc == CLI_OK && stats) {
+        double p50 = sculpt_percentile(lat, nlat, 0.5), p99 = sculpt_percentile(lat, nlat, 0.99);
+        printf("edits=%zu p50_us=%.3f p99_us=%.3f\n", nlat, p50, p99);
+    }
+    goto done;
+report:
+    cli_report(ctx, "sculpt");
+done:
+    script_free(&sc);
+    free(lat);
+    sc_session_destroy(s);
+    sc_camera_destroy(cam);
+    sc_volume_destroy(vol);
+    sc_store_close(store);
+    sc_free(ctx, data);
+    sc_context_destroy(ctx);
+    return rc;
+}

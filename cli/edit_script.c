@@ -1,0 +1,186 @@
+/* edit_script.c -- parsing and checking edit scripts (see edit_script.h). */
+#include "edit_script.h"
+
+#include <ctype.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct cursor {
+    const char *line; /* start of the line, for columns */
+    const char *p;
+    const char *tok;  /* last token */
+    size_t len;
+} cursor;
+
+/* Next whitespace-separated token; 0 at the end of the line. */
+static int next_token(cursor *c)
+{
+    while (*c->p == ' ' || *c->p == '\t' || *c->p == '\r')
+        c->p++;
+    if (!*c->p || *c->p == '\n' || *c->p == '#')
+        return 0;
+    c->tok = c->p;
+    while (*c->p && !isspace((unsigned char)*c->p) && *c->p != '#')
+        c->p++;
+    c->len = (size_t)(c->p - c->tok);
+    return 1;
+}
+
+static int col_of(const cursor *c, const char *at) { return (int)(at - c->line) + 1; }
+
+#define FAIL_AT(at, ...)                                                                     \
+    do {                                                                                       \
+        int n_ = snprintf(err, errlen, "%s:%d:%d: ", path, lineno, col_of(&c, at));            \
+        if (n_ >= 0 && (size_t)n_ < errlen)                                                    \
+            snprintf(err + n_, errlen - (size_t)n_, __VA_ARGS__);                              \
+        goto fail;                                                                             \
+    } while (0)
+
+static int tok_is(const cursor *c, const char *w)
+{
+    return c->len == strlen(w) && strncmp(c->tok, w, c->len) == 0;
+}
+
+static int tok_number(const cursor *c, double *v)
+{
+    char buf[64];
+    if (c->len >= sizeof buf)
+        return 0;
+    memcpy(buf, c->tok, c->len);
+    buf[c->len] = '\0';
+    char *end;
+    *v = strtod(buf, &end);
+    return end != buf && *end == '\0' && isfinite(*v);
+}
+
+static int tok_index(const cursor *c, int32_t *v)
+{
+    double x;
+    if (!tok_number(c, &x) || x != floor(x) || fabs(x) > 2e9)
+        return 0;
+    *v = (int32_t)x;
+    return 1;
+}
+
+int script_load(const char *path, const int32_t dims[3], const int32_t lo[3],
+                const int32_t hi[3], script *out, char *err, size_t errlen)
+{
+    memset(out, 0, sizeof *out);
+    FILE *f = fopen(path, "r");
+    if (!f) {
+        snprintf(err, errlen, "%s: cannot open the edit script", path);
+        return 0;
+    }
+    size_t cap = 0;
+    char linebuf[4096];
+    int lineno = 0;
+    cursor c = {linebuf, linebuf, linebuf, 0};
+    while (fgets(linebuf, sizeof linebuf, f)) {
+        lineno++;
+        c.line = c.p = c.tok = linebuf;
+        c.len = 0;
+        if (!strchr(linebuf, '\n') && !feof(f))
+            FAIL_AT(linebuf, "line longer than %zu characters", sizeof linebuf - 2);
+        if (!next_token(&c))
+            continue; /* blank or comment */
+        script_op op;
+        memset(&op, 0, sizeof op);
+        op.line = lineno;
+        const char *cmd = c.tok;
+        if (tok_is(&c, "set") || tok_is(&c, "add")) {
+            op.kind = SCRIPT_EDIT;
+            op.edit.op = tok_is(&c, "set") ? SC_EDIT_SET : SC_EDIT_ADD;
+            int32_t ijk[3];
+            for (int a = 0; a < 3; a++) {
+                if (!next_token(&c))
+                    FAIL_AT(c.p, "%s needs i j k and a value", op.edit.op == SC_EDIT_SET ? "set" : "add");
+                if (!tok_index(&c, &ijk[a]))
+                    FAIL_AT(c.tok, "'%.*s' is not an integer index", (int)c.len, c.tok);
+                if (ijk[a] < 0 || ijk[a] >= dims[a])
+                    FAIL_AT(c.tok, "index %c = %d is outside the mesh (0..%d)", "ijk"[a],
+                            (int)ijk[a], (int)dims[a] - 1);
+                if (ijk[a] < lo[a] || ijk[a] >= hi[a])
+                    FAIL_AT(c.tok, "index %c = %d is outside the store's editable range %d:%d",
+                            "ijk"[a], (int)ijk[a], (int)lo[a], (int)hi[a]);
+            }
+            op.edit.i = ijk[0], op.edit.j = ijk[1], op.edit.k = ijk[2];
+            if (!next_token(&c))
+                FAIL_AT(c.p, "missing the value");
+            if (!tok_number(&c, &op.edit.value))
+                FAIL_AT(c.tok, "'%.*s' is not a finite number", (int)c.len, c.tok);
+        } else if (tok_is(&c, "brush")) {
+            op.kind = SCRIPT_BRUSH;
+            if (!next_token(&c))
+                FAIL_AT(c.p, "brush needs add|sub|smooth|set X Y Z RADIUS AMOUNT");
+            if (tok_is(&c, "add"))
+                op.brush.op = SC_BRUSH_ADD;
+            else if (tok_is(&c, "sub"))
+                op.brush.op = SC_BRUSH_SUB;
+            else if (tok_is(&c, "smooth"))
+                op.brush.op = SC_BRUSH_SMOOTH;
+            else if (tok_is(&c, "set"))
+                op.brush.op = SC_BRUSH_SET;
+            else
+                FAIL_AT(c.tok, "unknown brush '%.*s' (add, sub, smooth or set)", (int)c.len, c.tok);
+            double v[5];
+            static const char *const what[5] = {"X", "Y", "Z", "RADIUS", "AMOUNT"};
+            for (int x = 0; x < 5; x++) {
+                if (!next_token(&c))
+                    FAIL_AT(c.p, "missing %s", what[x]);
+                if (!tok_number(&c, &v[x]))
+                    FAIL_AT(c.tok, "%s '%.*s' is not a finite number", what[x], (int)c.len, c.tok);
+                if (x == 3 && !(v[x] > 0))
+                    FAIL_AT(c.tok, "RADIUS must be positive");
+                if (x == 4 && op.brush.op == SC_BRUSH_SMOOTH && (v[x] < 0 || v[x] > 1))
+                    FAIL_AT(c.tok, "smooth AMOUNT must be in [0, 1]");
+            }
+            memcpy(op.brush.center, v, sizeof op.brush.center);
+            op.brush.radius = v[3];
+            op.brush.amount = v[4];
+        } else if (tok_is(&c, "frame")) {
+            op.kind = SCRIPT_FRAME;
+            if (!next_token(&c))
+                FAIL_AT(c.p, "frame needs a NAME");
+            if (c.len >= sizeof op.name)
+                FAIL_AT(c.tok, "frame name is longer than %zu characters", sizeof op.name - 1);
+            for (size_t x = 0; x < c.len; x++)
+                if (!isalnum((unsigned char)c.tok[x]) && !strchr("._-", c.tok[x]))
+                    FAIL_AT(c.tok + x, "frame names take letters, digits, '.', '_' and '-'");
+            memcpy(op.name, c.tok, c.len);
+            out->frames++;
+        } else {
+            FAIL_AT(cmd, "unknown operation '%.*s' (set, add, brush, frame)", (int)c.len, c.tok);
+        }
+        if (next_token(&c))
+            FAIL_AT(c.tok, "unexpected '%.*s' after the operation", (int)c.len, c.tok);
+        if (out->n == cap) {
+            size_t nc = cap ? 2 * cap : 64;
+            script_op *g = realloc(out->ops, nc * sizeof *g);
+            if (!g) {
+                snprintf(err, errlen, "%s: out of memory", path);
+                goto fail;
+            }
+            out->ops = g;
+            cap = nc;
+        }
+        out->ops[out->n++] = op;
+    }
+    if (ferror(f)) {
+        snprintf(err, errlen, "%s: read error", path);
+        goto fail;
+    }
+    fclose(f);
+    return 1;
+fail:
+    fclose(f);
+    script_free(out);
+    return 0;
+}
+
+void script_free(script *s)
+{
+    free(s->ops);
+    memset(s, 0, sizeof *s);
+}

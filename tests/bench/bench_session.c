@@ -1,0 +1,253 @@
+/* bench_session.c -- update latency of sculpting sessions.
+ *
+ *   bench_session resident STORE COEFFS.npy      pages resident: single
+ *       coefficient, 5^3 batch, 5^3 with shading, and storeless, p50/p99
+ *       (shading on the built-in chair scene at the store's mesh size, so
+ *       that the iso-surface lies inside the volume: the weights do not
+ *       depend on the coefficients, any store of the mesh serves it)
+ *   bench_session stroke STORE COEFFS.npy MEM    out of core: the store's
+ *       pages dropped from the OS cache, a stroke of brushes at 10 per
+ *       second under a MEM-byte page cache; per-brush p50/p99 and peak RSS
+ *
+ * Prints one line per measurement. */
+#define _GNU_SOURCE
+#include "demo_scene.h"
+#include "splinecast_session.h"
+
+#include <fcntl.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <time.h>
+#include <unistd.h>
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+static int cmp(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static void report(const char *what, double *us, size_t n, double per)
+{
+    qsort(us, n, sizeof *us, cmp);
+    double p50 = us[n / 2], p99 = us[(size_t)(0.99 * (n - 1))];
+    printf("%-44s n=%-6zu p50 %9.3f us  p99 %9.3f us", what, n, p50, p99);
+    if (per > 1)
+        printf("  (p50 %.3f us per coefficient)", p50 / per);
+    printf("\n");
+}
+
+static unsigned long long rs = 12345;
+static double rnd(void)
+{
+    rs ^= rs << 13;
+    rs ^= rs >> 7;
+    rs ^= rs << 17;
+    return (rs >> 11) * (1.0 / 9007199254740992.0);
+}
+
+static void die(sc_context *ctx, const char *what)
+{
+    const char *m = NULL;
+    sc_context_error(ctx, &m);
+    fprintf(stderr, "bench_session: %s: %s\n", what, m ? m : "?");
+    exit(1);
+}
+
+/* A 5^3 block of ADD edits at a random interior position. */
+static void block_edits(sc_edit *e, const int32_t n[3], int32_t at[3])
+{
+    for (int a = 0; a < 3; a++)
+        if (at[a] < 0)
+            at[a] = 4 + (int32_t)((n[a] - 13) * rnd());
+    int m = 0;
+    for (int i = 0; i < 5; i++)
+        for (int j = 0; j < 5; j++)
+            for (int k = 0; k < 5; k++)
+                e[m++] = (sc_edit){SC_EDIT_ADD, at[0] + i, at[1] + j, at[2] + k, 10 * (rnd() - 0.5)};
+}
+
+static void run_updates(sc_context *ctx, sc_session *s, const int32_t n[3], const char *label,
+                        int singles, int blocks)
+{
+    double *us = malloc(sizeof(double) * (singles > blocks ? singles : blocks));
+    char what[128];
+    if (singles) {
+        for (int it = 0; it < singles; it++) {
+            sc_edit e = {SC_EDIT_ADD, 4 + (int32_t)((n[0] - 8) * rnd()),
+                         4 + (int32_t)((n[1] - 8) * rnd()), 4 + (int32_t)((n[2] - 8) * rnd()),
+                         10 * (rnd() - 0.5)};
+            double t0 = now();
+            if (sc_session_edit(s, &e, 1, NULL) != SC_OK)
+                die(ctx, "edit");
+            us[it] = (now() - t0) * 1e6;
+        }
+        snprintf(what, sizeof what, "%s single coefficient, random", label);
+        report(what, us, (size_t)singles, 0);
+        /* as a sculptor does: each edit next to the previous one */
+        int32_t at[3] = {n[0] / 2, n[1] / 2, n[2] / 2};
+        for (int it = 0; it < singles; it++) {
+            int a = (int)(3 * rnd());
+            at[a] += rnd() < 0.5 ? -1 : 1;
+            at[a] = at[a] < 4 ? 4 : at[a] > n[a] - 5 ? n[a] - 5 : at[a];
+            sc_edit e = {SC_EDIT_ADD, at[0], at[1], at[2], 10 * (rnd() - 0.5)};
+            double t0 = now();
+            if (sc_session_edit(s, &e, 1, NULL) != SC_OK)
+                die(ctx, "edit");
+            us[it] = (now() - t0) * 1e6;
+        }
+        snprintf(what, sizeof what, "%s single coefficient, neighbour walk", label);
+        report(what, us, (size_t)singles, 0);
+    }
+    if (blocks) {
+        sc_edit e[125];
+        for (int it = 0; it < blocks; it++) {
+            int32_t at[3] = {-1, -1, -1};
+            block_edits(e, n, at);
+            double t0 = now();
+            if (sc_session_edit(s, e, 125, NULL) != SC_OK)
+                die(ctx, "batch");
+            us[it] = (now() - t0) * 1e6;
+        }
+        snprintf(what, sizeof what, "%s 5^3 brush (125 coefficients)", label);
+        report(what, us, (size_t)blocks, 125);
+    }
+    free(us);
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 4 || (strcmp(argv[1], "resident") && strcmp(argv[1], "stroke")) ||
+        (!strcmp(argv[1], "stroke") && argc < 5)) {
+        fprintf(stderr, "usage: bench_session resident STORE COEFFS.npy\n"
+                        "       bench_session stroke STORE COEFFS.npy MEM_BYTES\n");
+        return 2;
+    }
+    sc_context *ctx = sc_context_create(NULL);
+    double *P;
+    int64_t dims[3];
+    if (sc_npy_read(ctx, argv[3], &P, dims) != SC_OK)
+        die(ctx, "coefficients");
+    int32_t n[3] = {(int32_t)dims[0], (int32_t)dims[1], (int32_t)dims[2]};
+    sc_store_open_opts oo;
+    sc_store_open_opts_init(&oo);
+    int stroke = !strcmp(argv[1], "stroke");
+    oo.mem_budget = stroke ? (size_t)atof(argv[4]) : (size_t)4 << 30;
+    if (stroke) { /* out of core for real: drop the file from the OS cache */
+        int fd = open(argv[2], O_RDONLY);
+        if (fd >= 0) {
+            posix_fadvise(fd, 0, 0, POSIX_FADV_DONTNEED);
+            close(fd);
+        }
+    }
+    sc_store *store = NULL;
+    if (sc_store_open(ctx, argv[2], &oo, &store) != SC_OK)
+        die(ctx, "open");
+    sc_store_info in;
+    sc_store_get_info(store, &in);
+    printf("store %s: %dx%dx%d at %dx%d, %.1f MB, cache budget %.1f MB\n", argv[2], n[0], n[1],
+           n[2], in.camera.width, in.camera.height, in.file_bytes / 1e6, oo.mem_budget / 1e6);
+    sc_session *s = NULL;
+    double t0 = now();
+    if (sc_session_create(ctx, store, P, NULL, &s) != SC_OK)
+        die(ctx, "session");
+    printf("session created (full render from the store) in %.3f s\n", now() - t0);
+
+    if (!stroke) {
+        /* make every page resident */
+        sc_store_entry *ent = malloc(sizeof *ent * 1000000);
+        size_t cnt;
+        t0 = now();
+        for (int32_t i = 0; i < n[0]; i += in.brick[0])
+            for (int32_t j = 0; j < n[1]; j += in.brick[1])
+                for (int32_t k = 0; k < n[2]; k += in.brick[2])
+                    sc_store_footprint(store, i, j, k, ent, 1000000, &cnt);
+        free(ent);
+        sc_cache_stats cs;
+        sc_store_cache_stats(store, &cs);
+        printf("pages resident: %.1f MB in %.2f s\n", cs.resident / 1e6, now() - t0);
+        run_updates(ctx, s, n, "store", 20000, 2000);
+        sc_session_destroy(s);
+        /* shading */
+        sc_session_opts so;
+        sc_session_opts_init(&so);
+        so.shading = 1;
+        double *chair = malloc(sizeof(double) * (size_t)n[0] * n[1] * n[2]);
+        if (n[0] != n[1] || n[1] != n[2])
+            die(ctx, "the chair needs a cube mesh");
+        demo_chair(n[0], chair);
+        t0 = now();
+        if (sc_session_create(ctx, store, chair, &so, &s) != SC_OK)
+            die(ctx, "shaded session");
+        printf("shaded session created in %.3f s\n", now() - t0);
+        run_updates(ctx, s, n, "store+shading (chair)", 2000, 500);
+        sc_session_stats st;
+        sc_session_get_stats(s, &st);
+        printf("  rays recast per edit call: %.1f\n", (double)st.recast / st.edits);
+        sc_session_destroy(s);
+        free(chair);
+        /* storeless */
+        sc_volume_desc vd;
+        sc_store_volume_desc(store, &vd);
+        vd.coeffs = P;
+        vd.copy_coeffs = 0;
+        sc_volume *vol = NULL;
+        sc_camera *cam = NULL;
+        if (sc_volume_create(ctx, &vd, &vol) != SC_OK || sc_store_camera(store, &cam) != SC_OK)
+            die(ctx, "volume");
+        t0 = now();
+        if (sc_session_create_storeless(ctx, vol, cam, NULL, &s) != SC_OK)
+            die(ctx, "storeless session");
+        printf("storeless session created (direct render) in %.3f s\n", now() - t0);
+        run_updates(ctx, s, n, "storeless", 2000, 200);
+        sc_session_destroy(s);
+        sc_camera_destroy(cam);
+        sc_volume_destroy(vol);
+    } else {
+        /* A stroke: the brush moves one coefficient a step along a random
+         * walk, 10 brushes a second, 200 brushes. */
+        enum { BRUSHES = 200 };
+        double us[BRUSHES];
+        int32_t at[3] = {n[0] / 2, n[1] / 2, n[2] / 2};
+        sc_edit e[125];
+        double start = now();
+        for (int it = 0; it < BRUSHES; it++) {
+            int a = (int)(3 * rnd());
+            at[a] += rnd() < 0.5 ? -1 : 1;
+            at[a] = at[a] < 4 ? 4 : at[a] > n[a] - 9 ? n[a] - 9 : at[a];
+            int32_t pos[3] = {at[0], at[1], at[2]};
+            block_edits(e, n, pos);
+            double t1 = now();
+            if (sc_session_edit(s, e, 125, NULL) != SC_OK)
+                die(ctx, "stroke");
+            us[it] = (now() - t1) * 1e6;
+            double next = start + 0.1 * (it + 1);
+            while (now() < next)
+                usleep(1000);
+        }
+        report("stroke of 5^3 brushes, 10/s, out of core", us, BRUSHES, 0);
+        sc_cache_stats cs;
+        sc_store_cache_stats(store, &cs);
+        struct rusage ru;
+        getrusage(RUSAGE_SELF, &ru);
+        printf("cache: peak %.1f MB of %.1f MB, %llu misses, %llu evictions; peak RSS %.1f MB "
+               "(budget + %.1f MB)\n",
+               cs.peak_resident / 1e6, cs.budget / 1e6, (unsigned long long)cs.misses,
+               (unsigned long long)cs.evictions, ru.ru_maxrss / 1024.0,
+               ru.ru_maxrss / 1024.0 - cs.budget / 1048576.0);
+        sc_session_destroy(s);
+    }
+    sc_store_close(store);
+    sc_free(ctx, P);
+    sc_context_destroy(ctx);
+    return 0;
+}
