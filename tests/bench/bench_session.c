@@ -213,28 +213,45 @@ int main(int argc, char **argv)
         sc_camera_destroy(cam);
         sc_volume_destroy(vol);
     } else {
-        /* A stroke: the brush moves one coefficient a step along a random
-         * walk, 10 brushes a second, 200 brushes. */
+        /* Two strokes of 200 brushes at 10 per second: one sweeping (two
+         * coefficients a step, turning at random, bouncing off the mesh's
+         * edges), one jumping to a random place each time (every brush on
+         * cold pages: the worst case for the cache). */
         enum { BRUSHES = 200 };
         double us[BRUSHES];
-        int32_t at[3] = {n[0] / 2, n[1] / 2, n[2] / 2};
         sc_edit e[125];
-        double start = now();
-        for (int it = 0; it < BRUSHES; it++) {
-            int a = (int)(3 * rnd());
-            at[a] += rnd() < 0.5 ? -1 : 1;
-            at[a] = at[a] < 4 ? 4 : at[a] > n[a] - 9 ? n[a] - 9 : at[a];
-            int32_t pos[3] = {at[0], at[1], at[2]};
-            block_edits(e, n, pos);
-            double t1 = now();
-            if (sc_session_edit(s, e, 125, NULL) != SC_OK)
-                die(ctx, "stroke");
-            us[it] = (now() - t1) * 1e6;
-            double next = start + 0.1 * (it + 1);
-            while (now() < next)
-                usleep(1000);
+        for (int kind = 0; kind < 2; kind++) {
+            int32_t at[3] = {n[0] / 2, n[1] / 2, n[2] / 2}, dir[3] = {2, 0, 0};
+            double start = now();
+            for (int it = 0; it < BRUSHES; it++) {
+                if (kind == 0) {
+                    if (rnd() < 0.2) { /* turn */
+                        memset(dir, 0, sizeof dir);
+                        dir[(int)(3 * rnd())] = rnd() < 0.5 ? -2 : 2;
+                    }
+                    for (int a = 0; a < 3; a++) {
+                        at[a] += dir[a];
+                        if (at[a] < 4 || at[a] > n[a] - 9) {
+                            dir[a] = -dir[a];
+                            at[a] += 2 * dir[a];
+                        }
+                    }
+                }
+                int32_t pos[3] = {at[0], at[1], at[2]};
+                if (kind == 1)
+                    pos[0] = pos[1] = pos[2] = -1;
+                block_edits(e, n, pos);
+                double t1 = now();
+                if (sc_session_edit(s, e, 125, NULL) != SC_OK)
+                    die(ctx, "stroke");
+                us[it] = (now() - t1) * 1e6;
+                double next = start + 0.1 * (it + 1);
+                while (now() < next)
+                    usleep(1000);
+            }
+            report(kind ? "stroke, random jumps, 10/s, out of core"
+                        : "stroke, sweeping, 10/s, out of core", us, BRUSHES, 0);
         }
-        report("stroke of 5^3 brushes, 10/s, out of core", us, BRUSHES, 0);
         sc_cache_stats cs;
         sc_store_cache_stats(store, &cs);
         struct rusage ru;
