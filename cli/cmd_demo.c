@@ -2,6 +2,9 @@
 #include "cli_args.h"
 #include "cli_commands.h"
 #include "demo_scene.h"
+#include "sculpt.h"
+
+#include "splinecast_store.h"
 
 #include <errno.h>
 #include <stdio.h>
@@ -15,7 +18,142 @@ static const char HELP[] =
     "Build the built-in scene in memory (a garden chair, the paper's Fig. 8, as\n"
     "N^3 cubic coefficients, default N = 100; 0 = empty, 100 = solid), render it\n"
     "transparent and shaded (iso 50), and write EXR and PNG files into DIR\n"
-    "(default splinecast-demo).  Prints what it wrote and how long each step took.\n";
+    "(default splinecast-demo).  Then sculpt it as the paper's Fig. 10 does a\n"
+    "face: preprocess a weight store for the view with an editable region over\n"
+    "the backrest, and grow two horns on the posts with a scripted stroke of\n"
+    "brushes (DIR/horns.txt), writing frames into DIR/frames.  Prints what it\n"
+    "wrote and how long each step took.\n";
+
+/* Two horns on the backrest posts: brush stamps rising from the top of each
+ * post, leaning outwards and thinning.  Design units are the 100^3 mesh. */
+static int write_horns(const char *path, double scale, int *brushes)
+{
+    FILE *f = fopen(path, "w");
+    if (!f)
+        return 0;
+    fprintf(f, "# Two horns on the chair's backrest posts (splinecast demo).\n"
+               "# brush add X Y Z RADIUS AMOUNT, world units; frames every 6 stamps.\n"
+               "frame horns-00\n");
+    int n = 0, frame = 1;
+    for (int t = 0; t < 18; t++) {
+        for (int side = 0; side < 2; side++) {
+            double x = side ? 74 + 0.45 * t : 26 - 0.45 * t;
+            double y = 86 + 0.8 * t, z = 25.5 - 0.25 * t, r = 4.6 - 0.17 * t;
+            fprintf(f, "brush add %.3f %.3f %.3f %.3f %.1f\n", x * scale, y * scale, z * scale,
+                    r * scale, 38.0);
+            n++;
+        }
+        if (t % 6 == 5)
+            fprintf(f, "frame horns-%02d\n", frame++);
+    }
+    fprintf(f, "brush smooth %.3f %.3f %.3f %.3f 0.5\n", 26 * scale, 92 * scale, 25 * scale,
+            6 * scale);
+    fprintf(f, "brush smooth %.3f %.3f %.3f %.3f 0.5\n", 74 * scale, 92 * scale, 25 * scale,
+            6 * scale);
+    fprintf(f, "frame horns-final\n");
+    *brushes = n + 2;
+    return fclose(f) == 0;
+}
+
+/* Preprocess the view with the backrest's top editable, then run the horn
+ * script on a shaded session. */
+static int demo_sculpt(sc_context *ctx, const char *dir, cli_view *v, sc_volume *vol, int n,
+                       const double *P)
+{
+    double scale = n / 100.0;
+    char store[4096], script_path[4096], frames[4096], npy[4096];
+    snprintf(store, sizeof store, "%s/chair.scs", dir);
+    snprintf(script_path, sizeof script_path, "%s/horns.txt", dir);
+    snprintf(frames, sizeof frames, "%s/frames", dir);
+    snprintf(npy, sizeof npy, "%s/chair.npy", dir);
+    int brushes = 0;
+    int64_t dims[3] = {n, n, n};
+    if (!write_horns(script_path, scale, &brushes) || sc_npy_write(ctx, npy, P, 3, dims) != SC_OK) {
+        fprintf(stderr, "splinecast demo: cannot write %s or %s\n", script_path, npy);
+        return CLI_FAIL;
+    }
+    sc_camera *cam = NULL;
+    if (sc_camera_create(ctx, &v->cam, vol, &cam) != SC_OK) {
+        cli_report(ctx, "demo");
+        return CLI_FAIL;
+    }
+    sc_preprocess_opts po;
+    sc_preprocess_opts_init(&po);
+    po.threads = v->threads;
+    po.has_editable = 1;
+    /* coefficient i sits at i + 2: the posts' tops and some room above */
+    const double lo[3] = {12, 78, 12}, hi[3] = {88, 100, 40};
+    for (int a = 0; a < 3; a++) {
+        po.editable_lo[a] = (int32_t)(lo[a] * scale);
+        po.editable_hi[a] = (int32_t)(hi[a] * scale) < n ? (int32_t)(hi[a] * scale) : n;
+    }
+    double t0 = cli_now();
+    sc_status st = sc_preprocess(vol, cam, store, &po);
+    double t_pre = cli_now() - t0;
+    sc_camera_destroy(cam);
+    sc_store *s = NULL;
+    if (st != SC_OK || sc_store_open(ctx, store, NULL, &s) != SC_OK) {
+        cli_report(ctx, "demo");
+        return CLI_FAIL;
+    }
+    sc_store_info in;
+    sc_store_get_info(s, &in);
+    printf("store: %s, editable %d:%d,%d:%d,%d:%d, %llu weights, %.1f MB, built in %.3f s\n",
+           store, in.editable_lo[0], in.editable_hi[0], in.editable_lo[1], in.editable_hi[1],
+           in.editable_lo[2], in.editable_hi[2], (unsigned long long)in.entries,
+           in.file_bytes / 1e6, t_pre);
+    int32_t edims[3] = {n, n, n};
+    script sc;
+    char err[1024];
+    int rc = CLI_FAIL;
+    sc_session *ses = NULL;
+    double *lat = NULL;
+    if (!script_load(script_path, edims, in.editable_lo, in.editable_hi, &sc, err, sizeof err)) {
+        fprintf(stderr, "splinecast demo: %s\n", err);
+        sc_store_close(s);
+        return CLI_FAIL;
+    }
+    sc_session_opts so;
+    sc_session_opts_init(&so);
+    so.shading = 1;
+    so.iso = 50;
+    so.threads = v->threads;
+    t0 = cli_now();
+    if (sc_session_create(ctx, s, P, &so, &ses) != SC_OK) {
+        cli_report(ctx, "demo");
+        goto out;
+    }
+    printf("sculpt session (shaded) ready in %.3f s\n", cli_now() - t0);
+    if (mkdir(frames, 0777) != 0 && errno != EEXIST) {
+        fprintf(stderr, "splinecast demo: cannot create %s: %s\n", frames, strerror(errno));
+        goto out;
+    }
+    lat = malloc((sc.n + 1) * sizeof *lat);
+    size_t nlat = 0;
+    if (!lat)
+        goto out;
+    v->shading = 1;
+    t0 = cli_now();
+    rc = sculpt_run(ctx, "demo", ses, &sc, frames, 1, v, lat, &nlat);
+    double t_all = cli_now() - t0;
+    if (rc == CLI_OK) {
+        double sum = 0;
+        for (size_t x = 0; x < nlat; x++)
+            sum += lat[x];
+        double p50 = sculpt_percentile(lat, nlat, 0.5), p99 = sculpt_percentile(lat, nlat, 0.99);
+        printf("sculpt: %zu brushes (shaded), %.2f ms each on average, p50 %.2f ms, p99 %.2f ms; "
+               "%.2f s with %zu frames written\n",
+               nlat, sum / nlat / 1e3, p50 / 1e3, p99 / 1e3, t_all, sc.frames);
+        printf("re-run it: splinecast sculpt --store %s --coeffs %s --edits %s --frames %s "
+               "--iso 50 --png\n", store, npy, script_path, frames);
+    }
+out:
+    free(lat);
+    script_free(&sc);
+    sc_session_destroy(ses);
+    sc_store_close(s);
+    return rc;
+}
 
 int cli_cmd_demo(int argc, char **argv)
 {
@@ -88,7 +226,8 @@ int cli_cmd_demo(int argc, char **argv)
         printf("%s render: %dx%d in %.3f s\n", names[pass], (int)v.cam.width,
                (int)v.cam.height, dt);
     }
-    rc = CLI_OK;
+    v.shading = 0;
+    rc = demo_sculpt(ctx, dir, &v, vol, n, P);
 done:
     sc_volume_destroy(vol);
     sc_context_destroy(ctx);
