@@ -7,7 +7,9 @@
  * sweeps the resident pages: a page referenced since the last sweep gets
  * a second chance, an unpinned one without is evicted.  Why CLOCK: a hit
  * costs one flag store under the lock, where LRU would relink a list, and
- * it approximates LRU's choice of victim. */
+ * on sculpting traces it misses as often as LRU from 32 pages up (a few
+ * MB; the default budget holds hundreds), more only at 8 pages
+ * (tests/bench/cache_policy.py, docs/performance.md). */
 #include "sc_store_internal.h"
 
 #include <stdlib.h>
