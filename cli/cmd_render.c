@@ -20,10 +20,18 @@ static const char HELP[] =
     "Store:\n"
     "  --store STORE            render through this store\n"
     "  --mem SIZE               page cache budget (default 64M)\n"
+    "  --as-axis +x|-x|+y|-y|+z|-z\n"
+    "                           render that axis view through the store's symmetry\n"
+    "                           (a store built for an axis view of a cube mesh serves\n"
+    "                           all six; see 'splinecast views STORE')\n"
+    "  --as MAP                 render the view a symmetry MAP makes of the store's:\n"
+    "                           a signed permutation such as -y,x,z (new axis <- old),\n"
+    "                           optionally with :reversed (rays the other way)\n"
     "\n";
 
 /* render --store: tau from the store, shading (if asked) cast directly. */
-static int render_from_store(const cli_view *v, const char *path, size_t mem)
+static int render_from_store(const cli_view *v, const char *path, size_t mem,
+                             const char *as_axis, const char *as_map)
 {
     sc_context *ctx = sc_context_create(NULL);
     if (!ctx)
@@ -41,6 +49,12 @@ static int render_from_store(const cli_view *v, const char *path, size_t mem)
         goto fail;
     sc_store_info in;
     sc_store_get_info(s, &in);
+    sc_view_map map;
+    sc_view_map_identity(&map);
+    if ((as_axis && sc_store_map_axis(s, as_axis, &map) != SC_OK) ||
+        (as_map && (sc_view_map_parse(ctx, as_map, &map) != SC_OK ||
+                    sc_store_check_map(s, &map) != SC_OK)))
+        goto fail;
     int64_t dims[3];
     if (sc_npy_read(ctx, v->coeffs, &data, dims) != SC_OK)
         goto fail;
@@ -55,7 +69,7 @@ static int render_from_store(const cli_view *v, const char *path, size_t mem)
     sc_store_volume_desc(s, &vd);
     vd.coeffs = data;
     vd.copy_coeffs = 0;
-    if (sc_volume_create(ctx, &vd, &vol) != SC_OK || sc_store_camera(s, &cam) != SC_OK ||
+    if (sc_volume_create(ctx, &vd, &vol) != SC_OK || sc_store_map_camera(s, &map, &cam) != SC_OK ||
         sc_image_create(ctx, in.camera.width, in.camera.height, &img) != SC_OK)
         goto fail;
     rc = CLI_FAIL;
@@ -72,14 +86,14 @@ static int render_from_store(const cli_view *v, const char *path, size_t mem)
         sc_image *tmp = NULL;
         if (sc_image_create(ctx, in.camera.width, in.camera.height, &tmp) != SC_OK)
             goto fail;
-        sc_status st = sc_store_render(s, data, v->threads, tmp);
+        sc_status st = sc_store_render_view(s, &map, data, v->threads, tmp);
         if (st == SC_OK)
             memcpy(sc_image_tau(img), sc_image_tau(tmp),
                    sizeof(double) * in.camera.width * in.camera.height);
         sc_image_destroy(tmp);
         if (st != SC_OK)
             goto fail;
-    } else if (sc_store_render(s, data, v->threads, img) != SC_OK) {
+    } else if (sc_store_render_view(s, &map, data, v->threads, img) != SC_OK) {
         goto fail;
     }
     double dt = cli_now() - t0;
@@ -104,7 +118,7 @@ int cli_cmd_render(int argc, char **argv)
 {
     cli_view v;
     cli_view_init(&v);
-    const char *store = NULL;
+    const char *store = NULL, *as_axis = NULL, *as_map = NULL;
     size_t mem = (size_t)64 << 20;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
@@ -114,6 +128,17 @@ int cli_cmd_render(int argc, char **argv)
         int k = cli_view_flag(&v, argc, argv, &i);
         if (k < 0)
             return CLI_USAGE;
+        if (k == 0 && (!strcmp(argv[i], "--as-axis") || !strcmp(argv[i], "--as"))) {
+            if (i + 1 >= argc) {
+                fprintf(stderr, "splinecast render: %s needs a value\n", argv[i]);
+                return CLI_USAGE;
+            }
+            if (!strcmp(argv[i], "--as"))
+                as_map = argv[++i];
+            else
+                as_axis = argv[++i];
+            continue;
+        }
         if (k == 0 && (!strcmp(argv[i], "--store") || !strcmp(argv[i], "--mem"))) {
             if (i + 1 >= argc) {
                 fprintf(stderr, "splinecast render: %s needs a value\n", argv[i]);
@@ -151,7 +176,15 @@ int cli_cmd_render(int argc, char **argv)
                     v.geometry_flag);
             return CLI_USAGE;
         }
-        return render_from_store(&v, store, mem);
+        if (as_axis && as_map) {
+            fprintf(stderr, "splinecast render: give --as-axis or --as, not both\n");
+            return CLI_USAGE;
+        }
+        return render_from_store(&v, store, mem, as_axis, as_map);
+    }
+    if (as_axis || as_map) {
+        fprintf(stderr, "splinecast render: --as-axis and --as need --store\n");
+        return CLI_USAGE;
     }
     sc_context *ctx = sc_context_create(NULL);
     if (!ctx) {

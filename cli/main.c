@@ -14,6 +14,7 @@ static const char USAGE[] =
     "  render      render a volume to OpenEXR / PNG, directly or through a store\n"
     "  preprocess  build a weight store for one view\n"
     "  info        describe a store\n"
+    "  views       list the views a store serves through the symmetry rule\n"
     "  sculpt      apply an edit script through a store (or storeless), write frames\n"
     "  demo        build the built-in chair scene, render it transparent and shaded\n"
     "\n"
@@ -37,6 +38,8 @@ int main(int argc, char **argv)
         return cli_cmd_preprocess(argc - 1, argv + 1);
     if (!strcmp(argv[1], "sculpt"))
         return cli_cmd_sculpt(argc - 1, argv + 1);
+    if (!strcmp(argv[1], "views"))
+        return cli_cmd_views(argc - 1, argv + 1);
     if (!strcmp(argv[1], "info"))
         return cli_cmd_info(argc - 1, argv + 1);
     if (!strcmp(argv[1], "demo"))

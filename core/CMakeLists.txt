@@ -10,7 +10,8 @@ set(SC_STORE_DIR ${PROJECT_SOURCE_DIR}/store)
 set(SC_STORE_SOURCES
   ${SC_STORE_DIR}/sc_crc32c.c ${SC_STORE_DIR}/sc_io_posix.c ${SC_STORE_DIR}/sc_footprint.c
   ${SC_STORE_DIR}/sc_store_write.c ${SC_STORE_DIR}/sc_store_read.c
-  ${SC_STORE_DIR}/sc_page_cache.c ${SC_STORE_DIR}/sc_store_render.c)
+  ${SC_STORE_DIR}/sc_page_cache.c ${SC_STORE_DIR}/sc_store_render.c
+  ${SC_STORE_DIR}/sc_symmetry.c)
 
 # Sessions (../session): the incremental updater on top of the store.
 set(SC_SESSION_DIR ${PROJECT_SOURCE_DIR}/session)

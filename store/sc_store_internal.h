@@ -87,6 +87,15 @@ static inline uint32_t sc__index_crc(const sc_store *s, uint64_t p)
     return sc__get_u32(s->index + p * SC_STORE_INDEX_ENTRY + 12);
 }
 
+/* Symmetric views (sc_symmetry.c): whether map mirrors the image
+ * columns; Q[c] = P[g(c)] (allocated from the store's context); g(c) and
+ * g^-1(c) on indices of a mesh of dims n. */
+int sc__map_mirrors(const sc_view_map *m);
+double *sc__map_gather(const sc_store *s, const sc_view_map *m, const double *P);
+void sc__map_coef(const sc_view_map *m, const int32_t n[3], const int32_t c[3], int32_t out[3]);
+void sc__map_coef_inverse(const sc_view_map *m, const int32_t n[3], const int32_t c[3],
+                          int32_t out[3]);
+
 /* CRC32C of the coefficients outside the editable box, as LE doubles in C
  * order: what the base image was baked from. */
 uint32_t sc__baked_crc(const int32_t dims[3], const int32_t lo[3], const int32_t hi[3],

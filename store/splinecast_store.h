@@ -14,6 +14,8 @@
  *   2. Preprocessing: building a store
  *   3. Opening a store, what it describes, its cache
  *   4. Reading footprints and rendering from a store
+ *   5. Symmetric views: one store serving the views a symmetry of the
+ *      cube maps its view to (SPEC section 6)
  *
  * Errors are reported as in splinecast.h: an sc_status, and a message in
  * the context.  No function leaves a partly written store behind: a store
@@ -188,6 +190,51 @@ SC_API sc_status sc_store_footprint(sc_store *store, int32_t i, int32_t j,
  * threads: 0 = one per CPU; the result never depends on it. */
 SC_API sc_status sc_store_render(sc_store *store, const double *coeffs,
                                  int threads, sc_image *img);
+
+/* ======================================================================
+ * 5. Symmetric views
+ * ====================================================================== */
+
+/* A symmetry g of the domain box about its centre C, as a signed
+ * permutation of the parametric axes: (G v)[a] = sign[a] * v[perm[a]],
+ * g(x) = C + G (x - C); optionally with the rays reversed (orthographic
+ * only).  The view it makes of a store's view has direction
+ * (reversed ? -1 : 1) G d, up hint G upv, centre g(c), eye g(e), the same
+ * pixel size and field of view: the right-handed camera of SPEC section 3.
+ * Coefficient g(i, j, k) of that view reads the entries the store holds
+ * for (i, j, k), at the mirrored column W - 1 - col when g reverses
+ * orientation (det G = -1) or the rays are reversed, but not both.
+ * Nothing is copied or rewritten. */
+typedef struct sc_view_map {
+    int8_t perm[3];
+    int8_t sign[3];
+    int reversed;
+} sc_view_map;
+
+SC_API void sc_view_map_identity(sc_view_map *map);
+/* Text form: the signed old axis for each new axis, e.g. "-y,x,z", with
+ * ":reversed" appended for reversed rays; "identity" is "x,y,z". */
+SC_API sc_status sc_view_map_parse(sc_context *ctx, const char *text, sc_view_map *map);
+SC_API void sc_view_map_format(const sc_view_map *map, char buf[32]);
+
+/* SC_OK if the store can serve map; else SC_UNSUPPORTED, the message
+ * saying why (axes of different size or order, a placement that is not a
+ * uniform scale, reversed perspective rays).  Never approximated. */
+SC_API sc_status sc_store_check_map(const sc_store *store, const sc_view_map *map);
+/* The map that serves the axis view ("+x", ..., "-z") exactly as SPEC
+ * section 3 defines it (direction, frame, default centre and pixel size),
+ * or SC_UNSUPPORTED with why. */
+SC_API sc_status sc_store_map_axis(const sc_store *store, const char *axis, sc_view_map *map);
+/* The camera of the mapped view. */
+SC_API sc_status sc_store_map_camera(const sc_store *store, const sc_view_map *map,
+                                     sc_camera **out);
+/* Every map the store can serve (at most 96: 48 signed permutations,
+ * each with and without reversal), identity first; *count of them. */
+SC_API void sc_store_views(const sc_store *store, sc_view_map out[96], size_t *count);
+/* sc_store_render through a map: coeffs in the mesh's own numbering, img
+ * in the mapped view. */
+SC_API sc_status sc_store_render_view(sc_store *store, const sc_view_map *map,
+                                      const double *coeffs, int threads, sc_image *img);
 
 #ifdef __cplusplus
 }

@@ -37,7 +37,10 @@
     X(session_multiplicative_underflow) \
     X(session_brush_semantics)    \
     X(session_atomic)             \
-    X(session_storeless_vs_store)
+    X(session_storeless_vs_store) \
+    X(symmetry_six_axis_views)    \
+    X(symmetry_oblique_group)     \
+    X(symmetry_subgroup_and_refusals)
 
 #define TEST_DECLARE(name) void test_##name(void);
 TEST_LIST(TEST_DECLARE)
