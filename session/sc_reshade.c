@@ -18,7 +18,7 @@
 #include <math.h>
 #include <string.h>
 
-void sc__reshade(sc_session *s, const sc__change *ch, size_t nc)
+void sc__reshade(sc_session *s, sc__view *v, const sc__change *ch, size_t nc)
 {
     const sc_volume *vol = s->vol;
     double blo[3], bhi[3];
@@ -39,11 +39,11 @@ void sc__reshade(sc_session *s, const sc__change *ch, size_t nc)
             return; /* the changes do not reach D */
     }
     const double iso = s->opts.iso;
-    for (size_t t = 0; t < s->ntouched; t++) {
-        int64_t p = s->touched[t];
-        int32_t row = (int32_t)(p / s->w), col = (int32_t)(p % s->w);
+    for (size_t t = 0; t < v->ntouched; t++) {
+        int64_t p = v->touched[t];
+        int32_t row = (int32_t)(p / v->w), col = (int32_t)(p % v->w);
         double o[3], d[3], smin;
-        sc_camera_pixel_ray(s->cam, col, row, o, d, &smin);
+        sc_camera_pixel_ray(v->cam, col, row, o, d, &smin);
         sc__ray r, e;
         if (sc__ray_setup(vol, o, d, smin, &r) != 1 || !sc__ray_clip_box(&r, blo, bhi, &e))
             continue;
@@ -52,7 +52,7 @@ void sc__reshade(sc_session *s, const sc__change *ch, size_t nc)
          * E's: only a hit clearly before E is kept without looking.
          * Looking again is always safe: the same segment with the same
          * coefficients gives the same root. */
-        double s_old = s->z[p];
+        double s_old = v->z[p];
         if (s_old < e.sa - 1e-9 * (1 + fabs(e.sa)))
             continue;
         double s_from = s_old < e.sa ? s_old : e.sa;
@@ -64,14 +64,14 @@ void sc__reshade(sc_session *s, const sc__change *ch, size_t nc)
         if (!hit && s_old > e.sb)
             continue;
         if (hit) {
-            s->z[p] = hs;
-            memcpy(s->normal + 3 * p, n, sizeof n);
+            v->z[p] = hs;
+            memcpy(v->normal + 3 * p, n, sizeof n);
             double c = -sc__dot3(n, d);
-            s->shade[p] = s->opts.ambient + s->opts.diffuse * (c > 0 ? c : 0);
+            v->shade[p] = s->opts.ambient + s->opts.diffuse * (c > 0 ? c : 0);
         } else {
-            s->z[p] = INFINITY;
-            memset(s->normal + 3 * p, 0, 3 * sizeof(double));
-            s->shade[p] = 0;
+            v->z[p] = INFINITY;
+            memset(v->normal + 3 * p, 0, 3 * sizeof(double));
+            v->shade[p] = 0;
         }
     }
 }

@@ -23,20 +23,27 @@ void sc_session_opts_init(sc_session_opts *opts)
     opts->diffuse = 0.85;
 }
 
+static void sc__view_free(sc_context *ctx, sc__view *v)
+{
+    if (v->held)
+        sc__cache_put(v->store->cache, v->held);
+    sc_camera_destroy(v->cam);
+    double *planes[7] = {v->tau, v->T, v->alpha, v->z, v->normal, v->shade, v->old_value};
+    for (int p = 0; p < 7; p++)
+        sc__free(ctx, planes[p]);
+    sc__free(ctx, v->stamp);
+    sc__free(ctx, v->touched);
+    memset(v, 0, sizeof *v);
+}
+
 void sc_session_destroy(sc_session *s)
 {
     if (!s)
         return;
     sc_context *ctx = s->ctx;
-    if (s->held)
-        sc__cache_put(s->store->cache, s->held);
+    for (int v = 0; v < s->nviews; v++)
+        sc__view_free(ctx, &s->views[v]);
     sc_volume_destroy(s->vol);
-    sc_camera_destroy(s->cam);
-    double *planes[7] = {s->tau, s->T, s->alpha, s->z, s->normal, s->shade, s->old_value};
-    for (int p = 0; p < 7; p++)
-        sc__free(ctx, planes[p]);
-    sc__free(ctx, s->stamp);
-    sc__free(ctx, s->touched);
     sc__free(ctx, s->changes);
     sc__free(ctx, s->edits);
     sc__builder_free(&s->bd);
@@ -57,32 +64,32 @@ static sc_status sc__session_check_opts(sc_context *ctx, const sc_session_opts *
     return SC_OK;
 }
 
-/* The parts common to both kinds: planes, journal, the initial image
- * (tau from `store_tau` if given, else direct), shading by ray casting. */
-static sc_status sc__session_init(sc_session *s, const sc_image *store_tau)
+/* A view's planes and journal, and its initial image: tau from the store
+ * (through its map) or a direct render, shading by ray casting. */
+static sc_status sc__view_init(sc_session *s, sc__view *v)
 {
     sc_context *ctx = s->ctx;
-    size_t np = (size_t)s->w * s->h;
-    s->alpha = sc__alloc(ctx, np * sizeof(double));
-    s->stamp = sc__calloc(ctx, np, sizeof *s->stamp);
-    s->touched = sc__alloc(ctx, np * sizeof *s->touched);
-    s->old_value = sc__alloc(ctx, np * sizeof *s->old_value);
-    double **value = s->opts.mode == SC_UPDATE_TAU ? &s->tau : &s->T;
+    size_t np = (size_t)v->w * v->h;
+    v->alpha = sc__alloc(ctx, np * sizeof(double));
+    v->stamp = sc__calloc(ctx, np, sizeof *v->stamp);
+    v->touched = sc__alloc(ctx, np * sizeof *v->touched);
+    v->old_value = sc__alloc(ctx, np * sizeof *v->old_value);
+    double **value = s->opts.mode == SC_UPDATE_TAU ? &v->tau : &v->T;
     *value = sc__alloc(ctx, np * sizeof(double));
     if (s->opts.shading) {
-        s->z = sc__alloc(ctx, np * sizeof(double));
-        s->normal = sc__alloc(ctx, 3 * np * sizeof(double));
-        s->shade = sc__alloc(ctx, np * sizeof(double));
+        v->z = sc__alloc(ctx, np * sizeof(double));
+        v->normal = sc__alloc(ctx, 3 * np * sizeof(double));
+        v->shade = sc__alloc(ctx, np * sizeof(double));
     }
-    if (!s->alpha || !s->stamp || !s->touched || !s->old_value || !*value ||
-        (s->opts.shading && (!s->z || !s->normal || !s->shade)) ||
-        !sc__builder_init(&s->bd, ctx, 8 * 8 * 8))
+    if (!v->alpha || !v->stamp || !v->touched || !v->old_value || !*value ||
+        (s->opts.shading && (!v->z || !v->normal || !v->shade)))
         return SC_OUT_OF_MEMORY;
-    s->serial = 1;
-    sc_image *img = NULL;
-    sc_status st = sc_image_create(ctx, s->w, s->h, &img);
-    if (st != SC_OK)
-        return st;
+    v->serial = 1;
+    v->mirror = v->store ? sc__map_mirrors(&v->map) : 0;
+    sc_image *img = NULL, *st_img = NULL;
+    sc_status st = sc_image_create(ctx, v->w, v->h, &img);
+    if (st == SC_OK && v->store && (st = sc_image_create(ctx, v->w, v->h, &st_img)) == SC_OK)
+        st = sc_store_render_view(v->store, &v->map, s->vol->coeffs, s->opts.threads, st_img);
     sc_render_opts ro;
     sc_render_opts_init(&ro);
     ro.threads = s->opts.threads;
@@ -90,21 +97,151 @@ static sc_status sc__session_init(sc_session *s, const sc_image *store_tau)
     ro.iso = s->opts.iso;
     ro.ambient = s->opts.ambient;
     ro.diffuse = s->opts.diffuse;
-    if (!store_tau || s->opts.shading)
-        st = sc_render(s->vol, s->cam, &ro, img);
+    if (st == SC_OK && (!v->store || s->opts.shading))
+        st = sc_render(s->vol, v->cam, &ro, img);
     if (st == SC_OK) {
-        const double *tau = store_tau ? store_tau->tau : img->tau;
+        const double *tau = v->store ? st_img->tau : img->tau;
         for (size_t p = 0; p < np; p++)
             (*value)[p] = s->opts.mode == SC_UPDATE_TAU ? tau[p] : exp(-s->opts.sigma * tau[p]);
-        memcpy(s->alpha, img->alpha, np * sizeof(double));
+        memcpy(v->alpha, v->store ? st_img->alpha : img->alpha, np * sizeof(double));
         if (s->opts.shading) {
-            memcpy(s->z, img->z, np * sizeof(double));
-            memcpy(s->normal, img->normal, 3 * np * sizeof(double));
-            memcpy(s->shade, img->shade, np * sizeof(double));
+            memcpy(v->z, img->z, np * sizeof(double));
+            memcpy(v->normal, img->normal, 3 * np * sizeof(double));
+            memcpy(v->shade, img->shade, np * sizeof(double));
         }
     }
+    sc_image_destroy(st_img);
     sc_image_destroy(img);
     return st;
+}
+
+/* The store's editable box, mapped into the mesh's numbering, narrows the
+ * session's. */
+static void sc__narrow_editable(sc_session *s, const sc__view *v)
+{
+    sc_store_info in;
+    sc_store_get_info(v->store, &in);
+    for (int a = 0; a < 3; a++) {
+        int b = v->map.perm[a];
+        int32_t lo = in.editable_lo[b], hi = in.editable_hi[b];
+        if (v->map.sign[a] < 0) {
+            int32_t t = s->n[a] - hi;
+            hi = s->n[a] - lo;
+            lo = t;
+        }
+        s->lo[a] = lo > s->lo[a] ? lo : s->lo[a];
+        s->hi[a] = hi < s->hi[a] ? hi : s->hi[a];
+    }
+}
+
+sc_status sc_session_add_view(sc_session *s, sc_store *store, const sc_view_map *map, int *index)
+{
+    if (!s)
+        return SC_INVALID_ARGUMENT;
+    sc_context *ctx = s->ctx;
+    if (!store)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "session: add view: store is NULL");
+    if (s->nviews == SC__MAX_VIEWS)
+        return sc__fail(ctx, SC_RANGE, "session: at most %d views", SC__MAX_VIEWS);
+    sc_store_info in;
+    sc_store_get_info(store, &in);
+    sc_volume_desc vd;
+    sc_volume_get_desc(s->vol, &vd);
+    for (int a = 0; a < 3; a++)
+        if (in.dims[a] != vd.dims[a] || in.orders[a] != vd.order[a])
+            return sc__fail(ctx, SC_INVALID_ARGUMENT,
+                            "session: add view: the store's mesh %dx%dx%d (orders %d,%d,%d) is not "
+                            "the session's %dx%dx%d (orders %d,%d,%d)",
+                            in.dims[0], in.dims[1], in.dims[2], in.orders[0], in.orders[1],
+                            in.orders[2], vd.dims[0], vd.dims[1], vd.dims[2], vd.order[0],
+                            vd.order[1], vd.order[2]);
+    if (in.domain != vd.domain || memcmp(in.placement, vd.placement, sizeof vd.placement) != 0)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT,
+                        "session: add view: the store's domain or placement differs from the "
+                        "session's");
+    sc__view *v = &s->views[s->nviews];
+    memset(v, 0, sizeof *v);
+    v->store = store;
+    if (map)
+        v->map = *map;
+    else
+        sc_view_map_identity(&v->map);
+    v->w = in.camera.width;
+    v->h = in.camera.height;
+    sc_status st = sc_store_map_camera(store, &v->map, &v->cam);
+    if (st == SC_OK)
+        st = sc__view_init(s, v);
+    if (st != SC_OK) {
+        sc__view_free(ctx, v);
+        return st;
+    }
+    int32_t lo[3], hi[3];
+    memcpy(lo, s->lo, sizeof lo);
+    memcpy(hi, s->hi, sizeof hi);
+    sc__narrow_editable(s, v);
+    for (int a = 0; a < 3; a++)
+        if (s->lo[a] >= s->hi[a]) {
+            memcpy(s->lo, lo, sizeof lo);
+            memcpy(s->hi, hi, sizeof hi);
+            sc__view_free(ctx, v);
+            return sc__fail(ctx, SC_INVALID_ARGUMENT,
+                            "session: add view: its store's editable region does not overlap the "
+                            "session's");
+        }
+    if (index)
+        *index = s->nviews;
+    s->nviews++;
+    return SC_OK;
+}
+
+sc_status sc_session_add_camera(sc_session *s, const sc_camera *cam, int *index)
+{
+    if (!s)
+        return SC_INVALID_ARGUMENT;
+    sc_context *ctx = s->ctx;
+    if (!cam)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "session: add camera: camera is NULL");
+    if (s->nviews == SC__MAX_VIEWS)
+        return sc__fail(ctx, SC_RANGE, "session: at most %d views", SC__MAX_VIEWS);
+    sc__view *v = &s->views[s->nviews];
+    memset(v, 0, sizeof *v);
+    sc_view_map_identity(&v->map);
+    v->w = cam->info.width;
+    v->h = cam->info.height;
+    sc_status st = sc__camera_from_info(ctx, &cam->info, &v->cam);
+    if (st == SC_OK)
+        st = sc__view_init(s, v);
+    if (st != SC_OK) {
+        sc__view_free(ctx, v);
+        return st;
+    }
+    if (index)
+        *index = s->nviews;
+    s->nviews++;
+    return SC_OK;
+}
+
+static sc_session *sc__session_new(sc_context *ctx, const sc_session_opts *opts)
+{
+    sc_session *s = sc__calloc(ctx, 1, sizeof *s);
+    if (!s)
+        return NULL;
+    s->ctx = ctx;
+    s->opts = *opts;
+    if (!sc__builder_init(&s->bd, ctx, 8 * 8 * 8)) {
+        sc__free(ctx, s);
+        return NULL;
+    }
+    return s;
+}
+
+static void sc__session_whole_mesh(sc_session *s)
+{
+    for (int a = 0; a < 3; a++) {
+        s->n[a] = s->vol->n[a];
+        s->lo[a] = 0;
+        s->hi[a] = s->vol->n[a];
+    }
 }
 
 sc_status sc_session_create(sc_context *ctx, sc_store *store, const double *coeffs,
@@ -123,36 +260,18 @@ sc_status sc_session_create(sc_context *ctx, sc_store *store, const double *coef
     sc_status st = sc__session_check_opts(ctx, opts);
     if (st != SC_OK)
         return st;
-    sc_session *s = sc__calloc(ctx, 1, sizeof *s);
+    sc_session *s = sc__session_new(ctx, opts);
     if (!s)
         return SC_OUT_OF_MEMORY;
-    s->ctx = ctx;
-    s->store = store;
-    s->opts = *opts;
-    sc_store_info in;
-    sc_store_get_info(store, &in);
-    s->w = in.camera.width;
-    s->h = in.camera.height;
-    for (int a = 0; a < 3; a++) {
-        s->n[a] = in.dims[a];
-        s->lo[a] = in.editable_lo[a];
-        s->hi[a] = in.editable_hi[a];
-    }
     sc_volume_desc vd;
     sc_store_volume_desc(store, &vd);
     vd.coeffs = coeffs;
     vd.copy_coeffs = 1;
-    sc_image *img = NULL;
     st = sc_volume_create(ctx, &vd, &s->vol);
-    if (st == SC_OK)
-        st = sc_store_camera(store, &s->cam);
-    if (st == SC_OK)
-        st = sc_image_create(ctx, s->w, s->h, &img);
-    if (st == SC_OK)
-        st = sc_store_render(store, coeffs, opts->threads, img);
-    if (st == SC_OK)
-        st = sc__session_init(s, img);
-    sc_image_destroy(img);
+    if (st == SC_OK && (st = sc_volume_check_coeffs(s->vol)) == SC_OK) {
+        sc__session_whole_mesh(s);
+        st = sc_session_add_view(s, store, NULL, NULL);
+    }
     if (st != SC_OK) {
         sc_session_destroy(s);
         return st;
@@ -179,26 +298,17 @@ sc_status sc_session_create_storeless(sc_context *ctx, const sc_volume *vol, con
         return st;
     if ((st = sc_volume_check_coeffs(vol)) != SC_OK)
         return st;
-    sc_session *s = sc__calloc(ctx, 1, sizeof *s);
+    sc_session *s = sc__session_new(ctx, opts);
     if (!s)
         return SC_OUT_OF_MEMORY;
-    s->ctx = ctx;
-    s->opts = *opts;
-    s->w = cam->info.width;
-    s->h = cam->info.height;
-    for (int a = 0; a < 3; a++) {
-        s->n[a] = vol->n[a];
-        s->lo[a] = 0;
-        s->hi[a] = vol->n[a];
-    }
     sc_volume_desc vd;
     sc_volume_get_desc(vol, &vd);
     vd.copy_coeffs = 1;
     st = sc_volume_create(ctx, &vd, &s->vol);
-    if (st == SC_OK)
-        st = sc__camera_from_info(ctx, &cam->info, &s->cam);
-    if (st == SC_OK)
-        st = sc__session_init(s, NULL);
+    if (st == SC_OK) {
+        sc__session_whole_mesh(s);
+        st = sc_session_add_camera(s, cam, NULL);
+    }
     if (st != SC_OK) {
         sc_session_destroy(s);
         return st;
@@ -211,88 +321,106 @@ sc_status sc_session_create_storeless(sc_context *ctx, const sc_volume *vol, con
  * The journal and the per-pixel update
  * --------------------------------------------------------------------- */
 
-static void sc__journal_begin(sc_session *s)
+static void sc__journal_begin(sc__view *v)
 {
-    if (++s->serial == 0) { /* wrapped: clear, serial 0 means untouched */
-        memset(s->stamp, 0, (size_t)s->w * s->h * sizeof *s->stamp);
-        s->serial = 1;
+    if (++v->serial == 0) { /* wrapped: clear, serial 0 means untouched */
+        memset(v->stamp, 0, (size_t)v->w * v->h * sizeof *v->stamp);
+        v->serial = 1;
     }
-    s->ntouched = 0;
-    s->dirty.x0 = s->dirty.y0 = INT32_MAX;
-    s->dirty.x1 = s->dirty.y1 = INT32_MIN;
+    v->ntouched = 0;
+    v->dirty.x0 = v->dirty.y0 = INT32_MAX;
+    v->dirty.x1 = v->dirty.y1 = INT32_MIN;
 }
 
-static void sc__journal_rollback(sc_session *s)
+static void sc__journal_rollback(sc_session *s, sc__view *v)
 {
-    double *v = s->opts.mode == SC_UPDATE_TAU ? s->tau : s->T;
-    for (size_t t = 0; t < s->ntouched; t++)
-        v[s->touched[t]] = s->old_value[t];
-    s->ntouched = 0;
+    double *val = s->opts.mode == SC_UPDATE_TAU ? v->tau : v->T;
+    for (size_t t = 0; t < v->ntouched; t++)
+        val[v->touched[t]] = v->old_value[t];
+    v->ntouched = 0;
 }
 
-/* Pixels [p0, p0 + len) of row `row` are about to change.  A batch of
- * one coefficient from a store cannot fail once its page is in hand, and
- * touches each pixel once: it needs no old values, and (for shading) no
- * stamps to list the pixels once. */
-static inline void sc__journal_run(sc_session *s, int32_t row, int32_t col0, int32_t len,
-                                   int single)
+/* Pixels [col0, col0 + len) of row `row` are about to change.  A batch of
+ * one coefficient in a one-view session from a store cannot fail once its
+ * page is in hand, and touches each pixel once: it needs no old values,
+ * and (for shading) no stamps to list the pixels once. */
+static inline void sc__journal_run(sc_session *s, sc__view *v, int32_t row, int32_t col0,
+                                   int32_t len, int single)
 {
-    const double *v = s->opts.mode == SC_UPDATE_TAU ? s->tau : s->T;
-    int64_t p0 = (int64_t)row * s->w + col0;
+    const double *val = s->opts.mode == SC_UPDATE_TAU ? v->tau : v->T;
+    int64_t p0 = (int64_t)row * v->w + col0;
     if (single && s->opts.shading) {
         for (int32_t x = 0; x < len; x++)
-            s->touched[s->ntouched + x] = p0 + x;
-        s->ntouched += (size_t)len;
+            v->touched[v->ntouched + x] = p0 + x;
+        v->ntouched += (size_t)len;
     }
     for (int32_t x = 0; x < len && !single; x++) {
         int64_t p = p0 + x;
-        if (s->stamp[p] != s->serial) {
-            s->stamp[p] = s->serial;
-            s->touched[s->ntouched] = p;
-            s->old_value[s->ntouched] = v[p];
-            s->ntouched++;
+        if (v->stamp[p] != v->serial) {
+            v->stamp[p] = v->serial;
+            v->touched[v->ntouched] = p;
+            v->old_value[v->ntouched] = val[p];
+            v->ntouched++;
         }
     }
     if (len > 0) {
-        s->dirty.y0 = row < s->dirty.y0 ? row : s->dirty.y0;
-        s->dirty.y1 = row + 1 > s->dirty.y1 ? row + 1 : s->dirty.y1;
-        s->dirty.x0 = col0 < s->dirty.x0 ? col0 : s->dirty.x0;
-        s->dirty.x1 = col0 + len > s->dirty.x1 ? col0 + len : s->dirty.x1;
+        v->dirty.y0 = row < v->dirty.y0 ? row : v->dirty.y0;
+        v->dirty.y1 = row + 1 > v->dirty.y1 ? row + 1 : v->dirty.y1;
+        v->dirty.x0 = col0 < v->dirty.x0 ? col0 : v->dirty.x0;
+        v->dirty.x1 = col0 + len > v->dirty.x1 ? col0 + len : v->dirty.x1;
     }
 }
 
-/* Store footprints: f = dP * delta times each stored integer. */
-static sc_status sc__apply_store(sc_session *s, const sc__change *ch, size_t nc)
+/* A stored run, mirrored: weight x lands on column W - 1 - (col0 + x). */
+static void sc__add_run_mirrored(double *restrict t_end, const unsigned char *restrict w,
+                                 int32_t len, double f, int wide)
 {
-    sc_store *st = s->store;
-    const int wide = st->wide, W = s->w;
+    for (int32_t x = 0; x < len; x++)
+        t_end[-x] += f * (double)(wide ? ((uint32_t)w[2 * x] | (uint32_t)w[2 * x + 1] << 8) : w[x]);
+}
+
+/* Store footprints: f = dP * delta times each stored integer, read for
+ * g^-1(c) and mirrored where the view's map says so. */
+static sc_status sc__apply_store(sc_session *s, sc__view *v, const sc__change *ch, size_t nc,
+                                 int single)
+{
+    sc_store *st = v->store;
+    const int wide = st->wide, W = v->w;
     const double sigma = s->opts.sigma;
     for (size_t c = 0; c < nc; c++) {
         uint64_t page;
         uint32_t local;
-        if (!sc__grid_locate(&st->grid, ch[c].ijk, &page, &local))
+        int32_t old[3];
+        sc__map_coef_inverse(&v->map, s->n, ch[c].ijk, old);
+        if (!sc__grid_locate(&st->grid, old, &page, &local))
             continue; /* checked before: cannot happen */
-        if (!s->held || s->held->id != page) {
-            if (s->held)
-                sc__cache_put(st->cache, s->held);
-            s->held = NULL;
-            sc_status r = sc__cache_get(st->cache, page, &s->held);
+        if (!v->held || v->held->id != page) {
+            if (v->held)
+                sc__cache_put(st->cache, v->held);
+            v->held = NULL;
+            sc_status r = sc__cache_get(st->cache, page, &v->held);
             if (r != SC_OK)
                 return r;
         }
-        const sc__page *pg = s->held;
+        const sc__page *pg = v->held;
         double f = (ch[c].after - ch[c].before) * pg->delta;
         sc__rec_iter it;
         sc__row row;
         sc__rec_begin(&it, pg, local, wide);
         while (sc__rec_next(&it, &row)) {
-            sc__journal_run(s, row.row, row.col0, row.len, nc == 1);
-            int64_t p0 = (int64_t)row.row * W + row.col0;
+            int32_t col0 = v->mirror ? W - row.col0 - row.len : row.col0;
+            sc__journal_run(s, v, row.row, col0, row.len, single);
+            int64_t p0 = (int64_t)row.row * W + col0;
             if (s->opts.mode == SC_UPDATE_TAU) {
-                sc__add_run(s->tau + p0, row.w, row.len, f, wide);
+                if (v->mirror)
+                    sc__add_run_mirrored(v->tau + p0 + row.len - 1, row.w, row.len, f, wide);
+                else
+                    sc__add_run(v->tau + p0, row.w, row.len, f, wide);
             } else {
-                for (int32_t x = 0; x < row.len; x++)
-                    s->T[p0 + x] *= exp(-sigma * f * (double)sc__qv_at(row.w, x, wide));
+                for (int32_t x = 0; x < row.len; x++) {
+                    int64_t p = v->mirror ? p0 + row.len - 1 - x : p0 + x;
+                    v->T[p] *= exp(-sigma * f * (double)sc__qv_at(row.w, x, wide));
+                }
             }
             s->stats.entries += (uint64_t)row.len;
         }
@@ -302,7 +430,7 @@ static sc_status sc__apply_store(sc_session *s, const sc__change *ch, size_t nc)
 
 /* Apply the exact entries of one builder list (raster order: runs are
  * maximal stretches of consecutive columns in one row). */
-static void sc__apply_list(sc_session *s, const sc__list *l, double dP)
+static void sc__apply_list(sc_session *s, sc__view *v, const sc__list *l, double dP)
 {
     const double sigma = s->opts.sigma;
     for (size_t e = 0; e < l->n;) {
@@ -311,13 +439,13 @@ static void sc__apply_list(sc_session *s, const sc__list *l, double dP)
                l->e[f + 1].col == l->e[f].col + 1)
             f++;
         int32_t row = l->e[e].row, col0 = l->e[e].col, len = (int32_t)(f - e + 1);
-        sc__journal_run(s, row, col0, len, 0);
-        int64_t p0 = (int64_t)row * s->w + col0;
+        sc__journal_run(s, v, row, col0, len, 0);
+        int64_t p0 = (int64_t)row * v->w + col0;
         for (int32_t x = 0; x < len; x++) {
             if (s->opts.mode == SC_UPDATE_TAU)
-                s->tau[p0 + x] += dP * l->e[e + x].w;
+                v->tau[p0 + x] += dP * l->e[e + x].w;
             else
-                s->T[p0 + x] *= exp(-sigma * dP * l->e[e + x].w);
+                v->T[p0 + x] *= exp(-sigma * dP * l->e[e + x].w);
         }
         s->stats.entries += (uint64_t)len;
         e = f + 1;
@@ -328,28 +456,25 @@ static void sc__apply_list(sc_session *s, const sc__list *l, double dP)
  * are grouped by 8^3 tiles of the mesh; a tile whose changes are dense in
  * their bounding box is integrated as one brick, otherwise each changed
  * coefficient alone. */
-static sc_status sc__apply_storeless(sc_session *s, const sc__change *ch, size_t nc)
+static sc_status sc__apply_storeless(sc_session *s, sc__view *v, const sc__change *ch, size_t nc)
 {
     enum { T = 8 };
     size_t done = 0;
-    char *used = NULL;
+    char *used = sc__calloc(s->ctx, nc, 1);
+    if (!used)
+        return SC_OUT_OF_MEMORY;
     while (done < nc) {
         /* the changes in the tile of ch[done] (they are not contiguous in
          * index order: scan the rest) */
         int32_t t0[3], c0[3], c1[3];
-        for (int a = 0; a < 3; a++)
-            t0[a] = ch[done].ijk[a] / T * T;
-        size_t count = 0;
         for (int a = 0; a < 3; a++) {
+            t0[a] = ch[done].ijk[a] / T * T;
             c0[a] = INT32_MAX;
             c1[a] = INT32_MIN;
         }
-        if (!used && !(used = sc__calloc(s->ctx, nc, 1)))
-            return SC_OUT_OF_MEMORY;
+        size_t count = 0;
         for (size_t c = done; c < nc; c++) {
-            if (used[c])
-                continue;
-            int in = 1;
+            int in = !used[c];
             for (int a = 0; a < 3; a++)
                 in &= ch[c].ijk[a] >= t0[a] && ch[c].ijk[a] < t0[a] + T;
             if (!in)
@@ -363,17 +488,11 @@ static sc_status sc__apply_storeless(sc_session *s, const sc__change *ch, size_t
         int32_t bn[3] = {c1[0] - c0[0], c1[1] - c0[1], c1[2] - c0[2]};
         int64_t box = (int64_t)bn[0] * bn[1] * bn[2];
         int brick = box <= 4 * (int64_t)count;
-        if (brick) {
-            sc_status r = sc__brick_footprints(&s->bd, s->vol, s->cam, c0, c1, bn);
-            if (r != SC_OK) {
-                sc__free(s->ctx, used);
-                return r;
-            }
-        }
-        for (size_t c = done; c < nc; c++) {
-            if (used[c])
-                continue;
-            int in = 1;
+        sc_status r = SC_OK;
+        if (brick)
+            r = sc__brick_footprints(&s->bd, s->vol, v->cam, c0, c1, bn);
+        for (size_t c = done; c < nc && r == SC_OK; c++) {
+            int in = !used[c];
             for (int a = 0; a < 3; a++)
                 in &= ch[c].ijk[a] >= t0[a] && ch[c].ijk[a] < t0[a] + T;
             if (!in)
@@ -389,14 +508,15 @@ static sc_status sc__apply_storeless(sc_session *s, const sc__change *ch, size_t
                 int32_t one[3] = {1, 1, 1}, e1[3];
                 for (int a = 0; a < 3; a++)
                     e1[a] = ch[c].ijk[a] + 1;
-                sc_status r = sc__brick_footprints(&s->bd, s->vol, s->cam, ch[c].ijk, e1, one);
-                if (r != SC_OK) {
-                    sc__free(s->ctx, used);
-                    return r;
-                }
+                r = sc__brick_footprints(&s->bd, s->vol, v->cam, ch[c].ijk, e1, one);
                 l = &s->bd.lists[0];
             }
-            sc__apply_list(s, l, ch[c].after - ch[c].before);
+            if (r == SC_OK)
+                sc__apply_list(s, v, l, ch[c].after - ch[c].before);
+        }
+        if (r != SC_OK) {
+            sc__free(s->ctx, used);
+            return r;
         }
         while (done < nc && used[done])
             done++;
@@ -503,22 +623,30 @@ sc_status sc_session_edit(sc_session *s, const sc_edit *edits, size_t n, sc_rect
     nc = keep;
     if (nc == 0)
         return SC_OK;
-    /* 3. footprints, journalled */
-    sc__journal_begin(s);
-    sc_status st = s->store ? sc__apply_store(s, ch, nc) : sc__apply_storeless(s, ch, nc);
+    /* 3. footprints in every view, journalled */
+    int single = nc == 1 && s->nviews == 1 && s->views[0].store;
+    sc_status st = SC_OK;
+    int v = 0;
+    for (; v < s->nviews && st == SC_OK; v++) {
+        sc__view *vw = &s->views[v];
+        sc__journal_begin(vw);
+        st = vw->store ? sc__apply_store(s, vw, ch, nc, single) : sc__apply_storeless(s, vw, ch, nc);
+    }
     if (st != SC_OK) {
-        sc__journal_rollback(s);
+        for (int u = 0; u < v; u++)
+            sc__journal_rollback(s, &s->views[u]);
         return st;
     }
     /* 4. commit, then shading from the new coefficients (cannot fail) */
     for (size_t c = 0; c < nc; c++)
         P[ch[c].index] = ch[c].after;
     if (s->opts.shading)
-        sc__reshade(s, ch, nc);
+        for (v = 0; v < s->nviews; v++)
+            sc__reshade(s, &s->views[v], ch, nc);
     s->stats.edits++;
     s->stats.coefficients += nc;
-    if (dirty && s->ntouched)
-        *dirty = s->dirty;
+    if (dirty && s->views[0].ntouched)
+        *dirty = s->views[0].dirty;
     return SC_OK;
 }
 
@@ -533,26 +661,48 @@ sc_status sc_session_brush(sc_session *s, const sc_brush *b, sc_rect *dirty)
     return sc_session_edit(s, s->edits, n, dirty);
 }
 
-sc_status sc_session_image(const sc_session *s, sc_image *img)
+sc_status sc_session_view_image(const sc_session *s, int view, sc_image *img)
 {
     if (!s || !img)
         return SC_INVALID_ARGUMENT;
-    if (img->w != s->w || img->h != s->h)
+    if (view < 0 || view >= s->nviews)
+        return sc__fail(s->ctx, SC_RANGE, "session image: view %d of %d", view, s->nviews);
+    const sc__view *v = &s->views[view];
+    if (img->w != v->w || img->h != v->h)
         return sc__fail(s->ctx, SC_INVALID_ARGUMENT, "session image: image is %dx%d, the view %dx%d",
-                        (int)img->w, (int)img->h, (int)s->w, (int)s->h);
-    size_t np = (size_t)s->w * s->h;
+                        (int)img->w, (int)img->h, (int)v->w, (int)v->h);
+    size_t np = (size_t)v->w * v->h;
     if (s->opts.mode == SC_UPDATE_TAU)
-        memcpy(img->tau, s->tau, np * sizeof(double));
+        memcpy(img->tau, v->tau, np * sizeof(double));
     else
         for (size_t p = 0; p < np; p++)
-            img->tau[p] = s->T[p] > 0 ? -log(s->T[p]) / s->opts.sigma : INFINITY;
-    memcpy(img->alpha, s->alpha, np * sizeof(double));
+            img->tau[p] = v->T[p] > 0 ? -log(v->T[p]) / s->opts.sigma : INFINITY;
+    memcpy(img->alpha, v->alpha, np * sizeof(double));
     img->has_shading = s->opts.shading;
     if (s->opts.shading) {
-        memcpy(img->z, s->z, np * sizeof(double));
-        memcpy(img->normal, s->normal, 3 * np * sizeof(double));
-        memcpy(img->shade, s->shade, np * sizeof(double));
+        memcpy(img->z, v->z, np * sizeof(double));
+        memcpy(img->normal, v->normal, 3 * np * sizeof(double));
+        memcpy(img->shade, v->shade, np * sizeof(double));
     }
+    return SC_OK;
+}
+
+sc_status sc_session_image(const sc_session *s, sc_image *img)
+{
+    return sc_session_view_image(s, 0, img);
+}
+
+int sc_session_view_count(const sc_session *s) { return s->nviews; }
+
+sc_status sc_session_view_dirty(const sc_session *s, int view, sc_rect *dirty)
+{
+    if (view < 0 || view >= s->nviews)
+        return sc__fail(s->ctx, SC_RANGE, "session: view %d of %d", view, s->nviews);
+    const sc__view *v = &s->views[view];
+    if (v->ntouched)
+        *dirty = v->dirty;
+    else
+        dirty->x0 = dirty->y0 = dirty->x1 = dirty->y1 = 0;
     return SC_OK;
 }
 

@@ -14,15 +14,13 @@ typedef struct sc__change {
     double before, after;
 } sc__change;
 
-struct sc_session {
-    sc_context *ctx;
-    sc_store *store;   /* NULL: storeless */
-    sc_volume *vol;    /* owns the current coefficients */
+/* One view of the session: its image and how edits reach it. */
+typedef struct sc__view {
+    sc_store *store;   /* NULL: storeless (exact footprints) */
+    sc_view_map map;   /* the store's view -> this view (identity if none) */
+    int mirror;        /* columns mirrored by the map */
     sc_camera *cam;
-    sc_session_opts opts;
     int32_t w, h;
-    int32_t n[3];
-    int32_t lo[3], hi[3]; /* editable box */
     double *tau;       /* SC_UPDATE_TAU */
     double *T;         /* SC_UPDATE_MULTIPLICATIVE */
     double *alpha;
@@ -36,14 +34,26 @@ struct sc_session {
     double *old_value;
     size_t ntouched;
     sc_rect dirty;
+    const sc__page *held; /* the last page used, kept pinned between edits
+                             (brushes and strokes stay in one brick) */
+} sc__view;
+
+#define SC__MAX_VIEWS 64
+
+struct sc_session {
+    sc_context *ctx;
+    sc_volume *vol;    /* owns the current coefficients */
+    sc_session_opts opts;
+    int32_t n[3];
+    int32_t lo[3], hi[3]; /* editable box: every view's, intersected */
+    sc__view views[SC__MAX_VIEWS];
+    int nviews;
     /* batch scratch */
     sc__change *changes;
     size_t changes_cap;
     sc_edit *edits;    /* brush -> edits */
     size_t edits_cap;
     sc__builder bd;    /* storeless footprints */
-    const sc__page *held; /* the last page used, kept pinned between edits
-                             (brushes and strokes stay in one brick) */
     sc_session_stats stats;
 };
 
@@ -51,8 +61,8 @@ struct sc_session {
  * *n gets their count.  Checks the brush. */
 sc_status sc__brush_edits(sc_session *s, const sc_brush *b, size_t *n);
 
-/* Cast the touched rays again for the iso-surface, after the
+/* Cast the touched rays of view v again for the iso-surface, after the
  * coefficients of `changes` were committed. */
-void sc__reshade(sc_session *s, const sc__change *changes, size_t nchanges);
+void sc__reshade(sc_session *s, sc__view *v, const sc__change *changes, size_t nchanges);
 
 #endif

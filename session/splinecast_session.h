@@ -115,6 +115,22 @@ SC_API sc_status sc_session_image(const sc_session *s, sc_image *img);
  * session, valid until the next edit or destroy. */
 SC_API const double *sc_session_coeffs(const sc_session *s);
 
+/* Several views (the paper's future work: "update several images from
+ * several viewpoints"): every edit updates all of them, shading included.
+ * add_view attaches a store (of the same mesh, orders, domain and
+ * placement) through a symmetry map (NULL: its own view); the session's
+ * editable region becomes the intersection of the views'.  add_camera
+ * attaches a storeless view.  View 0 is the one the session was created
+ * with; *index (may be NULL) gets the new view's number. */
+SC_API sc_status sc_session_add_view(sc_session *s, sc_store *store, const sc_view_map *map,
+                                     int *index);
+SC_API sc_status sc_session_add_camera(sc_session *s, const sc_camera *cam, int *index);
+SC_API int sc_session_view_count(const sc_session *s);
+/* View `view`'s current image (sc_session_image is view 0). */
+SC_API sc_status sc_session_view_image(const sc_session *s, int view, sc_image *img);
+/* The pixels of view `view` that the last edit changed. */
+SC_API sc_status sc_session_view_dirty(const sc_session *s, int view, sc_rect *dirty);
+
 /* Statistics of the session so far. */
 typedef struct sc_session_stats {
     uint64_t edits;        /* calls that changed something */

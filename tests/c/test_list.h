@@ -40,7 +40,8 @@
     X(session_storeless_vs_store) \
     X(symmetry_six_axis_views)    \
     X(symmetry_oblique_group)     \
-    X(symmetry_subgroup_and_refusals)
+    X(symmetry_subgroup_and_refusals) \
+    X(symmetry_multiview_session)
 
 #define TEST_DECLARE(name) void test_##name(void);
 TEST_LIST(TEST_DECLARE)

@@ -1,7 +1,7 @@
 /* test_symmetry.c -- one store, several views (SPEC section 6): the six
  * axis views from one +z store, an oblique store's signed-permutation
  * views, the subgroup of a non-cube mesh, refusals. */
-#include "splinecast_store.h"
+#include "splinecast_session.h"
 #include "test_list.h"
 #include "test_util.h"
 
@@ -264,6 +264,127 @@ void test_symmetry_subgroup_and_refusals(void)
     sc_store_close(s);
     unlink(path);
     sc_volume_destroy(sheared);
+    sc_volume_destroy(vol);
+    sc_context_destroy(ctx);
+}
+
+/* A session with four views of one coefficient set: the +z store's own,
+ * two mapped axis views of it, and a storeless perspective camera.  After
+ * random edits and brushes each view equals its own full render: tau from
+ * the store through the map (or directly), z and normals by ray casting. */
+void test_symmetry_multiview_session(void)
+{
+    sc_context *ctx = sc_context_create(NULL);
+    sc_volume *vol = test_volume(ctx, 10, 10, 10, 4, 4, 4, SC_DOMAIN_VALID, 0, 100, 77);
+    sc_camera_desc cd;
+    sc_camera_desc_init(&cd, 30, 30);
+    sc_camera_desc_axis(&cd, "+z");
+    char path[128];
+    snprintf(path, sizeof path, "/tmp/splinecast-symv-%d.scs", (int)getpid());
+    sc_store *s = make_store(ctx, vol, &cd, path);
+    sc_session_opts so;
+    sc_session_opts_init(&so);
+    so.shading = 1;
+    so.iso = 60;
+    sc_session *ses = NULL;
+    CHECK_OK(sc_session_create(ctx, s, sc_volume_coeffs(vol), &so, &ses));
+    static const char *const AX[2] = {"-x", "+y"};
+    sc_view_map maps[3];
+    sc_view_map_identity(&maps[0]);
+    for (int a = 0; a < 2; a++) {
+        CHECK_OK(sc_store_map_axis(s, AX[a], &maps[1 + a]));
+        int idx = -1;
+        CHECK_OK(sc_session_add_view(ses, s, &maps[1 + a], &idx));
+        CHECK(idx == 1 + a);
+    }
+    sc_camera_desc pd;
+    sc_camera_desc_init(&pd, 24, 20);
+    pd.projection = SC_PERSPECTIVE;
+    pd.eye[0] = 30, pd.eye[1] = 25, pd.eye[2] = -15;
+    sc_camera *pcam = NULL;
+    CHECK_OK(sc_camera_create(ctx, &pd, vol, &pcam));
+    CHECK_OK(sc_session_add_camera(ses, pcam, NULL));
+    CHECK(sc_session_view_count(ses) == 4);
+    unsigned long long rs = 79;
+    for (int it = 0; it < 40; it++) {
+        if (it % 3 == 0) {
+            sc_brush br = {(sc_brush_op)(int)(4 * test_rand(&rs)),
+                           {4 + 7 * test_rand(&rs), 4 + 7 * test_rand(&rs), 4 + 7 * test_rand(&rs)},
+                           1.5 + 2 * test_rand(&rs), 0};
+            br.amount = br.op == SC_BRUSH_SMOOTH ? test_rand(&rs) : 70 * test_rand(&rs);
+            CHECK_OK(sc_session_brush(ses, &br, NULL));
+        } else {
+            sc_edit e = {SC_EDIT_ADD, (int32_t)(10 * test_rand(&rs)), (int32_t)(10 * test_rand(&rs)),
+                         (int32_t)(10 * test_rand(&rs)), 60 * (test_rand(&rs) - 0.5)};
+            CHECK_OK(sc_session_edit(ses, &e, 1, NULL));
+        }
+    }
+    sc_volume_desc vd;
+    sc_volume_get_desc(vol, &vd);
+    vd.coeffs = sc_session_coeffs(ses);
+    vd.copy_coeffs = 0;
+    sc_volume *now = NULL;
+    CHECK_OK(sc_volume_create(ctx, &vd, &now));
+    int bad = 0;
+    for (int v = 0; v < 4; v++) {
+        sc_camera *cam = NULL;
+        if (v < 3)
+            CHECK_OK(sc_store_map_camera(s, &maps[v], &cam));
+        else
+            cam = pcam;
+        sc_camera_info ci;
+        sc_camera_get_info(cam, &ci);
+        sc_image *inc = NULL, *tau_full = NULL, *shade_full = NULL;
+        CHECK_OK(sc_image_create(ctx, ci.width, ci.height, &inc));
+        CHECK_OK(sc_image_create(ctx, ci.width, ci.height, &tau_full));
+        CHECK_OK(sc_image_create(ctx, ci.width, ci.height, &shade_full));
+        CHECK_OK(sc_session_view_image(ses, v, inc));
+        sc_render_opts ro;
+        sc_render_opts_init(&ro);
+        ro.shading = 1;
+        ro.iso = 60;
+        CHECK_OK(sc_render(now, cam, &ro, shade_full));
+        if (v < 3)
+            CHECK_OK(sc_store_render_view(s, &maps[v], sc_session_coeffs(ses), 1, tau_full));
+        const double *ref = v < 3 ? sc_image_tau(tau_full) : sc_image_tau(shade_full);
+        size_t np = (size_t)ci.width * ci.height;
+        double scale = 0;
+        for (size_t p = 0; p < np; p++)
+            scale = fabs(ref[p]) > scale ? fabs(ref[p]) : scale;
+        for (size_t p = 0; p < np; p++) {
+            if (!(fabs(sc_image_tau(inc)[p] - ref[p]) <= 1e-9 * scale))
+                bad++;
+            double za = sc_image_z(inc)[p], zb = sc_image_z(shade_full)[p];
+            if (!(za == zb || fabs(za - zb) <= 1e-9 * (1 + fabs(zb))))
+                bad++;
+            for (int k = 0; k < 3; k++)
+                if (!(fabs(sc_image_normal(inc)[3 * p + k] - sc_image_normal(shade_full)[3 * p + k]) <= 1e-9))
+                    bad++;
+        }
+        if (bad)
+            fprintf(stderr, "  view %d: %d mismatches\n", v, bad);
+        sc_image_destroy(inc);
+        sc_image_destroy(tau_full);
+        sc_image_destroy(shade_full);
+        if (v < 3)
+            sc_camera_destroy(cam);
+    }
+    CHECK(bad == 0);
+    /* a store of another mesh is refused */
+    sc_volume *other = test_volume(ctx, 9, 10, 10, 4, 4, 4, SC_DOMAIN_VALID, 0, 100, 78);
+    char path2[160];
+    snprintf(path2, sizeof path2, "%s.other", path);
+    sc_store *s2 = make_store(ctx, other, &cd, path2);
+    CHECK(sc_session_add_view(ses, s2, NULL, NULL) == SC_INVALID_ARGUMENT);
+    sc_context_error(ctx, NULL);
+    sc_store_close(s2);
+    unlink(path2);
+    sc_volume_destroy(other);
+    sc_volume_destroy(now);
+    sc_camera_destroy(pcam);
+    sc_session_destroy(ses);
+    sc_store_close(s);
+    unlink(path);
     sc_volume_destroy(vol);
     sc_context_destroy(ctx);
 }
