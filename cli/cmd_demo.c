@@ -134,7 +134,8 @@ static int demo_sculpt(sc_context *ctx, const char *dir, cli_view *v, sc_volume 
         goto out;
     v->shading = 1;
     t0 = cli_now();
-    rc = sculpt_run(ctx, "demo", ses, &sc, frames, 1, v, lat, &nlat);
+    static const char *const no_suffix[1] = {""};
+    rc = sculpt_run(ctx, "demo", ses, &sc, frames, 1, v, no_suffix, lat, &nlat);
     double t_all = cli_now() - t0;
     if (rc == CLI_OK) {
         double sum = 0;

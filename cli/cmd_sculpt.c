@@ -46,6 +46,10 @@ static const char HELP[] =
     "  --mem SIZE               page cache budget (default 64M)\n"
     "  --stats                  print 'edits=N p50_us=X p99_us=Y' last\n"
     "  --png                    also write FRAMES/NAME.png\n"
+    "  --as-axis +x|-x|+y|-y|+z|-z\n"
+    "                           also keep that axis view current, through the\n"
+    "                           store's symmetry (repeatable); its frames are\n"
+    "                           NAME_AXIS.exr, e.g. f1_-x.exr\n"
     "  --iso Q0                 keep the shaded iso-surface current\n"
     "  --sigma, --blend, --threads as for render\n"
     "\n";
@@ -66,7 +70,8 @@ double sculpt_percentile(double *v, size_t n, double q)
 }
 
 int sculpt_run(sc_context *ctx, const char *cmd, sc_session *s, const script *sc,
-               const char *frames, int png, cli_view *v, double *lat_us, size_t *nlat)
+               const char *frames, int png, cli_view *v, const char *const *suffix,
+               double *lat_us, size_t *nlat)
 {
     int32_t w = v->cam.width, h = v->cam.height;
     sc_image *img = NULL;
@@ -92,15 +97,20 @@ int sculpt_run(sc_context *ctx, const char *cmd, sc_session *s, const script *sc
     for (size_t o = 0; o < sc->n && rc == CLI_OK; o++) {
         const script_op *op = &sc->ops[o];
         if (op->kind == SCRIPT_FRAME) {
-            char exr[4096], pngp[4096];
-            snprintf(exr, sizeof exr, "%s/%s.exr", frames, op->name);
-            snprintf(pngp, sizeof pngp, "%s/%s.png", frames, op->name);
-            if (sc_session_image(s, img) != SC_OK) {
-                cli_report(ctx, cmd);
-                rc = CLI_FAIL;
-                break;
+            /* view 0 as NAME, the others as NAME_SUFFIX */
+            for (int view = 0; view < sc_session_view_count(s) && rc == CLI_OK; view++) {
+                char exr[4096], pngp[4096], name[256];
+                snprintf(name, sizeof name, "%s%s%s", op->name, view ? "_" : "",
+                         view ? suffix[view] : "");
+                snprintf(exr, sizeof exr, "%s/%s.exr", frames, name);
+                snprintf(pngp, sizeof pngp, "%s/%s.png", frames, name);
+                if (sc_session_view_image(s, view, img) != SC_OK) {
+                    cli_report(ctx, cmd);
+                    rc = CLI_FAIL;
+                    break;
+                }
+                rc = cli_write_image(ctx, cmd, v, img, exr, png ? pngp : NULL);
             }
-            rc = cli_write_image(ctx, cmd, v, img, exr, png ? pngp : NULL);
             continue;
         }
         double t0 = cli_now();
@@ -124,7 +134,8 @@ int cli_cmd_sculpt(int argc, char **argv)
     cli_view_init(&v);
     const char *store_path = NULL, *edits = NULL, *frames = ".", *out_coeffs = NULL;
     size_t mem = (size_t)64 << 20;
-    int stats = 0, png = 0;
+    int stats = 0, png = 0, naxes = 0;
+    const char *axes[8] = {""};
     sc_session_opts so;
     sc_session_opts_init(&so);
     for (int i = 1; i < argc; i++) {
@@ -151,7 +162,13 @@ int cli_cmd_sculpt(int argc, char **argv)
             fprintf(stderr, "splinecast sculpt: %s needs a value (or is unknown; see --help)\n", f);
             return CLI_USAGE;
         }
-        if (!strcmp(f, "--store"))
+        if (!strcmp(f, "--as-axis")) {
+            if (naxes == 7) {
+                fprintf(stderr, "splinecast sculpt: at most 7 --as-axis views\n");
+                return CLI_USAGE;
+            }
+            axes[1 + naxes++] = val;
+        } else if (!strcmp(f, "--store"))
             store_path = val;
         else if (!strcmp(f, "--edits"))
             edits = val;
@@ -263,13 +280,26 @@ int cli_cmd_sculpt(int argc, char **argv)
                          : sc_session_create_storeless(ctx, vol, cam, &so, &s);
     if (st != SC_OK)
         goto report;
-    fprintf(stderr, "sculpt: session ready in %.3f s (%s)\n", cli_now() - t0,
-            store ? "store" : "storeless");
+    if (naxes && !store) {
+        fprintf(stderr, "splinecast sculpt: --as-axis needs --store\n");
+        rc = CLI_USAGE;
+        goto done;
+    }
+    for (int a = 1; a <= naxes; a++) {
+        sc_view_map map;
+        if (sc_store_map_axis(store, axes[a], &map) != SC_OK ||
+            sc_session_add_view(s, store, &map, NULL) != SC_OK) {
+            rc = CLI_USAGE;
+            goto report;
+        }
+    }
+    fprintf(stderr, "sculpt: session ready in %.3f s (%s, %d view%s)\n", cli_now() - t0,
+            store ? "store" : "storeless", 1 + naxes, naxes ? "s" : "");
     lat = malloc((sc.n + 1) * sizeof *lat);
     size_t nlat = 0;
     if (!lat)
         goto done;
-    rc = sculpt_run(ctx, "sculpt", s, &sc, frames, png, &v, lat, &nlat);
+    rc = sculpt_run(ctx, "sculpt", s, &sc, frames, png, &v, axes, lat, &nlat);
     if (rc == CLI_OK && out_coeffs) {
         int64_t nd[3] = {dims[0], dims[1], dims[2]};
         if (sc_npy_write(ctx, out_coeffs, sc_session_coeffs(s), 3, nd) != SC_OK) {

@@ -71,7 +71,7 @@ int cli_cmd_views(int argc, char **argv)
         /* mirrored: the served frame's right is -(G right) */
         const char *axis = "";
         for (int a = 0; a < 6; a++)
-            if (has_axis[a] && !memcmp(&axis_map[a], &maps[v], sizeof maps[v]))
+            if (has_axis[a] && sc_view_map_equal(&axis_map[a], &maps[v]))
                 axis = AXES[a];
         int det = 1, inv = 0;
         for (int a = 0; a < 3; a++) {

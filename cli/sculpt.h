@@ -6,11 +6,13 @@
 #include "edit_script.h"
 
 /* Apply every operation of sc in order; frames go to FRAMES/NAME.exr
- * (and .png).  lat_us gets one latency per edit or brush (*nlat of
- * them; room for sc->n).  v gives the display settings; an auto sigma is
- * fixed from the first image so that frames compare. */
+ * (and .png) for view 0, FRAMES/NAME_SUFFIX.exr for view k (suffix[k]).
+ * lat_us gets one latency per edit or brush (*nlat of them; room for
+ * sc->n).  v gives the display settings; an auto sigma is fixed from the
+ * first image so that frames compare. */
 int sculpt_run(sc_context *ctx, const char *cmd, sc_session *s, const script *sc,
-               const char *frames, int png, cli_view *v, double *lat_us, size_t *nlat);
+               const char *frames, int png, cli_view *v, const char *const *suffix,
+               double *lat_us, size_t *nlat);
 
 /* The q-quantile (0..1) of v[0..n) (sorts v). */
 double sculpt_percentile(double *v, size_t n, double q);

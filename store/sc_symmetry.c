@@ -14,8 +14,17 @@
 #include <stdio.h>
 #include <string.h>
 
+int sc_view_map_equal(const sc_view_map *a, const sc_view_map *b)
+{
+    for (int k = 0; k < 3; k++)
+        if (a->perm[k] != b->perm[k] || a->sign[k] != b->sign[k])
+            return 0;
+    return (a->reversed != 0) == (b->reversed != 0);
+}
+
 void sc_view_map_identity(sc_view_map *m)
 {
+    memset(m, 0, sizeof *m);
     for (int a = 0; a < 3; a++) {
         m->perm[a] = (int8_t)a;
         m->sign[a] = 1;
@@ -209,6 +218,7 @@ void sc_store_views(const sc_store *s, sc_view_map out[96], size_t *count)
         for (int p = 0; p < 6; p++)
             for (int sg = 0; sg < 8; sg++) {
                 sc_view_map m;
+                memset(&m, 0, sizeof m);
                 for (int a = 0; a < 3; a++) {
                     m.perm[a] = PERMS[p][a];
                     m.sign[a] = (int8_t)(sg & (1 << a) ? -1 : 1);

@@ -216,6 +216,8 @@ SC_API void sc_view_map_identity(sc_view_map *map);
  * ":reversed" appended for reversed rays; "identity" is "x,y,z". */
 SC_API sc_status sc_view_map_parse(sc_context *ctx, const char *text, sc_view_map *map);
 SC_API void sc_view_map_format(const sc_view_map *map, char buf[32]);
+/* 1 if a and b are the same map (compare with this, not memcmp). */
+SC_API int sc_view_map_equal(const sc_view_map *a, const sc_view_map *b);
 
 /* SC_OK if the store can serve map; else SC_UNSUPPORTED, the message
  * saying why (axes of different size or order, a placement that is not a

@@ -1,6 +1,7 @@
 """The weight store through the CLI, read back by an independent decoder
 written from docs/store-format.md, against SciPy reference weights."""
 import os
+import re
 import struct
 import subprocess
 
@@ -273,3 +274,55 @@ def test_help_lists_store_flags():
         assert r.returncode == 0
         for f in flags:
             assert f in r.stdout, (cmd, f)
+
+
+def test_views_and_as_axis(tmp_path):
+    rng = np.random.default_rng(31)
+    P = 100 * rng.random((8, 8, 8))
+    np.save(tmp_path / "c.npy", P)
+    store = tmp_path / "z.scs"
+    assert run("preprocess", "--coeffs", tmp_path / "c.npy", "--axis", "+z", "--size", "20x20",
+               "-o", store).returncode == 0
+    r = run("views", store)
+    assert r.returncode == 0 and r.stdout.startswith("96 views"), r.stdout
+    for ax in ["+x", "-x", "+y", "-y", "+z", "-z"]:
+        assert re.search(r"\s%s\s*$" % re.escape(ax), r.stdout, re.M), ax
+        s_out, d_out = tmp_path / ("s%s.exr" % ax), tmp_path / ("d%s.exr" % ax)
+        r2 = run("render", "--store", store, "--coeffs", tmp_path / "c.npy", "--as-axis", ax,
+                 "--out", s_out)
+        assert r2.returncode == 0, r2.stderr
+        assert run("render", "--coeffs", tmp_path / "c.npy", "--axis", ax, "--size", "20x20",
+                   "--out", d_out).returncode == 0
+        ts, td = tau_of(s_out), tau_of(d_out)
+        assert np.abs(ts - td).max() < 1e-2 * np.abs(td).max(), ax
+    # a general map: -y,x,z turns the +z view about z (no mirror)
+    r = run("render", "--store", store, "--coeffs", tmp_path / "c.npy", "--as", "-y,x,z:reversed",
+            "--out", tmp_path / "m.exr")
+    assert r.returncode == 0, r.stderr
+    # a non-cube mesh refuses a map exchanging unequal axes, saying why
+    np.save(tmp_path / "n.npy", 100 * rng.random((8, 8, 10)))
+    assert run("preprocess", "--coeffs", tmp_path / "n.npy", "--axis", "+z", "--size", "12x12",
+               "-o", tmp_path / "n.scs").returncode == 0
+    r = run("views", tmp_path / "n.scs")
+    assert r.stdout.startswith("32 views")
+    r = run("render", "--store", tmp_path / "n.scs", "--coeffs", tmp_path / "n.npy", "--as-axis",
+            "+x", "--out", tmp_path / "x.exr")
+    assert r.returncode == 2 and "no symmetry" in r.stderr
+    r = run("render", "--store", tmp_path / "n.scs", "--coeffs", tmp_path / "n.npy", "--as",
+            "z,y,x", "--out", tmp_path / "x.exr")
+    assert r.returncode == 2 and "exchanges axes" in r.stderr
+    r = run("render", "--store", tmp_path / "n.scs", "--coeffs", tmp_path / "n.npy", "--as",
+            "x,x,y", "--out", tmp_path / "x.exr")
+    assert r.returncode == 2 and "signed permutation" in r.stderr
+    # sculpt keeps several axis views current and writes frames for each
+    script = tmp_path / "e.txt"
+    script.write_text("brush add 5 5 5 2.5 50\nframe f\n")
+    r = run("sculpt", "--store", store, "--coeffs", tmp_path / "c.npy", "--edits", script,
+            "--frames", tmp_path / "fr", "--as-axis", "-x", "--as-axis", "+y", "--out-coeffs",
+            tmp_path / "o.npy")
+    assert r.returncode == 0, r.stderr
+    for name, ax in [("f", "+z"), ("f_-x", "-x"), ("f_+y", "+y")]:
+        assert run("render", "--store", store, "--coeffs", tmp_path / "o.npy", "--as-axis", ax,
+                   "--out", tmp_path / "r.exr").returncode == 0
+        np.testing.assert_allclose(tau_of(tmp_path / "fr" / (name + ".exr")),
+                                   tau_of(tmp_path / "r.exr"), rtol=1e-6, atol=1e-6)
