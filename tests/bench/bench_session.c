@@ -195,6 +195,49 @@ int main(int argc, char **argv)
         printf("  rays recast per edit call: %.1f\n", (double)st.recast / st.edits);
         sc_session_destroy(s);
         free(chair);
+        /* k views of one store (signed permutations of its direction) */
+        {
+            sc_view_map all[96];
+            size_t nmaps;
+            t0 = now();
+            sc_store_views(store, all, &nmaps);
+            sc_camera *mc = NULL;
+            if (sc_store_map_camera(store, &all[7], &mc) != SC_OK)
+                die(ctx, "map camera");
+            sc_camera_destroy(mc);
+            printf("mapped view opened (map + camera, no preprocessing) in %.1f us; %zu views\n",
+                   (now() - t0) * 1e6, nmaps);
+            double base = 0;
+            for (int k = 1; k <= 6; k++) {
+                if (k == 4 || k == 5)
+                    continue;
+                if (sc_session_create(ctx, store, P, NULL, &s) != SC_OK)
+                    die(ctx, "session");
+                t0 = now();
+                for (int v = 1; v < k; v++)
+                    if (sc_session_add_view(s, store, &all[8 * v + 1], NULL) != SC_OK)
+                        die(ctx, "add view");
+                double t_add = now() - t0;
+                enum { NB = 400 };
+                double us[NB];
+                sc_edit e[125];
+                for (int it = 0; it < NB; it++) {
+                    int32_t at[3] = {-1, -1, -1};
+                    block_edits(e, n, at);
+                    double t1 = now();
+                    if (sc_session_edit(s, e, 125, NULL) != SC_OK)
+                        die(ctx, "batch");
+                    us[it] = (now() - t1) * 1e6;
+                }
+                qsort(us, NB, sizeof *us, cmp);
+                if (k == 1)
+                    base = us[NB / 2];
+                printf("%d view%s: 5^3 brush p50 %8.1f us = %.2f x one view (k x = %d); "
+                       "adding %d views took %.2f s (their initial renders)\n",
+                       k, k > 1 ? "s" : " ", us[NB / 2], us[NB / 2] / base, k, k - 1, t_add);
+                sc_session_destroy(s);
+            }
+        }
         /* storeless */
         sc_volume_desc vd;
         sc_store_volume_desc(store, &vd);
