@@ -7,4 +7,6 @@ add_executable(splinecast_cli main.c cli_args.c cmd_render.c cmd_demo.c
   cmd_preprocess.c cmd_info.c cmd_sculpt.c cmd_views.c edit_script.c)
 set_target_properties(splinecast_cli PROPERTIES OUTPUT_NAME splinecast)
 target_link_libraries(splinecast_cli PRIVATE splinecast_image splinecast_demo splinecast_static)
-install(TARGETS splinecast_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(SPLINECAST_INSTALL)
+  install(TARGETS splinecast_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()

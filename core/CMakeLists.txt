@@ -44,6 +44,7 @@ endforeach()
 add_library(splinecast::splinecast ALIAS splinecast)
 add_library(splinecast::splinecast_static ALIAS splinecast_static)
 
+if(SPLINECAST_INSTALL)
 install(FILES splinecast.h ${SC_STORE_DIR}/splinecast_store.h
   ${SC_SESSION_DIR}/splinecast_session.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS splinecast splinecast_static EXPORT splinecastTargets
@@ -66,3 +67,4 @@ configure_file(${CMAKE_CURRENT_SOURCE_DIR}/splinecast.pc.in
   ${CMAKE_CURRENT_BINARY_DIR}/splinecast.pc @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/splinecast.pc
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+endif()

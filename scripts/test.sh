@@ -1,15 +1,19 @@
 #!/usr/bin/env bash
 # Set up, build, and run the whole test suite: the C unit tests, the Python
-# tests against independent references (SciPy, the OpenEXR package), and
-# the install test of the example host program; all under CTest.
+# tests against independent references (SciPy, the OpenEXR package), the
+# install test of the example host program, and the Python binding's tests
+# (the package is pip-installed first); all under CTest.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 PY=python3
-if ! $PY -c "import numpy, scipy, pytest, OpenEXR" 2>/dev/null; then
-  $PY -m pip install -q --disable-pip-version-check numpy scipy pytest OpenEXR \
-    || $PY -m pip install -q --break-system-packages numpy scipy pytest OpenEXR
+PIP="$PY -m pip install -q --disable-pip-version-check"
+if ! $PY -c "import numpy, scipy, pytest, OpenEXR, scikit_build_core" 2>/dev/null; then
+  $PIP numpy scipy pytest OpenEXR scikit-build-core \
+    || $PIP --break-system-packages numpy scipy pytest OpenEXR scikit-build-core
 fi
+# The Python binding: built by scikit-build-core from this checkout.
+$PIP --no-build-isolation ./bindings/python || $PIP --break-system-packages --no-build-isolation ./bindings/python
 cmake -S . -B build -DPython3_EXECUTABLE="$(command -v $PY)" >/dev/null
 cmake --build build
 cd build && ctest --output-on-failure

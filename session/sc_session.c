@@ -694,6 +694,13 @@ sc_status sc_session_image(const sc_session *s, sc_image *img)
 
 int sc_session_view_count(const sc_session *s) { return s->nviews; }
 
+void sc_session_view_size(const sc_session *s, int view, int32_t *w, int32_t *h)
+{
+    int ok = view >= 0 && view < s->nviews;
+    *w = ok ? s->views[view].w : 0;
+    *h = ok ? s->views[view].h : 0;
+}
+
 sc_status sc_session_view_dirty(const sc_session *s, int view, sc_rect *dirty)
 {
     if (view < 0 || view >= s->nviews)

@@ -126,6 +126,8 @@ SC_API sc_status sc_session_add_view(sc_session *s, sc_store *store, const sc_vi
                                      int *index);
 SC_API sc_status sc_session_add_camera(sc_session *s, const sc_camera *cam, int *index);
 SC_API int sc_session_view_count(const sc_session *s);
+/* View `view`'s image size (0 x 0 if there is no such view). */
+SC_API void sc_session_view_size(const sc_session *s, int view, int32_t *width, int32_t *height);
 /* View `view`'s current image (sc_session_image is view 0). */
 SC_API sc_status sc_session_view_image(const sc_session *s, int view, sc_image *img);
 /* The pixels of view `view` that the last edit changed. */

@@ -15,6 +15,14 @@ if(Python3_FOUND)
     "SPLINECAST_LIB=$<TARGET_FILE:splinecast>;SPLINECAST_CLI=$<TARGET_FILE:splinecast_cli>;SPLINECAST_BUILD=${PROJECT_BINARY_DIR};SPLINECAST_SOURCE=${PROJECT_SOURCE_DIR}")
 endif()
 
+# The Python binding's own suite (scripts/test.sh pip-installs the package).
+if(Python3_FOUND)
+  add_test(NAME python_binding
+    COMMAND ${Python3_EXECUTABLE} -m pytest -q ${PROJECT_SOURCE_DIR}/bindings/python/tests)
+  set_tests_properties(python_binding PROPERTIES ENVIRONMENT
+    "SPLINECAST_CLI=$<TARGET_FILE:splinecast_cli>")
+endif()
+
 add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh
   ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 

@@ -1,0 +1,14 @@
+# The Python extension: the top-level project (library only: no CLI, no
+# tests, no install rules) plus one CPython module linking it statically.
+cmake_minimum_required(VERSION 3.16)
+project(splinecast_python LANGUAGES C)
+
+set(BUILD_TESTING OFF CACHE BOOL "" FORCE)
+set(SPLINECAST_INSTALL OFF CACHE BOOL "" FORCE)
+set(SPLINECAST_CLI OFF CACHE BOOL "" FORCE)
+add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../.. splinecast)
+
+find_package(Python 3.11 COMPONENTS Interpreter Development.Module REQUIRED)
+python_add_library(_splinecast MODULE WITH_SOABI src/splinecast/_splinecast.c)
+target_link_libraries(_splinecast PRIVATE splinecast_image splinecast_static)
+install(TARGETS _splinecast DESTINATION splinecast)

@@ -1,0 +1,289 @@
+"""splinecast: exact direct rendering and interactive editing of trivariate
+B-spline volumes (Raviv & Elber), from Python.
+
+    import numpy as np, splinecast as sc
+    P = np.random.default_rng(1).uniform(0, 100, (40, 40, 40))
+    vol = sc.Volume(P)                         # borrows P (no copy)
+    cam = vol.camera(256, 256, dir=(1, 2, 3))
+    img = sc.render(vol, cam, iso=50)          # img.tau, img.z, img.normal: numpy views
+    sc.preprocess(vol, cam, "v.scs")
+    with sc.Store("v.scs", mem="64M") as st, sc.Session(st, P, iso=50) as s:
+        s.brush("add", (20, 20, 20), 4, 30)
+        s.add([[10, 10, 10], [11, 10, 10]], [5.0, -5.0])   # batches, not loops
+        tau = s.image().tau
+
+Views and copies: Volume borrows a float64 C-contiguous array (others are
+converted once, a copy, kept by the volume); Image planes (tau, alpha, z,
+normal, shade) are views of the library's memory, alive as long as any of
+them is; Session.coeffs is a read-only view of the session's coefficients,
+valid until the next edit or close (copy it to keep it). Every library
+error raises splinecast.Error with the library's message; long calls
+(render, preprocess, store render, batch edits, brushes, session creation)
+release the GIL.
+"""
+from __future__ import annotations
+
+import os
+from typing import Iterable, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _splinecast as _c
+
+Error = _c.Error
+__all__ = ["Error", "Volume", "Camera", "Image", "Store", "Session", "render", "preprocess"]
+
+_DOMAINS = {"valid": 0, "full": 1}
+_BOUNDS = {"tight": 0, "paper": 1}
+_EDIT_OPS = {"set": 0, "add": 1}
+_BRUSHES = {"add": 0, "sub": 1, "smooth": 2, "set": 3}
+_MODES = {"tau": 0, "multiplicative": 1}
+Vec3 = Tuple[float, float, float]
+
+
+def _bytes(size: Union[int, str, None]) -> int:
+    """64M, 1G, 512K or a number of bytes."""
+    if size is None:
+        return 0
+    if isinstance(size, int):
+        return size
+    mult = {"K": 1 << 10, "M": 1 << 20, "G": 1 << 30}
+    s = size.strip().upper().rstrip("B")
+    return int(float(s[:-1]) * mult[s[-1]]) if s[-1] in mult else int(s)
+
+
+class Image:
+    """One rendered view. Planes are numpy views of the library's memory:
+    tau (H, W), alpha (H, W), and with shading z (H, W), normal (H, W, 3),
+    shade (H, W)."""
+
+    def __init__(self, raw: _c.Image):
+        self._raw = raw
+        self.tau = np.asarray(raw.plane("tau"))
+        self.alpha = np.asarray(raw.plane("alpha"))
+        self.z = np.asarray(raw.plane("z"))
+        self.normal = np.asarray(raw.plane("normal"))
+        self.shade = np.asarray(raw.plane("shade"))
+
+    @property
+    def has_shading(self) -> bool:
+        return self._raw.has_shading()
+
+    def _sigma(self, sigma: Optional[float]) -> float:
+        if sigma is not None:
+            return float(sigma)
+        m = self.alpha > 0
+        t = np.abs(self.tau[m]).sum()
+        return m.sum() / (3.0 * t) if t > 0 else 1.0
+
+    def display(self, sigma: Optional[float] = None, blend: float = 0.7):
+        """(T, Y, RGB) float32 arrays; sigma None = the CLI's auto."""
+        h, w = self.tau.shape
+        T, Y, rgb = self._raw.derive(self._sigma(sigma), blend)
+        return (np.frombuffer(T, np.float32).reshape(h, w),
+                np.frombuffer(Y, np.float32).reshape(h, w),
+                np.frombuffer(rgb, np.float32).reshape(h, w, 3))
+
+    def write_exr(self, path: Union[str, os.PathLike], sigma: Optional[float] = None,
+                  blend: float = 0.7) -> None:
+        """OpenEXR with the channels of SPEC section 7 (as the CLI writes)."""
+        self._raw.write("exr", os.fspath(path), self._sigma(sigma), blend)
+
+    def write_png(self, path: Union[str, os.PathLike], sigma: Optional[float] = None,
+                  blend: float = 0.7) -> None:
+        self._raw.write("png", os.fspath(path), self._sigma(sigma), blend)
+
+
+class Camera:
+    """A camera (SPEC section 3); make one with Volume.camera or Store.camera."""
+
+    def __init__(self, raw: _c.Camera):
+        self._raw = raw
+
+    @property
+    def info(self) -> dict:
+        return self._raw.info()
+
+    def ray(self, col: int, row: int):
+        """(origin, direction, smin) of a pixel's ray."""
+        return self._raw.ray(col, row)
+
+
+class Volume:
+    """q(u,v,w) = sum P_ijk B_i(u) B_j(v) B_k(w), SPEC section 1."""
+
+    def __init__(self, coeffs, order: Union[int, Sequence[int]] = 4, domain: str = "valid",
+                 placement: Optional[Iterable[float]] = None):
+        arr = np.ascontiguousarray(coeffs, dtype=np.float64)
+        if arr.ndim != 3:
+            raise ValueError("coefficients must have shape (nu, nv, nw)")
+        if isinstance(order, int):
+            order = (order,) * 3
+        if domain not in _DOMAINS:
+            raise ValueError("domain must be 'valid' or 'full'")
+        pl = None if placement is None else [float(x) for x in np.asarray(placement).ravel()]
+        self.coeffs = arr  # borrowed by the C volume: keep it alive here
+        self._raw = _c.Volume(arr, tuple(order), _DOMAINS[domain], pl)
+
+    def camera(self, width: int = 512, height: int = 512, *, axis: Optional[str] = None,
+               dir: Optional[Vec3] = None, up: Optional[Vec3] = None,
+               center: Optional[Vec3] = None, pixel_size: Optional[float] = None,
+               eye: Optional[Vec3] = None, target: Optional[Vec3] = None,
+               fovy: float = 40.0) -> Camera:
+        """Orthographic by default (axis or dir), perspective with eye."""
+        return Camera(_c.make_camera(self._raw, width, height, axis, dir, up, center, pixel_size,
+                                     eye, target, fovy))
+
+    def eval(self, p: Vec3):
+        """(q, gradient) at a parametric point."""
+        return self._raw.eval(tuple(p))
+
+
+def render(volume: Volume, camera: Camera, iso: Optional[float] = None, threads: int = 0) -> Image:
+    """Direct exact render; iso turns the shaded iso-surface on."""
+    return Image(_c.render(volume._raw, camera._raw, iso is not None,
+                           50.0 if iso is None else float(iso), threads))
+
+
+def preprocess(volume: Volume, camera: Camera, path: Union[str, os.PathLike], *, bits: int = 8,
+               bound: str = "tight", seed: int = 1, threads: int = 0, brick: int = 8,
+               editable: Optional[Sequence[Tuple[int, int]]] = None,
+               mem: Union[int, str, None] = None) -> None:
+    """Build a weight store (docs/store-format.md); editable=((i0,i1),(j0,j1),(k0,k1))."""
+    ed = None if editable is None else tuple(tuple(int(x) for x in r) for r in editable)
+    _c.preprocess(volume._raw, camera._raw, os.fspath(path), bits, _BOUNDS[bound], seed,
+                  threads, brick, ed, _bytes(mem))
+
+
+class Store:
+    """An open weight store, read under a RAM budget. A context manager."""
+
+    def __init__(self, path: Union[str, os.PathLike], mem: Union[int, str, None] = "64M"):
+        self._raw = _c.Store(os.fspath(path), _bytes(mem))
+
+    def __enter__(self) -> "Store":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def close(self) -> None:
+        self._raw.close()
+
+    @property
+    def info(self) -> dict:
+        return self._raw.info()
+
+    def camera(self, view: Optional[str] = None) -> Camera:
+        """The store's camera, or a mapped view's ('-x' or '-y,x,z')."""
+        return Camera(self._raw.camera(view))
+
+    def render(self, coeffs, threads: int = 0, view: Optional[str] = None) -> Image:
+        """Full render from the store; view: an axis ('-x') or a map ('-y,x,z:reversed')."""
+        arr = np.ascontiguousarray(coeffs, dtype=np.float64)
+        return Image(self._raw.render(arr, threads, view))
+
+    def footprint(self, i: int, j: int, k: int):
+        """(rows, cols, qv, weights) arrays of coefficient (i, j, k)."""
+        r, c, q, w = self._raw.footprint(i, j, k)
+        return (np.frombuffer(r, np.int32), np.frombuffer(c, np.int32),
+                np.frombuffer(q, np.uint32), np.frombuffer(w, np.float64))
+
+    def views(self) -> list:
+        """Every symmetry map the store serves."""
+        return self._raw.views()
+
+    def map_axis(self, axis: str) -> str:
+        return self._raw.map_axis(axis)
+
+    @property
+    def cache(self) -> dict:
+        return self._raw.cache()
+
+
+class Session:
+    """A sculpting session (SPEC section 5). Session(store, coeffs) or
+    Session.storeless(volume, camera). A context manager."""
+
+    def __init__(self, store: Optional[Store], coeffs=None, *, iso: Optional[float] = None,
+                 mode: str = "tau", sigma: float = 1.0, threads: int = 0, _camera=None):
+        shading = iso is not None
+        iso_v = 50.0 if iso is None else float(iso)
+        if store is None:
+            self._raw = _c.Session(None, coeffs._raw, _camera._raw, _MODES[mode], sigma,
+                                   shading, iso_v, threads)
+        else:
+            arr = np.ascontiguousarray(coeffs, dtype=np.float64)
+            self._raw = _c.Session(store._raw, arr, None, _MODES[mode], sigma, shading, iso_v,
+                                   threads)
+        self._stores = [store] if store is not None else []
+
+    @classmethod
+    def storeless(cls, volume: Volume, camera: Camera, **kw) -> "Session":
+        """Exact footprints integrated at each edit; no store."""
+        return cls(None, volume, _camera=camera, **kw)
+
+    def __enter__(self) -> "Session":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def close(self) -> None:
+        self._raw.close()
+
+    def _batch(self, op: str, indices, values):
+        ijk = np.ascontiguousarray(indices, dtype=np.int32).reshape(-1, 3)
+        val = np.ascontiguousarray(values, dtype=np.float64).reshape(-1)
+        if len(val) != len(ijk):
+            raise ValueError("one value per index triple")
+        ops = np.full(len(val), _EDIT_OPS[op], dtype=np.int32)
+        return self._raw.edit(ops, ijk, val)
+
+    def set(self, indices, values):
+        """Set coefficients: indices (n, 3), values (n,). One atomic batch;
+        returns the dirty rectangle (x0, y0, x1, y1) of view 0."""
+        return self._batch("set", indices, values)
+
+    def add(self, indices, deltas):
+        """Add to coefficients, as set."""
+        return self._batch("add", indices, deltas)
+
+    def edit(self, ops, indices, values):
+        """Mixed batch: ops a sequence of 'set'/'add'."""
+        codes = np.asarray([_EDIT_OPS[o] for o in ops], dtype=np.int32)
+        ijk = np.ascontiguousarray(indices, dtype=np.int32).reshape(-1, 3)
+        return self._raw.edit(codes, ijk, np.ascontiguousarray(values, dtype=np.float64))
+
+    def set1(self, i: int, j: int, k: int, value: float):
+        """One coefficient (the fast path)."""
+        return self._raw.edit1(0, i, j, k, value)
+
+    def add1(self, i: int, j: int, k: int, delta: float):
+        return self._raw.edit1(1, i, j, k, delta)
+
+    def brush(self, op: str, center: Vec3, radius: float, amount: float):
+        """'add', 'sub', 'smooth' or 'set' (docs/sessions.md)."""
+        return self._raw.brush(_BRUSHES[op], tuple(center), radius, amount)
+
+    def image(self, view: int = 0) -> Image:
+        """A copy of the view's current image."""
+        return Image(self._raw.image(view))
+
+    @property
+    def coeffs(self) -> np.ndarray:
+        """Read-only view of the current coefficients."""
+        return np.asarray(self._raw.coeffs_plane())
+
+    def add_view(self, store: Store, view: Optional[str] = None) -> int:
+        """Keep another view current: a store (same mesh) through an axis or map."""
+        self._stores.append(store)
+        return self._raw.add_view(store._raw, view)
+
+    def add_camera(self, camera: Camera) -> int:
+        """Keep a storeless view current."""
+        return self._raw.add_camera(camera._raw)
+
+    @property
+    def stats(self) -> dict:
+        return self._raw.stats()

@@ -1,0 +1,1175 @@
+/* _splinecast.c -- the CPython extension under the `splinecast` package.
+ *
+ * Thin: each type owns one C handle and its own sc_context (errors are
+ * read from the context of the object that failed and raised as
+ * splinecast.Error with the library's message).  Buffers cross without
+ * copies through the buffer protocol: coefficient arrays are borrowed
+ * (the object keeps a reference to them), image planes and the session's
+ * coefficients are exported as buffers of the C memory.  Long calls run
+ * without the GIL.  The Python layer (__init__.py) gives the friendly
+ * API on top. */
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+
+#include "splinecast.h"
+#include "splinecast_image.h"
+#include "splinecast_session.h"
+#include "splinecast_store.h"
+
+#include <string.h>
+
+static PyObject *Error;
+
+static PyObject *raise_ctx(sc_context *ctx, sc_status st)
+{
+    const char *msg = NULL;
+    sc_status code = sc_context_error(ctx, &msg);
+    if (code == SC_OK)
+        code = st;
+    PyObject *exc = PyObject_CallFunction(Error, "s", msg ? msg : sc_status_string(st));
+    if (exc) {
+        PyObject *c = PyLong_FromLong((long)code);
+        if (c)
+            PyObject_SetAttrString(exc, "status", c);
+        Py_XDECREF(c);
+        PyErr_SetObject(Error, exc);
+        Py_DECREF(exc);
+    }
+    return NULL;
+}
+
+/* A C-contiguous float64 buffer of 3 dims (the caller releases it). */
+static int get_coeffs(PyObject *obj, Py_buffer *view, int writable)
+{
+    if (PyObject_GetBuffer(obj, view, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | PyBUF_ND |
+                                          (writable ? PyBUF_WRITABLE : 0)) != 0)
+        return 0;
+    if (view->ndim != 3 || view->itemsize != 8 || !view->format || strcmp(view->format, "d") != 0) {
+        PyBuffer_Release(view);
+        PyErr_SetString(PyExc_TypeError,
+                        "coefficients must be a C-contiguous float64 array of shape (nu, nv, nw)");
+        return 0;
+    }
+    return 1;
+}
+
+/* ---- Plane: a buffer over C memory owned by another object -------- */
+
+typedef struct {
+    PyObject_HEAD
+    PyObject *owner;
+    void *data;
+    Py_ssize_t shape[3], strides[3];
+    int ndim, readonly;
+} Plane;
+
+static void Plane_dealloc(Plane *p)
+{
+    Py_XDECREF(p->owner);
+    Py_TYPE(p)->tp_free((PyObject *)p);
+}
+
+static int Plane_getbuffer(Plane *p, Py_buffer *view, int flags)
+{
+    if ((flags & PyBUF_WRITABLE) && p->readonly) {
+        PyErr_SetString(PyExc_BufferError, "this plane is read-only");
+        view->obj = NULL;
+        return -1;
+    }
+    Py_ssize_t n = 1;
+    for (int d = 0; d < p->ndim; d++)
+        n *= p->shape[d];
+    view->buf = p->data;
+    view->obj = (PyObject *)p;
+    Py_INCREF(p);
+    view->len = n * 8;
+    view->readonly = p->readonly;
+    view->itemsize = 8;
+    view->format = (flags & PyBUF_FORMAT) ? "d" : NULL;
+    view->ndim = p->ndim;
+    view->shape = (flags & PyBUF_ND) ? p->shape : NULL;
+    view->strides = (flags & PyBUF_STRIDES) ? p->strides : NULL;
+    view->suboffsets = NULL;
+    view->internal = NULL;
+    return 0;
+}
+
+static PyBufferProcs Plane_as_buffer = {(getbufferproc)Plane_getbuffer, NULL};
+
+static PyTypeObject PlaneType = {
+    PyVarObject_HEAD_INIT(NULL, 0).tp_name = "splinecast._splinecast.Plane",
+    .tp_basicsize = sizeof(Plane),
+    .tp_dealloc = (destructor)Plane_dealloc,
+    .tp_as_buffer = &Plane_as_buffer,
+    .tp_flags = Py_TPFLAGS_DEFAULT,
+    .tp_doc = "A buffer over library memory (numpy.asarray gives a view, no copy).",
+};
+
+static PyObject *make_plane(PyObject *owner, void *data, int h, int w, int depth, int readonly)
+{
+    Plane *p = PyObject_New(Plane, &PlaneType);
+    if (!p)
+        return NULL;
+    Py_INCREF(owner);
+    p->owner = owner;
+    p->data = data;
+    p->readonly = readonly;
+    p->ndim = depth > 1 ? 3 : 2;
+    p->shape[0] = h;
+    p->shape[1] = w;
+    p->shape[2] = depth;
+    p->strides[2] = 8;
+    p->strides[1] = 8 * (Py_ssize_t)depth;
+    p->strides[0] = p->strides[1] * w;
+    if (p->ndim == 2) {
+        p->strides[1] = 8;
+        p->strides[0] = 8 * (Py_ssize_t)w;
+    }
+    return (PyObject *)p;
+}
+
+/* ---- Image ------------------------------------------------------- */
+
+typedef struct {
+    PyObject_HEAD
+    sc_context *ctx;
+    sc_image *img;
+    int w, h;
+} Image;
+
+static void Image_dealloc(Image *o)
+{
+    sc_image_destroy(o->img);
+    sc_context_destroy(o->ctx);
+    Py_TYPE(o)->tp_free((PyObject *)o);
+}
+
+static PyTypeObject ImageType;
+
+static Image *image_new(int w, int h)
+{
+    Image *o = PyObject_New(Image, &ImageType);
+    if (!o)
+        return NULL;
+    o->ctx = sc_context_create(NULL);
+    o->img = NULL;
+    o->w = w;
+    o->h = h;
+    if (!o->ctx) {
+        Py_DECREF(o);
+        return (Image *)PyErr_NoMemory();
+    }
+    sc_status st = sc_image_create(o->ctx, w, h, &o->img);
+    if (st != SC_OK) {
+        raise_ctx(o->ctx, st);
+        Py_DECREF(o);
+        return NULL;
+    }
+    return o;
+}
+
+static PyObject *Image_plane(Image *o, PyObject *arg)
+{
+    const char *name = PyUnicode_AsUTF8(arg);
+    if (!name)
+        return NULL;
+    if (!strcmp(name, "tau"))
+        return make_plane((PyObject *)o, sc_image_tau(o->img), o->h, o->w, 1, 0);
+    if (!strcmp(name, "alpha"))
+        return make_plane((PyObject *)o, sc_image_alpha(o->img), o->h, o->w, 1, 0);
+    if (!strcmp(name, "z"))
+        return make_plane((PyObject *)o, sc_image_z(o->img), o->h, o->w, 1, 0);
+    if (!strcmp(name, "normal"))
+        return make_plane((PyObject *)o, sc_image_normal(o->img), o->h, o->w, 3, 0);
+    if (!strcmp(name, "shade"))
+        return make_plane((PyObject *)o, sc_image_shade(o->img), o->h, o->w, 1, 0);
+    PyErr_Format(PyExc_KeyError, "no image plane '%s' (tau, alpha, z, normal, shade)", name);
+    return NULL;
+}
+
+static PyObject *Image_derive(Image *o, PyObject *args)
+{
+    double sigma, blend;
+    if (!PyArg_ParseTuple(args, "dd", &sigma, &blend))
+        return NULL;
+    size_t n = (size_t)o->w * o->h;
+    PyObject *T = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)(n * 4));
+    PyObject *Y = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)(n * 4));
+    PyObject *rgb = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)(n * 12));
+    if (!T || !Y || !rgb) {
+        Py_XDECREF(T);
+        Py_XDECREF(Y);
+        Py_XDECREF(rgb);
+        return NULL;
+    }
+    sc_image_derive(o->img, sigma, blend, (float *)PyBytes_AS_STRING(T),
+                    (float *)PyBytes_AS_STRING(Y), (float *)PyBytes_AS_STRING(rgb));
+    return Py_BuildValue("(NNN)", T, Y, rgb);
+}
+
+static PyObject *Image_write(Image *o, PyObject *args)
+{
+    const char *kind, *path;
+    double sigma, blend;
+    if (!PyArg_ParseTuple(args, "ssdd", &kind, &path, &sigma, &blend))
+        return NULL;
+    sc_status st;
+    Py_BEGIN_ALLOW_THREADS
+    st = !strcmp(kind, "exr") ? sc_image_write_exr(o->ctx, o->img, path, sigma, blend)
+                              : sc_image_write_png(o->ctx, o->img, path, sigma, blend);
+    Py_END_ALLOW_THREADS
+    if (st != SC_OK)
+        return raise_ctx(o->ctx, st);
+    Py_RETURN_NONE;
+}
+
+static PyObject *Image_has_shading(Image *o, PyObject *unused)
+{
+    (void)unused;
+    return PyBool_FromLong(sc_image_has_shading(o->img));
+}
+
+static PyMethodDef Image_methods[] = {
+    {"plane", (PyCFunction)Image_plane, METH_O, "plane(name) -> buffer over that plane"},
+    {"derive", (PyCFunction)Image_derive, METH_VARARGS, "derive(sigma, blend) -> (T, Y, rgb) bytes"},
+    {"write", (PyCFunction)Image_write, METH_VARARGS, "write(kind, path, sigma, blend)"},
+    {"has_shading", (PyCFunction)Image_has_shading, METH_NOARGS, "whether z/normal/shade are set"},
+    {NULL, NULL, 0, NULL}};
+
+static PyTypeObject ImageType = {
+    PyVarObject_HEAD_INIT(NULL, 0).tp_name = "splinecast._splinecast.Image",
+    .tp_basicsize = sizeof(Image),
+    .tp_dealloc = (destructor)Image_dealloc,
+    .tp_flags = Py_TPFLAGS_DEFAULT,
+    .tp_methods = Image_methods,
+};
+
+/* ---- Volume ------------------------------------------------------ */
+
+typedef struct {
+    PyObject_HEAD
+    sc_context *ctx;
+    sc_volume *vol;
+    Py_buffer buf; /* the borrowed coefficients */
+    int has_buf;
+} Volume;
+
+static void Volume_dealloc(Volume *o)
+{
+    sc_volume_destroy(o->vol);
+    if (o->has_buf)
+        PyBuffer_Release(&o->buf);
+    sc_context_destroy(o->ctx);
+    Py_TYPE(o)->tp_free((PyObject *)o);
+}
+
+static int Volume_init(Volume *o, PyObject *args, PyObject *kw)
+{
+    static char *kwlist[] = {"coeffs", "order", "domain", "placement", NULL};
+    PyObject *coeffs, *placement = Py_None;
+    int o0, o1, o2, domain;
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "O(iii)i|O", kwlist, &coeffs, &o0, &o1, &o2,
+                                     &domain, &placement))
+        return -1;
+    if (!(o->ctx = sc_context_create(NULL))) {
+        PyErr_NoMemory();
+        return -1;
+    }
+    if (!get_coeffs(coeffs, &o->buf, 0))
+        return -1;
+    o->has_buf = 1;
+    sc_volume_desc d;
+    sc_volume_desc_init(&d);
+    for (int a = 0; a < 3; a++)
+        d.dims[a] = (int32_t)o->buf.shape[a];
+    d.order[0] = o0, d.order[1] = o1, d.order[2] = o2;
+    d.domain = (sc_domain)domain;
+    if (placement != Py_None) {
+        PyObject *seq = PySequence_Fast(placement, "placement must be 12 numbers");
+        if (!seq)
+            return -1;
+        if (PySequence_Fast_GET_SIZE(seq) != 12) {
+            Py_DECREF(seq);
+            PyErr_SetString(PyExc_ValueError, "placement must be 12 numbers (row-major [A|b])");
+            return -1;
+        }
+        for (int k = 0; k < 12; k++)
+            d.placement[k] = PyFloat_AsDouble(PySequence_Fast_GET_ITEM(seq, k));
+        Py_DECREF(seq);
+        if (PyErr_Occurred())
+            return -1;
+    }
+    d.coeffs = o->buf.buf;
+    d.copy_coeffs = 0;
+    sc_status st = sc_volume_create(o->ctx, &d, &o->vol);
+    if (st != SC_OK) {
+        raise_ctx(o->ctx, st);
+        return -1;
+    }
+    return 0;
+}
+
+static PyObject *Volume_eval(Volume *o, PyObject *args)
+{
+    double p[3];
+    if (!PyArg_ParseTuple(args, "(ddd)", &p[0], &p[1], &p[2]))
+        return NULL;
+    double q, g[3];
+    sc_status st = sc_volume_eval(o->vol, p, &q, g);
+    if (st != SC_OK)
+        return raise_ctx(o->ctx, st);
+    return Py_BuildValue("d(ddd)", q, g[0], g[1], g[2]);
+}
+
+static PyMethodDef Volume_methods[] = {
+    {"eval", (PyCFunction)Volume_eval, METH_VARARGS, "eval((u, v, w)) -> (q, gradient)"},
+    {NULL, NULL, 0, NULL}};
+
+static PyTypeObject VolumeType = {
+    PyVarObject_HEAD_INIT(NULL, 0).tp_name = "splinecast._splinecast.Volume",
+    .tp_basicsize = sizeof(Volume),
+    .tp_dealloc = (destructor)Volume_dealloc,
+    .tp_flags = Py_TPFLAGS_DEFAULT,
+    .tp_init = (initproc)Volume_init,
+    .tp_new = PyType_GenericNew,
+    .tp_methods = Volume_methods,
+};
+
+/* ---- Camera ------------------------------------------------------ */
+
+typedef struct {
+    PyObject_HEAD
+    sc_context *ctx; /* own, or NULL when the camera lives in a store's */
+    sc_camera *cam;
+    PyObject *keep;  /* the Python store whose context the camera uses */
+} Camera;
+
+static void Camera_dealloc(Camera *o)
+{
+    sc_camera_destroy(o->cam);
+    sc_context_destroy(o->ctx);
+    Py_XDECREF(o->keep);
+    Py_TYPE(o)->tp_free((PyObject *)o);
+}
+
+static int opt3(PyObject *obj, double out[3], int *flag)
+{
+    if (obj == Py_None)
+        return 1;
+    if (!PyArg_ParseTuple(obj, "ddd", &out[0], &out[1], &out[2])) {
+        PyErr_Clear();
+        PyErr_SetString(PyExc_TypeError, "expected a tuple of 3 numbers");
+        return 0;
+    }
+    if (flag)
+        *flag = 1;
+    return 1;
+}
+
+static PyTypeObject CameraType;
+
+static PyObject *camera_wrap(sc_context *ctx, sc_camera *cam)
+{
+    Camera *o = PyObject_New(Camera, &CameraType);
+    if (!o) {
+        sc_camera_destroy(cam);
+        sc_context_destroy(ctx);
+        return NULL;
+    }
+    o->ctx = ctx;
+    o->cam = cam;
+    o->keep = NULL;
+    return (PyObject *)o;
+}
+
+/* make_camera(volume, width, height, axis, dir, up, center, pixel_size,
+ * eye, target, fovy) */
+static PyObject *py_make_camera(PyObject *self, PyObject *args)
+{
+    (void)self;
+    Volume *vol;
+    int w, h;
+    const char *axis;
+    PyObject *dir, *up, *center, *pix, *eye, *target;
+    double fovy;
+    if (!PyArg_ParseTuple(args, "O!iizOOOOOOd", &VolumeType, &vol, &w, &h, &axis, &dir, &up,
+                          &center, &pix, &eye, &target, &fovy))
+        return NULL;
+    sc_camera_desc d;
+    sc_camera_desc_init(&d, w, h);
+    int f = 0;
+    if (axis && sc_camera_desc_axis(&d, axis) != SC_OK) {
+        PyErr_Format(PyExc_ValueError, "axis '%s': expected one of +x -x +y -y +z -z", axis);
+        return NULL;
+    }
+    if (!opt3(dir, d.dir, NULL) || !opt3(up, d.up, &f))
+        return NULL;
+    if (f)
+        d.flags |= SC_CAMERA_HAS_UP;
+    f = 0;
+    if (!opt3(center, d.center, &f))
+        return NULL;
+    if (f)
+        d.flags |= SC_CAMERA_HAS_CENTER;
+    if (pix != Py_None) {
+        d.pixel_size = PyFloat_AsDouble(pix);
+        if (PyErr_Occurred())
+            return NULL;
+        d.flags |= SC_CAMERA_HAS_PIXEL_SIZE;
+    }
+    if (eye != Py_None) {
+        if (!opt3(eye, d.eye, NULL))
+            return NULL;
+        d.projection = SC_PERSPECTIVE;
+    }
+    f = 0;
+    if (!opt3(target, d.target, &f))
+        return NULL;
+    if (f)
+        d.flags |= SC_CAMERA_HAS_TARGET;
+    d.fovy_deg = fovy;
+    sc_context *ctx = sc_context_create(NULL);
+    if (!ctx)
+        return PyErr_NoMemory();
+    sc_camera *cam = NULL;
+    sc_status st = sc_camera_create(ctx, &d, vol->vol, &cam);
+    if (st != SC_OK) {
+        raise_ctx(ctx, st);
+        sc_context_destroy(ctx);
+        return NULL;
+    }
+    return camera_wrap(ctx, cam);
+}
+
+static PyObject *Camera_info(Camera *o, PyObject *unused)
+{
+    (void)unused;
+    sc_camera_info ci;
+    sc_camera_get_info(o->cam, &ci);
+    return Py_BuildValue("{s:s,s:i,s:i,s:(ddd),s:(ddd),s:(ddd),s:(ddd),s:(ddd),s:d,s:d}",
+                         "projection",
+                         ci.projection == SC_ORTHOGRAPHIC ? "orthographic" : "perspective",
+                         "width", ci.width, "height", ci.height, "dir", ci.dir[0], ci.dir[1],
+                         ci.dir[2], "right", ci.right[0], ci.right[1], ci.right[2], "up",
+                         ci.upv[0], ci.upv[1], ci.upv[2], "center", ci.center[0], ci.center[1],
+                         ci.center[2], "eye", ci.eye[0], ci.eye[1], ci.eye[2], "pixel_size",
+                         ci.pixel_size, "fovy", ci.fovy_deg);
+}
+
+static PyObject *Camera_ray(Camera *o, PyObject *args)
+{
+    int col, row;
+    if (!PyArg_ParseTuple(args, "ii", &col, &row))
+        return NULL;
+    double org[3], dir[3], smin;
+    sc_camera_pixel_ray(o->cam, col, row, org, dir, &smin);
+    return Py_BuildValue("(ddd)(ddd)d", org[0], org[1], org[2], dir[0], dir[1], dir[2], smin);
+}
+
+static PyMethodDef Camera_methods[] = {
+    {"info", (PyCFunction)Camera_info, METH_NOARGS, "the resolved frame"},
+    {"ray", (PyCFunction)Camera_ray, METH_VARARGS, "ray(col, row) -> (origin, dir, smin)"},
+    {NULL, NULL, 0, NULL}};
+
+static PyTypeObject CameraType = {
+    PyVarObject_HEAD_INIT(NULL, 0).tp_name = "splinecast._splinecast.Camera",
+    .tp_basicsize = sizeof(Camera),
+    .tp_dealloc = (destructor)Camera_dealloc,
+    .tp_flags = Py_TPFLAGS_DEFAULT,
+    .tp_methods = Camera_methods,
+};
+
+/* ---- render and preprocess ---------------------------------------- */
+
+static PyObject *py_render(PyObject *self, PyObject *args)
+{
+    (void)self;
+    Volume *vol;
+    Camera *cam;
+    int shading, threads;
+    double iso;
+    if (!PyArg_ParseTuple(args, "O!O!pdi", &VolumeType, &vol, &CameraType, &cam, &shading, &iso,
+                          &threads))
+        return NULL;
+    sc_camera_info ci;
+    sc_camera_get_info(cam->cam, &ci);
+    Image *img = image_new(ci.width, ci.height);
+    if (!img)
+        return NULL;
+    sc_render_opts ro;
+    sc_render_opts_init(&ro);
+    ro.shading = shading;
+    ro.iso = iso;
+    ro.threads = threads;
+    sc_status st;
+    Py_BEGIN_ALLOW_THREADS
+    st = sc_render(vol->vol, cam->cam, &ro, img->img);
+    Py_END_ALLOW_THREADS
+    if (st != SC_OK) {
+        Py_DECREF(img);
+        return raise_ctx(vol->ctx, st);
+    }
+    return (PyObject *)img;
+}
+
+static PyObject *py_preprocess(PyObject *self, PyObject *args)
+{
+    (void)self;
+    Volume *vol;
+    Camera *cam;
+    const char *path;
+    sc_preprocess_opts po;
+    sc_preprocess_opts_init(&po);
+    unsigned long long seed;
+    PyObject *editable;
+    Py_ssize_t mem;
+    int bound;
+    if (!PyArg_ParseTuple(args, "O!O!siiKiiOn", &VolumeType, &vol, &CameraType, &cam, &path,
+                          &po.bits, &bound, &seed, &po.threads, &po.brick, &editable, &mem))
+        return NULL;
+    po.bound = (sc_bound_mode)bound;
+    po.seed = seed;
+    if (mem > 0)
+        po.mem_budget = (size_t)mem;
+    if (editable != Py_None) {
+        if (!PyArg_ParseTuple(editable, "(ii)(ii)(ii)", &po.editable_lo[0], &po.editable_hi[0],
+                              &po.editable_lo[1], &po.editable_hi[1], &po.editable_lo[2],
+                              &po.editable_hi[2]))
+            return NULL;
+        po.has_editable = 1;
+    }
+    sc_status st;
+    Py_BEGIN_ALLOW_THREADS
+    st = sc_preprocess(vol->vol, cam->cam, path, &po);
+    Py_END_ALLOW_THREADS
+    if (st != SC_OK)
+        return raise_ctx(vol->ctx, st);
+    Py_RETURN_NONE;
+}
+
+/* ---- Store ------------------------------------------------------- */
+
+typedef struct {
+    PyObject_HEAD
+    sc_context *ctx;
+    sc_store *store;
+} Store;
+
+static void Store_dealloc(Store *o)
+{
+    sc_store_close(o->store);
+    sc_context_destroy(o->ctx);
+    Py_TYPE(o)->tp_free((PyObject *)o);
+}
+
+static int Store_init(Store *o, PyObject *args, PyObject *kw)
+{
+    static char *kwlist[] = {"path", "mem", NULL};
+    const char *path;
+    Py_ssize_t mem = 0;
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "s|n", kwlist, &path, &mem))
+        return -1;
+    if (!(o->ctx = sc_context_create(NULL))) {
+        PyErr_NoMemory();
+        return -1;
+    }
+    sc_store_open_opts oo;
+    sc_store_open_opts_init(&oo);
+    if (mem > 0)
+        oo.mem_budget = (size_t)mem;
+    sc_status st;
+    Py_BEGIN_ALLOW_THREADS
+    st = sc_store_open(o->ctx, path, &oo, &o->store);
+    Py_END_ALLOW_THREADS
+    if (st != SC_OK) {
+        raise_ctx(o->ctx, st);
+        return -1;
+    }
+    return 0;
+}
+
+static int store_open(Store *o)
+{
+    if (!o->store) {
+        PyErr_SetString(Error, "the store is closed");
+        return 0;
+    }
+    return 1;
+}
+
+static PyObject *Store_close(Store *o, PyObject *unused)
+{
+    (void)unused;
+    sc_store_close(o->store);
+    o->store = NULL;
+    Py_RETURN_NONE;
+}
+
+static PyObject *Store_info(Store *o, PyObject *unused)
+{
+    (void)unused;
+    if (!store_open(o))
+        return NULL;
+    sc_store_info in;
+    sc_store_get_info(o->store, &in);
+    PyObject *hist = PyList_New(SC_STORE_HIST_BINS);
+    for (int b = 0; hist && b < SC_STORE_HIST_BINS; b++)
+        PyList_SET_ITEM(hist, b, PyLong_FromUnsignedLongLong(in.hist[b]));
+    return Py_BuildValue(
+        "{s:I,s:(iii),s:(iii),s:s,s:i,s:s,s:K,s:(iii),s:((ii)(ii)(ii)),s:O,s:K,s:K,s:K,s:K,"
+        "s:K,s:K,s:d,s:d,s:(ii),s:N}",
+        "version", in.version, "dims", in.dims[0], in.dims[1], in.dims[2], "orders",
+        in.orders[0], in.orders[1], in.orders[2], "domain",
+        in.domain == SC_DOMAIN_FULL ? "full" : "valid", "bits", in.bits, "bound",
+        in.bound == SC_BOUND_PAPER ? "paper" : "tight", "seed", (unsigned long long)in.seed,
+        "brick", in.brick[0], in.brick[1], in.brick[2], "editable", in.editable_lo[0],
+        in.editable_hi[0], in.editable_lo[1], in.editable_hi[1], in.editable_lo[2],
+        in.editable_hi[2], "has_base", in.has_base ? Py_True : Py_False, "pages",
+        (unsigned long long)in.page_count, "entries", (unsigned long long)in.entries,
+        "coefficients", (unsigned long long)in.coefficients, "file_bytes",
+        (unsigned long long)in.file_bytes, "weight_bytes", (unsigned long long)in.weight_bytes,
+        "index_bytes", (unsigned long long)in.index_bytes, "paper_bound", in.paper_bound,
+        "max_weight", in.max_weight, "size", in.camera.width, in.camera.height, "histogram",
+        hist);
+}
+
+static int parse_map(Store *o, PyObject *map, sc_view_map *m)
+{
+    sc_view_map_identity(m);
+    if (map == Py_None)
+        return 1;
+    const char *text = PyUnicode_AsUTF8(map);
+    if (!text)
+        return 0;
+    sc_status st = text[0] && text[2] == '\0' && (text[0] == '+' || text[0] == '-')
+                       ? sc_store_map_axis(o->store, text, m)
+                       : sc_view_map_parse(o->ctx, text, m);
+    if (st == SC_OK)
+        st = sc_store_check_map(o->store, m);
+    if (st != SC_OK) {
+        raise_ctx(o->ctx, st);
+        return 0;
+    }
+    return 1;
+}
+
+static PyObject *Store_camera(Store *o, PyObject *args)
+{
+    PyObject *map = Py_None;
+    if (!PyArg_ParseTuple(args, "|O", &map) || !store_open(o))
+        return NULL;
+    sc_view_map m;
+    if (!parse_map(o, map, &m))
+        return NULL;
+    sc_camera *cam = NULL;
+    sc_status st = sc_store_map_camera(o->store, &m, &cam); /* exact frame */
+    if (st != SC_OK)
+        return raise_ctx(o->ctx, st);
+    Camera *c = PyObject_New(Camera, &CameraType);
+    if (!c) {
+        sc_camera_destroy(cam);
+        return NULL;
+    }
+    c->ctx = NULL; /* the store's context: keep the store alive */
+    c->cam = cam;
+    Py_INCREF(o);
+    c->keep = (PyObject *)o;
+    return (PyObject *)c;
+}
+
+static PyObject *Store_render(Store *o, PyObject *args)
+{
+    PyObject *coeffs, *map = Py_None;
+    int threads = 0;
+    if (!PyArg_ParseTuple(args, "O|iO", &coeffs, &threads, &map) || !store_open(o))
+        return NULL;
+    sc_view_map m;
+    if (!parse_map(o, map, &m))
+        return NULL;
+    Py_buffer b;
+    if (!get_coeffs(coeffs, &b, 0))
+        return NULL;
+    sc_store_info in;
+    sc_store_get_info(o->store, &in);
+    if (b.shape[0] != in.dims[0] || b.shape[1] != in.dims[1] || b.shape[2] != in.dims[2]) {
+        PyBuffer_Release(&b);
+        PyErr_Format(PyExc_ValueError, "coefficients of shape (%zd, %zd, %zd); the store's mesh is %dx%dx%d",
+                     b.shape[0], b.shape[1], b.shape[2], in.dims[0], in.dims[1], in.dims[2]);
+        return NULL;
+    }
+    Image *img = image_new(in.camera.width, in.camera.height);
+    if (!img) {
+        PyBuffer_Release(&b);
+        return NULL;
+    }
+    sc_status st;
+    Py_BEGIN_ALLOW_THREADS
+    st = sc_store_render_view(o->store, &m, b.buf, threads, img->img);
+    Py_END_ALLOW_THREADS
+    PyBuffer_Release(&b);
+    if (st != SC_OK) {
+        Py_DECREF(img);
+        return raise_ctx(o->ctx, st);
+    }
+    return (PyObject *)img;
+}
+
+static PyObject *Store_footprint(Store *o, PyObject *args)
+{
+    int i, j, k;
+    if (!PyArg_ParseTuple(args, "iii", &i, &j, &k) || !store_open(o))
+        return NULL;
+    size_t n = 0;
+    sc_status st = sc_store_footprint(o->store, i, j, k, NULL, 0, &n);
+    if (st != SC_OK && st != SC_RANGE)
+        return raise_ctx(o->ctx, st);
+    if (st == SC_RANGE && n == 0)
+        return raise_ctx(o->ctx, st);
+    sc_context_error(o->ctx, NULL);
+    sc_store_entry *e = PyMem_Malloc((n ? n : 1) * sizeof *e);
+    if (!e)
+        return PyErr_NoMemory();
+    st = sc_store_footprint(o->store, i, j, k, e, n, &n);
+    if (st != SC_OK) {
+        PyMem_Free(e);
+        return raise_ctx(o->ctx, st);
+    }
+    PyObject *rows = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)(4 * n));
+    PyObject *cols = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)(4 * n));
+    PyObject *qv = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)(4 * n));
+    PyObject *w = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)(8 * n));
+    if (!rows || !cols || !qv || !w) {
+        Py_XDECREF(rows);
+        Py_XDECREF(cols);
+        Py_XDECREF(qv);
+        Py_XDECREF(w);
+        PyMem_Free(e);
+        return NULL;
+    }
+    for (size_t x = 0; x < n; x++) {
+        memcpy(PyBytes_AS_STRING(rows) + 4 * x, &e[x].row, 4);
+        memcpy(PyBytes_AS_STRING(cols) + 4 * x, &e[x].col, 4);
+        memcpy(PyBytes_AS_STRING(qv) + 4 * x, &e[x].qv, 4);
+        memcpy(PyBytes_AS_STRING(w) + 8 * x, &e[x].weight, 8);
+    }
+    PyMem_Free(e);
+    return Py_BuildValue("(NNNN)", rows, cols, qv, w);
+}
+
+static PyObject *Store_views(Store *o, PyObject *unused)
+{
+    (void)unused;
+    if (!store_open(o))
+        return NULL;
+    sc_view_map maps[96];
+    size_t n;
+    sc_store_views(o->store, maps, &n);
+    PyObject *out = PyList_New((Py_ssize_t)n);
+    for (size_t v = 0; out && v < n; v++) {
+        char buf[32];
+        sc_view_map_format(&maps[v], buf);
+        PyList_SET_ITEM(out, (Py_ssize_t)v, PyUnicode_FromString(buf));
+    }
+    return out;
+}
+
+static PyObject *Store_map_axis(Store *o, PyObject *arg)
+{
+    const char *axis = PyUnicode_AsUTF8(arg);
+    if (!axis || !store_open(o))
+        return NULL;
+    sc_view_map m;
+    sc_status st = sc_store_map_axis(o->store, axis, &m);
+    if (st != SC_OK)
+        return raise_ctx(o->ctx, st);
+    char buf[32];
+    sc_view_map_format(&m, buf);
+    return PyUnicode_FromString(buf);
+}
+
+static PyObject *Store_cache(Store *o, PyObject *unused)
+{
+    (void)unused;
+    if (!store_open(o))
+        return NULL;
+    sc_cache_stats cs;
+    sc_store_cache_stats(o->store, &cs);
+    return Py_BuildValue("{s:n,s:n,s:n,s:K,s:K,s:K}", "budget", (Py_ssize_t)cs.budget, "resident",
+                         (Py_ssize_t)cs.resident, "peak_resident", (Py_ssize_t)cs.peak_resident,
+                         "hits", (unsigned long long)cs.hits, "misses",
+                         (unsigned long long)cs.misses, "evictions",
+                         (unsigned long long)cs.evictions);
+}
+
+static PyMethodDef Store_methods[] = {
+    {"close", (PyCFunction)Store_close, METH_NOARGS, "close the store"},
+    {"info", (PyCFunction)Store_info, METH_NOARGS, "what the header says"},
+    {"camera", (PyCFunction)Store_camera, METH_VARARGS, "camera([map]) -> Camera"},
+    {"render", (PyCFunction)Store_render, METH_VARARGS, "render(coeffs, threads, map) -> Image"},
+    {"footprint", (PyCFunction)Store_footprint, METH_VARARGS, "footprint(i, j, k) -> bytes"},
+    {"views", (PyCFunction)Store_views, METH_NOARGS, "the maps the store serves"},
+    {"map_axis", (PyCFunction)Store_map_axis, METH_O, "map_axis(axis) -> map"},
+    {"cache", (PyCFunction)Store_cache, METH_NOARGS, "page cache statistics"},
+    {NULL, NULL, 0, NULL}};
+
+static PyTypeObject StoreType = {
+    PyVarObject_HEAD_INIT(NULL, 0).tp_name = "splinecast._splinecast.Store",
+    .tp_basicsize = sizeof(Store),
+    .tp_dealloc = (destructor)Store_dealloc,
+    .tp_flags = Py_TPFLAGS_DEFAULT,
+    .tp_init = (initproc)Store_init,
+    .tp_new = PyType_GenericNew,
+    .tp_methods = Store_methods,
+};
+
+/* ---- Session ----------------------------------------------------- */
+
+typedef struct {
+    PyObject_HEAD
+    sc_context *ctx;
+    sc_session *s;
+    PyObject *stores; /* list: keeps every attached store open */
+    sc_edit *scratch;
+    size_t scratch_cap;
+    int dims[3];
+} Session;
+
+static void Session_dealloc(Session *o)
+{
+    sc_session_destroy(o->s);
+    Py_XDECREF(o->stores);
+    PyMem_Free(o->scratch);
+    sc_context_destroy(o->ctx);
+    Py_TYPE(o)->tp_free((PyObject *)o);
+}
+
+/* Session(store, coeffs, mode, sigma, shading, iso, threads) or
+ * Session(None, volume, camera, mode, ...) for storeless. */
+static int Session_init(Session *o, PyObject *args, PyObject *kw)
+{
+    (void)kw;
+    PyObject *store, *coeffs, *camera;
+    sc_session_opts so;
+    sc_session_opts_init(&so);
+    int mode, shading;
+    if (!PyArg_ParseTuple(args, "OOOidpdi", &store, &coeffs, &camera, &mode, &so.sigma, &shading,
+                          &so.iso, &so.threads))
+        return -1;
+    so.mode = (sc_update_mode)mode;
+    so.shading = shading;
+    if (!(o->ctx = sc_context_create(NULL)) || !(o->stores = PyList_New(0))) {
+        PyErr_NoMemory();
+        return -1;
+    }
+    sc_status st;
+    if (store != Py_None) {
+        if (!PyObject_TypeCheck(store, &StoreType) || !store_open((Store *)store)) {
+            if (!PyErr_Occurred())
+                PyErr_SetString(PyExc_TypeError, "store must be a Store");
+            return -1;
+        }
+        Py_buffer b;
+        if (!get_coeffs(coeffs, &b, 0))
+            return -1;
+        sc_store_info in;
+        sc_store_get_info(((Store *)store)->store, &in);
+        if (b.shape[0] != in.dims[0] || b.shape[1] != in.dims[1] || b.shape[2] != in.dims[2]) {
+            PyBuffer_Release(&b);
+            PyErr_Format(PyExc_ValueError,
+                         "coefficients of shape (%zd, %zd, %zd); the store's mesh is %dx%dx%d",
+                         b.shape[0], b.shape[1], b.shape[2], in.dims[0], in.dims[1], in.dims[2]);
+            return -1;
+        }
+        for (int a = 0; a < 3; a++)
+            o->dims[a] = in.dims[a];
+        Py_BEGIN_ALLOW_THREADS
+        st = sc_session_create(o->ctx, ((Store *)store)->store, b.buf, &so, &o->s);
+        Py_END_ALLOW_THREADS
+        PyBuffer_Release(&b);
+        PyList_Append(o->stores, store);
+    } else {
+        if (!PyObject_TypeCheck(coeffs, &VolumeType) || !PyObject_TypeCheck(camera, &CameraType)) {
+            PyErr_SetString(PyExc_TypeError, "a storeless session takes a Volume and a Camera");
+            return -1;
+        }
+        sc_volume_desc vd;
+        sc_volume_get_desc(((Volume *)coeffs)->vol, &vd);
+        for (int a = 0; a < 3; a++)
+            o->dims[a] = vd.dims[a];
+        Py_BEGIN_ALLOW_THREADS
+        st = sc_session_create_storeless(o->ctx, ((Volume *)coeffs)->vol,
+                                         ((Camera *)camera)->cam, &so, &o->s);
+        Py_END_ALLOW_THREADS
+    }
+    if (st != SC_OK) {
+        raise_ctx(o->ctx, st);
+        return -1;
+    }
+    return 0;
+}
+
+static int session_open(Session *o)
+{
+    if (!o->s) {
+        PyErr_SetString(Error, "the session is closed");
+        return 0;
+    }
+    return 1;
+}
+
+static PyObject *rect(const sc_rect *r)
+{
+    return Py_BuildValue("(iiii)", r->x0, r->y0, r->x1, r->y1);
+}
+
+/* edit1(op, i, j, k, value): one coefficient, the fast path. */
+static PyObject *Session_edit1(Session *o, PyObject *const *args, Py_ssize_t nargs)
+{
+    if (nargs != 5) {
+        PyErr_SetString(PyExc_TypeError, "edit1(op, i, j, k, value)");
+        return NULL;
+    }
+    if (!session_open(o))
+        return NULL;
+    sc_edit e;
+    e.op = (sc_edit_op)PyLong_AsLong(args[0]);
+    e.i = (int32_t)PyLong_AsLong(args[1]);
+    e.j = (int32_t)PyLong_AsLong(args[2]);
+    e.k = (int32_t)PyLong_AsLong(args[3]);
+    e.value = PyFloat_AsDouble(args[4]);
+    if (PyErr_Occurred())
+        return NULL;
+    sc_rect r;
+    sc_status st = sc_session_edit(o->s, &e, 1, &r);
+    if (st != SC_OK)
+        return raise_ctx(o->ctx, st);
+    return rect(&r);
+}
+
+/* edit(ops int32[n], ijk int32[n*3], values float64[n]): a batch. */
+static PyObject *Session_edit(Session *o, PyObject *args)
+{
+    PyObject *ops, *ijk, *values;
+    if (!PyArg_ParseTuple(args, "OOO", &ops, &ijk, &values) || !session_open(o))
+        return NULL;
+    Py_buffer bo, bi, bv;
+    if (PyObject_GetBuffer(ops, &bo, PyBUF_C_CONTIGUOUS) != 0)
+        return NULL;
+    if (PyObject_GetBuffer(ijk, &bi, PyBUF_C_CONTIGUOUS) != 0) {
+        PyBuffer_Release(&bo);
+        return NULL;
+    }
+    if (PyObject_GetBuffer(values, &bv, PyBUF_C_CONTIGUOUS) != 0) {
+        PyBuffer_Release(&bo);
+        PyBuffer_Release(&bi);
+        return NULL;
+    }
+    size_t n = (size_t)(bv.len / 8);
+    PyObject *result = NULL;
+    if ((size_t)bo.len != 4 * n || (size_t)bi.len != 12 * n) {
+        PyErr_SetString(PyExc_ValueError, "ops (int32, n), ijk (int32, n x 3), values (float64, n)");
+        goto out;
+    }
+    if (n > o->scratch_cap) {
+        sc_edit *e = PyMem_Realloc(o->scratch, n * sizeof *e);
+        if (!e) {
+            PyErr_NoMemory();
+            goto out;
+        }
+        o->scratch = e;
+        o->scratch_cap = n;
+    }
+    const int32_t *op = bo.buf, *ix = bi.buf;
+    const double *v = bv.buf;
+    for (size_t x = 0; x < n; x++) {
+        o->scratch[x].op = (sc_edit_op)op[x];
+        o->scratch[x].i = ix[3 * x];
+        o->scratch[x].j = ix[3 * x + 1];
+        o->scratch[x].k = ix[3 * x + 2];
+        o->scratch[x].value = v[x];
+    }
+    sc_rect r;
+    sc_status st;
+    Py_BEGIN_ALLOW_THREADS
+    st = sc_session_edit(o->s, o->scratch, n, &r);
+    Py_END_ALLOW_THREADS
+    result = st == SC_OK ? rect(&r) : raise_ctx(o->ctx, st);
+out:
+    PyBuffer_Release(&bo);
+    PyBuffer_Release(&bi);
+    PyBuffer_Release(&bv);
+    return result;
+}
+
+static PyObject *Session_brush(Session *o, PyObject *args)
+{
+    sc_brush b;
+    int op;
+    if (!PyArg_ParseTuple(args, "i(ddd)dd", &op, &b.center[0], &b.center[1], &b.center[2],
+                          &b.radius, &b.amount) ||
+        !session_open(o))
+        return NULL;
+    b.op = (sc_brush_op)op;
+    sc_rect r;
+    sc_status st;
+    Py_BEGIN_ALLOW_THREADS
+    st = sc_session_brush(o->s, &b, &r);
+    Py_END_ALLOW_THREADS
+    if (st != SC_OK)
+        return raise_ctx(o->ctx, st);
+    return rect(&r);
+}
+
+static PyObject *Session_image(Session *o, PyObject *args)
+{
+    int view = 0;
+    if (!PyArg_ParseTuple(args, "|i", &view) || !session_open(o))
+        return NULL;
+    if (view < 0 || view >= sc_session_view_count(o->s)) {
+        PyErr_Format(PyExc_IndexError, "view %d of %d", view, sc_session_view_count(o->s));
+        return NULL;
+    }
+    int32_t w = 0, h = 0;
+    sc_session_view_size(o->s, view, &w, &h);
+    Image *img = image_new(w, h);
+    if (!img)
+        return NULL;
+    sc_status st = sc_session_view_image(o->s, view, img->img);
+    if (st != SC_OK) {
+        Py_DECREF(img);
+        return raise_ctx(o->ctx, st);
+    }
+    return (PyObject *)img;
+}
+
+/* Read-only view of the current coefficients (valid while the session
+ * is open). */
+static PyObject *Session_coeffs(Session *o, PyObject *unused)
+{
+    (void)unused;
+    if (!session_open(o))
+        return NULL;
+    Plane *p = (Plane *)make_plane((PyObject *)o, (void *)sc_session_coeffs(o->s), o->dims[0],
+                                   o->dims[1], o->dims[2], 1);
+    if (p) { /* C order (nu, nv, nw) */
+        p->ndim = 3;
+        p->shape[2] = o->dims[2];
+        p->strides[2] = 8;
+        p->strides[1] = 8 * (Py_ssize_t)o->dims[2];
+        p->strides[0] = p->strides[1] * o->dims[1];
+    }
+    return (PyObject *)p;
+}
+
+static PyObject *Session_add_view(Session *o, PyObject *args)
+{
+    PyObject *store, *map = Py_None;
+    if (!PyArg_ParseTuple(args, "O!|O", &StoreType, &store, &map) || !session_open(o) ||
+        !store_open((Store *)store))
+        return NULL;
+    sc_view_map m;
+    if (!parse_map((Store *)store, map, &m))
+        return NULL;
+    int index = -1;
+    sc_status st;
+    Py_BEGIN_ALLOW_THREADS
+    st = sc_session_add_view(o->s, ((Store *)store)->store, &m, &index);
+    Py_END_ALLOW_THREADS
+    if (st != SC_OK)
+        return raise_ctx(o->ctx, st);
+    PyList_Append(o->stores, store);
+    return PyLong_FromLong(index);
+}
+
+static PyObject *Session_add_camera(Session *o, PyObject *args)
+{
+    Camera *cam;
+    if (!PyArg_ParseTuple(args, "O!", &CameraType, &cam) || !session_open(o))
+        return NULL;
+    int index = -1;
+    sc_status st;
+    Py_BEGIN_ALLOW_THREADS
+    st = sc_session_add_camera(o->s, cam->cam, &index);
+    Py_END_ALLOW_THREADS
+    if (st != SC_OK)
+        return raise_ctx(o->ctx, st);
+    return PyLong_FromLong(index);
+}
+
+static PyObject *Session_stats(Session *o, PyObject *unused)
+{
+    (void)unused;
+    if (!session_open(o))
+        return NULL;
+    sc_session_stats st;
+    sc_session_get_stats(o->s, &st);
+    return Py_BuildValue("{s:K,s:K,s:K,s:K,s:i}", "edits", (unsigned long long)st.edits,
+                         "coefficients", (unsigned long long)st.coefficients, "entries",
+                         (unsigned long long)st.entries, "recast", (unsigned long long)st.recast,
+                         "views", sc_session_view_count(o->s));
+}
+
+static PyObject *Session_close(Session *o, PyObject *unused)
+{
+    (void)unused;
+    sc_session_destroy(o->s);
+    o->s = NULL;
+    Py_RETURN_NONE;
+}
+
+static PyMethodDef Session_methods[] = {
+    {"edit1", (PyCFunction)(void (*)(void))Session_edit1, METH_FASTCALL,
+     "edit1(op, i, j, k, value) -> dirty"},
+    {"edit", (PyCFunction)Session_edit, METH_VARARGS, "edit(ops, ijk, values) -> dirty"},
+    {"brush", (PyCFunction)Session_brush, METH_VARARGS, "brush(op, centre, radius, amount)"},
+    {"image", (PyCFunction)Session_image, METH_VARARGS, "image([view]) -> Image"},
+    {"coeffs_plane", (PyCFunction)Session_coeffs, METH_NOARGS, "buffer over the coefficients"},
+    {"add_view", (PyCFunction)Session_add_view, METH_VARARGS, "add_view(store, [map]) -> index"},
+    {"add_camera", (PyCFunction)Session_add_camera, METH_VARARGS, "add_camera(camera) -> index"},
+    {"stats", (PyCFunction)Session_stats, METH_NOARGS, "counters"},
+    {"close", (PyCFunction)Session_close, METH_NOARGS, "release the session"},
+    {NULL, NULL, 0, NULL}};
+
+static PyTypeObject SessionType = {
+    PyVarObject_HEAD_INIT(NULL, 0).tp_name = "splinecast._splinecast.Session",
+    .tp_basicsize = sizeof(Session),
+    .tp_dealloc = (destructor)Session_dealloc,
+    .tp_flags = Py_TPFLAGS_DEFAULT | Py_TPFLAGS_BASETYPE,
+    .tp_init = (initproc)Session_init,
+    .tp_new = PyType_GenericNew,
+    .tp_methods = Session_methods,
+};
+
+/* ---- module ------------------------------------------------------ */
+
+static PyMethodDef module_methods[] = {
+    {"make_camera", py_make_camera, METH_VARARGS, "the camera of SPEC section 3"},
+    {"render", py_render, METH_VARARGS, "render(volume, camera, shading, iso, threads)"},
+    {"preprocess", py_preprocess, METH_VARARGS, "build a store"},
+    {NULL, NULL, 0, NULL}};
+
+static struct PyModuleDef moduledef = {PyModuleDef_HEAD_INIT, "_splinecast",
+                                       "splinecast C extension (see the splinecast package)",
+                                       -1, module_methods, NULL, NULL, NULL, NULL};
+
+PyMODINIT_FUNC PyInit__splinecast(void)
+{
+    PyTypeObject *types[] = {&PlaneType, &ImageType, &VolumeType, &CameraType, &StoreType,
+                             &SessionType};
+    for (size_t t = 0; t < sizeof types / sizeof types[0]; t++)
+        if (PyType_Ready(types[t]) < 0)
+            return NULL;
+    PyObject *m = PyModule_Create(&moduledef);
+    if (!m)
+        return NULL;
+    Error = PyErr_NewExceptionWithDoc("splinecast.Error",
+                                      "A library error: str() is the library's message, .status its sc_status code.",
+                                      PyExc_RuntimeError, NULL);
+    PyModule_AddObject(m, "Error", Error);
+    const char *names[] = {"Plane", "Image", "Volume", "Camera", "Store", "Session"};
+    for (size_t t = 0; t < sizeof types / sizeof types[0]; t++) {
+        Py_INCREF(types[t]);
+        PyModule_AddObject(m, names[t], (PyObject *)types[t]);
+    }
+    return m;
+}

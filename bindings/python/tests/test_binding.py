@@ -1,0 +1,169 @@
+"""The Python binding: render against the SciPy reference, zero-copy
+planes, stores under a budget, sessions with brushes and shading, symmetric
+views, storeless sessions, errors, files shared with the CLI."""
+import os
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import splinecast as sc
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "..", "..", "tests", "python"))
+import reference as ref  # noqa: E402  (SciPy, independent of splinecast)
+
+
+@pytest.fixture
+def P():
+    return np.random.default_rng(7).uniform(0, 100, (11, 10, 12))
+
+
+def test_render_against_scipy(P):
+    vol = sc.Volume(P)
+    cam = vol.camera(24, 20, dir=(1, -2, 3))
+    img = sc.render(vol, cam)
+    lo, hi = ref.domain_box(P.shape, (4, 4, 4), "valid")
+    for row, col in [(0, 0), (10, 12), (19, 23), (7, 5)]:
+        o, d, smin = cam.ray(col, row)
+        ch = ref.clip(lo, hi, o, d, smin)
+        want = 0.0 if ch is None else float(np.sum(ref.weights_gauss(P.shape, (4, 4, 4), o, d, *ch) * P))
+        assert img.tau[row, col] == pytest.approx(want, rel=1e-12, abs=1e-12)
+        assert img.alpha[row, col] == (0.0 if ch is None else 1.0)
+
+
+def test_views_not_copies(P):
+    vol = sc.Volume(P)
+    assert np.shares_memory(vol.coeffs, P)  # float64 C-contiguous: borrowed
+    img = sc.render(vol, vol.camera(8, 8))
+    again = np.asarray(img._raw.plane("tau"))
+    assert np.shares_memory(img.tau, again)  # planes are library memory
+    img.tau[0, 0] = 123.0
+    assert again[0, 0] == 123.0
+    P2 = P.copy()
+    vol2 = sc.Volume(P2)
+    P2[:] = 0  # the volume sees the change: it borrows
+    assert np.all(sc.render(vol2, vol2.camera(8, 8)).tau == 0)
+    f32 = sc.Volume(P.astype(np.float32))  # converted once: a copy kept by the volume
+    assert not np.shares_memory(f32.coeffs, P)
+
+
+def test_errors_carry_the_message(P):
+    bad = P.copy()
+    bad[1, 2, 3] = np.nan
+    with pytest.raises(sc.Error, match=r"\(1, 2, 3\) is NaN") as e:
+        sc.Volume(bad)
+    assert e.value.status == 1
+    vol = sc.Volume(P.copy())
+    vol.coeffs[1, 2, 3] = np.inf  # borrowed: checked again at render
+    with pytest.raises(sc.Error, match=r"\(1, 2, 3\)"):
+        sc.render(vol, vol.camera(8, 8))
+    with pytest.raises(sc.Error, match="order"):
+        sc.Volume(P, order=5)
+    with pytest.raises(sc.Error, match="not a splinecast store"):
+        open_bad = os.path.join(os.path.dirname(__file__), "test_binding.py")
+        sc.Store(open_bad)
+    with pytest.raises(ValueError):
+        sc.Volume(P[0])
+
+
+def test_store_session_brushes_shading(tmp_path, P):
+    vol = sc.Volume(P)
+    cam = vol.camera(40, 36, dir=(2, 1, -1))
+    path = tmp_path / "s.scs"
+    sc.preprocess(vol, cam, path, bits=8, brick=4)
+    with sc.Store(path, mem="64K") as st:
+        info = st.info
+        assert info["dims"] == (11, 10, 12) and info["entries"] > 0
+        with sc.Session(st, P, iso=60) as s:
+            s.brush("add", (7, 7, 7), 3, 40)
+            s.brush("smooth", (6, 7, 8), 2.5, 0.5)
+            before = s.coeffs.copy()
+            dirty = s.add([[4, 4, 4], [5, 4, 4], [4, 4, 4]], [10.0, -3.0, 2.5])
+            assert dirty[2] > dirty[0] and dirty[3] > dirty[1]
+            s.set1(6, 6, 6, 99.0)
+            inc = s.image()
+            Q = s.coeffs.copy()
+            assert Q[6, 6, 6] == 99.0 and Q[4, 4, 4] == pytest.approx(before[4, 4, 4] + 12.5)
+            full = st.render(Q)
+            scale = np.abs(full.tau).max()
+            assert np.abs(inc.tau - full.tau).max() <= 1e-9 * scale
+            shaded = sc.render(sc.Volume(Q), st.camera(), iso=60)
+            np.testing.assert_allclose(inc.z, shaded.z, rtol=1e-9, atol=1e-9)
+            np.testing.assert_allclose(inc.normal, shaded.normal, atol=1e-9)
+            # an invalid batch changes nothing and names the element
+            with pytest.raises(sc.Error, match="edit 1"):
+                s.set([[1, 1, 1], [1, 1, 99]], [5.0, 5.0])
+            assert np.array_equal(s.coeffs, Q)
+        assert st.cache["peak_resident"] <= 64 * 1024
+
+
+def test_symmetric_views_and_multiview_session(tmp_path):
+    P = np.random.default_rng(9).uniform(0, 100, (9, 9, 9))
+    vol = sc.Volume(P)
+    sc.preprocess(vol, vol.camera(24, 24, axis="+z"), tmp_path / "z.scs", brick=4)
+    with sc.Store(tmp_path / "z.scs") as st:
+        assert len(st.views()) == 96
+        for ax in ["+x", "-x", "+y", "-y", "-z"]:
+            a = st.render(P, view=ax).tau
+            b = sc.render(vol, vol.camera(24, 24, axis=ax)).tau
+            assert np.abs(a - b).max() < 1e-2 * np.abs(b).max()
+        with sc.Session(st, P) as s:
+            assert s.add_view(st, "-x") == 1
+            s.brush("add", (5, 5, 5), 2.5, 30)
+            np.testing.assert_allclose(s.image(1).tau, st.render(s.coeffs, view="-x").tau,
+                                       rtol=1e-9, atol=1e-9)
+        with pytest.raises(sc.Error, match="signed permutation"):
+            st.render(P, view="x,y,x")
+
+
+def test_storeless_session(P):
+    vol = sc.Volume(P)
+    cam = vol.camera(20, 20, eye=(30, 25, -20))
+    with sc.Session.storeless(vol, cam) as s:
+        s.brush("set", (7, 7, 7), 3, 10)
+        Q = s.coeffs.copy()
+        exact = sc.render(sc.Volume(Q), cam).tau
+        assert np.abs(s.image().tau - exact).max() <= 1e-9 * np.abs(exact).max()
+
+
+def test_files_shared_with_the_cli(tmp_path, P):
+    cli = os.environ.get("SPLINECAST_CLI")
+    np.save(tmp_path / "p.npy", P)
+    vol = sc.Volume(np.load(tmp_path / "p.npy"))
+    cam = vol.camera(16, 16, axis="-y")
+    sc.preprocess(vol, cam, tmp_path / "b.scs")
+    sc.render(vol, cam, iso=50).write_exr(tmp_path / "b.exr")
+    import OpenEXR
+    with OpenEXR.File(str(tmp_path / "b.exr"), separate_channels=True) as f:
+        assert {"tau", "Y", "A", "Z", "N.X", "R"} <= set(f.channels())
+    if cli:  # the CLI reads the binding's store
+        r = subprocess.run([cli, "render", "--store", tmp_path / "b.scs", "--coeffs",
+                            tmp_path / "p.npy", "--out", tmp_path / "c.exr"],
+                           capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+
+
+def test_gil_released_during_render():
+    P = np.random.default_rng(3).uniform(0, 100, (60, 60, 60))
+    vol = sc.Volume(P)
+    cam = vol.camera(256, 256, dir=(1, 2, 3))
+    ticks = [0]
+    done = threading.Event()
+
+    def spin():
+        while not done.is_set():
+            ticks[0] += 1
+            time.sleep(0)
+
+    t = threading.Thread(target=spin)
+    t.start()
+    t0 = time.perf_counter()
+    sc.render(vol, cam, threads=1)
+    dt = time.perf_counter() - t0
+    done.set()
+    t.join()
+    assert dt > 0.01 and ticks[0] > 100  # the other thread ran during the call
