@@ -5,6 +5,8 @@
  *       (shading on the built-in chair scene at the store's mesh size, so
  *       that the iso-surface lies inside the volume: the weights do not
  *       depend on the coefficients, any store of the mesh serves it)
+ *   bench_session batch STORE COEFFS.npy         one batch of 10^4 random
+ *       edits, median of 21 (the C side of the binding benchmark)
  *   bench_session stroke STORE COEFFS.npy MEM    out of core: the store's
  *       pages dropped from the OS cache, a stroke of brushes at 10 per
  *       second under a MEM-byte page cache; per-brush p50/p99 and peak RSS
@@ -126,6 +128,43 @@ static void run_updates(sc_context *ctx, sc_session *s, const int32_t n[3], cons
 
 int main(int argc, char **argv)
 {
+    if (argc >= 4 && !strcmp(argv[1], "batch")) {
+        /* 10^4 random ADD edits in one batch, median of 20, pages resident */
+        sc_context *ctx = sc_context_create(NULL);
+        double *P;
+        int64_t dims[3];
+        if (sc_npy_read(ctx, argv[3], &P, dims) != SC_OK)
+            die(ctx, "coefficients");
+        int32_t n[3] = {(int32_t)dims[0], (int32_t)dims[1], (int32_t)dims[2]};
+        sc_store_open_opts oo;
+        sc_store_open_opts_init(&oo);
+        oo.mem_budget = (size_t)4 << 30;
+        sc_store *store = NULL;
+        sc_session *s = NULL;
+        if (sc_store_open(ctx, argv[2], &oo, &store) != SC_OK ||
+            sc_session_create(ctx, store, P, NULL, &s) != SC_OK)
+            die(ctx, "open");
+        enum { NE = 10000, RUNS = 21 };
+        sc_edit *e = malloc(sizeof *e * NE);
+        double us[RUNS];
+        for (int r = 0; r < RUNS + 1; r++) {
+            for (int x = 0; x < NE; x++)
+                e[x] = (sc_edit){SC_EDIT_ADD, (int32_t)(n[0] * rnd()), (int32_t)(n[1] * rnd()),
+                                 (int32_t)(n[2] * rnd()), rnd() - 0.5};
+            double t0 = now();
+            if (sc_session_edit(s, e, NE, NULL) != SC_OK)
+                die(ctx, "batch");
+            if (r > 0) /* the first run reads the pages */
+                us[r - 1] = (now() - t0) * 1e6;
+        }
+        report("C: batch of 10^4 random edits", us, RUNS, 0);
+        free(e);
+        sc_session_destroy(s);
+        sc_store_close(store);
+        sc_free(ctx, P);
+        sc_context_destroy(ctx);
+        return 0;
+    }
     if (argc < 4 || (strcmp(argv[1], "resident") && strcmp(argv[1], "stroke")) ||
         (!strcmp(argv[1], "stroke") && argc < 5)) {
         fprintf(stderr, "usage: bench_session resident STORE COEFFS.npy\n"
