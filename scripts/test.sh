@@ -14,6 +14,12 @@ if ! $PY -c "import numpy, scipy, pytest, OpenEXR, scikit_build_core" 2>/dev/nul
 fi
 # The Python binding: built by scikit-build-core from this checkout.
 $PIP --no-build-isolation ./bindings/python || $PIP --break-system-packages --no-build-isolation ./bindings/python
+# The Rust binding's tests need cargo (rustup's, or Debian's).
+export PATH="$HOME/.cargo/bin:$PATH"
+if ! command -v cargo >/dev/null; then
+  SUDO=""; [ "$(id -u)" != 0 ] && SUDO=sudo
+  $SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq cargo >/dev/null || true
+fi
 cmake -S . -B build -DPython3_EXECUTABLE="$(command -v $PY)" >/dev/null
 cmake --build build
 cd build && ctest --output-on-failure

@@ -23,6 +23,14 @@ if(Python3_FOUND)
     "SPLINECAST_CLI=$<TARGET_FILE:splinecast_cli>")
 endif()
 
+# The Rust workspace's own tests (its build.rs builds this checkout's C
+# library with CMake), when cargo is there.
+find_program(CARGO cargo HINTS $ENV{HOME}/.cargo/bin)
+if(CARGO)
+  add_test(NAME rust_binding
+    COMMAND ${CARGO} test --release --quiet --manifest-path ${PROJECT_SOURCE_DIR}/bindings/rust/Cargo.toml)
+endif()
+
 add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh
   ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 

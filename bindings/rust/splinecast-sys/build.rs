@@ -1,0 +1,36 @@
+//! Builds the C library of this checkout with CMake (library only: no CLI,
+//! no tests) through the `cmake` crate, or links an installed one when
+//! SPLINECAST_LIB_DIR is set (a directory with libsplinecast.a and
+//! libsplinecast_image.a).
+use std::env;
+use std::path::PathBuf;
+
+fn main() {
+    println!("cargo:rerun-if-env-changed=SPLINECAST_LIB_DIR");
+    let lib_dirs: Vec<PathBuf> = if let Ok(dir) = env::var("SPLINECAST_LIB_DIR") {
+        vec![PathBuf::from(dir)]
+    } else {
+        let root = PathBuf::from(env::var("CARGO_MANIFEST_DIR").unwrap()).join("../../..");
+        for d in ["core", "store", "session", "image", "CMakeLists.txt"] {
+            println!("cargo:rerun-if-changed={}", root.join(d).display());
+        }
+        let out = cmake::Config::new(&root)
+            .define("BUILD_TESTING", "OFF")
+            .define("SPLINECAST_CLI", "OFF")
+            .define("SPLINECAST_INSTALL", "OFF")
+            .profile("Release")
+            .build_target("splinecast_image")
+            .build();
+        vec![out.join("build/image"), out.join("build/core")]
+    };
+    for d in &lib_dirs {
+        println!("cargo:rustc-link-search=native={}", d.display());
+    }
+    // A static library's own dependencies are named by hand.
+    println!("cargo:rustc-link-lib=static=splinecast_image");
+    println!("cargo:rustc-link-lib=static=splinecast");
+    println!("cargo:rustc-link-lib=dylib=OpenEXRCore");
+    println!("cargo:rustc-link-lib=dylib=png16");
+    println!("cargo:rustc-link-lib=dylib=m");
+    println!("cargo:rustc-link-lib=dylib=pthread");
+}

@@ -1,0 +1,307 @@
+//! Raw FFI to the splinecast C library: the declarations of `splinecast.h`,
+//! `splinecast_store.h`, `splinecast_session.h` and `splinecast_image.h`
+//! that the safe crate uses, written by hand (layouts mirror the headers
+//! field for field). See those headers for every contract.
+#![allow(non_camel_case_types)]
+
+use std::os::raw::{c_char, c_double, c_int, c_uint, c_void};
+
+pub type sc_status = c_int;
+pub const SC_OK: sc_status = 0;
+pub const SC_RANGE: sc_status = 3;
+
+#[repr(C)]
+pub struct sc_context {
+    _p: [u8; 0],
+}
+#[repr(C)]
+pub struct sc_volume {
+    _p: [u8; 0],
+}
+#[repr(C)]
+pub struct sc_camera {
+    _p: [u8; 0],
+}
+#[repr(C)]
+pub struct sc_image {
+    _p: [u8; 0],
+}
+#[repr(C)]
+pub struct sc_store {
+    _p: [u8; 0],
+}
+#[repr(C)]
+pub struct sc_session {
+    _p: [u8; 0],
+}
+#[repr(C)]
+pub struct sc_io {
+    _p: [u8; 0],
+}
+
+pub type sc_progress_fn = Option<unsafe extern "C" fn(*mut c_void, c_double) -> c_int>;
+
+#[repr(C)]
+#[derive(Clone, Copy)]
+pub struct sc_volume_desc {
+    pub dims: [i32; 3],
+    pub order: [i32; 3],
+    pub domain: c_int,
+    pub placement: [c_double; 12],
+    pub coeffs: *const c_double,
+    pub copy_coeffs: c_int,
+}
+
+pub const SC_ORTHOGRAPHIC: c_int = 0;
+pub const SC_PERSPECTIVE: c_int = 1;
+pub const SC_CAMERA_HAS_UP: c_uint = 1;
+pub const SC_CAMERA_HAS_CENTER: c_uint = 2;
+pub const SC_CAMERA_HAS_PIXEL_SIZE: c_uint = 4;
+pub const SC_CAMERA_HAS_TARGET: c_uint = 8;
+
+#[repr(C)]
+#[derive(Clone, Copy)]
+pub struct sc_camera_desc {
+    pub projection: c_int,
+    pub width: i32,
+    pub height: i32,
+    pub flags: c_uint,
+    pub dir: [c_double; 3],
+    pub up: [c_double; 3],
+    pub center: [c_double; 3],
+    pub pixel_size: c_double,
+    pub eye: [c_double; 3],
+    pub target: [c_double; 3],
+    pub fovy_deg: c_double,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct sc_camera_info {
+    pub projection: c_int,
+    pub width: i32,
+    pub height: i32,
+    pub dir: [c_double; 3],
+    pub right: [c_double; 3],
+    pub upv: [c_double; 3],
+    pub center: [c_double; 3],
+    pub eye: [c_double; 3],
+    pub pixel_size: c_double,
+    pub half_diagonal: c_double,
+    pub fovy_deg: c_double,
+}
+
+#[repr(C)]
+pub struct sc_render_opts {
+    pub threads: c_int,
+    pub shading: c_int,
+    pub iso: c_double,
+    pub ambient: c_double,
+    pub diffuse: c_double,
+    pub progress: sc_progress_fn,
+    pub progress_user: *mut c_void,
+}
+
+#[repr(C)]
+pub struct sc_preprocess_opts {
+    pub bits: c_int,
+    pub bound: c_int,
+    pub seed: u64,
+    pub threads: c_int,
+    pub brick: c_int,
+    pub has_editable: c_int,
+    pub editable_lo: [i32; 3],
+    pub editable_hi: [i32; 3],
+    pub mem_budget: usize,
+    pub io: *const sc_io,
+    pub page_base: u64,
+    pub progress: sc_progress_fn,
+    pub progress_user: *mut c_void,
+}
+
+#[repr(C)]
+pub struct sc_store_open_opts {
+    pub mem_budget: usize,
+    pub io: *const sc_io,
+}
+
+pub const SC_STORE_HIST_BINS: usize = 32;
+
+#[repr(C)]
+#[derive(Clone, Copy)]
+pub struct sc_store_info {
+    pub version: u32,
+    pub dims: [i32; 3],
+    pub orders: [i32; 3],
+    pub domain: c_int,
+    pub placement: [c_double; 12],
+    pub camera: sc_camera_info,
+    pub bits: c_int,
+    pub bound: c_int,
+    pub seed: u64,
+    pub brick: [i32; 3],
+    pub editable_lo: [i32; 3],
+    pub editable_hi: [i32; 3],
+    pub has_base: c_int,
+    pub pages: [i32; 3],
+    pub page_count: u64,
+    pub entries: u64,
+    pub coefficients: u64,
+    pub file_bytes: u64,
+    pub weight_bytes: u64,
+    pub index_bytes: u64,
+    pub paper_bound: c_double,
+    pub max_weight: c_double,
+    pub hist: [u64; SC_STORE_HIST_BINS],
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Default)]
+pub struct sc_store_entry {
+    pub col: i32,
+    pub row: i32,
+    pub qv: u32,
+    pub weight: c_double,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Default)]
+pub struct sc_view_map {
+    pub perm: [i8; 3],
+    pub sign: [i8; 3],
+    pub reversed: c_int,
+}
+
+#[repr(C)]
+pub struct sc_session_opts {
+    pub mode: c_int,
+    pub sigma: c_double,
+    pub shading: c_int,
+    pub iso: c_double,
+    pub ambient: c_double,
+    pub diffuse: c_double,
+    pub threads: c_int,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Default, Debug, PartialEq, Eq)]
+pub struct sc_rect {
+    pub x0: i32,
+    pub y0: i32,
+    pub x1: i32,
+    pub y1: i32,
+}
+
+pub const SC_EDIT_SET: c_int = 0;
+pub const SC_EDIT_ADD: c_int = 1;
+
+#[repr(C)]
+#[derive(Clone, Copy)]
+pub struct sc_edit {
+    pub op: c_int,
+    pub i: i32,
+    pub j: i32,
+    pub k: i32,
+    pub value: c_double,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy)]
+pub struct sc_brush {
+    pub op: c_int,
+    pub center: [c_double; 3],
+    pub radius: c_double,
+    pub amount: c_double,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Default, Debug)]
+pub struct sc_session_stats {
+    pub edits: u64,
+    pub coefficients: u64,
+    pub entries: u64,
+    pub recast: u64,
+}
+
+extern "C" {
+    pub fn sc_status_string(status: sc_status) -> *const c_char;
+    pub fn sc_context_create(allocator: *const c_void) -> *mut sc_context;
+    pub fn sc_context_destroy(ctx: *mut sc_context);
+    pub fn sc_context_error(ctx: *mut sc_context, message: *mut *const c_char) -> sc_status;
+
+    pub fn sc_volume_desc_init(desc: *mut sc_volume_desc);
+    pub fn sc_volume_create(ctx: *mut sc_context, desc: *const sc_volume_desc,
+                            out: *mut *mut sc_volume) -> sc_status;
+    pub fn sc_volume_destroy(vol: *mut sc_volume);
+
+    pub fn sc_camera_desc_init(desc: *mut sc_camera_desc, width: i32, height: i32);
+    pub fn sc_camera_desc_axis(desc: *mut sc_camera_desc, axis: *const c_char) -> sc_status;
+    pub fn sc_camera_create(ctx: *mut sc_context, desc: *const sc_camera_desc,
+                            framing: *const sc_volume, out: *mut *mut sc_camera) -> sc_status;
+    pub fn sc_camera_destroy(cam: *mut sc_camera);
+    pub fn sc_camera_get_info(cam: *const sc_camera, info: *mut sc_camera_info);
+
+    pub fn sc_image_create(ctx: *mut sc_context, width: i32, height: i32,
+                           out: *mut *mut sc_image) -> sc_status;
+    pub fn sc_image_destroy(img: *mut sc_image);
+    pub fn sc_image_tau(img: *mut sc_image) -> *mut c_double;
+    pub fn sc_image_alpha(img: *mut sc_image) -> *mut c_double;
+    pub fn sc_image_z(img: *mut sc_image) -> *mut c_double;
+    pub fn sc_image_normal(img: *mut sc_image) -> *mut c_double;
+    pub fn sc_image_shade(img: *mut sc_image) -> *mut c_double;
+
+    pub fn sc_render_opts_init(opts: *mut sc_render_opts);
+    pub fn sc_render(vol: *const sc_volume, cam: *const sc_camera, opts: *const sc_render_opts,
+                     img: *mut sc_image) -> sc_status;
+
+    pub fn sc_npy_read(ctx: *mut sc_context, path: *const c_char, data: *mut *mut c_double,
+                       dims: *mut i64) -> sc_status;
+    pub fn sc_npy_write(ctx: *mut sc_context, path: *const c_char, data: *const c_double,
+                        ndim: c_int, dims: *const i64) -> sc_status;
+    pub fn sc_free(ctx: *mut sc_context, ptr: *mut c_void);
+
+    pub fn sc_image_write_exr(ctx: *mut sc_context, img: *mut sc_image, path: *const c_char,
+                              sigma: c_double, blend: c_double) -> sc_status;
+
+    pub fn sc_preprocess_opts_init(opts: *mut sc_preprocess_opts);
+    pub fn sc_preprocess(vol: *const sc_volume, cam: *const sc_camera, path: *const c_char,
+                         opts: *const sc_preprocess_opts) -> sc_status;
+    pub fn sc_store_open_opts_init(opts: *mut sc_store_open_opts);
+    pub fn sc_store_open(ctx: *mut sc_context, path: *const c_char,
+                         opts: *const sc_store_open_opts, out: *mut *mut sc_store) -> sc_status;
+    pub fn sc_store_close(store: *mut sc_store);
+    pub fn sc_store_get_info(store: *const sc_store, info: *mut sc_store_info);
+    pub fn sc_store_render(store: *mut sc_store, coeffs: *const c_double, threads: c_int,
+                           img: *mut sc_image) -> sc_status;
+    pub fn sc_store_render_view(store: *mut sc_store, map: *const sc_view_map,
+                                coeffs: *const c_double, threads: c_int,
+                                img: *mut sc_image) -> sc_status;
+    pub fn sc_store_footprint(store: *mut sc_store, i: i32, j: i32, k: i32,
+                              out: *mut sc_store_entry, cap: usize, count: *mut usize)
+                              -> sc_status;
+    pub fn sc_store_map_axis(store: *const sc_store, axis: *const c_char,
+                             map: *mut sc_view_map) -> sc_status;
+    pub fn sc_view_map_parse(ctx: *mut sc_context, text: *const c_char,
+                             map: *mut sc_view_map) -> sc_status;
+
+    pub fn sc_session_opts_init(opts: *mut sc_session_opts);
+    pub fn sc_session_create(ctx: *mut sc_context, store: *mut sc_store, coeffs: *const c_double,
+                             opts: *const sc_session_opts, out: *mut *mut sc_session)
+                             -> sc_status;
+    pub fn sc_session_create_storeless(ctx: *mut sc_context, vol: *const sc_volume,
+                                       cam: *const sc_camera, opts: *const sc_session_opts,
+                                       out: *mut *mut sc_session) -> sc_status;
+    pub fn sc_session_destroy(s: *mut sc_session);
+    pub fn sc_session_edit(s: *mut sc_session, edits: *const sc_edit, n: usize,
+                           dirty: *mut sc_rect) -> sc_status;
+    pub fn sc_session_brush(s: *mut sc_session, brush: *const sc_brush, dirty: *mut sc_rect)
+                            -> sc_status;
+    pub fn sc_session_view_image(s: *const sc_session, view: c_int, img: *mut sc_image)
+                                 -> sc_status;
+    pub fn sc_session_view_size(s: *const sc_session, view: c_int, w: *mut i32, h: *mut i32);
+    pub fn sc_session_view_count(s: *const sc_session) -> c_int;
+    pub fn sc_session_add_view(s: *mut sc_session, store: *mut sc_store,
+                               map: *const sc_view_map, index: *mut c_int) -> sc_status;
+    pub fn sc_session_coeffs(s: *const sc_session) -> *const c_double;
+    pub fn sc_session_get_stats(s: *const sc_session, st: *mut sc_session_stats);
+}

@@ -1,0 +1,560 @@
+//! Safe Rust API for splinecast: exact direct rendering and interactive
+//! editing of trivariate B-spline volumes.
+//!
+//! Every handle owns its C object and its own error context and frees them
+//! on drop. Borrowing follows the C contracts: a [`Volume`] borrows its
+//! coefficient slice; a [`Session`] borrows the [`Store`]s it reads; image
+//! planes are slices of the library's memory. Errors carry the library's
+//! message. `Send`/`Sync` are implemented only where the C side documents
+//! thread safety: renders of one volume may run concurrently, store reads
+//! are thread-safe, a session is used by one thread at a time.
+//!
+//! ```no_run
+//! use splinecast::*;
+//! let p = vec![50.0; 20 * 20 * 20];
+//! let vol = Volume::new(&p, [20, 20, 20], 4).unwrap();
+//! let cam = Camera::axis(&vol, "+z", 64, 64).unwrap();
+//! let img = render(&vol, &cam, None).unwrap();
+//! println!("{}", img.tau()[32 * 64 + 32]);
+//! ```
+use splinecast_sys as ffi;
+use std::ffi::{CStr, CString};
+use std::marker::PhantomData;
+use std::os::raw::c_int;
+use std::path::Path;
+use std::ptr;
+
+/// A library error: its status code and message.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Error {
+    pub status: i32,
+    pub message: String,
+}
+
+impl std::fmt::Display for Error {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+impl std::error::Error for Error {}
+
+pub type Result<T> = std::result::Result<T, Error>;
+
+/// An owned sc_context: the allocator and the error record.
+struct Ctx(*mut ffi::sc_context);
+
+impl Ctx {
+    fn new() -> Result<Ctx> {
+        let c = unsafe { ffi::sc_context_create(ptr::null()) };
+        if c.is_null() {
+            return Err(Error { status: 2, message: "out of memory".into() });
+        }
+        Ok(Ctx(c))
+    }
+    /// The pending error of this context (or the status string).
+    fn err(&self, st: ffi::sc_status) -> Error {
+        let mut msg: *const std::os::raw::c_char = ptr::null();
+        let code = unsafe { ffi::sc_context_error(self.0, &mut msg) };
+        let text = if msg.is_null() {
+            unsafe { CStr::from_ptr(ffi::sc_status_string(st)) }.to_string_lossy().into_owned()
+        } else {
+            unsafe { CStr::from_ptr(msg) }.to_string_lossy().into_owned()
+        };
+        Error { status: if code != 0 { code } else { st }, message: text }
+    }
+    fn check(&self, st: ffi::sc_status) -> Result<()> {
+        if st == ffi::SC_OK {
+            Ok(())
+        } else {
+            Err(self.err(st))
+        }
+    }
+}
+
+impl Drop for Ctx {
+    fn drop(&mut self) {
+        unsafe { ffi::sc_context_destroy(self.0) }
+    }
+}
+// The error record is guarded by a mutex in C.
+unsafe impl Send for Ctx {}
+unsafe impl Sync for Ctx {}
+
+fn cpath(p: &Path) -> Result<CString> {
+    CString::new(p.to_string_lossy().as_bytes())
+        .map_err(|_| Error { status: 1, message: format!("path {:?} contains NUL", p) })
+}
+
+/// A volume borrowing its coefficients (C order, `dims[0]*dims[1]*dims[2]`).
+pub struct Volume<'a> {
+    raw: *mut ffi::sc_volume,
+    ctx: Ctx,
+    coeffs: &'a [f64],
+    dims: [i32; 3],
+}
+
+impl<'a> Volume<'a> {
+    /// Equal orders on all axes, valid domain, identity placement.
+    pub fn new(coeffs: &'a [f64], dims: [i32; 3], order: i32) -> Result<Volume<'a>> {
+        Volume::with(coeffs, dims, [order; 3], false, None)
+    }
+
+    /// Every option: orders per axis, the full domain, an affine placement
+    /// (row-major `[A | b]`).
+    pub fn with(coeffs: &'a [f64], dims: [i32; 3], order: [i32; 3], full_domain: bool,
+                placement: Option<[f64; 12]>) -> Result<Volume<'a>> {
+        let ctx = Ctx::new()?;
+        let n: i64 = dims.iter().map(|&d| d as i64).product();
+        if dims.iter().any(|&d| d < 1) || n as usize != coeffs.len() {
+            return Err(Error { status: 1, message: format!(
+                "{} coefficients for dims {:?}", coeffs.len(), dims) });
+        }
+        let mut d = unsafe {
+            let mut d = std::mem::zeroed::<ffi::sc_volume_desc>();
+            ffi::sc_volume_desc_init(&mut d);
+            d
+        };
+        d.dims = dims;
+        d.order = order;
+        d.domain = full_domain as c_int;
+        if let Some(p) = placement {
+            d.placement = p;
+        }
+        d.coeffs = coeffs.as_ptr();
+        d.copy_coeffs = 0;
+        let mut raw = ptr::null_mut();
+        ctx.check(unsafe { ffi::sc_volume_create(ctx.0, &d, &mut raw) })?;
+        Ok(Volume { raw, ctx, coeffs, dims })
+    }
+
+    pub fn coeffs(&self) -> &'a [f64] {
+        self.coeffs
+    }
+    pub fn dims(&self) -> [i32; 3] {
+        self.dims
+    }
+}
+
+impl Drop for Volume<'_> {
+    fn drop(&mut self) {
+        unsafe { ffi::sc_volume_destroy(self.raw) }
+    }
+}
+// sc_render on a const volume may run from several threads.
+unsafe impl Send for Volume<'_> {}
+unsafe impl Sync for Volume<'_> {}
+
+/// A camera (SPEC section 3).
+pub struct Camera {
+    raw: *mut ffi::sc_camera,
+    _ctx: Ctx,
+}
+
+/// How to build a camera: fill what you need, the rest takes SPEC defaults.
+#[derive(Clone, Debug, Default)]
+pub struct CameraSpec {
+    pub width: i32,
+    pub height: i32,
+    pub axis: Option<String>,
+    pub dir: Option<[f64; 3]>,
+    pub up: Option<[f64; 3]>,
+    pub center: Option<[f64; 3]>,
+    pub pixel_size: Option<f64>,
+    pub eye: Option<[f64; 3]>,
+    pub target: Option<[f64; 3]>,
+    pub fovy_deg: Option<f64>,
+}
+
+impl Camera {
+    pub fn new(framing: &Volume, spec: &CameraSpec) -> Result<Camera> {
+        let ctx = Ctx::new()?;
+        let mut d = unsafe { std::mem::zeroed::<ffi::sc_camera_desc>() };
+        unsafe { ffi::sc_camera_desc_init(&mut d, spec.width, spec.height) };
+        if let Some(a) = &spec.axis {
+            let c = CString::new(a.as_str()).unwrap_or_default();
+            if unsafe { ffi::sc_camera_desc_axis(&mut d, c.as_ptr()) } != 0 {
+                return Err(Error { status: 1, message: format!("axis {:?}: expected +x .. -z", a) });
+            }
+        }
+        if let Some(v) = spec.dir {
+            d.dir = v;
+        }
+        if let Some(v) = spec.up {
+            d.up = v;
+            d.flags |= ffi::SC_CAMERA_HAS_UP;
+        }
+        if let Some(v) = spec.center {
+            d.center = v;
+            d.flags |= ffi::SC_CAMERA_HAS_CENTER;
+        }
+        if let Some(v) = spec.pixel_size {
+            d.pixel_size = v;
+            d.flags |= ffi::SC_CAMERA_HAS_PIXEL_SIZE;
+        }
+        if let Some(v) = spec.eye {
+            d.eye = v;
+            d.projection = ffi::SC_PERSPECTIVE;
+        }
+        if let Some(v) = spec.target {
+            d.target = v;
+            d.flags |= ffi::SC_CAMERA_HAS_TARGET;
+        }
+        if let Some(v) = spec.fovy_deg {
+            d.fovy_deg = v;
+        }
+        let mut raw = ptr::null_mut();
+        ctx.check(unsafe { ffi::sc_camera_create(ctx.0, &d, framing.raw, &mut raw) })?;
+        Ok(Camera { raw, _ctx: ctx })
+    }
+
+    /// An axis view ("+x" .. "-z") with default framing.
+    pub fn axis(framing: &Volume, axis: &str, width: i32, height: i32) -> Result<Camera> {
+        Camera::new(framing, &CameraSpec { width, height, axis: Some(axis.into()),
+                                           ..Default::default() })
+    }
+
+    pub fn info(&self) -> ffi::sc_camera_info {
+        let mut i = unsafe { std::mem::zeroed() };
+        unsafe { ffi::sc_camera_get_info(self.raw, &mut i) };
+        i
+    }
+}
+
+impl Drop for Camera {
+    fn drop(&mut self) {
+        unsafe { ffi::sc_camera_destroy(self.raw) }
+    }
+}
+unsafe impl Send for Camera {}
+unsafe impl Sync for Camera {}
+
+/// An image: planes as slices of the library's memory.
+pub struct Image {
+    raw: *mut ffi::sc_image,
+    ctx: Ctx,
+    w: i32,
+    h: i32,
+}
+
+impl Image {
+    pub fn new(width: i32, height: i32) -> Result<Image> {
+        let ctx = Ctx::new()?;
+        let mut raw = ptr::null_mut();
+        ctx.check(unsafe { ffi::sc_image_create(ctx.0, width, height, &mut raw) })?;
+        Ok(Image { raw, ctx, w: width, h: height })
+    }
+    pub fn size(&self) -> (i32, i32) {
+        (self.w, self.h)
+    }
+    fn plane(&self, p: *mut f64, depth: usize) -> &[f64] {
+        unsafe { std::slice::from_raw_parts(p, self.w as usize * self.h as usize * depth) }
+    }
+    /// Optical depth, row-major, row 0 at the top.
+    pub fn tau(&self) -> &[f64] {
+        self.plane(unsafe { ffi::sc_image_tau(self.raw) }, 1)
+    }
+    pub fn alpha(&self) -> &[f64] {
+        self.plane(unsafe { ffi::sc_image_alpha(self.raw) }, 1)
+    }
+    pub fn z(&self) -> &[f64] {
+        self.plane(unsafe { ffi::sc_image_z(self.raw) }, 1)
+    }
+    /// Three values a pixel.
+    pub fn normal(&self) -> &[f64] {
+        self.plane(unsafe { ffi::sc_image_normal(self.raw) }, 3)
+    }
+    pub fn shade(&self) -> &[f64] {
+        self.plane(unsafe { ffi::sc_image_shade(self.raw) }, 1)
+    }
+    /// OpenEXR with the channels of SPEC section 7, as the CLI writes.
+    pub fn write_exr(&self, path: &Path, sigma: f64, blend: f64) -> Result<()> {
+        let p = cpath(path)?;
+        self.ctx.check(unsafe { ffi::sc_image_write_exr(self.ctx.0, self.raw, p.as_ptr(), sigma, blend) })
+    }
+}
+
+impl Drop for Image {
+    fn drop(&mut self) {
+        unsafe { ffi::sc_image_destroy(self.raw) }
+    }
+}
+unsafe impl Send for Image {}
+unsafe impl Sync for Image {}
+
+/// Direct exact render; `iso` turns the shaded iso-surface on.
+pub fn render(vol: &Volume, cam: &Camera, iso: Option<f64>) -> Result<Image> {
+    let info = cam.info();
+    let img = Image::new(info.width, info.height)?;
+    let mut o = unsafe { std::mem::zeroed::<ffi::sc_render_opts>() };
+    unsafe { ffi::sc_render_opts_init(&mut o) };
+    if let Some(q) = iso {
+        o.shading = 1;
+        o.iso = q;
+    }
+    vol.ctx.check(unsafe { ffi::sc_render(vol.raw, cam.raw, &o, img.raw) })?;
+    Ok(img)
+}
+
+/// Preprocessing options (see splinecast_store.h).
+#[derive(Clone, Debug)]
+pub struct PreprocessOptions {
+    pub bits: i32,
+    pub paper_bound: bool,
+    pub seed: u64,
+    pub threads: i32,
+    pub brick: i32,
+    pub editable: Option<([i32; 3], [i32; 3])>,
+}
+
+impl Default for PreprocessOptions {
+    fn default() -> Self {
+        PreprocessOptions { bits: 8, paper_bound: false, seed: 1, threads: 0, brick: 8, editable: None }
+    }
+}
+
+/// Build the weight store of (vol, cam) at path.
+pub fn preprocess(vol: &Volume, cam: &Camera, path: &Path, opts: &PreprocessOptions) -> Result<()> {
+    let p = cpath(path)?;
+    let mut o = unsafe { std::mem::zeroed::<ffi::sc_preprocess_opts>() };
+    unsafe { ffi::sc_preprocess_opts_init(&mut o) };
+    o.bits = opts.bits;
+    o.bound = opts.paper_bound as c_int;
+    o.seed = opts.seed;
+    o.threads = opts.threads;
+    o.brick = opts.brick;
+    if let Some((lo, hi)) = opts.editable {
+        o.has_editable = 1;
+        o.editable_lo = lo;
+        o.editable_hi = hi;
+    }
+    vol.ctx.check(unsafe { ffi::sc_preprocess(vol.raw, cam.raw, p.as_ptr(), &o) })
+}
+
+/// An open store, read under a RAM budget.
+pub struct Store {
+    raw: *mut ffi::sc_store,
+    ctx: Ctx,
+}
+
+impl Store {
+    /// Open with a page cache budget in bytes (0: the default 64 MiB).
+    pub fn open(path: &Path, mem_budget: usize) -> Result<Store> {
+        let ctx = Ctx::new()?;
+        let p = cpath(path)?;
+        let mut o = ffi::sc_store_open_opts { mem_budget: 0, io: ptr::null() };
+        unsafe { ffi::sc_store_open_opts_init(&mut o) };
+        if mem_budget > 0 {
+            o.mem_budget = mem_budget;
+        }
+        let mut raw = ptr::null_mut();
+        ctx.check(unsafe { ffi::sc_store_open(ctx.0, p.as_ptr(), &o, &mut raw) })?;
+        Ok(Store { raw, ctx })
+    }
+
+    pub fn info(&self) -> ffi::sc_store_info {
+        let mut i = unsafe { std::mem::zeroed() };
+        unsafe { ffi::sc_store_get_info(self.raw, &mut i) };
+        i
+    }
+
+    fn map(&self, view: Option<&str>) -> Result<ffi::sc_view_map> {
+        let mut m = ffi::sc_view_map { perm: [0, 1, 2], sign: [1, 1, 1], reversed: 0 };
+        if let Some(v) = view {
+            let c = CString::new(v).unwrap_or_default();
+            let st = if v.len() == 2 && (v.starts_with('+') || v.starts_with('-')) {
+                unsafe { ffi::sc_store_map_axis(self.raw, c.as_ptr(), &mut m) }
+            } else {
+                unsafe { ffi::sc_view_map_parse(self.ctx.0, c.as_ptr(), &mut m) }
+            };
+            self.ctx.check(st)?;
+        }
+        Ok(m)
+    }
+
+    /// Full render from the store, through a view ("-x", "-y,x,z") or its own.
+    pub fn render(&self, coeffs: &[f64], view: Option<&str>) -> Result<Image> {
+        let i = self.info();
+        let n = i.dims.iter().map(|&d| d as usize).product::<usize>();
+        if coeffs.len() != n {
+            return Err(Error { status: 1, message: format!(
+                "{} coefficients; the store's mesh is {:?}", coeffs.len(), i.dims) });
+        }
+        let m = self.map(view)?;
+        let img = Image::new(i.camera.width, i.camera.height)?;
+        self.ctx.check(unsafe { ffi::sc_store_render_view(self.raw, &m, coeffs.as_ptr(), 0, img.raw) })?;
+        Ok(img)
+    }
+
+    /// The stored footprint of coefficient (i, j, k).
+    pub fn footprint(&self, i: i32, j: i32, k: i32) -> Result<Vec<ffi::sc_store_entry>> {
+        let mut n = 0usize;
+        let st = unsafe { ffi::sc_store_footprint(self.raw, i, j, k, ptr::null_mut(), 0, &mut n) };
+        if st != ffi::SC_OK && !(st == ffi::SC_RANGE && n > 0) {
+            return Err(self.ctx.err(st));
+        }
+        unsafe { ffi::sc_context_error(self.ctx.0, ptr::null_mut()) };
+        let mut v = vec![ffi::sc_store_entry::default(); n];
+        self.ctx.check(unsafe { ffi::sc_store_footprint(self.raw, i, j, k, v.as_mut_ptr(), n, &mut n) })?;
+        Ok(v)
+    }
+}
+
+impl Drop for Store {
+    fn drop(&mut self) {
+        unsafe { ffi::sc_store_close(self.raw) }
+    }
+}
+// Store reads (footprints, renders) are thread-safe in C.
+unsafe impl Send for Store {}
+unsafe impl Sync for Store {}
+
+/// A sculpting session borrowing the stores it reads.
+pub struct Session<'s> {
+    raw: *mut ffi::sc_session,
+    ctx: Ctx,
+    dims: [i32; 3],
+    _stores: PhantomData<&'s Store>,
+}
+
+/// A brush (docs/sessions.md).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BrushOp {
+    Add = 0,
+    Sub = 1,
+    Smooth = 2,
+    Set = 3,
+}
+
+/// One coefficient edit.
+#[derive(Clone, Copy, Debug)]
+pub enum Edit {
+    Set(i32, i32, i32, f64),
+    Add(i32, i32, i32, f64),
+}
+
+fn session_opts(iso: Option<f64>) -> ffi::sc_session_opts {
+    let mut o = unsafe { std::mem::zeroed::<ffi::sc_session_opts>() };
+    unsafe { ffi::sc_session_opts_init(&mut o) };
+    if let Some(q) = iso {
+        o.shading = 1;
+        o.iso = q;
+    }
+    o
+}
+
+impl<'s> Session<'s> {
+    /// On a store, starting from coeffs (copied).
+    pub fn new(store: &'s Store, coeffs: &[f64], iso: Option<f64>) -> Result<Session<'s>> {
+        let ctx = Ctx::new()?;
+        let i = store.info();
+        if coeffs.len() != i.dims.iter().map(|&d| d as usize).product::<usize>() {
+            return Err(Error { status: 1, message: "coefficients do not match the store's mesh".into() });
+        }
+        let o = session_opts(iso);
+        let mut raw = ptr::null_mut();
+        ctx.check(unsafe { ffi::sc_session_create(ctx.0, store.raw, coeffs.as_ptr(), &o, &mut raw) })?;
+        Ok(Session { raw, ctx, dims: i.dims, _stores: PhantomData })
+    }
+
+    /// Storeless: exact footprints integrated at each edit.
+    pub fn storeless(vol: &Volume, cam: &Camera, iso: Option<f64>) -> Result<Session<'static>> {
+        let ctx = Ctx::new()?;
+        let o = session_opts(iso);
+        let mut raw = ptr::null_mut();
+        ctx.check(unsafe { ffi::sc_session_create_storeless(ctx.0, vol.raw, cam.raw, &o, &mut raw) })?;
+        Ok(Session { raw, ctx, dims: vol.dims, _stores: PhantomData })
+    }
+
+    /// One atomic batch; returns the dirty rectangle of view 0.
+    pub fn edit(&mut self, edits: &[Edit]) -> Result<ffi::sc_rect> {
+        let e: Vec<ffi::sc_edit> = edits
+            .iter()
+            .map(|e| match *e {
+                Edit::Set(i, j, k, v) => ffi::sc_edit { op: ffi::SC_EDIT_SET, i, j, k, value: v },
+                Edit::Add(i, j, k, v) => ffi::sc_edit { op: ffi::SC_EDIT_ADD, i, j, k, value: v },
+            })
+            .collect();
+        let mut r = ffi::sc_rect::default();
+        self.ctx.check(unsafe { ffi::sc_session_edit(self.raw, e.as_ptr(), e.len(), &mut r) })?;
+        Ok(r)
+    }
+
+    /// One coefficient, without building a batch.
+    pub fn add1(&mut self, i: i32, j: i32, k: i32, delta: f64) -> Result<ffi::sc_rect> {
+        let e = ffi::sc_edit { op: ffi::SC_EDIT_ADD, i, j, k, value: delta };
+        let mut r = ffi::sc_rect::default();
+        self.ctx.check(unsafe { ffi::sc_session_edit(self.raw, &e, 1, &mut r) })?;
+        Ok(r)
+    }
+
+    pub fn brush(&mut self, op: BrushOp, center: [f64; 3], radius: f64, amount: f64)
+                 -> Result<ffi::sc_rect> {
+        let b = ffi::sc_brush { op: op as c_int, center, radius, amount };
+        let mut r = ffi::sc_rect::default();
+        self.ctx.check(unsafe { ffi::sc_session_brush(self.raw, &b, &mut r) })?;
+        Ok(r)
+    }
+
+    /// Keep another view current: a store through an axis ("-x") or a map.
+    pub fn add_view(&mut self, store: &'s Store, view: Option<&str>) -> Result<i32> {
+        let m = store.map(view)?;
+        let mut idx: c_int = -1;
+        self.ctx.check(unsafe { ffi::sc_session_add_view(self.raw, store.raw, &m, &mut idx) })?;
+        Ok(idx)
+    }
+
+    /// A copy of view `view`'s current image.
+    pub fn image(&self, view: i32) -> Result<Image> {
+        let (mut w, mut h) = (0, 0);
+        unsafe { ffi::sc_session_view_size(self.raw, view, &mut w, &mut h) };
+        if w == 0 {
+            return Err(Error { status: 3, message: format!("no view {}", view) });
+        }
+        let img = Image::new(w, h)?;
+        self.ctx.check(unsafe { ffi::sc_session_view_image(self.raw, view, img.raw) })?;
+        Ok(img)
+    }
+
+    /// The current coefficients (borrowed until the next edit).
+    pub fn coeffs(&self) -> &[f64] {
+        let n = self.dims.iter().map(|&d| d as usize).product();
+        unsafe { std::slice::from_raw_parts(ffi::sc_session_coeffs(self.raw), n) }
+    }
+
+    pub fn stats(&self) -> ffi::sc_session_stats {
+        let mut s = ffi::sc_session_stats::default();
+        unsafe { ffi::sc_session_get_stats(self.raw, &mut s) };
+        s
+    }
+}
+
+impl Drop for Session<'_> {
+    fn drop(&mut self) {
+        unsafe { ffi::sc_session_destroy(self.raw) }
+    }
+}
+// One thread at a time: it may move between threads, not be shared.
+unsafe impl Send for Session<'_> {}
+
+/// Read a .npy file (float32 or float64, 3 dims) as C-order f64.
+pub fn npy_read(path: &Path) -> Result<(Vec<f64>, [i64; 3])> {
+    let ctx = Ctx::new()?;
+    let p = cpath(path)?;
+    let mut data: *mut f64 = ptr::null_mut();
+    let mut dims = [0i64; 3];
+    ctx.check(unsafe { ffi::sc_npy_read(ctx.0, p.as_ptr(), &mut data, dims.as_mut_ptr()) })?;
+    let n = (dims[0] * dims[1] * dims[2]) as usize;
+    let v = unsafe { std::slice::from_raw_parts(data, n) }.to_vec();
+    unsafe { ffi::sc_free(ctx.0, data as *mut _) };
+    Ok((v, dims))
+}
+
+/// Write a float64 .npy atomically (temporary file, then rename).
+pub fn npy_write(path: &Path, data: &[f64], dims: [i64; 3]) -> Result<()> {
+    let ctx = Ctx::new()?;
+    let p = cpath(path)?;
+    if data.len() as i64 != dims.iter().product::<i64>() {
+        return Err(Error { status: 1, message: "data length does not match dims".into() });
+    }
+    ctx.check(unsafe { ffi::sc_npy_write(ctx.0, p.as_ptr(), data.as_ptr(), 3, dims.as_ptr()) })
+}

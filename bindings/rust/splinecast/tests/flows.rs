@@ -1,0 +1,123 @@
+//! The same flows as the Python suite: render, preprocess, store under a
+//! budget, sessions with brushes and shading, symmetric views, storeless,
+//! errors with messages, files shared with the CLI.
+use splinecast::*;
+use std::path::PathBuf;
+
+fn tmp(name: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("splinecast-rs-{}-{}", std::process::id(), name))
+}
+
+fn coeffs(n: usize, seed: u64) -> Vec<f64> {
+    let mut s = seed;
+    (0..n * n * n)
+        .map(|_| {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64 * 100.0
+        })
+        .collect()
+}
+
+fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+}
+
+#[test]
+fn constant_field_gives_the_chord() {
+    let p = vec![1.0; 16 * 16 * 16];
+    let vol = Volume::new(&p, [16, 16, 16], 4).unwrap();
+    let cam = Camera::axis(&vol, "+z", 33, 33).unwrap();
+    let img = render(&vol, &cam, None).unwrap();
+    assert!((img.tau()[16 * 33 + 16] - 13.0).abs() < 1e-9); // D = [3, 16]
+}
+
+#[test]
+fn store_session_and_views() {
+    let n = 10;
+    let p = coeffs(n, 5);
+    let vol = Volume::new(&p, [10, 10, 10], 4).unwrap();
+    let cam = Camera::axis(&vol, "+z", 30, 30).unwrap();
+    let path = tmp("s.scs");
+    preprocess(&vol, &cam, &path, &PreprocessOptions { brick: 4, ..Default::default() }).unwrap();
+    let store = Store::open(&path, 1 << 16).unwrap();
+    let info = store.info();
+    assert_eq!(info.dims, [10, 10, 10]);
+    assert!(info.entries > 0 && info.bits == 8);
+    assert!(!store.footprint(5, 5, 5).unwrap().is_empty());
+    // the store render against the direct one, within quantization
+    let direct = render(&vol, &cam, None).unwrap();
+    let stored = store.render(&p, None).unwrap();
+    let scale = direct.tau().iter().cloned().fold(0.0, f64::max);
+    assert!(max_abs_diff(direct.tau(), stored.tau()) < 1e-2 * scale);
+    // a symmetric view
+    let xcam = Camera::axis(&vol, "-x", 30, 30).unwrap();
+    let xs = store.render(&p, Some("-x")).unwrap();
+    let xd = render(&vol, &xcam, None).unwrap();
+    assert!(max_abs_diff(xs.tau(), xd.tau()) < 1e-2 * scale);
+    {
+        let mut s = Session::new(&store, &p, Some(60.0)).unwrap();
+        assert_eq!(s.add_view(&store, Some("-x")).unwrap(), 1);
+        s.brush(BrushOp::Add, [6.0, 6.0, 6.0], 2.5, 40.0).unwrap();
+        s.edit(&[Edit::Add(4, 4, 4, 10.0), Edit::Set(5, 5, 5, 80.0)]).unwrap();
+        s.add1(3, 3, 3, -5.0).unwrap();
+        let q = s.coeffs().to_vec();
+        assert_eq!(q[(5 * 10 + 5) * 10 + 5], 80.0);
+        for (view, axis) in [(0, None), (1, Some("-x"))] {
+            let inc = s.image(view).unwrap();
+            let full = store.render(&q, axis).unwrap();
+            assert!(max_abs_diff(inc.tau(), full.tau()) <= 1e-9 * scale);
+        }
+        // shading equals a direct shaded render of the edited coefficients
+        let qv = Volume::new(&q, [10, 10, 10], 4).unwrap();
+        let shaded = render(&qv, &cam, Some(60.0)).unwrap();
+        let inc = s.image(0).unwrap();
+        for (a, b) in inc.z().iter().zip(shaded.z()) {
+            assert!(a == b || (a - b).abs() < 1e-9);
+        }
+        // an invalid batch is refused whole, naming the element
+        let before = s.coeffs().to_vec();
+        let e = s.edit(&[Edit::Set(1, 1, 1, 5.0), Edit::Set(1, 1, 99, 5.0)]).unwrap_err();
+        assert!(e.message.contains("edit 1"), "{}", e);
+        assert_eq!(before, s.coeffs());
+        assert!(s.stats().edits >= 3);
+    }
+    // the image written as the CLI writes it
+    stored.write_exr(&tmp("s.exr"), 1.0, 0.7).unwrap();
+    assert!(std::fs::metadata(tmp("s.exr")).unwrap().len() > 1000);
+    let _ = std::fs::remove_file(tmp("s.exr"));
+    let _ = std::fs::remove_file(&path);
+}
+
+#[test]
+fn storeless_and_npy_and_errors() {
+    let n = 9;
+    let p = coeffs(n, 9);
+    let npy = tmp("c.npy");
+    npy_write(&npy, &p, [9, 9, 9]).unwrap();
+    let (back, dims) = npy_read(&npy).unwrap();
+    assert_eq!(dims, [9, 9, 9]);
+    assert_eq!(back, p);
+    let _ = std::fs::remove_file(&npy);
+    let vol = Volume::new(&back, [9, 9, 9], 4).unwrap();
+    let cam = Camera::new(&vol, &CameraSpec { width: 20, height: 20, eye: Some([30.0, 25.0, -20.0]),
+                                              ..Default::default() }).unwrap();
+    let mut s = Session::storeless(&vol, &cam, None).unwrap();
+    s.brush(BrushOp::Set, [6.0, 6.0, 6.0], 3.0, 10.0).unwrap();
+    let q = s.coeffs().to_vec();
+    let qv = Volume::new(&q, [9, 9, 9], 4).unwrap();
+    let exact = render(&qv, &cam, None).unwrap();
+    let scale = exact.tau().iter().cloned().fold(0.0, f64::max);
+    assert!(max_abs_diff(s.image(0).unwrap().tau(), exact.tau()) <= 1e-9 * scale);
+    // errors carry the library's message
+    let e = Volume::new(&back, [9, 9, 9], 5).err().unwrap();
+    assert!(e.message.contains("order"), "{}", e);
+    let e = Store::open(&tmp("missing.scs"), 0).err().unwrap();
+    assert!(e.message.contains("cannot open"), "{}", e);
+    let mut bad = back.clone();
+    bad[10] = f64::NAN;
+    let e = Volume::new(&bad, [9, 9, 9], 4).err().unwrap();
+    assert!(e.message.contains("NaN"), "{}", e);
+    assert!(npy_read(&tmp("missing.npy")).is_err());
+}
