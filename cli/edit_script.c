@@ -73,6 +73,15 @@ int script_load(const char *path, const int32_t dims[3], const int32_t lo[3],
         snprintf(err, errlen, "%s: cannot open the edit script", path);
         return 0;
     }
+    int ok = script_read(f, path, dims, lo, hi, out, err, errlen);
+    fclose(f);
+    return ok;
+}
+
+int script_read(FILE *f, const char *path, const int32_t dims[3], const int32_t lo[3],
+                const int32_t hi[3], script *out, char *err, size_t errlen)
+{
+    memset(out, 0, sizeof *out);
     size_t cap = 0;
     char linebuf[4096];
     int lineno = 0;
@@ -171,10 +180,8 @@ int script_load(const char *path, const int32_t dims[3], const int32_t lo[3],
         snprintf(err, errlen, "%s: read error", path);
         goto fail;
     }
-    fclose(f);
     return 1;
 fail:
-    fclose(f);
     script_free(out);
     return 0;
 }

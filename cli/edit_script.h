@@ -14,6 +14,7 @@
 #include "splinecast_session.h"
 
 #include <stddef.h>
+#include <stdio.h>
 
 typedef enum { SCRIPT_EDIT, SCRIPT_BRUSH, SCRIPT_FRAME } script_kind;
 
@@ -35,6 +36,9 @@ typedef struct script {
  * store's editable region) and mesh dims.  On error returns 0 and writes
  * "PATH:LINE:COL: why" into err. */
 int script_load(const char *path, const int32_t dims[3], const int32_t lo[3],
+                const int32_t hi[3], script *out, char *err, size_t errlen);
+/* The same from an open stream (path names it in messages). */
+int script_read(FILE *f, const char *path, const int32_t dims[3], const int32_t lo[3],
                 const int32_t hi[3], script *out, char *err, size_t errlen);
 void script_free(script *s);
 

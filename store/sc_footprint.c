@@ -200,6 +200,20 @@ sc_status sc__brick_footprints(sc__builder *bd, const sc_volume *vol, const sc_c
                 continue;
             if (!sc__ray_clip_box(&rd, lo, hi, &rb))
                 continue;
+            /* A ray running in a knot plane belongs to the cell on the
+             * plane's upper side (the whole walk's convention, clamped into
+             * D): it is this box's only if that cell is.  Otherwise two
+             * bricks would both take it, and for order 1 (where the basis
+             * jumps at the plane) the lower one would be wrong. */
+            int mine = 1;
+            for (int a = 0; a < 3; a++)
+                if (rb.dp[a] == 0) {
+                    double c = floor(rb.p0[a]);
+                    c = c < vol->cell_lo[a] ? vol->cell_lo[a] : c > vol->cell_hi[a] ? vol->cell_hi[a] : c;
+                    mine &= c >= lo[a] && c < hi[a];
+                }
+            if (!mine)
+                continue;
             /* serial 0 is never used, so a zeroed stamp means untouched */
             if (++bd->serial == 0) {
                 memset(bd->stamp, 0, bd->cap * sizeof *bd->stamp);

@@ -55,11 +55,12 @@ static sc_status sc__header_decode(sc_store *s, const unsigned char *h, uint64_t
         in->editable_lo[a] = (int32_t)sc__get_u32(h + SH_EDIT_LO + 4 * a);
         in->editable_hi[a] = (int32_t)sc__get_u32(h + SH_EDIT_HI + 4 * a);
         in->pages[a] = (int32_t)sc__get_u32(h + SH_PAGES + 4 * a);
+        /* 64-bit arithmetic: every field may be hostile */
         if (in->orders[a] < 1 || in->orders[a] > 4 || in->dims[a] < in->orders[a] ||
-            in->brick[a] < 1 || in->editable_lo[a] < 0 || in->editable_hi[a] > in->dims[a] ||
-            in->editable_lo[a] >= in->editable_hi[a] ||
-            in->pages[a] != (in->editable_hi[a] - in->editable_lo[a] + in->brick[a] - 1) /
-                                in->brick[a])
+            in->brick[a] < 1 || in->brick[a] > 64 || in->editable_lo[a] < 0 ||
+            in->editable_hi[a] > in->dims[a] || in->editable_lo[a] >= in->editable_hi[a] ||
+            (int64_t)in->pages[a] != ((int64_t)in->editable_hi[a] - in->editable_lo[a] +
+                                      in->brick[a] - 1) / in->brick[a])
             return SC__BAD("store: '%s' has inconsistent mesh, order or page grid on axis %c",
                            path, "ijk"[a]);
         s->grid.lo[a] = in->editable_lo[a];

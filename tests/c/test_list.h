@@ -32,6 +32,7 @@
     X(store_offsets_64bit)        \
     X(store_io_faults)            \
     X(store_bad_options)          \
+    X(store_knot_plane_rays)      \
     X(session_incremental_equals_full) \
     X(session_shading_incremental) \
     X(session_multiplicative_underflow) \

@@ -705,3 +705,58 @@ void test_store_bad_options(void)
     unlink(path);
     rmdir(tmpdir);
 }
+
+/* Rays running exactly in knot planes (an axis view with pixels on the
+ * integer grid), orders 1 and 4: every ray belongs to one brick, the cell
+ * on the plane's upper side, so stored weights equal the rays' own.  (The
+ * API fuzzer found order 1 counted twice here.) */
+void test_store_knot_plane_rays(void)
+{
+    for (int o = 1; o <= 4; o += 3) {
+        sc_context *ctx = sc_context_create(NULL);
+        sc_volume *vol = test_volume(ctx, 6, 6, 6, o, o, o, SC_DOMAIN_FULL, 0, 100, 90 + o);
+        sc_camera_desc cd;
+        sc_camera_desc_init(&cd, 9, 9);
+        cd.flags = SC_CAMERA_HAS_CENTER | SC_CAMERA_HAS_PIXEL_SIZE;
+        cd.center[0] = cd.center[1] = cd.center[2] = 4.5; /* pixels at x, y = 0.5 + p - 4 .. */
+        cd.center[0] = cd.center[1] = 4;                  /* .. integers 0..8 */
+        cd.pixel_size = 1;
+        sc_camera *cam = NULL;
+        CHECK_OK(sc_camera_create(ctx, &cd, vol, &cam));
+        const char *path = tpath("knot.scs");
+        sc_preprocess_opts po;
+        sc_preprocess_opts_init(&po);
+        po.brick = 2;
+        CHECK_OK(sc_preprocess(vol, cam, path, &po));
+        sc_store *s = NULL;
+        CHECK_OK(sc_store_open(ctx, path, NULL, &s));
+        sc_store_info in;
+        sc_store_get_info(s, &in);
+        double step = in.max_weight / 255 * (1 + 1e-12);
+        int bad = 0;
+        sc_store_entry ent[128];
+        sc_weight ws[512];
+        for (int i = 0; i < 6; i++)
+            for (int j = 0; j < 6; j++)
+                for (int k = 0; k < 6; k++) {
+                    size_t cnt = 0;
+                    CHECK_OK(sc_store_footprint(s, i, j, k, ent, 128, &cnt));
+                    for (size_t e = 0; e < cnt; e++) {
+                        double org[3], dir[3], smin, w = 0;
+                        size_t wc;
+                        sc_camera_pixel_ray(cam, ent[e].col, ent[e].row, org, dir, &smin);
+                        CHECK_OK(sc_ray_weights(vol, org, dir, smin, ws, 512, &wc));
+                        for (size_t x = 0; x < wc; x++)
+                            if (ws[x].index == (i * 6 + j) * 6 + k)
+                                w = ws[x].weight;
+                        bad += !(fabs(ent[e].weight - w) < step + 1e-15);
+                    }
+                }
+        CHECK(bad == 0);
+        sc_store_close(s);
+        unlink(path);
+        sc_camera_destroy(cam);
+        sc_volume_destroy(vol);
+        sc_context_destroy(ctx);
+    }
+}
