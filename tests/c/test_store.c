@@ -18,6 +18,8 @@
 
 static char tmpdir[256];
 
+static void remove_tmpdir(void) { rmdir(tmpdir); }
+
 static const char *tpath(const char *name)
 {
     static char buf[8][512];
@@ -28,6 +30,7 @@ static const char *tpath(const char *name)
             perror("mkdtemp");
             exit(1);
         }
+        atexit(remove_tmpdir); /* empty by then: each test removes its files */
     }
     k = (k + 1) % 8;
     snprintf(buf[k], sizeof buf[k], "%s/%s", tmpdir, name);
@@ -703,7 +706,6 @@ void test_store_bad_options(void)
     sc_store_close(s);
     free_view(&v);
     unlink(path);
-    rmdir(tmpdir);
 }
 
 /* Rays running exactly in knot planes (an axis view with pixels on the
@@ -730,6 +732,8 @@ void test_store_knot_plane_rays(void)
         CHECK_OK(sc_preprocess(vol, cam, path, &po));
         sc_store *s = NULL;
         CHECK_OK(sc_store_open(ctx, path, NULL, &s));
+        if (!s)
+            break;
         sc_store_info in;
         sc_store_get_info(s, &in);
         double step = in.max_weight / 255 * (1 + 1e-12);
