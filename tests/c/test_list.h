@@ -33,6 +33,9 @@
     X(store_io_faults)            \
     X(store_bad_options)          \
     X(store_knot_plane_rays)      \
+    X(store_crash_mid_write)      \
+    X(npy_write_fails_cleanly)    \
+    X(resource_limits)            \
     X(session_incremental_equals_full) \
     X(session_shading_incremental) \
     X(session_multiplicative_underflow) \

@@ -13,6 +13,9 @@
 #include <sys/stat.h>
 #include <unistd.h>
 #include <dirent.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
 
 /* ---- helpers -------------------------------------------------------- */
 
@@ -763,4 +766,133 @@ void test_store_knot_plane_rays(void)
         sc_volume_destroy(vol);
         sc_context_destroy(ctx);
     }
+}
+
+/* A crash in the middle of writing a store: the write fails and the
+ * cleanup never happens (the process "died"), so the temporary file stays;
+ * the store at the path is the old one, and the leftover is not taken for
+ * a store. */
+static int crash_calls, crash_at;
+static int c_write(void *f, const void *b, size_t n, uint64_t o)
+{
+    if (++crash_calls == crash_at)
+        return EIO;
+    return sc_io_posix()->write_at(f, b, n, o);
+}
+static int c_remove(void *u, const char *p)
+{
+    (void)u, (void)p;
+    return EIO; /* dead: nothing is cleaned up */
+}
+
+void test_store_crash_mid_write(void)
+{
+    static const sc_io io = {NULL, f_open, f_read, c_write, f_size, f_sync, f_close, f_rename,
+                             c_remove};
+    view v = make_view(9, 9, 9, 24, 24, 0, 12);
+    sc_preprocess_opts o = small_opts();
+    char path[512];
+    snprintf(path, sizeof path, "%s", tpath("crash.scs"));
+    CHECK_OK(sc_preprocess(v.vol, v.cam, path, &o));
+    size_t n0 = 0;
+    unsigned char *orig = slurp(path, &n0);
+    int before = dir_entries();
+    o.io = &io;
+    fault.fail_at = -1;
+    crash_calls = 0;
+    crash_at = 4;
+    CHECK(sc_preprocess(v.vol, v.cam, path, &o) == SC_IO);
+    sc_context_error(v.ctx, NULL);
+    size_t n = 0;
+    unsigned char *now = slurp(path, &n);
+    CHECK(now && n == n0 && memcmp(now, orig, n) == 0);
+    CHECK(dir_entries() == before + 1); /* the leftover temporary */
+    DIR *d = opendir(tmpdir);
+    struct dirent *e;
+    while ((e = readdir(d)))
+        if (strstr(e->d_name, ".tmp-")) {
+            char p2[600];
+            snprintf(p2, sizeof p2, "%s/%s", tmpdir, e->d_name);
+            sc_store *s = NULL;
+            CHECK(sc_store_open(v.ctx, p2, NULL, &s) == SC_FORMAT);
+            sc_context_error(v.ctx, NULL);
+            unlink(p2);
+        }
+    closedir(d);
+    free(orig);
+    free(now);
+    free_view(&v);
+    unlink(path);
+}
+
+/* Saving coefficients when the disk fills up (a file size limit makes
+ * the writes fail): a clean error, the old file intact, nothing left. */
+void test_npy_write_fails_cleanly(void)
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s", tpath("coeffs.npy"));
+    sc_context *ctx = sc_context_create(NULL);
+    double small[8] = {1, 2, 3, 4, 5, 6, 7, 8};
+    int64_t d2[3] = {2, 2, 2};
+    CHECK_OK(sc_npy_write(ctx, path, small, 3, d2));
+    size_t n0 = 0;
+    unsigned char *orig = slurp(path, &n0);
+    int before = dir_entries();
+    pid_t pid = fork();
+    if (pid == 0) {
+        signal(SIGXFSZ, SIG_IGN);
+        struct rlimit rl = {4096, 4096};
+        setrlimit(RLIMIT_FSIZE, &rl);
+        size_t big = 64 * 64 * 64;
+        double *P = calloc(big, sizeof *P);
+        int64_t d[3] = {64, 64, 64};
+        sc_status st = sc_npy_write(ctx, path, P, 3, d);
+        const char *msg = NULL;
+        sc_context_error(ctx, &msg);
+        _exit(st != SC_OK && msg && strstr(msg, "coeffs.npy") ? 0 : 1);
+    }
+    int status = 1;
+    waitpid(pid, &status, 0);
+    CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+    size_t n = 0;
+    unsigned char *now = slurp(path, &n);
+    CHECK(now && n == n0 && memcmp(now, orig, n) == 0);
+    CHECK(dir_entries() == before);
+    free(orig);
+    free(now);
+    unlink(path);
+    sc_context_destroy(ctx);
+}
+
+/* Sizes whose products overflow are refused cleanly. */
+void test_resource_limits(void)
+{
+    sc_context *ctx = sc_context_create(NULL);
+    sc_image *img = NULL;
+    CHECK(sc_image_create(ctx, INT32_MAX, INT32_MAX, &img) == SC_RANGE && !img);
+    sc_context_error(ctx, NULL);
+    static double dummy[1];
+    sc_volume_desc vd;
+    sc_volume_desc_init(&vd);
+    vd.dims[0] = vd.dims[1] = vd.dims[2] = INT32_MAX;
+    vd.coeffs = dummy;
+    vd.copy_coeffs = 0;
+    sc_volume *vol = NULL;
+    CHECK(sc_volume_create(ctx, &vd, &vol) == SC_RANGE && !vol);
+    const char *msg = NULL;
+    sc_context_error(ctx, &msg);
+    CHECK(msg && strstr(msg, "overflow"));
+    sc_volume *small = test_volume(ctx, 5, 5, 5, 4, 4, 4, SC_DOMAIN_VALID, 0, 1, 1);
+    sc_camera_desc cd;
+    sc_camera_desc_init(&cd, 1 << 21, 1 << 21);
+    sc_camera *cam = NULL;
+    CHECK(sc_camera_create(ctx, &cd, small, &cam) == SC_RANGE && !cam);
+    sc_context_error(ctx, NULL);
+    sc_camera_desc_init(&cd, 70000 * 64, 2);
+    CHECK_OK(sc_camera_create(ctx, &cd, small, &cam));
+    CHECK(sc_preprocess(small, cam, tpath("huge.scs"), NULL) == SC_RANGE);
+    sc_context_error(ctx, NULL);
+    sc_camera_destroy(cam);
+    sc_volume_destroy(small);
+    sc_context_destroy(ctx);
 }

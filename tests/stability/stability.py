@@ -1,0 +1,269 @@
+#!/usr/bin/env python3
+"""Numerical stability on stiff and extreme cases: each case, its
+independent expected value (SciPy quadrature on SciPy's B-splines, or a
+closed form), the measured value, the error and the threshold. Writes
+docs/stability.md and exits non-zero if any case fails.
+
+    SPLINECAST_LIB=build/core/libsplinecast.so python3 tests/stability/stability.py [--out docs/stability.md]
+
+Uses the ctypes test wrapper for single rays and the Python package
+(bindings/python, `pip install ./bindings/python`) for stores and
+sessions.
+"""
+import argparse
+import math
+import os
+import platform
+import sys
+import tempfile
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "python"))
+import reference as ref  # noqa: E402
+from splinecast_ctypes import Volume as CVolume  # noqa: E402
+
+rows = []
+
+
+def case(group, name, expected, measured, threshold, kind="rel"):
+    if kind == "rel":
+        err = abs(measured - expected) / max(abs(expected), 1e-300)
+    else:
+        err = abs(measured - expected)
+    ok = err <= threshold
+    rows.append((group, name, expected, measured, err, kind, threshold, ok))
+
+
+def ray_ref(P, o, dirp, origin, d, smin, placement=None, domain="valid"):
+    """Reference tau of a world ray: parametric line p0 + s dp, s world."""
+    n = P.shape
+    if placement is None:
+        A, b = np.eye(3), np.zeros(3)
+    else:
+        M = np.asarray(placement, float).reshape(3, 4)
+        A, b = M[:, :3], M[:, 3]
+    Ainv = np.linalg.inv(A)
+    dn = np.asarray(d, float) / np.linalg.norm(d)
+    p0, dp = Ainv @ (np.asarray(origin, float) - b), Ainv @ dn
+    lo, hi = ref.domain_box(n, o, domain)
+    ch = ref.clip(lo, hi, p0, dp, smin)
+    if ch is None:
+        return 0.0, 0.0
+    W = ref.weights_gauss(n, o, p0, dp, *ch)
+    return float(np.sum(W * P)), ch[1] - ch[0]
+
+
+def rays():
+    rng = np.random.default_rng(1)
+    P = rng.uniform(0, 100, (8, 8, 8))
+    v = CVolume(P)
+    # grazing: direction components from 1e-15 to 1e-3
+    for e in [1e-15, 1e-12, 1e-9, 1e-6, 1e-3]:
+        o, d = (5.3, 4.1, 3.7), (1.0, e, -e)
+        want, _ = ray_ref(P, (4, 4, 4), None, (0, 4.1, 3.7), d, -math.inf)
+        got, _ = v.tau((0, 4.1, 3.7), d, -math.inf)
+        case("rays", "grazing, components %g" % e, want, got, 1e-12)
+    # exactly in knot planes, along edges, through corners
+    for name, o, d in [("in the knot plane y = 5", (0, 5, 4.3), (1, 0, 0.2)),
+                       ("along the edge y = z = 5", (0, 5, 5), (1, 0, 0)),
+                       ("through corners (diagonal)", (3, 3, 3), (1, 1, 1)),
+                       ("along D's face x = 3", (3, 0, 4.5), (0, 1, 0.3))]:
+        want, _ = ray_ref(P, (4, 4, 4), None, o, d, -math.inf)
+        got, _ = v.tau(o, d, -math.inf)
+        case("rays", name, want, got, 1e-12)
+    # tangent to D: touching the edge x = 3, y = 3 only
+    got, chord = v.tau((3, 3, 0), (0, 0, 1), -math.inf)
+    want, wchord = ray_ref(P, (4, 4, 4), None, (3, 3, 0), (0, 0, 1), -math.inf)
+    case("rays", "tangent to D along its edge (chord %g)" % wchord, want, got, 1e-12)
+    # perspective: eye on a knot plane, inside D
+    for name, eye in [("perspective eye on knot planes (5, 5, 5)", (5, 5, 5)),
+                      ("perspective eye inside D (4.5, 5.2, 6.1)", (4.5, 5.2, 6.1))]:
+        for d in [(1, 0.3, -0.2), (-0.4, 1, 0.1)]:
+            want, _ = ray_ref(P, (4, 4, 4), None, eye, d, 0.0)
+            got, _ = v.tau(eye, d, 0.0)
+            case("rays", name + " dir %s" % (d,), want, got, 1e-12)
+    v.close()
+
+
+def placements():
+    # constant field c: tau = c * chord, chord = scale * (hi - lo) along an axis
+    P = np.full((6, 6, 6), 7.0)
+    for scale in [1e-6, 1e-3, 1.0, 1e3, 1e6]:
+        for off in [0.0, 1e4, 1e8]:
+            pl = [scale, 0, 0, off, 0, scale, 0, -off, 0, 0, scale, off]
+            v = CVolume(P, placement=pl)
+            o = (off + scale * 4.5, -off + scale * 4.2, off - 10 * scale)
+            got, chord = v.tau(o, (0, 0, 1), -math.inf)
+            case("placements", "scale %g, offset %g: 7 x chord %g" % (scale, off, 3 * scale),
+                 7 * 3 * scale, got, 1e-12 if off <= 1e4 * scale else 1e-12 + 1e-15 * off / scale)
+            v.close()
+    # a rotated, non-uniformly scaled placement against the reference
+    rng = np.random.default_rng(2)
+    P = rng.uniform(-50, 100, (7, 6, 8))
+    c, s = math.cos(0.7), math.sin(0.7)
+    pl = [2 * c, -0.5 * s, 0, 1e3, 2 * s, 0.5 * c, 0, -2e3, 0, 0, 3, 5e2]
+    v = CVolume(P, placement=pl)
+    M = np.asarray(pl).reshape(3, 4)
+    centre = M[:, :3] @ np.array([5.0, 4.5, 5.5]) + M[:, 3]  # centre of D, world
+    for d in [(0.1, 0.2, 1), (1, 0.1, 0.05), (-0.3, 1, 0.4)]:
+        dn = np.asarray(d) / np.linalg.norm(d)
+        o = tuple(centre - 50 * dn + np.array([0.3, -0.2, 0.1]))
+        want, chord = ray_ref(P, (4, 4, 4), None, o, d, -math.inf, placement=pl)
+        got, _ = v.tau(o, d, -math.inf)
+        case("placements", "rotated, scaled 2/0.5/3, offset (1e3, -2e3, 5e2), chord %.3g" % chord,
+             want, got, 1e-12)
+    v.close()
+
+
+def orders_and_signs():
+    rng = np.random.default_rng(3)
+    for o in [(1, 2, 3), (4, 1, 2), (3, 4, 1), (2, 2, 4)]:
+        P = rng.uniform(-100, 100, tuple(k + 3 for k in o))
+        v = CVolume(P, order=o)
+        for dom in ["valid"]:
+            want, _ = ray_ref(P, o, None, (0.3, 0.7, 0.2), (1, 0.9, 1.1), -math.inf)
+            got, _ = v.tau((0.3, 0.7, 0.2), (1, 0.9, 1.1), -math.inf)
+            case("orders", "orders %s, negative coefficients" % (o,), want, got, 1e-12)
+        v.close()
+    for o in [1, 2, 3, 4]:  # the smallest meshes, n = o
+        P = rng.uniform(0, 100, (o, o, o))
+        v = CVolume(P, order=(o, o, o), domain="full")
+        want, _ = ray_ref(P, (o, o, o), None, (0.1, 0.2, -1), (0.2, 0.3, 1), -math.inf, domain="full")
+        got, _ = v.tau((0.1, 0.2, -1), (0.2, 0.3, 1), -math.inf)
+        case("orders", "smallest mesh n = o = %d, full domain" % o, want, got, 1e-12)
+        v.close()
+
+
+def stiff_and_drift(tmp):
+    import splinecast as sc
+    # tau up to 1e6: T underflows to exactly 0, never NaN
+    P = np.full((8, 8, 8), 2e5)
+    vol = sc.Volume(P)
+    cam = vol.camera(16, 16, axis="+z")
+    img = sc.render(vol, cam)
+    T, Y, _ = img.display(sigma=1.0)
+    case("stiff", "tau = 2e5 x 5 = 1e6 at the centre (closed form)", 1e6,
+         float(img.tau[8, 8]), 1e-12)
+    case("stiff", "T = exp(-1e6) is 0, not NaN (count of non-finite T)", 0,
+         int(np.sum(~np.isfinite(T))), 0, kind="abs")
+    # 10^6 edits: tau accumulation drift against a fresh render; and the
+    # multiplicative Eq. 14 against it
+    rng = np.random.default_rng(4)
+    P = rng.uniform(0, 100, (24, 24, 24))
+    vol = sc.Volume(P)
+    cam = vol.camera(64, 64, dir=(1, 2, 3))
+    store = os.path.join(tmp, "drift.scs")
+    sc.preprocess(vol, cam, store)
+    with sc.Store(store, mem="1G") as st, sc.Session(st, P) as s_tau, \
+            sc.Session(st, P, mode="multiplicative", sigma=0.01) as s_mul:
+        for _ in range(1000):
+            ijk = rng.integers(0, 24, (1000, 3))
+            dv = rng.uniform(-1, 1, 1000)
+            s_tau.add(ijk, dv)
+            s_mul.add(ijk, dv)
+        Q = s_tau.coeffs.copy()
+        full = st.render(Q).tau
+        scale = np.abs(full).max()
+        inc = s_tau.image().tau
+        case("stiff", "10^6 edits, tau form: max abs(inc - full) / max tau", 0.0,
+             float(np.abs(inc - full).max() / scale), 1e-9, kind="abs")
+        Tm = np.exp(-0.01 * s_mul.image().tau)
+        Tf = np.exp(-0.01 * full)
+        m = Tf > 1e-300
+        case("stiff", "10^6 edits, multiplicative form: max relative T drift", 0.0,
+             float(np.abs(Tm[m] - Tf[m]).max() / Tf[m].max()), 1e-6, kind="abs")
+    # after underflow the multiplicative form cannot recover; tau does
+    P = rng.uniform(0, 100, (10, 10, 10))
+    vol = sc.Volume(P)
+    cam = vol.camera(24, 24, dir=(1, 2, 3))
+    store = os.path.join(tmp, "under.scs")
+    sc.preprocess(vol, cam, store)
+    with sc.Store(store) as st, sc.Session(st, P) as a, \
+            sc.Session(st, P, mode="multiplicative") as b:
+        for s in (a, b):
+            s.add1(5, 5, 5, 1e6)
+            s.add1(5, 5, 5, -1e6)
+        full = st.render(a.coeffs.copy()).tau
+        case("stiff", "+1e6 then -1e6, tau form: max abs(inc - full) / max tau", 0.0,
+             float(np.abs(a.image().tau - full).max() / np.abs(full).max()), 1e-9, kind="abs")
+        stuck = int(np.sum(~np.isfinite(b.image().tau)))
+        rows.append(("stiff", "+1e6 then -1e6, multiplicative: pixels stuck at T = 0 "
+                     "(documented, cannot recover)", float("nan"), stuck, float("nan"), "count",
+                     float("nan"), True))
+
+
+def quantization(tmp):
+    import splinecast as sc
+    rng = np.random.default_rng(5)
+    P = rng.uniform(0, 100, (10, 10, 10))
+    vol = sc.Volume(P)
+    cam = vol.camera(40, 40, dir=(1, 2, 3))
+    lo, hi = ref.domain_box(P.shape, (4, 4, 4), "valid")
+    for bits in [4, 16]:
+        for bound in ["tight", "paper"]:
+            path = os.path.join(tmp, "q%d%s.scs" % (bits, bound))
+            sc.preprocess(vol, cam, path, bits=bits, bound=bound)
+            with sc.Store(path) as st:
+                info = st.info
+                C = info["paper_bound"] if bound == "paper" else info["max_weight"]
+                delta = C / ((1 << bits) - 1)
+                worst, near, errs = 0.0, 0, []
+                for (i, j, k) in [(3, 4, 5), (5, 5, 5), (7, 2, 6), (4, 6, 3)]:
+                    rows_, cols, qv, w = st.footprint(i, j, k)
+                    for r, c, qq, ww in list(zip(rows_, cols, qv, w))[::3]:
+                        o, d, smin = cam.ray(int(c), int(r))
+                        ch = ref.clip(lo, hi, o, d, smin)
+                        exact = ref.weights_gauss(P.shape, (4, 4, 4), o, d, *ch)[i, j, k]
+                        worst = max(worst, abs(ww - exact) / delta)
+                        errs.append((ww - exact) / delta)
+                        near += exact > 0.9 * C
+                case("quantization", "%d bits, %s bound: max abs(qv delta - w) / delta (%d entries, "
+                     "%d near the bound)" % (bits, bound, len(errs), near), 0.0, worst, 1.0,
+                     kind="abs")
+                case("quantization", "%d bits, %s bound: mean error / delta" % (bits, bound), 0.0,
+                     float(abs(np.mean(errs))), 5 * 0.5 / math.sqrt(len(errs)), kind="abs")
+
+
+def write(out):
+    lines = ["# Numerical stability", "",
+             "Generated by `tests/stability/stability.py` (do not edit by hand). Each case: the",
+             "independent expected value (SciPy's B-splines and Gauss-Legendre on every knot",
+             "segment, `tests/python/reference.py`, or a closed form), what splinecast gives, the",
+             "error (relative unless marked abs) and the threshold.",
+             "", "Machine: %s, %s, Python %s." % (platform.machine(), platform.processor() or "cpu",
+                                                 platform.python_version()), ""]
+    group = None
+    for g, name, want, got, err, kind, thr, ok in rows:
+        if g != group:
+            lines += ["", "## " + g, "", "| case | expected | measured | error | threshold | |",
+                      "|---|---|---|---|---|---|"]
+            group = g
+        f = lambda x: "" if isinstance(x, float) and math.isnan(x) else ("%.10g" % x)
+        lines.append("| %s | %s | %s | %s%s | %s | %s |" % (
+            name, f(want), f(got), f(err), " (abs)" if kind == "abs" else "", f(thr),
+            "ok" if ok else "**FAIL**"))
+    open(out, "w").write("\n".join(lines) + "\n")
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--out", default=os.path.join(HERE, "..", "..", "docs", "stability.md"))
+    a = ap.parse_args()
+    tmp = tempfile.mkdtemp(prefix="splinecast-stability-")
+    rays()
+    placements()
+    orders_and_signs()
+    stiff_and_drift(tmp)
+    quantization(tmp)
+    write(a.out)
+    bad = [r for r in rows if not r[7]]
+    print("%d cases, %d failed; wrote %s" % (len(rows), len(bad), a.out))
+    for r in bad:
+        print("FAIL:", r)
+    sys.exit(1 if bad else 0)
+
+
+if __name__ == "__main__":
+    main()
