@@ -8,9 +8,9 @@
  *   a hit inside E          -> that is the new first hit;
  *   none inside E, s_old after E (or none at all) -> unchanged;
  *   none inside E, s_old was inside E -> search on from E's far side.
- * Each search is sc__trace_hit: the full render's walk, stepped over up
- * to E, and its root finding, so the result equals a full shaded render
- * of the edited coefficients bit for bit. */
+ * Each search is sc__trace_hit from E's entry, which is a breakpoint of
+ * the full render's walk: the same segments and root finding, so the
+ * result equals a full shaded render of the edited coefficients. */
 #include "sc_session_internal.h"
 
 #include "sc_raycast.h"
@@ -47,20 +47,22 @@ void sc__reshade(sc_session *s, sc__view *v, const sc__change *ch, size_t nc)
         sc__ray r, e;
         if (sc__ray_setup(vol, o, d, smin, &r) != 1 || !sc__ray_clip_box(&r, blo, bhi, &e))
             continue;
-        /* E's entry and D's are computed differently (product with 1/dp
-         * vs quotient), so an old hit at D's entry can sit an ulp before
-         * E's: only a hit clearly before E is kept without looking.
-         * Looking again is always safe: the same segment with the same
-         * coefficients gives the same root. */
+        /* Start the search at E's entry, a breakpoint of the full walk
+         * computed by the same formula ((m - p0) / dp as a product), so the
+         * segments from there on are the full render's.  When E starts at
+         * D's entry the two are computed differently (quotient vs product)
+         * and may differ by an ulp: then start at D's entry itself. */
+        sc__ray start = r;
+        if (e.sa - r.sa > 1e-9 * (1 + fabs(e.sa)))
+            start.sa = e.sa;
         double s_old = v->z[p];
-        if (s_old < e.sa - 1e-9 * (1 + fabs(e.sa)))
-            continue;
-        double s_from = s_old < e.sa ? s_old : e.sa;
+        if (s_old < start.sa)
+            continue; /* the old hit lies before E: unchanged */
         s->stats.recast++;
         double hs, n[3];
         /* An old hit beyond E stays unless E now holds one; an old hit
          * inside E may move anywhere after E's entry. */
-        int hit = sc__trace_hit(vol, &r, iso, s_from, s_old > e.sb ? e.sb : INFINITY, &hs, n);
+        int hit = sc__trace_hit(vol, &start, iso, start.sa, s_old > e.sb ? e.sb : INFINITY, &hs, n);
         if (!hit && s_old > e.sb)
             continue;
         if (hit) {
