@@ -102,15 +102,22 @@ def update_times(st, P, iso, n=3000):
 
 
 def brush_times(st, P, n=200):
+    """Median 5^3 batch at random places, pages resident (a first pass over
+    the same places reads them)."""
+    rng = np.random.default_rng(4)
+    blocks = []
+    for _ in range(n):
+        base = [int(rng.integers(4, d - 9)) for d in P.shape]
+        blocks.append(np.array([[base[0] + i, base[1] + j, base[2] + k] for i in range(5)
+                                for j in range(5) for k in range(5)]))
+    one = np.full(125, 1.0)
     with sc.Session(st, P) as s:
-        rng = np.random.default_rng(4)
+        for ijk in blocks:
+            s.add(ijk, one)
         ts = []
-        for _ in range(n):
-            base = [int(rng.integers(4, d - 9)) for d in P.shape]
-            ijk = np.array([[base[0] + i, base[1] + j, base[2] + k] for i in range(5)
-                            for j in range(5) for k in range(5)])
+        for ijk in blocks:
             t0 = time.perf_counter()
-            s.add(ijk, np.full(125, 1.0))
+            s.add(ijk, one)
             ts.append(time.perf_counter() - t0)
         return float(np.median(ts))
 
@@ -285,7 +292,8 @@ def storeless(face_npy, face_store, out):
     out.append("### Storeless against store-backed updates")
     out.append("")
     out.append("121^3 face scene, 512x512, medians (single: 3000 neighbour-walk updates; 5^3: 200 "
-               "batches of 125).")
+               "batches of 125 at random places, pages read by a first pass; storeless: 300 and "
+               "40).")
     out.append("")
     out.append("| session | memory beyond the session's images | one coefficient | 5^3 brush |")
     out.append("|---|---|---|---|")
