@@ -284,7 +284,7 @@ def quantization(face_npy, tmp, runs, out, plt):
     out.append("")
 
 
-def storeless(face_npy, face_store, out):
+def storeless(face_npy, face_store, out, plt):
     import resource
     P = np.load(face_npy)
     vol = sc.Volume(P)
@@ -322,6 +322,20 @@ def storeless(face_npy, face_store, out):
             tb.append(time.perf_counter() - t0)
         out.append("| storeless (no store) | a brick's footprints, under 10 MB | %.0f us | %.2f ms |"
                    % (np.median(ts) * 1e6, np.median(tb) * 1e3))
+    out.append("")
+    fig, ax = plt.subplots(figsize=(5.5, 3.2))
+    labels = ["one coefficient", "5^3 brush"]
+    xs = np.arange(2)
+    ax.bar(xs - 0.2, [u * 1e6, b * 1e6], 0.4, label="store (%.0f MB on disk)"
+           % (os.path.getsize(face_store) / 1e6))
+    ax.bar(xs + 0.2, [np.median(ts) * 1e6, np.median(tb) * 1e6], 0.4, label="storeless (no store)")
+    ax.set_xticks(xs, labels)
+    ax.set_yscale("log")
+    ax.set_ylabel("update time (us, median)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(DOCS, "images", "bench-storeless.png"), dpi=110)
+    out.append("![storeless](images/bench-storeless.png)")
     out.append("")
 
 
@@ -389,7 +403,7 @@ def main():
     face_npy, face_store = tables(tmp, a.runs, out)
     error_vs_time(face_npy, face_store, tmp, a.runs, out, plt)
     quantization(face_npy, tmp, a.runs, out, plt)
-    storeless(face_npy, face_store, out)
+    storeless(face_npy, face_store, out, plt)
     scaling(tmp, out, plt)
     out.append("<!-- report:end -->")
     path = os.path.join(DOCS, "performance.md")
