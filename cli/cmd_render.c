@@ -2,6 +2,11 @@
 #include "cli_args.h"
 #include "cli_commands.h"
 
+#ifdef SPLINECAST_HAVE_SCENES
+#include "splinecast_scene.h"
+#else
+typedef enum { SC_RAY_SETUP_AUTO, SC_RAY_SETUP_PLAIN, SC_RAY_SETUP_EMBREE } sc_ray_setup;
+#endif
 #include "splinecast_store.h"
 
 #include <stdio.h>
@@ -17,6 +22,12 @@ static const char HELP[] =
     "shape and orders come from the store); --iso then shades by ray casting\n"
     "the same view.\n"
     "\n"
+    "Scene (several placed patches, docs/scenes.md):\n"
+    "  --scene FILE.json        render a scene instead of --coeffs\n"
+    "  --ray-setup auto|plain|embree\n"
+    "                           how rays find their patches (auto: Embree from 8\n"
+    "                           patches on, when built with it)\n"
+    "\n"
     "Store:\n"
     "  --store STORE            render through this store\n"
     "  --mem SIZE               page cache budget (default 64M)\n"
@@ -28,6 +39,53 @@ static const char HELP[] =
     "                           a signed permutation such as -y,x,z (new axis <- old),\n"
     "                           optionally with :reversed (rays the other way)\n"
     "\n";
+
+/* render --scene: every patch, Embree or plain ray set-up. */
+static int render_scene(const cli_view *v, const char *path, sc_ray_setup setup)
+{
+#ifndef SPLINECAST_HAVE_SCENES
+    (void)v, (void)path, (void)setup;
+    fprintf(stderr, "splinecast render: built without scenes (-DSPLINECAST_SCENES=OFF)\n");
+    return CLI_USAGE;
+#else
+    sc_context *ctx = sc_context_create(NULL);
+    if (!ctx)
+        return CLI_FAIL;
+    int rc = CLI_USAGE;
+    sc_scene *scene = NULL;
+    sc_camera *cam = NULL;
+    sc_image *img = NULL;
+    if (sc_scene_load(ctx, path, &scene) != SC_OK || sc_scene_camera(scene, &v->cam, &cam) != SC_OK ||
+        sc_image_create(ctx, v->cam.width, v->cam.height, &img) != SC_OK)
+        goto fail;
+    rc = CLI_FAIL;
+    sc_render_opts ro;
+    sc_render_opts_init(&ro);
+    ro.threads = v->threads;
+    ro.shading = v->shading;
+    ro.iso = v->iso;
+    double t0 = cli_now();
+    sc_status st = sc_scene_render(scene, cam, &ro, setup, img);
+    double dt = cli_now() - t0;
+    if (st != SC_OK) {
+        rc = st == SC_UNSUPPORTED ? CLI_USAGE : CLI_FAIL;
+        goto fail;
+    }
+    rc = cli_write_image(ctx, "render", v, img, v->out, v->png);
+    if (rc == CLI_OK)
+        fprintf(stderr, "render: %dx%d, %d patches, in %.3f s\n", (int)v->cam.width,
+                (int)v->cam.height, sc_scene_patch_count(scene), dt);
+    goto done;
+fail:
+    cli_report(ctx, "render");
+done:
+    sc_image_destroy(img);
+    sc_camera_destroy(cam);
+    sc_scene_destroy(scene);
+    sc_context_destroy(ctx);
+    return rc;
+#endif
+}
 
 /* render --store: tau from the store, shading (if asked) cast directly. */
 static int render_from_store(const cli_view *v, const char *path, size_t mem,
@@ -118,7 +176,8 @@ int cli_cmd_render(int argc, char **argv)
 {
     cli_view v;
     cli_view_init(&v);
-    const char *store = NULL, *as_axis = NULL, *as_map = NULL;
+    const char *store = NULL, *as_axis = NULL, *as_map = NULL, *scene = NULL;
+    sc_ray_setup setup = SC_RAY_SETUP_AUTO;
     size_t mem = (size_t)64 << 20;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
@@ -128,6 +187,29 @@ int cli_cmd_render(int argc, char **argv)
         int k = cli_view_flag(&v, argc, argv, &i);
         if (k < 0)
             return CLI_USAGE;
+        if (k == 0 && (!strcmp(argv[i], "--scene") || !strcmp(argv[i], "--ray-setup"))) {
+            if (i + 1 >= argc) {
+                fprintf(stderr, "splinecast render: %s needs a value\n", argv[i]);
+                return CLI_USAGE;
+            }
+            if (!strcmp(argv[i], "--scene")) {
+                scene = argv[++i];
+            } else {
+                const char *val = argv[++i];
+                if (!strcmp(val, "auto"))
+                    setup = SC_RAY_SETUP_AUTO;
+                else if (!strcmp(val, "plain"))
+                    setup = SC_RAY_SETUP_PLAIN;
+                else if (!strcmp(val, "embree"))
+                    setup = SC_RAY_SETUP_EMBREE;
+                else {
+                    fprintf(stderr, "splinecast render: --ray-setup %s: expected auto, plain or "
+                                    "embree\n", val);
+                    return CLI_USAGE;
+                }
+            }
+            continue;
+        }
         if (k == 0 && (!strcmp(argv[i], "--as-axis") || !strcmp(argv[i], "--as"))) {
             if (i + 1 >= argc) {
                 fprintf(stderr, "splinecast render: %s needs a value\n", argv[i]);
@@ -160,8 +242,19 @@ int cli_cmd_render(int argc, char **argv)
     }
     if (!cli_view_finish(&v, "render"))
         return CLI_USAGE;
+    if (scene) {
+        if (v.coeffs || store) {
+            fprintf(stderr, "splinecast render: --scene replaces --coeffs and --store\n");
+            return CLI_USAGE;
+        }
+        if (!v.out && !v.png) {
+            fprintf(stderr, "splinecast render: give --out FILE.exr and/or --png FILE.png\n");
+            return CLI_USAGE;
+        }
+        return render_scene(&v, scene, setup);
+    }
     if (!v.coeffs) {
-        fprintf(stderr, "splinecast render: --coeffs FILE.npy is required\n");
+        fprintf(stderr, "splinecast render: --coeffs FILE.npy (or --scene FILE.json) is required\n");
         return CLI_USAGE;
     }
     if (!v.out && !v.png) {

@@ -11,7 +11,7 @@ if ! command -v clang >/dev/null; then
   $SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq clang >/dev/null
 fi
 CC=clang cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DSPLINECAST_FUZZ=ON -DBUILD_TESTING=OFF -DSPLINECAST_CLI=OFF -DSPLINECAST_NATIVE=OFF >/dev/null
+  -DSPLINECAST_FUZZ=ON -DBUILD_TESTING=OFF -DSPLINECAST_CLI=OFF -DSPLINECAST_SCENES=OFF -DSPLINECAST_NATIVE=OFF >/dev/null
 cmake --build build-fuzz --target fuzz_npy fuzz_store fuzz_script fuzz_api
 for h in npy store script api; do
   work=build-fuzz/corpus-$h

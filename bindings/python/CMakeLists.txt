@@ -6,6 +6,7 @@ project(splinecast_python LANGUAGES C)
 set(BUILD_TESTING OFF CACHE BOOL "" FORCE)
 set(SPLINECAST_INSTALL OFF CACHE BOOL "" FORCE)
 set(SPLINECAST_CLI OFF CACHE BOOL "" FORCE)
+set(SPLINECAST_SCENES OFF CACHE BOOL "" FORCE)
 add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../.. splinecast)
 
 find_package(Python 3.11 COMPONENTS Interpreter Development.Module REQUIRED)

@@ -18,6 +18,7 @@ fn main() {
             .define("BUILD_TESTING", "OFF")
             .define("SPLINECAST_CLI", "OFF")
             .define("SPLINECAST_INSTALL", "OFF")
+            .define("SPLINECAST_SCENES", "OFF")
             .profile("Release")
             .build_target("splinecast_image")
             .build();

@@ -1,0 +1,452 @@
+/* sc_scene.c -- scenes: patches, framing, ray set-up (plain or Embree) and
+ * the threaded render. */
+#include "splinecast_scene.h"
+
+#include "sc_internal.h"
+#include "sc_raycast.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#ifdef SPLINECAST_HAVE_EMBREE
+#include <embree3/rtcore.h>
+#endif
+
+struct sc_scene {
+    sc_context *ctx;
+    sc_volume **patches;
+    int n, cap;
+    double wlo[3], whi[3]; /* world bounding box of all domains */
+#ifdef SPLINECAST_HAVE_EMBREE
+    RTCDevice device;
+    RTCScene rtc; /* built on first use, after the last add */
+    int rtc_patches;
+#endif
+    pthread_mutex_t lock;
+};
+
+int sc_scene_have_embree(void)
+{
+#ifdef SPLINECAST_HAVE_EMBREE
+    return 1;
+#else
+    return 0;
+#endif
+}
+
+sc_status sc_scene_create(sc_context *ctx, sc_scene **out)
+{
+    if (!out)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "scene: out is NULL");
+    *out = NULL;
+    if (!ctx)
+        return SC_INVALID_ARGUMENT;
+    sc_scene *s = sc__calloc(ctx, 1, sizeof *s);
+    if (!s)
+        return SC_OUT_OF_MEMORY;
+    s->ctx = ctx;
+    for (int a = 0; a < 3; a++) {
+        s->wlo[a] = INFINITY;
+        s->whi[a] = -INFINITY;
+    }
+    pthread_mutex_init(&s->lock, NULL);
+    *out = s;
+    return SC_OK;
+}
+
+void sc_scene_destroy(sc_scene *s)
+{
+    if (!s)
+        return;
+    for (int p = 0; p < s->n; p++)
+        sc_volume_destroy(s->patches[p]);
+    sc__free(s->ctx, s->patches);
+#ifdef SPLINECAST_HAVE_EMBREE
+    if (s->rtc)
+        rtcReleaseScene(s->rtc);
+    if (s->device)
+        rtcReleaseDevice(s->device);
+#endif
+    pthread_mutex_destroy(&s->lock);
+    sc__free(s->ctx, s);
+}
+
+sc_status sc_scene_add_patch(sc_scene *s, const sc_volume_desc *desc, int *index)
+{
+    if (!s || !desc)
+        return sc__fail(s ? s->ctx : NULL, SC_INVALID_ARGUMENT, "scene: NULL argument");
+    if (s->n == s->cap) {
+        int nc = s->cap ? 2 * s->cap : 8;
+        sc_volume **g = sc__alloc(s->ctx, (size_t)nc * sizeof *g);
+        if (!g)
+            return SC_OUT_OF_MEMORY;
+        if (s->n)
+            memcpy(g, s->patches, (size_t)s->n * sizeof *g);
+        sc__free(s->ctx, s->patches);
+        s->patches = g;
+        s->cap = nc;
+    }
+    sc_volume_desc d = *desc;
+    d.copy_coeffs = 1;
+    sc_volume *v = NULL;
+    sc_status st = sc_volume_create(s->ctx, &d, &v);
+    if (st != SC_OK)
+        return st;
+    double lo[3], hi[3];
+    sc_volume_domain_box(v, NULL, NULL, lo, hi);
+    for (int a = 0; a < 3; a++) {
+        s->wlo[a] = lo[a] < s->wlo[a] ? lo[a] : s->wlo[a];
+        s->whi[a] = hi[a] > s->whi[a] ? hi[a] : s->whi[a];
+    }
+    if (index)
+        *index = s->n;
+    s->patches[s->n++] = v;
+    return SC_OK;
+}
+
+int sc_scene_patch_count(const sc_scene *s) { return s->n; }
+
+const sc_volume *sc_scene_patch(const sc_scene *s, int index)
+{
+    return index >= 0 && index < s->n ? s->patches[index] : NULL;
+}
+
+sc_status sc_scene_camera(const sc_scene *s, const sc_camera_desc *desc, sc_camera **out)
+{
+    if (!s || !s->n)
+        return sc__fail(s ? s->ctx : NULL, SC_INVALID_ARGUMENT, "scene camera: the scene is empty");
+    /* Frame the world box: a one-cell order-1 volume placed onto it. */
+    static const double one = 0;
+    sc_volume_desc d;
+    sc_volume_desc_init(&d);
+    d.dims[0] = d.dims[1] = d.dims[2] = 1;
+    d.order[0] = d.order[1] = d.order[2] = 1;
+    memset(d.placement, 0, sizeof d.placement);
+    for (int a = 0; a < 3; a++) {
+        double ext = s->whi[a] - s->wlo[a];
+        d.placement[4 * a + a] = ext > 0 ? ext : 1;
+        d.placement[4 * a + 3] = s->wlo[a];
+    }
+    d.coeffs = &one;
+    d.copy_coeffs = 0;
+    sc_volume *frame = NULL;
+    sc_status st = sc_volume_create(s->ctx, &d, &frame);
+    if (st == SC_OK)
+        st = sc_camera_create(s->ctx, desc, frame, out);
+    sc_volume_destroy(frame);
+    return st;
+}
+
+/* ---------------------------------------------------------------------
+ * Ray set-up: the patches a ray may cross, in index order.
+ * --------------------------------------------------------------------- */
+
+#ifdef SPLINECAST_HAVE_EMBREE
+typedef struct sc__hits {
+    struct RTCIntersectContext ctx; /* first: Embree hands this back */
+    int *list;
+    int n, cap;
+} sc__hits;
+
+static void sc__rtc_bounds(const struct RTCBoundsFunctionArguments *args)
+{
+    const sc_scene *s = args->geometryUserPtr;
+    double lo[3], hi[3];
+    sc_volume_domain_box(s->patches[args->primID], NULL, NULL, lo, hi);
+    struct RTCBounds *b = args->bounds_o;
+    /* float boxes, rounded outwards */
+    b->lower_x = nextafterf((float)lo[0], -INFINITY);
+    b->lower_y = nextafterf((float)lo[1], -INFINITY);
+    b->lower_z = nextafterf((float)lo[2], -INFINITY);
+    b->upper_x = nextafterf((float)hi[0], INFINITY);
+    b->upper_y = nextafterf((float)hi[1], INFINITY);
+    b->upper_z = nextafterf((float)hi[2], INFINITY);
+}
+
+/* Record the box and report no hit, so that traversal visits them all. */
+static void sc__rtc_intersect(const struct RTCIntersectFunctionNArguments *args)
+{
+    if (!args->valid[0])
+        return;
+    sc__hits *h = (sc__hits *)args->context;
+    if (h->n < h->cap)
+        h->list[h->n++] = (int)args->primID;
+}
+
+static void sc__rtc_occluded(const struct RTCOccludedFunctionNArguments *args) { (void)args; }
+
+static sc_status sc__rtc_build(sc_scene *s)
+{
+    pthread_mutex_lock(&s->lock);
+    sc_status st = SC_OK;
+    if (s->rtc && s->rtc_patches == s->n)
+        goto done;
+    if (s->rtc)
+        rtcReleaseScene(s->rtc);
+    s->rtc = NULL;
+    if (!s->device && !(s->device = rtcNewDevice(NULL))) {
+        st = sc__fail(s->ctx, SC_UNSUPPORTED, "scene: Embree device creation failed");
+        goto done;
+    }
+    s->rtc = rtcNewScene(s->device);
+    RTCGeometry g = rtcNewGeometry(s->device, RTC_GEOMETRY_TYPE_USER);
+    rtcSetGeometryUserPrimitiveCount(g, (unsigned)s->n);
+    rtcSetGeometryUserData(g, s);
+    rtcSetGeometryBoundsFunction(g, sc__rtc_bounds, NULL);
+    rtcSetGeometryIntersectFunction(g, sc__rtc_intersect);
+    rtcSetGeometryOccludedFunction(g, sc__rtc_occluded);
+    rtcCommitGeometry(g);
+    rtcAttachGeometry(s->rtc, g);
+    rtcReleaseGeometry(g);
+    rtcCommitScene(s->rtc);
+    s->rtc_patches = s->n;
+done:
+    pthread_mutex_unlock(&s->lock);
+    return st;
+}
+#endif
+
+static int sc__int_cmp(const void *a, const void *b)
+{
+    return *(const int *)a - *(const int *)b;
+}
+
+/* Candidate patches of a ray into list (room for s->n), sorted, unique. */
+static int sc__candidates(const sc_scene *s, int embree, const double o[3], const double d[3],
+                          int *list)
+{
+    if (!embree) {
+        for (int p = 0; p < s->n; p++)
+            list[p] = p;
+        return s->n;
+    }
+#ifdef SPLINECAST_HAVE_EMBREE
+    sc__hits h;
+    rtcInitIntersectContext(&h.ctx);
+    h.list = list;
+    h.n = 0;
+    h.cap = s->n;
+    /* Start well outside the scene: only the boxes matter here, the exact
+     * chords are computed per patch afterwards. */
+    double diag = 0;
+    for (int a = 0; a < 3; a++)
+        diag += (s->whi[a] - s->wlo[a]) * (s->whi[a] - s->wlo[a]);
+    diag = sqrt(diag) + 1;
+    double t0 = 0;
+    for (int a = 0; a < 3; a++) {
+        double c = 0.5 * (s->wlo[a] + s->whi[a]);
+        t0 += (c - o[a]) * d[a];
+    }
+    struct RTCRayHit rh;
+    memset(&rh, 0, sizeof rh);
+    rh.ray.org_x = (float)(o[0] + (t0 - diag) * d[0]);
+    rh.ray.org_y = (float)(o[1] + (t0 - diag) * d[1]);
+    rh.ray.org_z = (float)(o[2] + (t0 - diag) * d[2]);
+    rh.ray.dir_x = (float)d[0];
+    rh.ray.dir_y = (float)d[1];
+    rh.ray.dir_z = (float)d[2];
+    rh.ray.tnear = 0;
+    rh.ray.tfar = INFINITY;
+    rh.ray.mask = 0xFFFFFFFFu;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(s->rtc, &h.ctx, &rh);
+    qsort(list, (size_t)h.n, sizeof *list, sc__int_cmp);
+    int m = 0;
+    for (int x = 0; x < h.n; x++)
+        if (!m || list[m - 1] != list[x])
+            list[m++] = list[x];
+    return m;
+#else
+    (void)o, (void)d;
+    return 0;
+#endif
+}
+
+static int sc__interval_cmp(const void *a, const void *b)
+{
+    const sc_scene_interval *x = a, *y = b;
+    return (x->s0 > y->s0) - (x->s0 < y->s0);
+}
+
+/* Measured (tests/bench/bench_scene.c): for 2 patches testing each costs
+ * 0.06 us a ray against Embree's 0.10; for 100, 2.0 us against 0.10. */
+#define SC__EMBREE_FROM 8
+
+static int sc__use_embree(const sc_scene *s, sc_ray_setup setup)
+{
+    return setup == SC_RAY_SETUP_EMBREE ||
+           (setup == SC_RAY_SETUP_AUTO && s->n >= SC__EMBREE_FROM && sc_scene_have_embree());
+}
+
+sc_status sc_scene_ray_intervals(const sc_scene *s, const double o[3], const double d[3], double smin,
+                                 sc_ray_setup setup, sc_scene_interval *out, size_t cap,
+                                 size_t *count)
+{
+    if (!s || !o || !d || !count)
+        return sc__fail(s ? s->ctx : NULL, SC_INVALID_ARGUMENT, "scene intervals: NULL argument");
+    *count = 0;
+    int embree = sc__use_embree(s, setup);
+    if (setup == SC_RAY_SETUP_EMBREE && !sc_scene_have_embree())
+        return sc__fail(s->ctx, SC_UNSUPPORTED, "scene intervals: built without Embree");
+#ifdef SPLINECAST_HAVE_EMBREE
+    if (embree) {
+        sc_status st = sc__rtc_build((sc_scene *)s);
+        if (st != SC_OK)
+            return st;
+    }
+#endif
+    int *list = sc__alloc(s->ctx, sizeof *list * (size_t)(s->n ? s->n : 1));
+    if (!list)
+        return SC_OUT_OF_MEMORY;
+    double dn = sqrt(sc__dot3(d, d));
+    double du[3] = {d[0] / dn, d[1] / dn, d[2] / dn};
+    int m = sc__candidates(s, embree, o, du, list);
+    size_t n = 0;
+    for (int c = 0; c < m; c++) {
+        sc__ray r;
+        if (sc__ray_setup(s->patches[list[c]], o, d, smin, &r) != 1)
+            continue;
+        if (n < cap && out) {
+            out[n].patch = list[c];
+            out[n].s0 = r.sa;
+            out[n].s1 = r.sb;
+        }
+        n++;
+    }
+    sc__free(s->ctx, list);
+    *count = n;
+    if (out)
+        qsort(out, n < cap ? n : cap, sizeof *out, sc__interval_cmp);
+    if (n > cap)
+        return sc__fail(s->ctx, SC_RANGE, "scene intervals: %zu do not fit in %zu", n, cap);
+    return SC_OK;
+}
+
+/* ---------------------------------------------------------------------
+ * Render
+ * --------------------------------------------------------------------- */
+
+typedef struct sc__scene_job {
+    const sc_scene *s;
+    const sc_camera *cam;
+    const sc_render_opts *opts;
+    sc_image *img;
+    int embree;
+    pthread_mutex_t lock;
+    int next_row;
+    sc_status st;
+} sc__scene_job;
+
+static void *sc__scene_worker(void *p)
+{
+    sc__scene_job *job = p;
+    const sc_scene *s = job->s;
+    sc_image *img = job->img;
+    const sc_render_opts *opts = job->opts;
+    int *list = malloc(sizeof *list * (size_t)s->n);
+    if (!list) {
+        pthread_mutex_lock(&job->lock);
+        job->st = SC_OUT_OF_MEMORY;
+        pthread_mutex_unlock(&job->lock);
+        return NULL;
+    }
+    for (;;) {
+        pthread_mutex_lock(&job->lock);
+        int row = job->st == SC_OK ? job->next_row++ : img->h;
+        pthread_mutex_unlock(&job->lock);
+        if (row >= img->h)
+            break;
+        for (int col = 0; col < img->w; col++) {
+            size_t px = (size_t)row * img->w + col;
+            double o[3], d[3], smin;
+            sc_camera_pixel_ray(job->cam, col, row, o, d, &smin);
+            int m = sc__candidates(s, job->embree, o, d, list);
+            double tau = 0, best = INFINITY, normal[3] = {0, 0, 0};
+            int inside = 0, hit = 0;
+            for (int c = 0; c < m; c++) {
+                const sc_volume *vol = s->patches[list[c]];
+                sc__ray r;
+                if (sc__ray_setup(vol, o, d, smin, &r) != 1)
+                    continue;
+                inside = 1;
+                sc__trace_out t = {0};
+                sc__trace(vol, &r, opts->shading, opts->iso, NULL, &t);
+                tau += t.tau;
+                if (t.hit && t.s < best) {
+                    best = t.s;
+                    memcpy(normal, t.normal, sizeof normal);
+                    hit = 1;
+                }
+            }
+            img->tau[px] = tau;
+            img->alpha[px] = inside ? 1.0 : 0.0;
+            if (opts->shading) {
+                img->z[px] = hit ? best : INFINITY;
+                memcpy(img->normal + 3 * px, normal, sizeof normal);
+                double c = -sc__dot3(normal, d);
+                img->shade[px] = hit ? opts->ambient + opts->diffuse * (c > 0 ? c : 0) : 0.0;
+            }
+        }
+    }
+    free(list);
+    return NULL;
+}
+
+sc_status sc_scene_render(const sc_scene *s, const sc_camera *cam, const sc_render_opts *opts,
+                          sc_ray_setup setup, sc_image *img)
+{
+    if (!s || !cam || !img)
+        return sc__fail(s ? s->ctx : NULL, SC_INVALID_ARGUMENT, "scene render: NULL argument");
+    sc_context *ctx = s->ctx;
+    sc_render_opts defaults;
+    if (!opts) {
+        sc_render_opts_init(&defaults);
+        opts = &defaults;
+    }
+    if (img->w != cam->info.width || img->h != cam->info.height)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "scene render: image is %dx%d, camera %dx%d",
+                        (int)img->w, (int)img->h, (int)cam->info.width, (int)cam->info.height);
+    if (!s->n)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "scene render: the scene is empty");
+    for (int p = 0; p < s->n; p++) {
+        sc_status st = sc_volume_check_coeffs(s->patches[p]);
+        if (st != SC_OK)
+            return st;
+    }
+    int embree = sc__use_embree(s, setup);
+    if (setup == SC_RAY_SETUP_EMBREE && !sc_scene_have_embree())
+        return sc__fail(ctx, SC_UNSUPPORTED,
+                        "scene render: built without Embree (-DSPLINECAST_WITH_EMBREE=OFF); use the "
+                        "plain ray set-up");
+#ifdef SPLINECAST_HAVE_EMBREE
+    if (embree) {
+        sc_status st = sc__rtc_build((sc_scene *)s);
+        if (st != SC_OK)
+            return st;
+    }
+#endif
+    sc__scene_job job;
+    memset(&job, 0, sizeof job);
+    job.s = s;
+    job.cam = cam;
+    job.opts = opts;
+    job.img = img;
+    job.embree = embree;
+    pthread_mutex_init(&job.lock, NULL);
+    int T = opts->threads ? opts->threads : sc__cpu_count();
+    T = T > 64 ? 64 : T;
+    pthread_t workers[64];
+    int started = 0;
+    for (int t = 1; t < T; t++)
+        if (pthread_create(&workers[started], NULL, sc__scene_worker, &job) == 0)
+            started++;
+    sc__scene_worker(&job);
+    for (int t = 0; t < started; t++)
+        pthread_join(workers[t], NULL);
+    pthread_mutex_destroy(&job.lock);
+    if (job.st != SC_OK)
+        return sc__fail(ctx, job.st, "scene render: out of memory");
+    img->has_shading = opts->shading != 0;
+    return SC_OK;
+}
