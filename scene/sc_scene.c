@@ -207,10 +207,12 @@ done:
 }
 #endif
 
+#ifdef SPLINECAST_HAVE_EMBREE
 static int sc__int_cmp(const void *a, const void *b)
 {
     return *(const int *)a - *(const int *)b;
 }
+#endif
 
 /* Candidate patches of a ray into list (room for s->n), sorted, unique. */
 static int sc__candidates(const sc_scene *s, int embree, const double o[3], const double d[3],

@@ -28,7 +28,8 @@ def tau_of(path):
 
 
 def have_scenes():
-    return "--scene" in run("render", "--help").stdout
+    r = run("render", "--scene", "/nonexistent.json", "--out", "/nonexistent.exr")
+    return "built without scenes" not in r.stderr
 
 
 pytestmark = pytest.mark.skipif(not have_scenes(), reason="built without scenes")
