@@ -11,13 +11,14 @@ if ! command -v clang >/dev/null; then
   $SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq clang >/dev/null
 fi
 CC=clang cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DSPLINECAST_FUZZ=ON -DBUILD_TESTING=OFF -DSPLINECAST_CLI=OFF -DSPLINECAST_SCENES=OFF -DSPLINECAST_NATIVE=OFF >/dev/null
-cmake --build build-fuzz --target fuzz_npy fuzz_store fuzz_script fuzz_api
-for h in npy store script api; do
+  -DSPLINECAST_FUZZ=ON -DBUILD_TESTING=OFF -DSPLINECAST_CLI=OFF -DSPLINECAST_WITH_EMBREE=OFF -DSPLINECAST_NATIVE=OFF >/dev/null
+cmake --build build-fuzz --target fuzz_npy fuzz_store fuzz_script fuzz_api fuzz_scene
+for h in npy store script api scene; do
   work=build-fuzz/corpus-$h
   rm -rf "$work" && mkdir -p "$work" && cp fuzz/corpus/$h/* "$work"/
   echo "fuzz_$h: ${SECONDS_EACH} s"
   (cd build-fuzz && ASAN_OPTIONS=detect_leaks=1 ./fuzz/fuzz_$h -max_total_time="$SECONDS_EACH" \
      -print_final_stats=0 -rss_limit_mb=2048 "corpus-$h" 2>&1 | tail -2)
 done
+rm -rf /tmp/splinecast-fuzz-scene-*
 echo "fuzzing: no crash"
