@@ -339,14 +339,15 @@ def storeless(face_npy, face_store, out, plt):
     out.append("")
 
 
-def scaling(tmp, out, plt):
+def scaling(tmp, runs, out, plt):
     out.append("### Scaling")
     out.append("")
-    out.append("Smooth-solid scenes, `--dir 1,2,3`; one run each (the large cases take tens of "
-               "seconds); exponents are least-squares slopes of log(value) on log(size).")
+    out.append("Smooth-solid scenes, `--dir 1,2,3`; preprocessing medians of %d runs, updates "
+               "medians of 1500; exponents are least-squares slopes of log(value) on log(size)."
+               % runs)
     out.append("")
     rows = []
-    for kind, cases in [("mesh n^3, 512x512", [(n, 512) for n in (32, 64, 128, 192)]),
+    for kind, cases in [("mesh n^3, 512x512", [(n, 512) for n in (32, 64, 128, 192, 256)]),
                         ("image W^2, mesh 48^3", [(48, w) for w in (256, 512, 1024, 2048)])]:
         out.append("| %s | preprocessing | store | update |" % kind)
         out.append("|---|---|---|---|")
@@ -356,9 +357,7 @@ def scaling(tmp, out, plt):
             vol = sc.Volume(P)
             cam = vol.camera(w, w, dir=(1, 2, 3))
             path = os.path.join(tmp, "scale.scs")
-            t0 = time.perf_counter()
-            sc.preprocess(vol, cam, path)
-            t = time.perf_counter() - t0
+            t, _ = timed(lambda: sc.preprocess(vol, cam, path), runs)
             sz = os.path.getsize(path)
             with sc.Store(path, mem="4G") as st:
                 u = update_times(st, P, None, n=1500)
@@ -404,7 +403,7 @@ def main():
     error_vs_time(face_npy, face_store, tmp, a.runs, out, plt)
     quantization(face_npy, tmp, a.runs, out, plt)
     storeless(face_npy, face_store, out, plt)
-    scaling(tmp, out, plt)
+    scaling(tmp, a.runs, out, plt)
     out.append("<!-- report:end -->")
     path = os.path.join(DOCS, "performance.md")
     text = open(path).read()
