@@ -1,6 +1,7 @@
 """Minimal ctypes access to the splinecast C library, for the tests only
-(the packaged Python binding is a separate issue).  The library path comes
-from SPLINECAST_LIB (set by CTest)."""
+(users have the packaged binding, bindings/python; this one reaches the
+single-ray entry points and runs against any build, including the
+sanitizer one).  The library path comes from SPLINECAST_LIB (set by CTest)."""
 import ctypes as C
 import math
 import os
