@@ -1,12 +1,12 @@
 /* sc_store_render.c -- the full render from a store: tau = base + sum over
  * every stored entry of P_c * qv * delta.
  *
- * Threads split the image into interleaved bands of rows, and each walks
- * all pages in order, adding only the runs in its rows: every pixel sums
- * the same terms in the same order whatever the thread count, so the
- * image is bit-identical for any number of threads.  Pages stream through
- * the cache; a coefficient that is 0 is skipped without touching its
- * weights. */
+ * Pages are split into a fixed number of groups, each summed into its own
+ * image, and the images are added in group order: every pixel sums the
+ * same terms in the same order whatever the thread count, so the image is
+ * bit-identical for any number of threads.  Each page is read once, into
+ * a buffer the thread reuses (not through the cache); a coefficient that
+ * is 0 is skipped without touching its weights. */
 #include "sc_store_internal.h"
 
 #include "sc_traverse.h"
