@@ -99,6 +99,12 @@ def test_store_session_brushes_shading(tmp_path, P):
                 s.set([[1, 1, 1], [1, 1, 99]], [5.0, 5.0])
             assert np.array_equal(s.coeffs, Q)
         assert st.cache["peak_resident"] <= 64 * 1024
+        # a store cannot be closed under an open session
+        s2 = sc.Session(st, P)
+        with pytest.raises(sc.Error, match="open session"):
+            st.close()
+        s2.close()
+        st.close()
 
 
 def test_symmetric_views_and_multiview_session(tmp_path):

@@ -553,6 +553,7 @@ typedef struct {
     PyObject_HEAD
     sc_context *ctx;
     sc_store *store;
+    int users; /* open sessions reading it: it cannot close under them */
 } Store;
 
 static void Store_dealloc(Store *o)
@@ -600,6 +601,11 @@ static int store_open(Store *o)
 static PyObject *Store_close(Store *o, PyObject *unused)
 {
     (void)unused;
+    if (o->users > 0) {
+        PyErr_Format(Error, "the store is used by %d open session%s: close them first", o->users,
+                     o->users > 1 ? "s" : "");
+        return NULL;
+    }
     sc_store_close(o->store);
     o->store = NULL;
     Py_RETURN_NONE;
@@ -834,9 +840,19 @@ typedef struct {
     int dims[3];
 } Session;
 
+/* The session no longer reads its stores. */
+static void session_release(Session *o)
+{
+    if (o->s && o->stores)
+        for (Py_ssize_t k = 0; k < PyList_GET_SIZE(o->stores); k++)
+            ((Store *)PyList_GET_ITEM(o->stores, k))->users--;
+    sc_session_destroy(o->s);
+    o->s = NULL;
+}
+
 static void Session_dealloc(Session *o)
 {
-    sc_session_destroy(o->s);
+    session_release(o);
     Py_XDECREF(o->stores);
     PyMem_Free(o->scratch);
     sc_context_destroy(o->ctx);
@@ -886,7 +902,10 @@ static int Session_init(Session *o, PyObject *args, PyObject *kw)
         st = sc_session_create(o->ctx, ((Store *)store)->store, b.buf, &so, &o->s);
         Py_END_ALLOW_THREADS
         PyBuffer_Release(&b);
-        PyList_Append(o->stores, store);
+        if (st == SC_OK) {
+            PyList_Append(o->stores, store);
+            ((Store *)store)->users++;
+        }
     } else {
         if (!PyObject_TypeCheck(coeffs, &VolumeType) || !PyObject_TypeCheck(camera, &CameraType)) {
             PyErr_SetString(PyExc_TypeError, "a storeless session takes a Volume and a Camera");
@@ -1078,6 +1097,7 @@ static PyObject *Session_add_view(Session *o, PyObject *args)
     if (st != SC_OK)
         return raise_ctx(o->ctx, st);
     PyList_Append(o->stores, store);
+    ((Store *)store)->users++;
     return PyLong_FromLong(index);
 }
 
@@ -1112,8 +1132,7 @@ static PyObject *Session_stats(Session *o, PyObject *unused)
 static PyObject *Session_close(Session *o, PyObject *unused)
 {
     (void)unused;
-    sc_session_destroy(o->s);
-    o->s = NULL;
+    session_release(o);
     Py_RETURN_NONE;
 }
 
