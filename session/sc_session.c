@@ -645,7 +645,8 @@ sc_status sc_session_edit(sc_session *s, const sc_edit *edits, size_t n, sc_rect
             sc__reshade(s, &s->views[v], ch, nc);
     s->stats.edits++;
     s->stats.coefficients += nc;
-    if (dirty && s->views[0].ntouched)
+    /* (a one-coefficient batch keeps no journal, but its rectangle) */
+    if (dirty && s->views[0].dirty.x0 < s->views[0].dirty.x1)
         *dirty = s->views[0].dirty;
     return SC_OK;
 }
@@ -706,7 +707,7 @@ sc_status sc_session_view_dirty(const sc_session *s, int view, sc_rect *dirty)
     if (view < 0 || view >= s->nviews)
         return sc__fail(s->ctx, SC_RANGE, "session: view %d of %d", view, s->nviews);
     const sc__view *v = &s->views[view];
-    if (v->ntouched)
+    if (v->dirty.x0 < v->dirty.x1)
         *dirty = v->dirty;
     else
         dirty->x0 = dirty->y0 = dirty->x1 = dirty->y1 = 0;

@@ -467,6 +467,27 @@ void test_session_storeless_vs_store(void)
                     outside++;
     }
     CHECK(outside == 0);
+    /* the store session's one-coefficient path (no journal) reports its
+     * rectangle too, and it covers the change */
+    {
+        CHECK_OK(sc_session_image(a, prev));
+        double was = sc_session_coeffs(a)[(6 * 13 + 6) * 11 + 5];
+        sc_edit e = {SC_EDIT_ADD, 6, 6, 5, 25};
+        sc_rect r = {0, 0, 0, 0};
+        CHECK_OK(sc_session_edit(a, &e, 1, &r));
+        CHECK(r.x0 < r.x1 && r.y0 < r.y1);
+        CHECK_OK(sc_session_image(a, ia));
+        int out2 = 0, changed = 0;
+        for (int y = 0; y < f.h; y++)
+            for (int x = 0; x < f.w; x++)
+                if (sc_image_tau(ia)[y * f.w + x] != sc_image_tau(prev)[y * f.w + x]) {
+                    changed++;
+                    out2 += !(x >= r.x0 && x < r.x1 && y >= r.y0 && y < r.y1);
+                }
+        CHECK(changed > 0 && out2 == 0);
+        sc_edit back = {SC_EDIT_SET, 6, 6, 5, was};
+        CHECK_OK(sc_session_edit(a, &back, 1, NULL));
+    }
     CHECK(memcmp(sc_session_coeffs(a), sc_session_coeffs(b), 12 * 13 * 11 * sizeof(double)) == 0);
     CHECK_OK(sc_session_image(a, ia));
     CHECK_OK(sc_session_image(b, ib));
