@@ -35,14 +35,19 @@ static const char *sc__npy_key(const char *h, size_t n, const char *key)
     return NULL;
 }
 
-sc_status sc_npy_parse(sc_context *ctx, const char *name, const void *bytes, size_t size,
-                       double **data, int64_t dims[3])
+/* What the header says: where the data starts, its type, the shape. */
+typedef struct sc__npy_hdr {
+    size_t offset, item, count;
+    int big;
+    int64_t dims[3];
+} sc__npy_hdr;
+
+/* Parse the header from the first avail bytes of a file of size bytes
+ * (avail <= size), checking the data length against size. */
+static sc_status sc__npy_header(sc_context *ctx, const char *name, const unsigned char *b,
+                                size_t avail, size_t size, sc__npy_hdr *hd)
 {
-    const unsigned char *b = bytes;
-    if (!data || !dims)
-        return sc__fail(ctx, SC_INVALID_ARGUMENT, "%s: NULL output", name);
-    *data = NULL;
-    if (size < 10 || memcmp(b, "\x93NUMPY", 6) != 0)
+    if (avail < 10 || size < 10 || memcmp(b, "\x93NUMPY", 6) != 0)
         return sc__fail(ctx, SC_FORMAT, "%s: not a .npy file (bad magic)", name);
     int major = b[6];
     size_t hl, off;
@@ -50,7 +55,7 @@ sc_status sc_npy_parse(sc_context *ctx, const char *name, const void *bytes, siz
         hl = b[8] | (size_t)b[9] << 8;
         off = 10;
     } else if (major == 2 || major == 3) {
-        if (size < 12)
+        if (avail < 12 || size < 12)
             return sc__fail(ctx, SC_FORMAT, "%s: truncated header", name);
         hl = b[8] | (size_t)b[9] << 8 | (size_t)b[10] << 16 | (size_t)b[11] << 24;
         off = 12;
@@ -58,7 +63,7 @@ sc_status sc_npy_parse(sc_context *ctx, const char *name, const void *bytes, siz
         return sc__fail(ctx, SC_FORMAT, "%s: unsupported .npy format version %d.%d", name, major,
                         b[7]);
     }
-    if (hl > SC__NPY_MAX_HEADER || hl > size - off)
+    if (hl > SC__NPY_MAX_HEADER || hl > size - off || hl > avail - off)
         return sc__fail(ctx, SC_FORMAT, "%s: header length %zu exceeds the file", name, hl);
     const char *h = (const char *)b + off;
     const char *v = sc__npy_key(h, hl, "descr");
@@ -125,7 +130,7 @@ sc_status sc_npy_parse(sc_context *ctx, const char *name, const void *bytes, siz
             return sc__fail(ctx, SC_FORMAT, "%s: shape has an empty dimension", name);
         if (shape[i] > INT32_MAX || !sc__mul_size(count, (size_t)shape[i], &count))
             return sc__fail(ctx, SC_RANGE, "%s: shape is too large", name);
-        dims[i] = shape[i];
+        hd->dims[i] = shape[i];
     }
     size_t nbytes;
     if (!sc__mul_size(count, item, &nbytes) || count > SIZE_MAX / sizeof(double))
@@ -137,14 +142,21 @@ sc_status sc_npy_parse(sc_context *ctx, const char *name, const void *bytes, siz
     if (have > nbytes)
         return sc__fail(ctx, SC_FORMAT, "%s: %zu trailing bytes after the data", name,
                         have - nbytes);
-    double *out = sc__alloc(ctx, count * sizeof(double));
-    if (!out)
-        return SC_OUT_OF_MEMORY;
-    const unsigned char *src = b + off + hl;
-    for (size_t x = 0; x < count; x++) {
+    hd->offset = off + hl;
+    hd->item = item;
+    hd->big = big;
+    hd->count = count;
+    return SC_OK;
+}
+
+/* Convert n items from src (file layout) into out doubles. */
+static void sc__npy_convert(const sc__npy_hdr *hd, const unsigned char *src, size_t n, double *out)
+{
+    const size_t item = hd->item;
+    for (size_t x = 0; x < n; x++) {
         unsigned char tmp[8];
         for (size_t k = 0; k < item; k++) /* to little endian */
-            tmp[k] = big ? src[x * item + item - 1 - k] : src[x * item + k];
+            tmp[k] = hd->big ? src[x * item + item - 1 - k] : src[x * item + k];
         uint64_t u = 0;
         for (size_t k = item; k-- > 0;)
             u = u << 8 | tmp[k];
@@ -157,14 +169,36 @@ sc_status sc_npy_parse(sc_context *ctx, const char *name, const void *bytes, siz
             memcpy(&out[x], &u, 8);
         }
     }
+}
+
+sc_status sc_npy_parse(sc_context *ctx, const char *name, const void *bytes, size_t size,
+                       double **data, int64_t dims[3])
+{
+    if (!data || !dims)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "%s: NULL output", name);
+    *data = NULL;
+    sc__npy_hdr hd;
+    sc_status st = sc__npy_header(ctx, name, bytes, size, size, &hd);
+    if (st != SC_OK)
+        return st;
+    double *out = sc__alloc(ctx, hd.count * sizeof(double));
+    if (!out)
+        return SC_OUT_OF_MEMORY;
+    sc__npy_convert(&hd, (const unsigned char *)bytes + hd.offset, hd.count, out);
+    memcpy(dims, hd.dims, sizeof hd.dims);
     *data = out;
     return SC_OK;
 }
 
+/* Reads the header, then the data in chunks straight into the result: the
+ * peak is the array plus one chunk, not twice the file. */
 sc_status sc_npy_read(sc_context *ctx, const char *path, double **data, int64_t dims[3])
 {
     if (!path)
         return sc__fail(ctx, SC_INVALID_ARGUMENT, "npy: path is NULL");
+    if (!data || !dims)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "%s: NULL output", path);
+    *data = NULL;
     FILE *f = fopen(path, "rb");
     if (!f)
         return sc__fail(ctx, SC_IO, "%s: cannot open: %s", path, strerror(errno));
@@ -174,21 +208,41 @@ sc_status sc_npy_read(sc_context *ctx, const char *path, double **data, int64_t 
         return sc__fail(ctx, SC_IO, "%s: not a regular file", path);
     }
     size_t size = (size_t)sb.st_size;
-    unsigned char *buf = sc__alloc(ctx, size ? size : 1);
+    enum { CHUNK = 1 << 20 };
+    size_t first = size < 12 + SC__NPY_MAX_HEADER ? size : 12 + SC__NPY_MAX_HEADER;
+    unsigned char *buf = sc__alloc(ctx, first > CHUNK ? first : CHUNK);
     if (!buf) {
         fclose(f);
         return SC_OUT_OF_MEMORY;
     }
-    size_t got = fread(buf, 1, size, f);
-    int err = ferror(f);
-    fclose(f);
-    if (err || got != size) {
-        sc__free(ctx, buf);
-        return sc__fail(ctx, SC_IO, "%s: read error", path);
+    sc_status st = SC_OK;
+    double *out = NULL;
+    sc__npy_hdr hd = {0, 0, 0, 0, {0, 0, 0}};
+    if (fread(buf, 1, first, f) != first)
+        st = sc__fail(ctx, SC_IO, "%s: read error", path);
+    else if ((st = sc__npy_header(ctx, path, buf, first, size, &hd)) == SC_OK &&
+             !(out = sc__alloc(ctx, hd.count * sizeof(double))))
+        st = SC_OUT_OF_MEMORY;
+    if (st == SC_OK && fseek(f, (long)hd.offset, SEEK_SET) != 0)
+        st = sc__fail(ctx, SC_IO, "%s: seek error", path);
+    size_t per = CHUNK / 8, done = 0;
+    while (st == SC_OK && done < hd.count) {
+        size_t n = hd.count - done < per ? hd.count - done : per;
+        if (fread(buf, hd.item, n, f) != n)
+            st = sc__fail(ctx, SC_IO, "%s: read error", path);
+        else
+            sc__npy_convert(&hd, buf, n, out + done);
+        done += n;
     }
-    sc_status st = sc_npy_parse(ctx, path, buf, size, data, dims);
+    fclose(f);
     sc__free(ctx, buf);
-    return st;
+    if (st != SC_OK) {
+        sc__free(ctx, out);
+        return st;
+    }
+    memcpy(dims, hd.dims, sizeof hd.dims);
+    *data = out;
+    return SC_OK;
 }
 
 static int sc__write_all(int fd, const void *p, size_t n)
