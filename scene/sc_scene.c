@@ -346,7 +346,7 @@ static void *sc__scene_worker(void *p)
     const sc_scene *s = job->s;
     sc_image *img = job->img;
     const sc_render_opts *opts = job->opts;
-    int *list = malloc(sizeof *list * (size_t)s->n);
+    int *list = sc__alloc(s->ctx, sizeof *list * (size_t)s->n);
     if (!list) {
         pthread_mutex_lock(&job->lock);
         job->st = SC_OUT_OF_MEMORY;
@@ -391,7 +391,7 @@ static void *sc__scene_worker(void *p)
             }
         }
     }
-    free(list);
+    sc__free(s->ctx, list);
     return NULL;
 }
 
