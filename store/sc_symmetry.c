@@ -137,20 +137,21 @@ static void sc__store_center(const sc_store *s, double cw[3])
         cw[a] += g.b[a];
 }
 
-sc_status sc_store_check_map(const sc_store *s, const sc_view_map *m)
+/* Why the store cannot serve the (valid) map m, written into why; 0 if
+ * it can.  One rule for checking a map and for listing the views. */
+static int sc__map_refused(const sc_store *s, const sc_view_map *m, char *why, size_t len)
 {
-    sc_context *ctx = s->ctx;
-    if (!m || !sc__map_valid(m))
-        return sc__fail(ctx, SC_INVALID_ARGUMENT, "view map: not a signed permutation");
     const sc_store_info *in = &s->info;
     for (int a = 0; a < 3; a++) {
         int b = m->perm[a];
-        if (in->dims[a] != in->dims[b] || in->orders[a] != in->orders[b])
-            return sc__fail(ctx, SC_UNSUPPORTED,
-                            "view map: it exchanges axes %c and %c, but the mesh is %dx%dx%d with "
-                            "orders %d,%d,%d: no symmetry maps it onto itself that way",
-                            'x' + a, 'x' + b, in->dims[0], in->dims[1], in->dims[2],
-                            in->orders[0], in->orders[1], in->orders[2]);
+        if (in->dims[a] != in->dims[b] || in->orders[a] != in->orders[b]) {
+            snprintf(why, len,
+                     "view map: it exchanges axes %c and %c, but the mesh is %dx%dx%d with "
+                     "orders %d,%d,%d: no symmetry maps it onto itself that way",
+                     'x' + a, 'x' + b, in->dims[0], in->dims[1], in->dims[2], in->orders[0],
+                     in->orders[1], in->orders[2]);
+            return 1;
+        }
     }
     const double *P = in->placement;
     int uniform = P[0] > 0 && P[0] == P[5] && P[0] == P[10];
@@ -158,16 +159,28 @@ sc_status sc_store_check_map(const sc_store *s, const sc_view_map *m)
         for (int c = 0; c < 3; c++)
             if (r != c && P[4 * r + c] != 0)
                 uniform = 0;
-    int identity_map = 1;
+    int identity = !m->reversed;
     for (int a = 0; a < 3; a++)
-        identity_map &= m->perm[a] == a && m->sign[a] == 1;
-    if (!uniform && !(identity_map && !m->reversed))
-        return sc__fail(ctx, SC_UNSUPPORTED,
-                        "view map: the store's placement is not a uniform scale, so a symmetry of "
-                        "the parameter box would change arc lengths");
-    if (m->reversed && in->camera.projection != SC_ORTHOGRAPHIC)
-        return sc__fail(ctx, SC_UNSUPPORTED,
-                        "view map: perspective rays start at the eye and cannot be reversed");
+        identity &= m->perm[a] == a && m->sign[a] == 1;
+    if (!uniform && !identity) {
+        snprintf(why, len, "view map: the store's placement is not a uniform scale, so a "
+                           "symmetry of the parameter box would change arc lengths");
+        return 1;
+    }
+    if (m->reversed && in->camera.projection != SC_ORTHOGRAPHIC) {
+        snprintf(why, len, "view map: perspective rays start at the eye and cannot be reversed");
+        return 1;
+    }
+    return 0;
+}
+
+sc_status sc_store_check_map(const sc_store *s, const sc_view_map *m)
+{
+    if (!m || !sc__map_valid(m))
+        return sc__fail(s->ctx, SC_INVALID_ARGUMENT, "view map: not a signed permutation");
+    char why[256];
+    if (sc__map_refused(s, m, why, sizeof why))
+        return sc__fail(s->ctx, SC_UNSUPPORTED, "%s", why);
     return SC_OK;
 }
 
@@ -213,7 +226,7 @@ void sc_store_views(const sc_store *s, sc_view_map out[96], size_t *count)
     static const int8_t PERMS[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2},
                                        {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
     size_t n = 0;
-    /* The store's own error record must not fill with refusals. */
+    char why[256]; /* refusals are not errors here: the store's record stays clear */
     for (int rev = 0; rev < 2; rev++)
         for (int p = 0; p < 6; p++)
             for (int sg = 0; sg < 8; sg++) {
@@ -224,15 +237,7 @@ void sc_store_views(const sc_store *s, sc_view_map out[96], size_t *count)
                     m.sign[a] = (int8_t)(sg & (1 << a) ? -1 : 1);
                 }
                 m.reversed = rev;
-                const sc_store_info *in = &s->info;
-                int ok = !(rev && in->camera.projection != SC_ORTHOGRAPHIC);
-                const double *P = in->placement;
-                int uniform = P[0] > 0 && P[0] == P[5] && P[0] == P[10] && P[1] == 0 &&
-                              P[2] == 0 && P[4] == 0 && P[6] == 0 && P[8] == 0 && P[9] == 0;
-                int ident = p == 0 && sg == 0 && !rev;
-                for (int a = 0; a < 3; a++)
-                    ok &= in->dims[a] == in->dims[m.perm[a]] && in->orders[a] == in->orders[m.perm[a]];
-                if (ok && (uniform || ident))
+                if (!sc__map_refused(s, &m, why, sizeof why))
                     out[n++] = m;
             }
     *count = n;
