@@ -221,27 +221,41 @@ sc_status sc_session_add_camera(sc_session *s, const sc_camera *cam, int *index)
     return SC_OK;
 }
 
-static sc_session *sc__session_new(sc_context *ctx, const sc_session_opts *opts)
+/* What both kinds of session start with: checked options, a copy of the
+ * coefficients (described by vd), the whole mesh editable, no view yet. */
+static sc_status sc__session_start(sc_context *ctx, const sc_session_opts *opts,
+                                   const sc_volume_desc *vd, sc_session **out)
 {
+    sc_session_opts defaults;
+    if (!opts) {
+        sc_session_opts_init(&defaults);
+        opts = &defaults;
+    }
+    sc_status st = sc__session_check_opts(ctx, opts);
+    if (st != SC_OK)
+        return st;
     sc_session *s = sc__calloc(ctx, 1, sizeof *s);
     if (!s)
-        return NULL;
+        return SC_OUT_OF_MEMORY;
     s->ctx = ctx;
     s->opts = *opts;
-    if (!sc__builder_init(&s->bd, ctx, 8 * 8 * 8)) {
-        sc__free(ctx, s);
-        return NULL;
+    sc_volume_desc d = *vd;
+    d.copy_coeffs = 1;
+    if (!sc__builder_init(&s->bd, ctx, 8 * 8 * 8))
+        st = SC_OUT_OF_MEMORY;
+    else if ((st = sc_volume_create(ctx, &d, &s->vol)) == SC_OK)
+        st = sc_volume_check_coeffs(s->vol);
+    if (st != SC_OK) {
+        sc_session_destroy(s);
+        return st;
     }
-    return s;
-}
-
-static void sc__session_whole_mesh(sc_session *s)
-{
     for (int a = 0; a < 3; a++) {
         s->n[a] = s->vol->n[a];
         s->lo[a] = 0;
         s->hi[a] = s->vol->n[a];
     }
+    *out = s;
+    return SC_OK;
 }
 
 sc_status sc_session_create(sc_context *ctx, sc_store *store, const double *coeffs,
@@ -252,32 +266,16 @@ sc_status sc_session_create(sc_context *ctx, sc_store *store, const double *coef
     *out = NULL;
     if (!ctx || !store || !coeffs)
         return sc__fail(ctx, SC_INVALID_ARGUMENT, "session: context, store or coefficients is NULL");
-    sc_session_opts defaults;
-    if (!opts) {
-        sc_session_opts_init(&defaults);
-        opts = &defaults;
-    }
-    sc_status st = sc__session_check_opts(ctx, opts);
-    if (st != SC_OK)
-        return st;
-    sc_session *s = sc__session_new(ctx, opts);
-    if (!s)
-        return SC_OUT_OF_MEMORY;
     sc_volume_desc vd;
     sc_store_volume_desc(store, &vd);
     vd.coeffs = coeffs;
-    vd.copy_coeffs = 1;
-    st = sc_volume_create(ctx, &vd, &s->vol);
-    if (st == SC_OK && (st = sc_volume_check_coeffs(s->vol)) == SC_OK) {
-        sc__session_whole_mesh(s);
-        st = sc_session_add_view(s, store, NULL, NULL);
-    }
-    if (st != SC_OK) {
+    sc_session *s = NULL;
+    sc_status st = sc__session_start(ctx, opts, &vd, &s);
+    if (st == SC_OK && (st = sc_session_add_view(s, store, NULL, NULL)) != SC_OK)
         sc_session_destroy(s);
-        return st;
-    }
-    *out = s;
-    return SC_OK;
+    if (st == SC_OK)
+        *out = s;
+    return st;
 }
 
 sc_status sc_session_create_storeless(sc_context *ctx, const sc_volume *vol, const sc_camera *cam,
@@ -288,33 +286,15 @@ sc_status sc_session_create_storeless(sc_context *ctx, const sc_volume *vol, con
     *out = NULL;
     if (!ctx || !vol || !cam)
         return sc__fail(ctx, SC_INVALID_ARGUMENT, "session: context, volume or camera is NULL");
-    sc_session_opts defaults;
-    if (!opts) {
-        sc_session_opts_init(&defaults);
-        opts = &defaults;
-    }
-    sc_status st = sc__session_check_opts(ctx, opts);
-    if (st != SC_OK)
-        return st;
-    if ((st = sc_volume_check_coeffs(vol)) != SC_OK)
-        return st;
-    sc_session *s = sc__session_new(ctx, opts);
-    if (!s)
-        return SC_OUT_OF_MEMORY;
     sc_volume_desc vd;
     sc_volume_get_desc(vol, &vd);
-    vd.copy_coeffs = 1;
-    st = sc_volume_create(ctx, &vd, &s->vol);
-    if (st == SC_OK) {
-        sc__session_whole_mesh(s);
-        st = sc_session_add_camera(s, cam, NULL);
-    }
-    if (st != SC_OK) {
+    sc_session *s = NULL;
+    sc_status st = sc__session_start(ctx, opts, &vd, &s);
+    if (st == SC_OK && (st = sc_session_add_camera(s, cam, NULL)) != SC_OK)
         sc_session_destroy(s);
-        return st;
-    }
-    *out = s;
-    return SC_OK;
+    if (st == SC_OK)
+        *out = s;
+    return st;
 }
 
 /* ---------------------------------------------------------------------
