@@ -3,6 +3,7 @@
 #include "cli_args.h"
 
 #include "splinecast_image.h"
+#include "splinecast_store.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -382,4 +383,51 @@ done:
     sc_image_destroy(img);
     sc_camera_destroy(cam);
     return rc;
+}
+
+sc_status cli_open_store(sc_context *ctx, const char *path, size_t mem, const char *coeffs,
+                         sc_store **store, double **data)
+{
+    *store = NULL;
+    *data = NULL;
+    sc_store_open_opts oo;
+    sc_store_open_opts_init(&oo);
+    oo.mem_budget = mem;
+    sc_status st = sc_store_open(ctx, path, &oo, store);
+    if (st != SC_OK)
+        return st;
+    sc_store_info in;
+    sc_store_get_info(*store, &in);
+    int64_t dims[3];
+    if ((st = sc_npy_read(ctx, coeffs, data, dims)) != SC_OK)
+        return st;
+    if (dims[0] != in.dims[0] || dims[1] != in.dims[1] || dims[2] != in.dims[2])
+        return sc_context_fail(ctx, SC_INVALID_ARGUMENT,
+                               "%s has shape (%lld, %lld, %lld) but the store's mesh is %dx%dx%d",
+                               coeffs, (long long)dims[0], (long long)dims[1], (long long)dims[2],
+                               in.dims[0], in.dims[1], in.dims[2]);
+    return SC_OK;
+}
+
+int cli_store_argument(int argc, char **argv, const char *cmd, const char *help,
+                       const char **path)
+{
+    *path = NULL;
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            fputs(help, stdout);
+            return CLI_OK;
+        }
+        if (argv[i][0] == '-' || *path) {
+            fprintf(stderr, "splinecast %s: unexpected argument '%s' (see --help)\n", cmd,
+                    argv[i]);
+            return CLI_USAGE;
+        }
+        *path = argv[i];
+    }
+    if (!*path) {
+        fprintf(stderr, "splinecast %s: give a STORE (see --help)\n", cmd);
+        return CLI_USAGE;
+    }
+    return -1;
 }

@@ -63,6 +63,16 @@ sc_status cli_load_volume(sc_context *ctx, const cli_view *v, sc_volume **vol, d
  * settings; prints what it wrote. */
 int cli_write_image(sc_context *ctx, const char *cmd, const cli_view *v, sc_image *img,
                     const char *out, const char *png);
+/* Open the store at path under a page cache of mem bytes and read the
+ * coefficients file, which must have the store's mesh shape.  On failure
+ * *store and *data may still be set: the caller closes and frees them. */
+struct sc_store;
+sc_status cli_open_store(sc_context *ctx, const char *path, size_t mem, const char *coeffs,
+                         struct sc_store **store, double **data);
+/* The arguments of a command taking one STORE (info, views): -1 with
+ * *path set to go on, else the exit status (help printed, or bad usage). */
+int cli_store_argument(int argc, char **argv, const char *cmd, const char *help,
+                       const char **path);
 /* Parse a byte count: 1048576, 64K, 64M, 2G. */
 int cli_parse_bytes(const char *s, size_t *out);
 /* Render, write --out/--png; prints what it wrote. */

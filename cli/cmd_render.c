@@ -100,10 +100,7 @@ static int render_from_store(const cli_view *v, const char *path, size_t mem,
     sc_camera *cam = NULL;
     sc_image *img = NULL;
     double *data = NULL;
-    sc_store_open_opts oo;
-    sc_store_open_opts_init(&oo);
-    oo.mem_budget = mem;
-    if (sc_store_open(ctx, path, &oo, &s) != SC_OK)
+    if (cli_open_store(ctx, path, mem, v->coeffs, &s, &data) != SC_OK)
         goto fail;
     sc_store_info in;
     sc_store_get_info(s, &in);
@@ -113,16 +110,6 @@ static int render_from_store(const cli_view *v, const char *path, size_t mem,
         (as_map && (sc_view_map_parse(ctx, as_map, &map) != SC_OK ||
                     sc_store_check_map(s, &map) != SC_OK)))
         goto fail;
-    int64_t dims[3];
-    if (sc_npy_read(ctx, v->coeffs, &data, dims) != SC_OK)
-        goto fail;
-    if (dims[0] != in.dims[0] || dims[1] != in.dims[1] || dims[2] != in.dims[2]) {
-        sc_context_fail(ctx, SC_INVALID_ARGUMENT,
-                        "%s has shape (%lld, %lld, %lld) but the store's mesh is %dx%dx%d",
-                        v->coeffs, (long long)dims[0], (long long)dims[1], (long long)dims[2],
-                        in.dims[0], in.dims[1], in.dims[2]);
-        goto fail;
-    }
     sc_volume_desc vd;
     sc_store_volume_desc(s, &vd);
     vd.coeffs = data;

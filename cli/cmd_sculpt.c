@@ -228,24 +228,11 @@ int cli_cmd_sculpt(int argc, char **argv)
     script sc = {0};
     int32_t dims[3], lo[3], hi[3];
     if (store_path) {
-        sc_store_open_opts oo;
-        sc_store_open_opts_init(&oo);
-        oo.mem_budget = mem;
-        if (sc_store_open(ctx, store_path, &oo, &store) != SC_OK)
+        if (cli_open_store(ctx, store_path, mem, v.coeffs, &store, &data) != SC_OK)
             goto report;
         sc_store_info in;
         sc_store_get_info(store, &in);
-        int64_t nd[3];
-        if (sc_npy_read(ctx, v.coeffs, &data, nd) != SC_OK)
-            goto report;
         for (int a = 0; a < 3; a++) {
-            if (nd[a] != in.dims[a]) {
-                sc_context_fail(ctx, SC_INVALID_ARGUMENT,
-                                "%s has shape (%lld, %lld, %lld) but the store's mesh is %dx%dx%d",
-                                v.coeffs, (long long)nd[0], (long long)nd[1], (long long)nd[2],
-                                in.dims[0], in.dims[1], in.dims[2]);
-                goto report;
-            }
             dims[a] = in.dims[a];
             lo[a] = in.editable_lo[a];
             hi[a] = in.editable_hi[a];

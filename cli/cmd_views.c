@@ -20,21 +20,9 @@ static const char HELP[] =
 int cli_cmd_views(int argc, char **argv)
 {
     const char *path = NULL;
-    for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
-            fputs(HELP, stdout);
-            return CLI_OK;
-        }
-        if (argv[i][0] == '-' || path) {
-            fprintf(stderr, "splinecast views: unexpected argument '%s' (see --help)\n", argv[i]);
-            return CLI_USAGE;
-        }
-        path = argv[i];
-    }
-    if (!path) {
-        fprintf(stderr, "splinecast views: give a STORE (see --help)\n");
-        return CLI_USAGE;
-    }
+    int rc = cli_store_argument(argc, argv, "views", HELP, &path);
+    if (rc >= 0)
+        return rc;
     sc_context *ctx = sc_context_create(NULL);
     sc_store *s = NULL;
     if (!ctx || sc_store_open(ctx, path, NULL, &s) != SC_OK) {
