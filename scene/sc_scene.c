@@ -298,8 +298,9 @@ sc_status sc_scene_ray_intervals(const sc_scene *s, const double o[3], const dou
             return st;
     }
 #endif
-    int *list = sc__alloc(s->ctx, sizeof *list * (size_t)(s->n ? s->n : 1));
-    if (!list)
+    /* one call a ray: no allocation unless the scene is large */
+    int small[256], *list = small;
+    if (s->n > 256 && !(list = sc__alloc(s->ctx, sizeof *list * (size_t)s->n)))
         return SC_OUT_OF_MEMORY;
     double dn = sqrt(sc__dot3(d, d));
     double du[3] = {d[0] / dn, d[1] / dn, d[2] / dn};
@@ -316,7 +317,8 @@ sc_status sc_scene_ray_intervals(const sc_scene *s, const double o[3], const dou
         }
         n++;
     }
-    sc__free(s->ctx, list);
+    if (list != small)
+        sc__free(s->ctx, list);
     *count = n;
     if (out)
         qsort(out, n < cap ? n : cap, sizeof *out, sc__interval_cmp);
