@@ -204,8 +204,8 @@ def error_vs_time(face_npy, face_store, tmp, runs, out, plt):
     out.append("")
     out.append("| method | time | ratio to exact | max error | RMS error |")
     out.append("|---|---|---|---|---|")
-    out.append("| splinecast exact (Gauss-Legendre per segment) | %.3f s | 1 | %.1e (vs SciPy, per "
-               "`docs/stability.md`) | |" % (t_exact, 1e-14))
+    out.append("| splinecast exact (Gauss-Legendre per segment) | %.3f s | 1 | rounding: not "
+               "measured here, see `docs/stability.md` | |" % t_exact)
     pts = []
     for k in [1, 2, 4, 8]:
         t_m, tau_m = timed(lambda: march_tau(P, cam, W, H, k), 1)
@@ -218,7 +218,7 @@ def error_vs_time(face_npy, face_store, tmp, runs, out, plt):
     fig, ax = plt.subplots(figsize=(5.5, 4))
     ax.loglog([p[0] for p in pts], [p[1] for p in pts], "o-", label="marching, max error")
     ax.loglog([p[0] for p in pts], [p[2] for p in pts], "s--", label="marching, RMS error")
-    ax.loglog([t_exact], [1e-14], "*", ms=14, label="splinecast exact (rounding)")
+    ax.axvline(t_exact, color="g", ls=":", label="splinecast exact: run time (error at rounding)")
     for p, k in zip(pts, [1, 2, 4, 8]):
         ax.annotate("%d/cell" % k, (p[0], p[1]), textcoords="offset points", xytext=(4, 4))
     ax.set_xlabel("run time (s), %dx%d, one thread" % (W, H))

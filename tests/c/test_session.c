@@ -285,7 +285,7 @@ void test_session_brush_semantics(void)
     sc_brush add = {SC_BRUSH_ADD, {7, 8, 9}, 2.5, 10};
     CHECK_OK(sc_session_brush(s, &add, NULL));
     const double *P = sc_session_coeffs(s);
-    int changed = 0;
+    int changed = 0, inside = 0;
     for (int i = 0; i < 12; i++)
         for (int j = 0; j < 12; j++)
             for (int k = 0; k < 12; k++) {
@@ -295,8 +295,9 @@ void test_session_brush_semantics(void)
                 double fall = d2 < 6.25 ? (1 - d2 / 6.25) * (1 - d2 / 6.25) : 0;
                 CHECK_CLOSE(P[c] - before[c], 10 * fall, 1e-12, 1e-12);
                 changed += P[c] != before[c];
+                inside += fall > 0;
             }
-    CHECK(changed == 81 - 8 * 3 - 6 + 6 - 0 || changed > 40); /* a ball of ~60 coefficients */
+    CHECK(changed == inside && inside > 40); /* exactly the ball, of some 60 coefficients */
     CHECK_CLOSE(P[(5 * 12 + 6) * 12 + 7] - before[(5 * 12 + 6) * 12 + 7], 10, 1e-12, 0);
     /* sub undoes add */
     sc_brush sub = {SC_BRUSH_SUB, {7, 8, 9}, 2.5, 10};
