@@ -28,7 +28,8 @@ static void sc__view_free(sc_context *ctx, sc__view *v)
     if (v->held)
         sc__cache_put(v->store->cache, v->held);
     sc_camera_destroy(v->cam);
-    double *planes[7] = {v->tau, v->T, v->alpha, v->z, v->normal, v->shade, v->old_value};
+    double *planes[7] = {v->shared ? NULL : v->tau, v->shared ? NULL : v->T, v->alpha, v->z,
+                         v->normal, v->shade, v->old_value};
     for (int p = 0; p < 7; p++)
         sc__free(ctx, planes[p]);
     sc__free(ctx, v->stamp);
@@ -297,6 +298,16 @@ sc_status sc_session_create_storeless(sc_context *ctx, const sc_volume *vol, con
     return st;
 }
 
+void sc__session_share_value(sc_session *s, double *buf)
+{
+    sc__view *v = &s->views[0];
+    double **value = s->opts.mode == SC_UPDATE_TAU ? &v->tau : &v->T;
+    if (!v->shared)
+        sc__free(s->ctx, *value);
+    *value = buf;
+    v->shared = 1;
+}
+
 /* ---------------------------------------------------------------------
  * The journal and the per-pixel update
  * --------------------------------------------------------------------- */
@@ -528,13 +539,10 @@ static sc__change *sc__find_change(sc__change *ch, size_t n, int64_t index)
     return lo < n && ch[lo].index == index ? &ch[lo] : NULL;
 }
 
-sc_status sc_session_edit(sc_session *s, const sc_edit *edits, size_t n, sc_rect *dirty)
+sc_status sc__session_prepare(sc_session *s, const sc_edit *edits, size_t n, size_t *ncp)
 {
-    if (!s)
-        return SC_INVALID_ARGUMENT;
     sc_context *ctx = s->ctx;
-    if (dirty)
-        dirty->x0 = dirty->y0 = dirty->x1 = dirty->y1 = 0;
+    *ncp = 0;
     if (n && !edits)
         return sc__fail(ctx, SC_INVALID_ARGUMENT, "edit: edits is NULL");
     /* 1. every element valid, or nothing happens */
@@ -572,7 +580,7 @@ sc_status sc_session_edit(sc_session *s, const sc_edit *edits, size_t n, sc_rect
         s->changes_cap = n;
     }
     sc__change *ch = s->changes;
-    double *P = sc_volume_coeffs(s->vol);
+    const double *P = s->vol->coeffs;
     for (size_t e = 0; e < n; e++) {
         ch[e].ijk[0] = edits[e].i;
         ch[e].ijk[1] = edits[e].j;
@@ -600,31 +608,61 @@ sc_status sc_session_edit(sc_session *s, const sc_edit *edits, size_t n, sc_rect
     for (size_t c = 0; c < nc; c++)
         if (ch[c].after != ch[c].before)
             ch[keep++] = ch[c];
-    nc = keep;
-    if (nc == 0)
-        return SC_OK;
+    *ncp = keep;
+    return SC_OK;
+}
+
+sc_status sc__session_apply(sc_session *s, size_t nc, int alone)
+{
     /* 3. footprints in every view, journalled */
-    int single = nc == 1 && s->nviews == 1 && s->views[0].store;
+    int single = alone && nc == 1 && s->nviews == 1 && s->views[0].store;
     sc_status st = SC_OK;
     int v = 0;
     for (; v < s->nviews && st == SC_OK; v++) {
         sc__view *vw = &s->views[v];
         sc__journal_begin(vw);
-        st = vw->store ? sc__apply_store(s, vw, ch, nc, single) : sc__apply_storeless(s, vw, ch, nc);
+        st = vw->store ? sc__apply_store(s, vw, s->changes, nc, single)
+                       : sc__apply_storeless(s, vw, s->changes, nc);
     }
-    if (st != SC_OK) {
+    if (st != SC_OK)
         for (int u = 0; u < v; u++)
             sc__journal_rollback(s, &s->views[u]);
-        return st;
-    }
+    return st;
+}
+
+void sc__session_rollback(sc_session *s)
+{
+    for (int v = s->nviews - 1; v >= 0; v--)
+        sc__journal_rollback(s, &s->views[v]);
+}
+
+void sc__session_commit(sc_session *s, size_t nc)
+{
     /* 4. commit, then shading from the new coefficients (cannot fail) */
+    double *P = sc_volume_coeffs(s->vol);
+    const sc__change *ch = s->changes;
     for (size_t c = 0; c < nc; c++)
         P[ch[c].index] = ch[c].after;
     if (s->opts.shading)
-        for (v = 0; v < s->nviews; v++)
+        for (int v = 0; v < s->nviews; v++)
             sc__reshade(s, &s->views[v], ch, nc);
     s->stats.edits++;
     s->stats.coefficients += nc;
+}
+
+sc_status sc_session_edit(sc_session *s, const sc_edit *edits, size_t n, sc_rect *dirty)
+{
+    if (!s)
+        return SC_INVALID_ARGUMENT;
+    if (dirty)
+        dirty->x0 = dirty->y0 = dirty->x1 = dirty->y1 = 0;
+    size_t nc = 0;
+    sc_status st = sc__session_prepare(s, edits, n, &nc);
+    if (st != SC_OK || nc == 0)
+        return st;
+    if ((st = sc__session_apply(s, nc, 1)) != SC_OK)
+        return st;
+    sc__session_commit(s, nc);
     /* (a one-coefficient batch keeps no journal, but its rectangle) */
     if (dirty && s->views[0].dirty.x0 < s->views[0].dirty.x1)
         *dirty = s->views[0].dirty;

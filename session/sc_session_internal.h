@@ -23,6 +23,7 @@ typedef struct sc__view {
     int32_t w, h;
     double *tau;       /* SC_UPDATE_TAU */
     double *T;         /* SC_UPDATE_MULTIPLICATIVE */
+    int shared;        /* tau or T is borrowed (sc__session_share_value) */
     double *alpha;
     double *z, *normal, *shade; /* with shading */
     /* The batch journal: pixels touched by the current batch, each once
@@ -56,6 +57,26 @@ struct sc_session {
     sc__builder bd;    /* storeless footprints */
     sc_session_stats stats;
 };
+
+/* The steps of sc_session_edit, for callers whose batches span several
+ * sessions (scenes of patches):
+ *   prepare  checks a batch and reduces it to s->changes, *nc of them
+ *            (nothing changes; errors name the element);
+ *   apply    adds their footprints to every view, journalled; on failure
+ *            the session's views are already put back.  alone = 0 when
+ *            another session's apply may yet fail (keeps the journal of
+ *            a one-coefficient batch, so that rollback can undo it);
+ *   then exactly one of commit (coefficients, shading, statistics) or
+ *   rollback (every pixel back as before apply). */
+sc_status sc__session_prepare(sc_session *s, const sc_edit *edits, size_t n, size_t *nc);
+sc_status sc__session_apply(sc_session *s, size_t nc, int alone);
+void sc__session_commit(sc_session *s, size_t nc);
+void sc__session_rollback(sc_session *s);
+
+/* View 0 accumulates into buf (its own tau or T plane is freed; buf must
+ * outlive the session): several sessions can add into one image.  buf
+ * must already hold the image the view's would. */
+void sc__session_share_value(sc_session *s, double *buf);
 
 /* Turn a brush into edits of the coefficients it reaches (s->edits);
  * *n gets their count.  Checks the brush. */
