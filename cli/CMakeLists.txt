@@ -8,6 +8,7 @@ add_executable(splinecast_cli main.c cli_args.c cmd_render.c cmd_demo.c
 set_target_properties(splinecast_cli PROPERTIES OUTPUT_NAME splinecast)
 target_link_libraries(splinecast_cli PRIVATE splinecast_image splinecast_demo splinecast_static)
 if(TARGET splinecast_scene)
+  target_sources(splinecast_cli PRIVATE cli_scene.c)
   target_link_libraries(splinecast_cli PRIVATE splinecast_scene)
   target_compile_definitions(splinecast_cli PRIVATE SPLINECAST_HAVE_SCENES)
 endif()

@@ -102,13 +102,15 @@ static int demo_sculpt(sc_context *ctx, const char *dir, cli_view *v, sc_volume 
            store, in.editable_lo[0], in.editable_hi[0], in.editable_lo[1], in.editable_hi[1],
            in.editable_lo[2], in.editable_hi[2], (unsigned long long)in.entries,
            in.file_bytes / 1e6, t_pre);
-    int32_t edims[3] = {n, n, n};
+    script_mesh mesh = {{n, n, n}, {0, 0, 0}, {0, 0, 0}};
+    memcpy(mesh.lo, in.editable_lo, sizeof mesh.lo);
+    memcpy(mesh.hi, in.editable_hi, sizeof mesh.hi);
     script sc;
     char err[1024];
     int rc = CLI_FAIL;
     sc_session *ses = NULL;
     double *lat = NULL;
-    if (!script_load(script_path, edims, in.editable_lo, in.editable_hi, &sc, err, sizeof err)) {
+    if (!script_load(script_path, &mesh, 1, &sc, err, sizeof err)) {
         fprintf(stderr, "splinecast demo: %s\n", err);
         sc_store_close(s);
         return CLI_FAIL;
@@ -135,7 +137,8 @@ static int demo_sculpt(sc_context *ctx, const char *dir, cli_view *v, sc_volume 
     v->shading = 1;
     t0 = cli_now();
     static const char *const no_suffix[1] = {""};
-    rc = sculpt_run(ctx, "demo", ses, &sc, frames, 1, v, no_suffix, lat, &nlat);
+    sculpt_target t = sculpt_session_target(ses);
+    rc = sculpt_run(ctx, "demo", &t, &sc, frames, 1, v, no_suffix, lat, &nlat);
     double t_all = cli_now() - t0;
     if (rc == CLI_OK) {
         double sum = 0;

@@ -1,6 +1,9 @@
 /* cmd_preprocess.c -- `splinecast preprocess`: build a weight store. */
 #include "cli_args.h"
 #include "cli_commands.h"
+#ifdef SPLINECAST_HAVE_SCENES
+#include "cli_scene.h"
+#endif
 
 #include "splinecast_store.h"
 
@@ -11,10 +14,13 @@
 
 static const char HELP[] =
     "usage: splinecast preprocess --coeffs FILE.npy [VIEW FLAGS] -o STORE [FLAGS]\n"
+    "       splinecast preprocess --scene FILE.json [VIEW FLAGS] -o STORE [FLAGS]\n"
     "\n"
     "Store, for the view, every coefficient's footprint (the pixels its weight\n"
     "reaches) with its weights quantized to --bits bits with error dispersion.\n"
     "The mesh comes from --coeffs; its values matter only with --editable.\n"
+    "With --scene, one store over all the scene's patches (docs/scenes.md), the\n"
+    "view framing the whole scene; --editable is then refused.\n"
     "\n"
     "Store:\n"
     "  -o, --output STORE       the store file (written atomically)\n"
@@ -56,7 +62,7 @@ int cli_cmd_preprocess(int argc, char **argv)
     cli_view_init(&v);
     sc_preprocess_opts po;
     sc_preprocess_opts_init(&po);
-    const char *store = NULL;
+    const char *store = NULL, *scene = NULL;
     for (int i = 1; i < argc; i++) {
         const char *f = argv[i];
         if (!strcmp(f, "--help") || !strcmp(f, "-h")) {
@@ -74,6 +80,10 @@ int cli_cmd_preprocess(int argc, char **argv)
             if (!val)
                 goto missing;
             store = val;
+        } else if (!strcmp(f, "--scene")) {
+            if (!val)
+                goto missing;
+            scene = val;
         } else if (!strcmp(f, "--bits")) {
             if (!val || !cli_parse_list(val, &x, 1) || x != floor(x) || x < 4 || x > 16) {
                 fprintf(stderr, "splinecast preprocess: --bits %s: expected an integer 4..16\n",
@@ -134,8 +144,9 @@ int cli_cmd_preprocess(int argc, char **argv)
     }
     if (!cli_view_finish(&v, "preprocess"))
         return CLI_USAGE;
-    if (!v.coeffs || !store) {
-        fprintf(stderr, "splinecast preprocess: --coeffs FILE.npy and -o STORE are required\n");
+    if (!!v.coeffs == !!scene || !store) {
+        fprintf(stderr, "splinecast preprocess: --coeffs FILE.npy (or --scene FILE.json) and -o "
+                        "STORE are required\n");
         return CLI_USAGE;
     }
     if (v.shading || v.out || v.png) {
@@ -143,6 +154,14 @@ int cli_cmd_preprocess(int argc, char **argv)
         return CLI_USAGE;
     }
     po.threads = v.threads;
+    if (scene) {
+#ifdef SPLINECAST_HAVE_SCENES
+        return cli_scene_preprocess(&v, scene, store, &po);
+#else
+        fprintf(stderr, "splinecast preprocess: built without scenes (-DSPLINECAST_SCENES=OFF)\n");
+        return CLI_USAGE;
+#endif
+    }
     sc_context *ctx = sc_context_create(NULL);
     if (!ctx)
         return CLI_FAIL;

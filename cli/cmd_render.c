@@ -3,7 +3,7 @@
 #include "cli_commands.h"
 
 #ifdef SPLINECAST_HAVE_SCENES
-#include "splinecast_scene.h"
+#include "cli_scene.h"
 #else
 typedef enum { SC_RAY_SETUP_AUTO, SC_RAY_SETUP_PLAIN, SC_RAY_SETUP_EMBREE } sc_ray_setup;
 #endif
@@ -23,7 +23,8 @@ static const char HELP[] =
     "the same view.\n"
     "\n"
     "Scene (several placed patches, docs/scenes.md):\n"
-    "  --scene FILE.json        render a scene instead of --coeffs\n"
+    "  --scene FILE.json        render a scene instead of --coeffs; with --store,\n"
+    "                           a scene store made by 'preprocess --scene'\n"
     "  --ray-setup auto|plain|embree\n"
     "                           how rays find their patches (auto: Embree from 8\n"
     "                           patches on, when built with it)\n"
@@ -40,50 +41,16 @@ static const char HELP[] =
     "                           optionally with :reversed (rays the other way)\n"
     "\n";
 
-/* render --scene: every patch, Embree or plain ray set-up. */
-static int render_scene(const cli_view *v, const char *path, sc_ray_setup setup)
+/* render --scene [--store]: cli_scene.c, when built with scenes. */
+static int render_scene(const cli_view *v, const char *path, const char *store, size_t mem,
+                        sc_ray_setup setup)
 {
 #ifndef SPLINECAST_HAVE_SCENES
-    (void)v, (void)path, (void)setup;
+    (void)v, (void)path, (void)store, (void)mem, (void)setup;
     fprintf(stderr, "splinecast render: built without scenes (-DSPLINECAST_SCENES=OFF)\n");
     return CLI_USAGE;
 #else
-    sc_context *ctx = sc_context_create(NULL);
-    if (!ctx)
-        return CLI_FAIL;
-    int rc = CLI_USAGE;
-    sc_scene *scene = NULL;
-    sc_camera *cam = NULL;
-    sc_image *img = NULL;
-    if (sc_scene_load(ctx, path, &scene) != SC_OK || sc_scene_camera(scene, &v->cam, &cam) != SC_OK ||
-        sc_image_create(ctx, v->cam.width, v->cam.height, &img) != SC_OK)
-        goto fail;
-    rc = CLI_FAIL;
-    sc_render_opts ro;
-    sc_render_opts_init(&ro);
-    ro.threads = v->threads;
-    ro.shading = v->shading;
-    ro.iso = v->iso;
-    double t0 = cli_now();
-    sc_status st = sc_scene_render(scene, cam, &ro, setup, img);
-    double dt = cli_now() - t0;
-    if (st != SC_OK) {
-        rc = st == SC_UNSUPPORTED ? CLI_USAGE : CLI_FAIL;
-        goto fail;
-    }
-    rc = cli_write_image(ctx, "render", v, img, v->out, v->png);
-    if (rc == CLI_OK)
-        fprintf(stderr, "render: %dx%d, %d patches, in %.3f s\n", (int)v->cam.width,
-                (int)v->cam.height, sc_scene_patch_count(scene), dt);
-    goto done;
-fail:
-    cli_report(ctx, "render");
-done:
-    sc_image_destroy(img);
-    sc_camera_destroy(cam);
-    sc_scene_destroy(scene);
-    sc_context_destroy(ctx);
-    return rc;
+    return cli_scene_render(v, path, store, mem, setup);
 #endif
 }
 
@@ -230,15 +197,27 @@ int cli_cmd_render(int argc, char **argv)
     if (!cli_view_finish(&v, "render"))
         return CLI_USAGE;
     if (scene) {
-        if (v.coeffs || store) {
-            fprintf(stderr, "splinecast render: --scene replaces --coeffs and --store\n");
+        if (v.coeffs) {
+            fprintf(stderr, "splinecast render: --scene replaces --coeffs\n");
+            return CLI_USAGE;
+        }
+        if (store && v.geometry_flag) {
+            fprintf(stderr,
+                    "splinecast render: %s cannot be used with --store (the store fixes the "
+                    "view)\n",
+                    v.geometry_flag);
+            return CLI_USAGE;
+        }
+        if (as_axis || as_map) {
+            fprintf(stderr, "splinecast render: --as-axis and --as take single-volume stores, "
+                            "not scenes\n");
             return CLI_USAGE;
         }
         if (!v.out && !v.png) {
             fprintf(stderr, "splinecast render: give --out FILE.exr and/or --png FILE.png\n");
             return CLI_USAGE;
         }
-        return render_scene(&v, scene, setup);
+        return render_scene(&v, scene, store, mem, setup);
     }
     if (!v.coeffs) {
         fprintf(stderr, "splinecast render: --coeffs FILE.npy (or --scene FILE.json) is required\n");

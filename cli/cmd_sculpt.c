@@ -4,6 +4,9 @@
 #include "cli_commands.h"
 #include "edit_script.h"
 #include "sculpt.h"
+#ifdef SPLINECAST_HAVE_SCENES
+#include "cli_scene.h"
+#endif
 
 #include "splinecast_image.h"
 
@@ -17,6 +20,7 @@
 static const char HELP[] =
     "usage: splinecast sculpt --store STORE --coeffs C.npy --edits SCRIPT [FLAGS]\n"
     "       splinecast sculpt --coeffs C.npy [VIEW FLAGS] --edits SCRIPT [FLAGS]  (storeless)\n"
+    "       splinecast sculpt --scene S.json [--store STORE | VIEW FLAGS] --edits SCRIPT [FLAGS]\n"
     "\n"
     "Open a session on the store's view (or, without --store, on the view given\n"
     "by the view flags, integrating each edited footprint exactly on the fly),\n"
@@ -33,6 +37,9 @@ static const char HELP[] =
     "                           [0, 1]; c sits at the world image of its support's\n"
     "                           centre, (i + 2, j + 2, k + 2) for cubic identity\n"
     "  frame NAME               write the current image as FRAMES/NAME.exr\n"
+    "  patch P                  (scenes) later set and add lines name coefficients\n"
+    "                           of patch P (patch 0 until then); brushes reach\n"
+    "                           every patch\n"
     "The whole script is checked first; an error names the line and column and\n"
     "nothing is applied.\n"
     "\n"
@@ -41,7 +48,11 @@ static const char HELP[] =
     "  --edits SCRIPT           the edit script (required)\n"
     "  --frames DIR             where frames go (default: the current directory;\n"
     "                           created if missing)\n"
-    "  --out-coeffs OUT.npy     write the final coefficients (atomically)\n"
+    "  --out-coeffs OUT.npy     write the final coefficients (atomically); for a\n"
+    "                           scene, one 1-D array in the global numbering (the\n"
+    "                           patches' C-order arrays one after another)\n"
+    "  --scene S.json           sculpt a scene of patches (docs/scenes.md); with\n"
+    "                           --store, a store made by 'preprocess --scene'\n"
     "  --mode tau|multiplicative  keep tau (default) or the literal Eq. 14 T\n"
     "  --mem SIZE               page cache budget (default 64M)\n"
     "  --stats                  print 'edits=N p50_us=X p99_us=Y' last\n"
@@ -69,13 +80,29 @@ double sculpt_percentile(double *v, size_t n, double q)
     return v[k >= n ? n - 1 : k];
 }
 
-int sculpt_run(sc_context *ctx, const char *cmd, sc_session *s, const script *sc,
+static sc_status session_apply(void *s, const script_op *op)
+{
+    return op->kind == SCRIPT_EDIT ? sc_session_edit(s, &op->edit, 1, NULL)
+                                   : sc_session_brush(s, &op->brush, NULL);
+}
+static int session_views(void *s) { return sc_session_view_count(s); }
+static sc_status session_image(void *s, int view, sc_image *img)
+{
+    return sc_session_view_image(s, view, img);
+}
+
+sculpt_target sculpt_session_target(sc_session *s)
+{
+    return (sculpt_target){s, session_apply, session_views, session_image};
+}
+
+int sculpt_run(sc_context *ctx, const char *cmd, const sculpt_target *t, const script *sc,
                const char *frames, int png, cli_view *v, const char *const *suffix,
                double *lat_us, size_t *nlat)
 {
     int32_t w = v->cam.width, h = v->cam.height;
     sc_image *img = NULL;
-    if (sc_image_create(ctx, w, h, &img) != SC_OK || sc_session_image(s, img) != SC_OK) {
+    if (sc_image_create(ctx, w, h, &img) != SC_OK || t->image(t->session, 0, img) != SC_OK) {
         cli_report(ctx, cmd);
         sc_image_destroy(img);
         return CLI_FAIL;
@@ -98,13 +125,13 @@ int sculpt_run(sc_context *ctx, const char *cmd, sc_session *s, const script *sc
         const script_op *op = &sc->ops[o];
         if (op->kind == SCRIPT_FRAME) {
             /* view 0 as NAME, the others as NAME_SUFFIX */
-            for (int view = 0; view < sc_session_view_count(s) && rc == CLI_OK; view++) {
+            for (int view = 0; view < t->view_count(t->session) && rc == CLI_OK; view++) {
                 char exr[4096], pngp[4096], name[256];
                 snprintf(name, sizeof name, "%s%s%s", op->name, view ? "_" : "",
                          view ? suffix[view] : "");
                 snprintf(exr, sizeof exr, "%s/%s.exr", frames, name);
                 snprintf(pngp, sizeof pngp, "%s/%s.png", frames, name);
-                if (sc_session_view_image(s, view, img) != SC_OK) {
+                if (t->image(t->session, view, img) != SC_OK) {
                     cli_report(ctx, cmd);
                     rc = CLI_FAIL;
                     break;
@@ -114,8 +141,7 @@ int sculpt_run(sc_context *ctx, const char *cmd, sc_session *s, const script *sc
             continue;
         }
         double t0 = cli_now();
-        sc_status st = op->kind == SCRIPT_EDIT ? sc_session_edit(s, &op->edit, 1, NULL)
-                                               : sc_session_brush(s, &op->brush, NULL);
+        sc_status st = t->apply(t->session, op);
         lat_us[(*nlat)++] = (cli_now() - t0) * 1e6;
         if (st != SC_OK) {
             const char *msg = NULL;
@@ -132,7 +158,8 @@ int cli_cmd_sculpt(int argc, char **argv)
 {
     cli_view v;
     cli_view_init(&v);
-    const char *store_path = NULL, *edits = NULL, *frames = ".", *out_coeffs = NULL;
+    const char *store_path = NULL, *edits = NULL, *frames = ".", *out_coeffs = NULL,
+               *scene = NULL;
     size_t mem = (size_t)64 << 20;
     int stats = 0, png = 0, naxes = 0;
     const char *axes[8] = {""};
@@ -170,6 +197,8 @@ int cli_cmd_sculpt(int argc, char **argv)
             axes[1 + naxes++] = val;
         } else if (!strcmp(f, "--store"))
             store_path = val;
+        else if (!strcmp(f, "--scene"))
+            scene = val;
         else if (!strcmp(f, "--edits"))
             edits = val;
         else if (!strcmp(f, "--frames"))
@@ -199,7 +228,23 @@ int cli_cmd_sculpt(int argc, char **argv)
     }
     if (!cli_view_finish(&v, "sculpt"))
         return CLI_USAGE;
-    if (!v.coeffs || !edits) {
+    if (scene && (v.coeffs || naxes)) {
+        fprintf(stderr, "splinecast sculpt: --scene replaces --coeffs, and takes no --as-axis\n");
+        return CLI_USAGE;
+    }
+    if (scene && edits && !v.out && !(store_path && v.geometry_flag)) {
+        so.shading = v.shading;
+        so.iso = v.iso;
+        so.threads = v.threads;
+#ifdef SPLINECAST_HAVE_SCENES
+        cli_sculpt_args a = {store_path, edits, frames, out_coeffs, mem, stats, png, so};
+        return cli_scene_sculpt(&v, scene, &a);
+#else
+        fprintf(stderr, "splinecast sculpt: built without scenes (-DSPLINECAST_SCENES=OFF)\n");
+        return CLI_USAGE;
+#endif
+    }
+    if ((!v.coeffs && !scene) || !edits) {
         fprintf(stderr, "splinecast sculpt: --coeffs FILE.npy and --edits SCRIPT are required\n");
         return CLI_USAGE;
     }
@@ -226,16 +271,16 @@ int cli_cmd_sculpt(int argc, char **argv)
     sc_session *s = NULL;
     double *data = NULL, *lat = NULL;
     script sc = {0};
-    int32_t dims[3], lo[3], hi[3];
+    script_mesh mesh; /* what the script's indices are checked against */
     if (store_path) {
         if (cli_open_store(ctx, store_path, mem, v.coeffs, &store, &data) != SC_OK)
             goto report;
         sc_store_info in;
         sc_store_get_info(store, &in);
         for (int a = 0; a < 3; a++) {
-            dims[a] = in.dims[a];
-            lo[a] = in.editable_lo[a];
-            hi[a] = in.editable_hi[a];
+            mesh.dims[a] = in.dims[a];
+            mesh.lo[a] = in.editable_lo[a];
+            mesh.hi[a] = in.editable_hi[a];
         }
         v.cam.width = in.camera.width;
         v.cam.height = in.camera.height;
@@ -246,13 +291,12 @@ int cli_cmd_sculpt(int argc, char **argv)
         sc_volume_desc vd;
         sc_volume_get_desc(vol, &vd);
         for (int a = 0; a < 3; a++) {
-            dims[a] = vd.dims[a];
-            lo[a] = 0;
-            hi[a] = vd.dims[a];
+            mesh.dims[a] = mesh.hi[a] = vd.dims[a];
+            mesh.lo[a] = 0;
         }
     }
     char err[1024];
-    if (!script_load(edits, dims, lo, hi, &sc, err, sizeof err)) {
+    if (!script_load(edits, &mesh, 1, &sc, err, sizeof err)) {
         fprintf(stderr, "splinecast sculpt: %s\n", err);
         goto done;
     }
@@ -286,9 +330,10 @@ int cli_cmd_sculpt(int argc, char **argv)
     size_t nlat = 0;
     if (!lat)
         goto done;
-    rc = sculpt_run(ctx, "sculpt", s, &sc, frames, png, &v, axes, lat, &nlat);
+    sculpt_target t = sculpt_session_target(s);
+    rc = sculpt_run(ctx, "sculpt", &t, &sc, frames, png, &v, axes, lat, &nlat);
     if (rc == CLI_OK && out_coeffs) {
-        int64_t nd[3] = {dims[0], dims[1], dims[2]};
+        int64_t nd[3] = {mesh.dims[0], mesh.dims[1], mesh.dims[2]};
         if (sc_npy_write(ctx, out_coeffs, sc_session_coeffs(s), 3, nd) != SC_OK) {
             cli_report(ctx, "sculpt");
             rc = CLI_FAIL;

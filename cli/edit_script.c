@@ -64,8 +64,8 @@ static int tok_index(const cursor *c, int32_t *v)
     return 1;
 }
 
-int script_load(const char *path, const int32_t dims[3], const int32_t lo[3],
-                const int32_t hi[3], script *out, char *err, size_t errlen)
+int script_load(const char *path, const script_mesh *meshes, int nmeshes, script *out, char *err,
+                size_t errlen)
 {
     memset(out, 0, sizeof *out);
     FILE *f = fopen(path, "r");
@@ -73,15 +73,16 @@ int script_load(const char *path, const int32_t dims[3], const int32_t lo[3],
         snprintf(err, errlen, "%s: cannot open the edit script", path);
         return 0;
     }
-    int ok = script_read(f, path, dims, lo, hi, out, err, errlen);
+    int ok = script_read(f, path, meshes, nmeshes, out, err, errlen);
     fclose(f);
     return ok;
 }
 
-int script_read(FILE *f, const char *path, const int32_t dims[3], const int32_t lo[3],
-                const int32_t hi[3], script *out, char *err, size_t errlen)
+int script_read(FILE *f, const char *path, const script_mesh *meshes, int nmeshes, script *out,
+                char *err, size_t errlen)
 {
     memset(out, 0, sizeof *out);
+    int patch = 0; /* set by 'patch P' lines */
     size_t cap = 0;
     char linebuf[4096];
     int lineno = 0;
@@ -98,6 +99,22 @@ int script_read(FILE *f, const char *path, const int32_t dims[3], const int32_t 
         memset(&op, 0, sizeof op);
         op.line = lineno;
         const char *cmd = c.tok;
+        const int32_t *dims = meshes[patch].dims, *lo = meshes[patch].lo, *hi = meshes[patch].hi;
+        if (tok_is(&c, "patch")) {
+            int32_t p;
+            if (!next_token(&c))
+                FAIL_AT(c.p, "patch needs a patch number");
+            if (!tok_index(&c, &p))
+                FAIL_AT(c.tok, "'%.*s' is not an integer patch number", (int)c.len, c.tok);
+            if (p < 0 || p >= nmeshes)
+                FAIL_AT(c.tok, "patch %d: the %s has %d patch%s (0..%d)", (int)p,
+                        nmeshes > 1 ? "scene" : "volume", nmeshes, nmeshes > 1 ? "es" : "",
+                        nmeshes - 1);
+            if (next_token(&c))
+                FAIL_AT(c.tok, "unexpected '%.*s' after the operation", (int)c.len, c.tok);
+            patch = (int)p;
+            continue;
+        }
         if (tok_is(&c, "set") || tok_is(&c, "add")) {
             op.kind = SCRIPT_EDIT;
             op.edit.op = tok_is(&c, "set") ? SC_EDIT_SET : SC_EDIT_ADD;
@@ -108,13 +125,15 @@ int script_read(FILE *f, const char *path, const int32_t dims[3], const int32_t 
                 if (!tok_index(&c, &ijk[a]))
                     FAIL_AT(c.tok, "'%.*s' is not an integer index", (int)c.len, c.tok);
                 if (ijk[a] < 0 || ijk[a] >= dims[a])
-                    FAIL_AT(c.tok, "index %c = %d is outside the mesh (0..%d)", "ijk"[a],
-                            (int)ijk[a], (int)dims[a] - 1);
+                    FAIL_AT(c.tok, "index %c = %d is outside the mesh%s (0..%d)", "ijk"[a],
+                            (int)ijk[a], nmeshes > 1 ? " of the current patch" : "",
+                            (int)dims[a] - 1);
                 if (ijk[a] < lo[a] || ijk[a] >= hi[a])
                     FAIL_AT(c.tok, "index %c = %d is outside the store's editable range %d:%d",
                             "ijk"[a], (int)ijk[a], (int)lo[a], (int)hi[a]);
             }
             op.edit.i = ijk[0], op.edit.j = ijk[1], op.edit.k = ijk[2];
+            op.patch = patch;
             if (!next_token(&c))
                 FAIL_AT(c.p, "missing the value");
             if (!tok_number(&c, &op.edit.value))
@@ -160,7 +179,7 @@ int script_read(FILE *f, const char *path, const int32_t dims[3], const int32_t 
             memcpy(op.name, c.tok, c.len);
             out->frames++;
         } else {
-            FAIL_AT(cmd, "unknown operation '%.*s' (set, add, brush, frame)", (int)c.len, c.tok);
+            FAIL_AT(cmd, "unknown operation '%.*s' (set, add, brush, frame, patch)", (int)c.len, c.tok);
         }
         if (next_token(&c))
             FAIL_AT(c.tok, "unexpected '%.*s' after the operation", (int)c.len, c.tok);

@@ -5,12 +5,23 @@
 #include "cli_args.h"
 #include "edit_script.h"
 
+/* What a script runs on: a session, or a scene session. */
+typedef struct sculpt_target {
+    void *session;
+    sc_status (*apply)(void *session, const script_op *op); /* an edit or brush */
+    int (*view_count)(void *session);
+    sc_status (*image)(void *session, int view, sc_image *img);
+} sculpt_target;
+
+/* The target of a session. */
+sculpt_target sculpt_session_target(sc_session *s);
+
 /* Apply every operation of sc in order; frames go to FRAMES/NAME.exr
  * (and .png) for view 0, FRAMES/NAME_SUFFIX.exr for view k (suffix[k]).
  * lat_us gets one latency per edit or brush (*nlat of them; room for
  * sc->n).  v gives the display settings; an auto sigma is fixed from the
  * first image so that frames compare. */
-int sculpt_run(sc_context *ctx, const char *cmd, sc_session *s, const script *sc,
+int sculpt_run(sc_context *ctx, const char *cmd, const sculpt_target *t, const script *sc,
                const char *frames, int png, cli_view *v, const char *const *suffix,
                double *lat_us, size_t *nlat);
 

@@ -13,13 +13,20 @@
  * Both give the same image (each listed patch's chord is then computed
  * exactly).  A single-patch scene never touches Embree.
  *
- * This layer sits above the core (and is the only one that uses Embree);
- * it renders scenes directly.  Stores and sessions take single patches.
+ * This layer sits above the core, the store and the session (and is the
+ * only one that uses Embree): it renders scenes directly, preprocesses one
+ * store over all patches, and sculpts scenes.
+ *
+ * Global coefficient numbering: the patches' coefficients follow each
+ * other in patch order, each patch in C order; coefficient (i, j, k) of
+ * patch p is number first(p) + (i n_v + j) n_w + k, first(0) = 0.
  */
 #ifndef SPLINECAST_SCENE_H
 #define SPLINECAST_SCENE_H
 
 #include "splinecast.h"
+#include "splinecast_session.h"
+#include "splinecast_store.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -68,6 +75,85 @@ sc_status sc_scene_ray_intervals(const sc_scene *scene, const double origin[3], 
 
 /* Whether this build has Embree. */
 int sc_scene_have_embree(void);
+
+/* ----------------------------------------------------------------------
+ * Scene stores: one file over all patches, for one camera.  Weights of
+ * different patches never mix, so it holds one ordinary store per patch
+ * (each with its own page grid and checks) behind a header recording the
+ * global numbering (docs/store-format.md, "Scene stores").
+ * ---------------------------------------------------------------------- */
+
+typedef struct sc_scene_store sc_scene_store;
+
+/* Preprocess every patch for cam into one store at path (replaced
+ * atomically; nothing is left behind on failure).  opts as for
+ * sc_preprocess, except that an editable region is refused (it would be
+ * per patch); progress runs once from 0 to 1 over the whole scene. */
+sc_status sc_scene_preprocess(const sc_scene *scene, const sc_camera *cam, const char *path,
+                              const sc_preprocess_opts *opts);
+
+/* Open a scene store; opts->mem_budget is shared among the patches' page
+ * caches in proportion to their stores' sizes. */
+sc_status sc_scene_store_open(sc_context *ctx, const char *path, const sc_store_open_opts *opts,
+                              sc_scene_store **out);
+void sc_scene_store_close(sc_scene_store *store);
+int sc_scene_store_patch_count(const sc_scene_store *store);
+/* Patch p's store (owned by the scene store), NULL if there is no such
+ * patch. */
+sc_store *sc_scene_store_patch(const sc_scene_store *store, int patch);
+/* The global number of patch p's coefficient (0, 0, 0); for p = the patch
+ * count, the total number of coefficients. */
+uint64_t sc_scene_store_first_coefficient(const sc_scene_store *store, int patch);
+/* SC_OK if scene has the store's patches (meshes, orders, domains,
+ * placements), else SC_INVALID_ARGUMENT naming the first that differs. */
+sc_status sc_scene_store_check(const sc_scene_store *store, const sc_scene *scene);
+sc_status sc_scene_store_camera(const sc_scene_store *store, sc_camera **out);
+/* tau and alpha of the store's view, the coefficients taken from scene. */
+sc_status sc_scene_store_render(sc_scene_store *store, const sc_scene *scene, int threads,
+                                sc_image *img);
+
+/* ----------------------------------------------------------------------
+ * Scene sessions: sculpting a scene.  One image of one view; tau is the
+ * sum over patches, shading the nearest hit over patches with that
+ * patch's normal (as sc_scene_render).  Edits name (patch, i, j, k);
+ * brushes act in world space on every patch they reach; every call is
+ * atomic over all patches, as sc_session_edit is over one.
+ * ---------------------------------------------------------------------- */
+
+typedef struct sc_scene_session sc_scene_session;
+
+typedef struct sc_scene_edit {
+    sc_edit_op op;
+    int patch;
+    int32_t i, j, k;
+    double value;
+} sc_scene_edit;
+
+/* On a scene store, starting from the scene's coefficients (copied; the
+ * scene may be destroyed afterwards, the store must outlive the
+ * session). */
+sc_status sc_scene_session_create(sc_context *ctx, sc_scene_store *store, const sc_scene *scene,
+                                  const sc_session_opts *opts, sc_scene_session **out);
+/* Storeless: exact footprints integrated per edit, for cam. */
+sc_status sc_scene_session_create_storeless(sc_context *ctx, const sc_scene *scene,
+                                            const sc_camera *cam, const sc_session_opts *opts,
+                                            sc_scene_session **out);
+void sc_scene_session_destroy(sc_scene_session *ss);
+
+sc_status sc_scene_session_edit(sc_scene_session *ss, const sc_scene_edit *edits, size_t n,
+                                sc_rect *dirty);
+sc_status sc_scene_session_brush(sc_scene_session *ss, const sc_brush *brush, sc_rect *dirty);
+/* The current image (the view's size): tau, alpha and, with shading, z,
+ * normal and shade. */
+sc_status sc_scene_session_image(const sc_scene_session *ss, sc_image *img);
+void sc_scene_session_size(const sc_scene_session *ss, int32_t *width, int32_t *height);
+int sc_scene_session_patch_count(const sc_scene_session *ss);
+/* Patch p's current coefficients (C order, owned by the session, valid
+ * until the next edit), NULL if there is no such patch; *count (may be
+ * NULL) gets their number. */
+const double *sc_scene_session_coeffs(const sc_scene_session *ss, int patch, size_t *count);
+/* Statistics summed over patches (edits: calls that changed something). */
+void sc_scene_session_get_stats(const sc_scene_session *ss, sc_session_stats *st);
 
 #ifdef __cplusplus
 }

@@ -539,8 +539,10 @@ static sc__change *sc__find_change(sc__change *ch, size_t n, int64_t index)
     return lo < n && ch[lo].index == index ? &ch[lo] : NULL;
 }
 
-sc_status sc__session_prepare(sc_session *s, const sc_edit *edits, size_t n, size_t *ncp)
+sc_status sc__session_prepare(sc_session *s, const sc_edit *edits, size_t n, const size_t *order,
+                              size_t *ncp)
 {
+#define SC__NAME(e) (order ? order[e] : (e)) /* the element's number for the caller */
     sc_context *ctx = s->ctx;
     *ncp = 0;
     if (n && !edits)
@@ -549,25 +551,25 @@ sc_status sc__session_prepare(sc_session *s, const sc_edit *edits, size_t n, siz
     for (size_t e = 0; e < n; e++) {
         const sc_edit *ed = &edits[e];
         if (ed->op != SC_EDIT_SET && ed->op != SC_EDIT_ADD)
-            return sc__fail(ctx, SC_INVALID_ARGUMENT, "edit %zu: unknown operation %d", e,
+            return sc__fail(ctx, SC_INVALID_ARGUMENT, "edit %zu: unknown operation %d", SC__NAME(e),
                             (int)ed->op);
         int32_t ijk[3] = {ed->i, ed->j, ed->k};
         for (int a = 0; a < 3; a++) {
             if (ijk[a] < 0 || ijk[a] >= s->n[a])
                 return sc__fail(ctx, SC_RANGE,
                                 "edit %zu: coefficient (%d, %d, %d) is outside the %dx%dx%d mesh",
-                                e, (int)ed->i, (int)ed->j, (int)ed->k, (int)s->n[0],
+                                SC__NAME(e), (int)ed->i, (int)ed->j, (int)ed->k, (int)s->n[0],
                                 (int)s->n[1], (int)s->n[2]);
             if (ijk[a] < s->lo[a] || ijk[a] >= s->hi[a])
                 return sc__fail(ctx, SC_RANGE,
                                 "edit %zu: coefficient (%d, %d, %d) is outside the store's "
                                 "editable region %d:%d,%d:%d,%d:%d",
-                                e, (int)ed->i, (int)ed->j, (int)ed->k, (int)s->lo[0],
+                                SC__NAME(e), (int)ed->i, (int)ed->j, (int)ed->k, (int)s->lo[0],
                                 (int)s->hi[0], (int)s->lo[1], (int)s->hi[1], (int)s->lo[2],
                                 (int)s->hi[2]);
         }
         if (!isfinite(ed->value))
-            return sc__fail(ctx, SC_INVALID_ARGUMENT, "edit %zu: value %g is not finite", e,
+            return sc__fail(ctx, SC_INVALID_ARGUMENT, "edit %zu: value %g is not finite", SC__NAME(e),
                             ed->value);
     }
     /* 2. one change per coefficient, edits composed in order */
@@ -602,7 +604,7 @@ sc_status sc__session_prepare(sc_session *s, const sc_edit *edits, size_t n, siz
         c->after = edits[e].op == SC_EDIT_SET ? edits[e].value : c->after + edits[e].value;
         if (!isfinite(c->after))
             return sc__fail(ctx, SC_RANGE, "edit %zu: the new value of (%d, %d, %d) overflows",
-                            e, (int)edits[e].i, (int)edits[e].j, (int)edits[e].k);
+                            SC__NAME(e), (int)edits[e].i, (int)edits[e].j, (int)edits[e].k);
     }
     size_t keep = 0; /* drop changes that change nothing */
     for (size_t c = 0; c < nc; c++)
@@ -610,6 +612,7 @@ sc_status sc__session_prepare(sc_session *s, const sc_edit *edits, size_t n, siz
             ch[keep++] = ch[c];
     *ncp = keep;
     return SC_OK;
+#undef SC__NAME
 }
 
 sc_status sc__session_apply(sc_session *s, size_t nc, int alone)
@@ -657,7 +660,7 @@ sc_status sc_session_edit(sc_session *s, const sc_edit *edits, size_t n, sc_rect
     if (dirty)
         dirty->x0 = dirty->y0 = dirty->x1 = dirty->y1 = 0;
     size_t nc = 0;
-    sc_status st = sc__session_prepare(s, edits, n, &nc);
+    sc_status st = sc__session_prepare(s, edits, n, NULL, &nc);
     if (st != SC_OK || nc == 0)
         return st;
     if ((st = sc__session_apply(s, nc, 1)) != SC_OK)

@@ -61,14 +61,16 @@ struct sc_session {
 /* The steps of sc_session_edit, for callers whose batches span several
  * sessions (scenes of patches):
  *   prepare  checks a batch and reduces it to s->changes, *nc of them
- *            (nothing changes; errors name the element);
+ *            (nothing changes; errors name the element e as order[e],
+ *            or e if order is NULL);
  *   apply    adds their footprints to every view, journalled; on failure
  *            the session's views are already put back.  alone = 0 when
  *            another session's apply may yet fail (keeps the journal of
  *            a one-coefficient batch, so that rollback can undo it);
  *   then exactly one of commit (coefficients, shading, statistics) or
  *   rollback (every pixel back as before apply). */
-sc_status sc__session_prepare(sc_session *s, const sc_edit *edits, size_t n, size_t *nc);
+sc_status sc__session_prepare(sc_session *s, const sc_edit *edits, size_t n, const size_t *order,
+                              size_t *nc);
 sc_status sc__session_apply(sc_session *s, size_t nc, int alone);
 void sc__session_commit(sc_session *s, size_t nc);
 void sc__session_rollback(sc_session *s);

@@ -11,6 +11,7 @@
 
 #define SC_STORE_MAGIC "SPLCSTOR"
 #define SC_STORE_VERSION 1u
+#define SC_SCENE_STORE_MAGIC "SPLCSCNS" /* a scene's stores in one file */
 #define SC_STORE_BOM 0x0A0B0C0Du      /* reads back differently if swapped */
 #define SC_STORE_HEADER_BYTES 1024u   /* CRC32C in the last 4 bytes */
 #define SC_STORE_INDEX_ENTRY 32u      /* offset, size, crc, entries, delta */

@@ -87,6 +87,12 @@ static inline uint32_t sc__index_crc(const sc_store *s, uint64_t p)
     return sc__get_u32(s->index + p * SC_STORE_INDEX_ENTRY + 12);
 }
 
+/* Create a new file beside path, named path.tmp-<random> into tmp (cap
+ * bytes, at least strlen(path) + 40), to be renamed over path once
+ * complete. */
+sc_status sc__create_temp(sc_context *ctx, const sc_io *io, const char *path, char *tmp,
+                          size_t cap, void **file);
+
 /* Symmetric views (sc_symmetry.c): whether map mirrors the image
  * columns; Q[c] = P[g(c)] (allocated from the store's context); g(c) and
  * g^-1(c) on indices of a mesh of dims n. */

@@ -201,7 +201,14 @@ sc_status sc_store_open(sc_context *ctx, const char *path, const sc_store_open_o
                            (unsigned long long)fsize)
                  : SC__BAD("store: '%s' is not a splinecast store (%llu bytes)", path,
                            (unsigned long long)fsize);
-    else if ((st = sc__read(s, "the header", h, sizeof h, 0)) == SC_OK)
+    else if ((st = sc__read(s, "the header", h, sizeof h, 0)) != SC_OK)
+        ;
+    else if (memcmp(h, SC_SCENE_STORE_MAGIC, 8) == 0)
+        st = sc__fail(ctx, SC_UNSUPPORTED,
+                      "store: '%s' is the store of a scene of patches; open it as a scene store "
+                      "(sc_scene_store_open, or the CLI with --scene)",
+                      path);
+    else
         st = sc__header_decode(s, h, fsize, path);
     if (st == SC_OK)
         st = sc__index_load(s, path, sc__get_u64(h + SH_INDEX_OFFSET));

@@ -561,6 +561,21 @@ static sc_status sc__preprocess_check(const sc_volume *vol, const sc_camera *cam
     return SC_OK;
 }
 
+sc_status sc__create_temp(sc_context *ctx, const sc_io *io, const char *path, char *tmp,
+                          size_t cap, void **file)
+{
+    int rc = EEXIST;
+    for (int attempt = 0; attempt < 100 && rc == EEXIST; attempt++) {
+        uint64_t r = sc__mix64((uint64_t)time(NULL) ^ ((uint64_t)getpid() << 20) ^
+                               (uint64_t)(uintptr_t)tmp ^ (uint64_t)attempt);
+        snprintf(tmp, cap, "%s.tmp-%016llx", path, (unsigned long long)r);
+        rc = io->open(io->user, tmp, SC_IO_CREATE, file);
+    }
+    if (rc)
+        return sc__fail(ctx, SC_IO, "preprocess: cannot create '%s': %s", tmp, strerror(rc));
+    return SC_OK;
+}
+
 sc_status sc_preprocess(const sc_volume *vol, const sc_camera *cam, const char *path,
                         const sc_preprocess_opts *opts)
 {
@@ -608,17 +623,9 @@ sc_status sc_preprocess(const sc_volume *vol, const sc_camera *cam, const char *
         st = SC_OUT_OF_MEMORY;
         goto out_free;
     }
-    int rc = EEXIST;
-    for (int attempt = 0; attempt < 100 && rc == EEXIST; attempt++) {
-        uint64_t r = sc__mix64((uint64_t)time(NULL) ^ ((uint64_t)getpid() << 20) ^
-                               (uint64_t)(uintptr_t)&wr ^ (uint64_t)attempt);
-        snprintf(tmp, plen + 40, "%s.tmp-%016llx", path, (unsigned long long)r);
-        rc = wr.io->open(wr.io->user, tmp, SC_IO_CREATE, &wr.file);
-    }
-    if (rc) {
-        st = sc__fail(ctx, SC_IO, "preprocess: cannot create '%s': %s", tmp, strerror(rc));
+    int rc = 0;
+    if ((st = sc__create_temp(ctx, wr.io, path, tmp, plen + 40, &wr.file)) != SC_OK)
         goto out_free;
-    }
     uint32_t cap = (uint32_t)(opts->brick * opts->brick * opts->brick);
     int nb = 0;
     for (; nb < nthreads; nb++) {

@@ -1,0 +1,256 @@
+/* cli_scene.c -- render, preprocess and sculpt on scenes of patches. */
+#include "cli_scene.h"
+
+#include "edit_script.h"
+#include "sculpt.h"
+
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+/* The scene and a camera: the store's, or the view flags' framing the
+ * scene (SPEC section 3, over the world box of all patches). */
+static sc_status scene_and_camera(sc_context *ctx, const cli_view *v, const char *scene_path,
+                                  const char *store_path, size_t mem, sc_scene **scene,
+                                  sc_scene_store **store, sc_camera **cam)
+{
+    sc_status st = sc_scene_load(ctx, scene_path, scene);
+    if (st != SC_OK || !store_path)
+        return st == SC_OK ? sc_scene_camera(*scene, &v->cam, cam) : st;
+    sc_store_open_opts oo;
+    sc_store_open_opts_init(&oo);
+    oo.mem_budget = mem;
+    if ((st = sc_scene_store_open(ctx, store_path, &oo, store)) != SC_OK ||
+        (st = sc_scene_store_check(*store, *scene)) != SC_OK)
+        return st;
+    return sc_scene_store_camera(*store, cam);
+}
+
+int cli_scene_render(const cli_view *v, const char *scene_path, const char *store_path,
+                     size_t mem, sc_ray_setup setup)
+{
+    sc_context *ctx = sc_context_create(NULL);
+    if (!ctx)
+        return CLI_FAIL;
+    int rc = CLI_USAGE;
+    sc_scene *scene = NULL;
+    sc_scene_store *store = NULL;
+    sc_camera *cam = NULL;
+    sc_image *img = NULL, *tmp = NULL;
+    if (scene_and_camera(ctx, v, scene_path, store_path, mem, &scene, &store, &cam) != SC_OK)
+        goto fail;
+    sc_camera_info ci;
+    sc_camera_get_info(cam, &ci);
+    if (sc_image_create(ctx, ci.width, ci.height, &img) != SC_OK)
+        goto fail;
+    rc = CLI_FAIL;
+    sc_render_opts ro;
+    sc_render_opts_init(&ro);
+    ro.threads = v->threads;
+    ro.shading = v->shading;
+    ro.iso = v->iso;
+    double t0 = cli_now();
+    sc_status st = SC_OK;
+    if (!store || v->shading)
+        st = sc_scene_render(scene, cam, &ro, setup, img);
+    if (st == SC_OK && store) {
+        /* tau from the store; the shading planes (if any) stay cast */
+        if ((st = sc_image_create(ctx, ci.width, ci.height, &tmp)) == SC_OK &&
+            (st = sc_scene_store_render(store, scene, v->threads, tmp)) == SC_OK) {
+            size_t np = (size_t)ci.width * ci.height;
+            memcpy(sc_image_tau(img), sc_image_tau(tmp), np * sizeof(double));
+            memcpy(sc_image_alpha(img), sc_image_alpha(tmp), np * sizeof(double));
+        }
+    }
+    double dt = cli_now() - t0;
+    if (st != SC_OK) {
+        rc = st == SC_UNSUPPORTED ? CLI_USAGE : CLI_FAIL;
+        goto fail;
+    }
+    rc = cli_write_image(ctx, "render", v, img, v->out, v->png);
+    if (rc == CLI_OK)
+        fprintf(stderr, "render: %dx%d, %d patches%s%s, in %.3f s\n", (int)ci.width,
+                (int)ci.height, sc_scene_patch_count(scene), store ? " from " : "",
+                store ? store_path : "", dt);
+    goto done;
+fail:
+    cli_report(ctx, "render");
+done:
+    sc_image_destroy(tmp);
+    sc_image_destroy(img);
+    sc_camera_destroy(cam);
+    sc_scene_store_close(store);
+    sc_scene_destroy(scene);
+    sc_context_destroy(ctx);
+    return rc;
+}
+
+int cli_scene_preprocess(const cli_view *v, const char *scene_path, const char *store_path,
+                         sc_preprocess_opts *po)
+{
+    sc_context *ctx = sc_context_create(NULL);
+    if (!ctx)
+        return CLI_FAIL;
+    int rc = CLI_USAGE;
+    sc_scene *scene = NULL;
+    sc_scene_store *store = NULL;
+    sc_camera *cam = NULL;
+    if (scene_and_camera(ctx, v, scene_path, NULL, 0, &scene, &store, &cam) != SC_OK)
+        goto fail;
+    cli_progress prog;
+    cli_progress_init(&prog, "preprocess");
+    po->progress = cli_progress_cb;
+    po->progress_user = &prog;
+    double t0 = cli_now();
+    sc_status st = sc_scene_preprocess(scene, cam, store_path, po);
+    double dt = cli_now() - t0;
+    cli_progress_done(&prog);
+    if (st != SC_OK) {
+        rc = st == SC_INVALID_ARGUMENT || st == SC_RANGE || st == SC_UNSUPPORTED ? CLI_USAGE
+                                                                                 : CLI_FAIL;
+        goto fail;
+    }
+    rc = CLI_FAIL;
+    if (sc_scene_store_open(ctx, store_path, NULL, &store) != SC_OK)
+        goto fail;
+    uint64_t entries = 0, bytes = 0;
+    for (int p = 0; p < sc_scene_store_patch_count(store); p++) {
+        sc_store_info in;
+        sc_store_get_info(sc_scene_store_patch(store, p), &in);
+        entries += in.entries;
+        bytes += in.file_bytes;
+    }
+    struct stat sb;
+    if (stat(store_path, &sb) == 0)
+        bytes = (uint64_t)sb.st_size;
+    printf("wrote %s: %d patches, %llu coefficients, %llu entries, %.1f MB, %.3f bytes per "
+           "weight, %.2f s\n",
+           store_path, sc_scene_store_patch_count(store),
+           (unsigned long long)sc_scene_store_first_coefficient(
+               store, sc_scene_store_patch_count(store)),
+           (unsigned long long)entries, bytes / 1e6, entries ? (double)bytes / entries : 0.0, dt);
+    rc = CLI_OK;
+    goto done;
+fail:
+    cli_report(ctx, "preprocess");
+done:
+    sc_camera_destroy(cam);
+    sc_scene_store_close(store);
+    sc_scene_destroy(scene);
+    sc_context_destroy(ctx);
+    return rc;
+}
+
+/* The scene session as a sculpt target. */
+static sc_status scene_apply(void *s, const script_op *op)
+{
+    if (op->kind == SCRIPT_BRUSH)
+        return sc_scene_session_brush(s, &op->brush, NULL);
+    sc_scene_edit e = {op->edit.op, op->patch, op->edit.i, op->edit.j, op->edit.k,
+                       op->edit.value};
+    return sc_scene_session_edit(s, &e, 1, NULL);
+}
+static int scene_views(void *s)
+{
+    (void)s;
+    return 1;
+}
+static sc_status scene_image(void *s, int view, sc_image *img)
+{
+    (void)view;
+    return sc_scene_session_image(s, img);
+}
+
+int cli_scene_sculpt(cli_view *v, const char *scene_path, const cli_sculpt_args *a)
+{
+    sc_context *ctx = sc_context_create(NULL);
+    if (!ctx)
+        return CLI_FAIL;
+    int rc = CLI_USAGE;
+    sc_scene *scene = NULL;
+    sc_scene_store *store = NULL;
+    sc_camera *cam = NULL;
+    sc_scene_session *s = NULL;
+    script_mesh *meshes = NULL;
+    script sc = {0};
+    double *lat = NULL, *all = NULL;
+    if (scene_and_camera(ctx, v, scene_path, a->store, a->mem, &scene, &store, &cam) != SC_OK)
+        goto report;
+    int np = sc_scene_patch_count(scene);
+    if (!(meshes = calloc((size_t)np, sizeof *meshes)))
+        goto done;
+    for (int p = 0; p < np; p++) {
+        sc_volume_desc vd;
+        sc_volume_get_desc(sc_scene_patch(scene, p), &vd);
+        for (int x = 0; x < 3; x++)
+            meshes[p].dims[x] = meshes[p].hi[x] = vd.dims[x];
+    }
+    char err[1024];
+    if (!script_load(a->edits, meshes, np, &sc, err, sizeof err)) {
+        fprintf(stderr, "splinecast sculpt: %s\n", err);
+        goto done;
+    }
+    if (sc.frames && mkdir(a->frames, 0777) != 0 && errno != EEXIST) {
+        fprintf(stderr, "splinecast sculpt: cannot create %s: %s\n", a->frames, strerror(errno));
+        rc = CLI_FAIL;
+        goto done;
+    }
+    rc = CLI_FAIL;
+    double t0 = cli_now();
+    sc_status st = store ? sc_scene_session_create(ctx, store, scene, &a->opts, &s)
+                         : sc_scene_session_create_storeless(ctx, scene, cam, &a->opts, &s);
+    if (st != SC_OK)
+        goto report;
+    sc_scene_session_size(s, &v->cam.width, &v->cam.height);
+    fprintf(stderr, "sculpt: scene session ready in %.3f s (%s, %d patches)\n", cli_now() - t0,
+            store ? "store" : "storeless", np);
+    if (!(lat = malloc((sc.n + 1) * sizeof *lat)))
+        goto done;
+    size_t nlat = 0;
+    static const char *const no_suffix[1] = {""};
+    sculpt_target t = {s, scene_apply, scene_views, scene_image};
+    rc = sculpt_run(ctx, "sculpt", &t, &sc, a->frames, a->png, v, no_suffix, lat, &nlat);
+    if (rc == CLI_OK && a->out_coeffs) {
+        /* one array in the global numbering: the patches one after another */
+        size_t total = 0, count = 0;
+        for (int p = 0; p < np; p++) {
+            sc_scene_session_coeffs(s, p, &count);
+            total += count;
+        }
+        if (!(all = malloc(total * sizeof *all))) {
+            rc = CLI_FAIL;
+            goto done;
+        }
+        size_t at = 0;
+        for (int p = 0; p < np; p++) {
+            const double *c = sc_scene_session_coeffs(s, p, &count);
+            memcpy(all + at, c, count * sizeof *all);
+            at += count;
+        }
+        int64_t nd[1] = {(int64_t)total};
+        if (sc_npy_write(ctx, a->out_coeffs, all, 1, nd) != SC_OK)
+            goto report;
+        printf("wrote %s (%zu coefficients in the global numbering)\n", a->out_coeffs, total);
+    }
+    if (rc == CLI_OK && a->stats) {
+        double p50 = sculpt_percentile(lat, nlat, 0.5), p99 = sculpt_percentile(lat, nlat, 0.99);
+        printf("edits=%zu p50_us=%.3f p99_us=%.3f\n", nlat, p50, p99);
+    }
+    goto done;
+report:
+    rc = rc == CLI_OK ? CLI_FAIL : rc;
+    cli_report(ctx, "sculpt");
+done:
+    free(all);
+    free(lat);
+    free(meshes);
+    script_free(&sc);
+    sc_scene_session_destroy(s);
+    sc_camera_destroy(cam);
+    sc_scene_store_close(store);
+    sc_scene_destroy(scene);
+    sc_context_destroy(ctx);
+    return rc;
+}

@@ -1,0 +1,421 @@
+/* sc_scene_session.c -- sculpting a scene: one session per patch, all
+ * adding into one image.
+ *
+ * tau (or T) is additive over patches (Observation 2), so every patch
+ * session's view accumulates into one shared plane: an edit of patch p
+ * adds dP * w there and nothing else has to be summed again.  A batch is
+ * split by patch, every part is checked before anything changes, the
+ * parts are applied in patch order with their journals, and a failure in
+ * part q rolls back q - 1 .. 0 in reverse order (each journal restores
+ * what it saw first, so the nested undo is exact).  Shading is kept per
+ * patch (each session re-casts its own touched rays) and merged, per
+ * pixel of the dirty rectangle, into the nearest hit. */
+#include "splinecast_scene.h"
+
+#include "sc_internal.h"
+#include "sc_session_internal.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+struct sc_scene_session {
+    sc_context *ctx;
+    sc_session_opts opts;
+    int n;
+    sc_session **patch;
+    int32_t w, h;
+    double *value;                /* tau or T, shared by the patch sessions */
+    double *alpha;
+    double *z, *normal, *shade;   /* nearest hit, with shading */
+    /* batch scratch: the edits grouped by patch, their numbers in the
+     * caller's batch, and per patch where its group starts and its count
+     * of changes */
+    sc_edit *grouped;
+    size_t *order, cap;
+    size_t *start, *nchanges;
+    uint64_t edits;
+};
+
+void sc_scene_session_destroy(sc_scene_session *ss)
+{
+    if (!ss)
+        return;
+    sc_context *ctx = ss->ctx;
+    for (int p = 0; p < ss->n && ss->patch; p++)
+        sc_session_destroy(ss->patch[p]);
+    double *planes[] = {ss->value, ss->alpha, ss->z, ss->normal, ss->shade};
+    for (int p = 0; p < 5; p++)
+        sc__free(ctx, planes[p]);
+    sc__free(ctx, ss->patch);
+    sc__free(ctx, ss->grouped);
+    sc__free(ctx, ss->order);
+    sc__free(ctx, ss->start);
+    sc__free(ctx, ss->nchanges);
+    sc__free(ctx, ss);
+}
+
+/* The nearest hit over patches, on [x0, x1) x [y0, y1); ties go to the
+ * lower patch, as in sc_scene_render. */
+static void sc__merge_shading(sc_scene_session *ss, int32_t x0, int32_t y0, int32_t x1, int32_t y1)
+{
+    for (int32_t y = y0; y < y1; y++)
+        for (int32_t x = x0; x < x1; x++) {
+            size_t px = (size_t)y * ss->w + x;
+            const sc__view *best = NULL;
+            for (int p = 0; p < ss->n; p++) {
+                const sc__view *v = &ss->patch[p]->views[0];
+                if (v->z[px] < INFINITY && (!best || v->z[px] < best->z[px]))
+                    best = v;
+            }
+            ss->z[px] = best ? best->z[px] : INFINITY;
+            ss->shade[px] = best ? best->shade[px] : 0.0;
+            for (int c = 0; c < 3; c++)
+                ss->normal[3 * px + c] = best ? best->normal[3 * px + c] : 0.0;
+        }
+}
+
+/* Once every patch session has its initial image: the shared planes. */
+static sc_status sc__scene_session_join(sc_scene_session *ss)
+{
+    sc_context *ctx = ss->ctx;
+    size_t np = (size_t)ss->w * ss->h;
+    int tau_mode = ss->opts.mode == SC_UPDATE_TAU;
+    ss->value = sc__alloc(ctx, np * sizeof(double));
+    ss->alpha = sc__alloc(ctx, np * sizeof(double));
+    ss->start = sc__calloc(ctx, (size_t)ss->n + 1, sizeof *ss->start);
+    ss->nchanges = sc__calloc(ctx, (size_t)ss->n, sizeof *ss->nchanges);
+    if (ss->opts.shading) {
+        ss->z = sc__alloc(ctx, np * sizeof(double));
+        ss->normal = sc__alloc(ctx, 3 * np * sizeof(double));
+        ss->shade = sc__alloc(ctx, np * sizeof(double));
+    }
+    if (!ss->value || !ss->alpha || !ss->start || !ss->nchanges ||
+        (ss->opts.shading && (!ss->z || !ss->normal || !ss->shade)))
+        return SC_OUT_OF_MEMORY;
+    for (size_t x = 0; x < np; x++) {
+        ss->value[x] = tau_mode ? 0.0 : 1.0;
+        ss->alpha[x] = 0.0;
+    }
+    for (int p = 0; p < ss->n; p++) {
+        const sc__view *v = &ss->patch[p]->views[0];
+        for (size_t x = 0; x < np; x++) {
+            ss->value[x] = tau_mode ? ss->value[x] + v->tau[x] : ss->value[x] * v->T[x];
+            ss->alpha[x] = v->alpha[x] > ss->alpha[x] ? v->alpha[x] : ss->alpha[x];
+        }
+    }
+    for (int p = 0; p < ss->n; p++)
+        sc__session_share_value(ss->patch[p], ss->value);
+    if (ss->opts.shading)
+        sc__merge_shading(ss, 0, 0, ss->w, ss->h);
+    return SC_OK;
+}
+
+static sc_status sc__scene_session_new(sc_context *ctx, const sc_scene *scene,
+                                       const sc_session_opts *opts, sc_scene_session **out)
+{
+    *out = NULL;
+    if (!ctx || !scene)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "scene session: context or scene is NULL");
+    int n = sc_scene_patch_count(scene);
+    if (n == 0)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "scene session: the scene is empty");
+    sc_scene_session *ss = sc__calloc(ctx, 1, sizeof *ss);
+    if (!ss)
+        return SC_OUT_OF_MEMORY;
+    ss->ctx = ctx;
+    ss->n = n;
+    if (opts)
+        ss->opts = *opts;
+    else
+        sc_session_opts_init(&ss->opts);
+    if (!(ss->patch = sc__calloc(ctx, (size_t)n, sizeof *ss->patch))) {
+        sc__free(ctx, ss);
+        return SC_OUT_OF_MEMORY;
+    }
+    *out = ss;
+    return SC_OK;
+}
+
+/* Prefix the context's message with the patch it is about. */
+static sc_status sc__patch_fail(sc_context *ctx, int patch, sc_status st)
+{
+    const char *msg = NULL;
+    sc_context_error(ctx, &msg);
+    char copy[512];
+    snprintf(copy, sizeof copy, "%s", msg ? msg : sc_status_string(st));
+    return sc__fail(ctx, st, "patch %d: %s", patch, copy);
+}
+
+sc_status sc_scene_session_create(sc_context *ctx, sc_scene_store *store, const sc_scene *scene,
+                                  const sc_session_opts *opts, sc_scene_session **out)
+{
+    if (!out)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "scene session: out is NULL");
+    if (!store)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "scene session: store is NULL");
+    sc_scene_session *ss;
+    sc_status st = sc__scene_session_new(ctx, scene, opts, &ss);
+    if (st == SC_OK)
+        st = sc_scene_store_check(store, scene);
+    for (int p = 0; p < (ss ? ss->n : 0) && st == SC_OK; p++) {
+        sc_volume_desc vd;
+        sc_volume_get_desc(sc_scene_patch(scene, p), &vd);
+        st = sc_session_create(ctx, sc_scene_store_patch(store, p), vd.coeffs, &ss->opts,
+                               &ss->patch[p]);
+        if (st != SC_OK)
+            st = sc__patch_fail(ctx, p, st);
+    }
+    if (st == SC_OK) {
+        sc_session_view_size(ss->patch[0], 0, &ss->w, &ss->h);
+        st = sc__scene_session_join(ss);
+    }
+    if (st != SC_OK) {
+        sc_scene_session_destroy(ss);
+        return st;
+    }
+    *out = ss;
+    return SC_OK;
+}
+
+sc_status sc_scene_session_create_storeless(sc_context *ctx, const sc_scene *scene,
+                                            const sc_camera *cam, const sc_session_opts *opts,
+                                            sc_scene_session **out)
+{
+    if (!out)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "scene session: out is NULL");
+    if (!cam)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "scene session: camera is NULL");
+    sc_scene_session *ss;
+    sc_status st = sc__scene_session_new(ctx, scene, opts, &ss);
+    for (int p = 0; p < (ss ? ss->n : 0) && st == SC_OK; p++)
+        if ((st = sc_session_create_storeless(ctx, sc_scene_patch(scene, p), cam, &ss->opts,
+                                              &ss->patch[p])) != SC_OK)
+            st = sc__patch_fail(ctx, p, st);
+    if (st == SC_OK) {
+        ss->w = cam->info.width;
+        ss->h = cam->info.height;
+        st = sc__scene_session_join(ss);
+    }
+    if (st != SC_OK) {
+        sc_scene_session_destroy(ss);
+        return st;
+    }
+    *out = ss;
+    return SC_OK;
+}
+
+/* Per-patch views of one batch: patch p's edits, their numbers in the
+ * caller's batch (NULL: their own), their count.  On the stack for
+ * scenes of up to 64 patches. */
+typedef struct sc__parts {
+    const sc_edit **edits;
+    const size_t **order;
+    size_t *n;
+    const sc_edit *edits_s[64];
+    const size_t *order_s[64];
+    size_t n_s[64];
+    void *heap;
+} sc__parts;
+
+static sc_status sc__parts_init(sc_context *ctx, sc__parts *pt, int n)
+{
+    memset(pt, 0, sizeof *pt);
+    pt->edits = pt->edits_s;
+    pt->order = pt->order_s;
+    pt->n = pt->n_s;
+    if (n <= 64)
+        return SC_OK;
+    if (!(pt->heap = sc__calloc(ctx, (size_t)n, 2 * sizeof(void *) + sizeof(size_t))))
+        return SC_OUT_OF_MEMORY;
+    pt->edits = pt->heap;
+    pt->order = (const size_t **)(pt->edits + n);
+    pt->n = (size_t *)(pt->order + n);
+    return SC_OK;
+}
+
+/* Apply the per-patch batches of pt as one atomic batch. */
+static sc_status sc__scene_batch(sc_scene_session *ss, const sc__parts *pt, sc_rect *dirty)
+{
+    sc_context *ctx = ss->ctx;
+    int parts = 0;
+    for (int p = 0; p < ss->n; p++) {
+        sc_status st = sc__session_prepare(ss->patch[p], pt->edits[p], pt->n[p], pt->order[p],
+                                           &ss->nchanges[p]);
+        if (st != SC_OK)
+            return sc__patch_fail(ctx, p, st);
+        parts += ss->nchanges[p] > 0;
+    }
+    if (parts == 0)
+        return SC_OK;
+    for (int p = 0; p < ss->n; p++) {
+        if (!ss->nchanges[p])
+            continue;
+        sc_status st = sc__session_apply(ss->patch[p], ss->nchanges[p], parts == 1);
+        if (st != SC_OK) {
+            for (int q = p - 1; q >= 0; q--)
+                if (ss->nchanges[q])
+                    sc__session_rollback(ss->patch[q]);
+            return sc__patch_fail(ctx, p, st);
+        }
+    }
+    sc_rect d = {INT32_MAX, INT32_MAX, INT32_MIN, INT32_MIN};
+    for (int p = 0; p < ss->n; p++) {
+        if (!ss->nchanges[p])
+            continue;
+        sc__session_commit(ss->patch[p], ss->nchanges[p]);
+        const sc_rect *r = &ss->patch[p]->views[0].dirty;
+        if (r->x0 < r->x1) {
+            d.x0 = r->x0 < d.x0 ? r->x0 : d.x0;
+            d.y0 = r->y0 < d.y0 ? r->y0 : d.y0;
+            d.x1 = r->x1 > d.x1 ? r->x1 : d.x1;
+            d.y1 = r->y1 > d.y1 ? r->y1 : d.y1;
+        }
+    }
+    ss->edits++;
+    if (d.x0 < d.x1) {
+        if (ss->opts.shading)
+            sc__merge_shading(ss, d.x0, d.y0, d.x1, d.y1);
+        if (dirty)
+            *dirty = d;
+    }
+    return SC_OK;
+}
+
+sc_status sc_scene_session_edit(sc_scene_session *ss, const sc_scene_edit *edits, size_t n,
+                                sc_rect *dirty)
+{
+    if (!ss)
+        return SC_INVALID_ARGUMENT;
+    sc_context *ctx = ss->ctx;
+    if (dirty)
+        dirty->x0 = dirty->y0 = dirty->x1 = dirty->y1 = 0;
+    if (n && !edits)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "edit: edits is NULL");
+    for (size_t e = 0; e < n; e++)
+        if (edits[e].patch < 0 || edits[e].patch >= ss->n)
+            return sc__fail(ctx, SC_RANGE, "edit %zu: patch %d of a scene of %d patches", e,
+                            edits[e].patch, ss->n);
+    if (n > ss->cap) {
+        sc_edit *g = sc__alloc(ctx, n * sizeof *g);
+        size_t *o = sc__alloc(ctx, n * sizeof *o);
+        if (!g || !o) {
+            sc__free(ctx, g);
+            sc__free(ctx, o);
+            return SC_OUT_OF_MEMORY;
+        }
+        sc__free(ctx, ss->grouped);
+        sc__free(ctx, ss->order);
+        ss->grouped = g;
+        ss->order = o;
+        ss->cap = n;
+    }
+    /* a stable counting sort by patch: edits of one coefficient keep
+     * their order */
+    size_t *start = ss->start;
+    memset(start, 0, ((size_t)ss->n + 1) * sizeof *start);
+    for (size_t e = 0; e < n; e++)
+        start[edits[e].patch + 1]++;
+    for (int p = 0; p < ss->n; p++)
+        start[p + 1] += start[p];
+    for (size_t e = 0; e < n; e++) {
+        size_t at = start[edits[e].patch]++;
+        ss->grouped[at] = (sc_edit){edits[e].op, edits[e].i, edits[e].j, edits[e].k,
+                                    edits[e].value};
+        ss->order[at] = e;
+    }
+    /* start[p] is now where patch p + 1 begins */
+    sc__parts pt;
+    if (sc__parts_init(ctx, &pt, ss->n) != SC_OK)
+        return SC_OUT_OF_MEMORY;
+    for (int p = 0; p < ss->n; p++) {
+        size_t b = p ? start[p - 1] : 0;
+        pt.edits[p] = ss->grouped + b;
+        pt.order[p] = ss->order + b;
+        pt.n[p] = start[p] - b;
+    }
+    sc_status st = sc__scene_batch(ss, &pt, dirty);
+    sc__free(ctx, pt.heap);
+    return st;
+}
+
+sc_status sc_scene_session_brush(sc_scene_session *ss, const sc_brush *brush, sc_rect *dirty)
+{
+    if (!ss)
+        return SC_INVALID_ARGUMENT;
+    sc_context *ctx = ss->ctx;
+    if (dirty)
+        dirty->x0 = dirty->y0 = dirty->x1 = dirty->y1 = 0;
+    sc__parts pt;
+    if (sc__parts_init(ctx, &pt, ss->n) != SC_OK)
+        return SC_OUT_OF_MEMORY;
+    sc_status st = SC_OK;
+    /* each patch turns the world-space brush into edits of its own
+     * coefficients (the first refuses a bad brush, naming why) */
+    for (int p = 0; p < ss->n && st == SC_OK; p++) {
+        st = sc__brush_edits(ss->patch[p], brush, &pt.n[p]);
+        pt.edits[p] = ss->patch[p]->edits;
+    }
+    if (st == SC_OK)
+        st = sc__scene_batch(ss, &pt, dirty);
+    sc__free(ctx, pt.heap);
+    return st;
+}
+
+sc_status sc_scene_session_image(const sc_scene_session *ss, sc_image *img)
+{
+    if (!ss || !img)
+        return SC_INVALID_ARGUMENT;
+    if (img->w != ss->w || img->h != ss->h)
+        return sc__fail(ss->ctx, SC_INVALID_ARGUMENT,
+                        "scene session image: image is %dx%d, the view %dx%d", (int)img->w,
+                        (int)img->h, (int)ss->w, (int)ss->h);
+    size_t np = (size_t)ss->w * ss->h;
+    if (ss->opts.mode == SC_UPDATE_TAU)
+        memcpy(img->tau, ss->value, np * sizeof(double));
+    else
+        for (size_t p = 0; p < np; p++)
+            img->tau[p] = ss->value[p] > 0 ? -log(ss->value[p]) / ss->opts.sigma : INFINITY;
+    memcpy(img->alpha, ss->alpha, np * sizeof(double));
+    img->has_shading = ss->opts.shading;
+    if (ss->opts.shading) {
+        memcpy(img->z, ss->z, np * sizeof(double));
+        memcpy(img->normal, ss->normal, 3 * np * sizeof(double));
+        memcpy(img->shade, ss->shade, np * sizeof(double));
+    }
+    return SC_OK;
+}
+
+void sc_scene_session_size(const sc_scene_session *ss, int32_t *width, int32_t *height)
+{
+    *width = ss->w;
+    *height = ss->h;
+}
+
+int sc_scene_session_patch_count(const sc_scene_session *ss) { return ss->n; }
+
+const double *sc_scene_session_coeffs(const sc_scene_session *ss, int patch, size_t *count)
+{
+    if (patch < 0 || patch >= ss->n) {
+        if (count)
+            *count = 0;
+        return NULL;
+    }
+    const sc_session *s = ss->patch[patch];
+    if (count)
+        *count = (size_t)s->n[0] * s->n[1] * s->n[2];
+    return sc_session_coeffs(s);
+}
+
+void sc_scene_session_get_stats(const sc_scene_session *ss, sc_session_stats *st)
+{
+    memset(st, 0, sizeof *st);
+    for (int p = 0; p < ss->n; p++) {
+        sc_session_stats one;
+        sc_session_get_stats(ss->patch[p], &one);
+        st->coefficients += one.coefficients;
+        st->entries += one.entries;
+        st->recast += one.recast;
+    }
+    st->edits = ss->edits;
+}
