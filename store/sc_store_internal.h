@@ -62,6 +62,7 @@ typedef struct sc__cache sc__cache;
 
 struct sc_store {
     sc_context *ctx;
+    char name[96];       /* the path (its tail if long), for messages */
     const sc_io *io;
     void *file;
     sc_store_info info;

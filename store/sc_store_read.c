@@ -19,7 +19,8 @@ static sc_status sc__read(sc_store *s, const char *what, void *buf, size_t n, ui
 {
     int rc = s->io->read_at(s->file, buf, n, off);
     if (rc)
-        return sc__fail(s->ctx, SC_IO, "store: reading %s (%zu bytes at offset %llu): %s", what,
+        return sc__fail(s->ctx, SC_IO, "store '%s': reading %s (%zu bytes at offset %llu): %s",
+                        s->name, what,
                         n, (unsigned long long)off, strerror(rc));
     return SC_OK;
 }
@@ -183,6 +184,9 @@ sc_status sc_store_open(sc_context *ctx, const char *path, const sc_store_open_o
     if (!s)
         return SC_OUT_OF_MEMORY;
     s->ctx = ctx;
+    size_t plen = strlen(path);
+    snprintf(s->name, sizeof s->name, "%s%s", plen >= sizeof s->name ? "..." : "",
+             plen >= sizeof s->name ? path + plen - (sizeof s->name - 4) : path);
     s->io = opts->io ? opts->io : sc_io_posix();
     int rc = s->io->open(s->io->user, path, SC_IO_READ, &s->file);
     if (rc) {
@@ -282,8 +286,8 @@ sc_status sc__page_load(sc_store *s, uint64_t p, unsigned char **bufp, size_t *c
         return st;
 #define SC__PAGE_BAD(why)                                                                     \
     do {                                                                                       \
-        return sc__fail(ctx, SC_FORMAT, "store: page %llu (offset %llu) is corrupted: %s",     \
-                        (unsigned long long)p, (unsigned long long)off, why);                  \
+        return sc__fail(ctx, SC_FORMAT, "store '%s': page %llu (offset %llu) is corrupted: %s", \
+                        s->name, (unsigned long long)p, (unsigned long long)off, why);         \
     } while (0)
     if (sc__get_u32(buf) != SC_STORE_PAGE_MAGIC || sc__crc32c(0, buf, size) != sc__index_crc(s, p))
         SC__PAGE_BAD("checksum mismatch");

@@ -7,6 +7,14 @@ target_include_directories(test_core PRIVATE c ${PROJECT_SOURCE_DIR}/core ${PROJ
 target_link_libraries(test_core PRIVATE splinecast_static m)
 add_test(NAME core COMMAND test_core WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 
+# Scene stores and sessions: a program of its own, linking the scene layer.
+if(TARGET splinecast_scene)
+  add_executable(test_scene c/test_scene.c c/test_util.c)
+  target_include_directories(test_scene PRIVATE c)
+  target_link_libraries(test_scene PRIVATE splinecast_scene m)
+  add_test(NAME scene COMMAND test_scene)
+endif()
+
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_FOUND)
   add_test(NAME python
