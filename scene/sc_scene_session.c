@@ -220,17 +220,22 @@ typedef struct sc__parts {
 
 static sc_status sc__parts_init(sc_context *ctx, sc__parts *pt, int n)
 {
-    memset(pt, 0, sizeof *pt);
+    pt->heap = NULL;
     pt->edits = pt->edits_s;
     pt->order = pt->order_s;
     pt->n = pt->n_s;
-    if (n <= 64)
-        return SC_OK;
-    if (!(pt->heap = sc__calloc(ctx, (size_t)n, 2 * sizeof(void *) + sizeof(size_t))))
-        return SC_OUT_OF_MEMORY;
-    pt->edits = pt->heap;
-    pt->order = (const size_t **)(pt->edits + n);
-    pt->n = (size_t *)(pt->order + n);
+    if (n > 64) {
+        if (!(pt->heap = sc__alloc(ctx, (size_t)n * (2 * sizeof(void *) + sizeof(size_t)))))
+            return SC_OUT_OF_MEMORY;
+        pt->edits = pt->heap;
+        pt->order = (const size_t **)(pt->edits + n);
+        pt->n = (size_t *)(pt->order + n);
+    }
+    for (int p = 0; p < n; p++) {
+        pt->edits[p] = NULL;
+        pt->order[p] = NULL;
+        pt->n[p] = 0;
+    }
     return SC_OK;
 }
 
@@ -240,6 +245,9 @@ static sc_status sc__scene_batch(sc_scene_session *ss, const sc__parts *pt, sc_r
     sc_context *ctx = ss->ctx;
     int parts = 0;
     for (int p = 0; p < ss->n; p++) {
+        ss->nchanges[p] = 0;
+        if (!pt->n[p])
+            continue;
         sc_status st = sc__session_prepare(ss->patch[p], pt->edits[p], pt->n[p], pt->order[p],
                                            &ss->nchanges[p]);
         if (st != SC_OK)
@@ -292,10 +300,13 @@ sc_status sc_scene_session_edit(sc_scene_session *ss, const sc_scene_edit *edits
         dirty->x0 = dirty->y0 = dirty->x1 = dirty->y1 = 0;
     if (n && !edits)
         return sc__fail(ctx, SC_INVALID_ARGUMENT, "edit: edits is NULL");
-    for (size_t e = 0; e < n; e++)
+    int same = 1; /* every edit in one patch: no grouping, numbers as given */
+    for (size_t e = 0; e < n; e++) {
         if (edits[e].patch < 0 || edits[e].patch >= ss->n)
             return sc__fail(ctx, SC_RANGE, "edit %zu: patch %d of a scene of %d patches", e,
                             edits[e].patch, ss->n);
+        same &= edits[e].patch == edits[0].patch;
+    }
     if (n > ss->cap) {
         sc_edit *g = sc__alloc(ctx, n * sizeof *g);
         size_t *o = sc__alloc(ctx, n * sizeof *o);
@@ -310,29 +321,39 @@ sc_status sc_scene_session_edit(sc_scene_session *ss, const sc_scene_edit *edits
         ss->order = o;
         ss->cap = n;
     }
-    /* a stable counting sort by patch: edits of one coefficient keep
-     * their order */
-    size_t *start = ss->start;
-    memset(start, 0, ((size_t)ss->n + 1) * sizeof *start);
-    for (size_t e = 0; e < n; e++)
-        start[edits[e].patch + 1]++;
-    for (int p = 0; p < ss->n; p++)
-        start[p + 1] += start[p];
-    for (size_t e = 0; e < n; e++) {
-        size_t at = start[edits[e].patch]++;
-        ss->grouped[at] = (sc_edit){edits[e].op, edits[e].i, edits[e].j, edits[e].k,
-                                    edits[e].value};
-        ss->order[at] = e;
-    }
-    /* start[p] is now where patch p + 1 begins */
     sc__parts pt;
     if (sc__parts_init(ctx, &pt, ss->n) != SC_OK)
         return SC_OUT_OF_MEMORY;
-    for (int p = 0; p < ss->n; p++) {
-        size_t b = p ? start[p - 1] : 0;
-        pt.edits[p] = ss->grouped + b;
-        pt.order[p] = ss->order + b;
-        pt.n[p] = start[p] - b;
+    if (same) {
+        for (size_t e = 0; e < n; e++)
+            ss->grouped[e] = (sc_edit){edits[e].op, edits[e].i, edits[e].j, edits[e].k,
+                                       edits[e].value};
+        if (n) {
+            pt.edits[edits[0].patch] = ss->grouped;
+            pt.n[edits[0].patch] = n;
+        }
+    } else {
+        /* a stable counting sort by patch: edits of one coefficient keep
+         * their order */
+        size_t *start = ss->start;
+        memset(start, 0, ((size_t)ss->n + 1) * sizeof *start);
+        for (size_t e = 0; e < n; e++)
+            start[edits[e].patch + 1]++;
+        for (int p = 0; p < ss->n; p++)
+            start[p + 1] += start[p];
+        for (size_t e = 0; e < n; e++) {
+            size_t at = start[edits[e].patch]++;
+            ss->grouped[at] = (sc_edit){edits[e].op, edits[e].i, edits[e].j, edits[e].k,
+                                        edits[e].value};
+            ss->order[at] = e;
+        }
+        /* start[p] is now where patch p + 1 begins */
+        for (int p = 0; p < ss->n; p++) {
+            size_t b = p ? start[p - 1] : 0;
+            pt.edits[p] = ss->grouped + b;
+            pt.order[p] = ss->order + b;
+            pt.n[p] = start[p] - b;
+        }
     }
     sc_status st = sc__scene_batch(ss, &pt, dirty);
     sc__free(ctx, pt.heap);
