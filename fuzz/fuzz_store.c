@@ -3,47 +3,12 @@
  * the checksums are recomputed first, so that mutations also reach the
  * structural checks behind them.  Open, info, footprints and a full render
  * must either work or fail with a message, never crash. */
+#include "fuzz_mem_io.h"
 #include "sc_store_format.h"
-#include "splinecast_store.h"
 
-#include <errno.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
-
-typedef struct mem {
-    unsigned char *buf;
-    size_t len;
-} mem;
-static mem file;
-
-static int m_open(void *u, const char *p, int mode, void **f)
-{
-    (void)u, (void)p;
-    if (mode != SC_IO_READ)
-        return EROFS;
-    *f = &file;
-    return 0;
-}
-static int m_read(void *f, void *b, size_t n, uint64_t off)
-{
-    mem *m = f;
-    if (off > m->len || m->len - off < n)
-        return EIO;
-    memcpy(b, m->buf + off, n);
-    return 0;
-}
-static int m_size(void *f, uint64_t *s)
-{
-    *s = ((mem *)f)->len;
-    return 0;
-}
-static int m_close(void *f)
-{
-    (void)f;
-    return 0;
-}
-static const sc_io MEM_IO = {NULL, m_open, m_read, NULL, m_size, NULL, m_close, NULL, NULL};
 
 /* Recompute the CRCs where the layout is readable enough. */
 static void fix_crcs(unsigned char *b, size_t len)
@@ -70,15 +35,15 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     if (size < 1)
         return 0;
-    file.len = size - 1;
-    file.buf = malloc(file.len ? file.len : 1);
-    memcpy(file.buf, data + 1, file.len);
+    fuzz_file.len = size - 1;
+    fuzz_file.buf = malloc(fuzz_file.len ? fuzz_file.len : 1);
+    memcpy(fuzz_file.buf, data + 1, fuzz_file.len);
     if (data[0] & 1)
-        fix_crcs(file.buf, file.len);
+        fix_crcs(fuzz_file.buf, fuzz_file.len);
     sc_context *ctx = sc_context_create(NULL);
     sc_store_open_opts oo;
     sc_store_open_opts_init(&oo);
-    oo.io = &MEM_IO;
+    oo.io = &FUZZ_MEM_IO;
     oo.mem_budget = 1 << 20;
     sc_store *s = NULL;
     sc_status st = sc_store_open(ctx, "fuzz.scs", &oo, &s);
@@ -107,6 +72,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     }
     sc_context_error(ctx, NULL);
     sc_context_destroy(ctx);
-    free(file.buf);
+    free(fuzz_file.buf);
     return 0;
 }

@@ -73,6 +73,13 @@ if(TARGET splinecast_scene)
   target_link_libraries(regress_scene PRIVATE splinecast_scene splinecast_static m)
   file(GLOB inputs ${PROJECT_SOURCE_DIR}/fuzz/corpus/scene/* ${PROJECT_SOURCE_DIR}/fuzz/regressions/scene/*)
   add_test(NAME fuzz_regress_scene COMMAND regress_scene ${inputs})
+  add_executable(regress_scene_store ${PROJECT_SOURCE_DIR}/fuzz/fuzz_scene_store.c
+    ${PROJECT_SOURCE_DIR}/fuzz/regress_main.c)
+  target_link_libraries(regress_scene_store PRIVATE splinecast_scene splinecast_static m)
+  target_include_directories(regress_scene_store PRIVATE ${PROJECT_SOURCE_DIR}/store)
+  file(GLOB inputs ${PROJECT_SOURCE_DIR}/fuzz/corpus/scene_store/*
+    ${PROJECT_SOURCE_DIR}/fuzz/regressions/scene_store/*)
+  add_test(NAME fuzz_regress_scene_store COMMAND regress_scene_store ${inputs})
 endif()
 if(TARGET splinecast_scene)
   add_executable(bench_scene bench/bench_scene.c)
