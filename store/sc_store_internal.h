@@ -72,6 +72,10 @@ struct sc_store {
     double *base;        /* base tau, or NULL */
     uint32_t baked_crc;
     sc__cache *cache;
+    /* which rays meet D: geometry only, so computed by the first full
+     * render and kept (one byte a pixel) */
+    pthread_mutex_t alpha_lock;
+    unsigned char *alpha;
 };
 
 /* Index entry fields of page p. */

@@ -184,6 +184,7 @@ sc_status sc_store_open(sc_context *ctx, const char *path, const sc_store_open_o
     if (!s)
         return SC_OUT_OF_MEMORY;
     s->ctx = ctx;
+    pthread_mutex_init(&s->alpha_lock, NULL);
     size_t plen = strlen(path);
     snprintf(s->name, sizeof s->name, "%s%s", plen >= sizeof s->name ? "..." : "",
              plen >= sizeof s->name ? path + plen - (sizeof s->name - 4) : path);
@@ -237,6 +238,8 @@ void sc_store_close(sc_store *s)
         s->io->close(s->file);
     sc__free(s->ctx, s->index);
     sc__free(s->ctx, s->base);
+    sc__free(s->ctx, s->alpha);
+    pthread_mutex_destroy(&s->alpha_lock);
     sc__free(s->ctx, s);
 }
 

@@ -85,6 +85,46 @@ static void *sc__srender_worker(void *p)
     return NULL;
 }
 
+/* s->alpha, computed on first use: 1 where the pixel's ray meets D.
+ * coeffs only complete the volume description (alpha does not depend on
+ * them). */
+static sc_status sc__store_alpha(sc_store *s, const double *coeffs)
+{
+    pthread_mutex_lock(&s->alpha_lock);
+    sc_status st = SC_OK;
+    if (!s->alpha) {
+        sc_volume_desc d;
+        sc_store_volume_desc(s, &d);
+        d.coeffs = coeffs;
+        d.copy_coeffs = 0;
+        sc_volume *vol = NULL;
+        sc_camera *cam = NULL;
+        const sc_camera_info *ci = &s->info.camera;
+        unsigned char *a = sc__alloc(s->ctx, (size_t)ci->width * ci->height);
+        if (!a)
+            st = SC_OUT_OF_MEMORY;
+        if (st == SC_OK)
+            st = sc_volume_create(s->ctx, &d, &vol);
+        if (st == SC_OK)
+            st = sc_store_camera(s, &cam);
+        for (int32_t r = 0; st == SC_OK && r < ci->height; r++)
+            for (int32_t c = 0; c < ci->width; c++) {
+                double org[3], dir[3], smin;
+                sc__ray ray;
+                sc_camera_pixel_ray(cam, c, r, org, dir, &smin);
+                a[(size_t)r * ci->width + c] = sc__ray_setup(vol, org, dir, smin, &ray) == 1;
+            }
+        if (st == SC_OK)
+            s->alpha = a;
+        else
+            sc__free(s->ctx, a);
+        sc_camera_destroy(cam);
+        sc_volume_destroy(vol);
+    }
+    pthread_mutex_unlock(&s->alpha_lock);
+    return st;
+}
+
 sc_status sc_store_render(sc_store *s, const double *coeffs, int threads, sc_image *img)
 {
     if (!s)
@@ -112,27 +152,13 @@ sc_status sc_store_render(sc_store *s, const double *coeffs, int threads, sc_ima
                         "store render: the coefficients outside the editable region differ from "
                         "those baked into the store's base image");
 
-    /* alpha: which rays meet D (geometry only). */
-    sc_volume_desc d;
-    sc_store_volume_desc(s, &d);
-    d.coeffs = coeffs;
-    d.copy_coeffs = 0;
-    sc_volume *vol = NULL;
-    sc_camera *cam = NULL;
-    sc_status st = sc_volume_create(ctx, &d, &vol);
-    if (st == SC_OK)
-        st = sc_store_camera(s, &cam);
-    if (st != SC_OK) {
-        sc_volume_destroy(vol);
+    sc_status st = sc__store_alpha(s, coeffs);
+    if (st != SC_OK)
         return st;
-    }
     size_t np = (size_t)ci->width * ci->height;
     double *tau = sc__alloc(ctx, np * sizeof *tau);
-    if (!tau) {
-        sc_camera_destroy(cam);
-        sc_volume_destroy(vol);
+    if (!tau)
         return SC_OUT_OF_MEMORY;
-    }
     if (s->base)
         memcpy(tau, s->base, np * sizeof *tau);
     else
@@ -168,18 +194,10 @@ sc_status sc_store_render(sc_store *s, const double *coeffs, int threads, sc_ima
         sc__free(ctx, job.acc[g]);
     if (st == SC_OK) {
         memcpy(img->tau, tau, np * sizeof *tau);
-        for (int32_t r = 0; r < ci->height; r++)
-            for (int32_t c = 0; c < ci->width; c++) {
-                double org[3], dir[3], smin;
-                sc__ray ray;
-                sc_camera_pixel_ray(cam, c, r, org, dir, &smin);
-                img->alpha[(size_t)r * ci->width + c] =
-                    sc__ray_setup(vol, org, dir, smin, &ray) == 1 ? 1.0 : 0.0;
-            }
+        for (size_t x = 0; x < np; x++)
+            img->alpha[x] = s->alpha[x];
         img->has_shading = 0;
     }
     sc__free(ctx, tau);
-    sc_camera_destroy(cam);
-    sc_volume_destroy(vol);
     return st;
 }
