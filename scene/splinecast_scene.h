@@ -47,7 +47,8 @@ const sc_volume *sc_scene_patch(const sc_scene *scene, int index);
 sc_status sc_scene_load(sc_context *ctx, const char *path, sc_scene **out);
 
 /* A camera framing the whole scene (the world bounding box of all placed
- * domains) by the rules of SPEC section 3. */
+ * domains) by the rules of SPEC section 3.  It is made in the scene's
+ * context: destroy it before the scene's context. */
 sc_status sc_scene_camera(const sc_scene *scene, const sc_camera_desc *desc, sc_camera **out);
 
 typedef enum sc_ray_setup {
@@ -107,6 +108,7 @@ uint64_t sc_scene_store_first_coefficient(const sc_scene_store *store, int patch
 /* SC_OK if scene has the store's patches (meshes, orders, domains,
  * placements), else SC_INVALID_ARGUMENT naming the first that differs. */
 sc_status sc_scene_store_check(const sc_scene_store *store, const sc_scene *scene);
+/* The store's camera, made in the store's context. */
 sc_status sc_scene_store_camera(const sc_scene_store *store, sc_camera **out);
 /* tau and alpha of the store's view, the coefficients taken from scene. */
 sc_status sc_scene_store_render(sc_scene_store *store, const sc_scene *scene, int threads,

@@ -173,3 +173,50 @@ def test_gil_released_during_render():
     done.set()
     t.join()
     assert dt > 0.01 and ticks[0] > 100  # the other thread ran during the call
+
+
+@pytest.mark.skipif(not sc.have_scenes, reason="built without scenes")
+def test_scenes_store_and_session(tmp_path):
+    rng = np.random.default_rng(5)
+    A, B = rng.uniform(0, 100, (12, 11, 10)), rng.uniform(0, 100, (8, 7, 6))
+    c, s = np.cos(0.4), np.sin(0.4)
+    pl = [1.3 * c, -s, 0, 4, 1.3 * s, c, 0, 3, 0, 0, 0.9, 5]
+    va, vb = sc.Volume(A), sc.Volume(B, order=(4, 4, 3), placement=pl)
+    scene = sc.Scene([va, vb])
+    assert len(scene) == 2 and scene.patch(1)["order"] == (4, 4, 3)
+    cam = scene.camera(40, 36, dir=(1, 2, 3))
+    # two overlapping patches: the sum of their single renders, either set-up
+    want = sc.render(va, cam).tau + sc.render(vb, cam).tau
+    for setup in ["plain"] + (["embree"] if sc.have_embree else []):
+        np.testing.assert_allclose(scene.render(cam, ray_setup=setup).tau, want, rtol=1e-12,
+                                   atol=1e-9)
+    scene.preprocess(cam, tmp_path / "s.sss", bits=16)
+    with sc.SceneStore(tmp_path / "s.sss") as st:
+        assert st.numbering == [0, A.size, A.size + B.size]
+        assert np.abs(st.render(scene).tau - want).max() <= 1e-4 * want.max()
+        with sc.SceneSession(st, scene, iso=60) as ses:
+            with pytest.raises(sc.Error, match="in use"):
+                st.close()
+            ses.set([0, 1], [[3, 3, 3], [2, 2, 2]], [250.0, -40.0])
+            ses.brush("add", (7, 7, 7), 3.0, 80.0)
+            with pytest.raises(sc.Error, match="patch 1: edit 1: coefficient \\(9, 0, 0\\)"):
+                ses.add([0, 1], [[1, 1, 1], [9, 0, 0]], [1.0, 1.0])
+            a, b = ses.coeffs(0).copy(), ses.coeffs(1).copy()
+            assert a.shape == A.shape and b.shape == B.shape
+            assert a[3, 3, 3] == 250 and a[1, 1, 1] != A[1, 1, 1] + 1  # the refused batch changed nothing
+            assert (a != A).sum() > 3 and (b != B).sum() > 3           # the brush reached both
+            img = ses.image()
+            now = sc.Scene([sc.Volume(a), sc.Volume(b, order=(4, 4, 3), placement=pl)])
+            full = now.render(cam, iso=60)
+            assert np.abs(img.tau - full.tau).max() <= 1e-4 * full.tau.max()
+            np.testing.assert_allclose(img.z, full.z, rtol=1e-9, atol=1e-9)
+            np.testing.assert_allclose(img.normal, full.normal, rtol=1e-9, atol=1e-9)
+            assert np.isfinite(img.z).sum() > 100
+    # storeless, exact
+    with sc.SceneSession.storeless(scene, cam) as ses:
+        ses.add(1, [[4, 3, 2]], [30.0])
+        b = B.copy()
+        b[4, 3, 2] += 30
+        full = sc.Scene([va, sc.Volume(b, order=(4, 4, 3), placement=pl)]).render(cam)
+        np.testing.assert_allclose(ses.image().tau, full.tau, rtol=1e-12, atol=1e-9)
+        assert ses.stats["patches"] == 2

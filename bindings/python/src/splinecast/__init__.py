@@ -12,6 +12,14 @@ B-spline volumes (Raviv & Elber), from Python.
         s.add([[10, 10, 10], [11, 10, 10]], [5.0, -5.0])   # batches, not loops
         tau = s.image().tau
 
+Scenes of several placed patches (when built with them, have_scenes):
+    scene = sc.Scene("scene.json")             # or sc.Scene([vol_a, vol_b])
+    cam = scene.camera(256, 256, dir=(1, 2, 3))
+    scene.preprocess(cam, "s.sss")
+    with sc.SceneStore("s.sss") as st, sc.SceneSession(st, scene, iso=50) as s:
+        s.add(1, [[2, 2, 2]], [10.0])          # patch 1's coefficient (2, 2, 2)
+        s.brush("add", (20, 20, 20), 4, 30)    # reaches every patch
+
 Views and copies: Volume borrows a float64 C-contiguous array (others are
 converted once, a copy, kept by the volume); Image planes (tau, alpha, z,
 normal, shade) are views of the library's memory, alive as long as any of
@@ -31,7 +39,8 @@ import numpy as np
 from . import _splinecast as _c
 
 Error = _c.Error
-__all__ = ["Error", "Volume", "Camera", "Image", "Store", "Session", "render", "preprocess"]
+__all__ = ["Error", "Volume", "Camera", "Image", "Store", "Session", "render", "preprocess",
+           "Scene", "SceneStore", "SceneSession", "have_scenes", "have_embree"]
 
 _DOMAINS = {"valid": 0, "full": 1}
 _BOUNDS = {"tight": 0, "paper": 1}
@@ -283,6 +292,166 @@ class Session:
     def add_camera(self, camera: Camera) -> int:
         """Keep a storeless view current."""
         return self._raw.add_camera(camera._raw)
+
+    @property
+    def stats(self) -> dict:
+        return self._raw.stats()
+
+
+# ---------------------------------------------------------------------------
+# Scenes of several placed patches (docs/scenes.md), when the library was
+# built with them (have_scenes).
+# ---------------------------------------------------------------------------
+
+have_scenes = bool(_c.have_scenes)
+have_embree = bool(_c.have_embree)
+_SETUPS = {"auto": 0, "plain": 1, "embree": 2}
+
+
+def _need_scenes():
+    if not have_scenes:
+        raise Error("splinecast was built without scenes (cJSON was not found at build time)")
+
+
+class Scene:
+    """Patches, each a Volume with its own coefficients, orders, domain and
+    placement. Scene(path) reads a scene file; Scene([vol, ...]) copies the
+    volumes' coefficients. tau sums over patches; shading takes the nearest
+    hit over patches."""
+
+    def __init__(self, source: Union[str, os.PathLike, Sequence[Volume], None] = None):
+        _need_scenes()
+        if source is None or isinstance(source, (list, tuple)):
+            self._raw = _c.Scene()
+            for v in source or []:
+                self.add(v)
+        else:
+            self._raw = _c.Scene(os.fspath(source))
+
+    def add(self, volume: Volume) -> int:
+        """Add a patch (its coefficients are copied); returns its index."""
+        return self._raw.add(volume._raw)
+
+    def __len__(self) -> int:
+        return self._raw.count()
+
+    def patch(self, p: int) -> dict:
+        """Patch p: coeffs (a read-only view), order, domain, placement."""
+        buf, order, domain, pl = self._raw.patch(p)
+        return {"coeffs": np.asarray(buf), "order": order,
+                "domain": "full" if domain == 1 else "valid", "placement": pl}
+
+    def camera(self, width: int = 512, height: int = 512, *, axis: Optional[str] = None,
+               dir: Optional[Vec3] = None, up: Optional[Vec3] = None,
+               center: Optional[Vec3] = None, pixel_size: Optional[float] = None,
+               eye: Optional[Vec3] = None, target: Optional[Vec3] = None,
+               fovy: float = 40.0) -> Camera:
+        """As Volume.camera, framing the world box of all patches."""
+        return Camera(self._raw.camera(width, height, axis, dir, up, center, pixel_size, eye,
+                                       target, fovy))
+
+    def render(self, camera: Camera, iso: Optional[float] = None, threads: int = 0,
+               ray_setup: str = "auto") -> Image:
+        """Direct exact render; ray_setup 'auto', 'plain' or 'embree'."""
+        return Image(self._raw.render(camera._raw, iso is not None,
+                                      50.0 if iso is None else float(iso), threads,
+                                      _SETUPS[ray_setup]))
+
+    def preprocess(self, camera: Camera, path: Union[str, os.PathLike], *, bits: int = 8,
+                   bound: str = "tight", seed: int = 1, threads: int = 0, brick: int = 8,
+                   mem: Union[int, str, None] = None) -> None:
+        """One store over all patches (docs/store-format.md, scene stores)."""
+        self._raw.preprocess(camera._raw, os.fspath(path), bits, _BOUNDS[bound], seed, threads,
+                             brick, _bytes(mem))
+
+
+class SceneStore:
+    """An open scene store. A context manager."""
+
+    def __init__(self, path: Union[str, os.PathLike], mem: Union[int, str, None] = "64M"):
+        _need_scenes()
+        self._raw = _c.SceneStore(os.fspath(path), _bytes(mem))
+
+    def __enter__(self) -> "SceneStore":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def close(self) -> None:
+        self._raw.close()
+
+    @property
+    def numbering(self) -> list:
+        """The global number of each patch's first coefficient, then the total."""
+        return self._raw.numbering()
+
+    def camera(self) -> Camera:
+        return Camera(self._raw.camera())
+
+    def render(self, scene: Scene, threads: int = 0) -> Image:
+        """tau from the store, the coefficients taken from scene."""
+        return Image(self._raw.render(scene._raw, threads))
+
+
+class SceneSession:
+    """Sculpting a scene: SceneSession(store, scene) or
+    SceneSession.storeless(scene, camera). Edits name (patch, i, j, k);
+    brushes reach every patch. A context manager."""
+
+    def __init__(self, store: Optional[SceneStore], scene: Scene, *,
+                 iso: Optional[float] = None, mode: str = "tau", sigma: float = 1.0,
+                 threads: int = 0, _camera=None):
+        self._shapes = [scene.patch(p)["coeffs"].shape for p in range(len(scene))]
+        self._raw = _c.SceneSession(None if store is None else store._raw, scene._raw,
+                                    None if _camera is None else _camera._raw, _MODES[mode],
+                                    sigma, iso is not None, 50.0 if iso is None else float(iso),
+                                    threads)
+        self._store = store
+
+    @classmethod
+    def storeless(cls, scene: Scene, camera: Camera, **kw) -> "SceneSession":
+        return cls(None, scene, _camera=camera, **kw)
+
+    def __enter__(self) -> "SceneSession":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def close(self) -> None:
+        self._raw.close()
+
+    def edit(self, ops, patches, indices, values):
+        """One atomic batch: ops ('set'/'add', or one for all), patches (n,),
+        indices (n, 3), values (n,). Returns the dirty rectangle."""
+        val = np.ascontiguousarray(values, dtype=np.float64).reshape(-1)
+        ijk = np.ascontiguousarray(indices, dtype=np.int32).reshape(-1, 3)
+        pat = np.ascontiguousarray(np.broadcast_to(patches, val.shape), dtype=np.int32)
+        if isinstance(ops, str):
+            codes = np.full(len(val), _EDIT_OPS[ops], dtype=np.int32)
+        else:
+            codes = np.asarray([_EDIT_OPS[o] for o in ops], dtype=np.int32)
+        if not (len(codes) == len(pat) == len(ijk) == len(val)):
+            raise ValueError("one op, patch and index triple per value")
+        return self._raw.edit(codes, pat, ijk, val)
+
+    def set(self, patch, indices, values):
+        return self.edit("set", patch, indices, values)
+
+    def add(self, patch, indices, deltas):
+        return self.edit("add", patch, indices, deltas)
+
+    def brush(self, op: str, center: Vec3, radius: float, amount: float):
+        """A world-space brush on every patch it reaches."""
+        return self._raw.brush(_BRUSHES[op], tuple(center), radius, amount)
+
+    def image(self) -> Image:
+        return Image(self._raw.image())
+
+    def coeffs(self, patch: int) -> np.ndarray:
+        """Read-only view of patch's current coefficients."""
+        return np.asarray(self._raw.coeffs_plane(patch)).reshape(self._shapes[patch])
 
     @property
     def stats(self) -> dict:

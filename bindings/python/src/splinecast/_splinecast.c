@@ -15,6 +15,9 @@
 #include "splinecast_image.h"
 #include "splinecast_session.h"
 #include "splinecast_store.h"
+#ifdef SPLINECAST_HAVE_SCENES
+#include "splinecast_scene.h"
+#endif
 
 #include <string.h>
 
@@ -382,6 +385,62 @@ static PyObject *camera_wrap(sc_context *ctx, sc_camera *cam)
     return (PyObject *)o;
 }
 
+/* A camera made in owner's context: the Camera keeps owner alive. */
+static PyObject *camera_kept(sc_camera *cam, PyObject *owner)
+{
+    Camera *c = PyObject_New(Camera, &CameraType);
+    if (!c) {
+        sc_camera_destroy(cam);
+        return NULL;
+    }
+    c->ctx = NULL;
+    c->cam = cam;
+    Py_INCREF(owner);
+    c->keep = owner;
+    return (PyObject *)c;
+}
+
+/* A camera description from the view arguments shared by make_camera and
+ * Scene.camera; 0 with an exception set if one is bad. */
+static int camera_desc_build(int w, int h, const char *axis, PyObject *dir, PyObject *up,
+                             PyObject *center, PyObject *pix, PyObject *eye, PyObject *target,
+                             double fovy, sc_camera_desc *d)
+{
+    sc_camera_desc_init(d, w, h);
+    int f = 0;
+    if (axis && sc_camera_desc_axis(d, axis) != SC_OK) {
+        PyErr_Format(PyExc_ValueError, "axis '%s': expected one of +x -x +y -y +z -z", axis);
+        return 0;
+    }
+    if (!opt3(dir, d->dir, NULL) || !opt3(up, d->up, &f))
+        return 0;
+    if (f)
+        d->flags |= SC_CAMERA_HAS_UP;
+    f = 0;
+    if (!opt3(center, d->center, &f))
+        return 0;
+    if (f)
+        d->flags |= SC_CAMERA_HAS_CENTER;
+    if (pix != Py_None) {
+        d->pixel_size = PyFloat_AsDouble(pix);
+        if (PyErr_Occurred())
+            return 0;
+        d->flags |= SC_CAMERA_HAS_PIXEL_SIZE;
+    }
+    if (eye != Py_None) {
+        if (!opt3(eye, d->eye, NULL))
+            return 0;
+        d->projection = SC_PERSPECTIVE;
+    }
+    f = 0;
+    if (!opt3(target, d->target, &f))
+        return 0;
+    if (f)
+        d->flags |= SC_CAMERA_HAS_TARGET;
+    d->fovy_deg = fovy;
+    return 1;
+}
+
 /* make_camera(volume, width, height, axis, dir, up, center, pixel_size,
  * eye, target, fovy) */
 static PyObject *py_make_camera(PyObject *self, PyObject *args)
@@ -396,38 +455,8 @@ static PyObject *py_make_camera(PyObject *self, PyObject *args)
                           &center, &pix, &eye, &target, &fovy))
         return NULL;
     sc_camera_desc d;
-    sc_camera_desc_init(&d, w, h);
-    int f = 0;
-    if (axis && sc_camera_desc_axis(&d, axis) != SC_OK) {
-        PyErr_Format(PyExc_ValueError, "axis '%s': expected one of +x -x +y -y +z -z", axis);
+    if (!camera_desc_build(w, h, axis, dir, up, center, pix, eye, target, fovy, &d))
         return NULL;
-    }
-    if (!opt3(dir, d.dir, NULL) || !opt3(up, d.up, &f))
-        return NULL;
-    if (f)
-        d.flags |= SC_CAMERA_HAS_UP;
-    f = 0;
-    if (!opt3(center, d.center, &f))
-        return NULL;
-    if (f)
-        d.flags |= SC_CAMERA_HAS_CENTER;
-    if (pix != Py_None) {
-        d.pixel_size = PyFloat_AsDouble(pix);
-        if (PyErr_Occurred())
-            return NULL;
-        d.flags |= SC_CAMERA_HAS_PIXEL_SIZE;
-    }
-    if (eye != Py_None) {
-        if (!opt3(eye, d.eye, NULL))
-            return NULL;
-        d.projection = SC_PERSPECTIVE;
-    }
-    f = 0;
-    if (!opt3(target, d.target, &f))
-        return NULL;
-    if (f)
-        d.flags |= SC_CAMERA_HAS_TARGET;
-    d.fovy_deg = fovy;
     sc_context *ctx = sc_context_create(NULL);
     if (!ctx)
         return PyErr_NoMemory();
@@ -671,16 +700,7 @@ static PyObject *Store_camera(Store *o, PyObject *args)
     sc_status st = sc_store_map_camera(o->store, &m, &cam); /* exact frame */
     if (st != SC_OK)
         return raise_ctx(o->ctx, st);
-    Camera *c = PyObject_New(Camera, &CameraType);
-    if (!c) {
-        sc_camera_destroy(cam);
-        return NULL;
-    }
-    c->ctx = NULL; /* the store's context: keep the store alive */
-    c->cam = cam;
-    Py_INCREF(o);
-    c->keep = (PyObject *)o;
-    return (PyObject *)c;
+    return camera_kept(cam, (PyObject *)o);
 }
 
 static PyObject *Store_render(Store *o, PyObject *args)
@@ -936,6 +956,21 @@ static int session_open(Session *o)
     return 1;
 }
 
+/* A read-only buffer over coefficients of C order (nu, nv, nw), owned by
+ * owner. */
+static PyObject *coeffs_plane(PyObject *owner, const double *data, const int dims[3])
+{
+    Plane *p = (Plane *)make_plane(owner, (void *)data, dims[0], dims[1], dims[2], 1);
+    if (p) {
+        p->ndim = 3;
+        p->shape[2] = dims[2];
+        p->strides[2] = 8;
+        p->strides[1] = 8 * (Py_ssize_t)dims[2];
+        p->strides[0] = p->strides[1] * dims[1];
+    }
+    return (PyObject *)p;
+}
+
 static PyObject *rect(const sc_rect *r)
 {
     return Py_BuildValue("(iiii)", r->x0, r->y0, r->x1, r->y1);
@@ -1068,16 +1103,7 @@ static PyObject *Session_coeffs(Session *o, PyObject *unused)
     (void)unused;
     if (!session_open(o))
         return NULL;
-    Plane *p = (Plane *)make_plane((PyObject *)o, (void *)sc_session_coeffs(o->s), o->dims[0],
-                                   o->dims[1], o->dims[2], 1);
-    if (p) { /* C order (nu, nv, nw) */
-        p->ndim = 3;
-        p->shape[2] = o->dims[2];
-        p->strides[2] = 8;
-        p->strides[1] = 8 * (Py_ssize_t)o->dims[2];
-        p->strides[0] = p->strides[1] * o->dims[1];
-    }
-    return (PyObject *)p;
+    return coeffs_plane((PyObject *)o, sc_session_coeffs(o->s), o->dims);
 }
 
 static PyObject *Session_add_view(Session *o, PyObject *args)
@@ -1159,6 +1185,542 @@ static PyTypeObject SessionType = {
     .tp_methods = Session_methods,
 };
 
+
+#ifdef SPLINECAST_HAVE_SCENES
+/* ---- Scenes (built when the library has its scene layer) ---------- */
+
+typedef struct {
+    PyObject_HEAD
+    sc_context *ctx;
+    sc_scene *scene;
+} Scene;
+
+static void Scene_dealloc(Scene *o)
+{
+    sc_scene_destroy(o->scene);
+    sc_context_destroy(o->ctx);
+    Py_TYPE(o)->tp_free((PyObject *)o);
+}
+
+/* Scene() empty, or Scene(path) from a scene file. */
+static int Scene_init(Scene *o, PyObject *args, PyObject *kw)
+{
+    (void)kw;
+    const char *path = NULL;
+    if (!PyArg_ParseTuple(args, "|z", &path))
+        return -1;
+    if (!(o->ctx = sc_context_create(NULL))) {
+        PyErr_NoMemory();
+        return -1;
+    }
+    sc_status st = path ? sc_scene_load(o->ctx, path, &o->scene) : sc_scene_create(o->ctx, &o->scene);
+    if (st != SC_OK) {
+        raise_ctx(o->ctx, st);
+        return -1;
+    }
+    return 0;
+}
+
+static PyObject *Scene_add(Scene *o, PyObject *args)
+{
+    Volume *vol;
+    if (!PyArg_ParseTuple(args, "O!", &VolumeType, &vol))
+        return NULL;
+    sc_volume_desc d;
+    sc_volume_get_desc(vol->vol, &d);
+    d.copy_coeffs = 1;
+    int index = -1;
+    sc_status st = sc_scene_add_patch(o->scene, &d, &index);
+    if (st != SC_OK)
+        return raise_ctx(o->ctx, st);
+    return PyLong_FromLong(index);
+}
+
+static PyObject *Scene_count(Scene *o, PyObject *unused)
+{
+    (void)unused;
+    return PyLong_FromLong(sc_scene_patch_count(o->scene));
+}
+
+static int scene_patch_index(Scene *o, int p)
+{
+    if (p < 0 || p >= sc_scene_patch_count(o->scene)) {
+        PyErr_Format(PyExc_IndexError, "patch %d of %d", p, sc_scene_patch_count(o->scene));
+        return 0;
+    }
+    return 1;
+}
+
+/* patch(p) -> (coefficients buffer (read-only), orders, domain, placement) */
+static PyObject *Scene_patch(Scene *o, PyObject *args)
+{
+    int p;
+    if (!PyArg_ParseTuple(args, "i", &p) || !scene_patch_index(o, p))
+        return NULL;
+    sc_volume_desc d;
+    sc_volume_get_desc(sc_scene_patch(o->scene, p), &d);
+    int dims[3] = {d.dims[0], d.dims[1], d.dims[2]};
+    PyObject *buf = coeffs_plane((PyObject *)o, d.coeffs, dims);
+    if (!buf)
+        return NULL;
+    PyObject *pl = PyTuple_New(12);
+    for (int k = 0; pl && k < 12; k++)
+        PyTuple_SET_ITEM(pl, k, PyFloat_FromDouble(d.placement[k]));
+    return Py_BuildValue("(N(iii)iN)", buf, d.order[0], d.order[1], d.order[2], (int)d.domain, pl);
+}
+
+/* camera(width, height, axis, dir, up, center, pixel_size, eye, target,
+ * fovy): framing the whole scene. */
+static PyObject *Scene_camera(Scene *o, PyObject *args)
+{
+    int w, h;
+    const char *axis;
+    PyObject *dir, *up, *center, *pix, *eye, *target;
+    double fovy;
+    if (!PyArg_ParseTuple(args, "iizOOOOOOd", &w, &h, &axis, &dir, &up, &center, &pix, &eye,
+                          &target, &fovy))
+        return NULL;
+    sc_camera_desc d;
+    if (!camera_desc_build(w, h, axis, dir, up, center, pix, eye, target, fovy, &d))
+        return NULL;
+    sc_camera *cam = NULL;
+    sc_status st = sc_scene_camera(o->scene, &d, &cam); /* in the scene's context */
+    if (st != SC_OK)
+        return raise_ctx(o->ctx, st);
+    return camera_kept(cam, (PyObject *)o);
+}
+
+/* render(camera, shading, iso, threads, setup) -> Image */
+static PyObject *Scene_render(Scene *o, PyObject *args)
+{
+    Camera *cam;
+    int shading, threads, setup;
+    double iso;
+    if (!PyArg_ParseTuple(args, "O!pdii", &CameraType, &cam, &shading, &iso, &threads, &setup))
+        return NULL;
+    sc_camera_info ci;
+    sc_camera_get_info(cam->cam, &ci);
+    Image *img = image_new(ci.width, ci.height);
+    if (!img)
+        return NULL;
+    sc_render_opts ro;
+    sc_render_opts_init(&ro);
+    ro.shading = shading;
+    ro.iso = iso;
+    ro.threads = threads;
+    sc_status st;
+    Py_BEGIN_ALLOW_THREADS
+    st = sc_scene_render(o->scene, cam->cam, &ro, (sc_ray_setup)setup, img->img);
+    Py_END_ALLOW_THREADS
+    if (st != SC_OK) {
+        Py_DECREF(img);
+        return raise_ctx(o->ctx, st);
+    }
+    return (PyObject *)img;
+}
+
+/* preprocess(camera, path, bits, bound, seed, threads, brick, mem) */
+static PyObject *Scene_preprocess(Scene *o, PyObject *args)
+{
+    Camera *cam;
+    const char *path;
+    sc_preprocess_opts po;
+    sc_preprocess_opts_init(&po);
+    unsigned long long seed;
+    Py_ssize_t mem;
+    int bound;
+    if (!PyArg_ParseTuple(args, "O!siiKiin", &CameraType, &cam, &path, &po.bits, &bound, &seed,
+                          &po.threads, &po.brick, &mem))
+        return NULL;
+    po.bound = (sc_bound_mode)bound;
+    po.seed = seed;
+    if (mem > 0)
+        po.mem_budget = (size_t)mem;
+    sc_status st;
+    Py_BEGIN_ALLOW_THREADS
+    st = sc_scene_preprocess(o->scene, cam->cam, path, &po);
+    Py_END_ALLOW_THREADS
+    if (st != SC_OK)
+        return raise_ctx(o->ctx, st); /* the patches report into the scene's context */
+    Py_RETURN_NONE;
+}
+
+static PyMethodDef Scene_methods[] = {
+    {"add", (PyCFunction)Scene_add, METH_VARARGS, "add(volume) -> patch index (copied)"},
+    {"count", (PyCFunction)Scene_count, METH_NOARGS, "the number of patches"},
+    {"patch", (PyCFunction)Scene_patch, METH_VARARGS, "patch(p) -> (coeffs, orders, domain, placement)"},
+    {"camera", (PyCFunction)Scene_camera, METH_VARARGS, "a camera framing the scene"},
+    {"render", (PyCFunction)Scene_render, METH_VARARGS, "render(camera, shading, iso, threads, setup)"},
+    {"preprocess", (PyCFunction)Scene_preprocess, METH_VARARGS, "one store over all patches"},
+    {NULL, NULL, 0, NULL}};
+
+static PyTypeObject SceneType = {
+    PyVarObject_HEAD_INIT(NULL, 0).tp_name = "splinecast._splinecast.Scene",
+    .tp_basicsize = sizeof(Scene),
+    .tp_dealloc = (destructor)Scene_dealloc,
+    .tp_flags = Py_TPFLAGS_DEFAULT,
+    .tp_init = (initproc)Scene_init,
+    .tp_new = PyType_GenericNew,
+    .tp_methods = Scene_methods,
+};
+
+typedef struct {
+    PyObject_HEAD
+    sc_context *ctx;
+    sc_scene_store *store;
+    int users; /* open scene sessions reading it */
+} SceneStore;
+
+static void SceneStore_dealloc(SceneStore *o)
+{
+    sc_scene_store_close(o->store);
+    sc_context_destroy(o->ctx);
+    Py_TYPE(o)->tp_free((PyObject *)o);
+}
+
+static int SceneStore_init(SceneStore *o, PyObject *args, PyObject *kw)
+{
+    (void)kw;
+    const char *path;
+    Py_ssize_t mem;
+    if (!PyArg_ParseTuple(args, "sn", &path, &mem))
+        return -1;
+    if (!(o->ctx = sc_context_create(NULL))) {
+        PyErr_NoMemory();
+        return -1;
+    }
+    sc_store_open_opts oo;
+    sc_store_open_opts_init(&oo);
+    if (mem > 0)
+        oo.mem_budget = (size_t)mem;
+    sc_status st;
+    Py_BEGIN_ALLOW_THREADS
+    st = sc_scene_store_open(o->ctx, path, &oo, &o->store);
+    Py_END_ALLOW_THREADS
+    if (st != SC_OK) {
+        raise_ctx(o->ctx, st);
+        return -1;
+    }
+    return 0;
+}
+
+static int scene_store_open(SceneStore *o)
+{
+    if (!o->store) {
+        PyErr_SetString(Error, "the scene store is closed");
+        return 0;
+    }
+    return 1;
+}
+
+static PyObject *SceneStore_close(SceneStore *o, PyObject *unused)
+{
+    (void)unused;
+    if (o->users) {
+        PyErr_SetString(Error, "the scene store is in use by a session: close the session first");
+        return NULL;
+    }
+    sc_scene_store_close(o->store);
+    o->store = NULL;
+    Py_RETURN_NONE;
+}
+
+/* numbering() -> [first coefficient of each patch..., total] */
+static PyObject *SceneStore_numbering(SceneStore *o, PyObject *unused)
+{
+    (void)unused;
+    if (!scene_store_open(o))
+        return NULL;
+    int n = sc_scene_store_patch_count(o->store);
+    PyObject *l = PyList_New(n + 1);
+    for (int p = 0; l && p <= n; p++)
+        PyList_SET_ITEM(l, p,
+                        PyLong_FromUnsignedLongLong(sc_scene_store_first_coefficient(o->store, p)));
+    return l;
+}
+
+static PyObject *SceneStore_camera(SceneStore *o, PyObject *unused)
+{
+    (void)unused;
+    if (!scene_store_open(o))
+        return NULL;
+    sc_camera *cam = NULL;
+    sc_status st = sc_scene_store_camera(o->store, &cam); /* in the store's context */
+    if (st != SC_OK)
+        return raise_ctx(o->ctx, st);
+    return camera_kept(cam, (PyObject *)o);
+}
+
+static PyObject *SceneStore_render(SceneStore *o, PyObject *args)
+{
+    Scene *scene;
+    int threads;
+    if (!PyArg_ParseTuple(args, "O!i", &SceneType, &scene, &threads) || !scene_store_open(o))
+        return NULL;
+    sc_store_info in;
+    sc_store_get_info(sc_scene_store_patch(o->store, 0), &in);
+    Image *img = image_new(in.camera.width, in.camera.height);
+    if (!img)
+        return NULL;
+    sc_status st;
+    Py_BEGIN_ALLOW_THREADS
+    st = sc_scene_store_render(o->store, scene->scene, threads, img->img);
+    Py_END_ALLOW_THREADS
+    if (st != SC_OK) {
+        Py_DECREF(img);
+        return raise_ctx(o->ctx, st);
+    }
+    return (PyObject *)img;
+}
+
+static PyMethodDef SceneStore_methods[] = {
+    {"close", (PyCFunction)SceneStore_close, METH_NOARGS, "close the store"},
+    {"numbering", (PyCFunction)SceneStore_numbering, METH_NOARGS,
+     "global number of each patch's first coefficient, then the total"},
+    {"camera", (PyCFunction)SceneStore_camera, METH_NOARGS, "the store's camera"},
+    {"render", (PyCFunction)SceneStore_render, METH_VARARGS, "render(scene, threads) -> Image"},
+    {NULL, NULL, 0, NULL}};
+
+static PyTypeObject SceneStoreType = {
+    PyVarObject_HEAD_INIT(NULL, 0).tp_name = "splinecast._splinecast.SceneStore",
+    .tp_basicsize = sizeof(SceneStore),
+    .tp_dealloc = (destructor)SceneStore_dealloc,
+    .tp_flags = Py_TPFLAGS_DEFAULT,
+    .tp_init = (initproc)SceneStore_init,
+    .tp_new = PyType_GenericNew,
+    .tp_methods = SceneStore_methods,
+};
+
+typedef struct {
+    PyObject_HEAD
+    sc_context *ctx;
+    sc_scene_session *s;
+    PyObject *store; /* the SceneStore it reads, or NULL */
+    sc_scene_edit *scratch;
+    size_t scratch_cap;
+} SceneSession;
+
+static void scene_session_release(SceneSession *o)
+{
+    if (o->s && o->store)
+        ((SceneStore *)o->store)->users--;
+    sc_scene_session_destroy(o->s);
+    o->s = NULL;
+}
+
+static void SceneSession_dealloc(SceneSession *o)
+{
+    scene_session_release(o);
+    Py_XDECREF(o->store);
+    PyMem_Free(o->scratch);
+    sc_context_destroy(o->ctx);
+    Py_TYPE(o)->tp_free((PyObject *)o);
+}
+
+/* SceneSession(store or None, scene, camera or None, mode, sigma,
+ * shading, iso, threads) */
+static int SceneSession_init(SceneSession *o, PyObject *args, PyObject *kw)
+{
+    (void)kw;
+    PyObject *store, *camera;
+    Scene *scene;
+    sc_session_opts so;
+    sc_session_opts_init(&so);
+    int mode, shading;
+    if (!PyArg_ParseTuple(args, "OO!Oidpdi", &store, &SceneType, &scene, &camera, &mode,
+                          &so.sigma, &shading, &so.iso, &so.threads))
+        return -1;
+    so.mode = (sc_update_mode)mode;
+    so.shading = shading;
+    if (!(o->ctx = sc_context_create(NULL))) {
+        PyErr_NoMemory();
+        return -1;
+    }
+    sc_status st;
+    if (store != Py_None) {
+        if (!PyObject_TypeCheck(store, &SceneStoreType) || !scene_store_open((SceneStore *)store)) {
+            if (!PyErr_Occurred())
+                PyErr_SetString(PyExc_TypeError, "store must be a SceneStore");
+            return -1;
+        }
+        Py_BEGIN_ALLOW_THREADS
+        st = sc_scene_session_create(o->ctx, ((SceneStore *)store)->store, scene->scene, &so,
+                                     &o->s);
+        Py_END_ALLOW_THREADS
+        if (st == SC_OK) {
+            Py_INCREF(store);
+            o->store = store;
+            ((SceneStore *)store)->users++;
+        }
+    } else {
+        if (!PyObject_TypeCheck(camera, &CameraType)) {
+            PyErr_SetString(PyExc_TypeError, "a storeless scene session takes a Camera");
+            return -1;
+        }
+        Py_BEGIN_ALLOW_THREADS
+        st = sc_scene_session_create_storeless(o->ctx, scene->scene, ((Camera *)camera)->cam,
+                                               &so, &o->s);
+        Py_END_ALLOW_THREADS
+    }
+    if (st != SC_OK) {
+        raise_ctx(o->ctx, st);
+        return -1;
+    }
+    return 0;
+}
+
+static int scene_session_open(SceneSession *o)
+{
+    if (!o->s) {
+        PyErr_SetString(Error, "the scene session is closed");
+        return 0;
+    }
+    return 1;
+}
+
+/* edit(ops int32[n], patches int32[n], ijk int32[n*3], values float64[n]) */
+static PyObject *SceneSession_edit(SceneSession *o, PyObject *args)
+{
+    PyObject *obj[4];
+    if (!PyArg_ParseTuple(args, "OOOO", &obj[0], &obj[1], &obj[2], &obj[3]) ||
+        !scene_session_open(o))
+        return NULL;
+    Py_buffer b[4];
+    int got = 0;
+    PyObject *result = NULL;
+    for (; got < 4; got++)
+        if (PyObject_GetBuffer(obj[got], &b[got], PyBUF_C_CONTIGUOUS) != 0)
+            goto out;
+    size_t n = (size_t)(b[3].len / 8);
+    if ((size_t)b[0].len != 4 * n || (size_t)b[1].len != 4 * n || (size_t)b[2].len != 12 * n) {
+        PyErr_SetString(PyExc_ValueError, "ops, patches (int32, n), ijk (int32, n x 3), values "
+                                          "(float64, n)");
+        goto out;
+    }
+    if (n > o->scratch_cap) {
+        sc_scene_edit *e = PyMem_Realloc(o->scratch, n * sizeof *e);
+        if (!e) {
+            PyErr_NoMemory();
+            goto out;
+        }
+        o->scratch = e;
+        o->scratch_cap = n;
+    }
+    const int32_t *op = b[0].buf, *pa = b[1].buf, *ix = b[2].buf;
+    const double *v = b[3].buf;
+    for (size_t x = 0; x < n; x++)
+        o->scratch[x] = (sc_scene_edit){(sc_edit_op)op[x], pa[x], ix[3 * x], ix[3 * x + 1],
+                                        ix[3 * x + 2], v[x]};
+    sc_rect r;
+    sc_status st;
+    Py_BEGIN_ALLOW_THREADS
+    st = sc_scene_session_edit(o->s, o->scratch, n, &r);
+    Py_END_ALLOW_THREADS
+    result = st == SC_OK ? rect(&r) : raise_ctx(o->ctx, st);
+out:
+    for (int k = 0; k < got; k++)
+        PyBuffer_Release(&b[k]);
+    return result;
+}
+
+static PyObject *SceneSession_brush(SceneSession *o, PyObject *args)
+{
+    sc_brush b;
+    int op;
+    if (!PyArg_ParseTuple(args, "i(ddd)dd", &op, &b.center[0], &b.center[1], &b.center[2],
+                          &b.radius, &b.amount) ||
+        !scene_session_open(o))
+        return NULL;
+    b.op = (sc_brush_op)op;
+    sc_rect r;
+    sc_status st;
+    Py_BEGIN_ALLOW_THREADS
+    st = sc_scene_session_brush(o->s, &b, &r);
+    Py_END_ALLOW_THREADS
+    if (st != SC_OK)
+        return raise_ctx(o->ctx, st);
+    return rect(&r);
+}
+
+static PyObject *SceneSession_image(SceneSession *o, PyObject *unused)
+{
+    (void)unused;
+    if (!scene_session_open(o))
+        return NULL;
+    int32_t w, h;
+    sc_scene_session_size(o->s, &w, &h);
+    Image *img = image_new(w, h);
+    if (!img)
+        return NULL;
+    sc_status st = sc_scene_session_image(o->s, img->img);
+    if (st != SC_OK) {
+        Py_DECREF(img);
+        return raise_ctx(o->ctx, st);
+    }
+    return (PyObject *)img;
+}
+
+/* coeffs_plane(p): read-only buffer over patch p's current coefficients */
+static PyObject *SceneSession_coeffs(SceneSession *o, PyObject *args)
+{
+    int p;
+    if (!PyArg_ParseTuple(args, "i", &p) || !scene_session_open(o))
+        return NULL;
+    const double *c = sc_scene_session_coeffs(o->s, p, NULL);
+    if (!c) {
+        PyErr_Format(PyExc_IndexError, "patch %d of %d", p, sc_scene_session_patch_count(o->s));
+        return NULL;
+    }
+    /* the patch's mesh: from the count alone it is ambiguous, so the
+     * Python layer reshapes; here a flat (n, 1, 1) buffer */
+    size_t count = 0;
+    sc_scene_session_coeffs(o->s, p, &count);
+    int dims[3] = {(int)count, 1, 1};
+    return coeffs_plane((PyObject *)o, c, dims);
+}
+
+static PyObject *SceneSession_stats(SceneSession *o, PyObject *unused)
+{
+    (void)unused;
+    if (!scene_session_open(o))
+        return NULL;
+    sc_session_stats st;
+    sc_scene_session_get_stats(o->s, &st);
+    return Py_BuildValue("{s:K,s:K,s:K,s:K,s:i}", "edits", (unsigned long long)st.edits,
+                         "coefficients", (unsigned long long)st.coefficients, "entries",
+                         (unsigned long long)st.entries, "recast", (unsigned long long)st.recast,
+                         "patches", sc_scene_session_patch_count(o->s));
+}
+
+static PyObject *SceneSession_close(SceneSession *o, PyObject *unused)
+{
+    (void)unused;
+    scene_session_release(o);
+    Py_RETURN_NONE;
+}
+
+static PyMethodDef SceneSession_methods[] = {
+    {"edit", (PyCFunction)SceneSession_edit, METH_VARARGS,
+     "edit(ops, patches, ijk, values) -> dirty"},
+    {"brush", (PyCFunction)SceneSession_brush, METH_VARARGS, "brush(op, centre, radius, amount)"},
+    {"image", (PyCFunction)SceneSession_image, METH_NOARGS, "image() -> Image"},
+    {"coeffs_plane", (PyCFunction)SceneSession_coeffs, METH_VARARGS,
+     "buffer over patch p's coefficients"},
+    {"stats", (PyCFunction)SceneSession_stats, METH_NOARGS, "counters"},
+    {"close", (PyCFunction)SceneSession_close, METH_NOARGS, "release the session"},
+    {NULL, NULL, 0, NULL}};
+
+static PyTypeObject SceneSessionType = {
+    PyVarObject_HEAD_INIT(NULL, 0).tp_name = "splinecast._splinecast.SceneSession",
+    .tp_basicsize = sizeof(SceneSession),
+    .tp_dealloc = (destructor)SceneSession_dealloc,
+    .tp_flags = Py_TPFLAGS_DEFAULT,
+    .tp_init = (initproc)SceneSession_init,
+    .tp_new = PyType_GenericNew,
+    .tp_methods = SceneSession_methods,
+};
+#endif
+
 /* ---- module ------------------------------------------------------ */
 
 static PyMethodDef module_methods[] = {
@@ -1174,7 +1736,16 @@ static struct PyModuleDef moduledef = {PyModuleDef_HEAD_INIT, "_splinecast",
 PyMODINIT_FUNC PyInit__splinecast(void)
 {
     PyTypeObject *types[] = {&PlaneType, &ImageType, &VolumeType, &CameraType, &StoreType,
-                             &SessionType};
+                             &SessionType,
+#ifdef SPLINECAST_HAVE_SCENES
+                             &SceneType, &SceneStoreType, &SceneSessionType
+#endif
+    };
+    const char *names[] = {"Plane", "Image", "Volume", "Camera", "Store", "Session",
+#ifdef SPLINECAST_HAVE_SCENES
+                           "Scene", "SceneStore", "SceneSession"
+#endif
+    };
     for (size_t t = 0; t < sizeof types / sizeof types[0]; t++)
         if (PyType_Ready(types[t]) < 0)
             return NULL;
@@ -1185,10 +1756,16 @@ PyMODINIT_FUNC PyInit__splinecast(void)
                                       "A library error: str() is the library's message, .status its sc_status code.",
                                       PyExc_RuntimeError, NULL);
     PyModule_AddObject(m, "Error", Error);
-    const char *names[] = {"Plane", "Image", "Volume", "Camera", "Store", "Session"};
     for (size_t t = 0; t < sizeof types / sizeof types[0]; t++) {
         Py_INCREF(types[t]);
         PyModule_AddObject(m, names[t], (PyObject *)types[t]);
     }
+#ifdef SPLINECAST_HAVE_SCENES
+    PyModule_AddIntConstant(m, "have_scenes", 1);
+    PyModule_AddIntConstant(m, "have_embree", sc_scene_have_embree());
+#else
+    PyModule_AddIntConstant(m, "have_scenes", 0);
+    PyModule_AddIntConstant(m, "have_embree", 0);
+#endif
     return m;
 }
