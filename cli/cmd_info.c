@@ -3,6 +3,9 @@
 #include "cli_commands.h"
 
 #include "splinecast_store.h"
+#ifdef SPLINECAST_HAVE_SCENES
+#include "splinecast_scene.h"
+#endif
 
 #include <stdio.h>
 #include <string.h>
@@ -12,27 +15,17 @@ static const char HELP[] =
     "\n"
     "Print a store's view (mesh, orders, domain, placement, camera), its\n"
     "quantization, size, bytes per stored weight, number of entries and the\n"
-    "histogram of footprint sizes.  The header and index are checked.\n";
+    "histogram of footprint sizes.  The header and index are checked.  For a\n"
+    "scene store (preprocess --scene), the global coefficient numbering and the\n"
+    "same for each patch's store.\n";
 
-int cli_cmd_info(int argc, char **argv)
+/* Everything the header and index say about one store. */
+static void print_store(const char *name, const sc_store *s)
 {
-    const char *path = NULL;
-    int rc = cli_store_argument(argc, argv, "info", HELP, &path);
-    if (rc >= 0)
-        return rc;
-    sc_context *ctx = sc_context_create(NULL);
-    if (!ctx)
-        return CLI_FAIL;
-    sc_store *s = NULL;
-    if (sc_store_open(ctx, path, NULL, &s) != SC_OK) {
-        cli_report(ctx, "info");
-        sc_context_destroy(ctx);
-        return CLI_USAGE;
-    }
     sc_store_info in;
     sc_store_get_info(s, &in);
     const sc_camera_info *c = &in.camera;
-    printf("store        %s (format version %u)\n", path, in.version);
+    printf("store        %s (format version %u)\n", name, in.version);
     printf("mesh         %d x %d x %d, orders %d,%d,%d, domain %s\n", in.dims[0], in.dims[1],
            in.dims[2], in.orders[0], in.orders[1], in.orders[2],
            in.domain == SC_DOMAIN_FULL ? "full" : "valid");
@@ -78,6 +71,46 @@ int cli_cmd_info(int argc, char **argv)
             printf("  %20s: %llu\n", range, (unsigned long long)in.hist[b]);
         }
     }
+}
+
+int cli_cmd_info(int argc, char **argv)
+{
+    const char *path = NULL;
+    int rc = cli_store_argument(argc, argv, "info", HELP, &path);
+    if (rc >= 0)
+        return rc;
+    sc_context *ctx = sc_context_create(NULL);
+    if (!ctx)
+        return CLI_FAIL;
+    sc_store *s = NULL;
+    sc_status st = sc_store_open(ctx, path, NULL, &s);
+#ifdef SPLINECAST_HAVE_SCENES
+    if (st == SC_UNSUPPORTED) { /* perhaps a scene store: each patch's store */
+        sc_scene_store *ss = NULL;
+        if ((st = sc_scene_store_open(ctx, path, NULL, &ss)) == SC_OK) {
+            int n = sc_scene_store_patch_count(ss);
+            printf("scene store  %s: %d patches, %llu coefficients in the global numbering\n",
+                   path, n, (unsigned long long)sc_scene_store_first_coefficient(ss, n));
+            for (int p = 0; p < n; p++) {
+                char name[64];
+                snprintf(name, sizeof name, "patch %d", p);
+                printf("\n%s: global coefficients %llu..%llu\n", name,
+                       (unsigned long long)sc_scene_store_first_coefficient(ss, p),
+                       (unsigned long long)sc_scene_store_first_coefficient(ss, p + 1) - 1);
+                print_store(name, sc_scene_store_patch(ss, p));
+            }
+            sc_scene_store_close(ss);
+            sc_context_destroy(ctx);
+            return CLI_OK;
+        }
+    }
+#endif
+    if (st != SC_OK) {
+        cli_report(ctx, "info");
+        sc_context_destroy(ctx);
+        return CLI_USAGE;
+    }
+    print_store(path, s);
     sc_store_close(s);
     sc_context_destroy(ctx);
     return CLI_OK;

@@ -184,6 +184,9 @@ def test_scene_store_header_and_render(tmp_path, two):
         assert [int.from_bytes(e[16 + 4 * a: 20 + 4 * a], "little") for a in range(3)] == list(arr.shape)
         off = int.from_bytes(e[32:40], "little")
         assert off % 4096 == 0 and raw[off:off + 8] == b"SPLCSTOR"
+    r = run("info", store)
+    assert r.returncode == 0 and "2 patches, 3122 coefficients" in r.stdout, r.stderr
+    assert "patch 1: global coefficients 2744..3121" in r.stdout and "mesh         9 x 7 x 6" in r.stdout
     assert run("render", "--scene", tmp_path / "two.json", "--store", store, "--out",
                tmp_path / "st.exr").returncode == 0
     assert run("render", "--scene", tmp_path / "two.json", *SCAM, "--out",
@@ -293,3 +296,38 @@ def test_scene_store_and_session_errors(tmp_path, two):
     r = run("render", "--scene", tmp_path / "two.json", "--store", tmp_path / "cut.sss", "--out",
             tmp_path / "x.exr")
     assert r.returncode != 0 and "truncated" in r.stderr, r.stderr
+
+
+@pytest.mark.parametrize("eye", ["7,7,7", "5,6.5,8"])  # inside patch 0; on knot planes of it
+def test_perspective_scene_store_and_sculpt(tmp_path, two, eye):
+    """A perspective camera whose eye lies inside a patch (and, second, on
+    two of its knot planes): store and sessions against direct renders."""
+    A, B, pl = two
+    view = ["--eye", eye, "--target", "10,10,10", "--fovy", "70", "--size", "40x36"]
+    store = tmp_path / "p.sss"
+    assert run("preprocess", "--scene", tmp_path / "two.json", *view, "--bits", "16", "-o",
+               store).returncode == 0
+    assert run("render", "--scene", tmp_path / "two.json", *view, "--out",
+               tmp_path / "d.exr").returncode == 0
+    assert run("render", "--scene", tmp_path / "two.json", "--store", store, "--out",
+               tmp_path / "s.exr").returncode == 0
+    d, st = tau_of(tmp_path / "d.exr"), tau_of(tmp_path / "s.exr")
+    assert (d > 0).sum() > 1000  # the eye is inside: most rays start in the volume
+    assert np.abs(st - d).max() <= 1e-4 * d.max()
+    script = tmp_path / "e.txt"
+    script.write_text("brush add 9 9 9 3 60\npatch 1\nset 4 3 2 0\nframe f\n")
+    for kind, extra in [("storeless", view), ("store", ["--store", store])]:
+        out = tmp_path / kind
+        r = run("sculpt", "--scene", tmp_path / "two.json", *extra, "--edits", script,
+                "--frames", out, "--iso", "60", "--out-coeffs", out / "c.npy")
+        assert r.returncode == 0, r.stderr
+        c = np.load(out / "c.npy")
+        after = write_scene(out, "after", [c[:A.size].reshape(A.shape),
+                                           c[A.size:].reshape(B.shape)], pl)
+        assert run("render", "--scene", after, *view, "--iso", "60", "--out",
+                   out / "d.exr").returncode == 0
+        f, g = channels(out / "f.exr"), channels(out / "d.exr")
+        tol = 1e-9 if kind == "storeless" else 1e-4
+        assert np.abs(f["tau"] - g["tau"]).max() <= tol * g["tau"].max(), kind
+        for ch in ["Z", "N.X", "N.Y", "N.Z"]:
+            np.testing.assert_allclose(f[ch], g[ch], rtol=1e-6, atol=1e-6)
