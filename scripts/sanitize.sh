@@ -1,14 +1,14 @@
 #!/usr/bin/env bash
 # The test suite under AddressSanitizer and UndefinedBehaviorSanitizer:
-# the C unit tests, the fuzz regressions, and the Python tests of the
-# CLI and of the library (through ctypes, with the sanitizer runtimes
-# preloaded into Python).  Run by .ci/run after scripts/test.sh.
+# the C unit tests (core and scene), the fuzz regressions, and the Python
+# tests of the CLI and of the library (through ctypes, with the sanitizer
+# runtimes preloaded into Python).  Run by .ci/run after scripts/test.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DSPLINECAST_SANITIZE=ON >/dev/null
 cmake --build build-asan
 export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
-(cd build-asan && ctest --output-on-failure -R "core|fuzz_regress")
+(cd build-asan && ctest --output-on-failure -R "^core$|^scene$|fuzz_regress")
 # Python cannot be instrumented; the library and the CLI are.  Leak
 # reports would be Python's own, so leaks are checked by the C tests.
 ASAN_RT=$(gcc -print-file-name=libasan.so)

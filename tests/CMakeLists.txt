@@ -35,8 +35,17 @@ endif()
 # library with CMake), when cargo is there.
 find_program(CARGO cargo HINTS $ENV{HOME}/.cargo/bin)
 if(CARGO)
+  # with scenes (and Embree) when this build has them
+  set(rust_features "")
+  if(TARGET splinecast_scene)
+    set(rust_features --features scenes)
+    if(SPLINECAST_WITH_EMBREE)
+      set(rust_features --features embree)
+    endif()
+  endif()
   add_test(NAME rust_binding
-    COMMAND ${CARGO} test --release --quiet --manifest-path ${PROJECT_SOURCE_DIR}/bindings/rust/Cargo.toml)
+    COMMAND ${CARGO} test --release --quiet ${rust_features}
+      --manifest-path ${PROJECT_SOURCE_DIR}/bindings/rust/Cargo.toml)
 endif()
 
 # Stiff and extreme cases against independent references (docs/stability.md

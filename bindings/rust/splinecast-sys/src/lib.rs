@@ -233,6 +233,7 @@ extern "C" {
     pub fn sc_volume_create(ctx: *mut sc_context, desc: *const sc_volume_desc,
                             out: *mut *mut sc_volume) -> sc_status;
     pub fn sc_volume_destroy(vol: *mut sc_volume);
+    pub fn sc_volume_get_desc(vol: *const sc_volume, desc: *mut sc_volume_desc);
 
     pub fn sc_camera_desc_init(desc: *mut sc_camera_desc, width: i32, height: i32);
     pub fn sc_camera_desc_axis(desc: *mut sc_camera_desc, axis: *const c_char) -> sc_status;
@@ -305,3 +306,85 @@ extern "C" {
     pub fn sc_session_coeffs(s: *const sc_session) -> *const c_double;
     pub fn sc_session_get_stats(s: *const sc_session, st: *mut sc_session_stats);
 }
+
+// ---- scenes (splinecast_scene.h), with the `scenes` feature ----------
+
+#[cfg(feature = "scenes")]
+mod scenes {
+    use super::*;
+
+    #[repr(C)]
+    pub struct sc_scene {
+        _p: [u8; 0],
+    }
+    #[repr(C)]
+    pub struct sc_scene_store {
+        _p: [u8; 0],
+    }
+    #[repr(C)]
+    pub struct sc_scene_session {
+        _p: [u8; 0],
+    }
+
+    pub const SC_RAY_SETUP_AUTO: c_int = 0;
+    pub const SC_RAY_SETUP_PLAIN: c_int = 1;
+    pub const SC_RAY_SETUP_EMBREE: c_int = 2;
+
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug)]
+    pub struct sc_scene_edit {
+        pub op: c_int,
+        pub patch: c_int,
+        pub i: i32,
+        pub j: i32,
+        pub k: i32,
+        pub value: c_double,
+    }
+
+    extern "C" {
+        pub fn sc_scene_create(ctx: *mut sc_context, out: *mut *mut sc_scene) -> sc_status;
+        pub fn sc_scene_destroy(scene: *mut sc_scene);
+        pub fn sc_scene_add_patch(scene: *mut sc_scene, desc: *const sc_volume_desc,
+                                  index: *mut c_int) -> sc_status;
+        pub fn sc_scene_patch_count(scene: *const sc_scene) -> c_int;
+        pub fn sc_scene_load(ctx: *mut sc_context, path: *const c_char, out: *mut *mut sc_scene)
+            -> sc_status;
+        pub fn sc_scene_camera(scene: *const sc_scene, desc: *const sc_camera_desc,
+                               out: *mut *mut sc_camera) -> sc_status;
+        pub fn sc_scene_render(scene: *const sc_scene, cam: *const sc_camera,
+                               opts: *const sc_render_opts, setup: c_int, img: *mut sc_image)
+            -> sc_status;
+        pub fn sc_scene_have_embree() -> c_int;
+        pub fn sc_scene_preprocess(scene: *const sc_scene, cam: *const sc_camera,
+                                   path: *const c_char, opts: *const sc_preprocess_opts)
+            -> sc_status;
+        pub fn sc_scene_store_open(ctx: *mut sc_context, path: *const c_char,
+                                   opts: *const sc_store_open_opts, out: *mut *mut sc_scene_store)
+            -> sc_status;
+        pub fn sc_scene_store_close(store: *mut sc_scene_store);
+        pub fn sc_scene_store_patch_count(store: *const sc_scene_store) -> c_int;
+        pub fn sc_scene_store_first_coefficient(store: *const sc_scene_store, patch: c_int) -> u64;
+        pub fn sc_scene_store_render(store: *mut sc_scene_store, scene: *const sc_scene,
+                                     threads: c_int, img: *mut sc_image) -> sc_status;
+        pub fn sc_scene_session_create(ctx: *mut sc_context, store: *mut sc_scene_store,
+                                       scene: *const sc_scene, opts: *const sc_session_opts,
+                                       out: *mut *mut sc_scene_session) -> sc_status;
+        pub fn sc_scene_session_create_storeless(ctx: *mut sc_context, scene: *const sc_scene,
+                                                 cam: *const sc_camera,
+                                                 opts: *const sc_session_opts,
+                                                 out: *mut *mut sc_scene_session) -> sc_status;
+        pub fn sc_scene_session_destroy(s: *mut sc_scene_session);
+        pub fn sc_scene_session_edit(s: *mut sc_scene_session, edits: *const sc_scene_edit,
+                                     n: usize, dirty: *mut sc_rect) -> sc_status;
+        pub fn sc_scene_session_brush(s: *mut sc_scene_session, brush: *const sc_brush,
+                                      dirty: *mut sc_rect) -> sc_status;
+        pub fn sc_scene_session_image(s: *const sc_scene_session, img: *mut sc_image)
+            -> sc_status;
+        pub fn sc_scene_session_size(s: *const sc_scene_session, w: *mut i32, h: *mut i32);
+        pub fn sc_scene_session_coeffs(s: *const sc_scene_session, patch: c_int,
+                                       count: *mut usize) -> *const c_double;
+        pub fn sc_scene_session_get_stats(s: *const sc_scene_session, st: *mut sc_session_stats);
+    }
+}
+#[cfg(feature = "scenes")]
+pub use scenes::*;

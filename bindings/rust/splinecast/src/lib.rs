@@ -23,6 +23,12 @@ use std::marker::PhantomData;
 use std::os::raw::c_int;
 use std::path::Path;
 use std::ptr;
+use std::sync::Arc;
+
+#[cfg(feature = "scenes")]
+mod scene;
+#[cfg(feature = "scenes")]
+pub use scene::*;
 
 /// A library error: its status code and message.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -130,6 +136,13 @@ impl<'a> Volume<'a> {
     pub fn coeffs(&self) -> &'a [f64] {
         self.coeffs
     }
+    /// The C description (orders, domain, placement; coeffs points here).
+    #[allow(dead_code)] // used by the scenes feature
+    fn desc(&self) -> ffi::sc_volume_desc {
+        let mut d = unsafe { std::mem::zeroed::<ffi::sc_volume_desc>() };
+        unsafe { ffi::sc_volume_get_desc(self.raw, &mut d) };
+        d
+    }
     pub fn dims(&self) -> [i32; 3] {
         self.dims
     }
@@ -147,7 +160,7 @@ unsafe impl Sync for Volume<'_> {}
 /// A camera (SPEC section 3).
 pub struct Camera {
     raw: *mut ffi::sc_camera,
-    _ctx: Ctx,
+    _ctx: Arc<Ctx>, /* its own, or the scene's it was made in */
 }
 
 /// How to build a camera: fill what you need, the rest takes SPEC defaults.
@@ -165,46 +178,54 @@ pub struct CameraSpec {
     pub fovy_deg: Option<f64>,
 }
 
-impl Camera {
-    pub fn new(framing: &Volume, spec: &CameraSpec) -> Result<Camera> {
-        let ctx = Ctx::new()?;
+impl CameraSpec {
+    /// The C description (SPEC defaults for what is not set).
+    fn desc(&self) -> Result<ffi::sc_camera_desc> {
         let mut d = unsafe { std::mem::zeroed::<ffi::sc_camera_desc>() };
-        unsafe { ffi::sc_camera_desc_init(&mut d, spec.width, spec.height) };
-        if let Some(a) = &spec.axis {
+        unsafe { ffi::sc_camera_desc_init(&mut d, self.width, self.height) };
+        if let Some(a) = &self.axis {
             let c = CString::new(a.as_str()).unwrap_or_default();
             if unsafe { ffi::sc_camera_desc_axis(&mut d, c.as_ptr()) } != 0 {
                 return Err(Error { status: 1, message: format!("axis {:?}: expected +x .. -z", a) });
             }
         }
-        if let Some(v) = spec.dir {
+        if let Some(v) = self.dir {
             d.dir = v;
         }
-        if let Some(v) = spec.up {
+        if let Some(v) = self.up {
             d.up = v;
             d.flags |= ffi::SC_CAMERA_HAS_UP;
         }
-        if let Some(v) = spec.center {
+        if let Some(v) = self.center {
             d.center = v;
             d.flags |= ffi::SC_CAMERA_HAS_CENTER;
         }
-        if let Some(v) = spec.pixel_size {
+        if let Some(v) = self.pixel_size {
             d.pixel_size = v;
             d.flags |= ffi::SC_CAMERA_HAS_PIXEL_SIZE;
         }
-        if let Some(v) = spec.eye {
+        if let Some(v) = self.eye {
             d.eye = v;
             d.projection = ffi::SC_PERSPECTIVE;
         }
-        if let Some(v) = spec.target {
+        if let Some(v) = self.target {
             d.target = v;
             d.flags |= ffi::SC_CAMERA_HAS_TARGET;
         }
-        if let Some(v) = spec.fovy_deg {
+        if let Some(v) = self.fovy_deg {
             d.fovy_deg = v;
         }
+        Ok(d)
+    }
+}
+
+impl Camera {
+    pub fn new(framing: &Volume, spec: &CameraSpec) -> Result<Camera> {
+        let ctx = Ctx::new()?;
+        let d = spec.desc()?;
         let mut raw = ptr::null_mut();
         ctx.check(unsafe { ffi::sc_camera_create(ctx.0, &d, framing.raw, &mut raw) })?;
-        Ok(Camera { raw, _ctx: ctx })
+        Ok(Camera { raw, _ctx: Arc::new(ctx) })
     }
 
     /// An axis view ("+x" .. "-z") with default framing.
@@ -313,20 +334,27 @@ impl Default for PreprocessOptions {
 }
 
 /// Build the weight store of (vol, cam) at path.
+impl PreprocessOptions {
+    fn raw(&self) -> ffi::sc_preprocess_opts {
+        let mut o = unsafe { std::mem::zeroed::<ffi::sc_preprocess_opts>() };
+        unsafe { ffi::sc_preprocess_opts_init(&mut o) };
+        o.bits = self.bits;
+        o.bound = self.paper_bound as c_int;
+        o.seed = self.seed;
+        o.threads = self.threads;
+        o.brick = self.brick;
+        if let Some((lo, hi)) = self.editable {
+            o.has_editable = 1;
+            o.editable_lo = lo;
+            o.editable_hi = hi;
+        }
+        o
+    }
+}
+
 pub fn preprocess(vol: &Volume, cam: &Camera, path: &Path, opts: &PreprocessOptions) -> Result<()> {
     let p = cpath(path)?;
-    let mut o = unsafe { std::mem::zeroed::<ffi::sc_preprocess_opts>() };
-    unsafe { ffi::sc_preprocess_opts_init(&mut o) };
-    o.bits = opts.bits;
-    o.bound = opts.paper_bound as c_int;
-    o.seed = opts.seed;
-    o.threads = opts.threads;
-    o.brick = opts.brick;
-    if let Some((lo, hi)) = opts.editable {
-        o.has_editable = 1;
-        o.editable_lo = lo;
-        o.editable_hi = hi;
-    }
+    let o = opts.raw();
     vol.ctx.check(unsafe { ffi::sc_preprocess(vol.raw, cam.raw, p.as_ptr(), &o) })
 }
 

@@ -1,0 +1,240 @@
+//! Scenes of several placed patches (docs/scenes.md), with the `scenes`
+//! feature: direct render, one store over all patches, sculpting sessions
+//! whose edits name (patch, i, j, k) and whose brushes reach every patch.
+use super::*;
+
+/// Which way rays find their patches.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RaySetup {
+    /// Embree from 8 patches on, when built with it.
+    Auto = 0,
+    /// Test every patch.
+    Plain = 1,
+    /// Embree (an error when built without it).
+    Embree = 2,
+}
+
+/// Whether the library was built with Embree.
+pub fn have_embree() -> bool {
+    unsafe { ffi::sc_scene_have_embree() != 0 }
+}
+
+/// Patches, each with its own coefficients (copied in), orders, domain and
+/// placement.
+pub struct Scene {
+    raw: *mut ffi::sc_scene,
+    ctx: Arc<Ctx>, /* shared with the cameras made in it */
+}
+
+impl Scene {
+    /// An empty scene.
+    pub fn new() -> Result<Scene> {
+        let ctx = Ctx::new()?;
+        let mut raw = ptr::null_mut();
+        ctx.check(unsafe { ffi::sc_scene_create(ctx.0, &mut raw) })?;
+        Ok(Scene { raw, ctx: Arc::new(ctx) })
+    }
+
+    /// Read a scene file (JSON); errors name the file, the key and why.
+    pub fn load(path: &Path) -> Result<Scene> {
+        let ctx = Ctx::new()?;
+        let p = cpath(path)?;
+        let mut raw = ptr::null_mut();
+        ctx.check(unsafe { ffi::sc_scene_load(ctx.0, p.as_ptr(), &mut raw) })?;
+        Ok(Scene { raw, ctx: Arc::new(ctx) })
+    }
+
+    /// Add a patch (its coefficients are copied); its index.
+    pub fn add(&mut self, vol: &Volume) -> Result<i32> {
+        let mut d = vol.desc();
+        d.copy_coeffs = 1;
+        let mut index = -1;
+        self.ctx.check(unsafe { ffi::sc_scene_add_patch(self.raw, &d, &mut index) })?;
+        Ok(index)
+    }
+
+    pub fn len(&self) -> usize {
+        unsafe { ffi::sc_scene_patch_count(self.raw) as usize }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// A camera framing the world box of every patch.
+    pub fn camera(&self, spec: &CameraSpec) -> Result<Camera> {
+        let d = spec.desc()?;
+        let mut raw = ptr::null_mut();
+        self.ctx.check(unsafe { ffi::sc_scene_camera(self.raw, &d, &mut raw) })?;
+        Ok(Camera { raw, _ctx: Arc::clone(&self.ctx) })
+    }
+
+    /// Direct exact render: tau summed over patches, the nearest hit.
+    pub fn render(&self, cam: &Camera, iso: Option<f64>, setup: RaySetup) -> Result<Image> {
+        let info = cam.info();
+        let img = Image::new(info.width, info.height)?;
+        let mut o = unsafe { std::mem::zeroed::<ffi::sc_render_opts>() };
+        unsafe { ffi::sc_render_opts_init(&mut o) };
+        if let Some(q) = iso {
+            o.shading = 1;
+            o.iso = q;
+        }
+        self.ctx.check(unsafe {
+            ffi::sc_scene_render(self.raw, cam.raw, &o, setup as c_int, img.raw)
+        })?;
+        Ok(img)
+    }
+
+    /// One store over all patches for `cam` (no editable region).
+    pub fn preprocess(&self, cam: &Camera, path: &Path, opts: &PreprocessOptions) -> Result<()> {
+        let p = cpath(path)?;
+        let o = opts.raw();
+        self.ctx.check(unsafe { ffi::sc_scene_preprocess(self.raw, cam.raw, p.as_ptr(), &o) })
+    }
+}
+
+impl Drop for Scene {
+    fn drop(&mut self) {
+        unsafe { ffi::sc_scene_destroy(self.raw) }
+    }
+}
+// Renders of one scene may run concurrently (C: the acceleration structure
+// is built under a lock); adding patches needs &mut.
+unsafe impl Send for Scene {}
+unsafe impl Sync for Scene {}
+
+/// An open scene store.
+pub struct SceneStore {
+    raw: *mut ffi::sc_scene_store,
+    ctx: Ctx,
+}
+
+impl SceneStore {
+    /// Open with a page cache budget in bytes (0: the default 64 MiB),
+    /// shared among the patches.
+    pub fn open(path: &Path, mem_budget: usize) -> Result<SceneStore> {
+        let ctx = Ctx::new()?;
+        let p = cpath(path)?;
+        let mut o = ffi::sc_store_open_opts { mem_budget: 0, io: ptr::null() };
+        unsafe { ffi::sc_store_open_opts_init(&mut o) };
+        if mem_budget > 0 {
+            o.mem_budget = mem_budget;
+        }
+        let mut raw = ptr::null_mut();
+        ctx.check(unsafe { ffi::sc_scene_store_open(ctx.0, p.as_ptr(), &o, &mut raw) })?;
+        Ok(SceneStore { raw, ctx })
+    }
+
+    /// The global number of each patch's first coefficient, then the total.
+    pub fn numbering(&self) -> Vec<u64> {
+        let n = unsafe { ffi::sc_scene_store_patch_count(self.raw) };
+        (0..=n).map(|p| unsafe { ffi::sc_scene_store_first_coefficient(self.raw, p) }).collect()
+    }
+
+    /// tau from the store, the coefficients taken from `scene`.
+    pub fn render(&self, scene: &Scene, width: i32, height: i32) -> Result<Image> {
+        let img = Image::new(width, height)?;
+        self.ctx.check(unsafe { ffi::sc_scene_store_render(self.raw, scene.raw, 0, img.raw) })?;
+        Ok(img)
+    }
+}
+
+impl Drop for SceneStore {
+    fn drop(&mut self) {
+        unsafe { ffi::sc_scene_store_close(self.raw) }
+    }
+}
+unsafe impl Send for SceneStore {}
+unsafe impl Sync for SceneStore {}
+
+/// A sculpting session over a scene, borrowing the store it reads.
+pub struct SceneSession<'s> {
+    raw: *mut ffi::sc_scene_session,
+    ctx: Ctx,
+    _store: PhantomData<&'s SceneStore>,
+}
+
+impl<'s> SceneSession<'s> {
+    /// On a scene store, from the scene's coefficients (copied).
+    pub fn new(store: &'s SceneStore, scene: &Scene, iso: Option<f64>) -> Result<SceneSession<'s>> {
+        let ctx = Ctx::new()?;
+        let o = session_opts(iso);
+        let mut raw = ptr::null_mut();
+        ctx.check(unsafe {
+            ffi::sc_scene_session_create(ctx.0, store.raw, scene.raw, &o, &mut raw)
+        })?;
+        Ok(SceneSession { raw, ctx, _store: PhantomData })
+    }
+
+    /// Storeless: exact footprints per edit.
+    pub fn storeless(scene: &Scene, cam: &Camera, iso: Option<f64>)
+                     -> Result<SceneSession<'static>> {
+        let ctx = Ctx::new()?;
+        let o = session_opts(iso);
+        let mut raw = ptr::null_mut();
+        ctx.check(unsafe {
+            ffi::sc_scene_session_create_storeless(ctx.0, scene.raw, cam.raw, &o, &mut raw)
+        })?;
+        Ok(SceneSession { raw, ctx, _store: PhantomData })
+    }
+
+    /// One atomic batch of (patch, edit); the dirty rectangle.
+    pub fn edit(&mut self, edits: &[(i32, Edit)]) -> Result<ffi::sc_rect> {
+        let e: Vec<ffi::sc_scene_edit> = edits
+            .iter()
+            .map(|&(patch, ed)| {
+                let (op, i, j, k, value) = match ed {
+                    Edit::Set(i, j, k, v) => (0, i, j, k, v),
+                    Edit::Add(i, j, k, v) => (1, i, j, k, v),
+                };
+                ffi::sc_scene_edit { op, patch, i, j, k, value }
+            })
+            .collect();
+        let mut r = ffi::sc_rect::default();
+        self.ctx.check(unsafe { ffi::sc_scene_session_edit(self.raw, e.as_ptr(), e.len(), &mut r) })?;
+        Ok(r)
+    }
+
+    /// A world-space brush on every patch it reaches.
+    pub fn brush(&mut self, op: BrushOp, center: [f64; 3], radius: f64, amount: f64)
+                 -> Result<ffi::sc_rect> {
+        let b = ffi::sc_brush { op: op as c_int, center, radius, amount };
+        let mut r = ffi::sc_rect::default();
+        self.ctx.check(unsafe { ffi::sc_scene_session_brush(self.raw, &b, &mut r) })?;
+        Ok(r)
+    }
+
+    /// A copy of the current image.
+    pub fn image(&self) -> Result<Image> {
+        let (mut w, mut h) = (0, 0);
+        unsafe { ffi::sc_scene_session_size(self.raw, &mut w, &mut h) };
+        let img = Image::new(w, h)?;
+        self.ctx.check(unsafe { ffi::sc_scene_session_image(self.raw, img.raw) })?;
+        Ok(img)
+    }
+
+    /// Patch `p`'s current coefficients (None if there is no such patch).
+    pub fn coeffs(&self, patch: i32) -> Option<&[f64]> {
+        let mut n = 0usize;
+        let c = unsafe { ffi::sc_scene_session_coeffs(self.raw, patch, &mut n) };
+        if c.is_null() {
+            None
+        } else {
+            Some(unsafe { std::slice::from_raw_parts(c, n) })
+        }
+    }
+
+    pub fn stats(&self) -> ffi::sc_session_stats {
+        let mut s = ffi::sc_session_stats::default();
+        unsafe { ffi::sc_scene_session_get_stats(self.raw, &mut s) };
+        s
+    }
+}
+
+impl Drop for SceneSession<'_> {
+    fn drop(&mut self) {
+        unsafe { ffi::sc_scene_session_destroy(self.raw) }
+    }
+}
+// Used by one thread at a time, as a session.
+unsafe impl Send for SceneSession<'_> {}

@@ -1,0 +1,106 @@
+//! Scenes (the `scenes` feature): two overlapping patches sum, the Embree
+//! set-up equals the plain one, one store over both with the global
+//! numbering, sessions whose brushes reach both patches against direct
+//! renders, errors naming the patch.
+#![cfg(feature = "scenes")]
+use splinecast::*;
+use std::path::PathBuf;
+
+fn tmp(name: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("splinecast-rs-scene-{}-{}", std::process::id(), name))
+}
+
+fn values(n: usize, seed: u64) -> Vec<f64> {
+    let mut s = seed;
+    (0..n)
+        .map(|_| {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64 * 100.0
+        })
+        .collect()
+}
+
+fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+}
+
+const PL: [f64; 12] = [1.2, -0.4, 0.0, 4.0, 0.4, 1.2, 0.0, 3.0, 0.0, 0.0, 0.9, 5.0];
+
+fn scene_of(a: &[f64], b: &[f64]) -> Scene {
+    let va = Volume::new(a, [12, 11, 10], 4).unwrap();
+    let vb = Volume::with(b, [8, 7, 6], [4, 4, 3], false, Some(PL)).unwrap();
+    let mut s = Scene::new().unwrap();
+    assert_eq!(s.add(&va).unwrap(), 0);
+    assert_eq!(s.add(&vb).unwrap(), 1);
+    s
+}
+
+#[test]
+fn scene_render_store_and_session() {
+    let a = values(12 * 11 * 10, 3);
+    let b = values(8 * 7 * 6, 4);
+    let scene = scene_of(&a, &b);
+    assert_eq!(scene.len(), 2);
+    let spec = CameraSpec { width: 40, height: 36, dir: Some([1.0, 2.0, 3.0]), ..Default::default() };
+    let cam = scene.camera(&spec).unwrap();
+    // a camera lives in its scene's context, which it keeps: it outlives
+    // the scene it was made from
+    let other = scene_of(&a, &b);
+    let kept = other.camera(&spec).unwrap();
+    drop(other);
+    assert_eq!(kept.info().width, 40);
+    let direct = scene.render(&cam, None, RaySetup::Plain).unwrap();
+    assert_eq!(direct.tau(), scene.render(&kept, None, RaySetup::Plain).unwrap().tau());
+    // the sum of the single-patch renders
+    let va = Volume::new(&a, [12, 11, 10], 4).unwrap();
+    let vb = Volume::with(&b, [8, 7, 6], [4, 4, 3], false, Some(PL)).unwrap();
+    let (ra, rb) = (render(&va, &cam, None).unwrap(), render(&vb, &cam, None).unwrap());
+    let sum: Vec<f64> = ra.tau().iter().zip(rb.tau()).map(|(x, y)| x + y).collect();
+    assert!(max_abs_diff(direct.tau(), &sum) < 1e-9);
+    assert!(rb.tau().iter().filter(|&&t| t > 0.0).count() > 50);
+    if have_embree() {
+        let e = scene.render(&cam, Some(60.0), RaySetup::Embree).unwrap();
+        let p = scene.render(&cam, Some(60.0), RaySetup::Plain).unwrap();
+        assert_eq!(e.tau(), p.tau());
+        assert_eq!(e.z(), p.z());
+    }
+    let path = tmp("s.sss");
+    let opts = PreprocessOptions { bits: 16, ..Default::default() };
+    scene.preprocess(&cam, &path, &opts).unwrap();
+    let store = SceneStore::open(&path, 0).unwrap();
+    assert_eq!(store.numbering(), vec![0, 1320, 1320 + 336]);
+    let st = store.render(&scene, 40, 36).unwrap();
+    let m = direct.tau().iter().cloned().fold(0.0, f64::max);
+    assert!(max_abs_diff(st.tau(), direct.tau()) <= 1e-4 * m);
+    {
+        let mut s = SceneSession::new(&store, &scene, Some(60.0)).unwrap();
+        s.edit(&[(0, Edit::Set(3, 3, 3, 250.0)), (1, Edit::Add(2, 2, 2, -40.0))]).unwrap();
+        s.brush(BrushOp::Add, [7.0, 7.0, 7.0], 3.0, 80.0).unwrap();
+        let e = s.edit(&[(0, Edit::Add(1, 1, 1, 1.0)), (1, Edit::Add(9, 0, 0, 1.0))]).unwrap_err();
+        assert!(e.message.contains("patch 1: edit 1: coefficient (9, 0, 0)"), "{}", e.message);
+        let (na, nb) = (s.coeffs(0).unwrap().to_vec(), s.coeffs(1).unwrap().to_vec());
+        assert!(s.coeffs(2).is_none());
+        assert_eq!(na[(3 * 11 + 3) * 10 + 3], 250.0);
+        assert_eq!(na[(11 + 1) * 10 + 1], a[(11 + 1) * 10 + 1]); // the refused batch changed nothing
+        assert!(na.iter().zip(&a).filter(|(x, y)| x != y).count() > 3);
+        assert!(nb.iter().zip(&b).filter(|(x, y)| x != y).count() > 3); // the brush reached both
+        let img = s.image().unwrap();
+        let full = scene_of(&na, &nb).render(&cam, Some(60.0), RaySetup::Plain).unwrap();
+        let mf = full.tau().iter().cloned().fold(0.0, f64::max);
+        assert!(max_abs_diff(img.tau(), full.tau()) <= 1e-4 * mf);
+        assert!(img.z().iter().zip(full.z()).all(|(x, y)| x == y || (x - y).abs() < 1e-9));
+        assert!(full.z().iter().filter(|z| z.is_finite()).count() > 100);
+        assert_eq!(s.stats().edits, 2);
+    }
+    // storeless: exact
+    let mut s = SceneSession::storeless(&scene, &cam, None).unwrap();
+    s.edit(&[(1, Edit::Add(4, 3, 2, 30.0))]).unwrap();
+    let mut b2 = b.clone();
+    b2[(4 * 7 + 3) * 6 + 2] += 30.0;
+    let full = scene_of(&a, &b2).render(&cam, None, RaySetup::Plain).unwrap();
+    assert!(max_abs_diff(s.image().unwrap().tau(), full.tau()) < 1e-9);
+    drop(store);
+    std::fs::remove_file(&path).unwrap();
+}
