@@ -6,6 +6,7 @@
 #include "splinecast_store.h"
 
 #include <errno.h>
+#include <stdlib.h>
 #include <string.h>
 
 typedef struct fuzz_mem {
@@ -42,5 +43,23 @@ static int fuzz_m_close(void *f)
 }
 static const sc_io FUZZ_MEM_IO = {NULL,         fuzz_m_open,  fuzz_m_read, NULL, fuzz_m_size,
                                   NULL,         fuzz_m_close, NULL,        NULL};
+
+/* Read every page of s once, through a full render with zero coefficients
+ * (small stores only: fuzzing must not allocate gigabytes). */
+static inline void fuzz_render_store(sc_context *ctx, sc_store *s)
+{
+    sc_store_info in;
+    sc_store_get_info(s, &in);
+    size_t n = (size_t)in.dims[0] * in.dims[1] * in.dims[2];
+    size_t px = (size_t)in.camera.width * in.camera.height;
+    if (n > 1u << 16 || px > 1u << 16)
+        return;
+    double *P = calloc(n, sizeof *P);
+    sc_image *img = NULL;
+    if (P && sc_image_create(ctx, in.camera.width, in.camera.height, &img) == SC_OK)
+        sc_store_render(s, P, 1, img);
+    sc_image_destroy(img);
+    free(P);
+}
 
 #endif

@@ -42,15 +42,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             size_t n = (size_t)in.dims[0] * in.dims[1] * in.dims[2];
             if (sc_scene_store_first_coefficient(ss, p) + n > total)
                 abort(); /* the numbering must cover every patch */
-            size_t px = (size_t)in.camera.width * in.camera.height;
-            if (n > 1u << 16 || px > 1u << 16)
-                continue;
-            double *P = calloc(n, sizeof *P);
-            sc_image *img = NULL;
-            if (P && sc_image_create(ctx, in.camera.width, in.camera.height, &img) == SC_OK)
-                sc_store_render(s, P, 1, img);
-            sc_image_destroy(img);
-            free(P);
+            fuzz_render_store(ctx, s);
         }
         sc_scene_store_close(ss);
     } else {

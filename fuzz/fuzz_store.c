@@ -57,13 +57,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             size_t cnt;
             for (int32_t i = in.editable_lo[0]; i < in.editable_hi[0] && i < in.editable_lo[0] + 4; i++)
                 sc_store_footprint(s, i, in.editable_lo[1], in.editable_lo[2], ent, 256, &cnt);
-            double *P = calloc(n, sizeof *P);
-            sc_image *img = NULL;
-            if (P && sc_image_create(ctx, in.camera.width, in.camera.height, &img) == SC_OK)
-                sc_store_render(s, P, 1, img);
-            sc_image_destroy(img);
-            free(P);
         }
+        fuzz_render_store(ctx, s);
         sc_store_close(s);
     } else {
         const char *msg = NULL;

@@ -68,27 +68,6 @@ static void teardown(fixture *f)
     sc_context_destroy(f->ctx);
 }
 
-static unsigned char *slurp(const char *path, size_t *n)
-{
-    FILE *fp = fopen(path, "rb");
-    if (!fp)
-        return NULL;
-    fseek(fp, 0, SEEK_END);
-    long len = ftell(fp);
-    fseek(fp, 0, SEEK_SET);
-    unsigned char *b = malloc((size_t)len + 1);
-    *n = fread(b, 1, (size_t)len, fp);
-    fclose(fp);
-    return b;
-}
-
-static void spit(const char *path, const unsigned char *b, size_t n)
-{
-    FILE *fp = fopen(path, "wb");
-    fwrite(b, 1, n, fp);
-    fclose(fp);
-}
-
 static uint64_t le64(const unsigned char *p)
 {
     uint64_t v = 0;
@@ -114,12 +93,12 @@ static void test_scene_store_embeds_patch_stores(void)
     fixture f = setup();
     CHECK_OK(sc_scene_preprocess(f.scene, f.cam, tpath("s.sss"), NULL));
     size_t n = 0;
-    unsigned char *all = slurp(tpath("s.sss"), &n);
+    unsigned char *all = test_slurp(tpath("s.sss"), &n);
     CHECK(all && n > 64 && memcmp(all, "SPLCSCNS", 8) == 0);
     for (int p = 0; p < 2 && all; p++) {
         CHECK_OK(sc_preprocess(sc_scene_patch(f.scene, p), f.cam, tpath("one.scs"), NULL));
         size_t m = 0;
-        unsigned char *one = slurp(tpath("one.scs"), &m);
+        unsigned char *one = test_slurp(tpath("one.scs"), &m);
         const unsigned char *e = all + 64 + 48 * p;
         CHECK(le64(e + 40) == m && le64(e + 32) + m <= n);
         CHECK(one && memcmp(all + le64(e + 32), one, m) == 0);
@@ -162,7 +141,7 @@ static void test_scene_store_damage(void)
     fixture f = setup();
     CHECK_OK(sc_scene_preprocess(f.scene, f.cam, tpath("s.sss"), NULL));
     size_t n = 0;
-    unsigned char *good = slurp(tpath("s.sss"), &n);
+    unsigned char *good = test_slurp(tpath("s.sss"), &n);
     unsigned char *bad = malloc(n);
     sc_scene_store *ss = NULL;
     struct {
@@ -190,7 +169,7 @@ static void test_scene_store_damage(void)
             bad[le64(good + 64 + 48 + 32) + 1100] ^= 0x40; /* inside its first page */
         else
             bad[cases[c].at] ^= 0x5a;
-        spit(tpath("bad.sss"), bad, len);
+        test_spit(tpath("bad.sss"), bad, len);
         sc_status st = sc_scene_store_open(f.ctx, tpath("bad.sss"), NULL, &ss);
         if (st == SC_OK && cases[c].cut == 3) {
             /* pages are checked when read: the render meets it */
@@ -255,17 +234,6 @@ static int f_remove(void *u, const char *p) { return sc_io_posix()->remove(u, p)
 static const sc_io faulty = {NULL, f_open, f_read, f_write, f_size, f_sync, f_close, f_rename,
                              f_remove};
 
-static int files_in_dir(void)
-{
-    DIR *d = opendir(dir);
-    int n = 0;
-    for (struct dirent *e; d && (e = readdir(d));)
-        n += e->d_name[0] != '.';
-    if (d)
-        closedir(d);
-    return n;
-}
-
 /* A write, sync or rename failing at any point leaves the old file as it
  * was and no temporary behind. */
 static void test_scene_preprocess_faults(void)
@@ -280,7 +248,7 @@ static void test_scene_preprocess_faults(void)
     CHECK_OK(sc_scene_preprocess(f.scene, f.cam, tpath("s.sss"), &po));
     int total = calls;
     size_t n0 = 0;
-    unsigned char *before = slurp(tpath("s.sss"), &n0);
+    unsigned char *before = test_slurp(tpath("s.sss"), &n0);
     CHECK(total > 4);
     int failed = 0;
     for (int at = 1; at <= total; at++) {
@@ -290,9 +258,9 @@ static void test_scene_preprocess_faults(void)
         failed += st != SC_OK;
         CHECK(st == SC_IO);
         size_t n1 = 0;
-        unsigned char *after = slurp(tpath("s.sss"), &n1);
+        unsigned char *after = test_slurp(tpath("s.sss"), &n1);
         CHECK(after && n1 == n0 && memcmp(before, after, n0) == 0);
-        CHECK(files_in_dir() == 1);
+        CHECK(test_dir_entries(dir) == 1);
         free(after);
     }
     fail_at = -1;

@@ -40,40 +40,6 @@ static const char *tpath(const char *name)
     return buf[k];
 }
 
-/* Number of entries in the test directory (to see that nothing is left). */
-static int dir_entries(void)
-{
-    DIR *d = opendir(tmpdir);
-    int n = 0;
-    struct dirent *e;
-    while ((e = readdir(d)))
-        if (e->d_name[0] != '.')
-            n++;
-    closedir(d);
-    return n;
-}
-
-static unsigned char *slurp(const char *path, size_t *n)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return NULL;
-    fseek(f, 0, SEEK_END);
-    long len = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    unsigned char *b = malloc((size_t)len + 1);
-    *n = fread(b, 1, (size_t)len, f);
-    fclose(f);
-    return b;
-}
-
-static void spit(const char *path, const unsigned char *b, size_t n)
-{
-    FILE *f = fopen(path, "wb");
-    fwrite(b, 1, n, f);
-    fclose(f);
-}
-
 typedef struct view {
     sc_context *ctx;
     sc_volume *vol;
@@ -266,7 +232,7 @@ void test_store_threads_identical(void)
         const char *path = tpath("thr.scs");
         CHECK_OK(sc_preprocess(v.vol, v.cam, path, &o));
         size_t n = 0;
-        unsigned char *b = slurp(path, &n);
+        unsigned char *b = test_slurp(path, &n);
         if (!first) {
             first = b;
             n0 = n;
@@ -475,37 +441,37 @@ void test_store_damage(void)
     const char *good = tpath("good.scs"), *bad = tpath("bad.scs");
     CHECK_OK(sc_preprocess(v.vol, v.cam, good, &o));
     size_t n = 0;
-    unsigned char *b = slurp(good, &n);
+    unsigned char *b = test_slurp(good, &n);
     unsigned char *c = malloc(n);
     CHECK(open_status(v.ctx, good, NULL) == SC_OK);
     CHECK(open_status(v.ctx, tpath("missing.scs"), "cannot open") == SC_IO);
     /* wrong magic */
     memcpy(c, b, n);
     memcpy(c, "NOTSTORE", 8);
-    spit(bad, c, n);
+    test_spit(bad, c, n);
     CHECK(open_status(v.ctx, bad, "not a splinecast store") == SC_FORMAT);
     /* a future version (with a valid checksum) */
     memcpy(c, b, n);
     sc__put_u32(c + SH_VERSION, 99);
     sc__put_u32(c + SH_CRC, sc__crc32c(0, c, SH_CRC));
-    spit(bad, c, n);
+    test_spit(bad, c, n);
     CHECK(open_status(v.ctx, bad, "newer") == SC_FORMAT);
     /* header bytes flipped */
     memcpy(c, b, n);
     c[SH_DIMS] ^= 1;
-    spit(bad, c, n);
+    test_spit(bad, c, n);
     CHECK(open_status(v.ctx, bad, "header checksum") == SC_FORMAT);
     /* truncated anywhere */
     size_t cuts[4] = {3, 500, n / 2, n - 1};
     for (int k = 0; k < 4; k++) {
-        spit(bad, b, cuts[k]);
+        test_spit(bad, b, cuts[k]);
         CHECK(open_status(v.ctx, bad, NULL) == SC_FORMAT);
     }
     /* the index */
     uint64_t ix = sc__get_u64(b + SH_INDEX_OFFSET);
     memcpy(c, b, n);
     c[ix + 5] ^= 0x10;
-    spit(bad, c, n);
+    test_spit(bad, c, n);
     CHECK(open_status(v.ctx, bad, "index checksum") == SC_FORMAT);
     /* a page: found when the page is read */
     unsigned long long rs = 77;
@@ -515,7 +481,7 @@ void test_store_damage(void)
         memcpy(c, b, n);
         size_t at = SC_STORE_HEADER_BYTES + (size_t)((ix - SC_STORE_HEADER_BYTES) * test_rand(&rs));
         c[at] ^= (unsigned char)(1 + 254 * test_rand(&rs));
-        spit(bad, c, n);
+        test_spit(bad, c, n);
         sc_store *s = NULL;
         CHECK_OK(sc_store_open(v.ctx, bad, NULL, &s));
         if (!s)
@@ -620,8 +586,8 @@ void test_store_io_faults(void)
     fault.fail_at = -1;
     CHECK_OK(sc_preprocess(v.vol, v.cam, path, &o));
     size_t n0 = 0;
-    unsigned char *orig = slurp(path, &n0);
-    int files = dir_entries();
+    unsigned char *orig = test_slurp(path, &n0);
+    int files = test_dir_entries(tmpdir);
     int total = fault.calls;
     CHECK(total > 10);
     for (int at = 1; at <= total; at += (at < 5 ? 1 : 7)) {
@@ -632,9 +598,9 @@ void test_store_io_faults(void)
         const char *msg = NULL;
         sc_context_error(v.ctx, &msg);
         CHECK(msg && strlen(msg) > 10);
-        CHECK(dir_entries() == files); /* no temporary left behind */
+        CHECK(test_dir_entries(tmpdir) == files); /* no temporary left behind */
         size_t n = 0;
-        unsigned char *now = slurp(path, &n);
+        unsigned char *now = test_slurp(path, &n);
         if (!(now && n == n0 && memcmp(now, orig, n) == 0)) {
             fprintf(stderr, "  fault at call %d of %d changed the store (%zu vs %zu bytes): %s\n",
                     at, total, n, n0, msg ? msg : "?");
@@ -795,8 +761,8 @@ void test_store_crash_mid_write(void)
     snprintf(path, sizeof path, "%s", tpath("crash.scs"));
     CHECK_OK(sc_preprocess(v.vol, v.cam, path, &o));
     size_t n0 = 0;
-    unsigned char *orig = slurp(path, &n0);
-    int before = dir_entries();
+    unsigned char *orig = test_slurp(path, &n0);
+    int before = test_dir_entries(tmpdir);
     o.io = &io;
     fault.fail_at = -1;
     crash_calls = 0;
@@ -804,9 +770,9 @@ void test_store_crash_mid_write(void)
     CHECK(sc_preprocess(v.vol, v.cam, path, &o) == SC_IO);
     sc_context_error(v.ctx, NULL);
     size_t n = 0;
-    unsigned char *now = slurp(path, &n);
+    unsigned char *now = test_slurp(path, &n);
     CHECK(now && n == n0 && memcmp(now, orig, n) == 0);
-    CHECK(dir_entries() == before + 1); /* the leftover temporary */
+    CHECK(test_dir_entries(tmpdir) == before + 1); /* the leftover temporary */
     DIR *d = opendir(tmpdir);
     struct dirent *e;
     while ((e = readdir(d)))
@@ -836,8 +802,8 @@ void test_npy_write_fails_cleanly(void)
     int64_t d2[3] = {2, 2, 2};
     CHECK_OK(sc_npy_write(ctx, path, small, 3, d2));
     size_t n0 = 0;
-    unsigned char *orig = slurp(path, &n0);
-    int before = dir_entries();
+    unsigned char *orig = test_slurp(path, &n0);
+    int before = test_dir_entries(tmpdir);
     pid_t pid = fork();
     if (pid == 0) {
         signal(SIGXFSZ, SIG_IGN);
@@ -855,9 +821,9 @@ void test_npy_write_fails_cleanly(void)
     waitpid(pid, &status, 0);
     CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
     size_t n = 0;
-    unsigned char *now = slurp(path, &n);
+    unsigned char *now = test_slurp(path, &n);
     CHECK(now && n == n0 && memcmp(now, orig, n) == 0);
-    CHECK(dir_entries() == before);
+    CHECK(test_dir_entries(tmpdir) == before);
     free(orig);
     free(now);
     unlink(path);

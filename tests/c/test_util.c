@@ -1,6 +1,7 @@
 /* test_util.c -- see test_util.h. */
 #include "test_util.h"
 
+#include <dirent.h>
 #include <math.h>
 #include <string.h>
 
@@ -154,4 +155,38 @@ sc_volume *test_volume(sc_context *ctx, int n0, int n1, int n2, int o0, int o1, 
     }
     free(P);
     return vol;
+}
+
+unsigned char *test_slurp(const char *path, size_t *n)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return NULL;
+    fseek(f, 0, SEEK_END);
+    long len = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    unsigned char *b = malloc((size_t)len + 1);
+    *n = b ? fread(b, 1, (size_t)len, f) : 0;
+    fclose(f);
+    return b;
+}
+
+void test_spit(const char *path, const unsigned char *b, size_t n)
+{
+    FILE *f = fopen(path, "wb");
+    if (!f)
+        return;
+    fwrite(b, 1, n, f);
+    fclose(f);
+}
+
+int test_dir_entries(const char *dir)
+{
+    DIR *d = opendir(dir);
+    int n = 0;
+    for (struct dirent *e; d && (e = readdir(d));)
+        n += e->d_name[0] != '.';
+    if (d)
+        closedir(d);
+    return n;
 }

@@ -61,4 +61,10 @@ int ref_clip(const double lo[3], const double hi[3], const double p0[3], const d
 sc_volume *test_volume(sc_context *ctx, int n0, int n1, int n2, int o0, int o1, int o2,
                        sc_domain dom, double lo, double hi, unsigned long long seed);
 
+/* Files: the whole of path (malloc'd; NULL if unreadable), *n its size;
+ * write n bytes to path; the entries of dir other than . and .. */
+unsigned char *test_slurp(const char *path, size_t *n);
+void test_spit(const char *path, const unsigned char *b, size_t n);
+int test_dir_entries(const char *dir);
+
 #endif

@@ -364,6 +364,7 @@ mod scenes {
         pub fn sc_scene_store_close(store: *mut sc_scene_store);
         pub fn sc_scene_store_patch_count(store: *const sc_scene_store) -> c_int;
         pub fn sc_scene_store_first_coefficient(store: *const sc_scene_store, patch: c_int) -> u64;
+        pub fn sc_scene_store_patch(store: *const sc_scene_store, patch: c_int) -> *mut sc_store;
         pub fn sc_scene_store_render(store: *mut sc_scene_store, scene: *const sc_scene,
                                      threads: c_int, img: *mut sc_image) -> sc_status;
         pub fn sc_scene_session_create(ctx: *mut sc_context, store: *mut sc_scene_store,

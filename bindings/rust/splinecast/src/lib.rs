@@ -358,6 +358,16 @@ pub fn preprocess(vol: &Volume, cam: &Camera, path: &Path, opts: &PreprocessOpti
     vol.ctx.check(unsafe { ffi::sc_preprocess(vol.raw, cam.raw, p.as_ptr(), &o) })
 }
 
+/// Store open options: a page cache of mem_budget bytes (0: the default).
+fn open_opts(mem_budget: usize) -> ffi::sc_store_open_opts {
+    let mut o = ffi::sc_store_open_opts { mem_budget: 0, io: ptr::null() };
+    unsafe { ffi::sc_store_open_opts_init(&mut o) };
+    if mem_budget > 0 {
+        o.mem_budget = mem_budget;
+    }
+    o
+}
+
 /// An open store, read under a RAM budget.
 pub struct Store {
     raw: *mut ffi::sc_store,
@@ -369,11 +379,7 @@ impl Store {
     pub fn open(path: &Path, mem_budget: usize) -> Result<Store> {
         let ctx = Ctx::new()?;
         let p = cpath(path)?;
-        let mut o = ffi::sc_store_open_opts { mem_budget: 0, io: ptr::null() };
-        unsafe { ffi::sc_store_open_opts_init(&mut o) };
-        if mem_budget > 0 {
-            o.mem_budget = mem_budget;
-        }
+        let o = open_opts(mem_budget);
         let mut raw = ptr::null_mut();
         ctx.check(unsafe { ffi::sc_store_open(ctx.0, p.as_ptr(), &o, &mut raw) })?;
         Ok(Store { raw, ctx })

@@ -115,11 +115,7 @@ impl SceneStore {
     pub fn open(path: &Path, mem_budget: usize) -> Result<SceneStore> {
         let ctx = Ctx::new()?;
         let p = cpath(path)?;
-        let mut o = ffi::sc_store_open_opts { mem_budget: 0, io: ptr::null() };
-        unsafe { ffi::sc_store_open_opts_init(&mut o) };
-        if mem_budget > 0 {
-            o.mem_budget = mem_budget;
-        }
+        let o = open_opts(mem_budget);
         let mut raw = ptr::null_mut();
         ctx.check(unsafe { ffi::sc_scene_store_open(ctx.0, p.as_ptr(), &o, &mut raw) })?;
         Ok(SceneStore { raw, ctx })
@@ -132,8 +128,10 @@ impl SceneStore {
     }
 
     /// tau from the store, the coefficients taken from `scene`.
-    pub fn render(&self, scene: &Scene, width: i32, height: i32) -> Result<Image> {
-        let img = Image::new(width, height)?;
+    pub fn render(&self, scene: &Scene) -> Result<Image> {
+        let mut i = unsafe { std::mem::zeroed::<ffi::sc_store_info>() };
+        unsafe { ffi::sc_store_get_info(ffi::sc_scene_store_patch(self.raw, 0), &mut i) };
+        let img = Image::new(i.camera.width, i.camera.height)?;
         self.ctx.check(unsafe { ffi::sc_scene_store_render(self.raw, scene.raw, 0, img.raw) })?;
         Ok(img)
     }

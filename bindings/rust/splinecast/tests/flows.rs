@@ -1,27 +1,12 @@
 //! The same flows as the Python suite: render, preprocess, store under a
 //! budget, sessions with brushes and shading, symmetric views, storeless,
 //! errors with messages, files shared with the CLI.
+mod common;
+use common::{max_abs_diff, tmp, values};
 use splinecast::*;
-use std::path::PathBuf;
-
-fn tmp(name: &str) -> PathBuf {
-    std::env::temp_dir().join(format!("splinecast-rs-{}-{}", std::process::id(), name))
-}
 
 fn coeffs(n: usize, seed: u64) -> Vec<f64> {
-    let mut s = seed;
-    (0..n * n * n)
-        .map(|_| {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 11) as f64 / (1u64 << 53) as f64 * 100.0
-        })
-        .collect()
-}
-
-fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+    values(n * n * n, seed)
 }
 
 #[test]

@@ -3,28 +3,9 @@
 //! numbering, sessions whose brushes reach both patches against direct
 //! renders, errors naming the patch.
 #![cfg(feature = "scenes")]
+mod common;
+use common::{max_abs_diff, tmp, values};
 use splinecast::*;
-use std::path::PathBuf;
-
-fn tmp(name: &str) -> PathBuf {
-    std::env::temp_dir().join(format!("splinecast-rs-scene-{}-{}", std::process::id(), name))
-}
-
-fn values(n: usize, seed: u64) -> Vec<f64> {
-    let mut s = seed;
-    (0..n)
-        .map(|_| {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 11) as f64 / (1u64 << 53) as f64 * 100.0
-        })
-        .collect()
-}
-
-fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
-}
 
 const PL: [f64; 12] = [1.2, -0.4, 0.0, 4.0, 0.4, 1.2, 0.0, 3.0, 0.0, 0.0, 0.9, 5.0];
 
@@ -71,7 +52,7 @@ fn scene_render_store_and_session() {
     scene.preprocess(&cam, &path, &opts).unwrap();
     let store = SceneStore::open(&path, 0).unwrap();
     assert_eq!(store.numbering(), vec![0, 1320, 1320 + 336]);
-    let st = store.render(&scene, 40, 36).unwrap();
+    let st = store.render(&scene).unwrap();
     let m = direct.tau().iter().cloned().fold(0.0, f64::max);
     assert!(max_abs_diff(st.tau(), direct.tau()) <= 1e-4 * m);
     {
