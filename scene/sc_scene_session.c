@@ -75,14 +75,13 @@ static void sc__merge_shading(sc_scene_session *ss, int32_t x0, int32_t y0, int3
         }
 }
 
-/* Once every patch session has its initial image: the shared planes. */
-static sc_status sc__scene_session_join(sc_scene_session *ss)
+/* The shared planes, before the patch sessions (ss->w, ss->h set). */
+static sc_status sc__scene_session_planes(sc_scene_session *ss)
 {
     sc_context *ctx = ss->ctx;
     size_t np = (size_t)ss->w * ss->h;
-    int tau_mode = ss->opts.mode == SC_UPDATE_TAU;
     ss->value = sc__alloc(ctx, np * sizeof(double));
-    ss->alpha = sc__alloc(ctx, np * sizeof(double));
+    ss->alpha = sc__calloc(ctx, np, sizeof(double));
     ss->start = sc__calloc(ctx, (size_t)ss->n + 1, sizeof *ss->start);
     ss->nchanges = sc__calloc(ctx, (size_t)ss->n, sizeof *ss->nchanges);
     if (ss->opts.shading) {
@@ -93,22 +92,24 @@ static sc_status sc__scene_session_join(sc_scene_session *ss)
     if (!ss->value || !ss->alpha || !ss->start || !ss->nchanges ||
         (ss->opts.shading && (!ss->z || !ss->normal || !ss->shade)))
         return SC_OUT_OF_MEMORY;
-    for (size_t x = 0; x < np; x++) {
-        ss->value[x] = tau_mode ? 0.0 : 1.0;
-        ss->alpha[x] = 0.0;
-    }
-    for (int p = 0; p < ss->n; p++) {
-        const sc__view *v = &ss->patch[p]->views[0];
-        for (size_t x = 0; x < np; x++) {
-            ss->value[x] = tau_mode ? ss->value[x] + v->tau[x] : ss->value[x] * v->T[x];
-            ss->alpha[x] = v->alpha[x] > ss->alpha[x] ? v->alpha[x] : ss->alpha[x];
-        }
-    }
-    for (int p = 0; p < ss->n; p++)
-        sc__session_share_value(ss->patch[p], ss->value);
-    if (ss->opts.shading)
-        sc__merge_shading(ss, 0, 0, ss->w, ss->h);
+    for (size_t x = 0; x < np; x++)
+        ss->value[x] = ss->opts.mode == SC_UPDATE_TAU ? 0.0 : 1.0;
     return SC_OK;
+}
+
+/* Patch p's session has its initial image: add it into the shared planes
+ * and let the session add into them from now on (its own planes go, so
+ * that a scene of many patches holds one image, not one a patch). */
+static void sc__scene_session_take(sc_scene_session *ss, int p)
+{
+    size_t np = (size_t)ss->w * ss->h;
+    const sc__view *v = &ss->patch[p]->views[0];
+    for (size_t x = 0; x < np; x++) {
+        ss->value[x] = ss->opts.mode == SC_UPDATE_TAU ? ss->value[x] + v->tau[x]
+                                                      : ss->value[x] * v->T[x];
+        ss->alpha[x] = v->alpha[x] > ss->alpha[x] ? v->alpha[x] : ss->alpha[x];
+    }
+    sc__session_share_value(ss->patch[p], ss->value);
 }
 
 static sc_status sc__scene_session_new(sc_context *ctx, const sc_scene *scene,
@@ -156,8 +157,13 @@ sc_status sc_scene_session_create(sc_context *ctx, sc_scene_store *store, const 
         return sc__fail(ctx, SC_INVALID_ARGUMENT, "scene session: store is NULL");
     sc_scene_session *ss;
     sc_status st = sc__scene_session_new(ctx, scene, opts, &ss);
-    if (st == SC_OK)
-        st = sc_scene_store_check(store, scene);
+    if (st == SC_OK && (st = sc_scene_store_check(store, scene)) == SC_OK) {
+        sc_store_info in;
+        sc_store_get_info(sc_scene_store_patch(store, 0), &in);
+        ss->w = in.camera.width;
+        ss->h = in.camera.height;
+        st = sc__scene_session_planes(ss);
+    }
     for (int p = 0; p < (ss ? ss->n : 0) && st == SC_OK; p++) {
         sc_volume_desc vd;
         sc_volume_get_desc(sc_scene_patch(scene, p), &vd);
@@ -165,11 +171,11 @@ sc_status sc_scene_session_create(sc_context *ctx, sc_scene_store *store, const 
                                &ss->patch[p]);
         if (st != SC_OK)
             st = sc__patch_fail(ctx, p, st);
+        else
+            sc__scene_session_take(ss, p);
     }
-    if (st == SC_OK) {
-        sc_session_view_size(ss->patch[0], 0, &ss->w, &ss->h);
-        st = sc__scene_session_join(ss);
-    }
+    if (st == SC_OK && ss->opts.shading)
+        sc__merge_shading(ss, 0, 0, ss->w, ss->h);
     if (st != SC_OK) {
         sc_scene_session_destroy(ss);
         return st;
@@ -188,15 +194,21 @@ sc_status sc_scene_session_create_storeless(sc_context *ctx, const sc_scene *sce
         return sc__fail(ctx, SC_INVALID_ARGUMENT, "scene session: camera is NULL");
     sc_scene_session *ss;
     sc_status st = sc__scene_session_new(ctx, scene, opts, &ss);
-    for (int p = 0; p < (ss ? ss->n : 0) && st == SC_OK; p++)
-        if ((st = sc_session_create_storeless(ctx, sc_scene_patch(scene, p), cam, &ss->opts,
-                                              &ss->patch[p])) != SC_OK)
-            st = sc__patch_fail(ctx, p, st);
     if (st == SC_OK) {
         ss->w = cam->info.width;
         ss->h = cam->info.height;
-        st = sc__scene_session_join(ss);
+        st = sc__scene_session_planes(ss);
     }
+    for (int p = 0; p < (ss ? ss->n : 0) && st == SC_OK; p++) {
+        st = sc_session_create_storeless(ctx, sc_scene_patch(scene, p), cam, &ss->opts,
+                                         &ss->patch[p]);
+        if (st != SC_OK)
+            st = sc__patch_fail(ctx, p, st);
+        else
+            sc__scene_session_take(ss, p);
+    }
+    if (st == SC_OK && ss->opts.shading)
+        sc__merge_shading(ss, 0, 0, ss->w, ss->h);
     if (st != SC_OK) {
         sc_scene_session_destroy(ss);
         return st;

@@ -72,9 +72,6 @@ static sc_status sc__view_init(sc_session *s, sc__view *v)
     sc_context *ctx = s->ctx;
     size_t np = (size_t)v->w * v->h;
     v->alpha = sc__alloc(ctx, np * sizeof(double));
-    v->stamp = sc__calloc(ctx, np, sizeof *v->stamp);
-    v->touched = sc__alloc(ctx, np * sizeof *v->touched);
-    v->old_value = sc__alloc(ctx, np * sizeof *v->old_value);
     double **value = s->opts.mode == SC_UPDATE_TAU ? &v->tau : &v->T;
     *value = sc__alloc(ctx, np * sizeof(double));
     if (s->opts.shading) {
@@ -82,7 +79,7 @@ static sc_status sc__view_init(sc_session *s, sc__view *v)
         v->normal = sc__alloc(ctx, 3 * np * sizeof(double));
         v->shade = sc__alloc(ctx, np * sizeof(double));
     }
-    if (!v->alpha || !v->stamp || !v->touched || !v->old_value || !*value ||
+    if (!v->alpha || !*value ||
         (s->opts.shading && (!v->z || !v->normal || !v->shade)))
         return SC_OUT_OF_MEMORY;
     v->serial = 1;
@@ -306,6 +303,8 @@ void sc__session_share_value(sc_session *s, double *buf)
         sc__free(s->ctx, *value);
     *value = buf;
     v->shared = 1;
+    sc__free(s->ctx, v->alpha); /* the caller keeps the combined one */
+    v->alpha = NULL;
 }
 
 /* ---------------------------------------------------------------------
@@ -615,8 +614,33 @@ sc_status sc__session_prepare(sc_session *s, const sc_edit *edits, size_t n, con
 #undef SC__NAME
 }
 
+/* The journal's planes, made on a view's first edit (a scene keeps a
+ * session per patch, most of which may never be edited). */
+static sc_status sc__journal_alloc(sc_session *s, sc__view *v)
+{
+    if (v->stamp)
+        return SC_OK;
+    size_t np = (size_t)v->w * v->h;
+    v->touched = sc__alloc(s->ctx, np * sizeof *v->touched);
+    v->old_value = sc__alloc(s->ctx, np * sizeof *v->old_value);
+    v->stamp = v->touched && v->old_value ? sc__calloc(s->ctx, np, sizeof *v->stamp) : NULL;
+    if (v->stamp)
+        return SC_OK;
+    sc__free(s->ctx, v->touched);
+    sc__free(s->ctx, v->old_value);
+    v->touched = NULL;
+    v->old_value = NULL;
+    return sc__fail(s->ctx, SC_OUT_OF_MEMORY, "edit: no memory for the journal of a %dx%d view",
+                    (int)v->w, (int)v->h);
+}
+
 sc_status sc__session_apply(sc_session *s, size_t nc, int alone)
 {
+    for (int v = 0; v < s->nviews; v++) {
+        sc_status st = sc__journal_alloc(s, &s->views[v]);
+        if (st != SC_OK)
+            return st; /* nothing touched yet */
+    }
     /* 3. footprints in every view, journalled */
     int single = alone && nc == 1 && s->nviews == 1 && s->views[0].store;
     sc_status st = SC_OK;
@@ -699,7 +723,8 @@ sc_status sc_session_view_image(const sc_session *s, int view, sc_image *img)
     else
         for (size_t p = 0; p < np; p++)
             img->tau[p] = v->T[p] > 0 ? -log(v->T[p]) / s->opts.sigma : INFINITY;
-    memcpy(img->alpha, v->alpha, np * sizeof(double));
+    if (v->alpha)
+        memcpy(img->alpha, v->alpha, np * sizeof(double));
     img->has_shading = s->opts.shading;
     if (s->opts.shading) {
         memcpy(img->z, v->z, np * sizeof(double));

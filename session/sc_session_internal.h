@@ -26,9 +26,9 @@ typedef struct sc__view {
     int shared;        /* tau or T is borrowed (sc__session_share_value) */
     double *alpha;
     double *z, *normal, *shade; /* with shading */
-    /* The batch journal: pixels touched by the current batch, each once
-     * (stamp == serial), with its value before the batch, so that a
-     * failure can put every pixel back. */
+    /* The batch journal (made on the first edit): pixels touched by the
+     * current batch, each once (stamp == serial), with its value before
+     * the batch, so that a failure can put every pixel back. */
     uint32_t *stamp;
     uint32_t serial;
     int64_t *touched;
@@ -77,7 +77,8 @@ void sc__session_rollback(sc_session *s);
 
 /* View 0 accumulates into buf (its own tau or T plane is freed; buf must
  * outlive the session): several sessions can add into one image.  buf
- * must already hold the image the view's would. */
+ * must already hold the image the view's would.  Its alpha plane is freed
+ * too: the caller keeps the combined one. */
 void sc__session_share_value(sc_session *s, double *buf);
 
 /* Turn a brush into edits of the coefficients it reaches (s->edits);
