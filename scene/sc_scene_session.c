@@ -148,27 +148,35 @@ static sc_status sc__patch_fail(sc_context *ctx, int patch, sc_status st)
     return sc__fail(ctx, st, "patch %d: %s", patch, copy);
 }
 
-sc_status sc_scene_session_create(sc_context *ctx, sc_scene_store *store, const sc_scene *scene,
-                                  const sc_session_opts *opts, sc_scene_session **out)
+/* Both kinds: on store (its patch stores, its camera), or storeless for
+ * cam.  Each patch session hands its planes over as soon as it is made. */
+static sc_status sc__scene_session_open(sc_context *ctx, const sc_scene *scene,
+                                        const sc_session_opts *opts, sc_scene_store *store,
+                                        const sc_camera *cam, sc_scene_session **out)
 {
-    if (!out)
-        return sc__fail(ctx, SC_INVALID_ARGUMENT, "scene session: out is NULL");
-    if (!store)
-        return sc__fail(ctx, SC_INVALID_ARGUMENT, "scene session: store is NULL");
     sc_scene_session *ss;
     sc_status st = sc__scene_session_new(ctx, scene, opts, &ss);
-    if (st == SC_OK && (st = sc_scene_store_check(store, scene)) == SC_OK) {
+    if (st == SC_OK && store && (st = sc_scene_store_check(store, scene)) == SC_OK) {
         sc_store_info in;
         sc_store_get_info(sc_scene_store_patch(store, 0), &in);
         ss->w = in.camera.width;
         ss->h = in.camera.height;
-        st = sc__scene_session_planes(ss);
+    } else if (st == SC_OK) {
+        ss->w = cam->info.width;
+        ss->h = cam->info.height;
     }
+    if (st == SC_OK)
+        st = sc__scene_session_planes(ss);
     for (int p = 0; p < (ss ? ss->n : 0) && st == SC_OK; p++) {
-        sc_volume_desc vd;
-        sc_volume_get_desc(sc_scene_patch(scene, p), &vd);
-        st = sc_session_create(ctx, sc_scene_store_patch(store, p), vd.coeffs, &ss->opts,
-                               &ss->patch[p]);
+        const sc_volume *vol = sc_scene_patch(scene, p);
+        if (store) {
+            sc_volume_desc vd;
+            sc_volume_get_desc(vol, &vd);
+            st = sc_session_create(ctx, sc_scene_store_patch(store, p), vd.coeffs, &ss->opts,
+                                   &ss->patch[p]);
+        } else {
+            st = sc_session_create_storeless(ctx, vol, cam, &ss->opts, &ss->patch[p]);
+        }
         if (st != SC_OK)
             st = sc__patch_fail(ctx, p, st);
         else
@@ -184,37 +192,27 @@ sc_status sc_scene_session_create(sc_context *ctx, sc_scene_store *store, const 
     return SC_OK;
 }
 
+sc_status sc_scene_session_create(sc_context *ctx, sc_scene_store *store, const sc_scene *scene,
+                                  const sc_session_opts *opts, sc_scene_session **out)
+{
+    if (!out)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "scene session: out is NULL");
+    *out = NULL;
+    if (!store)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "scene session: store is NULL");
+    return sc__scene_session_open(ctx, scene, opts, store, NULL, out);
+}
+
 sc_status sc_scene_session_create_storeless(sc_context *ctx, const sc_scene *scene,
                                             const sc_camera *cam, const sc_session_opts *opts,
                                             sc_scene_session **out)
 {
     if (!out)
         return sc__fail(ctx, SC_INVALID_ARGUMENT, "scene session: out is NULL");
+    *out = NULL;
     if (!cam)
         return sc__fail(ctx, SC_INVALID_ARGUMENT, "scene session: camera is NULL");
-    sc_scene_session *ss;
-    sc_status st = sc__scene_session_new(ctx, scene, opts, &ss);
-    if (st == SC_OK) {
-        ss->w = cam->info.width;
-        ss->h = cam->info.height;
-        st = sc__scene_session_planes(ss);
-    }
-    for (int p = 0; p < (ss ? ss->n : 0) && st == SC_OK; p++) {
-        st = sc_session_create_storeless(ctx, sc_scene_patch(scene, p), cam, &ss->opts,
-                                         &ss->patch[p]);
-        if (st != SC_OK)
-            st = sc__patch_fail(ctx, p, st);
-        else
-            sc__scene_session_take(ss, p);
-    }
-    if (st == SC_OK && ss->opts.shading)
-        sc__merge_shading(ss, 0, 0, ss->w, ss->h);
-    if (st != SC_OK) {
-        sc_scene_session_destroy(ss);
-        return st;
-    }
-    *out = ss;
-    return SC_OK;
+    return sc__scene_session_open(ctx, scene, opts, NULL, cam, out);
 }
 
 /* Per-patch views of one batch: patch p's edits, their numbers in the
