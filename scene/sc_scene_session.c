@@ -24,6 +24,9 @@ struct sc_scene_session {
     sc_session_opts opts;
     int n;
     sc_session **patch;
+    sc_rect *seen;     /* per patch: the pixels whose ray meets its domain
+                          (bounding box); outside it the patch has no hit */
+    int *near;         /* scratch: the patches whose box meets a rectangle */
     int32_t w, h;
     double *value;                /* tau or T, shared by the patch sessions */
     double *alpha;
@@ -48,6 +51,8 @@ void sc_scene_session_destroy(sc_scene_session *ss)
     for (int p = 0; p < 5; p++)
         sc__free(ctx, planes[p]);
     sc__free(ctx, ss->patch);
+    sc__free(ctx, ss->seen);
+    sc__free(ctx, ss->near);
     sc__free(ctx, ss->grouped);
     sc__free(ctx, ss->order);
     sc__free(ctx, ss->start);
@@ -56,15 +61,22 @@ void sc_scene_session_destroy(sc_scene_session *ss)
 }
 
 /* The nearest hit over patches, on [x0, x1) x [y0, y1); ties go to the
- * lower patch, as in sc_scene_render. */
+ * lower patch, as in sc_scene_render.  Only the patches whose rays meet
+ * the rectangle are looked at (a scene of many small patches). */
 static void sc__merge_shading(sc_scene_session *ss, int32_t x0, int32_t y0, int32_t x1, int32_t y1)
 {
+    int m = 0;
+    for (int p = 0; p < ss->n; p++) {
+        const sc_rect *r = &ss->seen[p];
+        if (r->x0 < x1 && x0 < r->x1 && r->y0 < y1 && y0 < r->y1)
+            ss->near[m++] = p; /* in patch order: ties still go to the lower */
+    }
     for (int32_t y = y0; y < y1; y++)
         for (int32_t x = x0; x < x1; x++) {
             size_t px = (size_t)y * ss->w + x;
             const sc__view *best = NULL;
-            for (int p = 0; p < ss->n; p++) {
-                const sc__view *v = &ss->patch[p]->views[0];
+            for (int k = 0; k < m; k++) {
+                const sc__view *v = &ss->patch[ss->near[k]]->views[0];
                 if (v->z[px] < INFINITY && (!best || v->z[px] < best->z[px]))
                     best = v;
             }
@@ -84,12 +96,14 @@ static sc_status sc__scene_session_planes(sc_scene_session *ss)
     ss->alpha = sc__calloc(ctx, np, sizeof(double));
     ss->start = sc__calloc(ctx, (size_t)ss->n + 1, sizeof *ss->start);
     ss->nchanges = sc__calloc(ctx, (size_t)ss->n, sizeof *ss->nchanges);
+    ss->seen = sc__calloc(ctx, (size_t)ss->n, sizeof *ss->seen);
+    ss->near = sc__calloc(ctx, (size_t)ss->n, sizeof *ss->near);
     if (ss->opts.shading) {
         ss->z = sc__alloc(ctx, np * sizeof(double));
         ss->normal = sc__alloc(ctx, 3 * np * sizeof(double));
         ss->shade = sc__alloc(ctx, np * sizeof(double));
     }
-    if (!ss->value || !ss->alpha || !ss->start || !ss->nchanges ||
+    if (!ss->value || !ss->alpha || !ss->start || !ss->nchanges || !ss->seen || !ss->near ||
         (ss->opts.shading && (!ss->z || !ss->normal || !ss->shade)))
         return SC_OUT_OF_MEMORY;
     for (size_t x = 0; x < np; x++)
@@ -104,11 +118,20 @@ static void sc__scene_session_take(sc_scene_session *ss, int p)
 {
     size_t np = (size_t)ss->w * ss->h;
     const sc__view *v = &ss->patch[p]->views[0];
+    sc_rect r = {INT32_MAX, INT32_MAX, INT32_MIN, INT32_MIN};
     for (size_t x = 0; x < np; x++) {
         ss->value[x] = ss->opts.mode == SC_UPDATE_TAU ? ss->value[x] + v->tau[x]
                                                       : ss->value[x] * v->T[x];
         ss->alpha[x] = v->alpha[x] > ss->alpha[x] ? v->alpha[x] : ss->alpha[x];
+        if (v->alpha[x] > 0) {
+            int32_t col = (int32_t)(x % (size_t)ss->w), row = (int32_t)(x / (size_t)ss->w);
+            r.x0 = col < r.x0 ? col : r.x0;
+            r.x1 = col + 1 > r.x1 ? col + 1 : r.x1;
+            r.y0 = row < r.y0 ? row : r.y0;
+            r.y1 = row + 1 > r.y1 ? row + 1 : r.y1;
+        }
     }
+    ss->seen[p] = r; /* empty (x0 > x1) if no ray meets the patch */
     sc__session_share_value(ss->patch[p], ss->value);
 }
 
