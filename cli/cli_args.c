@@ -1,6 +1,7 @@
 /* cli_args.c -- flag parsing, progress and the render-and-write step that
  * the subcommands share. */
 #include "cli_args.h"
+#include "cli_interrupt.h"
 
 #include "splinecast_image.h"
 #include "splinecast_store.h"
@@ -234,6 +235,11 @@ void cli_report(sc_context *ctx, const char *cmd)
 {
     const char *msg;
     sc_status st = sc_context_error(ctx, &msg);
+    if (st == SC_CANCELLED && cli_interrupted()) {
+        fprintf(stderr, "splinecast %s: interrupted by signal %d; nothing written\n", cmd,
+                cli_interrupted());
+        return;
+    }
     fprintf(stderr, "splinecast %s: %s\n", cmd, st != SC_OK && msg[0] ? msg : sc_status_string(st));
 }
 
@@ -255,6 +261,8 @@ void cli_progress_init(cli_progress *p, const char *label)
 int cli_progress_cb(void *user, double fraction)
 {
     cli_progress *p = user;
+    if (cli_interrupted())
+        return 0; /* cancel: the library removes what it was writing */
     if (!p->tty)
         return 1;
     int pct = (int)(fraction * 100);

@@ -1,6 +1,7 @@
 /* main.c -- the splinecast command: subcommand dispatch and help. */
 #include "cli_args.h"
 #include "cli_commands.h"
+#include "cli_interrupt.h"
 
 #include <stdio.h>
 #include <string.h>
@@ -22,7 +23,7 @@ static const char USAGE[] =
     "Run 'splinecast COMMAND --help' for the flags of a command.\n"
     "Exit status: 0 success, 1 failure while working, 2 bad usage or input file.\n";
 
-int main(int argc, char **argv)
+static int run(int argc, char **argv)
 {
     if (argc < 2 || !strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") ||
         !strcmp(argv[1], "help")) {
@@ -47,4 +48,13 @@ int main(int argc, char **argv)
         return cli_cmd_demo(argc - 1, argv + 1);
     fprintf(stderr, "splinecast: unknown command '%s'\n\n%s", argv[1], USAGE);
     return CLI_USAGE;
+}
+
+int main(int argc, char **argv)
+{
+    cli_interrupt_install();
+    int rc = run(argc, argv);
+    fflush(stdout);
+    cli_interrupt_finish(); /* interrupted: die of that signal, after cleaning up */
+    return rc;
 }

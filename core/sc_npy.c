@@ -1,6 +1,7 @@
 /* sc_npy.c -- NumPy .npy files: 3-D float32/float64 in, float64 out.
  * Format: "\x93NUMPY", major, minor, header length (u16 for 1.x, u32 for
  * 2.x/3.x, little endian), a Python dict literal, then the raw data. */
+#include "sc_file.h"
 #include "sc_internal.h"
 
 #include <errno.h>
@@ -199,13 +200,19 @@ sc_status sc_npy_read(sc_context *ctx, const char *path, double **data, int64_t 
     if (!data || !dims)
         return sc__fail(ctx, SC_INVALID_ARGUMENT, "%s: NULL output", path);
     *data = NULL;
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return sc__fail(ctx, SC_IO, "%s: cannot open: %s", path, strerror(errno));
+    int err, fd = sc__open_regular(path, &err);
+    if (fd < 0)
+        return sc__fail(ctx, SC_IO, "%s: cannot open: %s", path,
+                        sc__file_error(err));
+    FILE *f = fdopen(fd, "rb");
     struct stat sb;
-    if (fstat(fileno(f), &sb) != 0 || !S_ISREG(sb.st_mode)) {
-        fclose(f);
-        return sc__fail(ctx, SC_IO, "%s: not a regular file", path);
+    if (!f || fstat(fd, &sb) != 0) {
+        int e = errno;
+        if (f)
+            fclose(f);
+        else
+            close(fd);
+        return sc__fail(ctx, SC_IO, "%s: cannot open: %s", path, strerror(e));
     }
     size_t size = (size_t)sb.st_size;
     enum { CHUNK = 1 << 20 };
@@ -286,19 +293,12 @@ sc_status sc_npy_write(sc_context *ctx, const char *path, const double *data, in
     hl += pad + 1;
     unsigned char pre[10] = {0x93, 'N', 'U', 'M', 'P', 'Y', 1, 0, (unsigned char)(hl & 0xff),
                              (unsigned char)(hl >> 8)};
-    size_t pl = strlen(path);
-    char *tmp = sc__alloc(ctx, pl + 16);
-    if (!tmp)
-        return SC_OUT_OF_MEMORY;
-    memcpy(tmp, path, pl);
-    memcpy(tmp + pl, ".tmp.XXXXXX", 12);
-    int fd = mkstemp(tmp);
-    if (fd < 0) {
-        sc_status st = sc__fail(ctx, SC_IO, "%s: cannot create a temporary file: %s", path,
-                                strerror(errno));
-        sc__free(ctx, tmp);
-        return st;
-    }
+    sc_outfile out;
+    int err = sc__outfile_create(path, &out);
+    if (err)
+        return sc__fail(ctx, SC_IO, "%s: cannot create a temporary file beside it: %s", path,
+                        strerror(err));
+    int fd = out.fd;
     int bad = sc__write_all(fd, pre, 10) || sc__write_all(fd, header, (size_t)hl);
     /* Values go out little endian whatever the host. */
     unsigned char chunk[8192];
@@ -313,24 +313,13 @@ sc_status sc_npy_write(sc_context *ctx, const char *path, const double *data, in
         }
         bad = sc__write_all(fd, chunk, 8 * k);
     }
-    int saved = errno;
-    if (!bad && fsync(fd) != 0) {
-        bad = 1;
-        saved = errno;
-    }
-    if (close(fd) != 0 && !bad) {
-        bad = 1;
-        saved = errno;
-    }
-    if (!bad && rename(tmp, path) != 0) {
-        bad = 1;
-        saved = errno;
-    }
-    sc_status st = SC_OK;
     if (bad) {
-        unlink(tmp);
-        st = sc__fail(ctx, SC_IO, "%s: write failed: %s", path, strerror(saved));
+        err = errno ? errno : EIO;
+        sc__outfile_abort(&out);
+    } else {
+        err = sc__outfile_commit(path, &out);
     }
-    sc__free(ctx, tmp);
-    return st;
+    if (err)
+        return sc__fail(ctx, SC_IO, "%s: write failed: %s", path, strerror(err));
+    return SC_OK;
 }

@@ -1,9 +1,13 @@
 /* sc_exr.c -- OpenEXR through the pure-C OpenEXRCore library. */
 #include "splinecast_image.h"
 
+#include "sc_file.h"
+
 #include <openexr.h>
 #include <stdlib.h>
+#include <errno.h>
 #include <string.h>
+#include <unistd.h>
 
 static sc_status sc__exr_fail(sc_context *ctx, const char *path, const char *what, exr_result_t rv)
 {
@@ -11,17 +15,50 @@ static sc_status sc__exr_fail(sc_context *ctx, const char *path, const char *wha
                            exr_get_error_code_as_string(rv));
 }
 
+/* OpenEXRCore writes through this into our exclusively created temporary
+ * (its own EXR_INTERMEDIATE_TEMP_FILE uses a fixed name). */
+static int64_t sc__exr_pwrite(exr_const_context_t f, void *user, const void *buf, uint64_t sz,
+                              uint64_t off, exr_stream_error_func_ptr_t error_cb)
+{
+    int fd = *(int *)user;
+    const char *p = buf;
+    uint64_t left = sz;
+    while (left > 0) {
+        ssize_t k = pwrite(fd, p, (size_t)left, (off_t)off);
+        if (k < 0 && errno == EINTR)
+            continue;
+        if (k <= 0) {
+            if (error_cb)
+                error_cb(f, EXR_ERR_WRITE_IO, "%s", strerror(errno));
+            return -1;
+        }
+        p += k;
+        left -= (uint64_t)k;
+        off += (uint64_t)k;
+    }
+    return (int64_t)sz;
+}
+
 sc_status sc_exr_write(sc_context *ctx, const char *path, int32_t width, int32_t height,
                        const sc_exr_channel *channels, int count)
 {
     if (!path || width < 1 || height < 1 || count < 1 || count > 64 || !channels)
         return sc_context_fail(ctx, SC_INVALID_ARGUMENT, "exr: bad arguments");
+    sc_outfile out;
+    int err = sc__outfile_create(path, &out);
+    if (err)
+        return sc_context_fail(ctx, SC_IO, "%s: cannot create a temporary file beside it: %s",
+                               path, strerror(err));
     exr_context_t f;
     exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
     init.error_handler_fn = NULL;
-    exr_result_t rv = exr_start_write(&f, path, EXR_INTERMEDIATE_TEMP_FILE, &init);
-    if (rv != EXR_ERR_SUCCESS)
+    init.user_data = &out.fd;
+    init.write_fn = sc__exr_pwrite;
+    exr_result_t rv = exr_start_write(&f, path, EXR_WRITE_FILE_DIRECTLY, &init);
+    if (rv != EXR_ERR_SUCCESS) {
+        sc__outfile_abort(&out);
         return sc__exr_fail(ctx, path, "open", rv);
+    }
     int part;
     const char *step = "header";
     rv = exr_add_part(f, "image", EXR_STORAGE_SCANLINE, &part);
@@ -68,13 +105,17 @@ sc_status sc_exr_write(sc_context *ctx, const char *path, int32_t width, int32_t
     }
     if (have_enc)
         exr_encoding_destroy(f, &enc);
-    if (rv) {
-        /* Without exr_finish the temporary file is removed, not renamed. */
+    if (!rv) {
+        step = "finish";
+        rv = exr_finish(&f); /* writes the offset tables */
+    } else {
         exr_finish(&f);
+    }
+    if (rv) {
+        sc__outfile_abort(&out);
         return sc__exr_fail(ctx, path, step, rv);
     }
-    rv = exr_finish(&f);
-    if (rv)
-        return sc__exr_fail(ctx, path, "finish", rv);
+    if ((err = sc__outfile_commit(path, &out)) != 0)
+        return sc_context_fail(ctx, SC_IO, "%s: cannot write into place: %s", path, strerror(err));
     return SC_OK;
 }

@@ -1,6 +1,11 @@
 /* sc_io_posix.c -- the default I/O methods: pread/pwrite on a file
- * descriptor, retried on EINTR and short transfers. */
+ * descriptor, retried on EINTR and short transfers.  Reads open only
+ * regular files; a created file is new (never an existing name or a
+ * symlink), follows the umask and is locked while it is written, so that a
+ * later writer can tell a dead writer's temporary (sc_file.h). */
 #include "splinecast_store.h"
+
+#include "sc_file.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -16,13 +21,21 @@ typedef struct sc__posix_file {
 static int sc__posix_open(void *user, const char *path, int mode, void **file)
 {
     (void)user;
-    int flags = mode == SC_IO_CREATE ? O_RDWR | O_CREAT | O_EXCL : O_RDONLY;
-    int fd;
-    do
-        fd = open(path, flags | O_CLOEXEC, 0644);
-    while (fd < 0 && errno == EINTR);
-    if (fd < 0)
-        return errno ? errno : EIO;
+    int fd, err = 0;
+    if (mode == SC_IO_CREATE) {
+        do
+            fd = open(path, O_RDWR | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
+        while (fd < 0 && errno == EINTR);
+        if (fd < 0)
+            return errno ? errno : EIO;
+        if ((err = sc__temp_lock(fd)) != 0) {
+            close(fd);
+            unlink(path);
+            return err;
+        }
+    } else if ((fd = sc__open_regular(path, &err)) < 0) {
+        return err == SC__ENOTREG ? EINVAL : err;
+    }
     sc__posix_file *f = malloc(sizeof *f);
     if (!f) {
         close(fd);
@@ -96,6 +109,7 @@ static int sc__posix_close(void *file)
 static int sc__posix_rename(void *user, const char *from, const char *to)
 {
     (void)user;
+    sc__keep_mode(from, -1, to);
     return rename(from, to) == 0 ? 0 : (errno ? errno : EIO);
 }
 

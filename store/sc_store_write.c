@@ -10,6 +10,7 @@
 #include "sc_store_internal.h"
 
 #include "sc_footprint.h"
+#include "sc_file.h"
 
 #include <errno.h>
 #include <math.h>
@@ -564,11 +565,11 @@ static sc_status sc__preprocess_check(const sc_volume *vol, const sc_camera *cam
 sc_status sc__create_temp(sc_context *ctx, const sc_io *io, const char *path, char *tmp,
                           size_t cap, void **file)
 {
+    if (io == sc_io_posix())
+        sc__sweep_temps(path); /* a killed writer's temporaries of path */
     int rc = EEXIST;
-    for (int attempt = 0; attempt < 100 && rc == EEXIST; attempt++) {
-        uint64_t r = sc__mix64((uint64_t)time(NULL) ^ ((uint64_t)getpid() << 20) ^
-                               (uint64_t)(uintptr_t)tmp ^ (uint64_t)attempt);
-        snprintf(tmp, cap, "%s.tmp-%016llx", path, (unsigned long long)r);
+    for (unsigned attempt = 0; attempt < 100 && rc == EEXIST; attempt++) {
+        sc__temp_name(path, attempt, tmp, cap);
         rc = io->open(io->user, tmp, SC_IO_CREATE, file);
     }
     if (rc)
