@@ -331,8 +331,23 @@ static double cli__display_sigma(const cli_view *v, sc_image *img)
     return n && sum > 0 ? n / (3.0 * sum) : 1.0;
 }
 
+static int cli__write_image(sc_context *ctx, const char *cmd, const cli_view *v, sc_image *img,
+                            const char *out, const char *png, int print);
+
 int cli_write_image(sc_context *ctx, const char *cmd, const cli_view *v, sc_image *img,
                     const char *out, const char *png)
+{
+    return cli__write_image(ctx, cmd, v, img, out, png, 1);
+}
+
+int cli_write_image_quiet(sc_context *ctx, const char *cmd, const cli_view *v, sc_image *img,
+                          const char *out, const char *png)
+{
+    return cli__write_image(ctx, cmd, v, img, out, png, 0);
+}
+
+static int cli__write_image(sc_context *ctx, const char *cmd, const cli_view *v, sc_image *img,
+                            const char *out, const char *png, int print)
 {
     double sigma = cli__display_sigma(v, img);
     if (out) {
@@ -340,14 +355,16 @@ int cli_write_image(sc_context *ctx, const char *cmd, const cli_view *v, sc_imag
             cli_report(ctx, cmd);
             return CLI_FAIL;
         }
-        printf("wrote %s\n", out);
+        if (print)
+            printf("wrote %s\n", out);
     }
     if (png) {
         if (sc_image_write_png(ctx, img, png, sigma, v->blend) != SC_OK) {
             cli_report(ctx, cmd);
             return CLI_FAIL;
         }
-        printf("wrote %s\n", png);
+        if (print)
+            printf("wrote %s\n", png);
     }
     return CLI_OK;
 }

@@ -63,6 +63,10 @@ sc_status cli_load_volume(sc_context *ctx, const cli_view *v, sc_volume **vol, d
  * settings; prints what it wrote. */
 int cli_write_image(sc_context *ctx, const char *cmd, const cli_view *v, sc_image *img,
                     const char *out, const char *png);
+/* The same without the "wrote" lines (files that are moved into place
+ * later, and reported then). */
+int cli_write_image_quiet(sc_context *ctx, const char *cmd, const cli_view *v, sc_image *img,
+                          const char *out, const char *png);
 /* Open the store at path under a page cache of mem bytes and read the
  * coefficients file, which must have the store's mesh shape.  On failure
  * *store and *data may still be set: the caller closes and frees them. */

@@ -2,7 +2,9 @@
 #include "cli_scene.h"
 
 #include "edit_script.h"
+#include "cli_paths.h"
 #include "sculpt.h"
+#include "sculpt_outputs.h"
 
 #include <errno.h>
 #include <stdio.h>
@@ -28,6 +30,36 @@ static sc_status scene_and_camera(sc_context *ctx, const cli_view *v, const char
     return sc_scene_store_camera(*store, cam);
 }
 
+/* The files a scene command reads: the scene file, the store, and every
+ * patch's coefficients file (malloc'd; *n entries, some may be NULL). */
+static const char **scene_inputs(const sc_scene *scene, const char *scene_path,
+                                 const char *store_path, size_t *n)
+{
+    int np = sc_scene_patch_count(scene);
+    const char **in = malloc((size_t)(np + 2) * sizeof *in);
+    if (!in) {
+        fprintf(stderr, "splinecast: out of memory\n");
+        return NULL;
+    }
+    in[0] = scene_path;
+    in[1] = store_path;
+    for (int p = 0; p < np; p++)
+        in[2 + p] = sc_scene_patch_source(scene, p);
+    *n = (size_t)np + 2;
+    return in;
+}
+
+/* No output of a scene command is one of its inputs. */
+static int scene_outputs_ok(const char *cmd, const sc_scene *scene, const char *scene_path,
+                            const char *store_path, const char *const *out, size_t nout)
+{
+    size_t nin;
+    const char **in = scene_inputs(scene, scene_path, store_path, &nin);
+    int ok = in && cli_outputs_ok(cmd, in, nin, out, nout);
+    free(in);
+    return ok;
+}
+
 int cli_scene_render(const cli_view *v, const char *scene_path, const char *store_path,
                      size_t mem, sc_ray_setup setup)
 {
@@ -41,6 +73,9 @@ int cli_scene_render(const cli_view *v, const char *scene_path, const char *stor
     sc_image *img = NULL, *tmp = NULL;
     if (scene_and_camera(ctx, v, scene_path, store_path, mem, &scene, &store, &cam) != SC_OK)
         goto fail;
+    const char *out[] = {v->out, v->png};
+    if (!scene_outputs_ok("render", scene, scene_path, store_path, out, 2))
+        goto done;
     sc_camera_info ci;
     sc_camera_get_info(cam, &ci);
     if (sc_image_create(ctx, ci.width, ci.height, &img) != SC_OK)
@@ -99,6 +134,8 @@ int cli_scene_preprocess(const cli_view *v, const char *scene_path, const char *
     sc_camera *cam = NULL;
     if (scene_and_camera(ctx, v, scene_path, NULL, 0, &scene, &store, &cam) != SC_OK)
         goto fail;
+    if (!scene_outputs_ok("preprocess", scene, scene_path, NULL, &store_path, 1))
+        goto done;
     cli_progress prog;
     cli_progress_init(&prog, "preprocess");
     po->progress = cli_progress_cb;
@@ -175,6 +212,9 @@ int cli_scene_sculpt(cli_view *v, const char *scene_path, const cli_sculpt_args 
     sc_scene_session *s = NULL;
     script_mesh *meshes = NULL;
     script sc = {0};
+    sculpt_outputs outs = {0};
+    const char **in = NULL;
+    size_t nin = 0;
     double *lat = NULL, *all = NULL;
     if (scene_and_camera(ctx, v, scene_path, a->store, a->mem, &scene, &store, &cam) != SC_OK)
         goto report;
@@ -192,11 +232,13 @@ int cli_scene_sculpt(cli_view *v, const char *scene_path, const cli_sculpt_args 
         fprintf(stderr, "splinecast sculpt: %s\n", err);
         goto done;
     }
-    if (sc.frames && mkdir(a->frames, 0777) != 0 && errno != EEXIST) {
-        fprintf(stderr, "splinecast sculpt: cannot create %s: %s\n", a->frames, strerror(errno));
+    if (!(in = scene_inputs(scene, scene_path, a->store, &nin))) {
         rc = CLI_FAIL;
         goto done;
     }
+    if ((rc = sculpt_outputs_begin(&outs, "sculpt", &sc, a->frames, a->out_coeffs, 1, NULL,
+                                   a->png, in, nin)) != CLI_OK)
+        goto done;
     rc = CLI_FAIL;
     double t0 = cli_now();
     sc_status st = store ? sc_scene_session_create(ctx, store, scene, &a->opts, &s)
@@ -211,7 +253,8 @@ int cli_scene_sculpt(cli_view *v, const char *scene_path, const cli_sculpt_args 
     size_t nlat = 0;
     static const char *const no_suffix[1] = {""};
     sculpt_target t = {s, scene_apply, scene_views, scene_image};
-    rc = sculpt_run(ctx, "sculpt", &t, &sc, a->frames, a->png, v, no_suffix, lat, &nlat);
+    rc = sculpt_run(ctx, "sculpt", &t, &sc, sculpt_outputs_frame_dir(&outs), a->png, v, no_suffix,
+                    lat, &nlat);
     if (rc == CLI_OK && a->out_coeffs) {
         /* one array in the global numbering: the patches one after another */
         size_t total = 0, count = 0;
@@ -234,6 +277,8 @@ int cli_scene_sculpt(cli_view *v, const char *scene_path, const cli_sculpt_args 
             goto report;
         printf("wrote %s (%zu coefficients in the global numbering)\n", a->out_coeffs, total);
     }
+    if (rc == CLI_OK && !sculpt_outputs_commit(&outs, "sculpt"))
+        rc = CLI_FAIL;
     if (rc == CLI_OK && a->stats) {
         double p50 = sculpt_percentile(lat, nlat, 0.5), p99 = sculpt_percentile(lat, nlat, 0.99);
         printf("edits=%zu p50_us=%.3f p99_us=%.3f\n", nlat, p50, p99);
@@ -243,6 +288,9 @@ report:
     rc = rc == CLI_OK ? CLI_FAIL : rc;
     cli_report(ctx, "sculpt");
 done:
+    if (rc != CLI_OK)
+        sculpt_outputs_abort(&outs);
+    free(in);
     free(all);
     free(lat);
     free(meshes);

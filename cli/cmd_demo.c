@@ -3,6 +3,9 @@
 #include "cli_commands.h"
 #include "demo_scene.h"
 #include "sculpt.h"
+#include "sculpt_outputs.h"
+
+#include "sc_file.h"
 
 #include "splinecast_store.h"
 
@@ -11,6 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 static const char HELP[] =
     "usage: splinecast demo [--out-dir DIR] [--size WxH] [--mesh N] [--threads N]\n"
@@ -28,9 +32,17 @@ static const char HELP[] =
  * post, leaning outwards and thinning.  Design units are the 100^3 mesh. */
 static int write_horns(const char *path, double scale, int *brushes)
 {
-    FILE *f = fopen(path, "w");
-    if (!f)
+    sc_outfile out;
+    if (sc__outfile_create(path, &out) != 0)
         return 0;
+    int dfd = dup(out.fd);
+    FILE *f = dfd >= 0 ? fdopen(dfd, "w") : NULL;
+    if (!f) {
+        if (dfd >= 0)
+            close(dfd);
+        sc__outfile_abort(&out);
+        return 0;
+    }
     fprintf(f, "# Two horns on the chair's backrest posts (splinecast demo).\n"
                "# brush add X Y Z RADIUS AMOUNT, world units; frames every 6 stamps.\n"
                "frame horns-00\n");
@@ -52,7 +64,11 @@ static int write_horns(const char *path, double scale, int *brushes)
             6 * scale);
     fprintf(f, "frame horns-final\n");
     *brushes = n + 2;
-    return fclose(f) == 0;
+    if (fclose(f) != 0) {
+        sc__outfile_abort(&out);
+        return 0;
+    }
+    return sc__outfile_commit(path, &out) == 0;
 }
 
 /* Preprocess the view with the backrest's top editable, then run the horn
@@ -126,10 +142,9 @@ static int demo_sculpt(sc_context *ctx, const char *dir, cli_view *v, sc_volume 
         goto out;
     }
     printf("sculpt session (shaded) ready in %.3f s\n", cli_now() - t0);
-    if (mkdir(frames, 0777) != 0 && errno != EEXIST) {
-        fprintf(stderr, "splinecast demo: cannot create %s: %s\n", frames, strerror(errno));
+    sculpt_outputs outs;
+    if (sculpt_outputs_begin(&outs, "demo", &sc, frames, NULL, 1, NULL, 1, NULL, 0) != CLI_OK)
         goto out;
-    }
     lat = malloc((sc.n + 1) * sizeof *lat);
     size_t nlat = 0;
     if (!lat)
@@ -138,8 +153,13 @@ static int demo_sculpt(sc_context *ctx, const char *dir, cli_view *v, sc_volume 
     t0 = cli_now();
     static const char *const no_suffix[1] = {""};
     sculpt_target t = sculpt_session_target(ses);
-    rc = sculpt_run(ctx, "demo", &t, &sc, frames, 1, v, no_suffix, lat, &nlat);
+    rc = sculpt_run(ctx, "demo", &t, &sc, sculpt_outputs_frame_dir(&outs), 1, v, no_suffix, lat,
+                    &nlat);
     double t_all = cli_now() - t0;
+    if (rc == CLI_OK && !sculpt_outputs_commit(&outs, "demo"))
+        rc = CLI_FAIL;
+    if (rc != CLI_OK)
+        sculpt_outputs_abort(&outs);
     if (rc == CLI_OK) {
         double sum = 0;
         for (size_t x = 0; x < nlat; x++)

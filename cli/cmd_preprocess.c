@@ -1,12 +1,15 @@
 /* cmd_preprocess.c -- `splinecast preprocess`: build a weight store. */
 #include "cli_args.h"
 #include "cli_commands.h"
+#include "cli_paths.h"
 #ifdef SPLINECAST_HAVE_SCENES
 #include "cli_scene.h"
 #endif
 
 #include "splinecast_store.h"
 
+#include <ctype.h>
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -105,9 +108,14 @@ int cli_cmd_preprocess(int argc, char **argv)
             char *end;
             if (!val)
                 goto missing;
+            /* strtoull accepts "-1" (wrapping it) and saturates on
+             * overflow: refuse both. */
+            errno = 0;
             po.seed = strtoull(val, &end, 0);
-            if (end == val || *end) {
-                fprintf(stderr, "splinecast preprocess: --seed %s: expected an integer\n", val);
+            if (end == val || *end || errno == ERANGE || strchr(val, '-') || isspace((unsigned char)*val)) {
+                fprintf(stderr,
+                        "splinecast preprocess: --seed %s: expected an integer 0..%llu\n", val,
+                        (unsigned long long)UINT64_MAX);
                 return CLI_USAGE;
             }
         } else if (!strcmp(f, "--brick")) {
@@ -153,6 +161,9 @@ int cli_cmd_preprocess(int argc, char **argv)
         fprintf(stderr, "splinecast preprocess: --iso, --out and --png belong to render\n");
         return CLI_USAGE;
     }
+    const char *inputs[] = {v.coeffs, scene};
+    if (!cli_outputs_ok("preprocess", inputs, 2, &store, 1))
+        return CLI_USAGE;
     po.threads = v.threads;
     if (scene) {
 #ifdef SPLINECAST_HAVE_SCENES

@@ -1,6 +1,7 @@
 /* cmd_render.c -- `splinecast render`: direct render, no store. */
 #include "cli_args.h"
 #include "cli_commands.h"
+#include "cli_paths.h"
 
 #ifdef SPLINECAST_HAVE_SCENES
 #include "cli_scene.h"
@@ -195,6 +196,9 @@ int cli_cmd_render(int argc, char **argv)
         }
     }
     if (!cli_view_finish(&v, "render"))
+        return CLI_USAGE;
+    const char *in[] = {v.coeffs, store, scene}, *out[] = {v.out, v.png};
+    if (!cli_outputs_ok("render", in, 3, out, 2))
         return CLI_USAGE;
     if (scene) {
         if (v.coeffs) {

@@ -2,8 +2,10 @@
  * (on a store, or storeless) and write frames. */
 #include "cli_args.h"
 #include "cli_commands.h"
+#include "cli_interrupt.h"
 #include "edit_script.h"
 #include "sculpt.h"
+#include "sculpt_outputs.h"
 #ifdef SPLINECAST_HAVE_SCENES
 #include "cli_scene.h"
 #endif
@@ -123,6 +125,12 @@ int sculpt_run(sc_context *ctx, const char *cmd, const sculpt_target *t, const s
     int rc = CLI_OK;
     for (size_t o = 0; o < sc->n && rc == CLI_OK; o++) {
         const script_op *op = &sc->ops[o];
+        if (cli_interrupted()) {
+            fprintf(stderr, "splinecast %s: interrupted by signal %d at line %d; nothing "
+                            "written\n", cmd, cli_interrupted(), op->line);
+            rc = CLI_FAIL;
+            break;
+        }
         if (op->kind == SCRIPT_FRAME) {
             /* view 0 as NAME, the others as NAME_SUFFIX */
             for (int view = 0; view < t->view_count(t->session) && rc == CLI_OK; view++) {
@@ -136,7 +144,7 @@ int sculpt_run(sc_context *ctx, const char *cmd, const sculpt_target *t, const s
                     rc = CLI_FAIL;
                     break;
                 }
-                rc = cli_write_image(ctx, cmd, v, img, exr, png ? pngp : NULL);
+                rc = cli_write_image_quiet(ctx, cmd, v, img, exr, png ? pngp : NULL);
             }
             continue;
         }
@@ -271,6 +279,7 @@ int cli_cmd_sculpt(int argc, char **argv)
     sc_session *s = NULL;
     double *data = NULL, *lat = NULL;
     script sc = {0};
+    sculpt_outputs outs = {0};
     script_mesh mesh; /* what the script's indices are checked against */
     if (store_path) {
         if (cli_open_store(ctx, store_path, mem, v.coeffs, &store, &data) != SC_OK)
@@ -300,22 +309,20 @@ int cli_cmd_sculpt(int argc, char **argv)
         fprintf(stderr, "splinecast sculpt: %s\n", err);
         goto done;
     }
-    if (sc.frames && mkdir(frames, 0777) != 0 && errno != EEXIST) {
-        fprintf(stderr, "splinecast sculpt: cannot create %s: %s\n", frames, strerror(errno));
-        rc = CLI_FAIL;
+    if (naxes && !store) {
+        fprintf(stderr, "splinecast sculpt: --as-axis needs --store\n");
         goto done;
     }
+    const char *in[] = {v.coeffs, store_path, edits};
+    if ((rc = sculpt_outputs_begin(&outs, "sculpt", &sc, frames, out_coeffs, 1 + naxes, axes,
+                                   png, in, 3)) != CLI_OK)
+        goto done;
     rc = CLI_FAIL;
     double t0 = cli_now();
     sc_status st = store ? sc_session_create(ctx, store, data, &so, &s)
                          : sc_session_create_storeless(ctx, vol, cam, &so, &s);
     if (st != SC_OK)
         goto report;
-    if (naxes && !store) {
-        fprintf(stderr, "splinecast sculpt: --as-axis needs --store\n");
-        rc = CLI_USAGE;
-        goto done;
-    }
     for (int a = 1; a <= naxes; a++) {
         sc_view_map map;
         if (sc_store_map_axis(store, axes[a], &map) != SC_OK ||
@@ -331,7 +338,8 @@ int cli_cmd_sculpt(int argc, char **argv)
     if (!lat)
         goto done;
     sculpt_target t = sculpt_session_target(s);
-    rc = sculpt_run(ctx, "sculpt", &t, &sc, frames, png, &v, axes, lat, &nlat);
+    rc = sculpt_run(ctx, "sculpt", &t, &sc, sculpt_outputs_frame_dir(&outs), png, &v, axes, lat,
+                    &nlat);
     if (rc == CLI_OK && out_coeffs) {
         int64_t nd[3] = {mesh.dims[0], mesh.dims[1], mesh.dims[2]};
         if (sc_npy_write(ctx, out_coeffs, sc_session_coeffs(s), 3, nd) != SC_OK) {
@@ -341,6 +349,8 @@ int cli_cmd_sculpt(int argc, char **argv)
             printf("wrote %s\n", out_coeffs);
         }
     }
+    if (rc == CLI_OK && !sculpt_outputs_commit(&outs, "sculpt"))
+        rc = CLI_FAIL;
     if (rc == CLI_OK && stats) {
         double p50 = sculpt_percentile(lat, nlat, 0.5), p99 = sculpt_percentile(lat, nlat, 0.99);
         printf("edits=%zu p50_us=%.3f p99_us=%.3f\n", nlat, p50, p99);
@@ -349,6 +359,8 @@ int cli_cmd_sculpt(int argc, char **argv)
 report:
     cli_report(ctx, "sculpt");
 done:
+    if (rc != CLI_OK)
+        sculpt_outputs_abort(&outs);
     script_free(&sc);
     free(lat);
     sc_session_destroy(s);

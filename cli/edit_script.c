@@ -1,11 +1,14 @@
 /* edit_script.c -- parsing and checking edit scripts (see edit_script.h). */
 #include "edit_script.h"
 
+#include "sc_file.h"
+
 #include <ctype.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 typedef struct cursor {
     const char *line; /* start of the line, for columns */
@@ -68,14 +71,38 @@ int script_load(const char *path, const script_mesh *meshes, int nmeshes, script
                 size_t errlen)
 {
     memset(out, 0, sizeof *out);
-    FILE *f = fopen(path, "r");
+    int e, fd = sc__open_regular(path, &e); /* a FIFO would block */
+    FILE *f = fd >= 0 ? fdopen(fd, "r") : NULL;
     if (!f) {
-        snprintf(err, errlen, "%s: cannot open the edit script", path);
+        if (fd >= 0)
+            close(fd);
+        snprintf(err, errlen, "%s: cannot open the edit script: %s", path, sc__file_error(e));
         return 0;
     }
     int ok = script_read(f, path, meshes, nmeshes, out, err, errlen);
     fclose(f);
     return ok;
+}
+
+/* One line into buf (with its '\n', if any, and a terminating NUL): its
+ * length, 0 at the end of the file, -1 if longer than cap - 2 and
+ * -2 - column if it holds a NUL byte (which fgets would hide). */
+static long read_line(FILE *f, char *buf, size_t cap)
+{
+    size_t n = 0;
+    long nul = -1;
+    int ch;
+    while ((ch = getc(f)) != EOF) {
+        if (n + 2 > cap)
+            return -1;
+        if (ch == '\0' && nul < 0)
+            nul = (long)n;
+        buf[n++] = (char)ch;
+        if (ch == '\n')
+            break;
+    }
+    buf[n] = '\0';
+    return nul >= 0 ? -2 - nul : (long)n;
 }
 
 int script_read(FILE *f, const char *path, const script_mesh *meshes, int nmeshes, script *out,
@@ -87,12 +114,15 @@ int script_read(FILE *f, const char *path, const script_mesh *meshes, int nmeshe
     char linebuf[4096];
     int lineno = 0;
     cursor c = {linebuf, linebuf, linebuf, 0};
-    while (fgets(linebuf, sizeof linebuf, f)) {
+    long got;
+    while ((got = read_line(f, linebuf, sizeof linebuf)) != 0) {
         lineno++;
         c.line = c.p = c.tok = linebuf;
         c.len = 0;
-        if (!strchr(linebuf, '\n') && !feof(f))
+        if (got == -1)
             FAIL_AT(linebuf, "line longer than %zu characters", sizeof linebuf - 2);
+        if (got < -1)
+            FAIL_AT(linebuf + (-2 - got), "NUL byte (an edit script is text)");
         if (!next_token(&c))
             continue; /* blank or comment */
         script_op op;

@@ -3,6 +3,7 @@
 #include "splinecast_scene.h"
 
 #include "sc_internal.h"
+#include "sc_scene_internal.h"
 #include "sc_raycast.h"
 
 #include <math.h>
@@ -16,6 +17,7 @@
 struct sc_scene {
     sc_context *ctx;
     sc_volume **patches;
+    char **sources; /* the file each patch was read from, or NULL */
     int n, cap;
     double wlo[3], whi[3]; /* world bounding box of all domains */
 #ifdef SPLINECAST_HAVE_EMBREE
@@ -59,9 +61,12 @@ void sc_scene_destroy(sc_scene *s)
 {
     if (!s)
         return;
-    for (int p = 0; p < s->n; p++)
+    for (int p = 0; p < s->n; p++) {
         sc_volume_destroy(s->patches[p]);
+        sc__free(s->ctx, s->sources[p]);
+    }
     sc__free(s->ctx, s->patches);
+    sc__free(s->ctx, s->sources);
 #ifdef SPLINECAST_HAVE_EMBREE
     if (s->rtc)
         rtcReleaseScene(s->rtc);
@@ -79,12 +84,20 @@ sc_status sc_scene_add_patch(sc_scene *s, const sc_volume_desc *desc, int *index
     if (s->n == s->cap) {
         int nc = s->cap ? 2 * s->cap : 8;
         sc_volume **g = sc__alloc(s->ctx, (size_t)nc * sizeof *g);
-        if (!g)
+        char **src = sc__calloc(s->ctx, (size_t)nc, sizeof *src);
+        if (!g || !src) {
+            sc__free(s->ctx, g);
+            sc__free(s->ctx, src);
             return SC_OUT_OF_MEMORY;
-        if (s->n)
+        }
+        if (s->n) {
             memcpy(g, s->patches, (size_t)s->n * sizeof *g);
+            memcpy(src, s->sources, (size_t)s->n * sizeof *src);
+        }
         sc__free(s->ctx, s->patches);
+        sc__free(s->ctx, s->sources);
         s->patches = g;
+        s->sources = src;
         s->cap = nc;
     }
     sc_volume_desc d = *desc;
@@ -110,6 +123,23 @@ int sc_scene_patch_count(const sc_scene *s) { return s->n; }
 const sc_volume *sc_scene_patch(const sc_scene *s, int index)
 {
     return index >= 0 && index < s->n ? s->patches[index] : NULL;
+}
+
+const char *sc_scene_patch_source(const sc_scene *s, int index)
+{
+    return index >= 0 && index < s->n ? s->sources[index] : NULL;
+}
+
+sc_status sc__scene_set_source(sc_scene *s, int index, const char *path)
+{
+    size_t n = strlen(path) + 1;
+    char *c = sc__alloc(s->ctx, n);
+    if (!c)
+        return SC_OUT_OF_MEMORY;
+    memcpy(c, path, n);
+    sc__free(s->ctx, s->sources[index]);
+    s->sources[index] = c;
+    return SC_OK;
 }
 
 sc_status sc_scene_camera(const sc_scene *s, const sc_camera_desc *desc, sc_camera **out)

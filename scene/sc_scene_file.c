@@ -10,11 +10,16 @@
  * maps p to R (S p) + t with R = Rz Ry Rx (degrees, right-handed). */
 #include "splinecast_scene.h"
 
+#include "sc_file.h"
+#include "sc_scene_internal.h"
+
 #include <cjson/cJSON.h>
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #define SC__PI 3.14159265358979323846
 
@@ -35,7 +40,8 @@ static int get_vec(const cJSON *j, double *out, int n)
 
 /* Fill desc from patch object p; 0 with why[] on error (key named). */
 static int parse_patch(const cJSON *p, const char *dir, int idx, sc_context *ctx,
-                       sc_volume_desc *d, double **data, char *why_out, size_t why_len)
+                       sc_volume_desc *d, double **data, char path[4096], char *why_out,
+                       size_t why_len)
 {
     char why[512];
     int ok = 1;
@@ -57,11 +63,10 @@ static int parse_patch(const cJSON *p, const char *dir, int idx, sc_context *ctx
         ok = BAD("patches[%d].coeffs: expected the path of a .npy file", idx);
         goto out;
     }
-    char path[4096];
     if (c->valuestring[0] == '/')
-        snprintf(path, sizeof path, "%s", c->valuestring);
+        snprintf(path, 4096, "%s", c->valuestring);
     else
-        snprintf(path, sizeof path, "%s%s", dir, c->valuestring);
+        snprintf(path, 4096, "%s%s", dir, c->valuestring);
     int64_t dims[3];
     if (sc_npy_read(ctx, path, data, dims) != SC_OK) {
         const char *m = NULL;
@@ -160,14 +165,53 @@ out:
     return ok;
 }
 
+/* The first key that appears twice in an object anywhere under j, or
+ * NULL.  JSON leaves duplicates undefined (readers take the first or the
+ * last): a scene file with one is refused. */
+static const cJSON *duplicate_key(const cJSON *j)
+{
+    for (const cJSON *k = j ? j->child : NULL; k; k = k->next) {
+        if (cJSON_IsObject(j))
+            for (const cJSON *e = j->child; e != k; e = e->next)
+                if (!strcmp(e->string, k->string))
+                    return k;
+        const cJSON *d = duplicate_key(k);
+        if (d)
+            return d;
+    }
+    return NULL;
+}
+
+/* The byte offset of a \u0000 escape inside a string of text, or -1: it
+ * would cut the decoded string short ("a.npy\u0000xyz" names a.npy). */
+static long nul_escape(const char *text, size_t len)
+{
+    int in = 0;
+    for (size_t i = 0; i < len; i++) {
+        if (text[i] == '"')
+            in = !in;
+        else if (in && text[i] == '\\' && i + 1 < len) {
+            if (text[i + 1] == 'u' && i + 5 < len && !strncmp(text + i + 2, "0000", 4))
+                return (long)i;
+            i++; /* the escaped character */
+        }
+    }
+    return -1;
+}
+
 sc_status sc_scene_load(sc_context *ctx, const char *path, sc_scene **out)
 {
     if (!out)
         return sc_context_fail(ctx, SC_INVALID_ARGUMENT, "scene: out is NULL");
     *out = NULL;
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return sc_context_fail(ctx, SC_IO, "%s: cannot open the scene file", path);
+    int err, fd = sc__open_regular(path, &err);
+    FILE *f = fd >= 0 ? fdopen(fd, "rb") : NULL;
+    if (!f) {
+        if (fd >= 0)
+            close(fd);
+        return sc_context_fail(ctx, SC_IO, "%s: cannot open the scene file: %s", path,
+                               sc__file_error(fd >= 0 ? errno : err));
+    }
     fseek(f, 0, SEEK_END);
     long len = ftell(f);
     fseek(f, 0, SEEK_SET);
@@ -181,14 +225,35 @@ sc_status sc_scene_load(sc_context *ctx, const char *path, sc_scene **out)
     if (!text)
         return SC_OUT_OF_MEMORY;
     text[got] = '\0';
-    cJSON *root = cJSON_ParseWithLength(text, got);
+    if (strlen(text) != got) {
+        long at = (long)strlen(text);
+        free(text);
+        return sc_context_fail(ctx, SC_FORMAT, "%s: NUL byte at byte %ld (not a text file)",
+                               path, at);
+    }
+    long nul = nul_escape(text, got);
+    if (nul >= 0) {
+        free(text);
+        return sc_context_fail(ctx, SC_FORMAT,
+                               "%s: \\u0000 at byte %ld: strings may not contain NUL", path, nul);
+    }
+    const char *end = NULL;
+    cJSON *root = cJSON_ParseWithLengthOpts(text, got + 1, &end, 1); /* nothing after it */
     if (!root) {
         const char *at = cJSON_GetErrorPtr();
         long off = at && at >= text && at <= text + got ? (long)(at - text) : -1;
         free(text);
-        return sc_context_fail(ctx, SC_FORMAT, "%s: invalid JSON near byte %ld", path, off);
+        return sc_context_fail(ctx, SC_FORMAT, "%s: invalid JSON (or text after it) near byte %ld",
+                               path, off);
     }
     free(text);
+    const cJSON *dup = duplicate_key(root);
+    if (dup) {
+        sc_status e = sc_context_fail(ctx, SC_FORMAT, "%s: key \"%s\" appears twice in one object",
+                                      path, dup->string);
+        cJSON_Delete(root);
+        return e;
+    }
     /* the directory of the scene file, for relative coefficient paths */
     char dir[4096] = "";
     const char *slash = strrchr(path, '/');
@@ -214,14 +279,16 @@ sc_status sc_scene_load(sc_context *ctx, const char *path, sc_scene **out)
     for (const cJSON *p = patches->child; p; p = p->next, idx++) {
         sc_volume_desc d;
         double *data = NULL;
-        char why[600];
-        if (!parse_patch(p, dir, idx, ctx, &d, &data, why, sizeof why)) {
+        char why[600], source[4096];
+        if (!parse_patch(p, dir, idx, ctx, &d, &data, source, why, sizeof why)) {
             st = sc_context_fail(ctx, SC_FORMAT, "%s: %s", path, why);
             break;
         }
         d.coeffs = data;
         st = sc_scene_add_patch(scene, &d, NULL);
         sc_free(ctx, data);
+        if (st == SC_OK)
+            st = sc__scene_set_source(scene, idx, source);
         if (st != SC_OK) {
             const char *m = NULL;
             sc_context_error(ctx, &m);

@@ -41,6 +41,10 @@ void sc_scene_destroy(sc_scene *scene);
 sc_status sc_scene_add_patch(sc_scene *scene, const sc_volume_desc *desc, int *index);
 int sc_scene_patch_count(const sc_scene *scene);
 const sc_volume *sc_scene_patch(const sc_scene *scene, int index);
+/* The file patch index's coefficients were read from by sc_scene_load
+ * (resolved against the scene file's directory), or NULL (added with
+ * sc_scene_add_patch, or no such patch). */
+const char *sc_scene_patch_source(const sc_scene *scene, int index);
 
 /* Read a scene file (JSON, docs/scenes.md).  Errors name the file, the key
  * and the problem. */

@@ -143,6 +143,15 @@ sc_status sc_session_add_view(sc_session *s, sc_store *store, const sc_view_map 
         return sc__fail(ctx, SC_RANGE, "session: at most %d views", SC__MAX_VIEWS);
     sc_store_info in;
     sc_store_get_info(store, &in);
+    /* Refused now rather than at the first edit of the largest page. */
+    sc_cache_stats cs;
+    sc_store_cache_stats(store, &cs);
+    size_t largest = sc__cache_largest_page(store);
+    if (largest > cs.budget)
+        return sc__fail(ctx, SC_RANGE,
+                        "session: the page cache budget of %zu bytes cannot hold the store's "
+                        "largest page (%zu bytes): open the store with a budget of at least that",
+                        cs.budget, largest);
     sc_volume_desc vd;
     sc_volume_get_desc(s->vol, &vd);
     for (int a = 0; a < 3; a++)

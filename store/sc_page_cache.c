@@ -110,6 +110,25 @@ static int sc__cache_make_room(sc__cache *c, size_t need)
     return 1;
 }
 
+/* What a page holds in the cache: its bytes and its decoded offsets. */
+size_t sc__cache_page_bytes(const sc_store *s, uint64_t page)
+{
+    int32_t c0[3], c1[3];
+    sc__grid_page_box(&s->grid, page, c0, c1);
+    size_t ncoef = (size_t)(c1[0] - c0[0]) * (size_t)(c1[1] - c0[1]) * (size_t)(c1[2] - c0[2]);
+    return sizeof(sc__centry) + sc__index_size(s, page) + 4 * (ncoef + 1);
+}
+
+size_t sc__cache_largest_page(const sc_store *s)
+{
+    size_t most = 0;
+    for (uint64_t p = 0; p < s->info.page_count; p++) {
+        size_t b = sc__cache_page_bytes(s, p);
+        most = b > most ? b : most;
+    }
+    return most;
+}
+
 sc_status sc__cache_get(sc__cache *c, uint64_t page, const sc__page **out)
 {
     sc_store *s = c->s;
@@ -133,14 +152,7 @@ sc_status sc__cache_get(sc__cache *c, uint64_t page, const sc__page **out)
         return SC_OK;
     }
     c->misses++;
-    /* What the page will hold: its bytes and its decoded offsets. */
-    uint32_t ncoef;
-    {
-        int32_t c0[3], c1[3];
-        sc__grid_page_box(&s->grid, page, c0, c1);
-        ncoef = (uint32_t)((c1[0] - c0[0]) * (c1[1] - c0[1]) * (c1[2] - c0[2]));
-    }
-    size_t bytes = sizeof(sc__centry) + sc__index_size(s, page) + 4 * ((size_t)ncoef + 1);
+    size_t bytes = sc__cache_page_bytes(s, page);
     if (bytes > c->budget || !sc__cache_make_room(c, bytes)) {
         size_t resident = c->resident;
         pthread_mutex_unlock(&c->lock);

@@ -120,6 +120,10 @@ void sc__cache_destroy(sc__cache *c);
 sc_status sc__cache_get(sc__cache *c, uint64_t page, const sc__page **out);
 void sc__cache_put(sc__cache *c, const sc__page *page);
 void sc__cache_stats(sc__cache *c, sc_cache_stats *st);
+/* The bytes the cache accounts for page p, and the largest over every
+ * page: a budget below the latter fails an edit on that page. */
+size_t sc__cache_page_bytes(const sc_store *s, uint64_t page);
+size_t sc__cache_largest_page(const sc_store *s);
 
 /* Read page p from the file into *buf (grown if *cap is too small; the
  * caller frees it), check its checksum and every offset in it; fills *pg

@@ -185,3 +185,207 @@ def test_sweep_takes_only_unlocked_old_temporaries(tmp_path, vol, kind):
     held.close()
     assert run(*args).returncode == 0
     assert leftovers(tmp_path) == sorted([names[2], out.name + ".tmp-nothex"])
+
+
+# ---- an output is never an input ----------------------------------
+
+@pytest.fixture
+def store(tmp_path, vol):
+    s = tmp_path / "v.scs"
+    assert run("preprocess", "--coeffs", vol, "--size", "16x16", "-o", s).returncode == 0
+    return s
+
+
+def unchanged(*paths):
+    before = {p: p.read_bytes() for p in paths}
+    return lambda: all(p.read_bytes() == b for p, b in before.items())
+
+
+def test_outputs_over_inputs_are_refused_before_any_work(tmp_path, vol, store):
+    script = tmp_path / "e.txt"
+    script.write_text("add 5 5 5 1\nframe f\n")
+    os.link(vol, tmp_path / "hard.npy")           # another name for the input
+    os.symlink(store, tmp_path / "link.scs")
+    same = unchanged(vol, store, script)
+    cases = [
+        ("render", "--store", store, "--coeffs", vol, "--out", store),
+        ("render", "--store", store, "--coeffs", vol, "--png", tmp_path / "link.scs"),
+        ("render", "--coeffs", vol, "--out", tmp_path / "." / "v.npy"),
+        ("render", "--coeffs", vol, "--out", tmp_path / "o.exr", "--png", tmp_path / "o.exr"),
+        ("preprocess", "--coeffs", vol, "-o", tmp_path / "hard.npy"),
+        ("preprocess", "--coeffs", vol, "-o", vol),
+        ("sculpt", "--coeffs", vol, "--size", "8x8", "--edits", script, "--out-coeffs", vol),
+        ("sculpt", "--store", store, "--coeffs", vol, "--edits", script, "--out-coeffs",
+         tmp_path / "hard.npy"),
+        ("sculpt", "--coeffs", vol, "--size", "8x8", "--edits", script, "--out-coeffs", script),
+    ]
+    for args in cases:
+        r = run(*args)
+        assert r.returncode == 2, (args, r.stderr)
+        assert "same" in r.stderr and "file" in r.stderr, r.stderr
+        assert same() and not (tmp_path / "o.exr").exists() and not (tmp_path / "f.exr").exists()
+    # a frame named like an input
+    (tmp_path / "x.exr").write_bytes(b"input")
+    bad = tmp_path / "frames.txt"
+    bad.write_text("frame x\n")
+    r = run("sculpt", "--coeffs", vol, "--size", "8x8", "--edits", bad, "--frames", tmp_path,
+            "--out-coeffs", tmp_path / "x.exr")
+    assert r.returncode != 0 and "same" in r.stderr
+
+
+def test_scene_outputs_over_patch_files_are_refused(tmp_path, vol):
+    scene = tmp_path / "s.json"
+    scene.write_text('{"patches": [{"coeffs": "v.npy"}]}')
+    script = tmp_path / "e.txt"
+    script.write_text("add 5 5 5 1\n")
+    same = unchanged(vol, scene)
+    for args in [("render", "--scene", scene, "--size", "8x8", "--out", vol),
+                 ("preprocess", "--scene", scene, "--size", "8x8", "-o", vol),
+                 ("preprocess", "--scene", scene, "--size", "8x8", "-o", scene),
+                 ("sculpt", "--scene", scene, "--size", "8x8", "--edits", script,
+                  "--out-coeffs", vol)]:
+        r = run(*args)
+        assert r.returncode != 0 and "same file" in r.stderr, (args, r.stderr)
+        assert same()
+
+
+# ---- a failing script writes nothing -------------------------------
+
+@pytest.mark.parametrize("case", ["overflow", "brush", "mem", "out_coeffs", "frames_file",
+                                  "scene"])
+def test_failing_script_writes_nothing(tmp_path, vol, store, case):
+    frames = tmp_path / "frames"
+    script = tmp_path / "e.txt"
+    base = ["sculpt", "--coeffs", vol, "--size", "16x16", "--edits", script, "--frames", frames,
+            "--png", "--out-coeffs", tmp_path / "out.npy"]
+    if case == "overflow":
+        script.write_text("add 5 5 5 1\nframe a\nadd 5 5 5 1.7e308\nadd 5 5 5 1.7e308\nframe b\n")
+    elif case == "brush":
+        script.write_text("frame a\nbrush add 8 8 8 3 1.7e308\nbrush add 8 8 8 3 1.7e308\n")
+    elif case == "mem":
+        script.write_text("frame a\nadd 5 5 5 1\n")
+        base = ["sculpt", "--store", store, "--coeffs", vol, "--mem", "1K", "--edits", script,
+                "--frames", frames, "--out-coeffs", tmp_path / "out.npy"]
+    elif case == "out_coeffs":
+        script.write_text("frame a\nadd 5 5 5 1\n")
+        base[-1] = tmp_path / "no" / "such" / "dir.npy"
+    elif case == "frames_file":
+        script.write_text("add 5 5 5 1\nframe a\n")
+        frames.write_text("a regular file")
+    else:
+        (tmp_path / "s.json").write_text('{"patches": [{"coeffs": "v.npy"}, '
+                                         '{"coeffs": "v.npy", "placement": {"translate": [20, 0, 0]}}]}')
+        script.write_text("frame a\npatch 1\nadd 5 5 5 1.7e308\nadd 5 5 5 1.7e308\n")
+        base = ["sculpt", "--scene", tmp_path / "s.json", "--size", "16x16", "--edits", script,
+                "--frames", frames, "--out-coeffs", tmp_path / "out.npy"]
+    r = run(*base)
+    assert r.returncode != 0, r.stdout
+    assert "wrote" not in r.stdout
+    if case == "frames_file":
+        assert frames.read_text() == "a regular file"
+    else:
+        assert not frames.exists()
+    assert not (tmp_path / "out.npy").exists()
+    assert leftovers(tmp_path) == []
+
+
+def test_successful_script_moves_frames_into_an_existing_directory(tmp_path, vol):
+    frames = tmp_path / "frames"
+    frames.mkdir()
+    (frames / "keep.txt").write_text("mine")
+    script = tmp_path / "e.txt"
+    script.write_text("frame b\nadd 5 5 5 1\nframe a\n")
+    r = run("sculpt", "--coeffs", vol, "--size", "16x16", "--edits", script, "--frames", frames,
+            "--png")
+    assert r.returncode == 0, r.stderr
+    assert sorted(p.name for p in frames.iterdir()) == ["a.exr", "a.png", "b.exr", "b.png",
+                                                        "keep.txt"]
+    assert [l for l in r.stdout.splitlines() if l.startswith("wrote")] == [
+        f"wrote {frames}/{n}" for n in ("a.exr", "a.png", "b.exr", "b.png")]
+
+
+def test_signal_during_sculpt_writes_nothing(tmp_path, vol):
+    script = tmp_path / "e.txt"
+    script.write_text("frame a\n" + "brush add 8 8 8 3 1\n" * 200000)
+    frames = tmp_path / "frames"
+    p = subprocess.Popen([CLI, "sculpt", "--coeffs", str(vol), "--size", "64x64", "--edits",
+                          str(script), "--frames", str(frames)], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
+    t0 = time.time()
+    while not frames.exists():
+        assert p.poll() is None and time.time() - t0 < 60
+        time.sleep(0.01)
+    time.sleep(0.3)
+    p.send_signal(signal.SIGTERM)
+    out, err = p.communicate(timeout=60)
+    assert p.returncode == -signal.SIGTERM, err
+    assert "interrupted" in err and "wrote" not in out
+    assert not frames.exists()
+
+
+# ---- strict parsing ------------------------------------------------
+
+@pytest.mark.parametrize("seed", ["18446744073709551616", "99999999999999999999999", "-1",
+                                  " 5", "0x", "1e3"])
+def test_seed_out_of_range_is_refused(tmp_path, vol, seed):
+    r = run("preprocess", "--coeffs", vol, "--size", "8x8", "--seed", seed, "-o",
+            tmp_path / "s.scs")
+    assert r.returncode == 2 and "--seed" in r.stderr, r.stderr
+    assert not (tmp_path / "s.scs").exists()
+
+
+def test_seed_largest_value_is_kept(tmp_path, vol):
+    r = run("preprocess", "--coeffs", vol, "--size", "8x8", "--seed", "18446744073709551615",
+            "-o", tmp_path / "s.scs")
+    assert r.returncode == 0, r.stderr
+    assert "seed 18446744073709551615" in run("info", tmp_path / "s.scs").stdout
+
+
+def test_nul_byte_in_edit_script_names_its_column(tmp_path, vol):
+    script = tmp_path / "e.txt"
+    script.write_bytes(b"add 1 1 1 1\nadd 2 2\x00 2 1\n")
+    r = run("sculpt", "--coeffs", vol, "--size", "8x8", "--edits", script)
+    assert r.returncode == 2
+    assert f"{script}:2:8: NUL byte" in r.stderr, r.stderr
+
+
+@pytest.mark.parametrize("what", ["coeffs", "store", "edits", "scene"])
+def test_fifo_inputs_are_refused_without_blocking(tmp_path, vol, store, what):
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    script = tmp_path / "e.txt"
+    script.write_text("add 1 1 1 1\n")
+    args = {"coeffs": ("render", "--coeffs", fifo, "--out", tmp_path / "o.exr"),
+            "store": ("render", "--store", fifo, "--coeffs", vol, "--out", tmp_path / "o.exr"),
+            "edits": ("sculpt", "--coeffs", vol, "--size", "8x8", "--edits", fifo),
+            "scene": ("render", "--scene", fifo, "--out", tmp_path / "o.exr")}[what]
+    r = run(*args, timeout=20)
+    assert r.returncode == 2, r.stderr
+    assert "not a regular file" in r.stderr or "Invalid argument" in r.stderr, r.stderr
+
+
+@pytest.mark.parametrize("text,why", [
+    ('{"patches": [{"coeffs": "v.npy"}]} trailing', "text after it"),
+    ('{"patches": [{"coeffs": "v.npy"}]}\n{}', "text after it"),
+    ('{"patches": [{"coeffs": "v.npy", "coeffs": "w.npy"}]}', 'key "coeffs" appears twice'),
+    ('{"patches": [{"coeffs": "v.npy"}], "patches": []}', 'key "patches" appears twice'),
+    ('{"patches": [{"coeffs": "v.npy", "placement": {"scale": 1, "scale": 2}}]}',
+     'key "scale" appears twice'),
+    ('{"patches": [{"coeffs": "v.npy\\u0000xyz"}]}', "NUL"),
+    ('{"patches": [{"coeffs": "v.npy"}]}\x00', "NUL byte"),
+])
+def test_lenient_scene_json_is_refused(tmp_path, vol, text, why):
+    scene = tmp_path / "s.json"
+    scene.write_bytes(text.encode())
+    r = run("render", "--scene", scene, "--size", "8x8", "--out", tmp_path / "o.exr")
+    assert r.returncode == 2, r.stderr
+    assert why in r.stderr, r.stderr
+    assert not (tmp_path / "o.exr").exists()
+
+
+def test_escaped_backslash_before_u0000_text_is_a_plain_path(tmp_path, vol):
+    # "\\u0000" is a backslash then the text u0000: a (missing) file name, not a NUL
+    scene = tmp_path / "s.json"
+    scene.write_text('{"patches": [{"coeffs": "v\\\\u0000.npy"}]}')
+    r = run("render", "--scene", scene, "--size", "8x8", "--out", tmp_path / "o.exr")
+    assert r.returncode == 2 and "NUL" not in r.stderr and "cannot open" in r.stderr, r.stderr
