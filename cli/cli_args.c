@@ -324,11 +324,11 @@ static double cli__display_sigma(const cli_view *v, sc_image *img)
     double sum = 0;
     size_t n = 0;
     for (size_t x = 0; x < (size_t)w * h; x++)
-        if (a[x] > 0) {
+        if (a[x] > 0 && isfinite(tau[x])) {
             sum += fabs(tau[x]);
             n++;
         }
-    return n && sum > 0 ? n / (3.0 * sum) : 1.0;
+    return n && sum > 0 && isfinite(sum) ? n / (3.0 * sum) : 1.0;
 }
 
 static int cli__write_image(sc_context *ctx, const char *cmd, const cli_view *v, sc_image *img,

@@ -119,7 +119,7 @@ int sculpt_run(sc_context *ctx, const char *cmd, const sculpt_target *t, const s
                 sum += fabs(tau[p]);
                 cnt++;
             }
-        v->sigma = cnt && sum > 0 ? cnt / (3.0 * sum) : 1.0;
+        v->sigma = cnt && sum > 0 && isfinite(sum) ? cnt / (3.0 * sum) : 1.0;
     }
     *nlat = 0;
     int rc = CLI_OK;

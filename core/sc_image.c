@@ -71,7 +71,10 @@ void sc_image_derive(const sc_image *img, double sigma, double blend, float *T, 
 {
     size_t n = (size_t)img->w * img->h;
     for (size_t x = 0; x < n; x++) {
-        double t = exp(-sigma * img->tau[x]);
+        double e = sigma * img->tau[x];
+        if (isnan(e)) /* 0 * inf: no density (sigma 0) is transparent */
+            e = sigma == 0 ? 0 : INFINITY;
+        double t = exp(-e);
         double y = 1.0 - t;
         if (T)
             T[x] = (float)t;

@@ -44,6 +44,7 @@ struct sc_volume {
     double *owned;      /* == coeffs when copied, else NULL */
     int gauss_n;        /* Gauss-Legendre nodes per segment */
     int blocks_inside;  /* every cell's block exists (valid domain) */
+    double coeff_limit; /* largest |P| keeping tau finite (sc_volume_coeff_limit) */
 };
 
 struct sc_camera {

@@ -67,6 +67,17 @@ static sc_status sc__npy_header(sc_context *ctx, const char *name, const unsigne
     if (hl > SC__NPY_MAX_HEADER || hl > size - off || hl > avail - off)
         return sc__fail(ctx, SC_FORMAT, "%s: header length %zu exceeds the file", name, hl);
     const char *h = (const char *)b + off;
+    if (memchr(h, '\0', hl))
+        return sc__fail(ctx, SC_FORMAT, "%s: NUL byte in the header at byte %zu", name,
+                        off + (size_t)((const char *)memchr(h, '\0', hl) - h));
+    /* A key given twice: NumPy's literal_eval keeps the last, this reader
+     * the first; refuse rather than guess. */
+    static const char *const keys[3] = {"descr", "fortran_order", "shape"};
+    for (int k = 0; k < 3; k++) {
+        const char *first = sc__npy_key(h, hl, keys[k]);
+        if (first && sc__npy_key(first, hl - (size_t)(first - h), keys[k]))
+            return sc__fail(ctx, SC_FORMAT, "%s: header gives '%s' twice", name, keys[k]);
+    }
     const char *v = sc__npy_key(h, hl, "descr");
     if (!v || (v[0] != '\'' && v[0] != '"') || (size_t)(v - h) + 5 > hl || v[4] != v[0])
         return sc__fail(ctx, SC_FORMAT, "%s: header has no readable 'descr'", name);

@@ -7,13 +7,61 @@
 #include <math.h>
 #include <string.h>
 
+/* Below this, relative to the block's largest |coefficient|, the
+ * parametric gradient is taken as rounding noise: a field that is flat
+ * at the hit (a solid touching D's boundary, a constant region) has no
+ * surface direction of its own. */
+#define SC__FLAT_GRADIENT 1e-9 /* of the gradient scaled by that coefficient */
+
+/* The normal of a flat hit: D's face where the ray enters it (the hit is
+ * at the chord's start on that face), else the view direction. */
+static void sc__flat_normal(const sc_volume *vol, const sc__ray *r, double s_hit, double g[3])
+{
+    int face = -1;
+    if (s_hit <= r->sa) {
+        double best = 1e-9;
+        for (int a = 0; a < 3; a++) {
+            double p = r->p0[a] + r->sa * r->dp[a], ext = vol->hi[a] - vol->lo[a];
+            double dl = fabs(p - vol->lo[a]) / ext, dh = fabs(p - vol->hi[a]) / ext;
+            double d = dl < dh ? dl : dh;
+            if (d <= best) {
+                best = d;
+                face = a;
+            }
+        }
+    }
+    if (face < 0) {
+        for (int a = 0; a < 3; a++)
+            g[a] = r->d[a];
+        return;
+    }
+    for (int a = 0; a < 3; a++) /* A^-T e_face: the face's world normal */
+        g[a] = vol->Ainv[3 * face + a];
+}
+
 static void sc__hit_normal(const sc_volume *vol, const sc__ray *r, const double *P,
-                           ptrdiff_t si, ptrdiff_t sj, const double f[3], double n[3])
+                           ptrdiff_t si, ptrdiff_t sj, const double f[3], double s_hit,
+                           double n[3])
 {
     double q, gp[3], g[3];
     sc__block_eval(P, si, sj, vol->o, f, &q, gp);
-    for (int a = 0; a < 3; a++)
-        g[a] = vol->Ainv[a] * gp[0] + vol->Ainv[3 + a] * gp[1] + vol->Ainv[6 + a] * gp[2];
+    double scale = 0;
+    for (int i = 0; i < vol->o[0]; i++)
+        for (int j = 0; j < vol->o[1]; j++)
+            for (int k = 0; k < vol->o[2]; k++) {
+                double v = fabs(P[i * si + j * sj + k]);
+                scale = v > scale ? v : scale;
+            }
+    if (scale > 0) /* unit scale: no overflow in the squares below */
+        for (int a = 0; a < 3; a++)
+            gp[a] /= scale;
+    double lp = sqrt(sc__dot3(gp, gp));
+    if (!(lp > SC__FLAT_GRADIENT) || !isfinite(lp)) {
+        sc__flat_normal(vol, r, s_hit, g);
+    } else {
+        for (int a = 0; a < 3; a++)
+            g[a] = vol->Ainv[a] * gp[0] + vol->Ainv[3 + a] * gp[1] + vol->Ainv[6 + a] * gp[2];
+    }
     double l = sqrt(sc__dot3(g, g));
     if (!(l > 0) || !isfinite(l)) {
         for (int a = 0; a < 3; a++)
@@ -82,7 +130,7 @@ void sc__trace(const sc_volume *vol, const sc__ray *r, int want_hit, double iso,
                 f[a] = f0[a] + t * L[a];
             out->hit = 1;
             out->s = seg.s0 + t * (seg.s1 - seg.s0);
-            sc__hit_normal(vol, r, P, si, sj, f, out->normal);
+            sc__hit_normal(vol, r, P, si, sj, f, out->s, out->normal);
             need_hit = 0;
         }
     }
@@ -119,7 +167,7 @@ int sc__trace_hit(const sc_volume *vol, const sc__ray *r, double iso, double s_f
             for (int a = 0; a < 3; a++)
                 f[a] = f0[a] + t * L[a];
             *s = seg.s0 + t * (seg.s1 - seg.s0);
-            sc__hit_normal(vol, r, P, si, sj, f, normal);
+            sc__hit_normal(vol, r, P, si, sj, f, *s, normal);
             return 1;
         }
     }

@@ -45,15 +45,39 @@ sc_status sc_volume_check_coeffs(const sc_volume *vol)
 {
     const int32_t *n = vol->n;
     size_t total = (size_t)n[0] * n[1] * n[2];
+    const double lim = vol->coeff_limit;
     for (size_t x = 0; x < total; x++) {
-        if (!isfinite(vol->coeffs[x])) {
+        double v = vol->coeffs[x];
+        if (!(fabs(v) <= lim)) {
             size_t k = x % n[2], j = (x / n[2]) % n[1], i = x / ((size_t)n[1] * n[2]);
-            return sc__fail(vol->ctx, SC_INVALID_ARGUMENT,
-                            "coefficient (%zu, %zu, %zu) is %s", i, j, k,
-                            isnan(vol->coeffs[x]) ? "NaN" : "infinite");
+            if (!isfinite(v))
+                return sc__fail(vol->ctx, SC_INVALID_ARGUMENT,
+                                "coefficient (%zu, %zu, %zu) is %s", i, j, k,
+                                isnan(v) ? "NaN" : "infinite");
+            return sc__fail(vol->ctx, SC_RANGE,
+                            "coefficient (%zu, %zu, %zu) = %g is too large: tau along a ray "
+                            "would overflow; |P| must be at most %g for this domain and "
+                            "placement (scale the coefficients down)",
+                            i, j, k, v, lim);
         }
     }
     return SC_OK;
+}
+
+double sc_volume_coeff_limit(const sc_volume *vol) { return vol->coeff_limit; }
+
+/* 1e300 over the longest chord through D: a chord is at most the sum of
+ * the box's world edge lengths, and |q| <= max |P| (the basis is a
+ * partition of unity on D, and at most 1 anywhere). */
+static double sc__coeff_limit(const sc_volume *vol)
+{
+    double L = 0;
+    for (int a = 0; a < 3; a++) {
+        double col = sqrt(vol->A[a] * vol->A[a] + vol->A[3 + a] * vol->A[3 + a] +
+                          vol->A[6 + a] * vol->A[6 + a]);
+        L += col * (vol->hi[a] - vol->lo[a]);
+    }
+    return 1e300 / (L > 1 ? L : 1);
 }
 
 sc_status sc_volume_create(sc_context *ctx, const sc_volume_desc *desc,
@@ -123,6 +147,7 @@ sc_status sc_volume_create(sc_context *ctx, const sc_volume_desc *desc,
     }
     vol->gauss_n = (deg + 2) / 2;
     vol->blocks_inside = vol->domain == SC_DOMAIN_VALID;
+    vol->coeff_limit = sc__coeff_limit(vol);
     if (desc->copy_coeffs) {
         vol->owned = sc__alloc(ctx, bytes);
         if (!vol->owned) {

@@ -140,7 +140,8 @@ typedef struct sc_volume sc_volume;
 SC_API void sc_volume_desc_init(sc_volume_desc *desc);
 
 /* Create a volume.  Checks orders (1..4), dims (n >= o, product fits in
- * memory), every coefficient finite, A invertible and finite.  On success
+ * memory), every coefficient finite and within sc_volume_coeff_limit, A
+ * invertible and finite.  On success
  * *out is the new volume; on failure *out is NULL and ctx has the reason.
  * Thread-safe on distinct contexts. */
 SC_API sc_status sc_volume_create(sc_context *ctx, const sc_volume_desc *desc,
@@ -155,8 +156,16 @@ SC_API void sc_volume_get_desc(const sc_volume *vol, sc_volume_desc *desc);
  * writing, call sc_volume_check_coeffs if the values come from outside. */
 SC_API double *sc_volume_coeffs(sc_volume *vol);
 
-/* Check that every coefficient is finite; names the first bad one. */
+/* Check that every coefficient is finite and at most
+ * sc_volume_coeff_limit in magnitude; names the first bad one. */
 SC_API sc_status sc_volume_check_coeffs(const sc_volume *vol);
+
+/* The largest |coefficient| for which every result stays finite: 1e300
+ * divided by the longest chord a ray can have through D (at least 1), so
+ * that tau, |q| and the gradient are at most 1e300 and display values are
+ * defined.  Larger coefficients are refused (SC_RANGE) by sc_volume_create
+ * and by session edits. */
+SC_API double sc_volume_coeff_limit(const sc_volume *vol);
 
 /* The domain D as a parametric box lo[3]..hi[3] and its world-space axis
  * aligned bounding box (of the 8 placed corners). Either may be NULL. */

@@ -2,6 +2,7 @@
  * preview; each format is compiled only with its library. */
 #include "splinecast_image.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 
@@ -37,6 +38,15 @@ sc_status sc_image_write_exr(sc_context *ctx, sc_image *img, const char *path, d
     float *tau = buf, *Y = buf + n, *A = buf + 2 * n;
     const double *t = sc_image_tau(img), *al = sc_image_alpha(img);
     for (size_t x = 0; x < n; x++) {
+        /* FLOAT channels: a finite tau beyond FLT_MAX would be stored as
+         * infinity, which no reader could tell from a real one. */
+        if (isfinite(t[x]) && fabs(t[x]) > FLT_MAX) {
+            free(buf);
+            return sc_context_fail(ctx, SC_RANGE,
+                                   "%s: tau = %g at pixel (%zu, %zu) is beyond the range of the "
+                                   "EXR's 32-bit float channels (%g): scale the coefficients down",
+                                   path, t[x], x % (size_t)w, x / (size_t)w, (double)FLT_MAX);
+        }
         tau[x] = (float)t[x];
         A[x] = (float)al[x];
     }

@@ -613,6 +613,12 @@ sc_status sc__session_prepare(sc_session *s, const sc_edit *edits, size_t n, con
         if (!isfinite(c->after))
             return sc__fail(ctx, SC_RANGE, "edit %zu: the new value of (%d, %d, %d) overflows",
                             SC__NAME(e), (int)edits[e].i, (int)edits[e].j, (int)edits[e].k);
+        if (fabs(c->after) > s->vol->coeff_limit)
+            return sc__fail(ctx, SC_RANGE,
+                            "edit %zu: the new value %g of (%d, %d, %d) is beyond %g, where "
+                            "tau along a ray could overflow",
+                            SC__NAME(e), c->after, (int)edits[e].i, (int)edits[e].j,
+                            (int)edits[e].k, s->vol->coeff_limit);
     }
     size_t keep = 0; /* drop changes that change nothing */
     for (size_t c = 0; c < nc; c++)

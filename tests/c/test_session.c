@@ -383,13 +383,13 @@ void test_session_atomic(void)
         {{SC_EDIT_SET, 12, 0, 0, 1}, SC_RANGE, "outside the 12x13x11 mesh"},
         {{SC_EDIT_SET, 0, 5, 5, 1}, SC_RANGE, "editable region"},
         {{(sc_edit_op)7, 4, 4, 4, 1}, SC_INVALID_ARGUMENT, "unknown operation"},
-        {{SC_EDIT_ADD, 5, 5, 5, 1.7e308}, SC_RANGE, "overflows"},
+        /* finite, but tau could overflow (sc_volume_coeff_limit) */
+        {{SC_EDIT_ADD, 5, 5, 5, 1.7e308}, SC_RANGE, "edit 2: the new value 1.7e+308"},
+        {{SC_EDIT_SET, 5, 5, 5, -1e299}, SC_RANGE, "where tau along a ray could overflow"},
     };
     for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
-        sc_edit batch[4] = {{SC_EDIT_SET, 3, 3, 3, 10}, {SC_EDIT_ADD, 5, 5, 5, 1.7e308},
+        sc_edit batch[4] = {{SC_EDIT_SET, 3, 3, 3, 10}, {SC_EDIT_ADD, 5, 5, 5, 1e200},
                             cases[c].bad, {SC_EDIT_SET, 6, 6, 6, 1}};
-        if (c == 5)
-            batch[2] = batch[1]; /* twice 1.7e308 */
         CHECK(sc_session_edit(s, batch, 4, NULL) == cases[c].st);
         const char *msg = NULL;
         sc_context_error(f.ctx, &msg);

@@ -389,3 +389,114 @@ def test_escaped_backslash_before_u0000_text_is_a_plain_path(tmp_path, vol):
     scene.write_text('{"patches": [{"coeffs": "v\\\\u0000.npy"}]}')
     r = run("render", "--scene", scene, "--size", "8x8", "--out", tmp_path / "o.exr")
     assert r.returncode == 2 and "NUL" not in r.stderr and "cannot open" in r.stderr, r.stderr
+
+
+def npy_bytes(header, data=b""):
+    h = header.encode("latin1")
+    h += b" " * ((64 - (10 + len(h) + 1) % 64) % 64) + b"\n"
+    return b"\x93NUMPY\x01\x00" + len(h).to_bytes(2, "little") + h + data
+
+
+@pytest.mark.parametrize("header,why", [
+    ("{'descr': '<f8', 'descr': '<f4', 'fortran_order': False, 'shape': (2, 2, 2), }",
+     "'descr' twice"),
+    ("{'descr': '<f8', 'fortran_order': False, 'shape': (2, 2, 2), 'shape': (1, 1, 8), }",
+     "'shape' twice"),
+    ("{'descr': '<f8', 'fortran_order': False, 'fortran_order': True, 'shape': (2, 2, 2), }",
+     "'fortran_order' twice"),
+    ("{'descr': '<f8', 'fortran_order': False,\x00 'shape': (2, 2, 2), }", "NUL byte"),
+])
+def test_npy_header_with_duplicate_keys_or_nul_is_refused(tmp_path, header, why):
+    p = tmp_path / "h.npy"
+    p.write_bytes(npy_bytes(header, np.zeros(8).tobytes()))
+    r = run("render", "--coeffs", p, "--order", "2", "--out", tmp_path / "o.exr")
+    assert r.returncode == 2 and why in r.stderr, r.stderr
+
+
+# ---- finite results from finite input ------------------------------
+
+def test_coefficients_that_would_overflow_tau_are_refused(tmp_path):
+    P = np.full((8, 8, 8), 1.7e308)
+    np.save(tmp_path / "huge.npy", P)
+    r = run("render", "--coeffs", tmp_path / "huge.npy", "--size", "8x8", "--out",
+            tmp_path / "o.exr")
+    assert r.returncode == 2, r.stderr
+    assert "coefficient (0, 0, 0) = 1.7e+308 is too large" in r.stderr, r.stderr
+    assert not (tmp_path / "o.exr").exists()
+
+
+def test_largest_allowed_coefficients_give_finite_display(tmp_path):
+    """Just inside the limit (1e300 over the longest chord through D, here
+    the sum of the box edges 3 * 5): tau is finite (an independent
+    closed form: a constant field integrates to P times the chord), the
+    PNG display is defined, and the EXR, whose FLOAT channels cannot hold
+    such a tau, is refused with a reason instead of holding infinities."""
+    from splinecast_ctypes import Volume
+    c = 0.99e300 / 15
+    P = np.full((8, 8, 8), c)
+    vol = Volume(P)
+    tau, chord = vol.tau((3.5, 4.5, -1.0), (0.0, 0.0, 1.0))
+    vol.close()
+    assert np.isfinite(tau) and tau == pytest.approx(c * chord, rel=1e-12) and chord == 5
+    np.save(tmp_path / "big.npy", P)
+    r = run("render", "--coeffs", tmp_path / "big.npy", "--dir", "1,2,3", "--size", "16x16",
+            "--iso", "1e299", "--png", tmp_path / "o.png")
+    assert r.returncode == 0, r.stderr
+    r = run("render", "--coeffs", tmp_path / "big.npy", "--size", "16x16", "--out",
+            tmp_path / "o.exr")
+    assert r.returncode == 1 and "beyond the range of the EXR's 32-bit float" in r.stderr
+    assert not (tmp_path / "o.exr").exists() and leftovers(tmp_path) == []
+    # and where the float range suffices, every channel is finite
+    np.save(tmp_path / "f.npy", np.full((8, 8, 8), 1e36))
+    r = run("render", "--coeffs", tmp_path / "f.npy", "--dir", "1,2,3", "--size", "16x16",
+            "--iso", "1e35", "--out", tmp_path / "f.exr")
+    assert r.returncode == 0, r.stderr
+    with OpenEXR.File(str(tmp_path / "f.exr"), separate_channels=True) as f:
+        ch = {k: np.array(v.pixels) for k, v in f.channels().items()}
+    for k in ("tau", "Y", "R", "N.X", "N.Y", "N.Z"):
+        assert np.isfinite(ch[k]).all(), k
+    assert ch["tau"].max() > 1e36
+
+
+def slab_entry_face(o, d, lo, hi):
+    """The axis of the face of the box [lo, hi] through which the ray o + s d
+    enters (slab method), or None if it misses."""
+    s_in, face = -np.inf, None
+    for a in range(3):
+        if d[a] == 0:
+            continue
+        t0, t1 = sorted(((lo - o[a]) / d[a], (hi - o[a]) / d[a]))
+        if t0 > s_in:
+            s_in, face = t0, a
+    return face
+
+
+def test_flat_field_normals_are_the_entry_face_not_noise(tmp_path):
+    """A constant field of 100 at iso 50: the surface is D's boundary, so
+    the normal is the face the ray enters through (facing the viewer);
+    independent of the library: the slab method on the same rays."""
+    from splinecast_ctypes import Volume
+    P = np.full((10, 10, 10), 100.0)
+    np.save(tmp_path / "c.npy", P)
+    out = tmp_path / "o.exr"
+    r = run("render", "--coeffs", tmp_path / "c.npy", "--dir", "1,2,3", "--size", "40x40",
+            "--iso", "50", "--out", out)
+    assert r.returncode == 0, r.stderr
+    with OpenEXR.File(str(out), separate_channels=True) as f:
+        ch = {k: np.array(v.pixels) for k, v in f.channels().items()}
+    N = np.stack([ch["N.X"], ch["N.Y"], ch["N.Z"]], -1)
+    vol = Volume(P)
+    cam = vol.camera(width=40, height=40, dir=(1, 2, 3))
+    checked = 0
+    for row in range(0, 40, 3):
+        for col in range(0, 40, 3):
+            if ch["A"][row, col] == 0:
+                continue
+            o, d, _ = vol.pixel_ray(cam, col, row)
+            face = slab_entry_face(np.array(o), np.array(d), 3.0, 10.0)
+            want = np.zeros(3)
+            want[face] = -np.sign(d[face])
+            assert np.allclose(N[row, col], want, atol=1e-6), (row, col, N[row, col], want)
+            checked += 1
+    vol.close()
+    assert checked > 50

@@ -81,9 +81,9 @@ class Image:
     def _sigma(self, sigma: Optional[float]) -> float:
         if sigma is not None:
             return float(sigma)
-        m = self.alpha > 0
+        m = (self.alpha > 0) & np.isfinite(self.tau)
         t = np.abs(self.tau[m]).sum()
-        return m.sum() / (3.0 * t) if t > 0 else 1.0
+        return m.sum() / (3.0 * t) if 0 < t < np.inf else 1.0
 
     def display(self, sigma: Optional[float] = None, blend: float = 0.7):
         """(T, Y, RGB) float32 arrays; sigma None = the CLI's auto."""
