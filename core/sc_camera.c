@@ -1,6 +1,7 @@
 /* sc_camera.c -- orthographic and perspective cameras, SPEC section 3. */
 #include "sc_internal.h"
 
+#include <float.h>
 #include <math.h>
 #include <string.h>
 
@@ -241,6 +242,48 @@ void sc_camera_pixel_ray(const sc_camera *cam, int32_t col, int32_t row,
         if (smin)
             *smin = 0;
     }
+}
+
+sc_status sc__camera_info_check(sc_context *ctx, const char *what, const sc_camera_info *ci)
+{
+#define SC__BADCAM(...) sc__fail(ctx, SC_FORMAT, __VA_ARGS__)
+    if (ci->projection != SC_ORTHOGRAPHIC && ci->projection != SC_PERSPECTIVE)
+        return SC__BADCAM("%s: unknown projection %d", what, (int)ci->projection);
+    if (ci->width < 1 || ci->height < 1 || (int64_t)ci->width * ci->height > ((int64_t)1 << 40))
+        return SC__BADCAM("%s: image size %dx%d is empty or too large", what, (int)ci->width,
+                          (int)ci->height);
+    const double *frame[3] = {ci->dir, ci->right, ci->upv};
+    static const char *const names[3] = {"view direction", "right vector", "up vector"};
+    for (int v = 0; v < 3; v++) {
+        if (!sc__finite3(frame[v]) || !(fabs(sqrt(sc__dot3(frame[v], frame[v])) - 1) < 1e-9))
+            return SC__BADCAM("%s: camera %s (%g, %g, %g) is not a finite unit vector", what,
+                              names[v], frame[v][0], frame[v][1], frame[v][2]);
+        for (int u = 0; u < v; u++)
+            if (!(fabs(sc__dot3(frame[u], frame[v])) < 1e-9))
+                return SC__BADCAM("%s: camera %s and %s are not perpendicular", what, names[u],
+                                  names[v]);
+    }
+    if (!sc__finite3(ci->center) || !sc__finite3(ci->eye))
+        return SC__BADCAM("%s: camera centre or eye is not finite", what);
+    if (!(ci->half_diagonal >= 0) || !isfinite(ci->half_diagonal))
+        return SC__BADCAM("%s: camera half diagonal %g is negative or not finite", what,
+                          ci->half_diagonal);
+    if (ci->projection == SC_ORTHOGRAPHIC) {
+        /* Below the spacing of doubles at the centre, neighbouring pixels
+         * would get the same ray. */
+        double mag = ci->half_diagonal;
+        for (int a = 0; a < 3; a++)
+            mag = fabs(ci->center[a]) > mag ? fabs(ci->center[a]) : mag;
+        if (!(ci->pixel_size > 0) || !isfinite(ci->pixel_size) ||
+            !(ci->pixel_size > 64 * DBL_EPSILON * mag))
+            return SC__BADCAM("%s: pixel size %g is not positive, finite and resolvable at "
+                              "coordinates of magnitude %g",
+                              what, ci->pixel_size, mag);
+    } else if (!(ci->fovy_deg > 0 && ci->fovy_deg < 180)) {
+        return SC__BADCAM("%s: field of view %g degrees is outside (0, 180)", what, ci->fovy_deg);
+    }
+    return SC_OK;
+#undef SC__BADCAM
 }
 
 sc_status sc__camera_from_info(sc_context *ctx, const sc_camera_info *info, sc_camera **out)

@@ -61,6 +61,19 @@ struct sc_image {
     double *tau, *alpha, *z, *normal, *shade;
 };
 
+/* Inverse of a 3x3 matrix (row-major); 0 if singular (relative to its
+ * row lengths), nearly so, or not finite. */
+int sc__mat3_inverse(const double m[9], double inv[9]);
+
+/* Check a resolved frame read from outside (a store header) as strictly
+ * as sc_camera_create checks what it is given: a known projection, a
+ * size of at most 2^40 pixels, an orthonormal finite frame, a finite
+ * centre and eye, a pixel size (orthographic) that is positive, finite
+ * and resolvable at the centre's magnitude, a finite half diagonal, a
+ * field of view (perspective) in (0, 180).  SC_FORMAT naming the field,
+ * with what (e.g. the file) first in the message. */
+sc_status sc__camera_info_check(sc_context *ctx, const char *what, const sc_camera_info *info);
+
 /* A camera with exactly the frame of info (no defaults, no checks): how
  * a stored view is brought back bit for bit. */
 sc_status sc__camera_from_info(sc_context *ctx, const sc_camera_info *info,

@@ -20,8 +20,7 @@ void sc_volume_desc_init(sc_volume_desc *desc)
 
 static const char *const sc__axis_name = "uvw";
 
-/* Inverse of a 3x3 matrix; 0 if singular or not finite. */
-static int sc__mat3_inverse(const double m[9], double inv[9])
+int sc__mat3_inverse(const double m[9], double inv[9])
 {
     double c[9] = {
         m[4] * m[8] - m[5] * m[7], m[2] * m[7] - m[1] * m[8], m[1] * m[5] - m[2] * m[4],

@@ -92,6 +92,11 @@ static inline uint32_t sc__index_crc(const sc_store *s, uint64_t p)
     return sc__get_u32(s->index + p * SC_STORE_INDEX_ENTRY + 12);
 }
 
+/* The largest page the writer emits, in bytes: UINT32_MAX, as the
+ * format's page sizes and record offsets are 32-bit.  The tests lower it
+ * to reach the refusal without writing 4 GiB pages. */
+extern uint64_t sc__store_page_limit;
+
 /* Create a new file beside path, named path.tmp-<random> into tmp (cap
  * bytes, at least strlen(path) + 40), to be renamed over path once
  * complete. */

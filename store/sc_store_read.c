@@ -90,9 +90,21 @@ static sc_status sc__header_decode(sc_store *s, const unsigned char *h, uint64_t
     ci->pixel_size = sc__get_f64(h + SH_CAMERA + 8 * 15);
     ci->half_diagonal = sc__get_f64(h + SH_CAMERA + 8 * 16);
     ci->fovy_deg = sc__get_f64(h + SH_CAMERA + 8 * 17);
-    if ((ci->projection != SC_ORTHOGRAPHIC && ci->projection != SC_PERSPECTIVE) ||
-        ci->width < 1 || ci->height < 1)
-        return SC__BAD("store: '%s' has an invalid camera", path);
+    /* Every field may be forged under a recomputed checksum: the frame
+     * as strictly as the camera constructor, the placement as the volume
+     * constructor, the bounds finite. */
+    char what[160];
+    snprintf(what, sizeof what, "store: '%s' has an invalid camera", path);
+    sc_status cst = sc__camera_info_check(ctx, what, ci);
+    if (cst != SC_OK)
+        return cst;
+    double Ainv[9], A[9];
+    for (int r = 0; r < 3; r++)
+        for (int k = 0; k < 3; k++)
+            A[3 * r + k] = in->placement[4 * r + k];
+    if (!sc__mat3_inverse(A, Ainv) || !isfinite(in->placement[3]) ||
+        !isfinite(in->placement[7]) || !isfinite(in->placement[11]))
+        return SC__BAD("store: '%s' has a singular or non-finite placement", path);
     in->page_count = sc__get_u64(h + SH_PAGE_COUNT);
     if (in->page_count != (uint64_t)in->pages[0] * in->pages[1] * in->pages[2])
         return SC__BAD("store: '%s' page count does not match its grid", path);
@@ -113,6 +125,9 @@ static sc_status sc__header_decode(sc_store *s, const unsigned char *h, uint64_t
     in->coefficients = sc__get_u64(h + SH_COEFFICIENTS);
     in->paper_bound = sc__get_f64(h + SH_PAPER_BOUND);
     in->max_weight = sc__get_f64(h + SH_MAX_WEIGHT);
+    if (!(in->paper_bound >= 0) || !isfinite(in->paper_bound) || !(in->max_weight >= 0) ||
+        !isfinite(in->max_weight))
+        return SC__BAD("store: '%s' has a negative or non-finite weight bound", path);
     s->baked_crc = sc__get_u32(h + SH_BAKED_CRC);
     for (int b = 0; b < SC_STORE_HIST_BINS; b++)
         in->hist[b] = sc__get_u64(h + SH_HIST + 8 * b);

@@ -256,6 +256,12 @@ static sc_status sc__encode_page(const sc__builder *bd, const sc__writer *wr, ui
         out->weight_bytes += nent << wide;
         p = rp;
     }
+    /* A page's size and its record offsets are 32-bit in the format. */
+    if ((uint64_t)(p - buf) > sc__store_page_limit) {
+        sc__free(wr->vol->ctx, buf);
+        out->size = (size_t)(p - buf);
+        return SC_RANGE;
+    }
     sc__put_u32(offs + 4 * ncoef, (uint32_t)(p - recs));
     out->buf = buf;
     out->size = (size_t)(p - buf);
@@ -338,13 +344,18 @@ static int sc__writer_step(sc__writer *wr, sc__builder *bd)
     sc__grid_page_box(&wr->grid, b, c0, c1);
     for (int a = 0; a < 3; a++)
         bn[a] = c1[a] - c0[a];
-    sc__page_out po;
+    sc__page_out po = {0};
     sc_status st = sc__brick_footprints(bd, wr->vol, wr->cam, c0, c1, bn);
     if (st == SC_OK)
         st = sc__encode_page(bd, wr, b, c0, bn, &po);
 
     pthread_mutex_lock(&wr->lock);
-    if (st != SC_OK) {
+    if (st == SC_RANGE) {
+        sc__writer_fail(wr, st,
+                        "preprocess: page %llu would be %zu bytes, beyond the store format's "
+                        "%llu bytes a page (32-bit sizes and offsets): use a smaller brick",
+                        (unsigned long long)b, po.size, (unsigned long long)sc__store_page_limit);
+    } else if (st != SC_OK) {
         sc__writer_fail(wr, st, "preprocess: out of memory building page %llu",
                         (unsigned long long)b);
     } else {
@@ -561,6 +572,8 @@ static sc_status sc__preprocess_check(const sc_volume *vol, const sc_camera *cam
     }
     return SC_OK;
 }
+
+uint64_t sc__store_page_limit = UINT32_MAX;
 
 sc_status sc__create_temp(sc_context *ctx, const sc_io *io, const char *path, char *tmp,
                           size_t cap, void **file)

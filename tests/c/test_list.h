@@ -29,6 +29,8 @@
     X(store_editable)             \
     X(store_cache_budget)         \
     X(store_damage)               \
+    X(store_forged_headers)       \
+    X(store_page_limit)           \
     X(store_offsets_64bit)        \
     X(store_io_faults)            \
     X(store_bad_options)          \

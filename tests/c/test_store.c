@@ -2,6 +2,7 @@
  * unbiased dither, thread-independent files, the cache budget, damaged
  * files, 64-bit offsets, injected I/O faults, store render vs direct. */
 #include "sc_store_format.h"
+#include "sc_store_internal.h"
 #include "splinecast_store.h"
 #include "test_list.h"
 #include "test_util.h"
@@ -861,4 +862,91 @@ void test_resource_limits(void)
     sc_camera_destroy(cam);
     sc_volume_destroy(small);
     sc_context_destroy(ctx);
+}
+
+/* Headers forged with a recomputed checksum: every camera, placement and
+ * bound field is checked as strictly as the constructors check theirs. */
+void test_store_forged_headers(void)
+{
+    view v = make_view(10, 10, 10, 24, 24, 0, 4);
+    sc_preprocess_opts o = small_opts();
+    const char *good = tpath("forge.scs"), *bad = tpath("forged.scs");
+    CHECK_OK(sc_preprocess(v.vol, v.cam, good, &o));
+    size_t n = 0;
+    unsigned char *b = test_slurp(good, &n);
+    unsigned char *c = malloc(n);
+    struct {
+        size_t off;
+        double value;
+        const char *why;
+    } cases[] = {
+        {SH_CAMERA + 8 * 0, NAN, "view direction"},       /* dir.x */
+        {SH_CAMERA + 8 * 2, 0.5, "view direction"},       /* not unit */
+        {SH_CAMERA + 8 * 3, 1e9, "right vector"},
+        {SH_CAMERA + 8 * 9, INFINITY, "centre or eye"},
+        {SH_CAMERA + 8 * 15, 0, "pixel size"},
+        {SH_CAMERA + 8 * 15, -1, "pixel size"},
+        {SH_CAMERA + 8 * 15, INFINITY, "pixel size"},
+        {SH_CAMERA + 8 * 15, 1e-300, "pixel size"},
+        {SH_CAMERA + 8 * 15, NAN, "pixel size"},
+        {SH_CAMERA + 8 * 16, -3, "half diagonal"},
+        {SH_PLACEMENT + 8 * 0, 0, "singular"},          /* A = diag(0, 1, 1) */
+        {SH_PLACEMENT + 8 * 3, NAN, "placement"},
+        {SH_PAPER_BOUND, NAN, "weight bound"},
+        {SH_PAPER_BOUND + 8, -1, "weight bound"},        /* the largest weight */
+    };
+    /* an all-zero direction too */
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0] + 1; k++) {
+        memcpy(c, b, n);
+        if (k < sizeof cases / sizeof cases[0]) {
+            sc__put_f64(c + cases[k].off, cases[k].value);
+        } else {
+            for (int a = 0; a < 3; a++)
+                sc__put_f64(c + SH_CAMERA + 8 * a, 0);
+        }
+        sc__put_u32(c + SH_CRC, sc__crc32c(0, c, SH_CRC));
+        test_spit(bad, c, n);
+        const char *why = k < sizeof cases / sizeof cases[0] ? cases[k].why : "view direction";
+        CHECK(open_status(v.ctx, bad, why) == SC_FORMAT);
+    }
+    /* the untouched file still opens: the checks accept what the writer writes */
+    CHECK(open_status(v.ctx, good, NULL) == SC_OK);
+    free(b);
+    free(c);
+    free_view(&v);
+    unlink(good);
+    unlink(bad);
+}
+
+/* A page beyond the format's 32-bit sizes is refused, not written as a
+ * corrupt store: the limit is lowered so that ordinary pages reach it. */
+void test_store_page_limit(void)
+{
+    view v = make_view(10, 10, 10, 24, 24, 0, 4);
+    sc_preprocess_opts o = small_opts();
+    const char *path = tpath("limit.scs");
+    CHECK_OK(sc_preprocess(v.vol, v.cam, path, &o));
+    size_t n0 = 0;
+    unsigned char *before = test_slurp(path, &n0);
+    uint64_t saved = sc__store_page_limit;
+    sc__store_page_limit = 2000;
+    o.seed = 99; /* a different file, were it written */
+    CHECK(sc_preprocess(v.vol, v.cam, path, &o) == SC_RANGE);
+    const char *msg = NULL;
+    sc_context_error(v.ctx, &msg);
+    CHECK(msg && strstr(msg, "beyond the store format's 2000 bytes a page"));
+    sc__store_page_limit = saved;
+    size_t n1 = 0;
+    unsigned char *after = test_slurp(path, &n1);
+    CHECK(n0 == n1 && memcmp(before, after, n0) == 0); /* the old store is intact */
+    DIR *d = opendir(tmpdir);
+    struct dirent *e;
+    while (d && (e = readdir(d)) != NULL)
+        CHECK(!strstr(e->d_name, "limit.scs.tmp-"));
+    if (d)
+        closedir(d);
+    free(before);
+    free(after);
+    free_view(&v);
+    unlink(path);
 }
