@@ -23,11 +23,19 @@ Scenes of several placed patches (when built with them, have_scenes):
 Views and copies: Volume borrows a float64 C-contiguous array (others are
 converted once, a copy, kept by the volume); Image planes (tau, alpha, z,
 normal, shade) are views of the library's memory, alive as long as any of
-them is; Session.coeffs is a read-only view of the session's coefficients,
-valid until the next edit or close (copy it to keep it). Every library
-error raises splinecast.Error with the library's message; long calls
-(render, preprocess, store render, batch edits, brushes, session creation)
-release the GIL.
+them is; Session.coeffs is a read-only view of the session's coefficients
+that follows later edits and keeps them alive, also after close() (copy it
+to keep a snapshot). Every library error raises splinecast.Error with the
+library's message; long calls (render, preprocess, store render, batch
+edits, brushes, session creation) release the GIL.
+
+Threads: every object may be used from several threads. A Session or
+SceneSession runs calls from different threads one after another (a lock
+of its own); Volume, Camera, Image, Store, Scene and SceneStore calls run
+concurrently, and what would change or free one under a running call
+(Store.close, SceneStore.close, Scene.add) raises splinecast.Error while
+another thread's call on it runs. close() of a store is refused while an
+open session reads it; a closed session lets its store close.
 """
 from __future__ import annotations
 
@@ -281,7 +289,8 @@ class Session:
 
     @property
     def coeffs(self) -> np.ndarray:
-        """Read-only view of the current coefficients."""
+        """Read-only view of the current coefficients (it follows later
+        edits and stays valid after close())."""
         return np.asarray(self._raw.coeffs_plane())
 
     def add_view(self, store: Store, view: Optional[str] = None) -> int:

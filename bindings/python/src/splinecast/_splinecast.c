@@ -7,7 +7,18 @@
  * (the object keeps a reference to them), image planes and the session's
  * coefficients are exported as buffers of the C memory.  Long calls run
  * without the GIL.  The Python layer (__init__.py) gives the friendly
- * API on top. */
+ * API on top.
+ *
+ * Threads: an object whose C counterpart is used by one thread at a time
+ * (sessions) takes a lock of its own around every call, so that calls
+ * from several threads run one after another.  Objects that may be read
+ * concurrently (stores, scenes) count their calls in flight, and what
+ * would change them under a reader (close, adding a patch) is refused
+ * with an error while any runs.
+ *
+ * Lifetimes: a buffer over a session's coefficients keeps them alive:
+ * close() then only marks the session closed, and the C session (with
+ * the stores it reads) is freed when the last such buffer goes. */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
 
@@ -41,6 +52,59 @@ static PyObject *raise_ctx(sc_context *ctx, sc_status st)
     return NULL;
 }
 
+/* ---- guards: one thread at a time in an object -------------------- */
+
+typedef struct guard {
+    PyThread_type_lock lock;
+    unsigned long owner; /* the thread inside, 0 if none */
+} guard;
+
+static int guard_init(guard *g)
+{
+    g->owner = 0;
+    if (!(g->lock = PyThread_allocate_lock())) {
+        PyErr_NoMemory();
+        return 0;
+    }
+    return 1;
+}
+
+static void guard_free(guard *g)
+{
+    if (g->lock)
+        PyThread_free_lock(g->lock);
+    g->lock = NULL;
+}
+
+/* Enter: at once if free, else waiting without the GIL (so that the
+ * thread inside can take it back and finish).  A call from the thread
+ * already inside (a callback) would wait forever: it raises instead. */
+static int guard_enter(guard *g)
+{
+    unsigned long me = PyThread_get_thread_ident();
+    if (!g->lock) {
+        PyErr_SetString(Error, "the object was not initialised");
+        return 0;
+    }
+    if (g->owner == me) {
+        PyErr_SetString(Error, "re-entrant call into an object from the thread using it");
+        return 0;
+    }
+    if (!PyThread_acquire_lock(g->lock, NOWAIT_LOCK)) {
+        Py_BEGIN_ALLOW_THREADS
+        PyThread_acquire_lock(g->lock, WAIT_LOCK);
+        Py_END_ALLOW_THREADS
+    }
+    g->owner = me;
+    return 1;
+}
+
+static void guard_leave(guard *g)
+{
+    g->owner = 0;
+    PyThread_release_lock(g->lock);
+}
+
 /* A C-contiguous float64 buffer of 3 dims (the caller releases it). */
 static int get_coeffs(PyObject *obj, Py_buffer *view, int writable)
 {
@@ -64,10 +128,13 @@ typedef struct {
     void *data;
     Py_ssize_t shape[3], strides[3];
     int ndim, readonly;
+    void (*released)(PyObject *owner); /* told when the buffer goes, or NULL */
 } Plane;
 
 static void Plane_dealloc(Plane *p)
 {
+    if (p->released && p->owner)
+        p->released(p->owner);
     Py_XDECREF(p->owner);
     Py_TYPE(p)->tp_free((PyObject *)p);
 }
@@ -117,6 +184,7 @@ static PyObject *make_plane(PyObject *owner, void *data, int h, int w, int depth
     p->owner = owner;
     p->data = data;
     p->readonly = readonly;
+    p->released = NULL;
     p->ndim = depth > 1 ? 3 : 2;
     p->shape[0] = h;
     p->shape[1] = w;
@@ -582,8 +650,21 @@ typedef struct {
     PyObject_HEAD
     sc_context *ctx;
     sc_store *store;
-    int users; /* open sessions reading it: it cannot close under them */
+    int users;  /* open sessions reading it: it cannot close under them */
+    int holds;  /* C sessions reading it, closed ones kept by a buffer too */
+    int busy;   /* calls running without the GIL */
+    int closed; /* close() was called; freed when holds reaches 0 */
 } Store;
+
+/* A C session stops reading the store: a closed store is freed with the
+ * last of them. */
+static void store_unhold(Store *o)
+{
+    if (--o->holds == 0 && o->closed && o->store) {
+        sc_store_close(o->store);
+        o->store = NULL;
+    }
+}
 
 static void Store_dealloc(Store *o)
 {
@@ -620,7 +701,7 @@ static int Store_init(Store *o, PyObject *args, PyObject *kw)
 
 static int store_open(Store *o)
 {
-    if (!o->store) {
+    if (!o->store || o->closed) {
         PyErr_SetString(Error, "the store is closed");
         return 0;
     }
@@ -635,8 +716,16 @@ static PyObject *Store_close(Store *o, PyObject *unused)
                      o->users > 1 ? "s" : "");
         return NULL;
     }
-    sc_store_close(o->store);
-    o->store = NULL;
+    if (o->busy > 0) {
+        PyErr_SetString(Error, "the store is in use by another thread: close it when that call "
+                               "has returned");
+        return NULL;
+    }
+    o->closed = 1;
+    if (o->holds == 0 && o->store) { /* else: when the last closed session goes */
+        sc_store_close(o->store);
+        o->store = NULL;
+    }
     Py_RETURN_NONE;
 }
 
@@ -729,9 +818,11 @@ static PyObject *Store_render(Store *o, PyObject *args)
         return NULL;
     }
     sc_status st;
+    o->busy++;
     Py_BEGIN_ALLOW_THREADS
     st = sc_store_render_view(o->store, &m, b.buf, threads, img->img);
     Py_END_ALLOW_THREADS
+    o->busy--;
     PyBuffer_Release(&b);
     if (st != SC_OK) {
         Py_DECREF(img);
@@ -858,24 +949,49 @@ typedef struct {
     sc_edit *scratch;
     size_t scratch_cap;
     int dims[3];
+    guard g;
+    int closed;  /* close() was called */
+    int exports; /* live buffers over the coefficients */
 } Session;
 
-/* The session no longer reads its stores. */
-static void session_release(Session *o)
+/* Free the C session; it no longer reads its stores. */
+static void session_free_c(Session *o)
 {
-    if (o->s && o->stores)
-        for (Py_ssize_t k = 0; k < PyList_GET_SIZE(o->stores); k++)
-            ((Store *)PyList_GET_ITEM(o->stores, k))->users--;
+    if (!o->s)
+        return;
     sc_session_destroy(o->s);
     o->s = NULL;
+    for (Py_ssize_t k = 0; o->stores && k < PyList_GET_SIZE(o->stores); k++)
+        store_unhold((Store *)PyList_GET_ITEM(o->stores, k));
+}
+
+/* close(): the session is closed at once (its stores may close); its
+ * memory goes with the last buffer over its coefficients. */
+static void session_close(Session *o)
+{
+    if (!o->closed && o->s && o->stores)
+        for (Py_ssize_t k = 0; k < PyList_GET_SIZE(o->stores); k++)
+            ((Store *)PyList_GET_ITEM(o->stores, k))->users--;
+    o->closed = 1;
+    if (o->exports == 0)
+        session_free_c(o);
+}
+
+static void session_plane_released(PyObject *owner)
+{
+    Session *o = (Session *)owner;
+    if (--o->exports == 0 && o->closed)
+        session_free_c(o);
 }
 
 static void Session_dealloc(Session *o)
 {
-    session_release(o);
+    session_close(o);
+    session_free_c(o); /* no buffer is left: each holds a reference */
     Py_XDECREF(o->stores);
     PyMem_Free(o->scratch);
     sc_context_destroy(o->ctx);
+    guard_free(&o->g);
     Py_TYPE(o)->tp_free((PyObject *)o);
 }
 
@@ -893,6 +1009,12 @@ static int Session_init(Session *o, PyObject *args, PyObject *kw)
         return -1;
     so.mode = (sc_update_mode)mode;
     so.shading = shading;
+    if (o->ctx || o->g.lock) {
+        PyErr_SetString(Error, "a Session is initialised once");
+        return -1;
+    }
+    if (!guard_init(&o->g))
+        return -1;
     if (!(o->ctx = sc_context_create(NULL)) || !(o->stores = PyList_New(0))) {
         PyErr_NoMemory();
         return -1;
@@ -918,13 +1040,16 @@ static int Session_init(Session *o, PyObject *args, PyObject *kw)
         }
         for (int a = 0; a < 3; a++)
             o->dims[a] = in.dims[a];
+        ((Store *)store)->busy++;
         Py_BEGIN_ALLOW_THREADS
         st = sc_session_create(o->ctx, ((Store *)store)->store, b.buf, &so, &o->s);
         Py_END_ALLOW_THREADS
+        ((Store *)store)->busy--;
         PyBuffer_Release(&b);
         if (st == SC_OK) {
             PyList_Append(o->stores, store);
             ((Store *)store)->users++;
+            ((Store *)store)->holds++;
         }
     } else {
         if (!PyObject_TypeCheck(coeffs, &VolumeType) || !PyObject_TypeCheck(camera, &CameraType)) {
@@ -949,7 +1074,7 @@ static int Session_init(Session *o, PyObject *args, PyObject *kw)
 
 static int session_open(Session *o)
 {
-    if (!o->s) {
+    if (!o->s || o->closed) {
         PyErr_SetString(Error, "the session is closed");
         return 0;
     }
@@ -977,7 +1102,7 @@ static PyObject *rect(const sc_rect *r)
 }
 
 /* edit1(op, i, j, k, value): one coefficient, the fast path. */
-static PyObject *Session_edit1(Session *o, PyObject *const *args, Py_ssize_t nargs)
+static PyObject *session_edit1_locked(Session *o, PyObject *const *args, Py_ssize_t nargs)
 {
     if (nargs != 5) {
         PyErr_SetString(PyExc_TypeError, "edit1(op, i, j, k, value)");
@@ -1001,7 +1126,7 @@ static PyObject *Session_edit1(Session *o, PyObject *const *args, Py_ssize_t nar
 }
 
 /* edit(ops int32[n], ijk int32[n*3], values float64[n]): a batch. */
-static PyObject *Session_edit(Session *o, PyObject *args)
+static PyObject *session_edit_locked(Session *o, PyObject *args)
 {
     PyObject *ops, *ijk, *values;
     if (!PyArg_ParseTuple(args, "OOO", &ops, &ijk, &values) || !session_open(o))
@@ -1055,7 +1180,7 @@ out:
     return result;
 }
 
-static PyObject *Session_brush(Session *o, PyObject *args)
+static PyObject *session_brush_locked(Session *o, PyObject *args)
 {
     sc_brush b;
     int op;
@@ -1074,7 +1199,7 @@ static PyObject *Session_brush(Session *o, PyObject *args)
     return rect(&r);
 }
 
-static PyObject *Session_image(Session *o, PyObject *args)
+static PyObject *session_image_locked(Session *o, PyObject *args)
 {
     int view = 0;
     if (!PyArg_ParseTuple(args, "|i", &view) || !session_open(o))
@@ -1096,17 +1221,22 @@ static PyObject *Session_image(Session *o, PyObject *args)
     return (PyObject *)img;
 }
 
-/* Read-only view of the current coefficients (valid while the session
- * is open). */
-static PyObject *Session_coeffs(Session *o, PyObject *unused)
+/* Read-only view of the current coefficients: it keeps them alive, also
+ * past close(). */
+static PyObject *session_coeffs_locked(Session *o, PyObject *unused)
 {
     (void)unused;
     if (!session_open(o))
         return NULL;
-    return coeffs_plane((PyObject *)o, sc_session_coeffs(o->s), o->dims);
+    Plane *p = (Plane *)coeffs_plane((PyObject *)o, sc_session_coeffs(o->s), o->dims);
+    if (p) {
+        p->released = session_plane_released;
+        o->exports++;
+    }
+    return (PyObject *)p;
 }
 
-static PyObject *Session_add_view(Session *o, PyObject *args)
+static PyObject *session_add_view_locked(Session *o, PyObject *args)
 {
     PyObject *store, *map = Py_None;
     if (!PyArg_ParseTuple(args, "O!|O", &StoreType, &store, &map) || !session_open(o) ||
@@ -1117,17 +1247,21 @@ static PyObject *Session_add_view(Session *o, PyObject *args)
         return NULL;
     int index = -1;
     sc_status st;
+    ((Store *)store)->busy++;
     Py_BEGIN_ALLOW_THREADS
     st = sc_session_add_view(o->s, ((Store *)store)->store, &m, &index);
     Py_END_ALLOW_THREADS
+    ((Store *)store)->busy--;
     if (st != SC_OK)
         return raise_ctx(o->ctx, st);
-    PyList_Append(o->stores, store);
+    if (PyList_Append(o->stores, store) != 0)
+        return NULL;
     ((Store *)store)->users++;
+    ((Store *)store)->holds++;
     return PyLong_FromLong(index);
 }
 
-static PyObject *Session_add_camera(Session *o, PyObject *args)
+static PyObject *session_add_camera_locked(Session *o, PyObject *args)
 {
     Camera *cam;
     if (!PyArg_ParseTuple(args, "O!", &CameraType, &cam) || !session_open(o))
@@ -1142,7 +1276,7 @@ static PyObject *Session_add_camera(Session *o, PyObject *args)
     return PyLong_FromLong(index);
 }
 
-static PyObject *Session_stats(Session *o, PyObject *unused)
+static PyObject *session_stats_locked(Session *o, PyObject *unused)
 {
     (void)unused;
     if (!session_open(o))
@@ -1155,11 +1289,40 @@ static PyObject *Session_stats(Session *o, PyObject *unused)
                          "views", sc_session_view_count(o->s));
 }
 
-static PyObject *Session_close(Session *o, PyObject *unused)
+static PyObject *session_close_locked(Session *o, PyObject *unused)
 {
     (void)unused;
-    session_release(o);
+    session_close(o);
     Py_RETURN_NONE;
+}
+
+/* Every Session method runs inside the session's guard. */
+#define SESSION_LOCKED(name, arg_t)                                         \
+    static PyObject *Session_##name(Session *o, arg_t arg)                  \
+    {                                                                        \
+        if (!guard_enter(&o->g))                                             \
+            return NULL;                                                     \
+        PyObject *r = session_##name##_locked(o, arg);                       \
+        guard_leave(&o->g);                                                  \
+        return r;                                                            \
+    }
+SESSION_LOCKED(edit, PyObject *)
+SESSION_LOCKED(brush, PyObject *)
+SESSION_LOCKED(image, PyObject *)
+SESSION_LOCKED(coeffs, PyObject *)
+SESSION_LOCKED(add_view, PyObject *)
+SESSION_LOCKED(add_camera, PyObject *)
+SESSION_LOCKED(stats, PyObject *)
+SESSION_LOCKED(close, PyObject *)
+#undef SESSION_LOCKED
+
+static PyObject *Session_edit1(Session *o, PyObject *const *args, Py_ssize_t nargs)
+{
+    if (!guard_enter(&o->g))
+        return NULL;
+    PyObject *r = session_edit1_locked(o, args, nargs);
+    guard_leave(&o->g);
+    return r;
 }
 
 static PyMethodDef Session_methods[] = {
@@ -1193,6 +1356,7 @@ typedef struct {
     PyObject_HEAD
     sc_context *ctx;
     sc_scene *scene;
+    int busy; /* calls reading it without the GIL: no patch is added then */
 } Scene;
 
 static void Scene_dealloc(Scene *o)
@@ -1226,6 +1390,11 @@ static PyObject *Scene_add(Scene *o, PyObject *args)
     Volume *vol;
     if (!PyArg_ParseTuple(args, "O!", &VolumeType, &vol))
         return NULL;
+    if (o->busy) {
+        PyErr_SetString(Error, "the scene is being read by another thread (a render, a "
+                               "preprocess or a session being made): add patches after it");
+        return NULL;
+    }
     sc_volume_desc d;
     sc_volume_get_desc(vol->vol, &d);
     d.copy_coeffs = 1;
@@ -1309,9 +1478,11 @@ static PyObject *Scene_render(Scene *o, PyObject *args)
     ro.iso = iso;
     ro.threads = threads;
     sc_status st;
+    o->busy++;
     Py_BEGIN_ALLOW_THREADS
     st = sc_scene_render(o->scene, cam->cam, &ro, (sc_ray_setup)setup, img->img);
     Py_END_ALLOW_THREADS
+    o->busy--;
     if (st != SC_OK) {
         Py_DECREF(img);
         return raise_ctx(o->ctx, st);
@@ -1337,9 +1508,11 @@ static PyObject *Scene_preprocess(Scene *o, PyObject *args)
     if (mem > 0)
         po.mem_budget = (size_t)mem;
     sc_status st;
+    o->busy++;
     Py_BEGIN_ALLOW_THREADS
     st = sc_scene_preprocess(o->scene, cam->cam, path, &po);
     Py_END_ALLOW_THREADS
+    o->busy--;
     if (st != SC_OK)
         return raise_ctx(o->ctx, st); /* the patches report into the scene's context */
     Py_RETURN_NONE;
@@ -1368,8 +1541,19 @@ typedef struct {
     PyObject_HEAD
     sc_context *ctx;
     sc_scene_store *store;
-    int users; /* open scene sessions reading it */
+    int users;  /* open scene sessions reading it */
+    int holds;  /* C scene sessions reading it, closed ones kept by a buffer too */
+    int busy;   /* calls running without the GIL */
+    int closed; /* close() was called; freed when holds reaches 0 */
 } SceneStore;
+
+static void scene_store_unhold(SceneStore *o)
+{
+    if (--o->holds == 0 && o->closed && o->store) {
+        sc_scene_store_close(o->store);
+        o->store = NULL;
+    }
+}
 
 static void SceneStore_dealloc(SceneStore *o)
 {
@@ -1406,7 +1590,7 @@ static int SceneStore_init(SceneStore *o, PyObject *args, PyObject *kw)
 
 static int scene_store_open(SceneStore *o)
 {
-    if (!o->store) {
+    if (!o->store || o->closed) {
         PyErr_SetString(Error, "the scene store is closed");
         return 0;
     }
@@ -1420,8 +1604,16 @@ static PyObject *SceneStore_close(SceneStore *o, PyObject *unused)
         PyErr_SetString(Error, "the scene store is in use by a session: close the session first");
         return NULL;
     }
-    sc_scene_store_close(o->store);
-    o->store = NULL;
+    if (o->busy) {
+        PyErr_SetString(Error, "the scene store is in use by another thread: close it when that "
+                               "call has returned");
+        return NULL;
+    }
+    o->closed = 1;
+    if (o->holds == 0 && o->store) {
+        sc_scene_store_close(o->store);
+        o->store = NULL;
+    }
     Py_RETURN_NONE;
 }
 
@@ -1463,9 +1655,13 @@ static PyObject *SceneStore_render(SceneStore *o, PyObject *args)
     if (!img)
         return NULL;
     sc_status st;
+    o->busy++;
+    scene->busy++;
     Py_BEGIN_ALLOW_THREADS
     st = sc_scene_store_render(o->store, scene->scene, threads, img->img);
     Py_END_ALLOW_THREADS
+    o->busy--;
+    scene->busy--;
     if (st != SC_OK) {
         Py_DECREF(img);
         return raise_ctx(o->ctx, st);
@@ -1498,22 +1694,46 @@ typedef struct {
     PyObject *store; /* the SceneStore it reads, or NULL */
     sc_scene_edit *scratch;
     size_t scratch_cap;
+    guard g;
+    int closed;  /* close() was called */
+    int exports; /* live buffers over coefficients */
 } SceneSession;
 
-static void scene_session_release(SceneSession *o)
+/* As for Session: the C scene session goes with the last buffer. */
+static void scene_session_free_c(SceneSession *o)
 {
-    if (o->s && o->store)
-        ((SceneStore *)o->store)->users--;
+    if (!o->s)
+        return;
     sc_scene_session_destroy(o->s);
     o->s = NULL;
+    if (o->store)
+        scene_store_unhold((SceneStore *)o->store);
+}
+
+static void scene_session_close(SceneSession *o)
+{
+    if (!o->closed && o->s && o->store)
+        ((SceneStore *)o->store)->users--;
+    o->closed = 1;
+    if (o->exports == 0)
+        scene_session_free_c(o);
+}
+
+static void scene_session_plane_released(PyObject *owner)
+{
+    SceneSession *o = (SceneSession *)owner;
+    if (--o->exports == 0 && o->closed)
+        scene_session_free_c(o);
 }
 
 static void SceneSession_dealloc(SceneSession *o)
 {
-    scene_session_release(o);
+    scene_session_close(o);
+    scene_session_free_c(o);
     Py_XDECREF(o->store);
     PyMem_Free(o->scratch);
     sc_context_destroy(o->ctx);
+    guard_free(&o->g);
     Py_TYPE(o)->tp_free((PyObject *)o);
 }
 
@@ -1532,6 +1752,12 @@ static int SceneSession_init(SceneSession *o, PyObject *args, PyObject *kw)
         return -1;
     so.mode = (sc_update_mode)mode;
     so.shading = shading;
+    if (o->ctx || o->g.lock) {
+        PyErr_SetString(Error, "a SceneSession is initialised once");
+        return -1;
+    }
+    if (!guard_init(&o->g))
+        return -1;
     if (!(o->ctx = sc_context_create(NULL))) {
         PyErr_NoMemory();
         return -1;
@@ -1543,24 +1769,31 @@ static int SceneSession_init(SceneSession *o, PyObject *args, PyObject *kw)
                 PyErr_SetString(PyExc_TypeError, "store must be a SceneStore");
             return -1;
         }
+        ((SceneStore *)store)->busy++;
+        scene->busy++;
         Py_BEGIN_ALLOW_THREADS
         st = sc_scene_session_create(o->ctx, ((SceneStore *)store)->store, scene->scene, &so,
                                      &o->s);
         Py_END_ALLOW_THREADS
+        ((SceneStore *)store)->busy--;
+        scene->busy--;
         if (st == SC_OK) {
             Py_INCREF(store);
             o->store = store;
             ((SceneStore *)store)->users++;
+            ((SceneStore *)store)->holds++;
         }
     } else {
         if (!PyObject_TypeCheck(camera, &CameraType)) {
             PyErr_SetString(PyExc_TypeError, "a storeless scene session takes a Camera");
             return -1;
         }
+        scene->busy++;
         Py_BEGIN_ALLOW_THREADS
         st = sc_scene_session_create_storeless(o->ctx, scene->scene, ((Camera *)camera)->cam,
                                                &so, &o->s);
         Py_END_ALLOW_THREADS
+        scene->busy--;
     }
     if (st != SC_OK) {
         raise_ctx(o->ctx, st);
@@ -1571,7 +1804,7 @@ static int SceneSession_init(SceneSession *o, PyObject *args, PyObject *kw)
 
 static int scene_session_open(SceneSession *o)
 {
-    if (!o->s) {
+    if (!o->s || o->closed) {
         PyErr_SetString(Error, "the scene session is closed");
         return 0;
     }
@@ -1579,7 +1812,7 @@ static int scene_session_open(SceneSession *o)
 }
 
 /* edit(ops int32[n], patches int32[n], ijk int32[n*3], values float64[n]) */
-static PyObject *SceneSession_edit(SceneSession *o, PyObject *args)
+static PyObject *scene_session_edit_locked(SceneSession *o, PyObject *args)
 {
     PyObject *obj[4];
     if (!PyArg_ParseTuple(args, "OOOO", &obj[0], &obj[1], &obj[2], &obj[3]) ||
@@ -1623,7 +1856,7 @@ out:
     return result;
 }
 
-static PyObject *SceneSession_brush(SceneSession *o, PyObject *args)
+static PyObject *scene_session_brush_locked(SceneSession *o, PyObject *args)
 {
     sc_brush b;
     int op;
@@ -1642,7 +1875,7 @@ static PyObject *SceneSession_brush(SceneSession *o, PyObject *args)
     return rect(&r);
 }
 
-static PyObject *SceneSession_image(SceneSession *o, PyObject *unused)
+static PyObject *scene_session_image_locked(SceneSession *o, PyObject *unused)
 {
     (void)unused;
     if (!scene_session_open(o))
@@ -1661,7 +1894,7 @@ static PyObject *SceneSession_image(SceneSession *o, PyObject *unused)
 }
 
 /* coeffs_plane(p): read-only buffer over patch p's current coefficients */
-static PyObject *SceneSession_coeffs(SceneSession *o, PyObject *args)
+static PyObject *scene_session_coeffs_locked(SceneSession *o, PyObject *args)
 {
     int p;
     if (!PyArg_ParseTuple(args, "i", &p) || !scene_session_open(o))
@@ -1676,10 +1909,15 @@ static PyObject *SceneSession_coeffs(SceneSession *o, PyObject *args)
     size_t count = 0;
     sc_scene_session_coeffs(o->s, p, &count);
     int dims[3] = {(int)count, 1, 1};
-    return coeffs_plane((PyObject *)o, c, dims);
+    Plane *pl = (Plane *)coeffs_plane((PyObject *)o, c, dims);
+    if (pl) {
+        pl->released = scene_session_plane_released;
+        o->exports++;
+    }
+    return (PyObject *)pl;
 }
 
-static PyObject *SceneSession_stats(SceneSession *o, PyObject *unused)
+static PyObject *scene_session_stats_locked(SceneSession *o, PyObject *unused)
 {
     (void)unused;
     if (!scene_session_open(o))
@@ -1692,12 +1930,30 @@ static PyObject *SceneSession_stats(SceneSession *o, PyObject *unused)
                          "patches", sc_scene_session_patch_count(o->s));
 }
 
-static PyObject *SceneSession_close(SceneSession *o, PyObject *unused)
+static PyObject *scene_session_close_locked(SceneSession *o, PyObject *unused)
 {
     (void)unused;
-    scene_session_release(o);
+    scene_session_close(o);
     Py_RETURN_NONE;
 }
+
+/* Every SceneSession method runs inside the session's guard. */
+#define SCENE_SESSION_LOCKED(name)                                          \
+    static PyObject *SceneSession_##name(SceneSession *o, PyObject *arg)    \
+    {                                                                        \
+        if (!guard_enter(&o->g))                                             \
+            return NULL;                                                     \
+        PyObject *r = scene_session_##name##_locked(o, arg);                 \
+        guard_leave(&o->g);                                                  \
+        return r;                                                            \
+    }
+SCENE_SESSION_LOCKED(edit)
+SCENE_SESSION_LOCKED(brush)
+SCENE_SESSION_LOCKED(image)
+SCENE_SESSION_LOCKED(coeffs)
+SCENE_SESSION_LOCKED(stats)
+SCENE_SESSION_LOCKED(close)
+#undef SCENE_SESSION_LOCKED
 
 static PyMethodDef SceneSession_methods[] = {
     {"edit", (PyCFunction)SceneSession_edit, METH_VARARGS,

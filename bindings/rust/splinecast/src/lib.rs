@@ -17,6 +17,29 @@
 //! let img = render(&vol, &cam, None).unwrap();
 //! println!("{}", img.tau()[32 * 64 + 32]);
 //! ```
+//!
+//! A session is `Send` (it may move to another thread) but not `Sync`
+//! (two threads cannot share one), so this does not compile (E0277: not
+//! `Sync`):
+//!
+//! ```compile_fail,E0277
+//! fn shared<T: Sync>() {}
+//! shared::<splinecast::Session<'static>>();
+//! ```
+//!
+//! and neither does handing a session to two threads at once (E0499):
+//!
+//! ```compile_fail,E0499
+//! use splinecast::*;
+//! let p = vec![50.0; 8 * 8 * 8];
+//! let vol = Volume::new(&p, [8, 8, 8], 4).unwrap();
+//! let cam = Camera::axis(&vol, "+z", 8, 8).unwrap();
+//! let mut s = Session::storeless(&vol, &cam, None).unwrap();
+//! std::thread::scope(|t| {
+//!     t.spawn(|| s.add1(4, 4, 4, 1.0));
+//!     t.spawn(|| s.add1(4, 4, 4, 1.0));
+//! });
+//! ```
 use splinecast_sys as ffi;
 use std::ffi::{CStr, CString};
 use std::marker::PhantomData;
