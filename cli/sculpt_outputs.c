@@ -130,7 +130,8 @@ static int drain(sculpt_outputs *o, const char *cmd, int move)
     closedir(d);
     if (!ok && move)
         fprintf(stderr, "splinecast %s: out of memory\n", cmd);
-    qsort(names, n, sizeof *names, by_name);
+    if (n > 1)
+        qsort(names, n, sizeof *names, by_name);
     for (size_t k = 0; k < n; k++) {
         char from[4400], to[4400];
         snprintf(from, sizeof from, "%s/%s", o->stage, names[k]);
