@@ -223,3 +223,20 @@ def test_scene_add_refused_while_rendering():
     t.join()
     assert refused and all("another thread" in m for m in refused)
     assert len(scene) == 1 + added
+
+
+def test_objects_are_initialised_once(tmp_path):
+    """A second __init__ would free memory another thread may be using."""
+    P = np.random.default_rng(11).uniform(0, 100, (8, 8, 8))
+    vol = sc.Volume(P)
+    cam = vol.camera(8, 8)
+    sc.preprocess(vol, cam, tmp_path / "v.scs")
+    st = sc.Store(tmp_path / "v.scs")
+    s = sc.Session(st, P)
+    raws = [(vol._raw, (P, (4, 4, 4), 0)), (st._raw, (str(tmp_path / "v.scs"),)),
+            (s._raw, (st._raw, P, None, 0, 1.0, False, 50.0, 0))]
+    for raw, args in raws:
+        with pytest.raises(sc.Error, match="initialised once"):
+            raw.__init__(*args)
+    s.close()
+    st.close()

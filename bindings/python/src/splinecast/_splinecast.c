@@ -342,6 +342,10 @@ static int Volume_init(Volume *o, PyObject *args, PyObject *kw)
     if (!PyArg_ParseTupleAndKeywords(args, kw, "O(iii)i|O", kwlist, &coeffs, &o0, &o1, &o2,
                                      &domain, &placement))
         return -1;
+    if (o->ctx) { /* a second __init__ would free what other threads use */
+        PyErr_SetString(Error, "a Volume is initialised once");
+        return -1;
+    }
     if (!(o->ctx = sc_context_create(NULL))) {
         PyErr_NoMemory();
         return -1;
@@ -680,6 +684,10 @@ static int Store_init(Store *o, PyObject *args, PyObject *kw)
     Py_ssize_t mem = 0;
     if (!PyArg_ParseTupleAndKeywords(args, kw, "s|n", kwlist, &path, &mem))
         return -1;
+    if (o->ctx) {
+        PyErr_SetString(Error, "a Store is initialised once");
+        return -1;
+    }
     if (!(o->ctx = sc_context_create(NULL))) {
         PyErr_NoMemory();
         return -1;
@@ -1373,6 +1381,10 @@ static int Scene_init(Scene *o, PyObject *args, PyObject *kw)
     const char *path = NULL;
     if (!PyArg_ParseTuple(args, "|z", &path))
         return -1;
+    if (o->ctx) {
+        PyErr_SetString(Error, "a Scene is initialised once");
+        return -1;
+    }
     if (!(o->ctx = sc_context_create(NULL))) {
         PyErr_NoMemory();
         return -1;
@@ -1569,6 +1581,10 @@ static int SceneStore_init(SceneStore *o, PyObject *args, PyObject *kw)
     Py_ssize_t mem;
     if (!PyArg_ParseTuple(args, "sn", &path, &mem))
         return -1;
+    if (o->ctx) {
+        PyErr_SetString(Error, "a SceneStore is initialised once");
+        return -1;
+    }
     if (!(o->ctx = sc_context_create(NULL))) {
         PyErr_NoMemory();
         return -1;
