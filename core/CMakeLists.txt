@@ -1,7 +1,7 @@
 # The minimal core: plain C99, libc, libm and pthreads only.
 set(SC_CORE_SOURCES
   sc_context.c sc_basis.c sc_volume.c sc_camera.c sc_traverse.c
-  sc_iso.c sc_raycast.c sc_ray.c sc_render.c sc_image.c sc_npy.c sc_file.c)
+  sc_iso.c sc_raycast.c sc_ray.c sc_render.c sc_image.c sc_npy.c sc_file.c sc_fit.c)
 
 # The weight store (../store) builds on the core's internals (the cell
 # walk, the segment kernels) and so ships in the same library, behind its
@@ -45,7 +45,7 @@ add_library(splinecast::splinecast ALIAS splinecast)
 add_library(splinecast::splinecast_static ALIAS splinecast_static)
 
 if(SPLINECAST_INSTALL)
-install(FILES splinecast.h ${SC_STORE_DIR}/splinecast_store.h
+install(FILES splinecast.h splinecast_fit.h ${SC_STORE_DIR}/splinecast_store.h
   ${SC_SESSION_DIR}/splinecast_session.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS splinecast splinecast_static EXPORT splinecastTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -8,9 +8,11 @@ cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 PY=python3
 PIP="$PY -m pip install -q --disable-pip-version-check"
-if ! $PY -c "import numpy, scipy, pytest, OpenEXR, scikit_build_core" 2>/dev/null; then
-  $PIP numpy scipy pytest OpenEXR scikit-build-core \
-    || $PIP --break-system-packages numpy scipy pytest OpenEXR scikit-build-core
+# The independent references: SciPy, the OpenEXR package, nibabel (NIfTI),
+# tifffile (TIFF), dask (chunked arrays).
+PYDEPS="numpy scipy pytest OpenEXR scikit-build-core nibabel tifffile dask"
+if ! $PY -c "import numpy, scipy, pytest, OpenEXR, scikit_build_core, nibabel, tifffile, dask" 2>/dev/null; then
+  $PIP $PYDEPS || $PIP --break-system-packages $PYDEPS
 fi
 # The Python binding: built by scikit-build-core from this checkout.
 $PIP --no-build-isolation ./bindings/python || $PIP --break-system-packages --no-build-isolation ./bindings/python

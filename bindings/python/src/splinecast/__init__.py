@@ -47,7 +47,7 @@ import numpy as np
 from . import _splinecast as _c
 
 Error = _c.Error
-__all__ = ["Error", "Volume", "Camera", "Image", "Store", "Session", "render", "preprocess",
+__all__ = ["Error", "Volume", "Camera", "Image", "Store", "Session", "render", "preprocess", "fit",
            "Scene", "SceneStore", "SceneSession", "have_scenes", "have_embree"]
 
 _DOMAINS = {"valid": 0, "full": 1}
@@ -140,6 +140,7 @@ class Volume:
             raise ValueError("domain must be 'valid' or 'full'")
         pl = None if placement is None else [float(x) for x in np.asarray(placement).ravel()]
         self.coeffs = arr  # borrowed by the C volume: keep it alive here
+        self._placement = pl if pl is not None else [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0]
         self._raw = _c.Volume(arr, tuple(order), _DOMAINS[domain], pl)
 
     def camera(self, width: int = 512, height: int = 512, *, axis: Optional[str] = None,
@@ -151,9 +152,75 @@ class Volume:
         return Camera(_c.make_camera(self._raw, width, height, axis, dir, up, center, pixel_size,
                                      eye, target, fovy))
 
-    def eval(self, p: Vec3):
-        """(q, gradient) at a parametric point."""
-        return self._raw.eval(tuple(p))
+    def eval(self, x: Vec3):
+        """(q, gradient) at a world point x (inside the placed domain)."""
+        return self._raw.eval(tuple(float(v) for v in x))
+
+    @property
+    def placement(self) -> np.ndarray:
+        """The placement x = A p + b as a 3x4 array [A | b]."""
+        return np.reshape(self._placement, (3, 4))
+
+
+def _affine12(affine, spacing) -> Optional[list]:
+    """A voxel-to-world map as 12 numbers [M | t] (row-major), from a 4x4 or
+    3x4 affine, or from spacing (a diagonal M), or None (the identity)."""
+    if affine is not None and spacing is not None:
+        raise ValueError("give affine or spacing, not both")
+    if spacing is not None:
+        sp = [float(x) for x in np.asarray(spacing, dtype=np.float64).ravel()]
+        if len(sp) != 3 or not all(np.isfinite(sp)) or min(sp) <= 0:
+            raise ValueError("spacing must be 3 positive numbers")
+        return [sp[0], 0, 0, 0, 0, sp[1], 0, 0, 0, 0, sp[2], 0]
+    if affine is None:
+        return None
+    a = np.asarray(affine, dtype=np.float64)
+    if a.shape not in ((4, 4), (3, 4)):
+        raise ValueError("affine must be 4x4 or 3x4 (voxel index -> world)")
+    if a.shape == (4, 4) and not np.array_equal(a[3], [0, 0, 0, 1]):
+        raise ValueError("the affine's last row must be 0 0 0 1")
+    return [float(x) for x in a[:3].ravel()]
+
+
+def _fill(target: np.ndarray, samples) -> None:
+    """target[...] = samples, a slab at a time for chunked arrays (dask,
+    zarr) so that no second whole copy is made."""
+    if hasattr(samples, "store") and hasattr(samples, "chunks") and hasattr(samples, "dask"):
+        samples.store(target, lock=False)  # dask: chunk by chunk into the mesh
+        return
+    if isinstance(samples, np.ndarray):
+        target[...] = samples
+        return
+    chunks = getattr(samples, "chunks", None)
+    step = int(chunks[0]) if chunks and isinstance(chunks[0], (int, np.integer)) else 16
+    for i in range(0, target.shape[0], step):
+        target[i:i + step] = np.asarray(samples[i:i + step])
+
+
+def fit(samples, order: Union[int, Sequence[int]] = 4, affine=None, spacing=None,
+        threads: int = 0) -> Volume:
+    """The interpolating B-spline of sampled data (docs/fitting.md): a Volume
+    whose spline passes through every sample, mirrored at the borders as
+    scipy.ndimage.spline_filter(mode="mirror"), placed so that sample index
+    (i, j, k) sits at world affine @ (i, j, k, 1) (affine 4x4 or 3x4) or at
+    spacing * (i, j, k).  samples: any 3-D array-like (numpy, dask, zarr)."""
+    shape = tuple(int(x) for x in np.shape(samples))
+    if len(shape) != 3:
+        raise ValueError(f"samples must be 3-D, not of shape {shape}")
+    orders = (int(order),) * 3 if isinstance(order, (int, np.integer)) else tuple(map(int, order))
+    lay = _c.fit_layout(shape, orders)
+    mesh = np.zeros(lay["dims"], dtype=np.float64)
+    p = lay["pad"]
+    _fill(mesh[p[0]:p[0] + shape[0], p[1]:p[1] + shape[1], p[2]:p[2] + shape[2]], samples)
+    _c.fit_inplace(shape, orders, mesh, threads)
+    aff = _affine12(affine, spacing)
+    vol = Volume(mesh, orders, placement=_c.fit_placement(shape, orders, aff))
+    vol.samples_shape = shape
+    vol.shift = lay["shift"]
+    vol.affine = np.vstack([np.reshape(aff if aff is not None else
+                                       [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0], (3, 4)),
+                            [0, 0, 0, 1]])
+    return vol
 
 
 def render(volume: Volume, camera: Camera, iso: Optional[float] = None, threads: int = 0) -> Image:

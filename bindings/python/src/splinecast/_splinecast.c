@@ -23,6 +23,7 @@
 #include <Python.h>
 
 #include "splinecast.h"
+#include "splinecast_fit.h"
 #include "splinecast_image.h"
 #include "splinecast_session.h"
 #include "splinecast_store.h"
@@ -1993,12 +1994,125 @@ static PyTypeObject SceneSessionType = {
 };
 #endif
 
+/* ---- fitting samples ---------------------------------------------- */
+
+static int fit_layout_args(PyObject *args, sc_context *ctx, sc_fit_layout *L, PyObject **rest)
+{
+    int32_t n[3], o[3];
+    if (!PyArg_ParseTuple(args, "(iii)(iii)|O", &n[0], &n[1], &n[2], &o[0], &o[1], &o[2], rest))
+        return 0;
+    sc_status st = sc_fit_layout_make(ctx, n, o, L);
+    if (st != SC_OK) {
+        raise_ctx(ctx, st);
+        return 0;
+    }
+    return 1;
+}
+
+/* fit_layout(samples, orders) -> {pad, dims, shift} */
+static PyObject *py_fit_layout(PyObject *self, PyObject *args)
+{
+    (void)self;
+    sc_context *ctx = sc_context_create(NULL);
+    if (!ctx)
+        return PyErr_NoMemory();
+    sc_fit_layout L;
+    PyObject *rest = NULL, *r = NULL;
+    if (fit_layout_args(args, ctx, &L, &rest))
+        r = Py_BuildValue("{s:(iii),s:(iii),s:(ddd)}", "pad", L.pad[0], L.pad[1], L.pad[2], "dims",
+                          L.dims[0], L.dims[1], L.dims[2], "shift", L.shift[0], L.shift[1],
+                          L.shift[2]);
+    sc_context_destroy(ctx);
+    return r;
+}
+
+/* fit_inplace(samples, orders, mesh (writable float64, the layout's dims,
+ * samples in place), threads) */
+static PyObject *py_fit_inplace(PyObject *self, PyObject *args)
+{
+    (void)self;
+    int32_t n[3], o[3];
+    PyObject *mesh;
+    int threads;
+    if (!PyArg_ParseTuple(args, "(iii)(iii)Oi", &n[0], &n[1], &n[2], &o[0], &o[1], &o[2], &mesh,
+                          &threads))
+        return NULL;
+    sc_context *ctx = sc_context_create(NULL);
+    if (!ctx)
+        return PyErr_NoMemory();
+    sc_fit_layout L;
+    sc_status st = sc_fit_layout_make(ctx, n, o, &L);
+    PyObject *r = NULL;
+    Py_buffer b;
+    if (st != SC_OK) {
+        raise_ctx(ctx, st);
+    } else if (get_coeffs(mesh, &b, 1)) {
+        if (b.shape[0] != L.dims[0] || b.shape[1] != L.dims[1] || b.shape[2] != L.dims[2]) {
+            PyErr_Format(PyExc_ValueError, "the mesh must have shape (%d, %d, %d)", L.dims[0],
+                         L.dims[1], L.dims[2]);
+        } else {
+            sc_fit_opts fo;
+            sc_fit_opts_init(&fo);
+            memcpy(fo.order, o, sizeof o);
+            fo.threads = threads;
+            Py_BEGIN_ALLOW_THREADS
+            st = sc_fit_inplace(ctx, b.buf, &L, &fo);
+            Py_END_ALLOW_THREADS
+            if (st != SC_OK)
+                raise_ctx(ctx, st);
+            else
+                r = Py_NewRef(Py_None);
+        }
+        PyBuffer_Release(&b);
+    }
+    sc_context_destroy(ctx);
+    return r;
+}
+
+/* fit_placement(samples, orders, affine 12 numbers or None) -> 12-tuple */
+static PyObject *py_fit_placement(PyObject *self, PyObject *args)
+{
+    (void)self;
+    sc_context *ctx = sc_context_create(NULL);
+    if (!ctx)
+        return PyErr_NoMemory();
+    sc_fit_layout L;
+    PyObject *aff = Py_None, *r = NULL;
+    if (fit_layout_args(args, ctx, &L, &aff)) {
+        double m[12], pl[12];
+        int ok = 1;
+        if (aff && aff != Py_None) {
+            PyObject *seq = PySequence_Fast(aff, "affine must be 12 numbers");
+            ok = seq && PySequence_Fast_GET_SIZE(seq) == 12;
+            for (int k = 0; ok && k < 12; k++)
+                m[k] = PyFloat_AsDouble(PySequence_Fast_GET_ITEM(seq, k));
+            Py_XDECREF(seq);
+            if (ok && PyErr_Occurred())
+                ok = 0;
+            else if (!ok && !PyErr_Occurred())
+                PyErr_SetString(PyExc_ValueError, "affine must be 12 numbers (row-major [M|t])");
+        }
+        if (ok) {
+            sc_fit_placement(&L, aff && aff != Py_None ? m : NULL, pl);
+            r = PyTuple_New(12);
+            for (int k = 0; r && k < 12; k++)
+                PyTuple_SET_ITEM(r, k, PyFloat_FromDouble(pl[k]));
+        }
+    }
+    sc_context_destroy(ctx);
+    return r;
+}
+
 /* ---- module ------------------------------------------------------ */
 
 static PyMethodDef module_methods[] = {
     {"make_camera", py_make_camera, METH_VARARGS, "the camera of SPEC section 3"},
     {"render", py_render, METH_VARARGS, "render(volume, camera, shading, iso, threads)"},
     {"preprocess", py_preprocess, METH_VARARGS, "build a store"},
+    {"fit_layout", py_fit_layout, METH_VARARGS, "fit_layout(samples, orders) -> layout"},
+    {"fit_inplace", py_fit_inplace, METH_VARARGS, "fit_inplace(samples, orders, mesh, threads)"},
+    {"fit_placement", py_fit_placement, METH_VARARGS,
+     "fit_placement(samples, orders, affine) -> placement"},
     {NULL, NULL, 0, NULL}};
 
 static struct PyModuleDef moduledef = {PyModuleDef_HEAD_INIT, "_splinecast",

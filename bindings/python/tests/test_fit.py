@@ -1,0 +1,131 @@
+"""Fitting samples, against SciPy: the coefficients against
+ndimage.spline_filter (padded as docs/fitting.md says) to 1e-12, the spline
+at random points of the sample box against ndimage.map_coordinates to
+1e-10, orders 1..4 and mixed; voxel-to-world against nibabel's
+apply_affine for straight and oblique affines; chunked inputs."""
+import numpy as np
+import pytest
+from scipy import ndimage
+
+import splinecast as sc
+
+ORDERS = [(4, 4, 4), (3, 3, 3), (2, 2, 2), (1, 1, 1), (4, 2, 3), (3, 1, 4), (2, 4, 1)]
+
+
+def scipy_coeffs(s, orders):
+    c = s.astype(np.float64)
+    for a, o in enumerate(orders):
+        if o >= 3:  # degree o - 1; orders 1 and 2 interpolate with c = s
+            c = ndimage.spline_filter1d(c, o - 1, axis=a, mode="mirror", output=np.float64)
+    # the documented padding: one mirrored coefficient each side for orders 3, 4
+    for a, o in enumerate(orders):
+        if o >= 3:
+            n = c.shape[a]
+            lo = np.take(c, [1 if n > 1 else 0], axis=a)
+            hi = np.take(c, [n - 2 if n > 1 else 0], axis=a)
+            c = np.concatenate([lo, c, hi], axis=a)
+    return c
+
+
+@pytest.mark.parametrize("orders", ORDERS)
+@pytest.mark.parametrize("shape", [(9, 8, 7), (2, 3, 2), (33, 30, 31)])
+def test_coefficients_match_scipy_spline_filter(orders, shape):
+    s = np.random.default_rng(sum(shape)).uniform(-100, 100, shape)
+    vol = sc.fit(s, order=orders, threads=2)
+    want = scipy_coeffs(s, orders)
+    assert vol.coeffs.shape == want.shape
+    assert np.abs(vol.coeffs - want).max() <= 1e-12 * np.abs(want).max()
+
+
+@pytest.mark.parametrize("orders", ORDERS)
+def test_spline_interpolates_like_map_coordinates(orders):
+    rng = np.random.default_rng(3)
+    s = rng.uniform(0, 100, (10, 9, 11))
+    vol = sc.fit(s, order=orders)
+    pts = rng.uniform(0, 1, (300, 3)) * (np.array(s.shape) - 1)
+    if orders == (1, 1, 1) or 1 in orders:
+        pts = np.round(pts) + rng.uniform(-0.4, 0.4, pts.shape)  # away from the cell faces
+        pts = np.clip(pts, 0, np.array(s.shape) - 1)
+    # mixed orders: map_coordinates takes one order, so the reference is
+    # separable, one axis at a time (see separable)
+    for p in pts:
+        q = vol.eval(p)[0]
+        ref = separable(s, orders, p)
+        assert abs(q - ref) <= 1e-10 * 100, (p, q, ref)
+    # and the sample points themselves
+    for idx in [(0, 0, 0), (9, 8, 10), (4, 3, 7)]:
+        assert vol.eval(idx)[0] == pytest.approx(s[idx], abs=1e-10 * 100)
+
+
+def separable(s, orders, p):
+    """The mirror-mode interpolant at p, one axis at a time with
+    map_coordinates (orders per axis; each 1-D pass interpolates exactly)."""
+    v = s
+    for a in (2, 1, 0):
+        o = orders[a]
+        n = v.shape[a]
+        lines = np.moveaxis(v, a, -1).reshape(-1, n)
+        out = np.array([ndimage.map_coordinates(line, [[p[a]]], order=o - 1, mode="mirror")[0]
+                        for line in lines])
+        v = out.reshape(np.moveaxis(v, a, -1).shape[:-1])
+    return float(v)
+
+
+def test_world_placement_against_nibabel_apply_affine():
+    nib = pytest.importorskip("nibabel")
+    from nibabel.affines import apply_affine, from_matvec
+    from scipy.spatial.transform import Rotation
+    rng = np.random.default_rng(5)
+    s = rng.uniform(0, 100, (8, 9, 7))
+    straight = np.diag([2.0, 2.0, 2.2, 1.0])
+    straight[:3, 3] = (-90, 100, -40)
+    R = Rotation.from_euler("xyz", [7, -4, 11], degrees=True).as_matrix()
+    oblique = from_matvec(R @ np.diag([-2.0, 2.0, 2.2]), [10, -20, 30])
+    for aff in (straight, oblique):
+        vol = sc.fit(s, affine=aff)
+        # inside the box (its faces are reached through rounding of the
+        # inverse placement, on either side)
+        for idx in [(0.25, 0.5, 0.125), (6.75, 7.5, 5.5), (3, 4, 5), (2.5, 1.25, 3.75)]:
+            x = apply_affine(aff, idx)
+            want = separable(s, (4, 4, 4), idx)
+            assert vol.eval(x)[0] == pytest.approx(want, abs=1e-9)
+
+
+def test_chunked_array_likes_fill_without_a_copy():
+    s = np.random.default_rng(6).uniform(0, 100, (12, 10, 9)).astype(np.float32)
+
+    class Slabs:
+        """An array-like that hands out slabs only (as zarr does)."""
+        shape, chunks, taken = s.shape, (5, 10, 9), []
+
+        def __getitem__(self, key):
+            Slabs.taken.append(key)
+            return s[key]
+
+    a = sc.fit(Slabs(), spacing=(1, 2, 3))
+    b = sc.fit(s, spacing=(1, 2, 3))
+    assert np.array_equal(a.coeffs, b.coeffs)
+    assert len(Slabs.taken) == 3  # 12 rows in slabs of 5
+    dask = pytest.importorskip("dask.array")
+    c = sc.fit(dask.from_array(s, chunks=(4, 5, 9)), spacing=(1, 2, 3))
+    assert np.array_equal(c.coeffs, b.coeffs)
+
+
+def test_fit_errors():
+    with pytest.raises(ValueError, match="3-D"):
+        sc.fit(np.zeros((4, 4)))
+    with pytest.raises(sc.Error, match="order 4 needs at least 2"):
+        sc.fit(np.zeros((1, 4, 4)))
+    bad = np.ones((4, 4, 4))
+    bad[1, 2, 3] = np.nan
+    with pytest.raises(sc.Error, match=r"sample \(1, 2, 3\) is NaN"):
+        sc.fit(bad)
+    with pytest.raises(ValueError, match="affine or spacing"):
+        sc.fit(np.ones((4, 4, 4)), affine=np.eye(4), spacing=(1, 1, 1))
+
+
+def test_same_bits_for_any_thread_count():
+    s = np.random.default_rng(7).uniform(0, 100, (40, 37, 33))
+    ref = sc.fit(s, threads=1).coeffs
+    for t in (2, 3, 8):
+        assert np.array_equal(sc.fit(s, threads=t).coeffs, ref)
