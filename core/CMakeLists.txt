@@ -1,7 +1,8 @@
 # The minimal core: plain C99, libc, libm and pthreads only.
 set(SC_CORE_SOURCES
   sc_context.c sc_basis.c sc_volume.c sc_camera.c sc_traverse.c
-  sc_iso.c sc_raycast.c sc_ray.c sc_render.c sc_image.c sc_npy.c sc_file.c sc_fit.c)
+  sc_iso.c sc_raycast.c sc_ray.c sc_render.c sc_image.c sc_npy.c sc_file.c sc_fit.c
+  sc_dtype.c)
 
 # The weight store (../store) builds on the core's internals (the cell
 # walk, the segment kernels) and so ships in the same library, behind its

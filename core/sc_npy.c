@@ -1,6 +1,8 @@
-/* sc_npy.c -- NumPy .npy files: 3-D float32/float64 in, float64 out.
+/* sc_npy.c -- NumPy .npy files: 3-D arrays of any numeric type (either
+ * byte order, C or Fortran order) in, float64 out.
  * Format: "\x93NUMPY", major, minor, header length (u16 for 1.x, u32 for
  * 2.x/3.x, little endian), a Python dict literal, then the raw data. */
+#include "sc_dtype.h"
 #include "sc_file.h"
 #include "sc_internal.h"
 
@@ -39,7 +41,8 @@ static const char *sc__npy_key(const char *h, size_t n, const char *key)
 /* What the header says: where the data starts, its type, the shape. */
 typedef struct sc__npy_hdr {
     size_t offset, item, count;
-    int big;
+    sc__dtype type;
+    int fortran;
     int64_t dims[3];
 } sc__npy_hdr;
 
@@ -81,25 +84,22 @@ static sc_status sc__npy_header(sc_context *ctx, const char *name, const unsigne
     const char *v = sc__npy_key(h, hl, "descr");
     if (!v || (v[0] != '\'' && v[0] != '"') || (size_t)(v - h) + 5 > hl || v[4] != v[0])
         return sc__fail(ctx, SC_FORMAT, "%s: header has no readable 'descr'", name);
-    char bo = v[1], kind = v[2], sz = v[3];
-    int big;
-    if (bo == '<' || bo == '=' || bo == '|')
-        big = 0;
-    else if (bo == '>')
-        big = 1;
-    else
-        return sc__fail(ctx, SC_FORMAT, "%s: unknown byte order '%c'", name, bo);
-    if (kind != 'f' || (sz != '4' && sz != '8'))
-        return sc__fail(ctx, SC_FORMAT, "%s: dtype '%c%c%c' is not float32 or float64", name, bo,
-                        kind, sz);
-    size_t item = sz == '4' ? 4 : 8;
+    sc__dtype type;
+    if (!sc__dtype_from_numpy(v + 1, &type))
+        return sc__fail(ctx, SC_FORMAT,
+                        "%s: dtype '%c%c%c' is not a number type (int8..int64, uint8..uint64, "
+                        "float16..float64)",
+                        name, v[1], v[2], v[3]);
+    size_t item = (size_t)type.size;
     v = sc__npy_key(h, hl, "fortran_order");
     if (!v)
         return sc__fail(ctx, SC_FORMAT, "%s: header has no 'fortran_order'", name);
+    int fortran;
     if ((size_t)(v - h) + 4 <= hl && memcmp(v, "True", 4) == 0)
-        return sc__fail(ctx, SC_FORMAT, "%s: Fortran-order arrays are not supported (use C order)",
-                        name);
-    if ((size_t)(v - h) + 5 > hl || memcmp(v, "False", 5) != 0)
+        fortran = 1;
+    else if ((size_t)(v - h) + 5 <= hl && memcmp(v, "False", 5) == 0)
+        fortran = 0;
+    else
         return sc__fail(ctx, SC_FORMAT, "%s: unreadable 'fortran_order'", name);
     v = sc__npy_key(h, hl, "shape");
     if (!v || *v != '(')
@@ -156,31 +156,36 @@ static sc_status sc__npy_header(sc_context *ctx, const char *name, const unsigne
                         have - nbytes);
     hd->offset = off + hl;
     hd->item = item;
-    hd->big = big;
+    hd->type = type;
+    hd->fortran = fortran;
     hd->count = count;
     return SC_OK;
 }
 
-/* Convert n items from src (file layout) into out doubles. */
-static void sc__npy_convert(const sc__npy_hdr *hd, const unsigned char *src, size_t n, double *out)
+/* Reading from memory (sc_npy_parse) or a stream, for sc__read_array. */
+typedef struct sc__mem_reader {
+    const unsigned char *p;
+    size_t left;
+} sc__mem_reader;
+
+static size_t sc__mem_read(void *user, void *buf, size_t n)
 {
-    const size_t item = hd->item;
-    for (size_t x = 0; x < n; x++) {
-        unsigned char tmp[8];
-        for (size_t k = 0; k < item; k++) /* to little endian */
-            tmp[k] = hd->big ? src[x * item + item - 1 - k] : src[x * item + k];
-        uint64_t u = 0;
-        for (size_t k = item; k-- > 0;)
-            u = u << 8 | tmp[k];
-        if (item == 4) {
-            uint32_t u32 = (uint32_t)u;
-            float f;
-            memcpy(&f, &u32, 4);
-            out[x] = f;
-        } else {
-            memcpy(&out[x], &u, 8);
-        }
-    }
+    sc__mem_reader *m = user;
+    n = n < m->left ? n : m->left;
+    memcpy(buf, m->p, n);
+    m->p += n;
+    m->left -= n;
+    return n;
+}
+
+static size_t sc__file_read(void *user, void *buf, size_t n) { return fread(buf, 1, n, user); }
+
+/* The array in C order: element (i, j, k) at (i n1 + j) n2 + k. */
+static void sc__npy_strides(const sc__npy_hdr *hd, ptrdiff_t st[3])
+{
+    st[2] = 1;
+    st[1] = (ptrdiff_t)hd->dims[2];
+    st[0] = (ptrdiff_t)(hd->dims[1] * hd->dims[2]);
 }
 
 sc_status sc_npy_parse(sc_context *ctx, const char *name, const void *bytes, size_t size,
@@ -194,9 +199,13 @@ sc_status sc_npy_parse(sc_context *ctx, const char *name, const void *bytes, siz
     if (st != SC_OK)
         return st;
     double *out = sc__alloc(ctx, hd.count * sizeof(double));
+    unsigned char buf[4096];
     if (!out)
         return SC_OUT_OF_MEMORY;
-    sc__npy_convert(&hd, (const unsigned char *)bytes + hd.offset, hd.count, out);
+    sc__mem_reader m = {(const unsigned char *)bytes + hd.offset, size - hd.offset};
+    ptrdiff_t st3[3];
+    sc__npy_strides(&hd, st3);
+    sc__read_array(sc__mem_read, &m, &hd.type, hd.dims, hd.fortran, out, st3, buf, sizeof buf);
     memcpy(dims, hd.dims, sizeof hd.dims);
     *data = out;
     return SC_OK;
@@ -235,7 +244,8 @@ sc_status sc_npy_read(sc_context *ctx, const char *path, double **data, int64_t 
     }
     sc_status st = SC_OK;
     double *out = NULL;
-    sc__npy_hdr hd = {0, 0, 0, 0, {0, 0, 0}};
+    sc__npy_hdr hd;
+    memset(&hd, 0, sizeof hd);
     if (fread(buf, 1, first, f) != first)
         st = sc__fail(ctx, SC_IO, "%s: read error", path);
     else if ((st = sc__npy_header(ctx, path, buf, first, size, &hd)) == SC_OK &&
@@ -243,15 +253,11 @@ sc_status sc_npy_read(sc_context *ctx, const char *path, double **data, int64_t 
         st = SC_OUT_OF_MEMORY;
     if (st == SC_OK && fseek(f, (long)hd.offset, SEEK_SET) != 0)
         st = sc__fail(ctx, SC_IO, "%s: seek error", path);
-    size_t per = CHUNK / 8, done = 0;
-    while (st == SC_OK && done < hd.count) {
-        size_t n = hd.count - done < per ? hd.count - done : per;
-        if (fread(buf, hd.item, n, f) != n)
-            st = sc__fail(ctx, SC_IO, "%s: read error", path);
-        else
-            sc__npy_convert(&hd, buf, n, out + done);
-        done += n;
-    }
+    ptrdiff_t st3[3];
+    sc__npy_strides(&hd, st3);
+    if (st == SC_OK && sc__read_array(sc__file_read, f, &hd.type, hd.dims, hd.fortran, out, st3,
+                                      buf, CHUNK) != 0)
+        st = sc__fail(ctx, SC_IO, "%s: read error", path);
     fclose(f);
     sc__free(ctx, buf);
     if (st != SC_OK) {

@@ -342,8 +342,9 @@ SC_API sc_status sc_volume_eval(const sc_volume *vol, const double x[3],
  * 6. .npy files
  * ====================================================================== */
 
-/* Read a 3-D float32/float64 .npy (format 1.0-3.0, either byte order, C
- * order) into a new array of doubles allocated from ctx's allocator
+/* Read a 3-D .npy of any numeric type (int8..int64, uint8..uint64,
+ * float16..float64; format 1.0-3.0, either byte order, C or Fortran order)
+ * into a new array of doubles allocated from ctx's allocator
  * (release with sc_free).  dims receives the shape.  SC_IO for a file that
  * cannot be read, SC_FORMAT for one that is not such an array; the
  * message names the file and the problem. */

@@ -719,8 +719,9 @@ void test_npy_errors(void)
 {
     sc_context *ctx = sc_context_create(NULL);
     npy_bad(ctx, "{'descr': '<f8', 'fortran_order': False, 'shape': (12, 3), }", 288, "bad.npy: shape (12, 3) is not 3-D");
-    npy_bad(ctx, "{'descr': '<i4', 'fortran_order': False, 'shape': (1, 1, 1), }", 4, "not float32 or float64");
-    npy_bad(ctx, "{'descr': '<f8', 'fortran_order': True, 'shape': (1, 1, 1), }", 8, "Fortran");
+    npy_bad(ctx, "{'descr': '<c8', 'fortran_order': False, 'shape': (1, 1, 1), }", 8, "not a number type");
+    npy_bad(ctx, "{'descr': '|b1', 'fortran_order': False, 'shape': (1, 1, 1), }", 1, "not a number type");
+    npy_bad(ctx, "{'descr': '<f8', 'fortran_order': Maybe, 'shape': (1, 1, 1), }", 8, "fortran_order");
     npy_bad(ctx, "{'descr': '<f8', 'fortran_order': False, 'shape': (2, 2, 2), }", 8, "truncated");
     npy_bad(ctx, "{'descr': '<f8', 'fortran_order': False, 'shape': (1, 1, 1), }", 16, "trailing");
     npy_bad(ctx, "{'descr': '<f8', 'fortran_order': False, 'shape': (1, 0, 1), }", 0, "empty dimension");
