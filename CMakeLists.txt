@@ -45,6 +45,7 @@ find_package(Threads REQUIRED)
 
 add_subdirectory(core)
 add_subdirectory(image)
+add_subdirectory(samples)
 if(SPLINECAST_SCENES)
   add_subdirectory(scene)
 endif()

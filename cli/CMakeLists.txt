@@ -7,8 +7,11 @@ add_executable(splinecast_cli main.c cli_args.c cli_interrupt.c cli_paths.c cmd_
   cmd_preprocess.c cmd_info.c cmd_sculpt.c cmd_views.c edit_script.c sculpt_outputs.c)
 set_target_properties(splinecast_cli PROPERTIES OUTPUT_NAME splinecast)
 target_link_libraries(splinecast_cli PRIVATE splinecast_image splinecast_demo splinecast_static)
+target_sources(splinecast_cli PRIVATE cli_geometry.c)
 if(TARGET splinecast_scene)
-  target_sources(splinecast_cli PRIVATE cli_scene.c)
+  # fit writes volume files (JSON): with the scene layer
+  target_sources(splinecast_cli PRIVATE cli_scene.c cmd_fit.c)
+  target_link_libraries(splinecast_cli PRIVATE splinecast_samples)
   target_link_libraries(splinecast_cli PRIVATE splinecast_scene)
   target_compile_definitions(splinecast_cli PRIVATE SPLINECAST_HAVE_SCENES)
 endif()

@@ -5,6 +5,9 @@
 
 #include "splinecast_image.h"
 #include "splinecast_store.h"
+#ifdef SPLINECAST_HAVE_SCENES
+#include "splinecast_scene.h"
+#endif
 
 #include <math.h>
 #include <stdio.h>
@@ -15,7 +18,9 @@
 
 const char CLI_VIEW_HELP[] =
     "Volume:\n"
-    "  --coeffs FILE.npy        coefficients, float32/float64, shape (nu, nv, nw)\n"
+    "  --coeffs FILE.npy        coefficients, any numeric dtype, shape (nu, nv, nw)\n"
+    "  --volume FILE.json       a volume file (from 'splinecast fit'): coefficients,\n"
+    "                           orders, domain and placement\n"
     "  --order O | Ou,Ov,Ow     B-spline order per axis, 1..4 (default 4 = cubic)\n"
     "  --domain valid|full      rendered domain D (default valid)\n"
     "  --placement a11,..,b3    affine placement x = A p + b, 12 numbers row-major [A|b]\n"
@@ -115,7 +120,7 @@ int cli_view_flag(cli_view *v, int argc, char **argv, int *i)
 {
     const char *f = argv[*i];
     static const char *const with_value[] = {
-        "--coeffs", "--order", "--domain", "--placement", "--axis", "--dir", "--center",
+        "--coeffs", "--volume", "--order", "--domain", "--placement", "--axis", "--dir", "--center",
         "--pixel-size", "--eye", "--target", "--fovy", "--up", "--size", "--iso",
         "--blend", "--sigma", "--out", "--png", "--threads", NULL};
     int known = 0;
@@ -138,6 +143,8 @@ int cli_view_flag(cli_view *v, int argc, char **argv, int *i)
             v->geometry_flag = geometry[k];
     if (!strcmp(f, "--coeffs")) {
         v->coeffs = val;
+    } else if (!strcmp(f, "--volume")) {
+        v->volume = val;
     } else if (!strcmp(f, "--order")) {
         if (cli_parse_list(val, x, 1))
             x[1] = x[2] = x[0];
@@ -148,6 +155,7 @@ int cli_view_flag(cli_view *v, int argc, char **argv, int *i)
                 return cli__bad(f, val, "orders must be integers 1..4");
             v->order[a] = (int)x[a];
         }
+        v->order_given = 1;
     } else if (!strcmp(f, "--domain")) {
         if (!strcmp(val, "valid"))
             v->domain = SC_DOMAIN_VALID;
@@ -155,9 +163,11 @@ int cli_view_flag(cli_view *v, int argc, char **argv, int *i)
             v->domain = SC_DOMAIN_FULL;
         else
             return cli__bad(f, val, "expected valid or full");
+        v->domain_given = 1;
     } else if (!strcmp(f, "--placement")) {
         if (!cli_parse_list(val, v->placement, 12))
             return cli__bad(f, val, "expected 12 comma-separated numbers (row-major [A|b])");
+        v->placement_given = 1;
     } else if (!strcmp(f, "--axis")) {
         if (sc_camera_desc_axis(&v->cam, val) != SC_OK)
             return cli__bad(f, val, "expected one of +x -x +y -y +z -z");
@@ -216,8 +226,44 @@ int cli_view_flag(cli_view *v, int argc, char **argv, int *i)
     return 1;
 }
 
+/* --volume: the file's coefficients path, orders, domain and placement
+ * take the place of --coeffs, --order, --domain and --placement. */
+static int cli__volume_file(cli_view *v, const char *cmd)
+{
+#ifdef SPLINECAST_HAVE_SCENES
+    if (v->coeffs || v->order_given || v->domain_given || v->placement_given) {
+        fprintf(stderr, "splinecast %s: --volume gives the coefficients, orders, domain and "
+                        "placement: drop --coeffs, --order, --domain and --placement\n", cmd);
+        return 0;
+    }
+    sc_context *ctx = sc_context_create(NULL);
+    sc_volume_desc d;
+    sc_status st = ctx ? sc_volume_file_load(ctx, v->volume, &d, NULL, v->volume_coeffs,
+                                             sizeof v->volume_coeffs)
+                       : SC_OUT_OF_MEMORY;
+    if (st != SC_OK) {
+        if (ctx)
+            cli_report(ctx, cmd);
+        sc_context_destroy(ctx);
+        return 0;
+    }
+    sc_context_destroy(ctx);
+    v->coeffs = v->volume_coeffs;
+    memcpy(v->order, d.order, sizeof v->order);
+    v->domain = d.domain;
+    memcpy(v->placement, d.placement, sizeof v->placement);
+    return 1;
+#else
+    fprintf(stderr, "splinecast %s: --volume needs the scene layer (JSON): built without it\n",
+            cmd);
+    return 0;
+#endif
+}
+
 int cli_view_finish(cli_view *v, const char *cmd)
 {
+    if (v->volume && !cli__volume_file(v, cmd))
+        return 0;
     if (v->have_eye && (v->have_axis || v->have_dir)) {
         fprintf(stderr, "splinecast %s: --eye (perspective) cannot be combined with --axis or --dir\n", cmd);
         return 0;

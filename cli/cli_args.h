@@ -11,11 +11,14 @@ enum { CLI_OK = 0, CLI_FAIL = 1, CLI_USAGE = 2 };
 /* Volume and camera flags common to render, preprocess and sculpt. */
 typedef struct cli_view {
     const char *coeffs;
+    const char *volume;         /* --volume F.json: coeffs, orders, domain, placement */
+    char volume_coeffs[4096];   /* the coefficients file it names */
     int order[3];
     sc_domain domain;
     double placement[12];
     sc_camera_desc cam;
     int have_dir, have_axis, have_eye;
+    int order_given, domain_given, placement_given;
     int threads;
     int shading;
     double iso;

@@ -8,5 +8,6 @@ int cli_cmd_preprocess(int argc, char **argv);
 int cli_cmd_info(int argc, char **argv);
 int cli_cmd_sculpt(int argc, char **argv);
 int cli_cmd_views(int argc, char **argv);
+int cli_cmd_fit(int argc, char **argv);
 
 #endif

@@ -161,8 +161,8 @@ int cli_cmd_preprocess(int argc, char **argv)
         fprintf(stderr, "splinecast preprocess: --iso, --out and --png belong to render\n");
         return CLI_USAGE;
     }
-    const char *inputs[] = {v.coeffs, scene};
-    if (!cli_outputs_ok("preprocess", inputs, 2, &store, 1))
+    const char *inputs[] = {v.coeffs, scene, v.volume};
+    if (!cli_outputs_ok("preprocess", inputs, 3, &store, 1))
         return CLI_USAGE;
     po.threads = v.threads;
     if (scene) {

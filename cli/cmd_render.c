@@ -197,8 +197,8 @@ int cli_cmd_render(int argc, char **argv)
     }
     if (!cli_view_finish(&v, "render"))
         return CLI_USAGE;
-    const char *in[] = {v.coeffs, store, scene}, *out[] = {v.out, v.png};
-    if (!cli_outputs_ok("render", in, 3, out, 2))
+    const char *in[] = {v.coeffs, store, scene, v.volume}, *out[] = {v.out, v.png};
+    if (!cli_outputs_ok("render", in, 4, out, 2))
         return CLI_USAGE;
     if (scene) {
         if (v.coeffs) {

@@ -315,9 +315,9 @@ int cli_cmd_sculpt(int argc, char **argv)
         fprintf(stderr, "splinecast sculpt: --as-axis needs --store\n");
         goto done;
     }
-    const char *in[] = {v.coeffs, store_path, edits};
+    const char *in[] = {v.coeffs, store_path, edits, v.volume};
     if ((rc = sculpt_outputs_begin(&outs, "sculpt", &sc, frames, out_coeffs, 1 + naxes, axes,
-                                   png, in, 3)) != CLI_OK)
+                                   png, in, 4)) != CLI_OK)
         goto done;
     rc = CLI_FAIL;
     double t0 = cli_now();

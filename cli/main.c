@@ -12,6 +12,8 @@ static const char USAGE[] =
     "Exact direct rendering of trivariate B-spline volumes (Raviv & Elber).\n"
     "\n"
     "Commands:\n"
+    "  fit         fit sampled data (NIfTI, TIFF, .npy, raw) to coefficients and a\n"
+    "              volume file\n"
     "  render      render a volume (or a scene of patches) to OpenEXR / PNG, directly\n"
     "              or through a store\n"
     "  preprocess  build a weight store for one view\n"
@@ -33,6 +35,15 @@ static int run(int argc, char **argv)
     if (!strcmp(argv[1], "--version")) {
         printf("splinecast %d.%d.%d\n", SC_VERSION_MAJOR, SC_VERSION_MINOR, SC_VERSION_PATCH);
         return CLI_OK;
+    }
+    if (!strcmp(argv[1], "fit")) {
+#ifdef SPLINECAST_HAVE_SCENES
+        return cli_cmd_fit(argc - 1, argv + 1);
+#else
+        fprintf(stderr, "splinecast fit: built without scenes (volume files are JSON: "
+                        "-DSPLINECAST_SCENES=ON)\n");
+        return CLI_USAGE;
+#endif
     }
     if (!strcmp(argv[1], "render"))
         return cli_cmd_render(argc - 1, argv + 1);

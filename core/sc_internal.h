@@ -5,6 +5,8 @@
 
 #include "splinecast.h"
 
+#include "sc_dtype.h"
+
 #include <pthread.h>
 #include <stdarg.h>
 
@@ -60,6 +62,20 @@ struct sc_image {
     int has_shading;
     double *tau, *alpha, *z, *normal, *shade;
 };
+
+/* A .npy file's header: what sc_npy_read checks, without the data. */
+typedef struct sc__npy_info {
+    sc__dtype type;
+    int fortran;
+    int64_t dims[3];
+    uint64_t offset; /* of the data */
+} sc__npy_info;
+sc_status sc__npy_inspect(sc_context *ctx, const char *path, sc__npy_info *out);
+/* A version 1.0 .npy header for float64 data of dims (little endian, or
+ * big), padded so that the data starts 64-byte aligned: its length (0 if
+ * cap is too small). */
+size_t sc__npy_header_make(unsigned char *out, size_t cap, int ndim, const int64_t *dims,
+                           int big);
 
 /* Inverse of a 3x3 matrix (row-major); 0 if singular (relative to its
  * row lengths), nearly so, or not finite. */

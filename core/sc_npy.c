@@ -211,6 +211,38 @@ sc_status sc_npy_parse(sc_context *ctx, const char *name, const void *bytes, siz
     return SC_OK;
 }
 
+sc_status sc__npy_inspect(sc_context *ctx, const char *path, sc__npy_info *out)
+{
+    int err, fd = sc__open_regular(path, &err);
+    if (fd < 0)
+        return sc__fail(ctx, SC_IO, "%s: cannot open: %s", path, sc__file_error(err));
+    struct stat sb;
+    unsigned char *buf = NULL;
+    sc_status st = SC_OK;
+    if (fstat(fd, &sb) != 0) {
+        st = sc__fail(ctx, SC_IO, "%s: cannot stat: %s", path, strerror(errno));
+    } else {
+        size_t size = (size_t)sb.st_size;
+        size_t first = size < 12 + SC__NPY_MAX_HEADER ? size : 12 + SC__NPY_MAX_HEADER;
+        buf = sc__alloc(ctx, first ? first : 1);
+        sc__npy_hdr hd;
+        memset(&hd, 0, sizeof hd);
+        if (!buf)
+            st = SC_OUT_OF_MEMORY;
+        else if (pread(fd, buf, first, 0) != (ssize_t)first)
+            st = sc__fail(ctx, SC_IO, "%s: read error", path);
+        else if ((st = sc__npy_header(ctx, path, buf, first, size, &hd)) == SC_OK) {
+            out->type = hd.type;
+            out->fortran = hd.fortran;
+            memcpy(out->dims, hd.dims, sizeof hd.dims);
+            out->offset = hd.offset;
+        }
+    }
+    sc__free(ctx, buf);
+    close(fd);
+    return st;
+}
+
 /* Reads the header, then the data in chunks straight into the result: the
  * peak is the array plus one chunk, not twice the file. */
 sc_status sc_npy_read(sc_context *ctx, const char *path, double **data, int64_t dims[3])
@@ -285,38 +317,51 @@ static int sc__write_all(int fd, const void *p, size_t n)
     return 0;
 }
 
+size_t sc__npy_header_make(unsigned char *out, size_t cap, int ndim, const int64_t *dims,
+                           int big)
+{
+    char shape[128];
+    int w = 0;
+    for (int i = 0; i < ndim; i++)
+        w += snprintf(shape + w, sizeof shape - w, i ? ", %lld" : "%lld", (long long)dims[i]);
+    if (ndim == 1)
+        snprintf(shape + w, sizeof shape - w, ",");
+    char header[256];
+    int hl = snprintf(header, sizeof header,
+                      "{'descr': '%cf8', 'fortran_order': False, 'shape': (%s), }",
+                      big ? '>' : '<', shape);
+    int total = 10 + hl + 1;
+    int pad = (64 - total % 64) % 64; /* the data 64-byte aligned */
+    memset(header + hl, ' ', (size_t)pad);
+    header[hl + pad] = '\n';
+    hl += pad + 1;
+    if ((size_t)hl + 10 > cap)
+        return 0;
+    unsigned char pre[10] = {0x93, 'N', 'U', 'M', 'P', 'Y', 1, 0, (unsigned char)(hl & 0xff),
+                             (unsigned char)(hl >> 8)};
+    memcpy(out, pre, 10);
+    memcpy(out + 10, header, (size_t)hl);
+    return (size_t)hl + 10;
+}
+
 sc_status sc_npy_write(sc_context *ctx, const char *path, const double *data, int ndim,
                        const int64_t *dims)
 {
     if (!path || !data || !dims || ndim < 1 || ndim > 3)
         return sc__fail(ctx, SC_INVALID_ARGUMENT, "npy write: bad arguments");
-    char shape[128];
-    int w = 0;
     size_t count = 1;
-    for (int i = 0; i < ndim; i++) {
+    for (int i = 0; i < ndim; i++)
         if (dims[i] < 0 || !sc__mul_size(count, (size_t)dims[i], &count))
             return sc__fail(ctx, SC_RANGE, "npy write: bad shape");
-        w += snprintf(shape + w, sizeof shape - w, i ? ", %lld" : "%lld", (long long)dims[i]);
-    }
-    if (ndim == 1)
-        snprintf(shape + w, sizeof shape - w, ",");
-    char header[256];
-    int hl = snprintf(header, sizeof header,
-                      "{'descr': '<f8', 'fortran_order': False, 'shape': (%s), }", shape);
-    int total = 10 + hl + 1;
-    int pad = (64 - total % 64) % 64;
-    memset(header + hl, ' ', (size_t)pad);
-    header[hl + pad] = '\n';
-    hl += pad + 1;
-    unsigned char pre[10] = {0x93, 'N', 'U', 'M', 'P', 'Y', 1, 0, (unsigned char)(hl & 0xff),
-                             (unsigned char)(hl >> 8)};
+    unsigned char head[256];
+    size_t hlen = sc__npy_header_make(head, sizeof head, ndim, dims, 0);
     sc_outfile out;
     int err = sc__outfile_create(path, &out);
     if (err)
         return sc__fail(ctx, SC_IO, "%s: cannot create a temporary file beside it: %s", path,
                         strerror(err));
     int fd = out.fd;
-    int bad = sc__write_all(fd, pre, 10) || sc__write_all(fd, header, (size_t)hl);
+    int bad = !hlen || sc__write_all(fd, head, hlen);
     /* Values go out little endian whatever the host. */
     unsigned char chunk[8192];
     size_t x = 0;

@@ -39,44 +39,46 @@ static int get_vec(const cJSON *j, double *out, int n)
 }
 
 /* Fill desc from patch object p; 0 with why[] on error (key named). */
-static int parse_patch(const cJSON *p, const char *dir, int idx, sc_context *ctx,
+static int parse_patch(const cJSON *p, const char *dir, const char *at, sc_context *ctx,
                        sc_volume_desc *d, double **data, char path[4096], char *why_out,
                        size_t why_len)
 {
     char why[512];
     int ok = 1;
     sc_volume_desc_init(d);
-    *data = NULL;
+    if (data)
+        *data = NULL;
     if (!cJSON_IsObject(p)) {
-        ok = BAD("patches[%d]: expected an object", idx);
+        ok = BAD("%s: expected an object", at[0] ? at : "the volume");
         goto out;
     }
     for (const cJSON *k = p->child; k; k = k->next)
         if (strcmp(k->string, "coeffs") && strcmp(k->string, "order") &&
-            strcmp(k->string, "domain") && strcmp(k->string, "placement")) {
-            ok = BAD("patches[%d].%s: unknown key (coeffs, order, domain, placement)", idx,
+            strcmp(k->string, "domain") && strcmp(k->string, "placement") &&
+            strcmp(k->string, "source")) {
+            ok = BAD("%s%s: unknown key (coeffs, order, domain, placement, source)", at,
                      k->string);
             goto out;
         }
     const cJSON *c = cJSON_GetObjectItemCaseSensitive(p, "coeffs");
     if (!cJSON_IsString(c)) {
-        ok = BAD("patches[%d].coeffs: expected the path of a .npy file", idx);
+        ok = BAD("%scoeffs: expected the path of a .npy file", at);
         goto out;
     }
     if (c->valuestring[0] == '/')
         snprintf(path, 4096, "%s", c->valuestring);
     else
         snprintf(path, 4096, "%s%s", dir, c->valuestring);
-    int64_t dims[3];
-    if (sc_npy_read(ctx, path, data, dims) != SC_OK) {
+    int64_t dims[3] = {0, 0, 0};
+    if (data && sc_npy_read(ctx, path, data, dims) != SC_OK) {
         const char *m = NULL;
         sc_context_error(ctx, &m);
-        ok = BAD("patches[%d].coeffs: %s", idx, m ? m : "cannot read");
+        ok = BAD("%scoeffs: %s", at, m ? m : "cannot read");
         goto out;
     }
     for (int a = 0; a < 3; a++) {
         if (dims[a] > INT32_MAX) {
-            ok = BAD("patches[%d].coeffs: mesh too large", idx);
+            ok = BAD("%scoeffs: mesh too large", at);
             goto out;
         }
         d->dims[a] = (int32_t)dims[a];
@@ -87,12 +89,12 @@ static int parse_patch(const cJSON *p, const char *dir, int idx, sc_context *ctx
         if (cJSON_IsNumber(o))
             v[0] = v[1] = v[2] = o->valuedouble;
         else if (!get_vec(o, v, 3)) {
-            ok = BAD("patches[%d].order: expected 1..4 or [ou, ov, ow]", idx);
+            ok = BAD("%sorder: expected 1..4 or [ou, ov, ow]", at);
             goto out;
         }
         for (int a = 0; a < 3; a++) {
             if (v[a] != floor(v[a]) || v[a] < 1 || v[a] > 4) {
-                ok = BAD("patches[%d].order: orders are integers 1..4", idx);
+                ok = BAD("%sorder: orders are integers 1..4", at);
                 goto out;
             }
             d->order[a] = (int32_t)v[a];
@@ -105,14 +107,14 @@ static int parse_patch(const cJSON *p, const char *dir, int idx, sc_context *ctx
         else if (cJSON_IsString(dm) && !strcmp(dm->valuestring, "full"))
             d->domain = SC_DOMAIN_FULL;
         else {
-            ok = BAD("patches[%d].domain: expected \"valid\" or \"full\"", idx);
+            ok = BAD("%sdomain: expected \"valid\" or \"full\"", at);
             goto out;
         }
     }
     const cJSON *pl = cJSON_GetObjectItemCaseSensitive(p, "placement");
     if (cJSON_IsArray(pl)) {
         if (!get_vec(pl, d->placement, 12)) {
-            ok = BAD("patches[%d].placement: expected 12 numbers, row-major [A|b]", idx);
+            ok = BAD("%splacement: expected 12 numbers, row-major [A|b]", at);
             goto out;
         }
     } else if (cJSON_IsObject(pl)) {
@@ -122,22 +124,22 @@ static int parse_patch(const cJSON *p, const char *dir, int idx, sc_context *ctx
                 if (cJSON_IsNumber(k))
                     sc3[0] = sc3[1] = sc3[2] = k->valuedouble;
                 else if (!get_vec(k, sc3, 3)) {
-                    ok = BAD("patches[%d].placement.scale: expected s or [sx, sy, sz]", idx);
+                    ok = BAD("%splacement.scale: expected s or [sx, sy, sz]", at);
                     goto out;
                 }
             } else if (!strcmp(k->string, "rotate_deg")) {
                 if (!get_vec(k, rot, 3)) {
-                    ok = BAD("patches[%d].placement.rotate_deg: expected [rx, ry, rz]", idx);
+                    ok = BAD("%splacement.rotate_deg: expected [rx, ry, rz]", at);
                     goto out;
                 }
             } else if (!strcmp(k->string, "translate")) {
                 if (!get_vec(k, tr, 3)) {
-                    ok = BAD("patches[%d].placement.translate: expected [x, y, z]", idx);
+                    ok = BAD("%splacement.translate: expected [x, y, z]", at);
                     goto out;
                 }
             } else {
-                ok = BAD("patches[%d].placement.%s: unknown key (scale, rotate_deg, translate)",
-                         idx, k->string);
+                ok = BAD("%splacement.%s: unknown key (scale, rotate_deg, translate)",
+                         at, k->string);
                 goto out;
             }
         }
@@ -153,14 +155,16 @@ static int parse_patch(const cJSON *p, const char *dir, int idx, sc_context *ctx
             d->placement[4 * r + 3] = tr[r];
         }
     } else if (pl) {
-        ok = BAD("patches[%d].placement: expected 12 numbers or {scale, rotate_deg, translate}", idx);
+        ok = BAD("%splacement: expected 12 numbers or {scale, rotate_deg, translate}", at);
         goto out;
     }
 out:
     if (!ok) {
         snprintf(why_out, why_len, "%s", why);
-        sc_free(ctx, *data);
-        *data = NULL;
+        if (data) {
+            sc_free(ctx, *data);
+            *data = NULL;
+        }
     }
     return ok;
 }
@@ -199,43 +203,48 @@ static long nul_escape(const char *text, size_t len)
     return -1;
 }
 
-sc_status sc_scene_load(sc_context *ctx, const char *path, sc_scene **out)
+/* Read and parse a JSON file strictly: a regular file, no NUL byte, no
+ * \u0000 escape, nothing after the document, no key twice in an object.
+ * NULL with ctx set on failure. */
+static cJSON *sc__json_load(sc_context *ctx, const char *path, const char *what)
 {
-    if (!out)
-        return sc_context_fail(ctx, SC_INVALID_ARGUMENT, "scene: out is NULL");
-    *out = NULL;
     int err, fd = sc__open_regular(path, &err);
     FILE *f = fd >= 0 ? fdopen(fd, "rb") : NULL;
     if (!f) {
         if (fd >= 0)
             close(fd);
-        return sc_context_fail(ctx, SC_IO, "%s: cannot open the scene file: %s", path,
-                               sc__file_error(fd >= 0 ? errno : err));
+        sc_context_fail(ctx, SC_IO, "%s: cannot open the %s: %s", path, what,
+                        sc__file_error(fd >= 0 ? errno : err));
+        return NULL;
     }
     fseek(f, 0, SEEK_END);
     long len = ftell(f);
     fseek(f, 0, SEEK_SET);
     if (len < 0 || len > (1 << 26)) {
         fclose(f);
-        return sc_context_fail(ctx, SC_FORMAT, "%s: not a scene file (size)", path);
+        sc_context_fail(ctx, SC_FORMAT, "%s: not a %s (size)", path, what);
+        return NULL;
     }
     char *text = malloc((size_t)len + 1);
     size_t got = text ? fread(text, 1, (size_t)len, f) : 0;
     fclose(f);
-    if (!text)
-        return SC_OUT_OF_MEMORY;
+    if (!text) {
+        sc_context_fail(ctx, SC_OUT_OF_MEMORY, "%s: out of memory", path);
+        return NULL;
+    }
     text[got] = '\0';
     if (strlen(text) != got) {
         long at = (long)strlen(text);
         free(text);
-        return sc_context_fail(ctx, SC_FORMAT, "%s: NUL byte at byte %ld (not a text file)",
-                               path, at);
+        sc_context_fail(ctx, SC_FORMAT, "%s: NUL byte at byte %ld (not a text file)", path, at);
+        return NULL;
     }
     long nul = nul_escape(text, got);
     if (nul >= 0) {
         free(text);
-        return sc_context_fail(ctx, SC_FORMAT,
-                               "%s: \\u0000 at byte %ld: strings may not contain NUL", path, nul);
+        sc_context_fail(ctx, SC_FORMAT, "%s: \\u0000 at byte %ld: strings may not contain NUL",
+                        path, nul);
+        return NULL;
     }
     const char *end = NULL;
     cJSON *root = cJSON_ParseWithLengthOpts(text, got + 1, &end, 1); /* nothing after it */
@@ -243,24 +252,111 @@ sc_status sc_scene_load(sc_context *ctx, const char *path, sc_scene **out)
         const char *at = cJSON_GetErrorPtr();
         long off = at && at >= text && at <= text + got ? (long)(at - text) : -1;
         free(text);
-        return sc_context_fail(ctx, SC_FORMAT, "%s: invalid JSON (or text after it) near byte %ld",
-                               path, off);
+        sc_context_fail(ctx, SC_FORMAT, "%s: invalid JSON (or text after it) near byte %ld", path,
+                        off);
+        return NULL;
     }
     free(text);
     const cJSON *dup = duplicate_key(root);
     if (dup) {
-        sc_status e = sc_context_fail(ctx, SC_FORMAT, "%s: key \"%s\" appears twice in one object",
-                                      path, dup->string);
+        sc_context_fail(ctx, SC_FORMAT, "%s: key \"%s\" appears twice in one object", path,
+                        dup->string);
         cJSON_Delete(root);
-        return e;
+        return NULL;
     }
-    /* the directory of the scene file, for relative coefficient paths */
-    char dir[4096] = "";
+    return root;
+}
+
+/* The directory of path, with its slash ("" for none), for relative paths. */
+static void sc__dir_of(const char *path, char dir[4096])
+{
+    dir[0] = '\0';
     const char *slash = strrchr(path, '/');
-    if (slash && (size_t)(slash - path) + 2 < sizeof dir) {
+    if (slash && (size_t)(slash - path) + 2 < 4096) {
         memcpy(dir, path, (size_t)(slash - path) + 1);
         dir[slash - path + 1] = '\0';
     }
+}
+
+sc_status sc_volume_file_load(sc_context *ctx, const char *path, sc_volume_desc *desc,
+                              double **coeffs, char *source, size_t source_cap)
+{
+    if (!desc)
+        return sc_context_fail(ctx, SC_INVALID_ARGUMENT, "volume file: NULL output");
+    if (coeffs)
+        *coeffs = NULL;
+    cJSON *root = sc__json_load(ctx, path, "volume file");
+    if (!root)
+        return SC_FORMAT;
+    char dir[4096], npy[4096], why[600];
+    sc__dir_of(path, dir);
+    sc_status st = SC_OK;
+    if (!parse_patch(root, dir, "", ctx, desc, coeffs, npy, why, sizeof why))
+        st = sc_context_fail(ctx, SC_FORMAT, "%s: %s", path, why);
+    else if (source)
+        snprintf(source, source_cap, "%s", npy);
+    desc->coeffs = coeffs ? *coeffs : NULL;
+    desc->copy_coeffs = 0;
+    cJSON_Delete(root);
+    return st;
+}
+
+sc_status sc_volume_file_write(sc_context *ctx, const char *path, const char *coeffs_path,
+                               const sc_volume_desc *d, const char *source)
+{
+    cJSON *root = cJSON_CreateObject();
+    int ok = root != NULL;
+    ok = ok && cJSON_AddStringToObject(root, "coeffs", coeffs_path);
+    if (ok) {
+        int orders[3] = {d->order[0], d->order[1], d->order[2]};
+        ok = cJSON_AddItemToObject(root, "order", cJSON_CreateIntArray(orders, 3));
+    }
+    ok = ok && cJSON_AddStringToObject(root, "domain",
+                                       d->domain == SC_DOMAIN_FULL ? "full" : "valid");
+    if (ok)
+        ok = cJSON_AddItemToObject(root, "placement", cJSON_CreateDoubleArray(d->placement, 12));
+    if (ok && source)
+        ok = cJSON_AddStringToObject(root, "source", source) != NULL;
+    char *text = ok ? cJSON_Print(root) : NULL;
+    cJSON_Delete(root);
+    if (!text)
+        return sc_context_fail(ctx, SC_OUT_OF_MEMORY, "%s: out of memory", path);
+    sc_outfile out;
+    int err = sc__outfile_create(path, &out);
+    size_t n = strlen(text);
+    if (!err) {
+        const char *p = text;
+        size_t left = n;
+        while (left > 0 && !err) {
+            ssize_t w = write(out.fd, p, left);
+            if (w < 0 && errno == EINTR)
+                continue;
+            if (w <= 0)
+                err = errno ? errno : EIO;
+            else
+                p += w, left -= (size_t)w;
+        }
+        if (!err && write(out.fd, "\n", 1) != 1)
+            err = errno ? errno : EIO;
+        if (err)
+            sc__outfile_abort(&out);
+        else
+            err = sc__outfile_commit(path, &out);
+    }
+    cJSON_free(text);
+    return err ? sc_context_fail(ctx, SC_IO, "%s: cannot write: %s", path, strerror(err)) : SC_OK;
+}
+
+sc_status sc_scene_load(sc_context *ctx, const char *path, sc_scene **out)
+{
+    if (!out)
+        return sc_context_fail(ctx, SC_INVALID_ARGUMENT, "scene: out is NULL");
+    *out = NULL;
+    cJSON *root = sc__json_load(ctx, path, "scene file");
+    if (!root)
+        return SC_FORMAT;
+    char dir[4096]; /* of the scene file: coefficient paths are relative to it */
+    sc__dir_of(path, dir);
     sc_status st = SC_OK;
     const cJSON *patches = cJSON_GetObjectItemCaseSensitive(root, "patches");
     if (!cJSON_IsObject(root) || !cJSON_IsArray(patches) || cJSON_GetArraySize(patches) == 0) {
@@ -279,8 +375,27 @@ sc_status sc_scene_load(sc_context *ctx, const char *path, sc_scene **out)
     for (const cJSON *p = patches->child; p; p = p->next, idx++) {
         sc_volume_desc d;
         double *data = NULL;
-        char why[600], source[4096];
-        if (!parse_patch(p, dir, idx, ctx, &d, &data, source, why, sizeof why)) {
+        char why[600], source[4096], at[32];
+        snprintf(at, sizeof at, "patches[%d].", idx);
+        const cJSON *vref = cJSON_GetObjectItemCaseSensitive(p, "volume");
+        if (vref) { /* {"volume": "v.json"}: a volume file (from fit) as the patch */
+            if (!cJSON_IsString(vref) || cJSON_GetArraySize(p) != 1) {
+                st = sc_context_fail(ctx, SC_FORMAT,
+                                     "%s: %svolume: expected the path of a volume file, alone",
+                                     path, at);
+                break;
+            }
+            char vpath[8192];
+            snprintf(vpath, sizeof vpath, "%s%s", vref->valuestring[0] == '/' ? "" : dir,
+                     vref->valuestring);
+            if ((st = sc_volume_file_load(ctx, vpath, &d, &data, source, sizeof source)) !=
+                SC_OK) {
+                const char *m = NULL;
+                sc_context_error(ctx, &m);
+                st = sc_context_fail(ctx, st, "%s: %svolume: %s", path, at, m ? m : "invalid");
+                break;
+            }
+        } else if (!parse_patch(p, dir, at, ctx, &d, &data, source, why, sizeof why)) {
             st = sc_context_fail(ctx, SC_FORMAT, "%s: %s", path, why);
             break;
         }

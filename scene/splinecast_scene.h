@@ -47,8 +47,21 @@ const sc_volume *sc_scene_patch(const sc_scene *scene, int index);
 const char *sc_scene_patch_source(const sc_scene *scene, int index);
 
 /* Read a scene file (JSON, docs/scenes.md).  Errors name the file, the key
- * and the problem. */
+ * and the problem.  A patch may be {"volume": "v.json"}: a volume file. */
 sc_status sc_scene_load(sc_context *ctx, const char *path, sc_scene **out);
+
+/* Volume files: one patch's object alone (coeffs, order, domain,
+ * placement, and an informational "source"), as `splinecast fit` writes
+ * them (docs/fitting.md).  load fills desc (borrowing *coeffs, which the
+ * caller frees with sc_free; with coeffs NULL the coefficients are not
+ * read and desc's dims are 0) and source (the coefficients file, resolved
+ * against the volume file's directory; may be NULL). */
+sc_status sc_volume_file_load(sc_context *ctx, const char *path, sc_volume_desc *desc,
+                              double **coeffs, char *source, size_t source_cap);
+/* Write desc (orders, domain, placement) with coeffs_path (as written:
+ * relative paths are to the volume file's directory) atomically. */
+sc_status sc_volume_file_write(sc_context *ctx, const char *path, const char *coeffs_path,
+                               const sc_volume_desc *desc, const char *source);
 
 /* A camera framing the whole scene (the world bounding box of all placed
  * domains) by the rules of SPEC section 3.  It is made in the scene's
