@@ -1,9 +1,11 @@
 /* cmd_info.c -- `splinecast info STORE`: what a store holds. */
 #include "cli_args.h"
 #include "cli_commands.h"
+#include "cli_geometry.h"
 
 #include "splinecast_store.h"
 #ifdef SPLINECAST_HAVE_SCENES
+#include "splinecast_fit.h"
 #include "splinecast_scene.h"
 #endif
 
@@ -11,13 +13,16 @@
 #include <string.h>
 
 static const char HELP[] =
-    "usage: splinecast info STORE\n"
+    "usage: splinecast info STORE | VOLUME.json\n"
     "\n"
     "Print a store's view (mesh, orders, domain, placement, camera), its\n"
     "quantization, size, bytes per stored weight, number of entries and the\n"
     "histogram of footprint sizes.  The header and index are checked.  For a\n"
     "scene store (preprocess --scene), the global coefficient numbering and the\n"
-    "same for each patch's store.\n";
+    "same for each patch's store.  For a volume file (splinecast fit), its\n"
+    "coefficients, orders and the geometry of the samples it interpolates:\n"
+    "spacing, world box, axis orientation codes (as nibabel's aff2axcodes) and\n"
+    "whether the axes are oblique.\n";
 
 /* Everything the header and index say about one store. */
 static void print_store(const char *name, const sc_store *s)
@@ -73,6 +78,46 @@ static void print_store(const char *name, const sc_store *s)
     }
 }
 
+#ifdef SPLINECAST_HAVE_SCENES
+/* A volume file: its coefficients and the samples they interpolate. */
+static int print_volume(sc_context *ctx, const char *path)
+{
+    sc_volume_desc d;
+    char npy[4096];
+    int64_t dims[3];
+    if (sc_volume_file_load(ctx, path, &d, NULL, npy, sizeof npy) != SC_OK ||
+        sc_npy_shape(ctx, npy, dims) != SC_OK) {
+        cli_report(ctx, "info");
+        return CLI_USAGE;
+    }
+    /* the fit's layout for these orders: its pads and the samples' shift */
+    sc_fit_layout L;
+    int32_t two[3] = {2, 2, 2};
+    if (sc_fit_layout_make(ctx, two, d.order, &L) != SC_OK) {
+        cli_report(ctx, "info");
+        return CLI_USAGE;
+    }
+    int64_t n[3];
+    double aff[12];
+    for (int a = 0; a < 3; a++)
+        n[a] = dims[a] - 2 * L.pad[a];
+    for (int r = 0; r < 3; r++) {
+        double t = d.placement[4 * r + 3];
+        for (int c = 0; c < 3; c++) {
+            aff[4 * r + c] = d.placement[4 * r + c];
+            t += d.placement[4 * r + c] * L.shift[c];
+        }
+        aff[4 * r + 3] = t;
+    }
+    printf("volume       %s\n", path);
+    printf("coefficients %s: %lld x %lld x %lld, orders %d,%d,%d, domain %s\n", npy,
+           (long long)dims[0], (long long)dims[1], (long long)dims[2], d.order[0], d.order[1],
+           d.order[2], d.domain == SC_DOMAIN_FULL ? "full" : "valid");
+    cli_print_geometry("", n, aff);
+    return CLI_OK;
+}
+#endif
+
 int cli_cmd_info(int argc, char **argv)
 {
     const char *path = NULL;
@@ -82,6 +127,14 @@ int cli_cmd_info(int argc, char **argv)
     sc_context *ctx = sc_context_create(NULL);
     if (!ctx)
         return CLI_FAIL;
+#ifdef SPLINECAST_HAVE_SCENES
+    size_t pl = strlen(path);
+    if (pl > 5 && !strcmp(path + pl - 5, ".json")) {
+        rc = print_volume(ctx, path);
+        sc_context_destroy(ctx);
+        return rc;
+    }
+#endif
     sc_store *s = NULL;
     sc_status st = sc_store_open(ctx, path, NULL, &s);
 #ifdef SPLINECAST_HAVE_SCENES

@@ -2,6 +2,9 @@
 #include "cli_args.h"
 #include "cli_commands.h"
 #include "cli_interrupt.h"
+#ifdef SPLINECAST_HAVE_SCENES
+#include "splinecast_samples.h"
+#endif
 
 #include <stdio.h>
 #include <string.h>
@@ -34,6 +37,12 @@ static int run(int argc, char **argv)
     }
     if (!strcmp(argv[1], "--version")) {
         printf("splinecast %d.%d.%d\n", SC_VERSION_MAJOR, SC_VERSION_MINOR, SC_VERSION_PATCH);
+#ifdef SPLINECAST_HAVE_SCENES
+        printf("samples in: npy raw%s%s\n", sc_samples_have(SC_SAMPLES_NIFTI) ? " nifti" : "",
+               sc_samples_have(SC_SAMPLES_TIFF) ? " tiff" : "");
+#else
+        printf("samples in: none (built without scenes: no fit)\n");
+#endif
         return CLI_OK;
     }
     if (!strcmp(argv[1], "fit")) {

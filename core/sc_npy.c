@@ -385,3 +385,12 @@ sc_status sc_npy_write(sc_context *ctx, const char *path, const double *data, in
         return sc__fail(ctx, SC_IO, "%s: write failed: %s", path, strerror(err));
     return SC_OK;
 }
+
+sc_status sc_npy_shape(sc_context *ctx, const char *path, int64_t dims[3])
+{
+    sc__npy_info ni;
+    sc_status st = sc__npy_inspect(ctx, path, &ni);
+    if (st == SC_OK)
+        memcpy(dims, ni.dims, sizeof ni.dims);
+    return st;
+}

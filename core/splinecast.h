@@ -350,6 +350,9 @@ SC_API sc_status sc_volume_eval(const sc_volume *vol, const double x[3],
  * message names the file and the problem. */
 SC_API sc_status sc_npy_read(sc_context *ctx, const char *path,
                              double **data, int64_t dims[3]);
+/* The shape of a .npy (its header checked as sc_npy_read checks it, the
+ * data not read). */
+SC_API sc_status sc_npy_shape(sc_context *ctx, const char *path, int64_t dims[3]);
 /* Same, from memory; name is used in messages. */
 SC_API sc_status sc_npy_parse(sc_context *ctx, const char *name,
                               const void *bytes, size_t size, double **data,

@@ -96,7 +96,19 @@ sc_status sc__samples_open_nifti(sc_samples *s)
     s->impl = nf;
     s->close = sc__nifti_close;
     s->read = sc__nifti_read;
-    s->info.format = nim->nifti_type >= NIFTI_FTYPE_NIFTI2_1 ? "nifti-2" : "nifti-1";
+    /* the version from sizeof_hdr (348 or 540, either byte order) */
+    s->info.format = "nifti-1";
+    znzFile hp = znzopen(s->name, "rb", nifti_is_gzfile(s->name));
+    unsigned char h4[4];
+    if (!znz_isnull(hp)) {
+        if (znzread(h4, 1, 4, hp) == 4) {
+            unsigned le = h4[0] | h4[1] << 8 | (unsigned)h4[2] << 16 | (unsigned)h4[3] << 24;
+            unsigned be = h4[3] | h4[2] << 8 | (unsigned)h4[1] << 16 | (unsigned)h4[0] << 24;
+            if (le == 540 || be == 540)
+                s->info.format = "nifti-2";
+        }
+        znzclose(hp);
+    }
     if (!sc__nifti_dtype(nim->datatype, &s->type))
         return sc_context_fail(s->ctx, SC_FORMAT,
                                "%s: voxel type %s is not a real number type (complex, RGB and "

@@ -16,7 +16,7 @@ add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../.. splinecast)
 
 find_package(Python 3.11 COMPONENTS Interpreter Development.Module REQUIRED)
 python_add_library(_splinecast MODULE WITH_SOABI src/splinecast/_splinecast.c)
-target_link_libraries(_splinecast PRIVATE splinecast_image splinecast_static)
+target_link_libraries(_splinecast PRIVATE splinecast_image splinecast_samples splinecast_static)
 if(TARGET splinecast_scene)
   target_link_libraries(_splinecast PRIVATE splinecast_scene)
   target_compile_definitions(_splinecast PRIVATE SPLINECAST_HAVE_SCENES)

@@ -48,6 +48,7 @@ from . import _splinecast as _c
 
 Error = _c.Error
 __all__ = ["Error", "Volume", "Camera", "Image", "Store", "Session", "render", "preprocess", "fit",
+           "load", "load_volume", "Samples", "have_nifti", "have_tiff",
            "Scene", "SceneStore", "SceneSession", "have_scenes", "have_embree"]
 
 _DOMAINS = {"valid": 0, "full": 1}
@@ -197,6 +198,96 @@ def _fill(target: np.ndarray, samples) -> None:
         target[i:i + step] = np.asarray(samples[i:i + step])
 
 
+_FORMATS = {None: 0, "npy": 1, "raw": 2, "nifti": 3, "tiff": 4}
+have_nifti = bool(_c.have_nifti)
+have_tiff = bool(_c.have_tiff)
+
+
+class Samples:
+    """A sampled volume opened from a file (splinecast.load): its geometry
+    now, its values when asked (.array) or streamed straight into a fit.
+    affine is 4x4 (voxel index -> world); info says the format, the stored
+    dtype, where the affine came from and any scaling applied."""
+
+    def __init__(self, raw, array=None):
+        self._raw = raw
+        self._array = array
+        if raw is not None:
+            self.info = raw.info()
+            self.shape = tuple(self.info["shape"])
+            self.affine = np.vstack([np.reshape(self.info["affine"], (3, 4)), [0, 0, 0, 1]])
+        else:
+            self.info = {"format": type(array).__module__.split(".")[0], "shape": array.shape}
+            self.shape = tuple(int(x) for x in array.shape)
+            self.affine = np.eye(4)
+
+    @property
+    def array(self):
+        """The values as float64 (read on first use)."""
+        if self._array is None:
+            a = np.empty(self.shape, dtype=np.float64)
+            self._raw.read_into(a, (0, 0, 0))
+            self._array = a
+        return self._array
+
+    def fit(self, order: Union[int, Sequence[int]] = 4, threads: int = 0) -> "Volume":
+        return fit(self, order=order, threads=threads)
+
+
+def load(path: Union[str, os.PathLike], *, format: Optional[str] = None, shape=None,
+         dtype: Optional[str] = None, endian: str = "little", order: str = "C", spacing=None,
+         frame: int = 0, nan_as: Optional[float] = None, slices=None):
+    """Open what the CLI reads: a volume file (.json, as written by
+    `splinecast fit`) gives a Volume; a sampled volume (.npy of any numeric
+    dtype, NIfTI-1/2 .nii/.nii.gz, TIFF stacks, raw with shape and dtype)
+    gives Samples, with the geometry of docs/fitting.md; a Zarr array (a
+    directory, when zarr is installed) gives Samples over it, read a slab
+    at a time by fit.  slices: several single-page TIFFs, in order."""
+    p = os.fspath(path)
+    if p.endswith(".json"):
+        return load_volume(p)
+    if os.path.isdir(p) and format is None:
+        try:
+            import zarr  # noqa: PLC0415 - optional
+        except ImportError as e:
+            raise Error(f"{p}: a directory: reading Zarr needs the zarr package") from e
+        arr = zarr.open(p, mode="r")
+        smp = Samples(None, arr)
+        if spacing is not None:
+            smp.affine = np.vstack([np.reshape(_affine12(None, spacing), (3, 4)), [0, 0, 0, 1]])
+        return smp
+    if format not in _FORMATS:
+        raise ValueError(f"format must be one of {sorted(k for k in _FORMATS if k)}")
+    if endian not in ("little", "big") or order not in ("C", "F"):
+        raise ValueError("endian is little or big, order C or F")
+    raw = _c.SamplesFile(p, _FORMATS[format], None if shape is None else tuple(map(int, shape)),
+                         dtype, endian == "big", order == "F",
+                         None if spacing is None else tuple(map(float, spacing)), int(frame),
+                         None if nan_as is None else float(nan_as),
+                         None if slices is None else [os.fspath(x) for x in slices])
+    return Samples(raw)
+
+
+def load_volume(path: Union[str, os.PathLike]) -> "Volume":
+    """A volume file (JSON: coeffs, order, domain, placement) as a Volume."""
+    import json  # noqa: PLC0415
+    p = os.fspath(path)
+    with open(p, "rb") as f:
+        d = json.loads(f.read().decode("utf-8"), object_pairs_hook=_no_duplicates)
+    npy = d["coeffs"] if os.path.isabs(d["coeffs"]) else os.path.join(os.path.dirname(p),
+                                                                        d["coeffs"])
+    order = d.get("order", 4)
+    return Volume(np.load(npy), order if isinstance(order, int) else tuple(order),
+                  d.get("domain", "valid"), d.get("placement"))
+
+
+def _no_duplicates(pairs):
+    keys = [k for k, _ in pairs]
+    if len(keys) != len(set(keys)):
+        raise Error(f"a key appears twice in one object: {keys}")
+    return dict(pairs)
+
+
 def fit(samples, order: Union[int, Sequence[int]] = 4, affine=None, spacing=None,
         threads: int = 0) -> Volume:
     """The interpolating B-spline of sampled data (docs/fitting.md): a Volume
@@ -204,14 +295,25 @@ def fit(samples, order: Union[int, Sequence[int]] = 4, affine=None, spacing=None
     scipy.ndimage.spline_filter(mode="mirror"), placed so that sample index
     (i, j, k) sits at world affine @ (i, j, k, 1) (affine 4x4 or 3x4) or at
     spacing * (i, j, k).  samples: any 3-D array-like (numpy, dask, zarr)."""
-    shape = tuple(int(x) for x in np.shape(samples))
+    if isinstance(samples, Samples):
+        if affine is None and spacing is None:
+            affine = samples.affine
+        if samples._raw is not None and samples._array is None:
+            samples = samples._raw  # streamed by the C reader into the mesh
+        else:
+            samples = samples._array if samples._array is not None else samples.array
+    shape = tuple(int(x) for x in (samples.info()["shape"] if isinstance(samples, _c.SamplesFile)
+                                   else np.shape(samples)))
     if len(shape) != 3:
         raise ValueError(f"samples must be 3-D, not of shape {shape}")
     orders = (int(order),) * 3 if isinstance(order, (int, np.integer)) else tuple(map(int, order))
     lay = _c.fit_layout(shape, orders)
     mesh = np.zeros(lay["dims"], dtype=np.float64)
     p = lay["pad"]
-    _fill(mesh[p[0]:p[0] + shape[0], p[1]:p[1] + shape[1], p[2]:p[2] + shape[2]], samples)
+    if isinstance(samples, _c.SamplesFile):
+        samples.read_into(mesh, tuple(p))
+    else:
+        _fill(mesh[p[0]:p[0] + shape[0], p[1]:p[1] + shape[1], p[2]:p[2] + shape[2]], samples)
     _c.fit_inplace(shape, orders, mesh, threads)
     aff = _affine12(affine, spacing)
     vol = Volume(mesh, orders, placement=_c.fit_placement(shape, orders, aff))

@@ -24,6 +24,7 @@
 
 #include "splinecast.h"
 #include "splinecast_fit.h"
+#include "splinecast_samples.h"
 #include "splinecast_image.h"
 #include "splinecast_session.h"
 #include "splinecast_store.h"
@@ -2103,6 +2104,188 @@ static PyObject *py_fit_placement(PyObject *self, PyObject *args)
     return r;
 }
 
+/* ---- sampled volumes in (the samples layer) ------------------------ */
+
+typedef struct {
+    PyObject_HEAD
+    sc_context *ctx;
+    sc_samples *s;
+    PyObject *slices; /* keeps the slice paths alive (bytes list) */
+    const char **paths;
+    guard g;
+} SamplesFile;
+
+static void SamplesFile_dealloc(SamplesFile *o)
+{
+    sc_samples_close(o->s);
+    PyMem_Free(o->paths);
+    Py_XDECREF(o->slices);
+    sc_context_destroy(o->ctx);
+    guard_free(&o->g);
+    Py_TYPE(o)->tp_free((PyObject *)o);
+}
+
+/* SamplesFile(path, format, shape or None, dtype or None, big, fortran,
+ * spacing or None, frame, nan_as or None, slices or None) */
+static int SamplesFile_init(SamplesFile *o, PyObject *args, PyObject *kw)
+{
+    (void)kw;
+    PyObject *path, *shape, *spacing, *nan_as, *slices;
+    const char *dtype;
+    int format, big, fortran, frame;
+    if (!PyArg_ParseTuple(args, "O&iOzppOiOO", PyUnicode_FSConverter, &path, &format, &shape,
+                          &dtype, &big, &fortran, &spacing, &frame, &nan_as, &slices))
+        return -1;
+    int r = -1;
+    if (o->ctx) {
+        PyErr_SetString(Error, "a SamplesFile is initialised once");
+        goto out;
+    }
+    if (!guard_init(&o->g))
+        goto out;
+    if (!(o->ctx = sc_context_create(NULL))) {
+        PyErr_NoMemory();
+        goto out;
+    }
+    sc_samples_opts so;
+    sc_samples_opts_init(&so);
+    so.format = (sc_samples_format)format;
+    so.dtype = dtype;
+    so.big_endian = big;
+    so.fortran = fortran;
+    so.frame = frame;
+    if (shape != Py_None && !PyArg_ParseTuple(shape, "LLL", &so.shape[0], &so.shape[1],
+                                              &so.shape[2]))
+        goto out;
+    if (spacing != Py_None) {
+        if (!PyArg_ParseTuple(spacing, "ddd", &so.spacing[0], &so.spacing[1], &so.spacing[2]))
+            goto out;
+        so.has_spacing = 1;
+    }
+    if (nan_as != Py_None) {
+        so.nan_as = PyFloat_AsDouble(nan_as);
+        if (PyErr_Occurred())
+            goto out;
+        so.has_nan_as = 1;
+    }
+    if (slices != Py_None) {
+        if (!(o->slices = PyList_New(0)))
+            goto out;
+        PyObject *seq = PySequence_Fast(slices, "slices must be a list of paths");
+        if (!seq)
+            goto out;
+        Py_ssize_t n = PySequence_Fast_GET_SIZE(seq);
+        o->paths = PyMem_Calloc((size_t)n + 1, sizeof *o->paths);
+        for (Py_ssize_t k = 0; o->paths && k < n; k++) {
+            PyObject *b = NULL;
+            if (!PyUnicode_FSConverter(PySequence_Fast_GET_ITEM(seq, k), &b) ||
+                PyList_Append(o->slices, b) != 0) {
+                Py_XDECREF(b);
+                Py_DECREF(seq);
+                goto out;
+            }
+            o->paths[k] = PyBytes_AS_STRING(b);
+            Py_DECREF(b);
+        }
+        Py_DECREF(seq);
+        if (!o->paths) {
+            PyErr_NoMemory();
+            goto out;
+        }
+        so.slices = o->paths;
+        so.nslices = (size_t)n;
+    }
+    sc_status st;
+    const char *p = PyBytes_AS_STRING(path);
+    Py_BEGIN_ALLOW_THREADS
+    st = sc_samples_open(o->ctx, p, &so, &o->s);
+    Py_END_ALLOW_THREADS
+    if (st != SC_OK) {
+        raise_ctx(o->ctx, st);
+        goto out;
+    }
+    r = 0;
+out:
+    Py_DECREF(path);
+    return r;
+}
+
+static PyObject *SamplesFile_info(SamplesFile *o, PyObject *unused)
+{
+    (void)unused;
+    sc_samples_info in;
+    sc_samples_get_info(o->s, &in);
+    PyObject *aff = PyTuple_New(12);
+    for (int k = 0; aff && k < 12; k++)
+        PyTuple_SET_ITEM(aff, k, PyFloat_FromDouble(in.affine[k]));
+    return Py_BuildValue("{s:(LLL),s:N,s:s,s:s,s:s,s:d,s:d,s:L}", "shape", (long long)in.dims[0],
+                         (long long)in.dims[1], (long long)in.dims[2], "affine", aff, "format",
+                         in.format, "dtype", in.dtype, "affine_source", in.affine_source, "scale",
+                         in.scale, "offset", in.offset, "frames", (long long)in.frames);
+}
+
+/* read_into(array (writable float64 3-D), (i0, j0, k0)): the samples into
+ * array[i0:, j0:, k0:] (any strides) */
+static PyObject *samples_read_into_locked(SamplesFile *o, PyObject *args)
+{
+    PyObject *arr;
+    Py_ssize_t at[3];
+    if (!PyArg_ParseTuple(args, "O(nnn)", &arr, &at[0], &at[1], &at[2]))
+        return NULL;
+    Py_buffer b;
+    if (PyObject_GetBuffer(arr, &b, PyBUF_STRIDES | PyBUF_FORMAT | PyBUF_WRITABLE) != 0)
+        return NULL;
+    PyObject *r = NULL;
+    sc_samples_info in;
+    sc_samples_get_info(o->s, &in);
+    int ok = b.ndim == 3 && b.itemsize == 8 && b.format && !strcmp(b.format, "d");
+    for (int a = 0; ok && a < 3; a++)
+        ok = at[a] >= 0 && at[a] + in.dims[a] <= b.shape[a] && b.strides[a] % 8 == 0;
+    if (!ok) {
+        PyErr_SetString(PyExc_ValueError, "read_into: a float64 3-D array holding the samples at "
+                                          "the offset");
+    } else {
+        ptrdiff_t st3[3];
+        double *dst = b.buf;
+        for (int a = 0; a < 3; a++) {
+            st3[a] = b.strides[a] / 8;
+            dst += at[a] * st3[a];
+        }
+        sc_status st;
+        Py_BEGIN_ALLOW_THREADS
+        st = sc_samples_read(o->s, dst, st3);
+        Py_END_ALLOW_THREADS
+        r = st == SC_OK ? Py_NewRef(Py_None) : raise_ctx(o->ctx, st);
+    }
+    PyBuffer_Release(&b);
+    return r;
+}
+
+static PyObject *SamplesFile_read_into(SamplesFile *o, PyObject *args)
+{
+    if (!guard_enter(&o->g))
+        return NULL;
+    PyObject *r = samples_read_into_locked(o, args);
+    guard_leave(&o->g);
+    return r;
+}
+
+static PyMethodDef SamplesFile_methods[] = {
+    {"info", (PyCFunction)SamplesFile_info, METH_NOARGS, "what the header says"},
+    {"read_into", (PyCFunction)SamplesFile_read_into, METH_VARARGS,
+     "read_into(array, offset): the samples into array[offset...]"},
+    {NULL, NULL, 0, NULL}};
+
+static PyTypeObject SamplesFileType = {
+    PyVarObject_HEAD_INIT(NULL, 0).tp_name = "splinecast._splinecast.SamplesFile",
+    .tp_basicsize = sizeof(SamplesFile),
+    .tp_dealloc = (destructor)SamplesFile_dealloc,
+    .tp_flags = Py_TPFLAGS_DEFAULT,
+    .tp_init = (initproc)SamplesFile_init,
+    .tp_new = PyType_GenericNew,
+    .tp_methods = SamplesFile_methods,
+};
+
 /* ---- module ------------------------------------------------------ */
 
 static PyMethodDef module_methods[] = {
@@ -2122,12 +2305,12 @@ static struct PyModuleDef moduledef = {PyModuleDef_HEAD_INIT, "_splinecast",
 PyMODINIT_FUNC PyInit__splinecast(void)
 {
     PyTypeObject *types[] = {&PlaneType, &ImageType, &VolumeType, &CameraType, &StoreType,
-                             &SessionType,
+                             &SessionType, &SamplesFileType,
 #ifdef SPLINECAST_HAVE_SCENES
                              &SceneType, &SceneStoreType, &SceneSessionType
 #endif
     };
-    const char *names[] = {"Plane", "Image", "Volume", "Camera", "Store", "Session",
+    const char *names[] = {"Plane", "Image", "Volume", "Camera", "Store", "Session", "SamplesFile",
 #ifdef SPLINECAST_HAVE_SCENES
                            "Scene", "SceneStore", "SceneSession"
 #endif
@@ -2153,5 +2336,7 @@ PyMODINIT_FUNC PyInit__splinecast(void)
     PyModule_AddIntConstant(m, "have_scenes", 0);
     PyModule_AddIntConstant(m, "have_embree", 0);
 #endif
+    PyModule_AddIntConstant(m, "have_nifti", sc_samples_have(SC_SAMPLES_NIFTI));
+    PyModule_AddIntConstant(m, "have_tiff", sc_samples_have(SC_SAMPLES_TIFF));
     return m;
 }
