@@ -129,3 +129,40 @@ def test_same_bits_for_any_thread_count():
     ref = sc.fit(s, threads=1).coeffs
     for t in (2, 3, 8):
         assert np.array_equal(sc.fit(s, threads=t).coeffs, ref)
+
+
+def test_load_reads_what_the_reference_readers_read(tmp_path):
+    nib = pytest.importorskip("nibabel")
+    tifffile = pytest.importorskip("tifffile")
+    import os
+    d = os.path.join(os.path.dirname(nib.__file__), "tests", "data")
+    img = nib.load(os.path.join(d, "example4d.nii.gz"))
+    s = sc.load(os.path.join(d, "example4d.nii.gz"), frame=1)
+    assert s.info["format"] == "nifti-1" and s.info["frames"] == 2
+    assert np.array_equal(s.array, img.get_fdata()[..., 1])
+    assert np.allclose(s.affine, img.affine, rtol=0, atol=1e-12)
+    # streamed straight into the fit (no .array) and through .array: the same
+    a = sc.load(os.path.join(d, "example4d.nii.gz"), frame=1).fit()
+    b = sc.fit(s.array, affine=s.affine)
+    assert np.array_equal(a.coeffs, b.coeffs) and np.allclose(a.placement, b.placement)
+    stack = np.random.default_rng(12).integers(0, 999, (4, 9, 11)).astype(np.uint16)
+    tifffile.imwrite(tmp_path / "t.tif", stack, photometric="minisblack")
+    assert np.array_equal(sc.load(tmp_path / "t.tif").array, tifffile.imread(tmp_path / "t.tif"))
+    raw = np.random.default_rng(13).uniform(-1, 1, (3, 4, 5)).astype(">f4")
+    raw.tofile(tmp_path / "r.raw")
+    r = sc.load(tmp_path / "r.raw", shape=(3, 4, 5), dtype="float32", endian="big",
+                spacing=(1, 2, 3))
+    assert np.array_equal(r.array, raw.astype(np.float64))
+    assert np.array_equal(r.affine, np.diag([1.0, 2.0, 3.0, 1.0]))
+    with pytest.raises(sc.Error, match="250 bytes"):
+        sc.load(tmp_path / "r.raw", shape=(5, 5, 5), dtype="int16")
+
+
+def test_zarr_directory_fits_slab_by_slab(tmp_path):
+    zarr = pytest.importorskip("zarr")
+    s = np.random.default_rng(14).uniform(0, 100, (10, 8, 9))
+    z = zarr.create_array(str(tmp_path / "v.zarr"), shape=s.shape, chunks=(3, 8, 9),
+                          dtype="f8")
+    z[...] = s
+    v = sc.load(tmp_path / "v.zarr", spacing=(1, 1, 2)).fit()
+    assert np.array_equal(v.coeffs, sc.fit(s, spacing=(1, 1, 2)).coeffs)
