@@ -61,9 +61,43 @@ static double sc__half(uint16_t h)
     return h & 0x8000 ? -v : v;
 }
 
+/* The machine's byte order matches the file's: plain loads (the common
+ * cases; a third of a fit's time went to the general path). */
+static int sc__native(const sc__dtype *t)
+{
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
+    return t->big || t->size == 1;
+#else
+    return !t->big;
+#endif
+}
+
+#define SC__NATIVE_LOOP(T)                                                    \
+    for (size_t x = 0; x < n; x++, src += sizeof(T), out += stride) {         \
+        T v_;                                                                 \
+        memcpy(&v_, src, sizeof(T));                                          \
+        *out = (double)v_;                                                    \
+    }                                                                         \
+    return
+
 void sc__dtype_convert(const sc__dtype *t, const unsigned char *src, size_t n, double *out,
                        ptrdiff_t stride)
 {
+    if (sc__native(t)) {
+        switch (t->kind == 'f' ? -t->size : t->kind == 'i' ? t->size : 10 + t->size) {
+        case -4: SC__NATIVE_LOOP(float);
+        case -8: SC__NATIVE_LOOP(double);
+        case 1: SC__NATIVE_LOOP(int8_t);
+        case 2: SC__NATIVE_LOOP(int16_t);
+        case 4: SC__NATIVE_LOOP(int32_t);
+        case 8: SC__NATIVE_LOOP(int64_t);
+        case 11: SC__NATIVE_LOOP(uint8_t);
+        case 12: SC__NATIVE_LOOP(uint16_t);
+        case 14: SC__NATIVE_LOOP(uint32_t);
+        case 18: SC__NATIVE_LOOP(uint64_t);
+        default: break; /* float16: below */
+        }
+    }
     const int size = t->size;
     for (size_t x = 0; x < n; x++, src += size, out += stride) {
         uint64_t u = 0; /* the bits, little endian first */

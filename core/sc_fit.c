@@ -97,36 +97,49 @@ typedef struct sc__fit_job {
     double *scratch[64];   /* one row buffer per thread (axes 0, 1) */
 } sc__fit_job;
 
-/* A line along the contiguous axis: n values at p (stride 1). */
-static void sc__filter_line(double *p, size_t n, double z, double gain, size_t horizon)
+/* Up to 8 lines along the contiguous axis, m of them, line l at p + l ls:
+ * the same steps as sc__filter_line, interleaved, so that the 8
+ * recursions (each a chain of dependent multiply-adds) overlap. */
+#define SC__LINES 8
+static void sc__filter_lines(double *p, ptrdiff_t ls, int m, size_t n, double z, double gain,
+                             size_t horizon)
 {
-    /* causal start: the mirror extension has period 2n - 2 */
-    double sum;
+    double acc[SC__LINES];
+    for (int l = 0; l < m; l++)
+        acc[l] = 0;
     if (horizon < n) {
         double zk = 1;
-        sum = 0;
         for (size_t k = 0; k < horizon; k++, zk *= z)
-            sum += zk * p[k];
+            for (int l = 0; l < m; l++)
+                acc[l] += zk * p[l * ls + (ptrdiff_t)k];
     } else {
         size_t period = 2 * n - 2;
         double zk = 1;
-        sum = 0;
-        for (size_t k = 0; k < period; k++, zk *= z)
-            sum += zk * p[k < n ? k : period - k];
-        sum /= 1 - zk; /* zk = z^period */
+        for (size_t k = 0; k < period; k++, zk *= z) {
+            ptrdiff_t at = (ptrdiff_t)(k < n ? k : period - k);
+            for (int l = 0; l < m; l++)
+                acc[l] += zk * p[l * ls + at];
+        }
+        for (int l = 0; l < m; l++)
+            acc[l] /= 1 - zk;
     }
-    double prev = gain * sum;
-    p[0] = prev;
-    for (size_t k = 1; k < n; k++) {
-        prev = gain * p[k] + z * prev;
-        p[k] = prev;
+    for (int l = 0; l < m; l++)
+        p[l * ls] = acc[l] = gain * acc[l];
+    for (size_t k = 1; k < n; k++)
+        for (int l = 0; l < m; l++) {
+            double *q = p + l * ls + (ptrdiff_t)k;
+            *q = acc[l] = gain * *q + z * acc[l];
+        }
+    const double f = z / (z * z - 1);
+    for (int l = 0; l < m; l++) {
+        double *q = p + l * ls + (ptrdiff_t)(n - 1);
+        *q = acc[l] = f * (*q + z * q[-1]);
     }
-    double next = z / (z * z - 1) * (p[n - 1] + z * p[n - 2]);
-    p[n - 1] = next;
-    for (size_t k = n - 1; k-- > 0;) {
-        next = z * (next - p[k]);
-        p[k] = next;
-    }
+    for (size_t k = n - 1; k-- > 0;)
+        for (int l = 0; l < m; l++) {
+            double *q = p + l * ls + (ptrdiff_t)k;
+            *q = acc[l] = z * (acc[l] - *q);
+        }
 }
 
 /* A plane of lines along axis a (0 or 1): rows r = 0..n-1 at base + r *
@@ -181,10 +194,12 @@ static void sc__fit_unit(sc__fit_job *J, int64_t u, double *acc)
 {
     const sc_fit_layout *L = J->L;
     const int32_t *pad = L->pad, *n = L->samples;
-    if (J->axis == 2) {
-        int64_t i = u / n[1], j = u % n[1];
+    if (J->axis == 2) { /* unit u: up to 8 lines of row i */
+        int64_t per = (n[1] + SC__LINES - 1) / SC__LINES;
+        int64_t i = u / per, j = u % per * SC__LINES;
+        int m = n[1] - j < SC__LINES ? (int)(n[1] - j) : SC__LINES;
         double *p = J->c + (i + pad[0]) * J->stride[0] + (j + pad[1]) * J->stride[1] + pad[2];
-        sc__filter_line(p, (size_t)n[2], J->z, J->gain, J->horizon);
+        sc__filter_lines(p, J->stride[1], m, (size_t)n[2], J->z, J->gain, J->horizon);
         return;
     }
     int other = J->axis == 0 ? 1 : 0;
@@ -237,6 +252,12 @@ static void sc__fill_pads(double *c, const sc_fit_layout *L, const ptrdiff_t st[
 sc_status sc_fit_inplace(sc_context *ctx, double *coeffs, const sc_fit_layout *L,
                          const sc_fit_opts *opts)
 {
+    return sc__fit_inplace(ctx, coeffs, L, opts, 1);
+}
+
+sc_status sc__fit_inplace(sc_context *ctx, double *coeffs, const sc_fit_layout *L,
+                          const sc_fit_opts *opts, int check_finite)
+{
     if (!coeffs || !L)
         return sc__fail(ctx, SC_INVALID_ARGUMENT, "fit: NULL argument");
     sc_fit_opts defaults;
@@ -247,7 +268,7 @@ sc_status sc_fit_inplace(sc_context *ctx, double *coeffs, const sc_fit_layout *L
     const ptrdiff_t st[3] = {(ptrdiff_t)L->dims[1] * L->dims[2], L->dims[2], 1};
     const int32_t *n = L->samples, *pad = L->pad;
     /* every sample finite: the filter would spread a NaN over its lines */
-    for (int32_t i = 0; i < n[0]; i++)
+    for (int32_t i = 0; check_finite && i < n[0]; i++)
         for (int32_t j = 0; j < n[1]; j++) {
             const double *row = coeffs + (i + pad[0]) * st[0] + (j + pad[1]) * st[1] + pad[2];
             for (int32_t k = 0; k < n[2]; k++)
@@ -276,7 +297,8 @@ sc_status sc_fit_inplace(sc_context *ctx, double *coeffs, const sc_fit_layout *L
         J.z = sc__pole(L->order[a]);
         J.gain = (1 - J.z) * (1 - 1 / J.z);
         J.horizon = sc__horizon(J.z);
-        J.nunits = a == 2 ? (int64_t)n[0] * n[1] : (int64_t)n[a == 0 ? 1 : 0];
+        J.nunits = a == 2 ? (int64_t)n[0] * ((n[1] + SC__LINES - 1) / SC__LINES)
+                          : (int64_t)n[a == 0 ? 1 : 0];
         int nt = J.nunits < nthreads ? (int)J.nunits : nthreads;
         if (nt < 1)
             nt = 1;

@@ -77,6 +77,13 @@ sc_status sc__npy_inspect(sc_context *ctx, const char *path, sc__npy_info *out);
 size_t sc__npy_header_make(unsigned char *out, size_t cap, int ndim, const int64_t *dims,
                            int big);
 
+/* sc_fit_inplace without its check of every sample (check_finite 0),
+ * for callers that have checked while reading. */
+struct sc_fit_layout;
+struct sc_fit_opts;
+sc_status sc__fit_inplace(sc_context *ctx, double *coeffs, const struct sc_fit_layout *L,
+                          const struct sc_fit_opts *opts, int check_finite);
+
 /* Inverse of a 3x3 matrix (row-major); 0 if singular (relative to its
  * row lengths), nearly so, or not finite. */
 int sc__mat3_inverse(const double m[9], double inv[9]);
