@@ -26,12 +26,14 @@ def leftovers(d):
     return sorted(p.name for p in d.iterdir() if ".tmp" in p.name)
 
 
+def random_npy(path, shape, seed):
+    np.save(path, np.random.default_rng(seed).uniform(0, 100, shape))
+    return path
+
+
 @pytest.fixture
 def vol(tmp_path):
-    P = np.random.default_rng(3).uniform(0, 100, (12, 11, 10))
-    path = tmp_path / "v.npy"
-    np.save(path, P)
-    return path
+    return random_npy(tmp_path / "v.npy", (12, 11, 10), 3)
 
 
 # ---- temporaries: exclusive, unique, never through a symlink -----------
@@ -108,10 +110,7 @@ def test_output_modes_follow_umask_and_keep_replaced_mode(tmp_path, vol, kind):
 
 @pytest.fixture
 def big(tmp_path):
-    P = np.random.default_rng(4).uniform(0, 100, (80, 80, 80))
-    path = tmp_path / "big.npy"
-    np.save(path, P)
-    return path
+    return random_npy(tmp_path / "big.npy", (80, 80, 80), 4)
 
 
 def temps_of(out):
