@@ -15,7 +15,9 @@ typedef struct sc__tiff {
     size_t npaths;
 } sc__tiff;
 
-/* libtiff reports through handlers: keep the last error for the message. */
+/* libtiff reports through process-wide handlers: the last error is kept
+ * here for our message.  Two threads reading TIFFs at once may see each
+ * other's text in a message (never more than this buffer). */
 static char sc__tiff_msg[256];
 static void sc__tiff_error(const char *module, const char *fmt, va_list ap)
 {
