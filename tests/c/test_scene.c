@@ -354,8 +354,8 @@ static void test_scene_session_atomic(void)
     CHECK_OK(sc_scene_session_image(s, b));
     double mx = 0, err = 0;
     for (size_t x = 0; x < np; x++) {
-        mx = fmax(mx, sc_image_tau(full)[x]);
-        err = fmax(err, fabs(sc_image_tau(full)[x] - sc_image_tau(b)[x]));
+        mx = test_worst(mx, sc_image_tau(full)[x]);
+        err = test_worst(err, fabs(sc_image_tau(full)[x] - sc_image_tau(b)[x]));
     }
     CHECK(mx > 100 && err <= 1e-12 * mx);
     sc_image_destroy(full);
@@ -419,9 +419,9 @@ static void test_scene_session_modes(void)
     CHECK_OK(sc_scene_render(now, f.cam, NULL, SC_RAY_SETUP_PLAIN, d));
     double mx = 0, e_tau = 0, e_mul = 0;
     for (int x = 0; x < 40 * 36; x++) {
-        mx = fmax(mx, sc_image_tau(d)[x]);
-        e_tau = fmax(e_tau, fabs(sc_image_tau(a)[x] - sc_image_tau(d)[x]));
-        e_mul = fmax(e_mul, fabs(sc_image_tau(b)[x] - sc_image_tau(d)[x]));
+        mx = test_worst(mx, sc_image_tau(d)[x]);
+        e_tau = test_worst(e_tau, fabs(sc_image_tau(a)[x] - sc_image_tau(d)[x]));
+        e_mul = test_worst(e_mul, fabs(sc_image_tau(b)[x] - sc_image_tau(d)[x]));
     }
     fprintf(stderr, "  after 60 edits: tau form %.2g, multiplicative %.2g of max tau %.4g\n",
             e_tau / mx, e_mul / mx, mx);

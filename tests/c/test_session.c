@@ -64,16 +64,6 @@ static void teardown(fixture *f)
 }
 
 /* max over pixels of |a - b| / (scale), scale = max |b| over the image */
-static double rel_image_diff(const double *a, const double *b, size_t n)
-{
-    double m = 0, s = 0;
-    for (size_t x = 0; x < n; x++)
-        s = fabs(b[x]) > s ? fabs(b[x]) : s;
-    for (size_t x = 0; x < n; x++)
-        m = fabs(a[x] - b[x]) > m ? fabs(a[x] - b[x]) : m;
-    return s > 0 ? m / s : m;
-}
-
 static sc_edit random_edit(unsigned long long *rs, const int n[3])
 {
     sc_edit e;
@@ -127,7 +117,7 @@ void test_session_incremental_equals_full(void)
     CHECK_OK(sc_image_create(f.ctx, f.w, f.h, &full));
     CHECK_OK(sc_session_image(s, inc));
     CHECK_OK(sc_store_render(f.store, sc_session_coeffs(s), 1, full));
-    double d = rel_image_diff(sc_image_tau(inc), sc_image_tau(full), (size_t)f.w * f.h);
+    double d = test_rel_diff(sc_image_tau(inc), sc_image_tau(full), (size_t)f.w * f.h);
     fprintf(stderr, "  10^4 edits: max |tau_inc - tau_full| / max tau = %.3g\n", d);
     CHECK(d < 1e-9);
     sc_session_stats st;
@@ -242,7 +232,7 @@ void test_session_multiplicative_underflow(void)
     CHECK_OK(sc_session_edit(t, &small, 1, NULL));
     CHECK_OK(sc_session_image(m, a));
     CHECK_OK(sc_session_image(t, b));
-    CHECK(rel_image_diff(sc_image_tau(a), sc_image_tau(b), 1024) < 1e-12);
+    CHECK(test_rel_diff(sc_image_tau(a), sc_image_tau(b), 1024) < 1e-12);
     /* up and back down */
     CHECK_OK(sc_session_edit(m, &up, 1, NULL));
     CHECK_OK(sc_session_edit(m, &down, 1, NULL));
@@ -257,7 +247,7 @@ void test_session_multiplicative_underflow(void)
     fprintf(stderr, "  multiplicative: %d of 1024 pixels stuck at T = 0 after +1e6 and -1e6\n",
             lost);
     CHECK(lost > 10);
-    CHECK(rel_image_diff(sc_image_tau(b), sc_image_tau(full), 1024) < 1e-9);
+    CHECK(test_rel_diff(sc_image_tau(b), sc_image_tau(full), 1024) < 1e-9);
     sc_image_destroy(a);
     sc_image_destroy(b);
     sc_image_destroy(full);
@@ -499,8 +489,8 @@ void test_session_storeless_vs_store(void)
     sc_volume *v2 = NULL;
     CHECK_OK(sc_volume_create(f.ctx, &vd, &v2));
     CHECK_OK(sc_render(v2, f.cam, NULL, full));
-    double exact = rel_image_diff(sc_image_tau(ib), sc_image_tau(full), np);
-    double quant = rel_image_diff(sc_image_tau(ia), sc_image_tau(full), np);
+    double exact = test_rel_diff(sc_image_tau(ib), sc_image_tau(full), np);
+    double quant = test_rel_diff(sc_image_tau(ia), sc_image_tau(full), np);
     fprintf(stderr, "  storeless vs direct %.3g, store vs direct %.3g (of max tau)\n", exact, quant);
     CHECK(exact < 1e-9);
     CHECK(quant < 5e-3 && quant > 1e-7);

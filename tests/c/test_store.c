@@ -247,13 +247,6 @@ void test_store_threads_identical(void)
     free_view(&v);
 }
 
-static double max_abs_diff(const double *a, const double *b, size_t n)
-{
-    double m = 0;
-    for (size_t x = 0; x < n; x++)
-        m = fabs(a[x] - b[x]) > m ? fabs(a[x] - b[x]) : m;
-    return m;
-}
 
 /* |tau_store - tau_direct| <= sum over the pixel's entries of |P_c| delta_c
  * (each dithered weight is within one step of the exact one); the same
@@ -271,8 +264,8 @@ static void check_render_bound(view *v, sc_store *s, const double *coeffs)
     CHECK_OK(sc_render(v->vol, v->cam, NULL, ds));
     CHECK_OK(sc_store_render(s, coeffs, 1, ss));
     CHECK_OK(sc_store_render(s, coeffs, 3, s3));
-    CHECK(max_abs_diff(sc_image_tau(ss), sc_image_tau(s3), np) == 0);
-    CHECK(max_abs_diff(sc_image_alpha(ss), sc_image_alpha(ds), np) == 0);
+    CHECK(test_max_abs_diff(sc_image_tau(ss), sc_image_tau(s3), np) == 0);
+    CHECK(test_max_abs_diff(sc_image_alpha(ss), sc_image_alpha(ds), np) == 0);
     /* the bound, from the stored entries */
     double *bound = calloc(np, sizeof *bound);
     sc_store_entry *ent = malloc(sizeof *ent * np);
@@ -291,9 +284,9 @@ static void check_render_bound(view *v, sc_store *s, const double *coeffs)
     double worst = 0, tmax = 0;
     for (size_t x = 0; x < np; x++) {
         double err = fabs(sc_image_tau(ss)[x] - sc_image_tau(ds)[x]);
-        if (err > bound[x] + 1e-9 * (1 + fabs(sc_image_tau(ds)[x])))
+        if (!(err <= bound[x] + 1e-9 * (1 + fabs(sc_image_tau(ds)[x])))) /* NaN fails too */
             over++;
-        worst = err > worst ? err : worst;
+        worst = test_worst(worst, err);
         tmax = fabs(sc_image_tau(ds)[x]) > tmax ? fabs(sc_image_tau(ds)[x]) : tmax;
     }
     CHECK(over == 0);
@@ -531,7 +524,7 @@ void test_store_offsets_64bit(void)
     CHECK_OK(sc_image_create(v.ctx, 32, 30, &y));
     CHECK_OK(sc_store_render(a, sc_volume_coeffs(v.vol), 1, x));
     CHECK_OK(sc_store_render(b, sc_volume_coeffs(v.vol), 1, y));
-    CHECK(max_abs_diff(sc_image_tau(x), sc_image_tau(y), 32 * 30) == 0);
+    CHECK(test_max_abs_diff(sc_image_tau(x), sc_image_tau(y), 32 * 30) == 0);
     sc_image_destroy(x);
     sc_image_destroy(y);
     sc_store_close(a);
@@ -670,7 +663,7 @@ void test_store_bad_options(void)
     double tmax = 0;
     for (int p = 0; p < 256; p++)
         tmax = sc_image_tau(d)[p] > tmax ? sc_image_tau(d)[p] : tmax;
-    CHECK(max_abs_diff(sc_image_tau(x), sc_image_tau(d), 256) < 1e-3 * tmax);
+    CHECK(test_max_abs_diff(sc_image_tau(x), sc_image_tau(d), 256) < 1e-3 * tmax);
     sc_image_destroy(x);
     sc_image_destroy(d);
     sc_store_close(s);

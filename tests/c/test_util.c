@@ -15,6 +15,30 @@ double test_rand(unsigned long long *s)
     return (double)(*s >> 11) / 9007199254740992.0;
 }
 
+double test_worst(double m, double v)
+{
+    if (isnan(v) || isnan(m))
+        return INFINITY;
+    return v > m ? v : m;
+}
+
+double test_max_abs_diff(const double *a, const double *b, size_t n)
+{
+    double m = 0;
+    for (size_t x = 0; x < n; x++)
+        m = test_worst(m, a[x] == b[x] ? 0 : fabs(a[x] - b[x]));
+    return m;
+}
+
+double test_rel_diff(const double *a, const double *b, size_t n)
+{
+    double s = 0;
+    for (size_t x = 0; x < n; x++)
+        s = test_worst(s, isinf(b[x]) ? 0 : fabs(b[x]));
+    double m = test_max_abs_diff(a, b, n);
+    return s > 0 ? m / s : m;
+}
+
 double ref_basis(int i, int o, double x)
 {
     if (o == 1)

@@ -44,6 +44,14 @@ extern int test_failures;
 /* Deterministic xorshift random numbers in [0, 1). */
 double test_rand(unsigned long long *state);
 
+/* Comparisons that cannot pass on a NaN: the largest |a - b| over n values
+ * (equal values, infinities included, differ by 0; a NaN anywhere gives
+ * +inf), the same relative to max |b|, and a running maximum that turns a
+ * NaN into +inf.  Compare the results as !(d <= tol) fails. */
+double test_max_abs_diff(const double *a, const double *b, size_t n);
+double test_rel_diff(const double *a, const double *b, size_t n);
+double test_worst(double so_far, double value);
+
 /* Cox-de Boor: B-spline of order o on integer knots i..i+o at x. */
 double ref_basis(int i, int o, double x);
 

@@ -2,7 +2,7 @@
 //! budget, sessions with brushes and shading, symmetric views, storeless,
 //! errors with messages, files shared with the CLI.
 mod common;
-use common::{max_abs_diff, tmp, values};
+use common::{max_abs_diff, max_of, tmp, values};
 use splinecast::*;
 
 fn coeffs(n: usize, seed: u64) -> Vec<f64> {
@@ -34,7 +34,7 @@ fn store_session_and_views() {
     // the store render against the direct one, within quantization
     let direct = render(&vol, &cam, None).unwrap();
     let stored = store.render(&p, None).unwrap();
-    let scale = direct.tau().iter().cloned().fold(0.0, f64::max);
+    let scale = max_of(direct.tau());
     assert!(max_abs_diff(direct.tau(), stored.tau()) < 1e-2 * scale);
     // a symmetric view
     let xcam = Camera::axis(&vol, "-x", 30, 30).unwrap();
@@ -93,7 +93,7 @@ fn storeless_and_npy_and_errors() {
     let q = s.coeffs().to_vec();
     let qv = Volume::new(&q, [9, 9, 9], 4).unwrap();
     let exact = render(&qv, &cam, None).unwrap();
-    let scale = exact.tau().iter().cloned().fold(0.0, f64::max);
+    let scale = max_of(exact.tau());
     assert!(max_abs_diff(s.image(0).unwrap().tau(), exact.tau()) <= 1e-9 * scale);
     // errors carry the library's message
     let e = Volume::new(&back, [9, 9, 9], 5).err().unwrap();

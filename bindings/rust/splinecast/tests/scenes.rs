@@ -4,7 +4,7 @@
 //! renders, errors naming the patch.
 #![cfg(feature = "scenes")]
 mod common;
-use common::{max_abs_diff, tmp, values};
+use common::{max_abs_diff, max_of, tmp, values};
 use splinecast::*;
 
 const PL: [f64; 12] = [1.2, -0.4, 0.0, 4.0, 0.4, 1.2, 0.0, 3.0, 0.0, 0.0, 0.9, 5.0];
@@ -53,7 +53,7 @@ fn scene_render_store_and_session() {
     let store = SceneStore::open(&path, 0).unwrap();
     assert_eq!(store.numbering(), vec![0, 1320, 1320 + 336]);
     let st = store.render(&scene).unwrap();
-    let m = direct.tau().iter().cloned().fold(0.0, f64::max);
+    let m = max_of(direct.tau());
     assert!(max_abs_diff(st.tau(), direct.tau()) <= 1e-4 * m);
     {
         let mut s = SceneSession::new(&store, &scene, Some(60.0)).unwrap();
@@ -69,7 +69,7 @@ fn scene_render_store_and_session() {
         assert!(nb.iter().zip(&b).filter(|(x, y)| x != y).count() > 3); // the brush reached both
         let img = s.image().unwrap();
         let full = scene_of(&na, &nb).render(&cam, Some(60.0), RaySetup::Plain).unwrap();
-        let mf = full.tau().iter().cloned().fold(0.0, f64::max);
+        let mf = max_of(full.tau());
         assert!(max_abs_diff(img.tau(), full.tau()) <= 1e-4 * mf);
         assert!(img.z().iter().zip(full.z()).all(|(x, y)| x == y || (x - y).abs() < 1e-9));
         assert!(full.z().iter().filter(|z| z.is_finite()).count() > 100);

@@ -3,7 +3,7 @@
 //! only, is moved to another thread and used there (that it cannot be
 //! shared is the `compile_fail` example in the crate docs).
 mod common;
-use common::{tmp, values};
+use common::{max_of, tmp, values};
 use splinecast::*;
 
 fn is_send<T: Send>() {}
@@ -110,8 +110,8 @@ fn sessions_on_one_store_in_threads_and_a_session_moved() {
         .join()
         .unwrap()
     });
-    let scale = want[0].iter().cloned().fold(0.0, f64::max);
-    assert!(tau.iter().zip(&want[0]).all(|(a, b)| (a - b).abs() <= 1e-9 * scale));
+    let scale = max_of(&want[0]);
+    assert!(common::max_abs_diff(&tau, &want[0]) <= 1e-9 * scale);
     drop(store);
     std::fs::remove_file(&path).unwrap();
 }

@@ -20,6 +20,25 @@ pub fn values(n: usize, seed: u64) -> Vec<f64> {
         .collect()
 }
 
+/// The largest |a - b|: +inf when the lengths differ or a value is NaN
+/// (`f64::max` would skip a NaN, `zip` would drop the tail), 0 for equal
+/// values, infinities included; compare it as `d <= tol`.
 pub fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+    if a.len() != b.len() {
+        return f64::INFINITY;
+    }
+    let mut m = 0.0f64;
+    for (x, y) in a.iter().zip(b) {
+        let d = if x == y { 0.0 } else { (x - y).abs() };
+        if d.is_nan() {
+            return f64::INFINITY;
+        }
+        m = m.max(d);
+    }
+    m
+}
+
+/// The largest value, +inf if any is NaN.
+pub fn max_of(a: &[f64]) -> f64 {
+    a.iter().fold(0.0f64, |m, &v| if v.is_nan() || m.is_infinite() { f64::INFINITY } else { m.max(v) })
 }
