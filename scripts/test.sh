@@ -2,7 +2,7 @@
 # Set up, build, and run the whole test suite: the C unit tests, the Python
 # tests against independent references (SciPy, the OpenEXR package), the
 # install test of the example host program, and the Python binding's tests
-# (the package is pip-installed first); all under CTest.
+# (on the package this tree builds, in build/python); all under CTest.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -14,7 +14,8 @@ PYDEPS="numpy scipy pytest OpenEXR scikit-build-core nibabel tifffile dask zarr"
 if ! $PY -c "import numpy, scipy, pytest, OpenEXR, scikit_build_core, nibabel, tifffile, dask, zarr" 2>/dev/null; then
   $PIP $PYDEPS || $PIP --break-system-packages $PYDEPS
 fi
-# The Python binding: built by scikit-build-core from this checkout.
+# The Python package as users install it (scikit-build-core, this checkout);
+# the tests themselves import the copy CMake builds in build/python.
 $PIP --no-build-isolation ./bindings/python || $PIP --break-system-packages --no-build-isolation ./bindings/python
 # The Rust binding's tests need cargo (rustup's, or Debian's).
 export PATH="$HOME/.cargo/bin:$PATH"

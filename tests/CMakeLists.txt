@@ -23,12 +23,24 @@ if(Python3_FOUND)
     "SPLINECAST_LIB=$<TARGET_FILE:splinecast>;SPLINECAST_CLI=$<TARGET_FILE:splinecast_cli>;SPLINECAST_BUILD=${PROJECT_BINARY_DIR};SPLINECAST_SOURCE=${PROJECT_SOURCE_DIR}")
 endif()
 
-# The Python binding's own suite (scripts/test.sh pip-installs the package).
-if(Python3_FOUND)
+# The Python binding's own suite, on the package as this tree builds it:
+# the extension is built here into python/splinecast beside a copy of the
+# package's Python files, and the tests import that (conftest.py checks),
+# never a copy pip installed earlier.
+find_package(Python COMPONENTS Interpreter Development.Module)
+set(SC_PYPKG ${PROJECT_BINARY_DIR}/python)
+if(Python_Development.Module_FOUND)
+  include(${PROJECT_SOURCE_DIR}/bindings/python/extension.cmake)
+  splinecast_python_extension(splinecast_pyext)
+  set_target_properties(splinecast_pyext PROPERTIES
+    LIBRARY_OUTPUT_DIRECTORY ${SC_PYPKG}/splinecast)
+  add_custom_command(TARGET splinecast_pyext POST_BUILD
+    COMMAND ${CMAKE_COMMAND} -E copy_if_different
+      ${PROJECT_SOURCE_DIR}/bindings/python/src/splinecast/__init__.py ${SC_PYPKG}/splinecast/)
   add_test(NAME python_binding
-    COMMAND ${Python3_EXECUTABLE} -m pytest -q ${PROJECT_SOURCE_DIR}/bindings/python/tests)
+    COMMAND ${Python_EXECUTABLE} -m pytest -q ${PROJECT_SOURCE_DIR}/bindings/python/tests)
   set_tests_properties(python_binding PROPERTIES ENVIRONMENT
-    "SPLINECAST_CLI=$<TARGET_FILE:splinecast_cli>")
+    "SPLINECAST_CLI=$<TARGET_FILE:splinecast_cli>;PYTHONPATH=${SC_PYPKG};SPLINECAST_PYPKG=${SC_PYPKG}")
 endif()
 
 # The Rust workspace's own tests (its build.rs builds this checkout's C
@@ -53,7 +65,8 @@ endif()
 if(Python3_FOUND)
   add_test(NAME stability COMMAND ${Python3_EXECUTABLE}
     ${PROJECT_SOURCE_DIR}/tests/stability/stability.py --out ${CMAKE_CURRENT_BINARY_DIR}/stability.md)
-  set_tests_properties(stability PROPERTIES ENVIRONMENT "SPLINECAST_LIB=$<TARGET_FILE:splinecast>")
+  set_tests_properties(stability PROPERTIES ENVIRONMENT
+    "SPLINECAST_LIB=$<TARGET_FILE:splinecast>;PYTHONPATH=${SC_PYPKG};SPLINECAST_PYPKG=${SC_PYPKG}")
 endif()
 
 add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh

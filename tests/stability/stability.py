@@ -136,8 +136,18 @@ def orders_and_signs():
         v.close()
 
 
-def stiff_and_drift(tmp):
+def binding():
+    """The splinecast package this tree built (SPLINECAST_PYPKG, under
+    CTest), never an earlier installed copy."""
     import splinecast as sc
+    want = os.environ.get("SPLINECAST_PYPKG")
+    if want and not os.path.realpath(sc.__file__).startswith(os.path.realpath(want)):
+        raise ImportError(f"testing {sc.__file__}, not the package this tree built in {want}")
+    return sc
+
+
+def stiff_and_drift(tmp):
+    sc = binding()
     # tau up to 1e6: T underflows to exactly 0, never NaN
     P = np.full((8, 8, 8), 2e5)
     vol = sc.Volume(P)
@@ -195,7 +205,7 @@ def stiff_and_drift(tmp):
 
 
 def quantization(tmp):
-    import splinecast as sc
+    sc = binding()
     rng = np.random.default_rng(5)
     P = rng.uniform(0, 100, (10, 10, 10))
     vol = sc.Volume(P)

@@ -1,0 +1,10 @@
+"""The binding under test must be the one this tree built: under CTest,
+SPLINECAST_PYPKG names the package built beside the C library, and an
+import of any other copy (an earlier pip install) is an error, not a pass."""
+import os
+
+import splinecast
+
+_want = os.environ.get("SPLINECAST_PYPKG")
+if _want and not os.path.realpath(splinecast.__file__).startswith(os.path.realpath(_want)):
+    raise ImportError(f"testing {splinecast.__file__}, not the package this tree built in {_want}")
