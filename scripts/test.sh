@@ -23,6 +23,6 @@ if ! command -v cargo >/dev/null; then
   SUDO=""; [ "$(id -u)" != 0 ] && SUDO=sudo
   $SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq cargo >/dev/null || true
 fi
-cmake -S . -B build -DPython3_EXECUTABLE="$(command -v $PY)" >/dev/null
+cmake -S . -B build -DPython3_EXECUTABLE="$(command -v $PY)" -DPython_EXECUTABLE="$(command -v $PY)" >/dev/null
 cmake --build build
 cd build && ctest --output-on-failure
