@@ -10,8 +10,8 @@ PY=python3
 PIP="$PY -m pip install -q --disable-pip-version-check"
 # The independent references: SciPy, the OpenEXR package, nibabel (NIfTI),
 # tifffile (TIFF), dask (chunked arrays).
-PYDEPS="numpy scipy pytest OpenEXR scikit-build-core nibabel tifffile dask zarr"
-if ! $PY -c "import numpy, scipy, pytest, OpenEXR, scikit_build_core, nibabel, tifffile, dask, zarr" 2>/dev/null; then
+PYDEPS="numpy scipy pytest OpenEXR scikit-build-core nibabel tifffile dask zarr pillow"
+if ! $PY -c "import numpy, scipy, pytest, OpenEXR, scikit_build_core, nibabel, tifffile, dask, zarr, PIL" 2>/dev/null; then
   $PIP $PYDEPS || $PIP --break-system-packages $PYDEPS
 fi
 # The Python package as users install it (scikit-build-core, this checkout);

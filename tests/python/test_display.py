@@ -1,0 +1,114 @@
+"""The display and shading planes against their documented formulas,
+computed here from the EXR's own tau, A, N channels (read with the OpenEXR
+package) and the camera direction, and the PNG bytes (read with Pillow)
+against the display the EXR holds:
+
+    Y = 1 - exp(-sigma tau), sigma auto = n / (3 sum |tau|) over A > 0
+    shade = ambient + diffuse max(0, N . (-d)), ambient 0.15, diffuse 0.85
+    R = G = B = blend shade + (1 - blend) Y   (shade 0 where no hit)
+    PNG = round(255 clamp(RGB or Y, 0, 1))
+"""
+import os
+import subprocess
+
+import numpy as np
+import OpenEXR
+import pytest
+from PIL import Image
+
+CLI = os.environ.get("SPLINECAST_CLI", "splinecast")
+DIR = np.array([1.0, 2.0, 3.0]) / np.sqrt(14.0)
+
+
+def run(*args):
+    r = subprocess.run([CLI, *map(str, args)], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    return r
+
+
+def exr(path):
+    with OpenEXR.File(str(path), separate_channels=True) as f:
+        return {k: np.array(v.pixels, dtype=np.float64) for k, v in f.channels().items()}
+
+
+def auto_sigma(ch):
+    m = ch["A"] > 0
+    return m.sum() / (3.0 * np.abs(ch["tau"][m]).sum())
+
+
+def check_display(ch, sigma, blend, shaded):
+    Y = 1 - np.exp(-sigma * ch["tau"])
+    assert np.all(np.isfinite(ch["Y"]))
+    assert np.abs(ch["Y"] - Y).max() <= 1e-6
+    if not shaded:
+        return Y
+    N = np.stack([ch["N.X"], ch["N.Y"], ch["N.Z"]], -1)
+    hit = np.linalg.norm(N, axis=-1) > 0.5
+    assert hit.sum() > 20 and (~hit & (ch["A"] > 0)).sum() > 20  # both kinds of pixel
+    shade = np.where(hit, 0.15 + 0.85 * np.maximum(0, -(N @ DIR)), 0.0)
+    rgb = blend * shade + (1 - blend) * Y
+    for c in ("R", "G", "B"):
+        assert np.abs(ch[c] - rgb).max() <= 2e-6, c
+    return rgb
+
+
+def png_matches(path, want):
+    got = np.asarray(Image.open(path), dtype=np.int64)
+    if got.ndim == 3:
+        assert np.array_equal(got[..., 0], got[..., 1]) and np.array_equal(got[..., 0], got[..., 2])
+        got = got[..., 0]
+    ref = np.floor(np.clip(want, 0, 1) * 255 + 0.5).astype(np.int64)
+    # float32 rounding at exact halves may differ by one step
+    assert got.shape == ref.shape and np.abs(got - ref).max() <= 1
+    assert (got == ref).mean() > 0.99
+
+
+@pytest.fixture
+def vol(tmp_path):
+    g = np.linspace(-1, 1, 16)
+    x, y, z = np.meshgrid(g, g, g, indexing="ij")
+    P = 100 * np.exp(-3 * (x**2 + y**2 + z**2)) + 5 * np.sin(7 * x)  # a blob, some texture
+    np.save(tmp_path / "v.npy", P)
+    return tmp_path / "v.npy"
+
+
+@pytest.mark.parametrize("blend", [0.7, 0.3, 1.0])
+def test_shaded_render_display_formulas(tmp_path, vol, blend):
+    run("render", "--coeffs", vol, "--dir", "1,2,3", "--size", "48x40", "--iso", "60",
+        "--blend", blend, "--out", tmp_path / "s.exr", "--png", tmp_path / "s.png")
+    ch = exr(tmp_path / "s.exr")
+    rgb = check_display(ch, auto_sigma(ch), blend, True)
+    png_matches(tmp_path / "s.png", rgb)
+
+
+def test_transparent_render_and_explicit_sigma(tmp_path, vol):
+    run("render", "--coeffs", vol, "--dir", "1,2,3", "--size", "40x40", "--out",
+        tmp_path / "t.exr", "--png", tmp_path / "t.png")
+    ch = exr(tmp_path / "t.exr")
+    Y = check_display(ch, auto_sigma(ch), 0.7, False)
+    png_matches(tmp_path / "t.png", Y)
+    run("render", "--coeffs", vol, "--dir", "1,2,3", "--size", "40x40", "--sigma", "0.002",
+        "--out", tmp_path / "u.exr")
+    check_display(exr(tmp_path / "u.exr"), 0.002, 0.7, False)
+
+
+def test_scene_shading_formulas(tmp_path, vol):
+    (tmp_path / "s.json").write_text(
+        '{"patches": [{"coeffs": "v.npy"}, {"coeffs": "v.npy", "placement": '
+        '{"translate": [14, 0, 0]}}]}')
+    run("render", "--scene", tmp_path / "s.json", "--dir", "1,2,3", "--size", "64x40", "--iso",
+        "60", "--out", tmp_path / "sc.exr", "--png", tmp_path / "sc.png")
+    ch = exr(tmp_path / "sc.exr")
+    png_matches(tmp_path / "sc.png", check_display(ch, auto_sigma(ch), 0.7, True))
+
+
+def test_sculpt_frames_display_formulas(tmp_path, vol):
+    script = tmp_path / "e.txt"
+    script.write_text("frame a\nbrush add 8 8 8 3 40\nframe b\n")
+    run("sculpt", "--coeffs", vol, "--dir", "1,2,3", "--size", "40x40", "--iso", "60",
+        "--blend", "0.5", "--edits", script, "--frames", tmp_path / "f", "--png")
+    a = exr(tmp_path / "f" / "a.exr")
+    sigma = auto_sigma(a)  # fixed from the first image for every frame
+    for name in ("a", "b"):
+        ch = exr(tmp_path / "f" / f"{name}.exr")
+        png_matches(tmp_path / "f" / f"{name}.png", check_display(ch, sigma, 0.5, True))
