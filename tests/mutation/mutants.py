@@ -1,0 +1,76 @@
+"""The mutants of tests/mutation/run.py: single-line changes a wrong
+implementation could make, over the layers.  Each is (name, file, the
+exact text it replaces (found once), the replacement)."""
+
+MUTANTS = [
+    # core: quadrature, display, shading, normals, limits
+    ("gauss-nodes", "core/sc_volume.c", "vol->gauss_n = (deg + 2) / 2;", "vol->gauss_n = (deg + 1) / 2;"),
+    ("display-Y", "core/sc_image.c", "double y = 1.0 - t;", "double y = t;"),
+    ("blend-swap", "core/sc_image.c", "blend * img->shade[x] + (1.0 - blend) * y",
+     "(1.0 - blend) * img->shade[x] + blend * y"),
+    ("render-ambient", "core/sc_render.c", "opts->ambient + opts->diffuse * (c > 0 ? c : 0)",
+     "opts->diffuse * (c > 0 ? c : 0)"),
+    ("normal-facing", "core/sc_raycast.c", "if (sc__dot3(n, r->d) > 0) /* turn it",
+     "if (sc__dot3(n, r->d) < 0) /* turn it"),
+    ("flat-threshold", "core/sc_raycast.c", "if (!(lp > SC__FLAT_GRADIENT) || !isfinite(lp)) {",
+     "if (!(lp > 0) || !isfinite(lp)) {"),
+    ("coeff-limit", "core/sc_volume.c", "return 1e300 / (L > 1 ? L : 1);", "return 1e308;"),
+    ("fortran-order", "core/sc_dtype.c", "const int fast = fortran ? 0 : 2, mid = 1, slow = fortran ? 2 : 0;",
+     "const int fast = 2, mid = 1, slow = 0;"),
+    ("half-exponent", "core/sc_dtype.c", "ldexp(m + 1024, e - 25)", "ldexp(m + 1024, e - 24)"),
+    ("int-sign", "core/sc_dtype.c", "v = u & sign ? -(double)((sign << 1) - u) : (double)u;", "v = (double)u;"),
+    ("fit-pole", "core/sc_fit.c", "return o == 4 ? sqrt(3.0) - 2.0", "return o == 4 ? sqrt(3.0) - 2.01"),
+    ("fit-mirror-pad", "core/sc_fit.c", "line[(p - 1) * st[a]] = line[lo_src * st[a]];",
+     "line[(p - 1) * st[a]] = line[p * st[a]];"),
+    ("fit-shift", "core/sc_fit.c", "out->shift[a] = out->pad[a] + 0.5 * o;",
+     "out->shift[a] = out->pad[a] + 0.5 * o - 1;"),
+    ("fit-horizon", "core/sc_fit.c", "return (size_t)ceil(log(DBL_EPSILON / 4) / log(fabs(z)));", "return 4;"),
+    ("fit-anticausal", "core/sc_fit.c", "*q = acc[l] = f * (*q + z * q[-1]);", "*q = acc[l] = f * *q;"),
+    ("camera-pixel-check", "core/sc_camera.c", "!(ci->pixel_size > 64 * DBL_EPSILON * mag))",
+     "!(ci->pixel_size > 0))"),
+    ("npy-dup-keys", "core/sc_npy.c", "if (first && sc__npy_key(first, hl - (size_t)(first - h), keys[k]))",
+     "if (0)"),
+    # store
+    ("dither-constant", "store/sc_store_write.c", "floor(l->e[x].w * inv + sc__dither(wr->opts->seed, coef, pixel))",
+     "floor(l->e[x].w * inv + 0.5)"),
+    ("page-limit", "store/sc_store_write.c", "if ((uint64_t)(p - buf) > sc__store_page_limit) {", "if (0) {"),
+    ("file-size-check", "store/sc_store_read.c", "if (in->file_bytes != fsize)", "if (0)"),
+    ("store-render-nan", "store/sc_store_render.c", "tau[x] += job.acc[g][x];",
+     "tau[x] += job.acc[g][x] + (x == 7 ? NAN : 0);"),
+    ("cache-budget", "store/sc_page_cache.c", "if (bytes > c->budget || !sc__cache_make_room(c, bytes)) {",
+     "if (!sc__cache_make_room(c, bytes) && 0) {"),
+    ("sweep-lock", "core/sc_file.c", "now - st.st_mtime >= SC__STALE_SECONDS && flock(fd, LOCK_EX | LOCK_NB) == 0) {",
+     "now - st.st_mtime >= SC__STALE_SECONDS) {"),
+    ("temp-exclusive", "core/sc_file.c", "O_RDWR | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);",
+     "O_RDWR | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);"),
+    # session
+    ("eq14-sign", "session/sc_session.c", "v->tau[p0 + x] += dP * l->e[e + x].w;", "v->tau[p0 + x] -= dP * l->e[e + x].w;"),
+    ("brush-falloff", "session/sc_brush.c", "double q = 1 - d2 / r2, f = q * q;", "double q = 1 - d2 / r2, f = q;"),
+    ("session-page-check", "session/sc_session.c", "if (largest > cs.budget)", "if (0)"),
+    ("reshade-ambient", "session/sc_reshade.c", "v->shade[p] = s->opts.ambient + s->opts.diffuse * (c > 0 ? c : 0);",
+     "v->shade[p] = s->opts.diffuse * (c > 0 ? c : 0);"),
+    # scene
+    ("scene-nearest", "scene/sc_scene.c", "if (t.hit && t.s < best) {", "if (t.hit && t.s > best) {"),
+    ("scene-ambient", "scene/sc_scene.c", "img->shade[px] = hit ? opts->ambient + opts->diffuse * (c > 0 ? c : 0) : 0.0;",
+     "img->shade[px] = hit ? opts->diffuse * (c > 0 ? c : 0) : 0.0;"),
+    ("json-duplicates", "scene/sc_scene_file.c", "if (!strcmp(e->string, k->string))", "if (0)"),
+    # image
+    ("png-rounding", "image/sc_png.c", "px[x] = (unsigned char)(v * 255.0f + 0.5f);", "px[x] = (unsigned char)(v * 254.0f + 0.5f);"),
+    ("exr-range", "image/sc_image_files.c", "if (isfinite(t[x]) && fabs(t[x]) > FLT_MAX) {", "if (0) {"),
+    # CLI
+    ("seed-sign", "cli/cmd_preprocess.c", "errno == ERANGE || strchr(val, '-')", "errno == ERANGE"),
+    ("outputs-inputs", "cli/cli_paths.c", "if (in[i] && identify(in[i], &f) && same(&fo, &f)) {", "if (0) {"),
+    ("sculpt-staging", "cli/sculpt_outputs.c", "int ok = drain(o, cmd, 1);", "int ok = drain(o, cmd, 0);"),
+    ("script-nul", "cli/edit_script.c", "if (ch == '\\0' && nul < 0)", "if (0)"),
+    ("auto-sigma", "cli/cli_args.c", "return n && sum > 0 && isfinite(sum) ? n / (3.0 * sum) : 1.0;",
+     "return n && sum > 0 && isfinite(sum) ? n / (2.0 * sum) : 1.0;"),
+    # samples
+    ("nifti-scale", "samples/sc_samples_nifti.c", "s->info.scale = nim->scl_slope;", "s->info.scale = 1;"),
+    ("nifti-qform", "samples/sc_samples_nifti.c", "m = &nim->qto_xyz;", "m = &nim->sto_xyz;"),
+    # bindings
+    ("py-close-frees", "bindings/python/src/splinecast/_splinecast.c",
+     "    o->closed = 1;\n    if (o->exports == 0)\n        session_free_c(o);",
+     "    o->closed = 1;\n    session_free_c(o);"),
+    ("py-fit-placement", "bindings/python/src/splinecast/__init__.py",
+     "placement=_c.fit_placement(shape, orders, aff))", "placement=aff)"),
+]
