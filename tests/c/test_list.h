@@ -47,7 +47,10 @@
     X(symmetry_six_axis_views)    \
     X(symmetry_oblique_group)     \
     X(symmetry_subgroup_and_refusals) \
-    X(symmetry_multiview_session)
+    X(symmetry_multiview_session) \
+    X(session_dirty_rectangles)   \
+    X(progress_and_cancel)        \
+    X(headlight_options)
 
 #define TEST_DECLARE(name) void test_##name(void);
 TEST_LIST(TEST_DECLARE)

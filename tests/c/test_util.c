@@ -214,3 +214,14 @@ int test_dir_entries(const char *dir)
         closedir(d);
     return n;
 }
+
+int test_dir_prefix_count(const char *dir, const char *prefix)
+{
+    DIR *d = opendir(dir);
+    int n = 0;
+    for (struct dirent *e; d && (e = readdir(d));)
+        n += strncmp(e->d_name, prefix, strlen(prefix)) == 0;
+    if (d)
+        closedir(d);
+    return n;
+}

@@ -74,5 +74,7 @@ sc_volume *test_volume(sc_context *ctx, int n0, int n1, int n2, int o0, int o1, 
 unsigned char *test_slurp(const char *path, size_t *n);
 void test_spit(const char *path, const unsigned char *b, size_t n);
 int test_dir_entries(const char *dir);
+/* How many entries of dir start with prefix. */
+int test_dir_prefix_count(const char *dir, const char *prefix);
 
 #endif

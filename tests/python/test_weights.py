@@ -1,6 +1,8 @@
 """Weights and optical depth against independent references."""
 import math
 
+import zlib
+
 import numpy as np
 import pytest
 
@@ -24,7 +26,8 @@ def close(a, b, rel=1e-12):
 @pytest.mark.parametrize("persp", [False, True])
 def test_weights_against_adaptive_quad(domain, order, persp):
     """Every listed weight equals scipy.integrate.quad of B_i B_j B_k."""
-    rng = np.random.default_rng(hash((domain, order, persp)) % 2**32)
+    # a seed fixed by the case (hash() of strings differs in every process)
+    rng = np.random.default_rng(zlib.crc32(repr((domain, order, persp)).encode()))
     n = tuple(o + 2 for o in order)
     vol = Volume(rng.random(n), order=order, domain=domain)
     lo, hi = ref.domain_box(n, order, domain)

@@ -167,12 +167,14 @@ def test_gil_released_during_render():
 
     t = threading.Thread(target=spin)
     t.start()
-    t0 = time.perf_counter()
+    while ticks[0] < 10:  # the spinner is running
+        time.sleep(0.001)
+    before = ticks[0]
     sc.render(vol, cam, threads=1)
-    dt = time.perf_counter() - t0
+    during = ticks[0] - before
     done.set()
     t.join()
-    assert dt > 0.01 and ticks[0] > 100  # the other thread ran during the call
+    assert during > 100  # the other thread ran while the call held no GIL (no timing involved)
 
 
 @pytest.mark.skipif(not sc.have_scenes, reason="built without scenes")

@@ -1,0 +1,225 @@
+/* test_surface.c -- public calls the other tests never reach: a session's
+ * per-view dirty rectangle (it must cover every pixel that changed), the
+ * progress callback and SC_CANCELLED of long calls (a cancelled
+ * preprocess leaves nothing behind), and the ambient/diffuse options of
+ * the headlight against the documented formula. */
+#include "splinecast_session.h"
+#include "test_list.h"
+#include "test_util.h"
+
+#include <math.h>
+#include <string.h>
+#include <unistd.h>
+
+/* Every pixel whose tau differs between a and b lies inside r. */
+static int covers(const sc_rect *r, const double *a, const double *b, int w, int h, int *changed)
+{
+    int ok = 1;
+    *changed = 0;
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++)
+            if (a[(size_t)y * w + x] != b[(size_t)y * w + x]) {
+                (*changed)++;
+                if (x < r->x0 || x >= r->x1 || y < r->y0 || y >= r->y1)
+                    ok = 0;
+            }
+    return ok;
+}
+
+void test_session_dirty_rectangles(void)
+{
+    sc_context *ctx = sc_context_create(NULL);
+    sc_volume *vol = test_volume(ctx, 14, 13, 12, 4, 4, 4, SC_DOMAIN_VALID, 0, 100, 21);
+    sc_camera_desc cd;
+    sc_camera_desc_init(&cd, 48, 40);
+    cd.dir[0] = 1, cd.dir[1] = 2, cd.dir[2] = 3;
+    sc_camera *cam = NULL, *cam2 = NULL;
+    CHECK_OK(sc_camera_create(ctx, &cd, vol, &cam));
+    sc_camera_desc_axis(&cd, "-x");
+    CHECK_OK(sc_camera_create(ctx, &cd, vol, &cam2));
+    sc_session_opts so;
+    sc_session_opts_init(&so);
+    so.shading = 1;
+    so.iso = 50;
+    sc_session *s = NULL;
+    CHECK_OK(sc_session_create_storeless(ctx, vol, cam, &so, &s));
+    CHECK_OK(sc_session_add_camera(s, cam2, NULL));
+    sc_image *before[2], *after[2];
+    for (int v = 0; v < 2; v++) {
+        CHECK_OK(sc_image_create(ctx, 48, 40, &before[v]));
+        CHECK_OK(sc_image_create(ctx, 48, 40, &after[v]));
+    }
+    unsigned long long rs = 5;
+    int changed_total = 0;
+    for (int it = 0; it < 20; it++) {
+        for (int v = 0; v < 2; v++)
+            CHECK_OK(sc_session_view_image(s, v, before[v]));
+        sc_rect r0;
+        if (it % 2) {
+            sc_brush b = {SC_BRUSH_ADD, {3 + 8 * test_rand(&rs), 3 + 8 * test_rand(&rs),
+                                         3 + 8 * test_rand(&rs)}, 2.5, 30 * test_rand(&rs) - 10};
+            CHECK_OK(sc_session_brush(s, &b, &r0));
+        } else {
+            sc_edit e = {SC_EDIT_ADD, (int32_t)(14 * test_rand(&rs)), (int32_t)(13 * test_rand(&rs)),
+                         (int32_t)(12 * test_rand(&rs)), 40 * test_rand(&rs) - 20};
+            CHECK_OK(sc_session_edit(s, &e, 1, &r0));
+        }
+        for (int v = 0; v < 2; v++) {
+            sc_rect r;
+            CHECK_OK(sc_session_view_dirty(s, v, &r));
+            if (v == 0)
+                CHECK(memcmp(&r, &r0, sizeof r) == 0); /* the call's rectangle is view 0's */
+            CHECK_OK(sc_session_view_image(s, v, after[v]));
+            int changed = 0;
+            CHECK(covers(&r, sc_image_tau(before[v]), sc_image_tau(after[v]), 48, 40, &changed));
+            CHECK(covers(&r, sc_image_z(before[v]), sc_image_z(after[v]), 48, 40, &changed));
+            CHECK(covers(&r, sc_image_shade(before[v]), sc_image_shade(after[v]), 48, 40,
+                         &changed));
+            changed_total += changed;
+        }
+    }
+    CHECK(changed_total > 100); /* the edits changed pixels in both views */
+    sc_rect none;
+    CHECK(sc_session_view_dirty(s, 2, &none) != SC_OK); /* no such view */
+    for (int v = 0; v < 2; v++) {
+        sc_image_destroy(before[v]);
+        sc_image_destroy(after[v]);
+    }
+    sc_session_destroy(s);
+    sc_camera_destroy(cam2);
+    sc_camera_destroy(cam);
+    sc_volume_destroy(vol);
+    sc_context_destroy(ctx);
+}
+
+typedef struct progress_log {
+    int calls, cancel_at;
+    double last;
+    int monotone;
+} progress_log;
+
+static int on_progress(void *user, double f)
+{
+    progress_log *p = user;
+    if (f < p->last || f < 0 || f > 1)
+        p->monotone = 0;
+    p->last = f;
+    return ++p->calls != p->cancel_at;
+}
+
+void test_progress_and_cancel(void)
+{
+    sc_context *ctx = sc_context_create(NULL);
+    sc_volume *vol = test_volume(ctx, 24, 24, 24, 4, 4, 4, SC_DOMAIN_VALID, 0, 100, 22);
+    sc_camera_desc cd;
+    sc_camera_desc_init(&cd, 96, 96);
+    cd.dir[0] = 1, cd.dir[1] = 2, cd.dir[2] = 3;
+    sc_camera *cam = NULL;
+    CHECK_OK(sc_camera_create(ctx, &cd, vol, &cam));
+    sc_image *img = NULL;
+    CHECK_OK(sc_image_create(ctx, 96, 96, &img));
+    /* render: progress rises to 1; cancelled on the 2nd report */
+    sc_render_opts ro;
+    sc_render_opts_init(&ro);
+    ro.threads = 1;
+    progress_log p = {0, -1, 0, 1};
+    ro.progress = on_progress;
+    ro.progress_user = &p;
+    CHECK_OK(sc_render(vol, cam, &ro, img));
+    CHECK(p.calls >= 2 && p.monotone && p.last == 1.0);
+    p = (progress_log){0, 2, 0, 1};
+    CHECK(sc_render(vol, cam, &ro, img) == SC_CANCELLED);
+    const char *msg = NULL;
+    CHECK(sc_context_error(ctx, &msg) == SC_CANCELLED && strstr(msg, "cancelled"));
+    /* preprocess: cancelled, the old store stays and no temporary is left */
+    char path[256];
+    snprintf(path, sizeof path, "/tmp/splinecast-cancel-%d.scs", (int)getpid());
+    sc_preprocess_opts po;
+    sc_preprocess_opts_init(&po);
+    po.brick = 4;
+    po.threads = 2;
+    CHECK_OK(sc_preprocess(vol, cam, path, &po));
+    size_t n0 = 0;
+    unsigned char *old = test_slurp(path, &n0);
+    po.progress = on_progress;
+    po.progress_user = &p;
+    po.seed = 7;
+    p = (progress_log){0, 3, 0, 1};
+    CHECK(sc_preprocess(vol, cam, path, &po) == SC_CANCELLED);
+    sc_context_error(ctx, NULL);
+    size_t n1 = 0;
+    unsigned char *now = test_slurp(path, &n1);
+    CHECK(now && n1 == n0 && memcmp(old, now, n0) == 0);
+    char tmpl[300];
+    snprintf(tmpl, sizeof tmpl, "splinecast-cancel-%d.scs.tmp-", (int)getpid());
+    CHECK(test_dir_prefix_count("/tmp", tmpl) == 0);
+    free(old);
+    free(now);
+    unlink(path);
+    sc_image_destroy(img);
+    sc_camera_destroy(cam);
+    sc_volume_destroy(vol);
+    sc_context_destroy(ctx);
+}
+
+/* shade = ambient + diffuse max(0, n . (-d)) at every hit, for options other
+ * than the default headlight, in renders and in sessions. */
+void test_headlight_options(void)
+{
+    sc_context *ctx = sc_context_create(NULL);
+    sc_volume *vol = test_volume(ctx, 12, 12, 12, 4, 4, 4, SC_DOMAIN_VALID, 0, 100, 23);
+    sc_camera_desc cd;
+    sc_camera_desc_init(&cd, 40, 40);
+    cd.dir[0] = 1, cd.dir[1] = 2, cd.dir[2] = 3;
+    sc_camera *cam = NULL;
+    CHECK_OK(sc_camera_create(ctx, &cd, vol, &cam));
+    sc_camera_info ci;
+    sc_camera_get_info(cam, &ci);
+    sc_image *img = NULL;
+    CHECK_OK(sc_image_create(ctx, 40, 40, &img));
+    const double amb[3] = {0.0, 0.4, 0.05}, dif[3] = {1.0, 0.3, 2.0};
+    for (int c = 0; c < 3; c++)
+        for (int kind = 0; kind < 2; kind++) {
+            if (kind == 0) {
+                sc_render_opts ro;
+                sc_render_opts_init(&ro);
+                ro.shading = 1;
+                ro.iso = 50;
+                ro.ambient = amb[c];
+                ro.diffuse = dif[c];
+                CHECK_OK(sc_render(vol, cam, &ro, img));
+            } else {
+                sc_session_opts so;
+                sc_session_opts_init(&so);
+                so.shading = 1;
+                so.iso = 50;
+                so.ambient = amb[c];
+                so.diffuse = dif[c];
+                sc_session *s = NULL;
+                CHECK_OK(sc_session_create_storeless(ctx, vol, cam, &so, &s));
+                sc_edit e = {SC_EDIT_ADD, 6, 6, 6, 40};
+                CHECK_OK(sc_session_edit(s, &e, 1, NULL)); /* reshaded */
+                CHECK_OK(sc_session_image(s, img));
+                sc_session_destroy(s);
+            }
+            int hits = 0;
+            double worst = 0;
+            for (int x = 0; x < 1600; x++) {
+                const double *n = sc_image_normal(img) + 3 * x;
+                double want = 0;
+                if (isfinite(sc_image_z(img)[x]) && sc_image_z(img)[x] < INFINITY &&
+                    (n[0] != 0 || n[1] != 0 || n[2] != 0)) {
+                    double cs = -(n[0] * ci.dir[0] + n[1] * ci.dir[1] + n[2] * ci.dir[2]);
+                    want = amb[c] + dif[c] * (cs > 0 ? cs : 0);
+                    hits++;
+                }
+                worst = test_worst(worst, fabs(sc_image_shade(img)[x] - want));
+            }
+            CHECK(hits > 50);
+            CHECK(worst <= 1e-12);
+        }
+    sc_image_destroy(img);
+    sc_camera_destroy(cam);
+    sc_volume_destroy(vol);
+    sc_context_destroy(ctx);
+}
