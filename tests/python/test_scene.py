@@ -108,10 +108,31 @@ def test_hundred_patches(tmp_path):
                                                  "translate": [(i % 10) * 2.0, (i // 10) * 2.0, i % 3]}}
                for i in range(100)]
     (tmp_path / "h.json").write_text(json.dumps({"patches": patches}))
-    r = run("render", "--scene", tmp_path / "h.json", "--axis", "-z", "--size", "64x64", "--out",
-            tmp_path / "h.exr")
-    assert r.returncode == 0 and "100 patches" in r.stderr, r.stderr
-    assert (tau_of(tmp_path / "h.exr") > 0).sum() > 500
+    outs = {}
+    for setup in ("plain", "embree"):
+        r = run("render", "--scene", tmp_path / "h.json", "--axis", "-z", "--size", "64x64",
+                "--ray-setup", setup, "--out", tmp_path / f"h-{setup}.exr")
+        if setup == "embree" and r.returncode == 2 and "without Embree" in r.stderr:
+            continue  # a build without Embree: plain only
+        assert r.returncode == 0 and "100 patches" in r.stderr, r.stderr
+        outs[setup] = (tmp_path / f"h-{setup}.exr").read_bytes()
+    if "embree" in outs:
+        assert outs["plain"] == outs["embree"]  # bit-identical ray set-ups
+    # tau adds over patches (the paper's Observation 2): the scene equals the
+    # sum of its patches rendered one at a time, on the same camera
+    whole = tau_of(tmp_path / "h-plain.exr")
+    total = np.zeros_like(whole)
+    cam = ["--axis", "-z", "--size", "64x64"]
+    for i in range(0, 100, 10):  # ten patches a file: the same framing needs the same box
+        one = {"patches": [patches[j] if j // 10 == i // 10 else
+                           dict(patches[j], coeffs="zero.npy") for j in range(100)]}
+        (tmp_path / "one.json").write_text(json.dumps(one))
+        np.save(tmp_path / "zero.npy", np.zeros((6, 6, 6)))
+        r = run("render", "--scene", tmp_path / "one.json", *cam, "--out", tmp_path / "one.exr")
+        assert r.returncode == 0, r.stderr
+        total += tau_of(tmp_path / "one.exr")
+    assert (whole > 0).mean() > 0.2
+    assert np.abs(total - whole).max() <= 1e-5 * whole.max()  # float32 EXR channels
 
 
 @pytest.mark.parametrize("scene,why", [
