@@ -71,7 +71,27 @@ def test_perspective_render(tmp_path, coeffs):
     r = run("render", "--coeffs", path, "--eye", "20,15,-10", "--fovy", "45", "--size", "8x8",
             "--out", tmp_path / "p.exr")
     assert r.returncode == 0, r.stderr
-    assert channels(tmp_path / "p.exr")["A"].sum() > 0
+    # every pixel's tau against SciPy on the perspective ray (docs/math.md:
+    # through the pixel centre on the image plane at distance 1, fovy tall)
+    ch = channels(tmp_path / "p.exr")
+    eye, target = np.array([20.0, 15, -10]), None
+    lo, hi = ref.domain_box(P.shape, (4, 4, 4), "valid")
+    target = (lo + hi) / 2
+    d = (target - eye) / np.linalg.norm(target - eye)
+    right = np.cross(d, [0, 1, 0])
+    right /= np.linalg.norm(right)
+    up = np.cross(right, d)
+    t = np.tan(np.radians(45) / 2)
+    for row in range(8):
+        for col in range(8):
+            x, y = ((col + 0.5) / 8 - 0.5) * 2 * t, (0.5 - (row + 0.5) / 8) * 2 * t
+            ray = d + x * right + y * up
+            ray /= np.linalg.norm(ray)
+            chord = ref.clip(lo, hi, eye, ray, 0.0)
+            want = 0.0 if chord is None else float(
+                np.sum(ref.weights_gauss(P.shape, (4, 4, 4), eye, ray, *chord) * P))
+            assert ch["tau"][row, col] == pytest.approx(want, rel=1e-5, abs=1e-5), (row, col)
+            assert ch["A"][row, col] == (chord is not None)
 
 
 @pytest.mark.parametrize("content,needle", [

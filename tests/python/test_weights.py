@@ -44,7 +44,13 @@ def test_weights_against_adaptive_quad(domain, order, persp):
             c = np.unravel_index(idx, n)
             want = ref.weight_quad(c, order, org, d, *chord)
             worst = max(worst, abs(w - want) / max(1.0, abs(want)))
-        assert sum(got.values()) > 0
+        # and every coefficient, listed or not: a dropped weight fails
+        have = np.zeros(n)
+        for idx, w in got.items():
+            have.flat[idx] = w
+        allw = ref.weights_gauss(n, order, org, d, *chord)
+        worst = max(worst, float(np.max(np.abs(have - allw) / np.maximum(1.0, np.abs(allw)))))
+        assert np.isfinite(worst) and allw.sum() > 0
     assert worst <= 1e-12
     vol.close()
 
@@ -141,9 +147,14 @@ def test_iso_hit_against_scipy_root():
         vals = [f(t) for t in ts]
         first = next((i for i, v in enumerate(vals) if v >= 0), None)
         if first is None:
-            continue  # the scan may miss thin crossings; the C tests cover those
+            # no crossing on the scan: either none (then no hit), or a thin one
+            # between two scan points, which the hit must then lie in
+            if hit:
+                k = np.searchsorted(ts, s)
+                assert 0 < k < len(ts) and f(s) >= -1e-9 and max(vals[k - 1], vals[k]) < 0
+            continue
         if first == 0:
-            assert hit and s <= ts[0] + 1e-9
+            assert hit and abs(s - sa) <= 1e-9 * max(1, abs(sa))  # q >= iso where the ray enters
             continue
         want = brentq(f, ts[first - 1], ts[first], xtol=1e-14)
         assert hit and abs(s - want) <= 1e-9 * max(1, abs(want)), (s, want)
