@@ -71,7 +71,7 @@ static void check_view(sc_context *ctx, sc_store *s, const sc_view_map *m, sc_vo
     int over = 0;
     for (int p = 0; p < W * H; p++) {
         double d = fabs(sc_image_tau(a)[p] - sc_image_tau(b)[p]);
-        over += d > bound[p] + 1e-9 * (1 + fabs(sc_image_tau(b)[p]));
+        over += !(d <= bound[p] + 1e-9 * (1 + fabs(sc_image_tau(b)[p]))); /* NaN counts */
         over += sc_image_alpha(a)[p] != sc_image_alpha(b)[p];
     }
     if (over) {

@@ -265,7 +265,7 @@ def test_hundred_patch_scene_sculpts(tmp_path):
                for i in range(100)]
     (tmp_path / "h.json").write_text(json.dumps({"patches": patches}))
     view = ["--axis", "-z", "--size", "40x40"]
-    assert run("preprocess", "--scene", tmp_path / "h.json", *view, "-o",
+    assert run("preprocess", "--scene", tmp_path / "h.json", *view, "--bits", "16", "-o",
                tmp_path / "h.sss").returncode == 0
     (tmp_path / "e.txt").write_text("brush add 9 9 1 4 50\npatch 57\nset 1 2 3 0\nframe f\n")
     r = run("sculpt", "--scene", tmp_path / "h.json", "--store", tmp_path / "h.sss", "--edits",
@@ -281,7 +281,7 @@ def test_hundred_patch_scene_sculpts(tmp_path):
     assert run("render", "--scene", tmp_path / "after.json", *view, "--out",
                tmp_path / "d.exr").returncode == 0
     f, d = tau_of(tmp_path / "f.exr"), tau_of(tmp_path / "d.exr")
-    assert np.abs(f - d).max() <= 5e-3 * d.max()
+    assert np.abs(f - d).max() <= 1e-4 * d.max()  # 16-bit weights (8-bit: about 5e-3)
 
 
 def test_scene_store_and_session_errors(tmp_path, two):

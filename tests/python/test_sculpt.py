@@ -92,7 +92,8 @@ def test_sculpt_script_frames_and_coefficients(tmp_path, mesh, storeless):
     if storeless:
         src = view
     else:
-        assert run("preprocess", "--coeffs", path, *view, "-o", tmp_path / "s.scs").returncode == 0
+        assert run("preprocess", "--coeffs", path, *view, "--bits", "16", "-o",
+                   tmp_path / "s.scs").returncode == 0
         src = ["--store", tmp_path / "s.scs"]
     r = run("sculpt", *src, "--coeffs", path, "--edits", script, "--frames", tmp_path / "fr",
             "--png", "--out-coeffs", tmp_path / "out.npy", "--stats")
@@ -100,7 +101,7 @@ def test_sculpt_script_frames_and_coefficients(tmp_path, mesh, storeless):
     last = r.stdout.strip().splitlines()[-1]
     m = re.fullmatch(r"edits=(\d+) p50_us=([0-9.]+) p99_us=([0-9.]+)", last)
     assert m and int(m.group(1)) == 6, last
-    assert float(m.group(2)) <= float(m.group(3))
+    assert float(m.group(2)) > 0  # a latency was measured (p50 <= p99 holds by sorting)
     for name in ["start", "end"]:
         assert (tmp_path / "fr" / (name + ".exr")).exists()
         assert (tmp_path / "fr" / (name + ".png")).exists()
@@ -111,7 +112,7 @@ def test_sculpt_script_frames_and_coefficients(tmp_path, mesh, storeless):
     assert run("render", "--coeffs", tmp_path / "out.npy", *view, "--out",
                tmp_path / "d.exr").returncode == 0
     t_end, t_dir = tau_of(tmp_path / "fr" / "end.exr"), tau_of(tmp_path / "d.exr")
-    tol = 1e-5 if storeless else 2e-2  # float32 EXR; quantized weights
+    tol = 1e-5 if storeless else 1e-4  # float32 EXR; 16-bit weights (8-bit: about 1e-2)
     assert np.abs(t_end - t_dir).max() <= tol * np.abs(t_dir).max()
     t_start = tau_of(tmp_path / "fr" / "start.exr")
     assert np.abs(t_start - t_end).max() > 1  # the edits show

@@ -282,7 +282,7 @@ def test_views_and_as_axis(tmp_path):
     np.save(tmp_path / "c.npy", P)
     store = tmp_path / "z.scs"
     assert run("preprocess", "--coeffs", tmp_path / "c.npy", "--axis", "+z", "--size", "20x20",
-               "-o", store).returncode == 0
+               "--bits", "16", "-o", store).returncode == 0
     r = run("views", store)
     assert r.returncode == 0 and r.stdout.startswith("96 views"), r.stdout
     for ax in ["+x", "-x", "+y", "-y", "+z", "-z"]:
@@ -294,7 +294,7 @@ def test_views_and_as_axis(tmp_path):
         assert run("render", "--coeffs", tmp_path / "c.npy", "--axis", ax, "--size", "20x20",
                    "--out", d_out).returncode == 0
         ts, td = tau_of(s_out), tau_of(d_out)
-        assert np.abs(ts - td).max() < 1e-2 * np.abs(td).max(), ax
+        assert np.abs(ts - td).max() <= 1e-4 * np.abs(td).max(), ax  # 16-bit weights
     # a general map: -y,x,z turns the +z view about z (no mirror)
     r = run("render", "--store", store, "--coeffs", tmp_path / "c.npy", "--as", "-y,x,z:reversed",
             "--out", tmp_path / "m.exr")

@@ -110,13 +110,13 @@ def test_store_session_brushes_shading(tmp_path, P):
 def test_symmetric_views_and_multiview_session(tmp_path):
     P = np.random.default_rng(9).uniform(0, 100, (9, 9, 9))
     vol = sc.Volume(P)
-    sc.preprocess(vol, vol.camera(24, 24, axis="+z"), tmp_path / "z.scs", brick=4)
+    sc.preprocess(vol, vol.camera(24, 24, axis="+z"), tmp_path / "z.scs", brick=4, bits=16)
     with sc.Store(tmp_path / "z.scs") as st:
         assert len(st.views()) == 96
         for ax in ["+x", "-x", "+y", "-y", "-z"]:
             a = st.render(P, view=ax).tau
             b = sc.render(vol, vol.camera(24, 24, axis=ax)).tau
-            assert np.abs(a - b).max() < 1e-2 * np.abs(b).max()
+            assert np.abs(a - b).max() <= 1e-4 * np.abs(b).max()  # 16-bit weights
         with sc.Session(st, P) as s:
             assert s.add_view(st, "-x") == 1
             s.brush("add", (5, 5, 5), 2.5, 30)
