@@ -507,7 +507,9 @@ void test_store_offsets_64bit(void)
     if (st != SC_OK) { /* a file system without sparse files or large files */
         const char *msg = NULL;
         sc_context_error(v.ctx, &msg);
-        fprintf(stderr, "  64-bit offsets skipped: %s\n", msg ? msg : "?");
+        fprintf(stderr, "  64-bit offsets not tested: %s\n", msg ? msg : "?");
+        /* a skip only where the machine is said to lack them, never silently */
+        CHECK(getenv("SPLINECAST_NO_SPARSE_FILES") != NULL);
         free_view(&v);
         unlink(near_);
         return;

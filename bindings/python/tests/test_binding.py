@@ -146,11 +146,18 @@ def test_files_shared_with_the_cli(tmp_path, P):
     import OpenEXR
     with OpenEXR.File(str(tmp_path / "b.exr"), separate_channels=True) as f:
         assert {"tau", "Y", "A", "Z", "N.X", "R"} <= set(f.channels())
-    if cli:  # the CLI reads the binding's store
-        r = subprocess.run([cli, "render", "--store", tmp_path / "b.scs", "--coeffs",
-                            tmp_path / "p.npy", "--out", tmp_path / "c.exr"],
-                           capture_output=True, text=True)
-        assert r.returncode == 0, r.stderr
+    if not cli:
+        pytest.skip("SPLINECAST_CLI is not set (CTest sets it): the CLI half is not run")
+    # the CLI reads the binding's store, and renders what the binding's store does
+    r = subprocess.run([cli, "render", "--store", tmp_path / "b.scs", "--coeffs",
+                        tmp_path / "p.npy", "--out", tmp_path / "c.exr"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    with OpenEXR.File(str(tmp_path / "c.exr"), separate_channels=True) as f:
+        tau = np.array(f.channels()["tau"].pixels, dtype=np.float64)
+    with sc.Store(tmp_path / "b.scs") as st:
+        want = st.render(np.load(tmp_path / "p.npy")).tau
+    assert np.abs(tau - want).max() <= 1e-6 * np.abs(want).max()  # float32 channel
 
 
 def test_gil_released_during_render():
