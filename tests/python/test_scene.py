@@ -343,6 +343,14 @@ def test_perspective_scene_store_and_sculpt(tmp_path, two, eye):
                 "--frames", out, "--iso", "60", "--out-coeffs", out / "c.npy")
         assert r.returncode == 0, r.stderr
         c = np.load(out / "c.npy")
+        # the coefficients: the documented world-space brush on both patches
+        # (recomputed here), then patch 1's set
+        wantA = brush_world(A, (4, 4, 4), np.hstack([np.eye(3), np.zeros((3, 1))]), (9, 9, 9),
+                            3, 60)
+        wantB = brush_world(B, (4, 4, 3), placement_matrix(pl), (9, 9, 9), 3, 60)
+        wantB[4, 3, 2] = 0
+        np.testing.assert_allclose(c[:A.size].reshape(A.shape), wantA, rtol=1e-12, atol=1e-9)
+        np.testing.assert_allclose(c[A.size:].reshape(B.shape), wantB, rtol=1e-12, atol=1e-9)
         after = write_scene(out, "after", [c[:A.size].reshape(A.shape),
                                            c[A.size:].reshape(B.shape)], pl)
         assert run("render", "--scene", after, *view, "--iso", "60", "--out",
