@@ -438,6 +438,102 @@ static void test_scene_session_modes(void)
     teardown(&f);
 }
 
+/* The chord of world ray o + s d (s >= smin) through patch vol's domain,
+ * by slab clipping in its parametric space (the test's own). */
+static int chord_of(const sc_volume *vol, const double o[3], const double d[3], double smin,
+                    double *s0, double *s1)
+{
+    sc_volume_desc vd;
+    sc_volume_get_desc(vol, &vd);
+    /* p = A^-1 (x - b) by Cramer's rule */
+    const double *m = vd.placement;
+    double A[9] = {m[0], m[1], m[2], m[4], m[5], m[6], m[8], m[9], m[10]};
+    double det = A[0] * (A[4] * A[8] - A[5] * A[7]) - A[1] * (A[3] * A[8] - A[5] * A[6]) +
+                 A[2] * (A[3] * A[7] - A[4] * A[6]);
+    double inv[9] = {(A[4] * A[8] - A[5] * A[7]) / det, (A[2] * A[7] - A[1] * A[8]) / det,
+                     (A[1] * A[5] - A[2] * A[4]) / det, (A[5] * A[6] - A[3] * A[8]) / det,
+                     (A[0] * A[8] - A[2] * A[6]) / det, (A[2] * A[3] - A[0] * A[5]) / det,
+                     (A[3] * A[7] - A[4] * A[6]) / det, (A[1] * A[6] - A[0] * A[7]) / det,
+                     (A[0] * A[4] - A[1] * A[3]) / det};
+    double rel[3] = {o[0] - m[3], o[1] - m[7], o[2] - m[11]}, p0[3], dp[3];
+    for (int r = 0; r < 3; r++) {
+        p0[r] = inv[3 * r] * rel[0] + inv[3 * r + 1] * rel[1] + inv[3 * r + 2] * rel[2];
+        dp[r] = inv[3 * r] * d[0] + inv[3 * r + 1] * d[1] + inv[3 * r + 2] * d[2];
+    }
+    double a = smin, b = INFINITY;
+    for (int k = 0; k < 3; k++) {
+        double plo = vd.order[k] - 1, phi = vd.dims[k]; /* the valid domain */
+        if (dp[k] == 0) {
+            if (p0[k] < plo || p0[k] > phi)
+                return 0;
+            continue;
+        }
+        double t1 = (plo - p0[k]) / dp[k], t2 = (phi - p0[k]) / dp[k];
+        a = fmax(a, fmin(t1, t2));
+        b = fmin(b, fmax(t1, t2));
+    }
+    *s0 = a;
+    *s1 = b;
+    return b > a;
+}
+
+/* sc_scene_ray_intervals: every patch a ray crosses, its exact chord,
+ * sorted by entry, the same for both ray set-ups; SC_RANGE when the
+ * output is too small. */
+static void test_scene_ray_intervals(void)
+{
+    fixture f = setup();
+    unsigned long long rs = 9;
+    int crossed = 0;
+    for (int it = 0; it < 200; it++) {
+        double o[3] = {5 + 5 * test_rand(&rs), 9.8 + 0.8 * test_rand(&rs), -30}; /* A and B overlap */
+        double d[3] = {0.04 * (test_rand(&rs) - 0.5), 0.04 * (test_rand(&rs) - 0.5), 1};
+        double dl = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        for (int a = 0; a < 3; a++) /* s is world arc length: a unit direction */
+            d[a] /= dl;
+        double smin = it % 2 ? -INFINITY : 20 + 20 * test_rand(&rs);
+        for (int setup = 0; setup < 2; setup++) {
+            sc_ray_setup rsu = setup ? SC_RAY_SETUP_EMBREE : SC_RAY_SETUP_PLAIN;
+            sc_scene_interval iv[4];
+            size_t n = 0;
+            sc_status st = sc_scene_ray_intervals(f.scene, o, d, smin, rsu, iv, 4, &n);
+            if (st == SC_UNSUPPORTED && setup == 1) { /* built without Embree */
+                sc_context_error(f.ctx, NULL);
+                continue;
+            }
+            CHECK_OK(st);
+            size_t want = 0;
+            for (int p = 0; p < 2; p++) {
+                double s0, s1;
+                if (!chord_of(sc_scene_patch(f.scene, p), o, d, smin, &s0, &s1))
+                    continue;
+                want++;
+                int found = 0;
+                for (size_t k = 0; k < n; k++)
+                    if (iv[k].patch == p) {
+                        found = 1;
+                        CHECK_CLOSE(iv[k].s0, s0, 1e-9, 1e-9);
+                        CHECK_CLOSE(iv[k].s1, s1, 1e-9, 1e-9);
+                    }
+                CHECK(found);
+            }
+            CHECK(n == want);
+            for (size_t k = 1; k < n; k++)
+                CHECK(iv[k - 1].s0 <= iv[k].s0);
+            crossed += n == 2;
+            if (n == 2) {
+                size_t m = 0;
+                CHECK(sc_scene_ray_intervals(f.scene, o, d, smin, rsu, iv, 1, &m) == SC_RANGE);
+                CHECK(m == 2);
+                sc_context_error(f.ctx, NULL);
+            }
+        }
+    }
+    fprintf(stderr, "  ray intervals: %d of 400 rays crossed both patches\n", crossed);
+    CHECK(crossed > 10); /* rays through both patches were tried */
+    teardown(&f);
+}
+
 int main(void)
 {
     snprintf(dir, sizeof dir, "/tmp/splinecast-scene-XXXXXX");
@@ -454,6 +550,7 @@ int main(void)
         {"scene_preprocess_faults", test_scene_preprocess_faults},
         {"scene_session_atomic", test_scene_session_atomic},
         {"scene_session_modes", test_scene_session_modes},
+        {"scene_ray_intervals", test_scene_ray_intervals},
     };
     int failed = 0;
     for (size_t t = 0; t < sizeof tests / sizeof tests[0]; t++) {
