@@ -438,6 +438,53 @@ static void test_scene_session_modes(void)
     teardown(&f);
 }
 
+/* A shaded scene session's dirty rectangles cover every pixel that changed
+ * (tau, z, shade), for edits of either patch and brushes reaching both. */
+static void test_scene_session_dirty(void)
+{
+    fixture f = setup();
+    sc_session_opts o;
+    sc_session_opts_init(&o);
+    o.shading = 1;
+    o.iso = 50;
+    sc_scene_session *s = NULL;
+    CHECK_OK(sc_scene_session_create_storeless(f.ctx, f.scene, f.cam, &o, &s));
+    sc_image *a = NULL, *b = NULL;
+    CHECK_OK(sc_image_create(f.ctx, 40, 36, &a));
+    CHECK_OK(sc_image_create(f.ctx, 40, 36, &b));
+    unsigned long long seed = 12;
+    int changed = 0, outside = 0;
+    for (int e = 0; s && e < 24; e++) {
+        CHECK_OK(sc_scene_session_image(s, a));
+        sc_rect r;
+        if (e % 3 == 2) {
+            sc_brush br = {SC_BRUSH_ADD, {4 + test_rand(&seed) * 6, 4 + test_rand(&seed) * 6, 5},
+                           3, 25};
+            CHECK_OK(sc_scene_session_brush(s, &br, &r));
+        } else {
+            sc_scene_edit ed = {SC_EDIT_ADD, e % 2, (int)(test_rand(&seed) * 6),
+                                (int)(test_rand(&seed) * 6), (int)(test_rand(&seed) * 6),
+                                60 * test_rand(&seed) - 20};
+            CHECK_OK(sc_scene_session_edit(s, &ed, 1, &r));
+        }
+        CHECK_OK(sc_scene_session_image(s, b));
+        const double *pa[3] = {sc_image_tau(a), sc_image_z(a), sc_image_shade(a)};
+        const double *pb[3] = {sc_image_tau(b), sc_image_z(b), sc_image_shade(b)};
+        for (int y = 0; y < 36; y++)
+            for (int x = 0; x < 40; x++)
+                for (int k = 0; k < 3; k++)
+                    if (pa[k][y * 40 + x] != pb[k][y * 40 + x]) {
+                        changed++;
+                        outside += x < r.x0 || x >= r.x1 || y < r.y0 || y >= r.y1;
+                    }
+    }
+    CHECK(changed > 100 && outside == 0);
+    sc_image_destroy(a);
+    sc_image_destroy(b);
+    sc_scene_session_destroy(s);
+    teardown(&f);
+}
+
 /* The chord of world ray o + s d (s >= smin) through patch vol's domain,
  * by slab clipping in its parametric space (the test's own). */
 static int chord_of(const sc_volume *vol, const double o[3], const double d[3], double smin,
@@ -551,6 +598,7 @@ int main(void)
         {"scene_session_atomic", test_scene_session_atomic},
         {"scene_session_modes", test_scene_session_modes},
         {"scene_ray_intervals", test_scene_ray_intervals},
+        {"scene_session_dirty", test_scene_session_dirty},
     };
     int failed = 0;
     for (size_t t = 0; t < sizeof tests / sizeof tests[0]; t++) {
