@@ -194,14 +194,18 @@ def stiff_and_drift(tmp):
             sc.Session(st, P, mode="multiplicative") as b:
         for s in (a, b):
             s.add1(5, 5, 5, 1e6)
+        # the pixels whose T = exp(-tau) underflows to 0 at the peak (the tau
+        # form's peak image, sigma 1): exactly those stay stuck
+        want_stuck = int(np.sum(np.exp(-a.image().tau) == 0))
+        for s in (a, b):
             s.add1(5, 5, 5, -1e6)
         full = st.render(a.coeffs.copy()).tau
         case("stiff", "+1e6 then -1e6, tau form: max abs(inc - full) / max tau", 0.0,
              float(np.abs(a.image().tau - full).max() / np.abs(full).max()), 1e-9, kind="abs")
         stuck = int(np.sum(~np.isfinite(b.image().tau)))
-        rows.append(("stiff", "+1e6 then -1e6, multiplicative: pixels stuck at T = 0 "
-                     "(documented, cannot recover)", float("nan"), stuck, float("nan"), "count",
-                     float("nan"), True))
+        case("stiff", "+1e6 then -1e6, multiplicative: pixels stuck at T = 0 (documented, "
+             "cannot recover) against those whose T underflowed at the peak", want_stuck, stuck,
+             0, kind="abs")
 
 
 def quantization(tmp):
