@@ -20,7 +20,7 @@ if(Python3_FOUND)
   add_test(NAME python
     COMMAND ${Python3_EXECUTABLE} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/python)
   set_tests_properties(python PROPERTIES ENVIRONMENT
-    "SPLINECAST_LIB=$<TARGET_FILE:splinecast>;SPLINECAST_CLI=$<TARGET_FILE:splinecast_cli>;SPLINECAST_BUILD=${PROJECT_BINARY_DIR};SPLINECAST_SOURCE=${PROJECT_SOURCE_DIR}")
+    "SPLINECAST_LIB=$<TARGET_FILE:splinecast>;SPLINECAST_CLI=$<TARGET_FILE:splinecast_cli>;SPLINECAST_BUILD=${PROJECT_BINARY_DIR};SPLINECAST_SOURCE=${PROJECT_SOURCE_DIR};PYTHONPATH=${PROJECT_BINARY_DIR}/python")
 endif()
 
 # The Python binding's own suite, on the package as this tree builds it:

@@ -299,6 +299,15 @@ def test_views_and_as_axis(tmp_path):
     r = run("render", "--store", store, "--coeffs", tmp_path / "c.npy", "--as", "-y,x,z:reversed",
             "--out", tmp_path / "m.exr")
     assert r.returncode == 0, r.stderr
+    # ... and it is the direct render of the mapped view (the binding this tree
+    # builds gives that view's exact camera)
+    import splinecast as sc
+    with sc.Store(store) as st:
+        cam = st.camera("-y,x,z:reversed")
+        direct = sc.render(sc.Volume(P), cam).tau
+    mapped = tau_of(tmp_path / "m.exr")
+    assert np.abs(mapped - direct).max() <= 1e-4 * np.abs(direct).max()
+    assert np.abs(mapped - tau_of(tmp_path / "s+z.exr")).max() > 1e-2 * direct.max()  # not +z
     # a non-cube mesh refuses a map exchanging unequal axes, saying why
     np.save(tmp_path / "n.npy", 100 * rng.random((8, 8, 10)))
     assert run("preprocess", "--coeffs", tmp_path / "n.npy", "--axis", "+z", "--size", "12x12",
