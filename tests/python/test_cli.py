@@ -41,12 +41,15 @@ def test_render_exr_channels_and_values(tmp_path, coeffs):
     assert ch["tau"].shape == (16, 24)
     vol = Volume(P)
     cam = vol.camera(width=24, height=16, dir=(-1, 0.5, 2))
-    for row, col in [(0, 0), (8, 12), (15, 23), (5, 7)]:
-        o, d, smin = vol.pixel_ray(cam, col, row)
-        tau, chord = vol.tau(o, d, smin)
-        assert ch["tau"][row, col] == pytest.approx(tau, rel=1e-6)  # FLOAT channel
-        assert ch["A"][row, col] == (1.0 if chord > 0 else 0.0)
-    assert (tmp_path / "o.png").stat().st_size > 100
+    lo, hi = ref.domain_box(P.shape, (4, 4, 4), "valid")
+    for row, col in [(0, 0), (8, 12), (15, 23), (5, 7), (3, 20), (12, 2)]:
+        o, d, smin = vol.pixel_ray(cam, col, row)  # the ray only; its integral is SciPy's
+        chord = ref.clip(lo, hi, np.array(o), np.array(d), smin)
+        want = 0.0 if chord is None else float(
+            np.sum(ref.weights_gauss(P.shape, (4, 4, 4), np.array(o), np.array(d), *chord) * P))
+        assert ch["tau"][row, col] == pytest.approx(want, rel=1e-6, abs=1e-6)  # FLOAT channel
+        assert ch["A"][row, col] == (1.0 if chord is not None else 0.0)
+    assert (tmp_path / "o.png").stat().st_size > 100  # its bytes: test_display.py
     vol.close()
 
 
