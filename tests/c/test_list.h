@@ -31,6 +31,7 @@
     X(store_damage)               \
     X(store_forged_headers)       \
     X(store_page_limit)           \
+    X(store_io_create_exclusive)  \
     X(store_offsets_64bit)        \
     X(store_io_faults)            \
     X(store_bad_options)          \

@@ -945,3 +945,24 @@ void test_store_page_limit(void)
     free_view(&v);
     unlink(path);
 }
+
+/* The POSIX I/O creates only new files: an existing name and a symlink
+ * (even to nowhere) are refused, and the symlink's target is untouched. */
+void test_store_io_create_exclusive(void)
+{
+    const sc_io *io = sc_io_posix();
+    const char *existing = tpath("exists"), *link = tpath("link"), *target = tpath("target");
+    FILE *f = fopen(existing, "w");
+    CHECK(f && fputs("mine", f) >= 0 && fclose(f) == 0);
+    CHECK(symlink(target, link) == 0);
+    void *file = NULL;
+    CHECK(io->open(io->user, existing, SC_IO_CREATE, &file) == EEXIST);
+    CHECK(io->open(io->user, link, SC_IO_CREATE, &file) == EEXIST);
+    CHECK(access(target, F_OK) != 0); /* the dangling link was not followed */
+    size_t n = 0;
+    unsigned char *b = test_slurp(existing, &n);
+    CHECK(b && n == 4 && memcmp(b, "mine", 4) == 0);
+    free(b);
+    unlink(existing);
+    unlink(link);
+}
