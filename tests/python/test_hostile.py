@@ -280,6 +280,8 @@ def test_failing_script_writes_nothing(tmp_path, vol, store, case):
     r = run(*base)
     assert r.returncode != 0, r.stdout
     assert "wrote" not in r.stdout
+    if case == "mem":  # refused when the session is made, before any edit
+        assert "cannot hold the store's largest page" in r.stderr, r.stderr
     if case == "frames_file":
         assert frames.read_text() == "a regular file"
     else:
