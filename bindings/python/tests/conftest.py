@@ -8,3 +8,16 @@ import splinecast
 _want = os.environ.get("SPLINECAST_PYPKG")
 if _want and not os.path.realpath(splinecast.__file__).startswith(os.path.realpath(_want)):
     raise ImportError(f"testing {splinecast.__file__}, not the package this tree built in {_want}")
+
+
+import pytest  # noqa: E402
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    """On CI (SPLINECAST_NO_SKIPS=1, set by .ci/run) a skip is a failure."""
+    outcome = yield
+    rep = outcome.get_result()
+    if rep.skipped and os.environ.get("SPLINECAST_NO_SKIPS") == "1":
+        rep.outcome = "failed"
+        rep.longrepr = f"{item.nodeid}: skipped on CI, where nothing should be missing"
