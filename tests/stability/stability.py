@@ -158,6 +158,10 @@ def stiff_and_drift(tmp):
          float(img.tau[8, 8]), 1e-12)
     case("stiff", "T = exp(-1e6) is 0, not NaN (count of non-finite T)", 0,
          int(np.sum(~np.isfinite(T))), 0, kind="abs")
+    # and T, Y are their formulas everywhere, the underflowed pixels included
+    case("stiff", "max |T - exp(-tau)|, |Y - (1 - exp(-tau))| over the image (float32 planes)",
+         0.0, float(max(np.abs(T - np.exp(-img.tau)).max(),
+                        np.abs(Y - (1 - np.exp(-img.tau))).max())), 6e-8, kind="abs")
     # 10^6 edits: tau accumulation drift against a fresh render; and the
     # multiplicative Eq. 14 against it
     rng = np.random.default_rng(4)
