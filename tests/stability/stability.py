@@ -159,7 +159,7 @@ def stiff_and_drift(tmp):
     case("stiff", "T = exp(-1e6) is 0, not NaN (count of non-finite T)", 0,
          int(np.sum(~np.isfinite(T))), 0, kind="abs")
     # and T, Y are their formulas everywhere, the underflowed pixels included
-    case("stiff", "max |T - exp(-tau)|, |Y - (1 - exp(-tau))| over the image (float32 planes)",
+    case("stiff", "max abs(T - exp(-tau)) and abs(Y - (1 - exp(-tau))) over the image (float32)",
          0.0, float(max(np.abs(T - np.exp(-img.tau)).max(),
                         np.abs(Y - (1 - np.exp(-img.tau))).max())), 6e-8, kind="abs")
     # 10^6 edits: tau accumulation drift against a fresh render; and the
