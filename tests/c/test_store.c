@@ -662,10 +662,13 @@ void test_store_bad_options(void)
     CHECK_OK(sc_image_create(v.ctx, 16, 16, &d));
     CHECK_OK(sc_store_render(s, sc_volume_coeffs(v.vol), 0, x));
     CHECK_OK(sc_render(v.vol, v.cam, NULL, d));
+    /* within the per-pixel bound sum |P| delta (about 1e-5 of tau at 16
+     * bits), not a global 1e-3 */
+    check_render_bound(&v, s, sc_volume_coeffs(v.vol));
     double tmax = 0;
     for (int p = 0; p < 256; p++)
-        tmax = sc_image_tau(d)[p] > tmax ? sc_image_tau(d)[p] : tmax;
-    CHECK(test_max_abs_diff(sc_image_tau(x), sc_image_tau(d), 256) < 1e-3 * tmax);
+        tmax = test_worst(tmax, fabs(sc_image_tau(d)[p]));
+    CHECK(test_max_abs_diff(sc_image_tau(x), sc_image_tau(d), 256) <= 1e-4 * tmax);
     sc_image_destroy(x);
     sc_image_destroy(d);
     sc_store_close(s);
