@@ -15,6 +15,7 @@ import numpy as np
 import OpenEXR
 import pytest
 from PIL import Image
+from compare import max_err  # noqa: E402
 
 CLI = os.environ.get("SPLINECAST_CLI", "splinecast")
 DIR = np.array([1.0, 2.0, 3.0]) / np.sqrt(14.0)
@@ -39,7 +40,7 @@ def auto_sigma(ch):
 def check_display(ch, sigma, blend, shaded):
     Y = 1 - np.exp(-sigma * ch["tau"])
     assert np.all(np.isfinite(ch["Y"]))
-    assert np.abs(ch["Y"] - Y).max() <= 1e-6
+    assert max_err(ch["Y"], Y) <= 1e-6
     if not shaded:
         return Y
     N = np.stack([ch["N.X"], ch["N.Y"], ch["N.Z"]], -1)
@@ -48,7 +49,7 @@ def check_display(ch, sigma, blend, shaded):
     shade = np.where(hit, 0.15 + 0.85 * np.maximum(0, -(N @ DIR)), 0.0)
     rgb = blend * shade + (1 - blend) * Y
     for c in ("R", "G", "B"):
-        assert np.abs(ch[c] - rgb).max() <= 2e-6, c
+        assert max_err(ch[c], rgb) <= 2e-6, c
     return rgb
 
 
@@ -59,7 +60,7 @@ def png_matches(path, want):
         got = got[..., 0]
     ref = np.floor(np.clip(want, 0, 1) * 255 + 0.5).astype(np.int64)
     # float32 rounding at exact halves may differ by one step
-    assert got.shape == ref.shape and np.abs(got - ref).max() <= 1
+    assert got.shape == ref.shape and max_err(got, ref) <= 1
     assert (got == ref).mean() > 0.99
 
 

@@ -17,6 +17,7 @@ import tifffile
 from nibabel.affines import apply_affine, from_matvec
 from scipy import ndimage
 from scipy.spatial.transform import Rotation
+from compare import max_err  # noqa: E402
 
 CLI = os.environ.get("SPLINECAST_CLI", "splinecast")
 NIBDATA = os.path.join(os.path.dirname(nib.__file__), "tests", "data")
@@ -44,7 +45,7 @@ def fitted(tmp_path, *args, name="v"):
 
 def close(a, b, rel=1e-12):
     assert a.shape == b.shape
-    assert np.abs(a - b).max() <= rel * max(np.abs(b).max(), 1e-300)
+    assert max_err(a, b) <= rel * max(np.abs(b).max(), 1e-300)
 
 
 def mirror_value(s, idx, order=3):
@@ -172,7 +173,7 @@ def test_coeffs_of_any_dtype_and_fortran_order_render(tmp_path):
         with OpenEXR.File(str(tmp_path / f"{k}.exr"), separate_channels=True) as f:
             outs[k] = np.array(f.channels()["tau"].pixels)
     assert np.allclose(outs["f"], outs["d"], rtol=1e-6)  # float32 storage only
-    assert np.abs(outs["i"] - outs["d"]).max() <= 0.5 * 7 + 1e-3  # rounding, times the chord
+    assert max_err(outs["i"], outs["d"]) <= 0.5 * 7 + 1e-3  # rounding, times the chord
 
 
 @pytest.mark.parametrize("order", ["C", "F"])

@@ -11,6 +11,7 @@ import OpenEXR
 import pytest
 
 import reference as ref
+from compare import max_err  # noqa: E402
 
 CLI = os.environ.get("SPLINECAST_CLI", "splinecast")
 
@@ -88,4 +89,4 @@ def test_multiplicative_mode_matches_tau_mode(tmp_path, coeffs):
     a, b = tau_of(tmp_path / "tau" / "f.exr"), tau_of(tmp_path / "multiplicative" / "f.exr")
     assert a.max() > 100
     # tau = -log(T) in the multiplicative form: equal to float32 precision
-    assert np.abs(a - b).max() <= 1e-5 * a.max()
+    assert max_err(a, b) <= 1e-5 * a.max()

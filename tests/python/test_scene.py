@@ -12,6 +12,7 @@ import OpenEXR
 import pytest
 
 import reference as ref
+from compare import max_err  # noqa: E402
 
 CLI = os.environ.get("SPLINECAST_CLI", "splinecast")
 CAM = ["--dir", "1,2,3", "--up", "0,1,0", "--center", "10,10,10", "--pixel-size", "0.4",
@@ -132,7 +133,7 @@ def test_hundred_patches(tmp_path):
         assert r.returncode == 0, r.stderr
         total += tau_of(tmp_path / "one.exr")
     assert (whole > 0).mean() > 0.2
-    assert np.abs(total - whole).max() <= 1e-5 * whole.max()  # float32 EXR channels
+    assert max_err(total, whole) <= 1e-5 * whole.max()  # float32 EXR channels
 
 
 @pytest.mark.parametrize("scene,why", [
@@ -215,7 +216,7 @@ def test_scene_store_header_and_render(tmp_path, two):
     st, d = tau_of(tmp_path / "st.exr"), tau_of(tmp_path / "d.exr")
     assert (d > 0).sum() > 500
     # 16-bit weights: within 1e-4 of the exact sum over both patches
-    assert np.abs(st - d).max() <= 1e-4 * d.max()
+    assert max_err(st, d) <= 1e-4 * d.max()
 
 
 def test_scene_sessions_match_direct_renders(tmp_path, two):
@@ -250,7 +251,7 @@ def test_scene_sessions_match_direct_renders(tmp_path, two):
                    out / "d.exr").returncode == 0
         f, d = channels(out / "f.exr"), channels(out / "d.exr")
         tol = 1e-9 if kind == "storeless" else 1e-4
-        assert np.abs(f["tau"] - d["tau"]).max() <= tol * d["tau"].max(), kind
+        assert max_err(f["tau"], d["tau"]) <= tol * d["tau"].max(), kind
         # shading: the nearest hit over patches, with that patch's normal
         assert np.isfinite(d["Z"]).sum() > 100
         for ch in ["Z", "N.X", "N.Y", "N.Z"]:
@@ -281,7 +282,7 @@ def test_hundred_patch_scene_sculpts(tmp_path):
     assert run("render", "--scene", tmp_path / "after.json", *view, "--out",
                tmp_path / "d.exr").returncode == 0
     f, d = tau_of(tmp_path / "f.exr"), tau_of(tmp_path / "d.exr")
-    assert np.abs(f - d).max() <= 1e-4 * d.max()  # 16-bit weights (8-bit: about 5e-3)
+    assert max_err(f, d) <= 1e-4 * d.max()  # 16-bit weights (8-bit: about 5e-3)
 
 
 def test_scene_store_and_session_errors(tmp_path, two):
@@ -334,7 +335,7 @@ def test_perspective_scene_store_and_sculpt(tmp_path, two, eye):
                tmp_path / "s.exr").returncode == 0
     d, st = tau_of(tmp_path / "d.exr"), tau_of(tmp_path / "s.exr")
     assert (d > 0).sum() > 1000  # the eye is inside: most rays start in the volume
-    assert np.abs(st - d).max() <= 1e-4 * d.max()
+    assert max_err(st, d) <= 1e-4 * d.max()
     script = tmp_path / "e.txt"
     script.write_text("brush add 9 9 9 3 60\npatch 1\nset 4 3 2 0\nframe f\n")
     for kind, extra in [("storeless", view), ("store", ["--store", store])]:
@@ -357,6 +358,6 @@ def test_perspective_scene_store_and_sculpt(tmp_path, two, eye):
                    out / "d.exr").returncode == 0
         f, g = channels(out / "f.exr"), channels(out / "d.exr")
         tol = 1e-9 if kind == "storeless" else 1e-4
-        assert np.abs(f["tau"] - g["tau"]).max() <= tol * g["tau"].max(), kind
+        assert max_err(f["tau"], g["tau"]) <= tol * g["tau"].max(), kind
         for ch in ["Z", "N.X", "N.Y", "N.Z"]:
             np.testing.assert_allclose(f[ch], g[ch], rtol=1e-6, atol=1e-6)

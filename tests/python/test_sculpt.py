@@ -7,6 +7,7 @@ import subprocess
 import numpy as np
 import OpenEXR
 import pytest
+from compare import max_err  # noqa: E402
 
 CLI = os.environ.get("SPLINECAST_CLI", "splinecast")
 
@@ -113,9 +114,9 @@ def test_sculpt_script_frames_and_coefficients(tmp_path, mesh, storeless):
                tmp_path / "d.exr").returncode == 0
     t_end, t_dir = tau_of(tmp_path / "fr" / "end.exr"), tau_of(tmp_path / "d.exr")
     tol = 1e-5 if storeless else 1e-4  # float32 EXR; 16-bit weights (8-bit: about 1e-2)
-    assert np.abs(t_end - t_dir).max() <= tol * np.abs(t_dir).max()
+    assert max_err(t_end, t_dir) <= tol * np.abs(t_dir).max()
     t_start = tau_of(tmp_path / "fr" / "start.exr")
-    assert np.abs(t_start - t_end).max() > 1  # the edits show
+    assert max_err(t_start, t_end) > 1  # the edits show
 
 
 def test_sculpt_shaded_frames_match_full_render(tmp_path, mesh):

@@ -11,6 +11,7 @@ import pytest
 
 import reference as ref
 from splinecast_ctypes import Volume
+from compare import max_err  # noqa: E402
 
 CLI = os.environ.get("SPLINECAST_CLI", "splinecast")
 M64 = (1 << 64) - 1
@@ -195,7 +196,7 @@ def test_store_render_matches_direct(tmp_path, mesh):
         for row, col, qv in fp:
             bound[row, col] += abs(P[i, j, k]) * delta
     assert np.all(np.abs(ts - td) <= bound + 1e-5 * np.abs(td) + 1e-6)  # EXR is float32
-    assert np.abs(ts - td).max() > 0  # it is quantized
+    assert max_err(ts, td) > 0  # it is quantized
 
 
 def test_info_and_editable(tmp_path, mesh):
@@ -221,7 +222,7 @@ def test_info_and_editable(tmp_path, mesh):
     assert run("render", "--coeffs", tmp_path / "p2.npy", "--axis", "-x", "--size", "16x16",
                "--out", tmp_path / "d.exr").returncode == 0
     ts, td = tau_of(tmp_path / "s.exr"), tau_of(tmp_path / "d.exr")
-    assert np.abs(ts - td).max() < 2e-3 * np.abs(td).max()
+    assert max_err(ts, td) < 2e-3 * np.abs(td).max()
     # outside the region: refused, naming the reason
     P2[0, 0, 0] += 1
     np.save(tmp_path / "p3.npy", P2)
@@ -294,7 +295,7 @@ def test_views_and_as_axis(tmp_path):
         assert run("render", "--coeffs", tmp_path / "c.npy", "--axis", ax, "--size", "20x20",
                    "--out", d_out).returncode == 0
         ts, td = tau_of(s_out), tau_of(d_out)
-        assert np.abs(ts - td).max() <= 1e-4 * np.abs(td).max(), ax  # 16-bit weights
+        assert max_err(ts, td) <= 1e-4 * np.abs(td).max(), ax  # 16-bit weights
     # a general map: -y,x,z turns the +z view about z (no mirror)
     r = run("render", "--store", store, "--coeffs", tmp_path / "c.npy", "--as", "-y,x,z:reversed",
             "--out", tmp_path / "m.exr")
@@ -306,8 +307,8 @@ def test_views_and_as_axis(tmp_path):
         cam = st.camera("-y,x,z:reversed")
         direct = sc.render(sc.Volume(P), cam).tau
     mapped = tau_of(tmp_path / "m.exr")
-    assert np.abs(mapped - direct).max() <= 1e-4 * np.abs(direct).max()
-    assert np.abs(mapped - tau_of(tmp_path / "s+z.exr")).max() > 1e-2 * direct.max()  # not +z
+    assert max_err(mapped, direct) <= 1e-4 * np.abs(direct).max()
+    assert max_err(mapped, tau_of(tmp_path / "s+z.exr")) > 1e-2 * direct.max()  # not +z
     # a non-cube mesh refuses a map exchanging unequal axes, saying why
     np.save(tmp_path / "n.npy", 100 * rng.random((8, 8, 10)))
     assert run("preprocess", "--coeffs", tmp_path / "n.npy", "--axis", "+z", "--size", "12x12",

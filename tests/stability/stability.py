@@ -23,6 +23,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "python"))
 import reference as ref  # noqa: E402
 from splinecast_ctypes import Volume as CVolume  # noqa: E402
+from compare import max_err  # noqa: E402
 
 rows = []
 
@@ -160,8 +161,8 @@ def stiff_and_drift(tmp):
          int(np.sum(~np.isfinite(T))), 0, kind="abs")
     # and T, Y are their formulas everywhere, the underflowed pixels included
     case("stiff", "max abs(T - exp(-tau)) and abs(Y - (1 - exp(-tau))) over the image (float32)",
-         0.0, float(max(np.abs(T - np.exp(-img.tau)).max(),
-                        np.abs(Y - (1 - np.exp(-img.tau))).max())), 6e-8, kind="abs")
+         0.0, float(max(max_err(T, np.exp(-img.tau)),
+                        max_err(Y, (1 - np.exp(-img.tau))))), 6e-8, kind="abs")
     # 10^6 edits: tau accumulation drift against a fresh render; and the
     # multiplicative Eq. 14 against it
     rng = np.random.default_rng(4)
@@ -182,12 +183,12 @@ def stiff_and_drift(tmp):
         scale = np.abs(full).max()
         inc = s_tau.image().tau
         case("stiff", "10^6 edits, tau form: max abs(inc - full) / max tau", 0.0,
-             float(np.abs(inc - full).max() / scale), 1e-9, kind="abs")
+             float(max_err(inc, full) / scale), 1e-9, kind="abs")
         Tm = np.exp(-0.01 * s_mul.image().tau)
         Tf = np.exp(-0.01 * full)
         m = Tf > 1e-300
         case("stiff", "10^6 edits, multiplicative form: max relative T drift", 0.0,
-             float(np.abs(Tm[m] - Tf[m]).max() / Tf[m].max()), 1e-6, kind="abs")
+             float(max_err(Tm[m], Tf[m]) / Tf[m].max()), 1e-6, kind="abs")
     # after underflow the multiplicative form cannot recover; tau does
     P = rng.uniform(0, 100, (10, 10, 10))
     vol = sc.Volume(P)
@@ -205,7 +206,7 @@ def stiff_and_drift(tmp):
             s.add1(5, 5, 5, -1e6)
         full = st.render(a.coeffs.copy()).tau
         case("stiff", "+1e6 then -1e6, tau form: max abs(inc - full) / max tau", 0.0,
-             float(np.abs(a.image().tau - full).max() / np.abs(full).max()), 1e-9, kind="abs")
+             float(max_err(a.image().tau, full) / np.abs(full).max()), 1e-9, kind="abs")
         stuck = int(np.sum(~np.isfinite(b.image().tau)))
         case("stiff", "+1e6 then -1e6, multiplicative: pixels stuck at T = 0 (documented, "
              "cannot recover) against those whose T underflowed at the peak", want_stuck, stuck,

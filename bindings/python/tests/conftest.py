@@ -2,8 +2,13 @@
 SPLINECAST_PYPKG names the package built beside the C library, and an
 import of any other copy (an earlier pip install) is an error, not a pass."""
 import os
+import sys
 
 import splinecast
+
+# the independent references and comparison helpers shared with tests/python
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..",
+                                "tests", "python"))
 
 _want = os.environ.get("SPLINECAST_PYPKG")
 if _want and not os.path.realpath(splinecast.__file__).startswith(os.path.realpath(_want)):

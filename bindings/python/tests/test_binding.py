@@ -15,6 +15,7 @@ import splinecast as sc
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "..", "..", "tests", "python"))
 import reference as ref  # noqa: E402  (SciPy, independent of splinecast)
+from compare import max_err  # noqa: E402
 
 
 @pytest.fixture
@@ -90,7 +91,7 @@ def test_store_session_brushes_shading(tmp_path, P):
             assert Q[6, 6, 6] == 99.0 and Q[4, 4, 4] == pytest.approx(before[4, 4, 4] + 12.5)
             full = st.render(Q)
             scale = np.abs(full.tau).max()
-            assert np.abs(inc.tau - full.tau).max() <= 1e-9 * scale
+            assert max_err(inc.tau, full.tau) <= 1e-9 * scale
             shaded = sc.render(sc.Volume(Q), st.camera(), iso=60)
             np.testing.assert_allclose(inc.z, shaded.z, rtol=1e-9, atol=1e-9)
             np.testing.assert_allclose(inc.normal, shaded.normal, atol=1e-9)
@@ -116,7 +117,7 @@ def test_symmetric_views_and_multiview_session(tmp_path):
         for ax in ["+x", "-x", "+y", "-y", "-z"]:
             a = st.render(P, view=ax).tau
             b = sc.render(vol, vol.camera(24, 24, axis=ax)).tau
-            assert np.abs(a - b).max() <= 1e-4 * np.abs(b).max()  # 16-bit weights
+            assert max_err(a, b) <= 1e-4 * np.abs(b).max()  # 16-bit weights
         with sc.Session(st, P) as s:
             assert s.add_view(st, "-x") == 1
             s.brush("add", (5, 5, 5), 2.5, 30)
@@ -133,7 +134,7 @@ def test_storeless_session(P):
         s.brush("set", (7, 7, 7), 3, 10)
         Q = s.coeffs.copy()
         exact = sc.render(sc.Volume(Q), cam).tau
-        assert np.abs(s.image().tau - exact).max() <= 1e-9 * np.abs(exact).max()
+        assert max_err(s.image().tau, exact) <= 1e-9 * np.abs(exact).max()
 
 
 def test_files_shared_with_the_cli(tmp_path, P):
@@ -157,7 +158,7 @@ def test_files_shared_with_the_cli(tmp_path, P):
         tau = np.array(f.channels()["tau"].pixels, dtype=np.float64)
     with sc.Store(tmp_path / "b.scs") as st:
         want = st.render(np.load(tmp_path / "p.npy")).tau
-    assert np.abs(tau - want).max() <= 1e-6 * np.abs(want).max()  # float32 channel
+    assert max_err(tau, want) <= 1e-6 * np.abs(want).max()  # float32 channel
 
 
 def test_gil_released_during_render():
@@ -202,7 +203,7 @@ def test_scenes_store_and_session(tmp_path):
     scene.preprocess(cam, tmp_path / "s.sss", bits=16)
     with sc.SceneStore(tmp_path / "s.sss") as st:
         assert st.numbering == [0, A.size, A.size + B.size]
-        assert np.abs(st.render(scene).tau - want).max() <= 1e-4 * want.max()
+        assert max_err(st.render(scene).tau, want) <= 1e-4 * want.max()
         with sc.SceneSession(st, scene, iso=60) as ses:
             with pytest.raises(sc.Error, match="in use"):
                 st.close()
@@ -217,7 +218,7 @@ def test_scenes_store_and_session(tmp_path):
             img = ses.image()
             now = sc.Scene([sc.Volume(a), sc.Volume(b, order=(4, 4, 3), placement=pl)])
             full = now.render(cam, iso=60)
-            assert np.abs(img.tau - full.tau).max() <= 1e-4 * full.tau.max()
+            assert max_err(img.tau, full.tau) <= 1e-4 * full.tau.max()
             np.testing.assert_allclose(img.z, full.z, rtol=1e-9, atol=1e-9)
             np.testing.assert_allclose(img.normal, full.normal, rtol=1e-9, atol=1e-9)
             assert np.isfinite(img.z).sum() > 100

@@ -8,6 +8,7 @@ import pytest
 from scipy import ndimage
 
 import splinecast as sc
+from compare import max_err  # noqa: E402
 
 ORDERS = [(4, 4, 4), (3, 3, 3), (2, 2, 2), (1, 1, 1), (4, 2, 3), (3, 1, 4), (2, 4, 1)]
 
@@ -34,7 +35,7 @@ def test_coefficients_match_scipy_spline_filter(orders, shape):
     vol = sc.fit(s, order=orders, threads=2)
     want = scipy_coeffs(s, orders)
     assert vol.coeffs.shape == want.shape
-    assert np.abs(vol.coeffs - want).max() <= 1e-12 * np.abs(want).max()
+    assert max_err(vol.coeffs, want) <= 1e-12 * np.abs(want).max()
 
 
 @pytest.mark.parametrize("orders", ORDERS)
