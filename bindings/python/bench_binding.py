@@ -11,8 +11,10 @@
   medians of 21, on the same store.
 """
 import argparse
+import atexit
 import os
 import re
+import shutil
 import subprocess
 import tempfile
 import time
@@ -28,6 +30,7 @@ def main():
     ap.add_argument("--build", default=os.path.join(here, "..", "..", "build"))
     a = ap.parse_args()
     d = tempfile.mkdtemp(prefix="splinecast-binding-")
+    atexit.register(shutil.rmtree, d, True)  # leave nothing behind
     P = np.random.default_rng(1).uniform(0, 100, (64, 64, 64))
     np.save(os.path.join(d, "c.npy"), P)
     vol = sc.Volume(P)

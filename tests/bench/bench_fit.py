@@ -14,6 +14,7 @@ peak memory of a large fit.
 import argparse
 import os
 import resource
+import shutil
 import statistics
 import subprocess
 import tempfile
@@ -41,6 +42,13 @@ def main():
     ap.add_argument("--runs", type=int, default=5)
     a = ap.parse_args()
     d = tempfile.mkdtemp(prefix="splinecast-fit-")
+    try:
+        run(a, d)
+    finally:
+        shutil.rmtree(d, ignore_errors=True)
+
+
+def run(a, d):
     rng = np.random.default_rng(1)
     if a.large:
         n = 512
@@ -70,22 +78,28 @@ def main():
     places.append(("disk", d))
     for label, where in places:
         w = tempfile.mkdtemp(prefix="splinecast-fit-", dir=where)
-        path = os.path.join(w, "s.npy")
-        np.save(path, s)
-        cli_t = []
-        for k in range(a.runs):
-            # a new output each run: replacing the last one would add the file
-            # system's unlink of 135 MB to the fit
-            t0 = time.perf_counter()
-            subprocess.run([a.cli, "fit", path, "-o", os.path.join(w, f"fitted{k}.json")],
-                           check=True, stdout=subprocess.DEVNULL)
-            cli_t.append(time.perf_counter() - t0)
-            os.remove(os.path.join(w, f"fitted{k}.npy"))
-        c = statistics.median(cli_t)
-        print(f"splinecast fit 256^3 float32, cubic, file to file on {label} ({where}): median "
-              f"{c:.3f} s, scipy / splinecast = {p / c:.2f}")
-        os.remove(path)
+        try:
+            time_fit(a, w, s, label, where, p)
+        finally:
+            shutil.rmtree(w, ignore_errors=True)
 
+
+def time_fit(a, w, s, label, where, p):
+    """The median of a.runs fits of s, file to file in w, against SciPy's p."""
+    path = os.path.join(w, "s.npy")
+    np.save(path, s)
+    cli_t = []
+    for k in range(a.runs):
+        # a new output each run: replacing the last one would add the file
+        # system's unlink of 135 MB to the fit
+        t0 = time.perf_counter()
+        subprocess.run([a.cli, "fit", path, "-o", os.path.join(w, f"fitted{k}.json")],
+                       check=True, stdout=subprocess.DEVNULL)
+        cli_t.append(time.perf_counter() - t0)
+        os.remove(os.path.join(w, f"fitted{k}.npy"))
+    c = statistics.median(cli_t)
+    print(f"splinecast fit 256^3 float32, cubic, file to file on {label} ({where}): median "
+          f"{c:.3f} s, scipy / splinecast = {p / c:.2f}")
 
 if __name__ == "__main__":
     main()
