@@ -102,8 +102,10 @@ sc_status sc_ray_weights(const sc_volume *vol, const double origin[3], const dou
         }
     sc__free(ctx, all);
     *count = kept;
-    if (kept > cap)
-        return sc__fail(ctx, SC_RANGE, "ray weights: %zu entries do not fit in %zu", kept, cap);
+    if (kept > cap) /* a size query (cap 0) is no error: nothing is left to read */
+        return cap ? sc__fail(ctx, SC_RANGE, "ray weights: %zu entries do not fit in %zu", kept,
+                              cap)
+                   : SC_RANGE;
     return SC_OK;
 }
 

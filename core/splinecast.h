@@ -315,7 +315,7 @@ typedef struct sc_weight {
  * s >= smin (dir need not be unit: it is normalised, s is world arc
  * length), sorted by index, each once.  Writes at most cap entries; *count
  * receives the number there are.  SC_RANGE (with *count set) when cap is
- * too small.  Thread-safe. */
+ * too small; a size query (cap 0) records no error.  Thread-safe. */
 SC_API sc_status sc_ray_weights(const sc_volume *vol, const double origin[3],
                                 const double dir[3], double smin,
                                 sc_weight *out, size_t cap, size_t *count);

@@ -397,7 +397,7 @@ static sc_status sc__apply_store(sc_session *s, sc__view *v, const sc__change *c
             if (v->held)
                 sc__cache_put(st->cache, v->held);
             v->held = NULL;
-            sc_status r = sc__cache_get(st->cache, page, &v->held);
+            sc_status r = sc__cache_get(st->cache, s->ctx, page, &v->held);
             if (r != SC_OK)
                 return r;
         }

@@ -13,7 +13,9 @@
  * Every edit call is atomic: a batch with any invalid element is refused
  * whole, naming the element, and an I/O error while reading pages
  * restores every pixel already touched; in both cases nothing changes.
- * A session is used by one thread at a time.
+ * A session is used by one thread at a time.  Its errors, those of the
+ * stores it reads included, are recorded in the session's context, so
+ * sessions of different threads sharing a store each read their own.
  */
 #ifndef SPLINECAST_SESSION_H
 #define SPLINECAST_SESSION_H

@@ -129,10 +129,10 @@ size_t sc__cache_largest_page(const sc_store *s)
     return most;
 }
 
-sc_status sc__cache_get(sc__cache *c, uint64_t page, const sc__page **out)
+sc_status sc__cache_get(sc__cache *c, sc_context *report, uint64_t page, const sc__page **out)
 {
     sc_store *s = c->s;
-    sc_context *ctx = s->ctx;
+    sc_context *ctx = report; /* errors: the caller's context */
     pthread_mutex_lock(&c->lock);
     for (;;) {
         sc__centry *e = c->table[page];
@@ -161,10 +161,10 @@ sc_status sc__cache_get(sc__cache *c, uint64_t page, const sc__page **out)
                         "besides the %zu bytes of pages in use",
                         c->budget, (unsigned long long)page, bytes, resident);
     }
-    sc__centry *e = sc__calloc(ctx, 1, sizeof *e);
+    sc__centry *e = sc__calloc(s->ctx, 1, sizeof *e);
     if (!e) {
         pthread_mutex_unlock(&c->lock);
-        return SC_OUT_OF_MEMORY;
+        return sc__fail(report, SC_OUT_OF_MEMORY, "store: no memory for a cache entry");
     }
     e->page = page;
     e->bytes = bytes;
@@ -179,7 +179,7 @@ sc_status sc__cache_get(sc__cache *c, uint64_t page, const sc__page **out)
     pthread_mutex_unlock(&c->lock);
 
     size_t cap = 0;
-    sc_status st = sc__page_load(s, page, &e->buf, &cap, &e->pg);
+    sc_status st = sc__page_load(s, report, page, &e->buf, &cap, &e->pg);
 
     pthread_mutex_lock(&c->lock);
     e->loading = 0;

@@ -122,7 +122,9 @@ uint32_t sc__baked_crc(const int32_t dims[3], const int32_t lo[3], const int32_t
  * Thread-safe. */
 sc_status sc__cache_create(sc_store *s, size_t budget, sc__cache **out);
 void sc__cache_destroy(sc__cache *c);
-sc_status sc__cache_get(sc__cache *c, uint64_t page, const sc__page **out);
+/* Errors are recorded in report: the context of the object the caller
+ * called (a session's own, for a store shared between sessions). */
+sc_status sc__cache_get(sc__cache *c, sc_context *report, uint64_t page, const sc__page **out);
 void sc__cache_put(sc__cache *c, const sc__page *page);
 void sc__cache_stats(sc__cache *c, sc_cache_stats *st);
 /* The bytes the cache accounts for page p, and the largest over every
@@ -131,10 +133,11 @@ size_t sc__cache_page_bytes(const sc_store *s, uint64_t page);
 size_t sc__cache_largest_page(const sc_store *s);
 
 /* Read page p from the file into *buf (grown if *cap is too small; the
- * caller frees it), check its checksum and every offset in it; fills *pg
- * (pg->data points into *buf). */
-sc_status sc__page_load(sc_store *s, uint64_t p, unsigned char **buf, size_t *cap,
-                        sc__page *pg);
+ * caller frees it with the store's allocator), check its checksum and
+ * every offset in it; fills *pg (pg->data points into *buf).  Errors are
+ * recorded in report. */
+sc_status sc__page_load(sc_store *s, sc_context *report, uint64_t p, unsigned char **buf,
+                        size_t *cap, sc__page *pg);
 
 /* Decoding one coefficient record, row by row; weights are bytes or LE
  * u16 (wide).  The page was checked when loaded, so this does not check

@@ -15,14 +15,22 @@ void sc_store_open_opts_init(sc_store_open_opts *opts)
     opts->mem_budget = (size_t)64 << 20;
 }
 
-static sc_status sc__read(sc_store *s, const char *what, void *buf, size_t n, uint64_t off)
+/* Errors go to report: the context of the object the caller called (a
+ * session reading a shared store reports in its own). */
+static sc_status sc__read_into(sc_store *s, sc_context *report, const char *what, void *buf,
+                               size_t n, uint64_t off)
 {
     int rc = s->io->read_at(s->file, buf, n, off);
     if (rc)
-        return sc__fail(s->ctx, SC_IO, "store '%s': reading %s (%zu bytes at offset %llu): %s",
+        return sc__fail(report, SC_IO, "store '%s': reading %s (%zu bytes at offset %llu): %s",
                         s->name, what,
                         n, (unsigned long long)off, strerror(rc));
     return SC_OK;
+}
+
+static sc_status sc__read(sc_store *s, const char *what, void *buf, size_t n, uint64_t off)
+{
+    return sc__read_into(s, s->ctx, what, buf, n, off);
 }
 
 #define SC__BAD(...) sc__fail(ctx, SC_FORMAT, __VA_ARGS__)
@@ -278,10 +286,10 @@ void sc_store_volume_desc(const sc_store *s, sc_volume_desc *d)
 
 void sc_store_cache_stats(const sc_store *s, sc_cache_stats *st) { sc__cache_stats(s->cache, st); }
 
-sc_status sc__page_load(sc_store *s, uint64_t p, unsigned char **bufp, size_t *capp,
-                        sc__page *pg)
+sc_status sc__page_load(sc_store *s, sc_context *report, uint64_t p, unsigned char **bufp,
+                        size_t *capp, sc__page *pg)
 {
-    sc_context *ctx = s->ctx;
+    sc_context *ctx = report; /* where errors go; memory comes from the store's */
     uint64_t off = sc__index_offset(s, p);
     size_t size = sc__index_size(s, p);
     int32_t c0[3], c1[3];
@@ -290,16 +298,17 @@ sc_status sc__page_load(sc_store *s, uint64_t p, unsigned char **bufp, size_t *c
     /* The decoded offsets sit after the page's bytes, 4-aligned. */
     size_t at = (size + 3) & ~(size_t)3, need = at + 4 * ((size_t)ncoef + 1);
     if (*capp < need) {
-        sc__free(ctx, *bufp);
+        sc__free(s->ctx, *bufp);
         *capp = 0;
-        if (!(*bufp = sc__alloc(ctx, need)))
-            return SC_OUT_OF_MEMORY;
+        if (!(*bufp = sc__alloc(s->ctx, need)))
+            return sc__fail(report, SC_OUT_OF_MEMORY, "store '%s': no memory for page %llu",
+                            s->name, (unsigned long long)p);
         *capp = need;
     }
     unsigned char *buf = *bufp;
     char what[64];
     snprintf(what, sizeof what, "page %llu", (unsigned long long)p);
-    sc_status st = sc__read(s, what, buf, size, off);
+    sc_status st = sc__read_into(s, report, what, buf, size, off);
     if (st != SC_OK)
         return st;
 #define SC__PAGE_BAD(why)                                                                     \
@@ -378,7 +387,7 @@ sc_status sc_store_footprint(sc_store *s, int32_t i, int32_t j, int32_t k, sc_st
                         "region",
                         (int)i, (int)j, (int)k);
     const sc__page *pg;
-    sc_status st = sc__cache_get(s->cache, page, &pg);
+    sc_status st = sc__cache_get(s->cache, s->ctx, page, &pg);
     if (st != SC_OK)
         return st;
     sc__rec_iter it;
@@ -395,7 +404,9 @@ sc_status sc_store_footprint(sc_store *s, int32_t i, int32_t j, int32_t k, sc_st
             }
     sc__cache_put(s->cache, pg);
     *count = n;
-    if (n > cap)
-        return sc__fail(s->ctx, SC_RANGE, "footprint: %zu entries do not fit in %zu", n, cap);
+    if (n > cap) /* a size query (cap 0) is no error: nothing is left to read */
+        return cap ? sc__fail(s->ctx, SC_RANGE, "footprint: %zu entries do not fit in %zu", n,
+                              cap)
+                   : SC_RANGE;
     return SC_OK;
 }

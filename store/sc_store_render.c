@@ -70,7 +70,7 @@ static void *sc__srender_worker(void *p)
             break;
         for (uint64_t page = np * g / SC__GROUPS; page < np * (g + 1) / SC__GROUPS; page++) {
             sc__page pg;
-            sc_status st = sc__page_load(s, page, &buf, &cap, &pg);
+            sc_status st = sc__page_load(s, s->ctx, page, &buf, &cap, &pg);
             if (st != SC_OK) {
                 pthread_mutex_lock(&job->lock);
                 if (job->st == SC_OK)

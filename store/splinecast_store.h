@@ -176,7 +176,7 @@ typedef struct sc_store_entry {
 
 /* The stored footprint of coefficient (i, j, k), in raster order.  As in
  * sc_ray_weights: *count is the number of entries; SC_RANGE if cap is too
- * small (out holds the first cap).  SC_RANGE also if the coefficient is
+ * small (out holds the first cap; cap 0, a size query, records no error).  SC_RANGE also if the coefficient is
  * outside the mesh or the editable region.  Thread-safe. */
 SC_API sc_status sc_store_footprint(sc_store *store, int32_t i, int32_t j,
                                     int32_t k, sc_store_entry *out,

@@ -51,7 +51,8 @@
     X(symmetry_multiview_session) \
     X(session_dirty_rectangles)   \
     X(progress_and_cancel)        \
-    X(headlight_options)
+    X(headlight_options)          \
+    X(errors_in_the_callers_context)
 
 #define TEST_DECLARE(name) void test_##name(void);
 TEST_LIST(TEST_DECLARE)

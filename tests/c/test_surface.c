@@ -8,6 +8,7 @@
 #include "test_util.h"
 
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
@@ -222,4 +223,78 @@ void test_headlight_options(void)
     sc_camera_destroy(cam);
     sc_volume_destroy(vol);
     sc_context_destroy(ctx);
+}
+
+/* Errors land in the context of the object the caller called: a session
+ * sharing a store reports a page-cache failure in its own context, not the
+ * store's; and a size query (cap 0) leaves no error behind. */
+void test_errors_in_the_callers_context(void)
+{
+    sc_context *sctx = sc_context_create(NULL), *actx = sc_context_create(NULL),
+               *bctx = sc_context_create(NULL);
+    sc_volume *vol = test_volume(sctx, 16, 16, 16, 4, 4, 4, SC_DOMAIN_VALID, 0, 100, 24);
+    sc_camera_desc cd;
+    sc_camera_desc_init(&cd, 32, 32);
+    cd.dir[0] = 1, cd.dir[1] = 2, cd.dir[2] = 3;
+    sc_camera *cam = NULL;
+    CHECK_OK(sc_camera_create(sctx, &cd, vol, &cam));
+    char path[256];
+    snprintf(path, sizeof path, "/tmp/splinecast-ctx-%d.scs", (int)getpid());
+    sc_preprocess_opts po;
+    sc_preprocess_opts_init(&po);
+    po.brick = 4;
+    CHECK_OK(sc_preprocess(vol, cam, path, &po));
+    /* a budget of exactly the largest page: one pinned page fills it */
+    sc_store *probe = NULL;
+    CHECK_OK(sc_store_open(sctx, path, NULL, &probe));
+    size_t largest = 0;
+    {
+        sc_session *tmp = NULL;
+        sc_store_open_opts oo;
+        sc_store_open_opts_init(&oo);
+        oo.mem_budget = 1;
+        sc_store *tiny = NULL;
+        CHECK_OK(sc_store_open(sctx, path, &oo, &tiny));
+        CHECK(sc_session_create(actx, tiny, sc_volume_coeffs(vol), NULL, &tmp) == SC_RANGE);
+        const char *m = NULL;
+        sc_context_error(actx, &m); /* "... largest page (N bytes) ..." */
+        const char *at = m ? strstr(m, "largest page (") : NULL;
+        if (at)
+            largest = (size_t)strtoull(at + strlen("largest page ("), NULL, 10);
+        sc_store_close(tiny);
+    }
+    CHECK(largest > 0);
+    sc_store_close(probe);
+    sc_store_open_opts oo;
+    sc_store_open_opts_init(&oo);
+    oo.mem_budget = largest;
+    sc_store *shared = NULL;
+    CHECK_OK(sc_store_open(sctx, path, &oo, &shared));
+    sc_session *a = NULL, *b = NULL;
+    CHECK_OK(sc_session_create(actx, shared, sc_volume_coeffs(vol), NULL, &a));
+    CHECK_OK(sc_session_create(bctx, shared, sc_volume_coeffs(vol), NULL, &b));
+    sc_edit ea = {SC_EDIT_ADD, 4, 4, 4, 1}, eb = {SC_EDIT_ADD, 12, 12, 12, 1};
+    CHECK_OK(sc_session_edit(a, &ea, 1, NULL)); /* a holds its page */
+    sc_status st = sc_session_edit(b, &eb, 1, NULL);
+    CHECK(st == SC_RANGE); /* no room for b's page beside a's */
+    const char *msg = NULL;
+    CHECK(sc_context_error(bctx, &msg) == SC_RANGE && msg && strstr(msg, "page cache budget"));
+    CHECK(sc_context_error(sctx, NULL) == SC_OK); /* nothing in the store's context */
+    CHECK(sc_context_error(actx, NULL) == SC_OK);
+    /* size queries */
+    double o[3] = {8, 8, -10}, dir[3] = {0, 0, 1};
+    size_t cnt = 0;
+    CHECK(sc_ray_weights(vol, o, dir, -INFINITY, NULL, 0, &cnt) == SC_RANGE && cnt > 0);
+    CHECK(sc_context_error(sctx, NULL) == SC_OK);
+    sc_session_destroy(a); /* its pinned page goes: room for the footprint's */
+    sc_session_destroy(b);
+    CHECK(sc_store_footprint(shared, 8, 8, 8, NULL, 0, &cnt) == SC_RANGE && cnt > 0);
+    CHECK(sc_context_error(sctx, NULL) == SC_OK);
+    sc_store_close(shared);
+    unlink(path);
+    sc_camera_destroy(cam);
+    sc_volume_destroy(vol);
+    sc_context_destroy(bctx);
+    sc_context_destroy(actx);
+    sc_context_destroy(sctx);
 }
