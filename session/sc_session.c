@@ -424,6 +424,11 @@ static sc_status sc__apply_store(sc_session *s, sc__view *v, const sc__change *c
             s->stats.entries += (uint64_t)row.len;
         }
     }
+    /* No pin outlives the call: sessions sharing a store need only the
+     * pages their calls in progress read. */
+    if (v->held)
+        sc__cache_put(st->cache, v->held);
+    v->held = NULL;
     return SC_OK;
 }
 

@@ -15,7 +15,10 @@
  * restores every pixel already touched; in both cases nothing changes.
  * A session is used by one thread at a time.  Its errors, those of the
  * stores it reads included, are recorded in the session's context, so
- * sessions of different threads sharing a store each read their own.
+ * sessions of different threads sharing a store each read their own.  A
+ * session keeps no store page pinned between calls: any number of
+ * sessions can share one store whose budget holds a few pages (a call
+ * waits for room that other calls are using, see sc_store_open_opts).
  */
 #ifndef SPLINECAST_SESSION_H
 #define SPLINECAST_SESSION_H

@@ -12,6 +12,8 @@
  * (tests/bench/cache_policy.py, docs/performance.md). */
 #include "sc_store_internal.h"
 
+#include <time.h>
+
 #include <stdlib.h>
 #include <string.h>
 
@@ -24,6 +26,10 @@ typedef struct sc__centry {
     size_t ring_pos;
 } sc__centry;
 
+/* How long a get waits for other calls to unpin a page before it fails. */
+#define SC__PIN_WAIT_SECONDS 10
+#define SC__PIN_WAIT_TEXT "10 s"
+
 struct sc__cache {
     sc_store *s;
     pthread_mutex_t lock;
@@ -33,7 +39,7 @@ struct sc__cache {
     size_t nring, hand;
     size_t budget, resident, peak;
     uint64_t hits, misses, evictions;
-    int waiters; /* threads waiting for a page being loaded */
+    int waiters; /* threads waiting for a page being loaded, or for room */
 };
 
 sc_status sc__cache_create(sc_store *s, size_t budget, sc__cache **out)
@@ -133,7 +139,9 @@ sc_status sc__cache_get(sc__cache *c, sc_context *report, uint64_t page, const s
 {
     sc_store *s = c->s;
     sc_context *ctx = report; /* errors: the caller's context */
+    int waited = 0; /* seconds waited for an unpinned page */
     pthread_mutex_lock(&c->lock);
+again:
     for (;;) {
         sc__centry *e = c->table[page];
         if (!e)
@@ -151,16 +159,30 @@ sc_status sc__cache_get(sc__cache *c, sc_context *report, uint64_t page, const s
         *out = &e->pg;
         return SC_OK;
     }
-    c->misses++;
     size_t bytes = sc__cache_page_bytes(s, page);
     if (bytes > c->budget || !sc__cache_make_room(c, bytes)) {
+        /* Every resident page is pinned by a call in progress (pins do not
+         * outlive calls): wait for one to be put, a bounded time, then look
+         * again (another thread may have loaded this page meanwhile). */
+        if (bytes <= c->budget && waited < SC__PIN_WAIT_SECONDS) {
+            struct timespec ts;
+            clock_gettime(CLOCK_REALTIME, &ts);
+            ts.tv_sec += 1;
+            c->waiters++;
+            if (pthread_cond_timedwait(&c->cond, &c->lock, &ts) != 0)
+                waited++;
+            c->waiters--;
+            goto again;
+        }
         size_t resident = c->resident;
         pthread_mutex_unlock(&c->lock);
         return sc__fail(ctx, SC_RANGE,
                         "store: page cache budget of %zu bytes cannot hold page %llu (%zu bytes) "
-                        "besides the %zu bytes of pages in use",
-                        c->budget, (unsigned long long)page, bytes, resident);
+                        "besides the %zu bytes of pages in use%s",
+                        c->budget, (unsigned long long)page, bytes, resident,
+                        bytes <= c->budget ? " by other calls, for " SC__PIN_WAIT_TEXT : "");
     }
+    c->misses++;
     sc__centry *e = sc__calloc(s->ctx, 1, sizeof *e);
     if (!e) {
         pthread_mutex_unlock(&c->lock);
@@ -200,8 +222,8 @@ void sc__cache_put(sc__cache *c, const sc__page *pg)
 {
     pthread_mutex_lock(&c->lock);
     sc__centry *e = c->table[pg->id];
-    if (e && e->pins > 0)
-        e->pins--;
+    if (e && e->pins > 0 && --e->pins == 0 && c->waiters)
+        pthread_cond_broadcast(&c->cond); /* room for a waiting get */
     pthread_mutex_unlock(&c->lock);
 }
 

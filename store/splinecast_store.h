@@ -106,7 +106,12 @@ typedef struct sc_store sc_store;
 
 typedef struct sc_store_open_opts {
     size_t mem_budget; /* page cache bytes (default 64 MiB); the cache
-                          never holds more */
+                          never holds more.  A call pins the pages it reads
+                          only while it runs: sessions sharing the store
+                          need room for the pages their calls in progress
+                          read, and a call that finds every resident page
+                          pinned waits (up to 10 s) for one to be put
+                          instead of failing */
     const sc_io *io;   /* NULL: sc_io_posix() */
 } sc_store_open_opts;
 

@@ -52,7 +52,8 @@
     X(session_dirty_rectangles)   \
     X(progress_and_cancel)        \
     X(headlight_options)          \
-    X(errors_in_the_callers_context)
+    X(errors_in_the_callers_context) \
+    X(sessions_share_a_small_store)
 
 #define TEST_DECLARE(name) void test_##name(void);
 TEST_LIST(TEST_DECLARE)

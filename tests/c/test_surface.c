@@ -8,6 +8,7 @@
 #include "test_util.h"
 
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -226,8 +227,8 @@ void test_headlight_options(void)
 }
 
 /* Errors land in the context of the object the caller called: a session
- * sharing a store reports a page-cache failure in its own context, not the
- * store's; and a size query (cap 0) leaves no error behind. */
+ * sharing a store reports a page it cannot read in its own context, not
+ * the store's; and a size query (cap 0) leaves no error behind. */
 void test_errors_in_the_callers_context(void)
 {
     sc_context *sctx = sc_context_create(NULL), *actx = sc_context_create(NULL),
@@ -244,41 +245,26 @@ void test_errors_in_the_callers_context(void)
     sc_preprocess_opts_init(&po);
     po.brick = 4;
     CHECK_OK(sc_preprocess(vol, cam, path, &po));
-    /* a budget of exactly the largest page: one pinned page fills it */
-    sc_store *probe = NULL;
-    CHECK_OK(sc_store_open(sctx, path, NULL, &probe));
-    size_t largest = 0;
-    {
-        sc_session *tmp = NULL;
-        sc_store_open_opts oo;
-        sc_store_open_opts_init(&oo);
-        oo.mem_budget = 1;
-        sc_store *tiny = NULL;
-        CHECK_OK(sc_store_open(sctx, path, &oo, &tiny));
-        CHECK(sc_session_create(actx, tiny, sc_volume_coeffs(vol), NULL, &tmp) == SC_RANGE);
-        const char *m = NULL;
-        sc_context_error(actx, &m); /* "... largest page (N bytes) ..." */
-        const char *at = m ? strstr(m, "largest page (") : NULL;
-        if (at)
-            largest = (size_t)strtoull(at + strlen("largest page ("), NULL, 10);
-        sc_store_close(tiny);
-    }
-    CHECK(largest > 0);
-    sc_store_close(probe);
-    sc_store_open_opts oo;
-    sc_store_open_opts_init(&oo);
-    oo.mem_budget = largest;
     sc_store *shared = NULL;
-    CHECK_OK(sc_store_open(sctx, path, &oo, &shared));
+    CHECK_OK(sc_store_open(sctx, path, NULL, &shared));
     sc_session *a = NULL, *b = NULL;
     CHECK_OK(sc_session_create(actx, shared, sc_volume_coeffs(vol), NULL, &a));
     CHECK_OK(sc_session_create(bctx, shared, sc_volume_coeffs(vol), NULL, &b));
-    sc_edit ea = {SC_EDIT_ADD, 4, 4, 4, 1}, eb = {SC_EDIT_ADD, 12, 12, 12, 1};
-    CHECK_OK(sc_session_edit(a, &ea, 1, NULL)); /* a holds its page */
-    sc_status st = sc_session_edit(b, &eb, 1, NULL);
-    CHECK(st == SC_RANGE); /* no room for b's page beside a's */
+    /* damage every page in the open file: the next page read fails */
+    size_t n = 0;
+    unsigned char *bytes = test_slurp(path, &n);
+    uint64_t index_off = 0;
+    for (int k = 0; k < 8; k++)
+        index_off |= (uint64_t)bytes[384 + k] << (8 * k); /* the header's index offset */
+    for (uint64_t x = 1024 + 16; x + 64 < index_off; x += 64)
+        bytes[x] ^= 0x5a;
+    FILE *f = fopen(path, "r+b");
+    CHECK(f && fwrite(bytes, 1, n, f) == n && fclose(f) == 0);
+    free(bytes);
+    sc_edit eb = {SC_EDIT_ADD, 12, 12, 12, 1};
+    CHECK(sc_session_edit(b, &eb, 1, NULL) == SC_FORMAT);
     const char *msg = NULL;
-    CHECK(sc_context_error(bctx, &msg) == SC_RANGE && msg && strstr(msg, "page cache budget"));
+    CHECK(sc_context_error(bctx, &msg) == SC_FORMAT && msg && strstr(msg, "corrupted"));
     CHECK(sc_context_error(sctx, NULL) == SC_OK); /* nothing in the store's context */
     CHECK(sc_context_error(actx, NULL) == SC_OK);
     /* size queries */
@@ -286,8 +272,11 @@ void test_errors_in_the_callers_context(void)
     size_t cnt = 0;
     CHECK(sc_ray_weights(vol, o, dir, -INFINITY, NULL, 0, &cnt) == SC_RANGE && cnt > 0);
     CHECK(sc_context_error(sctx, NULL) == SC_OK);
-    sc_session_destroy(a); /* its pinned page goes: room for the footprint's */
+    sc_session_destroy(a);
     sc_session_destroy(b);
+    sc_store_close(shared);
+    CHECK_OK(sc_preprocess(vol, cam, path, &po)); /* undamaged, for the footprint query */
+    CHECK_OK(sc_store_open(sctx, path, NULL, &shared));
     CHECK(sc_store_footprint(shared, 8, 8, 8, NULL, 0, &cnt) == SC_RANGE && cnt > 0);
     CHECK(sc_context_error(sctx, NULL) == SC_OK);
     sc_store_close(shared);
@@ -297,4 +286,107 @@ void test_errors_in_the_callers_context(void)
     sc_context_destroy(bctx);
     sc_context_destroy(actx);
     sc_context_destroy(sctx);
+}
+
+/* Many sessions, each in a thread of its own, share one store whose budget
+ * holds 4 pages: pins do not outlive calls and a get waits for room, so
+ * no edit fails, and each session ends as the same edits made serially. */
+typedef struct shared_job {
+    sc_store *store;
+    const double *coeffs;
+    int seed, edits, failed;
+    double *tau;
+    int w, h;
+} shared_job;
+
+static void *shared_worker(void *arg)
+{
+    shared_job *j = arg;
+    sc_context *ctx = sc_context_create(NULL);
+    sc_session *s = NULL;
+    if (sc_session_create(ctx, j->store, j->coeffs, NULL, &s) != SC_OK) {
+        j->failed = j->edits;
+        sc_context_destroy(ctx);
+        return NULL;
+    }
+    unsigned long long rs = (unsigned long long)j->seed;
+    for (int e = 0; e < j->edits; e++) {
+        sc_edit ed = {SC_EDIT_ADD, (int32_t)(16 * test_rand(&rs)), (int32_t)(16 * test_rand(&rs)),
+                      (int32_t)(16 * test_rand(&rs)), 10 * test_rand(&rs) - 5};
+        j->failed += sc_session_edit(s, &ed, 1, NULL) != SC_OK;
+    }
+    sc_image *img = NULL;
+    if (sc_image_create(ctx, j->w, j->h, &img) == SC_OK && sc_session_image(s, img) == SC_OK)
+        memcpy(j->tau, sc_image_tau(img), sizeof(double) * (size_t)j->w * j->h);
+    sc_image_destroy(img);
+    sc_session_destroy(s);
+    sc_context_destroy(ctx);
+    return NULL;
+}
+
+void test_sessions_share_a_small_store(void)
+{
+    sc_context *ctx = sc_context_create(NULL);
+    sc_volume *vol = test_volume(ctx, 16, 16, 16, 4, 4, 4, SC_DOMAIN_VALID, 0, 100, 25);
+    sc_camera_desc cd;
+    sc_camera_desc_init(&cd, 32, 32);
+    cd.dir[0] = 1, cd.dir[1] = 2, cd.dir[2] = 3;
+    sc_camera *cam = NULL;
+    CHECK_OK(sc_camera_create(ctx, &cd, vol, &cam));
+    char path[256];
+    snprintf(path, sizeof path, "/tmp/splinecast-share-%d.scs", (int)getpid());
+    sc_preprocess_opts po;
+    sc_preprocess_opts_init(&po);
+    po.brick = 4;
+    CHECK_OK(sc_preprocess(vol, cam, path, &po));
+    /* the budget: 4 of the largest page (the refusal message names it) */
+    sc_store_open_opts oo;
+    sc_store_open_opts_init(&oo);
+    oo.mem_budget = 1;
+    sc_store *tiny = NULL;
+    CHECK_OK(sc_store_open(ctx, path, &oo, &tiny));
+    sc_session *probe = NULL;
+    CHECK(sc_session_create(ctx, tiny, sc_volume_coeffs(vol), NULL, &probe) == SC_RANGE);
+    const char *m = NULL;
+    sc_context_error(ctx, &m);
+    const char *at = m ? strstr(m, "largest page (") : NULL;
+    size_t largest = at ? (size_t)strtoull(at + strlen("largest page ("), NULL, 10) : 0;
+    sc_store_close(tiny);
+    CHECK(largest > 0);
+    oo.mem_budget = 4 * largest;
+    sc_store *shared = NULL;
+    CHECK_OK(sc_store_open(ctx, path, &oo, &shared));
+    enum { K = 8, EDITS = 1250 }; /* 10^4 edits */
+    shared_job jobs[K];
+    pthread_t tid[K];
+    for (int k = 0; k < K; k++) {
+        jobs[k] = (shared_job){shared, sc_volume_coeffs(vol), 100 + k, EDITS, 0,
+                               malloc(sizeof(double) * 32 * 32), 32, 32};
+        CHECK(pthread_create(&tid[k], NULL, shared_worker, &jobs[k]) == 0);
+    }
+    for (int k = 0; k < K; k++)
+        pthread_join(tid[k], NULL);
+    int failed = 0;
+    for (int k = 0; k < K; k++)
+        failed += jobs[k].failed;
+    CHECK(failed == 0);
+    /* each session against the same edits made alone */
+    for (int k = 0; k < K; k++) {
+        shared_job alone = jobs[k];
+        alone.failed = 0;
+        alone.tau = malloc(sizeof(double) * 32 * 32);
+        shared_worker(&alone);
+        CHECK(alone.failed == 0);
+        CHECK(test_max_abs_diff(alone.tau, jobs[k].tau, 32 * 32) == 0);
+        free(alone.tau);
+        free(jobs[k].tau);
+    }
+    sc_cache_stats cs;
+    sc_store_cache_stats(shared, &cs);
+    CHECK(cs.peak_resident <= cs.budget);
+    sc_store_close(shared);
+    unlink(path);
+    sc_camera_destroy(cam);
+    sc_volume_destroy(vol);
+    sc_context_destroy(ctx);
 }
