@@ -64,8 +64,25 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/splinecastConfigVer
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/splinecastConfig.cmake
   ${CMAKE_CURRENT_BINARY_DIR}/splinecastConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/splinecast)
-configure_file(${CMAKE_CURRENT_SOURCE_DIR}/splinecast.pc.in
-  ${CMAKE_CURRENT_BINARY_DIR}/splinecast.pc @ONLY)
-install(FILES ${CMAKE_CURRENT_BINARY_DIR}/splinecast.pc
-  DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+# pkg-config files that find the prefix from where they are installed, for
+# any libdir layout (lib, lib64, lib/x86_64-linux-gnu) and DESTDIR: the path
+# from libdir/pkgconfig back up to the prefix, worked out here.
+if(IS_ABSOLUTE "${CMAKE_INSTALL_LIBDIR}")
+  set(SC_PC_PREFIX "${CMAKE_INSTALL_PREFIX}")
+  set(SC_PC_LIBDIR "${CMAKE_INSTALL_LIBDIR}")
+else()
+  file(RELATIVE_PATH SC_PC_UP "/root/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/root")
+  string(REGEX REPLACE "/$" "" SC_PC_UP "${SC_PC_UP}")
+  set(SC_PC_PREFIX "\${pcfiledir}/${SC_PC_UP}")
+  set(SC_PC_LIBDIR "\${prefix}/${CMAKE_INSTALL_LIBDIR}")
+endif()
+if(IS_ABSOLUTE "${CMAKE_INSTALL_INCLUDEDIR}")
+  set(SC_PC_INCLUDEDIR "${CMAKE_INSTALL_INCLUDEDIR}")
+else()
+  set(SC_PC_INCLUDEDIR "\${prefix}/${CMAKE_INSTALL_INCLUDEDIR}")
+endif()
+foreach(pc splinecast splinecast-static)
+  configure_file(${CMAKE_CURRENT_SOURCE_DIR}/${pc}.pc.in ${CMAKE_CURRENT_BINARY_DIR}/${pc}.pc @ONLY)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/${pc}.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+endforeach()
 endif()

@@ -15,4 +15,26 @@ PKG_CONFIG_PATH="$work/prefix/lib/pkgconfig" cc -std=c99 "$src/docs/examples/hos
   $(PKG_CONFIG_PATH="$work/prefix/lib/pkgconfig" pkg-config --cflags --libs splinecast) -lm -lpthread \
   -o "$work/host_pc"
 LD_LIBRARY_PATH="$work/prefix/lib" "$work/host_pc"
+# pkg-config --static: the static package links no shared splinecast
+PKG_CONFIG_PATH="$work/prefix/lib/pkgconfig" cc -std=c99 "$src/docs/examples/host.c" \
+  $(PKG_CONFIG_PATH="$work/prefix/lib/pkgconfig" pkg-config --cflags --libs splinecast-static) \
+  -o "$work/host_pc_static"
+if ldd "$work/host_pc_static" | grep -q libsplinecast; then
+  echo "install test: splinecast-static linked the shared library" >&2
+  exit 1
+fi
+"$work/host_pc_static"
+# a multiarch libdir, installed under DESTDIR as a distribution package would
+# be: the pkg-config files find their prefix from where they are
+cmake -S "$src" -B "$work/multi" -G Ninja -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=OFF \
+  -DSPLINECAST_CLI=OFF -DSPLINECAST_SCENES=OFF -DCMAKE_INSTALL_PREFIX=/usr \
+  -DCMAKE_INSTALL_LIBDIR=lib/x86_64-linux-gnu >/dev/null
+cmake --build "$work/multi" --target splinecast splinecast_static >/dev/null
+DESTDIR="$work/dest" cmake --install "$work/multi" >/dev/null
+pc="$work/dest/usr/lib/x86_64-linux-gnu/pkgconfig"
+test "$(PKG_CONFIG_PATH="$pc" pkg-config --variable=libdir splinecast)" -ef \
+  "$work/dest/usr/lib/x86_64-linux-gnu"
+cc -std=c99 "$src/docs/examples/host.c" $(PKG_CONFIG_PATH="$pc" pkg-config --cflags --libs \
+  splinecast) -lm -lpthread -o "$work/host_multi"
+LD_LIBRARY_PATH="$work/dest/usr/lib/x86_64-linux-gnu" "$work/host_multi"
 echo "install test passed"
