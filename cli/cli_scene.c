@@ -13,7 +13,7 @@
 #include <sys/stat.h>
 
 /* The scene and a camera: the store's, or the view flags' framing the
- * scene (SPEC section 3, over the world box of all patches). */
+ * scene (docs/math.md, Cameras, over the world box of all patches). */
 static sc_status scene_and_camera(sc_context *ctx, const cli_view *v, const char *scene_path,
                                   const char *store_path, size_t mem, sc_scene **scene,
                                   sc_scene_store **store, sc_camera **cam)

@@ -11,7 +11,7 @@
 static const char HELP[] =
     "usage: splinecast views STORE\n"
     "\n"
-    "List the views the store serves through the symmetry rule (SPEC section 6):\n"
+    "List the views the store serves through the symmetry rule (docs/sessions.md):\n"
     "each signed permutation of the axes that maps the mesh onto itself, with and\n"
     "without reversed rays, its view direction, whether the image is mirrored,\n"
     "and the axis view it is, if any.  Use a MAP with 'render --store STORE --as\n"

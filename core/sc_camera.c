@@ -1,4 +1,4 @@
-/* sc_camera.c -- orthographic and perspective cameras, SPEC section 3. */
+/* sc_camera.c -- orthographic and perspective cameras, docs/math.md, Cameras. */
 #include "sc_internal.h"
 
 #include <float.h>
@@ -43,7 +43,7 @@ static int sc__finite3(const double v[3])
     return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]);
 }
 
-/* right = normalize(d x up), upv = right x d, SPEC section 3. */
+/* right = normalize(d x up), upv = right x d, docs/math.md, Cameras. */
 static sc_status sc__frame(sc_context *ctx, const sc_camera_desc *desc, sc_camera_info *ci)
 {
     double up[3] = {0, 1, 0};

@@ -12,7 +12,7 @@
  *   5. Single rays: exact weights, optical depth, point evaluation
  *   6. .npy files
  *
- * Conventions (the project's SPEC.md is the contract): coefficients are
+ * Conventions (docs/math.md states them all): coefficients are
  * P[i][j][k] in C order (k fastest), uniform integer knots, B_i(t) =
  * N_o(t - i) with N_o the cardinal B-spline of order o; a ray is
  * x(s) = o + s d with |d| = 1 in world space and s world arc length.

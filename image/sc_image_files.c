@@ -1,4 +1,4 @@
-/* sc_image_files.c -- an sc_image as the SPEC's EXR channels and a PNG
+/* sc_image_files.c -- an sc_image as the documented EXR channels (README) and a PNG
  * preview; each format is compiled only with its library. */
 #include "splinecast_image.h"
 

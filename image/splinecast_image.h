@@ -26,7 +26,7 @@ sc_status sc_exr_write(sc_context *ctx, const char *path, int32_t width, int32_t
 sc_status sc_png_write(sc_context *ctx, const char *path, int32_t width, int32_t height,
                        int channels, const float *values);
 
-/* The image as the SPEC's EXR: tau (sigma = 1), Y (with display sigma),
+/* The image as the documented EXR (README): tau (sigma = 1), Y (with display sigma),
  * A and, when the image has shading, Z, N.X, N.Y, N.Z, R, G, B. */
 sc_status sc_image_write_exr(sc_context *ctx, sc_image *img, const char *path,
                              double sigma, double blend);

@@ -64,7 +64,7 @@ sc_status sc_volume_file_write(sc_context *ctx, const char *path, const char *co
                                const sc_volume_desc *desc, const char *source);
 
 /* A camera framing the whole scene (the world bounding box of all placed
- * domains) by the rules of SPEC section 3.  It is made in the scene's
+ * domains) by the rules of docs/math.md, Cameras.  It is made in the scene's
  * context: destroy it before the scene's context. */
 sc_status sc_scene_camera(const sc_scene *scene, const sc_camera_desc *desc, sc_camera **out);
 

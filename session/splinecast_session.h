@@ -1,6 +1,6 @@
 /*
  * splinecast_session.h -- interactive sculpting: edits of the coefficients
- * update the image incrementally (the paper's Eq. 14, SPEC section 5).
+ * update the image incrementally (the paper's Eq. 14, docs/sessions.md).
  *
  * A session holds the current coefficients and the current image of one
  * view.  Changing P_c by dP changes tau by dP * w_c on every pixel of c's
@@ -33,7 +33,7 @@ extern "C" {
 typedef struct sc_session sc_session;
 
 typedef enum sc_update_mode {
-    /* tau per pixel in double precision, T derived (SPEC section 5). */
+    /* tau per pixel in double precision, T derived (docs/sessions.md). */
     SC_UPDATE_TAU = 0,
     /* The literal Eq. 14: T_new = T_old * exp(-sigma dP w), T kept per
      * pixel.  For the stability comparison: once T underflows to 0 it

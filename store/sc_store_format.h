@@ -103,7 +103,7 @@ static inline int64_t sc__unzigzag(uint64_t v)
     return (int64_t)(v >> 1) ^ -(int64_t)(v & 1);
 }
 
-/* The dither of SPEC section 4: u in [0, 1) from a counter-based hash of
+/* The dither of docs/store-format.md, Quantization: u in [0, 1) from a counter-based hash of
  * (seed, coefficient, pixel): two rounds of the splitmix64 finaliser. */
 static inline uint64_t sc__mix64(uint64_t x)
 {

@@ -74,7 +74,7 @@ static double sc__sym3_max_eig(const double m[9])
     return q + 2 * p * cos(acos(r) / 3);
 }
 
-/* SPEC section 4's a-priori bound.  Along the axis the ray advances
+/* The a-priori bound of docs/store-format.md (Quantization).  Along the axis the ray advances
  * fastest, |dp/ds| >= 1 / (sqrt(3) sigma_max(A)), so that basis
  * integrates to at most sqrt(3) sigma_max(A); the other two are at most
  * their maxima.  Equal cubic orders, identity placement: 4 sqrt(3) / 9. */

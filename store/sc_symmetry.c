@@ -1,5 +1,5 @@
 /* sc_symmetry.c -- one store, several views: the symmetries of the domain
- * box (SPEC section 6).
+ * box (docs/sessions.md, the symmetry rule).
  *
  * A signed permutation G about the box's centre maps the basis onto
  * itself when it only exchanges axes of equal size and order: reflecting

@@ -4,7 +4,7 @@
  * For one view (a volume's mesh, orders, domain and placement, and a
  * camera), preprocessing stores every coefficient's footprint: the pixels
  * whose ray it weighs on, and the weight, quantized to b bits with error
- * dispersion (SPEC section 4).  The store is then read under a fixed RAM
+ * dispersion (docs/store-format.md, Quantization).  The store is then read under a fixed RAM
  * budget through a page cache; a page holds one brick of coefficients, so
  * that a brush touches few pages.  docs/store-format.md is the byte layout.
  *
@@ -15,7 +15,7 @@
  *   3. Opening a store, what it describes, its cache
  *   4. Reading footprints and rendering from a store
  *   5. Symmetric views: one store serving the views a symmetry of the
- *      cube maps its view to (SPEC section 6)
+ *      cube maps its view to (docs/sessions.md, the symmetry rule)
  *
  * Errors are reported as in splinecast.h: an sc_status, and a message in
  * the context.  No function leaves a partly written store behind: a store
@@ -147,7 +147,7 @@ typedef struct sc_store_info {
     uint64_t weight_bytes; /* bytes of quantized weights */
     uint64_t index_bytes;  /* bytes of pixel indices (runs) and record
                               offsets */
-    double paper_bound;    /* the a-priori bound C of SPEC section 4 */
+    double paper_bound;    /* the a-priori bound C of docs/store-format.md, Quantization */
     double max_weight;     /* the largest exact weight met */
     /* footprint sizes: hist[0] counts empty footprints, hist[b] those of
      * 2^(b-1) .. 2^b - 1 pixels */
@@ -205,7 +205,7 @@ SC_API sc_status sc_store_render(sc_store *store, const double *coeffs,
  * g(x) = C + G (x - C); optionally with the rays reversed (orthographic
  * only).  The view it makes of a store's view has direction
  * (reversed ? -1 : 1) G d, up hint G upv, centre g(c), eye g(e), the same
- * pixel size and field of view: the right-handed camera of SPEC section 3.
+ * pixel size and field of view: the right-handed camera of docs/math.md, Cameras.
  * Coefficient g(i, j, k) of that view reads the entries the store holds
  * for (i, j, k), at the mirrored column W - 1 - col when g reverses
  * orientation (det G = -1) or the rays are reversed, but not both.
@@ -228,7 +228,7 @@ SC_API int sc_view_map_equal(const sc_view_map *a, const sc_view_map *b);
  * saying why (axes of different size or order, a placement that is not a
  * uniform scale, reversed perspective rays).  Never approximated. */
 SC_API sc_status sc_store_check_map(const sc_store *store, const sc_view_map *map);
-/* The map that serves the axis view ("+x", ..., "-z") exactly as SPEC
+/* The map that serves the axis view ("+x", ..., "-z") exactly as docs/math.md
  * section 3 defines it (direction, frame, default centre and pixel size),
  * or SC_UNSUPPORTED with why. */
 SC_API sc_status sc_store_map_axis(const sc_store *store, const char *axis, sc_view_map *map);

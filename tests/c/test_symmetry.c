@@ -1,4 +1,4 @@
-/* test_symmetry.c -- one store, several views (SPEC section 6): the six
+/* test_symmetry.c -- one store, several views (docs/sessions.md, the symmetry rule): the six
  * axis views from one +z store, an oblique store's signed-permutation
  * views, the subgroup of a non-cube mesh, refusals. */
 #include "splinecast_session.h"

@@ -104,7 +104,7 @@ class Image:
 
     def write_exr(self, path: Union[str, os.PathLike], sigma: Optional[float] = None,
                   blend: float = 0.7) -> None:
-        """OpenEXR with the channels of SPEC section 7 (as the CLI writes)."""
+        """OpenEXR with the channels the README lists (as the CLI writes)."""
         self._raw.write("exr", os.fspath(path), self._sigma(sigma), blend)
 
     def write_png(self, path: Union[str, os.PathLike], sigma: Optional[float] = None,
@@ -113,7 +113,7 @@ class Image:
 
 
 class Camera:
-    """A camera (SPEC section 3); make one with Volume.camera or Store.camera."""
+    """A camera (docs/math.md, Cameras); make one with Volume.camera or Store.camera."""
 
     def __init__(self, raw: _c.Camera):
         self._raw = raw
@@ -128,7 +128,7 @@ class Camera:
 
 
 class Volume:
-    """q(u,v,w) = sum P_ijk B_i(u) B_j(v) B_k(w), SPEC section 1."""
+    """q(u,v,w) = sum P_ijk B_i(u) B_j(v) B_k(w), docs/math.md."""
 
     def __init__(self, coeffs, order: Union[int, Sequence[int]] = 4, domain: str = "valid",
                  placement: Optional[Iterable[float]] = None):
@@ -388,7 +388,7 @@ class Store:
 
 
 class Session:
-    """A sculpting session (SPEC section 5). Session(store, coeffs) or
+    """A sculpting session (docs/sessions.md). Session(store, coeffs) or
     Session.storeless(volume, camera). A context manager."""
 
     def __init__(self, store: Optional[Store], coeffs=None, *, iso: Optional[float] = None,

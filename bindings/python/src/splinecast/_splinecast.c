@@ -2289,7 +2289,7 @@ static PyTypeObject SamplesFileType = {
 /* ---- module ------------------------------------------------------ */
 
 static PyMethodDef module_methods[] = {
-    {"make_camera", py_make_camera, METH_VARARGS, "the camera of SPEC section 3"},
+    {"make_camera", py_make_camera, METH_VARARGS, "the camera of docs/math.md, Cameras"},
     {"render", py_render, METH_VARARGS, "render(volume, camera, shading, iso, threads)"},
     {"preprocess", py_preprocess, METH_VARARGS, "build a store"},
     {"fit_layout", py_fit_layout, METH_VARARGS, "fit_layout(samples, orders) -> layout"},

@@ -180,13 +180,13 @@ impl Drop for Volume<'_> {
 unsafe impl Send for Volume<'_> {}
 unsafe impl Sync for Volume<'_> {}
 
-/// A camera (SPEC section 3).
+/// A camera (docs/math.md, Cameras).
 pub struct Camera {
     raw: *mut ffi::sc_camera,
     _ctx: Arc<Ctx>, /* its own, or the scene's it was made in */
 }
 
-/// How to build a camera: fill what you need, the rest takes SPEC defaults.
+/// How to build a camera: fill what you need, the rest takes the documented defaults (docs/math.md, Cameras).
 #[derive(Clone, Debug, Default)]
 pub struct CameraSpec {
     pub width: i32,
@@ -202,7 +202,7 @@ pub struct CameraSpec {
 }
 
 impl CameraSpec {
-    /// The C description (SPEC defaults for what is not set).
+    /// The C description (the documented defaults for what is not set).
     fn desc(&self) -> Result<ffi::sc_camera_desc> {
         let mut d = unsafe { std::mem::zeroed::<ffi::sc_camera_desc>() };
         unsafe { ffi::sc_camera_desc_init(&mut d, self.width, self.height) };
@@ -310,7 +310,7 @@ impl Image {
     pub fn shade(&self) -> &[f64] {
         self.plane(unsafe { ffi::sc_image_shade(self.raw) }, 1)
     }
-    /// OpenEXR with the channels of SPEC section 7, as the CLI writes.
+    /// OpenEXR with the channels the README lists, as the CLI writes.
     pub fn write_exr(&self, path: &Path, sigma: f64, blend: f64) -> Result<()> {
         let p = cpath(path)?;
         self.ctx.check(unsafe { ffi::sc_image_write_exr(self.ctx.0, self.raw, p.as_ptr(), sigma, blend) })
