@@ -5,6 +5,7 @@
  * takes a temporary another thread is writing. */
 #define _DEFAULT_SOURCE 1 /* flock, dirent's d_name under -std=c99 */
 #include "sc_file.h"
+#include "sc_internal.h" /* sc__mix64 */
 
 #include <dirent.h>
 #include <errno.h>
@@ -52,21 +53,12 @@ int sc__open_regular(const char *path, int *err)
     return fd;
 }
 
-static uint64_t sc__mix(uint64_t x)
-{
-    x ^= x >> 30;
-    x *= 0xbf58476d1ce4e5b9ull;
-    x ^= x >> 27;
-    x *= 0x94d049bb133111ebull;
-    return x ^ (x >> 31);
-}
-
 void sc__temp_name(const char *path, unsigned attempt, char *buf, size_t cap)
 {
     static unsigned counter; /* a race here only costs a retry: O_EXCL decides */
     struct timespec t;
     clock_gettime(CLOCK_REALTIME, &t);
-    uint64_t r = sc__mix((uint64_t)t.tv_nsec ^ (uint64_t)t.tv_sec << 30 ^
+    uint64_t r = sc__mix64((uint64_t)t.tv_nsec ^ (uint64_t)t.tv_sec << 30 ^
                          (uint64_t)getpid() << 40 ^ (uint64_t)(uintptr_t)buf ^
                          (uint64_t)(++counter) << 16 ^ attempt);
     snprintf(buf, cap, "%s.tmp-%016llx", path, (unsigned long long)r);

@@ -102,6 +102,18 @@ sc_status sc__camera_info_check(sc_context *ctx, const char *what, const sc_came
 sc_status sc__camera_from_info(sc_context *ctx, const sc_camera_info *info,
                                sc_camera **out);
 
+/* The splitmix64 finaliser: a well-mixed 64-bit hash of x (the store's
+ * dither, temporary file names). */
+static inline uint64_t sc__mix64(uint64_t x)
+{
+    x ^= x >> 30;
+    x *= 0xbf58476d1ce4e5b9ull;
+    x ^= x >> 27;
+    x *= 0x94d049bb133111ebull;
+    x ^= x >> 31;
+    return x;
+}
+
 /* Small vector helpers. */
 static inline double sc__dot3(const double a[3], const double b[3])
 {

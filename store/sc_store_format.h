@@ -9,6 +9,8 @@
 #include <stdint.h>
 #include <string.h>
 
+#include "sc_internal.h" /* sc__mix64 */
+
 #define SC_STORE_MAGIC "SPLCSTOR"
 #define SC_STORE_VERSION 1u
 #define SC_SCENE_STORE_MAGIC "SPLCSCNS" /* a scene's stores in one file */
@@ -104,16 +106,8 @@ static inline int64_t sc__unzigzag(uint64_t v)
 }
 
 /* The dither of docs/store-format.md, Quantization: u in [0, 1) from a counter-based hash of
- * (seed, coefficient, pixel): two rounds of the splitmix64 finaliser. */
-static inline uint64_t sc__mix64(uint64_t x)
-{
-    x ^= x >> 30;
-    x *= 0xbf58476d1ce4e5b9ull;
-    x ^= x >> 27;
-    x *= 0x94d049bb133111ebull;
-    x ^= x >> 31;
-    return x;
-}
+ * (seed, coefficient, pixel): two rounds of the splitmix64 finaliser
+ * (sc__mix64, sc_internal.h). */
 static inline double sc__dither(uint64_t seed, uint64_t coef, uint64_t pixel)
 {
     uint64_t h = sc__mix64(sc__mix64(seed ^ (coef * 0x9e3779b97f4a7c15ull)) +

@@ -3,6 +3,7 @@
  * progress callback and SC_CANCELLED of long calls (a cancelled
  * preprocess leaves nothing behind), and the ambient/diffuse options of
  * the headlight against the documented formula. */
+#include "sc_store_internal.h" /* sc__cache_largest_page */
 #include "splinecast_session.h"
 #include "test_list.h"
 #include "test_util.h"
@@ -339,20 +340,14 @@ void test_sessions_share_a_small_store(void)
     sc_preprocess_opts_init(&po);
     po.brick = 4;
     CHECK_OK(sc_preprocess(vol, cam, path, &po));
-    /* the budget: 4 of the largest page (the refusal message names it) */
+    /* the budget: 4 of the largest page */
+    sc_store *probe = NULL;
+    CHECK_OK(sc_store_open(ctx, path, NULL, &probe));
+    size_t largest = sc__cache_largest_page(probe);
+    sc_store_close(probe);
+    CHECK(largest > 0);
     sc_store_open_opts oo;
     sc_store_open_opts_init(&oo);
-    oo.mem_budget = 1;
-    sc_store *tiny = NULL;
-    CHECK_OK(sc_store_open(ctx, path, &oo, &tiny));
-    sc_session *probe = NULL;
-    CHECK(sc_session_create(ctx, tiny, sc_volume_coeffs(vol), NULL, &probe) == SC_RANGE);
-    const char *m = NULL;
-    sc_context_error(ctx, &m);
-    const char *at = m ? strstr(m, "largest page (") : NULL;
-    size_t largest = at ? (size_t)strtoull(at + strlen("largest page ("), NULL, 10) : 0;
-    sc_store_close(tiny);
-    CHECK(largest > 0);
     oo.mem_budget = 4 * largest;
     sc_store *shared = NULL;
     CHECK_OK(sc_store_open(ctx, path, &oo, &shared));

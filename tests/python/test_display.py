@@ -9,27 +9,14 @@ against the display the EXR holds:
     PNG = round(255 clamp(RGB or Y, 0, 1))
 """
 import os
-import subprocess
 
 import numpy as np
-import OpenEXR
 import pytest
 from PIL import Image
+from cli import channels as exr, run_ok as run  # noqa: E402
 from compare import max_err  # noqa: E402
 
-CLI = os.environ.get("SPLINECAST_CLI", "splinecast")
 DIR = np.array([1.0, 2.0, 3.0]) / np.sqrt(14.0)
-
-
-def run(*args):
-    r = subprocess.run([CLI, *map(str, args)], capture_output=True, text=True, timeout=300)
-    assert r.returncode == 0, r.stderr
-    return r
-
-
-def exr(path):
-    with OpenEXR.File(str(path), separate_channels=True) as f:
-        return {k: np.array(v.pixels, dtype=np.float64) for k, v in f.channels().items()}
 
 
 def auto_sigma(ch):

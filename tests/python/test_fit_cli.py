@@ -17,14 +17,10 @@ import tifffile
 from nibabel.affines import apply_affine, from_matvec
 from scipy import ndimage
 from scipy.spatial.transform import Rotation
+from cli import run  # noqa: E402
 from compare import max_err  # noqa: E402
 
-CLI = os.environ.get("SPLINECAST_CLI", "splinecast")
 NIBDATA = os.path.join(os.path.dirname(nib.__file__), "tests", "data")
-
-
-def run(*args):
-    return subprocess.run([CLI, *map(str, args)], capture_output=True, text=True, timeout=300)
 
 
 def want_coeffs(s, order=4):

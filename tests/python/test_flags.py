@@ -4,28 +4,13 @@ domain), --mem (any budget that holds a page gives the same bits),
 --mode multiplicative (the literal Eq. 14, equal to the tau form where T
 has not underflowed)."""
 import os
-import subprocess
 
 import numpy as np
-import OpenEXR
 import pytest
 
 import reference as ref
+from cli import run_ok as run, tau_of
 from compare import max_err  # noqa: E402
-
-CLI = os.environ.get("SPLINECAST_CLI", "splinecast")
-
-
-def run(*args):
-    r = subprocess.run([CLI, *map(str, args)], capture_output=True, text=True, timeout=300)
-    assert r.returncode == 0, r.stderr
-    return r
-
-
-def tau_of(path):
-    with OpenEXR.File(str(path), separate_channels=True) as f:
-        return np.array(f.channels()["tau"].pixels, dtype=np.float64)
-
 
 @pytest.fixture
 def coeffs(tmp_path):

@@ -14,12 +14,7 @@ import numpy as np
 import OpenEXR
 import pytest
 
-CLI = os.environ.get("SPLINECAST_CLI", "splinecast")
-
-
-def run(*args, cwd=None, timeout=120):
-    return subprocess.run([CLI, *map(str, args)], capture_output=True, text=True, cwd=cwd,
-                          timeout=timeout)
+from cli import CLI, run  # noqa: E402
 
 
 def leftovers(d):
