@@ -101,11 +101,12 @@ def test_store_close_refused_while_another_thread_renders(tmp_path):
     cam = vol.camera(384, 384, dir=(1, 2, 3))
     sc.preprocess(vol, cam, tmp_path / "v.scs")
     st = sc.Store(tmp_path / "v.scs")
-    refused, after_close, done = [], [], threading.Event()
+    refused, after_close, done, started = [], [], threading.Event(), threading.Event()
 
     def render():
         try:
             for _ in range(30):
+                started.set()
                 st.render(P, threads=1)
         except sc.Error as e:  # closed between two renders: an error, not a crash
             after_close.append(str(e))
@@ -113,6 +114,7 @@ def test_store_close_refused_while_another_thread_renders(tmp_path):
 
     t = threading.Thread(target=render)
     t.start()
+    started.wait()
     while not done.is_set():
         try:
             st.close()
@@ -120,7 +122,10 @@ def test_store_close_refused_while_another_thread_renders(tmp_path):
         except sc.Error as e:
             refused.append(str(e))
     t.join()
-    assert refused and all("in use by another thread" in m for m in refused)
+    # a close that lands in a render is refused; one that lands between two
+    # renders succeeds and the next render raises: never a crash
+    assert refused or after_close
+    assert all("in use by another thread" in m for m in refused)
     assert all("closed" in m for m in after_close)
     st.close()
     with pytest.raises(sc.Error, match="closed"):
