@@ -34,12 +34,33 @@ const char CLI_VIEW_HELP[] =
     "  --fovy DEG               perspective vertical field of view (default 40)\n"
     "  --up x,y,z               up hint (default +y, or +z when looking along y)\n"
     "  --size WxH               image size (default 512x512)\n"
+    "  --frame domain|content[=LEVEL]\n"
+    "                           what the default camera frames: all of D (default) or\n"
+    "                           the cells where q may reach LEVEL (default: the iso\n"
+    "                           level, else Otsu's threshold of the coefficients)\n"
+    "  --zoom Z                 scale the default frame by Z (default 1)\n"
+    "Surface (docs/shading.md):\n"
+    "  --iso Q0|auto            shade the first q >= Q0 (paper: 50); auto = Otsu's\n"
+    "                           threshold of the coefficients, printed\n"
+    "  --iso-below Q0|auto      shade the first q <= Q0 instead (dark structures)\n"
+    "  --caps on|off            a ray entering D inside the solid hits D's face,\n"
+    "                           with the face's normal (default on)\n"
+    "  --light dx,dy,dz|head    key light toward (dx,dy,dz) in the camera frame (x right,\n"
+    "                           y up, z toward the viewer; default -1,1,2), or a light at\n"
+    "                           the eye (head: ambient 0.15, diffuse 0.85, no specular)\n"
+    "  --specular K[,EXP]       Blinn-Phong specular weight and exponent (default 0.15,32)\n"
+    "  --two-sided              light surfaces from either side\n"
+    "  --color r,g,b            surface colour in R,G,B (default 1,1,1)\n"
+    "Projection:\n"
+    "  --mip | --minip          the exact maximum (minimum) of q along each ray\n"
+    "                           (EXR MIP/MINIP and MIP.Z/MINIP.Z; Y shows it)\n"
     "Output:\n"
-    "  --iso Q0                 find the iso-surface q = Q0 and shade it (paper: 50)\n"
     "  --blend B                shaded/transparent blend in R,G,B (default 0.7)\n"
     "  --sigma S|auto           display density scale for Y = 1 - exp(-S tau);\n"
     "                           auto (default) = 1 / (3 * mean tau) over pixels that meet D\n"
-    "  --out FILE.exr           OpenEXR: tau, Y, A (+ Z, N.X, N.Y, N.Z, R, G, B)\n"
+    "  --window LO,HI           Y = (v - LO) / (HI - LO), clamped, v = tau (or the MIP);\n"
+    "                           without it a MIP spans its own range\n"
+    "  --out FILE.exr           OpenEXR: tau, Y, A (+ Z, N.X, N.Y, N.Z, R, G, B; MIP)\n"
     "  --png FILE.png           8-bit preview of the display image\n"
     "  --threads N              worker threads (default: one per CPU)\n";
 
@@ -51,7 +72,8 @@ void cli_view_init(cli_view *v)
     for (int a = 0; a < 3; a++)
         v->placement[4 * a + a] = 1;
     sc_camera_desc_init(&v->cam, 512, 512);
-    v->iso = 50;
+    sc_surface_init(&v->surface);
+    v->color[0] = v->color[1] = v->color[2] = 1;
     v->blend = 0.7;
     v->sigma = 0;
 }
@@ -122,7 +144,19 @@ int cli_view_flag(cli_view *v, int argc, char **argv, int *i)
     static const char *const with_value[] = {
         "--coeffs", "--volume", "--order", "--domain", "--placement", "--axis", "--dir", "--center",
         "--pixel-size", "--eye", "--target", "--fovy", "--up", "--size", "--iso",
-        "--blend", "--sigma", "--out", "--png", "--threads", NULL};
+        "--iso-below", "--caps", "--light", "--specular", "--color", "--window", "--frame",
+        "--zoom", "--blend", "--sigma", "--out", "--png", "--threads", NULL};
+    if (!strcmp(f, "--two-sided")) {
+        v->surface.two_sided = 1;
+        return 1;
+    }
+    if (!strcmp(f, "--mip") || !strcmp(f, "--minip")) {
+        sc_extremum e = f[3] == 'i' && f[4] == 'p' ? SC_EXTREMUM_MAX : SC_EXTREMUM_MIN;
+        if (v->extremum && v->extremum != e)
+            return cli__bad(f, "", "give --mip or --minip, not both");
+        v->extremum = e;
+        return 1;
+    }
     int known = 0;
     for (int k = 0; with_value[k]; k++)
         if (strcmp(f, with_value[k]) == 0)
@@ -137,7 +171,7 @@ int cli_view_flag(cli_view *v, int argc, char **argv, int *i)
     double x[12];
     static const char *const geometry[] = {
         "--order", "--domain", "--placement", "--axis", "--dir", "--center", "--pixel-size",
-        "--eye", "--target", "--fovy", "--up", "--size", NULL};
+        "--eye", "--target", "--fovy", "--up", "--size", "--frame", "--zoom", NULL};
     for (int k = 0; geometry[k]; k++)
         if (!strcmp(f, geometry[k]))
             v->geometry_flag = geometry[k];
@@ -202,10 +236,61 @@ int cli_view_flag(cli_view *v, int argc, char **argv, int *i)
     } else if (!strcmp(f, "--size")) {
         if (!cli_parse_size(val, &v->cam.width, &v->cam.height))
             return cli__bad(f, val, "expected WxH, e.g. 512x512");
-    } else if (!strcmp(f, "--iso")) {
-        if (!cli_parse_list(val, &v->iso, 1))
-            return cli__bad(f, val, "expected a number");
+    } else if (!strcmp(f, "--iso") || !strcmp(f, "--iso-below")) {
+        int below = f[5] == '-';
+        if (v->shading && v->surface.below != below)
+            return cli__bad(f, val, "give --iso or --iso-below, not both");
+        v->iso_auto = !strcmp(val, "auto");
+        if (!v->iso_auto && !cli_parse_list(val, &v->surface.iso, 1))
+            return cli__bad(f, val, "expected a number or auto");
+        v->surface.below = below;
         v->shading = 1;
+    } else if (!strcmp(f, "--caps")) {
+        if (strcmp(val, "on") && strcmp(val, "off"))
+            return cli__bad(f, val, "expected on or off");
+        v->surface.caps = !strcmp(val, "on");
+    } else if (!strcmp(f, "--light")) {
+        if (!strcmp(val, "head")) {
+            v->surface.headlight = 1;
+        } else {
+            double l[3];
+            if (!cli_parse_list(val, l, 3) || !(l[0] * l[0] + l[1] * l[1] + l[2] * l[2] > 0))
+                return cli__bad(f, val, "expected head or a non-zero dx,dy,dz");
+            v->surface.headlight = 0;
+            memcpy(v->surface.light, l, sizeof l);
+        }
+    } else if (!strcmp(f, "--specular")) {
+        if (cli_parse_list(val, x, 1))
+            x[1] = v->surface.shininess;
+        else if (!cli_parse_list(val, x, 2))
+            return cli__bad(f, val, "expected K or K,EXP");
+        if (!(x[0] >= 0) || !(x[1] >= 0))
+            return cli__bad(f, val, "K and EXP must not be negative");
+        v->surface.specular = x[0];
+        v->surface.shininess = x[1];
+        v->specular_given = 1;
+    } else if (!strcmp(f, "--color")) {
+        if (!cli_parse_list(val, v->color, 3) || v->color[0] < 0 || v->color[1] < 0 ||
+            v->color[2] < 0)
+            return cli__bad(f, val, "expected r,g,b (not negative; 1,1,1 is white)");
+    } else if (!strcmp(f, "--window")) {
+        if (!cli_parse_list(val, v->window, 2) || !(v->window[0] < v->window[1]))
+            return cli__bad(f, val, "expected LO,HI with LO < HI");
+    } else if (!strcmp(f, "--frame")) {
+        if (!strcmp(val, "domain")) {
+            v->frame_content = 0;
+        } else if (!strcmp(val, "content")) {
+            v->frame_content = 1;
+            v->frame_level_given = 0;
+        } else if (!strncmp(val, "content=", 8) && cli_parse_list(val + 8, &v->frame_level, 1)) {
+            v->frame_content = 1;
+            v->frame_level_given = 1;
+        } else {
+            return cli__bad(f, val, "expected domain, content or content=LEVEL");
+        }
+    } else if (!strcmp(f, "--zoom")) {
+        if (!cli_parse_list(val, &v->cam.zoom, 1) || !(v->cam.zoom > 0))
+            return cli__bad(f, val, "expected a positive number");
     } else if (!strcmp(f, "--blend")) {
         if (!cli_parse_list(val, &v->blend, 1) || v->blend < 0 || v->blend > 1)
             return cli__bad(f, val, "expected a number in [0, 1]");
@@ -274,7 +359,91 @@ int cli_view_finish(cli_view *v, const char *cmd)
     }
     if (v->have_eye)
         v->cam.projection = SC_PERSPECTIVE;
+    if (v->surface.headlight && !v->specular_given) { /* the paper's headlight */
+        v->surface.ambient = 0.15;
+        v->surface.diffuse = 0.85;
+        v->surface.specular = 0;
+    }
     return 1;
+}
+
+int cli_resolve_iso(sc_context *ctx, const char *cmd, cli_view *v, const double *coeffs,
+                    size_t n)
+{
+    if (!v->shading || !v->iso_auto)
+        return 1;
+    if (sc_otsu_threshold(ctx, coeffs, n, &v->surface.iso) != SC_OK) {
+        cli_report(ctx, cmd);
+        return 0;
+    }
+    v->iso_auto = 0;
+    fprintf(stderr, "%s: iso%s auto = %.9g (Otsu's threshold of the %zu coefficients)\n", cmd,
+            v->surface.below ? "-below" : "", v->surface.iso, n);
+    return 1;
+}
+
+int cli_view_resolve(sc_context *ctx, const char *cmd, cli_view *v, const sc_volume *vol)
+{
+    sc_volume_desc d;
+    sc_volume_get_desc(vol, &d);
+    size_t n = (size_t)d.dims[0] * d.dims[1] * d.dims[2];
+    if (!cli_resolve_iso(ctx, cmd, v, d.coeffs, n))
+        return 0;
+    if (v->frame_content) {
+        double level = v->frame_level;
+        int below = 0;
+        if (!v->frame_level_given && v->shading) {
+            level = v->surface.iso;
+            below = v->surface.below;
+        } else if (!v->frame_level_given &&
+                   sc_otsu_threshold(ctx, d.coeffs, n, &level) != SC_OK) {
+            cli_report(ctx, cmd);
+            return 0;
+        }
+        int found;
+        if (sc_volume_content_box(vol, level, below, &found, v->cam.frame_lo, v->cam.frame_hi) !=
+            SC_OK) {
+            cli_report(ctx, cmd);
+            return 0;
+        }
+        if (!found)
+            fprintf(stderr, "%s: --frame content: no cell reaches %s %.9g; framing all of D\n",
+                    cmd, below ? "down to" : "up to", level);
+        else
+            v->cam.flags |= SC_CAMERA_HAS_FRAME;
+    }
+    return 1;
+}
+
+void cli_render_opts(const cli_view *v, sc_render_opts *ro)
+{
+    sc_render_opts_init(ro);
+    ro->threads = v->threads;
+    ro->shading = v->shading;
+    ro->surface = v->surface;
+    ro->extremum = v->extremum;
+}
+
+void cli_report_reach(const char *cmd, const cli_view *v, const sc_image *img,
+                      const double *coeffs, size_t n)
+{
+    if (!v->shading)
+        return;
+    int32_t w, h;
+    sc_image_size(img, &w, &h);
+    const double *z = sc_image_z((sc_image *)img);
+    for (size_t x = 0; x < (size_t)w * h; x++)
+        if (isfinite(z[x]))
+            return;
+    double lo = INFINITY, hi = -INFINITY;
+    for (size_t x = 0; x < n; x++) {
+        lo = coeffs[x] < lo ? coeffs[x] : lo;
+        hi = coeffs[x] > hi ? coeffs[x] : hi;
+    }
+    fprintf(stderr,
+            "splinecast %s: warning: iso%s %.9g: no ray reaches this level; values lie in "
+            "[%.9g, %.9g] (the coefficients' range, which bounds q)\n",
+            cmd, v->surface.below ? "-below" : "", v->surface.iso, lo, hi);
 }
 
 void cli_report(sc_context *ctx, const char *cmd)
@@ -395,9 +564,14 @@ int cli_write_image_quiet(sc_context *ctx, const char *cmd, const cli_view *v, s
 static int cli__write_image(sc_context *ctx, const char *cmd, const cli_view *v, sc_image *img,
                             const char *out, const char *png, int print)
 {
-    double sigma = cli__display_sigma(v, img);
+    sc_display disp;
+    sc_display_init(&disp);
+    disp.sigma = cli__display_sigma(v, img);
+    disp.blend = v->blend;
+    memcpy(disp.window, v->window, sizeof disp.window);
+    memcpy(disp.color, v->color, sizeof disp.color);
     if (out) {
-        if (sc_image_write_exr(ctx, img, out, sigma, v->blend) != SC_OK) {
+        if (sc_image_write_exr(ctx, img, out, &disp) != SC_OK) {
             cli_report(ctx, cmd);
             return CLI_FAIL;
         }
@@ -405,7 +579,7 @@ static int cli__write_image(sc_context *ctx, const char *cmd, const cli_view *v,
             printf("wrote %s\n", out);
     }
     if (png) {
-        if (sc_image_write_png(ctx, img, png, sigma, v->blend) != SC_OK) {
+        if (sc_image_write_png(ctx, img, png, &disp) != SC_OK) {
             cli_report(ctx, cmd);
             return CLI_FAIL;
         }
@@ -429,10 +603,7 @@ int cli_render_and_write(sc_context *ctx, const char *cmd, const cli_view *v,
         goto done;
     }
     sc_render_opts ro;
-    sc_render_opts_init(&ro);
-    ro.threads = v->threads;
-    ro.shading = v->shading;
-    ro.iso = v->iso;
+    cli_render_opts(v, &ro);
     cli_progress prog;
     cli_progress_init(&prog, label);
     ro.progress = cli_progress_cb;
@@ -447,6 +618,9 @@ int cli_render_and_write(sc_context *ctx, const char *cmd, const cli_view *v,
         cli_report(ctx, cmd);
         goto done;
     }
+    sc_volume_desc vd;
+    sc_volume_get_desc(vol, &vd);
+    cli_report_reach(cmd, v, img, vd.coeffs, (size_t)vd.dims[0] * vd.dims[1] * vd.dims[2]);
     if (cli_write_image(ctx, cmd, v, img, out, png) != CLI_OK)
         goto done;
     rc = CLI_OK;

@@ -21,7 +21,15 @@ typedef struct cli_view {
     int order_given, domain_given, placement_given;
     int threads;
     int shading;
-    double iso;
+    sc_surface surface;         /* --iso/--iso-below, --caps, --light, --specular, ... */
+    int iso_auto;               /* --iso auto: Otsu's threshold, resolved on load */
+    int specular_given;
+    sc_extremum extremum;       /* --mip / --minip */
+    int frame_content;          /* --frame content[=LEVEL] */
+    int frame_level_given;
+    double frame_level;
+    double window[2];           /* --window LO,HI (unset: lo >= hi) */
+    double color[3];            /* --color r,g,b */
     double sigma; /* display sigma; <= 0 means auto */
     double blend;
     const char *out, *png;
@@ -36,6 +44,20 @@ int cli_view_flag(cli_view *v, int argc, char **argv, int *i);
 int cli_view_finish(cli_view *v, const char *cmd);
 /* Help text for the view flags. */
 extern const char CLI_VIEW_HELP[];
+
+/* What needs the volume: --iso auto (Otsu's threshold of the
+ * coefficients, printed) and --frame content (the camera frames the
+ * content box).  0 after printing why on failure. */
+int cli_view_resolve(sc_context *ctx, const char *cmd, cli_view *v, const sc_volume *vol);
+/* --iso auto alone, over n coefficients. */
+int cli_resolve_iso(sc_context *ctx, const char *cmd, cli_view *v, const double *coeffs,
+                    size_t n);
+/* The render options the flags ask for. */
+void cli_render_opts(const cli_view *v, sc_render_opts *ro);
+/* With shading, say on stderr when no ray of img reached the level
+ * (and where the coefficients lie, which bound q). */
+void cli_report_reach(const char *cmd, const cli_view *v, const sc_image *img,
+                      const double *coeffs, size_t n);
 
 /* Parse "a,b,c" (exactly n numbers) / "WxH"; 1 on success. */
 int cli_parse_list(const char *s, double *out, int n);

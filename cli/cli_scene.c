@@ -60,9 +60,66 @@ static int scene_outputs_ok(const char *cmd, const sc_scene *scene, const char *
     return ok;
 }
 
-int cli_scene_render(const cli_view *v, const char *scene_path, const char *store_path,
+/* Every patch's coefficients in one malloc'd array (*n of them). */
+static double *scene_values(const sc_scene *scene, size_t *n)
+{
+    size_t total = 0;
+    int np = sc_scene_patch_count(scene);
+    for (int p = 0; p < np; p++) {
+        sc_volume_desc d;
+        sc_volume_get_desc(sc_scene_patch(scene, p), &d);
+        total += (size_t)d.dims[0] * d.dims[1] * d.dims[2];
+    }
+    double *all = malloc(total * sizeof *all);
+    if (!all)
+        return NULL;
+    size_t at = 0;
+    for (int p = 0; p < np; p++) {
+        sc_volume_desc d;
+        sc_volume_get_desc(sc_scene_patch(scene, p), &d);
+        size_t m = (size_t)d.dims[0] * d.dims[1] * d.dims[2];
+        memcpy(all + at, d.coeffs, m * sizeof *all);
+        at += m;
+    }
+    *n = total;
+    return all;
+}
+
+int cli_scene_resolve(cli_view *v, const char *cmd, const sc_scene *scene, sc_context *ctx)
+{
+    if (v->frame_content) {
+        fprintf(stderr, "splinecast %s: --frame content frames one volume; a scene's default "
+                        "camera frames all its patches (use --center/--pixel-size or --zoom)\n",
+                cmd);
+        return 0;
+    }
+    if (!v->shading || !v->iso_auto)
+        return 1;
+    size_t n;
+    double *all = scene_values(scene, &n);
+    if (!all) {
+        fprintf(stderr, "splinecast %s: out of memory\n", cmd);
+        return 0;
+    }
+    int ok = cli_resolve_iso(ctx, cmd, v, all, n);
+    free(all);
+    return ok;
+}
+
+void cli_scene_report_reach(const char *cmd, const cli_view *v, const sc_image *img,
+                            const sc_scene *scene)
+{
+    size_t n;
+    double *all = v->shading ? scene_values(scene, &n) : NULL;
+    if (all)
+        cli_report_reach(cmd, v, img, all, n);
+    free(all);
+}
+
+int cli_scene_render(const cli_view *view, const char *scene_path, const char *store_path,
                      size_t mem, sc_ray_setup setup)
 {
+    cli_view vv = *view, *v = &vv;
     sc_context *ctx = sc_context_create(NULL);
     if (!ctx)
         return CLI_FAIL;
@@ -80,15 +137,14 @@ int cli_scene_render(const cli_view *v, const char *scene_path, const char *stor
     sc_camera_get_info(cam, &ci);
     if (sc_image_create(ctx, ci.width, ci.height, &img) != SC_OK)
         goto fail;
+    if (!cli_scene_resolve(v, "render", scene, ctx))
+        goto done;
     rc = CLI_FAIL;
     sc_render_opts ro;
-    sc_render_opts_init(&ro);
-    ro.threads = v->threads;
-    ro.shading = v->shading;
-    ro.iso = v->iso;
+    cli_render_opts(v, &ro);
     double t0 = cli_now();
     sc_status st = SC_OK;
-    if (!store || v->shading)
+    if (!store || v->shading || v->extremum)
         st = sc_scene_render(scene, cam, &ro, setup, img);
     if (st == SC_OK && store) {
         /* tau from the store; the shading planes (if any) stay cast */
@@ -104,6 +160,7 @@ int cli_scene_render(const cli_view *v, const char *scene_path, const char *stor
         rc = st == SC_UNSUPPORTED ? CLI_USAGE : CLI_FAIL;
         goto fail;
     }
+    cli_scene_report_reach("render", v, img, scene);
     rc = cli_write_image(ctx, "render", v, img, v->out, v->png);
     if (rc == CLI_OK)
         fprintf(stderr, "render: %dx%d, %d patches%s%s, in %.3f s\n", (int)ci.width,
@@ -239,10 +296,14 @@ int cli_scene_sculpt(cli_view *v, const char *scene_path, const cli_sculpt_args 
     if ((rc = sculpt_outputs_begin(&outs, "sculpt", &sc, a->frames, a->out_coeffs, 1, NULL,
                                    a->png, in, nin)) != CLI_OK)
         goto done;
+    if (!cli_scene_resolve(v, "sculpt", scene, ctx))
+        goto done;
     rc = CLI_FAIL;
+    sc_session_opts so = a->opts;
+    so.surface = v->surface;
     double t0 = cli_now();
-    sc_status st = store ? sc_scene_session_create(ctx, store, scene, &a->opts, &s)
-                         : sc_scene_session_create_storeless(ctx, scene, cam, &a->opts, &s);
+    sc_status st = store ? sc_scene_session_create(ctx, store, scene, &so, &s)
+                         : sc_scene_session_create_storeless(ctx, scene, cam, &so, &s);
     if (st != SC_OK)
         goto report;
     sc_scene_session_size(s, &v->cam.width, &v->cam.height);

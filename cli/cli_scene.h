@@ -11,6 +11,13 @@
 int cli_scene_render(const cli_view *v, const char *scene, const char *store, size_t mem,
                      sc_ray_setup setup);
 
+/* --iso auto over every patch's coefficients (printed); --frame content
+ * is refused for scenes.  0 after printing why. */
+int cli_scene_resolve(cli_view *v, const char *cmd, const sc_scene *scene, sc_context *ctx);
+/* cli_report_reach over every patch's coefficients. */
+void cli_scene_report_reach(const char *cmd, const cli_view *v, const sc_image *img,
+                            const sc_scene *scene);
+
 /* preprocess --scene F -o S. */
 int cli_scene_preprocess(const cli_view *v, const char *scene, const char *store,
                          sc_preprocess_opts *po);

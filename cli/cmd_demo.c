@@ -134,7 +134,7 @@ static int demo_sculpt(sc_context *ctx, const char *dir, cli_view *v, sc_volume 
     sc_session_opts so;
     sc_session_opts_init(&so);
     so.shading = 1;
-    so.iso = 50;
+    so.surface = v->surface; /* iso 50 and the default key light */
     so.threads = v->threads;
     t0 = cli_now();
     if (sc_session_create(ctx, s, P, &so, &ses) != SC_OK) {

@@ -157,8 +157,9 @@ int cli_cmd_preprocess(int argc, char **argv)
                         "STORE are required\n");
         return CLI_USAGE;
     }
-    if (v.shading || v.out || v.png) {
-        fprintf(stderr, "splinecast preprocess: --iso, --out and --png belong to render\n");
+    if (v.shading || v.extremum || v.out || v.png) {
+        fprintf(stderr, "splinecast preprocess: --iso, --iso-below, --mip, --minip, --out and "
+                        "--png belong to render (a store holds weights, not an image)\n");
         return CLI_USAGE;
     }
     const char *inputs[] = {v.coeffs, scene, v.volume};
@@ -180,7 +181,11 @@ int cli_cmd_preprocess(int argc, char **argv)
     sc_camera *cam = NULL;
     double *data = NULL;
     int rc = CLI_FAIL;
-    if (cli_load_volume(ctx, &v, &vol, &data) != SC_OK || sc_camera_create(ctx, &v.cam, vol, &cam) != SC_OK) {
+    if (cli_load_volume(ctx, &v, &vol, &data) == SC_OK && !cli_view_resolve(ctx, "preprocess", &v, vol)) {
+        rc = CLI_USAGE;
+        goto done;
+    }
+    if (!vol || sc_camera_create(ctx, &v.cam, vol, &cam) != SC_OK) {
         cli_report(ctx, "preprocess");
         rc = CLI_USAGE;
         goto done;

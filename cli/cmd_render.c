@@ -18,10 +18,10 @@ static const char HELP[] =
     "       splinecast render --store STORE --coeffs FILE.npy [--mem SIZE] [OUTPUT FLAGS]\n"
     "\n"
     "Integrate the volume exactly along one ray per pixel and write the\n"
-    "optical depth (and, with --iso, the shaded iso-surface).  With --store,\n"
-    "tau is summed from the store's quantized weights instead (the view, mesh\n"
-    "shape and orders come from the store); --iso then shades by ray casting\n"
-    "the same view.\n"
+    "optical depth (and, with --iso, the shaded iso-surface; with --mip, the\n"
+    "exact maximum along the ray).  With --store, tau is summed from the\n"
+    "store's quantized weights instead (the view, mesh shape and orders come\n"
+    "from the store); --iso and --mip are then cast directly on the same view.\n"
     "\n"
     "Scene (several placed patches, docs/scenes.md):\n"
     "  --scene FILE.json        render a scene instead of --coeffs; with --store,\n"
@@ -56,7 +56,7 @@ static int render_scene(const cli_view *v, const char *path, const char *store, 
 }
 
 /* render --store: tau from the store, shading (if asked) cast directly. */
-static int render_from_store(const cli_view *v, const char *path, size_t mem,
+static int render_from_store(cli_view *v, const char *path, size_t mem,
                              const char *as_axis, const char *as_map)
 {
     sc_context *ctx = sc_context_create(NULL);
@@ -85,14 +85,16 @@ static int render_from_store(const cli_view *v, const char *path, size_t mem,
     if (sc_volume_create(ctx, &vd, &vol) != SC_OK || sc_store_map_camera(s, &map, &cam) != SC_OK ||
         sc_image_create(ctx, in.camera.width, in.camera.height, &img) != SC_OK)
         goto fail;
+    if (!cli_view_resolve(ctx, "render", v, vol)) {
+        rc = CLI_USAGE;
+        goto done;
+    }
     rc = CLI_FAIL;
     double t0 = cli_now();
-    if (v->shading) {
+    if (v->shading || v->extremum) {
+        /* shading and the extremum are cast directly on the store's view */
         sc_render_opts ro;
-        sc_render_opts_init(&ro);
-        ro.threads = v->threads;
-        ro.shading = 1;
-        ro.iso = v->iso;
+        cli_render_opts(v, &ro);
         if (sc_render(vol, cam, &ro, img) != SC_OK)
             goto fail;
         /* keep the shading planes, take tau from the store */
@@ -110,6 +112,7 @@ static int render_from_store(const cli_view *v, const char *path, size_t mem,
         goto fail;
     }
     double dt = cli_now() - t0;
+    cli_report_reach("render", v, img, data, (size_t)in.dims[0] * in.dims[1] * in.dims[2]);
     rc = cli_write_image(ctx, "render", v, img, v->out, v->png);
     if (rc == CLI_OK)
         fprintf(stderr, "render: %dx%d from %s in %.3f s\n", in.camera.width, in.camera.height,
@@ -259,6 +262,8 @@ int cli_cmd_render(int argc, char **argv)
     int rc;
     if (cli_load_volume(ctx, &v, &vol, &data) != SC_OK) {
         cli_report(ctx, "render");
+        rc = CLI_USAGE;
+    } else if (!cli_view_resolve(ctx, "render", &v, vol)) {
         rc = CLI_USAGE;
     } else {
         double dt;

@@ -242,9 +242,14 @@ int cli_cmd_sculpt(int argc, char **argv)
         fprintf(stderr, "splinecast sculpt: --scene replaces --coeffs, and takes no --as-axis\n");
         return CLI_USAGE;
     }
+    if (v.extremum) {
+        fprintf(stderr, "splinecast sculpt: sessions keep tau and the iso-surface current; "
+                        "--mip and --minip belong to render\n");
+        return CLI_USAGE;
+    }
     if (scene && edits && !v.out && !(store_path && v.geometry_flag)) {
         so.shading = v.shading;
-        so.iso = v.iso;
+        so.surface = v.surface; /* --iso auto is resolved on the scene */
         so.threads = v.threads;
 #ifdef SPLINECAST_HAVE_SCENES
         cli_sculpt_args a = {store_path, edits, frames, out_coeffs, mem, stats, png, so};
@@ -269,7 +274,6 @@ int cli_cmd_sculpt(int argc, char **argv)
         return CLI_USAGE;
     }
     so.shading = v.shading;
-    so.iso = v.iso;
     so.threads = v.threads;
     sc_context *ctx = sc_context_create(NULL);
     if (!ctx)
@@ -295,9 +299,15 @@ int cli_cmd_sculpt(int argc, char **argv)
         }
         v.cam.width = in.camera.width;
         v.cam.height = in.camera.height;
+        if (!cli_resolve_iso(ctx, "sculpt", &v, data,
+                             (size_t)in.dims[0] * in.dims[1] * in.dims[2]))
+            goto done;
     } else {
-        if (cli_load_volume(ctx, &v, &vol, &data) != SC_OK ||
-            sc_camera_create(ctx, &v.cam, vol, &cam) != SC_OK)
+        if (cli_load_volume(ctx, &v, &vol, &data) != SC_OK)
+            goto report;
+        if (!cli_view_resolve(ctx, "sculpt", &v, vol))
+            goto done;
+        if (sc_camera_create(ctx, &v.cam, vol, &cam) != SC_OK)
             goto report;
         sc_volume_desc vd;
         sc_volume_get_desc(vol, &vd);
@@ -320,6 +330,7 @@ int cli_cmd_sculpt(int argc, char **argv)
                                    png, in, 4)) != CLI_OK)
         goto done;
     rc = CLI_FAIL;
+    so.surface = v.surface;
     double t0 = cli_now();
     sc_status st = store ? sc_session_create(ctx, store, data, &so, &s)
                          : sc_session_create_storeless(ctx, vol, cam, &so, &s);

@@ -1,7 +1,7 @@
 # The minimal core: plain C99, libc, libm and pthreads only.
 set(SC_CORE_SOURCES
   sc_context.c sc_basis.c sc_volume.c sc_camera.c sc_traverse.c
-  sc_iso.c sc_raycast.c sc_ray.c sc_render.c sc_image.c sc_npy.c sc_file.c sc_fit.c
+  sc_iso.c sc_shade.c sc_values.c sc_raycast.c sc_ray.c sc_render.c sc_image.c sc_npy.c sc_file.c sc_fit.c
   sc_dtype.c)
 
 # The weight store (../store) builds on the core's internals (the cell
@@ -28,6 +28,8 @@ set_target_properties(splinecast_objects PROPERTIES C_VISIBILITY_PRESET hidden)
 if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
   # Fused multiply-add in the kernels (ISO mode turns contraction off).
   target_compile_options(splinecast_objects PRIVATE -ffp-contract=fast)
+  # Histogram edges as products and sums, the way other tools compute them.
+  set_source_files_properties(sc_values.c PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 endif()
 
 add_library(splinecast SHARED $<TARGET_OBJECTS:splinecast_objects>)

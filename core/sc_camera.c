@@ -68,17 +68,19 @@ static sc_status sc__frame(sc_context *ctx, const sc_camera_desc *desc, sc_camer
     return SC_OK;
 }
 
-static void sc__domain_corners(const sc_volume *vol, double corners[8][3], double center[3])
+/* The placed corners and centre of the parametric box lo..hi. */
+static void sc__box_corners(const sc_volume *vol, const double lo[3], const double hi[3],
+                            double corners[8][3], double center[3])
 {
     double pc[3];
     for (int a = 0; a < 3; a++)
-        pc[a] = 0.5 * (vol->lo[a] + vol->hi[a]);
+        pc[a] = 0.5 * (lo[a] + hi[a]);
     sc__mat3_vec(vol->A, pc, center);
     for (int a = 0; a < 3; a++)
         center[a] += vol->b[a];
     for (int c = 0; c < 8; c++) {
-        double p[3] = {(c & 1) ? vol->hi[0] : vol->lo[0], (c & 2) ? vol->hi[1] : vol->lo[1],
-                       (c & 4) ? vol->hi[2] : vol->lo[2]};
+        double p[3] = {(c & 1) ? hi[0] : lo[0], (c & 2) ? hi[1] : lo[1],
+                       (c & 4) ? hi[2] : lo[2]};
         sc__mat3_vec(vol->A, p, corners[c]);
         for (int a = 0; a < 3; a++)
             corners[c][a] += vol->b[a];
@@ -104,9 +106,28 @@ sc_status sc_camera_create(sc_context *ctx, const sc_camera_desc *desc,
     ci.projection = desc->projection;
     ci.width = desc->width;
     ci.height = desc->height;
-    double corners[8][3], dcenter[3] = {0, 0, 0};
-    if (framing)
-        sc__domain_corners(framing, corners, dcenter);
+    /* D's corners bound the rays (R); the framed box's (D, or the
+     * content box) give the default centre, pixel size and target. */
+    double corners[8][3], fcorners[8][3], dcenter[3] = {0, 0, 0};
+    const double zoom = desc->zoom == 0 ? 1.0 : desc->zoom;
+    if (!(zoom > 0) || !isfinite(zoom))
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "camera: zoom %g must be positive and finite",
+                        desc->zoom);
+    if ((desc->flags & SC_CAMERA_HAS_FRAME) && !framing)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "camera: a frame box needs its volume");
+    if (framing) {
+        sc__box_corners(framing, framing->lo, framing->hi, corners, dcenter);
+        memcpy(fcorners, corners, sizeof corners);
+        if (desc->flags & SC_CAMERA_HAS_FRAME) {
+            for (int a = 0; a < 3; a++)
+                if (!(desc->frame_lo[a] <= desc->frame_hi[a]) || !isfinite(desc->frame_lo[a]) ||
+                    !isfinite(desc->frame_hi[a]))
+                    return sc__fail(ctx, SC_INVALID_ARGUMENT,
+                                    "camera: frame box axis %d [%g, %g] is empty or not finite",
+                                    a, desc->frame_lo[a], desc->frame_hi[a]);
+            sc__box_corners(framing, desc->frame_lo, desc->frame_hi, fcorners, dcenter);
+        }
+    }
     double tan_half = 0;
 
     if (desc->projection == SC_ORTHOGRAPHIC) {
@@ -152,14 +173,14 @@ sc_status sc_camera_create(sc_context *ctx, const sc_camera_desc *desc,
         } else {
             double ex0 = INFINITY, ex1 = -INFINITY, ey0 = INFINITY, ey1 = -INFINITY;
             for (int c = 0; c < 8; c++) {
-                double x = sc__dot3(corners[c], ci.right), y = sc__dot3(corners[c], ci.upv);
+                double x = sc__dot3(fcorners[c], ci.right), y = sc__dot3(fcorners[c], ci.upv);
                 ex0 = x < ex0 ? x : ex0;
                 ex1 = x > ex1 ? x : ex1;
                 ey0 = y < ey0 ? y : ey0;
                 ey1 = y > ey1 ? y : ey1;
             }
             double hx = (ex1 - ex0) / desc->width, hy = (ey1 - ey0) / desc->height;
-            ci.pixel_size = 1.05 * (hx > hy ? hx : hy);
+            ci.pixel_size = 1.05 * (hx > hy ? hx : hy) / zoom;
             if (!(ci.pixel_size > 0) || !isfinite(ci.pixel_size))
                 return sc__fail(ctx, SC_INVALID_ARGUMENT, "camera: default framing is degenerate");
         }
@@ -185,7 +206,10 @@ sc_status sc_camera_create(sc_context *ctx, const sc_camera_desc *desc,
             return sc__fail(ctx, SC_INVALID_ARGUMENT,
                             "camera: field of view %g degrees is outside (0, 180)", desc->fovy_deg);
         ci.fovy_deg = desc->fovy_deg;
-        tan_half = tan(0.5 * desc->fovy_deg * SC__PI / 180.0);
+        if (zoom != 1) /* the narrower field, as a stored view rebuilds it */
+            ci.fovy_deg = 2.0 * atan(tan(0.5 * desc->fovy_deg * SC__PI / 180.0) / zoom) *
+                          180.0 / SC__PI;
+        tan_half = tan(0.5 * ci.fovy_deg * SC__PI / 180.0);
         sc_status st = sc__frame(ctx, desc, &ci);
         if (st != SC_OK)
             return st;

@@ -15,7 +15,7 @@ sc_status sc_image_create(sc_context *ctx, int32_t width, int32_t height, sc_ima
         return sc__fail(ctx, SC_INVALID_ARGUMENT, "image: size %dx%d is empty", (int)width,
                         (int)height);
     size_t n, bytes;
-    if (!sc__mul_size((size_t)width, (size_t)height, &n) || !sc__mul_size(n, 7 * sizeof(double), &bytes))
+    if (!sc__mul_size((size_t)width, (size_t)height, &n) || !sc__mul_size(n, 9 * sizeof(double), &bytes))
         return sc__fail(ctx, SC_RANGE, "image: size %dx%d overflows", (int)width, (int)height);
     sc_image *img = sc__calloc(ctx, 1, sizeof *img);
     if (!img)
@@ -28,12 +28,15 @@ sc_status sc_image_create(sc_context *ctx, int32_t width, int32_t height, sc_ima
     img->z = sc__calloc(ctx, n, sizeof(double));
     img->normal = sc__calloc(ctx, n * 3, sizeof(double));
     img->shade = sc__calloc(ctx, n, sizeof(double));
-    if (!img->tau || !img->alpha || !img->z || !img->normal || !img->shade) {
+    img->ext = sc__calloc(ctx, n, sizeof(double));
+    img->ext_s = sc__calloc(ctx, n, sizeof(double));
+    if (!img->tau || !img->alpha || !img->z || !img->normal || !img->shade || !img->ext ||
+        !img->ext_s) {
         sc_image_destroy(img);
         return SC_OUT_OF_MEMORY;
     }
     for (size_t x = 0; x < n; x++)
-        img->z[x] = INFINITY;
+        img->z[x] = img->ext_s[x] = INFINITY;
     *out = img;
     return SC_OK;
 }
@@ -48,6 +51,8 @@ void sc_image_destroy(sc_image *img)
     sc__free(ctx, img->z);
     sc__free(ctx, img->normal);
     sc__free(ctx, img->shade);
+    sc__free(ctx, img->ext);
+    sc__free(ctx, img->ext_s);
     sc__free(ctx, img);
 }
 
@@ -65,24 +70,79 @@ double *sc_image_z(sc_image *img) { return img->z; }
 double *sc_image_normal(sc_image *img) { return img->normal; }
 double *sc_image_shade(sc_image *img) { return img->shade; }
 int sc_image_has_shading(const sc_image *img) { return img->has_shading; }
+double *sc_image_extremum(sc_image *img) { return img->ext; }
+double *sc_image_extremum_s(sc_image *img) { return img->ext_s; }
+int sc_image_has_extremum(const sc_image *img) { return img->has_extremum; }
 
-void sc_image_derive(const sc_image *img, double sigma, double blend, float *T, float *Y,
-                     float *rgb)
+void sc_display_init(sc_display *d)
 {
+    memset(d, 0, sizeof *d);
+    d->sigma = 1;
+    d->blend = 0.7;
+    d->color[0] = d->color[1] = d->color[2] = 1;
+}
+
+static double sc__clamp01(double v)
+{
+    return v > 0 ? (v < 1 ? v : 1) : 0; /* NaN goes to 0 */
+}
+
+void sc_image_display(const sc_image *img, const sc_display *display, float *T, float *Y,
+                      float *rgb)
+{
+    sc_display defaults;
+    if (!display) {
+        sc_display_init(&defaults);
+        display = &defaults;
+    }
+    const double sigma = display->sigma, blend = display->blend;
     size_t n = (size_t)img->w * img->h;
+    const int ext = img->has_extremum != 0;
+    double lo = display->window[0], hi = display->window[1];
+    const int windowed = lo < hi && isfinite(lo) && isfinite(hi);
+    if (ext && !windowed) { /* the extremum over its range in the image */
+        lo = INFINITY;
+        hi = -INFINITY;
+        for (size_t x = 0; x < n; x++)
+            if (img->alpha[x] > 0) {
+                lo = img->ext[x] < lo ? img->ext[x] : lo;
+                hi = img->ext[x] > hi ? img->ext[x] : hi;
+            }
+    }
+    const double scale = hi > lo ? 1.0 / (hi - lo) : 0.0;
     for (size_t x = 0; x < n; x++) {
         double e = sigma * img->tau[x];
         if (isnan(e)) /* 0 * inf: no density (sigma 0) is transparent */
             e = sigma == 0 ? 0 : INFINITY;
-        double t = exp(-e);
-        double y = 1.0 - t;
+        double t = exp(-e), y;
+        if (ext)
+            y = img->alpha[x] > 0 ? (img->ext[x] - lo) * scale : 0.0;
+        else if (windowed)
+            y = (img->tau[x] - lo) * scale;
+        else
+            y = 1.0 - t;
+        y = sc__clamp01(y);
         if (T)
             T[x] = (float)t;
         if (Y)
             Y[x] = (float)y;
         if (rgb) {
-            double v = img->has_shading ? blend * img->shade[x] + (1.0 - blend) * y : y;
-            rgb[3 * x] = rgb[3 * x + 1] = rgb[3 * x + 2] = (float)v;
+            int lit = img->has_shading && isfinite(img->z[x]);
+            for (int c = 0; c < 3; c++) {
+                double v = lit ? blend * display->color[c] * img->shade[x] + (1.0 - blend) * y
+                               : img->has_shading ? (1.0 - blend) * y : y;
+                rgb[3 * x + c] = (float)sc__clamp01(v);
+            }
         }
     }
+}
+
+void sc_image_derive(const sc_image *img, double sigma, double blend, float *T, float *Y,
+                     float *rgb)
+{
+    sc_display d;
+    sc_display_init(&d);
+    d.sigma = sigma;
+    d.blend = blend;
+    sc_image_display(img, &d, T, Y, rgb);
 }

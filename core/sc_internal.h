@@ -60,7 +60,9 @@ struct sc_image {
     sc_context *ctx;
     int32_t w, h;
     int has_shading;
+    int has_extremum; /* 1 maximum, -1 minimum, 0 none */
     double *tau, *alpha, *z, *normal, *shade;
+    double *ext, *ext_s;
 };
 
 /* A .npy file's header: what sc_npy_read checks, without the data. */

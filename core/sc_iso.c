@@ -107,9 +107,8 @@ static int sc__first_root(const sc__poly_root *pr, const double *b, double t0,
     return sc__first_root(pr, right, tm, t1, depth + 1, out);
 }
 
-int sc__seg_first_hit(const double *P, ptrdiff_t si, ptrdiff_t sj,
-                      const int o[3], const double f0[3], const double L[3],
-                      double iso, double *t)
+int sc__seg_poly(const double *P, ptrdiff_t si, ptrdiff_t sj, const int o[3],
+                 const double f0[3], const double L[3], double Q[SC_MAX_DEGREE + 1])
 {
     double U[SC_MAX_ORDER][4], V[SC_MAX_ORDER][4], Wp[SC_MAX_ORDER][4];
     for (int r = 0; r < o[0]; r++)
@@ -120,7 +119,7 @@ int sc__seg_first_hit(const double *P, ptrdiff_t si, ptrdiff_t sj,
         sc__compose(SC_PIECE[o[2] - 1][r], o[2] - 1, f0[2], L[2], Wp[r]);
     int du = o[0] - 1, dv = o[1] - 1, dw = o[2] - 1;
     int deg = du + dv + dw;
-    double Q[SC_MAX_DEGREE + 1] = {0};
+    memset(Q, 0, sizeof(double) * (SC_MAX_DEGREE + 1));
     for (int a = 0; a < o[0]; a++) {
         double G[7] = {0}; /* degree dv + dw <= 6 */
         for (int b = 0; b < o[1]; b++) {
@@ -137,18 +136,146 @@ int sc__seg_first_hit(const double *P, ptrdiff_t si, ptrdiff_t sj,
             for (int l = 0; l <= du; l++)
                 Q[m + l] += G[m] * U[a][l];
     }
-    Q[0] -= iso;
-    /* Monomial to Bernstein on [0, 1]; partition of unity lets the iso
-     * shift go into the constant term above. */
-    double B[SC_MAX_DEGREE + 1];
+    return deg;
+}
+
+/* Monomial to Bernstein coefficients on [0, 1]. */
+static void sc__to_bernstein(const double *Q, int deg, double *B)
+{
     for (int k = 0; k <= deg; k++) {
         double s = 0;
         for (int j = 0; j <= k; j++)
             s += SC_BINOM[k][j] / SC_BINOM[deg][j] * Q[j];
         B[k] = s;
     }
+}
+
+int sc__seg_first_hit(const double *P, ptrdiff_t si, ptrdiff_t sj,
+                      const int o[3], const double f0[3], const double L[3],
+                      double iso, double sign, double *t)
+{
+    double Q[SC_MAX_DEGREE + 1];
+    int deg = sc__seg_poly(P, si, sj, o, f0, L, Q);
+    /* sign (q - iso) >= 0 is the crossing; partition of unity lets the
+     * iso shift go into the constant term. */
+    for (int k = 0; k <= deg; k++)
+        Q[k] *= sign;
+    Q[0] -= sign * iso;
+    double B[SC_MAX_DEGREE + 1];
+    sc__to_bernstein(Q, deg, B);
     sc__poly_root pr = {Q, deg};
     return sc__first_root(&pr, B, 0.0, 1.0, 0, t);
+}
+
+/* The root in [lo, hi] of the derivative dq (monomial), positive at lo
+ * and negative at hi: the one interior maximum there. */
+static double sc__bisect_down(const double *dq, int deg, double lo, double hi)
+{
+    for (int it = 0; it < 200; it++) {
+        double mid = 0.5 * (lo + hi);
+        if (mid <= lo || mid >= hi)
+            break;
+        if (sc__horner(dq, deg, mid) > 0)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    return 0.5 * (lo + hi);
+}
+
+typedef struct sc__max_search {
+    const double *q;  /* monomial, global t */
+    double dq[SC_MAX_DEGREE];
+    int deg;
+    double best, tbest;
+    int improved;
+} sc__max_search;
+
+
+static void sc__take(sc__max_search *m, double v, double t)
+{
+    if (v > m->best) {
+        m->best = v;
+        m->tbest = t;
+        m->improved = 1;
+    }
+}
+
+/* Branch and bound on Bernstein coefficients b of q on [t0, t1]: the
+ * largest coefficient bounds q there (convex hull); the end values are
+ * attained; the differences b[k+1] - b[k] are the derivative's Bernstein
+ * coefficients (scaled), so one sign change + to - isolates the single
+ * interior maximum, refined by bisection on q'.  Ends are read from the
+ * monomial so that the value is q's own at that t. */
+static void sc__max_rec(sc__max_search *m, const double *b, double t0, double t1, int depth)
+{
+    int n = m->deg;
+    double ub = b[0];
+    for (int k = 1; k <= n; k++)
+        ub = b[k] > ub ? b[k] : ub;
+    if (ub <= m->best)
+        return; /* nothing here beats what we have */
+    int changes = 0, prev = 0, first_pos = 0;
+    for (int k = 0; k < n; k++) {
+        double d = b[k + 1] - b[k];
+        int sg = d > 0 ? 1 : d < 0 ? -1 : 0;
+        if (!sg)
+            continue;
+        if (!prev)
+            first_pos = sg > 0;
+        else if (sg != prev)
+            changes++;
+        prev = sg;
+    }
+    if (changes == 0)
+        return; /* monotone: the maximum is at an end, already taken */
+    if (changes == 1 && first_pos) {
+        double t = sc__bisect_down(m->dq, n - 1, t0, t1);
+        sc__take(m, sc__horner(m->q, n, t), t);
+        return;
+    }
+    if (depth >= 60 || !(t1 - t0 > 1e-15))
+        return; /* a flat top resolved to rounding: the ends stand */
+    double left[SC_MAX_DEGREE + 1], right[SC_MAX_DEGREE + 1], w[SC_MAX_DEGREE + 1];
+    memcpy(w, b, sizeof(double) * (n + 1));
+    for (int r = 0; r <= n; r++) {
+        left[r] = w[0];
+        right[n - r] = w[n - r];
+        for (int k = 0; k < n - r; k++)
+            w[k] = 0.5 * (w[k] + w[k + 1]);
+    }
+    double tm = 0.5 * (t0 + t1);
+    sc__take(m, sc__horner(m->q, n, tm), tm);
+    sc__max_rec(m, left, t0, tm, depth + 1);
+    sc__max_rec(m, right, tm, t1, depth + 1);
+}
+
+int sc__seg_max(const double *P, ptrdiff_t si, ptrdiff_t sj, const int o[3],
+                const double f0[3], const double L[3], double sign, double *best, double *t)
+{
+    double Q[SC_MAX_DEGREE + 1], B[SC_MAX_DEGREE + 1];
+    int deg = sc__seg_poly(P, si, sj, o, f0, L, Q);
+    for (int k = 0; k <= deg; k++)
+        Q[k] *= sign;
+    sc__max_search m;
+    m.q = Q;
+    m.deg = deg;
+    m.best = *best;
+    m.tbest = INFINITY;
+    m.improved = 0;
+    for (int k = 1; k <= deg; k++)
+        m.dq[k - 1] = k * Q[k];
+    sc__take(&m, Q[0], 0.0);
+    if (deg > 0) {
+        sc__take(&m, sc__horner(Q, deg, 1.0), 1.0);
+        sc__to_bernstein(Q, deg, B);
+        sc__max_rec(&m, B, 0.0, 1.0, 0);
+    }
+    if (!m.improved)
+        return 0;
+    *best = m.best;
+    *t = m.tbest;
+    return 1;
 }
 
 void sc__block_eval(const double *P, ptrdiff_t si, ptrdiff_t sj,

@@ -15,12 +15,23 @@
 
 #define SC_MAX_DEGREE 9
 
-/* First t in [0, 1] where q >= iso on the segment whose local coordinates
- * are f0 + t L (f0 at the segment start, relative to the cell).  Returns 1
- * and *t on a hit, 0 otherwise. */
+/* q on the segment whose local coordinates are f0 + t L (f0 at the
+ * segment start, relative to the cell) as a polynomial in t, monomial
+ * coefficients Q[0..deg]; returns deg. */
+int sc__seg_poly(const double *P, ptrdiff_t si, ptrdiff_t sj, const int o[3],
+                 const double f0[3], const double L[3], double Q[SC_MAX_DEGREE + 1]);
+
+/* First t in [0, 1] where sign (q - iso) >= 0 on that segment (sign +1:
+ * q >= iso, -1: q <= iso).  Returns 1 and *t on a hit, 0 otherwise. */
 int sc__seg_first_hit(const double *P, ptrdiff_t si, ptrdiff_t sj,
                       const int o[3], const double f0[3], const double L[3],
-                      double iso, double *t);
+                      double iso, double sign, double *t);
+
+/* The maximum of sign q on the segment, if it exceeds *best: then 1,
+ * *best = it and *t where it is reached.  A tie with *best is no
+ * improvement (the earlier segment keeps it). */
+int sc__seg_max(const double *P, ptrdiff_t si, ptrdiff_t sj, const int o[3],
+                const double f0[3], const double L[3], double sign, double *best, double *t);
 
 /* q and its parametric gradient at local point f of a block. */
 void sc__block_eval(const double *P, ptrdiff_t si, ptrdiff_t sj,

@@ -119,7 +119,7 @@ sc_status sc_ray_tau(const sc_volume *vol, const double origin[3], const double 
         return st;
     sc__trace_out t = {0};
     if (inside)
-        sc__trace(vol, &r, 0, 0, NULL, &t);
+        sc__trace(vol, &r, NULL, 0, NULL, &t);
     if (tau)
         *tau = inside ? t.tau : 0;
     if (chord)
@@ -127,24 +127,58 @@ sc_status sc_ray_tau(const sc_volume *vol, const double origin[3], const double 
     return SC_OK;
 }
 
-sc_status sc_ray_iso_hit(const sc_volume *vol, const double origin[3], const double dir[3],
-                         double smin, double iso, int *hit, double *s, double normal[3])
+sc_status sc_ray_surface_hit(const sc_volume *vol, const double origin[3], const double dir[3],
+                             double smin, const sc_surface *surface, int *hit, double *s,
+                             double normal[3])
 {
     sc__ray r;
     int inside = 0;
     sc_status st = sc__ray_begin(vol, origin, dir, smin, &r, &inside);
     if (st != SC_OK)
         return st;
-    if (!isfinite(iso))
-        return sc__fail(vol->ctx, SC_INVALID_ARGUMENT, "iso level is not finite");
+    if (sc_surface_check(vol->ctx, "ray", surface) != SC_OK)
+        return SC_INVALID_ARGUMENT;
+    sc__hit_rule rule;
+    sc__hit_rule_make(surface, &rule);
     sc__trace_out t = {0};
     if (inside)
-        sc__trace(vol, &r, 1, iso, NULL, &t);
+        sc__trace(vol, &r, &rule, 0, NULL, &t);
     if (hit)
         *hit = inside && t.hit;
     if (s)
         *s = inside && t.hit ? t.s : INFINITY;
     if (normal)
         memcpy(normal, t.normal, sizeof t.normal);
+    return SC_OK;
+}
+
+sc_status sc_ray_iso_hit(const sc_volume *vol, const double origin[3], const double dir[3],
+                         double smin, double iso, int *hit, double *s, double normal[3])
+{
+    sc_surface surface;
+    sc_surface_init(&surface);
+    surface.iso = iso;
+    return sc_ray_surface_hit(vol, origin, dir, smin, &surface, hit, s, normal);
+}
+
+sc_status sc_ray_extremum(const sc_volume *vol, const double origin[3], const double dir[3],
+                          double smin, sc_extremum which, int *found, double *value, double *s)
+{
+    sc__ray r;
+    int inside = 0;
+    sc_status st = sc__ray_begin(vol, origin, dir, smin, &r, &inside);
+    if (st != SC_OK)
+        return st;
+    if (which != SC_EXTREMUM_MAX && which != SC_EXTREMUM_MIN)
+        return sc__fail(vol->ctx, SC_INVALID_ARGUMENT, "ray extremum: unknown kind %d", (int)which);
+    sc__trace_out t = {0};
+    if (inside)
+        sc__trace(vol, &r, NULL, (int)which, NULL, &t);
+    if (found)
+        *found = inside;
+    if (value)
+        *value = inside ? t.ext : 0;
+    if (s)
+        *s = inside ? t.ext_s : INFINITY;
     return SC_OK;
 }

@@ -18,7 +18,7 @@
 static void sc__flat_normal(const sc_volume *vol, const sc__ray *r, double s_hit, double g[3])
 {
     int face = -1;
-    if (s_hit <= r->sa) {
+    if (s_hit <= r->sa) { /* r->sa is D's entry here (see sc__trace_hit) */
         double best = 1e-9;
         for (int a = 0; a < 3; a++) {
             double p = r->p0[a] + r->sa * r->dp[a], ext = vol->hi[a] - vol->lo[a];
@@ -39,11 +39,32 @@ static void sc__flat_normal(const sc_volume *vol, const sc__ray *r, double s_hit
         g[a] = vol->Ainv[3 * face + a];
 }
 
+/* n = g normalised and turned to face the viewer. */
+static void sc__orient(const sc__ray *r, const double g[3], double n[3])
+{
+    double l = sqrt(sc__dot3(g, g));
+    if (!(l > 0) || !isfinite(l)) {
+        for (int a = 0; a < 3; a++)
+            n[a] = -r->d[a];
+        return;
+    }
+    for (int a = 0; a < 3; a++)
+        n[a] = -g[a] / l;
+    if (sc__dot3(n, r->d) > 0)
+        for (int a = 0; a < 3; a++)
+            n[a] = -n[a];
+}
+
 static void sc__hit_normal(const sc_volume *vol, const sc__ray *r, const double *P,
                            ptrdiff_t si, ptrdiff_t sj, const double f[3], double s_hit,
-                           double n[3])
+                           int cap, double n[3])
 {
     double q, gp[3], g[3];
+    if (cap) { /* a cut through the solid: the face's own normal */
+        sc__flat_normal(vol, r, s_hit, g);
+        sc__orient(r, g, n);
+        return;
+    }
     sc__block_eval(P, si, sj, vol->o, f, &q, gp);
     double scale = 0;
     for (int i = 0; i < vol->o[0]; i++)
@@ -62,20 +83,51 @@ static void sc__hit_normal(const sc_volume *vol, const sc__ray *r, const double 
         for (int a = 0; a < 3; a++)
             g[a] = vol->Ainv[a] * gp[0] + vol->Ainv[3 + a] * gp[1] + vol->Ainv[6 + a] * gp[2];
     }
-    double l = sqrt(sc__dot3(g, g));
-    if (!(l > 0) || !isfinite(l)) {
-        for (int a = 0; a < 3; a++)
-            n[a] = -r->d[a];
-        return;
-    }
-    for (int a = 0; a < 3; a++)
-        n[a] = -g[a] / l;
-    if (sc__dot3(n, r->d) > 0) /* turn it to face the viewer */
-        for (int a = 0; a < 3; a++)
-            n[a] = -n[a];
+    sc__orient(r, g, n);
 }
 
-void sc__trace(const sc_volume *vol, const sc__ray *r, int want_hit, double iso,
+/* The segment's hit under rule, if any: 1 with out's hit fields set.
+ * A hit at the very start of the chord's first segment is a cap. */
+static int sc__seg_hit(const sc_volume *vol, const sc__ray *r, const sc__hit_rule *rule,
+                       double s_entry, const sc__segment *seg, const double *P, ptrdiff_t si,
+                       ptrdiff_t sj, const double fm[3], const double hd[3], double *s,
+                       double normal[3])
+{
+    double f0[3], L[3], t;
+    for (int a = 0; a < 3; a++) {
+        f0[a] = fm[a] - hd[a];
+        L[a] = 2.0 * hd[a];
+    }
+    if (!sc__seg_first_hit(P, si, sj, vol->o, f0, L, rule->iso, rule->sign, &t))
+        return 0;
+    double f[3];
+    for (int a = 0; a < 3; a++)
+        f[a] = f0[a] + t * L[a];
+    *s = seg->s0 + t * (seg->s1 - seg->s0);
+    int cap = rule->caps && t == 0 && seg->s0 <= s_entry;
+    sc__ray re = *r; /* flat normals look for the face at D's entry */
+    re.sa = s_entry;
+    sc__hit_normal(vol, &re, P, si, sj, f, *s, cap, normal);
+    return 1;
+}
+
+/* Upper bound of sign q in a block read directly (no table). */
+static double sc__block_bound(const double *P, const double *local, ptrdiff_t si, ptrdiff_t sj,
+                              const int o[3], double sign)
+{
+    double m = -INFINITY;
+    for (int a = 0; a < o[0]; a++)
+        for (int b = 0; b < o[1]; b++)
+            for (int c = 0; c < o[2]; c++) {
+                double v = sign * P[a * si + b * sj + c];
+                m = v > m ? v : m;
+            }
+    if (P == local && m < 0)
+        m = 0; /* missing coefficients count as 0 */
+    return m;
+}
+
+void sc__trace(const sc_volume *vol, const sc__ray *r, const sc__hit_rule *hit, int ext_sign,
                const sc__cell_bounds *bounds, sc__trace_out *out)
 {
     const int cubic = vol->o[0] == 4 && vol->o[1] == 4 && vol->o[2] == 4;
@@ -83,7 +135,10 @@ void sc__trace(const sc_volume *vol, const sc__ray *r, int want_hit, double iso,
     const int C1 = vol->cell_hi[1] - vol->cell_lo[1] + 1;
     const int C2 = vol->cell_hi[2] - vol->cell_lo[2] + 1;
     double tau = 0;
-    int need_hit = want_hit;
+    int need_hit = hit != NULL;
+    const double hs = hit ? hit->sign : 1, hlevel = hit ? hit->sign * hit->iso : 0;
+    const double es = ext_sign < 0 ? -1.0 : 1.0;
+    double best = -INFINITY, best_s = INFINITY;
     out->hit = 0;
     out->s = INFINITY;
     memset(out->normal, 0, sizeof out->normal);
@@ -91,14 +146,21 @@ void sc__trace(const sc_volume *vol, const sc__ray *r, int want_hit, double iso,
     sc__walker_init(&w, vol, r);
     sc__segment seg = {0};
     double local[64];
-    const float *cellmax = bounds ? bounds->max : NULL;
+    const float *hitmax = bounds ? bounds->hit_max : NULL;
+    const float *extmax = bounds ? bounds->ext_max : NULL;
     const float *absmax = bounds ? bounds->absmax : NULL;
     while (sc__walker_next(&w, &seg)) {
         size_t ci = ((size_t)(seg.cell[0] - vol->cell_lo[0]) * C1 +
                      (size_t)(seg.cell[1] - vol->cell_lo[1])) * C2 +
                     (size_t)(seg.cell[2] - vol->cell_lo[2]);
-        if (absmax && absmax[ci] == 0 && (!need_hit || iso > 0))
-            continue; /* q = 0 in this cell: no tau, no crossing */
+        if (absmax && absmax[ci] == 0) {
+            /* q = 0 in this cell: no tau; a crossing only if 0 meets the
+             * level, an extremum only if 0 beats the best so far */
+            int hit_here = need_hit && hlevel <= 0;
+            int ext_here = ext_sign && 0 > best;
+            if (!hit_here && !ext_here)
+                continue;
+        }
         ptrdiff_t si, sj;
         const double *P = sc__block(vol, seg.cell, local, &si, &sj);
         double fm[3], hd[3], half;
@@ -107,43 +169,42 @@ void sc__trace(const sc_volume *vol, const sc__ray *r, int want_hit, double iso,
             tau += sc__seg_tau444(P, si, sj, fm, hd, half);
         else
             tau += sc__seg_tau(P, si, sj, ou, ov, ow, G, fm, hd, half);
+        if (ext_sign) {
+            double bound = extmax ? extmax[ci] : sc__block_bound(P, local, si, sj, vol->o, es);
+            if (bound > best) {
+                double f0[3], L[3], t;
+                for (int a = 0; a < 3; a++) {
+                    f0[a] = fm[a] - hd[a];
+                    L[a] = 2.0 * hd[a];
+                }
+                if (sc__seg_max(P, si, sj, vol->o, f0, L, es, &best, &t))
+                    best_s = seg.s0 + t * (seg.s1 - seg.s0);
+            }
+        }
         if (!need_hit)
             continue;
-        double bound;
-        if (cellmax) {
-            bound = cellmax[ci];
-        } else {
-            bound = sc__block_max(P, si, sj, vol->o);
-            if (P == local && bound < 0)
-                bound = 0; /* missing coefficients count as 0 */
-        }
-        if (bound < iso)
+        double bound = hitmax ? hitmax[ci] : sc__block_bound(P, local, si, sj, vol->o, hs);
+        if (bound < hlevel)
             continue;
-        double f0[3], L[3], t;
-        for (int a = 0; a < 3; a++) {
-            f0[a] = fm[a] - hd[a];
-            L[a] = 2.0 * hd[a];
-        }
-        if (sc__seg_first_hit(P, si, sj, vol->o, f0, L, iso, &t)) {
-            double f[3];
-            for (int a = 0; a < 3; a++)
-                f[a] = f0[a] + t * L[a];
+        if (sc__seg_hit(vol, r, hit, r->sa, &seg, P, si, sj, fm, hd, &out->s, out->normal)) {
             out->hit = 1;
-            out->s = seg.s0 + t * (seg.s1 - seg.s0);
-            sc__hit_normal(vol, r, P, si, sj, f, out->s, out->normal);
             need_hit = 0;
         }
     }
     out->tau = tau;
+    out->ext_found = ext_sign != 0;
+    out->ext = ext_sign ? es * best : 0;
+    out->ext_s = ext_sign ? best_s : INFINITY;
 }
 
-int sc__trace_hit(const sc_volume *vol, const sc__ray *r, double iso, double s_from,
-                  double s_stop, double *s, double normal[3])
+int sc__trace_hit(const sc_volume *vol, const sc__ray *r, const sc__hit_rule *rule,
+                  double s_entry, double s_from, double s_stop, double *s, double normal[3])
 {
     sc__walker w;
     sc__walker_init(&w, vol, r);
     sc__segment seg = {0};
     double local[64];
+    const double level = rule->sign * rule->iso;
     while (sc__walker_next(&w, &seg)) {
         if (seg.s1 <= s_from)
             continue; /* the same walk as the full render, so the same segments */
@@ -151,25 +212,12 @@ int sc__trace_hit(const sc_volume *vol, const sc__ray *r, double iso, double s_f
             return 0;
         ptrdiff_t si, sj;
         const double *P = sc__block(vol, seg.cell, local, &si, &sj);
-        double bound = sc__block_max(P, si, sj, vol->o);
-        if (P == local && bound < 0)
-            bound = 0;
-        if (bound < iso)
+        if (sc__block_bound(P, local, si, sj, vol->o, rule->sign) < level)
             continue;
-        double fm[3], hd[3], half, f0[3], L[3], t;
+        double fm[3], hd[3], half;
         sc__seg_local(r, &seg, fm, hd, &half);
-        for (int a = 0; a < 3; a++) {
-            f0[a] = fm[a] - hd[a];
-            L[a] = 2.0 * hd[a];
-        }
-        if (sc__seg_first_hit(P, si, sj, vol->o, f0, L, iso, &t)) {
-            double f[3];
-            for (int a = 0; a < 3; a++)
-                f[a] = f0[a] + t * L[a];
-            *s = seg.s0 + t * (seg.s1 - seg.s0);
-            sc__hit_normal(vol, r, P, si, sj, f, *s, normal);
+        if (sc__seg_hit(vol, r, rule, s_entry, &seg, P, si, sj, fm, hd, s, normal))
             return 1;
-        }
     }
     return 0;
 }
@@ -178,7 +226,7 @@ int sc__trace_hit(const sc_volume *vol, const sc__ray *r, double iso, double s_f
  * extents ext[3]; along `axis` it has n coefficients and becomes C cells
  * starting at cell c0.  Windows that leave [0, n) also take 0. */
 static void sc__max_pass(const double *src, const int ext[3], int axis, int n, int o,
-                         int c0, int C, int use_abs, double *dst)
+                         int c0, int C, int use_abs, double sign, double *dst)
 {
     int e[3] = {ext[0], ext[1], ext[2]};
     e[axis] = C;
@@ -201,7 +249,7 @@ static void sc__max_pass(const double *src, const int ext[3], int axis, int n, i
                 int cell = c0 + c, first = cell - o + 1;
                 double m = -INFINITY;
                 for (int i = first; i <= cell; i++) {
-                    double v = (i < 0 || i >= n) ? 0.0 : src[sb + i * sstride];
+                    double v = (i < 0 || i >= n) ? 0.0 : sign * src[sb + i * sstride];
                     if (use_abs)
                         v = fabs(v);
                     if (v > m)
@@ -212,7 +260,7 @@ static void sc__max_pass(const double *src, const int ext[3], int axis, int n, i
         }
 }
 
-float *sc__cellmax_build(const sc_volume *vol, int use_abs)
+float *sc__cellmax_build(const sc_volume *vol, int use_abs, double sign)
 {
     sc_context *ctx = vol->ctx;
     int C[3];
@@ -232,9 +280,10 @@ float *sc__cellmax_build(const sc_volume *vol, int use_abs)
         sc__free(ctx, out);
         return NULL;
     }
-    sc__max_pass(vol->coeffs, e0, 2, vol->n[2], vol->o[2], vol->cell_lo[2], C[2], use_abs, t1);
-    sc__max_pass(t1, e1, 1, vol->n[1], vol->o[1], vol->cell_lo[1], C[1], 0, t2);
-    sc__max_pass(t2, e2, 0, vol->n[0], vol->o[0], vol->cell_lo[0], C[0], 0, t3);
+    sc__max_pass(vol->coeffs, e0, 2, vol->n[2], vol->o[2], vol->cell_lo[2], C[2], use_abs,
+                 use_abs ? 1.0 : sign, t1);
+    sc__max_pass(t1, e1, 1, vol->n[1], vol->o[1], vol->cell_lo[1], C[1], 0, 1.0, t2);
+    sc__max_pass(t2, e2, 0, vol->n[0], vol->o[0], vol->cell_lo[0], C[0], 0, 1.0, t3);
     size_t total = (size_t)C[0] * C[1] * C[2];
     for (size_t x = 0; x < total; x++) {
         float f = (float)t3[x];

@@ -6,6 +6,7 @@
 #include "sc_internal.h"
 
 #include "sc_raycast.h"
+#include "sc_shade.h"
 
 #include <math.h>
 #include <string.h>
@@ -15,9 +16,7 @@
 void sc_render_opts_init(sc_render_opts *opts)
 {
     memset(opts, 0, sizeof *opts);
-    opts->iso = 50;
-    opts->ambient = 0.15;
-    opts->diffuse = 0.85;
+    sc_surface_init(&opts->surface);
 }
 
 typedef struct sc__render_job {
@@ -26,6 +25,8 @@ typedef struct sc__render_job {
     const sc_render_opts *opts;
     sc_image *img;
     sc__cell_bounds bounds;
+    sc__hit_rule rule;
+    sc__light light;
     int tiles_x, tiles;
     pthread_mutex_t lock;
     int next_tile, done_tiles, cancel;
@@ -50,14 +51,18 @@ static void sc__render_tile(sc__render_job *job, int tile)
             t.s = INFINITY;
             int inside = sc__ray_setup(vol, o, d, smin, &r) == 1;
             if (inside)
-                sc__trace(vol, &r, opts->shading, opts->iso, &job->bounds, &t);
+                sc__trace(vol, &r, opts->shading ? &job->rule : NULL, (int)opts->extremum,
+                          &job->bounds, &t);
             img->tau[px] = inside ? t.tau : 0.0;
             img->alpha[px] = inside ? 1.0 : 0.0;
             if (opts->shading) {
                 img->z[px] = t.hit ? t.s : INFINITY;
                 memcpy(img->normal + 3 * px, t.normal, sizeof t.normal);
-                double c = -sc__dot3(t.normal, d);
-                img->shade[px] = t.hit ? opts->ambient + opts->diffuse * (c > 0 ? c : 0) : 0.0;
+                img->shade[px] = t.hit ? sc__light_shade(&job->light, t.normal, d) : 0.0;
+            }
+            if (opts->extremum) {
+                img->ext[px] = inside ? t.ext : 0.0;
+                img->ext_s[px] = inside ? t.ext_s : INFINITY;
             }
         }
 }
@@ -105,8 +110,12 @@ sc_status sc_render(const sc_volume *vol, const sc_camera *cam, const sc_render_
     if (opts->threads < 0)
         return sc__fail(ctx, SC_INVALID_ARGUMENT, "render: thread count %d is negative",
                         opts->threads);
-    if (opts->shading && !isfinite(opts->iso))
-        return sc__fail(ctx, SC_INVALID_ARGUMENT, "render: iso level is not finite");
+    if (opts->shading && sc_surface_check(ctx, "render", &opts->surface) != SC_OK)
+        return SC_INVALID_ARGUMENT;
+    if (opts->extremum != SC_EXTREMUM_NONE && opts->extremum != SC_EXTREMUM_MAX &&
+        opts->extremum != SC_EXTREMUM_MIN)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "render: unknown extremum %d",
+                        (int)opts->extremum);
     sc_status st = sc_volume_check_coeffs(vol); /* borrowed arrays may change */
     if (st != SC_OK)
         return st;
@@ -119,22 +128,38 @@ sc_status sc_render(const sc_volume *vol, const sc_camera *cam, const sc_render_
     job.img = img;
     job.tiles_x = (img->w + SC__TILE - 1) / SC__TILE;
     job.tiles = job.tiles_x * ((img->h + SC__TILE - 1) / SC__TILE);
+    if (opts->shading) {
+        sc__hit_rule_make(&opts->surface, &job.rule);
+        sc__light_make(&opts->surface, cam, &job.light);
+    }
     /* Empty-space skipping: cells whose block is all zero contribute
-     * nothing; for shading, cells whose block stays below iso cannot hold
-     * the crossing.  Both bounds are exact, so the image is unchanged. */
-    float *absmax = sc__cellmax_build(vol, 1), *cellmax = NULL;
-    if (!absmax)
-        return SC_OUT_OF_MEMORY;
-    if (opts->shading && !(cellmax = sc__cellmax_build(vol, 0))) {
-        sc__free(ctx, absmax);
-        return SC_OUT_OF_MEMORY;
+     * nothing; for shading, cells whose block stays on the near side of
+     * iso cannot hold the crossing; for an extremum, cells whose bound
+     * does not beat the best so far cannot hold it.  The bounds are
+     * exact, so the image is unchanged. */
+    const double esign = opts->extremum == SC_EXTREMUM_MIN ? -1.0 : 1.0;
+    float *absmax = sc__cellmax_build(vol, 1, 1.0), *cellmax = NULL, *extmax = NULL;
+    int oom = !absmax;
+    if (!oom && opts->shading)
+        oom = !(cellmax = sc__cellmax_build(vol, 0, job.rule.sign));
+    if (!oom && opts->extremum) {
+        if (opts->shading && job.rule.sign == esign)
+            extmax = cellmax;
+        else
+            oom = !(extmax = sc__cellmax_build(vol, 0, esign));
     }
     job.bounds.absmax = absmax;
-    job.bounds.max = cellmax;
-    if (pthread_mutex_init(&job.lock, NULL) != 0) {
+    job.bounds.hit_max = cellmax;
+    job.bounds.ext_max = extmax;
+    if (!oom && pthread_mutex_init(&job.lock, NULL) != 0)
+        oom = 2;
+    if (oom) {
         sc__free(ctx, absmax);
+        if (extmax != cellmax)
+            sc__free(ctx, extmax);
         sc__free(ctx, cellmax);
-        return sc__fail(ctx, SC_OUT_OF_MEMORY, "render: cannot create a mutex");
+        return oom == 2 ? sc__fail(ctx, SC_OUT_OF_MEMORY, "render: cannot create a mutex")
+                        : SC_OUT_OF_MEMORY;
     }
     int nthreads = opts->threads ? opts->threads : sc__cpu_count();
     if (nthreads > job.tiles)
@@ -171,11 +196,14 @@ sc_status sc_render(const sc_volume *vol, const sc_camera *cam, const sc_render_
         pthread_join(workers[t], NULL);
     pthread_mutex_destroy(&job.lock);
     sc__free(ctx, absmax);
+    if (extmax != cellmax)
+        sc__free(ctx, extmax);
     sc__free(ctx, cellmax);
     if (cancelled)
         return sc__fail(ctx, SC_CANCELLED, "render: cancelled by the progress callback");
     if (opts->progress)
         opts->progress(opts->progress_user, 1.0);
     img->has_shading = opts->shading != 0;
+    img->has_extremum = (int)opts->extremum;
     return SC_OK;
 }

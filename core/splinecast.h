@@ -187,7 +187,8 @@ enum {
     SC_CAMERA_HAS_UP = 1,         /* up[] given, else +y (+z if d || y) */
     SC_CAMERA_HAS_CENTER = 2,     /* ortho centre given, else centre of D */
     SC_CAMERA_HAS_PIXEL_SIZE = 4, /* pixel_size given, else framing rule */
-    SC_CAMERA_HAS_TARGET = 8      /* perspective target, else centre of D */
+    SC_CAMERA_HAS_TARGET = 8,     /* perspective target, else centre of D */
+    SC_CAMERA_HAS_FRAME = 16      /* frame_lo..frame_hi framed instead of D */
 };
 
 typedef struct sc_camera_desc {
@@ -201,6 +202,13 @@ typedef struct sc_camera_desc {
     double eye[3];         /* perspective */
     double target[3];      /* perspective */
     double fovy_deg;       /* perspective vertical field of view, (0, 180) */
+    /* A parametric box (inside D) that the default centre, pixel size
+     * and target frame instead of D, e.g. from sc_volume_content_box. */
+    double frame_lo[3], frame_hi[3];
+    /* Scales the default frame: the default pixel size (orthographic) or
+     * the tangent of half the field of view (perspective) is divided by
+     * zoom.  0 means 1. */
+    double zoom;
 } sc_camera_desc;
 
 typedef struct sc_camera sc_camera;
@@ -259,19 +267,45 @@ SC_API void sc_image_size(const sc_image *img, int32_t *width,
  * tau: optical depth (sigma = 1).  alpha: 1 where the ray meets D.
  * z: hit s (+inf where none).  normal: 3 per pixel (world, unit, facing
  * the viewer; 0 where none).  shade: the lit surface intensity (0 where
- * none).  sc_image_has_shading says whether the last render filled z,
- * normal and shade. */
+ * none).  extremum: the exact maximum (or minimum) of q along the ray in
+ * D (0 where the ray misses D); extremum_s: the s where it is reached
+ * (the first such s; +inf where none).  sc_image_has_shading says whether
+ * the last render filled z, normal and shade, sc_image_has_extremum
+ * whether it filled the extremum planes (1 maximum, -1 minimum, 0 not). */
 SC_API double *sc_image_tau(sc_image *img);
 SC_API double *sc_image_alpha(sc_image *img);
 SC_API double *sc_image_z(sc_image *img);
 SC_API double *sc_image_normal(sc_image *img);
 SC_API double *sc_image_shade(sc_image *img);
+SC_API double *sc_image_extremum(sc_image *img);
+SC_API double *sc_image_extremum_s(sc_image *img);
 SC_API int sc_image_has_shading(const sc_image *img);
+SC_API int sc_image_has_extremum(const sc_image *img);
 
-/* Derived display values for n = width*height pixels; any output may be
- * NULL.  T = exp(-sigma tau); Y = 1 - T (display gray, brighter = denser,
- * as in the paper); rgb (3 per pixel) = blend * shade + (1 - blend) * Y
- * where shading is present, else Y.  Thread-safe for distinct outputs. */
+/* How display values are made from an image's planes (docs/shading.md). */
+typedef struct sc_display {
+    double sigma;     /* density scale: T = exp(-sigma tau), default 1 */
+    double blend;     /* weight of the lit surface in R,G,B, default 0.7 */
+    /* Window/level: when window[0] < window[1], the gray value is
+     * (v - window[0]) / (window[1] - window[0]) clamped to [0, 1], with v
+     * tau, or the extremum when the image has one; otherwise Y = 1 - T
+     * (tau) or the extremum over its range in the image. */
+    double window[2];
+    double color[3];  /* surface colour, default (1, 1, 1) */
+} sc_display;
+
+SC_API void sc_display_init(sc_display *display);
+
+/* Display values for n = width*height pixels; any output may be NULL.
+ * T = exp(-sigma tau); Y: the gray value above; rgb (3 per pixel) =
+ * blend * color * shade + (1 - blend) * Y where a surface was hit, else
+ * Y.  Y and rgb are clamped to [0, 1] (a ringing fit can make tau
+ * slightly negative; shade can exceed 1 with specular light).  display
+ * may be NULL (the defaults).  Thread-safe for distinct outputs. */
+SC_API void sc_image_display(const sc_image *img, const sc_display *display, float *T,
+                             float *Y, float *rgb);
+
+/* sc_image_display with the defaults but sigma and blend. */
 SC_API void sc_image_derive(const sc_image *img, double sigma, double blend,
                             float *T, float *Y, float *rgb);
 
@@ -279,13 +313,48 @@ SC_API void sc_image_derive(const sc_image *img, double sigma, double blend,
  * from the calling thread only. */
 typedef int (*sc_progress_fn)(void *user, double fraction);
 
+/* The iso-surface and how it is lit (docs/shading.md).  The light is
+ * directional and given in the camera frame: x to the right of the
+ * image, y up, z back toward the viewer; the default (-1, 1, 2) sits
+ * above and to the left of the eye, so that concave and convex shapes
+ * are lit differently.  With headlight the light travels with each ray
+ * (l = -ray direction), as a lamp on the eye.  A hit with unit normal n
+ * (facing the viewer), unit light l and view v = -ray direction has
+ *   shade = ambient + diffuse max(0, n.l) + specular max(0, n.h)^shininess
+ * with h = (l + v) / |l + v| and the specular term only where n.l > 0;
+ * two_sided lights a surface from either side (n is turned toward l). */
+typedef struct sc_surface {
+    double iso;       /* level q0, default 50 */
+    int below;        /* 0 (default): first q >= iso; 1: first q <= iso */
+    /* 1 (default): a ray that enters D already inside the solid (q >= iso,
+     * or q <= iso with below, at the exact entry point) hits there, with
+     * the outward normal of the face it enters through.  0: the normal
+     * comes from q's gradient there, as anywhere else. */
+    int caps;
+    int headlight;    /* 0 (default): the key light `light`; 1: at the eye */
+    double light[3];  /* toward the light, camera frame; default (-1, 1, 2) */
+    double ambient;   /* default 0.15 */
+    double diffuse;   /* default 0.7 */
+    double specular;  /* default 0.15 (ambient + diffuse + specular = 1) */
+    double shininess; /* Blinn-Phong exponent, default 32 */
+    int two_sided;    /* default 0 */
+} sc_surface;
+
+SC_API void sc_surface_init(sc_surface *surface);
+
+/* What sc_render finds besides tau, per ray. */
+typedef enum sc_extremum {
+    SC_EXTREMUM_NONE = 0,
+    SC_EXTREMUM_MAX = 1, /* maximum-intensity projection */
+    SC_EXTREMUM_MIN = -1 /* minimum-intensity projection */
+} sc_extremum;
+
 typedef struct sc_render_opts {
     int threads;           /* 0: one per online CPU; results never depend
                               on the thread count */
     int shading;           /* 1: find the iso-surface, fill z/normal/shade */
-    double iso;            /* iso level q0, default 50 */
-    double ambient;        /* shade = ambient + diffuse * max(0, n.(-d)) */
-    double diffuse;        /* defaults 0.15 and 0.85: a headlight */
+    sc_surface surface;    /* the iso-surface and its lighting */
+    sc_extremum extremum;  /* fill the extremum planes (exact MIP/MinIP) */
     sc_progress_fn progress; /* may be NULL */
     void *progress_user;
 } sc_render_opts;
@@ -293,13 +362,21 @@ typedef struct sc_render_opts {
 SC_API void sc_render_opts_init(sc_render_opts *opts);
 
 /* Direct full render (no store): tau and alpha for every pixel, plus the
- * iso-surface outputs when opts->shading.  The image must have the
- * camera's size.  Exact integration (Gauss-Legendre per cell segment with
- * the node count exact for the orders).  Deterministic for any thread
- * count.  The volume, camera and image must not be modified during the
- * call; several renders into distinct images may run concurrently. */
+ * iso-surface outputs when opts->shading and the extremum planes when
+ * opts->extremum.  The image must have the camera's size.  Exact
+ * integration (Gauss-Legendre per cell segment with the node count exact
+ * for the orders); the iso crossing and the extremum are found on each
+ * segment's exact polynomial in Bernstein form (bound, subdivide, refine),
+ * never by sampling.  Deterministic for any thread count.  The volume,
+ * camera and image must not be modified during the call; several renders
+ * into distinct images may run concurrently. */
 SC_API sc_status sc_render(const sc_volume *vol, const sc_camera *cam,
                            const sc_render_opts *opts, sc_image *img);
+
+/* Check a surface description: finite iso, light and coefficients (not
+ * negative), a light direction that is not zero.  ctx records the field
+ * at fault, prefixed by what ("render"). */
+SC_API sc_status sc_surface_check(sc_context *ctx, const char *what, const sc_surface *surface);
 
 /* ======================================================================
  * 5. Single rays
@@ -326,17 +403,57 @@ SC_API sc_status sc_ray_tau(const sc_volume *vol, const double origin[3],
                             const double dir[3], double smin, double *tau,
                             double *chord);
 
-/* First iso-surface hit on a ray: *hit = 1 and *s, normal[3] (world unit
- * normal facing the ray origin) when q >= iso somewhere in D, else *hit =
- * 0.  normal may be NULL.  Thread-safe. */
+/* First iso-surface hit on a ray under surface's rule (iso, below,
+ * caps): *hit = 1 and *s, normal[3] (world unit normal facing the ray
+ * origin) when found, else *hit = 0.  normal may be NULL.  Thread-safe. */
+SC_API sc_status sc_ray_surface_hit(const sc_volume *vol, const double origin[3],
+                                    const double dir[3], double smin,
+                                    const sc_surface *surface, int *hit, double *s,
+                                    double normal[3]);
+
+/* sc_ray_surface_hit with the default surface at level iso (first
+ * q >= iso, caps on). */
 SC_API sc_status sc_ray_iso_hit(const sc_volume *vol, const double origin[3],
                                 const double dir[3], double smin, double iso,
                                 int *hit, double *s, double normal[3]);
+
+/* The exact extremum of q along one ray's chord through D: the maximum
+ * (which = SC_EXTREMUM_MAX) or minimum (SC_EXTREMUM_MIN), and the first s
+ * where it is reached (s may be NULL).  *found = 0 when the ray misses D.
+ * Thread-safe. */
+SC_API sc_status sc_ray_extremum(const sc_volume *vol, const double origin[3],
+                                 const double dir[3], double smin, sc_extremum which,
+                                 int *found, double *value, double *s);
 
 /* q and its world-space gradient at a world point (grad may be NULL).
  * Points outside D get SC_RANGE. */
 SC_API sc_status sc_volume_eval(const sc_volume *vol, const double x[3],
                                 double *q, double grad[3]);
+
+/* ======================================================================
+ * 5b. Values: where the content is, levels to choose from
+ * ====================================================================== */
+
+/* The parametric box of the cells where q may reach level (q >= level,
+ * or q <= level with below): by the convex-hull property a cell whose
+ * coefficients all lie below the level (above it, with below) cannot, so
+ * the box holds every point where q reaches it.  *found = 0 when no
+ * cell can (the box is then D's). */
+SC_API sc_status sc_volume_content_box(const sc_volume *vol, double level, int below,
+                                       int *found, double param_lo[3], double param_hi[3]);
+
+/* Otsu's threshold of n values: a histogram of 256 equal bins over
+ * [min, max], the bin centre that maximises the between-class variance
+ * (the first if several do); min itself when all values are equal.
+ * SC_INVALID_ARGUMENT for n = 0 or a value that is not finite. */
+SC_API sc_status sc_otsu_threshold(sc_context *ctx, const double *values, size_t n,
+                                   double *threshold);
+
+/* Percentiles p[0..count) (each in [0, 100]) of n values, linearly
+ * interpolated between order statistics (numpy's default): rank
+ * p/100 (n - 1).  Works on a copy; the values are not changed. */
+SC_API sc_status sc_percentiles(sc_context *ctx, const double *values, size_t n,
+                                const double *p, int count, double *out);
 
 /* ======================================================================
  * 6. .npy files

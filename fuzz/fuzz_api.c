@@ -93,7 +93,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     sc_render_opts ro;
     sc_render_opts_init(&ro);
     ro.shading = 1;
-    ro.iso = takef(&b, -50, 100);
+    ro.surface.iso = takef(&b, -50, 100);
     ro.threads = 1;
     MUST(sc_render(vol, cam, &ro, img) == SC_OK);
     size_t np = (size_t)cd.width * cd.height;

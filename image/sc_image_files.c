@@ -25,17 +25,25 @@ sc_status sc_png_write(sc_context *ctx, const char *path, int32_t width, int32_t
 }
 #endif
 
-sc_status sc_image_write_exr(sc_context *ctx, sc_image *img, const char *path, double sigma,
-                             double blend)
+/* The surface is coloured when any of R, G, B differ. */
+static int sc__colored(const sc_display *d)
+{
+    return d && (d->color[0] != d->color[1] || d->color[1] != d->color[2]);
+}
+
+sc_status sc_image_write_exr(sc_context *ctx, sc_image *img, const char *path,
+                             const sc_display *display)
 {
     int32_t w, h;
     sc_image_size(img, &w, &h);
     size_t n = (size_t)w * h;
-    int shaded = sc_image_has_shading(img);
-    float *buf = malloc(sizeof(float) * n * (shaded ? 11 : 3));
+    int shaded = sc_image_has_shading(img), ext = sc_image_has_extremum(img);
+    /* tau Y A | Z N.X N.Y N.Z R G B (rgb interleaved: 3 more) | ext ext_s (Z) */
+    size_t planes = 3 + (shaded ? 10 : 0) + (ext ? 3 : 0);
+    float *buf = malloc(sizeof(float) * n * planes);
     if (!buf)
         return sc_context_fail(ctx, SC_OUT_OF_MEMORY, "%s: out of memory", path);
-    float *tau = buf, *Y = buf + n, *A = buf + 2 * n;
+    float *tau = buf, *Y = buf + n, *A = buf + 2 * n, *next = buf + 3 * n;
     const double *t = sc_image_tau(img), *al = sc_image_alpha(img);
     for (size_t x = 0; x < n; x++) {
         /* FLOAT channels: a finite tau beyond FLT_MAX would be stored as
@@ -50,35 +58,56 @@ sc_status sc_image_write_exr(sc_context *ctx, sc_image *img, const char *path, d
         tau[x] = (float)t[x];
         A[x] = (float)al[x];
     }
-    sc_image_derive(img, sigma, blend, NULL, Y, NULL);
-    sc_exr_channel ch[11] = {{"tau", tau}, {"Y", Y}, {"A", A}};
+    sc_image_display(img, display, NULL, Y, NULL);
+    sc_exr_channel ch[16] = {{"tau", tau}, {"Y", Y}, {"A", A}};
     int count = 3;
     if (shaded) {
-        float *Z = buf + 3 * n, *N[3] = {buf + 4 * n, buf + 5 * n, buf + 6 * n};
-        float *rgb = buf + 8 * n; /* 3n interleaved, then split below */
+        float *Z = next, *N[3] = {next + n, next + 2 * n, next + 3 * n};
+        float *C[3] = {next + 4 * n, next + 5 * n, next + 6 * n};
+        float *rgb = next + 7 * n; /* 3n interleaved, split into C */
+        next += 10 * n;
         const double *z = sc_image_z(img), *nn = sc_image_normal(img);
         for (size_t x = 0; x < n; x++) {
             Z[x] = (float)z[x];
             for (int a = 0; a < 3; a++)
                 N[a][x] = (float)nn[3 * x + a];
         }
-        sc_image_derive(img, sigma, blend, NULL, NULL, rgb);
-        /* R = G = B (a gray surface): one plane serves all three. */
-        float *R = buf + 7 * n;
+        sc_image_display(img, display, NULL, NULL, rgb);
         for (size_t x = 0; x < n; x++)
-            R[x] = rgb[3 * x];
-        sc_exr_channel more[7] = {{"Z", Z}, {"N.X", N[0]}, {"N.Y", N[1]}, {"N.Z", N[2]},
-                                  {"R", R}, {"G", R}, {"B", R}};
+            for (int c = 0; c < 3; c++)
+                C[c][x] = rgb[3 * x + c];
+        int gray = !sc__colored(display); /* R = G = B: one plane serves all */
+        sc_exr_channel more[7] = {{"Z", Z},  {"N.X", N[0]}, {"N.Y", N[1]},
+                                  {"N.Z", N[2]}, {"R", C[0]}, {"G", gray ? C[0] : C[1]},
+                                  {"B", gray ? C[0] : C[2]}};
         for (int c = 0; c < 7; c++)
             ch[count++] = more[c];
+    }
+    if (ext) {
+        /* MIP (or MINIP) and where it is reached; without a surface that
+         * is also Z, the depth of what the pixel shows. */
+        float *E = next, *ES = next + n;
+        const double *e = sc_image_extremum(img), *es = sc_image_extremum_s(img);
+        for (size_t x = 0; x < n; x++) {
+            E[x] = (float)e[x];
+            ES[x] = (float)es[x];
+        }
+        ch[count].name = ext > 0 ? "MIP" : "MINIP";
+        ch[count++].data = E;
+        ch[count].name = ext > 0 ? "MIP.Z" : "MINIP.Z";
+        ch[count++].data = ES;
+        if (!shaded) {
+            ch[count].name = "Z";
+            ch[count++].data = ES;
+        }
     }
     sc_status st = sc_exr_write(ctx, path, w, h, ch, count);
     free(buf);
     return st;
 }
 
-sc_status sc_image_write_png(sc_context *ctx, sc_image *img, const char *path, double sigma,
-                             double blend)
+sc_status sc_image_write_png(sc_context *ctx, sc_image *img, const char *path,
+                             const sc_display *display)
 {
     int32_t w, h;
     sc_image_size(img, &w, &h);
@@ -88,9 +117,9 @@ sc_status sc_image_write_png(sc_context *ctx, sc_image *img, const char *path, d
     if (!buf)
         return sc_context_fail(ctx, SC_OUT_OF_MEMORY, "%s: out of memory", path);
     if (shaded)
-        sc_image_derive(img, sigma, blend, NULL, NULL, buf);
+        sc_image_display(img, display, NULL, NULL, buf);
     else
-        sc_image_derive(img, sigma, blend, NULL, buf, NULL);
+        sc_image_display(img, display, NULL, buf, NULL);
     sc_status st = sc_png_write(ctx, path, w, h, shaded ? 3 : 1, buf);
     free(buf);
     return st;

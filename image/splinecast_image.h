@@ -26,13 +26,16 @@ sc_status sc_exr_write(sc_context *ctx, const char *path, int32_t width, int32_t
 sc_status sc_png_write(sc_context *ctx, const char *path, int32_t width, int32_t height,
                        int channels, const float *values);
 
-/* The image as the documented EXR (README): tau (sigma = 1), Y (with display sigma),
- * A and, when the image has shading, Z, N.X, N.Y, N.Z, R, G, B. */
+/* The image as the documented EXR (README): tau (sigma = 1), Y (the
+ * display gray of sc_image_display), A; when the image has shading, Z,
+ * N.X, N.Y, N.Z, R, G, B; when it has an extremum, MIP and MIP.Z (MINIP
+ * and MINIP.Z for a minimum), and Z = MIP.Z when there is no surface.
+ * display may be NULL (the defaults). */
 sc_status sc_image_write_exr(sc_context *ctx, sc_image *img, const char *path,
-                             double sigma, double blend);
+                             const sc_display *display);
 /* The display image (RGB when shaded, else Y) as PNG. */
 sc_status sc_image_write_png(sc_context *ctx, sc_image *img, const char *path,
-                             double sigma, double blend);
+                             const sc_display *display);
 
 #ifdef __cplusplus
 }

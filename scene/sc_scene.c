@@ -367,10 +367,18 @@ typedef struct sc__scene_job {
     const sc_render_opts *opts;
     sc_image *img;
     int embree;
+    sc__hit_rule rule;
+    sc__light light;
     pthread_mutex_t lock;
     int next_row;
     sc_status st;
 } sc__scene_job;
+
+/* Whether an extremum has been taken for this pixel yet. */
+static int sc__ext_taken(double ext_s)
+{
+    return ext_s < INFINITY;
+}
 
 static void *sc__scene_worker(void *p)
 {
@@ -397,7 +405,9 @@ static void *sc__scene_worker(void *p)
             sc_camera_pixel_ray(job->cam, col, row, o, d, &smin);
             int m = sc__candidates(s, job->embree, o, d, list);
             double tau = 0, best = INFINITY, normal[3] = {0, 0, 0};
+            double ext = 0, ext_s = INFINITY;
             int inside = 0, hit = 0;
+            const double es = opts->extremum == SC_EXTREMUM_MIN ? -1.0 : 1.0;
             for (int c = 0; c < m; c++) {
                 const sc_volume *vol = s->patches[list[c]];
                 sc__ray r;
@@ -405,8 +415,17 @@ static void *sc__scene_worker(void *p)
                     continue;
                 inside = 1;
                 sc__trace_out t = {0};
-                sc__trace(vol, &r, opts->shading, opts->iso, NULL, &t);
+                sc__trace(vol, &r, opts->shading ? &job->rule : NULL, (int)opts->extremum, NULL,
+                          &t);
                 tau += t.tau;
+                /* the extremum over the patches the ray meets, each
+                 * patch's own q (as the iso-surface is each patch's) */
+                if (opts->extremum &&
+                    (!sc__ext_taken(ext_s) || es * t.ext > es * ext ||
+                     (t.ext == ext && t.ext_s < ext_s))) {
+                    ext = t.ext;
+                    ext_s = t.ext_s;
+                }
                 if (t.hit && t.s < best) {
                     best = t.s;
                     memcpy(normal, t.normal, sizeof normal);
@@ -418,8 +437,11 @@ static void *sc__scene_worker(void *p)
             if (opts->shading) {
                 img->z[px] = hit ? best : INFINITY;
                 memcpy(img->normal + 3 * px, normal, sizeof normal);
-                double c = -sc__dot3(normal, d);
-                img->shade[px] = hit ? opts->ambient + opts->diffuse * (c > 0 ? c : 0) : 0.0;
+                img->shade[px] = hit ? sc__light_shade(&job->light, normal, d) : 0.0;
+            }
+            if (opts->extremum) {
+                img->ext[px] = ext;
+                img->ext_s[px] = ext_s;
             }
         }
     }
@@ -467,7 +489,14 @@ sc_status sc_scene_render(const sc_scene *s, const sc_camera *cam, const sc_rend
     job.opts = opts;
     job.img = img;
     job.embree = embree;
-    pthread_mutex_init(&job.lock, NULL);
+    if (opts->shading) {
+        if (sc_surface_check(ctx, "scene render", &opts->surface) != SC_OK)
+            return SC_INVALID_ARGUMENT;
+        sc__hit_rule_make(&opts->surface, &job.rule);
+        sc__light_make(&opts->surface, cam, &job.light);
+    }
+    if (pthread_mutex_init(&job.lock, NULL) != 0)
+        return sc__fail(ctx, SC_OUT_OF_MEMORY, "scene render: cannot create a mutex");
     int T = opts->threads ? opts->threads : sc__cpu_count();
     T = T > 64 ? 64 : T;
     pthread_t workers[64];
@@ -482,5 +511,6 @@ sc_status sc_scene_render(const sc_scene *s, const sc_camera *cam, const sc_rend
     if (job.st != SC_OK)
         return sc__fail(ctx, job.st, "scene render: out of memory");
     img->has_shading = opts->shading != 0;
+    img->has_extremum = (int)opts->extremum;
     return SC_OK;
 }

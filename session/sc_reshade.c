@@ -38,7 +38,10 @@ void sc__reshade(sc_session *s, sc__view *v, const sc__change *ch, size_t nc)
         if (!(blo[a] < bhi[a]))
             return; /* the changes do not reach D */
     }
-    const double iso = s->opts.iso;
+    sc__hit_rule rule;
+    sc__light light;
+    sc__hit_rule_make(&s->opts.surface, &rule);
+    sc__light_make(&s->opts.surface, v->cam, &light);
     for (size_t t = 0; t < v->ntouched; t++) {
         int64_t p = v->touched[t];
         int32_t row = (int32_t)(p / v->w), col = (int32_t)(p % v->w);
@@ -62,14 +65,14 @@ void sc__reshade(sc_session *s, sc__view *v, const sc__change *ch, size_t nc)
         double hs, n[3];
         /* An old hit beyond E stays unless E now holds one; an old hit
          * inside E may move anywhere after E's entry. */
-        int hit = sc__trace_hit(vol, &start, iso, start.sa, s_old > e.sb ? e.sb : INFINITY, &hs, n);
+        int hit = sc__trace_hit(vol, &start, &rule, r.sa, start.sa,
+                                s_old > e.sb ? e.sb : INFINITY, &hs, n);
         if (!hit && s_old > e.sb)
             continue;
         if (hit) {
             v->z[p] = hs;
             memcpy(v->normal + 3 * p, n, sizeof n);
-            double c = -sc__dot3(n, d);
-            v->shade[p] = s->opts.ambient + s->opts.diffuse * (c > 0 ? c : 0);
+            v->shade[p] = sc__light_shade(&light, n, d);
         } else {
             v->z[p] = INFINITY;
             memset(v->normal + 3 * p, 0, 3 * sizeof(double));

@@ -18,9 +18,7 @@ void sc_session_opts_init(sc_session_opts *opts)
     memset(opts, 0, sizeof *opts);
     opts->mode = SC_UPDATE_TAU;
     opts->sigma = 1;
-    opts->iso = 50;
-    opts->ambient = 0.15;
-    opts->diffuse = 0.85;
+    sc_surface_init(&opts->surface);
 }
 
 static void sc__view_free(sc_context *ctx, sc__view *v)
@@ -57,8 +55,8 @@ static sc_status sc__session_check_opts(sc_context *ctx, const sc_session_opts *
         return sc__fail(ctx, SC_INVALID_ARGUMENT, "session: unknown update mode %d", (int)o->mode);
     if (!(o->sigma > 0) || !isfinite(o->sigma))
         return sc__fail(ctx, SC_INVALID_ARGUMENT, "session: sigma %g must be positive", o->sigma);
-    if (o->shading && !isfinite(o->iso))
-        return sc__fail(ctx, SC_INVALID_ARGUMENT, "session: iso level is not finite");
+    if (o->shading && sc_surface_check(ctx, "session", &o->surface) != SC_OK)
+        return SC_INVALID_ARGUMENT;
     if (o->threads < 0)
         return sc__fail(ctx, SC_INVALID_ARGUMENT, "session: thread count %d is negative",
                         o->threads);
@@ -92,9 +90,7 @@ static sc_status sc__view_init(sc_session *s, sc__view *v)
     sc_render_opts_init(&ro);
     ro.threads = s->opts.threads;
     ro.shading = s->opts.shading;
-    ro.iso = s->opts.iso;
-    ro.ambient = s->opts.ambient;
-    ro.diffuse = s->opts.diffuse;
+    ro.surface = s->opts.surface;
     if (st == SC_OK && (!v->store || s->opts.shading))
         st = sc_render(s->vol, v->cam, &ro, img);
     if (st == SC_OK) {

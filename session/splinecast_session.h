@@ -45,8 +45,7 @@ typedef struct sc_session_opts {
     sc_update_mode mode;
     double sigma;   /* density scale of T = exp(-sigma tau), default 1 */
     int shading;    /* keep the iso-surface, normals and shade current */
-    double iso;     /* default 50 */
-    double ambient, diffuse; /* headlight as in sc_render_opts */
+    sc_surface surface; /* the iso-surface and its lighting, as in sc_render */
     int threads;    /* for the initial render; 0 = one per CPU */
 } sc_session_opts;
 

@@ -34,9 +34,13 @@ if(Python_Development.Module_FOUND)
   splinecast_python_extension(splinecast_pyext)
   set_target_properties(splinecast_pyext PROPERTIES
     LIBRARY_OUTPUT_DIRECTORY ${SC_PYPKG}/splinecast)
-  add_custom_command(TARGET splinecast_pyext POST_BUILD
-    COMMAND ${CMAKE_COMMAND} -E copy_if_different
-      ${PROJECT_SOURCE_DIR}/bindings/python/src/splinecast/__init__.py ${SC_PYPKG}/splinecast/)
+  # The Python files follow their sources at every build, not only when
+  # the extension relinks.
+  set(SC_PYINIT ${PROJECT_SOURCE_DIR}/bindings/python/src/splinecast/__init__.py)
+  add_custom_command(OUTPUT ${SC_PYPKG}/splinecast/__init__.py
+    COMMAND ${CMAKE_COMMAND} -E copy ${SC_PYINIT} ${SC_PYPKG}/splinecast/__init__.py
+    DEPENDS ${SC_PYINIT})
+  add_custom_target(splinecast_pyfiles ALL DEPENDS ${SC_PYPKG}/splinecast/__init__.py)
   add_test(NAME python_binding
     COMMAND ${Python_EXECUTABLE} -m pytest -q ${PROJECT_SOURCE_DIR}/bindings/python/tests)
   set_tests_properties(python_binding PROPERTIES ENVIRONMENT

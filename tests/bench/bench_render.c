@@ -90,7 +90,7 @@ int main(int argc, char **argv)
         sc_render_opts_init(&ro);
         ro.threads = threads;
         ro.shading = shading;
-        ro.iso = 50;
+        ro.surface.iso = 50;
         double t[64];
         if (runs > 64)
             runs = 64;

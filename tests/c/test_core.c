@@ -428,7 +428,7 @@ static void render_with(sc_volume *vol, sc_camera *cam, int threads, sc_image *i
     sc_render_opts_init(&ro);
     ro.threads = threads;
     ro.shading = 1;
-    ro.iso = 50;
+    ro.surface.iso = 50;
     CHECK_OK(sc_render(vol, cam, &ro, img));
 }
 

@@ -446,7 +446,7 @@ static void test_scene_session_dirty(void)
     sc_session_opts o;
     sc_session_opts_init(&o);
     o.shading = 1;
-    o.iso = 50;
+    o.surface.iso = 50;
     sc_scene_session *s = NULL;
     CHECK_OK(sc_scene_session_create_storeless(f.ctx, f.scene, f.cam, &o, &s));
     sc_image *a = NULL, *b = NULL;

@@ -139,7 +139,7 @@ void test_session_shading_incremental(void)
     sc_session_opts so;
     sc_session_opts_init(&so);
     so.shading = 1;
-    so.iso = 55;
+    so.surface.iso = 55;
     sc_session *s = NULL;
     CHECK_OK(sc_session_create(f.ctx, f.store, sc_volume_coeffs(f.vol), &so, &s));
     unsigned long long rs = 5;
@@ -168,7 +168,7 @@ void test_session_shading_incremental(void)
         sc_render_opts ro;
         sc_render_opts_init(&ro);
         ro.shading = 1;
-        ro.iso = 55;
+        ro.surface.iso = 55;
         CHECK_OK(sc_render(v2, f.cam, &ro, full));
         for (size_t p = 0; p < np; p++) {
             double za = sc_image_z(inc)[p], zb = sc_image_z(full)[p];

@@ -43,7 +43,7 @@ void test_session_dirty_rectangles(void)
     sc_session_opts so;
     sc_session_opts_init(&so);
     so.shading = 1;
-    so.iso = 50;
+    so.surface.iso = 50;
     sc_session *s = NULL;
     CHECK_OK(sc_session_create_storeless(ctx, vol, cam, &so, &s));
     CHECK_OK(sc_session_add_camera(s, cam2, NULL));
@@ -187,17 +187,21 @@ void test_headlight_options(void)
                 sc_render_opts ro;
                 sc_render_opts_init(&ro);
                 ro.shading = 1;
-                ro.iso = 50;
-                ro.ambient = amb[c];
-                ro.diffuse = dif[c];
+                ro.surface.iso = 50;
+                ro.surface.headlight = 1;
+                ro.surface.specular = 0;
+                ro.surface.ambient = amb[c];
+                ro.surface.diffuse = dif[c];
                 CHECK_OK(sc_render(vol, cam, &ro, img));
             } else {
                 sc_session_opts so;
                 sc_session_opts_init(&so);
                 so.shading = 1;
-                so.iso = 50;
-                so.ambient = amb[c];
-                so.diffuse = dif[c];
+                so.surface.iso = 50;
+                so.surface.headlight = 1;
+                so.surface.specular = 0;
+                so.surface.ambient = amb[c];
+                so.surface.diffuse = dif[c];
                 sc_session *s = NULL;
                 CHECK_OK(sc_session_create_storeless(ctx, vol, cam, &so, &s));
                 sc_edit e = {SC_EDIT_ADD, 6, 6, 6, 40};

@@ -285,7 +285,7 @@ void test_symmetry_multiview_session(void)
     sc_session_opts so;
     sc_session_opts_init(&so);
     so.shading = 1;
-    so.iso = 60;
+    so.surface.iso = 60;
     sc_session *ses = NULL;
     CHECK_OK(sc_session_create(ctx, s, sc_volume_coeffs(vol), &so, &ses));
     static const char *const AX[2] = {"-x", "+y"};
@@ -342,7 +342,7 @@ void test_symmetry_multiview_session(void)
         sc_render_opts ro;
         sc_render_opts_init(&ro);
         ro.shading = 1;
-        ro.iso = 60;
+        ro.surface.iso = 60;
         CHECK_OK(sc_render(now, cam, &ro, shade_full));
         if (v < 3)
             CHECK_OK(sc_store_render_view(s, &maps[v], sc_session_coeffs(ses), 1, tau_full));

@@ -25,7 +25,8 @@ class CameraDesc(C.Structure):
     _fields_ = [("projection", C.c_int), ("width", C.c_int32), ("height", C.c_int32),
                 ("flags", C.c_uint), ("dir", C.c_double * 3), ("up", C.c_double * 3),
                 ("center", C.c_double * 3), ("pixel_size", C.c_double),
-                ("eye", C.c_double * 3), ("target", C.c_double * 3), ("fovy_deg", C.c_double)]
+                ("eye", C.c_double * 3), ("target", C.c_double * 3), ("fovy_deg", C.c_double),
+                ("frame_lo", C.c_double * 3), ("frame_hi", C.c_double * 3), ("zoom", C.c_double)]
 
 
 D3 = C.c_double * 3

@@ -3,9 +3,14 @@ computed here from the EXR's own tau, A, N channels (read with the OpenEXR
 package) and the camera direction, and the PNG bytes (read with Pillow)
 against the display the EXR holds:
 
-    Y = 1 - exp(-sigma tau), sigma auto = n / (3 sum |tau|) over A > 0
-    shade = ambient + diffuse max(0, N . (-d)), ambient 0.15, diffuse 0.85
-    R = G = B = blend shade + (1 - blend) Y   (shade 0 where no hit)
+    Y = clamp(1 - exp(-sigma tau)), sigma auto = n / (3 sum |tau|) over A > 0,
+        or clamp((tau - lo) / (hi - lo)) with --window lo,hi
+    key light (default): l = normalise(-right + up + 2 (-d)) from the
+        camera frame (right = normalise(d x +y), up = right x d), v = -d,
+        h = normalise(l + v),
+        shade = 0.15 + 0.7 max(0, N.l) + 0.15 max(0, N.h)^32 [N.l > 0]
+    headlight (--light head): shade = 0.15 + 0.85 max(0, N . (-d))
+    R,G,B = clamp(blend colour shade + (1 - blend) Y)   (shade 0 where no hit)
     PNG = round(255 clamp(RGB or Y, 0, 1))
 """
 import os
@@ -24,8 +29,30 @@ def auto_sigma(ch):
     return m.sum() / (3.0 * np.abs(ch["tau"][m]).sum())
 
 
-def check_display(ch, sigma, blend, shaded):
-    Y = 1 - np.exp(-sigma * ch["tau"])
+def key_light(d):
+    right = np.cross(d, [0.0, 1.0, 0.0])
+    right /= np.linalg.norm(right)
+    up = np.cross(right, d)
+    l = -right + up + 2 * (-d)
+    return l / np.linalg.norm(l)
+
+
+def shade_of(N, hit, light="key"):
+    if light == "head":
+        return np.where(hit, 0.15 + 0.85 * np.maximum(0, -(N @ DIR)), 0.0)
+    l = key_light(DIR)
+    h = l - DIR
+    h /= np.linalg.norm(h)
+    nl, nh = N @ l, N @ h
+    spec = np.where(nl > 0, np.maximum(0, nh) ** 32, 0.0)
+    return np.where(hit, 0.15 + 0.7 * np.maximum(0, nl) + 0.15 * spec, 0.0)
+
+
+def check_display(ch, sigma, blend, shaded, light="key", window=None, color=(1, 1, 1)):
+    if window is None:
+        Y = np.clip(1 - np.exp(-sigma * ch["tau"]), 0, 1)
+    else:
+        Y = np.clip((ch["tau"] - window[0]) / (window[1] - window[0]), 0, 1)
     assert np.all(np.isfinite(ch["Y"]))
     assert max_err(ch["Y"], Y) <= 1e-6
     if not shaded:
@@ -33,10 +60,12 @@ def check_display(ch, sigma, blend, shaded):
     N = np.stack([ch["N.X"], ch["N.Y"], ch["N.Z"]], -1)
     hit = np.linalg.norm(N, axis=-1) > 0.5
     assert hit.sum() > 20 and (~hit & (ch["A"] > 0)).sum() > 20  # both kinds of pixel
-    shade = np.where(hit, 0.15 + 0.85 * np.maximum(0, -(N @ DIR)), 0.0)
-    rgb = blend * shade + (1 - blend) * Y
-    for c in ("R", "G", "B"):
-        assert max_err(ch[c], rgb) <= 2e-6, c
+    shade = shade_of(N, hit, light)
+    rgb = None
+    for k, c in enumerate(("R", "G", "B")):
+        want = np.clip(blend * color[k] * shade + (1 - blend) * Y, 0, 1)
+        assert max_err(ch[c], want) <= 2e-6, c
+        rgb = want if rgb is None else rgb
     return rgb
 
 
@@ -67,6 +96,20 @@ def test_shaded_render_display_formulas(tmp_path, vol, blend):
     ch = exr(tmp_path / "s.exr")
     rgb = check_display(ch, auto_sigma(ch), blend, True)
     png_matches(tmp_path / "s.png", rgb)
+
+
+def test_headlight_window_and_colour(tmp_path, vol):
+    """--light head is the paper's headlight; --window maps tau linearly;
+    --color tints the lit surface channel by channel."""
+    run("render", "--coeffs", vol, "--dir", "1,2,3", "--size", "48x40", "--iso", "60",
+        "--light", "head", "--out", tmp_path / "h.exr")
+    ch = exr(tmp_path / "h.exr")
+    check_display(ch, auto_sigma(ch), 0.7, True, light="head")
+    run("render", "--coeffs", vol, "--dir", "1,2,3", "--size", "48x40", "--iso", "60",
+        "--window", "50,600", "--color", "1,0.5,0.25", "--out", tmp_path / "w.exr")
+    ch = exr(tmp_path / "w.exr")
+    assert ch["tau"].min() < 50 and ch["tau"].max() > 600  # both clamps are exercised
+    check_display(ch, None, 0.7, True, window=(50, 600), color=(1, 0.5, 0.25))
 
 
 def test_transparent_render_and_explicit_sigma(tmp_path, vol):

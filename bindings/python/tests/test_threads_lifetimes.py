@@ -239,7 +239,9 @@ def test_objects_are_initialised_once(tmp_path):
     st = sc.Store(tmp_path / "v.scs")
     s = sc.Session(st, P)
     raws = [(vol._raw, (P, (4, 4, 4), 0)), (st._raw, (str(tmp_path / "v.scs"),)),
-            (s._raw, (st._raw, P, None, 0, 1.0, False, 50.0, 0))]
+            (s._raw, (st._raw, P, None, 0, 1.0, False,
+                      (50.0, False, True, False, (-1.0, 1.0, 2.0), 0.15, 0.7, 0.15, 32.0, False),
+                      0))]
     for raw, args in raws:
         with pytest.raises(sc.Error, match="initialised once"):
             raw.__init__(*args)

@@ -48,7 +48,7 @@ from . import _splinecast as _c
 
 Error = _c.Error
 __all__ = ["Error", "Volume", "Camera", "Image", "Store", "Session", "render", "preprocess", "fit",
-           "load", "load_volume", "Samples", "have_nifti", "have_tiff",
+           "load", "load_volume", "Samples", "have_nifti", "have_tiff", "otsu", "percentiles",
            "Scene", "SceneStore", "SceneSession", "have_scenes", "have_embree"]
 
 _DOMAINS = {"valid": 0, "full": 1}
@@ -56,6 +56,68 @@ _BOUNDS = {"tight": 0, "paper": 1}
 _EDIT_OPS = {"set": 0, "add": 1}
 _BRUSHES = {"add": 0, "sub": 1, "smooth": 2, "set": 3}
 _MODES = {"tau": 0, "multiplicative": 1}
+_EXTREMA = {None: 0, "max": 1, "min": -1}
+
+
+def otsu(values) -> float:
+    """Otsu's threshold of the values (256 bins over [min, max], as
+    scikit-image's threshold_otsu)."""
+    return _c.otsu(np.ascontiguousarray(values, dtype=np.float64).ravel())
+
+
+def percentiles(values, p: Sequence[float]) -> list:
+    """Percentiles (numpy's default linear rule) of the values."""
+    return _c.percentiles(np.ascontiguousarray(values, dtype=np.float64).ravel(),
+                          [float(x) for x in p])
+
+
+def _surface(values, iso, iso_below, caps: bool, light, specular, ambient, diffuse,
+             two_sided: bool):
+    """(shading, surface tuple) from the keyword arguments that the
+    renderers and sessions share (docs/shading.md). iso or iso_below may be
+    "auto": Otsu's threshold of values (a callable giving them)."""
+    if iso is not None and iso_below is not None:
+        raise ValueError("give iso or iso_below, not both")
+    level = iso if iso_below is None else iso_below
+    if isinstance(level, str):
+        if level != "auto":
+            raise ValueError("iso: a number or 'auto'")
+        level = otsu(values())
+    head = isinstance(light, str)
+    if head and light != "head":
+        raise ValueError("light: 'head' or a direction (dx, dy, dz) in the camera frame")
+    # the defaults of sc_surface_init; the headlight keeps the paper's terms
+    amb, dif, spec, shin = (0.15, 0.85, 0.0, 32.0) if head else (0.15, 0.7, 0.15, 32.0)
+    if specular is not None:
+        spec, shin = (specular, shin) if np.isscalar(specular) else specular
+    if head or light is None:
+        l3 = (-1.0, 1.0, 2.0)  # unused by the headlight
+    else:
+        l3 = tuple(float(x) for x in light)
+        if len(l3) != 3:
+            raise ValueError("light: (dx, dy, dz) in the camera frame")
+    return level is not None, (50.0 if level is None else float(level), iso_below is not None,
+                               bool(caps), head, l3,
+                               float(amb if ambient is None else ambient),
+                               float(dif if diffuse is None else diffuse), float(spec),
+                               float(shin), bool(two_sided))
+
+
+def _surface_kw(kw: dict) -> dict:
+    """The surface keywords of a session, with render()'s defaults."""
+    known = {"iso_below": None, "caps": True, "light": None, "specular": None, "ambient": None,
+             "diffuse": None, "two_sided": False}
+    bad = set(kw) - set(known)
+    if bad:
+        raise TypeError(f"unexpected keyword argument(s): {', '.join(sorted(bad))}")
+    known.update(kw)
+    return known
+
+
+def _extremum(mip: bool, minip: bool) -> int:
+    if mip and minip:
+        raise ValueError("give mip or minip, not both")
+    return 1 if mip else -1 if minip else 0
 Vec3 = Tuple[float, float, float]
 
 
@@ -72,8 +134,9 @@ def _bytes(size: Union[int, str, None]) -> int:
 
 class Image:
     """One rendered view. Planes are numpy views of the library's memory:
-    tau (H, W), alpha (H, W), and with shading z (H, W), normal (H, W, 3),
-    shade (H, W)."""
+    tau (H, W), alpha (H, W), with shading z (H, W), normal (H, W, 3),
+    shade (H, W), and with mip or minip extremum (H, W, the exact maximum
+    or minimum of q along the ray, 0 off D) and extremum_s (where)."""
 
     def __init__(self, raw: _c.Image):
         self._raw = raw
@@ -82,10 +145,23 @@ class Image:
         self.z = np.asarray(raw.plane("z"))
         self.normal = np.asarray(raw.plane("normal"))
         self.shade = np.asarray(raw.plane("shade"))
+        self.extremum = np.asarray(raw.plane("extremum"))
+        self.extremum_s = np.asarray(raw.plane("extremum_s"))
 
     @property
     def has_shading(self) -> bool:
         return self._raw.has_shading()
+
+    @property
+    def has_extremum(self) -> int:
+        """1 after a MIP, -1 after a MinIP, else 0."""
+        return self._raw.has_extremum()
+
+    def _display(self, sigma, blend, window, color):
+        w = (0.0, 0.0) if window is None else (float(window[0]), float(window[1]))
+        if window is not None and not w[0] < w[1]:
+            raise ValueError("window: (lo, hi) with lo < hi")
+        return (self._sigma(sigma), float(blend), w, tuple(float(c) for c in color))
 
     def _sigma(self, sigma: Optional[float]) -> float:
         if sigma is not None:
@@ -94,22 +170,26 @@ class Image:
         t = np.abs(self.tau[m]).sum()
         return m.sum() / (3.0 * t) if 0 < t < np.inf else 1.0
 
-    def display(self, sigma: Optional[float] = None, blend: float = 0.7):
-        """(T, Y, RGB) float32 arrays; sigma None = the CLI's auto."""
+    def display(self, sigma: Optional[float] = None, blend: float = 0.7, *,
+                window: Optional[Tuple[float, float]] = None, color: Vec3 = (1, 1, 1)):
+        """(T, Y, RGB) float32 arrays, Y and RGB in [0, 1]; sigma None = the
+        CLI's auto; window (lo, hi) maps tau (or the extremum) linearly."""
         h, w = self.tau.shape
-        T, Y, rgb = self._raw.derive(self._sigma(sigma), blend)
+        T, Y, rgb = self._raw.derive(*self._display(sigma, blend, window, color))
         return (np.frombuffer(T, np.float32).reshape(h, w),
                 np.frombuffer(Y, np.float32).reshape(h, w),
                 np.frombuffer(rgb, np.float32).reshape(h, w, 3))
 
     def write_exr(self, path: Union[str, os.PathLike], sigma: Optional[float] = None,
-                  blend: float = 0.7) -> None:
+                  blend: float = 0.7, *, window: Optional[Tuple[float, float]] = None,
+                  color: Vec3 = (1, 1, 1)) -> None:
         """OpenEXR with the channels the README lists (as the CLI writes)."""
-        self._raw.write("exr", os.fspath(path), self._sigma(sigma), blend)
+        self._raw.write("exr", os.fspath(path), *self._display(sigma, blend, window, color))
 
     def write_png(self, path: Union[str, os.PathLike], sigma: Optional[float] = None,
-                  blend: float = 0.7) -> None:
-        self._raw.write("png", os.fspath(path), self._sigma(sigma), blend)
+                  blend: float = 0.7, *, window: Optional[Tuple[float, float]] = None,
+                  color: Vec3 = (1, 1, 1)) -> None:
+        self._raw.write("png", os.fspath(path), *self._display(sigma, blend, window, color))
 
 
 class Camera:
@@ -148,10 +228,33 @@ class Volume:
                dir: Optional[Vec3] = None, up: Optional[Vec3] = None,
                center: Optional[Vec3] = None, pixel_size: Optional[float] = None,
                eye: Optional[Vec3] = None, target: Optional[Vec3] = None,
-               fovy: float = 40.0) -> Camera:
-        """Orthographic by default (axis or dir), perspective with eye."""
+               fovy: float = 40.0, zoom: float = 1.0, frame=None,
+               frame_level: Optional[float] = None, frame_below: bool = False) -> Camera:
+        """Orthographic by default (axis or dir), perspective with eye.
+        frame: None (all of D), "content" (the cells where q may reach
+        frame_level, default Otsu's threshold of the coefficients; with
+        frame_below, go down to it) or a parametric box ((lo), (hi)); zoom
+        scales the default frame."""
+        box = frame
+        if isinstance(frame, str):
+            if frame != "content":
+                raise ValueError("frame: None, 'content' or ((lo), (hi))")
+            level = otsu(self.coeffs) if frame_level is None else float(frame_level)
+            box = self.content_box(level, below=frame_below)
         return Camera(_c.make_camera(self._raw, width, height, axis, dir, up, center, pixel_size,
-                                     eye, target, fovy))
+                                     eye, target, fovy, float(zoom), box))
+
+    def content_box(self, level: float, below: bool = False):
+        """The parametric box ((lo), (hi)) of the cells where q may reach
+        level (q >= level, or q <= level with below), or None."""
+        return self._raw.content_box(float(level), bool(below))
+
+    def ray_extremum(self, origin: Vec3, dir: Vec3, smin: float = float("-inf"),
+                     which: str = "max"):
+        """(value, s): the exact maximum (or minimum) of q on the ray's chord
+        through D and where it is reached, or None if the ray misses D."""
+        return self._raw.ray_extremum(tuple(map(float, origin)), tuple(map(float, dir)),
+                                      float(smin), _EXTREMA[which])
 
     def eval(self, x: Vec3):
         """(q, gradient) at a world point x (inside the placed domain)."""
@@ -325,10 +428,20 @@ def fit(samples, order: Union[int, Sequence[int]] = 4, affine=None, spacing=None
     return vol
 
 
-def render(volume: Volume, camera: Camera, iso: Optional[float] = None, threads: int = 0) -> Image:
-    """Direct exact render; iso turns the shaded iso-surface on."""
-    return Image(_c.render(volume._raw, camera._raw, iso is not None,
-                           50.0 if iso is None else float(iso), threads))
+def render(volume: Volume, camera: Camera, iso=None, threads: int = 0, *, iso_below=None,
+           caps: bool = True, light=None, specular=None, ambient: Optional[float] = None,
+           diffuse: Optional[float] = None, two_sided: bool = False, mip: bool = False,
+           minip: bool = False) -> Image:
+    """Direct exact render. iso (or iso_below: the first q <= level) turns
+    the shaded iso-surface on; "auto" is Otsu's threshold of the
+    coefficients. light: None (the key light, up-left of the eye), "head"
+    or (dx, dy, dz) in the camera frame; specular K or (K, exponent); caps:
+    a ray entering D inside the solid shows D's face. mip / minip: the
+    exact maximum / minimum of q along each ray (Image.extremum)."""
+    shading, sf = _surface(lambda: volume.coeffs, iso, iso_below, caps, light, specular,
+                           ambient, diffuse, two_sided)
+    return Image(_c.render(volume._raw, camera._raw, shading, sf, _extremum(mip, minip),
+                           threads))
 
 
 def preprocess(volume: Volume, camera: Camera, path: Union[str, os.PathLike], *, bits: int = 8,
@@ -391,16 +504,19 @@ class Session:
     """A sculpting session (docs/sessions.md). Session(store, coeffs) or
     Session.storeless(volume, camera). A context manager."""
 
-    def __init__(self, store: Optional[Store], coeffs=None, *, iso: Optional[float] = None,
-                 mode: str = "tau", sigma: float = 1.0, threads: int = 0, _camera=None):
-        shading = iso is not None
-        iso_v = 50.0 if iso is None else float(iso)
+    def __init__(self, store: Optional[Store], coeffs=None, *, iso=None,
+                 mode: str = "tau", sigma: float = 1.0, threads: int = 0, _camera=None,
+                 **surface):
+        """iso, iso_below, caps, light, specular, ambient, diffuse and
+        two_sided as in render(); shading follows every edit exactly."""
         if store is None:
+            shading, sf = _surface(lambda: coeffs.coeffs, iso, **_surface_kw(surface))
             self._raw = _c.Session(None, coeffs._raw, _camera._raw, _MODES[mode], sigma,
-                                   shading, iso_v, threads)
+                                   shading, sf, threads)
         else:
             arr = np.ascontiguousarray(coeffs, dtype=np.float64)
-            self._raw = _c.Session(store._raw, arr, None, _MODES[mode], sigma, shading, iso_v,
+            shading, sf = _surface(lambda: arr, iso, **_surface_kw(surface))
+            self._raw = _c.Session(store._raw, arr, None, _MODES[mode], sigma, shading, sf,
                                    threads)
         self._stores = [store] if store is not None else []
 
@@ -523,16 +639,21 @@ class Scene:
                dir: Optional[Vec3] = None, up: Optional[Vec3] = None,
                center: Optional[Vec3] = None, pixel_size: Optional[float] = None,
                eye: Optional[Vec3] = None, target: Optional[Vec3] = None,
-               fovy: float = 40.0) -> Camera:
+               fovy: float = 40.0, zoom: float = 1.0) -> Camera:
         """As Volume.camera, framing the world box of all patches."""
         return Camera(self._raw.camera(width, height, axis, dir, up, center, pixel_size, eye,
-                                       target, fovy))
+                                       target, fovy, float(zoom)))
 
-    def render(self, camera: Camera, iso: Optional[float] = None, threads: int = 0,
-               ray_setup: str = "auto") -> Image:
-        """Direct exact render; ray_setup 'auto', 'plain' or 'embree'."""
-        return Image(self._raw.render(camera._raw, iso is not None,
-                                      50.0 if iso is None else float(iso), threads,
+    def _values(self) -> np.ndarray:
+        return np.concatenate([self.patch(p)["coeffs"].ravel() for p in range(len(self))])
+
+    def render(self, camera: Camera, iso=None, threads: int = 0, ray_setup: str = "auto", *,
+               mip: bool = False, minip: bool = False, **surface) -> Image:
+        """Direct exact render; ray_setup 'auto', 'plain' or 'embree'; the
+        surface and projection keywords as in render() (each patch's own
+        iso-surface and extremum, the nearest and the largest)."""
+        shading, sf = _surface(self._values, iso, **_surface_kw(surface))
+        return Image(self._raw.render(camera._raw, shading, sf, _extremum(mip, minip), threads,
                                       _SETUPS[ray_setup]))
 
     def preprocess(self, camera: Camera, path: Union[str, os.PathLike], *, bits: int = 8,
@@ -578,13 +699,13 @@ class SceneSession:
     brushes reach every patch. A context manager."""
 
     def __init__(self, store: Optional[SceneStore], scene: Scene, *,
-                 iso: Optional[float] = None, mode: str = "tau", sigma: float = 1.0,
-                 threads: int = 0, _camera=None):
+                 iso=None, mode: str = "tau", sigma: float = 1.0,
+                 threads: int = 0, _camera=None, **surface):
         self._shapes = [scene.patch(p)["coeffs"].shape for p in range(len(scene))]
+        shading, sf = _surface(scene._values, iso, **_surface_kw(surface))
         self._raw = _c.SceneSession(None if store is None else store._raw, scene._raw,
                                     None if _camera is None else _camera._raw, _MODES[mode],
-                                    sigma, iso is not None, 50.0 if iso is None else float(iso),
-                                    threads)
+                                    sigma, shading, sf, threads)
         self._store = store
 
     @classmethod

@@ -256,14 +256,52 @@ static PyObject *Image_plane(Image *o, PyObject *arg)
         return make_plane((PyObject *)o, sc_image_normal(o->img), o->h, o->w, 3, 0);
     if (!strcmp(name, "shade"))
         return make_plane((PyObject *)o, sc_image_shade(o->img), o->h, o->w, 1, 0);
-    PyErr_Format(PyExc_KeyError, "no image plane '%s' (tau, alpha, z, normal, shade)", name);
+    if (!strcmp(name, "extremum"))
+        return make_plane((PyObject *)o, sc_image_extremum(o->img), o->h, o->w, 1, 0);
+    if (!strcmp(name, "extremum_s"))
+        return make_plane((PyObject *)o, sc_image_extremum_s(o->img), o->h, o->w, 1, 0);
+    PyErr_Format(PyExc_KeyError,
+                 "no image plane '%s' (tau, alpha, z, normal, shade, extremum, extremum_s)", name);
     return NULL;
+}
+
+/* A surface from Python: (iso, below, caps, headlight, (lx, ly, lz),
+ * ambient, diffuse, specular, shininess, two_sided); the checks are the
+ * library's own. */
+static int parse_surface(PyObject *obj, sc_surface *sf)
+{
+    sc_surface_init(sf);
+    int below, caps, head, two;
+    if (!PyArg_ParseTuple(obj, "dppp(ddd)ddddp;surface: (iso, below, caps, headlight, light, "
+                               "ambient, diffuse, specular, shininess, two_sided)",
+                          &sf->iso, &below, &caps, &head, &sf->light[0], &sf->light[1],
+                          &sf->light[2], &sf->ambient, &sf->diffuse, &sf->specular,
+                          &sf->shininess, &two))
+        return 0;
+    sf->below = below;
+    sf->caps = caps;
+    sf->headlight = head;
+    sf->two_sided = two;
+    return 1;
+}
+
+/* A display from Python: (sigma, blend, (lo, hi), (r, g, b)). */
+static int parse_display(PyObject *args, int skip, sc_display *d, const char **kind,
+                         const char **path)
+{
+    sc_display_init(d);
+    if (skip)
+        return PyArg_ParseTuple(args, "ssdd(dd)(ddd)", kind, path, &d->sigma, &d->blend,
+                                &d->window[0], &d->window[1], &d->color[0], &d->color[1],
+                                &d->color[2]);
+    return PyArg_ParseTuple(args, "dd(dd)(ddd)", &d->sigma, &d->blend, &d->window[0],
+                            &d->window[1], &d->color[0], &d->color[1], &d->color[2]);
 }
 
 static PyObject *Image_derive(Image *o, PyObject *args)
 {
-    double sigma, blend;
-    if (!PyArg_ParseTuple(args, "dd", &sigma, &blend))
+    sc_display d;
+    if (!parse_display(args, 0, &d, NULL, NULL))
         return NULL;
     size_t n = (size_t)o->w * o->h;
     PyObject *T = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)(n * 4));
@@ -275,25 +313,31 @@ static PyObject *Image_derive(Image *o, PyObject *args)
         Py_XDECREF(rgb);
         return NULL;
     }
-    sc_image_derive(o->img, sigma, blend, (float *)PyBytes_AS_STRING(T),
-                    (float *)PyBytes_AS_STRING(Y), (float *)PyBytes_AS_STRING(rgb));
+    sc_image_display(o->img, &d, (float *)PyBytes_AS_STRING(T), (float *)PyBytes_AS_STRING(Y),
+                     (float *)PyBytes_AS_STRING(rgb));
     return Py_BuildValue("(NNN)", T, Y, rgb);
 }
 
 static PyObject *Image_write(Image *o, PyObject *args)
 {
     const char *kind, *path;
-    double sigma, blend;
-    if (!PyArg_ParseTuple(args, "ssdd", &kind, &path, &sigma, &blend))
+    sc_display d;
+    if (!parse_display(args, 1, &d, &kind, &path))
         return NULL;
     sc_status st;
     Py_BEGIN_ALLOW_THREADS
-    st = !strcmp(kind, "exr") ? sc_image_write_exr(o->ctx, o->img, path, sigma, blend)
-                              : sc_image_write_png(o->ctx, o->img, path, sigma, blend);
+    st = !strcmp(kind, "exr") ? sc_image_write_exr(o->ctx, o->img, path, &d)
+                              : sc_image_write_png(o->ctx, o->img, path, &d);
     Py_END_ALLOW_THREADS
     if (st != SC_OK)
         return raise_ctx(o->ctx, st);
     Py_RETURN_NONE;
+}
+
+static PyObject *Image_has_extremum(Image *o, PyObject *unused)
+{
+    (void)unused;
+    return PyLong_FromLong(sc_image_has_extremum(o->img));
 }
 
 static PyObject *Image_has_shading(Image *o, PyObject *unused)
@@ -307,6 +351,8 @@ static PyMethodDef Image_methods[] = {
     {"derive", (PyCFunction)Image_derive, METH_VARARGS, "derive(sigma, blend) -> (T, Y, rgb) bytes"},
     {"write", (PyCFunction)Image_write, METH_VARARGS, "write(kind, path, sigma, blend)"},
     {"has_shading", (PyCFunction)Image_has_shading, METH_NOARGS, "whether z/normal/shade are set"},
+    {"has_extremum", (PyCFunction)Image_has_extremum, METH_NOARGS,
+     "1 (maximum), -1 (minimum) or 0: what the extremum planes hold"},
     {NULL, NULL, 0, NULL}};
 
 static PyTypeObject ImageType = {
@@ -398,8 +444,44 @@ static PyObject *Volume_eval(Volume *o, PyObject *args)
     return Py_BuildValue("d(ddd)", q, g[0], g[1], g[2]);
 }
 
+static PyObject *Volume_content_box(Volume *o, PyObject *args)
+{
+    double level;
+    int below, found;
+    if (!PyArg_ParseTuple(args, "dp", &level, &below))
+        return NULL;
+    double lo[3], hi[3];
+    sc_status st = sc_volume_content_box(o->vol, level, below, &found, lo, hi);
+    if (st != SC_OK)
+        return raise_ctx(o->ctx, st);
+    if (!found)
+        Py_RETURN_NONE;
+    return Py_BuildValue("((ddd)(ddd))", lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]);
+}
+
+/* ray_extremum(origin, dir, smin, which) -> (value, s) or None */
+static PyObject *Volume_ray_extremum(Volume *o, PyObject *args)
+{
+    double org[3], dir[3], smin;
+    int which, found;
+    if (!PyArg_ParseTuple(args, "(ddd)(ddd)di", &org[0], &org[1], &org[2], &dir[0], &dir[1],
+                          &dir[2], &smin, &which))
+        return NULL;
+    double v, s;
+    sc_status st = sc_ray_extremum(o->vol, org, dir, smin, (sc_extremum)which, &found, &v, &s);
+    if (st != SC_OK)
+        return raise_ctx(o->ctx, st);
+    if (!found)
+        Py_RETURN_NONE;
+    return Py_BuildValue("(dd)", v, s);
+}
+
 static PyMethodDef Volume_methods[] = {
     {"eval", (PyCFunction)Volume_eval, METH_VARARGS, "eval((u, v, w)) -> (q, gradient)"},
+    {"content_box", (PyCFunction)Volume_content_box, METH_VARARGS,
+     "content_box(level, below) -> ((lo), (hi)) parametric, or None"},
+    {"ray_extremum", (PyCFunction)Volume_ray_extremum, METH_VARARGS,
+     "ray_extremum(origin, dir, smin, which) -> (value, s) or None"},
     {NULL, NULL, 0, NULL}};
 
 static PyTypeObject VolumeType = {
@@ -478,7 +560,7 @@ static PyObject *camera_kept(sc_camera *cam, PyObject *owner)
  * Scene.camera; 0 with an exception set if one is bad. */
 static int camera_desc_build(int w, int h, const char *axis, PyObject *dir, PyObject *up,
                              PyObject *center, PyObject *pix, PyObject *eye, PyObject *target,
-                             double fovy, sc_camera_desc *d)
+                             double fovy, double zoom, PyObject *frame, sc_camera_desc *d)
 {
     sc_camera_desc_init(d, w, h);
     int f = 0;
@@ -512,6 +594,14 @@ static int camera_desc_build(int w, int h, const char *axis, PyObject *dir, PyOb
     if (f)
         d->flags |= SC_CAMERA_HAS_TARGET;
     d->fovy_deg = fovy;
+    d->zoom = zoom;
+    if (frame && frame != Py_None) {
+        if (!PyArg_ParseTuple(frame, "(ddd)(ddd);frame: ((lo), (hi)) parametric", &d->frame_lo[0],
+                              &d->frame_lo[1], &d->frame_lo[2], &d->frame_hi[0], &d->frame_hi[1],
+                              &d->frame_hi[2]))
+            return 0;
+        d->flags |= SC_CAMERA_HAS_FRAME;
+    }
     return 1;
 }
 
@@ -523,13 +613,13 @@ static PyObject *py_make_camera(PyObject *self, PyObject *args)
     Volume *vol;
     int w, h;
     const char *axis;
-    PyObject *dir, *up, *center, *pix, *eye, *target;
-    double fovy;
-    if (!PyArg_ParseTuple(args, "O!iizOOOOOOd", &VolumeType, &vol, &w, &h, &axis, &dir, &up,
-                          &center, &pix, &eye, &target, &fovy))
+    PyObject *dir, *up, *center, *pix, *eye, *target, *frame;
+    double fovy, zoom;
+    if (!PyArg_ParseTuple(args, "O!iizOOOOOOddO", &VolumeType, &vol, &w, &h, &axis, &dir, &up,
+                          &center, &pix, &eye, &target, &fovy, &zoom, &frame))
         return NULL;
     sc_camera_desc d;
-    if (!camera_desc_build(w, h, axis, dir, up, center, pix, eye, target, fovy, &d))
+    if (!camera_desc_build(w, h, axis, dir, up, center, pix, eye, target, fovy, zoom, frame, &d))
         return NULL;
     sc_context *ctx = sc_context_create(NULL);
     if (!ctx)
@@ -582,6 +672,89 @@ static PyTypeObject CameraType = {
     .tp_methods = Camera_methods,
 };
 
+/* ---- value summaries ------------------------------------------------ */
+
+/* A read-only C-contiguous float64 buffer of obj, for value summaries. */
+static int values_buffer(PyObject *obj, Py_buffer *view)
+{
+    if (PyObject_GetBuffer(obj, view, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT) != 0)
+        return 0;
+    if (!view->format || strcmp(view->format, "d") || view->itemsize != 8) {
+        PyBuffer_Release(view);
+        PyErr_SetString(PyExc_TypeError, "values: expected a contiguous float64 array");
+        return 0;
+    }
+    return 1;
+}
+
+static PyObject *py_otsu(PyObject *self, PyObject *args)
+{
+    (void)self;
+    PyObject *obj;
+    Py_buffer view;
+    if (!PyArg_ParseTuple(args, "O", &obj) || !values_buffer(obj, &view))
+        return NULL;
+    sc_context *ctx = sc_context_create(NULL);
+    if (!ctx) {
+        PyBuffer_Release(&view);
+        return PyErr_NoMemory();
+    }
+    double t = 0;
+    sc_status st;
+    Py_BEGIN_ALLOW_THREADS
+    st = sc_otsu_threshold(ctx, view.buf, (size_t)(view.len / 8), &t);
+    Py_END_ALLOW_THREADS
+    PyBuffer_Release(&view);
+    PyObject *r = st == SC_OK ? PyFloat_FromDouble(t) : raise_ctx(ctx, st);
+    sc_context_destroy(ctx);
+    return r;
+}
+
+static PyObject *py_percentiles(PyObject *self, PyObject *args)
+{
+    (void)self;
+    PyObject *obj, *plist;
+    Py_buffer view;
+    if (!PyArg_ParseTuple(args, "OO", &obj, &plist))
+        return NULL;
+    PyObject *seq = PySequence_Fast(plist, "percentiles: expected a sequence of numbers");
+    if (!seq)
+        return NULL;
+    Py_ssize_t np = PySequence_Fast_GET_SIZE(seq);
+    double *p = PyMem_Malloc(sizeof(double) * (size_t)(np ? np : 1) * 2);
+    if (!p) {
+        Py_DECREF(seq);
+        return PyErr_NoMemory();
+    }
+    for (Py_ssize_t i = 0; i < np; i++)
+        p[i] = PyFloat_AsDouble(PySequence_Fast_GET_ITEM(seq, i));
+    Py_DECREF(seq);
+    if (PyErr_Occurred() || !values_buffer(obj, &view)) {
+        PyMem_Free(p);
+        return NULL;
+    }
+    sc_context *ctx = sc_context_create(NULL);
+    PyObject *r = NULL;
+    if (!ctx) {
+        r = PyErr_NoMemory();
+    } else {
+        sc_status st;
+        Py_BEGIN_ALLOW_THREADS
+        st = sc_percentiles(ctx, view.buf, (size_t)(view.len / 8), p, (int)np, p + np);
+        Py_END_ALLOW_THREADS
+        if (st != SC_OK) {
+            raise_ctx(ctx, st);
+        } else if ((r = PyList_New(np))) {
+            for (Py_ssize_t i = 0; i < np; i++)
+                PyList_SET_ITEM(r, i, PyFloat_FromDouble(p[np + i]));
+        }
+        sc_context_destroy(ctx);
+    }
+    PyBuffer_Release(&view);
+    PyMem_Free(p);
+    return r;
+}
+
 /* ---- render and preprocess ---------------------------------------- */
 
 static PyObject *py_render(PyObject *self, PyObject *args)
@@ -589,20 +762,22 @@ static PyObject *py_render(PyObject *self, PyObject *args)
     (void)self;
     Volume *vol;
     Camera *cam;
-    int shading, threads;
-    double iso;
-    if (!PyArg_ParseTuple(args, "O!O!pdi", &VolumeType, &vol, &CameraType, &cam, &shading, &iso,
-                          &threads))
+    int shading, threads, extremum;
+    PyObject *surface;
+    if (!PyArg_ParseTuple(args, "O!O!pO!ii", &VolumeType, &vol, &CameraType, &cam, &shading,
+                          &PyTuple_Type, &surface, &extremum, &threads))
+        return NULL;
+    sc_render_opts ro;
+    sc_render_opts_init(&ro);
+    if (!parse_surface(surface, &ro.surface))
         return NULL;
     sc_camera_info ci;
     sc_camera_get_info(cam->cam, &ci);
     Image *img = image_new(ci.width, ci.height);
     if (!img)
         return NULL;
-    sc_render_opts ro;
-    sc_render_opts_init(&ro);
     ro.shading = shading;
-    ro.iso = iso;
+    ro.extremum = (sc_extremum)extremum;
     ro.threads = threads;
     sc_status st;
     Py_BEGIN_ALLOW_THREADS
@@ -1014,8 +1189,10 @@ static int Session_init(Session *o, PyObject *args, PyObject *kw)
     sc_session_opts so;
     sc_session_opts_init(&so);
     int mode, shading;
-    if (!PyArg_ParseTuple(args, "OOOidpdi", &store, &coeffs, &camera, &mode, &so.sigma, &shading,
-                          &so.iso, &so.threads))
+    PyObject *surface;
+    if (!PyArg_ParseTuple(args, "OOOidpO!i", &store, &coeffs, &camera, &mode, &so.sigma, &shading,
+                          &PyTuple_Type, &surface, &so.threads) ||
+        !parse_surface(surface, &so.surface))
         return -1;
     so.mode = (sc_update_mode)mode;
     so.shading = shading;
@@ -1459,12 +1636,12 @@ static PyObject *Scene_camera(Scene *o, PyObject *args)
     int w, h;
     const char *axis;
     PyObject *dir, *up, *center, *pix, *eye, *target;
-    double fovy;
-    if (!PyArg_ParseTuple(args, "iizOOOOOOd", &w, &h, &axis, &dir, &up, &center, &pix, &eye,
-                          &target, &fovy))
+    double fovy, zoom;
+    if (!PyArg_ParseTuple(args, "iizOOOOOOdd", &w, &h, &axis, &dir, &up, &center, &pix, &eye,
+                          &target, &fovy, &zoom))
         return NULL;
     sc_camera_desc d;
-    if (!camera_desc_build(w, h, axis, dir, up, center, pix, eye, target, fovy, &d))
+    if (!camera_desc_build(w, h, axis, dir, up, center, pix, eye, target, fovy, zoom, NULL, &d))
         return NULL;
     sc_camera *cam = NULL;
     sc_status st = sc_scene_camera(o->scene, &d, &cam); /* in the scene's context */
@@ -1477,19 +1654,22 @@ static PyObject *Scene_camera(Scene *o, PyObject *args)
 static PyObject *Scene_render(Scene *o, PyObject *args)
 {
     Camera *cam;
-    int shading, threads, setup;
-    double iso;
-    if (!PyArg_ParseTuple(args, "O!pdii", &CameraType, &cam, &shading, &iso, &threads, &setup))
+    int shading, threads, setup, extremum;
+    PyObject *surface;
+    if (!PyArg_ParseTuple(args, "O!pO!iii", &CameraType, &cam, &shading, &PyTuple_Type, &surface,
+                          &extremum, &threads, &setup))
+        return NULL;
+    sc_render_opts ro;
+    sc_render_opts_init(&ro);
+    if (!parse_surface(surface, &ro.surface))
         return NULL;
     sc_camera_info ci;
     sc_camera_get_info(cam->cam, &ci);
     Image *img = image_new(ci.width, ci.height);
     if (!img)
         return NULL;
-    sc_render_opts ro;
-    sc_render_opts_init(&ro);
     ro.shading = shading;
-    ro.iso = iso;
+    ro.extremum = (sc_extremum)extremum;
     ro.threads = threads;
     sc_status st;
     o->busy++;
@@ -1537,7 +1717,8 @@ static PyMethodDef Scene_methods[] = {
     {"count", (PyCFunction)Scene_count, METH_NOARGS, "the number of patches"},
     {"patch", (PyCFunction)Scene_patch, METH_VARARGS, "patch(p) -> (coeffs, orders, domain, placement)"},
     {"camera", (PyCFunction)Scene_camera, METH_VARARGS, "a camera framing the scene"},
-    {"render", (PyCFunction)Scene_render, METH_VARARGS, "render(camera, shading, iso, threads, setup)"},
+    {"render", (PyCFunction)Scene_render, METH_VARARGS,
+     "render(camera, shading, surface, extremum, threads, setup)"},
     {"preprocess", (PyCFunction)Scene_preprocess, METH_VARARGS, "one store over all patches"},
     {NULL, NULL, 0, NULL}};
 
@@ -1765,8 +1946,10 @@ static int SceneSession_init(SceneSession *o, PyObject *args, PyObject *kw)
     sc_session_opts so;
     sc_session_opts_init(&so);
     int mode, shading;
-    if (!PyArg_ParseTuple(args, "OO!Oidpdi", &store, &SceneType, &scene, &camera, &mode,
-                          &so.sigma, &shading, &so.iso, &so.threads))
+    PyObject *surface;
+    if (!PyArg_ParseTuple(args, "OO!OidpO!i", &store, &SceneType, &scene, &camera, &mode,
+                          &so.sigma, &shading, &PyTuple_Type, &surface, &so.threads) ||
+        !parse_surface(surface, &so.surface))
         return -1;
     so.mode = (sc_update_mode)mode;
     so.shading = shading;
@@ -2290,7 +2473,10 @@ static PyTypeObject SamplesFileType = {
 
 static PyMethodDef module_methods[] = {
     {"make_camera", py_make_camera, METH_VARARGS, "the camera of docs/math.md, Cameras"},
-    {"render", py_render, METH_VARARGS, "render(volume, camera, shading, iso, threads)"},
+    {"render", py_render, METH_VARARGS,
+     "render(volume, camera, shading, surface, extremum, threads)"},
+    {"otsu", py_otsu, METH_VARARGS, "otsu(float64 buffer) -> Otsu's threshold"},
+    {"percentiles", py_percentiles, METH_VARARGS, "percentiles(float64 buffer, [p...]) -> list"},
     {"preprocess", py_preprocess, METH_VARARGS, "build a store"},
     {"fit_layout", py_fit_layout, METH_VARARGS, "fit_layout(samples, orders) -> layout"},
     {"fit_inplace", py_fit_inplace, METH_VARARGS, "fit_inplace(samples, orders, mesh, threads)"},

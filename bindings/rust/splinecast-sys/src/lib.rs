@@ -73,6 +73,9 @@ pub struct sc_camera_desc {
     pub eye: [c_double; 3],
     pub target: [c_double; 3],
     pub fovy_deg: c_double,
+    pub frame_lo: [c_double; 3],
+    pub frame_hi: [c_double; 3],
+    pub zoom: c_double,
 }
 
 #[repr(C)]
@@ -95,9 +98,8 @@ pub struct sc_camera_info {
 pub struct sc_render_opts {
     pub threads: c_int,
     pub shading: c_int,
-    pub iso: c_double,
-    pub ambient: c_double,
-    pub diffuse: c_double,
+    pub surface: sc_surface,
+    pub extremum: c_int,
     pub progress: sc_progress_fn,
     pub progress_user: *mut c_void,
 }
@@ -177,11 +179,39 @@ pub struct sc_session_opts {
     pub mode: c_int,
     pub sigma: c_double,
     pub shading: c_int,
-    pub iso: c_double,
-    pub ambient: c_double,
-    pub diffuse: c_double,
+    pub surface: sc_surface,
     pub threads: c_int,
 }
+
+/// The iso-surface and its lighting (docs/shading.md).
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct sc_surface {
+    pub iso: c_double,
+    pub below: c_int,
+    pub caps: c_int,
+    pub headlight: c_int,
+    pub light: [c_double; 3],
+    pub ambient: c_double,
+    pub diffuse: c_double,
+    pub specular: c_double,
+    pub shininess: c_double,
+    pub two_sided: c_int,
+}
+
+/// How display values are made (docs/shading.md).
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct sc_display {
+    pub sigma: c_double,
+    pub blend: c_double,
+    pub window: [c_double; 2],
+    pub color: [c_double; 3],
+}
+
+pub const SC_EXTREMUM_NONE: c_int = 0;
+pub const SC_EXTREMUM_MAX: c_int = 1;
+pub const SC_EXTREMUM_MIN: c_int = -1;
 
 #[repr(C)]
 #[derive(Clone, Copy, Default, Debug, PartialEq, Eq)]
@@ -250,6 +280,15 @@ extern "C" {
     pub fn sc_image_z(img: *mut sc_image) -> *mut c_double;
     pub fn sc_image_normal(img: *mut sc_image) -> *mut c_double;
     pub fn sc_image_shade(img: *mut sc_image) -> *mut c_double;
+    pub fn sc_image_extremum(img: *mut sc_image) -> *mut c_double;
+    pub fn sc_image_extremum_s(img: *mut sc_image) -> *mut c_double;
+    pub fn sc_image_has_extremum(img: *const sc_image) -> c_int;
+    pub fn sc_display_init(display: *mut sc_display);
+    pub fn sc_image_display(img: *const sc_image, display: *const sc_display, t: *mut f32,
+                            y: *mut f32, rgb: *mut f32);
+    pub fn sc_surface_init(surface: *mut sc_surface);
+    pub fn sc_otsu_threshold(ctx: *mut sc_context, values: *const c_double, n: usize,
+                             threshold: *mut c_double) -> sc_status;
 
     pub fn sc_render_opts_init(opts: *mut sc_render_opts);
     pub fn sc_render(vol: *const sc_volume, cam: *const sc_camera, opts: *const sc_render_opts,
@@ -262,7 +301,7 @@ extern "C" {
     pub fn sc_free(ctx: *mut sc_context, ptr: *mut c_void);
 
     pub fn sc_image_write_exr(ctx: *mut sc_context, img: *mut sc_image, path: *const c_char,
-                              sigma: c_double, blend: c_double) -> sc_status;
+                              display: *const sc_display) -> sc_status;
 
     pub fn sc_preprocess_opts_init(opts: *mut sc_preprocess_opts);
     pub fn sc_preprocess(vol: *const sc_volume, cam: *const sc_camera, path: *const c_char,

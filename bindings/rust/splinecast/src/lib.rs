@@ -50,8 +50,10 @@ use std::sync::Arc;
 
 #[cfg(feature = "scenes")]
 mod scene;
+mod surface;
 #[cfg(feature = "scenes")]
 pub use scene::*;
+pub use surface::*;
 
 /// A library error: its status code and message.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -310,11 +312,50 @@ impl Image {
     pub fn shade(&self) -> &[f64] {
         self.plane(unsafe { ffi::sc_image_shade(self.raw) }, 1)
     }
+    /// The exact maximum (or minimum) of q along each ray, 0 off D.
+    pub fn extremum(&self) -> &[f64] {
+        self.plane(unsafe { ffi::sc_image_extremum(self.raw) }, 1)
+    }
+    /// Where the extremum is reached (+inf off D).
+    pub fn extremum_s(&self) -> &[f64] {
+        self.plane(unsafe { ffi::sc_image_extremum_s(self.raw) }, 1)
+    }
+    /// What the extremum planes hold.
+    pub fn has_extremum(&self) -> Extremum {
+        match unsafe { ffi::sc_image_has_extremum(self.raw) } {
+            1 => Extremum::Max,
+            -1 => Extremum::Min,
+            _ => Extremum::None,
+        }
+    }
+    /// (T, Y, RGB) display values, Y and RGB in [0, 1].
+    pub fn display(&self, d: &Display) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
+        let n = self.w as usize * self.h as usize;
+        let (mut t, mut y, mut rgb) = (vec![0f32; n], vec![0f32; n], vec![0f32; 3 * n]);
+        let raw = d.raw();
+        unsafe {
+            ffi::sc_image_display(self.raw, &raw, t.as_mut_ptr(), y.as_mut_ptr(), rgb.as_mut_ptr())
+        };
+        (t, y, rgb)
+    }
     /// OpenEXR with the channels the README lists, as the CLI writes.
     pub fn write_exr(&self, path: &Path, sigma: f64, blend: f64) -> Result<()> {
-        let p = cpath(path)?;
-        self.ctx.check(unsafe { ffi::sc_image_write_exr(self.ctx.0, self.raw, p.as_ptr(), sigma, blend) })
+        self.write_exr_with(path, &Display { sigma, blend, ..Display::default() })
     }
+    /// The same with every display setting.
+    pub fn write_exr_with(&self, path: &Path, d: &Display) -> Result<()> {
+        let p = cpath(path)?;
+        let raw = d.raw();
+        self.ctx.check(unsafe { ffi::sc_image_write_exr(self.ctx.0, self.raw, p.as_ptr(), &raw) })
+    }
+}
+
+/// Otsu's threshold of values (256 bins over their range).
+pub fn otsu(values: &[f64]) -> Result<f64> {
+    let ctx = Ctx::new()?;
+    let mut t = 0.0;
+    ctx.check(unsafe { ffi::sc_otsu_threshold(ctx.0, values.as_ptr(), values.len(), &mut t) })?;
+    Ok(t)
 }
 
 impl Drop for Image {
@@ -325,16 +366,18 @@ impl Drop for Image {
 unsafe impl Send for Image {}
 unsafe impl Sync for Image {}
 
-/// Direct exact render; `iso` turns the shaded iso-surface on.
+/// Direct exact render; `iso` turns the shaded iso-surface on (default
+/// lighting).
 pub fn render(vol: &Volume, cam: &Camera, iso: Option<f64>) -> Result<Image> {
+    render_with(vol, cam, &RenderOptions { surface: iso.map(Surface::at), ..Default::default() })
+}
+
+/// Direct exact render with every option: the surface and its lighting,
+/// an exact MIP or MinIP.
+pub fn render_with(vol: &Volume, cam: &Camera, opts: &RenderOptions) -> Result<Image> {
     let info = cam.info();
     let img = Image::new(info.width, info.height)?;
-    let mut o = unsafe { std::mem::zeroed::<ffi::sc_render_opts>() };
-    unsafe { ffi::sc_render_opts_init(&mut o) };
-    if let Some(q) = iso {
-        o.shading = 1;
-        o.iso = q;
-    }
+    let o = opts.raw();
     vol.ctx.check(unsafe { ffi::sc_render(vol.raw, cam.raw, &o, img.raw) })?;
     Ok(img)
 }
@@ -489,12 +532,12 @@ pub enum Edit {
     Add(i32, i32, i32, f64),
 }
 
-fn session_opts(iso: Option<f64>) -> ffi::sc_session_opts {
+fn session_opts(surface: Option<Surface>) -> ffi::sc_session_opts {
     let mut o = unsafe { std::mem::zeroed::<ffi::sc_session_opts>() };
     unsafe { ffi::sc_session_opts_init(&mut o) };
-    if let Some(q) = iso {
+    if let Some(s) = surface {
         o.shading = 1;
-        o.iso = q;
+        o.surface = s.raw();
     }
     o
 }
@@ -502,12 +545,18 @@ fn session_opts(iso: Option<f64>) -> ffi::sc_session_opts {
 impl<'s> Session<'s> {
     /// On a store, starting from coeffs (copied).
     pub fn new(store: &'s Store, coeffs: &[f64], iso: Option<f64>) -> Result<Session<'s>> {
+        Session::new_lit(store, coeffs, iso.map(Surface::at))
+    }
+
+    /// On a store, with a surface lit as `surface` says (None: no shading).
+    pub fn new_lit(store: &'s Store, coeffs: &[f64], surface: Option<Surface>)
+                   -> Result<Session<'s>> {
         let ctx = Ctx::new()?;
         let i = store.info();
         if coeffs.len() != i.dims.iter().map(|&d| d as usize).product::<usize>() {
             return Err(Error { status: 1, message: "coefficients do not match the store's mesh".into() });
         }
-        let o = session_opts(iso);
+        let o = session_opts(surface);
         let mut raw = ptr::null_mut();
         ctx.check(unsafe { ffi::sc_session_create(ctx.0, store.raw, coeffs.as_ptr(), &o, &mut raw) })?;
         Ok(Session { raw, ctx, dims: i.dims, _stores: PhantomData })
@@ -515,8 +564,14 @@ impl<'s> Session<'s> {
 
     /// Storeless: exact footprints integrated at each edit.
     pub fn storeless(vol: &Volume, cam: &Camera, iso: Option<f64>) -> Result<Session<'static>> {
+        Session::storeless_lit(vol, cam, iso.map(Surface::at))
+    }
+
+    /// Storeless, with a surface lit as `surface` says.
+    pub fn storeless_lit(vol: &Volume, cam: &Camera, surface: Option<Surface>)
+                         -> Result<Session<'static>> {
         let ctx = Ctx::new()?;
-        let o = session_opts(iso);
+        let o = session_opts(surface);
         let mut raw = ptr::null_mut();
         ctx.check(unsafe { ffi::sc_session_create_storeless(ctx.0, vol.raw, cam.raw, &o, &mut raw) })?;
         Ok(Session { raw, ctx, dims: vol.dims, _stores: PhantomData })

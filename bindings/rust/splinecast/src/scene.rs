@@ -71,14 +71,17 @@ impl Scene {
 
     /// Direct exact render: tau summed over patches, the nearest hit.
     pub fn render(&self, cam: &Camera, iso: Option<f64>, setup: RaySetup) -> Result<Image> {
+        let o = RenderOptions { surface: iso.map(Surface::at), ..Default::default() };
+        self.render_with(cam, &o, setup)
+    }
+
+    /// Direct exact render with every option (each patch's own surface and
+    /// extremum: the nearest hit, the largest maximum).
+    pub fn render_with(&self, cam: &Camera, opts: &RenderOptions, setup: RaySetup)
+                       -> Result<Image> {
         let info = cam.info();
         let img = Image::new(info.width, info.height)?;
-        let mut o = unsafe { std::mem::zeroed::<ffi::sc_render_opts>() };
-        unsafe { ffi::sc_render_opts_init(&mut o) };
-        if let Some(q) = iso {
-            o.shading = 1;
-            o.iso = q;
-        }
+        let o = opts.raw();
         self.ctx.check(unsafe {
             ffi::sc_scene_render(self.raw, cam.raw, &o, setup as c_int, img.raw)
         })?;
@@ -156,7 +159,7 @@ impl<'s> SceneSession<'s> {
     /// On a scene store, from the scene's coefficients (copied).
     pub fn new(store: &'s SceneStore, scene: &Scene, iso: Option<f64>) -> Result<SceneSession<'s>> {
         let ctx = Ctx::new()?;
-        let o = session_opts(iso);
+        let o = session_opts(iso.map(Surface::at));
         let mut raw = ptr::null_mut();
         ctx.check(unsafe {
             ffi::sc_scene_session_create(ctx.0, store.raw, scene.raw, &o, &mut raw)
@@ -168,7 +171,7 @@ impl<'s> SceneSession<'s> {
     pub fn storeless(scene: &Scene, cam: &Camera, iso: Option<f64>)
                      -> Result<SceneSession<'static>> {
         let ctx = Ctx::new()?;
-        let o = session_opts(iso);
+        let o = session_opts(iso.map(Surface::at));
         let mut raw = ptr::null_mut();
         ctx.check(unsafe {
             ffi::sc_scene_session_create_storeless(ctx.0, scene.raw, cam.raw, &o, &mut raw)
