@@ -9,9 +9,9 @@ bash scripts/setup.sh
 PY=python3
 PIP="$PY -m pip install -q --disable-pip-version-check"
 # The independent references: SciPy, the OpenEXR package, nibabel (NIfTI),
-# tifffile (TIFF), dask (chunked arrays).
-PYDEPS="numpy scipy pytest OpenEXR scikit-build-core nibabel tifffile dask zarr pillow"
-if ! $PY -c "import numpy, scipy, pytest, OpenEXR, scikit_build_core, nibabel, tifffile, dask, zarr, PIL" 2>/dev/null; then
+# tifffile (TIFF), dask (chunked arrays), scikit-image (Otsu's threshold).
+PYDEPS="numpy scipy pytest OpenEXR scikit-build-core nibabel tifffile dask zarr pillow scikit-image"
+if ! $PY -c "import numpy, scipy, pytest, OpenEXR, scikit_build_core, nibabel, tifffile, dask, zarr, PIL, skimage" 2>/dev/null; then
   $PIP $PYDEPS || $PIP --break-system-packages $PYDEPS
 fi
 # The Python package as users install it (scikit-build-core, this checkout);
