@@ -107,25 +107,30 @@ static int sc__first_root(const sc__poly_root *pr, const double *b, double t0,
     return sc__first_root(pr, right, tm, t1, depth + 1, out);
 }
 
-int sc__seg_poly(const double *P, ptrdiff_t si, ptrdiff_t sj, const int o[3],
-                 const double f0[3], const double L[3], double Q[SC_MAX_DEGREE + 1])
+/* The body of sc__seg_poly for orders ou, ov, ow; inlined with constant
+ * orders (the cubic case) the compiler unrolls and vectorises it.  The
+ * block is contracted along w, then v, then u: 4 + 7 + 10 coefficients. */
+static inline __attribute__((always_inline)) int
+sc__seg_poly_orders(const double *P, ptrdiff_t si, ptrdiff_t sj, int ou, int ov, int ow,
+                    const double f0[3], const double L[3], double Q[SC_MAX_DEGREE + 1])
 {
     double U[SC_MAX_ORDER][4], V[SC_MAX_ORDER][4], Wp[SC_MAX_ORDER][4];
-    for (int r = 0; r < o[0]; r++)
-        sc__compose(SC_PIECE[o[0] - 1][r], o[0] - 1, f0[0], L[0], U[r]);
-    for (int r = 0; r < o[1]; r++)
-        sc__compose(SC_PIECE[o[1] - 1][r], o[1] - 1, f0[1], L[1], V[r]);
-    for (int r = 0; r < o[2]; r++)
-        sc__compose(SC_PIECE[o[2] - 1][r], o[2] - 1, f0[2], L[2], Wp[r]);
-    int du = o[0] - 1, dv = o[1] - 1, dw = o[2] - 1;
-    int deg = du + dv + dw;
-    memset(Q, 0, sizeof(double) * (SC_MAX_DEGREE + 1));
-    for (int a = 0; a < o[0]; a++) {
-        double G[7] = {0}; /* degree dv + dw <= 6 */
-        for (int b = 0; b < o[1]; b++) {
+    for (int r = 0; r < ou; r++)
+        sc__compose(SC_PIECE[ou - 1][r], ou - 1, f0[0], L[0], U[r]);
+    for (int r = 0; r < ov; r++)
+        sc__compose(SC_PIECE[ov - 1][r], ov - 1, f0[1], L[1], V[r]);
+    for (int r = 0; r < ow; r++)
+        sc__compose(SC_PIECE[ow - 1][r], ow - 1, f0[2], L[2], Wp[r]);
+    const int du = ou - 1, dv = ov - 1, dw = ow - 1;
+    const int deg = du + dv + dw;
+    for (int k = 0; k <= SC_MAX_DEGREE; k++)
+        Q[k] = 0;
+    for (int a = 0; a < ou; a++) {
+        double G[7] = {0, 0, 0, 0, 0, 0, 0}; /* degree dv + dw <= 6 */
+        for (int b = 0; b < ov; b++) {
             const double *row = P + a * si + b * sj;
-            double F[4] = {0};
-            for (int c = 0; c < o[2]; c++)
+            double F[4] = {0, 0, 0, 0};
+            for (int c = 0; c < ow; c++)
                 for (int m = 0; m <= dw; m++)
                     F[m] += row[c] * Wp[c][m];
             for (int m = 0; m <= dw; m++)
@@ -137,6 +142,14 @@ int sc__seg_poly(const double *P, ptrdiff_t si, ptrdiff_t sj, const int o[3],
                 Q[m + l] += G[m] * U[a][l];
     }
     return deg;
+}
+
+int sc__seg_poly(const double *P, ptrdiff_t si, ptrdiff_t sj, const int o[3],
+                 const double f0[3], const double L[3], double Q[SC_MAX_DEGREE + 1])
+{
+    if (o[0] == 4 && o[1] == 4 && o[2] == 4)
+        return sc__seg_poly_orders(P, si, sj, 4, 4, 4, f0, L, Q);
+    return sc__seg_poly_orders(P, si, sj, o[0], o[1], o[2], f0, L, Q);
 }
 
 /* Monomial to Bernstein coefficients on [0, 1]. */
@@ -167,20 +180,35 @@ int sc__seg_first_hit(const double *P, ptrdiff_t si, ptrdiff_t sj,
     return sc__first_root(&pr, B, 0.0, 1.0, 0, t);
 }
 
-/* The root in [lo, hi] of the derivative dq (monomial), positive at lo
- * and negative at hi: the one interior maximum there. */
-static double sc__bisect_down(const double *dq, int deg, double lo, double hi)
+/* The root in [lo, hi] of the derivative dq (monomial, degree deg),
+ * positive at lo and negative at hi: the one interior maximum there.
+ * Newton's method on dq, kept inside the bracket (a step that would leave
+ * it, or not halve it, bisects instead), to 1e-13 in t: q is flat there,
+ * so its value is then exact to rounding. */
+static double sc__max_point(const double *dq, int deg, double lo, double hi)
 {
-    for (int it = 0; it < 200; it++) {
-        double mid = 0.5 * (lo + hi);
-        if (mid <= lo || mid >= hi)
-            break;
-        if (sc__horner(dq, deg, mid) > 0)
-            lo = mid;
+    double ddq[SC_MAX_DEGREE];
+    for (int k = 1; k <= deg; k++)
+        ddq[k - 1] = k * dq[k];
+    double x = 0.5 * (lo + hi), width = hi - lo;
+    for (int it = 0; it < 100 && hi - lo > 1e-13; it++) {
+        double f = sc__horner(dq, deg, x);
+        if (f > 0)
+            lo = x;
+        else if (f < 0)
+            hi = x;
         else
-            hi = mid;
+            return x;
+        double fp = deg > 0 ? sc__horner(ddq, deg - 1, x) : 0;
+        double nx = fp < 0 ? x - f / fp : 0.5 * (lo + hi);
+        if (!(nx > lo && nx < hi) || fabs(nx - x) > 0.5 * width)
+            nx = 0.5 * (lo + hi);
+        width = fabs(nx - x);
+        if (width < 1e-15)
+            return nx;
+        x = nx;
     }
-    return 0.5 * (lo + hi);
+    return x;
 }
 
 typedef struct sc__max_search {
@@ -230,7 +258,7 @@ static void sc__max_rec(sc__max_search *m, const double *b, double t0, double t1
     if (changes == 0)
         return; /* monotone: the maximum is at an end, already taken */
     if (changes == 1 && first_pos) {
-        double t = sc__bisect_down(m->dq, n - 1, t0, t1);
+        double t = sc__max_point(m->dq, n - 1, t0, t1);
         sc__take(m, sc__horner(m->q, n, t), t);
         return;
     }

@@ -127,6 +127,55 @@ static double sc__block_bound(const double *P, const double *local, ptrdiff_t si
     return m;
 }
 
+/* The extremum's branch and bound over a ray's segments: the walk buffers
+ * each segment whose cell bound could beat the best so far; a flush then
+ * solves the one with the largest bound first (its exact maximum is
+ * usually the ray's, or close) and then, in walk order, only those whose
+ * bound still beats the best.  Bounds are exact upper bounds, so the
+ * result is the exact maximum whatever the order. */
+#define SC__EXT_BUF 256
+
+typedef struct sc__ext_cand {
+    sc__segment seg;
+    double fm[3], hd[3];
+    double bound;
+} sc__ext_cand;
+
+typedef struct sc__ext_search {
+    double sign, best, best_s;
+    int n;
+    sc__ext_cand c[SC__EXT_BUF];
+} sc__ext_search;
+
+static void sc__ext_solve(const sc_volume *vol, sc__ext_search *x, const sc__ext_cand *c)
+{
+    ptrdiff_t si, sj;
+    double local[64], f0[3], L[3], t;
+    const double *P = sc__block(vol, c->seg.cell, local, &si, &sj);
+    for (int a = 0; a < 3; a++) {
+        f0[a] = c->fm[a] - c->hd[a];
+        L[a] = 2.0 * c->hd[a];
+    }
+    if (sc__seg_max(P, si, sj, vol->o, f0, L, x->sign, &x->best, &t))
+        x->best_s = c->seg.s0 + t * (c->seg.s1 - c->seg.s0);
+}
+
+static void sc__ext_flush(const sc_volume *vol, sc__ext_search *x)
+{
+    if (!x->n)
+        return;
+    int top = 0;
+    for (int k = 1; k < x->n; k++)
+        if (x->c[k].bound > x->c[top].bound)
+            top = k;
+    if (x->c[top].bound > x->best)
+        sc__ext_solve(vol, x, &x->c[top]);
+    for (int k = 0; k < x->n; k++)
+        if (k != top && x->c[k].bound > x->best)
+            sc__ext_solve(vol, x, &x->c[k]);
+    x->n = 0;
+}
+
 void sc__trace(const sc_volume *vol, const sc__ray *r, const sc__hit_rule *hit, int ext_sign,
                const sc__cell_bounds *bounds, sc__trace_out *out)
 {
@@ -138,7 +187,13 @@ void sc__trace(const sc_volume *vol, const sc__ray *r, const sc__hit_rule *hit, 
     int need_hit = hit != NULL;
     const double hs = hit ? hit->sign : 1, hlevel = hit ? hit->sign * hit->iso : 0;
     const double es = ext_sign < 0 ? -1.0 : 1.0;
-    double best = -INFINITY, best_s = INFINITY;
+    sc__ext_search xs_store, *xs = ext_sign ? &xs_store : NULL;
+    if (xs) {
+        xs->sign = es;
+        xs->best = -INFINITY;
+        xs->best_s = INFINITY;
+        xs->n = 0;
+    }
     out->hit = 0;
     out->s = INFINITY;
     memset(out->normal, 0, sizeof out->normal);
@@ -154,11 +209,13 @@ void sc__trace(const sc_volume *vol, const sc__ray *r, const sc__hit_rule *hit, 
                      (size_t)(seg.cell[1] - vol->cell_lo[1])) * C2 +
                     (size_t)(seg.cell[2] - vol->cell_lo[2]);
         if (absmax && absmax[ci] == 0) {
-            /* q = 0 in this cell: no tau; a crossing only if 0 meets the
-             * level, an extremum only if 0 beats the best so far */
-            int hit_here = need_hit && hlevel <= 0;
-            int ext_here = ext_sign && 0 > best;
-            if (!hit_here && !ext_here)
+            /* q = 0 in this cell: no tau; the extremum there is 0 itself;
+             * a crossing only if 0 meets the level */
+            if (xs && 0 > xs->best) {
+                xs->best = 0;
+                xs->best_s = seg.s0;
+            }
+            if (!(need_hit && hlevel <= 0))
                 continue;
         }
         ptrdiff_t si, sj;
@@ -169,16 +226,16 @@ void sc__trace(const sc_volume *vol, const sc__ray *r, const sc__hit_rule *hit, 
             tau += sc__seg_tau444(P, si, sj, fm, hd, half);
         else
             tau += sc__seg_tau(P, si, sj, ou, ov, ow, G, fm, hd, half);
-        if (ext_sign) {
+        if (xs) {
             double bound = extmax ? extmax[ci] : sc__block_bound(P, local, si, sj, vol->o, es);
-            if (bound > best) {
-                double f0[3], L[3], t;
-                for (int a = 0; a < 3; a++) {
-                    f0[a] = fm[a] - hd[a];
-                    L[a] = 2.0 * hd[a];
-                }
-                if (sc__seg_max(P, si, sj, vol->o, f0, L, es, &best, &t))
-                    best_s = seg.s0 + t * (seg.s1 - seg.s0);
+            if (bound > xs->best) {
+                if (xs->n == SC__EXT_BUF)
+                    sc__ext_flush(vol, xs);
+                sc__ext_cand *c = &xs->c[xs->n++];
+                c->seg = seg;
+                memcpy(c->fm, fm, sizeof fm);
+                memcpy(c->hd, hd, sizeof hd);
+                c->bound = bound;
             }
         }
         if (!need_hit)
@@ -193,8 +250,10 @@ void sc__trace(const sc_volume *vol, const sc__ray *r, const sc__hit_rule *hit, 
     }
     out->tau = tau;
     out->ext_found = ext_sign != 0;
-    out->ext = ext_sign ? es * best : 0;
-    out->ext_s = ext_sign ? best_s : INFINITY;
+    if (xs)
+        sc__ext_flush(vol, xs);
+    out->ext = xs ? es * xs->best : 0;
+    out->ext_s = xs ? xs->best_s : INFINITY;
 }
 
 int sc__trace_hit(const sc_volume *vol, const sc__ray *r, const sc__hit_rule *rule,

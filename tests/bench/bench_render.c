@@ -1,6 +1,8 @@
 /* bench_render.c -- the foundation issue's render targets: a 121^3 cubic
  * mesh at 512x512, oblique orthographic view (--dir 1,2,3), transparent
- * and shaded; prints medians over several runs, rays/s, segments/s.
+ * shaded (the paper's headlight, and the default key light with specular
+ * and caps), MIP and MinIP; prints medians over several runs, rays/s,
+ * segments/s and the ratios the seeing-data targets are stated in.
  *   usage: bench_render [runs=7] [threads=0] [n=121] [size=512] [scene]
  * scene: blobs (default; 0 = empty space around soft spheres) or dense
  * (blobs + 1: no all-zero cell, so no empty-space skipping). */
@@ -85,32 +87,47 @@ int main(int argc, char **argv)
     printf("scene: %d^3 cubic coefficients (%s), %dx%d, --dir 1,2,3, threads=%d, %d runs\n", n,
            scene, size, size, threads, runs);
     printf("rays meeting D: %ld, cell segments: %ld\n", rays, segs);
-    for (int shading = 0; shading < 2; shading++) {
-        sc_render_opts ro;
-        sc_render_opts_init(&ro);
-        ro.threads = threads;
-        ro.shading = shading;
-        ro.surface.iso = 50;
-        double t[64];
-        if (runs > 64)
-            runs = 64;
-        sc_render(vol, cam, &ro, img); /* warm up */
-        for (int k = 0; k < runs; k++) {
+    /* Every mode once a round, rounds interleaved, so that the machine's
+     * drift falls on all of them alike; medians per mode. */
+    enum { MODES = 5 };
+    static const char *const names[MODES] = {"transparent", "shaded-head", "shaded-key",
+                                             "mip", "minip"};
+    double t[MODES][64], med[MODES];
+    if (runs > 64)
+        runs = 64;
+    for (int k = -1; k < runs; k++) /* round -1 warms up */
+        for (int m = 0; m < MODES; m++) {
+            sc_render_opts ro;
+            sc_render_opts_init(&ro);
+            ro.threads = threads;
+            ro.shading = m == 1 || m == 2;
+            ro.surface.iso = 50;
+            if (m == 1) { /* the paper's headlight, no specular, no caps */
+                ro.surface.headlight = 1;
+                ro.surface.specular = 0;
+                ro.surface.diffuse = 0.85;
+                ro.surface.caps = 0;
+            }
+            ro.extremum = m == 3 ? SC_EXTREMUM_MAX : m == 4 ? SC_EXTREMUM_MIN : SC_EXTREMUM_NONE;
             double t0 = now();
             if (sc_render(vol, cam, &ro, img) != SC_OK)
                 return 1;
-            t[k] = now() - t0;
+            if (k >= 0)
+                t[m][k] = now() - t0;
         }
-        double lo = t[0], hi = t[0];
+    for (int m = 0; m < MODES; m++) {
+        double lo = t[m][0], hi = t[m][0];
         for (int k = 1; k < runs; k++) {
-            lo = t[k] < lo ? t[k] : lo;
-            hi = t[k] > hi ? t[k] : hi;
+            lo = t[m][k] < lo ? t[m][k] : lo;
+            hi = t[m][k] > hi ? t[m][k] : hi;
         }
-        double m = median(t, runs);
+        med[m] = median(t[m], runs);
         printf("%-12s median %.3f s (min %.3f, max %.3f)  %.2f Mrays/s  %.1f Msegments/s\n",
-               shading ? "shaded" : "transparent", m, lo, hi, size * (double)size / m / 1e6,
-               segs / m / 1e6);
+               names[m], med[m], lo, hi, size * (double)size / med[m] / 1e6,
+               segs / med[m] / 1e6);
     }
+    printf("ratios: shaded-key / shaded-head %.3f, mip / transparent %.3f, minip / transparent "
+           "%.3f\n", med[2] / med[1], med[3] / med[0], med[4] / med[0]);
     printf("paper (180 MHz R10000, 121^3 face): 491 s transparent, 65 s shaded\n");
     sc_image_destroy(img);
     sc_camera_destroy(cam);
