@@ -676,3 +676,26 @@ int cli_store_argument(int argc, char **argv, const char *cmd, const char *help,
     }
     return -1;
 }
+
+int cli_print_values(sc_context *ctx, const char *label, const double *v, size_t n)
+{
+    static const double p[9] = {0, 1, 5, 25, 50, 75, 95, 99, 100};
+    double q[9], otsu;
+    if (sc_percentiles(ctx, v, n, p, 9, q) != SC_OK || sc_otsu_threshold(ctx, v, n, &otsu) != SC_OK)
+        return 0;
+    printf("%-12s min %.6g  p1 %.6g  p5 %.6g  p25 %.6g  median %.6g  p75 %.6g  p95 %.6g  "
+           "p99 %.6g  max %.6g\n", label, q[0], q[1], q[2], q[3], q[4], q[5], q[6], q[7], q[8]);
+    printf("%-12s Otsu's threshold %.6g (what --iso auto takes)\n", "", otsu);
+    return 1;
+}
+
+int cli_print_values_file(sc_context *ctx, const char *label, const char *npy)
+{
+    double *v = NULL;
+    int64_t dims[3];
+    if (sc_npy_read(ctx, npy, &v, dims) != SC_OK)
+        return 0;
+    int ok = cli_print_values(ctx, label, v, (size_t)(dims[0] * dims[1] * dims[2]));
+    sc_free(ctx, v);
+    return ok;
+}

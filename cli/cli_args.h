@@ -52,6 +52,11 @@ int cli_view_resolve(sc_context *ctx, const char *cmd, cli_view *v, const sc_vol
 /* --iso auto alone, over n coefficients. */
 int cli_resolve_iso(sc_context *ctx, const char *cmd, cli_view *v, const double *coeffs,
                     size_t n);
+/* A percentile summary (min, p1, p5, p25, median, p75, p95, p99, max)
+ * and Otsu's threshold of n values on stdout, so that a level can be
+ * chosen; of a .npy file's values.  0 with ctx's error on failure. */
+int cli_print_values(sc_context *ctx, const char *label, const double *v, size_t n);
+int cli_print_values_file(sc_context *ctx, const char *label, const char *npy);
 /* The render options the flags ask for. */
 void cli_render_opts(const cli_view *v, sc_render_opts *ro);
 /* With shading, say on stderr when no ray of img reached the level

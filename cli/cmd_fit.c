@@ -244,6 +244,12 @@ int cli_cmd_fit(int argc, char **argv)
         printf(", volume %d of %lld", so.frame, (long long)si.frames);
     printf(")\ngeometry     from the %s\n", si.affine_source);
     cli_print_geometry("", si.dims, si.affine);
+    /* of the coefficients written (a level for --iso, --window) */
+    if (!cli_print_values_file(ctx, "values", npy)) {
+        cli_report(ctx, "fit");
+        rc = CLI_FAIL;
+        goto done;
+    }
     rc = CLI_OK;
 done:
     sc_samples_close(s);

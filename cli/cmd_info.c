@@ -22,7 +22,8 @@ static const char HELP[] =
     "same for each patch's store.  For a volume file (splinecast fit), its\n"
     "coefficients, orders and the geometry of the samples it interpolates:\n"
     "spacing, world box, axis orientation codes (as nibabel's aff2axcodes) and\n"
-    "whether the axes are oblique.\n";
+    "whether the axes are oblique, and a percentile summary of the coefficients\n"
+    "with Otsu's threshold (levels to choose --iso or --window from).\n";
 
 /* Everything the header and index say about one store. */
 static void print_store(const char *name, const sc_store *s)
@@ -114,6 +115,10 @@ static int print_volume(sc_context *ctx, const char *path)
            (long long)dims[0], (long long)dims[1], (long long)dims[2], d.order[0], d.order[1],
            d.order[2], d.domain == SC_DOMAIN_FULL ? "full" : "valid");
     cli_print_geometry("", n, aff);
+    if (!cli_print_values_file(ctx, "values", npy)) {
+        cli_report(ctx, "info");
+        return CLI_USAGE;
+    }
     return CLI_OK;
 }
 #endif

@@ -132,3 +132,22 @@ def test_sculpt_keeps_the_lighting_and_refuses_mip(tmp_path, blob):
         ch = channels(tmp_path / "f" / "a.exr")
         assert np.array_equal(ch["Z"], want.z.astype(np.float32))
         assert np.abs(ch["N.X"] - want.normal[..., 0]).max() <= 1e-7
+
+
+def test_fit_and_info_print_levels(tmp_path):
+    """The percentile summary and Otsu's threshold of the coefficients, as
+    numpy and scikit-image compute them on the written array."""
+    skf = pytest.importorskip("skimage.filters")
+    S = np.random.default_rng(8).normal(50, 20, (9, 10, 11)).astype(np.float32)
+    np.save(tmp_path / "s.npy", S)
+    outs = [run_ok("fit", tmp_path / "s.npy", "-o", tmp_path / "v.json").stdout,
+            run_ok("info", tmp_path / "v.json").stdout]
+    C = np.load(tmp_path / "v.npy")
+    want = np.percentile(C, [0, 1, 5, 25, 50, 75, 95, 99, 100])
+    for out in outs:
+        m = re.search(r"values\s+min (\S+)  p1 (\S+)  p5 (\S+)  p25 (\S+)  median (\S+)  "
+                      r"p75 (\S+)  p95 (\S+)  p99 (\S+)  max (\S+)", out)
+        assert m, out
+        assert np.allclose([float(x) for x in m.groups()], want, rtol=1e-5)
+        t = float(re.search(r"Otsu's threshold (\S+)", out).group(1))
+        assert t == pytest.approx(skf.threshold_otsu(C.ravel()), rel=1e-5)
