@@ -5,13 +5,15 @@ exact text it replaces (found once), the replacement)."""
 MUTANTS = [
     # core: quadrature, display, shading, normals, limits
     ("gauss-nodes", "core/sc_volume.c", "vol->gauss_n = (deg + 2) / 2;", "vol->gauss_n = (deg + 1) / 2;"),
-    ("display-Y", "core/sc_image.c", "double y = 1.0 - t;", "double y = t;"),
-    ("blend-swap", "core/sc_image.c", "blend * img->shade[x] + (1.0 - blend) * y",
-     "(1.0 - blend) * img->shade[x] + blend * y"),
-    ("render-ambient", "core/sc_render.c", "opts->ambient + opts->diffuse * (c > 0 ? c : 0)",
-     "opts->diffuse * (c > 0 ? c : 0)"),
-    ("normal-facing", "core/sc_raycast.c", "if (sc__dot3(n, r->d) > 0) /* turn it",
-     "if (sc__dot3(n, r->d) < 0) /* turn it"),
+    ("display-Y", "core/sc_image.c", "            y = 1.0 - t;", "            y = t;"),
+    ("display-clamp", "core/sc_image.c", "        y = sc__clamp01(y);", "        (void)0;"),
+    ("blend-swap", "core/sc_image.c", "blend * display->color[c] * img->shade[x] + (1.0 - blend) * y",
+     "(1.0 - blend) * display->color[c] * img->shade[x] + blend * y"),
+    ("render-light", "core/sc_render.c",
+     "img->shade[px] = t.hit ? sc__light_shade(&job->light, t.normal, d) : 0.0;",
+     "img->shade[px] = t.hit ? sc__light_shade(&job->light, t.normal, r.d) * 0.99 : 0.0;"),
+    ("normal-facing", "core/sc_raycast.c", "    if (sc__dot3(n, r->d) > 0)\n",
+     "    if (sc__dot3(n, r->d) < 0)\n"),
     ("flat-threshold", "core/sc_raycast.c", "if (!(lp > SC__FLAT_GRADIENT) || !isfinite(lp)) {",
      "if (!(lp > 0) || !isfinite(lp)) {"),
     ("coeff-limit", "core/sc_volume.c", "return 1e300 / (L > 1 ? L : 1);", "return 1e308;"),
@@ -59,8 +61,8 @@ MUTANTS = [
     ("iso-below-sign", "core/sc_shade.c", "out->sign = s->below ? -1.0 : 1.0;", "out->sign = 1.0;"),
     # scene
     ("scene-nearest", "scene/sc_scene.c", "if (t.hit && t.s < best) {", "if (t.hit && t.s > best) {"),
-    ("scene-ambient", "scene/sc_scene.c", "img->shade[px] = hit ? opts->ambient + opts->diffuse * (c > 0 ? c : 0) : 0.0;",
-     "img->shade[px] = hit ? opts->diffuse * (c > 0 ? c : 0) : 0.0;"),
+    ("scene-light", "scene/sc_scene.c", "img->shade[px] = hit ? sc__light_shade(&job->light, normal, d) : 0.0;",
+     "img->shade[px] = hit ? sc__light_shade(&job->light, normal, d) * 0.99 : 0.0;"),
     ("json-duplicates", "scene/sc_scene_file.c", "if (!strcmp(e->string, k->string))", "if (0)"),
     # image
     ("png-rounding", "image/sc_png.c", "px[x] = (unsigned char)(v * 255.0f + 0.5f);", "px[x] = (unsigned char)(v * 254.0f + 0.5f);"),
