@@ -61,6 +61,20 @@ static double sc__bisect(const sc__poly_root *pr, double lo, double hi)
     return hi;
 }
 
+/* de Casteljau split of Bernstein coefficients b (degree n) at the
+ * midpoint: the coefficients of the left and right halves. */
+static void sc__split_half(const double *b, int n, double *left, double *right)
+{
+    double w[SC_MAX_DEGREE + 1];
+    memcpy(w, b, sizeof(double) * (n + 1));
+    for (int r = 0; r <= n; r++) {
+        left[r] = w[0];
+        right[n - r] = w[n - r];
+        for (int k = 0; k < n - r; k++)
+            w[k] = 0.5 * (w[k] + w[k + 1]);
+    }
+}
+
 /* b: Bernstein coefficients of f on [t0, t1].  First root, or 0. */
 static int sc__first_root(const sc__poly_root *pr, const double *b, double t0,
                           double t1, int depth, double *out)
@@ -91,16 +105,8 @@ static int sc__first_root(const sc__poly_root *pr, const double *b, double t0,
         }
         return 0;
     }
-    /* de Casteljau split at the midpoint. */
-    double left[SC_MAX_DEGREE + 1], right[SC_MAX_DEGREE + 1],
-        w[SC_MAX_DEGREE + 1];
-    memcpy(w, b, sizeof(double) * (n + 1));
-    for (int r = 0; r <= n; r++) {
-        left[r] = w[0];
-        right[n - r] = w[n - r];
-        for (int k = 0; k < n - r; k++)
-            w[k] = 0.5 * (w[k] + w[k + 1]);
-    }
+    double left[SC_MAX_DEGREE + 1], right[SC_MAX_DEGREE + 1];
+    sc__split_half(b, n, left, right);
     double tm = 0.5 * (t0 + t1);
     if (sc__first_root(pr, left, t0, tm, depth + 1, out))
         return 1;
@@ -264,14 +270,8 @@ static void sc__max_rec(sc__max_search *m, const double *b, double t0, double t1
     }
     if (depth >= 60 || !(t1 - t0 > 1e-15))
         return; /* a flat top resolved to rounding: the ends stand */
-    double left[SC_MAX_DEGREE + 1], right[SC_MAX_DEGREE + 1], w[SC_MAX_DEGREE + 1];
-    memcpy(w, b, sizeof(double) * (n + 1));
-    for (int r = 0; r <= n; r++) {
-        left[r] = w[0];
-        right[n - r] = w[n - r];
-        for (int k = 0; k < n - r; k++)
-            w[k] = 0.5 * (w[k] + w[k + 1]);
-    }
+    double left[SC_MAX_DEGREE + 1], right[SC_MAX_DEGREE + 1];
+    sc__split_half(b, n, left, right);
     double tm = 0.5 * (t0 + t1);
     sc__take(m, sc__horner(m->q, n, tm), tm);
     sc__max_rec(m, left, t0, tm, depth + 1);
