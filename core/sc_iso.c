@@ -338,17 +338,3 @@ void sc__block_eval(const double *P, ptrdiff_t si, ptrdiff_t sj,
         grad[2] = gw;
     }
 }
-
-double sc__block_max(const double *P, ptrdiff_t si, ptrdiff_t sj,
-                     const int o[3])
-{
-    double m = -INFINITY;
-    for (int a = 0; a < o[0]; a++)
-        for (int b = 0; b < o[1]; b++)
-            for (int c = 0; c < o[2]; c++) {
-                double v = P[a * si + b * sj + c];
-                if (v > m)
-                    m = v;
-            }
-    return m;
-}

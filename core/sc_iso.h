@@ -38,8 +38,4 @@ void sc__block_eval(const double *P, ptrdiff_t si, ptrdiff_t sj,
                     const int o[3], const double f[3], double *q,
                     double grad[3]);
 
-/* Largest coefficient of a block: q <= it everywhere in the cell. */
-double sc__block_max(const double *P, ptrdiff_t si, ptrdiff_t sj,
-                     const int o[3]);
-
 #endif

@@ -86,6 +86,16 @@ static void sc__hit_normal(const sc_volume *vol, const sc__ray *r, const double 
     sc__orient(r, g, n);
 }
 
+/* The segment from its midpoint form (fm +- hd) to start-and-length form
+ * (f0 + t L, t in [0, 1]), as the polynomial searches take it. */
+static void sc__seg_span(const double fm[3], const double hd[3], double f0[3], double L[3])
+{
+    for (int a = 0; a < 3; a++) {
+        f0[a] = fm[a] - hd[a];
+        L[a] = 2.0 * hd[a];
+    }
+}
+
 /* The segment's hit under rule, if any: 1 with out's hit fields set.
  * A hit at the very start of the chord's first segment is a cap. */
 static int sc__seg_hit(const sc_volume *vol, const sc__ray *r, const sc__hit_rule *rule,
@@ -94,10 +104,7 @@ static int sc__seg_hit(const sc_volume *vol, const sc__ray *r, const sc__hit_rul
                        double normal[3])
 {
     double f0[3], L[3], t;
-    for (int a = 0; a < 3; a++) {
-        f0[a] = fm[a] - hd[a];
-        L[a] = 2.0 * hd[a];
-    }
+    sc__seg_span(fm, hd, f0, L);
     if (!sc__seg_first_hit(P, si, sj, vol->o, f0, L, rule->iso, rule->sign, &t))
         return 0;
     double f[3];
@@ -137,7 +144,7 @@ static double sc__block_bound(const double *P, const double *local, ptrdiff_t si
 
 typedef struct sc__ext_cand {
     sc__segment seg;
-    double fm[3], hd[3];
+    double f0[3], L[3]; /* the segment's local span */
     double bound;
 } sc__ext_cand;
 
@@ -150,13 +157,9 @@ typedef struct sc__ext_search {
 static void sc__ext_solve(const sc_volume *vol, sc__ext_search *x, const sc__ext_cand *c)
 {
     ptrdiff_t si, sj;
-    double local[64], f0[3], L[3], t;
+    double local[64], t;
     const double *P = sc__block(vol, c->seg.cell, local, &si, &sj);
-    for (int a = 0; a < 3; a++) {
-        f0[a] = c->fm[a] - c->hd[a];
-        L[a] = 2.0 * c->hd[a];
-    }
-    if (sc__seg_max(P, si, sj, vol->o, f0, L, x->sign, &x->best, &t))
+    if (sc__seg_max(P, si, sj, vol->o, c->f0, c->L, x->sign, &x->best, &t))
         x->best_s = c->seg.s0 + t * (c->seg.s1 - c->seg.s0);
 }
 
@@ -233,8 +236,7 @@ void sc__trace(const sc_volume *vol, const sc__ray *r, const sc__hit_rule *hit, 
                     sc__ext_flush(vol, xs);
                 sc__ext_cand *c = &xs->c[xs->n++];
                 c->seg = seg;
-                memcpy(c->fm, fm, sizeof fm);
-                memcpy(c->hd, hd, sizeof hd);
+                sc__seg_span(fm, hd, c->f0, c->L);
                 c->bound = bound;
             }
         }

@@ -489,6 +489,10 @@ sc_status sc_scene_render(const sc_scene *s, const sc_camera *cam, const sc_rend
     job.opts = opts;
     job.img = img;
     job.embree = embree;
+    if (opts->extremum != SC_EXTREMUM_NONE && opts->extremum != SC_EXTREMUM_MAX &&
+        opts->extremum != SC_EXTREMUM_MIN)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "scene render: unknown extremum %d",
+                        (int)opts->extremum);
     if (opts->shading) {
         if (sc_surface_check(ctx, "scene render", &opts->surface) != SC_OK)
             return SC_INVALID_ARGUMENT;
