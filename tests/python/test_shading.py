@@ -320,3 +320,36 @@ def test_incremental_shading_with_key_light_caps_and_below():
         assert np.abs(got.shade - full.shade).max() <= 1e-9
         caps = (got.z == full.z) & both
         assert caps.sum() > 0
+
+
+def test_a_crossing_on_a_knot_plane_is_not_a_cap():
+    """q = 50 + 10 (p_z - 8) crosses its level exactly on the knot plane
+    p_z = 8, where one segment ends and the next starts: whichever of the
+    two finds it (rounding decides), the hit is inside D, not at its entry,
+    so the normal is the plane's, not a face's or the view's. Rays that
+    enter D above the plane (already inside the solid z >= 8) are caps."""
+    n = 16
+    K = np.arange(n) + 2.0
+    P = np.broadcast_to(50 + 10 * (K - 8), (n, n, n)).copy()
+    vol = sc.Volume(P)
+    d = np.array([1.0, 2.0, 3.0]) / np.sqrt(14)
+    cam = vol.camera(48, 48, dir=tuple(d))
+    img = sc.render(vol, cam, iso=50)
+    lo, hi = 3.0, float(n)
+    inner = caps = 0
+    for row in range(48):
+        for col in range(48):
+            if not np.isfinite(img.z[row, col]):
+                continue
+            o, dd, _ = cam.ray(col, row)
+            o, dd = np.array(o), np.array(dd)
+            s_in = np.minimum((lo - o) / dd, (hi - o) / dd).max()
+            s_plane = (8 - o[2]) / dd[2]
+            if s_plane > s_in + 1e-9:
+                assert img.z[row, col] == pytest.approx(s_plane, abs=1e-9)
+                assert np.abs(img.normal[row, col] - [0.0, 0.0, -1.0]).max() <= 1e-12
+                inner += 1
+            else:
+                assert img.z[row, col] == pytest.approx(s_in, abs=1e-9)
+                caps += 1
+    assert inner > 500 and caps > 50
