@@ -1,13 +1,23 @@
 cmake_minimum_required(VERSION 3.16)
-project(splinecast VERSION 0.1.0 LANGUAGES C)
+# One version source: the public header.
+file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/core/splinecast.h SC_VERSION_LINES
+  REGEX "^#define SC_VERSION_(MAJOR|MINOR|PATCH) +[0-9]+$")
+foreach(part MAJOR MINOR PATCH)
+  string(REGEX REPLACE ".*#define SC_VERSION_${part} +([0-9]+).*" "\\1" SC_V_${part} "${SC_VERSION_LINES}")
+endforeach()
+project(splinecast VERSION ${SC_V_MAJOR}.${SC_V_MINOR}.${SC_V_PATCH} LANGUAGES C)
 
-# Layers depend only downward: core (libc, libm, pthreads) <- image (OpenEXR,
-# libpng, each optional) <- cli.  Tests and examples sit beside them.
+# Layers depend only downward: core (libc, libm, pthreads) <- store <-
+# session <- scene (cJSON, Embree optional); image (OpenEXR, libpng, each
+# optional) on the core; lib/ makes libsplinecast of them; samples and cli
+# above.  Tests and examples sit beside them.
 option(SPLINECAST_WITH_OPENEXR "Write OpenEXR images (OpenEXRCore)" ON)
 option(SPLINECAST_WITH_PNG "Write PNG previews (libpng)" ON)
 option(SPLINECAST_WITH_EMBREE "Embree ray set-up for multi-patch scenes" ON)
 option(SPLINECAST_SCENES "Scenes of several patches (cJSON scene files)" ON)
-option(SPLINECAST_NATIVE "Tune the core for this machine (-march=native)" ON)
+option(SPLINECAST_NATIVE "Tune everything for this machine (-march=native): the
+  library then runs only on CPUs like it; off, the kernels are built for
+  several instruction sets and chosen at run time" OFF)
 option(SPLINECAST_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(BUILD_TESTING "Build the tests" ON)
 option(SPLINECAST_INSTALL "Install rules (off when embedded, e.g. by the Python binding)" ON)
@@ -42,13 +52,31 @@ endif()
 add_compile_definitions(_POSIX_C_SOURCE=200809L)
 
 find_package(Threads REQUIRED)
+# The optional layers' libraries, found here so that their targets serve
+# both the layer that uses them and lib/, which links them.
+if(SPLINECAST_WITH_OPENEXR)
+  find_package(OpenEXR 3.1 CONFIG REQUIRED)
+endif()
+if(SPLINECAST_WITH_PNG)
+  find_package(PNG REQUIRED)
+endif()
+if(SPLINECAST_SCENES)
+  find_package(cJSON REQUIRED)
+  if(SPLINECAST_WITH_EMBREE)
+    find_package(embree 3 REQUIRED)
+  endif()
+endif()
 
+include(cmake/SplinecastKernels.cmake)
 add_subdirectory(core)
+add_subdirectory(store)
+add_subdirectory(session)
 add_subdirectory(image)
-add_subdirectory(samples)
 if(SPLINECAST_SCENES)
   add_subdirectory(scene)
 endif()
+add_subdirectory(lib)
+add_subdirectory(samples)
 if(SPLINECAST_CLI)
   add_subdirectory(cli)
 endif()

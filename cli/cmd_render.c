@@ -32,7 +32,8 @@ static const char HELP[] =
     "\n"
     "Store:\n"
     "  --store STORE            render through this store\n"
-    "  --mem SIZE               page cache budget (default 64M)\n"
+    "  --mem SIZE               page cache budget (default: the smaller of\n"
+    "                           the store's size and a quarter of RAM)\n"
     "  --as-axis +x|-x|+y|-y|+z|-z\n"
     "                           render that axis view through the store's symmetry\n"
     "                           (a store built for an axis view of a cube mesh serves\n"
@@ -136,7 +137,7 @@ int cli_cmd_render(int argc, char **argv)
     cli_view_init(&v);
     const char *store = NULL, *as_axis = NULL, *as_map = NULL, *scene = NULL;
     sc_ray_setup setup = SC_RAY_SETUP_AUTO;
-    size_t mem = (size_t)64 << 20;
+    size_t mem = 0; /* the library default: min(store size, RAM / 4) */
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
             printf("%s%s", HELP, CLI_VIEW_HELP);

@@ -58,7 +58,8 @@ static const char HELP[] =
     "  --scene S.json           sculpt a scene of patches (docs/scenes.md); with\n"
     "                           --store, a store made by 'preprocess --scene'\n"
     "  --mode tau|multiplicative  keep tau (default) or the literal Eq. 14 T\n"
-    "  --mem SIZE               page cache budget (default 64M)\n"
+    "  --mem SIZE               page cache budget (default: the smaller of\n"
+    "                           the store's size and a quarter of RAM)\n"
     "  --stats                  print 'edits=N p50_us=X p99_us=Y' last\n"
     "  --png                    also write FRAMES/NAME.png\n"
     "  --as-axis +x|-x|+y|-y|+z|-z\n"
@@ -170,7 +171,7 @@ int cli_cmd_sculpt(int argc, char **argv)
     cli_view_init(&v);
     const char *store_path = NULL, *edits = NULL, *frames = ".", *out_coeffs = NULL,
                *scene = NULL;
-    size_t mem = (size_t)64 << 20;
+    size_t mem = 0; /* the library default: min(store size, RAM / 4) */
     int stats = 0, png = 0, naxes = 0;
     const char *axes[8] = {""};
     sc_session_opts so;

@@ -35,8 +35,14 @@ static int run(int argc, char **argv)
         fputs(USAGE, argc < 2 ? stderr : stdout);
         return argc < 2 ? CLI_USAGE : CLI_OK;
     }
+    const char *cpu_why;
+    if (sc_cpu_status(&cpu_why) != SC_OK) {
+        fprintf(stderr, "splinecast: %s\n", cpu_why);
+        return CLI_USAGE;
+    }
     if (!strcmp(argv[1], "--version")) {
-        printf("splinecast %d.%d.%d\n", SC_VERSION_MAJOR, SC_VERSION_MINOR, SC_VERSION_PATCH);
+        printf("splinecast %s\n", sc_version_string());
+        printf("kernels: %s\n", sc_cpu_path());
 #ifdef SPLINECAST_HAVE_SCENES
         printf("samples in: npy raw%s%s\n", sc_samples_have(SC_SAMPLES_NIFTI) ? " nifti" : "",
                sc_samples_have(SC_SAMPLES_TIFF) ? " tiff" : "");

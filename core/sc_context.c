@@ -12,6 +12,15 @@ static const char *const sc__status_text[] = {
 #undef SC__STATUS_TEXT
 };
 
+int sc_version_number(void) { return SC_VERSION_NUMBER; }
+
+#define SC__STR_(x) #x
+#define SC__STR(x) SC__STR_(x)
+const char *sc_version_string(void)
+{
+    return SC__STR(SC_VERSION_MAJOR) "." SC__STR(SC_VERSION_MINOR) "." SC__STR(SC_VERSION_PATCH);
+}
+
 const char *sc_status_string(sc_status status)
 {
     if ((int)status < 0 || status >= SC_STATUS_COUNT__)
@@ -114,7 +123,8 @@ void *sc__calloc(sc_context *ctx, size_t count, size_t size)
 {
     size_t total;
     if (!sc__mul_size(count, size, &total)) {
-        sc__fail(ctx, SC_RANGE, "allocation of %zu x %zu bytes overflows", count, size);
+        sc__fail(ctx, SC_OUT_OF_MEMORY, "out of memory: %zu x %zu bytes overflow the address space",
+                 count, size);
         return NULL;
     }
     void *p = sc__alloc(ctx, total);

@@ -19,10 +19,12 @@
 #include <pthread.h>
 #include <string.h>
 
-void sc_fit_opts_init(sc_fit_opts *opts)
+void sc_fit_opts_init_sized(sc_fit_opts *opts, size_t size)
 {
-    memset(opts, 0, sizeof *opts);
-    opts->order[0] = opts->order[1] = opts->order[2] = 4;
+    sc_fit_opts d;
+    memset(&d, 0, sizeof d);
+    d.order[0] = d.order[1] = d.order[2] = 4;
+    sc__opts_init_sized(opts, size, &d, sizeof d);
 }
 
 /* The pole of the interpolating filter of order o (0: none, c = s). */
@@ -261,10 +263,11 @@ sc_status sc__fit_inplace(sc_context *ctx, double *coeffs, const sc_fit_layout *
     if (!coeffs || !L)
         return sc__fail(ctx, SC_INVALID_ARGUMENT, "fit: NULL argument");
     sc_fit_opts defaults;
-    if (!opts) {
-        sc_fit_opts_init(&defaults);
-        opts = &defaults;
-    }
+    sc_fit_opts_init(&defaults);
+    sc_status opts_st = sc__opts_take(ctx, "fit options", opts, &defaults, sizeof defaults);
+    if (opts_st != SC_OK)
+        return opts_st;
+    opts = &defaults;
     const ptrdiff_t st[3] = {(ptrdiff_t)L->dims[1] * L->dims[2], L->dims[2], 1};
     const int32_t *n = L->samples, *pad = L->pad;
     /* every sample finite: the filter would spread a NaN over its lines */
@@ -361,10 +364,11 @@ sc_status sc_fit(sc_context *ctx, const double *samples, const int32_t n[3],
         return sc__fail(ctx, SC_INVALID_ARGUMENT, "fit: NULL argument");
     *coeffs = NULL;
     sc_fit_opts defaults;
-    if (!opts) {
-        sc_fit_opts_init(&defaults);
-        opts = &defaults;
-    }
+    sc_fit_opts_init(&defaults);
+    sc_status opts_st = sc__opts_take(ctx, "fit options", opts, &defaults, sizeof defaults);
+    if (opts_st != SC_OK)
+        return opts_st;
+    opts = &defaults;
     sc_status st = sc_fit_layout_make(ctx, n, opts->order, layout);
     if (st != SC_OK)
         return st;

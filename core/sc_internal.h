@@ -31,6 +31,17 @@ sc_status sc__fail(sc_context *ctx, sc_status code, const char *fmt, ...)
 void *sc__alloc(sc_context *ctx, size_t size);
 void *sc__calloc(sc_context *ctx, size_t count, size_t size);
 void sc__free(sc_context *ctx, void *ptr);
+
+/* Option structs that carry their size first (see SC_INLINE in
+ * splinecast.h).  init_sized: defaults (a full struct of `full` bytes)
+ * into the first `size` bytes of opts, zeros past them, opts->size =
+ * size.  take: the caller's src (NULL: keep dst) over dst, which holds the
+ * defaults: only src's own bytes, so an older caller's struct is never
+ * read past its end; a size below the size field, or above what this
+ * library knows, is refused with a message naming `what`. */
+void sc__opts_init_sized(void *opts, size_t size, const void *defaults, size_t full);
+sc_status sc__opts_take(sc_context *ctx, const char *what, const void *src, void *dst,
+                        size_t full);
 /* a*b*c without overflow into *out; 0 on overflow. */
 int sc__mul_size(size_t a, size_t b, size_t *out);
 

@@ -38,6 +38,16 @@ void sc__trace(const sc_volume *vol, const sc__ray *r, const sc__hit_rule *hit, 
 int sc__trace_hit(const sc_volume *vol, const sc__ray *r, const sc__hit_rule *rule,
                   double s_entry, double s_from, double s_stop, double *s, double normal[3]);
 
+/* The kernels above, one table per instruction set (sc_cpu.h); the two
+ * functions dispatch to the process's table. */
+typedef struct sc__raycast_kernels {
+    void (*trace)(const sc_volume *vol, const sc__ray *r, const sc__hit_rule *hit,
+                  int ext_sign, const sc__cell_bounds *bounds, sc__trace_out *out);
+    int (*trace_hit)(const sc_volume *vol, const sc__ray *r, const sc__hit_rule *rule,
+                     double s_entry, double s_from, double s_stop, double *s,
+                     double normal[3]);
+} sc__raycast_kernels;
+
 /* Per-cell largest value of sign P (or of |P| with use_abs) over the
  * cell's block, 0 included where coefficients are missing, rounded up to
  * float: an upper bound of sign q in the cell.  Cells are those of D in C

@@ -13,10 +13,12 @@
 
 #define SC__TILE 16
 
-void sc_render_opts_init(sc_render_opts *opts)
+void sc_render_opts_init_sized(sc_render_opts *opts, size_t size)
 {
-    memset(opts, 0, sizeof *opts);
-    sc_surface_init(&opts->surface);
+    sc_render_opts d;
+    memset(&d, 0, sizeof d);
+    sc_surface_init(&d.surface);
+    sc__opts_init_sized(opts, size, &d, sizeof d);
 }
 
 typedef struct sc__render_job {
@@ -100,10 +102,11 @@ sc_status sc_render(const sc_volume *vol, const sc_camera *cam, const sc_render_
                         SC_INVALID_ARGUMENT, "render: volume, camera or image is NULL");
     sc_context *ctx = vol->ctx;
     sc_render_opts defaults;
-    if (!opts) {
-        sc_render_opts_init(&defaults);
-        opts = &defaults;
-    }
+    sc_render_opts_init(&defaults);
+    sc_status opts_st = sc__opts_take(ctx, "render options", opts, &defaults, sizeof defaults);
+    if (opts_st != SC_OK)
+        return opts_st;
+    opts = &defaults;
     if (img->w != cam->info.width || img->h != cam->info.height)
         return sc__fail(ctx, SC_INVALID_ARGUMENT, "render: image is %dx%d but the camera is %dx%d",
                         (int)img->w, (int)img->h, (int)cam->info.width, (int)cam->info.height);

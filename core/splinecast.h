@@ -31,17 +31,49 @@
 extern "C" {
 #endif
 
-#if defined(_WIN32) && defined(SC_SHARED_BUILD)
+/* Exports: the library's own sources define SC_BUILDING_LIBRARY; a
+ * program that links the shared library on Windows defines SC_SHARED (the
+ * CMake target splinecast::splinecast does it).  Elsewhere the library is
+ * built with hidden visibility and SC_API marks what it exports. */
+#if defined(_WIN32)
+#if defined(SC_BUILDING_LIBRARY)
 #define SC_API __declspec(dllexport)
+#elif defined(SC_SHARED)
+#define SC_API __declspec(dllimport)
+#else
+#define SC_API
+#endif
 #elif defined(__GNUC__)
 #define SC_API __attribute__((visibility("default")))
 #else
 #define SC_API
 #endif
 
+/* Option structs can grow: each starts with `size`, the struct's size as
+ * the caller's header has it, which its init function sets.  The init
+ * functions are inline here, so that they see the caller's sizeof; the
+ * library reads only the bytes a caller's struct has, takes defaults for
+ * newer fields, and refuses a struct larger than it knows (from a newer
+ * header) with SC_UNSUPPORTED.  Fields are only ever appended, and a
+ * struct embedded in an option struct (sc_surface) never changes.  A
+ * binding that cannot call inline functions calls the *_init_sized
+ * form with its own struct's size. */
+#if defined(__cplusplus) || (defined(__STDC_VERSION__) && __STDC_VERSION__ >= 199901L)
+#define SC_INLINE static inline
+#elif defined(__GNUC__)
+#define SC_INLINE static __inline__
+#else
+#define SC_INLINE static
+#endif
+
+/* The version of this header; the build reads it from here (the one
+ * place it is written).  SC_VERSION_NUMBER is major*10000 + minor*100 +
+ * patch; compare it with sc_version_number(), the library's, to tell a
+ * program built against another header. */
 #define SC_VERSION_MAJOR 0
 #define SC_VERSION_MINOR 1
 #define SC_VERSION_PATCH 0
+#define SC_VERSION_NUMBER (SC_VERSION_MAJOR * 10000 + SC_VERSION_MINOR * 100 + SC_VERSION_PATCH)
 
 /* ======================================================================
  * 1. Status codes and the context
@@ -68,6 +100,24 @@ typedef enum sc_status {
 
 /* Short constant description of a status code; never NULL. */
 SC_API const char *sc_status_string(sc_status status);
+
+/* The running library's version: SC_VERSION_NUMBER and "0.1.0" as it was
+ * built (they differ from the header's when a program runs against
+ * another copy). */
+SC_API int sc_version_number(void);
+SC_API const char *sc_version_string(void);
+
+/* The instruction set the hot kernels run with: "generic" (baseline
+ * x86-64, or any other processor), "avx2" (x86-64-v3) or "avx512"
+ * (x86-64-v4), chosen once a process from the CPU, or "native" in a build
+ * tuned for its machine.  The environment variable SPLINECAST_CPU =
+ * generic | avx2 | avx512 forces a choice; all paths give the same values
+ * to rounding (docs/performance.md states the bound). */
+SC_API const char *sc_cpu_path(void);
+/* SC_OK, or SC_INVALID_ARGUMENT when SPLINECAST_CPU names a set that is
+ * unknown or that this CPU (or build) lacks: the generic kernels then run,
+ * and *message (if not NULL; never NULL itself) says why. */
+SC_API sc_status sc_cpu_status(const char **message);
 
 /* Caller-supplied heap.  alloc(user, size) returns NULL on failure;
  * free(user, NULL) must be harmless.  Both must be thread-safe when the
@@ -350,6 +400,7 @@ typedef enum sc_extremum {
 } sc_extremum;
 
 typedef struct sc_render_opts {
+    size_t size;           /* set by sc_render_opts_init (see SC_INLINE) */
     int threads;           /* 0: one per online CPU; results never depend
                               on the thread count */
     int shading;           /* 1: find the iso-surface, fill z/normal/shade */
@@ -359,7 +410,12 @@ typedef struct sc_render_opts {
     void *progress_user;
 } sc_render_opts;
 
-SC_API void sc_render_opts_init(sc_render_opts *opts);
+/* Defaults for the first `size` bytes of opts; opts->size = size. */
+SC_API void sc_render_opts_init_sized(sc_render_opts *opts, size_t size);
+SC_INLINE void sc_render_opts_init(sc_render_opts *opts)
+{
+    sc_render_opts_init_sized(opts, sizeof *opts);
+}
 
 /* Direct full render (no store): tau and alpha for every pixel, plus the
  * iso-surface outputs when opts->shading and the extremum planes when

@@ -36,6 +36,7 @@ extern "C" {
 #endif
 
 typedef struct sc_fit_opts {
+    size_t size; /* set by sc_fit_opts_init (see SC_INLINE in splinecast.h) */
     int32_t order[3];        /* 1..4 per axis (default 4: cubic) */
     int threads;             /* 0: one per online CPU; the result never
                                 depends on it */
@@ -43,7 +44,12 @@ typedef struct sc_fit_opts {
     void *progress_user;
 } sc_fit_opts;
 
-SC_API void sc_fit_opts_init(sc_fit_opts *opts);
+/* Defaults for the first `size` bytes of opts; opts->size = size. */
+SC_API void sc_fit_opts_init_sized(sc_fit_opts *opts, size_t size);
+SC_INLINE void sc_fit_opts_init(sc_fit_opts *opts)
+{
+    sc_fit_opts_init_sized(opts, sizeof *opts);
+}
 
 /* Where samples go in the coefficient mesh. */
 typedef struct sc_fit_layout {

@@ -41,7 +41,7 @@ static int fuzz_m_close(void *f)
     (void)f;
     return 0;
 }
-static const sc_io FUZZ_MEM_IO = {NULL,         fuzz_m_open,  fuzz_m_read, NULL, fuzz_m_size,
+static const sc_io FUZZ_MEM_IO = {SC_IO_VERSION,NULL,         fuzz_m_open,  fuzz_m_read, NULL, fuzz_m_size,
                                   NULL,         fuzz_m_close, NULL,        NULL};
 
 /* Read every page of s once, through a full render with zero coefficients

@@ -22,10 +22,11 @@ sc_status sc_samples_fit_npy(sc_samples *s, const sc_fit_opts *opts, const char 
 {
     sc_context *ctx = s->ctx;
     sc_fit_opts defaults;
-    if (!opts) {
-        sc_fit_opts_init(&defaults);
-        opts = &defaults;
-    }
+    sc_fit_opts_init(&defaults);
+    sc_status opts_st = sc__opts_take(ctx, "fit options", opts, &defaults, sizeof defaults);
+    if (opts_st != SC_OK)
+        return opts_st;
+    opts = &defaults;
     int32_t n[3];
     for (int a = 0; a < 3; a++) {
         if (s->info.dims[a] > INT32_MAX - 2)

@@ -456,10 +456,11 @@ sc_status sc_scene_render(const sc_scene *s, const sc_camera *cam, const sc_rend
         return sc__fail(s ? s->ctx : NULL, SC_INVALID_ARGUMENT, "scene render: NULL argument");
     sc_context *ctx = s->ctx;
     sc_render_opts defaults;
-    if (!opts) {
-        sc_render_opts_init(&defaults);
-        opts = &defaults;
-    }
+    sc_render_opts_init(&defaults);
+    sc_status opts_st = sc__opts_take(ctx, "scene render options", opts, &defaults, sizeof defaults);
+    if (opts_st != SC_OK)
+        return opts_st;
+    opts = &defaults;
     if (img->w != cam->info.width || img->h != cam->info.height)
         return sc__fail(ctx, SC_INVALID_ARGUMENT, "scene render: image is %dx%d, camera %dx%d",
                         (int)img->w, (int)img->h, (int)cam->info.width, (int)cam->info.height);

@@ -149,10 +149,13 @@ static sc_status sc__scene_session_new(sc_context *ctx, const sc_scene *scene,
         return SC_OUT_OF_MEMORY;
     ss->ctx = ctx;
     ss->n = n;
-    if (opts)
-        ss->opts = *opts;
-    else
-        sc_session_opts_init(&ss->opts);
+    sc_session_opts_init(&ss->opts);
+    sc_status opts_st = sc__opts_take(ctx, "scene session options", opts, &ss->opts,
+                                      sizeof ss->opts);
+    if (opts_st != SC_OK) {
+        sc__free(ctx, ss);
+        return opts_st;
+    }
     if (!(ss->patch = sc__calloc(ctx, (size_t)n, sizeof *ss->patch))) {
         sc__free(ctx, ss);
         return SC_OUT_OF_MEMORY;

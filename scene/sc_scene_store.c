@@ -95,7 +95,7 @@ static void sc__window_init(sc__window *w, const sc_io *base, void *file, uint64
                             uint64_t size)
 {
     memset(w, 0, sizeof *w);
-    w->io = (sc_io){w, sc__win_open, sc__win_read, sc__win_write, sc__win_size,
+    w->io = (sc_io){SC_IO_VERSION, w, sc__win_open, sc__win_read, sc__win_write, sc__win_size,
                     sc__win_sync, sc__win_close, sc__win_rename, sc__win_remove};
     w->base = base;
     w->file = file;
@@ -139,10 +139,13 @@ sc_status sc_scene_preprocess(const sc_scene *scene, const sc_camera *cam, const
         return sc__fail(ctx, SC_RANGE, "scene preprocess: %d patches, at most %d", np,
                         SC_SCENE_STORE_MAX_PATCHES);
     sc_preprocess_opts defaults;
-    if (!opts) {
-        sc_preprocess_opts_init(&defaults);
-        opts = &defaults;
-    }
+    sc_preprocess_opts_init(&defaults);
+    sc_status opts_st = sc__opts_take(ctx, "scene preprocess options", opts, &defaults, sizeof defaults);
+    if (opts_st != SC_OK)
+        return opts_st;
+    opts = &defaults;
+    if ((opts_st = sc__io_check(ctx, opts->io, "scene preprocess")) != SC_OK)
+        return opts_st;
     if (opts->has_editable)
         return sc__fail(ctx, SC_UNSUPPORTED,
                         "scene preprocess: an editable region is per patch; a scene store makes "
@@ -318,10 +321,13 @@ sc_status sc_scene_store_open(sc_context *ctx, const char *path, const sc_store_
     if (!ctx || !path)
         return sc__fail(ctx, SC_INVALID_ARGUMENT, "scene store: context or path is NULL");
     sc_store_open_opts defaults;
-    if (!opts) {
-        sc_store_open_opts_init(&defaults);
-        opts = &defaults;
-    }
+    sc_store_open_opts_init(&defaults);
+    sc_status opts_st = sc__opts_take(ctx, "scene store open options", opts, &defaults, sizeof defaults);
+    if (opts_st != SC_OK)
+        return opts_st;
+    opts = &defaults;
+    if ((opts_st = sc__io_check(ctx, opts->io, "scene store")) != SC_OK)
+        return opts_st;
     sc_scene_store *ss = sc__calloc(ctx, 1, sizeof *ss);
     if (!ss)
         return SC_OUT_OF_MEMORY;
@@ -387,12 +393,19 @@ sc_status sc_scene_store_open(sc_context *ctx, const char *path, const sc_store_
         ss->n = (int)p + 1;
         sc_store_open_opts po = *opts;
         po.io = &ss->windows[p].io;
-        po.mem_budget = (size_t)((double)opts->mem_budget * ((double)bytes / (double)stores_bytes));
+        /* a given budget is shared in proportion to the patch stores'
+         * sizes; by default each patch keeps its whole store resident, up
+         * to its share of a quarter of RAM */
+        double share = (double)bytes / (double)stores_bytes;
+        po.mem_budget = (size_t)((double)opts->mem_budget * share);
+        if (opts->mem_budget && po.mem_budget == 0)
+            po.mem_budget = 1; /* 0 would mean the default; the cache's floor applies */
+        uint64_t cap = (uint64_t)((double)sc__phys_quarter() * share);
         char name[64];
         size_t plen = strlen(path);
         snprintf(name, sizeof name, "%s%s (patch %u)", plen > 40 ? "..." : "",
                  plen > 40 ? path + plen - 40 : path, p);
-        if ((st = sc_store_open(ctx, name, &po, &ss->stores[p])) != SC_OK)
+        if ((st = sc__store_open_capped(ctx, name, &po, cap, &ss->stores[p])) != SC_OK)
             break;
         sc_store_info a, b;
         sc_store_get_info(ss->stores[p], &a);

@@ -34,21 +34,21 @@ extern "C" {
 
 typedef struct sc_scene sc_scene;
 
-sc_status sc_scene_create(sc_context *ctx, sc_scene **out);
-void sc_scene_destroy(sc_scene *scene);
+SC_API sc_status sc_scene_create(sc_context *ctx, sc_scene **out);
+SC_API void sc_scene_destroy(sc_scene *scene);
 
 /* Add a patch (its coefficients are copied); *index may be NULL. */
-sc_status sc_scene_add_patch(sc_scene *scene, const sc_volume_desc *desc, int *index);
-int sc_scene_patch_count(const sc_scene *scene);
-const sc_volume *sc_scene_patch(const sc_scene *scene, int index);
+SC_API sc_status sc_scene_add_patch(sc_scene *scene, const sc_volume_desc *desc, int *index);
+SC_API int sc_scene_patch_count(const sc_scene *scene);
+SC_API const sc_volume *sc_scene_patch(const sc_scene *scene, int index);
 /* The file patch index's coefficients were read from by sc_scene_load
  * (resolved against the scene file's directory), or NULL (added with
  * sc_scene_add_patch, or no such patch). */
-const char *sc_scene_patch_source(const sc_scene *scene, int index);
+SC_API const char *sc_scene_patch_source(const sc_scene *scene, int index);
 
 /* Read a scene file (JSON, docs/scenes.md).  Errors name the file, the key
  * and the problem.  A patch may be {"volume": "v.json"}: a volume file. */
-sc_status sc_scene_load(sc_context *ctx, const char *path, sc_scene **out);
+SC_API sc_status sc_scene_load(sc_context *ctx, const char *path, sc_scene **out);
 
 /* Volume files: one patch's object alone (coeffs, order, domain,
  * placement, and an informational "source"), as `splinecast fit` writes
@@ -56,17 +56,17 @@ sc_status sc_scene_load(sc_context *ctx, const char *path, sc_scene **out);
  * caller frees with sc_free; with coeffs NULL the coefficients are not
  * read and desc's dims are 0) and source (the coefficients file, resolved
  * against the volume file's directory; may be NULL). */
-sc_status sc_volume_file_load(sc_context *ctx, const char *path, sc_volume_desc *desc,
-                              double **coeffs, char *source, size_t source_cap);
+SC_API sc_status sc_volume_file_load(sc_context *ctx, const char *path, sc_volume_desc *desc,
+                                     double **coeffs, char *source, size_t source_cap);
 /* Write desc (orders, domain, placement) with coeffs_path (as written:
  * relative paths are to the volume file's directory) atomically. */
-sc_status sc_volume_file_write(sc_context *ctx, const char *path, const char *coeffs_path,
-                               const sc_volume_desc *desc, const char *source);
+SC_API sc_status sc_volume_file_write(sc_context *ctx, const char *path, const char *coeffs_path,
+                                      const sc_volume_desc *desc, const char *source);
 
 /* A camera framing the whole scene (the world bounding box of all placed
  * domains) by the rules of docs/math.md, Cameras.  It is made in the scene's
  * context: destroy it before the scene's context. */
-sc_status sc_scene_camera(const sc_scene *scene, const sc_camera_desc *desc, sc_camera **out);
+SC_API sc_status sc_scene_camera(const sc_scene *scene, const sc_camera_desc *desc, sc_camera **out);
 
 typedef enum sc_ray_setup {
     SC_RAY_SETUP_AUTO = 0,  /* Embree from 8 patches on, if built (measured:
@@ -77,8 +77,8 @@ typedef enum sc_ray_setup {
 
 /* Render the scene: tau summed over patches, shading from the nearest hit.
  * Deterministic for any thread count and either ray set-up. */
-sc_status sc_scene_render(const sc_scene *scene, const sc_camera *cam, const sc_render_opts *opts,
-                          sc_ray_setup setup, sc_image *img);
+SC_API sc_status sc_scene_render(const sc_scene *scene, const sc_camera *cam, const sc_render_opts *opts,
+                                 sc_ray_setup setup, sc_image *img);
 
 /* Every patch interval along one ray (origin + s dir, s >= smin), sorted
  * by entry: what the ray set-up finds, each chord exact in its patch.
@@ -87,12 +87,12 @@ typedef struct sc_scene_interval {
     int patch;
     double s0, s1;
 } sc_scene_interval;
-sc_status sc_scene_ray_intervals(const sc_scene *scene, const double origin[3], const double dir[3],
-                                 double smin, sc_ray_setup setup, sc_scene_interval *out,
-                                 size_t cap, size_t *count);
+SC_API sc_status sc_scene_ray_intervals(const sc_scene *scene, const double origin[3], const double dir[3],
+                                        double smin, sc_ray_setup setup, sc_scene_interval *out,
+                                        size_t cap, size_t *count);
 
 /* Whether this build has Embree. */
-int sc_scene_have_embree(void);
+SC_API int sc_scene_have_embree(void);
 
 /* ----------------------------------------------------------------------
  * Scene stores: one file over all patches, for one camera.  Weights of
@@ -107,29 +107,29 @@ typedef struct sc_scene_store sc_scene_store;
  * atomically; nothing is left behind on failure).  opts as for
  * sc_preprocess, except that an editable region is refused (it would be
  * per patch); progress runs once from 0 to 1 over the whole scene. */
-sc_status sc_scene_preprocess(const sc_scene *scene, const sc_camera *cam, const char *path,
-                              const sc_preprocess_opts *opts);
+SC_API sc_status sc_scene_preprocess(const sc_scene *scene, const sc_camera *cam, const char *path,
+                                     const sc_preprocess_opts *opts);
 
 /* Open a scene store; opts->mem_budget is shared among the patches' page
  * caches in proportion to their stores' sizes. */
-sc_status sc_scene_store_open(sc_context *ctx, const char *path, const sc_store_open_opts *opts,
-                              sc_scene_store **out);
-void sc_scene_store_close(sc_scene_store *store);
-int sc_scene_store_patch_count(const sc_scene_store *store);
+SC_API sc_status sc_scene_store_open(sc_context *ctx, const char *path, const sc_store_open_opts *opts,
+                                     sc_scene_store **out);
+SC_API void sc_scene_store_close(sc_scene_store *store);
+SC_API int sc_scene_store_patch_count(const sc_scene_store *store);
 /* Patch p's store (owned by the scene store), NULL if there is no such
  * patch. */
-sc_store *sc_scene_store_patch(const sc_scene_store *store, int patch);
+SC_API sc_store *sc_scene_store_patch(const sc_scene_store *store, int patch);
 /* The global number of patch p's coefficient (0, 0, 0); for p = the patch
  * count, the total number of coefficients. */
-uint64_t sc_scene_store_first_coefficient(const sc_scene_store *store, int patch);
+SC_API uint64_t sc_scene_store_first_coefficient(const sc_scene_store *store, int patch);
 /* SC_OK if scene has the store's patches (meshes, orders, domains,
  * placements), else SC_INVALID_ARGUMENT naming the first that differs. */
-sc_status sc_scene_store_check(const sc_scene_store *store, const sc_scene *scene);
+SC_API sc_status sc_scene_store_check(const sc_scene_store *store, const sc_scene *scene);
 /* The store's camera, made in the store's context. */
-sc_status sc_scene_store_camera(const sc_scene_store *store, sc_camera **out);
+SC_API sc_status sc_scene_store_camera(const sc_scene_store *store, sc_camera **out);
 /* tau and alpha of the store's view, the coefficients taken from scene. */
-sc_status sc_scene_store_render(sc_scene_store *store, const sc_scene *scene, int threads,
-                                sc_image *img);
+SC_API sc_status sc_scene_store_render(sc_scene_store *store, const sc_scene *scene, int threads,
+                                       sc_image *img);
 
 /* ----------------------------------------------------------------------
  * Scene sessions: sculpting a scene.  One image of one view; tau is the
@@ -151,28 +151,28 @@ typedef struct sc_scene_edit {
 /* On a scene store, starting from the scene's coefficients (copied; the
  * scene may be destroyed afterwards, the store must outlive the
  * session). */
-sc_status sc_scene_session_create(sc_context *ctx, sc_scene_store *store, const sc_scene *scene,
-                                  const sc_session_opts *opts, sc_scene_session **out);
+SC_API sc_status sc_scene_session_create(sc_context *ctx, sc_scene_store *store, const sc_scene *scene,
+                                         const sc_session_opts *opts, sc_scene_session **out);
 /* Storeless: exact footprints integrated per edit, for cam. */
-sc_status sc_scene_session_create_storeless(sc_context *ctx, const sc_scene *scene,
-                                            const sc_camera *cam, const sc_session_opts *opts,
-                                            sc_scene_session **out);
-void sc_scene_session_destroy(sc_scene_session *ss);
+SC_API sc_status sc_scene_session_create_storeless(sc_context *ctx, const sc_scene *scene,
+                                                   const sc_camera *cam, const sc_session_opts *opts,
+                                                   sc_scene_session **out);
+SC_API void sc_scene_session_destroy(sc_scene_session *ss);
 
-sc_status sc_scene_session_edit(sc_scene_session *ss, const sc_scene_edit *edits, size_t n,
-                                sc_rect *dirty);
-sc_status sc_scene_session_brush(sc_scene_session *ss, const sc_brush *brush, sc_rect *dirty);
+SC_API sc_status sc_scene_session_edit(sc_scene_session *ss, const sc_scene_edit *edits, size_t n,
+                                       sc_rect *dirty);
+SC_API sc_status sc_scene_session_brush(sc_scene_session *ss, const sc_brush *brush, sc_rect *dirty);
 /* The current image (the view's size): tau, alpha and, with shading, z,
  * normal and shade. */
-sc_status sc_scene_session_image(const sc_scene_session *ss, sc_image *img);
-void sc_scene_session_size(const sc_scene_session *ss, int32_t *width, int32_t *height);
-int sc_scene_session_patch_count(const sc_scene_session *ss);
+SC_API sc_status sc_scene_session_image(const sc_scene_session *ss, sc_image *img);
+SC_API void sc_scene_session_size(const sc_scene_session *ss, int32_t *width, int32_t *height);
+SC_API int sc_scene_session_patch_count(const sc_scene_session *ss);
 /* Patch p's current coefficients (C order, owned by the session, valid
  * until the next edit), NULL if there is no such patch; *count (may be
  * NULL) gets their number. */
-const double *sc_scene_session_coeffs(const sc_scene_session *ss, int patch, size_t *count);
+SC_API const double *sc_scene_session_coeffs(const sc_scene_session *ss, int patch, size_t *count);
 /* Statistics summed over patches (edits: calls that changed something). */
-void sc_scene_session_get_stats(const sc_scene_session *ss, sc_session_stats *st);
+SC_API void sc_scene_session_get_stats(const sc_scene_session *ss, sc_session_stats *st);
 
 #ifdef __cplusplus
 }

@@ -13,7 +13,7 @@ export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
 # reports would be Python's own, so leaks are checked by the C tests.
 ASAN_RT=$(gcc -print-file-name=libasan.so)
 UBSAN_RT=$(gcc -print-file-name=libubsan.so)
-SPLINECAST_LIB="$PWD/build-asan/core/libsplinecast.so" \
+SPLINECAST_LIB="$PWD/build-asan/lib/libsplinecast.so" \
 SPLINECAST_CLI="$PWD/build-asan/cli/splinecast" \
 LD_PRELOAD="$ASAN_RT $UBSAN_RT" ASAN_OPTIONS=detect_leaks=0 \
   python3 -m pytest -q tests/python

@@ -13,12 +13,14 @@
 #include <stdlib.h>
 #include <string.h>
 
-void sc_session_opts_init(sc_session_opts *opts)
+void sc_session_opts_init_sized(sc_session_opts *opts, size_t size)
 {
-    memset(opts, 0, sizeof *opts);
-    opts->mode = SC_UPDATE_TAU;
-    opts->sigma = 1;
-    sc_surface_init(&opts->surface);
+    sc_session_opts d;
+    memset(&d, 0, sizeof d);
+    d.mode = SC_UPDATE_TAU;
+    d.sigma = 1;
+    sc_surface_init(&d.surface);
+    sc__opts_init_sized(opts, size, &d, sizeof d);
 }
 
 static void sc__view_free(sc_context *ctx, sc__view *v)
@@ -230,10 +232,11 @@ static sc_status sc__session_start(sc_context *ctx, const sc_session_opts *opts,
                                    const sc_volume_desc *vd, sc_session **out)
 {
     sc_session_opts defaults;
-    if (!opts) {
-        sc_session_opts_init(&defaults);
-        opts = &defaults;
-    }
+    sc_session_opts_init(&defaults);
+    sc_status opts_st = sc__opts_take(ctx, "session options", opts, &defaults, sizeof defaults);
+    if (opts_st != SC_OK)
+        return opts_st;
+    opts = &defaults;
     sc_status st = sc__session_check_opts(ctx, opts);
     if (st != SC_OK)
         return st;

@@ -42,6 +42,7 @@ typedef enum sc_update_mode {
 } sc_update_mode;
 
 typedef struct sc_session_opts {
+    size_t size; /* set by sc_session_opts_init (see SC_INLINE in splinecast.h) */
     sc_update_mode mode;
     double sigma;   /* density scale of T = exp(-sigma tau), default 1 */
     int shading;    /* keep the iso-surface, normals and shade current */
@@ -49,7 +50,12 @@ typedef struct sc_session_opts {
     int threads;    /* for the initial render; 0 = one per CPU */
 } sc_session_opts;
 
-SC_API void sc_session_opts_init(sc_session_opts *opts);
+/* Defaults for the first `size` bytes of opts; opts->size = size. */
+SC_API void sc_session_opts_init_sized(sc_session_opts *opts, size_t size);
+SC_INLINE void sc_session_opts_init(sc_session_opts *opts)
+{
+    sc_session_opts_init_sized(opts, sizeof *opts);
+}
 
 /* A session on a store, starting from coeffs (the whole mesh, copied).
  * The store must stay open while the session lives; its camera is the

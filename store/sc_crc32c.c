@@ -1,7 +1,10 @@
 /* sc_crc32c.c -- CRC32C (Castagnoli, reflected polynomial 0x82F63B78).
- * The SSE4.2 crc32 instruction when the CPU has it (checked at run time),
- * else a byte-wise table.  Both give the same value. */
+ * The SSE4.2 crc32 instruction when the CPU has it (checked at run time)
+ * and the generic kernels are not forced (SPLINECAST_CPU=generic tests the
+ * table), else a byte-wise table.  Both give the same value. */
 #include "sc_store_format.h"
+
+#include "sc_cpu.h"
 
 static const uint32_t SC_CRC32C_TABLE[256] = {
     0x00000000u, 0xf26b8303u, 0xe13b70f7u, 0x1350f3f4u, 0xc79a971fu, 0x35f1141cu,
@@ -81,7 +84,7 @@ uint32_t sc__crc32c(uint32_t crc, const void *data, size_t n)
 {
     crc = ~crc;
 #if defined(__x86_64__) && defined(__GNUC__)
-    if (__builtin_cpu_supports("sse4.2"))
+    if (sc__cpu_crc32_hw())
         return ~sc__crc32c_hw(crc, data, n);
 #endif
     return ~sc__crc32c_sw(crc, data, n);

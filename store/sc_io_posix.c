@@ -6,6 +6,7 @@
 #include "splinecast_store.h"
 
 #include "sc_file.h"
+#include "sc_store_internal.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -120,8 +121,17 @@ static int sc__posix_remove(void *user, const char *path)
 }
 
 static const sc_io SC__POSIX_IO = {
-    NULL, sc__posix_open, sc__posix_read_at, sc__posix_write_at, sc__posix_size,
+    SC_IO_VERSION, NULL, sc__posix_open, sc__posix_read_at, sc__posix_write_at, sc__posix_size,
     sc__posix_sync, sc__posix_close, sc__posix_rename, sc__posix_remove,
 };
 
 const sc_io *sc_io_posix(void) { return &SC__POSIX_IO; }
+
+sc_status sc__io_check(sc_context *ctx, const sc_io *io, const char *what)
+{
+    if (io && io->version != SC_IO_VERSION)
+        return sc__fail(ctx, SC_UNSUPPORTED,
+                        "%s: I/O interface of version %d; this library knows version %d "
+                        "(set sc_io.version to SC_IO_VERSION)", what, io->version, SC_IO_VERSION);
+    return SC_OK;
+}

@@ -14,8 +14,10 @@
 
 #include <time.h>
 
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 typedef struct sc__centry {
     sc__page pg;
@@ -41,6 +43,16 @@ struct sc__cache {
     uint64_t hits, misses, evictions;
     int waiters; /* threads waiting for a page being loaded, or for room */
 };
+
+uint64_t sc__phys_quarter(void)
+{
+#if defined(_SC_PHYS_PAGES) && defined(_SC_PAGESIZE)
+    long pages = sysconf(_SC_PHYS_PAGES), psize = sysconf(_SC_PAGESIZE);
+    if (pages > 0 && psize > 0)
+        return (uint64_t)pages * (uint64_t)psize / 4;
+#endif
+    return (uint64_t)64 << 20; /* where the machine does not say */
+}
 
 sc_status sc__cache_create(sc_store *s, size_t budget, sc__cache **out)
 {
@@ -133,6 +145,21 @@ size_t sc__cache_largest_page(const sc_store *s)
         most = b > most ? b : most;
     }
     return most;
+}
+
+size_t sc__cache_default_budget(const sc_store *s, uint64_t cap)
+{
+    uint64_t total = 0;
+    size_t most = 0;
+    for (uint64_t p = 0; p < s->info.page_count; p++) {
+        size_t b = sc__cache_page_bytes(s, p);
+        total += b;
+        most = b > most ? b : most;
+    }
+    uint64_t budget = total < cap ? total : cap;
+    if (budget < most)
+        budget = most;
+    return budget > (uint64_t)SIZE_MAX ? SIZE_MAX : (size_t)budget;
 }
 
 sc_status sc__cache_get(sc__cache *c, sc_context *report, uint64_t page, const sc__page **out)

@@ -121,6 +121,17 @@ uint32_t sc__baked_crc(const int32_t dims[3], const int32_t lo[3], const int32_t
  * holds more than its budget of bytes (a get that cannot make room fails).
  * Thread-safe. */
 sc_status sc__cache_create(sc_store *s, size_t budget, sc__cache **out);
+/* The budget when the caller gives none: the smaller of what the whole
+ * store takes in the cache (it then stays resident after first use) and
+ * cap, but at least its largest page. */
+size_t sc__cache_default_budget(const sc_store *s, uint64_t cap);
+/* A quarter of the machine's physical memory (64 MiB where it does not
+ * say): the default cap. */
+uint64_t sc__phys_quarter(void);
+/* sc_store_open, with cap in place of sc__phys_quarter() when the options
+ * give no budget (a scene store shares the quarter among its patches). */
+sc_status sc__store_open_capped(sc_context *ctx, const char *path,
+                                const sc_store_open_opts *opts, uint64_t cap, sc_store **out);
 void sc__cache_destroy(sc__cache *c);
 /* Errors are recorded in report: the context of the object the caller
  * called (a session's own, for a store shared between sessions). */
@@ -139,13 +150,45 @@ size_t sc__cache_largest_page(const sc_store *s);
 sc_status sc__page_load(sc_store *s, sc_context *report, uint64_t p, unsigned char **buf,
                         size_t *cap, sc__page *pg);
 
+/* One encoded page, before it is written. */
+typedef struct sc__page_out {
+    unsigned char *buf;
+    size_t size;
+    uint64_t entries, coefficients, weight_bytes, index_bytes;
+    double delta, maxw;
+    uint64_t hist[SC_STORE_HIST_BINS];
+} sc__page_out;
+
+/* Quantize and encode bd's lists (the brick at c0, bn coefficients a
+ * side) as page `id`; paper_bound > 0: delta from it, else from the
+ * largest weight.  A kernel (sc_encode.c): this dispatches. */
+struct sc__builder;
+sc_status sc__encode_page(const struct sc__builder *bd, const sc_volume *vol, int32_t W,
+                          const sc_preprocess_opts *opts, double paper_bound, uint64_t id,
+                          const int32_t c0[3], const int32_t bn[3], sc__page_out *out);
+typedef struct sc__encode_kernels {
+    sc_status (*encode_page)(const struct sc__builder *bd, const sc_volume *vol, int32_t W,
+                             const sc_preprocess_opts *opts, double paper_bound, uint64_t id,
+                             const int32_t c0[3], const int32_t bn[3], sc__page_out *out);
+} sc__encode_kernels;
+
+/* SC_OK unless io (NULL: the POSIX one) has a version this library does
+ * not know; the message names what. */
+sc_status sc__io_check(sc_context *ctx, const sc_io *io, const char *what);
+
+/* tau += P_c * weight over the entries of page pg (coeffs: the whole
+ * mesh).  A kernel (sc_accumulate.c): this dispatches to the copy for the
+ * process's instruction set. */
+void sc__page_accumulate(const sc_store *s, const sc__page *pg, const double *coeffs,
+                         double *tau);
+typedef struct sc__accumulate_kernels {
+    void (*page_accumulate)(const sc_store *s, const sc__page *pg, const double *coeffs,
+                            double *tau);
+} sc__accumulate_kernels;
+
 /* Decoding one coefficient record, row by row; weights are bytes or LE
  * u16 (wide).  The page was checked when loaded, so this does not check
  * again. */
-/* tau += P_c * weight over the entries of page pg (coeffs: the whole
- * mesh). */
-void sc__page_accumulate(const sc_store *s, const sc__page *pg, const double *coeffs,
-                         double *tau);
 
 typedef struct sc__row {
     int32_t row, col0, len;

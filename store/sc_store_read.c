@@ -9,10 +9,11 @@
 #include <stdio.h>
 #include <string.h>
 
-void sc_store_open_opts_init(sc_store_open_opts *opts)
+void sc_store_open_opts_init_sized(sc_store_open_opts *opts, size_t size)
 {
-    memset(opts, 0, sizeof *opts);
-    opts->mem_budget = (size_t)64 << 20;
+    sc_store_open_opts d;
+    memset(&d, 0, sizeof d);
+    sc__opts_init_sized(opts, size, &d, sizeof d);
 }
 
 /* Errors go to report: the context of the object the caller called (a
@@ -193,16 +194,25 @@ static sc_status sc__base_load(sc_store *s, const char *path, uint64_t base_off)
 sc_status sc_store_open(sc_context *ctx, const char *path, const sc_store_open_opts *opts,
                         sc_store **out)
 {
+    return sc__store_open_capped(ctx, path, opts, sc__phys_quarter(), out);
+}
+
+sc_status sc__store_open_capped(sc_context *ctx, const char *path,
+                                const sc_store_open_opts *opts, uint64_t cap, sc_store **out)
+{
     if (!out)
         return sc__fail(ctx, SC_INVALID_ARGUMENT, "store: out is NULL");
     *out = NULL;
     if (!ctx || !path)
         return sc__fail(ctx, SC_INVALID_ARGUMENT, "store: context or path is NULL");
     sc_store_open_opts defaults;
-    if (!opts) {
-        sc_store_open_opts_init(&defaults);
-        opts = &defaults;
-    }
+    sc_store_open_opts_init(&defaults);
+    sc_status opts_st = sc__opts_take(ctx, "store open options", opts, &defaults, sizeof defaults);
+    if (opts_st != SC_OK)
+        return opts_st;
+    opts = &defaults;
+    if ((opts_st = sc__io_check(ctx, opts->io, "store")) != SC_OK)
+        return opts_st;
     sc_store *s = sc__calloc(ctx, 1, sizeof *s);
     if (!s)
         return SC_OUT_OF_MEMORY;
@@ -243,7 +253,9 @@ sc_status sc_store_open(sc_context *ctx, const char *path, const sc_store_open_o
     if (st == SC_OK && s->info.has_base)
         st = sc__base_load(s, path, sc__get_u64(h + SH_BASE_OFFSET));
     if (st == SC_OK)
-        st = sc__cache_create(s, opts->mem_budget, &s->cache);
+        st = sc__cache_create(s, opts->mem_budget ? opts->mem_budget
+                                                  : sc__cache_default_budget(s, cap),
+                              &s->cache);
     if (st != SC_OK) {
         sc_store_close(s);
         return st;

@@ -20,14 +20,16 @@
 #include <time.h>
 #include <unistd.h>
 
-void sc_preprocess_opts_init(sc_preprocess_opts *opts)
+void sc_preprocess_opts_init_sized(sc_preprocess_opts *opts, size_t size)
 {
-    memset(opts, 0, sizeof *opts);
-    opts->bits = 8;
-    opts->bound = SC_BOUND_TIGHT;
-    opts->seed = 1;
-    opts->brick = 8;
-    opts->mem_budget = (size_t)64 << 20;
+    sc_preprocess_opts d;
+    memset(&d, 0, sizeof d);
+    d.bits = 8;
+    d.bound = SC_BOUND_TIGHT;
+    d.seed = 1;
+    d.brick = 8;
+    d.mem_budget = (size_t)64 << 20;
+    sc__opts_init_sized(opts, size, &d, sizeof d);
 }
 
 uint32_t sc__baked_crc(const int32_t dims[3], const int32_t lo[3], const int32_t hi[3],
@@ -95,17 +97,10 @@ static double sc__paper_bound(const sc_volume *vol)
 }
 
 /* ---------------------------------------------------------------------
- * One brick: footprints with exact weights (sc_footprint.c), then the
- * encoded page.
+ * One brick: footprints with exact weights (sc_footprint_kernel.c), then
+ * the encoded page (sc_encode.c).
  * --------------------------------------------------------------------- */
 
-typedef struct sc__page_out {
-    unsigned char *buf;
-    size_t size;
-    uint64_t entries, coefficients, weight_bytes, index_bytes;
-    double delta, maxw;
-    uint64_t hist[SC_STORE_HIST_BINS];
-} sc__page_out;
 
 typedef struct sc__writer {
     const sc_volume *vol;
@@ -134,142 +129,6 @@ typedef struct sc__writer {
     double maxw;
     uint64_t hist[SC_STORE_HIST_BINS];
 } sc__writer;
-
-static int sc__hist_bin(uint64_t n)
-{
-    int b = 0;
-    while (n && b < SC_STORE_HIST_BINS - 1) {
-        n >>= 1;
-        b++;
-    }
-    return b;
-}
-
-/* Slots a record stores: each row spans its first to last pixel. */
-static uint64_t sc__record_slots(const sc__list *l)
-{
-    uint64_t nent = 0;
-    for (size_t e = 0; e < l->n;) {
-        size_t f = e;
-        while (f + 1 < l->n && l->e[f + 1].row == l->e[e].row)
-            f++;
-        nent += (uint64_t)(l->e[f].col - l->e[e].col + 1);
-        e = f + 1;
-    }
-    return nent;
-}
-
-/* Quantize and encode the brick's lists as page `id` (layout in
- * docs/store-format.md). */
-static sc_status sc__encode_page(const sc__builder *bd, const sc__writer *wr, uint64_t id,
-                                 const int32_t c0[3], const int32_t bn[3], sc__page_out *out)
-{
-    memset(out, 0, sizeof *out);
-    const sc_volume *vol = wr->vol;
-    const int32_t W = wr->cam->info.width;
-    const int bits = wr->opts->bits, wide = bits > 8;
-    const uint32_t qmax = (1u << bits) - 1;
-    uint32_t ncoef = (uint32_t)bn[0] * (uint32_t)bn[1] * (uint32_t)bn[2];
-    double maxw = 0;
-    size_t bound = SC_STORE_PAGE_HEAD + 4 * ((size_t)ncoef + 1);
-    for (uint32_t c = 0; c < ncoef; c++) {
-        const sc__list *l = &bd->lists[c];
-        for (size_t e = 0; e < l->n; e++)
-            maxw = l->e[e].w > maxw ? l->e[e].w : maxw;
-        /* 3 varints, 2 varints a row, and the slots (gaps within a row
-         * are filled with zeros) */
-        bound += 15;
-        if (l->n)
-            bound += 10 * (size_t)(l->e[l->n - 1].row - l->e[0].row + 1) +
-                     ((size_t)sc__record_slots(l) << wide);
-    }
-    double C = wr->opts->bound == SC_BOUND_PAPER ? wr->paper_bound : maxw;
-    double delta = C > 0 ? C / qmax : 0;
-    double inv = delta > 0 ? 1.0 / delta : 0;
-    unsigned char *buf = sc__alloc(wr->vol->ctx, bound);
-    if (!buf)
-        return SC_OUT_OF_MEMORY;
-    sc__put_u32(buf, SC_STORE_PAGE_MAGIC);
-    sc__put_u32(buf + 4, (uint32_t)id);
-    sc__put_u32(buf + 8, ncoef);
-    sc__put_u32(buf + 12, (uint32_t)(id >> 32));
-    sc__put_f64(buf + 16, delta);
-    unsigned char *offs = buf + SC_STORE_PAGE_HEAD;
-    unsigned char *recs = offs + 4 * ((size_t)ncoef + 1), *p = recs;
-    unsigned char rowbuf[16];
-    for (uint32_t c = 0; c < ncoef; c++) {
-        sc__put_u32(offs + 4 * c, (uint32_t)(p - recs));
-        const sc__list *l = &bd->lists[c];
-        out->hist[sc__hist_bin(l->n)]++;
-        if (!l->n)
-            continue;
-        out->coefficients++;
-        int32_t li = (int32_t)(c / ((uint32_t)bn[1] * bn[2]));
-        int32_t lj = (int32_t)(c / (uint32_t)bn[2] % (uint32_t)bn[1]);
-        int32_t lk = (int32_t)(c % (uint32_t)bn[2]);
-        uint64_t coef = ((uint64_t)(c0[0] + li) * vol->n[1] + (uint64_t)(c0[1] + lj)) * vol->n[2] +
-                        (uint64_t)(c0[2] + lk);
-        int64_t r0 = l->e[0].row, r1 = l->e[l->n - 1].row;
-        uint64_t nent = sc__record_slots(l);
-        p = sc__put_varint(p, (uint64_t)r0);
-        p = sc__put_varint(p, (uint64_t)(r1 - r0 + 1));
-        p = sc__put_varint(p, nent);
-        unsigned char *wp = p;
-        unsigned char *rp = p + (nent << wide);
-        int64_t prev_col = 0, cur_row = r0;
-        for (size_t e = 0; e < l->n;) {
-            int64_t r = l->e[e].row;
-            for (; cur_row < r; cur_row++) { /* an empty row: no run */
-                rp = sc__put_varint(rp, sc__zigzag(0));
-                rp = sc__put_varint(rp, 0);
-            }
-            size_t f = e;
-            while (f + 1 < l->n && l->e[f + 1].row == r)
-                f++;
-            int64_t col0 = l->e[e].col, col1 = l->e[f].col;
-            unsigned char *q = sc__put_varint(rowbuf, sc__zigzag(col0 - prev_col));
-            q = sc__put_varint(q, (uint64_t)(col1 - col0 + 1));
-            memcpy(rp, rowbuf, (size_t)(q - rowbuf));
-            rp += q - rowbuf;
-            prev_col = col0;
-            size_t x = e;
-            for (int64_t col = col0; col <= col1; col++) {
-                uint32_t qv = 0;
-                if (x <= f && l->e[x].col == col) {
-                    uint64_t pixel = (uint64_t)r * (uint64_t)W + (uint64_t)col;
-                    double v = floor(l->e[x].w * inv + sc__dither(wr->opts->seed, coef, pixel));
-                    qv = v >= qmax ? qmax : (uint32_t)v;
-                    x++;
-                }
-                if (wide) {
-                    wp[0] = (unsigned char)qv;
-                    wp[1] = (unsigned char)(qv >> 8);
-                    wp += 2;
-                } else {
-                    *wp++ = (unsigned char)qv;
-                }
-            }
-            cur_row = r + 1;
-            e = f + 1;
-        }
-        out->entries += nent;
-        out->weight_bytes += nent << wide;
-        p = rp;
-    }
-    /* A page's size and its record offsets are 32-bit in the format. */
-    if ((uint64_t)(p - buf) > sc__store_page_limit) {
-        sc__free(wr->vol->ctx, buf);
-        out->size = (size_t)(p - buf);
-        return SC_RANGE;
-    }
-    sc__put_u32(offs + 4 * ncoef, (uint32_t)(p - recs));
-    out->buf = buf;
-    out->size = (size_t)(p - buf);
-    out->index_bytes = out->size - out->weight_bytes;
-    out->delta = delta;
-    out->maxw = maxw;
-    return SC_OK;
-}
 
 /* ---------------------------------------------------------------------
  * Workers and in-order writing
@@ -347,7 +206,9 @@ static int sc__writer_step(sc__writer *wr, sc__builder *bd)
     sc__page_out po = {0};
     sc_status st = sc__brick_footprints(bd, wr->vol, wr->cam, c0, c1, bn);
     if (st == SC_OK)
-        st = sc__encode_page(bd, wr, b, c0, bn, &po);
+        st = sc__encode_page(bd, wr->vol, wr->cam->info.width, wr->opts,
+                             wr->opts->bound == SC_BOUND_PAPER ? wr->paper_bound : 0, b, c0,
+                             bn, &po);
 
     pthread_mutex_lock(&wr->lock);
     if (st == SC_RANGE) {
@@ -597,10 +458,13 @@ sc_status sc_preprocess(const sc_volume *vol, const sc_camera *cam, const char *
         return SC_INVALID_ARGUMENT;
     sc_context *ctx = vol->ctx;
     sc_preprocess_opts defaults;
-    if (!opts) {
-        sc_preprocess_opts_init(&defaults);
-        opts = &defaults;
-    }
+    sc_preprocess_opts_init(&defaults);
+    sc_status opts_st = sc__opts_take(ctx, "preprocess options", opts, &defaults, sizeof defaults);
+    if (opts_st != SC_OK)
+        return opts_st;
+    opts = &defaults;
+    if ((opts_st = sc__io_check(ctx, opts->io, "preprocess")) != SC_OK)
+        return opts_st;
     sc__writer wr;
     memset(&wr, 0, sizeof wr);
     sc_status st = sc__preprocess_check(vol, cam, path, opts, &wr.grid);

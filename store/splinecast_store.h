@@ -41,7 +41,10 @@ extern "C" {
  * of the file is an error, EIO or similar).  read_at and write_at on one
  * open file may be called from several threads at once. */
 enum { SC_IO_READ = 0, SC_IO_CREATE = 1 /* new file, fails if it exists */ };
+#define SC_IO_VERSION 1 /* the sc_io layout of this header */
 typedef struct sc_io {
+    int version; /* SC_IO_VERSION; a later header may append members and
+                    raise it, and the library reads only what version has */
     void *user;
     int (*open)(void *user, const char *path, int mode, void **file);
     int (*read_at)(void *file, void *buf, size_t n, uint64_t offset);
@@ -66,6 +69,7 @@ typedef enum sc_bound_mode {
 } sc_bound_mode;
 
 typedef struct sc_preprocess_opts {
+    size_t size; /* set by sc_preprocess_opts_init (see SC_INLINE in splinecast.h) */
     int bits;            /* 4..16 bits per weight (default 8) */
     sc_bound_mode bound; /* default SC_BOUND_TIGHT */
     uint64_t seed;       /* dither seed (default 1) */
@@ -88,7 +92,12 @@ typedef struct sc_preprocess_opts {
     void *progress_user;
 } sc_preprocess_opts;
 
-SC_API void sc_preprocess_opts_init(sc_preprocess_opts *opts);
+/* Defaults for the first `size` bytes of opts; opts->size = size. */
+SC_API void sc_preprocess_opts_init_sized(sc_preprocess_opts *opts, size_t size);
+SC_INLINE void sc_preprocess_opts_init(sc_preprocess_opts *opts)
+{
+    sc_preprocess_opts_init_sized(opts, sizeof *opts);
+}
 
 /* Build the store of (vol, cam) at path (replaced atomically if it
  * exists).  vol's coefficients are read only for the base image of an
@@ -105,8 +114,10 @@ SC_API sc_status sc_preprocess(const sc_volume *vol, const sc_camera *cam,
 typedef struct sc_store sc_store;
 
 typedef struct sc_store_open_opts {
-    size_t mem_budget; /* page cache bytes (default 64 MiB); the cache
-                          never holds more.  A call pins the pages it reads
+    size_t size; /* set by sc_store_open_opts_init (see SC_INLINE in splinecast.h) */
+    size_t mem_budget; /* page cache bytes; the cache never holds more.
+                          0 (default): the smaller of the store's size and
+                          a quarter of physical memory.  A call pins the pages it reads
                           only while it runs: sessions sharing the store
                           need room for the pages their calls in progress
                           read, and a call that finds every resident page
@@ -115,7 +126,12 @@ typedef struct sc_store_open_opts {
     const sc_io *io;   /* NULL: sc_io_posix() */
 } sc_store_open_opts;
 
-SC_API void sc_store_open_opts_init(sc_store_open_opts *opts);
+/* Defaults for the first `size` bytes of opts; opts->size = size. */
+SC_API void sc_store_open_opts_init_sized(sc_store_open_opts *opts, size_t size);
+SC_INLINE void sc_store_open_opts_init(sc_store_open_opts *opts)
+{
+    sc_store_open_opts_init_sized(opts, sizeof *opts);
+}
 
 /* Open and check a store: header and index checksums, version, sizes.
  * A foreign, truncated, corrupted or future-version file gets

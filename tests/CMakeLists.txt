@@ -1,17 +1,39 @@
 # C unit tests (one binary, registered list) and the Python suite, all
 # under CTest.
 add_executable(test_core c/test_main.c c/test_util.c c/test_core.c c/test_store.c
-  c/test_session.c c/test_symmetry.c c/test_surface.c)
+  c/test_session.c c/test_symmetry.c c/test_surface.c c/test_cpu.c c/test_oom.c)
 target_include_directories(test_core PRIVATE c ${PROJECT_SOURCE_DIR}/core ${PROJECT_SOURCE_DIR}/store
   ${PROJECT_SOURCE_DIR}/session)
 target_link_libraries(test_core PRIVATE splinecast_static m)
-add_test(NAME core COMMAND test_core WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+if(TARGET splinecast_scene)
+  target_compile_definitions(test_core PRIVATE SPLINECAST_HAVE_SCENES)
+endif()
+# One CTest entry per registered test (ctest -R core.NAME runs one), read
+# from the list the binary is built from; and the whole list again with
+# the kernels forced to each instruction set this machine can run
+# (SPLINECAST_CPU), so that every path is tested here.
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/c/test_list.h SC_TEST_LIST)
+string(REGEX MATCHALL "\n +X\\([a-z0-9_]+\\)" SC_TEST_ITEMS "${SC_TEST_LIST}")
+foreach(item IN LISTS SC_TEST_ITEMS)
+  string(REGEX REPLACE "[^(]*\\(([a-z0-9_]+)\\)" "\\1" name "${item}")
+  add_test(NAME core.${name} COMMAND test_core ${name} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+endforeach()
+# A portable build: wide vector registers only in the dispatched copies.
+find_program(OBJDUMP objdump)
+if(OBJDUMP AND "avx2" IN_LIST SC_KERNEL_VARIANTS)
+  add_test(NAME portable_objects COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/portable_objects.sh
+    ${PROJECT_BINARY_DIR})
+endif()
+foreach(path IN LISTS SC_KERNEL_VARIANTS)
+  add_test(NAME core_cpu_${path} COMMAND test_core WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(core_cpu_${path} PROPERTIES ENVIRONMENT SPLINECAST_CPU=${path})
+endforeach()
 
 # Scene stores and sessions: a program of its own, linking the scene layer.
 if(TARGET splinecast_scene)
   add_executable(test_scene c/test_scene.c c/test_util.c)
   target_include_directories(test_scene PRIVATE c)
-  target_link_libraries(test_scene PRIVATE splinecast_scene m)
+  target_link_libraries(test_scene PRIVATE splinecast_static m)
   add_test(NAME scene COMMAND test_scene)
 endif()
 
@@ -62,6 +84,10 @@ if(CARGO)
   add_test(NAME rust_binding
     COMMAND ${CARGO} test --release --quiet ${rust_features}
       --manifest-path ${PROJECT_SOURCE_DIR}/bindings/rust/Cargo.toml)
+  set(SC_LAYOUT_CARGO --cargo ${CARGO})
+  # the install test runs the crate's tests against the installed copy too
+  string(REPLACE ";" " " SC_RUST_FEATURES "${rust_features}")
+  set(SC_INSTALL_ENV "CARGO=${CARGO}" "SC_RUST_FEATURES=${SC_RUST_FEATURES}")
 endif()
 
 # Stiff and extreme cases against independent references (docs/stability.md
@@ -75,6 +101,9 @@ endif()
 
 add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh
   ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+if(SC_INSTALL_ENV)
+  set_tests_properties(install PROPERTIES ENVIRONMENT "${SC_INSTALL_ENV}")
+endif()
 
 # Benchmarks: built, never run by the test suite.
 add_executable(bench_render bench/bench_render.c)
@@ -96,12 +125,12 @@ target_sources(regress_script PRIVATE ${PROJECT_SOURCE_DIR}/cli/edit_script.c)
 target_include_directories(regress_script PRIVATE ${PROJECT_SOURCE_DIR}/cli)
 if(TARGET splinecast_scene)
   add_executable(regress_scene ${PROJECT_SOURCE_DIR}/fuzz/fuzz_scene.c ${PROJECT_SOURCE_DIR}/fuzz/regress_main.c)
-  target_link_libraries(regress_scene PRIVATE splinecast_scene splinecast_static m)
+  target_link_libraries(regress_scene PRIVATE splinecast_static m)
   file(GLOB inputs ${PROJECT_SOURCE_DIR}/fuzz/corpus/scene/* ${PROJECT_SOURCE_DIR}/fuzz/regressions/scene/*)
   add_test(NAME fuzz_regress_scene COMMAND regress_scene ${inputs})
   add_executable(regress_scene_store ${PROJECT_SOURCE_DIR}/fuzz/fuzz_scene_store.c
     ${PROJECT_SOURCE_DIR}/fuzz/regress_main.c)
-  target_link_libraries(regress_scene_store PRIVATE splinecast_scene splinecast_static m)
+  target_link_libraries(regress_scene_store PRIVATE splinecast_static m)
   target_include_directories(regress_scene_store PRIVATE ${PROJECT_SOURCE_DIR}/store)
   file(GLOB inputs ${PROJECT_SOURCE_DIR}/fuzz/corpus/scene_store/*
     ${PROJECT_SOURCE_DIR}/fuzz/regressions/scene_store/*)
@@ -109,5 +138,17 @@ if(TARGET splinecast_scene)
 endif()
 if(TARGET splinecast_scene)
   add_executable(bench_scene bench/bench_scene.c)
-  target_link_libraries(bench_scene PRIVATE splinecast_scene splinecast_static splinecast_demo m)
+  target_link_libraries(bench_scene PRIVATE splinecast_static splinecast_demo m)
+endif()
+
+# The structs the Rust FFI and the ctypes helper mirror have the header's
+# layout (a C and a Rust program generated from their declarations).
+if(Python3_FOUND)
+  set(SC_LAYOUT_ARGS ${SC_LAYOUT_CARGO})
+  if(TARGET splinecast_scene)
+    list(APPEND SC_LAYOUT_ARGS --scenes)
+  endif()
+  add_test(NAME layout COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_layout.py
+    ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${SC_LAYOUT_ARGS})
+  set_tests_properties(layout PROPERTIES ENVIRONMENT "SPLINECAST_LIB=$<TARGET_FILE:splinecast>")
 endif()

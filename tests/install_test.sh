@@ -11,6 +11,25 @@ cmake -S "$src/docs/examples" -B "$work/host" -G Ninja -DCMAKE_PREFIX_PATH="$wor
 cmake --build "$work/host" >/dev/null
 LD_LIBRARY_PATH="$work/prefix/lib" "$work/host/host"
 "$work/host/host_static"
+# scenes and EXR output, shared and static, through CMake and pkg-config
+LD_LIBRARY_PATH="$work/prefix/lib" "$work/host/host_scene" "$work/scene.exr"
+test -s "$work/scene.exr"
+"$work/host/host_scene_static" "$work/scene_static.exr"
+PKG_CONFIG_PATH="$work/prefix/lib/pkgconfig" cc -std=c99 "$src/docs/examples/host_scene.c" \
+  $(PKG_CONFIG_PATH="$work/prefix/lib/pkgconfig" pkg-config --cflags --libs splinecast) \
+  -o "$work/host_scene_pc"
+LD_LIBRARY_PATH="$work/prefix/lib" "$work/host_scene_pc" "$work/scene_pc.exr"
+PKG_CONFIG_PATH="$work/prefix/lib/pkgconfig" cc -std=c99 "$src/docs/examples/host_scene.c" \
+  $(PKG_CONFIG_PATH="$work/prefix/lib/pkgconfig" pkg-config --cflags --libs splinecast-static) \
+  -o "$work/host_scene_pc_static"
+"$work/host_scene_pc_static" "$work/scene_pc_static.exr"
+# the Rust crate against the installed static library (SPLINECAST_LIB_DIR)
+if [ -n "${CARGO:-}" ]; then
+  SPLINECAST_LIB_DIR="$work/prefix/lib" CARGO_TARGET_DIR="$src/bindings/rust/target-installed" \
+    "$CARGO" test --release --quiet ${SC_RUST_FEATURES:-} \
+    --manifest-path "$src/bindings/rust/Cargo.toml" >/dev/null
+  echo "install test: Rust crate passed against the installed copy"
+fi
 PKG_CONFIG_PATH="$work/prefix/lib/pkgconfig" cc -std=c99 "$src/docs/examples/host.c" \
   $(PKG_CONFIG_PATH="$work/prefix/lib/pkgconfig" pkg-config --cflags --libs splinecast) -lm -lpthread \
   -o "$work/host_pc"

@@ -53,7 +53,10 @@
     X(progress_and_cancel)        \
     X(headlight_options)          \
     X(errors_in_the_callers_context) \
-    X(sessions_share_a_small_store)
+    X(sessions_share_a_small_store) \
+    X(cpu_paths_agree)            \
+    X(cpu_path_reported)          \
+    X(out_of_memory_sweep)
 
 #define TEST_DECLARE(name) void test_##name(void);
 TEST_LIST(TEST_DECLARE)

@@ -30,6 +30,15 @@ int main(int argc, char **argv)
         printf("%s %s\n", ok ? "ok  " : "FAIL", TESTS[t].name);
         ok ? passed++ : failed++;
     }
+    for (int a = 1; a < argc; a++) { /* a name that matches nothing is an error */
+        int known = 0;
+        for (size_t t = 0; t < sizeof TESTS / sizeof TESTS[0]; t++)
+            known |= strcmp(argv[a], TESTS[t].name) == 0;
+        if (!known) {
+            fprintf(stderr, "no test named '%s'\n", argv[a]);
+            failed++;
+        }
+    }
     printf("%d passed, %d failed\n", passed, failed);
     return failed ? 1 : 0;
 }

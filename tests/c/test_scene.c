@@ -231,7 +231,7 @@ static int f_rename(void *u, const char *a, const char *b)
     return ++calls == fail_at ? EXDEV : sc_io_posix()->rename(u, a, b);
 }
 static int f_remove(void *u, const char *p) { return sc_io_posix()->remove(u, p); }
-static const sc_io faulty = {NULL, f_open, f_read, f_write, f_size, f_sync, f_close, f_rename,
+static const sc_io faulty = {SC_IO_VERSION,NULL, f_open, f_read, f_write, f_size, f_sync, f_close, f_rename,
                              f_remove};
 
 /* A write, sync or rename failing at any point leaves the old file as it

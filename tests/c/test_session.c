@@ -348,7 +348,7 @@ static int r_close(void *f) { return sc_io_posix()->close(f); }
  * batch puts every pixel back. */
 void test_session_atomic(void)
 {
-    static const sc_io io = {NULL, r_open, r_read, NULL, r_size, NULL, r_close, NULL, NULL};
+    static const sc_io io = {SC_IO_VERSION,NULL, r_open, r_read, NULL, r_size, NULL, r_close, NULL, NULL};
     fixture f = setup(12, 40, 40, 0, 53, 1, &io, 40000);
     sc_session *s = NULL;
     CHECK_OK(sc_session_create(f.ctx, f.store, sc_volume_coeffs(f.vol), NULL, &s));

@@ -571,7 +571,7 @@ static int f_remove(void *u, const char *p) { return sc_io_posix()->remove(u, p)
 
 void test_store_io_faults(void)
 {
-    static const sc_io io = {NULL, f_open, f_read, f_write, f_size, f_sync, f_close, f_rename,
+    static const sc_io io = {SC_IO_VERSION,NULL, f_open, f_read, f_write, f_size, f_sync, f_close, f_rename,
                              f_remove};
     view v = make_view(10, 10, 10, 32, 32, 0, 6);
     sc_preprocess_opts o = small_opts();
@@ -752,7 +752,7 @@ static int c_remove(void *u, const char *p)
 
 void test_store_crash_mid_write(void)
 {
-    static const sc_io io = {NULL, f_open, f_read, c_write, f_size, f_sync, f_close, f_rename,
+    static const sc_io io = {SC_IO_VERSION,NULL, f_open, f_read, c_write, f_size, f_sync, f_close, f_rename,
                              c_remove};
     view v = make_view(9, 9, 9, 24, 24, 0, 12);
     sc_preprocess_opts o = small_opts();

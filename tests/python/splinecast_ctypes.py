@@ -12,16 +12,19 @@ _lib = C.CDLL(os.environ.get("SPLINECAST_LIB", "libsplinecast.so"))
 
 
 class VolumeDesc(C.Structure):
+    _c_name = "sc_volume_desc"  # the layout test compares it with the header
     _fields_ = [("dims", C.c_int32 * 3), ("order", C.c_int32 * 3), ("domain", C.c_int),
                 ("placement", C.c_double * 12), ("coeffs", C.POINTER(C.c_double)),
                 ("copy_coeffs", C.c_int)]
 
 
 class Weight(C.Structure):
+    _c_name = "sc_weight"
     _fields_ = [("index", C.c_int64), ("weight", C.c_double)]
 
 
 class CameraDesc(C.Structure):
+    _c_name = "sc_camera_desc"
     _fields_ = [("projection", C.c_int), ("width", C.c_int32), ("height", C.c_int32),
                 ("flags", C.c_uint), ("dir", C.c_double * 3), ("up", C.c_double * 3),
                 ("center", C.c_double * 3), ("pixel_size", C.c_double),

@@ -4,7 +4,7 @@ independent expected value (SciPy quadrature on SciPy's B-splines, or a
 closed form), the measured value, the error and the threshold. Writes
 docs/stability.md and exits non-zero if any case fails.
 
-    SPLINECAST_LIB=build/core/libsplinecast.so python3 tests/stability/stability.py [--out docs/stability.md]
+    SPLINECAST_LIB=build/lib/libsplinecast.so python3 tests/stability/stability.py [--out docs/stability.md]
 
 Uses the ctypes test wrapper for single rays and the Python package
 (bindings/python, `pip install ./bindings/python`) for stores and

@@ -49,7 +49,7 @@ from . import _splinecast as _c
 Error = _c.Error
 __all__ = ["Error", "Volume", "Camera", "Image", "Store", "Session", "render", "preprocess", "fit",
            "load", "load_volume", "Samples", "have_nifti", "have_tiff", "otsu", "percentiles",
-           "Scene", "SceneStore", "SceneSession", "have_scenes", "have_embree"]
+           "Scene", "SceneStore", "SceneSession", "have_scenes", "have_embree", "cpu_path"]
 
 _DOMAINS = {"valid": 0, "full": 1}
 _BOUNDS = {"tight": 0, "paper": 1}
@@ -457,7 +457,7 @@ def preprocess(volume: Volume, camera: Camera, path: Union[str, os.PathLike], *,
 class Store:
     """An open weight store, read under a RAM budget. A context manager."""
 
-    def __init__(self, path: Union[str, os.PathLike], mem: Union[int, str, None] = "64M"):
+    def __init__(self, path: Union[str, os.PathLike], mem: Union[int, str, None] = None):
         self._raw = _c.Store(os.fspath(path), _bytes(mem))
 
     def __enter__(self) -> "Store":
@@ -598,6 +598,11 @@ class Session:
 # ---------------------------------------------------------------------------
 
 have_scenes = bool(_c.have_scenes)
+#: The C library's version (its header is the one place it is written).
+__version__ = _c.version
+#: The instruction set the kernels run with: "generic", "avx2", "avx512"
+#: (chosen from the CPU; SPLINECAST_CPU forces one) or "native".
+cpu_path = _c.cpu_path
 have_embree = bool(_c.have_embree)
 _SETUPS = {"auto": 0, "plain": 1, "embree": 2}
 
@@ -667,7 +672,7 @@ class Scene:
 class SceneStore:
     """An open scene store. A context manager."""
 
-    def __init__(self, path: Union[str, os.PathLike], mem: Union[int, str, None] = "64M"):
+    def __init__(self, path: Union[str, os.PathLike], mem: Union[int, str, None] = None):
         _need_scenes()
         self._raw = _c.SceneStore(os.fspath(path), _bytes(mem))
 

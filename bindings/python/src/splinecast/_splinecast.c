@@ -2501,6 +2501,11 @@ PyMODINIT_FUNC PyInit__splinecast(void)
                            "Scene", "SceneStore", "SceneSession"
 #endif
     };
+    const char *cpu_why;
+    if (sc_cpu_status(&cpu_why) != SC_OK) { /* as the CLI refuses it */
+        PyErr_SetString(PyExc_ImportError, cpu_why);
+        return NULL;
+    }
     for (size_t t = 0; t < sizeof types / sizeof types[0]; t++)
         if (PyType_Ready(types[t]) < 0)
             return NULL;
@@ -2515,6 +2520,8 @@ PyMODINIT_FUNC PyInit__splinecast(void)
         Py_INCREF(types[t]);
         PyModule_AddObject(m, names[t], (PyObject *)types[t]);
     }
+    PyModule_AddStringConstant(m, "version", sc_version_string());
+    PyModule_AddStringConstant(m, "cpu_path", sc_cpu_path());
 #ifdef SPLINECAST_HAVE_SCENES
     PyModule_AddIntConstant(m, "have_scenes", 1);
     PyModule_AddIntConstant(m, "have_embree", sc_scene_have_embree());

@@ -96,6 +96,9 @@ pub struct sc_camera_info {
 
 #[repr(C)]
 pub struct sc_render_opts {
+    /// the struct's size, set by the init function (the C header's rule for
+    /// option structs that grow)
+    pub size: usize,
     pub threads: c_int,
     pub shading: c_int,
     pub surface: sc_surface,
@@ -106,6 +109,9 @@ pub struct sc_render_opts {
 
 #[repr(C)]
 pub struct sc_preprocess_opts {
+    /// the struct's size, set by the init function (the C header's rule for
+    /// option structs that grow)
+    pub size: usize,
     pub bits: c_int,
     pub bound: c_int,
     pub seed: u64,
@@ -123,6 +129,9 @@ pub struct sc_preprocess_opts {
 
 #[repr(C)]
 pub struct sc_store_open_opts {
+    /// the struct's size, set by the init function (the C header's rule for
+    /// option structs that grow)
+    pub size: usize,
     pub mem_budget: usize,
     pub io: *const sc_io,
 }
@@ -176,6 +185,9 @@ pub struct sc_view_map {
 
 #[repr(C)]
 pub struct sc_session_opts {
+    /// the struct's size, set by the init function (the C header's rule for
+    /// option structs that grow)
+    pub size: usize,
     pub mode: c_int,
     pub sigma: c_double,
     pub shading: c_int,
@@ -290,7 +302,11 @@ extern "C" {
     pub fn sc_otsu_threshold(ctx: *mut sc_context, values: *const c_double, n: usize,
                              threshold: *mut c_double) -> sc_status;
 
-    pub fn sc_render_opts_init(opts: *mut sc_render_opts);
+    pub fn sc_version_number() -> c_int;
+    pub fn sc_version_string() -> *const c_char;
+    pub fn sc_cpu_path() -> *const c_char;
+    pub fn sc_cpu_status(message: *mut *const c_char) -> sc_status;
+    pub fn sc_render_opts_init_sized(opts: *mut sc_render_opts, size: usize);
     pub fn sc_render(vol: *const sc_volume, cam: *const sc_camera, opts: *const sc_render_opts,
                      img: *mut sc_image) -> sc_status;
 
@@ -303,10 +319,10 @@ extern "C" {
     pub fn sc_image_write_exr(ctx: *mut sc_context, img: *mut sc_image, path: *const c_char,
                               display: *const sc_display) -> sc_status;
 
-    pub fn sc_preprocess_opts_init(opts: *mut sc_preprocess_opts);
+    pub fn sc_preprocess_opts_init_sized(opts: *mut sc_preprocess_opts, size: usize);
     pub fn sc_preprocess(vol: *const sc_volume, cam: *const sc_camera, path: *const c_char,
                          opts: *const sc_preprocess_opts) -> sc_status;
-    pub fn sc_store_open_opts_init(opts: *mut sc_store_open_opts);
+    pub fn sc_store_open_opts_init_sized(opts: *mut sc_store_open_opts, size: usize);
     pub fn sc_store_open(ctx: *mut sc_context, path: *const c_char,
                          opts: *const sc_store_open_opts, out: *mut *mut sc_store) -> sc_status;
     pub fn sc_store_close(store: *mut sc_store);
@@ -324,7 +340,7 @@ extern "C" {
     pub fn sc_view_map_parse(ctx: *mut sc_context, text: *const c_char,
                              map: *mut sc_view_map) -> sc_status;
 
-    pub fn sc_session_opts_init(opts: *mut sc_session_opts);
+    pub fn sc_session_opts_init_sized(opts: *mut sc_session_opts, size: usize);
     pub fn sc_session_create(ctx: *mut sc_context, store: *mut sc_store, coeffs: *const c_double,
                              opts: *const sc_session_opts, out: *mut *mut sc_session)
                              -> sc_status;
@@ -428,3 +444,39 @@ mod scenes {
 }
 #[cfg(feature = "scenes")]
 pub use scenes::*;
+
+/// Defaults for `opts`, sized as this crate declares the struct (the C
+/// header's `sc_render_opts_init` is inline, so it is not a symbol).
+///
+/// # Safety
+/// `opts` must point to writable memory for one `sc_render_opts`.
+pub unsafe fn sc_render_opts_init(opts: *mut sc_render_opts) {
+    sc_render_opts_init_sized(opts, std::mem::size_of::<sc_render_opts>())
+}
+
+/// Defaults for `opts`, sized as this crate declares the struct (the C
+/// header's `sc_preprocess_opts_init` is inline, so it is not a symbol).
+///
+/// # Safety
+/// `opts` must point to writable memory for one `sc_preprocess_opts`.
+pub unsafe fn sc_preprocess_opts_init(opts: *mut sc_preprocess_opts) {
+    sc_preprocess_opts_init_sized(opts, std::mem::size_of::<sc_preprocess_opts>())
+}
+
+/// Defaults for `opts`, sized as this crate declares the struct (the C
+/// header's `sc_store_open_opts_init` is inline, so it is not a symbol).
+///
+/// # Safety
+/// `opts` must point to writable memory for one `sc_store_open_opts`.
+pub unsafe fn sc_store_open_opts_init(opts: *mut sc_store_open_opts) {
+    sc_store_open_opts_init_sized(opts, std::mem::size_of::<sc_store_open_opts>())
+}
+
+/// Defaults for `opts`, sized as this crate declares the struct (the C
+/// header's `sc_session_opts_init` is inline, so it is not a symbol).
+///
+/// # Safety
+/// `opts` must point to writable memory for one `sc_session_opts`.
+pub unsafe fn sc_session_opts_init(opts: *mut sc_session_opts) {
+    sc_session_opts_init_sized(opts, std::mem::size_of::<sc_session_opts>())
+}

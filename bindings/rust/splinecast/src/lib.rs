@@ -43,7 +43,7 @@
 use splinecast_sys as ffi;
 use std::ffi::{CStr, CString};
 use std::marker::PhantomData;
-use std::os::raw::c_int;
+use std::os::raw::{c_char, c_int};
 use std::path::Path;
 use std::ptr;
 use std::sync::Arc;
@@ -350,6 +350,27 @@ impl Image {
     }
 }
 
+/// The running C library's version, "major.minor.patch".
+pub fn version() -> &'static str {
+    unsafe { CStr::from_ptr(ffi::sc_version_string()) }.to_str().unwrap_or("?")
+}
+
+/// The instruction set the kernels run with: "generic", "avx2", "avx512"
+/// (chosen from the CPU at first use; the environment variable
+/// SPLINECAST_CPU forces one) or "native".  Err when SPLINECAST_CPU names
+/// a set that is unknown or that this CPU lacks (the generic kernels then
+/// run).
+pub fn cpu_path() -> Result<&'static str> {
+    let mut why: *const c_char = ptr::null();
+    let st = unsafe { ffi::sc_cpu_status(&mut why) };
+    let path = unsafe { CStr::from_ptr(ffi::sc_cpu_path()) }.to_str().unwrap_or("?");
+    if st != 0 {
+        let msg = unsafe { CStr::from_ptr(why) }.to_string_lossy().into_owned();
+        return Err(Error { status: st, message: msg });
+    }
+    Ok(path)
+}
+
 /// Otsu's threshold of values (256 bins over their range).
 pub fn otsu(values: &[f64]) -> Result<f64> {
     let ctx = Ctx::new()?;
@@ -424,9 +445,10 @@ pub fn preprocess(vol: &Volume, cam: &Camera, path: &Path, opts: &PreprocessOpti
     vol.ctx.check(unsafe { ffi::sc_preprocess(vol.raw, cam.raw, p.as_ptr(), &o) })
 }
 
-/// Store open options: a page cache of mem_budget bytes (0: the default).
+/// Store open options: a page cache of mem_budget bytes (0: the default,
+/// the smaller of the store's size and a quarter of RAM).
 fn open_opts(mem_budget: usize) -> ffi::sc_store_open_opts {
-    let mut o = ffi::sc_store_open_opts { mem_budget: 0, io: ptr::null() };
+    let mut o = ffi::sc_store_open_opts { size: 0, mem_budget: 0, io: ptr::null() };
     unsafe { ffi::sc_store_open_opts_init(&mut o) };
     if mem_budget > 0 {
         o.mem_budget = mem_budget;
