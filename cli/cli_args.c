@@ -16,57 +16,126 @@
 #include <time.h>
 #include <unistd.h>
 
-const char CLI_VIEW_HELP[] =
-    "Volume:\n"
-    "  --coeffs FILE.npy        coefficients, any numeric dtype, shape (nu, nv, nw)\n"
-    "  --volume FILE.json       a volume file (from 'splinecast fit'): coefficients,\n"
-    "                           orders, domain and placement\n"
-    "  --order O | Ou,Ov,Ow     B-spline order per axis, 1..4 (default 4 = cubic)\n"
-    "  --domain valid|full      rendered domain D (default valid)\n"
-    "  --placement a11,..,b3    affine placement x = A p + b, 12 numbers row-major [A|b]\n"
-    "Camera (orthographic unless --eye is given):\n"
-    "  --axis +x|-x|+y|-y|+z|-z axis view (rays travel along that axis; default +z)\n"
-    "  --dir dx,dy,dz           orthographic view direction\n"
-    "  --center x,y,z           orthographic centre (default: centre of D)\n"
-    "  --pixel-size h           world units per pixel (default: frame D, 5% margin)\n"
-    "  --eye x,y,z              perspective eye\n"
-    "  --target x,y,z           perspective target (default: centre of D)\n"
-    "  --fovy DEG               perspective vertical field of view (default 40)\n"
-    "  --up x,y,z               up hint (default +y, or +z when looking along y)\n"
-    "  --size WxH               image size (default 512x512)\n"
-    "  --frame domain|content[=LEVEL]\n"
-    "                           what the default camera frames: all of D (default) or\n"
-    "                           the cells where q may reach LEVEL (default: the iso\n"
-    "                           level, else Otsu's threshold of the coefficients)\n"
-    "  --zoom Z                 scale the default frame by Z (default 1)\n"
-    "Surface (docs/shading.md):\n"
-    "  --iso Q0|auto            shade the first q >= Q0 (paper: 50); auto = Otsu's\n"
-    "                           threshold of the coefficients, printed\n"
-    "  --iso-below Q0|auto      shade the first q <= Q0 instead (dark structures)\n"
-    "  --caps on|off            a ray entering D inside the solid hits D's face,\n"
-    "                           with the face's normal (default on)\n"
-    "  --light dx,dy,dz|head    key light toward (dx,dy,dz) in the camera frame (x right,\n"
-    "                           y up, z toward the viewer; default -1,1,2), or a light at\n"
-    "                           the eye (head: ambient 0.15, diffuse 0.85, no specular)\n"
-    "  --specular K[,EXP]       Blinn-Phong specular weight and exponent (default 0.15,32)\n"
-    "  --two-sided              light surfaces from either side\n"
-    "  --color r,g,b            surface colour in R,G,B (default 1,1,1)\n"
-    "Projection:\n"
-    "  --mip | --minip          the exact maximum (minimum) of q along each ray\n"
-    "                           (EXR MIP/MINIP and MIP.Z/MINIP.Z; Y shows it)\n"
-    "Output:\n"
-    "  --blend B                shaded/transparent blend in R,G,B (default 0.7)\n"
-    "  --sigma S|auto           display density scale for Y = 1 - exp(-S tau);\n"
-    "                           auto (default) = 1 / (3 * mean tau) over pixels that meet D\n"
-    "  --window LO,HI           Y = (v - LO) / (HI - LO), clamped, v = tau (or the MIP);\n"
-    "                           without it a MIP spans its own range\n"
-    "  --out FILE.exr           OpenEXR: tau, Y, A (+ Z, N.X, N.Y, N.Z, R, G, B; MIP)\n"
-    "  --png FILE.png           8-bit preview of the display image\n"
-    "  --threads N              worker threads (default: one per CPU)\n";
+/* The view flags, declared once: the parser knows a flag (and whether it
+ * takes a value) from here, refuses it where its group does not belong,
+ * and each command's --help lists the groups it accepts.  A help text's
+ * lines after the first are continuation lines. */
+typedef struct cli_flag_def {
+    const char *name, *metavar; /* metavar NULL: a switch */
+    unsigned group;             /* CLI_GROUP_* */
+    int geometry;               /* shapes the volume or frames the camera */
+    const char *help;
+} cli_flag_def;
 
-void cli_view_init(cli_view *v)
+static const cli_flag_def CLI_FLAGS[] = {
+    {"--coeffs", "FILE.npy", CLI_GROUP_VOLUME, 0,
+     "coefficients, any numeric dtype, shape (nu, nv, nw)"},
+    {"--volume", "FILE.json", CLI_GROUP_VOLUME, 0,
+     "a volume file (from 'splinecast fit'): coefficients,\norders, domain and placement"},
+    {"--order", "O | Ou,Ov,Ow", CLI_GROUP_VOLUME, 1,
+     "B-spline order per axis, 1..4 (default 4 = cubic)"},
+    {"--domain", "valid|full", CLI_GROUP_VOLUME, 1, "rendered domain D (default valid)"},
+    {"--placement", "a11,..,b3", CLI_GROUP_VOLUME, 1,
+     "affine placement x = A p + b, 12 numbers row-major [A|b]"},
+    {"--axis", "+x|-x|+y|-y|+z|-z", CLI_GROUP_CAMERA, 1,
+     "axis view (rays travel along that axis; default +z)"},
+    {"--dir", "dx,dy,dz", CLI_GROUP_CAMERA, 1, "orthographic view direction"},
+    {"--center", "x,y,z", CLI_GROUP_CAMERA, 1, "orthographic centre (default: centre of D)"},
+    {"--pixel-size", "h", CLI_GROUP_CAMERA, 1,
+     "world units per pixel (default: frame D, 5% margin)"},
+    {"--eye", "x,y,z", CLI_GROUP_CAMERA, 1, "perspective eye"},
+    {"--target", "x,y,z", CLI_GROUP_CAMERA, 1, "perspective target (default: centre of D)"},
+    {"--fovy", "DEG", CLI_GROUP_CAMERA, 1, "perspective vertical field of view (default 40)"},
+    {"--up", "x,y,z", CLI_GROUP_CAMERA, 1, "up hint (default +y, or +z when looking along y)"},
+    {"--size", "WxH", CLI_GROUP_CAMERA, 1, "image size (default 512x512)"},
+    {"--frame", "domain|content[=LEVEL]", CLI_GROUP_CAMERA, 1,
+     "what the default camera frames: all of D (default) or\nthe cells where q may reach "
+     "LEVEL (default: the iso\nlevel, else Otsu's threshold of the coefficients)"},
+    {"--zoom", "Z", CLI_GROUP_CAMERA, 1, "scale the default frame by Z (default 1)"},
+    {"--iso", "Q0|auto", CLI_GROUP_SURFACE, 0,
+     "shade the first q >= Q0 (paper: 50); auto = Otsu's\nthreshold of the coefficients, "
+     "printed"},
+    {"--iso-below", "Q0|auto", CLI_GROUP_SURFACE, 0,
+     "shade the first q <= Q0 instead (dark structures)"},
+    {"--caps", "on|off", CLI_GROUP_SURFACE, 0,
+     "a ray entering D inside the solid hits D's face,\nwith the face's normal (default on)"},
+    {"--light", "dx,dy,dz|head", CLI_GROUP_SURFACE, 0,
+     "key light toward (dx,dy,dz) in the camera frame (x right,\ny up, z toward the viewer; "
+     "default -1,1,2), or a light at\nthe eye (head: ambient 0.15, diffuse 0.85, no "
+     "specular)"},
+    {"--specular", "K[,EXP]", CLI_GROUP_SURFACE, 0,
+     "Blinn-Phong specular weight and exponent (default 0.15,32)"},
+    {"--two-sided", NULL, CLI_GROUP_SURFACE, 0, "light surfaces from either side"},
+    {"--color", "r,g,b", CLI_GROUP_SURFACE, 0, "surface colour in R,G,B (default 1,1,1)"},
+    {"--mip", NULL, CLI_GROUP_PROJECTION, 0,
+     "the exact maximum of q along each ray\n(EXR MIP and MIP.Z; Y shows it)"},
+    {"--minip", NULL, CLI_GROUP_PROJECTION, 0,
+     "the exact minimum (EXR MINIP and MINIP.Z)"},
+    {"--blend", "B", CLI_GROUP_DISPLAY, 0, "shaded/transparent blend in R,G,B (default 0.7)"},
+    {"--sigma", "S|auto", CLI_GROUP_DISPLAY, 0,
+     "display density scale for Y = 1 - exp(-S tau);\nauto (default) = 1 / (3 * mean tau) "
+     "over pixels that meet D"},
+    {"--window", "LO,HI", CLI_GROUP_DISPLAY, 0,
+     "Y = (v - LO) / (HI - LO), clamped, v = tau (or the MIP);\nwithout it a MIP spans its "
+     "own range"},
+    {"--out", "FILE.exr", CLI_GROUP_FILES, 0,
+     "OpenEXR: tau, Y, A (+ Z, N.X, N.Y, N.Z, R, G, B; MIP)"},
+    {"--png", "FILE.png", CLI_GROUP_FILES, 0, "8-bit preview of the display image"},
+    {"--threads", "N", CLI_GROUP_THREADS, 0, "worker threads (default: one per CPU)"},
+};
+#define CLI_NFLAGS (sizeof CLI_FLAGS / sizeof CLI_FLAGS[0])
+
+static const cli_flag_def *cli__flag(const char *name)
+{
+    for (size_t k = 0; k < CLI_NFLAGS; k++)
+        if (!strcmp(name, CLI_FLAGS[k].name))
+            return &CLI_FLAGS[k];
+    return NULL;
+}
+
+void cli_view_help(FILE *out, unsigned accept)
+{
+    static const struct {
+        unsigned groups;
+        const char *title;
+    } SECTIONS[] = {
+        {CLI_GROUP_VOLUME, "Volume:"},
+        {CLI_GROUP_CAMERA, "Camera (orthographic unless --eye is given):"},
+        {CLI_GROUP_SURFACE, "Surface (docs/shading.md):"},
+        {CLI_GROUP_PROJECTION, "Projection:"},
+        {CLI_GROUP_DISPLAY | CLI_GROUP_FILES | CLI_GROUP_THREADS, "Output:"},
+    };
+    for (size_t t = 0; t < sizeof SECTIONS / sizeof SECTIONS[0]; t++) {
+        if (!(SECTIONS[t].groups & accept))
+            continue;
+        fprintf(out, "%s\n", SECTIONS[t].title);
+        for (size_t k = 0; k < CLI_NFLAGS; k++) {
+            const cli_flag_def *f = &CLI_FLAGS[k];
+            if (!(f->group & SECTIONS[t].groups & accept))
+                continue;
+            char label[64];
+            snprintf(label, sizeof label, "%s%s%s", f->name, f->metavar ? " " : "",
+                     f->metavar ? f->metavar : "");
+            const char *h = f->help;
+            if (strlen(label) > 24)
+                fprintf(out, "  %s\n%27s", label, "");
+            else
+                fprintf(out, "  %-24s ", label);
+            for (; *h; h++)
+                if (*h == '\n')
+                    fprintf(out, "\n%27s", "");
+                else
+                    fputc(*h, out);
+            fputc('\n', out);
+        }
+    }
+}
+
+void cli_view_init(cli_view *v, const char *cmd, unsigned accept)
 {
     memset(v, 0, sizeof *v);
+    v->cmd = cmd;
+    v->accept = accept;
     v->order[0] = v->order[1] = v->order[2] = 4;
     v->domain = SC_DOMAIN_VALID;
     for (int a = 0; a < 3; a++)
@@ -141,11 +210,20 @@ static int cli__bad(const char *flag, const char *value, const char *why)
 int cli_view_flag(cli_view *v, int argc, char **argv, int *i)
 {
     const char *f = argv[*i];
-    static const char *const with_value[] = {
-        "--coeffs", "--volume", "--order", "--domain", "--placement", "--axis", "--dir", "--center",
-        "--pixel-size", "--eye", "--target", "--fovy", "--up", "--size", "--iso",
-        "--iso-below", "--caps", "--light", "--specular", "--color", "--window", "--frame",
-        "--zoom", "--blend", "--sigma", "--out", "--png", "--threads", NULL};
+    const cli_flag_def *def = cli__flag(f);
+    if (!def)
+        return 0;
+    if (!(def->group & v->accept)) {
+        fprintf(stderr, "splinecast %s: %s belongs to render, not %s%s (see --help)\n",
+                v->cmd, f, v->cmd,
+                !strcmp(v->cmd, "preprocess") ? ": a store holds weights, not an image"
+                : !strcmp(v->cmd, "sculpt") && def->group == CLI_GROUP_FILES
+                    ? ": frames come from 'frame NAME' lines"
+                    : "");
+        return -1;
+    }
+    if (def->geometry)
+        v->geometry_flag = def->name;
     if (!strcmp(f, "--two-sided")) {
         v->surface.two_sided = 1;
         return 1;
@@ -157,24 +235,12 @@ int cli_view_flag(cli_view *v, int argc, char **argv, int *i)
         v->extremum = e;
         return 1;
     }
-    int known = 0;
-    for (int k = 0; with_value[k]; k++)
-        if (strcmp(f, with_value[k]) == 0)
-            known = 1;
-    if (!known)
-        return 0;
     /* The value is always the next word, even if it starts with '-'
      * (--axis -y, --dir -1,0,0). */
     if (*i + 1 >= argc)
         return cli__bad(f, NULL, "needs a value");
     const char *val = argv[++*i];
     double x[12];
-    static const char *const geometry[] = {
-        "--order", "--domain", "--placement", "--axis", "--dir", "--center", "--pixel-size",
-        "--eye", "--target", "--fovy", "--up", "--size", "--frame", "--zoom", NULL};
-    for (int k = 0; geometry[k]; k++)
-        if (!strcmp(f, geometry[k]))
-            v->geometry_flag = geometry[k];
     if (!strcmp(f, "--coeffs")) {
         v->coeffs = val;
     } else if (!strcmp(f, "--volume")) {

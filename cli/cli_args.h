@@ -4,12 +4,29 @@
 
 #include "splinecast.h"
 
+#include <stdio.h>
+
 /* Exit statuses: 0 success, 1 failure while working, 2 bad usage or bad
  * input file. */
 enum { CLI_OK = 0, CLI_FAIL = 1, CLI_USAGE = 2 };
 
+/* Groups of view flags (cli_args.c declares each flag once, with its
+ * group); a command accepts some of them. */
+enum {
+    CLI_GROUP_VOLUME = 1,     /* --coeffs, --volume, --order, --domain, --placement */
+    CLI_GROUP_CAMERA = 2,     /* --axis ... --size, --frame, --zoom */
+    CLI_GROUP_SURFACE = 4,    /* --iso ... --color */
+    CLI_GROUP_PROJECTION = 8, /* --mip, --minip */
+    CLI_GROUP_DISPLAY = 16,   /* --blend, --sigma, --window */
+    CLI_GROUP_FILES = 32,     /* --out, --png */
+    CLI_GROUP_THREADS = 64,   /* --threads */
+    CLI_GROUPS_ALL = 127
+};
+
 /* Volume and camera flags common to render, preprocess and sculpt. */
 typedef struct cli_view {
+    const char *cmd; /* the command, for messages */
+    unsigned accept; /* CLI_GROUP_* the command takes */
     const char *coeffs;
     const char *volume;         /* --volume F.json: coeffs, orders, domain, placement */
     char volume_coeffs[4096];   /* the coefficients file it names */
@@ -36,14 +53,16 @@ typedef struct cli_view {
     const char *geometry_flag; /* last volume-shape or camera flag given */
 } cli_view;
 
-void cli_view_init(cli_view *v);
+/* Defaults, for command cmd, which accepts the groups `accept`. */
+void cli_view_init(cli_view *v, const char *cmd, unsigned accept);
 /* If argv[*i] is a view flag, consume it (and its value) and return 1;
- * return 0 if it is not one, -1 (after printing why) if its value is bad. */
+ * return 0 if it is not one, -1 (after printing why) if its value is bad
+ * or the command does not accept it. */
 int cli_view_flag(cli_view *v, int argc, char **argv, int *i);
 /* Check the combination of flags; print why and return 0 if wrong. */
 int cli_view_finish(cli_view *v, const char *cmd);
-/* Help text for the view flags. */
-extern const char CLI_VIEW_HELP[];
+/* Help for the view flags of the groups in accept. */
+void cli_view_help(FILE *out, unsigned accept);
 
 /* What needs the volume: --iso auto (Otsu's threshold of the
  * coefficients, printed) and --frame content (the camera frames the

@@ -183,7 +183,7 @@ int cli_cmd_demo(int argc, char **argv)
 {
     const char *dir = "splinecast-demo";
     cli_view v;
-    cli_view_init(&v);
+    cli_view_init(&v, "demo", CLI_GROUP_CAMERA | CLI_GROUP_THREADS);
     int n = 100;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {

@@ -62,14 +62,15 @@ static int parse_editable(const char *s, int32_t lo[3], int32_t hi[3])
 int cli_cmd_preprocess(int argc, char **argv)
 {
     cli_view v;
-    cli_view_init(&v);
+    cli_view_init(&v, "preprocess", CLI_GROUP_VOLUME | CLI_GROUP_CAMERA | CLI_GROUP_THREADS);
     sc_preprocess_opts po;
     sc_preprocess_opts_init(&po);
     const char *store = NULL, *scene = NULL;
     for (int i = 1; i < argc; i++) {
         const char *f = argv[i];
         if (!strcmp(f, "--help") || !strcmp(f, "-h")) {
-            printf("%s%s", HELP, CLI_VIEW_HELP);
+            fputs(HELP, stdout);
+            cli_view_help(stdout, v.accept);
             return CLI_OK;
         }
         int k = cli_view_flag(&v, argc, argv, &i);

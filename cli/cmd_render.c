@@ -134,13 +134,14 @@ done:
 int cli_cmd_render(int argc, char **argv)
 {
     cli_view v;
-    cli_view_init(&v);
+    cli_view_init(&v, "render", CLI_GROUPS_ALL);
     const char *store = NULL, *as_axis = NULL, *as_map = NULL, *scene = NULL;
     sc_ray_setup setup = SC_RAY_SETUP_AUTO;
     size_t mem = 0; /* the library default: min(store size, RAM / 4) */
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
-            printf("%s%s", HELP, CLI_VIEW_HELP);
+            fputs(HELP, stdout);
+            cli_view_help(stdout, v.accept);
             return CLI_OK;
         }
         int k = cli_view_flag(&v, argc, argv, &i);

@@ -5,6 +5,7 @@
  * thread count.  Threads take 16x16 tiles from a shared counter. */
 #include "sc_internal.h"
 
+#include "sc_parallel.h"
 #include "sc_raycast.h"
 #include "sc_shade.h"
 
@@ -30,8 +31,6 @@ typedef struct sc__render_job {
     sc__hit_rule rule;
     sc__light light;
     int tiles_x, tiles;
-    pthread_mutex_t lock;
-    int next_tile, done_tiles, cancel;
 } sc__render_job;
 
 static void sc__render_tile(sc__render_job *job, int tile)
@@ -69,29 +68,11 @@ static void sc__render_tile(sc__render_job *job, int tile)
         }
 }
 
-/* Take tiles until none are left; returns the number this call did. */
-static int sc__render_take(sc__render_job *job, int max_tiles)
+static sc_status sc__render_task(void *job, size_t tile, int worker)
 {
-    int did = 0;
-    while (did < max_tiles) {
-        pthread_mutex_lock(&job->lock);
-        int tile = job->cancel ? job->tiles : job->next_tile++;
-        pthread_mutex_unlock(&job->lock);
-        if (tile >= job->tiles)
-            break;
-        sc__render_tile(job, tile);
-        pthread_mutex_lock(&job->lock);
-        job->done_tiles++;
-        pthread_mutex_unlock(&job->lock);
-        did++;
-    }
-    return did;
-}
-
-static void *sc__render_worker(void *arg)
-{
-    sc__render_take(arg, 1 << 30);
-    return NULL;
+    (void)worker;
+    sc__render_tile(job, (int)tile);
+    return SC_OK;
 }
 
 sc_status sc_render(const sc_volume *vol, const sc_camera *cam, const sc_render_opts *opts,
@@ -154,58 +135,22 @@ sc_status sc_render(const sc_volume *vol, const sc_camera *cam, const sc_render_
     job.bounds.absmax = absmax;
     job.bounds.hit_max = cellmax;
     job.bounds.ext_max = extmax;
-    if (!oom && pthread_mutex_init(&job.lock, NULL) != 0)
-        oom = 2;
     if (oom) {
         sc__free(ctx, absmax);
         if (extmax != cellmax)
             sc__free(ctx, extmax);
         sc__free(ctx, cellmax);
-        return oom == 2 ? sc__fail(ctx, SC_OUT_OF_MEMORY, "render: cannot create a mutex")
-                        : SC_OUT_OF_MEMORY;
+        return SC_OUT_OF_MEMORY;
     }
-    int nthreads = opts->threads ? opts->threads : sc__cpu_count();
-    if (nthreads > job.tiles)
-        nthreads = job.tiles;
-    if (nthreads > 256)
-        nthreads = 256;
-    pthread_t workers[256];
-    int started = 0;
-    for (int t = 1; t < nthreads; t++) {
-        if (pthread_create(&workers[started], NULL, sc__render_worker, &job) != 0)
-            break; /* fewer threads: same image, just slower */
-        started++;
-    }
-    /* The calling thread works too, and alone reports progress. */
-    int cancelled = 0;
-    for (;;) {
-        int did = sc__render_take(&job, 1);
-        if (opts->progress) {
-            pthread_mutex_lock(&job.lock);
-            double frac = (double)job.done_tiles / job.tiles;
-            pthread_mutex_unlock(&job.lock);
-            if (!opts->progress(opts->progress_user, frac)) {
-                pthread_mutex_lock(&job.lock);
-                job.cancel = 1;
-                pthread_mutex_unlock(&job.lock);
-                cancelled = 1;
-                break;
-            }
-        }
-        if (!did)
-            break;
-    }
-    for (int t = 0; t < started; t++)
-        pthread_join(workers[t], NULL);
-    pthread_mutex_destroy(&job.lock);
+    sc__parallel par = {(size_t)job.tiles, opts->threads, sc__render_task, &job,
+                        opts->progress, opts->progress_user, "render"};
+    st = sc__parallel_for(ctx, &par);
     sc__free(ctx, absmax);
     if (extmax != cellmax)
         sc__free(ctx, extmax);
     sc__free(ctx, cellmax);
-    if (cancelled)
-        return sc__fail(ctx, SC_CANCELLED, "render: cancelled by the progress callback");
-    if (opts->progress)
-        opts->progress(opts->progress_user, 1.0);
+    if (st != SC_OK)
+        return st;
     img->has_shading = opts->shading != 0;
     img->has_extremum = (int)opts->extremum;
     return SC_OK;

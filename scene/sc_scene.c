@@ -4,6 +4,7 @@
 
 #include "sc_internal.h"
 #include "sc_scene_internal.h"
+#include "sc_parallel.h"
 #include "sc_raycast.h"
 
 #include <math.h>
@@ -52,7 +53,10 @@ sc_status sc_scene_create(sc_context *ctx, sc_scene **out)
         s->wlo[a] = INFINITY;
         s->whi[a] = -INFINITY;
     }
-    pthread_mutex_init(&s->lock, NULL);
+    if (pthread_mutex_init(&s->lock, NULL) != 0) {
+        sc__free(ctx, s);
+        return sc__fail(ctx, SC_OUT_OF_MEMORY, "scene: cannot create its lock");
+    }
     *out = s;
     return SC_OK;
 }
@@ -369,9 +373,7 @@ typedef struct sc__scene_job {
     int embree;
     sc__hit_rule rule;
     sc__light light;
-    pthread_mutex_t lock;
-    int next_row;
-    sc_status st;
+    int *lists; /* a candidate list of s->n patches per worker */
 } sc__scene_job;
 
 /* Whether an extremum has been taken for this pixel yet. */
@@ -380,73 +382,61 @@ static int sc__ext_taken(double ext_s)
     return ext_s < INFINITY;
 }
 
-static void *sc__scene_worker(void *p)
+/* One row of pixels; list is the worker's own candidate buffer. */
+static sc_status sc__scene_row(void *p, size_t task, int worker)
 {
     sc__scene_job *job = p;
     const sc_scene *s = job->s;
     sc_image *img = job->img;
     const sc_render_opts *opts = job->opts;
-    int *list = sc__alloc(s->ctx, sizeof *list * (size_t)s->n);
-    if (!list) {
-        pthread_mutex_lock(&job->lock);
-        job->st = SC_OUT_OF_MEMORY;
-        pthread_mutex_unlock(&job->lock);
-        return NULL;
-    }
-    for (;;) {
-        pthread_mutex_lock(&job->lock);
-        int row = job->st == SC_OK ? job->next_row++ : img->h;
-        pthread_mutex_unlock(&job->lock);
-        if (row >= img->h)
-            break;
-        for (int col = 0; col < img->w; col++) {
-            size_t px = (size_t)row * img->w + col;
-            double o[3], d[3], smin;
-            sc_camera_pixel_ray(job->cam, col, row, o, d, &smin);
-            int m = sc__candidates(s, job->embree, o, d, list);
-            double tau = 0, best = INFINITY, normal[3] = {0, 0, 0};
-            double ext = 0, ext_s = INFINITY;
-            int inside = 0, hit = 0;
-            const double es = opts->extremum == SC_EXTREMUM_MIN ? -1.0 : 1.0;
-            for (int c = 0; c < m; c++) {
-                const sc_volume *vol = s->patches[list[c]];
-                sc__ray r;
-                if (sc__ray_setup(vol, o, d, smin, &r) != 1)
-                    continue;
-                inside = 1;
-                sc__trace_out t = {0};
-                sc__trace(vol, &r, opts->shading ? &job->rule : NULL, (int)opts->extremum, NULL,
-                          &t);
-                tau += t.tau;
-                /* the extremum over the patches the ray meets, each
-                 * patch's own q (as the iso-surface is each patch's) */
-                if (opts->extremum &&
-                    (!sc__ext_taken(ext_s) || es * t.ext > es * ext ||
-                     (t.ext == ext && t.ext_s < ext_s))) {
-                    ext = t.ext;
-                    ext_s = t.ext_s;
-                }
-                if (t.hit && t.s < best) {
-                    best = t.s;
-                    memcpy(normal, t.normal, sizeof normal);
-                    hit = 1;
-                }
+    int *list = job->lists + (size_t)worker * (size_t)s->n;
+    int row = (int)task;
+    for (int col = 0; col < img->w; col++) {
+        size_t px = (size_t)row * img->w + col;
+        double o[3], d[3], smin;
+        sc_camera_pixel_ray(job->cam, col, row, o, d, &smin);
+        int m = sc__candidates(s, job->embree, o, d, list);
+        double tau = 0, best = INFINITY, normal[3] = {0, 0, 0};
+        double ext = 0, ext_s = INFINITY;
+        int inside = 0, hit = 0;
+        const double es = opts->extremum == SC_EXTREMUM_MIN ? -1.0 : 1.0;
+        for (int c = 0; c < m; c++) {
+            const sc_volume *vol = s->patches[list[c]];
+            sc__ray r;
+            if (sc__ray_setup(vol, o, d, smin, &r) != 1)
+                continue;
+            inside = 1;
+            sc__trace_out t = {0};
+            sc__trace(vol, &r, opts->shading ? &job->rule : NULL, (int)opts->extremum, NULL,
+                      &t);
+            tau += t.tau;
+            /* the extremum over the patches the ray meets, each
+             * patch's own q (as the iso-surface is each patch's) */
+            if (opts->extremum &&
+                (!sc__ext_taken(ext_s) || es * t.ext > es * ext ||
+                 (t.ext == ext && t.ext_s < ext_s))) {
+                ext = t.ext;
+                ext_s = t.ext_s;
             }
-            img->tau[px] = tau;
-            img->alpha[px] = inside ? 1.0 : 0.0;
-            if (opts->shading) {
-                img->z[px] = hit ? best : INFINITY;
-                memcpy(img->normal + 3 * px, normal, sizeof normal);
-                img->shade[px] = hit ? sc__light_shade(&job->light, normal, d) : 0.0;
-            }
-            if (opts->extremum) {
-                img->ext[px] = ext;
-                img->ext_s[px] = ext_s;
+            if (t.hit && t.s < best) {
+                best = t.s;
+                memcpy(normal, t.normal, sizeof normal);
+                hit = 1;
             }
         }
+        img->tau[px] = tau;
+        img->alpha[px] = inside ? 1.0 : 0.0;
+        if (opts->shading) {
+            img->z[px] = hit ? best : INFINITY;
+            memcpy(img->normal + 3 * px, normal, sizeof normal);
+            img->shade[px] = hit ? sc__light_shade(&job->light, normal, d) : 0.0;
+        }
+        if (opts->extremum) {
+            img->ext[px] = ext;
+            img->ext_s[px] = ext_s;
+        }
     }
-    sc__free(s->ctx, list);
-    return NULL;
+    return SC_OK;
 }
 
 sc_status sc_scene_render(const sc_scene *s, const sc_camera *cam, const sc_render_opts *opts,
@@ -500,21 +490,15 @@ sc_status sc_scene_render(const sc_scene *s, const sc_camera *cam, const sc_rend
         sc__hit_rule_make(&opts->surface, &job.rule);
         sc__light_make(&opts->surface, cam, &job.light);
     }
-    if (pthread_mutex_init(&job.lock, NULL) != 0)
-        return sc__fail(ctx, SC_OUT_OF_MEMORY, "scene render: cannot create a mutex");
-    int T = opts->threads ? opts->threads : sc__cpu_count();
-    T = T > 64 ? 64 : T;
-    pthread_t workers[64];
-    int started = 0;
-    for (int t = 1; t < T; t++)
-        if (pthread_create(&workers[started], NULL, sc__scene_worker, &job) == 0)
-            started++;
-    sc__scene_worker(&job);
-    for (int t = 0; t < started; t++)
-        pthread_join(workers[t], NULL);
-    pthread_mutex_destroy(&job.lock);
-    if (job.st != SC_OK)
-        return sc__fail(ctx, job.st, "scene render: out of memory");
+    sc__parallel par = {(size_t)img->h, opts->threads, sc__scene_row, &job, opts->progress,
+                        opts->progress_user, "scene render"};
+    int workers = sc__parallel_workers(opts->threads, (size_t)img->h);
+    if (!(job.lists = sc__calloc(ctx, (size_t)workers * (size_t)s->n, sizeof *job.lists)))
+        return SC_OUT_OF_MEMORY;
+    sc_status st = sc__parallel_for(ctx, &par);
+    sc__free(ctx, job.lists);
+    if (st != SC_OK)
+        return st;
     img->has_shading = opts->shading != 0;
     img->has_extremum = (int)opts->extremum;
     return SC_OK;

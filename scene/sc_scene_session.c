@@ -27,6 +27,7 @@ struct sc_scene_session {
     sc_rect *seen;     /* per patch: the pixels whose ray meets its domain
                           (bounding box); outside it the patch has no hit */
     int *near;         /* scratch: the patches whose box meets a rectangle */
+    sc__view_planes *near_planes; /* and their view planes */
     int32_t w, h;
     double *value;                /* tau or T, shared by the patch sessions */
     double *alpha;
@@ -53,6 +54,7 @@ void sc_scene_session_destroy(sc_scene_session *ss)
     sc__free(ctx, ss->patch);
     sc__free(ctx, ss->seen);
     sc__free(ctx, ss->near);
+    sc__free(ctx, ss->near_planes);
     sc__free(ctx, ss->grouped);
     sc__free(ctx, ss->order);
     sc__free(ctx, ss->start);
@@ -71,12 +73,14 @@ static void sc__merge_shading(sc_scene_session *ss, int32_t x0, int32_t y0, int3
         if (r->x0 < x1 && x0 < r->x1 && r->y0 < y1 && y0 < r->y1)
             ss->near[m++] = p; /* in patch order: ties still go to the lower */
     }
+    for (int k = 0; k < m; k++)
+        sc__session_view_planes(ss->patch[ss->near[k]], 0, &ss->near_planes[k]);
     for (int32_t y = y0; y < y1; y++)
         for (int32_t x = x0; x < x1; x++) {
             size_t px = (size_t)y * ss->w + x;
-            const sc__view *best = NULL;
+            const sc__view_planes *best = NULL;
             for (int k = 0; k < m; k++) {
-                const sc__view *v = &ss->patch[ss->near[k]]->views[0];
+                const sc__view_planes *v = &ss->near_planes[k];
                 if (v->z[px] < INFINITY && (!best || v->z[px] < best->z[px]))
                     best = v;
             }
@@ -98,12 +102,14 @@ static sc_status sc__scene_session_planes(sc_scene_session *ss)
     ss->nchanges = sc__calloc(ctx, (size_t)ss->n, sizeof *ss->nchanges);
     ss->seen = sc__calloc(ctx, (size_t)ss->n, sizeof *ss->seen);
     ss->near = sc__calloc(ctx, (size_t)ss->n, sizeof *ss->near);
+    ss->near_planes = sc__calloc(ctx, (size_t)ss->n, sizeof *ss->near_planes);
     if (ss->opts.shading) {
         ss->z = sc__alloc(ctx, np * sizeof(double));
         ss->normal = sc__alloc(ctx, 3 * np * sizeof(double));
         ss->shade = sc__alloc(ctx, np * sizeof(double));
     }
     if (!ss->value || !ss->alpha || !ss->start || !ss->nchanges || !ss->seen || !ss->near ||
+        !ss->near_planes ||
         (ss->opts.shading && (!ss->z || !ss->normal || !ss->shade)))
         return SC_OUT_OF_MEMORY;
     for (size_t x = 0; x < np; x++)
@@ -117,7 +123,9 @@ static sc_status sc__scene_session_planes(sc_scene_session *ss)
 static void sc__scene_session_take(sc_scene_session *ss, int p)
 {
     size_t np = (size_t)ss->w * ss->h;
-    const sc__view *v = &ss->patch[p]->views[0];
+    sc__view_planes planes;
+    sc__session_view_planes(ss->patch[p], 0, &planes);
+    const sc__view_planes *v = &planes;
     sc_rect r = {INT32_MAX, INT32_MAX, INT32_MIN, INT32_MIN};
     for (size_t x = 0; x < np; x++) {
         ss->value[x] = ss->opts.mode == SC_UPDATE_TAU ? ss->value[x] + v->tau[x]
@@ -308,7 +316,9 @@ static sc_status sc__scene_batch(sc_scene_session *ss, const sc__parts *pt, sc_r
         if (!ss->nchanges[p])
             continue;
         sc__session_commit(ss->patch[p], ss->nchanges[p]);
-        const sc_rect *r = &ss->patch[p]->views[0].dirty;
+        sc__view_planes planes;
+        sc__session_view_planes(ss->patch[p], 0, &planes);
+        const sc_rect *r = &planes.dirty;
         if (r->x0 < r->x1) {
             d.x0 = r->x0 < d.x0 ? r->x0 : d.x0;
             d.y0 = r->y0 < d.y0 ? r->y0 : d.y0;
@@ -411,7 +421,7 @@ sc_status sc_scene_session_brush(sc_scene_session *ss, const sc_brush *brush, sc
      * coefficients (the first refuses a bad brush, naming why) */
     for (int p = 0; p < ss->n && st == SC_OK; p++) {
         st = sc__brush_edits(ss->patch[p], brush, &pt.n[p]);
-        pt.edits[p] = ss->patch[p]->edits;
+        pt.edits[p] = sc__session_edits(ss->patch[p]);
     }
     if (st == SC_OK)
         st = sc__scene_batch(ss, &pt, dirty);

@@ -782,3 +782,17 @@ sc_status sc_session_view_dirty(const sc_session *s, int view, sc_rect *dirty)
 const double *sc_session_coeffs(const sc_session *s) { return s->vol->coeffs; }
 
 void sc_session_get_stats(const sc_session *s, sc_session_stats *st) { *st = s->stats; }
+
+const sc_edit *sc__session_edits(const sc_session *s) { return s->edits; }
+
+void sc__session_view_planes(const sc_session *s, int view, sc__view_planes *out)
+{
+    const sc__view *v = &s->views[view];
+    out->tau = v->tau;
+    out->T = v->T;
+    out->alpha = v->alpha;
+    out->z = v->z;
+    out->normal = v->normal;
+    out->shade = v->shade;
+    out->dirty = v->dirty;
+}

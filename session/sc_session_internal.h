@@ -84,6 +84,18 @@ void sc__session_share_value(sc_session *s, double *buf);
 /* Turn a brush into edits of the coefficients it reaches (s->edits);
  * *n gets their count.  Checks the brush. */
 sc_status sc__brush_edits(sc_session *s, const sc_brush *b, size_t *n);
+/* Changed from sc_brush_edits: the edits the brush became, valid until
+ * the session's next call.  The scene layer reads sessions only through
+ * these functions, never their fields. */
+const sc_edit *sc__session_edits(const sc_session *s);
+
+/* View `view`'s planes, read-only (tau or T by the mode; z, normal, shade
+ * with shading, else NULL), and the rectangle the last batch changed. */
+typedef struct sc__view_planes {
+    const double *tau, *T, *alpha, *z, *normal, *shade;
+    sc_rect dirty;
+} sc__view_planes;
+void sc__session_view_planes(const sc_session *s, int view, sc__view_planes *out);
 
 /* Cast the touched rays of view v again for the iso-surface, after the
  * coefficients of `changes` were committed. */

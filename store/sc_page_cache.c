@@ -10,7 +10,9 @@
  * on sculpting traces it misses as often as LRU from 32 pages up (a few
  * MB; the default budget holds hundreds), more only at 8 pages
  * (tests/bench/cache_policy.py, docs/performance.md). */
-#include "sc_store_internal.h"
+#include "sc_page_cache.h"
+
+#include <pthread.h>
 
 #include <time.h>
 
@@ -33,7 +35,8 @@ typedef struct sc__centry {
 #define SC__PIN_WAIT_TEXT "10 s"
 
 struct sc__cache {
-    sc_store *s;
+    sc_context *ctx;
+    sc__cache_source src;
     pthread_mutex_t lock;
     pthread_cond_t cond;
     sc__centry **table; /* page -> entry or NULL */
@@ -44,35 +47,35 @@ struct sc__cache {
     int waiters; /* threads waiting for a page being loaded, or for room */
 };
 
-uint64_t sc__phys_quarter(void)
-{
-#if defined(_SC_PHYS_PAGES) && defined(_SC_PAGESIZE)
-    long pages = sysconf(_SC_PHYS_PAGES), psize = sysconf(_SC_PAGESIZE);
-    if (pages > 0 && psize > 0)
-        return (uint64_t)pages * (uint64_t)psize / 4;
-#endif
-    return (uint64_t)64 << 20; /* where the machine does not say */
-}
+size_t sc__cache_entry_bytes(void) { return sizeof(sc__centry); }
 
-sc_status sc__cache_create(sc_store *s, size_t budget, sc__cache **out)
+sc_status sc__cache_create(sc_context *ctx, const sc__cache_source *src, size_t budget,
+                           sc__cache **out)
 {
-    sc_context *ctx = s->ctx;
     *out = NULL;
     sc__cache *c = sc__calloc(ctx, 1, sizeof *c);
     if (!c)
         return SC_OUT_OF_MEMORY;
-    uint64_t np = s->info.page_count;
-    c->s = s;
+    uint64_t np = src->pages;
+    c->ctx = ctx;
+    c->src = *src;
     c->budget = budget;
     c->table = sc__calloc(ctx, (size_t)np, sizeof *c->table);
     c->ring = sc__calloc(ctx, (size_t)np, sizeof *c->ring);
-    if (!c->table || !c->ring || pthread_mutex_init(&c->lock, NULL) != 0) {
+    int locks = 0; /* 1: the mutex, 2: and the condition */
+    if (c->table && c->ring && pthread_mutex_init(&c->lock, NULL) == 0 && ++locks &&
+        pthread_cond_init(&c->cond, NULL) == 0)
+        locks++;
+    if (locks < 2) {
+        int had_memory = c->table && c->ring; /* else the allocator said why */
+        if (locks == 1)
+            pthread_mutex_destroy(&c->lock);
         sc__free(ctx, c->table);
         sc__free(ctx, c->ring);
         sc__free(ctx, c);
-        return SC_OUT_OF_MEMORY;
+        return had_memory ? sc__fail(ctx, SC_OUT_OF_MEMORY, "store cache: cannot create its lock")
+                          : SC_OUT_OF_MEMORY;
     }
-    pthread_cond_init(&c->cond, NULL);
     *out = c;
     return SC_OK;
 }
@@ -86,8 +89,8 @@ static void sc__centry_drop(sc__cache *c, sc__centry *e)
         c->hand = 0;
     c->table[e->page] = NULL;
     c->resident -= e->bytes;
-    sc__free(c->s->ctx, e->buf);
-    sc__free(c->s->ctx, e);
+    sc__free(c->ctx, e->buf);
+    sc__free(c->ctx, e);
 }
 
 void sc__cache_destroy(sc__cache *c)
@@ -98,7 +101,7 @@ void sc__cache_destroy(sc__cache *c)
         sc__centry_drop(c, c->ring[0]);
     pthread_cond_destroy(&c->cond);
     pthread_mutex_destroy(&c->lock);
-    sc_context *ctx = c->s->ctx;
+    sc_context *ctx = c->ctx;
     sc__free(ctx, c->table);
     sc__free(ctx, c->ring);
     sc__free(ctx, c);
@@ -128,43 +131,8 @@ static int sc__cache_make_room(sc__cache *c, size_t need)
     return 1;
 }
 
-/* What a page holds in the cache: its bytes and its decoded offsets. */
-size_t sc__cache_page_bytes(const sc_store *s, uint64_t page)
-{
-    int32_t c0[3], c1[3];
-    sc__grid_page_box(&s->grid, page, c0, c1);
-    size_t ncoef = (size_t)(c1[0] - c0[0]) * (size_t)(c1[1] - c0[1]) * (size_t)(c1[2] - c0[2]);
-    return sizeof(sc__centry) + sc__index_size(s, page) + 4 * (ncoef + 1);
-}
-
-size_t sc__cache_largest_page(const sc_store *s)
-{
-    size_t most = 0;
-    for (uint64_t p = 0; p < s->info.page_count; p++) {
-        size_t b = sc__cache_page_bytes(s, p);
-        most = b > most ? b : most;
-    }
-    return most;
-}
-
-size_t sc__cache_default_budget(const sc_store *s, uint64_t cap)
-{
-    uint64_t total = 0;
-    size_t most = 0;
-    for (uint64_t p = 0; p < s->info.page_count; p++) {
-        size_t b = sc__cache_page_bytes(s, p);
-        total += b;
-        most = b > most ? b : most;
-    }
-    uint64_t budget = total < cap ? total : cap;
-    if (budget < most)
-        budget = most;
-    return budget > (uint64_t)SIZE_MAX ? SIZE_MAX : (size_t)budget;
-}
-
 sc_status sc__cache_get(sc__cache *c, sc_context *report, uint64_t page, const sc__page **out)
 {
-    sc_store *s = c->s;
     sc_context *ctx = report; /* errors: the caller's context */
     int waited = 0; /* seconds waited for an unpinned page */
     pthread_mutex_lock(&c->lock);
@@ -186,7 +154,7 @@ again:
         *out = &e->pg;
         return SC_OK;
     }
-    size_t bytes = sc__cache_page_bytes(s, page);
+    size_t bytes = c->src.bytes(c->src.user, page);
     if (bytes > c->budget || !sc__cache_make_room(c, bytes)) {
         /* Every resident page is pinned by a call in progress (pins do not
          * outlive calls): wait for one to be put, a bounded time, then look
@@ -210,7 +178,7 @@ again:
                         bytes <= c->budget ? " by other calls, for " SC__PIN_WAIT_TEXT : "");
     }
     c->misses++;
-    sc__centry *e = sc__calloc(s->ctx, 1, sizeof *e);
+    sc__centry *e = sc__calloc(c->ctx, 1, sizeof *e);
     if (!e) {
         pthread_mutex_unlock(&c->lock);
         return sc__fail(report, SC_OUT_OF_MEMORY, "store: no memory for a cache entry");
@@ -228,7 +196,7 @@ again:
     pthread_mutex_unlock(&c->lock);
 
     size_t cap = 0;
-    sc_status st = sc__page_load(s, report, page, &e->buf, &cap, &e->pg);
+    sc_status st = c->src.load(c->src.user, report, page, &e->buf, &cap, &e->pg);
 
     pthread_mutex_lock(&c->lock);
     e->loading = 0;

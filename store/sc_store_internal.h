@@ -46,19 +46,7 @@ static inline int sc__grid_locate(const sc__grid *g, const int32_t ijk[3], uint6
     return 1;
 }
 
-/* A parsed page: rec[c] .. rec[c+1] are the bytes of local coefficient c
- * (C order inside the brick). */
-typedef struct sc__page {
-    uint64_t id;
-    int32_t c0[3], c1[3];
-    uint32_t ncoef;
-    double delta;
-    const uint32_t *rec; /* ncoef + 1 offsets into data */
-    const unsigned char *data;
-    size_t bytes;        /* what the cache accounts */
-} sc__page;
-
-typedef struct sc__cache sc__cache;
+#include "sc_page_cache.h"
 
 struct sc_store {
     sc_context *ctx;
@@ -104,11 +92,10 @@ sc_status sc__create_temp(sc_context *ctx, const sc_io *io, const char *path, ch
                           size_t cap, void **file);
 
 /* Symmetric views (sc_symmetry.c): whether map mirrors the image
- * columns; Q[c] = P[g(c)] (allocated from the store's context); g(c) and
- * g^-1(c) on indices of a mesh of dims n. */
+ * columns; Q[c] = P[g(c)] (allocated from the store's context); g^-1(c)
+ * on indices of a mesh of dims n. */
 int sc__map_mirrors(const sc_view_map *m);
 double *sc__map_gather(const sc_store *s, const sc_view_map *m, const double *P);
-void sc__map_coef(const sc_view_map *m, const int32_t n[3], const int32_t c[3], int32_t out[3]);
 void sc__map_coef_inverse(const sc_view_map *m, const int32_t n[3], const int32_t c[3],
                           int32_t out[3]);
 
@@ -117,13 +104,14 @@ void sc__map_coef_inverse(const sc_view_map *m, const int32_t n[3], const int32_
 uint32_t sc__baked_crc(const int32_t dims[3], const int32_t lo[3], const int32_t hi[3],
                        const double *coeffs);
 
-/* Page cache: pages are pinned by get and unpinned by put; the cache never
- * holds more than its budget of bytes (a get that cannot make room fails).
- * Thread-safe. */
-sc_status sc__cache_create(sc_store *s, size_t budget, sc__cache **out);
-/* The budget when the caller gives none: the smaller of what the whole
- * store takes in the cache (it then stays resident after first use) and
- * cap, but at least its largest page. */
+/* The store's side of its page cache (sc_store_read.c): the source the
+ * cache loads from; the bytes the cache accounts for page p, and the
+ * largest over every page (a budget below it fails an edit on that
+ * page); the budget when the caller gives none: the smaller of what the
+ * whole store takes in the cache (it then stays resident after first
+ * use) and cap, but at least its largest page. */
+size_t sc__cache_page_bytes(const sc_store *s, uint64_t page);
+size_t sc__cache_largest_page(const sc_store *s);
 size_t sc__cache_default_budget(const sc_store *s, uint64_t cap);
 /* A quarter of the machine's physical memory (64 MiB where it does not
  * say): the default cap. */
@@ -132,16 +120,6 @@ uint64_t sc__phys_quarter(void);
  * give no budget (a scene store shares the quarter among its patches). */
 sc_status sc__store_open_capped(sc_context *ctx, const char *path,
                                 const sc_store_open_opts *opts, uint64_t cap, sc_store **out);
-void sc__cache_destroy(sc__cache *c);
-/* Errors are recorded in report: the context of the object the caller
- * called (a session's own, for a store shared between sessions). */
-sc_status sc__cache_get(sc__cache *c, sc_context *report, uint64_t page, const sc__page **out);
-void sc__cache_put(sc__cache *c, const sc__page *page);
-void sc__cache_stats(sc__cache *c, sc_cache_stats *st);
-/* The bytes the cache accounts for page p, and the largest over every
- * page: a budget below the latter fails an edit on that page. */
-size_t sc__cache_page_bytes(const sc_store *s, uint64_t page);
-size_t sc__cache_largest_page(const sc_store *s);
 
 /* Read page p from the file into *buf (grown if *cap is too small; the
  * caller frees it with the store's allocator), check its checksum and

@@ -7,7 +7,9 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdint.h>
 #include <string.h>
+#include <unistd.h>
 
 void sc_store_open_opts_init_sized(sc_store_open_opts *opts, size_t size)
 {
@@ -191,6 +193,66 @@ static sc_status sc__base_load(sc_store *s, const char *path, uint64_t base_off)
     return st;
 }
 
+/* ---------------------------------------------------------------------
+ * The store as its page cache's source
+ * --------------------------------------------------------------------- */
+
+/* What a page holds in the cache: its bytes and its decoded offsets. */
+size_t sc__cache_page_bytes(const sc_store *s, uint64_t page)
+{
+    int32_t c0[3], c1[3];
+    sc__grid_page_box(&s->grid, page, c0, c1);
+    size_t ncoef = (size_t)(c1[0] - c0[0]) * (size_t)(c1[1] - c0[1]) * (size_t)(c1[2] - c0[2]);
+    return sc__cache_entry_bytes() + sc__index_size(s, page) + 4 * (ncoef + 1);
+}
+
+size_t sc__cache_largest_page(const sc_store *s)
+{
+    size_t most = 0;
+    for (uint64_t p = 0; p < s->info.page_count; p++) {
+        size_t b = sc__cache_page_bytes(s, p);
+        most = b > most ? b : most;
+    }
+    return most;
+}
+
+size_t sc__cache_default_budget(const sc_store *s, uint64_t cap)
+{
+    uint64_t total = 0;
+    size_t most = 0;
+    for (uint64_t p = 0; p < s->info.page_count; p++) {
+        size_t b = sc__cache_page_bytes(s, p);
+        total += b;
+        most = b > most ? b : most;
+    }
+    uint64_t budget = total < cap ? total : cap;
+    if (budget < most)
+        budget = most;
+    return budget > (uint64_t)SIZE_MAX ? SIZE_MAX : (size_t)budget;
+}
+
+
+uint64_t sc__phys_quarter(void)
+{
+#if defined(_SC_PHYS_PAGES) && defined(_SC_PAGESIZE)
+    long pages = sysconf(_SC_PHYS_PAGES), psize = sysconf(_SC_PAGESIZE);
+    if (pages > 0 && psize > 0)
+        return (uint64_t)pages * (uint64_t)psize / 4;
+#endif
+    return (uint64_t)64 << 20; /* where the machine does not say */
+}
+
+static size_t sc__source_bytes(void *user, uint64_t page)
+{
+    return sc__cache_page_bytes(user, page);
+}
+
+static sc_status sc__source_load(void *user, sc_context *report, uint64_t page,
+                                 unsigned char **buf, size_t *cap, sc__page *pg)
+{
+    return sc__page_load(user, report, page, buf, cap, pg);
+}
+
 sc_status sc_store_open(sc_context *ctx, const char *path, const sc_store_open_opts *opts,
                         sc_store **out)
 {
@@ -217,7 +279,10 @@ sc_status sc__store_open_capped(sc_context *ctx, const char *path,
     if (!s)
         return SC_OUT_OF_MEMORY;
     s->ctx = ctx;
-    pthread_mutex_init(&s->alpha_lock, NULL);
+    if (pthread_mutex_init(&s->alpha_lock, NULL) != 0) {
+        sc__free(ctx, s);
+        return sc__fail(ctx, SC_OUT_OF_MEMORY, "store: cannot create its lock");
+    }
     size_t plen = strlen(path);
     snprintf(s->name, sizeof s->name, "%s%s", plen >= sizeof s->name ? "..." : "",
              plen >= sizeof s->name ? path + plen - (sizeof s->name - 4) : path);
@@ -252,10 +317,13 @@ sc_status sc__store_open_capped(sc_context *ctx, const char *path,
         st = sc__index_load(s, path, sc__get_u64(h + SH_INDEX_OFFSET));
     if (st == SC_OK && s->info.has_base)
         st = sc__base_load(s, path, sc__get_u64(h + SH_BASE_OFFSET));
-    if (st == SC_OK)
-        st = sc__cache_create(s, opts->mem_budget ? opts->mem_budget
-                                                  : sc__cache_default_budget(s, cap),
+    if (st == SC_OK) {
+        sc__cache_source src = {s, s->info.page_count, sc__source_bytes, sc__source_load};
+        st = sc__cache_create(ctx, &src,
+                              opts->mem_budget ? opts->mem_budget
+                                               : sc__cache_default_budget(s, cap),
                               &s->cache);
+    }
     if (st != SC_OK) {
         sc_store_close(s);
         return st;

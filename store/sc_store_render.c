@@ -9,6 +9,7 @@
  * is 0 is skipped without touching its weights. */
 #include "sc_store_internal.h"
 
+#include "sc_parallel.h"
 #include "sc_traverse.h"
 
 #include <math.h>
@@ -24,41 +25,26 @@ typedef struct sc__srender {
     sc_store *s;
     const double *coeffs;
     double *acc[SC__GROUPS];
-    pthread_mutex_t lock;
-    int next_group;
-    sc_status st;
+    unsigned char **buf; /* a reused page buffer per worker */
+    size_t *cap;
 } sc__srender;
 
 /* A full render reads every page once, so it streams them through one
- * reused buffer per thread rather than through the cache. */
-static void *sc__srender_worker(void *p)
+ * reused buffer per worker rather than through the cache.  Task g sums
+ * group g's pages, in page order, into acc[g]. */
+static sc_status sc__srender_group(void *p, size_t g, int worker)
 {
     sc__srender *job = p;
     sc_store *s = job->s;
     const uint64_t np = s->info.page_count;
-    unsigned char *buf = NULL;
-    size_t cap = 0;
-    for (;;) {
-        pthread_mutex_lock(&job->lock);
-        int g = job->st == SC_OK && job->next_group < SC__GROUPS ? job->next_group++ : -1;
-        pthread_mutex_unlock(&job->lock);
-        if (g < 0)
-            break;
-        for (uint64_t page = np * g / SC__GROUPS; page < np * (g + 1) / SC__GROUPS; page++) {
-            sc__page pg;
-            sc_status st = sc__page_load(s, s->ctx, page, &buf, &cap, &pg);
-            if (st != SC_OK) {
-                pthread_mutex_lock(&job->lock);
-                if (job->st == SC_OK)
-                    job->st = st;
-                pthread_mutex_unlock(&job->lock);
-                break;
-            }
-            sc__page_accumulate(s, &pg, job->coeffs, job->acc[g]);
-        }
+    for (uint64_t page = np * g / SC__GROUPS; page < np * (g + 1) / SC__GROUPS; page++) {
+        sc__page pg;
+        sc_status st = sc__page_load(s, s->ctx, page, &job->buf[worker], &job->cap[worker], &pg);
+        if (st != SC_OK)
+            return st;
+        sc__page_accumulate(s, &pg, job->coeffs, job->acc[g]);
     }
-    sc__free(s->ctx, buf);
-    return NULL;
+    return SC_OK;
 }
 
 /* s->alpha, computed on first use: 1 where the pixel's ray meets D.
@@ -144,25 +130,22 @@ sc_status sc_store_render(sc_store *s, const double *coeffs, int threads, sc_ima
     memset(&job, 0, sizeof job);
     job.s = s;
     job.coeffs = coeffs;
+    int workers = sc__parallel_workers(threads, SC__GROUPS);
     for (int g = 0; g < SC__GROUPS; g++)
         if (!(job.acc[g] = sc__calloc(ctx, np, sizeof(double))))
             st = SC_OUT_OF_MEMORY;
-    int T = threads ? threads : sc__cpu_count();
-    T = T > SC__GROUPS ? SC__GROUPS : T;
-    pthread_mutex_init(&job.lock, NULL);
-    pthread_t workers[SC__GROUPS];
-    int started = 0;
-    job.st = st;
-    for (int t = 1; t < T && st == SC_OK; t++) {
-        if (pthread_create(&workers[started], NULL, sc__srender_worker, &job) != 0)
-            break; /* fewer threads: the same image */
-        started++;
+    if (!(job.buf = sc__calloc(ctx, (size_t)workers, sizeof *job.buf)) ||
+        !(job.cap = sc__calloc(ctx, (size_t)workers, sizeof *job.cap)))
+        st = SC_OUT_OF_MEMORY;
+    if (st == SC_OK) {
+        sc__parallel par = {SC__GROUPS, threads, sc__srender_group, &job, NULL, NULL,
+                            "store render"};
+        st = sc__parallel_for(ctx, &par);
     }
-    sc__srender_worker(&job);
-    for (int t = 0; t < started; t++)
-        pthread_join(workers[t], NULL);
-    pthread_mutex_destroy(&job.lock);
-    st = job.st;
+    for (int w = 0; job.buf && w < workers; w++)
+        sc__free(ctx, job.buf[w]);
+    sc__free(ctx, job.buf);
+    sc__free(ctx, job.cap);
     for (int g = 0; g < SC__GROUPS && st == SC_OK; g++)
         for (size_t x = 0; x < np; x++)
             tau[x] += job.acc[g][x];

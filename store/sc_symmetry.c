@@ -316,16 +316,6 @@ double *sc__map_gather(const sc_store *s, const sc_view_map *m, const double *P)
     return Q;
 }
 
-void sc__map_coef(const sc_view_map *m, const int32_t n[3], const int32_t c[3], int32_t out[3])
-{
-    int32_t r[3];
-    for (int a = 0; a < 3; a++) {
-        int32_t v = c[m->perm[a]];
-        r[a] = m->sign[a] > 0 ? v : n[a] - 1 - v;
-    }
-    memcpy(out, r, sizeof r);
-}
-
 void sc__map_coef_inverse(const sc_view_map *m, const int32_t n[3], const int32_t c[3],
                           int32_t out[3])
 {

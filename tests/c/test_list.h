@@ -56,7 +56,8 @@
     X(sessions_share_a_small_store) \
     X(cpu_paths_agree)            \
     X(cpu_path_reported)          \
-    X(out_of_memory_sweep)
+    X(out_of_memory_sweep)        \
+    X(page_cache_alone)
 
 #define TEST_DECLARE(name) void test_##name(void);
 TEST_LIST(TEST_DECLARE)

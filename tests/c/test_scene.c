@@ -581,6 +581,43 @@ static void test_scene_ray_intervals(void)
     teardown(&f);
 }
 
+static int scene_progress(void *user, double f)
+{
+    double *last = user; /* last[0]: the fraction; last[1]: calls; last[2]: cancel at */
+    if (f < last[0])
+        last[0] = 2; /* not monotone: never 1 again */
+    else
+        last[0] = f;
+    last[1] += 1;
+    return last[1] != last[2];
+}
+
+/* Scene renders report progress (rising to 1) and stop when asked, like
+ * direct renders: the same pool runs them. */
+static void test_scene_render_progress_and_cancel(void)
+{
+    fixture f = setup();
+    sc_camera_info ci;
+    sc_camera_get_info(f.cam, &ci);
+    sc_image *img = NULL;
+    CHECK_OK(sc_image_create(f.ctx, ci.width, ci.height, &img));
+    sc_render_opts ro;
+    sc_render_opts_init(&ro);
+    ro.threads = 2;
+    double log[3] = {0, 0, -1};
+    ro.progress = scene_progress;
+    ro.progress_user = log;
+    CHECK_OK(sc_scene_render(f.scene, f.cam, &ro, SC_RAY_SETUP_PLAIN, img));
+    CHECK(log[0] == 1.0 && log[1] >= 2);
+    double cancel[3] = {0, 0, 2};
+    ro.progress_user = cancel;
+    CHECK(sc_scene_render(f.scene, f.cam, &ro, SC_RAY_SETUP_PLAIN, img) == SC_CANCELLED);
+    const char *msg = NULL;
+    CHECK(sc_context_error(f.ctx, &msg) == SC_CANCELLED && strstr(msg, "scene render"));
+    sc_image_destroy(img);
+    teardown(&f);
+}
+
 int main(void)
 {
     snprintf(dir, sizeof dir, "/tmp/splinecast-scene-XXXXXX");
@@ -598,6 +635,7 @@ int main(void)
         {"scene_session_atomic", test_scene_session_atomic},
         {"scene_session_modes", test_scene_session_modes},
         {"scene_ray_intervals", test_scene_ray_intervals},
+        {"scene_render_progress_and_cancel", test_scene_render_progress_and_cancel},
         {"scene_session_dirty", test_scene_session_dirty},
     };
     int failed = 0;
