@@ -165,9 +165,35 @@ int main(int argc, char **argv)
         sc_context_destroy(ctx);
         return 0;
     }
+    if (argc >= 4 && !strcmp(argv[1], "default")) {
+        /* what a user gets without choosing: the default page-cache budget
+         * (the smaller of the store and a quarter of RAM), no warm-up */
+        sc_context *ctx = sc_context_create(NULL);
+        double *P;
+        int64_t dims[3];
+        if (sc_npy_read(ctx, argv[3], &P, dims) != SC_OK)
+            die(ctx, "coefficients");
+        int32_t n[3] = {(int32_t)dims[0], (int32_t)dims[1], (int32_t)dims[2]};
+        sc_store *store = NULL;
+        if (sc_store_open(ctx, argv[2], NULL, &store) != SC_OK)
+            die(ctx, "open");
+        sc_cache_stats cs;
+        sc_store_cache_stats(store, &cs);
+        printf("default page-cache budget: %.1f MB\n", cs.budget / 1e6);
+        sc_session *s = NULL;
+        if (sc_session_create(ctx, store, P, NULL, &s) != SC_OK)
+            die(ctx, "session");
+        run_updates(ctx, s, n, "store, default budget, cold", 20000, 2000);
+        sc_session_destroy(s);
+        sc_store_close(store);
+        free(P);
+        sc_context_destroy(ctx);
+        return 0;
+    }
     if (argc < 4 || (strcmp(argv[1], "resident") && strcmp(argv[1], "stroke")) ||
         (!strcmp(argv[1], "stroke") && argc < 5)) {
         fprintf(stderr, "usage: bench_session resident STORE COEFFS.npy\n"
+                        "       bench_session default STORE COEFFS.npy\n"
                         "       bench_session stroke STORE COEFFS.npy MEM_BYTES\n");
         return 2;
     }

@@ -500,7 +500,45 @@ class Store:
         return self._raw.cache()
 
 
-class Session:
+class _Sculpting:
+    """What Session and SceneSession share: the context manager, batches
+    turned into the arrays the extension takes, brushes and statistics.
+    Subclasses set self._raw."""
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def close(self) -> None:
+        self._raw.close()
+
+    @staticmethod
+    def _arrays(ops, indices, values):
+        """(op codes, (n, 3) int32 indices, (n,) values): ops one name for
+        all or one per value."""
+        val = np.ascontiguousarray(values, dtype=np.float64).reshape(-1)
+        ijk = np.ascontiguousarray(indices, dtype=np.int32).reshape(-1, 3)
+        if isinstance(ops, str):
+            codes = np.full(len(val), _EDIT_OPS[ops], dtype=np.int32)
+        else:
+            codes = np.asarray([_EDIT_OPS[o] for o in ops], dtype=np.int32)
+        if not (len(codes) == len(ijk) == len(val)):
+            raise ValueError("one op and one index triple per value")
+        return codes, ijk, val
+
+    def brush(self, op: str, center: Vec3, radius: float, amount: float):
+        """'add', 'sub', 'smooth' or 'set' (docs/sessions.md), in world
+        space; returns the dirty rectangle."""
+        return self._raw.brush(_BRUSHES[op], tuple(center), radius, amount)
+
+    @property
+    def stats(self) -> dict:
+        return self._raw.stats()
+
+
+class Session(_Sculpting):
     """A sculpting session (docs/sessions.md). Session(store, coeffs) or
     Session.storeless(volume, camera). A context manager."""
 
@@ -525,37 +563,18 @@ class Session:
         """Exact footprints integrated at each edit; no store."""
         return cls(None, volume, _camera=camera, **kw)
 
-    def __enter__(self) -> "Session":
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self.close()
-
-    def close(self) -> None:
-        self._raw.close()
-
-    def _batch(self, op: str, indices, values):
-        ijk = np.ascontiguousarray(indices, dtype=np.int32).reshape(-1, 3)
-        val = np.ascontiguousarray(values, dtype=np.float64).reshape(-1)
-        if len(val) != len(ijk):
-            raise ValueError("one value per index triple")
-        ops = np.full(len(val), _EDIT_OPS[op], dtype=np.int32)
-        return self._raw.edit(ops, ijk, val)
-
     def set(self, indices, values):
         """Set coefficients: indices (n, 3), values (n,). One atomic batch;
         returns the dirty rectangle (x0, y0, x1, y1) of view 0."""
-        return self._batch("set", indices, values)
+        return self.edit("set", indices, values)
 
     def add(self, indices, deltas):
         """Add to coefficients, as set."""
-        return self._batch("add", indices, deltas)
+        return self.edit("add", indices, deltas)
 
     def edit(self, ops, indices, values):
-        """Mixed batch: ops a sequence of 'set'/'add'."""
-        codes = np.asarray([_EDIT_OPS[o] for o in ops], dtype=np.int32)
-        ijk = np.ascontiguousarray(indices, dtype=np.int32).reshape(-1, 3)
-        return self._raw.edit(codes, ijk, np.ascontiguousarray(values, dtype=np.float64))
+        """Mixed batch: ops 'set'/'add' for all, or one per value."""
+        return self._raw.edit(*self._arrays(ops, indices, values))
 
     def set1(self, i: int, j: int, k: int, value: float):
         """One coefficient (the fast path)."""
@@ -563,10 +582,6 @@ class Session:
 
     def add1(self, i: int, j: int, k: int, delta: float):
         return self._raw.edit1(1, i, j, k, delta)
-
-    def brush(self, op: str, center: Vec3, radius: float, amount: float):
-        """'add', 'sub', 'smooth' or 'set' (docs/sessions.md)."""
-        return self._raw.brush(_BRUSHES[op], tuple(center), radius, amount)
 
     def image(self, view: int = 0) -> Image:
         """A copy of the view's current image."""
@@ -586,10 +601,6 @@ class Session:
     def add_camera(self, camera: Camera) -> int:
         """Keep a storeless view current."""
         return self._raw.add_camera(camera._raw)
-
-    @property
-    def stats(self) -> dict:
-        return self._raw.stats()
 
 
 # ---------------------------------------------------------------------------
@@ -698,7 +709,7 @@ class SceneStore:
         return Image(self._raw.render(scene._raw, threads))
 
 
-class SceneSession:
+class SceneSession(_Sculpting):
     """Sculpting a scene: SceneSession(store, scene) or
     SceneSession.storeless(scene, camera). Edits name (patch, i, j, k);
     brushes reach every patch. A context manager."""
@@ -717,27 +728,12 @@ class SceneSession:
     def storeless(cls, scene: Scene, camera: Camera, **kw) -> "SceneSession":
         return cls(None, scene, _camera=camera, **kw)
 
-    def __enter__(self) -> "SceneSession":
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self.close()
-
-    def close(self) -> None:
-        self._raw.close()
-
     def edit(self, ops, patches, indices, values):
-        """One atomic batch: ops ('set'/'add', or one for all), patches (n,),
-        indices (n, 3), values (n,). Returns the dirty rectangle."""
-        val = np.ascontiguousarray(values, dtype=np.float64).reshape(-1)
-        ijk = np.ascontiguousarray(indices, dtype=np.int32).reshape(-1, 3)
+        """One atomic batch: ops ('set'/'add', or one for all), patches (n,
+        or one for all), indices (n, 3), values (n,). Returns the dirty
+        rectangle."""
+        codes, ijk, val = self._arrays(ops, indices, values)
         pat = np.ascontiguousarray(np.broadcast_to(patches, val.shape), dtype=np.int32)
-        if isinstance(ops, str):
-            codes = np.full(len(val), _EDIT_OPS[ops], dtype=np.int32)
-        else:
-            codes = np.asarray([_EDIT_OPS[o] for o in ops], dtype=np.int32)
-        if not (len(codes) == len(pat) == len(ijk) == len(val)):
-            raise ValueError("one op, patch and index triple per value")
         return self._raw.edit(codes, pat, ijk, val)
 
     def set(self, patch, indices, values):
@@ -746,17 +742,9 @@ class SceneSession:
     def add(self, patch, indices, deltas):
         return self.edit("add", patch, indices, deltas)
 
-    def brush(self, op: str, center: Vec3, radius: float, amount: float):
-        """A world-space brush on every patch it reaches."""
-        return self._raw.brush(_BRUSHES[op], tuple(center), radius, amount)
-
     def image(self) -> Image:
         return Image(self._raw.image())
 
     def coeffs(self, patch: int) -> np.ndarray:
         """Read-only view of patch's current coefficients."""
         return np.asarray(self._raw.coeffs_plane(patch)).reshape(self._shapes[patch])
-
-    @property
-    def stats(self) -> dict:
-        return self._raw.stats()
