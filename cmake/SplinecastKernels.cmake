@@ -8,7 +8,9 @@ if(NOT SPLINECAST_NATIVE AND CMAKE_C_COMPILER_ID MATCHES "GNU|Clang"
   set(SC_KERNEL_VARIANTS generic avx2 avx512)
   set(SC_KERNEL_FLAGS_generic "")
   set(SC_KERNEL_FLAGS_avx2 -march=x86-64-v3 -mtune=generic)
-  set(SC_KERNEL_FLAGS_avx512 -march=x86-64-v4 -mtune=generic)
+  # 256-bit vectors, as GCC tunes for AVX-512 cores: 512-bit ones lower the
+  # clock on many of them, and measured 13% slower footprints here.
+  set(SC_KERNEL_FLAGS_avx512 -march=x86-64-v4 -mtune=generic -mprefer-vector-width=256)
   add_compile_definitions(SC_KERNELS_MULTI)
 else()
   set(SC_KERNEL_VARIANTS generic)

@@ -57,7 +57,8 @@
     X(cpu_paths_agree)            \
     X(cpu_path_reported)          \
     X(out_of_memory_sweep)        \
-    X(page_cache_alone)
+    X(page_cache_alone)           \
+    X(option_structs_grow)
 
 #define TEST_DECLARE(name) void test_##name(void);
 TEST_LIST(TEST_DECLARE)
