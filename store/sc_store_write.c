@@ -11,6 +11,7 @@
 
 #include "sc_footprint.h"
 #include "sc_file.h"
+#include "sc_parallel.h"
 
 #include <errno.h>
 #include <math.h>
@@ -183,21 +184,32 @@ static void sc__write_ready(sc__writer *wr)
     pthread_cond_broadcast(&wr->cond);
 }
 
-/* Take, build and hand over one brick; 0 when there is nothing left. */
-static int sc__writer_step(sc__writer *wr, sc__builder *bd)
+/* Task b of the pool: build brick b and hand its page over.  The pool
+ * takes tasks in order, so the lowest brick not yet written is always
+ * being built and never waits: bricks above it wait while the ring is
+ * full or the finished pages exceed the memory budget. */
+typedef struct sc__writer_job {
+    sc__writer *wr;
+    sc__builder *bd; /* one per worker */
+    sc_progress_fn progress;
+    void *progress_user;
+} sc__writer_job;
+
+static sc_status sc__writer_task(void *p, size_t task, int worker)
 {
+    sc__writer_job *job = p;
+    sc__writer *wr = job->wr;
+    sc__builder *bd = &job->bd[worker];
+    uint64_t b = task;
     pthread_mutex_lock(&wr->lock);
-    /* Bound what waits to be written: the ring, and the memory budget. */
-    while (!wr->failed && !wr->cancel && wr->next_brick < wr->npages &&
-           (wr->next_brick >= wr->next_write + wr->nslots ||
-            (wr->held_bytes > wr->opts->mem_budget && wr->next_brick > wr->next_write)))
+    while (!wr->failed && !wr->cancel &&
+           (b >= wr->next_write + wr->nslots ||
+            (wr->held_bytes > wr->opts->mem_budget && b > wr->next_write)))
         pthread_cond_wait(&wr->cond, &wr->lock);
-    if (wr->failed || wr->cancel || wr->next_brick >= wr->npages) {
-        pthread_mutex_unlock(&wr->lock);
-        return 0;
-    }
-    uint64_t b = wr->next_brick++;
+    sc_status stop = wr->failed ? wr->fail_code : wr->cancel ? SC_CANCELLED : SC_OK;
     pthread_mutex_unlock(&wr->lock);
+    if (stop != SC_OK)
+        return stop;
 
     int32_t c0[3], c1[3], bn[3];
     sc__grid_page_box(&wr->grid, b, c0, c1);
@@ -224,22 +236,31 @@ static int sc__writer_step(sc__writer *wr, sc__builder *bd)
         wr->slot_full[b % wr->nslots] = 1;
         wr->held_bytes += po.size;
         sc__write_ready(wr);
+        if (wr->failed)
+            st = wr->fail_code;
     }
     pthread_mutex_unlock(&wr->lock);
-    return st == SC_OK;
+    return st;
 }
 
-typedef struct sc__worker_arg {
-    sc__writer *wr;
-    sc__builder bd;
-} sc__worker_arg;
-
-static void *sc__writer_worker(void *p)
+/* The fraction of pages written; a cancel also wakes the bricks waiting
+ * for room. */
+static int sc__writer_progress(void *p, double fraction)
 {
-    sc__worker_arg *arg = p;
-    while (sc__writer_step(arg->wr, &arg->bd))
-        ;
-    return NULL;
+    sc__writer_job *job = p;
+    sc__writer *wr = job->wr;
+    if (fraction >= 1.0)
+        return 1; /* the pool's last report: 1.0 comes once the file is renamed */
+    pthread_mutex_lock(&wr->lock);
+    double f = (double)wr->next_write / (double)wr->npages;
+    pthread_mutex_unlock(&wr->lock);
+    if (job->progress(job->progress_user, f))
+        return 1;
+    pthread_mutex_lock(&wr->lock);
+    wr->cancel = 1;
+    pthread_cond_broadcast(&wr->cond);
+    pthread_mutex_unlock(&wr->lock);
+    return 0;
 }
 
 /* ---------------------------------------------------------------------
@@ -478,11 +499,7 @@ sc_status sc_preprocess(const sc_volume *vol, const sc_camera *cam, const char *
     wr.paper_bound = sc__paper_bound(vol);
     wr.next_offset = opts->page_base > SC_STORE_HEADER_BYTES ? opts->page_base
                                                              : SC_STORE_HEADER_BYTES;
-    int nthreads = opts->threads ? opts->threads : sc__cpu_count();
-    if ((uint64_t)nthreads > wr.npages)
-        nthreads = (int)wr.npages;
-    if (nthreads > 64)
-        nthreads = 64;
+    int nthreads = sc__parallel_workers(opts->threads, (size_t)wr.npages);
     wr.nslots = 2 * (uint64_t)nthreads;
 
     double *base = NULL;
@@ -496,8 +513,8 @@ sc_status sc_preprocess(const sc_volume *vol, const sc_camera *cam, const char *
     wr.index = sc__calloc(ctx, wr.npages, SC_STORE_INDEX_ENTRY);
     wr.slots = sc__calloc(ctx, wr.nslots, sizeof *wr.slots);
     wr.slot_full = sc__calloc(ctx, wr.nslots, sizeof *wr.slot_full);
-    sc__worker_arg *args = sc__calloc(ctx, (size_t)nthreads, sizeof *args);
-    if (!tmp || !wr.index || !wr.slots || !wr.slot_full || !args) {
+    sc__builder *bds = sc__calloc(ctx, (size_t)nthreads, sizeof *bds);
+    if (!tmp || !wr.index || !wr.slots || !wr.slot_full || !bds) {
         st = SC_OUT_OF_MEMORY;
         goto out_free;
     }
@@ -506,49 +523,38 @@ sc_status sc_preprocess(const sc_volume *vol, const sc_camera *cam, const char *
         goto out_free;
     uint32_t cap = (uint32_t)(opts->brick * opts->brick * opts->brick);
     int nb = 0;
-    for (; nb < nthreads; nb++) {
-        args[nb].wr = &wr;
-        if (!sc__builder_init(&args[nb].bd, ctx, cap))
+    for (; nb < nthreads; nb++)
+        if (!sc__builder_init(&bds[nb], ctx, cap))
             break;
-    }
-    if (nb < nthreads || pthread_mutex_init(&wr.lock, NULL) != 0) {
+    int locks = 0; /* 1: the mutex, 2: and the condition */
+    if (nb == nthreads && pthread_mutex_init(&wr.lock, NULL) == 0 && ++locks &&
+        pthread_cond_init(&wr.cond, NULL) == 0)
+        locks++;
+    if (locks < 2) {
+        int had_memory = nb == nthreads;
+        if (locks == 1)
+            pthread_mutex_destroy(&wr.lock);
         for (int t = 0; t < nb; t++)
-            sc__builder_free(&args[t].bd);
+            sc__builder_free(&bds[t]);
         wr.io->close(wr.file);
         wr.io->remove(wr.io->user, tmp);
-        st = SC_OUT_OF_MEMORY;
+        st = had_memory ? sc__fail(ctx, SC_OUT_OF_MEMORY, "preprocess: cannot create a lock")
+                        : SC_OUT_OF_MEMORY;
         goto out_free;
     }
-    pthread_cond_init(&wr.cond, NULL);
-    pthread_t workers[64];
-    int started = 0;
-    for (int t = 1; t < nthreads; t++) {
-        if (pthread_create(&workers[started], NULL, sc__writer_worker, &args[t]) != 0)
-            break;
-        started++;
-    }
-    /* The calling thread works too, and alone reports progress. */
-    while (sc__writer_step(&wr, &args[0].bd)) {
-        if (opts->progress) {
-            pthread_mutex_lock(&wr.lock);
-            double f = (double)wr.next_write / (double)wr.npages;
-            pthread_mutex_unlock(&wr.lock);
-            if (!opts->progress(opts->progress_user, f)) {
-                pthread_mutex_lock(&wr.lock);
-                wr.cancel = 1;
-                pthread_cond_broadcast(&wr.cond);
-                pthread_mutex_unlock(&wr.lock);
-            }
-        }
-    }
-    for (int t = 0; t < started; t++)
-        pthread_join(workers[t], NULL);
-    /* A helper thread that failed to start leaves work undone only if no
-     * thread at all ran; the calling thread always drains the queue. */
+    /* The pool's caller reports progress: the fraction written. */
+    sc__writer_job job = {&wr, bds, opts->progress, opts->progress_user};
+    sc__parallel par = {(size_t)wr.npages, nthreads, sc__writer_task, &job,
+                        opts->progress ? sc__writer_progress : NULL, &job, "preprocess"};
+    sc_status pool_st = sc__parallel_for(ctx, &par);
+    if (pool_st == SC_CANCELLED)
+        sc_context_error(ctx, NULL); /* reported below, as before */
     if (wr.failed)
         st = sc__fail(ctx, wr.fail_code, "%s", wr.fail_msg);
-    else if (wr.cancel)
+    else if (wr.cancel || pool_st == SC_CANCELLED)
         st = sc__fail(ctx, SC_CANCELLED, "preprocess: cancelled by the progress callback");
+    else if (pool_st != SC_OK)
+        st = pool_st;
     else if (wr.next_write != wr.npages)
         st = sc__fail(ctx, SC_IO, "preprocess: %llu of %llu pages written",
                       (unsigned long long)wr.next_write, (unsigned long long)wr.npages);
@@ -557,7 +563,7 @@ sc_status sc_preprocess(const sc_volume *vol, const sc_camera *cam, const char *
     for (uint64_t s = 0; s < wr.nslots; s++)
         sc__free(ctx, wr.slots[s].buf);
     for (int t = 0; t < nthreads; t++)
-        sc__builder_free(&args[t].bd);
+        sc__builder_free(&bds[t]);
     pthread_cond_destroy(&wr.cond);
     pthread_mutex_destroy(&wr.lock);
     rc = wr.io->close(wr.file);
@@ -571,7 +577,7 @@ sc_status sc_preprocess(const sc_volume *vol, const sc_camera *cam, const char *
     if (st == SC_OK && opts->progress)
         opts->progress(opts->progress_user, 1.0);
 out_free:
-    sc__free(ctx, args);
+    sc__free(ctx, bds);
     sc__free(ctx, wr.slot_full);
     sc__free(ctx, wr.slots);
     sc__free(ctx, wr.index);
