@@ -126,16 +126,25 @@ static void run_updates(sc_context *ctx, sc_session *s, const int32_t n[3], cons
     free(us);
 }
 
+/* The coefficients of a .npy, and their mesh. */
+static double *load_coeffs(sc_context *ctx, const char *path, int32_t n[3])
+{
+    double *P;
+    int64_t dims[3];
+    if (sc_npy_read(ctx, path, &P, dims) != SC_OK)
+        die(ctx, "coefficients");
+    for (int a = 0; a < 3; a++)
+        n[a] = (int32_t)dims[a];
+    return P;
+}
+
 int main(int argc, char **argv)
 {
     if (argc >= 4 && !strcmp(argv[1], "batch")) {
         /* 10^4 random ADD edits in one batch, median of 20, pages resident */
         sc_context *ctx = sc_context_create(NULL);
-        double *P;
-        int64_t dims[3];
-        if (sc_npy_read(ctx, argv[3], &P, dims) != SC_OK)
-            die(ctx, "coefficients");
-        int32_t n[3] = {(int32_t)dims[0], (int32_t)dims[1], (int32_t)dims[2]};
+        int32_t n[3];
+        double *P = load_coeffs(ctx, argv[3], n);
         sc_store_open_opts oo;
         sc_store_open_opts_init(&oo);
         oo.mem_budget = (size_t)4 << 30;
@@ -169,11 +178,8 @@ int main(int argc, char **argv)
         /* what a user gets without choosing: the default page-cache budget
          * (the smaller of the store and a quarter of RAM), no warm-up */
         sc_context *ctx = sc_context_create(NULL);
-        double *P;
-        int64_t dims[3];
-        if (sc_npy_read(ctx, argv[3], &P, dims) != SC_OK)
-            die(ctx, "coefficients");
-        int32_t n[3] = {(int32_t)dims[0], (int32_t)dims[1], (int32_t)dims[2]};
+        int32_t n[3];
+        double *P = load_coeffs(ctx, argv[3], n);
         sc_store *store = NULL;
         if (sc_store_open(ctx, argv[2], NULL, &store) != SC_OK)
             die(ctx, "open");
@@ -198,11 +204,8 @@ int main(int argc, char **argv)
         return 2;
     }
     sc_context *ctx = sc_context_create(NULL);
-    double *P;
-    int64_t dims[3];
-    if (sc_npy_read(ctx, argv[3], &P, dims) != SC_OK)
-        die(ctx, "coefficients");
-    int32_t n[3] = {(int32_t)dims[0], (int32_t)dims[1], (int32_t)dims[2]};
+    int32_t n[3];
+    double *P = load_coeffs(ctx, argv[3], n);
     sc_store_open_opts oo;
     sc_store_open_opts_init(&oo);
     int stroke = !strcmp(argv[1], "stroke");

@@ -96,7 +96,9 @@ static void oom_teardown(oom_case *c)
     c->ses = NULL, c->store = NULL, c->img = NULL, c->cam = NULL, c->vol = NULL;
 }
 
-static sc_status base_setup(oom_case *c, sc_context *ctx)
+/* The volume, an oblique camera (an axis one with `axis`: its store then
+ * serves the other axis views), an image and the file names. */
+static sc_status view_setup(oom_case *c, sc_context *ctx, int axis)
 {
     c->ctx = ctx;
     snprintf(c->exr, sizeof c->exr, "%s/image.exr", oom_dir);
@@ -104,7 +106,8 @@ static sc_status base_setup(oom_case *c, sc_context *ctx)
     c->vol = test_volume(ctx, 10, 10, 10, 4, 4, 4, SC_DOMAIN_VALID, 0, 100, 91);
     sc_camera_desc cd;
     sc_camera_desc_init(&cd, 24, 24);
-    cd.dir[0] = 1, cd.dir[1] = 2, cd.dir[2] = 3;
+    if (!axis)
+        cd.dir[0] = 1, cd.dir[1] = 2, cd.dir[2] = 3;
     sc_status st = sc_camera_create(ctx, &cd, c->vol, &c->cam);
     if (st == SC_OK)
         st = sc_image_create(ctx, 24, 24, &c->img);
@@ -113,17 +116,21 @@ static sc_status base_setup(oom_case *c, sc_context *ctx)
     return st;
 }
 
-static sc_status store_setup(oom_case *c, sc_context *ctx)
+static sc_status base_setup(oom_case *c, sc_context *ctx) { return view_setup(c, ctx, 0); }
+
+static sc_status store_setup_view(oom_case *c, sc_context *ctx, int axis)
 {
-    sc_status st = base_setup(c, ctx);
+    sc_status st = view_setup(c, ctx, axis);
     if (st == SC_OK)
         st = sc_preprocess(c->vol, c->cam, c->path, NULL);
     return st;
 }
 
-static sc_status session_setup(oom_case *c, sc_context *ctx)
+static sc_status store_setup(oom_case *c, sc_context *ctx) { return store_setup_view(c, ctx, 0); }
+
+static sc_status session_setup_view(oom_case *c, sc_context *ctx, int axis)
 {
-    sc_status st = store_setup(c, ctx);
+    sc_status st = store_setup_view(c, ctx, axis);
     if (st == SC_OK)
         st = sc_store_open(ctx, c->path, NULL, &c->store);
     sc_volume_desc vd;
@@ -131,6 +138,11 @@ static sc_status session_setup(oom_case *c, sc_context *ctx)
     if (st == SC_OK)
         st = sc_session_create(ctx, c->store, vd.coeffs, NULL, &c->ses);
     return st;
+}
+
+static sc_status session_setup(oom_case *c, sc_context *ctx)
+{
+    return session_setup_view(c, ctx, 0);
 }
 
 static sc_status storeless_setup(oom_case *c, sc_context *ctx)
@@ -244,23 +256,7 @@ static sc_status step_session_brush(oom_case *c)
 /* An axis view's store serves the other five through the symmetry rule. */
 static sc_status axis_session_setup(oom_case *c, sc_context *ctx)
 {
-    c->ctx = ctx;
-    c->vol = test_volume(ctx, 10, 10, 10, 4, 4, 4, SC_DOMAIN_VALID, 0, 100, 92);
-    sc_camera_desc cd;
-    sc_camera_desc_init(&cd, 20, 20);
-    sc_status st = sc_camera_create(ctx, &cd, c->vol, &c->cam);
-    if (st == SC_OK)
-        st = sc_image_create(ctx, 20, 20, &c->img);
-    snprintf(c->path, sizeof c->path, "%s/%s.scs", oom_dir, c->name);
-    if (st == SC_OK)
-        st = sc_preprocess(c->vol, c->cam, c->path, NULL);
-    if (st == SC_OK)
-        st = sc_store_open(ctx, c->path, NULL, &c->store);
-    sc_volume_desc vd;
-    sc_volume_get_desc(c->vol, &vd);
-    if (st == SC_OK)
-        st = sc_session_create(ctx, c->store, vd.coeffs, NULL, &c->ses);
-    return st;
+    return session_setup_view(c, ctx, 1);
 }
 
 static sc_status step_add_view(oom_case *c)
