@@ -6,13 +6,13 @@ cd "$(dirname "$0")/.."
 SUDO=""
 if [ "$(id -u)" != 0 ]; then SUDO=sudo; fi
 need_apt=0
-for p in cmake ninja-build gcc libopenexr-dev libpng-dev pkg-config python3-pip libembree-dev libcjson-dev libnifti2-dev libtiff-dev; do
+for p in cmake ninja-build gcc g++ libopenexr-dev libpng-dev pkg-config python3-pip libembree-dev libcjson-dev libnifti2-dev libtiff-dev; do
   dpkg -s "$p" >/dev/null 2>&1 || need_apt=1
 done
 if [ "$need_apt" = 1 ]; then
   $SUDO apt-get update -qq
   $SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
-    cmake ninja-build gcc libopenexr-dev openexr libpng-dev pkg-config python3-pip \
+    cmake ninja-build gcc g++ libopenexr-dev openexr libpng-dev pkg-config python3-pip \
     libembree-dev libcjson-dev libnifti2-dev libtiff-dev >/dev/null
 fi
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null

@@ -11,6 +11,8 @@ cmake -S "$src/docs/examples" -B "$work/host" -G Ninja -DCMAKE_PREFIX_PATH="$wor
 cmake --build "$work/host" >/dev/null
 LD_LIBRARY_PATH="$work/prefix/lib" "$work/host/host"
 "$work/host/host_static"
+# the threaded C++ host (splinecast.hpp), one context a thread on one store
+(cd "$work" && LD_LIBRARY_PATH="$work/prefix/lib" "$work/host/host_threads")
 # scenes and EXR output, shared and static, through CMake and pkg-config
 LD_LIBRARY_PATH="$work/prefix/lib" "$work/host/host_scene" "$work/scene.exr"
 test -s "$work/scene.exr"
