@@ -65,6 +65,16 @@ void sc_context_destroy(sc_context *ctx)
     a.free(a.user, ctx);
 }
 
+void sc_context_set_executor(sc_context *ctx, const sc_executor *ex)
+{
+    if (!ctx)
+        return;
+    if (ex && ex->run)
+        ctx->executor = *ex;
+    else
+        memset(&ctx->executor, 0, sizeof ctx->executor);
+}
+
 sc_status sc_context_error(sc_context *ctx, const char **message)
 {
     if (!ctx) {

@@ -18,6 +18,7 @@ struct sc_context {
     sc_status err_code;   /* first unread error, SC_OK if none */
     char err_msg[SC__MSG_MAX];
     char out_msg[SC__MSG_MAX]; /* message handed out by sc_context_error */
+    sc_executor executor;      /* run == NULL: the library's own threads */
 };
 
 /* Record an error (only the first one until read) and return code, so

@@ -9,6 +9,9 @@ typedef struct sc__pool {
     pthread_mutex_t lock;
     size_t next, done;
     sc_status stop; /* SC_OK while running */
+    /* With a host's executor: progress from the workers, one at a time. */
+    pthread_mutex_t progress_lock;
+    int cancelled;
 } sc__pool;
 
 typedef struct sc__pool_worker {
@@ -44,6 +47,47 @@ static void *sc__pool_main(void *arg)
     return NULL;
 }
 
+/* A worker of the host's executor: tasks until none are left, reporting
+ * progress after each (serialised: the caller is blocked in the runner). */
+static void sc__pool_executor_task(void *arg, size_t worker)
+{
+    sc__pool *pool = arg;
+    const sc__parallel *p = pool->p;
+    while (sc__pool_take(pool, (int)worker, 1)) {
+        if (!p->progress)
+            continue;
+        pthread_mutex_lock(&pool->progress_lock);
+        pthread_mutex_lock(&pool->lock);
+        double frac = p->count ? (double)pool->done / (double)p->count : 1.0;
+        int running = pool->stop == SC_OK;
+        pthread_mutex_unlock(&pool->lock);
+        if (running && !p->progress(p->progress_user, frac)) {
+            pthread_mutex_lock(&pool->lock);
+            if (pool->stop == SC_OK)
+                pool->stop = SC_CANCELLED;
+            pthread_mutex_unlock(&pool->lock);
+            pool->cancelled = 1;
+        }
+        pthread_mutex_unlock(&pool->progress_lock);
+    }
+}
+
+static sc_status sc__parallel_executor(sc_context *ctx, sc__pool *pool, int n)
+{
+    const sc__parallel *p = pool->p;
+    if (pthread_mutex_init(&pool->progress_lock, NULL) != 0)
+        return sc__fail(ctx, SC_OUT_OF_MEMORY, "%s: cannot create a lock for its threads",
+                        p->what);
+    ctx->executor.run(ctx->executor.user, (size_t)n, sc__pool_executor_task, pool);
+    pthread_mutex_destroy(&pool->progress_lock);
+    /* a runner that skipped tasks leaves work undone: say so */
+    if (pool->stop == SC_OK && pool->done < p->count)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT,
+                        "%s: the executor ran %zu of the %zu tasks it was given", p->what,
+                        pool->done, p->count);
+    return pool->cancelled ? SC_CANCELLED : SC_OK;
+}
+
 int sc__parallel_workers(int threads, size_t count)
 {
     int n = threads > 0 ? threads : sc__cpu_count();
@@ -61,6 +105,19 @@ sc_status sc__parallel_for(sc_context *ctx, const sc__parallel *p)
         return sc__fail(ctx, SC_OUT_OF_MEMORY, "%s: cannot create a lock for its threads",
                         p->what);
     int n = sc__parallel_workers(p->threads, p->count);
+    if (ctx->executor.run) {
+        sc_status st = sc__parallel_executor(ctx, &pool, n);
+        pthread_mutex_destroy(&pool.lock);
+        if (st == SC_CANCELLED)
+            return sc__fail(ctx, SC_CANCELLED, "%s: cancelled by the progress callback", p->what);
+        if (st != SC_OK)
+            return st;
+        if (pool.stop != SC_OK)
+            return pool.stop;
+        if (p->progress)
+            p->progress(p->progress_user, 1.0);
+        return SC_OK;
+    }
     pthread_t threads[SC__MAX_WORKERS];
     sc__pool_worker workers[SC__MAX_WORKERS];
     int started = 0;

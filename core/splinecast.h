@@ -148,6 +148,24 @@ SC_API void sc_context_destroy(sc_context *ctx);
  * the message matters. */
 SC_API sc_status sc_context_error(sc_context *ctx, const char **message);
 
+/* A host's thread pool, used instead of the library's own threads by every
+ * parallel call on objects of this context (renders, preprocessing, store
+ * renders, scene renders).  run(user, count, task, arg) must call
+ * task(arg, i) once for each i in [0, count), on any threads (the calling
+ * one included), and return when all have returned; the tasks wait on each
+ * other only through the library's own locks, so the runner may run them
+ * one after another.  With an executor, progress callbacks are called
+ * from the runner's threads, one call at a time.  Results never depend on
+ * the runner. */
+typedef struct sc_executor {
+    void *user;
+    void (*run)(void *user, size_t count, void (*task)(void *arg, size_t index), void *arg);
+} sc_executor;
+
+/* Use ex (copied) for ctx's parallel calls; NULL, or run == NULL, goes back
+ * to the library's own threads.  Not while a call on the context runs. */
+SC_API void sc_context_set_executor(sc_context *ctx, const sc_executor *ex);
+
 /* Record an error on ctx (kept only if no unread error is pending) and
  * return code.  For layers built on the core (image files, stores, the
  * CLI) so that their messages reach the same record. */

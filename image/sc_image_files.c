@@ -2,6 +2,8 @@
  * preview; each format is compiled only with its library. */
 #include "splinecast_image.h"
 
+#include "sc_internal.h"
+
 #include <float.h>
 #include <math.h>
 #include <stdlib.h>
@@ -40,7 +42,7 @@ sc_status sc_image_write_exr(sc_context *ctx, sc_image *img, const char *path,
     int shaded = sc_image_has_shading(img), ext = sc_image_has_extremum(img);
     /* tau Y A | Z N.X N.Y N.Z R G B (rgb interleaved: 3 more) | ext ext_s (Z) */
     size_t planes = 3 + (shaded ? 10 : 0) + (ext ? 3 : 0);
-    float *buf = malloc(sizeof(float) * n * planes);
+    float *buf = sc__alloc(ctx, sizeof(float) * n * planes);
     if (!buf)
         return sc_context_fail(ctx, SC_OUT_OF_MEMORY, "%s: out of memory", path);
     float *tau = buf, *Y = buf + n, *A = buf + 2 * n, *next = buf + 3 * n;
@@ -49,7 +51,7 @@ sc_status sc_image_write_exr(sc_context *ctx, sc_image *img, const char *path,
         /* FLOAT channels: a finite tau beyond FLT_MAX would be stored as
          * infinity, which no reader could tell from a real one. */
         if (isfinite(t[x]) && fabs(t[x]) > FLT_MAX) {
-            free(buf);
+            sc__free(ctx, buf);
             return sc_context_fail(ctx, SC_RANGE,
                                    "%s: tau = %g at pixel (%zu, %zu) is beyond the range of the "
                                    "EXR's 32-bit float channels (%g): scale the coefficients down",
@@ -102,7 +104,7 @@ sc_status sc_image_write_exr(sc_context *ctx, sc_image *img, const char *path,
         }
     }
     sc_status st = sc_exr_write(ctx, path, w, h, ch, count);
-    free(buf);
+    sc__free(ctx, buf);
     return st;
 }
 
@@ -113,7 +115,7 @@ sc_status sc_image_write_png(sc_context *ctx, sc_image *img, const char *path,
     sc_image_size(img, &w, &h);
     size_t n = (size_t)w * h;
     int shaded = sc_image_has_shading(img);
-    float *buf = malloc(sizeof(float) * n * (shaded ? 3 : 1));
+    float *buf = sc__alloc(ctx, sizeof(float) * n * (shaded ? 3 : 1));
     if (!buf)
         return sc_context_fail(ctx, SC_OUT_OF_MEMORY, "%s: out of memory", path);
     if (shaded)
@@ -121,6 +123,6 @@ sc_status sc_image_write_png(sc_context *ctx, sc_image *img, const char *path,
     else
         sc_image_display(img, display, NULL, buf, NULL);
     sc_status st = sc_png_write(ctx, path, w, h, shaded ? 3 : 1, buf);
-    free(buf);
+    sc__free(ctx, buf);
     return st;
 }

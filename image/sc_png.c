@@ -1,6 +1,8 @@
 /* sc_png.c -- 8-bit PNG previews through libpng's simplified API. */
 #include "splinecast_image.h"
 
+#include "sc_internal.h"
+
 #include "sc_file.h"
 
 #include <errno.h>
@@ -16,7 +18,7 @@ sc_status sc_png_write(sc_context *ctx, const char *path, int32_t width, int32_t
     if (!path || width < 1 || height < 1 || (channels != 1 && channels != 3) || !values)
         return sc_context_fail(ctx, SC_INVALID_ARGUMENT, "png: bad arguments");
     size_t n = (size_t)width * height * channels;
-    unsigned char *px = malloc(n);
+    unsigned char *px = sc__alloc(ctx, n);
     if (!px)
         return sc_context_fail(ctx, SC_OUT_OF_MEMORY, "%s: out of memory", path);
     for (size_t x = 0; x < n; x++) {
@@ -27,7 +29,7 @@ sc_status sc_png_write(sc_context *ctx, const char *path, int32_t width, int32_t
     sc_outfile out;
     int err = sc__outfile_create(path, &out);
     if (err) {
-        free(px);
+        sc__free(ctx, px);
         return sc_context_fail(ctx, SC_IO, "%s: cannot create a temporary file beside it: %s",
                                path, strerror(err));
     }
@@ -57,6 +59,6 @@ sc_status sc_png_write(sc_context *ctx, const char *path, int32_t width, int32_t
         st = sc_context_fail(ctx, SC_IO, "%s: cannot write into place: %s", path, strerror(err));
     }
     png_image_free(&im);
-    free(px);
+    sc__free(ctx, px);
     return st;
 }

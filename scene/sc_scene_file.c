@@ -10,6 +10,8 @@
  * maps p to R (S p) + t with R = Rz Ry Rx (degrees, right-handed). */
 #include "splinecast_scene.h"
 
+#include "sc_internal.h"
+
 #include "sc_file.h"
 #include "sc_scene_internal.h"
 
@@ -225,7 +227,7 @@ static cJSON *sc__json_load(sc_context *ctx, const char *path, const char *what)
         sc_context_fail(ctx, SC_FORMAT, "%s: not a %s (size)", path, what);
         return NULL;
     }
-    char *text = malloc((size_t)len + 1);
+    char *text = sc__alloc(ctx, (size_t)len + 1);
     size_t got = text ? fread(text, 1, (size_t)len, f) : 0;
     fclose(f);
     if (!text) {
@@ -235,13 +237,13 @@ static cJSON *sc__json_load(sc_context *ctx, const char *path, const char *what)
     text[got] = '\0';
     if (strlen(text) != got) {
         long at = (long)strlen(text);
-        free(text);
+        sc__free(ctx, text);
         sc_context_fail(ctx, SC_FORMAT, "%s: NUL byte at byte %ld (not a text file)", path, at);
         return NULL;
     }
     long nul = nul_escape(text, got);
     if (nul >= 0) {
-        free(text);
+        sc__free(ctx, text);
         sc_context_fail(ctx, SC_FORMAT, "%s: \\u0000 at byte %ld: strings may not contain NUL",
                         path, nul);
         return NULL;
@@ -251,12 +253,12 @@ static cJSON *sc__json_load(sc_context *ctx, const char *path, const char *what)
     if (!root) {
         const char *at = cJSON_GetErrorPtr();
         long off = at && at >= text && at <= text + got ? (long)(at - text) : -1;
-        free(text);
+        sc__free(ctx, text);
         sc_context_fail(ctx, SC_FORMAT, "%s: invalid JSON (or text after it) near byte %ld", path,
                         off);
         return NULL;
     }
-    free(text);
+    sc__free(ctx, text);
     const cJSON *dup = duplicate_key(root);
     if (dup) {
         sc_context_fail(ctx, SC_FORMAT, "%s: key \"%s\" appears twice in one object", path,

@@ -5,10 +5,14 @@
 # runtimes preloaded into Python).  Run by .ci/run after scripts/test.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DSPLINECAST_SANITIZE=ON >/dev/null
+cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DSPLINECAST_SANITIZE=ON \
+  -DSPLINECAST_NATIVE=OFF >/dev/null
 cmake --build build-asan
 export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
-(cd build-asan && ctest --output-on-failure -R "^core$|^scene$|fuzz_regress")
+# the C suite under each kernel path with a sampled out-of-memory sweep,
+# and the full sweep once
+(cd build-asan && SC_OOM_STEP=101 ctest --output-on-failure -R "^core_cpu_|^scene$|fuzz_regress" &&
+  ctest --output-on-failure -R "^core\.out_of_memory_sweep$")
 # Python cannot be instrumented; the library and the CLI are.  Leak
 # reports would be Python's own, so leaks are checked by the C tests.
 ASAN_RT=$(gcc -print-file-name=libasan.so)

@@ -58,7 +58,8 @@
     X(cpu_path_reported)          \
     X(out_of_memory_sweep)        \
     X(page_cache_alone)           \
-    X(option_structs_grow)
+    X(option_structs_grow)        \
+    X(host_executor)
 
 #define TEST_DECLARE(name) void test_##name(void);
 TEST_LIST(TEST_DECLARE)

@@ -325,7 +325,12 @@ static void oom_run(oom_case *c)
     int entries = test_dir_entries(oom_dir);
     long n;
     int done = 0;
-    for (n = 1; !done && n < 100000; n++) {
+    /* SC_OOM_STEP=k fails every k-th allocation number only (a quicker
+     * sweep, for the sanitizer's runs of the suite under each kernel path;
+     * the full sweep runs once there too) */
+    const char *step_env = getenv("SC_OOM_STEP");
+    long step = step_env && atol(step_env) > 0 ? atol(step_env) : 1;
+    for (n = 1; !done && n < 100000; n += step) {
         o.count = 0, o.fail_at = 0, o.failed = 0;
         sc_context *ctx = sc_context_create(&a);
         CHECK(ctx != NULL);
@@ -383,7 +388,7 @@ static void oom_run(oom_case *c)
     /* no temporary file left by any failed write */
     CHECK(test_dir_entries(oom_dir) == entries);
     if (getenv("SC_OOM_VERBOSE"))
-        printf("oom %s: %ld allocations swept\n", c->name, n - 1);
+        printf("oom %s: %ld allocations swept\n", c->name, n - step);
     pthread_mutex_destroy(&o.lock);
 }
 

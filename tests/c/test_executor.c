@@ -1,0 +1,139 @@
+/* test_executor.c -- a host's thread pool in place of the library's: a
+ * runner that runs the tasks one after another on the calling thread, and
+ * one that gives each its own thread, both give the internal pool's image
+ * and store bytes; progress and cancel work through them; a runner that
+ * skips its tasks is reported, not trusted. */
+#include "test_list.h"
+#include "test_util.h"
+
+#include "splinecast_store.h"
+
+#include <pthread.h>
+#include <string.h>
+#include <unistd.h>
+
+typedef struct runner {
+    int calls;
+    size_t tasks;
+} runner;
+
+static void run_inline(void *user, size_t count, void (*task)(void *, size_t), void *arg)
+{
+    runner *r = user;
+    r->calls++;
+    r->tasks += count;
+    for (size_t i = 0; i < count; i++)
+        task(arg, i);
+}
+
+typedef struct spawn_arg {
+    void (*task)(void *, size_t);
+    void *arg;
+    size_t index;
+} spawn_arg;
+
+static void *spawn_main(void *p)
+{
+    spawn_arg *a = p;
+    a->task(a->arg, a->index);
+    return NULL;
+}
+
+static void run_threads(void *user, size_t count, void (*task)(void *, size_t), void *arg)
+{
+    runner *r = user;
+    r->calls++;
+    r->tasks += count;
+    pthread_t t[64];
+    spawn_arg a[64];
+    for (size_t i = 0; i < count && i < 64; i++) {
+        a[i] = (spawn_arg){task, arg, i};
+        pthread_create(&t[i], NULL, spawn_main, &a[i]);
+    }
+    for (size_t i = 0; i < count && i < 64; i++)
+        pthread_join(t[i], NULL);
+}
+
+static void run_nothing(void *user, size_t count, void (*task)(void *, size_t), void *arg)
+{
+    (void)user, (void)count, (void)task, (void)arg;
+}
+
+static int stop_at_second(void *user, double f)
+{
+    int *calls = user;
+    (void)f;
+    return ++*calls != 2;
+}
+
+void test_host_executor(void)
+{
+    sc_context *ctx = sc_context_create(NULL);
+    sc_volume *vol = test_volume(ctx, 14, 14, 14, 4, 4, 4, SC_DOMAIN_VALID, 0, 100, 81);
+    sc_camera_desc cd;
+    sc_camera_desc_init(&cd, 40, 40);
+    cd.dir[0] = 1, cd.dir[1] = 2, cd.dir[2] = 3;
+    sc_camera *cam = NULL;
+    sc_image *ref = NULL, *img = NULL;
+    CHECK_OK(sc_camera_create(ctx, &cd, vol, &cam));
+    CHECK_OK(sc_image_create(ctx, 40, 40, &ref));
+    CHECK_OK(sc_image_create(ctx, 40, 40, &img));
+    sc_render_opts ro;
+    sc_render_opts_init(&ro);
+    ro.threads = 3;
+    ro.shading = 1;
+    CHECK_OK(sc_render(vol, cam, &ro, ref));
+    char pref[64], pex[64];
+    snprintf(pref, sizeof pref, "executor-ref-%d.scs", (int)getpid());
+    snprintf(pex, sizeof pex, "executor-ex-%d.scs", (int)getpid());
+    sc_preprocess_opts po;
+    sc_preprocess_opts_init(&po);
+    po.threads = 3;
+    po.brick = 4;
+    CHECK_OK(sc_preprocess(vol, cam, pref, &po));
+    size_t nref = 0;
+    unsigned char *bref = test_slurp(pref, &nref);
+
+    void (*runs[2])(void *, size_t, void (*)(void *, size_t), void *) = {run_inline, run_threads};
+    for (int k = 0; k < 2; k++) {
+        runner r = {0, 0};
+        sc_executor ex = {&r, runs[k]};
+        sc_context_set_executor(ctx, &ex);
+        CHECK_OK(sc_render(vol, cam, &ro, img));
+        CHECK(test_max_abs_diff(sc_image_tau(img), sc_image_tau(ref), 1600) == 0);
+        CHECK(test_max_abs_diff(sc_image_shade(img), sc_image_shade(ref), 1600) == 0);
+        CHECK_OK(sc_preprocess(vol, cam, pex, &po));
+        size_t n = 0;
+        unsigned char *b = test_slurp(pex, &n);
+        CHECK(b && n == nref && memcmp(b, bref, n) == 0);
+        free(b);
+        CHECK(r.calls == 2 && r.tasks == 6); /* 3 workers a call, through the host */
+        /* progress and cancel through the host's threads */
+        int calls = 0;
+        ro.progress = stop_at_second;
+        ro.progress_user = &calls;
+        const char *msg = NULL;
+        CHECK(sc_render(vol, cam, &ro, img) == SC_CANCELLED);
+        CHECK(sc_context_error(ctx, &msg) == SC_CANCELLED && strstr(msg, "cancelled"));
+        ro.progress = NULL;
+        CHECK_OK(sc_render(vol, cam, &ro, img)); /* usable after the cancel */
+    }
+    /* a runner that runs nothing is caught */
+    sc_executor bad = {NULL, run_nothing};
+    sc_context_set_executor(ctx, &bad);
+    const char *msg = NULL;
+    CHECK(sc_render(vol, cam, &ro, img) != SC_OK);
+    CHECK(sc_context_error(ctx, &msg) != SC_OK && strstr(msg, "executor"));
+    /* back to the library's threads */
+    sc_context_set_executor(ctx, NULL);
+    CHECK_OK(sc_render(vol, cam, &ro, img));
+    CHECK(test_max_abs_diff(sc_image_tau(img), sc_image_tau(ref), 1600) == 0);
+    remove(pref);
+    remove(pex);
+    free(bref);
+    sc_image_destroy(ref);
+    sc_image_destroy(img);
+    sc_camera_destroy(cam);
+    sc_volume_destroy(vol);
+    sc_context_destroy(ctx);
+}
