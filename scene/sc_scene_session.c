@@ -91,6 +91,18 @@ static void sc__merge_shading(sc_scene_session *ss, int32_t x0, int32_t y0, int3
         }
 }
 
+/* A patch session's initial-render progress as its share of the scene's. */
+typedef struct sc__patch_report {
+    const sc_session_opts *o;
+    int patch, n;
+} sc__patch_report;
+
+static int sc__patch_progress_of(void *p, double f)
+{
+    sc__patch_report *pr = p;
+    return pr->o->progress(pr->o->progress_user, (pr->patch + f) / pr->n);
+}
+
 /* The shared planes, before the patch sessions (ss->w, ss->h set). */
 static sc_status sc__scene_session_planes(sc_scene_session *ss)
 {
@@ -201,15 +213,23 @@ static sc_status sc__scene_session_open(sc_context *ctx, const sc_scene *scene,
     }
     if (st == SC_OK)
         st = sc__scene_session_planes(ss);
+    /* each patch's initial render reports its share of the whole */
+    sc__patch_report pr = {&ss->opts, 0, ss ? ss->n : 1};
+    sc_session_opts po = ss ? ss->opts : (sc_session_opts){0};
+    if (ss && ss->opts.progress) {
+        po.progress = sc__patch_progress_of;
+        po.progress_user = &pr;
+    }
     for (int p = 0; p < (ss ? ss->n : 0) && st == SC_OK; p++) {
         const sc_volume *vol = sc_scene_patch(scene, p);
+        pr.patch = p;
         if (store) {
             sc_volume_desc vd;
             sc_volume_get_desc(vol, &vd);
-            st = sc_session_create(ctx, sc_scene_store_patch(store, p), vd.coeffs, &ss->opts,
+            st = sc_session_create(ctx, sc_scene_store_patch(store, p), vd.coeffs, &po,
                                    &ss->patch[p]);
         } else {
-            st = sc_session_create_storeless(ctx, vol, cam, &ss->opts, &ss->patch[p]);
+            st = sc_session_create_storeless(ctx, vol, cam, &po, &ss->patch[p]);
         }
         if (st != SC_OK)
             st = sc__patch_fail(ctx, p, st);

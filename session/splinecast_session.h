@@ -48,6 +48,11 @@ typedef struct sc_session_opts {
     int shading;    /* keep the iso-surface, normals and shade current */
     sc_surface surface; /* the iso-surface and its lighting, as in sc_render */
     int threads;    /* for the initial render; 0 = one per CPU */
+    /* The initial render's progress (session create, add view, add
+     * camera): fraction in [0, 1] from the calling thread; returning 0
+     * cancels it (SC_CANCELLED, nothing created or added).  May be NULL. */
+    sc_progress_fn progress;
+    void *progress_user;
 } sc_session_opts;
 
 /* Defaults for the first `size` bytes of opts; opts->size = size. */

@@ -150,6 +150,16 @@ typedef struct sc__encode_kernels {
                              const int32_t c0[3], const int32_t bn[3], sc__page_out *out);
 } sc__encode_kernels;
 
+/* sc_store_render and sc_store_render_view with a progress callback
+ * (fraction of the page groups summed; 0 cancels: SC_CANCELLED). */
+sc_status sc__store_render_progress(sc_store *s, const double *coeffs, int threads,
+                                    sc_progress_fn progress, void *progress_user,
+                                    sc_image *img);
+sc_status sc__store_render_view_progress(sc_store *s, const sc_view_map *m,
+                                         const double *coeffs, int threads,
+                                         sc_progress_fn progress, void *progress_user,
+                                         sc_image *img);
+
 /* SC_OK unless io (NULL: the POSIX one) has a version this library does
  * not know; the message names what. */
 sc_status sc__io_check(sc_context *ctx, const sc_io *io, const char *what);

@@ -89,6 +89,13 @@ static sc_status sc__store_alpha(sc_store *s, const double *coeffs)
 
 sc_status sc_store_render(sc_store *s, const double *coeffs, int threads, sc_image *img)
 {
+    return sc__store_render_progress(s, coeffs, threads, NULL, NULL, img);
+}
+
+sc_status sc__store_render_progress(sc_store *s, const double *coeffs, int threads,
+                                    sc_progress_fn progress, void *progress_user,
+                                    sc_image *img)
+{
     if (!s)
         return SC_INVALID_ARGUMENT;
     sc_context *ctx = s->ctx;
@@ -138,7 +145,7 @@ sc_status sc_store_render(sc_store *s, const double *coeffs, int threads, sc_ima
         !(job.cap = sc__calloc(ctx, (size_t)workers, sizeof *job.cap)))
         st = SC_OUT_OF_MEMORY;
     if (st == SC_OK) {
-        sc__parallel par = {SC__GROUPS, threads, sc__srender_group, &job, NULL, NULL,
+        sc__parallel par = {SC__GROUPS, threads, sc__srender_group, &job, progress, progress_user,
                             "store render"};
         st = sc__parallel_for(ctx, &par);
     }

@@ -326,6 +326,14 @@ void sc__map_coef_inverse(const sc_view_map *m, const int32_t n[3], const int32_
 sc_status sc_store_render_view(sc_store *s, const sc_view_map *m, const double *coeffs,
                                int threads, sc_image *img)
 {
+    return sc__store_render_view_progress(s, m, coeffs, threads, NULL, NULL, img);
+}
+
+sc_status sc__store_render_view_progress(sc_store *s, const sc_view_map *m,
+                                         const double *coeffs, int threads,
+                                         sc_progress_fn progress, void *progress_user,
+                                         sc_image *img)
+{
     if (!s || !m)
         return SC_INVALID_ARGUMENT;
     sc_status st = sc_store_check_map(s, m);
@@ -336,7 +344,7 @@ sc_status sc_store_render_view(sc_store *s, const sc_view_map *m, const double *
     double *Q = sc__map_gather(s, m, coeffs);
     if (!Q)
         return SC_OUT_OF_MEMORY;
-    st = sc_store_render(s, Q, threads, img);
+    st = sc__store_render_progress(s, Q, threads, progress, progress_user, img);
     sc__free(s->ctx, Q);
     if (st != SC_OK || !sc__map_mirrors(m))
         return st;

@@ -59,7 +59,8 @@
     X(out_of_memory_sweep)        \
     X(page_cache_alone)           \
     X(option_structs_grow)        \
-    X(host_executor)
+    X(host_executor)              \
+    X(session_create_progress)
 
 #define TEST_DECLARE(name) void test_##name(void);
 TEST_LIST(TEST_DECLARE)

@@ -389,3 +389,50 @@ void test_sessions_share_a_small_store(void)
     sc_volume_destroy(vol);
     sc_context_destroy(ctx);
 }
+
+/* A session's initial render reports progress (store render and direct
+ * render each a share, rising to 1) and can be cancelled: no session, no
+ * leak, the store still usable. */
+void test_session_create_progress(void)
+{
+    sc_context *ctx = sc_context_create(NULL);
+    sc_volume *vol = test_volume(ctx, 16, 16, 16, 4, 4, 4, SC_DOMAIN_VALID, 0, 100, 23);
+    sc_camera_desc cd;
+    sc_camera_desc_init(&cd, 64, 64);
+    cd.dir[0] = 1, cd.dir[1] = 2, cd.dir[2] = 3;
+    sc_camera *cam = NULL;
+    CHECK_OK(sc_camera_create(ctx, &cd, vol, &cam));
+    char path[256];
+    snprintf(path, sizeof path, "/tmp/splinecast-sprogress-%d.scs", (int)getpid());
+    CHECK_OK(sc_preprocess(vol, cam, path, NULL));
+    sc_store *st = NULL;
+    CHECK_OK(sc_store_open(ctx, path, NULL, &st));
+    sc_volume_desc vd;
+    sc_volume_get_desc(vol, &vd);
+    sc_session_opts so;
+    sc_session_opts_init(&so);
+    so.shading = 1; /* a store render and a direct render */
+    so.threads = 2;
+    progress_log p = {0, -1, 0, 1};
+    so.progress = on_progress;
+    so.progress_user = &p;
+    sc_session *s = NULL;
+    CHECK_OK(sc_session_create(ctx, st, vd.coeffs, &so, &s));
+    CHECK(s && p.calls >= 4 && p.monotone && p.last == 1.0);
+    sc_session_destroy(s);
+    s = NULL;
+    p = (progress_log){0, 2, 0, 1};
+    CHECK(sc_session_create(ctx, st, vd.coeffs, &so, &s) == SC_CANCELLED && !s);
+    const char *msg = NULL;
+    CHECK(sc_context_error(ctx, &msg) == SC_CANCELLED && strstr(msg, "cancelled"));
+    /* storeless: the direct render alone */
+    p = (progress_log){0, -1, 0, 1};
+    CHECK_OK(sc_session_create_storeless(ctx, vol, cam, &so, &s));
+    CHECK(s && p.calls >= 2 && p.monotone && p.last == 1.0);
+    sc_session_destroy(s);
+    sc_store_close(st);
+    unlink(path);
+    sc_camera_destroy(cam);
+    sc_volume_destroy(vol);
+    sc_context_destroy(ctx);
+}

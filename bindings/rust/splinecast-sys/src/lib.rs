@@ -193,6 +193,8 @@ pub struct sc_session_opts {
     pub shading: c_int,
     pub surface: sc_surface,
     pub threads: c_int,
+    pub progress: sc_progress_fn,
+    pub progress_user: *mut c_void,
 }
 
 /// The iso-surface and its lighting (docs/shading.md).
