@@ -87,8 +87,8 @@ static double sc__clamp01(double v)
     return v > 0 ? (v < 1 ? v : 1) : 0; /* NaN goes to 0 */
 }
 
-void sc_image_display(const sc_image *img, const sc_display *display, float *T, float *Y,
-                      float *rgb)
+void sc__display_rect(const sc__display_planes *pl, const sc_display *display,
+                      const sc_rect *r, float *T, float *Y, float *rgb)
 {
     sc_display defaults;
     if (!display) {
@@ -96,45 +96,64 @@ void sc_image_display(const sc_image *img, const sc_display *display, float *T, 
         display = &defaults;
     }
     const double sigma = display->sigma, blend = display->blend;
-    size_t n = (size_t)img->w * img->h;
-    const int ext = img->has_extremum != 0;
+    const int ext = pl->ext != NULL;
     double lo = display->window[0], hi = display->window[1];
     const int windowed = lo < hi && isfinite(lo) && isfinite(hi);
-    if (ext && !windowed) { /* the extremum over its range in the image */
-        lo = INFINITY;
-        hi = -INFINITY;
-        for (size_t x = 0; x < n; x++)
-            if (img->alpha[x] > 0) {
-                lo = img->ext[x] < lo ? img->ext[x] : lo;
-                hi = img->ext[x] > hi ? img->ext[x] : hi;
-            }
+    if (ext && !windowed) { /* the extremum over its range in the whole image */
+        lo = pl->ext_lo;
+        hi = pl->ext_hi;
     }
     const double scale = hi > lo ? 1.0 / (hi - lo) : 0.0;
-    for (size_t x = 0; x < n; x++) {
-        double e = sigma * img->tau[x];
-        if (isnan(e)) /* 0 * inf: no density (sigma 0) is transparent */
-            e = sigma == 0 ? 0 : INFINITY;
-        double t = exp(-e), y;
-        if (ext)
-            y = img->alpha[x] > 0 ? (img->ext[x] - lo) * scale : 0.0;
-        else if (windowed)
-            y = (img->tau[x] - lo) * scale;
-        else
-            y = 1.0 - t;
-        y = sc__clamp01(y);
-        if (T)
-            T[x] = (float)t;
-        if (Y)
-            Y[x] = (float)y;
-        if (rgb) {
-            int lit = img->has_shading && isfinite(img->z[x]);
-            for (int c = 0; c < 3; c++) {
-                double v = lit ? blend * display->color[c] * img->shade[x] + (1.0 - blend) * y
-                               : img->has_shading ? (1.0 - blend) * y : y;
-                rgb[3 * x + c] = (float)sc__clamp01(v);
+    const int32_t rw = r->x1 - r->x0;
+    for (int32_t row = r->y0; row < r->y1; row++)
+        for (int32_t col = r->x0; col < r->x1; col++) {
+            size_t x = (size_t)row * (size_t)pl->w + (size_t)col;
+            size_t o = (size_t)(row - r->y0) * (size_t)rw + (size_t)(col - r->x0);
+            double tau = pl->tau ? pl->tau[x]
+                         : pl->T[x] > 0 ? -log(pl->T[x]) / pl->tau_sigma : INFINITY;
+            double alpha = pl->alpha ? pl->alpha[x] : 1.0;
+            double e = sigma * tau;
+            if (isnan(e)) /* 0 * inf: no density (sigma 0) is transparent */
+                e = sigma == 0 ? 0 : INFINITY;
+            double t = exp(-e), y;
+            if (ext)
+                y = alpha > 0 ? (pl->ext[x] - lo) * scale : 0.0;
+            else if (windowed)
+                y = (tau - lo) * scale;
+            else
+                y = 1.0 - t;
+            y = sc__clamp01(y);
+            if (T)
+                T[o] = (float)t;
+            if (Y)
+                Y[o] = (float)y;
+            if (rgb) {
+                int lit = pl->shade && isfinite(pl->z[x]);
+                for (int c = 0; c < 3; c++) {
+                    double v = lit ? blend * display->color[c] * pl->shade[x] + (1.0 - blend) * y
+                                   : pl->shade ? (1.0 - blend) * y : y;
+                    rgb[3 * o + c] = (float)sc__clamp01(v);
+                }
             }
         }
-    }
+}
+
+void sc_image_display(const sc_image *img, const sc_display *display, float *T, float *Y,
+                      float *rgb)
+{
+    size_t n = (size_t)img->w * img->h;
+    sc__display_planes pl = {img->w, img->tau, NULL, 1.0, img->alpha,
+                             img->has_shading ? img->z : NULL,
+                             img->has_shading ? img->shade : NULL,
+                             img->has_extremum ? img->ext : NULL, INFINITY, -INFINITY};
+    if (pl.ext)
+        for (size_t x = 0; x < n; x++)
+            if (img->alpha[x] > 0) {
+                pl.ext_lo = img->ext[x] < pl.ext_lo ? img->ext[x] : pl.ext_lo;
+                pl.ext_hi = img->ext[x] > pl.ext_hi ? img->ext[x] : pl.ext_hi;
+            }
+    sc_rect all = {0, 0, img->w, img->h};
+    sc__display_rect(&pl, display, &all, T, Y, rgb);
 }
 
 void sc_image_derive(const sc_image *img, double sigma, double blend, float *T, float *Y,

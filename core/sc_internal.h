@@ -147,6 +147,21 @@ static inline void sc__mat3_vec(const double m[9], const double v[3], double r[3
 }
 
 /* Number of online CPUs (at least 1). */
+/* The display of a rectangle of planes (sc_image_display's rules), into
+ * rectangle-sized outputs (row-major, width r->x1 - r->x0): from tau, or
+ * from T (tau = -log T / tau_sigma) when tau is NULL; alpha NULL means 1;
+ * z and shade NULL without shading; ext NULL without an extremum (whose
+ * range over the whole image is ext_lo..ext_hi). */
+typedef struct sc__display_planes {
+    int32_t w;
+    const double *tau, *T;
+    double tau_sigma;
+    const double *alpha, *z, *shade, *ext;
+    double ext_lo, ext_hi;
+} sc__display_planes;
+void sc__display_rect(const sc__display_planes *pl, const sc_display *display,
+                      const sc_rect *r, float *T, float *Y, float *rgb);
+
 int sc__cpu_count(void);
 
 #endif

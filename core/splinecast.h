@@ -377,6 +377,11 @@ SC_API void sc_image_display(const sc_image *img, const sc_display *display, flo
 SC_API void sc_image_derive(const sc_image *img, double sigma, double blend,
                             float *T, float *Y, float *rgb);
 
+/* Pixel rectangle [x0, x1) x [y0, y1); empty when x0 >= x1. */
+typedef struct sc_rect {
+    int32_t x0, y0, x1, y1;
+} sc_rect;
+
 /* Progress callback: fraction done in [0, 1]; return 0 to cancel.  Called
  * from the calling thread only. */
 typedef int (*sc_progress_fn)(void *user, double fraction);

@@ -712,6 +712,20 @@ void sc__session_commit(sc_session *s, size_t nc)
     if (s->opts.shading)
         for (int v = 0; v < s->nviews; v++)
             sc__reshade(s, &s->views[v], ch, nc);
+    for (int k = 0; k < s->nviews; k++) {
+        sc__view *v = &s->views[k];
+        if (v->dirty.x0 >= v->dirty.x1)
+            continue;
+        sc_rect *p = &v->pending;
+        if (p->x0 >= p->x1) {
+            *p = v->dirty;
+        } else {
+            p->x0 = v->dirty.x0 < p->x0 ? v->dirty.x0 : p->x0;
+            p->y0 = v->dirty.y0 < p->y0 ? v->dirty.y0 : p->y0;
+            p->x1 = v->dirty.x1 > p->x1 ? v->dirty.x1 : p->x1;
+            p->y1 = v->dirty.y1 > p->y1 ? v->dirty.y1 : p->y1;
+        }
+    }
     s->stats.edits++;
     s->stats.coefficients += nc;
 }
@@ -815,4 +829,48 @@ void sc__session_view_planes(const sc_session *s, int view, sc__view_planes *out
     out->normal = v->normal;
     out->shade = v->shade;
     out->dirty = v->dirty;
+}
+
+void sc_session_take_dirty(sc_session *s, int view, sc_rect *out)
+{
+    sc_rect none = {0, 0, 0, 0};
+    if (!s || view < 0 || view >= s->nviews) {
+        if (out)
+            *out = none;
+        return;
+    }
+    sc__view *v = &s->views[view];
+    if (out)
+        *out = v->pending.x0 < v->pending.x1 ? v->pending : none;
+    v->pending = none;
+}
+
+sc_status sc_session_view_display(const sc_session *s, int view, const sc_rect *rect,
+                                  const sc_display *display, float *T, float *Y, float *rgb)
+{
+    if (!s)
+        return SC_INVALID_ARGUMENT;
+    if (view < 0 || view >= s->nviews)
+        return sc__fail(s->ctx, SC_RANGE, "session display: view %d of %d", view, s->nviews);
+    const sc__view *v = &s->views[view];
+    sc_rect r = {0, 0, v->w, v->h};
+    if (rect) {
+        if (rect->x0 < 0 || rect->y0 < 0 || rect->x1 > v->w || rect->y1 > v->h ||
+            rect->x0 > rect->x1 || rect->y0 > rect->y1)
+            return sc__fail(s->ctx, SC_RANGE,
+                            "session display: rectangle [%d, %d) x [%d, %d) is not inside the "
+                            "%dx%d view", (int)rect->x0, (int)rect->x1, (int)rect->y0,
+                            (int)rect->y1, (int)v->w, (int)v->h);
+        r = *rect;
+    }
+    if (display && !(display->sigma >= 0 && isfinite(display->sigma)))
+        return sc__fail(s->ctx, SC_INVALID_ARGUMENT,
+                        "session display: sigma %g: a rectangle has no image-wide automatic "
+                        "sigma; give a finite sigma >= 0", display->sigma);
+    sc__display_planes pl = {v->w, s->opts.mode == SC_UPDATE_TAU ? v->tau : NULL,
+                             s->opts.mode == SC_UPDATE_TAU ? NULL : v->T, s->opts.sigma,
+                             v->alpha, s->opts.shading ? v->z : NULL,
+                             s->opts.shading ? v->shade : NULL, NULL, 0, 0};
+    sc__display_rect(&pl, display, &r, T, Y, rgb);
+    return SC_OK;
 }

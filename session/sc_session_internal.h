@@ -35,6 +35,8 @@ typedef struct sc__view {
     double *old_value;
     size_t ntouched;
     sc_rect dirty;
+    sc_rect pending;   /* union of the batches' dirty rectangles since the
+                          last sc_session_take_dirty */
     const sc__page *held; /* the last page used, kept pinned between edits
                              (brushes and strokes stay in one brick) */
 } sc__view;

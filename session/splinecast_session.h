@@ -76,10 +76,6 @@ SC_API sc_status sc_session_create_storeless(sc_context *ctx, const sc_volume *v
 
 SC_API void sc_session_destroy(sc_session *s);
 
-/* Pixel rectangle [x0, x1) x [y0, y1); empty when x0 >= x1. */
-typedef struct sc_rect {
-    int32_t x0, y0, x1, y1;
-} sc_rect;
 
 typedef enum sc_edit_op { SC_EDIT_SET = 0, SC_EDIT_ADD = 1 } sc_edit_op;
 
@@ -156,6 +152,21 @@ typedef struct sc_session_stats {
     uint64_t recast;       /* rays cast again for shading */
 } sc_session_stats;
 SC_API void sc_session_get_stats(const sc_session *s, sc_session_stats *st);
+
+/* Frames of the dirty part only, for an interactive host: *out gets the
+ * union of the rectangles view `view`'s batches changed since the last
+ * call (empty if none), and the record starts again. */
+SC_API void sc_session_take_dirty(sc_session *s, int view, sc_rect *out);
+/* The display (sc_image_display's rules: T, Y, RGB, each may be NULL) of
+ * rect (NULL: the whole view) of view `view`, straight from the session's
+ * planes into caller memory of rect's size (row-major, width x1 - x0;
+ * RGB interleaved).  display may be NULL (the defaults: sigma 1); its
+ * sigma must be given (>= 0): a rectangle has no image-wide automatic
+ * sigma.  SC_RANGE for a rectangle outside the view.  The same values as
+ * sc_session_view_image + sc_image_display at those pixels. */
+SC_API sc_status sc_session_view_display(const sc_session *s, int view, const sc_rect *rect,
+                                         const sc_display *display, float *T, float *Y,
+                                         float *rgb);
 
 #ifdef __cplusplus
 }

@@ -126,6 +126,48 @@ static void run_updates(sc_context *ctx, sc_session *s, const int32_t n[3], cons
     free(us);
 }
 
+/* A 5^3 brush alone, and with its dirty-rectangle frame taken and
+ * displayed (Y and RGB of the rectangle only, into caller memory), in
+ * alternation; medians and their ratio. */
+static void run_frames(sc_context *ctx, sc_session *s, const int32_t n[3], const char *label,
+                       int blocks)
+{
+    int32_t w = 0, h = 0;
+    sc_session_view_size(s, 0, &w, &h);
+    float *Y = malloc(sizeof(float) * (size_t)w * h), *RGB = malloc(sizeof(float) * 3 * (size_t)w * h);
+    double *alone = malloc(sizeof(double) * blocks), *framed = malloc(sizeof(double) * blocks);
+    sc_display d;
+    sc_display_init(&d);
+    d.sigma = 0.01;
+    sc_edit e[125];
+    double area = 0;
+    for (int it = 0; it < 2 * blocks; it++) {
+        int32_t at[3] = {-1, -1, -1};
+        block_edits(e, n, at);
+        sc_rect r;
+        sc_session_take_dirty(s, 0, &r);
+        double t0 = now();
+        if (sc_session_edit(s, e, 125, NULL) != SC_OK)
+            die(ctx, "batch");
+        if (it % 2) {
+            sc_session_take_dirty(s, 0, &r);
+            if (sc_session_view_display(s, 0, &r, &d, NULL, Y, RGB) != SC_OK)
+                die(ctx, "display");
+            framed[it / 2] = (now() - t0) * 1e6;
+            area += (double)(r.x1 - r.x0) * (r.y1 - r.y0);
+        } else {
+            alone[it / 2] = (now() - t0) * 1e6;
+        }
+    }
+    char what[128];
+    snprintf(what, sizeof what, "%s 5^3 brush alone", label);
+    report(what, alone, (size_t)blocks, 0);
+    snprintf(what, sizeof what, "%s 5^3 brush + dirty frame (Y, RGB)", label);
+    report(what, framed, (size_t)blocks, 0);
+    printf("  mean dirty rectangle %.0f pixels of %d\n", area / blocks, (int)(w * h));
+    free(Y), free(RGB), free(alone), free(framed);
+}
+
 /* The coefficients of a .npy, and their mesh. */
 static double *load_coeffs(sc_context *ctx, const char *path, int32_t n[3])
 {
@@ -190,6 +232,7 @@ int main(int argc, char **argv)
         if (sc_session_create(ctx, store, P, NULL, &s) != SC_OK)
             die(ctx, "session");
         run_updates(ctx, s, n, "store, default budget, cold", 20000, 2000);
+        run_frames(ctx, s, n, "store, default budget", 2000);
         sc_session_destroy(s);
         sc_store_close(store);
         free(P);

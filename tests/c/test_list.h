@@ -60,7 +60,8 @@
     X(page_cache_alone)           \
     X(option_structs_grow)        \
     X(host_executor)              \
-    X(session_create_progress)
+    X(session_create_progress)    \
+    X(session_dirty_frames)
 
 #define TEST_DECLARE(name) void test_##name(void);
 TEST_LIST(TEST_DECLARE)

@@ -436,3 +436,68 @@ void test_session_create_progress(void)
     sc_volume_destroy(vol);
     sc_context_destroy(ctx);
 }
+
+/* Dirty-rectangle frames: the union of the batches' rectangles since the
+ * last take, and the display of a rectangle straight from the session's
+ * planes, equal to the whole image's display at those pixels. */
+void test_session_dirty_frames(void)
+{
+    sc_context *ctx = sc_context_create(NULL);
+    sc_volume *vol = test_volume(ctx, 16, 16, 16, 4, 4, 4, SC_DOMAIN_VALID, 0, 100, 24);
+    sc_camera_desc cd;
+    sc_camera_desc_init(&cd, 60, 50);
+    cd.dir[0] = 1, cd.dir[1] = 2, cd.dir[2] = 3;
+    sc_camera *cam = NULL;
+    CHECK_OK(sc_camera_create(ctx, &cd, vol, &cam));
+    sc_session_opts so;
+    sc_session_opts_init(&so);
+    so.shading = 1;
+    so.surface.iso = 50;
+    sc_session *s = NULL;
+    CHECK_OK(sc_session_create_storeless(ctx, vol, cam, &so, &s));
+    sc_rect d, a, b;
+    sc_session_take_dirty(s, 0, &d);
+    CHECK(d.x0 >= d.x1); /* nothing yet */
+    sc_edit e1 = {SC_EDIT_ADD, 4, 4, 4, 30.0}, e2 = {SC_EDIT_ADD, 11, 10, 9, -25.0};
+    CHECK_OK(sc_session_edit(s, &e1, 1, &a));
+    CHECK_OK(sc_session_edit(s, &e2, 1, &b));
+    sc_session_take_dirty(s, 0, &d);
+    CHECK(a.x0 < a.x1 && b.x0 < b.x1);
+    CHECK(d.x0 == (a.x0 < b.x0 ? a.x0 : b.x0) && d.y0 == (a.y0 < b.y0 ? a.y0 : b.y0) &&
+          d.x1 == (a.x1 > b.x1 ? a.x1 : b.x1) && d.y1 == (a.y1 > b.y1 ? a.y1 : b.y1));
+    sc_rect again;
+    sc_session_take_dirty(s, 0, &again);
+    CHECK(again.x0 >= again.x1); /* taken */
+    /* the rectangle's display against the whole image's */
+    sc_image *img = NULL;
+    CHECK_OK(sc_image_create(ctx, 60, 50, &img));
+    CHECK_OK(sc_session_image(s, img));
+    sc_display disp;
+    sc_display_init(&disp);
+    disp.sigma = 0.05;
+    disp.color[1] = 0.5;
+    float *Yall = malloc(sizeof(float) * 3000), *RGBall = malloc(sizeof(float) * 9000);
+    sc_image_display(img, &disp, NULL, Yall, RGBall);
+    int32_t rw = d.x1 - d.x0, rh = d.y1 - d.y0;
+    float *Y = malloc(sizeof(float) * (size_t)rw * rh), *RGB = malloc(sizeof(float) * 3 * (size_t)rw * rh);
+    CHECK_OK(sc_session_view_display(s, 0, &d, &disp, NULL, Y, RGB));
+    double worst = 0;
+    for (int32_t r = 0; r < rh; r++)
+        for (int32_t c = 0; c < rw; c++) {
+            size_t o = (size_t)r * rw + c, x = (size_t)(d.y0 + r) * 60 + (size_t)(d.x0 + c);
+            worst = test_worst(worst, fabs(Y[o] - Yall[x]));
+            for (int k = 0; k < 3; k++)
+                worst = test_worst(worst, fabs(RGB[3 * o + k] - RGBall[3 * x + k]));
+        }
+    CHECK(worst == 0);
+    sc_rect outside = {50, 40, 61, 50};
+    const char *msg = NULL;
+    CHECK(sc_session_view_display(s, 0, &outside, &disp, NULL, Y, NULL) == SC_RANGE);
+    CHECK(sc_context_error(ctx, &msg) == SC_RANGE && strstr(msg, "not inside"));
+    free(Yall), free(RGBall), free(Y), free(RGB);
+    sc_image_destroy(img);
+    sc_session_destroy(s);
+    sc_camera_destroy(cam);
+    sc_volume_destroy(vol);
+    sc_context_destroy(ctx);
+}

@@ -230,3 +230,29 @@ def test_scenes_store_and_session(tmp_path):
         full = sc.Scene([va, sc.Volume(b, order=(4, 4, 3), placement=pl)]).render(cam)
         np.testing.assert_allclose(ses.image().tau, full.tau, rtol=1e-12, atol=1e-9)
         assert ses.stats["patches"] == 2
+
+
+def test_dirty_rectangle_frames(P):
+    """take_dirty is the union since the last take; display(rect) equals the
+    whole image's display inside it (with shading, window and colour)."""
+    vol = sc.Volume(P)
+    cam = vol.camera(48, 40, dir=(1, 2, 3))
+    with sc.Session.storeless(vol, cam, iso=50) as s:
+        assert s.take_dirty()[0] >= s.take_dirty()[2]  # nothing yet
+        a = s.add([[3, 3, 3]], [40.0])
+        b = s.add([[8, 9, 7]], [-30.0])
+        d = s.take_dirty()
+        assert d == (min(a[0], b[0]), min(a[1], b[1]), max(a[2], b[2]), max(a[3], b[3]))
+        e = s.take_dirty()
+        assert e[0] >= e[2]
+        x0, y0, x1, y1 = d
+        for kw in ({"sigma": 0.05}, {"sigma": 0.5, "window": (0.0, 20.0),
+                                      "color": (1.0, 0.5, 0.2)}):
+            Y, rgb = s.display(d, **kw)
+            _, Yall, rgball = s.image().display(kw["sigma"], window=kw.get("window"),
+                                                color=kw.get("color", (1, 1, 1)))
+            assert Y.shape == (y1 - y0, x1 - x0) and rgb.shape == (y1 - y0, x1 - x0, 3)
+            assert np.array_equal(Y, Yall[y0:y1, x0:x1])
+            assert np.array_equal(rgb, rgball[y0:y1, x0:x1])
+        with pytest.raises(sc.Error, match="not inside"):
+            s.display((40, 30, 49, 40), sigma=1.0)

@@ -602,6 +602,29 @@ class Session(_Sculpting):
         """Keep a storeless view current."""
         return self._raw.add_camera(camera._raw)
 
+    def take_dirty(self, view: int = 0) -> Tuple[int, int, int, int]:
+        """The union of the rectangles (x0, y0, x1, y1) the edits changed
+        since the last call (empty: x0 >= x1); the record starts again."""
+        return self._raw.take_dirty(view)
+
+    def display(self, rect=None, view: int = 0, *, sigma: float = 1.0, blend: float = 0.7,
+                window=None, color=(1.0, 1.0, 1.0)):
+        """(Y, RGB) float32 arrays of rect (x0, y0, x1, y1; None: the whole
+        view), shapes (h, w) and (h, w, 3), derived straight from the
+        session's planes: an interactive frame costs its dirty rectangle,
+        not the image.  The same values as image(view).display(...) there;
+        sigma must be given (a rectangle has no image-wide automatic one)."""
+        if rect is None:
+            h, w = self.image(view).tau.shape
+            rect = (0, 0, w, h)
+        x0, y0, x1, y1 = (int(v) for v in rect)
+        lo, hi = window if window is not None else (0.0, 0.0)
+        Y, rgb = self._raw.display(view, (x0, y0, x1, y1), float(sigma), float(blend),
+                                   (float(lo), float(hi)), tuple(float(c) for c in color))
+        h, w = max(y1 - y0, 0), max(x1 - x0, 0)
+        return (np.frombuffer(Y, np.float32).reshape(h, w),
+                np.frombuffer(rgb, np.float32).reshape(h, w, 3))
+
 
 # ---------------------------------------------------------------------------
 # Scenes of several placed patches (docs/scenes.md), when the library was

@@ -1476,6 +1476,50 @@ static PyObject *session_stats_locked(Session *o, PyObject *unused)
                          "views", sc_session_view_count(o->s));
 }
 
+static PyObject *session_take_dirty_locked(Session *o, PyObject *args)
+{
+    int view = 0;
+    if (!PyArg_ParseTuple(args, "|i", &view) || !session_open(o))
+        return NULL;
+    sc_rect r;
+    sc_session_take_dirty(o->s, view, &r);
+    return Py_BuildValue("(iiii)", (int)r.x0, (int)r.y0, (int)r.x1, (int)r.y1);
+}
+
+/* display(view, (x0, y0, x1, y1), sigma, blend, (lo, hi), (r, g, b)) ->
+ * (Y bytes, RGB bytes) of the rectangle. */
+static PyObject *session_display_locked(Session *o, PyObject *args)
+{
+    int view;
+    sc_rect r;
+    sc_display d;
+    sc_display_init(&d);
+    if (!PyArg_ParseTuple(args, "i(iiii)dd(dd)(ddd)", &view, &r.x0, &r.y0, &r.x1, &r.y1,
+                          &d.sigma, &d.blend, &d.window[0], &d.window[1], &d.color[0],
+                          &d.color[1], &d.color[2]) ||
+        !session_open(o))
+        return NULL;
+    size_t n = r.x1 > r.x0 && r.y1 > r.y0 ? (size_t)(r.x1 - r.x0) * (size_t)(r.y1 - r.y0) : 0;
+    PyObject *Y = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)(n * 4));
+    PyObject *rgb = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)(n * 12));
+    if (!Y || !rgb) {
+        Py_XDECREF(Y);
+        Py_XDECREF(rgb);
+        return NULL;
+    }
+    sc_status st;
+    Py_BEGIN_ALLOW_THREADS
+    st = sc_session_view_display(o->s, view, &r, &d, NULL, (float *)PyBytes_AS_STRING(Y),
+                                 (float *)PyBytes_AS_STRING(rgb));
+    Py_END_ALLOW_THREADS
+    if (st != SC_OK) {
+        Py_DECREF(Y);
+        Py_DECREF(rgb);
+        return raise_ctx(o->ctx, st);
+    }
+    return Py_BuildValue("(NN)", Y, rgb);
+}
+
 static PyObject *session_close_locked(Session *o, PyObject *unused)
 {
     (void)unused;
@@ -1500,6 +1544,8 @@ SESSION_LOCKED(coeffs, PyObject *)
 SESSION_LOCKED(add_view, PyObject *)
 SESSION_LOCKED(add_camera, PyObject *)
 SESSION_LOCKED(stats, PyObject *)
+SESSION_LOCKED(take_dirty, PyObject *)
+SESSION_LOCKED(display, PyObject *)
 SESSION_LOCKED(close, PyObject *)
 #undef SESSION_LOCKED
 
@@ -1522,6 +1568,10 @@ static PyMethodDef Session_methods[] = {
     {"add_view", (PyCFunction)Session_add_view, METH_VARARGS, "add_view(store, [map]) -> index"},
     {"add_camera", (PyCFunction)Session_add_camera, METH_VARARGS, "add_camera(camera) -> index"},
     {"stats", (PyCFunction)Session_stats, METH_NOARGS, "counters"},
+    {"take_dirty", (PyCFunction)Session_take_dirty, METH_VARARGS,
+     "take_dirty([view]) -> (x0, y0, x1, y1) since the last take"},
+    {"display", (PyCFunction)Session_display, METH_VARARGS,
+     "display(view, rect, sigma, blend, window, color) -> (Y, RGB) bytes of the rectangle"},
     {"close", (PyCFunction)Session_close, METH_NOARGS, "release the session"},
     {NULL, NULL, 0, NULL}};
 
