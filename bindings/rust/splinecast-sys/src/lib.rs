@@ -354,6 +354,10 @@ extern "C" {
                            dirty: *mut sc_rect) -> sc_status;
     pub fn sc_session_brush(s: *mut sc_session, brush: *const sc_brush, dirty: *mut sc_rect)
                             -> sc_status;
+    pub fn sc_session_take_dirty(s: *mut sc_session, view: c_int, out: *mut sc_rect);
+    pub fn sc_session_view_display(s: *const sc_session, view: c_int, rect: *const sc_rect,
+                                   display: *const sc_display, t: *mut f32, y: *mut f32,
+                                   rgb: *mut f32) -> sc_status;
     pub fn sc_session_view_image(s: *const sc_session, view: c_int, img: *mut sc_image)
                                  -> sc_status;
     pub fn sc_session_view_size(s: *const sc_session, view: c_int, w: *mut i32, h: *mut i32);

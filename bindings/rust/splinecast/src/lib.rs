@@ -54,6 +54,8 @@ mod surface;
 #[cfg(feature = "scenes")]
 pub use scene::*;
 pub use surface::*;
+/// A pixel rectangle [x0, x1) x [y0, y1) (empty when x0 >= x1).
+pub use splinecast_sys::sc_rect as Rect;
 
 /// A library error: its status code and message.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -647,6 +649,32 @@ impl<'s> Session<'s> {
         let img = Image::new(w, h)?;
         self.ctx.check(unsafe { ffi::sc_session_view_image(self.raw, view, img.raw) })?;
         Ok(img)
+    }
+
+    /// The union of the rectangles the edits changed in `view` since the
+    /// last call (empty: x0 >= x1); the record starts again.
+    pub fn take_dirty(&mut self, view: i32) -> ffi::sc_rect {
+        let mut r = ffi::sc_rect::default();
+        unsafe { ffi::sc_session_take_dirty(self.raw, view, &mut r) };
+        r
+    }
+
+    /// Gray Y and interleaved RGB of `rect` in `view`, derived straight
+    /// from the session's planes (a frame costs its dirty rectangle, not
+    /// the image); `rect`-sized, row-major.  The same values as the whole
+    /// image's display there; `display.sigma` must be finite and >= 0.
+    pub fn display(&self, view: i32, rect: ffi::sc_rect, display: &Display)
+                   -> Result<(Vec<f32>, Vec<f32>)> {
+        let w = (rect.x1 - rect.x0).max(0) as usize;
+        let h = (rect.y1 - rect.y0).max(0) as usize;
+        let mut y = vec![0f32; w * h];
+        let mut rgb = vec![0f32; 3 * w * h];
+        let d = display.raw();
+        self.ctx.check(unsafe {
+            ffi::sc_session_view_display(self.raw, view, &rect, &d, ptr::null_mut(), y.as_mut_ptr(),
+                                         rgb.as_mut_ptr())
+        })?;
+        Ok((y, rgb))
     }
 
     /// The current coefficients (borrowed until the next edit).

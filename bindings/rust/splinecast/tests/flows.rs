@@ -106,3 +106,35 @@ fn storeless_and_npy_and_errors() {
     assert!(e.message.contains("NaN"), "{}", e);
     assert!(npy_read(&tmp("missing.npy")).is_err());
 }
+
+#[test]
+fn dirty_rectangle_frames() {
+    let n = 10;
+    let p = coeffs(n, 11);
+    let vol = Volume::new(&p, [n as i32; 3], 4).unwrap();
+    let cam = Camera::new(&vol, &CameraSpec { width: 36, height: 30, dir: Some([1.0, 2.0, 3.0]),
+                                              ..Default::default() }).unwrap();
+    let mut s = Session::storeless(&vol, &cam, None).unwrap();
+    let none = s.take_dirty(0);
+    assert!(none.x0 >= none.x1);
+    let a = s.add1(3, 3, 3, 40.0).unwrap();
+    let b = s.add1(6, 7, 5, -30.0).unwrap();
+    let d = s.take_dirty(0);
+    assert_eq!((d.x0, d.y0, d.x1, d.y1),
+               (a.x0.min(b.x0), a.y0.min(b.y0), a.x1.max(b.x1), a.y1.max(b.y1)));
+    let disp = Display { sigma: 0.05, ..Default::default() };
+    let (y, rgb) = s.display(0, d, &disp).unwrap();
+    let (_, yall, rgball) = s.image(0).unwrap().display(&disp);
+    let w = (d.x1 - d.x0) as usize;
+    for r in 0..(d.y1 - d.y0) as usize {
+        for c in 0..w {
+            let x = (d.y0 as usize + r) * 36 + d.x0 as usize + c;
+            assert_eq!(y[r * w + c], yall[x]);
+            for k in 0..3 {
+                assert_eq!(rgb[3 * (r * w + c) + k], rgball[3 * x + k]);
+            }
+        }
+    }
+    let outside = Rect { x0: 30, y0: 20, x1: 37, y1: 30 };
+    assert!(s.display(0, outside, &disp).err().unwrap().message.contains("not inside"));
+}
