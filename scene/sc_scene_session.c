@@ -214,11 +214,17 @@ static sc_status sc__scene_session_open(sc_context *ctx, const sc_scene *scene,
     if (st == SC_OK)
         st = sc__scene_session_planes(ss);
     /* each patch's initial render reports its share of the whole */
-    sc__patch_report pr = {&ss->opts, 0, ss ? ss->n : 1};
-    sc_session_opts po = ss ? ss->opts : (sc_session_opts){0};
-    if (ss && ss->opts.progress) {
-        po.progress = sc__patch_progress_of;
-        po.progress_user = &pr;
+    sc__patch_report pr = {NULL, 0, 1};
+    sc_session_opts po;
+    memset(&po, 0, sizeof po);
+    if (ss) { /* NULL when creating it failed */
+        pr.o = &ss->opts;
+        pr.n = ss->n;
+        po = ss->opts;
+        if (ss->opts.progress) {
+            po.progress = sc__patch_progress_of;
+            po.progress_user = &pr;
+        }
     }
     for (int p = 0; p < (ss ? ss->n : 0) && st == SC_OK; p++) {
         const sc_volume *vol = sc_scene_patch(scene, p);
