@@ -3,12 +3,18 @@ implementation could make, over the layers.  Each is (name, file, the
 exact text it replaces (found once), the replacement)."""
 
 MUTANTS = [
+    # release quality: kernel dispatch, growable options, the pool, dirty frames
+    ("cpu-forced-ignored", "core/sc_cpu.c", "        sc__cpu_chosen = (sc__cpu)found;", "        (void)0;"),
+    ("opts-read-past-size", "core/sc_opts.c", "    memcpy(dst, src, size);", "    memcpy(dst, src, full);"),
+    ("pool-first-failure", "core/sc_parallel.c", "        if (st != SC_OK && pool->stop == SC_OK)", "        if (0)"),
+    ("dirty-union", "session/sc_session.c", "            p->x1 = v->dirty.x1 > p->x1 ? v->dirty.x1 : p->x1;",
+     "            p->x1 = v->dirty.x1;"),
     # core: quadrature, display, shading, normals, limits
     ("gauss-nodes", "core/sc_volume.c", "vol->gauss_n = (deg + 2) / 2;", "vol->gauss_n = (deg + 1) / 2;"),
     ("display-Y", "core/sc_image.c", "            y = 1.0 - t;", "            y = t;"),
     ("display-clamp", "core/sc_image.c", "        y = sc__clamp01(y);", "        (void)0;"),
-    ("blend-swap", "core/sc_image.c", "blend * display->color[c] * img->shade[x] + (1.0 - blend) * y",
-     "(1.0 - blend) * display->color[c] * img->shade[x] + blend * y"),
+    ("blend-swap", "core/sc_image.c", "blend * display->color[c] * pl->shade[x] + (1.0 - blend) * y",
+     "(1.0 - blend) * display->color[c] * pl->shade[x] + blend * y"),
     ("render-light", "core/sc_render.c",
      "img->shade[px] = t.hit ? sc__light_shade(&job->light, t.normal, d) : 0.0;",
      "img->shade[px] = t.hit ? sc__light_shade(&job->light, t.normal, r.d) * 0.99 : 0.0;"),
@@ -33,9 +39,9 @@ MUTANTS = [
     ("npy-dup-keys", "core/sc_npy.c", "if (first && sc__npy_key(first, hl - (size_t)(first - h), keys[k]))",
      "if (0)"),
     # store
-    ("dither-constant", "store/sc_store_write.c", "floor(l->e[x].w * inv + sc__dither(wr->opts->seed, coef, pixel))",
+    ("dither-constant", "store/sc_encode.c", "floor(l->e[x].w * inv + sc__dither(opts->seed, coef, pixel))",
      "floor(l->e[x].w * inv + 0.5)"),
-    ("page-limit", "store/sc_store_write.c", "if ((uint64_t)(p - buf) > sc__store_page_limit) {", "if (0) {"),
+    ("page-limit", "store/sc_encode.c", "if ((uint64_t)(p - buf) > sc__store_page_limit) {", "if (0) {"),
     ("file-size-check", "store/sc_store_read.c", "if (in->file_bytes != fsize)", "if (0)"),
     ("store-render-nan", "store/sc_store_render.c", "tau[x] += job.acc[g][x];",
      "tau[x] += job.acc[g][x] + (x == 7 ? NAN : 0);"),
