@@ -88,6 +88,12 @@ static sc_status sc__parallel_executor(sc_context *ctx, sc__pool *pool, int n)
     return pool->cancelled ? SC_CANCELLED : SC_OK;
 }
 
+int sc__progress_span_report(void *p, double f)
+{
+    const sc__progress_span *sp = p;
+    return sp->fn(sp->user, sp->base + sp->share * f);
+}
+
 int sc__parallel_workers(int threads, size_t count)
 {
     int n = threads > 0 ? threads : sc__cpu_count();

@@ -25,6 +25,15 @@ typedef struct sc__parallel {
     const char *what; /* names the call in messages: "render" */
 } sc__parallel;
 
+/* A part of a longer call reporting into a span of its caller's progress:
+ * fraction f of the part is base + share * f of the whole. */
+typedef struct sc__progress_span {
+    sc_progress_fn fn;
+    void *user;
+    double base, share;
+} sc__progress_span;
+int sc__progress_span_report(void *span, double f);
+
 /* The most workers sc__parallel_for can use for these (caller included):
  * size per-worker scratch with it. */
 int sc__parallel_workers(int threads, size_t count);

@@ -14,6 +14,7 @@
 
 #include "sc_internal.h"
 #include "sc_session_internal.h"
+#include "sc_parallel.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -89,18 +90,6 @@ static void sc__merge_shading(sc_scene_session *ss, int32_t x0, int32_t y0, int3
             for (int c = 0; c < 3; c++)
                 ss->normal[3 * px + c] = best ? best->normal[3 * px + c] : 0.0;
         }
-}
-
-/* A patch session's initial-render progress as its share of the scene's. */
-typedef struct sc__patch_report {
-    const sc_session_opts *o;
-    int patch, n;
-} sc__patch_report;
-
-static int sc__patch_progress_of(void *p, double f)
-{
-    sc__patch_report *pr = p;
-    return pr->o->progress(pr->o->progress_user, (pr->patch + f) / pr->n);
 }
 
 /* The shared planes, before the patch sessions (ss->w, ss->h set). */
@@ -214,21 +203,21 @@ static sc_status sc__scene_session_open(sc_context *ctx, const sc_scene *scene,
     if (st == SC_OK)
         st = sc__scene_session_planes(ss);
     /* each patch's initial render reports its share of the whole */
-    sc__patch_report pr = {NULL, 0, 1};
+    sc__progress_span pr = {NULL, NULL, 0.0, 1.0};
     sc_session_opts po;
     memset(&po, 0, sizeof po);
     if (ss) { /* NULL when creating it failed */
-        pr.o = &ss->opts;
-        pr.n = ss->n;
         po = ss->opts;
         if (ss->opts.progress) {
-            po.progress = sc__patch_progress_of;
+            pr = (sc__progress_span){ss->opts.progress, ss->opts.progress_user, 0.0,
+                                     1.0 / ss->n};
+            po.progress = sc__progress_span_report;
             po.progress_user = &pr;
         }
     }
     for (int p = 0; p < (ss ? ss->n : 0) && st == SC_OK; p++) {
         const sc_volume *vol = sc_scene_patch(scene, p);
-        pr.patch = p;
+        pr.base = (double)p / ss->n;
         if (store) {
             sc_volume_desc vd;
             sc_volume_get_desc(vol, &vd);

@@ -9,6 +9,8 @@
  * coefficients are only committed once all footprints are applied. */
 #include "sc_session_internal.h"
 
+#include "sc_parallel.h"
+
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -65,19 +67,6 @@ static sc_status sc__session_check_opts(sc_context *ctx, const sc_session_opts *
     return SC_OK;
 }
 
-/* The initial render's progress over its parts (a store render, a direct
- * render, or both: each a share of [0, 1]). */
-typedef struct sc__init_progress {
-    const sc_session_opts *o;
-    double base, share;
-} sc__init_progress;
-
-static int sc__init_report(void *p, double f)
-{
-    sc__init_progress *ip = p;
-    return ip->o->progress(ip->o->progress_user, ip->base + ip->share * f);
-}
-
 /* A view's planes and journal, and its initial image: tau from the store
  * (through its map) or a direct render, shading by ray casting. */
 static sc_status sc__view_init(sc_session *s, sc__view *v)
@@ -100,8 +89,11 @@ static sc_status sc__view_init(sc_session *s, sc__view *v)
     sc_image *img = NULL, *st_img = NULL;
     sc_status st = sc_image_create(ctx, v->w, v->h, &img);
     const int direct = !v->store || s->opts.shading;
-    sc__init_progress ip = {&s->opts, 0.0, v->store && direct ? 0.5 : 1.0};
-    sc_progress_fn report = s->opts.progress ? sc__init_report : NULL;
+    /* the initial render's parts (a store render, a direct render, or
+     * both) each report a share of [0, 1] */
+    sc__progress_span ip = {s->opts.progress, s->opts.progress_user, 0.0,
+                            v->store && direct ? 0.5 : 1.0};
+    sc_progress_fn report = s->opts.progress ? sc__progress_span_report : NULL;
     if (st == SC_OK && v->store && (st = sc_image_create(ctx, v->w, v->h, &st_img)) == SC_OK)
         st = sc__store_render_view_progress(v->store, &v->map, s->vol->coeffs, s->opts.threads,
                                             report, &ip, st_img);

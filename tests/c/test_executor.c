@@ -70,12 +70,8 @@ void test_host_executor(void)
 {
     sc_context *ctx = sc_context_create(NULL);
     sc_volume *vol = test_volume(ctx, 14, 14, 14, 4, 4, 4, SC_DOMAIN_VALID, 0, 100, 81);
-    sc_camera_desc cd;
-    sc_camera_desc_init(&cd, 40, 40);
-    cd.dir[0] = 1, cd.dir[1] = 2, cd.dir[2] = 3;
-    sc_camera *cam = NULL;
+    sc_camera *cam = test_oblique_camera(ctx, vol, 40, 40);
     sc_image *ref = NULL, *img = NULL;
-    CHECK_OK(sc_camera_create(ctx, &cd, vol, &cam));
     CHECK_OK(sc_image_create(ctx, 40, 40, &ref));
     CHECK_OK(sc_image_create(ctx, 40, 40, &img));
     sc_render_opts ro;

@@ -397,11 +397,7 @@ void test_session_create_progress(void)
 {
     sc_context *ctx = sc_context_create(NULL);
     sc_volume *vol = test_volume(ctx, 16, 16, 16, 4, 4, 4, SC_DOMAIN_VALID, 0, 100, 23);
-    sc_camera_desc cd;
-    sc_camera_desc_init(&cd, 64, 64);
-    cd.dir[0] = 1, cd.dir[1] = 2, cd.dir[2] = 3;
-    sc_camera *cam = NULL;
-    CHECK_OK(sc_camera_create(ctx, &cd, vol, &cam));
+    sc_camera *cam = test_oblique_camera(ctx, vol, 64, 64);
     char path[256];
     snprintf(path, sizeof path, "/tmp/splinecast-sprogress-%d.scs", (int)getpid());
     CHECK_OK(sc_preprocess(vol, cam, path, NULL));
@@ -444,11 +440,7 @@ void test_session_dirty_frames(void)
 {
     sc_context *ctx = sc_context_create(NULL);
     sc_volume *vol = test_volume(ctx, 16, 16, 16, 4, 4, 4, SC_DOMAIN_VALID, 0, 100, 24);
-    sc_camera_desc cd;
-    sc_camera_desc_init(&cd, 60, 50);
-    cd.dir[0] = 1, cd.dir[1] = 2, cd.dir[2] = 3;
-    sc_camera *cam = NULL;
-    CHECK_OK(sc_camera_create(ctx, &cd, vol, &cam));
+    sc_camera *cam = test_oblique_camera(ctx, vol, 60, 50);
     sc_session_opts so;
     sc_session_opts_init(&so);
     so.shading = 1;

@@ -225,3 +225,13 @@ int test_dir_prefix_count(const char *dir, const char *prefix)
         closedir(d);
     return n;
 }
+
+sc_camera *test_oblique_camera(sc_context *ctx, const sc_volume *vol, int32_t w, int32_t h)
+{
+    sc_camera_desc cd;
+    sc_camera_desc_init(&cd, w, h);
+    cd.dir[0] = 1, cd.dir[1] = 2, cd.dir[2] = 3;
+    sc_camera *cam = NULL;
+    CHECK_OK(sc_camera_create(ctx, &cd, vol, &cam));
+    return cam;
+}

@@ -69,6 +69,10 @@ int ref_clip(const double lo[3], const double hi[3], const double p0[3], const d
 sc_volume *test_volume(sc_context *ctx, int n0, int n1, int n2, int o0, int o1, int o2,
                        sc_domain dom, double lo, double hi, unsigned long long seed);
 
+/* The tests' usual oblique orthographic view (direction 1, 2, 3, default
+ * framing) of vol at w x h; NULL (a CHECK failed) if it cannot be made. */
+sc_camera *test_oblique_camera(sc_context *ctx, const sc_volume *vol, int32_t w, int32_t h);
+
 /* Files: the whole of path (malloc'd; NULL if unreadable), *n its size;
  * write n bytes to path; the entries of dir other than . and .. */
 unsigned char *test_slurp(const char *path, size_t *n);
