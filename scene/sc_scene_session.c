@@ -326,11 +326,24 @@ static sc_status sc__scene_batch(sc_scene_session *ss, const sc__parts *pt, sc_r
             return sc__patch_fail(ctx, p, st);
         }
     }
+    for (int p = 0; p < ss->n; p++) {
+        if (!ss->nchanges[p])
+            continue;
+        sc_status st = sc__session_commit(ss->patch[p], ss->nchanges[p]);
+        if (st != SC_OK) { /* patch p has undone itself; the earlier ones too */
+            for (int q = p - 1; q >= 0; q--)
+                if (ss->nchanges[q])
+                    sc__session_uncommit(ss->patch[q], ss->nchanges[q]);
+            for (int q = p; q >= 0; q--)
+                if (ss->nchanges[q])
+                    sc__session_rollback(ss->patch[q]);
+            return sc__patch_fail(ctx, p, st);
+        }
+    }
     sc_rect d = {INT32_MAX, INT32_MAX, INT32_MIN, INT32_MIN};
     for (int p = 0; p < ss->n; p++) {
         if (!ss->nchanges[p])
             continue;
-        sc__session_commit(ss->patch[p], ss->nchanges[p]);
         sc__view_planes planes;
         sc__session_view_planes(ss->patch[p], 0, &planes);
         const sc_rect *r = &planes.dirty;

@@ -18,7 +18,7 @@
 #include <math.h>
 #include <string.h>
 
-void sc__reshade(sc_session *s, sc__view *v, const sc__change *ch, size_t nc)
+sc_status sc__reshade(sc_session *s, sc__view *v, const sc__change *ch, size_t nc)
 {
     const sc_volume *vol = s->vol;
     double blo[3], bhi[3];
@@ -36,13 +36,15 @@ void sc__reshade(sc_session *s, sc__view *v, const sc__change *ch, size_t nc)
         blo[a] = blo[a] > vol->lo[a] ? blo[a] : vol->lo[a];
         bhi[a] = bhi[a] < vol->hi[a] ? bhi[a] : vol->hi[a];
         if (!(blo[a] < bhi[a]))
-            return; /* the changes do not reach D */
+            return SC_OK; /* the changes do not reach D */
     }
     sc__hit_rule rule;
     sc__light light;
     sc__hit_rule_make(&s->opts.surface, &rule);
     sc__light_make(&s->opts.surface, v->cam, &light);
     for (size_t t = 0; t < v->ntouched; t++) {
+        if (!sc__batch_tick(s, 1))
+            return SC_CANCELLED;
         int64_t p = v->touched[t];
         int32_t row = (int32_t)(p / v->w), col = (int32_t)(p % v->w);
         double o[3], d[3], smin;
@@ -69,6 +71,11 @@ void sc__reshade(sc_session *s, sc__view *v, const sc__change *ch, size_t nc)
                                 s_old > e.sb ? e.sb : INFINITY, &hs, n);
         if (!hit && s_old > e.sb)
             continue;
+        sc__shade_undo *u = &v->undo[v->nundo++];
+        u->p = p;
+        u->z = v->z[p];
+        memcpy(u->normal, v->normal + 3 * p, sizeof u->normal);
+        u->shade = v->shade[p];
         if (hit) {
             v->z[p] = hs;
             memcpy(v->normal + 3 * p, n, sizeof n);
@@ -79,4 +86,5 @@ void sc__reshade(sc_session *s, sc__view *v, const sc__change *ch, size_t nc)
             v->shade[p] = 0;
         }
     }
+    return SC_OK;
 }

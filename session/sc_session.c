@@ -36,6 +36,7 @@ static void sc__view_free(sc_context *ctx, sc__view *v)
         sc__free(ctx, planes[p]);
     sc__free(ctx, v->stamp);
     sc__free(ctx, v->touched);
+    sc__free(ctx, v->undo);
     memset(v, 0, sizeof *v);
 }
 
@@ -351,19 +352,13 @@ static void sc__journal_rollback(sc_session *s, sc__view *v)
 }
 
 /* Pixels [col0, col0 + len) of row `row` are about to change.  A batch of
- * one coefficient in a one-view session from a store cannot fail once its
- * page is in hand, and touches each pixel once: it needs no old values,
- * and (for shading) no stamps to list the pixels once. */
+ * one coefficient in an unshaded one-view session from a store, without
+ * progress, cannot fail once its page is in hand: it needs no journal. */
 static inline void sc__journal_run(sc_session *s, sc__view *v, int32_t row, int32_t col0,
                                    int32_t len, int single)
 {
     const double *val = s->opts.mode == SC_UPDATE_TAU ? v->tau : v->T;
     int64_t p0 = (int64_t)row * v->w + col0;
-    if (single && s->opts.shading) {
-        for (int32_t x = 0; x < len; x++)
-            v->touched[v->ntouched + x] = p0 + x;
-        v->ntouched += (size_t)len;
-    }
     for (int32_t x = 0; x < len && !single; x++) {
         int64_t p = p0 + x;
         if (v->stamp[p] != v->serial) {
@@ -397,7 +392,12 @@ static sc_status sc__apply_store(sc_session *s, sc__view *v, const sc__change *c
     sc_store *st = v->store;
     const int wide = st->wide, W = v->w;
     const double sigma = s->opts.sigma;
+    sc_status r = SC_OK;
     for (size_t c = 0; c < nc; c++) {
+        if (!sc__batch_tick(s, 1)) {
+            r = SC_CANCELLED;
+            break;
+        }
         uint64_t page;
         uint32_t local;
         int32_t old[3];
@@ -408,7 +408,7 @@ static sc_status sc__apply_store(sc_session *s, sc__view *v, const sc__change *c
             if (v->held)
                 sc__cache_put(st->cache, v->held);
             v->held = NULL;
-            sc_status r = sc__cache_get(st->cache, s->ctx, page, &v->held);
+            r = sc__cache_get(st->cache, s->ctx, page, &v->held);
             if (r != SC_OK)
                 return r;
         }
@@ -440,7 +440,7 @@ static sc_status sc__apply_store(sc_session *s, sc__view *v, const sc__change *c
     if (v->held)
         sc__cache_put(st->cache, v->held);
     v->held = NULL;
-    return SC_OK;
+    return r;
 }
 
 /* Apply the exact entries of one builder list (raster order: runs are
@@ -528,6 +528,8 @@ static sc_status sc__apply_storeless(sc_session *s, sc__view *v, const sc__chang
             }
             if (r == SC_OK)
                 sc__apply_list(s, v, l, ch[c].after - ch[c].before);
+            if (r == SC_OK && !sc__batch_tick(s, 1))
+                r = SC_CANCELLED;
         }
         if (r != SC_OK) {
             sc__free(s->ctx, used);
@@ -672,8 +674,12 @@ sc_status sc__session_apply(sc_session *s, size_t nc, int alone)
         if (st != SC_OK)
             return st; /* nothing touched yet */
     }
-    /* 3. footprints in every view, journalled */
-    int single = alone && nc == 1 && s->nviews == 1 && s->views[0].store;
+    /* 3. footprints in every view, journalled (a batch that may yet be
+     * cancelled, or fail for room to shade, keeps its journal however
+     * small) */
+    int single = alone && nc == 1 && s->nviews == 1 && s->views[0].store && !s->progress &&
+                 !s->opts.shading;
+    sc__batch_phase(s, 0.0, s->opts.shading ? 0.5 : 1.0, (double)nc * s->nviews);
     sc_status st = SC_OK;
     int v = 0;
     for (; v < s->nviews && st == SC_OK; v++) {
@@ -685,6 +691,9 @@ sc_status sc__session_apply(sc_session *s, size_t nc, int alone)
     if (st != SC_OK)
         for (int u = 0; u < v; u++)
             sc__journal_rollback(s, &s->views[u]);
+    if (st == SC_CANCELLED)
+        st = sc__fail(s->ctx, SC_CANCELLED,
+                      "edit: cancelled by the progress callback; nothing changed");
     return st;
 }
 
@@ -694,18 +703,45 @@ void sc__session_rollback(sc_session *s)
         sc__journal_rollback(s, &s->views[v]);
 }
 
-void sc__session_commit(sc_session *s, size_t nc)
+static void sc__commit_undo(sc_session *s, size_t nc);
+
+sc_status sc__session_commit(sc_session *s, size_t nc)
 {
-    /* 4. commit, then shading from the new coefficients (cannot fail) */
+    /* 4. commit, then shading from the new coefficients; every reshaded
+     * pixel's old shading is kept, room made first */
+    for (int v = 0; v < s->nviews && s->opts.shading; v++) {
+        sc__view *vw = &s->views[v];
+        vw->nundo = 0;
+        if (vw->ntouched > vw->undo_cap) {
+            sc__shade_undo *u = sc__alloc(s->ctx, vw->ntouched * sizeof *u);
+            if (!u)
+                return sc__fail(s->ctx, SC_OUT_OF_MEMORY,
+                                "edit: no memory to shade %zu pixels again; nothing changed",
+                                vw->ntouched);
+            sc__free(s->ctx, vw->undo);
+            vw->undo = u;
+            vw->undo_cap = vw->ntouched;
+        }
+    }
     double *P = sc_volume_coeffs(s->vol);
     const sc__change *ch = s->changes;
     for (size_t c = 0; c < nc; c++)
         P[ch[c].index] = ch[c].after;
-    if (s->opts.shading)
+    if (s->opts.shading) {
+        double rays = 0;
         for (int v = 0; v < s->nviews; v++)
-            sc__reshade(s, &s->views[v], ch, nc);
+            rays += (double)s->views[v].ntouched;
+        sc__batch_phase(s, 0.5, 0.5, rays);
+        for (int v = 0; v < s->nviews; v++)
+            if (sc__reshade(s, &s->views[v], ch, nc) != SC_OK) {
+                sc__commit_undo(s, nc);
+                return sc__fail(s->ctx, SC_CANCELLED,
+                                "edit: cancelled by the progress callback; nothing changed");
+            }
+    }
     for (int k = 0; k < s->nviews; k++) {
         sc__view *v = &s->views[k];
+        v->pending_before = v->pending;
         if (v->dirty.x0 >= v->dirty.x1)
             continue;
         sc_rect *p = &v->pending;
@@ -720,6 +756,67 @@ void sc__session_commit(sc_session *s, size_t nc)
     }
     s->stats.edits++;
     s->stats.coefficients += nc;
+    return SC_OK;
+}
+
+/* Shading and coefficients back as before the commit. */
+static void sc__commit_undo(sc_session *s, size_t nc)
+{
+    for (int k = s->nviews - 1; k >= 0; k--) {
+        sc__view *v = &s->views[k];
+        for (size_t t = v->nundo; t-- > 0;) {
+            const sc__shade_undo *u = &v->undo[t];
+            v->z[u->p] = u->z;
+            memcpy(v->normal + 3 * u->p, u->normal, sizeof u->normal);
+            v->shade[u->p] = u->shade;
+        }
+        v->nundo = 0;
+    }
+    double *P = sc_volume_coeffs(s->vol);
+    const sc__change *ch = s->changes;
+    for (size_t c = 0; c < nc; c++)
+        P[ch[c].index] = ch[c].before;
+}
+
+void sc__session_uncommit(sc_session *s, size_t nc)
+{
+    sc__commit_undo(s, nc);
+    for (int k = 0; k < s->nviews; k++)
+        s->views[k].pending = s->views[k].pending_before;
+    s->stats.edits--;
+    s->stats.coefficients -= nc;
+}
+
+void sc__batch_phase(sc_session *s, double base, double share, double total)
+{
+    s->bp.base = base;
+    s->bp.share = share;
+    s->bp.total = total;
+    s->bp.done = 0;
+    s->bp.next = total / 64;
+    s->bp.cancelled = 0;
+}
+
+int sc__batch_report(sc_session *s)
+{
+    sc__batch_progress *b = &s->bp;
+    if (b->cancelled)
+        return 0;
+    b->next = b->done + b->total / 64;
+    double f = b->total > 0 && b->done < b->total ? b->done / b->total : 1.0;
+    if (!s->progress(s->progress_user, b->base + b->share * f))
+        b->cancelled = 1;
+    return !b->cancelled;
+}
+
+void sc_session_set_progress(sc_session *s, sc_progress_fn progress, void *user)
+{
+    if (!s)
+        return;
+    s->progress = progress;
+    s->progress_user = user;
+    s->opts.progress = progress; /* and of views added from now on */
+    s->opts.progress_user = user;
 }
 
 sc_status sc_session_edit(sc_session *s, const sc_edit *edits, size_t n, sc_rect *dirty)
@@ -734,7 +831,12 @@ sc_status sc_session_edit(sc_session *s, const sc_edit *edits, size_t n, sc_rect
         return st;
     if ((st = sc__session_apply(s, nc, 1)) != SC_OK)
         return st;
-    sc__session_commit(s, nc);
+    if ((st = sc__session_commit(s, nc)) != SC_OK) {
+        sc__session_rollback(s);
+        return st;
+    }
+    if (s->progress)
+        s->progress(s->progress_user, 1.0); /* done: too late to cancel */
     /* (a one-coefficient batch keeps no journal, but its rectangle) */
     if (dirty && s->views[0].dirty.x0 < s->views[0].dirty.x1)
         *dirty = s->views[0].dirty;

@@ -14,6 +14,13 @@ typedef struct sc__change {
     double before, after;
 } sc__change;
 
+/* One pixel's shading before a batch's incremental shading, kept so that
+ * a cancelled or undone batch can put it back. */
+typedef struct sc__shade_undo {
+    int64_t p;
+    double z, normal[3], shade;
+} sc__shade_undo;
+
 /* One view of the session: its image and how edits reach it. */
 typedef struct sc__view {
     sc_store *store;   /* NULL: storeless (exact footprints) */
@@ -37,11 +44,21 @@ typedef struct sc__view {
     sc_rect dirty;
     sc_rect pending;   /* union of the batches' dirty rectangles since the
                           last sc_session_take_dirty */
+    sc_rect pending_before; /* pending before the batch in hand */
+    sc__shade_undo *undo; /* the batch's reshaded pixels, as they were */
+    size_t nundo, undo_cap;
     const sc__page *held; /* the last page used, kept pinned between edits
                              (brushes and strokes stay in one brick) */
 } sc__view;
 
 #define SC__MAX_VIEWS 64
+
+/* Progress of the batch in hand (sc_session_set_progress): units of work
+ * done of total, reported into [base, base + share] of the call. */
+typedef struct sc__batch_progress {
+    double base, share, total, done, next; /* report when done reaches next */
+    int cancelled;
+} sc__batch_progress;
 
 struct sc_session {
     sc_context *ctx;
@@ -58,7 +75,24 @@ struct sc_session {
     size_t edits_cap;
     sc__builder bd;    /* storeless footprints */
     sc_session_stats stats;
+    sc__batch_progress bp;
+    sc_progress_fn progress; /* of edits and brushes (sc_session_set_progress) */
+    void *progress_user;
 };
+
+/* Start a phase of the batch: `total` units reported into [base, base +
+ * share] of the progress. */
+void sc__batch_phase(sc_session *s, double base, double share, double total);
+int sc__batch_report(sc_session *s);
+/* `units` more done; 0 when the progress callback cancelled the batch
+ * (now or before).  Calls the callback about 64 times a phase. */
+static inline int sc__batch_tick(sc_session *s, double units)
+{
+    s->bp.done += units;
+    if (!s->progress || s->bp.done < s->bp.next)
+        return !s->bp.cancelled;
+    return sc__batch_report(s);
+}
 
 /* The steps of sc_session_edit, for callers whose batches span several
  * sessions (scenes of patches):
@@ -69,13 +103,18 @@ struct sc_session {
  *            the session's views are already put back.  alone = 0 when
  *            another session's apply may yet fail (keeps the journal of
  *            a one-coefficient batch, so that rollback can undo it);
- *   then exactly one of commit (coefficients, shading, statistics) or
- *   rollback (every pixel back as before apply). */
+ *   then commit (coefficients, shading, statistics) or rollback (every
+ *   pixel back as before apply).  A commit that fails (out of memory, or
+ *   cancelled while shading) has undone itself: rollback follows. */
 sc_status sc__session_prepare(sc_session *s, const sc_edit *edits, size_t n, const size_t *order,
                               size_t *nc);
 sc_status sc__session_apply(sc_session *s, size_t nc, int alone);
-void sc__session_commit(sc_session *s, size_t nc);
+sc_status sc__session_commit(sc_session *s, size_t nc);
 void sc__session_rollback(sc_session *s);
+/* After a successful commit, while no other batch has begun: put the
+ * coefficients and the shading back (then rollback puts the pixels back),
+ * for a batch of several sessions of which a later one failed. */
+void sc__session_uncommit(sc_session *s, size_t nc);
 
 /* View 0 accumulates into buf (its own tau or T plane is freed; buf must
  * outlive the session): several sessions can add into one image.  buf
@@ -100,7 +139,9 @@ typedef struct sc__view_planes {
 void sc__session_view_planes(const sc_session *s, int view, sc__view_planes *out);
 
 /* Cast the touched rays of view v again for the iso-surface, after the
- * coefficients of `changes` were committed. */
-void sc__reshade(sc_session *s, sc__view *v, const sc__change *changes, size_t nchanges);
+ * coefficients of `changes` were committed, keeping each changed pixel's
+ * old shading in v->undo (room for v->ntouched made by the caller).
+ * SC_CANCELLED (no message) when the batch's progress cancels it. */
+sc_status sc__reshade(sc_session *s, sc__view *v, const sc__change *changes, size_t nchanges);
 
 #endif

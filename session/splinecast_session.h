@@ -144,6 +144,18 @@ SC_API sc_status sc_session_view_image(const sc_session *s, int view, sc_image *
 /* The pixels of view `view` that the last edit changed. */
 SC_API sc_status sc_session_view_dirty(const sc_session *s, int view, sc_rect *dirty);
 
+/* Progress and cancel of the session's later calls that can take long:
+ * edits and brushes (footprints, then the shading), add_view and
+ * add_camera (their initial render, in place of opts.progress); NULL for
+ * none (edits report nothing until this is called).  user must stay
+ * valid until it is replaced or the session destroyed.
+ * Called from the calling thread with the fraction done; returning 0
+ * cancels the call (SC_CANCELLED): nothing changes, the session stays
+ * usable.  A batch of one coefficient on a store is fast enough to need
+ * none, but with a callback it keeps the journal that makes it
+ * cancellable, which costs it a little. */
+SC_API void sc_session_set_progress(sc_session *s, sc_progress_fn progress, void *user);
+
 /* Statistics of the session so far. */
 typedef struct sc_session_stats {
     uint64_t edits;        /* calls that changed something */

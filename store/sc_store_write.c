@@ -193,6 +193,7 @@ typedef struct sc__writer_job {
     sc__builder *bd; /* one per worker */
     sc_progress_fn progress;
     void *progress_user;
+    double base; /* the share of the whole the base image took first */
 } sc__writer_job;
 
 static sc_status sc__writer_task(void *p, size_t task, int worker)
@@ -254,6 +255,7 @@ static int sc__writer_progress(void *p, double fraction)
     pthread_mutex_lock(&wr->lock);
     double f = (double)wr->next_write / (double)wr->npages;
     pthread_mutex_unlock(&wr->lock);
+    f = job->base + (1.0 - job->base) * f;
     if (job->progress(job->progress_user, f))
         return 1;
     pthread_mutex_lock(&wr->lock);
@@ -321,8 +323,10 @@ static void sc__header_encode(const sc__writer *wr, unsigned char *h, uint64_t i
     sc__put_u32(h + SH_CRC, sc__crc32c(0, h, SH_CRC));
 }
 
-/* Exact tau of the coefficients outside the editable box. */
-static sc_status sc__base_image(const sc__writer *wr, double **out, uint32_t *baked_crc)
+/* Exact tau of the coefficients outside the editable box: a direct
+ * render, reporting into progress (may be NULL) and cancelled by it. */
+static sc_status sc__base_image(const sc__writer *wr, sc__progress_span *progress, double **out,
+                                uint32_t *baked_crc)
 {
     const sc_volume *vol = wr->vol;
     sc_context *ctx = vol->ctx;
@@ -351,7 +355,14 @@ static sc_status sc__base_image(const sc__writer *wr, double **out, uint32_t *ba
         sc_render_opts ro;
         sc_render_opts_init(&ro);
         ro.threads = wr->opts->threads;
+        if (progress) {
+            ro.progress = sc__progress_span_report;
+            ro.progress_user = progress;
+        }
         st = sc_render(v2, wr->cam, &ro, img);
+        if (st == SC_CANCELLED && sc_context_error(ctx, NULL) == SC_CANCELLED)
+            st = sc__fail(ctx, SC_CANCELLED, "preprocess: cancelled by the progress callback "
+                                             "(rendering the base image)");
     }
     double *base = NULL;
     if (st == SC_OK) {
@@ -502,9 +513,15 @@ sc_status sc_preprocess(const sc_volume *vol, const sc_camera *cam, const char *
     int nthreads = sc__parallel_workers(opts->threads, (size_t)wr.npages);
     wr.nslots = 2 * (uint64_t)nthreads;
 
+    /* The base image is a direct render: about a tenth of the pages' work
+     * (docs/performance.md), so it reports into the first tenth. */
     double *base = NULL;
     uint32_t baked_crc = 0;
-    if (opts->has_editable && (st = sc__base_image(&wr, &base, &baked_crc)) != SC_OK)
+    double base_share = opts->has_editable ? 0.1 : 0.0;
+    sc__progress_span base_span = {opts->progress, opts->progress_user, 0.0, base_share};
+    if (opts->has_editable &&
+        (st = sc__base_image(&wr, opts->progress ? &base_span : NULL, &base, &baked_crc)) !=
+            SC_OK)
         return st;
 
     /* A temporary name beside the target, so that rename is atomic. */
@@ -543,7 +560,7 @@ sc_status sc_preprocess(const sc_volume *vol, const sc_camera *cam, const char *
         goto out_free;
     }
     /* The pool's caller reports progress: the fraction written. */
-    sc__writer_job job = {&wr, bds, opts->progress, opts->progress_user};
+    sc__writer_job job = {&wr, bds, opts->progress, opts->progress_user, base_share};
     sc__parallel par = {(size_t)wr.npages, nthreads, sc__writer_task, &job,
                         opts->progress ? sc__writer_progress : NULL, &job, "preprocess"};
     sc_status pool_st = sc__parallel_for(ctx, &par);

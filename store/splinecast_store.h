@@ -88,7 +88,10 @@ typedef struct sc_preprocess_opts {
     uint64_t page_base;  /* first page at this file offset (0: right after
                             the header); larger values leave a sparse
                             hole, to exercise offsets past 4 GiB */
-    sc_progress_fn progress; /* fraction of pages done; returning 0 cancels */
+    /* Fraction done (with an editable region, its base image is the first
+     * tenth, the pages the rest); returning 0 cancels, and no file is
+     * left behind.  May be NULL. */
+    sc_progress_fn progress;
     void *progress_user;
 } sc_preprocess_opts;
 

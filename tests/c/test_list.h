@@ -61,7 +61,8 @@
     X(option_structs_grow)        \
     X(host_executor)              \
     X(session_create_progress)    \
-    X(session_dirty_frames)
+    X(session_dirty_frames)       \
+    X(session_edit_progress)
 
 #define TEST_DECLARE(name) void test_##name(void);
 TEST_LIST(TEST_DECLARE)

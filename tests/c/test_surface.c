@@ -493,3 +493,164 @@ void test_session_dirty_frames(void)
     sc_volume_destroy(vol);
     sc_context_destroy(ctx);
 }
+
+/* A progress callback that cancels at the first fraction >= at. */
+typedef struct cancel_from {
+    double at, last;
+    int calls, monotone, cancelled;
+} cancel_from;
+
+static int on_cancel_from(void *user, double f)
+{
+    cancel_from *c = user;
+    c->calls++;
+    if (f < c->last || f < 0 || f > 1)
+        c->monotone = 0;
+    c->last = f;
+    if (f >= c->at && !c->cancelled) {
+        c->cancelled = 1;
+        return 0;
+    }
+    return 1;
+}
+
+/* Every plane, the coefficients and the statistics of view 0, bit-equal. */
+static int session_same(const sc_session *s, const sc_image *ref, const double *coeffs,
+                        size_t count)
+{
+    sc_context *ctx = sc_context_create(NULL);
+    int32_t w, h;
+    sc_session_view_size(s, 0, &w, &h);
+    sc_image *img = NULL;
+    CHECK_OK(sc_image_create(ctx, w, h, &img));
+    CHECK_OK(sc_session_image(s, img));
+    size_t np = (size_t)w * h;
+    int same = memcmp(img->tau, ref->tau, np * sizeof(double)) == 0 &&
+               memcmp(img->z, ref->z, np * sizeof(double)) == 0 &&
+               memcmp(img->normal, ref->normal, 3 * np * sizeof(double)) == 0 &&
+               memcmp(img->shade, ref->shade, np * sizeof(double)) == 0 &&
+               memcmp(sc_session_coeffs(s), coeffs, count * sizeof(double)) == 0;
+    sc_image_destroy(img);
+    sc_context_destroy(ctx);
+    return same;
+}
+
+/* Edits and brushes report progress and cancel: while footprints are
+ * added (storeless and from a store) and while the surface is shaded
+ * again; a cancelled batch changes nothing (every plane, the coefficients
+ * and the dirty record bit-equal), and the session goes on. */
+void test_session_edit_progress(void)
+{
+    sc_context *ctx = sc_context_create(NULL);
+    sc_volume *vol = test_volume(ctx, 16, 16, 16, 4, 4, 4, SC_DOMAIN_VALID, 0, 100, 25);
+    sc_camera *cam = test_oblique_camera(ctx, vol, 64, 56);
+    char path[256];
+    snprintf(path, sizeof path, "/tmp/splinecast-eprogress-%d.scs", (int)getpid());
+    CHECK_OK(sc_preprocess(vol, cam, path, NULL));
+    sc_store *st = NULL;
+    CHECK_OK(sc_store_open(ctx, path, NULL, &st));
+    sc_volume_desc vd;
+    sc_volume_get_desc(vol, &vd);
+    size_t count = 16 * 16 * 16;
+    sc_session_opts so;
+    sc_session_opts_init(&so);
+    so.shading = 1;
+    so.surface.iso = 50;
+    const sc_brush brush = {SC_BRUSH_ADD, {8.0, 7.0, 8.5}, 4.0, 40.0};
+    for (int kind = 0; kind < 2; kind++) {
+        sc_session *s = NULL, *twin = NULL;
+        if (kind == 0) {
+            CHECK_OK(sc_session_create_storeless(ctx, vol, cam, &so, &s));
+            CHECK_OK(sc_session_create_storeless(ctx, vol, cam, &so, &twin));
+        } else {
+            CHECK_OK(sc_session_create(ctx, st, vd.coeffs, &so, &s));
+            CHECK_OK(sc_session_create(ctx, st, vd.coeffs, &so, &twin));
+        }
+        sc_image *before = NULL;
+        CHECK_OK(sc_image_create(ctx, 64, 56, &before));
+        double *coeffs = malloc(count * sizeof(double));
+        /* a first brush, then its dirty record taken: a cancel must not
+         * add to the record either */
+        CHECK_OK(sc_session_brush(s, &brush, NULL));
+        CHECK_OK(sc_session_brush(twin, &brush, NULL));
+        sc_rect none;
+        sc_session_take_dirty(s, 0, &none);
+        const double cancel_at[2] = {0.2, 0.75}; /* footprints; shading */
+        for (int c = 0; c < 2; c++) {
+            CHECK_OK(sc_session_image(s, before));
+            memcpy(coeffs, sc_session_coeffs(s), count * sizeof(double));
+            sc_session_stats st0, st1;
+            sc_session_get_stats(s, &st0);
+            cancel_from cf = {cancel_at[c], 0, 0, 1, 0};
+            sc_session_set_progress(s, on_cancel_from, &cf);
+            sc_brush b2 = brush;
+            b2.center[0] = 7.0;
+            sc_rect dirty = {1, 1, 2, 2};
+            CHECK(sc_session_brush(s, &b2, &dirty) == SC_CANCELLED);
+            const char *msg = NULL;
+            CHECK(sc_context_error(ctx, &msg) == SC_CANCELLED && strstr(msg, "nothing changed"));
+            CHECK(cf.cancelled && cf.monotone && cf.calls >= 2);
+            CHECK(session_same(s, before, coeffs, count));
+            sc_session_get_stats(s, &st1);
+            CHECK(st1.edits == st0.edits && st1.coefficients == st0.coefficients);
+            sc_rect d;
+            sc_session_take_dirty(s, 0, &d);
+            CHECK(d.x0 >= d.x1);
+        }
+        /* uncancelled: rises to 1, and the result is the twin's, edited
+         * without any callback */
+        cancel_from cf = {2.0, 0, 0, 1, 0};
+        sc_session_set_progress(s, on_cancel_from, &cf);
+        sc_brush b2 = brush;
+        b2.center[0] = 7.0;
+        CHECK_OK(sc_session_brush(s, &b2, NULL));
+        CHECK(cf.calls >= 4 && cf.monotone && cf.last == 1.0);
+        CHECK_OK(sc_session_brush(twin, &b2, NULL));
+        CHECK_OK(sc_session_image(twin, before));
+        CHECK(session_same(s, before, sc_session_coeffs(twin), count));
+        /* a single coefficient with a callback: cancellable too */
+        sc_edit one = {SC_EDIT_ADD, 8, 8, 8, 25.0};
+        cf = (cancel_from){0.0, 0, 0, 1, 0};
+        memcpy(coeffs, sc_session_coeffs(s), count * sizeof(double));
+        CHECK(sc_session_edit(s, &one, 1, NULL) == SC_CANCELLED);
+        sc_context_error(ctx, NULL);
+        CHECK(session_same(s, before, coeffs, count));
+        sc_session_set_progress(s, NULL, NULL);
+        CHECK_OK(sc_session_edit(s, &one, 1, NULL));
+        CHECK_OK(sc_session_edit(twin, &one, 1, NULL));
+        CHECK_OK(sc_session_image(twin, before));
+        CHECK(session_same(s, before, sc_session_coeffs(twin), count));
+        free(coeffs);
+        sc_image_destroy(before);
+        sc_session_destroy(twin);
+        sc_session_destroy(s);
+    }
+    sc_store_close(st);
+    unlink(path);
+    /* preprocessing an editable region: its base image reports into the
+     * first tenth and can be cancelled there, leaving no file */
+    sc_preprocess_opts po;
+    sc_preprocess_opts_init(&po);
+    po.has_editable = 1;
+    for (int a = 0; a < 3; a++) {
+        po.editable_lo[a] = 4;
+        po.editable_hi[a] = 12;
+    }
+    cancel_from cf = {2.0, 0, 0, 1, 0};
+    po.progress = on_cancel_from;
+    po.progress_user = &cf;
+    CHECK_OK(sc_preprocess(vol, cam, path, &po));
+    CHECK(cf.calls >= 3 && cf.monotone && cf.last == 1.0);
+    unlink(path);
+    cf = (cancel_from){0.0, 0, 0, 1, 0};
+    CHECK(sc_preprocess(vol, cam, path, &po) == SC_CANCELLED);
+    const char *msg = NULL;
+    CHECK(sc_context_error(ctx, &msg) == SC_CANCELLED && strstr(msg, "base image"));
+    CHECK(cf.last <= 0.1 && access(path, F_OK) != 0);
+    char tmpl[300];
+    snprintf(tmpl, sizeof tmpl, "splinecast-eprogress-%d.scs.tmp-", (int)getpid());
+    CHECK(test_dir_prefix_count("/tmp", tmpl) == 0);
+    sc_camera_destroy(cam);
+    sc_volume_destroy(vol);
+    sc_context_destroy(ctx);
+}
