@@ -329,6 +329,29 @@ sc_status sc_store_render_view(sc_store *s, const sc_view_map *m, const double *
     return sc__store_render_view_progress(s, m, coeffs, threads, NULL, NULL, img);
 }
 
+void sc_store_render_opts_init_sized(sc_store_render_opts *opts, size_t size)
+{
+    sc_store_render_opts d;
+    memset(&d, 0, sizeof d);
+    sc__opts_init_sized(opts, size, &d, sizeof d);
+}
+
+sc_status sc_store_render_with(sc_store *s, const double *coeffs,
+                               const sc_store_render_opts *opts, sc_image *img)
+{
+    if (!s)
+        return SC_INVALID_ARGUMENT;
+    sc_store_render_opts o;
+    sc_store_render_opts_init(&o);
+    sc_status st = sc__opts_take(s->ctx, "store render options", opts, &o, sizeof o);
+    if (st != SC_OK)
+        return st;
+    if (!o.map)
+        return sc__store_render_progress(s, coeffs, o.threads, o.progress, o.progress_user, img);
+    return sc__store_render_view_progress(s, o.map, coeffs, o.threads, o.progress,
+                                          o.progress_user, img);
+}
+
 sc_status sc__store_render_view_progress(sc_store *s, const sc_view_map *m,
                                          const double *coeffs, int threads,
                                          sc_progress_fn progress, void *progress_user,

@@ -262,6 +262,27 @@ SC_API void sc_store_views(const sc_store *store, sc_view_map out[96], size_t *c
 SC_API sc_status sc_store_render_view(sc_store *store, const sc_view_map *map,
                                       const double *coeffs, int threads, sc_image *img);
 
+/* A store render with every option: through a map (NULL: the store's own
+ * view), with progress and cancel (SC_CANCELLED: img's contents are
+ * unspecified, the store stays usable). */
+typedef struct sc_store_render_opts {
+    size_t size; /* set by sc_store_render_opts_init (see SC_INLINE) */
+    int threads; /* 0 = one per CPU; the result never depends on it */
+    const sc_view_map *map; /* NULL: the store's view */
+    sc_progress_fn progress; /* fraction done; returning 0 cancels; may be NULL */
+    void *progress_user;
+} sc_store_render_opts;
+
+/* Defaults for the first `size` bytes of opts; opts->size = size. */
+SC_API void sc_store_render_opts_init_sized(sc_store_render_opts *opts, size_t size);
+SC_INLINE void sc_store_render_opts_init(sc_store_render_opts *opts)
+{
+    sc_store_render_opts_init_sized(opts, sizeof *opts);
+}
+/* opts may be NULL (the defaults: sc_store_render). */
+SC_API sc_status sc_store_render_with(sc_store *store, const double *coeffs,
+                                      const sc_store_render_opts *opts, sc_image *img);
+
 #ifdef __cplusplus
 }
 #endif

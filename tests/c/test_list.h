@@ -62,7 +62,8 @@
     X(host_executor)              \
     X(session_create_progress)    \
     X(session_dirty_frames)       \
-    X(session_edit_progress)
+    X(session_edit_progress)      \
+    X(store_render_progress)
 
 #define TEST_DECLARE(name) void test_##name(void);
 TEST_LIST(TEST_DECLARE)

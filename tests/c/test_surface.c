@@ -654,3 +654,56 @@ void test_session_edit_progress(void)
     sc_volume_destroy(vol);
     sc_context_destroy(ctx);
 }
+
+/* sc_store_render_with: the plain store render's bytes, its own view and
+ * a mapped one, progress rising to 1, a cancel that leaves the store
+ * usable, and its options struct under the growable-struct rule. */
+void test_store_render_progress(void)
+{
+    sc_context *ctx = sc_context_create(NULL);
+    sc_volume *vol = test_volume(ctx, 12, 12, 12, 4, 4, 4, SC_DOMAIN_VALID, 0, 100, 26);
+    sc_camera *cam = test_oblique_camera(ctx, vol, 48, 40);
+    char path[256];
+    snprintf(path, sizeof path, "/tmp/splinecast-rprogress-%d.scs", (int)getpid());
+    CHECK_OK(sc_preprocess(vol, cam, path, NULL));
+    sc_store *st = NULL;
+    CHECK_OK(sc_store_open(ctx, path, NULL, &st));
+    const double *P = sc_volume_coeffs(vol);
+    sc_view_map maps[2];
+    sc_view_map_identity(&maps[0]);
+    CHECK_OK(sc_view_map_parse(ctx, "-y,x,z", &maps[1]));
+    sc_image *ref = NULL, *img = NULL;
+    CHECK_OK(sc_image_create(ctx, 48, 40, &ref));
+    CHECK_OK(sc_image_create(ctx, 48, 40, &img));
+    for (int m = 0; m < 2; m++) {
+        CHECK_OK(sc_store_render_view(st, &maps[m], P, 2, ref));
+        sc_store_render_opts ro;
+        sc_store_render_opts_init(&ro);
+        ro.threads = 1;
+        ro.map = m ? &maps[1] : NULL;
+        cancel_from cf = {2.0, 0, 0, 1, 0};
+        ro.progress = on_cancel_from;
+        ro.progress_user = &cf;
+        CHECK_OK(sc_store_render_with(st, P, &ro, img));
+        CHECK(cf.calls >= 2 && cf.monotone && cf.last == 1.0);
+        CHECK(memcmp(img->tau, ref->tau, 48 * 40 * sizeof(double)) == 0);
+        cf = (cancel_from){0.0, 0, 0, 1, 0};
+        CHECK(sc_store_render_with(st, P, &ro, img) == SC_CANCELLED);
+        const char *msg = NULL;
+        CHECK(sc_context_error(ctx, &msg) == SC_CANCELLED && strstr(msg, "cancelled"));
+        CHECK_OK(sc_store_render_with(st, P, m ? &ro : NULL, img)); /* usable */
+        CHECK(m || memcmp(img->tau, ref->tau, 48 * 40 * sizeof(double)) == 0);
+    }
+    sc_store_render_opts big;
+    sc_store_render_opts_init(&big);
+    big.size = sizeof big + 8;
+    CHECK(sc_store_render_with(st, P, &big, img) == SC_UNSUPPORTED);
+    sc_context_error(ctx, NULL);
+    sc_image_destroy(img);
+    sc_image_destroy(ref);
+    sc_store_close(st);
+    unlink(path);
+    sc_camera_destroy(cam);
+    sc_volume_destroy(vol);
+    sc_context_destroy(ctx);
+}
