@@ -29,6 +29,13 @@ to keep a snapshot). Every library error raises splinecast.Error with the
 library's message; long calls (render, preprocess, store render, batch
 edits, brushes, session creation) release the GIL.
 
+Progress and cancel: those calls take progress=f (sessions also
+set_progress(f)), called from the calling thread with the fraction done
+in [0, 1]. f returning False cancels the call: it raises splinecast.Error
+(status CANCELLED) and changes nothing (no file is written, a session's
+edit is undone whole). An exception raised in f, or Ctrl-C, cancels it
+the same way and is raised in its place.
+
 Threads: every object may be used from several threads. A Session or
 SceneSession runs calls from different threads one after another (a lock
 of its own); Volume, Camera, Image, Store, Scene and SceneStore calls run
@@ -40,7 +47,7 @@ open session reads it; a closed session lets its store close.
 from __future__ import annotations
 
 import os
-from typing import Iterable, Optional, Sequence, Tuple, Union
+from typing import Callable, Iterable, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -119,6 +126,8 @@ def _extremum(mip: bool, minip: bool) -> int:
         raise ValueError("give mip or minip, not both")
     return 1 if mip else -1 if minip else 0
 Vec3 = Tuple[float, float, float]
+#: A progress callback: fraction done -> False to cancel (anything else goes on).
+Progress = Callable[[float], Optional[bool]]
 
 
 def _bytes(size: Union[int, str, None]) -> int:
@@ -431,27 +440,29 @@ def fit(samples, order: Union[int, Sequence[int]] = 4, affine=None, spacing=None
 def render(volume: Volume, camera: Camera, iso=None, threads: int = 0, *, iso_below=None,
            caps: bool = True, light=None, specular=None, ambient: Optional[float] = None,
            diffuse: Optional[float] = None, two_sided: bool = False, mip: bool = False,
-           minip: bool = False) -> Image:
+           minip: bool = False, progress: Optional[Progress] = None) -> Image:
     """Direct exact render. iso (or iso_below: the first q <= level) turns
     the shaded iso-surface on; "auto" is Otsu's threshold of the
     coefficients. light: None (the key light, up-left of the eye), "head"
     or (dx, dy, dz) in the camera frame; specular K or (K, exponent); caps:
     a ray entering D inside the solid shows D's face. mip / minip: the
-    exact maximum / minimum of q along each ray (Image.extremum)."""
+    exact maximum / minimum of q along each ray (Image.extremum).
+    progress: see Progress."""
     shading, sf = _surface(lambda: volume.coeffs, iso, iso_below, caps, light, specular,
                            ambient, diffuse, two_sided)
     return Image(_c.render(volume._raw, camera._raw, shading, sf, _extremum(mip, minip),
-                           threads))
+                           threads, progress))
 
 
 def preprocess(volume: Volume, camera: Camera, path: Union[str, os.PathLike], *, bits: int = 8,
                bound: str = "tight", seed: int = 1, threads: int = 0, brick: int = 8,
                editable: Optional[Sequence[Tuple[int, int]]] = None,
-               mem: Union[int, str, None] = None) -> None:
-    """Build a weight store (docs/store-format.md); editable=((i0,i1),(j0,j1),(k0,k1))."""
+               mem: Union[int, str, None] = None, progress: Optional[Progress] = None) -> None:
+    """Build a weight store (docs/store-format.md); editable=((i0,i1),(j0,j1),(k0,k1)).
+    A cancelled run leaves no file (an existing one stays as it was)."""
     ed = None if editable is None else tuple(tuple(int(x) for x in r) for r in editable)
     _c.preprocess(volume._raw, camera._raw, os.fspath(path), bits, _BOUNDS[bound], seed,
-                  threads, brick, ed, _bytes(mem))
+                  threads, brick, ed, _bytes(mem), progress)
 
 
 class Store:
@@ -477,10 +488,11 @@ class Store:
         """The store's camera, or a mapped view's ('-x' or '-y,x,z')."""
         return Camera(self._raw.camera(view))
 
-    def render(self, coeffs, threads: int = 0, view: Optional[str] = None) -> Image:
+    def render(self, coeffs, threads: int = 0, view: Optional[str] = None, *,
+               progress: Optional[Progress] = None) -> Image:
         """Full render from the store; view: an axis ('-x') or a map ('-y,x,z:reversed')."""
         arr = np.ascontiguousarray(coeffs, dtype=np.float64)
-        return Image(self._raw.render(arr, threads, view))
+        return Image(self._raw.render(arr, threads, view, progress))
 
     def footprint(self, i: int, j: int, k: int):
         """(rows, cols, qv, weights) arrays of coefficient (i, j, k)."""
@@ -544,24 +556,31 @@ class Session(_Sculpting):
 
     def __init__(self, store: Optional[Store], coeffs=None, *, iso=None,
                  mode: str = "tau", sigma: float = 1.0, threads: int = 0, _camera=None,
-                 **surface):
+                 progress: Optional[Progress] = None, **surface):
         """iso, iso_below, caps, light, specular, ambient, diffuse and
-        two_sided as in render(); shading follows every edit exactly."""
+        two_sided as in render(); shading follows every edit exactly.
+        progress (see Progress) reports the initial render and every later
+        edit, brush and added view, until set_progress replaces it."""
         if store is None:
             shading, sf = _surface(lambda: coeffs.coeffs, iso, **_surface_kw(surface))
             self._raw = _c.Session(None, coeffs._raw, _camera._raw, _MODES[mode], sigma,
-                                   shading, sf, threads)
+                                   shading, sf, threads, progress)
         else:
             arr = np.ascontiguousarray(coeffs, dtype=np.float64)
             shading, sf = _surface(lambda: arr, iso, **_surface_kw(surface))
             self._raw = _c.Session(store._raw, arr, None, _MODES[mode], sigma, shading, sf,
-                                   threads)
+                                   threads, progress)
         self._stores = [store] if store is not None else []
 
     @classmethod
     def storeless(cls, volume: Volume, camera: Camera, **kw) -> "Session":
         """Exact footprints integrated at each edit; no store."""
         return cls(None, volume, _camera=camera, **kw)
+
+    def set_progress(self, progress: Optional[Progress]) -> None:
+        """Progress and cancel of the later edits, brushes and added views
+        (None: none). A cancelled edit changes nothing."""
+        self._raw.set_progress(progress)
 
     def set(self, indices, values):
         """Set coefficients: indices (n, 3), values (n,). One atomic batch;
@@ -687,20 +706,22 @@ class Scene:
         return np.concatenate([self.patch(p)["coeffs"].ravel() for p in range(len(self))])
 
     def render(self, camera: Camera, iso=None, threads: int = 0, ray_setup: str = "auto", *,
-               mip: bool = False, minip: bool = False, **surface) -> Image:
+               mip: bool = False, minip: bool = False, progress: Optional[Progress] = None,
+               **surface) -> Image:
         """Direct exact render; ray_setup 'auto', 'plain' or 'embree'; the
         surface and projection keywords as in render() (each patch's own
         iso-surface and extremum, the nearest and the largest)."""
         shading, sf = _surface(self._values, iso, **_surface_kw(surface))
         return Image(self._raw.render(camera._raw, shading, sf, _extremum(mip, minip), threads,
-                                      _SETUPS[ray_setup]))
+                                      _SETUPS[ray_setup], progress))
 
     def preprocess(self, camera: Camera, path: Union[str, os.PathLike], *, bits: int = 8,
                    bound: str = "tight", seed: int = 1, threads: int = 0, brick: int = 8,
-                   mem: Union[int, str, None] = None) -> None:
+                   mem: Union[int, str, None] = None,
+                   progress: Optional[Progress] = None) -> None:
         """One store over all patches (docs/store-format.md, scene stores)."""
         self._raw.preprocess(camera._raw, os.fspath(path), bits, _BOUNDS[bound], seed, threads,
-                             brick, _bytes(mem))
+                             brick, _bytes(mem), progress)
 
 
 class SceneStore:
@@ -739,12 +760,14 @@ class SceneSession(_Sculpting):
 
     def __init__(self, store: Optional[SceneStore], scene: Scene, *,
                  iso=None, mode: str = "tau", sigma: float = 1.0,
-                 threads: int = 0, _camera=None, **surface):
+                 threads: int = 0, _camera=None, progress: Optional[Progress] = None,
+                 **surface):
+        """progress (see Progress): of the initial render."""
         self._shapes = [scene.patch(p)["coeffs"].shape for p in range(len(scene))]
         shading, sf = _surface(scene._values, iso, **_surface_kw(surface))
         self._raw = _c.SceneSession(None if store is None else store._raw, scene._raw,
                                     None if _camera is None else _camera._raw, _MODES[mode],
-                                    sigma, shading, sf, threads)
+                                    sigma, shading, sf, threads, progress)
         self._store = store
 
     @classmethod

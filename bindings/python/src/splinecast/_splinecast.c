@@ -54,6 +54,73 @@ static PyObject *raise_ctx(sc_context *ctx, sc_status st)
     return NULL;
 }
 
+/* ---- progress: a Python callable behind sc_progress_fn ------------ */
+
+/* fn(fraction) is called with the GIL taken again (the library calls
+ * back from the thread that released it); it returns False to cancel,
+ * anything else to go on.  An exception it raises cancels the call and is
+ * raised in place of the library's "cancelled" error; so does Ctrl-C. */
+typedef struct py_progress {
+    PyObject *fn; /* borrowed for a call, owned by a session */
+    PyObject *type, *value, *tb; /* the callback's exception, if any */
+} py_progress;
+
+static int py_progress_call(void *user, double fraction)
+{
+    py_progress *p = user;
+    PyGILState_STATE gs = PyGILState_Ensure();
+    int go = 0;
+    if (!p->type) {
+        PyObject *r = PyErr_CheckSignals() ? NULL : PyObject_CallFunction(p->fn, "d", fraction);
+        if (!r)
+            PyErr_Fetch(&p->type, &p->value, &p->tb);
+        else
+            go = r != Py_False;
+        Py_XDECREF(r);
+    }
+    PyGILState_Release(gs);
+    return go;
+}
+
+/* Check a progress argument (None or callable) into p; 0 on error. */
+static int py_progress_parse(PyObject *fn, py_progress *p)
+{
+    memset(p, 0, sizeof *p);
+    if (fn == NULL || fn == Py_None)
+        return 1;
+    if (!PyCallable_Check(fn)) {
+        PyErr_SetString(PyExc_TypeError, "progress must be callable or None");
+        return 0;
+    }
+    p->fn = fn;
+    return 1;
+}
+
+static sc_progress_fn py_progress_fn(const py_progress *p)
+{
+    return p->fn ? py_progress_call : NULL;
+}
+
+/* After the call: the callback's exception, raised (1), or 0. */
+static int py_progress_raise(py_progress *p)
+{
+    if (!p->type)
+        return 0;
+    PyErr_Restore(p->type, p->value, p->tb);
+    p->type = p->value = p->tb = NULL;
+    return 1;
+}
+
+/* raise_ctx, unless the progress callback raised first. */
+static PyObject *raise_call(sc_context *ctx, sc_status st, py_progress *p)
+{
+    if (py_progress_raise(p)) {
+        sc_context_error(ctx, NULL); /* the cancel it caused */
+        return NULL;
+    }
+    return raise_ctx(ctx, st);
+}
+
 /* ---- guards: one thread at a time in an object -------------------- */
 
 typedef struct guard {
@@ -763,14 +830,18 @@ static PyObject *py_render(PyObject *self, PyObject *args)
     Volume *vol;
     Camera *cam;
     int shading, threads, extremum;
-    PyObject *surface;
-    if (!PyArg_ParseTuple(args, "O!O!pO!ii", &VolumeType, &vol, &CameraType, &cam, &shading,
-                          &PyTuple_Type, &surface, &extremum, &threads))
+    PyObject *surface, *progress = Py_None;
+    py_progress pp;
+    if (!PyArg_ParseTuple(args, "O!O!pO!ii|O", &VolumeType, &vol, &CameraType, &cam, &shading,
+                          &PyTuple_Type, &surface, &extremum, &threads, &progress) ||
+        !py_progress_parse(progress, &pp))
         return NULL;
     sc_render_opts ro;
     sc_render_opts_init(&ro);
     if (!parse_surface(surface, &ro.surface))
         return NULL;
+    ro.progress = py_progress_fn(&pp);
+    ro.progress_user = &pp;
     sc_camera_info ci;
     sc_camera_get_info(cam->cam, &ci);
     Image *img = image_new(ci.width, ci.height);
@@ -785,7 +856,7 @@ static PyObject *py_render(PyObject *self, PyObject *args)
     Py_END_ALLOW_THREADS
     if (st != SC_OK) {
         Py_DECREF(img);
-        return raise_ctx(vol->ctx, st);
+        return raise_call(vol->ctx, st, &pp);
     }
     return (PyObject *)img;
 }
@@ -799,12 +870,17 @@ static PyObject *py_preprocess(PyObject *self, PyObject *args)
     sc_preprocess_opts po;
     sc_preprocess_opts_init(&po);
     unsigned long long seed;
-    PyObject *editable;
+    PyObject *editable, *progress = Py_None;
     Py_ssize_t mem;
     int bound;
-    if (!PyArg_ParseTuple(args, "O!O!siiKiiOn", &VolumeType, &vol, &CameraType, &cam, &path,
-                          &po.bits, &bound, &seed, &po.threads, &po.brick, &editable, &mem))
+    py_progress pp;
+    if (!PyArg_ParseTuple(args, "O!O!siiKiiOn|O", &VolumeType, &vol, &CameraType, &cam, &path,
+                          &po.bits, &bound, &seed, &po.threads, &po.brick, &editable, &mem,
+                          &progress) ||
+        !py_progress_parse(progress, &pp))
         return NULL;
+    po.progress = py_progress_fn(&pp);
+    po.progress_user = &pp;
     po.bound = (sc_bound_mode)bound;
     po.seed = seed;
     if (mem > 0)
@@ -821,7 +897,7 @@ static PyObject *py_preprocess(PyObject *self, PyObject *args)
     st = sc_preprocess(vol->vol, cam->cam, path, &po);
     Py_END_ALLOW_THREADS
     if (st != SC_OK)
-        return raise_ctx(vol->ctx, st);
+        return raise_call(vol->ctx, st, &pp);
     Py_RETURN_NONE;
 }
 
@@ -979,13 +1055,21 @@ static PyObject *Store_camera(Store *o, PyObject *args)
 
 static PyObject *Store_render(Store *o, PyObject *args)
 {
-    PyObject *coeffs, *map = Py_None;
+    PyObject *coeffs, *map = Py_None, *progress = Py_None;
     int threads = 0;
-    if (!PyArg_ParseTuple(args, "O|iO", &coeffs, &threads, &map) || !store_open(o))
+    py_progress pp;
+    if (!PyArg_ParseTuple(args, "O|iOO", &coeffs, &threads, &map, &progress) ||
+        !py_progress_parse(progress, &pp) || !store_open(o))
         return NULL;
     sc_view_map m;
     if (!parse_map(o, map, &m))
         return NULL;
+    sc_store_render_opts ro;
+    sc_store_render_opts_init(&ro);
+    ro.threads = threads;
+    ro.map = &m;
+    ro.progress = py_progress_fn(&pp);
+    ro.progress_user = &pp;
     Py_buffer b;
     if (!get_coeffs(coeffs, &b, 0))
         return NULL;
@@ -1005,13 +1089,13 @@ static PyObject *Store_render(Store *o, PyObject *args)
     sc_status st;
     o->busy++;
     Py_BEGIN_ALLOW_THREADS
-    st = sc_store_render_view(o->store, &m, b.buf, threads, img->img);
+    st = sc_store_render_with(o->store, b.buf, &ro, img->img);
     Py_END_ALLOW_THREADS
     o->busy--;
     PyBuffer_Release(&b);
     if (st != SC_OK) {
         Py_DECREF(img);
-        return raise_ctx(o->ctx, st);
+        return raise_call(o->ctx, st, &pp);
     }
     return (PyObject *)img;
 }
@@ -1137,6 +1221,7 @@ typedef struct {
     guard g;
     int closed;  /* close() was called */
     int exports; /* live buffers over the coefficients */
+    py_progress progress; /* of create and later long calls; owns fn */
 } Session;
 
 /* Free the C session; it no longer reads its stores. */
@@ -1175,6 +1260,7 @@ static void Session_dealloc(Session *o)
     session_free_c(o); /* no buffer is left: each holds a reference */
     Py_XDECREF(o->stores);
     PyMem_Free(o->scratch);
+    Py_XDECREF(o->progress.fn);
     sc_context_destroy(o->ctx);
     guard_free(&o->g);
     Py_TYPE(o)->tp_free((PyObject *)o);
@@ -1189,9 +1275,9 @@ static int Session_init(Session *o, PyObject *args, PyObject *kw)
     sc_session_opts so;
     sc_session_opts_init(&so);
     int mode, shading;
-    PyObject *surface;
-    if (!PyArg_ParseTuple(args, "OOOidpO!i", &store, &coeffs, &camera, &mode, &so.sigma, &shading,
-                          &PyTuple_Type, &surface, &so.threads) ||
+    PyObject *surface, *progress = Py_None;
+    if (!PyArg_ParseTuple(args, "OOOidpO!i|O", &store, &coeffs, &camera, &mode, &so.sigma,
+                          &shading, &PyTuple_Type, &surface, &so.threads, &progress) ||
         !parse_surface(surface, &so.surface))
         return -1;
     so.mode = (sc_update_mode)mode;
@@ -1200,6 +1286,11 @@ static int Session_init(Session *o, PyObject *args, PyObject *kw)
         PyErr_SetString(Error, "a Session is initialised once");
         return -1;
     }
+    if (!py_progress_parse(progress, &o->progress))
+        return -1;
+    Py_XINCREF(o->progress.fn);
+    so.progress = py_progress_fn(&o->progress);
+    so.progress_user = &o->progress;
     if (!guard_init(&o->g))
         return -1;
     if (!(o->ctx = sc_context_create(NULL)) || !(o->stores = PyList_New(0))) {
@@ -1253,9 +1344,10 @@ static int Session_init(Session *o, PyObject *args, PyObject *kw)
         Py_END_ALLOW_THREADS
     }
     if (st != SC_OK) {
-        raise_ctx(o->ctx, st);
+        raise_call(o->ctx, st, &o->progress);
         return -1;
     }
+    sc_session_set_progress(o->s, so.progress, so.progress_user);
     return 0;
 }
 
@@ -1308,7 +1400,7 @@ static PyObject *session_edit1_locked(Session *o, PyObject *const *args, Py_ssiz
     sc_rect r;
     sc_status st = sc_session_edit(o->s, &e, 1, &r);
     if (st != SC_OK)
-        return raise_ctx(o->ctx, st);
+        return raise_call(o->ctx, st, &o->progress);
     return rect(&r);
 }
 
@@ -1359,7 +1451,7 @@ static PyObject *session_edit_locked(Session *o, PyObject *args)
     Py_BEGIN_ALLOW_THREADS
     st = sc_session_edit(o->s, o->scratch, n, &r);
     Py_END_ALLOW_THREADS
-    result = st == SC_OK ? rect(&r) : raise_ctx(o->ctx, st);
+    result = st == SC_OK ? rect(&r) : raise_call(o->ctx, st, &o->progress);
 out:
     PyBuffer_Release(&bo);
     PyBuffer_Release(&bi);
@@ -1382,7 +1474,7 @@ static PyObject *session_brush_locked(Session *o, PyObject *args)
     st = sc_session_brush(o->s, &b, &r);
     Py_END_ALLOW_THREADS
     if (st != SC_OK)
-        return raise_ctx(o->ctx, st);
+        return raise_call(o->ctx, st, &o->progress);
     return rect(&r);
 }
 
@@ -1440,7 +1532,7 @@ static PyObject *session_add_view_locked(Session *o, PyObject *args)
     Py_END_ALLOW_THREADS
     ((Store *)store)->busy--;
     if (st != SC_OK)
-        return raise_ctx(o->ctx, st);
+        return raise_call(o->ctx, st, &o->progress);
     if (PyList_Append(o->stores, store) != 0)
         return NULL;
     ((Store *)store)->users++;
@@ -1459,7 +1551,7 @@ static PyObject *session_add_camera_locked(Session *o, PyObject *args)
     st = sc_session_add_camera(o->s, cam->cam, &index);
     Py_END_ALLOW_THREADS
     if (st != SC_OK)
-        return raise_ctx(o->ctx, st);
+        return raise_call(o->ctx, st, &o->progress);
     return PyLong_FromLong(index);
 }
 
@@ -1520,6 +1612,19 @@ static PyObject *session_display_locked(Session *o, PyObject *args)
     return Py_BuildValue("(NN)", Y, rgb);
 }
 
+/* set_progress(callable or None): of the later long calls. */
+static PyObject *session_set_progress_locked(Session *o, PyObject *fn)
+{
+    py_progress p;
+    if (!session_open(o) || !py_progress_parse(fn, &p))
+        return NULL;
+    Py_XINCREF(p.fn);
+    Py_XDECREF(o->progress.fn);
+    o->progress = p;
+    sc_session_set_progress(o->s, py_progress_fn(&o->progress), &o->progress);
+    Py_RETURN_NONE;
+}
+
 static PyObject *session_close_locked(Session *o, PyObject *unused)
 {
     (void)unused;
@@ -1547,6 +1652,7 @@ SESSION_LOCKED(stats, PyObject *)
 SESSION_LOCKED(take_dirty, PyObject *)
 SESSION_LOCKED(display, PyObject *)
 SESSION_LOCKED(close, PyObject *)
+SESSION_LOCKED(set_progress, PyObject *)
 #undef SESSION_LOCKED
 
 static PyObject *Session_edit1(Session *o, PyObject *const *args, Py_ssize_t nargs)
@@ -1573,6 +1679,8 @@ static PyMethodDef Session_methods[] = {
     {"display", (PyCFunction)Session_display, METH_VARARGS,
      "display(view, rect, sigma, blend, window, color) -> (Y, RGB) bytes of the rectangle"},
     {"close", (PyCFunction)Session_close, METH_NOARGS, "release the session"},
+    {"set_progress", (PyCFunction)Session_set_progress, METH_O,
+     "set_progress(callable or None): progress and cancel of later edits and views"},
     {NULL, NULL, 0, NULL}};
 
 static PyTypeObject SessionType = {
@@ -1705,14 +1813,18 @@ static PyObject *Scene_render(Scene *o, PyObject *args)
 {
     Camera *cam;
     int shading, threads, setup, extremum;
-    PyObject *surface;
-    if (!PyArg_ParseTuple(args, "O!pO!iii", &CameraType, &cam, &shading, &PyTuple_Type, &surface,
-                          &extremum, &threads, &setup))
+    PyObject *surface, *progress = Py_None;
+    py_progress pp;
+    if (!PyArg_ParseTuple(args, "O!pO!iii|O", &CameraType, &cam, &shading, &PyTuple_Type,
+                          &surface, &extremum, &threads, &setup, &progress) ||
+        !py_progress_parse(progress, &pp))
         return NULL;
     sc_render_opts ro;
     sc_render_opts_init(&ro);
     if (!parse_surface(surface, &ro.surface))
         return NULL;
+    ro.progress = py_progress_fn(&pp);
+    ro.progress_user = &pp;
     sc_camera_info ci;
     sc_camera_get_info(cam->cam, &ci);
     Image *img = image_new(ci.width, ci.height);
@@ -1729,7 +1841,7 @@ static PyObject *Scene_render(Scene *o, PyObject *args)
     o->busy--;
     if (st != SC_OK) {
         Py_DECREF(img);
-        return raise_ctx(o->ctx, st);
+        return raise_call(o->ctx, st, &pp);
     }
     return (PyObject *)img;
 }
@@ -1744,9 +1856,14 @@ static PyObject *Scene_preprocess(Scene *o, PyObject *args)
     unsigned long long seed;
     Py_ssize_t mem;
     int bound;
-    if (!PyArg_ParseTuple(args, "O!siiKiin", &CameraType, &cam, &path, &po.bits, &bound, &seed,
-                          &po.threads, &po.brick, &mem))
+    PyObject *progress = Py_None;
+    py_progress pp;
+    if (!PyArg_ParseTuple(args, "O!siiKiin|O", &CameraType, &cam, &path, &po.bits, &bound,
+                          &seed, &po.threads, &po.brick, &mem, &progress) ||
+        !py_progress_parse(progress, &pp))
         return NULL;
+    po.progress = py_progress_fn(&pp);
+    po.progress_user = &pp;
     po.bound = (sc_bound_mode)bound;
     po.seed = seed;
     if (mem > 0)
@@ -1758,7 +1875,7 @@ static PyObject *Scene_preprocess(Scene *o, PyObject *args)
     Py_END_ALLOW_THREADS
     o->busy--;
     if (st != SC_OK)
-        return raise_ctx(o->ctx, st); /* the patches report into the scene's context */
+        return raise_call(o->ctx, st, &pp); /* the patches report into the scene's context */
     Py_RETURN_NONE;
 }
 
@@ -1996,11 +2113,15 @@ static int SceneSession_init(SceneSession *o, PyObject *args, PyObject *kw)
     sc_session_opts so;
     sc_session_opts_init(&so);
     int mode, shading;
-    PyObject *surface;
-    if (!PyArg_ParseTuple(args, "OO!OidpO!i", &store, &SceneType, &scene, &camera, &mode,
-                          &so.sigma, &shading, &PyTuple_Type, &surface, &so.threads) ||
-        !parse_surface(surface, &so.surface))
+    PyObject *surface, *progress = Py_None;
+    py_progress pp;
+    if (!PyArg_ParseTuple(args, "OO!OidpO!i|O", &store, &SceneType, &scene, &camera, &mode,
+                          &so.sigma, &shading, &PyTuple_Type, &surface, &so.threads,
+                          &progress) ||
+        !parse_surface(surface, &so.surface) || !py_progress_parse(progress, &pp))
         return -1;
+    so.progress = py_progress_fn(&pp);
+    so.progress_user = &pp;
     so.mode = (sc_update_mode)mode;
     so.shading = shading;
     if (o->ctx || o->g.lock) {
@@ -2047,7 +2168,7 @@ static int SceneSession_init(SceneSession *o, PyObject *args, PyObject *kw)
         scene->busy--;
     }
     if (st != SC_OK) {
-        raise_ctx(o->ctx, st);
+        raise_call(o->ctx, st, &pp);
         return -1;
     }
     return 0;
