@@ -9,6 +9,7 @@ use std::os::raw::{c_char, c_double, c_int, c_uint, c_void};
 pub type sc_status = c_int;
 pub const SC_OK: sc_status = 0;
 pub const SC_RANGE: sc_status = 3;
+pub const SC_CANCELLED: sc_status = 6;
 
 #[repr(C)]
 pub struct sc_context {
@@ -184,6 +185,17 @@ pub struct sc_view_map {
 }
 
 #[repr(C)]
+pub struct sc_store_render_opts {
+    /// the struct's size, set by the init function (the C header's rule for
+    /// option structs that grow)
+    pub size: usize,
+    pub threads: c_int,
+    pub map: *const sc_view_map,
+    pub progress: sc_progress_fn,
+    pub progress_user: *mut c_void,
+}
+
+#[repr(C)]
 pub struct sc_session_opts {
     /// the struct's size, set by the init function (the C header's rule for
     /// option structs that grow)
@@ -334,6 +346,10 @@ extern "C" {
     pub fn sc_store_render_view(store: *mut sc_store, map: *const sc_view_map,
                                 coeffs: *const c_double, threads: c_int,
                                 img: *mut sc_image) -> sc_status;
+    pub fn sc_store_render_opts_init_sized(opts: *mut sc_store_render_opts, size: usize);
+    pub fn sc_store_render_with(store: *mut sc_store, coeffs: *const c_double,
+                                opts: *const sc_store_render_opts, img: *mut sc_image)
+                                -> sc_status;
     pub fn sc_store_footprint(store: *mut sc_store, i: i32, j: i32, k: i32,
                               out: *mut sc_store_entry, cap: usize, count: *mut usize)
                               -> sc_status;
@@ -354,6 +370,8 @@ extern "C" {
                            dirty: *mut sc_rect) -> sc_status;
     pub fn sc_session_brush(s: *mut sc_session, brush: *const sc_brush, dirty: *mut sc_rect)
                             -> sc_status;
+    pub fn sc_session_set_progress(s: *mut sc_session, progress: sc_progress_fn,
+                                   user: *mut c_void);
     pub fn sc_session_take_dirty(s: *mut sc_session, view: c_int, out: *mut sc_rect);
     pub fn sc_session_view_display(s: *const sc_session, view: c_int, rect: *const sc_rect,
                                    display: *const sc_display, t: *mut f32, y: *mut f32,
@@ -485,4 +503,13 @@ pub unsafe fn sc_store_open_opts_init(opts: *mut sc_store_open_opts) {
 /// `opts` must point to writable memory for one `sc_session_opts`.
 pub unsafe fn sc_session_opts_init(opts: *mut sc_session_opts) {
     sc_session_opts_init_sized(opts, std::mem::size_of::<sc_session_opts>())
+}
+
+/// Defaults for `opts`, sized as this crate declares the struct (the C
+/// header's `sc_store_render_opts_init` is inline, so it is not a symbol).
+///
+/// # Safety
+/// `opts` must point to writable memory for one `sc_store_render_opts`.
+pub unsafe fn sc_store_render_opts_init(opts: *mut sc_store_render_opts) {
+    sc_store_render_opts_init_sized(opts, std::mem::size_of::<sc_store_render_opts>())
 }

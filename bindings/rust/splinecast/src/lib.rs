@@ -48,9 +48,12 @@ use std::path::Path;
 use std::ptr;
 use std::sync::Arc;
 
+mod progress;
 #[cfg(feature = "scenes")]
 mod scene;
 mod surface;
+pub use progress::{Progress, CANCELLED};
+use progress::{watched, Held};
 #[cfg(feature = "scenes")]
 pub use scene::*;
 pub use surface::*;
@@ -398,10 +401,25 @@ pub fn render(vol: &Volume, cam: &Camera, iso: Option<f64>) -> Result<Image> {
 /// Direct exact render with every option: the surface and its lighting,
 /// an exact MIP or MinIP.
 pub fn render_with(vol: &Volume, cam: &Camera, opts: &RenderOptions) -> Result<Image> {
+    render_opts_progress(vol, cam, opts, None)
+}
+
+/// [`render_with`], reporting to `progress` (false cancels: [`CANCELLED`]).
+pub fn render_with_progress(vol: &Volume, cam: &Camera, opts: &RenderOptions,
+                            progress: Progress) -> Result<Image> {
+    render_opts_progress(vol, cam, opts, Some(progress))
+}
+
+fn render_opts_progress(vol: &Volume, cam: &Camera, opts: &RenderOptions,
+                        progress: Option<Progress>) -> Result<Image> {
     let info = cam.info();
     let img = Image::new(info.width, info.height)?;
-    let o = opts.raw();
-    vol.ctx.check(unsafe { ffi::sc_render(vol.raw, cam.raw, &o, img.raw) })?;
+    let mut o = opts.raw();
+    watched(progress, |f, user| {
+        o.progress = f;
+        o.progress_user = user;
+        vol.ctx.check(unsafe { ffi::sc_render(vol.raw, cam.raw, &o, img.raw) })
+    })?;
     Ok(img)
 }
 
@@ -442,9 +460,25 @@ impl PreprocessOptions {
 }
 
 pub fn preprocess(vol: &Volume, cam: &Camera, path: &Path, opts: &PreprocessOptions) -> Result<()> {
+    preprocess_opts_progress(vol, cam, path, opts, None)
+}
+
+/// [`preprocess`], reporting to `progress`; a cancelled run leaves no file
+/// (one already at `path` stays as it was).
+pub fn preprocess_with_progress(vol: &Volume, cam: &Camera, path: &Path,
+                                opts: &PreprocessOptions, progress: Progress) -> Result<()> {
+    preprocess_opts_progress(vol, cam, path, opts, Some(progress))
+}
+
+fn preprocess_opts_progress(vol: &Volume, cam: &Camera, path: &Path, opts: &PreprocessOptions,
+                            progress: Option<Progress>) -> Result<()> {
     let p = cpath(path)?;
-    let o = opts.raw();
-    vol.ctx.check(unsafe { ffi::sc_preprocess(vol.raw, cam.raw, p.as_ptr(), &o) })
+    let mut o = opts.raw();
+    watched(progress, |f, user| {
+        o.progress = f;
+        o.progress_user = user;
+        vol.ctx.check(unsafe { ffi::sc_preprocess(vol.raw, cam.raw, p.as_ptr(), &o) })
+    })
 }
 
 /// Store open options: a page cache of mem_budget bytes (0: the default,
@@ -497,6 +531,17 @@ impl Store {
 
     /// Full render from the store, through a view ("-x", "-y,x,z") or its own.
     pub fn render(&self, coeffs: &[f64], view: Option<&str>) -> Result<Image> {
+        self.render_progress(coeffs, view, None)
+    }
+
+    /// [`Store::render`], reporting to `progress`.
+    pub fn render_with_progress(&self, coeffs: &[f64], view: Option<&str>, progress: Progress)
+                                -> Result<Image> {
+        self.render_progress(coeffs, view, Some(progress))
+    }
+
+    fn render_progress(&self, coeffs: &[f64], view: Option<&str>, progress: Option<Progress>)
+                       -> Result<Image> {
         let i = self.info();
         let n = i.dims.iter().map(|&d| d as usize).product::<usize>();
         if coeffs.len() != n {
@@ -505,7 +550,14 @@ impl Store {
         }
         let m = self.map(view)?;
         let img = Image::new(i.camera.width, i.camera.height)?;
-        self.ctx.check(unsafe { ffi::sc_store_render_view(self.raw, &m, coeffs.as_ptr(), 0, img.raw) })?;
+        let mut o = unsafe { std::mem::zeroed::<ffi::sc_store_render_opts>() };
+        unsafe { ffi::sc_store_render_opts_init(&mut o) };
+        o.map = &m;
+        watched(progress, |f, user| {
+            o.progress = f;
+            o.progress_user = user;
+            self.ctx.check(unsafe { ffi::sc_store_render_with(self.raw, coeffs.as_ptr(), &o, img.raw) })
+        })?;
         Ok(img)
     }
 
@@ -537,6 +589,7 @@ pub struct Session<'s> {
     raw: *mut ffi::sc_session,
     ctx: Ctx,
     dims: [i32; 3],
+    progress: Option<Held>, /* of the later calls (set_progress) */
     _stores: PhantomData<&'s Store>,
 }
 
@@ -575,15 +628,38 @@ impl<'s> Session<'s> {
     /// On a store, with a surface lit as `surface` says (None: no shading).
     pub fn new_lit(store: &'s Store, coeffs: &[f64], surface: Option<Surface>)
                    -> Result<Session<'s>> {
+        Session::on_store(store, coeffs, surface, None)
+    }
+
+    /// [`Session::new_lit`], its initial render reporting to `progress`
+    /// (false cancels: no session).
+    pub fn new_with_progress(store: &'s Store, coeffs: &[f64], surface: Option<Surface>,
+                             progress: Progress) -> Result<Session<'s>> {
+        Session::on_store(store, coeffs, surface, Some(progress))
+    }
+
+    fn on_store(store: &'s Store, coeffs: &[f64], surface: Option<Surface>,
+                progress: Option<Progress>) -> Result<Session<'s>> {
         let ctx = Ctx::new()?;
         let i = store.info();
         if coeffs.len() != i.dims.iter().map(|&d| d as usize).product::<usize>() {
             return Err(Error { status: 1, message: "coefficients do not match the store's mesh".into() });
         }
-        let o = session_opts(surface);
+        let mut o = session_opts(surface);
         let mut raw = ptr::null_mut();
-        ctx.check(unsafe { ffi::sc_session_create(ctx.0, store.raw, coeffs.as_ptr(), &o, &mut raw) })?;
-        Ok(Session { raw, ctx, dims: i.dims, _stores: PhantomData })
+        watched(progress, |f, user| {
+            o.progress = f;
+            o.progress_user = user;
+            ctx.check(unsafe { ffi::sc_session_create(ctx.0, store.raw, coeffs.as_ptr(), &o, &mut raw) })
+        })?;
+        Ok(Session::made(raw, ctx, i.dims))
+    }
+
+    /// The one-call progress given at creation is forgotten: later calls
+    /// report to set_progress's.
+    fn made(raw: *mut ffi::sc_session, ctx: Ctx, dims: [i32; 3]) -> Session<'s> {
+        unsafe { ffi::sc_session_set_progress(raw, None, ptr::null_mut()) };
+        Session { raw, ctx, dims, progress: None, _stores: PhantomData }
     }
 
     /// Storeless: exact footprints integrated at each edit.
@@ -594,11 +670,45 @@ impl<'s> Session<'s> {
     /// Storeless, with a surface lit as `surface` says.
     pub fn storeless_lit(vol: &Volume, cam: &Camera, surface: Option<Surface>)
                          -> Result<Session<'static>> {
+        Session::without_store(vol, cam, surface, None)
+    }
+
+    /// [`Session::storeless_lit`], its initial render reporting to `progress`.
+    pub fn storeless_with_progress(vol: &Volume, cam: &Camera, surface: Option<Surface>,
+                                   progress: Progress) -> Result<Session<'static>> {
+        Session::without_store(vol, cam, surface, Some(progress))
+    }
+
+    fn without_store(vol: &Volume, cam: &Camera, surface: Option<Surface>,
+                     progress: Option<Progress>) -> Result<Session<'static>> {
         let ctx = Ctx::new()?;
-        let o = session_opts(surface);
+        let mut o = session_opts(surface);
         let mut raw = ptr::null_mut();
-        ctx.check(unsafe { ffi::sc_session_create_storeless(ctx.0, vol.raw, cam.raw, &o, &mut raw) })?;
-        Ok(Session { raw, ctx, dims: vol.dims, _stores: PhantomData })
+        watched(progress, |f, user| {
+            o.progress = f;
+            o.progress_user = user;
+            ctx.check(unsafe { ffi::sc_session_create_storeless(ctx.0, vol.raw, cam.raw, &o, &mut raw) })
+        })?;
+        Ok(Session::made(raw, ctx, vol.dims))
+    }
+
+    /// Progress and cancel of the later edits, brushes and added views
+    /// (None: none): the closure gets the fraction done and returns false
+    /// to cancel; a cancelled call fails with [`CANCELLED`] and changes
+    /// nothing.
+    pub fn set_progress(&mut self, progress: Option<Box<dyn FnMut(f64) -> bool + Send>>) {
+        let mut held = progress.map(Held::new);
+        let (f, user) = held.as_mut().map_or((None, ptr::null_mut()), |h| h.raw());
+        unsafe { ffi::sc_session_set_progress(self.raw, f, user) };
+        self.progress = held; /* the old one is dropped after C let go of it */
+    }
+
+    /// A call that may report to the session's progress: its panic resumed.
+    fn reporting<R>(&mut self, r: R) -> R {
+        if let Some(h) = self.progress.as_mut() {
+            h.resume();
+        }
+        r
     }
 
     /// One atomic batch; returns the dirty rectangle of view 0.
@@ -611,7 +721,8 @@ impl<'s> Session<'s> {
             })
             .collect();
         let mut r = ffi::sc_rect::default();
-        self.ctx.check(unsafe { ffi::sc_session_edit(self.raw, e.as_ptr(), e.len(), &mut r) })?;
+        let st = unsafe { ffi::sc_session_edit(self.raw, e.as_ptr(), e.len(), &mut r) };
+        self.reporting(self.ctx.check(st))?;
         Ok(r)
     }
 
@@ -619,7 +730,8 @@ impl<'s> Session<'s> {
     pub fn add1(&mut self, i: i32, j: i32, k: i32, delta: f64) -> Result<ffi::sc_rect> {
         let e = ffi::sc_edit { op: ffi::SC_EDIT_ADD, i, j, k, value: delta };
         let mut r = ffi::sc_rect::default();
-        self.ctx.check(unsafe { ffi::sc_session_edit(self.raw, &e, 1, &mut r) })?;
+        let st = unsafe { ffi::sc_session_edit(self.raw, &e, 1, &mut r) };
+        self.reporting(self.ctx.check(st))?;
         Ok(r)
     }
 
@@ -627,7 +739,8 @@ impl<'s> Session<'s> {
                  -> Result<ffi::sc_rect> {
         let b = ffi::sc_brush { op: op as c_int, center, radius, amount };
         let mut r = ffi::sc_rect::default();
-        self.ctx.check(unsafe { ffi::sc_session_brush(self.raw, &b, &mut r) })?;
+        let st = unsafe { ffi::sc_session_brush(self.raw, &b, &mut r) };
+        self.reporting(self.ctx.check(st))?;
         Ok(r)
     }
 
@@ -635,7 +748,8 @@ impl<'s> Session<'s> {
     pub fn add_view(&mut self, store: &'s Store, view: Option<&str>) -> Result<i32> {
         let m = store.map(view)?;
         let mut idx: c_int = -1;
-        self.ctx.check(unsafe { ffi::sc_session_add_view(self.raw, store.raw, &m, &mut idx) })?;
+        let st = unsafe { ffi::sc_session_add_view(self.raw, store.raw, &m, &mut idx) };
+        self.reporting(self.ctx.check(st))?;
         Ok(idx)
     }
 
