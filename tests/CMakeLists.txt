@@ -86,6 +86,16 @@ if(CARGO)
     COMMAND ${CARGO} test --release --quiet ${rust_features}
       --manifest-path ${PROJECT_SOURCE_DIR}/bindings/rust/Cargo.toml)
   set(SC_LAYOUT_CARGO --cargo ${CARGO})
+  # `cargo package` of both crates, each built from its .crate alone (the
+  # -sys crate with the C sources packaged in it)
+  add_test(NAME rust_package COMMAND bash ${PROJECT_SOURCE_DIR}/bindings/rust/package.sh)
+  set_tests_properties(rust_package PROPERTIES ENVIRONMENT "CARGO=${CARGO}")
+  # feature `native`: the crate builds the library for this CPU
+  add_test(NAME rust_native
+    COMMAND ${CARGO} test --release --quiet --features native --test version
+      --manifest-path ${PROJECT_SOURCE_DIR}/bindings/rust/Cargo.toml)
+  set_tests_properties(rust_native PROPERTIES ENVIRONMENT
+    "CARGO_TARGET_DIR=${CMAKE_CURRENT_BINARY_DIR}/rust-native-target")
   # the install test runs the crate's tests against the installed copy too
   string(REPLACE ";" " " SC_RUST_FEATURES "${rust_features}")
   set(SC_INSTALL_ENV "CARGO=${CARGO}" "SC_RUST_FEATURES=${SC_RUST_FEATURES}")

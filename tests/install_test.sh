@@ -25,12 +25,21 @@ PKG_CONFIG_PATH="$work/prefix/lib/pkgconfig" cc -std=c99 "$src/docs/examples/hos
   $(PKG_CONFIG_PATH="$work/prefix/lib/pkgconfig" pkg-config --cflags --libs splinecast-static) \
   -o "$work/host_scene_pc_static"
 "$work/host_scene_pc_static" "$work/scene_pc_static.exr"
-# the Rust crate against the installed static library (SPLINECAST_LIB_DIR)
+# the Rust crate against the installed library, found by pkg-config
+# (feature `system`): its tests pass, and the test binaries link the
+# installed shared library, not one built from the checkout
 if [ -n "${CARGO:-}" ]; then
-  SPLINECAST_LIB_DIR="$work/prefix/lib" CARGO_TARGET_DIR="$src/bindings/rust/target-installed" \
-    "$CARGO" test --release --quiet ${SC_RUST_FEATURES:-} \
+  features="system${SC_RUST_FEATURES:+,${SC_RUST_FEATURES#--features }}"
+  PKG_CONFIG_PATH="$work/prefix/lib/pkgconfig" LD_LIBRARY_PATH="$work/prefix/lib" \
+    CARGO_TARGET_DIR="$src/bindings/rust/target-installed" \
+    "$CARGO" test --release --quiet --features "$features" \
     --manifest-path "$src/bindings/rust/Cargo.toml" >/dev/null
-  echo "install test: Rust crate passed against the installed copy"
+  t=$(ls -t "$src/bindings/rust/target-installed/release/deps"/flows-* | grep -v '\.d$' | head -n 1)
+  LD_LIBRARY_PATH="$work/prefix/lib" ldd "$t" | grep -q "$work/prefix/lib/libsplinecast.so" || {
+    echo "install test: the Rust tests did not link the installed libsplinecast.so" >&2
+    exit 1
+  }
+  echo "install test: Rust crate passed against the installed copy (pkg-config)"
 fi
 PKG_CONFIG_PATH="$work/prefix/lib/pkgconfig" cc -std=c99 "$src/docs/examples/host.c" \
   $(PKG_CONFIG_PATH="$work/prefix/lib/pkgconfig" pkg-config --cflags --libs splinecast) -lm -lpthread \

@@ -7,6 +7,14 @@ fn crate_version_is_the_libraries() {
     assert_eq!(splinecast::version(), env!("CARGO_PKG_VERSION"));
 }
 
+/// Feature `native` builds the library for this CPU: one kernel copy.
+#[cfg(feature = "native")]
+#[test]
+fn native_feature_builds_for_this_cpu() {
+    assert_eq!(splinecast::cpu_path().unwrap(), "native");
+}
+
+#[cfg(not(feature = "native"))]
 #[test]
 fn cpu_path_is_reported() {
     match std::env::var("SPLINECAST_CPU").ok().filter(|v| !v.is_empty()) {
