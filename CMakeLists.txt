@@ -19,6 +19,7 @@ option(SPLINECAST_NATIVE "Tune everything for this machine (-march=native): the
   library then runs only on CPUs like it; off, the kernels are built for
   several instruction sets and chosen at run time" OFF)
 option(SPLINECAST_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(SPLINECAST_TSAN "Build with ThreadSanitizer (not with SPLINECAST_SANITIZE)" OFF)
 option(BUILD_TESTING "Build the tests" ON)
 option(SPLINECAST_INSTALL "Install rules (off when embedded, e.g. by the Python binding)" ON)
 option(SPLINECAST_CLI "Build the splinecast command" ON)
@@ -46,6 +47,10 @@ if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
   if(SPLINECAST_SANITIZE)
     add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
     add_link_options(-fsanitize=address,undefined)
+  endif()
+  if(SPLINECAST_TSAN)
+    add_compile_options(-fsanitize=thread -fno-omit-frame-pointer -g)
+    add_link_options(-fsanitize=thread)
   endif()
 endif()
 # POSIX interfaces (pthreads, mkstemp, fsync) under -std=c99.
