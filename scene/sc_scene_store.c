@@ -9,6 +9,7 @@
 #include "splinecast_scene.h"
 
 #include "sc_internal.h"
+#include "sc_parallel.h"
 #include "sc_store_internal.h"
 
 #include <errno.h>
@@ -479,23 +480,55 @@ sc_status sc_scene_store_camera(const sc_scene_store *ss, sc_camera **out)
 sc_status sc_scene_store_render(sc_scene_store *ss, const sc_scene *scene, int threads,
                                 sc_image *img)
 {
+    sc_store_render_opts o;
+    sc_store_render_opts_init(&o);
+    o.threads = threads;
+    return sc_scene_store_render_with(ss, scene, &o, img);
+}
+
+sc_status sc_scene_store_render_with(sc_scene_store *ss, const sc_scene *scene,
+                                     const sc_store_render_opts *opts, sc_image *img)
+{
     if (!ss || !scene || !img)
         return SC_INVALID_ARGUMENT;
-    sc_status st = sc_scene_store_check(ss, scene);
+    sc_store_render_opts o;
+    sc_store_render_opts_init(&o);
+    sc_status st = sc__opts_take(ss->ctx, "scene store render options", opts, &o, sizeof o);
     if (st != SC_OK)
+        return st;
+    if (o.map)
+        return sc__fail(ss->ctx, SC_UNSUPPORTED,
+                        "scene store render: a scene store serves its own view only (map given)");
+    if ((st = sc_scene_store_check(ss, scene)) != SC_OK)
         return st;
     sc_image *part = NULL;
     if ((st = sc_image_create(ss->ctx, img->w, img->h, &part)) != SC_OK)
         return st;
     size_t np = (size_t)img->w * img->h;
+    /* each patch a share of the progress, by its coefficients */
+    uint64_t total = 0, done = 0;
+    for (int p = 0; p < ss->n; p++) {
+        sc_volume_desc vd;
+        sc_volume_get_desc(sc_scene_patch(scene, p), &vd);
+        total += (uint64_t)vd.dims[0] * vd.dims[1] * vd.dims[2];
+    }
     for (int p = 0; p < ss->n && st == SC_OK; p++) {
         sc_volume_desc vd;
         sc_volume_get_desc(sc_scene_patch(scene, p), &vd);
-        st = sc_store_render(ss->stores[p], vd.coeffs, threads, p ? part : img);
+        uint64_t count = (uint64_t)vd.dims[0] * vd.dims[1] * vd.dims[2];
+        sc__progress_span span = {o.progress, o.progress_user, (double)done / (double)total,
+                                  (double)count / (double)total};
+        sc_store_render_opts po = o;
+        if (o.progress) {
+            po.progress = sc__progress_span_report;
+            po.progress_user = &span;
+        }
+        st = sc_store_render_with(ss->stores[p], vd.coeffs, &po, p ? part : img);
         for (size_t x = 0; x < np && p && st == SC_OK; x++) {
             img->tau[x] += part->tau[x];
             img->alpha[x] = img->alpha[x] > part->alpha[x] ? img->alpha[x] : part->alpha[x];
         }
+        done += count;
     }
     sc_image_destroy(part);
     return st;

@@ -130,6 +130,10 @@ SC_API sc_status sc_scene_store_camera(const sc_scene_store *store, sc_camera **
 /* tau and alpha of the store's view, the coefficients taken from scene. */
 SC_API sc_status sc_scene_store_render(sc_scene_store *store, const sc_scene *scene, int threads,
                                        sc_image *img);
+/* The same with options: threads, progress and cancel (each patch a share
+ * by its coefficients); opts->map must be NULL.  opts may be NULL. */
+SC_API sc_status sc_scene_store_render_with(sc_scene_store *store, const sc_scene *scene,
+                                            const sc_store_render_opts *opts, sc_image *img);
 
 /* ----------------------------------------------------------------------
  * Scene sessions: sculpting a scene.  One image of one view; tau is the

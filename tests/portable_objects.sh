@@ -8,8 +8,10 @@ set -euo pipefail
 build=$1
 cd "$build"
 bad=0
-mapfile -t objs < <(find . -path '*CMakeFiles/*.dir/*' -name '*.o' \
-  \( -path '*splinecast_*' -o -path '*test_core*' \) | sort)
+# (not the Rust test's deliberately native build, rust-native-target)
+mapfile -t objs < <(find . -path ./tests/rust-native-target -prune -o \
+  -path '*CMakeFiles/*.dir/*' -name '*.o' \( -path '*splinecast_*' -o -path '*test_core*' \) \
+  -print | sort)
 test "${#objs[@]}" -gt 20
 wide() { objdump -d --no-show-raw-insn "$1" | grep -cE '%[yz]mm' || true; }
 for o in "${objs[@]}"; do

@@ -614,6 +614,32 @@ static void test_scene_render_progress_and_cancel(void)
     CHECK(sc_scene_render(f.scene, f.cam, &ro, SC_RAY_SETUP_PLAIN, img) == SC_CANCELLED);
     const char *msg = NULL;
     CHECK(sc_context_error(f.ctx, &msg) == SC_CANCELLED && strstr(msg, "scene render"));
+    /* a scene store render: the plain one's bytes, progress to 1, cancel */
+    CHECK_OK(sc_scene_preprocess(f.scene, f.cam, tpath("p.sss"), NULL));
+    sc_scene_store *ss = NULL;
+    CHECK_OK(sc_scene_store_open(f.ctx, tpath("p.sss"), NULL, &ss));
+    sc_image *ref = NULL;
+    CHECK_OK(sc_image_create(f.ctx, ci.width, ci.height, &ref));
+    CHECK_OK(sc_scene_store_render(ss, f.scene, 2, ref));
+    sc_store_render_opts so;
+    sc_store_render_opts_init(&so);
+    so.progress = scene_progress;
+    double slog[3] = {0, 0, -1};
+    so.progress_user = slog;
+    CHECK_OK(sc_scene_store_render_with(ss, f.scene, &so, img));
+    CHECK(slog[0] == 1.0 && slog[1] >= 2);
+    CHECK(memcmp(sc_image_tau(img), sc_image_tau(ref), sizeof(double) * (size_t)ci.width * ci.height) == 0);
+    double scancel[3] = {0, 0, 2};
+    so.progress_user = scancel;
+    CHECK(sc_scene_store_render_with(ss, f.scene, &so, img) == SC_CANCELLED);
+    sc_context_error(f.ctx, NULL);
+    sc_view_map m;
+    sc_view_map_identity(&m);
+    so.map = &m;
+    CHECK(sc_scene_store_render_with(ss, f.scene, &so, img) == SC_UNSUPPORTED);
+    sc_context_error(f.ctx, NULL);
+    sc_scene_store_close(ss);
+    sc_image_destroy(ref);
     sc_image_destroy(img);
     teardown(&f);
 }

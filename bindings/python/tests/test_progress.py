@@ -112,3 +112,32 @@ def test_progress_cannot_reenter_its_session(vol):
             s.brush("add", (7, 6, 6), 3.5, 40)
         s.set_progress(None)
         assert s.stats["edits"] == 0
+
+
+@pytest.mark.skipif(not sc.have_scenes, reason="built without scenes")
+def test_scenes(tmp_path):
+    rng = np.random.default_rng(5)
+    a = sc.Volume(rng.uniform(0, 100, (9, 9, 9)))
+    b = sc.Volume(rng.uniform(0, 100, (8, 9, 7)), placement=[1, 0, 0, 4, 0, 1, 0, 1, 0, 0, 1, 0])
+    scene = sc.Scene([a, b])
+    cam = scene.camera(32, 28, dir=(1, 2, 3))
+    log = Log()
+    img = scene.render(cam, iso=50, progress=log)
+    assert log.rose_to_one()
+    with pytest.raises(sc.Error, match="cancelled"):
+        scene.render(cam, progress=Log(0.0))
+    path = tmp_path / "s.sss"
+    log = Log()
+    scene.preprocess(cam, path, brick=4, progress=log)
+    assert log.rose_to_one()
+    with sc.SceneStore(path) as st:
+        log = Log()
+        t = st.render(scene, progress=log)
+        assert log.rose_to_one()
+        np.testing.assert_array_equal(t.tau, st.render(scene).tau)
+        with pytest.raises(sc.Error, match="cancelled"):
+            st.render(scene, progress=Log(0.0))
+        log = Log()
+        with sc.SceneSession(st, scene, progress=log) as s:
+            assert log.rose_to_one()
+    assert img.tau.shape == (28, 32)

@@ -748,9 +748,10 @@ class SceneStore:
     def camera(self) -> Camera:
         return Camera(self._raw.camera())
 
-    def render(self, scene: Scene, threads: int = 0) -> Image:
+    def render(self, scene: Scene, threads: int = 0, *,
+               progress: Optional[Progress] = None) -> Image:
         """tau from the store, the coefficients taken from scene."""
-        return Image(self._raw.render(scene._raw, threads))
+        return Image(self._raw.render(scene._raw, threads, progress))
 
 
 class SceneSession(_Sculpting):

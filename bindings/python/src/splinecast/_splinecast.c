@@ -2013,8 +2013,16 @@ static PyObject *SceneStore_render(SceneStore *o, PyObject *args)
 {
     Scene *scene;
     int threads;
-    if (!PyArg_ParseTuple(args, "O!i", &SceneType, &scene, &threads) || !scene_store_open(o))
+    PyObject *progress = Py_None;
+    py_progress pp;
+    if (!PyArg_ParseTuple(args, "O!i|O", &SceneType, &scene, &threads, &progress) ||
+        !py_progress_parse(progress, &pp) || !scene_store_open(o))
         return NULL;
+    sc_store_render_opts ro;
+    sc_store_render_opts_init(&ro);
+    ro.threads = threads;
+    ro.progress = py_progress_fn(&pp);
+    ro.progress_user = &pp;
     sc_store_info in;
     sc_store_get_info(sc_scene_store_patch(o->store, 0), &in);
     Image *img = image_new(in.camera.width, in.camera.height);
@@ -2024,13 +2032,13 @@ static PyObject *SceneStore_render(SceneStore *o, PyObject *args)
     o->busy++;
     scene->busy++;
     Py_BEGIN_ALLOW_THREADS
-    st = sc_scene_store_render(o->store, scene->scene, threads, img->img);
+    st = sc_scene_store_render_with(o->store, scene->scene, &ro, img->img);
     Py_END_ALLOW_THREADS
     o->busy--;
     scene->busy--;
     if (st != SC_OK) {
         Py_DECREF(img);
-        return raise_ctx(o->ctx, st);
+        return raise_call(o->ctx, st, &pp);
     }
     return (PyObject *)img;
 }

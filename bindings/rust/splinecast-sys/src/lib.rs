@@ -446,6 +446,9 @@ mod scenes {
         pub fn sc_scene_store_patch(store: *const sc_scene_store, patch: c_int) -> *mut sc_store;
         pub fn sc_scene_store_render(store: *mut sc_scene_store, scene: *const sc_scene,
                                      threads: c_int, img: *mut sc_image) -> sc_status;
+        pub fn sc_scene_store_render_with(store: *mut sc_scene_store, scene: *const sc_scene,
+                                          opts: *const sc_store_render_opts, img: *mut sc_image)
+                                          -> sc_status;
         pub fn sc_scene_session_create(ctx: *mut sc_context, store: *mut sc_scene_store,
                                        scene: *const sc_scene, opts: *const sc_session_opts,
                                        out: *mut *mut sc_scene_session) -> sc_status;

@@ -79,20 +79,51 @@ impl Scene {
     /// extremum: the nearest hit, the largest maximum).
     pub fn render_with(&self, cam: &Camera, opts: &RenderOptions, setup: RaySetup)
                        -> Result<Image> {
+        self.render_progress(cam, opts, setup, None)
+    }
+
+    /// [`Scene::render_with`], reporting to `progress` (false cancels).
+    pub fn render_with_progress(&self, cam: &Camera, opts: &RenderOptions, setup: RaySetup,
+                                progress: Progress) -> Result<Image> {
+        self.render_progress(cam, opts, setup, Some(progress))
+    }
+
+    fn render_progress(&self, cam: &Camera, opts: &RenderOptions, setup: RaySetup,
+                       progress: Option<Progress>) -> Result<Image> {
         let info = cam.info();
         let img = Image::new(info.width, info.height)?;
-        let o = opts.raw();
-        self.ctx.check(unsafe {
-            ffi::sc_scene_render(self.raw, cam.raw, &o, setup as c_int, img.raw)
+        let mut o = opts.raw();
+        watched(progress, |f, user| {
+            o.progress = f;
+            o.progress_user = user;
+            self.ctx.check(unsafe {
+                ffi::sc_scene_render(self.raw, cam.raw, &o, setup as c_int, img.raw)
+            })
         })?;
         Ok(img)
     }
 
     /// One store over all patches for `cam` (no editable region).
     pub fn preprocess(&self, cam: &Camera, path: &Path, opts: &PreprocessOptions) -> Result<()> {
+        self.preprocess_progress(cam, path, opts, None)
+    }
+
+    /// [`Scene::preprocess`], reporting to `progress`; a cancelled run
+    /// leaves no file.
+    pub fn preprocess_with_progress(&self, cam: &Camera, path: &Path, opts: &PreprocessOptions,
+                                    progress: Progress) -> Result<()> {
+        self.preprocess_progress(cam, path, opts, Some(progress))
+    }
+
+    fn preprocess_progress(&self, cam: &Camera, path: &Path, opts: &PreprocessOptions,
+                           progress: Option<Progress>) -> Result<()> {
         let p = cpath(path)?;
-        let o = opts.raw();
-        self.ctx.check(unsafe { ffi::sc_scene_preprocess(self.raw, cam.raw, p.as_ptr(), &o) })
+        let mut o = opts.raw();
+        watched(progress, |f, user| {
+            o.progress = f;
+            o.progress_user = user;
+            self.ctx.check(unsafe { ffi::sc_scene_preprocess(self.raw, cam.raw, p.as_ptr(), &o) })
+        })
     }
 }
 
@@ -132,10 +163,25 @@ impl SceneStore {
 
     /// tau from the store, the coefficients taken from `scene`.
     pub fn render(&self, scene: &Scene) -> Result<Image> {
+        self.render_progress(scene, None)
+    }
+
+    /// [`SceneStore::render`], reporting to `progress` (each patch a share).
+    pub fn render_with_progress(&self, scene: &Scene, progress: Progress) -> Result<Image> {
+        self.render_progress(scene, Some(progress))
+    }
+
+    fn render_progress(&self, scene: &Scene, progress: Option<Progress>) -> Result<Image> {
         let mut i = unsafe { std::mem::zeroed::<ffi::sc_store_info>() };
         unsafe { ffi::sc_store_get_info(ffi::sc_scene_store_patch(self.raw, 0), &mut i) };
         let img = Image::new(i.camera.width, i.camera.height)?;
-        self.ctx.check(unsafe { ffi::sc_scene_store_render(self.raw, scene.raw, 0, img.raw) })?;
+        let mut o = unsafe { std::mem::zeroed::<ffi::sc_store_render_opts>() };
+        unsafe { ffi::sc_store_render_opts_init(&mut o) };
+        watched(progress, |f, user| {
+            o.progress = f;
+            o.progress_user = user;
+            self.ctx.check(unsafe { ffi::sc_scene_store_render_with(self.raw, scene.raw, &o, img.raw) })
+        })?;
         Ok(img)
     }
 }

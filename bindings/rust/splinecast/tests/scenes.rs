@@ -85,3 +85,51 @@ fn scene_render_store_and_session() {
     drop(store);
     std::fs::remove_file(&path).unwrap();
 }
+
+#[test]
+fn scene_progress_and_cancel() {
+    let a = values(12 * 11 * 10, 5);
+    let b = values(8 * 7 * 6, 6);
+    let scene = scene_of(&a, &b);
+    let spec = CameraSpec { width: 32, height: 28, dir: Some([1.0, 2.0, 3.0]), ..Default::default() };
+    let cam = scene.camera(&spec).unwrap();
+    let rose = |seen: &[f64]| seen.len() >= 2 && seen.windows(2).all(|w| w[0] <= w[1])
+        && *seen.last().unwrap() == 1.0;
+    let mut seen = Vec::new();
+    let img = scene
+        .render_with_progress(&cam, &RenderOptions::default(), RaySetup::Plain, &mut |f| {
+            seen.push(f);
+            true
+        })
+        .unwrap();
+    assert!(rose(&seen), "{seen:?}");
+    assert_eq!(img.tau(), scene.render(&cam, None, RaySetup::Plain).unwrap().tau());
+    let e = scene
+        .render_with_progress(&cam, &RenderOptions::default(), RaySetup::Plain, &mut |_| false)
+        .err()
+        .unwrap();
+    assert_eq!(e.status, CANCELLED);
+    let path = tmp("progress.sss");
+    let po = PreprocessOptions { brick: 4, ..Default::default() };
+    let mut seen = Vec::new();
+    scene
+        .preprocess_with_progress(&cam, &path, &po, &mut |f| {
+            seen.push(f);
+            true
+        })
+        .unwrap();
+    assert!(rose(&seen), "{seen:?}");
+    let st = SceneStore::open(&path, 0).unwrap();
+    let mut seen = Vec::new();
+    let t = st
+        .render_with_progress(&scene, &mut |f| {
+            seen.push(f);
+            true
+        })
+        .unwrap();
+    assert!(rose(&seen), "{seen:?}");
+    assert_eq!(t.tau(), st.render(&scene).unwrap().tau());
+    assert_eq!(st.render_with_progress(&scene, &mut |_| false).err().unwrap().status, CANCELLED);
+    drop(st);
+    std::fs::remove_file(&path).ok();
+}
