@@ -40,6 +40,8 @@ struct sc_scene_session {
     size_t *order, cap;
     size_t *start, *nchanges;
     uint64_t edits;
+    sc_progress_fn progress; /* of edits (sc_scene_session_set_progress) */
+    void *progress_user;
 };
 
 void sc_scene_session_destroy(sc_scene_session *ss)
@@ -315,6 +317,20 @@ static sc_status sc__scene_batch(sc_scene_session *ss, const sc__parts *pt, sc_r
     }
     if (parts == 0)
         return SC_OK;
+    /* one progress for the batch: every patch's footprints, by their
+     * changes, then (with shading) every patch's shading */
+    size_t all = 0, sofar = 0;
+    for (int p = 0; p < ss->n; p++)
+        all += ss->nchanges[p];
+    const double A = ss->opts.shading ? 0.5 : 1.0;
+    for (int p = 0; p < ss->n; p++) {
+        if (!ss->nchanges[p])
+            continue;
+        double f0 = (double)sofar / (double)all, f = (double)ss->nchanges[p] / (double)all;
+        sc__session_batch_spans(ss->patch[p], ss->progress, ss->progress_user, A * f0, A * f,
+                                A + (1 - A) * f0, (1 - A) * f);
+        sofar += ss->nchanges[p];
+    }
     for (int p = 0; p < ss->n; p++) {
         if (!ss->nchanges[p])
             continue;
@@ -330,11 +346,12 @@ static sc_status sc__scene_batch(sc_scene_session *ss, const sc__parts *pt, sc_r
         if (!ss->nchanges[p])
             continue;
         sc_status st = sc__session_commit(ss->patch[p], ss->nchanges[p]);
-        if (st != SC_OK) { /* patch p has undone itself; the earlier ones too */
+        if (st != SC_OK) { /* patch p has undone its commit: undo the earlier
+                              ones', then every applied patch's pixels */
             for (int q = p - 1; q >= 0; q--)
                 if (ss->nchanges[q])
                     sc__session_uncommit(ss->patch[q], ss->nchanges[q]);
-            for (int q = p; q >= 0; q--)
+            for (int q = ss->n - 1; q >= 0; q--)
                 if (ss->nchanges[q])
                     sc__session_rollback(ss->patch[q]);
             return sc__patch_fail(ctx, p, st);
@@ -361,7 +378,17 @@ static sc_status sc__scene_batch(sc_scene_session *ss, const sc__parts *pt, sc_r
         if (dirty)
             *dirty = d;
     }
+    if (ss->progress)
+        ss->progress(ss->progress_user, 1.0); /* done: too late to cancel */
     return SC_OK;
+}
+
+void sc_scene_session_set_progress(sc_scene_session *ss, sc_progress_fn progress, void *user)
+{
+    if (!ss)
+        return;
+    ss->progress = progress;
+    ss->progress_user = user;
 }
 
 sc_status sc_scene_session_edit(sc_scene_session *ss, const sc_scene_edit *edits, size_t n,

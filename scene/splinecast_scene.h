@@ -166,6 +166,11 @@ SC_API void sc_scene_session_destroy(sc_scene_session *ss);
 SC_API sc_status sc_scene_session_edit(sc_scene_session *ss, const sc_scene_edit *edits, size_t n,
                                        sc_rect *dirty);
 SC_API sc_status sc_scene_session_brush(sc_scene_session *ss, const sc_brush *brush, sc_rect *dirty);
+/* Progress and cancel of later edits and brushes, as sc_session_set_progress:
+ * every patch's footprints, then their shading; a cancelled batch changes
+ * no patch.  NULL for none. */
+SC_API void sc_scene_session_set_progress(sc_scene_session *ss, sc_progress_fn progress,
+                                          void *user);
 /* The current image (the view's size): tau, alpha and, with shading, z,
  * normal and shade. */
 SC_API sc_status sc_scene_session_image(const sc_scene_session *ss, sc_image *img);

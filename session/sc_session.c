@@ -679,7 +679,10 @@ sc_status sc__session_apply(sc_session *s, size_t nc, int alone)
      * small) */
     int single = alone && nc == 1 && s->nviews == 1 && s->views[0].store && !s->progress &&
                  !s->opts.shading;
-    sc__batch_phase(s, 0.0, s->opts.shading ? 0.5 : 1.0, (double)nc * s->nviews);
+    if (s->spans_set)
+        sc__batch_phase(s, s->spans[0], s->spans[1], (double)nc * s->nviews);
+    else
+        sc__batch_phase(s, 0.0, s->opts.shading ? 0.5 : 1.0, (double)nc * s->nviews);
     sc_status st = SC_OK;
     int v = 0;
     for (; v < s->nviews && st == SC_OK; v++) {
@@ -731,7 +734,10 @@ sc_status sc__session_commit(sc_session *s, size_t nc)
         double rays = 0;
         for (int v = 0; v < s->nviews; v++)
             rays += (double)s->views[v].ntouched;
-        sc__batch_phase(s, 0.5, 0.5, rays);
+        if (s->spans_set)
+            sc__batch_phase(s, s->spans[2], s->spans[3], rays);
+        else
+            sc__batch_phase(s, 0.5, 0.5, rays);
         for (int v = 0; v < s->nviews; v++)
             if (sc__reshade(s, &s->views[v], ch, nc) != SC_OK) {
                 sc__commit_undo(s, nc);
@@ -807,6 +813,18 @@ int sc__batch_report(sc_session *s)
     if (!s->progress(s->progress_user, b->base + b->share * f))
         b->cancelled = 1;
     return !b->cancelled;
+}
+
+void sc__session_batch_spans(sc_session *s, sc_progress_fn progress, void *user, double a0,
+                             double as, double s0, double ss)
+{
+    s->progress = progress;
+    s->progress_user = user;
+    s->spans_set = 1;
+    s->spans[0] = a0;
+    s->spans[1] = as;
+    s->spans[2] = s0;
+    s->spans[3] = ss;
 }
 
 void sc_session_set_progress(sc_session *s, sc_progress_fn progress, void *user)

@@ -78,7 +78,18 @@ struct sc_session {
     sc__batch_progress bp;
     sc_progress_fn progress; /* of edits and brushes (sc_session_set_progress) */
     void *progress_user;
+    /* where the footprints and the shading report in [0, 1]: base and
+     * share of each; spans_set = 0: the footprints [0, 1/2] and the
+     * shading [1/2, 1] (all footprints without shading) */
+    int spans_set;
+    double spans[4];
 };
+
+/* A batch of several sessions (a scene's patches) reports into one
+ * progress: this session's footprints into [a0, a0 + as], its shading
+ * into [s0, s0 + ss], with progress the batch's callback. */
+void sc__session_batch_spans(sc_session *s, sc_progress_fn progress, void *user, double a0,
+                             double as, double s0, double ss);
 
 /* Start a phase of the batch: `total` units reported into [base, base +
  * share] of the progress. */

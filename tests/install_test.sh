@@ -3,6 +3,7 @@
 # host program against the installed package (CMake config and pkg-config),
 # not the build tree.
 set -euo pipefail
+trap 'echo "install test: failed at line $LINENO: $BASH_COMMAND" >&2' ERR
 build=$1 src=$2
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
@@ -35,7 +36,10 @@ if [ -n "${CARGO:-}" ]; then
     "$CARGO" test --release --quiet --features "$features" \
     --manifest-path "$src/bindings/rust/Cargo.toml" >/dev/null
   t=$(ls -t "$src/bindings/rust/target-installed/release/deps"/flows-* | grep -v '\.d$' | head -n 1)
-  LD_LIBRARY_PATH="$work/prefix/lib" ldd "$t" | grep -q "$work/prefix/lib/libsplinecast.so" || {
+  # (ldd's output taken whole first: grep -q stopping early would give
+  # ldd a SIGPIPE, and pipefail a failure)
+  libs=$(LD_LIBRARY_PATH="$work/prefix/lib" ldd "$t")
+  grep -q "$work/prefix/lib/libsplinecast.so" <<<"$libs" || {
     echo "install test: the Rust tests did not link the installed libsplinecast.so" >&2
     exit 1
   }
@@ -49,7 +53,8 @@ LD_LIBRARY_PATH="$work/prefix/lib" "$work/host_pc"
 PKG_CONFIG_PATH="$work/prefix/lib/pkgconfig" cc -std=c99 "$src/docs/examples/host.c" \
   $(PKG_CONFIG_PATH="$work/prefix/lib/pkgconfig" pkg-config --cflags --libs splinecast-static) \
   -o "$work/host_pc_static"
-if ldd "$work/host_pc_static" | grep -q libsplinecast; then
+libs=$(ldd "$work/host_pc_static")
+if grep -q libsplinecast <<<"$libs"; then
   echo "install test: splinecast-static linked the shared library" >&2
   exit 1
 fi

@@ -644,6 +644,75 @@ static void test_scene_render_progress_and_cancel(void)
     teardown(&f);
 }
 
+/* Scene session edits report through one progress over every patch and
+ * cancel at any point (a patch's footprints, or its shading after an
+ * earlier patch is already shaded), changing no patch. */
+static int scene_cancel_from(void *user, double f)
+{
+    double *c = user; /* c[0]: cancel at; c[1]: last; c[2]: 0 until cancelled; c[3]: monotone */
+    if (f < c[1])
+        c[3] = 0;
+    c[1] = f;
+    if (f >= c[0] && c[2] == 0) {
+        c[2] = 1;
+        return 0;
+    }
+    return 1;
+}
+
+static void test_scene_session_edit_progress(void)
+{
+    fixture f = setup();
+    sc_session_opts so;
+    sc_session_opts_init(&so);
+    so.shading = 1;
+    so.surface.iso = 50;
+    sc_scene_session *s = NULL, *twin = NULL;
+    CHECK_OK(sc_scene_session_create_storeless(f.ctx, f.scene, f.cam, &so, &s));
+    CHECK_OK(sc_scene_session_create_storeless(f.ctx, f.scene, f.cam, &so, &twin));
+    sc_image *ref = NULL, *now = NULL;
+    CHECK_OK(sc_image_create(f.ctx, 40, 36, &ref));
+    CHECK_OK(sc_image_create(f.ctx, 40, 36, &now));
+    CHECK_OK(sc_scene_session_image(s, ref));
+    size_t np = 40 * 36, n0 = 0, n1 = 0;
+    const double *c0 = sc_scene_session_coeffs(s, 0, &n0), *c1 = sc_scene_session_coeffs(s, 1, &n1);
+    double *k0 = malloc(n0 * sizeof *k0), *k1 = malloc(n1 * sizeof *k1);
+    memcpy(k0, c0, n0 * sizeof *k0);
+    memcpy(k1, c1, n1 * sizeof *k1);
+    sc_scene_edit ed[30];
+    for (int x = 0; x < 30; x++)
+        ed[x] = (sc_scene_edit){SC_EDIT_ADD, x % 2, 2 + x % 5, 2 + (x / 5) % 5, 2 + x % 3, 35};
+    const double at[4] = {0.1, 0.4, 0.6, 0.9}; /* footprints of 0, of 1; shading of 0, of 1 */
+    for (int c = 0; c < 4; c++) {
+        double cf[4] = {at[c], 0, 0, 1};
+        sc_scene_session_set_progress(s, scene_cancel_from, cf);
+        CHECK(sc_scene_session_edit(s, ed, 30, NULL) == SC_CANCELLED);
+        CHECK(cf[2] == 1 && cf[3] == 1);
+        CHECK(message_has(f.ctx, "cancelled"));
+        CHECK(memcmp(k0, c0, n0 * sizeof *k0) == 0 && memcmp(k1, c1, n1 * sizeof *k1) == 0);
+        CHECK_OK(sc_scene_session_image(s, now));
+        CHECK(memcmp(sc_image_tau(ref), sc_image_tau(now), np * sizeof(double)) == 0);
+        CHECK(memcmp(sc_image_z(ref), sc_image_z(now), np * sizeof(double)) == 0);
+        CHECK(memcmp(sc_image_shade(ref), sc_image_shade(now), np * sizeof(double)) == 0);
+    }
+    double cf[4] = {2.0, 0, 0, 1};
+    sc_scene_session_set_progress(s, scene_cancel_from, cf);
+    CHECK_OK(sc_scene_session_edit(s, ed, 30, NULL));
+    CHECK(cf[1] == 1.0 && cf[3] == 1);
+    CHECK_OK(sc_scene_session_edit(twin, ed, 30, NULL));
+    CHECK_OK(sc_scene_session_image(s, now));
+    CHECK_OK(sc_scene_session_image(twin, ref));
+    CHECK(memcmp(sc_image_tau(ref), sc_image_tau(now), np * sizeof(double)) == 0);
+    CHECK(memcmp(sc_image_shade(ref), sc_image_shade(now), np * sizeof(double)) == 0);
+    free(k0);
+    free(k1);
+    sc_image_destroy(ref);
+    sc_image_destroy(now);
+    sc_scene_session_destroy(twin);
+    sc_scene_session_destroy(s);
+    teardown(&f);
+}
+
 int main(void)
 {
     snprintf(dir, sizeof dir, "/tmp/splinecast-scene-XXXXXX");
@@ -657,6 +726,7 @@ int main(void)
     } tests[] = {
         {"scene_store_embeds_patch_stores", test_scene_store_embeds_patch_stores},
         {"scene_store_damage", test_scene_store_damage},
+        {"scene_session_edit_progress", test_scene_session_edit_progress},
         {"scene_preprocess_faults", test_scene_preprocess_faults},
         {"scene_session_atomic", test_scene_session_atomic},
         {"scene_session_modes", test_scene_session_modes},

@@ -138,6 +138,19 @@ def test_scenes(tmp_path):
         with pytest.raises(sc.Error, match="cancelled"):
             st.render(scene, progress=Log(0.0))
         log = Log()
-        with sc.SceneSession(st, scene, progress=log) as s:
+        with sc.SceneSession(st, scene, iso=50, progress=log) as s:
+            assert log.rose_to_one()
+            before, c0 = s.image(), s.coeffs(0).copy()
+            tau, shade = before.tau.copy(), before.shade.copy()
+            for at in (0.2, 0.8):
+                s.set_progress(Log(at))
+                with pytest.raises(sc.Error, match="cancelled"):
+                    s.brush("add", (5, 5, 5), 4, 30)
+                np.testing.assert_array_equal(s.image().tau, tau)
+                np.testing.assert_array_equal(s.image().shade, shade)
+                np.testing.assert_array_equal(s.coeffs(0), c0)
+            log = Log()
+            s.set_progress(log)
+            s.brush("add", (5, 5, 5), 4, 30)
             assert log.rose_to_one()
     assert img.tau.shape == (28, 32)

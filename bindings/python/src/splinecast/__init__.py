@@ -763,7 +763,8 @@ class SceneSession(_Sculpting):
                  iso=None, mode: str = "tau", sigma: float = 1.0,
                  threads: int = 0, _camera=None, progress: Optional[Progress] = None,
                  **surface):
-        """progress (see Progress): of the initial render."""
+        """progress (see Progress): of the initial render and every later
+        edit and brush, until set_progress replaces it."""
         self._shapes = [scene.patch(p)["coeffs"].shape for p in range(len(scene))]
         shading, sf = _surface(scene._values, iso, **_surface_kw(surface))
         self._raw = _c.SceneSession(None if store is None else store._raw, scene._raw,
@@ -774,6 +775,11 @@ class SceneSession(_Sculpting):
     @classmethod
     def storeless(cls, scene: Scene, camera: Camera, **kw) -> "SceneSession":
         return cls(None, scene, _camera=camera, **kw)
+
+    def set_progress(self, progress: Optional[Progress]) -> None:
+        """Progress and cancel of the later edits and brushes (None: none);
+        a cancelled batch changes no patch."""
+        self._raw.set_progress(progress)
 
     def edit(self, ops, patches, indices, values):
         """One atomic batch: ops ('set'/'add', or one for all), patches (n,

@@ -2071,6 +2071,7 @@ typedef struct {
     guard g;
     int closed;  /* close() was called */
     int exports; /* live buffers over coefficients */
+    py_progress progress; /* of create and later edits; owns fn */
 } SceneSession;
 
 /* As for Session: the C scene session goes with the last buffer. */
@@ -2106,6 +2107,7 @@ static void SceneSession_dealloc(SceneSession *o)
     scene_session_free_c(o);
     Py_XDECREF(o->store);
     PyMem_Free(o->scratch);
+    Py_XDECREF(o->progress.fn);
     sc_context_destroy(o->ctx);
     guard_free(&o->g);
     Py_TYPE(o)->tp_free((PyObject *)o);
@@ -2122,20 +2124,23 @@ static int SceneSession_init(SceneSession *o, PyObject *args, PyObject *kw)
     sc_session_opts_init(&so);
     int mode, shading;
     PyObject *surface, *progress = Py_None;
-    py_progress pp;
     if (!PyArg_ParseTuple(args, "OO!OidpO!i|O", &store, &SceneType, &scene, &camera, &mode,
                           &so.sigma, &shading, &PyTuple_Type, &surface, &so.threads,
                           &progress) ||
-        !parse_surface(surface, &so.surface) || !py_progress_parse(progress, &pp))
+        !parse_surface(surface, &so.surface))
         return -1;
-    so.progress = py_progress_fn(&pp);
-    so.progress_user = &pp;
-    so.mode = (sc_update_mode)mode;
-    so.shading = shading;
     if (o->ctx || o->g.lock) {
         PyErr_SetString(Error, "a SceneSession is initialised once");
         return -1;
     }
+    py_progress *pp = &o->progress;
+    if (!py_progress_parse(progress, pp))
+        return -1;
+    Py_XINCREF(pp->fn);
+    so.progress = py_progress_fn(pp);
+    so.progress_user = pp;
+    so.mode = (sc_update_mode)mode;
+    so.shading = shading;
     if (!guard_init(&o->g))
         return -1;
     if (!(o->ctx = sc_context_create(NULL))) {
@@ -2176,9 +2181,10 @@ static int SceneSession_init(SceneSession *o, PyObject *args, PyObject *kw)
         scene->busy--;
     }
     if (st != SC_OK) {
-        raise_call(o->ctx, st, &pp);
+        raise_call(o->ctx, st, pp);
         return -1;
     }
+    sc_scene_session_set_progress(o->s, so.progress, so.progress_user);
     return 0;
 }
 
@@ -2229,7 +2235,7 @@ static PyObject *scene_session_edit_locked(SceneSession *o, PyObject *args)
     Py_BEGIN_ALLOW_THREADS
     st = sc_scene_session_edit(o->s, o->scratch, n, &r);
     Py_END_ALLOW_THREADS
-    result = st == SC_OK ? rect(&r) : raise_ctx(o->ctx, st);
+    result = st == SC_OK ? rect(&r) : raise_call(o->ctx, st, &o->progress);
 out:
     for (int k = 0; k < got; k++)
         PyBuffer_Release(&b[k]);
@@ -2251,7 +2257,7 @@ static PyObject *scene_session_brush_locked(SceneSession *o, PyObject *args)
     st = sc_scene_session_brush(o->s, &b, &r);
     Py_END_ALLOW_THREADS
     if (st != SC_OK)
-        return raise_ctx(o->ctx, st);
+        return raise_call(o->ctx, st, &o->progress);
     return rect(&r);
 }
 
@@ -2310,6 +2316,18 @@ static PyObject *scene_session_stats_locked(SceneSession *o, PyObject *unused)
                          "patches", sc_scene_session_patch_count(o->s));
 }
 
+static PyObject *scene_session_set_progress_locked(SceneSession *o, PyObject *fn)
+{
+    py_progress p;
+    if (!scene_session_open(o) || !py_progress_parse(fn, &p))
+        return NULL;
+    Py_XINCREF(p.fn);
+    Py_XDECREF(o->progress.fn);
+    o->progress = p;
+    sc_scene_session_set_progress(o->s, py_progress_fn(&o->progress), &o->progress);
+    Py_RETURN_NONE;
+}
+
 static PyObject *scene_session_close_locked(SceneSession *o, PyObject *unused)
 {
     (void)unused;
@@ -2333,6 +2351,7 @@ SCENE_SESSION_LOCKED(image)
 SCENE_SESSION_LOCKED(coeffs)
 SCENE_SESSION_LOCKED(stats)
 SCENE_SESSION_LOCKED(close)
+SCENE_SESSION_LOCKED(set_progress)
 #undef SCENE_SESSION_LOCKED
 
 static PyMethodDef SceneSession_methods[] = {
@@ -2344,6 +2363,8 @@ static PyMethodDef SceneSession_methods[] = {
      "buffer over patch p's coefficients"},
     {"stats", (PyCFunction)SceneSession_stats, METH_NOARGS, "counters"},
     {"close", (PyCFunction)SceneSession_close, METH_NOARGS, "release the session"},
+    {"set_progress", (PyCFunction)SceneSession_set_progress, METH_O,
+     "set_progress(callable or None): progress and cancel of later edits"},
     {NULL, NULL, 0, NULL}};
 
 static PyTypeObject SceneSessionType = {

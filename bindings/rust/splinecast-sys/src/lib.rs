@@ -459,6 +459,8 @@ mod scenes {
         pub fn sc_scene_session_destroy(s: *mut sc_scene_session);
         pub fn sc_scene_session_edit(s: *mut sc_scene_session, edits: *const sc_scene_edit,
                                      n: usize, dirty: *mut sc_rect) -> sc_status;
+        pub fn sc_scene_session_set_progress(s: *mut sc_scene_session, progress: sc_progress_fn,
+                                             user: *mut c_void);
         pub fn sc_scene_session_brush(s: *mut sc_scene_session, brush: *const sc_brush,
                                       dirty: *mut sc_rect) -> sc_status;
         pub fn sc_scene_session_image(s: *const sc_scene_session, img: *mut sc_image)

@@ -198,6 +198,7 @@ unsafe impl Sync for SceneStore {}
 pub struct SceneSession<'s> {
     raw: *mut ffi::sc_scene_session,
     ctx: Ctx,
+    progress: Option<Held>, /* of the later edits (set_progress) */
     _store: PhantomData<&'s SceneStore>,
 }
 
@@ -210,7 +211,7 @@ impl<'s> SceneSession<'s> {
         ctx.check(unsafe {
             ffi::sc_scene_session_create(ctx.0, store.raw, scene.raw, &o, &mut raw)
         })?;
-        Ok(SceneSession { raw, ctx, _store: PhantomData })
+        Ok(SceneSession { raw, ctx, progress: None, _store: PhantomData })
     }
 
     /// Storeless: exact footprints per edit.
@@ -222,7 +223,24 @@ impl<'s> SceneSession<'s> {
         ctx.check(unsafe {
             ffi::sc_scene_session_create_storeless(ctx.0, scene.raw, cam.raw, &o, &mut raw)
         })?;
-        Ok(SceneSession { raw, ctx, _store: PhantomData })
+        Ok(SceneSession { raw, ctx, progress: None, _store: PhantomData })
+    }
+
+    /// Progress and cancel of the later edits and brushes (None: none), as
+    /// [`Session::set_progress`]; a cancelled batch changes no patch.
+    pub fn set_progress(&mut self, progress: Option<Box<dyn FnMut(f64) -> bool + Send>>) {
+        let mut held = progress.map(Held::new);
+        let (f, user) = held.as_mut().map_or((None, ptr::null_mut()), |h| h.raw());
+        unsafe { ffi::sc_scene_session_set_progress(self.raw, f, user) };
+        self.progress = held;
+    }
+
+    /// A call that may report to the session's progress: its panic resumed.
+    fn reporting<R>(&mut self, r: R) -> R {
+        if let Some(h) = self.progress.as_mut() {
+            h.resume();
+        }
+        r
     }
 
     /// One atomic batch of (patch, edit); the dirty rectangle.
@@ -238,7 +256,8 @@ impl<'s> SceneSession<'s> {
             })
             .collect();
         let mut r = ffi::sc_rect::default();
-        self.ctx.check(unsafe { ffi::sc_scene_session_edit(self.raw, e.as_ptr(), e.len(), &mut r) })?;
+        let st = unsafe { ffi::sc_scene_session_edit(self.raw, e.as_ptr(), e.len(), &mut r) };
+        self.reporting(self.ctx.check(st))?;
         Ok(r)
     }
 
@@ -247,7 +266,8 @@ impl<'s> SceneSession<'s> {
                  -> Result<ffi::sc_rect> {
         let b = ffi::sc_brush { op: op as c_int, center, radius, amount };
         let mut r = ffi::sc_rect::default();
-        self.ctx.check(unsafe { ffi::sc_scene_session_brush(self.raw, &b, &mut r) })?;
+        let st = unsafe { ffi::sc_scene_session_brush(self.raw, &b, &mut r) };
+        self.reporting(self.ctx.check(st))?;
         Ok(r)
     }
 

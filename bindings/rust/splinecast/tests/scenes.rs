@@ -130,6 +130,16 @@ fn scene_progress_and_cancel() {
     assert!(rose(&seen), "{seen:?}");
     assert_eq!(t.tau(), st.render(&scene).unwrap().tau());
     assert_eq!(st.render_with_progress(&scene, &mut |_| false).err().unwrap().status, CANCELLED);
+    // scene session edits: a cancel changes no patch
+    let mut s = SceneSession::new(&st, &scene, Some(50.0)).unwrap();
+    let (tau, c1) = (s.image().unwrap().tau().to_vec(), s.coeffs(1).unwrap().to_vec());
+    s.set_progress(Some(Box::new(|f| f < 0.7)));
+    assert_eq!(s.brush(BrushOp::Add, [6.0, 5.0, 6.0], 4.0, 30.0).err().unwrap().status, CANCELLED);
+    assert_eq!(s.image().unwrap().tau(), &tau[..]);
+    assert_eq!(s.coeffs(1).unwrap(), &c1[..]);
+    s.set_progress(None);
+    s.brush(BrushOp::Add, [6.0, 5.0, 6.0], 4.0, 30.0).unwrap();
+    drop(s);
     drop(st);
     std::fs::remove_file(&path).ok();
 }
