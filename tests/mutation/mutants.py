@@ -9,6 +9,15 @@ MUTANTS = [
     ("pool-first-failure", "core/sc_parallel.c", "        if (st != SC_OK && pool->stop == SC_OK)", "        if (0)"),
     ("dirty-union", "session/sc_session.c", "            p->x1 = v->dirty.x1 > p->x1 ? v->dirty.x1 : p->x1;",
      "            p->x1 = v->dirty.x1;"),
+    # host integration: progress and cancel that change nothing
+    ("cancel-keeps-coeffs", "session/sc_session.c", "        P[ch[c].index] = ch[c].before;\n}",
+     "        (void)P;\n}"),
+    ("cancel-keeps-shade", "session/sc_session.c", "            v->shade[u->p] = u->shade;",
+     "            (void)u;"),
+    ("scene-rollback-all", "scene/sc_scene_session.c", "            for (int q = ss->n - 1; q >= 0; q--)",
+     "            for (int q = p; q >= 0; q--)"),
+    ("edit-no-tick", "session/sc_session.c", "            if (r == SC_OK && !sc__batch_tick(s, 1))",
+     "            if (0)"),
     # core: quadrature, display, shading, normals, limits
     ("gauss-nodes", "core/sc_volume.c", "vol->gauss_n = (deg + 2) / 2;", "vol->gauss_n = (deg + 1) / 2;"),
     ("display-Y", "core/sc_image.c", "            y = 1.0 - t;", "            y = t;"),
