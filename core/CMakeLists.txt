@@ -2,6 +2,7 @@
 add_library(splinecast_core OBJECT
   sc_context.c sc_opts.c sc_cpu.c sc_parallel.c sc_basis.c sc_volume.c sc_camera.c sc_traverse.c
   sc_iso.c sc_shade.c sc_values.c sc_cellmax.c sc_kernels.c sc_ray.c sc_render.c
+  sc_cellcast_view.c
   sc_image.c sc_npy.c sc_file.c sc_fit.c sc_dtype.c)
 target_include_directories(splinecast_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 set_target_properties(splinecast_core PROPERTIES C_VISIBILITY_PRESET hidden)
@@ -12,5 +13,6 @@ if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
   set_source_files_properties(sc_values.c PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 endif()
 splinecast_add_objects(splinecast_core)
-# The ray walk with its segment integration: one copy per instruction set.
-splinecast_add_kernels(splinecast_core sc_raycast.c)
+# The ray walk with its segment integration, and the cell-major render:
+# one copy per instruction set.
+splinecast_add_kernels(splinecast_core sc_raycast.c sc_cellcast.c)

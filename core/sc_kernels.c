@@ -1,9 +1,17 @@
 /* sc_kernels.c -- the core's kernel entry points: each calls the copy of
  * the kernel compiled for the instruction set this process uses. */
+#include "sc_cellcast.h"
 #include "sc_cpu.h"
 #include "sc_raycast.h"
 
 SC__KERNEL_DECLARE(sc__raycast_kernels, sc__raycast);
+SC__KERNEL_DECLARE(sc__cellcast_kernels, sc__cellcast);
+
+void sc__cellcast_tile(const sc__cellcast_view *v, sc__cellcast_scratch *s, int x0, int y0,
+                       int x1, int y1, sc_image *img)
+{
+    SC__KERNEL_PICK(sc__cellcast)->tile(v, s, x0, y0, x1, y1, img);
+}
 
 void sc__trace(const sc_volume *vol, const sc__ray *r, const sc__hit_rule *hit, int ext_sign,
                const sc__cell_bounds *bounds, sc__trace_out *out)

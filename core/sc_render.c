@@ -1,10 +1,14 @@
 /* sc_render.c -- direct full render, threaded over tiles.
  *
- * Each pixel is computed by the same code whatever thread runs it, and no
- * value is reduced across pixels, so the image is identical for every
- * thread count.  Threads take 16x16 tiles from a shared counter. */
+ * Two paths: ray by ray (sc_raycast.h: any camera, shading, extrema), and
+ * cell by cell for the tau of orthographic views (sc_cellcast.h), where
+ * the rays of a tile share each cell.  Each pixel is computed by the same
+ * code whatever thread runs it, and no value is reduced across pixels, so
+ * the image is identical for every thread count.  Threads take tiles
+ * (16x16 rays, 32x32 cells) from a shared counter. */
 #include "sc_internal.h"
 
+#include "sc_cellcast.h"
 #include "sc_parallel.h"
 #include "sc_raycast.h"
 #include "sc_shade.h"
@@ -31,6 +35,9 @@ typedef struct sc__render_job {
     sc__hit_rule rule;
     sc__light light;
     int tiles_x, tiles;
+    /* the cell path: its view and a scratch per worker */
+    const sc__cellcast_view *cells;
+    sc__cellcast_scratch *scratch;
 } sc__render_job;
 
 static void sc__render_tile(sc__render_job *job, int tile)
@@ -75,8 +82,33 @@ static sc_status sc__render_task(void *job, size_t tile, int worker)
     return SC_OK;
 }
 
+static sc_status sc__render_cells_task(void *p, size_t tile, int worker)
+{
+    sc__render_job *job = p;
+    const sc_image *img = job->img;
+    int tx = (int)tile % job->tiles_x, ty = (int)tile / job->tiles_x;
+    int x0 = tx * SC__CELL_TILE, y0 = ty * SC__CELL_TILE;
+    int x1 = x0 + SC__CELL_TILE < img->w ? x0 + SC__CELL_TILE : img->w;
+    int y1 = y0 + SC__CELL_TILE < img->h ? y0 + SC__CELL_TILE : img->h;
+    sc__cellcast_tile(job->cells, &job->scratch[worker], x0, y0, x1, y1, job->img);
+    return SC_OK;
+}
+
+int sc__render_path_default(const sc_camera *cam, const sc_render_opts *opts)
+{
+    return cam->info.projection == SC_ORTHOGRAPHIC && !opts->shading && !opts->extremum
+               ? SC__RENDER_CELLS
+               : SC__RENDER_RAYS;
+}
+
 sc_status sc_render(const sc_volume *vol, const sc_camera *cam, const sc_render_opts *opts,
                     sc_image *img)
+{
+    return sc__render_path(vol, cam, opts, img, SC__RENDER_AUTO);
+}
+
+sc_status sc__render_path(const sc_volume *vol, const sc_camera *cam, const sc_render_opts *opts,
+                          sc_image *img, int path)
 {
     if (!vol || !cam || !img)
         return sc__fail(vol ? vol->ctx : cam ? cam->ctx : img ? img->ctx : NULL,
@@ -142,9 +174,32 @@ sc_status sc_render(const sc_volume *vol, const sc_camera *cam, const sc_render_
         sc__free(ctx, cellmax);
         return SC_OUT_OF_MEMORY;
     }
+    if (path == SC__RENDER_AUTO)
+        path = sc__render_path_default(cam, opts);
+    sc__cellcast_view cells;
+    if (path == SC__RENDER_CELLS && (opts->shading || opts->extremum ||
+                                     !sc__cellcast_view_make(vol, cam, absmax, &cells)))
+        path = SC__RENDER_RAYS; /* what the cell path does not serve */
     sc__parallel par = {(size_t)job.tiles, opts->threads, sc__render_task, &job,
                         opts->progress, opts->progress_user, "render"};
-    st = sc__parallel_for(ctx, &par);
+    if (path == SC__RENDER_CELLS) {
+        job.cells = &cells;
+        job.tiles_x = (img->w + SC__CELL_TILE - 1) / SC__CELL_TILE;
+        job.tiles = job.tiles_x * ((img->h + SC__CELL_TILE - 1) / SC__CELL_TILE);
+        int nw = sc__parallel_workers(opts->threads, (size_t)job.tiles);
+        job.scratch = sc__alloc(ctx, (size_t)nw * sizeof *job.scratch);
+        if (!job.scratch)
+            st = SC_OUT_OF_MEMORY;
+        else {
+            for (int w = 0; w < nw; w++)
+                job.scratch[w].segments = 0;
+            par.count = (size_t)job.tiles;
+            par.run = sc__render_cells_task;
+        }
+    }
+    if (st == SC_OK)
+        st = sc__parallel_for(ctx, &par);
+    sc__free(ctx, job.scratch);
     sc__free(ctx, absmax);
     if (extmax != cellmax)
         sc__free(ctx, extmax);

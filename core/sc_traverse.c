@@ -100,6 +100,7 @@ void sc__walker_init_box(sc__walker *w, const double lo[3], const double hi[3],
         if (r->dp[a] == 0) {
             w->step[a] = 0;
             w->m[a] = 0;
+            w->m_end[a] = 1;
             w->next_t[a] = INFINITY;
             w->cell[a] = (int)floor(r->p0[a]); /* in a knot plane: the upper cell */
             continue;
@@ -120,7 +121,10 @@ void sc__walker_init_box(sc__walker *w, const double lo[3], const double hi[3],
             m = hi[a] - 1;
         w->step[a] = st;
         w->m[a] = m;
-        w->next_t[a] = sc__plane_time(r, a, m);
+        w->m_end[a] = st > 0 ? hi[a] : lo[a];
+        /* past the last interior plane already: none is crossed */
+        int beyond = st > 0 ? m >= hi[a] : m <= lo[a];
+        w->next_t[a] = beyond ? INFINITY : sc__plane_time(r, a, m);
         /* The cell before plane m, so that the cell and the crossings
          * agree by construction, whatever the rounding near sa. */
         w->cell[a] = st > 0 ? (int)m - 1 : (int)m;

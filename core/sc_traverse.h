@@ -6,8 +6,10 @@
  * distinct breakpoints is one segment.  Per axis the cell starts as the one
  * just before the first plane crossed and steps by one at each crossing,
  * so cells and breakpoints agree by construction (no rounding can leave a
- * cell off by one); cells are clamped into D.  Segments are disjoint and
- * cover the
+ * cell off by one).  Only the planes strictly inside D (or inside the
+ * walk's box) are crossings: D's faces are met at sa and sb alone, whose
+ * quotients the faces' products could round below or above and so leave a
+ * sliver of a duplicate cell.  Segments are disjoint and cover the
  * chord exactly (no cell counted twice, none skipped), coincident
  * crossings (edges, corners) give no empty segment, and a ray running in a
  * knot plane takes the cell on the plane's upper side (the half-open
@@ -16,6 +18,8 @@
 #define SC_TRAVERSE_H
 
 #include "sc_internal.h"
+
+#include <math.h>
 
 typedef struct sc__ray {
     double p0[3]; /* parametric point at s = 0 */
@@ -37,6 +41,7 @@ typedef struct sc__walker {
     double next_t[3]; /* next crossing per axis (+inf if none) */
     double m[3];     /* index of the next knot plane per axis */
     double step[3];  /* +1 / -1 / 0 */
+    double m_end[3]; /* the box's face ahead: not a crossing */
     int cell[3];     /* cell of the segment that starts at cur, unclamped */
     int cell_lo[3], cell_hi[3];
 } sc__walker;
@@ -85,7 +90,8 @@ static inline int sc__walker_next(sc__walker *w, sc__segment *seg)
             while (w->next_t[a] <= nxt) {
                 w->m[a] += w->step[a];
                 w->cell[a] += (int)w->step[a];
-                w->next_t[a] = (w->m[a] - r->p0[a]) * r->inv_dp[a];
+                w->next_t[a] = w->m[a] == w->m_end[a] ? INFINITY
+                                                      : (w->m[a] - r->p0[a]) * r->inv_dp[a];
             }
         }
         w->cur = nxt;

@@ -3,11 +3,14 @@
  * shaded (the paper's headlight, and the default key light with specular
  * and caps), MIP and MinIP; prints medians over several runs, rays/s,
  * segments/s and the ratios the seeing-data targets are stated in.
- *   usage: bench_render [runs=7] [threads=0] [n=121] [size=512] [scene]
+ *   usage: bench_render [runs=7] [threads=0] [n=121] [size=512] [scene] [tau]
+ * tau: only the transparent modes (cells, and rays for the before/after).
  * scene: blobs (default; 0 = empty space around soft spheres) or dense
  * (blobs + 1: no all-zero cell, so no empty-space skipping). */
 #include <string.h>
+#include "sc_cellcast.h"
 #include "sc_traverse.h"
+#include <math.h>
 #include "demo_scene.h"
 #include "splinecast.h"
 
@@ -89,14 +92,23 @@ int main(int argc, char **argv)
     printf("rays meeting D: %ld, cell segments: %ld\n", rays, segs);
     /* Every mode once a round, rounds interleaved, so that the machine's
      * drift falls on all of them alike; medians per mode. */
-    enum { MODES = 5 };
+    enum { MODES = 6 };
     static const char *const names[MODES] = {"transparent", "shaded-head", "shaded-key",
-                                             "mip", "minip"};
+                                             "mip", "minip", "transp-rays"};
+    sc_image *rays_img = NULL;
+    if (sc_image_create(ctx, size, size, &rays_img))
+        return 1;
     double t[MODES][64], med[MODES];
     if (runs > 64)
         runs = 64;
+    const int tau_only = argc > 6 && !strcmp(argv[6], "tau");
     for (int k = -1; k < runs; k++) /* round -1 warms up */
         for (int m = 0; m < MODES; m++) {
+            if (tau_only && m != 0 && m != 5) {
+                if (k >= 0)
+                    t[m][k] = 0;
+                continue;
+            }
             sc_render_opts ro;
             sc_render_opts_init(&ro);
             ro.threads = threads;
@@ -110,8 +122,12 @@ int main(int argc, char **argv)
             }
             ro.extremum = m == 3 ? SC_EXTREMUM_MAX : m == 4 ? SC_EXTREMUM_MIN : SC_EXTREMUM_NONE;
             double t0 = now();
-            if (sc_render(vol, cam, &ro, img) != SC_OK)
+            /* transparent: the default (cells for this orthographic view);
+             * transp-rays: the ray path, forced, for the before/after */
+            if (m == 5 ? sc__render_path(vol, cam, &ro, rays_img, SC__RENDER_RAYS) != SC_OK
+                       : sc_render(vol, cam, &ro, img) != SC_OK)
                 return 1;
+
             if (k >= 0)
                 t[m][k] = now() - t0;
         }
@@ -127,7 +143,25 @@ int main(int argc, char **argv)
                segs / med[m] / 1e6);
     }
     printf("ratios: shaded-key / shaded-head %.3f, mip / transparent %.3f, minip / transparent "
-           "%.3f\n", med[2] / med[1], med[3] / med[0], med[4] / med[0]);
+           "%.3f, transparent cells / rays %.3f\n", med[2] / med[1], med[3] / med[0],
+           med[4] / med[0], med[0] / med[5]);
+    /* the two transparent paths, pixel by pixel, relative to the image's
+     * largest tau */
+    sc_render_opts ro;
+    sc_render_opts_init(&ro);
+    ro.threads = threads;
+    if (sc__render_path(vol, cam, &ro, img, SC__RENDER_CELLS) != SC_OK ||
+        sc__render_path(vol, cam, &ro, rays_img, SC__RENDER_RAYS) != SC_OK)
+        return 1;
+    double dmax = 0, tmax = 0;
+    for (long x = 0; x < (long)size * size; x++) {
+        double a = sc_image_tau(img)[x], b = sc_image_tau(rays_img)[x];
+        dmax = fabs(a - b) > dmax ? fabs(a - b) : dmax;
+        tmax = fabs(b) > tmax ? fabs(b) : tmax;
+    }
+    printf("cells vs rays: max |difference| %.3g of max tau %.6g (%.2e relative)\n", dmax, tmax,
+           tmax > 0 ? dmax / tmax : 0.0);
+    sc_image_destroy(rays_img);
     printf("paper (180 MHz R10000, 121^3 face): 491 s transparent, 65 s shaded\n");
     sc_image_destroy(img);
     sc_camera_destroy(cam);

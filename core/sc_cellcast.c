@@ -1,0 +1,380 @@
+/* sc_cellcast.c -- see sc_cellcast.h.  A kernel source: compiled once per
+ * instruction set (sc_cpu.h), each copy exporting its table.  The lane
+ * loops are plain C over SC__LANES rays; the compiler turns them into
+ * vectors of the copy's width. */
+#include "sc_cellcast.h"
+
+#include "sc_basis.h"
+#include "sc_cpu.h"
+#include "sc_segment.h"
+#include "sc_traverse.h"
+
+#include <math.h>
+#include <string.h>
+
+#define SC__LANES 8
+
+/* A cell's block in power form about its centre: C[i][j][k] multiplies
+ * x^i y^j z^k, (x, y, z) the offset from the centre. */
+typedef struct sc__power_block {
+    double c[4][4][4];
+} sc__power_block;
+
+static inline void sc__power_block_make(const sc__cellcast_view *v, const double *P,
+                                        ptrdiff_t si, ptrdiff_t sj, int ou, int ov, int ow,
+                                        sc__power_block *out)
+{
+    const double(*mu)[4] = v->conv[0], (*mv)[4] = v->conv[1], (*mw)[4] = v->conv[2];
+    double t1[4][4][4], t2[4][4][4];
+    for (int a = 0; a < ou; a++) /* along w */
+        for (int b = 0; b < ov; b++) {
+            const double *row = P + a * si + b * sj;
+            for (int k = 0; k < ow; k++) {
+                double s = 0;
+                for (int c = 0; c < ow; c++)
+                    s += row[c] * mw[c][k];
+                t1[a][b][k] = s;
+            }
+        }
+    for (int a = 0; a < ou; a++) /* along v */
+        for (int j = 0; j < ov; j++)
+            for (int k = 0; k < ow; k++) {
+                double s = 0;
+                for (int b = 0; b < ov; b++)
+                    s += t1[a][b][k] * mv[b][j];
+                t2[a][j][k] = s;
+            }
+    for (int i = 0; i < ou; i++) /* along u */
+        for (int j = 0; j < ov; j++)
+            for (int k = 0; k < ow; k++) {
+                double s = 0;
+                for (int a = 0; a < ou; a++)
+                    s += t2[a][j][k] * mu[a][i];
+                out->c[i][j][k] = s;
+            }
+}
+
+/* Segments gathered in one cell, a lane each: the offset of the segment's
+ * midpoint from the cell centre, its half-extent per axis, its half
+ * length in s, and its pixel. */
+typedef struct sc__lanes {
+    double f[3][SC__LANES], h[3][SC__LANES], half[SC__LANES];
+    int pixel[SC__LANES];
+    int n;
+} sc__lanes;
+
+/* tau of the lanes' segments: G-node Gauss of q in power form, nested
+ * Horner (inline: constant orders specialise it). */
+static inline void sc__lanes_tau(const sc__power_block *B, int ou, int ov, int ow, int G,
+                                 const sc__lanes *L, double out[SC__LANES])
+{
+    const double *X = SC_GAUSS_X[G], *W = SC_GAUSS_W[G];
+    double acc[SC__LANES] = {0};
+    for (int g = 0; g < G; g++) {
+        double u[SC__LANES], v[SC__LANES], w[SC__LANES], q[SC__LANES];
+        for (int l = 0; l < SC__LANES; l++) {
+            u[l] = L->f[0][l] + L->h[0][l] * X[g];
+            v[l] = L->f[1][l] + L->h[1][l] * X[g];
+            w[l] = L->f[2][l] + L->h[2][l] * X[g];
+            q[l] = 0;
+        }
+        for (int i = ou - 1; i >= 0; i--) {
+            double qv[SC__LANES] = {0};
+            for (int j = ov - 1; j >= 0; j--) {
+                const double *cc = B->c[i][j];
+                double hw[SC__LANES];
+                for (int l = 0; l < SC__LANES; l++)
+                    hw[l] = cc[ow - 1];
+                for (int k = ow - 2; k >= 0; k--)
+                    for (int l = 0; l < SC__LANES; l++)
+                        hw[l] = hw[l] * w[l] + cc[k];
+                for (int l = 0; l < SC__LANES; l++)
+                    qv[l] = qv[l] * v[l] + hw[l];
+            }
+            for (int l = 0; l < SC__LANES; l++)
+                q[l] = q[l] * u[l] + qv[l];
+        }
+        for (int l = 0; l < SC__LANES; l++)
+            acc[l] += W[g] * q[l];
+    }
+    for (int l = 0; l < SC__LANES; l++)
+        out[l] = L->half[l] * acc[l];
+}
+
+/* The cubic case by hand, in 4-wide vectors (GCC/Clang vector types:
+ * one ymm register with AVX2 or AVX-512, two xmm with SSE2), the two
+ * halves of the lanes interleaved: 5 nodes x (16 + 4 + 1) Horner chains,
+ * the coefficients broadcast. */
+#if defined(__GNUC__)
+typedef double sc__v4 __attribute__((vector_size(32)));
+#define SC__CUBIC_VECTOR 1
+
+static inline sc__v4 sc__v4_load(const double *p)
+{
+    sc__v4 v;
+    memcpy(&v, p, sizeof v);
+    return v;
+}
+
+/* q at one node for one vector of lanes: Estrin's scheme on each axis
+ * (powers formed once), so that the 21 polynomials are independent and
+ * the work is bound by FMA throughput, not latency. */
+static inline sc__v4 sc__q444(const sc__power_block *B, sc__v4 u, sc__v4 v, sc__v4 w)
+{
+    sc__v4 u2 = u * u, v2 = v * v, w2 = w * w, hv[4];
+#pragma GCC unroll 4
+    for (int i = 0; i < 4; i++) {
+        sc__v4 hw[4];
+#pragma GCC unroll 4
+        for (int j = 0; j < 4; j++) {
+            const double *c = B->c[i][j];
+            hw[j] = (c[0] + c[1] * w) + (c[2] + c[3] * w) * w2;
+        }
+        hv[i] = (hw[0] + hw[1] * v) + (hw[2] + hw[3] * v) * v2;
+    }
+    return (hv[0] + hv[1] * u) + (hv[2] + hv[3] * u) * u2;
+}
+
+/* tau of the first 4 nq lanes (nq = 1 or 2). */
+static inline void sc__lanes_tau444(const sc__power_block *B, const sc__lanes *L, int nq,
+                                    double out[SC__LANES])
+{
+    const double *X = SC_GAUSS_X[5], *W = SC_GAUSS_W[5];
+    for (int k = 0; k < nq; k++) {
+        sc__v4 fu = sc__v4_load(L->f[0] + 4 * k), hu = sc__v4_load(L->h[0] + 4 * k);
+        sc__v4 fv = sc__v4_load(L->f[1] + 4 * k), hv = sc__v4_load(L->h[1] + 4 * k);
+        sc__v4 fw = sc__v4_load(L->f[2] + 4 * k), hw = sc__v4_load(L->h[2] + 4 * k);
+        sc__v4 acc = {0, 0, 0, 0};
+#pragma GCC unroll 5
+        for (int g = 0; g < 5; g++)
+            acc += W[g] * sc__q444(B, fu + hu * X[g], fv + hv * X[g], fw + hw * X[g]);
+        sc__v4 r = sc__v4_load(L->half + 4 * k) * acc;
+        memcpy(out + 4 * k, &r, sizeof r);
+    }
+}
+
+/* The cubic block in power form, in vectors along k (192 FMAs). */
+static void sc__power_block_444(const sc__cellcast_view *v, const double *P, ptrdiff_t si,
+                                ptrdiff_t sj, sc__power_block *out)
+{
+    sc__v4 mw[4], t1[4][4], t2[4][4];
+    for (int c = 0; c < 4; c++)
+        mw[c] = sc__v4_load(v->conv[2][c]);
+    for (int a = 0; a < 4; a++)
+        for (int b = 0; b < 4; b++) {
+            const double *row = P + a * si + b * sj;
+            t1[a][b] = row[0] * mw[0] + row[1] * mw[1] + row[2] * mw[2] + row[3] * mw[3];
+        }
+    for (int a = 0; a < 4; a++)
+        for (int j = 0; j < 4; j++)
+            t2[a][j] = v->conv[1][0][j] * t1[a][0] + v->conv[1][1][j] * t1[a][1] +
+                       v->conv[1][2][j] * t1[a][2] + v->conv[1][3][j] * t1[a][3];
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++) {
+            sc__v4 r = v->conv[0][0][i] * t2[0][j] + v->conv[0][1][i] * t2[1][j] +
+                       v->conv[0][2][i] * t2[2][j] + v->conv[0][3][i] * t2[3][j];
+            memcpy(out->c[i][j], &r, sizeof r);
+        }
+}
+#endif
+
+static void sc__lanes_flush(const sc__power_block *B, const int o[3], int G, sc__lanes *L,
+                            double *tau)
+{
+    for (int l = L->n; l < SC__LANES; l++) { /* padding: zero length */
+        for (int a = 0; a < 3; a++)
+            L->f[a][l] = L->h[a][l] = 0;
+        L->half[l] = 0;
+    }
+    double t[SC__LANES];
+    if (o[0] == 4 && o[1] == 4 && o[2] == 4)
+#ifdef SC__CUBIC_VECTOR
+        sc__lanes_tau444(B, L, (L->n + 3) / 4, t);
+#else
+        sc__lanes_tau(B, 4, 4, 4, 5, L, t);
+#endif
+    else
+        sc__lanes_tau(B, o[0], o[1], o[2], G, L, t);
+    for (int l = 0; l < L->n; l++)
+        tau[L->pixel[l]] += t[l];
+    L->n = 0;
+}
+
+static inline int sc__floor_i(double x) { return (int)floor(x); }
+
+static void sc__cellcast_tile_k(const sc__cellcast_view *v, sc__cellcast_scratch *s, int x0,
+                                int y0, int x1, int y1, sc_image *img)
+{
+    const sc_volume *vol = v->vol;
+    const int tw = x1 - x0, n = tw * (y1 - y0);
+    const int cubic = vol->o[0] == 4 && vol->o[1] == 4 && vol->o[2] == 4;
+    (void)cubic;
+    /* 1. the tile's rays */
+    int any = 0;
+    double ext_lo[3] = {INFINITY, INFINITY, INFINITY}, ext_hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (int p = 0; p < n; p++) {
+        double o[3], d[3], smin;
+        sc_camera_pixel_ray(v->cam, x0 + p % tw, y0 + p / tw, o, d, &smin);
+        sc__ray r;
+        s->inside[p] = sc__ray_setup(vol, o, d, smin, &r) == 1;
+        s->tau[p] = 0;
+        if (!s->inside[p])
+            continue;
+        for (int a = 0; a < 3; a++) {
+            s->p0[a][p] = r.p0[a];
+            double e0 = r.p0[a] + r.sa * r.dp[a], e1 = r.p0[a] + r.sb * r.dp[a];
+            double l = e0 < e1 ? e0 : e1, h = e0 < e1 ? e1 : e0;
+            ext_lo[a] = l < ext_lo[a] ? l : ext_lo[a];
+            ext_hi[a] = h > ext_hi[a] ? h : ext_hi[a];
+        }
+        s->sa[p] = r.sa;
+        s->sb[p] = r.sb;
+        if (!any) { /* the same for every ray of the view */
+            memcpy(s->dp, r.dp, sizeof s->dp);
+            memcpy(s->inv_dp, r.inv_dp, sizeof s->inv_dp);
+        }
+        any = 1;
+    }
+    if (any) {
+        const double *dp = s->dp, *inv_dp = s->inv_dp;
+        const int C1 = vol->cell_hi[1] - vol->cell_lo[1] + 1;
+        const int C2 = vol->cell_hi[2] - vol->cell_lo[2] + 1;
+        /* the tile's cells per axis (a margin for rounding), and the
+         * sweep's bounds and directions */
+        int clo[3], chi[3], step[3], from[3], to[3];
+        for (int a = 0; a < 3; a++) {
+            clo[a] = sc__floor_i(ext_lo[a] - 1e-9);
+            chi[a] = sc__floor_i(ext_hi[a] + 1e-9);
+            clo[a] = clo[a] < vol->cell_lo[a] ? vol->cell_lo[a] : clo[a];
+            chi[a] = chi[a] > vol->cell_hi[a] ? vol->cell_hi[a] : chi[a];
+        }
+        for (int k = 0; k < 3; k++) {
+            int a = v->axis[k];
+            step[k] = dp[a] < 0 ? -1 : 1;
+            from[k] = step[k] > 0 ? clo[a] : chi[a];
+            to[k] = step[k] > 0 ? chi[a] + 1 : clo[a] - 1;
+        }
+        const int A0 = v->axis[0], A1 = v->axis[1], A2 = v->axis[2];
+        /* pixel coordinates of a cell's corner, and the spread over the
+         * cell of each (the positive and negative parts of pix) */
+        double spread_lo[2], spread_hi[2];
+        for (int r = 0; r < 2; r++) {
+            spread_lo[r] = spread_hi[r] = 0;
+            for (int a = 0; a < 3; a++) {
+                double m = v->pix[r][a];
+                spread_lo[r] += m < 0 ? m : 0;
+                spread_hi[r] += m > 0 ? m : 0;
+            }
+        }
+        /* the lines of the tile's corner pixels bound its rays */
+        double corner[4][3];
+        const int cx[4] = {x0, x1 - 1, x0, x1 - 1}, cy[4] = {y0, y0, y1 - 1, y1 - 1};
+        for (int q = 0; q < 4; q++) {
+            double o[3], d[3], smin, rel[3];
+            sc_camera_pixel_ray(v->cam, cx[q], cy[q], o, d, &smin);
+            for (int a = 0; a < 3; a++)
+                rel[a] = o[a] - vol->b[a];
+            sc__mat3_vec(vol->Ainv, rel, corner[q]);
+        }
+        sc__lanes L;
+        L.n = 0;
+        sc__power_block B;
+        double local[64];
+        uint64_t segs = 0;
+        for (int i = from[0]; i != to[0]; i += step[0]) {
+            /* the slab i of the major axis: its cells on the other two
+             * axes from the corner lines at the slab's two planes */
+            int lo1 = INT32_MAX, hi1 = INT32_MIN, lo2 = INT32_MAX, hi2 = INT32_MIN;
+            for (int q = 0; q < 4; q++)
+                for (int e = 0; e < 2; e++) {
+                    double t = (i + e - corner[q][A0]) * inv_dp[A0];
+                    int c1 = sc__floor_i(corner[q][A1] + t * dp[A1] - 1e-9 * (1 + fabs(t)));
+                    int d1 = sc__floor_i(corner[q][A1] + t * dp[A1] + 1e-9 * (1 + fabs(t)));
+                    int c2 = sc__floor_i(corner[q][A2] + t * dp[A2] - 1e-9 * (1 + fabs(t)));
+                    int d2 = sc__floor_i(corner[q][A2] + t * dp[A2] + 1e-9 * (1 + fabs(t)));
+                    lo1 = c1 < lo1 ? c1 : lo1;
+                    hi1 = d1 > hi1 ? d1 : hi1;
+                    lo2 = c2 < lo2 ? c2 : lo2;
+                    hi2 = d2 > hi2 ? d2 : hi2;
+                }
+            lo1 = lo1 < clo[A1] ? clo[A1] : lo1;
+            hi1 = hi1 > chi[A1] ? chi[A1] : hi1;
+            lo2 = lo2 < clo[A2] ? clo[A2] : lo2;
+            hi2 = hi2 > chi[A2] ? chi[A2] : hi2;
+            if (lo1 > hi1 || lo2 > hi2)
+                continue;
+            int f1 = step[1] > 0 ? lo1 : hi1, t1 = step[1] > 0 ? hi1 + 1 : lo1 - 1;
+            int f2 = step[2] > 0 ? lo2 : hi2, t2 = step[2] > 0 ? hi2 + 1 : lo2 - 1;
+            for (int j = f1; j != t1; j += step[1])
+                for (int k = f2; k != t2; k += step[2]) {
+                    int c[3];
+                    c[A0] = i;
+                    c[A1] = j;
+                    c[A2] = k;
+                    size_t ci = ((size_t)(c[0] - vol->cell_lo[0]) * C1 +
+                                 (size_t)(c[1] - vol->cell_lo[1])) * C2 +
+                                (size_t)(c[2] - vol->cell_lo[2]);
+                    if (v->absmax && v->absmax[ci] == 0)
+                        continue; /* q = 0: no tau, as the walk skips it */
+                    /* the pixels whose rays can cross the cell */
+                    double rel[3];
+                    for (int a = 0; a < 3; a++)
+                        rel[a] = c[a] - v->P00[a];
+                    double pc = sc__dot3(v->pix[0], rel), pr = sc__dot3(v->pix[1], rel);
+                    int px0 = (int)ceil(pc + spread_lo[0] - 1e-6) - x0;
+                    int px1 = (int)floor(pc + spread_hi[0] + 1e-6) - x0;
+                    int py0 = (int)ceil(pr + spread_lo[1] - 1e-6) - y0;
+                    int py1 = (int)floor(pr + spread_hi[1] + 1e-6) - y0;
+                    px0 = px0 < 0 ? 0 : px0;
+                    py0 = py0 < 0 ? 0 : py0;
+                    px1 = px1 > tw - 1 ? tw - 1 : px1;
+                    py1 = py1 > y1 - y0 - 1 ? y1 - y0 - 1 : py1;
+                    int made = 0;
+                    for (int y = py0; y <= py1; y++)
+                        for (int x = px0; x <= px1; x++) {
+                            int p = y * tw + x;
+                            if (!s->inside[p])
+                                continue;
+                            double p0[3] = {s->p0[0][p], s->p0[1][p], s->p0[2][p]}, a0, a1;
+                            if (!sc__cell_segment(vol, p0, dp, inv_dp, s->sa[p], s->sb[p], c,
+                                                  &a0, &a1))
+                                continue;
+                            if (!made) {
+                                ptrdiff_t si, sj;
+                                const double *P = sc__block(vol, c, local, &si, &sj);
+#ifdef SC__CUBIC_VECTOR
+                                if (cubic)
+                                    sc__power_block_444(v, P, si, sj, &B);
+                                else
+#endif
+                                    sc__power_block_make(v, P, si, sj, vol->o[0], vol->o[1],
+                                                         vol->o[2], &B);
+                                made = 1;
+                            }
+                            /* the walk's local form (sc__seg_local), about the centre */
+                            double mid = 0.5 * (a0 + a1), half = 0.5 * (a1 - a0);
+                            int l = L.n++;
+                            for (int a = 0; a < 3; a++) {
+                                L.f[a][l] = (p0[a] - c[a]) + mid * dp[a] - 0.5;
+                                L.h[a][l] = half * dp[a];
+                            }
+                            L.half[l] = half;
+                            L.pixel[l] = p;
+                            segs++;
+                            if (L.n == SC__LANES)
+                                sc__lanes_flush(&B, vol->o, vol->gauss_n, &L, s->tau);
+                        }
+                    if (L.n)
+                        sc__lanes_flush(&B, vol->o, vol->gauss_n, &L, s->tau);
+                }
+        }
+        s->segments += segs;
+    }
+    for (int p = 0; p < n; p++) {
+        size_t px = (size_t)(y0 + p / tw) * img->w + (x0 + p % tw);
+        img->tau[px] = s->inside[p] ? s->tau[p] : 0.0;
+        img->alpha[px] = s->inside[p] ? 1.0 : 0.0;
+    }
+}
+
+const sc__cellcast_kernels SC__KERNEL_TABLE(sc__cellcast) = {sc__cellcast_tile_k};

@@ -1,0 +1,116 @@
+/* sc_cellcast.h -- the direct render cell by cell, for orthographic views.
+ *
+ * Rays of an orthographic view are parallel, so the rays of a screen tile
+ * share each cell they cross: a tile sweeps its cells once, converts each
+ * cell's block to power form about the cell's centre once, and integrates
+ * the segments of all its rays there together, vector lanes over rays
+ * (docs/performance.md, "Cell-major render").
+ *
+ * The same segments as the ray walk: a ray's segment in cell c is
+ * [max(sa, entry planes), min(sb, exit planes)] over the axes, each plane
+ * time the walk's own product (m - p0) / dp, and only planes strictly
+ * inside D count (sc_traverse.h): cell by cell, that is exactly the list
+ * the walk makes.  The sweep visits cells in lexicographic order with the
+ * view's major axis outermost and every axis in the direction the rays
+ * travel: a linear extension of every ray's own cell order, so each
+ * pixel's tau is summed segment by segment in ray order, as the walk sums
+ * it.  The segment integral is the same Gauss rule (exact for the
+ * segment's polynomial); only the evaluation of q differs (power form
+ * instead of the B-spline sum), within a few ulps of the block's size. */
+#ifndef SC_CELLCAST_H
+#define SC_CELLCAST_H
+
+#include "sc_internal.h"
+
+#include <math.h>
+
+/* The tile edge: fixed, so that no result depends on the thread count. */
+#define SC__CELL_TILE 32
+
+/* What every tile of one render shares. */
+typedef struct sc__cellcast_view {
+    const sc_volume *vol;
+    const sc_camera *cam;
+    const float *absmax; /* 0 where the cell's block is all zero (skipped) */
+    /* Power-form conversion per axis: basis r of order o at the cell
+     * centre + x is sum_i conv[a][r][i] x^i. */
+    double conv[3][4][4];
+    /* Pixel coordinates of a parametric point along the rays:
+     * (col, row) = pix[0..1] . (X - P00), P00 the parametric origin of
+     * pixel (0, 0)'s ray. */
+    double pix[2][3], P00[3];
+    int axis[3]; /* the sweep's axes, outermost first */
+} sc__cellcast_view;
+
+/* The segment of the ray (p0, dp, inv_dp, [sa, sb]) in cell c, by the
+ * walk's rule: 1 and [*s0, *s1] if it has positive length.  An axis the
+ * ray runs parallel to holds it in the cell floor(p0), clamped into D. */
+static inline int sc__cell_segment(const sc_volume *vol, const double p0[3], const double dp[3],
+                                   const double inv_dp[3], double sa, double sb,
+                                   const int c[3], double *s0, double *s1)
+{
+    double a0 = sa, a1 = sb;
+    for (int a = 0; a < 3; a++) {
+        double lo = vol->lo[a], hi = vol->hi[a];
+        if (dp[a] == 0) {
+            int k = (int)floor(p0[a]);
+            k = k < vol->cell_lo[a] ? vol->cell_lo[a] : k > vol->cell_hi[a] ? vol->cell_hi[a] : k;
+            if (k != c[a])
+                return 0;
+            continue;
+        }
+        double in = dp[a] > 0 ? c[a] : c[a] + 1.0, out = dp[a] > 0 ? c[a] + 1.0 : c[a];
+        if (in > lo && in < hi) {
+            double t = (in - p0[a]) * inv_dp[a];
+            a0 = t > a0 ? t : a0;
+        }
+        if (out > lo && out < hi) {
+            double t = (out - p0[a]) * inv_dp[a];
+            a1 = t < a1 ? t : a1;
+        }
+    }
+    *s0 = a0;
+    *s1 = a1;
+    return a1 > a0;
+}
+
+/* Set up v; 0 if the view is not one the cell path serves (perspective,
+ * a degenerate direction). */
+int sc__cellcast_view_make(const sc_volume *vol, const sc_camera *cam, const float *absmax,
+                           sc__cellcast_view *v);
+
+/* Per-worker scratch for one tile. */
+typedef struct sc__cellcast_scratch {
+    double p0[3][SC__CELL_TILE * SC__CELL_TILE];
+    double sa[SC__CELL_TILE * SC__CELL_TILE], sb[SC__CELL_TILE * SC__CELL_TILE];
+    double tau[SC__CELL_TILE * SC__CELL_TILE];
+    unsigned char inside[SC__CELL_TILE * SC__CELL_TILE];
+    double dp[3], inv_dp[3];
+    uint64_t segments; /* this worker's count (no shared counter) */
+} sc__cellcast_scratch;
+
+/* tau and alpha of pixels [x0, x1) x [y0, y1) (at most a tile) into img. */
+void sc__cellcast_tile(const sc__cellcast_view *v, sc__cellcast_scratch *s, int x0, int y0,
+                       int x1, int y1, sc_image *img);
+
+/* For tests: every segment of pixel (col, row) that the cell path makes,
+ * in the order it sums them: n of them into s0/s1/cell (room for cap),
+ * the count returned (more than cap: the rest were not stored). */
+size_t sc__cellcast_segments(const sc__cellcast_view *v, int col, int row, double *s0,
+                             double *s1, int (*cell)[3], size_t cap);
+
+/* sc_render with its path chosen: the default (AUTO: cells for the tau of
+ * orthographic views, rays otherwise), or forced, for the tests and
+ * benchmarks (CELLS falls back to rays where it does not serve). */
+enum { SC__RENDER_AUTO = 0, SC__RENDER_RAYS = 1, SC__RENDER_CELLS = 2 };
+sc_status sc__render_path(const sc_volume *vol, const sc_camera *cam, const sc_render_opts *opts,
+                          sc_image *img, int path);
+int sc__render_path_default(const sc_camera *cam, const sc_render_opts *opts);
+
+/* The kernel above, one per instruction set (sc_cpu.h). */
+typedef struct sc__cellcast_kernels {
+    void (*tile)(const sc__cellcast_view *v, sc__cellcast_scratch *s, int x0, int y0, int x1,
+                 int y1, sc_image *img);
+} sc__cellcast_kernels;
+
+#endif
