@@ -135,11 +135,51 @@ static inline sc__v4 sc__q444(const sc__power_block *B, sc__v4 u, sc__v4 v, sc__
     return (hv[0] + hv[1] * u) + (hv[2] + hv[3] * u) * u2;
 }
 
+#if defined(__AVX512F__)
+/* AVX-512: all 8 lanes in one register. */
+typedef double sc__v8 __attribute__((vector_size(64)));
+static inline sc__v8 sc__v8_load(const double *p)
+{
+    sc__v8 v;
+    memcpy(&v, p, sizeof v);
+    return v;
+}
+static inline sc__v8 sc__q444_8(const sc__power_block *B, sc__v8 u, sc__v8 v, sc__v8 w)
+{
+    sc__v8 u2 = u * u, v2 = v * v, w2 = w * w, hv[4];
+#pragma GCC unroll 4
+    for (int i = 0; i < 4; i++) {
+        sc__v8 hw[4];
+#pragma GCC unroll 4
+        for (int j = 0; j < 4; j++) {
+            const double *c = B->c[i][j];
+            hw[j] = (c[0] + c[1] * w) + (c[2] + c[3] * w) * w2;
+        }
+        hv[i] = (hw[0] + hw[1] * v) + (hw[2] + hw[3] * v) * v2;
+    }
+    return (hv[0] + hv[1] * u) + (hv[2] + hv[3] * u) * u2;
+}
+#endif
+
 /* tau of the first 4 nq lanes (nq = 1 or 2). */
 static inline void sc__lanes_tau444(const sc__power_block *B, const sc__lanes *L, int nq,
                                     double out[SC__LANES])
 {
     const double *X = SC_GAUSS_X[5], *W = SC_GAUSS_W[5];
+#if defined(__AVX512F__)
+    if (nq == 2) {
+        sc__v8 fu = sc__v8_load(L->f[0]), hu = sc__v8_load(L->h[0]);
+        sc__v8 fv = sc__v8_load(L->f[1]), hv = sc__v8_load(L->h[1]);
+        sc__v8 fw = sc__v8_load(L->f[2]), hw = sc__v8_load(L->h[2]);
+        sc__v8 acc = {0, 0, 0, 0, 0, 0, 0, 0};
+#pragma GCC unroll 5
+        for (int g = 0; g < 5; g++)
+            acc += W[g] * sc__q444_8(B, fu + hu * X[g], fv + hv * X[g], fw + hw * X[g]);
+        sc__v8 r = sc__v8_load(L->half) * acc;
+        memcpy(out, &r, sizeof r);
+        return;
+    }
+#endif
     for (int k = 0; k < nq; k++) {
         sc__v4 fu = sc__v4_load(L->f[0] + 4 * k), hu = sc__v4_load(L->h[0] + 4 * k);
         sc__v4 fv = sc__v4_load(L->f[1] + 4 * k), hv = sc__v4_load(L->h[1] + 4 * k);
@@ -178,14 +218,17 @@ static void sc__power_block_444(const sc__cellcast_view *v, const double *P, ptr
 }
 #endif
 
-static void sc__lanes_flush(const sc__power_block *B, const int o[3], int G, sc__lanes *L,
-                            double *tau)
+static void sc__lanes_flush(const sc__power_block *B, const int o[3], int G, const double dp[3],
+                            sc__lanes *L, double *tau)
 {
     for (int l = L->n; l < SC__LANES; l++) { /* padding: zero length */
         for (int a = 0; a < 3; a++)
-            L->f[a][l] = L->h[a][l] = 0;
+            L->f[a][l] = 0;
         L->half[l] = 0;
     }
+    for (int a = 0; a < 3; a++) /* the half-extents: the walk's half * dp */
+        for (int l = 0; l < SC__LANES; l++)
+            L->h[a][l] = L->half[l] * dp[a];
     double t[SC__LANES];
     if (o[0] == 4 && o[1] == 4 && o[2] == 4)
 #ifdef SC__CUBIC_VECTOR
@@ -218,8 +261,13 @@ static void sc__cellcast_tile_k(const sc__cellcast_view *v, sc__cellcast_scratch
         sc__ray r;
         s->inside[p] = sc__ray_setup(vol, o, d, smin, &r) == 1;
         s->tau[p] = 0;
-        if (!s->inside[p])
+        if (!s->inside[p]) { /* an empty chord: no cell's segment has length */
+            s->sa[p] = INFINITY;
+            s->sb[p] = -INFINITY;
+            for (int a = 0; a < 3; a++)
+                s->p0[a][p] = 0;
             continue;
+        }
         for (int a = 0; a < 3; a++) {
             s->p0[a][p] = r.p0[a];
             double e0 = r.p0[a] + r.sa * r.dp[a], e1 = r.p0[a] + r.sb * r.dp[a];
@@ -237,6 +285,7 @@ static void sc__cellcast_tile_k(const sc__cellcast_view *v, sc__cellcast_scratch
     }
     if (any) {
         const double *dp = s->dp, *inv_dp = s->inv_dp;
+        const int parallel_axis = dp[0] == 0 || dp[1] == 0 || dp[2] == 0;
         const int C1 = vol->cell_hi[1] - vol->cell_lo[1] + 1;
         const int C2 = vol->cell_hi[2] - vol->cell_lo[2] + 1;
         /* the tile's cells per axis (a margin for rounding), and the
@@ -330,15 +379,47 @@ static void sc__cellcast_tile_k(const sc__cellcast_view *v, sc__cellcast_scratch
                     px1 = px1 > tw - 1 ? tw - 1 : px1;
                     py1 = py1 > y1 - y0 - 1 ? y1 - y0 - 1 : py1;
                     int made = 0;
-                    for (int y = py0; y <= py1; y++)
-                        for (int x = px0; x <= px1; x++) {
-                            int p = y * tw + x;
-                            if (!s->inside[p])
+                    /* the cell's planes: entry and exit per axis, a face
+                     * of D replaced by the chord's end (sc__cell_segment) */
+                    double pin[3], pout[3];
+                    int hin[3], hout[3];
+                    for (int a = 0; a < 3; a++) {
+                        pin[a] = dp[a] > 0 ? c[a] : c[a] + 1.0;
+                        pout[a] = dp[a] > 0 ? c[a] + 1.0 : c[a];
+                        hin[a] = pin[a] > vol->lo[a] && pin[a] < vol->hi[a];
+                        hout[a] = pout[a] > vol->lo[a] && pout[a] < vol->hi[a];
+                    }
+                    for (int y = py0; y <= py1; y++) {
+                        /* a row of candidates at once (vector lanes over x) */
+                        double r0[SC__CELL_TILE], r1[SC__CELL_TILE];
+                        const int base = y * tw + px0, nx = px1 - px0 + 1;
+                        if (parallel_axis) {
+                            for (int x = 0; x < nx; x++) {
+                                int p = base + x;
+                                double p0[3] = {s->p0[0][p], s->p0[1][p], s->p0[2][p]};
+                                if (!sc__cell_segment(vol, p0, dp, inv_dp, s->sa[p], s->sb[p], c,
+                                                      &r0[x], &r1[x]))
+                                    r0[x] = r1[x] = 0;
+                            }
+                        } else {
+                            for (int x = 0; x < nx; x++) {
+                                int p = base + x;
+                                double a0 = s->sa[p], a1 = s->sb[p];
+                                for (int a = 0; a < 3; a++) {
+                                    double ti = (pin[a] - s->p0[a][p]) * inv_dp[a];
+                                    double to = (pout[a] - s->p0[a][p]) * inv_dp[a];
+                                    a0 = hin[a] && ti > a0 ? ti : a0;
+                                    a1 = hout[a] && to < a1 ? to : a1;
+                                }
+                                r0[x] = a0;
+                                r1[x] = a1;
+                            }
+                        }
+                        for (int x = 0; x < nx; x++) {
+                            double a0 = r0[x], a1 = r1[x];
+                            if (!(a1 > a0))
                                 continue;
-                            double p0[3] = {s->p0[0][p], s->p0[1][p], s->p0[2][p]}, a0, a1;
-                            if (!sc__cell_segment(vol, p0, dp, inv_dp, s->sa[p], s->sb[p], c,
-                                                  &a0, &a1))
-                                continue;
+                            int p = base + x;
                             if (!made) {
                                 ptrdiff_t si, sj;
                                 const double *P = sc__block(vol, c, local, &si, &sj);
@@ -354,18 +435,17 @@ static void sc__cellcast_tile_k(const sc__cellcast_view *v, sc__cellcast_scratch
                             /* the walk's local form (sc__seg_local), about the centre */
                             double mid = 0.5 * (a0 + a1), half = 0.5 * (a1 - a0);
                             int l = L.n++;
-                            for (int a = 0; a < 3; a++) {
-                                L.f[a][l] = (p0[a] - c[a]) + mid * dp[a] - 0.5;
-                                L.h[a][l] = half * dp[a];
-                            }
+                            for (int a = 0; a < 3; a++)
+                                L.f[a][l] = (s->p0[a][p] - c[a]) + mid * dp[a] - 0.5;
                             L.half[l] = half;
                             L.pixel[l] = p;
                             segs++;
                             if (L.n == SC__LANES)
-                                sc__lanes_flush(&B, vol->o, vol->gauss_n, &L, s->tau);
+                                sc__lanes_flush(&B, vol->o, vol->gauss_n, dp, &L, s->tau);
                         }
+                    }
                     if (L.n)
-                        sc__lanes_flush(&B, vol->o, vol->gauss_n, &L, s->tau);
+                        sc__lanes_flush(&B, vol->o, vol->gauss_n, dp, &L, s->tau);
                 }
         }
         s->segments += segs;
