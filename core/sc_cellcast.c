@@ -163,14 +163,15 @@ static inline sc__v8 sc__q444_8(const sc__power_block *B, sc__v8 u, sc__v8 v, sc
 
 /* tau of the first 4 nq lanes (nq = 1 or 2). */
 static inline void sc__lanes_tau444(const sc__power_block *B, const sc__lanes *L, int nq,
-                                    double out[SC__LANES])
+                                    const double dp[3], double out[SC__LANES])
 {
     const double *X = SC_GAUSS_X[5], *W = SC_GAUSS_W[5];
 #if defined(__AVX512F__)
     if (nq == 2) {
-        sc__v8 fu = sc__v8_load(L->f[0]), hu = sc__v8_load(L->h[0]);
-        sc__v8 fv = sc__v8_load(L->f[1]), hv = sc__v8_load(L->h[1]);
-        sc__v8 fw = sc__v8_load(L->f[2]), hw = sc__v8_load(L->h[2]);
+        sc__v8 half = sc__v8_load(L->half);
+        sc__v8 fu = sc__v8_load(L->f[0]), hu = half * dp[0];
+        sc__v8 fv = sc__v8_load(L->f[1]), hv = half * dp[1];
+        sc__v8 fw = sc__v8_load(L->f[2]), hw = half * dp[2];
         sc__v8 acc = {0, 0, 0, 0, 0, 0, 0, 0};
 #pragma GCC unroll 5
         for (int g = 0; g < 5; g++)
@@ -181,9 +182,10 @@ static inline void sc__lanes_tau444(const sc__power_block *B, const sc__lanes *L
     }
 #endif
     for (int k = 0; k < nq; k++) {
-        sc__v4 fu = sc__v4_load(L->f[0] + 4 * k), hu = sc__v4_load(L->h[0] + 4 * k);
-        sc__v4 fv = sc__v4_load(L->f[1] + 4 * k), hv = sc__v4_load(L->h[1] + 4 * k);
-        sc__v4 fw = sc__v4_load(L->f[2] + 4 * k), hw = sc__v4_load(L->h[2] + 4 * k);
+        sc__v4 half = sc__v4_load(L->half + 4 * k);
+        sc__v4 fu = sc__v4_load(L->f[0] + 4 * k), hu = half * dp[0];
+        sc__v4 fv = sc__v4_load(L->f[1] + 4 * k), hv = half * dp[1];
+        sc__v4 fw = sc__v4_load(L->f[2] + 4 * k), hw = half * dp[2];
         sc__v4 acc = {0, 0, 0, 0};
 #pragma GCC unroll 5
         for (int g = 0; g < 5; g++)
@@ -218,32 +220,48 @@ static void sc__power_block_444(const sc__cellcast_view *v, const double *P, ptr
 }
 #endif
 
-static void sc__lanes_flush(const sc__power_block *B, const int o[3], int G, const double dp[3],
-                            sc__lanes *L, double *tau)
+/* The lanes' tau added to their pixels.  Lanes past L->n hold earlier
+ * segments' finite values (the buffer starts zeroed): computed, not
+ * used. */
+static inline void sc__lanes_flush(const sc__power_block *B, const int o[3], int G,
+                                   const double dp[3], sc__lanes *L, double *tau)
 {
-    for (int l = L->n; l < SC__LANES; l++) { /* padding: zero length */
-        for (int a = 0; a < 3; a++)
-            L->f[a][l] = 0;
-        L->half[l] = 0;
-    }
-    for (int a = 0; a < 3; a++) /* the half-extents: the walk's half * dp */
-        for (int l = 0; l < SC__LANES; l++)
-            L->h[a][l] = L->half[l] * dp[a];
     double t[SC__LANES];
-    if (o[0] == 4 && o[1] == 4 && o[2] == 4)
 #ifdef SC__CUBIC_VECTOR
-        sc__lanes_tau444(B, L, (L->n + 3) / 4, t);
-#else
-        sc__lanes_tau(B, 4, 4, 4, 5, L, t);
+    if (o[0] == 4 && o[1] == 4 && o[2] == 4) {
+        sc__lanes_tau444(B, L, (L->n + 3) / 4, dp, t);
+    } else
 #endif
-    else
+    {
+        for (int a = 0; a < 3; a++) /* the half-extents: the walk's half * dp */
+            for (int l = 0; l < SC__LANES; l++)
+                L->h[a][l] = L->half[l] * dp[a];
         sc__lanes_tau(B, o[0], o[1], o[2], G, L, t);
+    }
     for (int l = 0; l < L->n; l++)
         tau[L->pixel[l]] += t[l];
     L->n = 0;
 }
 
 static inline int sc__floor_i(double x) { return (int)floor(x); }
+
+/* The power form of cell c's block into *B; returns 1. */
+static int sc__cell_block(const sc__cellcast_view *v, const int c[3], int cubic,
+                          double local[64], sc__power_block *B)
+{
+    const sc_volume *vol = v->vol;
+    ptrdiff_t si, sj;
+    const double *P = sc__block(vol, c, local, &si, &sj);
+#ifdef SC__CUBIC_VECTOR
+    if (cubic) {
+        sc__power_block_444(v, P, si, sj, B);
+        return 1;
+    }
+#endif
+    (void)cubic;
+    sc__power_block_make(v, P, si, sj, vol->o[0], vol->o[1], vol->o[2], B);
+    return 1;
+}
 
 static void sc__cellcast_tile_k(const sc__cellcast_view *v, sc__cellcast_scratch *s, int x0,
                                 int y0, int x1, int y1, sc_image *img)
@@ -326,7 +344,7 @@ static void sc__cellcast_tile_k(const sc__cellcast_view *v, sc__cellcast_scratch
             sc__mat3_vec(vol->Ainv, rel, corner[q]);
         }
         sc__lanes L;
-        L.n = 0;
+        memset(&L, 0, sizeof L);
         sc__power_block B;
         double local[64];
         uint64_t segs = 0;
@@ -415,37 +433,31 @@ static void sc__cellcast_tile_k(const sc__cellcast_view *v, sc__cellcast_scratch
                                 r1[x] = a1;
                             }
                         }
+                        /* every candidate written, kept when its segment
+                         * has length: no branch to mispredict */
                         for (int x = 0; x < nx; x++) {
                             double a0 = r0[x], a1 = r1[x];
-                            if (!(a1 > a0))
-                                continue;
-                            int p = base + x;
-                            if (!made) {
-                                ptrdiff_t si, sj;
-                                const double *P = sc__block(vol, c, local, &si, &sj);
-#ifdef SC__CUBIC_VECTOR
-                                if (cubic)
-                                    sc__power_block_444(v, P, si, sj, &B);
-                                else
-#endif
-                                    sc__power_block_make(v, P, si, sj, vol->o[0], vol->o[1],
-                                                         vol->o[2], &B);
-                                made = 1;
-                            }
-                            /* the walk's local form (sc__seg_local), about the centre */
-                            double mid = 0.5 * (a0 + a1), half = 0.5 * (a1 - a0);
-                            int l = L.n++;
+                            int p = base + x, l = L.n;
+                            double mid = 0.5 * (a0 + a1);
                             for (int a = 0; a < 3; a++)
                                 L.f[a][l] = (s->p0[a][p] - c[a]) + mid * dp[a] - 0.5;
-                            L.half[l] = half;
+                            L.half[l] = 0.5 * (a1 - a0);
                             L.pixel[l] = p;
-                            segs++;
-                            if (L.n == SC__LANES)
+                            L.n += a1 > a0;
+                            if (L.n == SC__LANES) {
+                                segs += SC__LANES;
+                                if (!made)
+                                    made = sc__cell_block(v, c, cubic, local, &B);
                                 sc__lanes_flush(&B, vol->o, vol->gauss_n, dp, &L, s->tau);
+                            }
                         }
                     }
-                    if (L.n)
+                    segs += (uint64_t)L.n; /* (full groups counted in the flush) */
+                    if (L.n) {
+                        if (!made)
+                            made = sc__cell_block(v, c, cubic, local, &B);
                         sc__lanes_flush(&B, vol->o, vol->gauss_n, dp, &L, s->tau);
+                    }
                 }
         }
         s->segments += segs;

@@ -25,7 +25,7 @@
 #include <math.h>
 
 /* The tile edge: fixed, so that no result depends on the thread count. */
-#define SC__CELL_TILE 32
+#define SC__CELL_TILE 64
 
 /* What every tile of one render shares. */
 typedef struct sc__cellcast_view {
