@@ -106,6 +106,9 @@ static inline void sc__lanes_tau(const sc__power_block *B, int ou, int ov, int o
  * halves of the lanes interleaved: 5 nodes x (16 + 4 + 1) Horner chains,
  * the coefficients broadcast. */
 #if defined(__GNUC__)
+/* (vectors passed by value between static functions: no ABI is crossed,
+ * so GCC's note that SSE2 passes them differently from AVX is moot) */
+#pragma GCC diagnostic ignored "-Wpsabi"
 typedef double sc__v4 __attribute__((vector_size(32)));
 #define SC__CUBIC_VECTOR 1
 
@@ -469,4 +472,9 @@ static void sc__cellcast_tile_k(const sc__cellcast_view *v, sc__cellcast_scratch
     }
 }
 
-const sc__cellcast_kernels SC__KERNEL_TABLE(sc__cellcast) = {sc__cellcast_tile_k};
+#if defined(__AVX2__) && defined(__FMA__)
+#define SC__CELLS_WIDE 1
+#else
+#define SC__CELLS_WIDE 0
+#endif
+const sc__cellcast_kernels SC__KERNEL_TABLE(sc__cellcast) = {sc__cellcast_tile_k, SC__CELLS_WIDE};

@@ -40,6 +40,9 @@ typedef struct sc__cellcast_view {
      * pixel (0, 0)'s ray. */
     double pix[2][3], P00[3];
     int axis[3]; /* the sweep's axes, outermost first */
+    /* rays through a cell: the area of its shadow in pixels, which decides
+     * whether the cell path pays (sc__render_path_default) */
+    double rays_per_cell;
 } sc__cellcast_view;
 
 /* The segment of the ray (p0, dp, inv_dp, [sa, sb]) in cell c, by the
@@ -100,17 +103,22 @@ size_t sc__cellcast_segments(const sc__cellcast_view *v, int col, int row, doubl
                              double *s1, int (*cell)[3], size_t cap);
 
 /* sc_render with its path chosen: the default (AUTO: cells for the tau of
- * orthographic views, rays otherwise), or forced, for the tests and
- * benchmarks (CELLS falls back to rays where it does not serve). */
+ * orthographic views with enough rays through a cell, rays otherwise), or
+ * forced, for the tests and benchmarks (CELLS falls back to rays where it
+ * does not serve: shading, extrema, perspective). */
 enum { SC__RENDER_AUTO = 0, SC__RENDER_RAYS = 1, SC__RENDER_CELLS = 2 };
 sc_status sc__render_path(const sc_volume *vol, const sc_camera *cam, const sc_render_opts *opts,
                           sc_image *img, int path);
-int sc__render_path_default(const sc_camera *cam, const sc_render_opts *opts);
+/* The path AUTO takes for view v (NULL: the cell path cannot serve it). */
+int sc__render_path_default(const sc__cellcast_view *v, const sc_render_opts *opts);
 
 /* The kernel above, one per instruction set (sc_cpu.h). */
 typedef struct sc__cellcast_kernels {
     void (*tile)(const sc__cellcast_view *v, sc__cellcast_scratch *s, int x0, int y0, int x1,
                  int y1, sc_image *img);
+    int wide; /* built with 256-bit vectors and FMA: where the cell path pays */
 } sc__cellcast_kernels;
+/* The table in use has wide vectors (the cell path is slower without). */
+int sc__cellcast_wide(void);
 
 #endif

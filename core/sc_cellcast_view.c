@@ -73,6 +73,13 @@ int sc__cellcast_view_make(const sc_volume *vol, const sc_camera *cam, const flo
     v->pix[1][0] = (E[1][2] * E[2][0] - E[1][0] * E[2][2]) / det;
     v->pix[1][1] = (E[0][0] * E[2][2] - E[0][2] * E[2][0]) / det;
     v->pix[1][2] = (E[0][2] * E[1][0] - E[0][0] * E[1][2]) / det;
+    /* A unit cell's shadow along the rays, in pixels: the three face
+     * pairs' projected areas. */
+    v->rays_per_cell = 0;
+    for (int i = 0; i < 3; i++) {
+        int j = (i + 1) % 3;
+        v->rays_per_cell += fabs(v->pix[0][i] * v->pix[1][j] - v->pix[0][j] * v->pix[1][i]);
+    }
     /* The sweep: the axis the rays advance fastest along outermost. */
     int major = 0;
     for (int a = 1; a < 3; a++)

@@ -13,6 +13,8 @@ void sc__cellcast_tile(const sc__cellcast_view *v, sc__cellcast_scratch *s, int 
     SC__KERNEL_PICK(sc__cellcast)->tile(v, s, x0, y0, x1, y1, img);
 }
 
+int sc__cellcast_wide(void) { return SC__KERNEL_PICK(sc__cellcast)->wide; }
+
 void sc__trace(const sc_volume *vol, const sc__ray *r, const sc__hit_rule *hit, int ext_sign,
                const sc__cell_bounds *bounds, sc__trace_out *out)
 {

@@ -94,9 +94,18 @@ static sc_status sc__render_cells_task(void *p, size_t tile, int worker)
     return SC_OK;
 }
 
-int sc__render_path_default(const sc_camera *cam, const sc_render_opts *opts)
+/* Below this many rays through a cell the per-cell work (the power form,
+ * the sweep) costs more than it saves: measured on the dense 121^3 mesh,
+ * cells / rays = 1.60 at 0.74 rays a cell (128x128), 1.22 at 1.66, 0.90 at
+ * 2.96, 0.64 at 6.66 and 0.54 at 11.8 (512x512); docs/performance.md.
+ * Without 256-bit vectors and FMA (the generic kernels) the cell path is
+ * slower than the rays even there (1.22x), so it is not taken. */
+#define SC__CELLS_MIN_RAYS 2.5
+
+int sc__render_path_default(const sc__cellcast_view *v, const sc_render_opts *opts)
 {
-    return cam->info.projection == SC_ORTHOGRAPHIC && !opts->shading && !opts->extremum
+    return v && !opts->shading && !opts->extremum && v->rays_per_cell >= SC__CELLS_MIN_RAYS &&
+                   sc__cellcast_wide()
                ? SC__RENDER_CELLS
                : SC__RENDER_RAYS;
 }
@@ -174,11 +183,12 @@ sc_status sc__render_path(const sc_volume *vol, const sc_camera *cam, const sc_r
         sc__free(ctx, cellmax);
         return SC_OUT_OF_MEMORY;
     }
-    if (path == SC__RENDER_AUTO)
-        path = sc__render_path_default(cam, opts);
     sc__cellcast_view cells;
-    if (path == SC__RENDER_CELLS && (opts->shading || opts->extremum ||
-                                     !sc__cellcast_view_make(vol, cam, absmax, &cells)))
+    int have_cells = !opts->shading && !opts->extremum &&
+                     sc__cellcast_view_make(vol, cam, absmax, &cells);
+    if (path == SC__RENDER_AUTO)
+        path = sc__render_path_default(have_cells ? &cells : NULL, opts);
+    if (!have_cells)
         path = SC__RENDER_RAYS; /* what the cell path does not serve */
     sc__parallel par = {(size_t)job.tiles, opts->threads, sc__render_task, &job,
                         opts->progress, opts->progress_user, "render"};

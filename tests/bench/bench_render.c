@@ -90,6 +90,9 @@ int main(int argc, char **argv)
     printf("scene: %d^3 cubic coefficients (%s), %dx%d, --dir 1,2,3, threads=%d, %d runs\n", n,
            scene, size, size, threads, runs);
     printf("rays meeting D: %ld, cell segments: %ld\n", rays, segs);
+    sc__cellcast_view cv;
+    if (sc__cellcast_view_make(vol, cam, NULL, &cv))
+        printf("rays through a cell (its shadow in pixels): %.2f\n", cv.rays_per_cell);
     /* Every mode once a round, rounds interleaved, so that the machine's
      * drift falls on all of them alike; medians per mode. */
     enum { MODES = 6 };

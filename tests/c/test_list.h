@@ -63,7 +63,10 @@
     X(session_create_progress)    \
     X(session_dirty_frames)       \
     X(session_edit_progress)      \
-    X(store_render_progress)
+    X(store_render_progress)      \
+    X(cell_segments_equal_walk)   \
+    X(cell_render_matches_rays)   \
+    X(cell_render_threads_and_fallbacks)
 
 #define TEST_DECLARE(name) void test_##name(void);
 TEST_LIST(TEST_DECLARE)

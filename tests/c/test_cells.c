@@ -1,0 +1,280 @@
+/* test_cells.c -- the cell-major direct render against the ray walk: the
+ * same segments (bit for bit, in the same order), tau within its stated
+ * bound on signed, dense and sparse data of every order and both domains
+ * with sheared placements and axis views, images identical for any thread
+ * count, the fallbacks, and both against the independent reference. */
+#include "sc_cellcast.h"
+#include "sc_cpu.h"
+#include "sc_traverse.h"
+#include "test_util.h"
+#include "test_list.h"
+
+#include <math.h>
+#include <string.h>
+
+/* A volume of n^3 coefficients with the given orders, domain, data kind
+ * (0 dense in [1, 100), 1 signed in [-100, 100), 2 sparse: dense values in
+ * a few blobs of cells, zero elsewhere) and placement (0 identity, 1 a
+ * shear with a rotation and unequal scales). */
+static sc_volume *cells_volume(sc_context *ctx, int n, const int o[3], sc_domain dom, int kind,
+                               int sheared, unsigned long long seed)
+{
+    size_t total = (size_t)n * n * n;
+    double *P = malloc(total * sizeof *P);
+    for (size_t x = 0; x < total; x++) {
+        double r = test_rand(&seed);
+        P[x] = kind == 1 ? -100 + 200 * r : 1 + 99 * r;
+        if (kind == 2) {
+            int i = (int)(x / ((size_t)n * n)), j = (int)(x / n % n), k = (int)(x % n);
+            int in = (i % 7 < 2 && j % 5 < 3) || (k % 6 == 1 && i > n / 2);
+            P[x] = in ? P[x] : 0;
+        }
+    }
+    sc_volume_desc vd;
+    sc_volume_desc_init(&vd);
+    vd.dims[0] = vd.dims[1] = vd.dims[2] = n;
+    memcpy(vd.order, o, sizeof vd.order);
+    vd.domain = dom;
+    vd.coeffs = P;
+    if (sheared) {
+        const double pl[12] = {1.3, 0.4, -0.2, 2.0, -0.3, 0.9, 0.5, -1.0, 0.1, -0.2, 1.6, 0.5};
+        memcpy(vd.placement, pl, sizeof pl);
+    }
+    sc_volume *vol = NULL;
+    CHECK_OK(sc_volume_create(ctx, &vd, &vol));
+    free(P);
+    return vol;
+}
+
+static sc_camera *cells_camera(sc_context *ctx, const sc_volume *vol, int w, int h,
+                               const char *axis, const double dir[3])
+{
+    sc_camera_desc cd;
+    sc_camera_desc_init(&cd, w, h);
+    if (axis)
+        CHECK(sc_camera_desc_axis(&cd, axis) == 0);
+    else
+        memcpy(cd.dir, dir, sizeof cd.dir);
+    sc_camera *cam = NULL;
+    CHECK_OK(sc_camera_create(ctx, &cd, vol, &cam));
+    return cam;
+}
+
+/* The walk's segments of pixel (col, row), as the ray path makes them. */
+static size_t walk_segments(const sc_volume *vol, const sc_camera *cam, int col, int row,
+                            double *s0, double *s1, int (*cell)[3], size_t cap)
+{
+    double o[3], d[3], smin;
+    sc_camera_pixel_ray(cam, col, row, o, d, &smin);
+    sc__ray r;
+    if (sc__ray_setup(vol, o, d, smin, &r) != 1)
+        return 0;
+    sc__walker w;
+    sc__segment seg = {0};
+    sc__walker_init(&w, vol, &r);
+    size_t n = 0;
+    while (sc__walker_next(&w, &seg)) {
+        if (n < cap) {
+            s0[n] = seg.s0;
+            s1[n] = seg.s1;
+            memcpy(cell[n], seg.cell, sizeof seg.cell);
+        }
+        n++;
+    }
+    return n;
+}
+
+static const int ORDERS[][3] = {{4, 4, 4}, {2, 3, 4}, {1, 2, 1}, {3, 3, 3}, {4, 1, 2}};
+#define NORDERS (int)(sizeof ORDERS / sizeof ORDERS[0])
+static const double DIR[3] = {1, 2, 3};
+static const char *const AXES[] = {NULL, "+x", "-y", "+z"};
+
+/* Every pixel's segment list is the walk's, in the walk's order: the
+ * walk's interior-plane rule (no duplicate sliver cell) and the sweep's
+ * order, bit for bit. */
+void test_cell_segments_equal_walk(void)
+{
+    sc_context *ctx = sc_context_create(NULL);
+    enum { CAP = 256 };
+    static double a0[CAP], a1[CAP], b0[CAP], b1[CAP];
+    static int ac[CAP][3], bc[CAP][3];
+    long rays = 0, segments = 0, dup = 0;
+    for (int oi = 0; oi < NORDERS; oi++)
+        for (int dom = 0; dom < 2; dom++)
+            for (int ax = 0; ax < 4; ax++) {
+                sc_volume *vol = cells_volume(ctx, 9, ORDERS[oi], dom ? SC_DOMAIN_FULL
+                                                                      : SC_DOMAIN_VALID,
+                                              0, (oi + ax) % 2, 40 + oi);
+                sc_camera *cam = cells_camera(ctx, vol, 37, 29, AXES[ax], DIR);
+                sc__cellcast_view v;
+                CHECK(sc__cellcast_view_make(vol, cam, NULL, &v));
+                for (int row = 0; row < 29; row++)
+                    for (int col = 0; col < 37; col++) {
+                        size_t n = sc__cellcast_segments(&v, col, row, a0, a1, ac, CAP);
+                        size_t m = walk_segments(vol, cam, col, row, b0, b1, bc, CAP);
+                        CHECK(n == m && n <= CAP);
+                        int same = n == m;
+                        for (size_t k = 0; k < n && k < CAP && same; k++)
+                            same = a0[k] == b0[k] && a1[k] == b1[k] &&
+                                   memcmp(ac[k], bc[k], sizeof ac[k]) == 0;
+                        CHECK(same);
+                        for (size_t k = 1; k < m && k < CAP; k++) /* no cell twice */
+                            dup += memcmp(bc[k], bc[k - 1], sizeof bc[k]) == 0;
+                        rays += m > 0;
+                        segments += (long)m;
+                    }
+                sc_camera_destroy(cam);
+                sc_volume_destroy(vol);
+            }
+    fprintf(stderr, "  %ld rays, %ld segments equal; %ld cells counted twice\n", rays, segments,
+            dup);
+    CHECK(rays > 10000 && dup == 0);
+    sc_context_destroy(ctx);
+}
+
+/* tau by cells against tau by rays: |difference| <= 1e-14 L max|P| per
+ * pixel, L the chord's length (|tau| <= L max|P|, q being a convex
+ * combination of the block's coefficients); and both against the
+ * independent reference on a few pixels. */
+void test_cell_render_matches_rays(void)
+{
+    sc_context *ctx = sc_context_create(NULL);
+    double worst = 0;
+    for (int oi = 0; oi < NORDERS; oi++)
+        for (int kind = 0; kind < 3; kind++)
+            for (int dom = 0; dom < 2; dom++)
+                for (int ax = 0; ax < 4; ax += 3 - kind) {
+                    int n = 12;
+                    sc_volume *vol = cells_volume(ctx, n, ORDERS[oi],
+                                                  dom ? SC_DOMAIN_FULL : SC_DOMAIN_VALID, kind,
+                                                  (oi + kind) % 2, 70 + 3 * oi + kind);
+                    sc_camera *cam = cells_camera(ctx, vol, 70, 60, AXES[ax], DIR);
+                    sc_image *a = NULL, *b = NULL;
+                    CHECK_OK(sc_image_create(ctx, 70, 60, &a));
+                    CHECK_OK(sc_image_create(ctx, 70, 60, &b));
+                    sc_render_opts ro;
+                    sc_render_opts_init(&ro);
+                    ro.threads = 2;
+                    CHECK_OK(sc__render_path(vol, cam, &ro, a, SC__RENDER_CELLS));
+                    CHECK_OK(sc__render_path(vol, cam, &ro, b, SC__RENDER_RAYS));
+                    const double *P = sc_volume_coeffs(vol);
+                    double pmax = 0;
+                    for (int x = 0; x < n * n * n; x++)
+                        pmax = fabs(P[x]) > pmax ? fabs(P[x]) : pmax;
+                    for (int row = 0; row < 60; row++)
+                        for (int col = 0; col < 70; col++) {
+                            size_t px = (size_t)row * 70 + col;
+                            CHECK(sc_image_alpha(a)[px] == sc_image_alpha(b)[px]);
+                            double o[3], d[3], smin;
+                            sc_camera_pixel_ray(cam, col, row, o, d, &smin);
+                            sc__ray r;
+                            if (sc__ray_setup(vol, o, d, smin, &r) != 1) {
+                                CHECK(sc_image_tau(a)[px] == 0);
+                                continue;
+                            }
+                            double e = fabs(sc_image_tau(a)[px] - sc_image_tau(b)[px]) /
+                                       ((r.sb - r.sa) * pmax);
+                            worst = test_worst(worst, e);
+                            if ((row * 70 + col) % 397 == 0) { /* the reference */
+                                int dims[3] = {n, n, n}, o3[3];
+                                memcpy(o3, ORDERS[oi], sizeof o3);
+                                double want = ref_integral(dims, o3, P, NULL, r.p0, r.dp, r.sa,
+                                                           r.sb);
+                                double scale = (r.sb - r.sa) * pmax;
+                                CHECK(fabs(sc_image_tau(a)[px] - want) <= 1e-12 * scale);
+                            }
+                        }
+                    sc_image_destroy(a);
+                    sc_image_destroy(b);
+                    sc_camera_destroy(cam);
+                    sc_volume_destroy(vol);
+                }
+    fprintf(stderr, "  cells vs rays: worst %.2e of L max|P| (bound 1e-14)\n", worst);
+    CHECK(worst <= 1e-14);
+    sc_context_destroy(ctx);
+}
+
+/* The cell path's image is the same bytes for any thread count and a
+ * host's executor; forced onto what it does not serve (perspective,
+ * shading) it is the ray path itself; and the default picks cells only
+ * with enough rays through a cell. */
+static void inline_run(void *user, size_t count, void (*task)(void *, size_t), void *task_user)
+{
+    (void)user;
+    for (size_t t = 0; t < count; t++)
+        task(task_user, t);
+}
+
+void test_cell_render_threads_and_fallbacks(void)
+{
+    sc_context *ctx = sc_context_create(NULL);
+    const int o[3] = {4, 4, 4};
+    sc_volume *vol = cells_volume(ctx, 20, o, SC_DOMAIN_VALID, 1, 1, 91);
+    sc_camera *cam = cells_camera(ctx, vol, 150, 130, NULL, DIR);
+    sc_image *ref = NULL, *img = NULL;
+    CHECK_OK(sc_image_create(ctx, 150, 130, &ref));
+    CHECK_OK(sc_image_create(ctx, 150, 130, &img));
+    sc_render_opts ro;
+    sc_render_opts_init(&ro);
+    ro.threads = 1;
+    CHECK_OK(sc__render_path(vol, cam, &ro, ref, SC__RENDER_CELLS));
+    size_t bytes = sizeof(double) * 150 * 130;
+    for (int t = 2; t <= 4; t++) {
+        ro.threads = t;
+        CHECK_OK(sc__render_path(vol, cam, &ro, img, SC__RENDER_CELLS));
+        CHECK(memcmp(sc_image_tau(ref), sc_image_tau(img), bytes) == 0);
+    }
+    sc_executor ex = {NULL, inline_run};
+    sc_context_set_executor(ctx, &ex);
+    CHECK_OK(sc__render_path(vol, cam, &ro, img, SC__RENDER_CELLS));
+    CHECK(memcmp(sc_image_tau(ref), sc_image_tau(img), bytes) == 0);
+    sc_context_set_executor(ctx, NULL);
+    /* the default takes cells here (about 40 rays a cell) with wide
+     * vectors, the rays with the generic kernels */
+    CHECK_OK(sc_render(vol, cam, NULL, img));
+    sc__cellcast_view v;
+    CHECK(sc__cellcast_view_make(vol, cam, NULL, &v) && v.rays_per_cell > 2.5);
+    int wide = sc__cellcast_wide();
+    if (strcmp(sc_cpu_path(), "native") != 0)
+        CHECK(wide == (sc__cpu_path() != SC__CPU_GENERIC));
+    CHECK(sc__render_path_default(&v, &ro) == (wide ? SC__RENDER_CELLS : SC__RENDER_RAYS));
+    if (wide)
+        CHECK(memcmp(sc_image_tau(ref), sc_image_tau(img), bytes) == 0);
+    /* a small image: under 2.5 rays a cell, the default is the ray path */
+    sc_camera *small = cells_camera(ctx, vol, 24, 20, NULL, DIR);
+    CHECK(sc__cellcast_view_make(vol, small, NULL, &v) && v.rays_per_cell < 2.5);
+    CHECK(sc__render_path_default(&v, &ro) == SC__RENDER_RAYS);
+    /* shading and perspective: forced cells are the ray path, bit for bit */
+    sc_render_opts so;
+    sc_render_opts_init(&so);
+    so.shading = 1;
+    so.surface.iso = 10;
+    sc_image *s1 = NULL, *s2 = NULL;
+    CHECK_OK(sc_image_create(ctx, 150, 130, &s1));
+    CHECK_OK(sc_image_create(ctx, 150, 130, &s2));
+    CHECK_OK(sc__render_path(vol, cam, &so, s1, SC__RENDER_CELLS));
+    CHECK_OK(sc__render_path(vol, cam, &so, s2, SC__RENDER_RAYS));
+    CHECK(memcmp(sc_image_tau(s1), sc_image_tau(s2), bytes) == 0);
+    CHECK(memcmp(sc_image_z(s1), sc_image_z(s2), bytes) == 0);
+    sc_camera_desc cd;
+    sc_camera_desc_init(&cd, 150, 130);
+    cd.projection = SC_PERSPECTIVE;
+    cd.eye[0] = 40, cd.eye[1] = 35, cd.eye[2] = -30;
+    cd.flags |= SC_CAMERA_HAS_TARGET;
+    cd.target[0] = cd.target[1] = cd.target[2] = 10;
+    sc_camera *persp = NULL;
+    CHECK_OK(sc_camera_create(ctx, &cd, vol, &persp));
+    CHECK(!sc__cellcast_view_make(vol, persp, NULL, &v));
+    CHECK_OK(sc__render_path(vol, persp, &ro, s1, SC__RENDER_CELLS));
+    CHECK_OK(sc__render_path(vol, persp, &ro, s2, SC__RENDER_RAYS));
+    CHECK(memcmp(sc_image_tau(s1), sc_image_tau(s2), bytes) == 0);
+    sc_camera_destroy(persp);
+    sc_image_destroy(s1);
+    sc_image_destroy(s2);
+    sc_camera_destroy(small);
+    sc_image_destroy(img);
+    sc_image_destroy(ref);
+    sc_camera_destroy(cam);
+    sc_volume_destroy(vol);
+    sc_context_destroy(ctx);
+}
