@@ -6,6 +6,7 @@
 
 #include "sc_basis.h"
 #include "sc_cpu.h"
+#include "sc_hit.h"
 #include "sc_segment.h"
 #include "sc_traverse.h"
 
@@ -248,6 +249,48 @@ static inline void sc__lanes_flush(const sc__power_block *B, const int o[3], int
 
 static inline int sc__floor_i(double x) { return (int)floor(x); }
 
+/* The B-spline block of the cell being swept, fetched at its first hit
+ * search (the power form is for tau only). */
+typedef struct sc__hit_block {
+    int made;
+    const double *P;
+    ptrdiff_t si, sj;
+    double local[64];
+} sc__hit_block;
+
+/* Search pixel p's segment [a0, a1] in cell c for the iso-surface,
+ * exactly as the walk does (sc__seg_hit on the segment the walk makes). */
+static void sc__cell_hit(const sc__cellcast_view *v, sc__cellcast_scratch *s, const int c[3],
+                         int p, double a0, double a1, sc__hit_block *hb)
+{
+    const sc_volume *vol = v->vol;
+    if (!hb->made) {
+        hb->P = sc__block(vol, c, hb->local, &hb->si, &hb->sj);
+        hb->made = 1;
+    }
+    sc__ray r;
+    for (int a = 0; a < 3; a++) {
+        r.p0[a] = s->p0[a][p];
+        r.dp[a] = s->dp[a];
+        r.inv_dp[a] = s->inv_dp[a];
+        r.d[a] = s->d[a];
+    }
+    r.sa = s->sa[p];
+    r.sb = s->sb[p];
+    sc__segment seg;
+    seg.s0 = a0;
+    seg.s1 = a1;
+    memcpy(seg.cell, c, sizeof seg.cell);
+    double fm[3], hd[3], half, hs, n[3];
+    sc__seg_local(&r, &seg, fm, hd, &half);
+    if (sc__seg_hit(vol, &r, v->rule, r.sa, &seg, hb->P, hb->si, hb->sj, fm, hd, &hs, n)) {
+        s->searching[p] = 0;
+        s->z[p] = hs;
+        for (int a = 0; a < 3; a++)
+            s->normal[a][p] = n[a];
+    }
+}
+
 /* The power form of cell c's block into *B; returns 1. */
 static int sc__cell_block(const sc__cellcast_view *v, const int c[3], int cubic,
                           double local[64], sc__power_block *B)
@@ -272,6 +315,8 @@ static void sc__cellcast_tile_k(const sc__cellcast_view *v, sc__cellcast_scratch
     const sc_volume *vol = v->vol;
     const int tw = x1 - x0, n = tw * (y1 - y0);
     const int cubic = vol->o[0] == 4 && vol->o[1] == 4 && vol->o[2] == 4;
+    const int shading = v->rule != NULL;
+    const double hlevel = shading ? v->rule->sign * v->rule->iso : 0;
     (void)cubic;
     /* 1. the tile's rays */
     int any = 0;
@@ -282,6 +327,8 @@ static void sc__cellcast_tile_k(const sc__cellcast_view *v, sc__cellcast_scratch
         sc__ray r;
         s->inside[p] = sc__ray_setup(vol, o, d, smin, &r) == 1;
         s->tau[p] = 0;
+        s->searching[p] = s->inside[p] && shading;
+        s->z[p] = INFINITY;
         if (!s->inside[p]) { /* an empty chord: no cell's segment has length */
             s->sa[p] = INFINITY;
             s->sb[p] = -INFINITY;
@@ -301,6 +348,8 @@ static void sc__cellcast_tile_k(const sc__cellcast_view *v, sc__cellcast_scratch
         if (!any) { /* the same for every ray of the view */
             memcpy(s->dp, r.dp, sizeof s->dp);
             memcpy(s->inv_dp, r.inv_dp, sizeof s->inv_dp);
+            memcpy(s->d, r.d, sizeof s->d);
+            memcpy(s->cam_d, d, sizeof s->cam_d); /* (the shade takes it unnormalised) */
         }
         any = 1;
     }
@@ -384,8 +433,12 @@ static void sc__cellcast_tile_k(const sc__cellcast_view *v, sc__cellcast_scratch
                     size_t ci = ((size_t)(c[0] - vol->cell_lo[0]) * C1 +
                                  (size_t)(c[1] - vol->cell_lo[1])) * C2 +
                                 (size_t)(c[2] - vol->cell_lo[2]);
-                    if (v->absmax && v->absmax[ci] == 0)
-                        continue; /* q = 0: no tau, as the walk skips it */
+                    /* q = 0: no tau, as the walk skips it; a hit only if
+                     * 0 meets the level */
+                    int zero = v->absmax && v->absmax[ci] == 0;
+                    int search = shading && (v->hitmax ? v->hitmax[ci] >= hlevel : 1);
+                    if (zero && !(search && hlevel <= 0))
+                        continue;
                     /* the pixels whose rays can cross the cell */
                     double rel[3];
                     for (int a = 0; a < 3; a++)
@@ -400,6 +453,8 @@ static void sc__cellcast_tile_k(const sc__cellcast_view *v, sc__cellcast_scratch
                     px1 = px1 > tw - 1 ? tw - 1 : px1;
                     py1 = py1 > y1 - y0 - 1 ? y1 - y0 - 1 : py1;
                     int made = 0;
+                    sc__hit_block hb;
+                    hb.made = 0;
                     /* the cell's planes: entry and exit per axis, a face
                      * of D replaced by the chord's end (sc__cell_segment) */
                     double pin[3], pout[3];
@@ -438,6 +493,12 @@ static void sc__cellcast_tile_k(const sc__cellcast_view *v, sc__cellcast_scratch
                         }
                         /* every candidate written, kept when its segment
                          * has length: no branch to mispredict */
+                        if (search)
+                            for (int x = 0; x < nx; x++)
+                                if (r1[x] > r0[x] && s->searching[base + x])
+                                    sc__cell_hit(v, s, c, base + x, r0[x], r1[x], &hb);
+                        if (zero)
+                            continue;
                         for (int x = 0; x < nx; x++) {
                             double a0 = r0[x], a1 = r1[x];
                             int p = base + x, l = L.n;
@@ -469,6 +530,16 @@ static void sc__cellcast_tile_k(const sc__cellcast_view *v, sc__cellcast_scratch
         size_t px = (size_t)(y0 + p / tw) * img->w + (x0 + p % tw);
         img->tau[px] = s->inside[p] ? s->tau[p] : 0.0;
         img->alpha[px] = s->inside[p] ? 1.0 : 0.0;
+        if (!shading)
+            continue;
+        int hit = s->inside[p] && !s->searching[p];
+        double nrm[3] = {0, 0, 0};
+        if (hit)
+            for (int a = 0; a < 3; a++)
+                nrm[a] = s->normal[a][p];
+        img->z[px] = hit ? s->z[p] : INFINITY;
+        memcpy(img->normal + 3 * px, nrm, sizeof nrm);
+        img->shade[px] = hit ? sc__light_shade(v->light, nrm, s->cam_d) : 0.0;
     }
 }
 

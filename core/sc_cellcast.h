@@ -21,6 +21,7 @@
 #define SC_CELLCAST_H
 
 #include "sc_internal.h"
+#include "sc_shade.h"
 
 #include <math.h>
 
@@ -32,6 +33,11 @@ typedef struct sc__cellcast_view {
     const sc_volume *vol;
     const sc_camera *cam;
     const float *absmax; /* 0 where the cell's block is all zero (skipped) */
+    /* shading (NULL rule: none): the hit rule, each cell's bound of
+     * sign q (sc__cellmax_build) and the light */
+    const sc__hit_rule *rule;
+    const float *hitmax;
+    const sc__light *light;
     /* Power-form conversion per axis: basis r of order o at the cell
      * centre + x is sum_i conv[a][r][i] x^i. */
     double conv[3][4][4];
@@ -77,8 +83,9 @@ static inline int sc__cell_segment(const sc_volume *vol, const double p0[3], con
     return a1 > a0;
 }
 
-/* Set up v; 0 if the view is not one the cell path serves (perspective,
- * a degenerate direction). */
+/* Set up v (without shading: set rule, hitmax and light for it); 0 if the
+ * view is not one the cell path serves (perspective, a degenerate
+ * direction). */
 int sc__cellcast_view_make(const sc_volume *vol, const sc_camera *cam, const float *absmax,
                            sc__cellcast_view *v);
 
@@ -88,11 +95,17 @@ typedef struct sc__cellcast_scratch {
     double sa[SC__CELL_TILE * SC__CELL_TILE], sb[SC__CELL_TILE * SC__CELL_TILE];
     double tau[SC__CELL_TILE * SC__CELL_TILE];
     unsigned char inside[SC__CELL_TILE * SC__CELL_TILE];
-    double dp[3], inv_dp[3];
+    /* shading: still searching, and the first hit (s, normal) */
+    unsigned char searching[SC__CELL_TILE * SC__CELL_TILE];
+    double z[SC__CELL_TILE * SC__CELL_TILE], normal[3][SC__CELL_TILE * SC__CELL_TILE];
+    double dp[3], inv_dp[3], d[3], cam_d[3];
     uint64_t segments; /* this worker's count (no shared counter) */
 } sc__cellcast_scratch;
 
-/* tau and alpha of pixels [x0, x1) x [y0, y1) (at most a tile) into img. */
+/* tau and alpha (and with v->rule z, normal and shade) of pixels
+ * [x0, x1) x [y0, y1) (at most a tile) into img.  The hits are the ray
+ * walk's: the same segments searched by the same code (sc_hit.h), each
+ * pixel's in ray order, its search stopping at the first. */
 void sc__cellcast_tile(const sc__cellcast_view *v, sc__cellcast_scratch *s, int x0, int y0,
                        int x1, int y1, sc_image *img);
 
@@ -105,7 +118,7 @@ size_t sc__cellcast_segments(const sc__cellcast_view *v, int col, int row, doubl
 /* sc_render with its path chosen: the default (AUTO: cells for the tau of
  * orthographic views with enough rays through a cell, rays otherwise), or
  * forced, for the tests and benchmarks (CELLS falls back to rays where it
- * does not serve: shading, extrema, perspective). */
+ * does not serve: extrema, perspective). */
 enum { SC__RENDER_AUTO = 0, SC__RENDER_RAYS = 1, SC__RENDER_CELLS = 2 };
 sc_status sc__render_path(const sc_volume *vol, const sc_camera *cam, const sc_render_opts *opts,
                           sc_image *img, int path);

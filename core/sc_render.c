@@ -104,7 +104,7 @@ static sc_status sc__render_cells_task(void *p, size_t tile, int worker)
 
 int sc__render_path_default(const sc__cellcast_view *v, const sc_render_opts *opts)
 {
-    return v && !opts->shading && !opts->extremum && v->rays_per_cell >= SC__CELLS_MIN_RAYS &&
+    return v && !opts->extremum && v->rays_per_cell >= SC__CELLS_MIN_RAYS &&
                    sc__cellcast_wide()
                ? SC__RENDER_CELLS
                : SC__RENDER_RAYS;
@@ -184,8 +184,12 @@ sc_status sc__render_path(const sc_volume *vol, const sc_camera *cam, const sc_r
         return SC_OUT_OF_MEMORY;
     }
     sc__cellcast_view cells;
-    int have_cells = !opts->shading && !opts->extremum &&
-                     sc__cellcast_view_make(vol, cam, absmax, &cells);
+    int have_cells = !opts->extremum && sc__cellcast_view_make(vol, cam, absmax, &cells);
+    if (have_cells && opts->shading) {
+        cells.rule = &job.rule;
+        cells.hitmax = cellmax;
+        cells.light = &job.light;
+    }
     if (path == SC__RENDER_AUTO)
         path = sc__render_path_default(have_cells ? &cells : NULL, opts);
     if (!have_cells)

@@ -244,18 +244,17 @@ void test_cell_render_threads_and_fallbacks(void)
     sc_camera *small = cells_camera(ctx, vol, 24, 20, NULL, DIR);
     CHECK(sc__cellcast_view_make(vol, small, NULL, &v) && v.rays_per_cell < 2.5);
     CHECK(sc__render_path_default(&v, &ro) == SC__RENDER_RAYS);
-    /* shading and perspective: forced cells are the ray path, bit for bit */
+    /* extrema and perspective: forced cells are the ray path, bit for bit */
     sc_render_opts so;
     sc_render_opts_init(&so);
-    so.shading = 1;
-    so.surface.iso = 10;
+    so.extremum = SC_EXTREMUM_MAX;
     sc_image *s1 = NULL, *s2 = NULL;
     CHECK_OK(sc_image_create(ctx, 150, 130, &s1));
     CHECK_OK(sc_image_create(ctx, 150, 130, &s2));
     CHECK_OK(sc__render_path(vol, cam, &so, s1, SC__RENDER_CELLS));
     CHECK_OK(sc__render_path(vol, cam, &so, s2, SC__RENDER_RAYS));
     CHECK(memcmp(sc_image_tau(s1), sc_image_tau(s2), bytes) == 0);
-    CHECK(memcmp(sc_image_z(s1), sc_image_z(s2), bytes) == 0);
+    CHECK(memcmp(sc_image_extremum(s1), sc_image_extremum(s2), bytes) == 0);
     sc_camera_desc cd;
     sc_camera_desc_init(&cd, 150, 130);
     cd.projection = SC_PERSPECTIVE;
@@ -276,5 +275,52 @@ void test_cell_render_threads_and_fallbacks(void)
     sc_image_destroy(ref);
     sc_camera_destroy(cam);
     sc_volume_destroy(vol);
+    sc_context_destroy(ctx);
+}
+
+/* Shading in the sweep: the first hit, its normal and its shade are the
+ * ray walk's bit for bit (the same segments searched by the same code, in
+ * ray order), over orders, domains, both rules, caps on and off, lights,
+ * placements, data with zero cells where 0 meets the level, and threads. */
+void test_cell_shading_equals_rays(void)
+{
+    sc_context *ctx = sc_context_create(NULL);
+    long hits = 0, pixels = 0;
+    for (int oi = 0; oi < NORDERS; oi++)
+        for (int kind = 0; kind < 3; kind++)
+            for (int variant = 0; variant < 2; variant++) {
+                int n = 12;
+                sc_domain dom = (oi + variant) % 2 ? SC_DOMAIN_FULL : SC_DOMAIN_VALID;
+                sc_volume *vol = cells_volume(ctx, n, ORDERS[oi], dom, kind, (oi + kind) % 2,
+                                              110 + 5 * oi + kind);
+                sc_camera *cam = cells_camera(ctx, vol, 80, 70, variant ? "-z" : NULL, DIR);
+                sc_render_opts ro;
+                sc_render_opts_init(&ro);
+                ro.shading = 1;
+                ro.threads = 1 + variant;
+                ro.surface.iso = kind == 1 ? (variant ? -5 : 20) : kind == 2 ? 0.0 : 50;
+                ro.surface.below = kind == 2 ? 1 : variant; /* sparse: 0 meets "q <= 0" */
+                ro.surface.caps = !variant;
+                ro.surface.headlight = variant;
+                sc_image *a = NULL, *b = NULL;
+                CHECK_OK(sc_image_create(ctx, 80, 70, &a));
+                CHECK_OK(sc_image_create(ctx, 80, 70, &b));
+                CHECK_OK(sc__render_path(vol, cam, &ro, a, SC__RENDER_CELLS));
+                CHECK_OK(sc__render_path(vol, cam, &ro, b, SC__RENDER_RAYS));
+                size_t np = 80 * 70;
+                CHECK(memcmp(sc_image_z(a), sc_image_z(b), np * sizeof(double)) == 0);
+                CHECK(memcmp(sc_image_normal(a), sc_image_normal(b), 3 * np * sizeof(double)) == 0);
+                CHECK(memcmp(sc_image_shade(a), sc_image_shade(b), np * sizeof(double)) == 0);
+                for (size_t x = 0; x < np; x++) {
+                    hits += isfinite(sc_image_z(a)[x]);
+                    pixels++;
+                }
+                sc_image_destroy(a);
+                sc_image_destroy(b);
+                sc_camera_destroy(cam);
+                sc_volume_destroy(vol);
+            }
+    fprintf(stderr, "  %ld of %ld pixels hit, every hit the walk's\n", hits, pixels);
+    CHECK(hits > pixels / 10 && hits < pixels);
     sc_context_destroy(ctx);
 }

@@ -496,7 +496,13 @@ void test_render_matches_single_rays(void)
                 CHECK_OK(sc_ray_tau(vol, o, d, smin, &tau, &chord));
                 CHECK_OK(sc_ray_iso_hit(vol, o, d, smin, 50, &hit, &sh, nn));
                 size_t px = (size_t)r * 31 + c;
-                CHECK(tau == sc_image_tau(img)[px]);
+                /* a perspective render walks the rays: the same bits; an
+                 * orthographic one sums the same segments cell by cell,
+                 * q in power form (sc_cellcast.h): within 1e-14 L max|P| */
+                if (persp)
+                    CHECK(tau == sc_image_tau(img)[px]);
+                else
+                    CHECK(fabs(tau - sc_image_tau(img)[px]) <= 1e-14 * chord * 100);
                 CHECK((chord > 0) == (sc_image_alpha(img)[px] == 1));
                 CHECK(sh == sc_image_z(img)[px]);
                 CHECK(!hit || nn[0] == sc_image_normal(img)[3 * px]);

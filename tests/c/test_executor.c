@@ -70,10 +70,11 @@ void test_host_executor(void)
 {
     sc_context *ctx = sc_context_create(NULL);
     sc_volume *vol = test_volume(ctx, 14, 14, 14, 4, 4, 4, SC_DOMAIN_VALID, 0, 100, 81);
-    sc_camera *cam = test_oblique_camera(ctx, vol, 40, 40);
+    /* (150 pixels: several tiles of either render path) */
+    sc_camera *cam = test_oblique_camera(ctx, vol, 150, 150);
     sc_image *ref = NULL, *img = NULL;
-    CHECK_OK(sc_image_create(ctx, 40, 40, &ref));
-    CHECK_OK(sc_image_create(ctx, 40, 40, &img));
+    CHECK_OK(sc_image_create(ctx, 150, 150, &ref));
+    CHECK_OK(sc_image_create(ctx, 150, 150, &img));
     sc_render_opts ro;
     sc_render_opts_init(&ro);
     ro.threads = 3;
@@ -96,8 +97,8 @@ void test_host_executor(void)
         sc_executor ex = {&r, runs[k]};
         sc_context_set_executor(ctx, &ex);
         CHECK_OK(sc_render(vol, cam, &ro, img));
-        CHECK(test_max_abs_diff(sc_image_tau(img), sc_image_tau(ref), 1600) == 0);
-        CHECK(test_max_abs_diff(sc_image_shade(img), sc_image_shade(ref), 1600) == 0);
+        CHECK(test_max_abs_diff(sc_image_tau(img), sc_image_tau(ref), 150 * 150) == 0);
+        CHECK(test_max_abs_diff(sc_image_shade(img), sc_image_shade(ref), 150 * 150) == 0);
         CHECK_OK(sc_preprocess(vol, cam, pex, &po));
         size_t n = 0;
         unsigned char *b = test_slurp(pex, &n);
@@ -123,7 +124,7 @@ void test_host_executor(void)
     /* back to the library's threads */
     sc_context_set_executor(ctx, NULL);
     CHECK_OK(sc_render(vol, cam, &ro, img));
-    CHECK(test_max_abs_diff(sc_image_tau(img), sc_image_tau(ref), 1600) == 0);
+    CHECK(test_max_abs_diff(sc_image_tau(img), sc_image_tau(ref), 150 * 150) == 0);
     remove(pref);
     remove(pex);
     free(bref);

@@ -66,7 +66,8 @@
     X(store_render_progress)      \
     X(cell_segments_equal_walk)   \
     X(cell_render_matches_rays)   \
-    X(cell_render_threads_and_fallbacks)
+    X(cell_render_threads_and_fallbacks) \
+    X(cell_shading_equals_rays)
 
 #define TEST_DECLARE(name) void test_##name(void);
 TEST_LIST(TEST_DECLARE)
