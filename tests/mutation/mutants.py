@@ -9,6 +9,17 @@ MUTANTS = [
     ("pool-first-failure", "core/sc_parallel.c", "        if (st != SC_OK && pool->stop == SC_OK)", "        if (0)"),
     ("dirty-union", "session/sc_session.c", "            p->x1 = v->dirty.x1 > p->x1 ? v->dirty.x1 : p->x1;",
      "            p->x1 = v->dirty.x1;"),
+    # the cell-major render: its order, its segments, its lanes; the walk's faces
+    ("cells-sweep-order", "core/sc_cellcast.c", "            step[k] = dp[a] < 0 ? -1 : 1;",
+     "            step[k] = 1;"),
+    ("cells-face-plane", "core/sc_cellcast.c",
+     "                        hin[a] = pin[a] > vol->lo[a] && pin[a] < vol->hi[a];",
+     "                        hin[a] = 1;"),
+    ("cells-lane-pixel", "core/sc_cellcast.c", "        tau[L->pixel[l]] += t[l];",
+     "        tau[L->pixel[0]] += t[l];"),
+    ("walk-face-crossing", "core/sc_traverse.h",
+     "            w->next_t[a] = w->m[a] == w->m_end[a] ? INFINITY",
+     "            w->next_t[a] = 0 ? INFINITY"),
     # host integration: progress and cancel that change nothing
     ("cancel-keeps-coeffs", "session/sc_session.c", "        P[ch[c].index] = ch[c].before;\n}",
      "        (void)P;\n}"),
