@@ -122,25 +122,27 @@ static inline sc__v4 sc__v4_load(const double *p)
 
 /* q at one node for one vector of lanes: Estrin's scheme on each axis
  * (powers formed once), so that the 21 polynomials are independent and
- * the work is bound by FMA throughput, not latency. */
+ * the work is bound by FMA throughput, not latency.  One body for both
+ * vector widths (VT: the vector type). */
+#define SC__Q444_BODY(VT)                                                       \
+    VT u2 = u * u, v2 = v * v, w2 = w * w, hv[4];                               \
+    _Pragma("GCC unroll 4") for (int i = 0; i < 4; i++) {                       \
+        VT hw[4];                                                               \
+        _Pragma("GCC unroll 4") for (int j = 0; j < 4; j++) {                   \
+            const double *c = B->c[i][j];                                       \
+            hw[j] = (c[0] + c[1] * w) + (c[2] + c[3] * w) * w2;                 \
+        }                                                                       \
+        hv[i] = (hw[0] + hw[1] * v) + (hw[2] + hw[3] * v) * v2;                 \
+    }                                                                           \
+    return (hv[0] + hv[1] * u) + (hv[2] + hv[3] * u) * u2;
+
 static inline sc__v4 sc__q444(const sc__power_block *B, sc__v4 u, sc__v4 v, sc__v4 w)
 {
-    sc__v4 u2 = u * u, v2 = v * v, w2 = w * w, hv[4];
-#pragma GCC unroll 4
-    for (int i = 0; i < 4; i++) {
-        sc__v4 hw[4];
-#pragma GCC unroll 4
-        for (int j = 0; j < 4; j++) {
-            const double *c = B->c[i][j];
-            hw[j] = (c[0] + c[1] * w) + (c[2] + c[3] * w) * w2;
-        }
-        hv[i] = (hw[0] + hw[1] * v) + (hw[2] + hw[3] * v) * v2;
-    }
-    return (hv[0] + hv[1] * u) + (hv[2] + hv[3] * u) * u2;
+    SC__Q444_BODY(sc__v4)
 }
 
 #if defined(__AVX512F__)
-/* AVX-512: all 8 lanes in one register. */
+/* AVX-512: all 8 lanes in one register (about 4% faster here). */
 typedef double sc__v8 __attribute__((vector_size(64)));
 static inline sc__v8 sc__v8_load(const double *p)
 {
@@ -150,18 +152,7 @@ static inline sc__v8 sc__v8_load(const double *p)
 }
 static inline sc__v8 sc__q444_8(const sc__power_block *B, sc__v8 u, sc__v8 v, sc__v8 w)
 {
-    sc__v8 u2 = u * u, v2 = v * v, w2 = w * w, hv[4];
-#pragma GCC unroll 4
-    for (int i = 0; i < 4; i++) {
-        sc__v8 hw[4];
-#pragma GCC unroll 4
-        for (int j = 0; j < 4; j++) {
-            const double *c = B->c[i][j];
-            hw[j] = (c[0] + c[1] * w) + (c[2] + c[3] * w) * w2;
-        }
-        hv[i] = (hw[0] + hw[1] * v) + (hw[2] + hw[3] * v) * v2;
-    }
-    return (hv[0] + hv[1] * u) + (hv[2] + hv[3] * u) * u2;
+    SC__Q444_BODY(sc__v8)
 }
 #endif
 
