@@ -101,6 +101,19 @@ static sc_progress_fn py_progress_fn(const py_progress *p)
     return p->fn ? py_progress_call : NULL;
 }
 
+/* An object's kept callback replaced by fn (None or callable): 0 on error
+ * (the old one stays). */
+static int py_progress_replace(py_progress *slot, PyObject *fn)
+{
+    py_progress p;
+    if (!py_progress_parse(fn, &p))
+        return 0;
+    Py_XINCREF(p.fn);
+    Py_XDECREF(slot->fn);
+    *slot = p;
+    return 1;
+}
+
 /* After the call: the callback's exception, raised (1), or 0. */
 static int py_progress_raise(py_progress *p)
 {
@@ -1615,12 +1628,8 @@ static PyObject *session_display_locked(Session *o, PyObject *args)
 /* set_progress(callable or None): of the later long calls. */
 static PyObject *session_set_progress_locked(Session *o, PyObject *fn)
 {
-    py_progress p;
-    if (!session_open(o) || !py_progress_parse(fn, &p))
+    if (!session_open(o) || !py_progress_replace(&o->progress, fn))
         return NULL;
-    Py_XINCREF(p.fn);
-    Py_XDECREF(o->progress.fn);
-    o->progress = p;
     sc_session_set_progress(o->s, py_progress_fn(&o->progress), &o->progress);
     Py_RETURN_NONE;
 }
@@ -2318,12 +2327,8 @@ static PyObject *scene_session_stats_locked(SceneSession *o, PyObject *unused)
 
 static PyObject *scene_session_set_progress_locked(SceneSession *o, PyObject *fn)
 {
-    py_progress p;
-    if (!scene_session_open(o) || !py_progress_parse(fn, &p))
+    if (!scene_session_open(o) || !py_progress_replace(&o->progress, fn))
         return NULL;
-    Py_XINCREF(p.fn);
-    Py_XDECREF(o->progress.fn);
-    o->progress = p;
     sc_scene_session_set_progress(o->s, py_progress_fn(&o->progress), &o->progress);
     Py_RETURN_NONE;
 }
