@@ -218,10 +218,67 @@ static void sc__power_block_444(const sc__cellcast_view *v, const double *P, ptr
 /* The lanes' tau added to their pixels.  Lanes past L->n hold earlier
  * segments' finite values (the buffer starts zeroed): computed, not
  * used. */
-static inline void sc__lanes_flush(const sc__power_block *B, const int o[3], int G,
+/* Rays along one parametric axis A (the other two components of dp zero,
+ * as in an axis view of an unplaced volume): on each segment q is a
+ * polynomial in the coordinate x along A alone, its transverse offsets
+ * (y, z) fixed, so its integral is exact in closed form from the moments
+ * M_i = int x^i dx over the segment's extent [xa, xb] along A:
+ *   tau = (1 / dp_A) sum_ijk C_ijk M_i y^j z^k
+ * (about 90 operations a lane instead of the 5 Gauss nodes' 345). */
+static inline void sc__lanes_tau_along(const sc__power_block *B, int oa, int ob, int oc, int A,
+                                       const double dp[3], const sc__lanes *L,
+                                       double out[SC__LANES])
+{
+    const int Bx = A == 0 ? 1 : 0, Cx = A == 2 ? 1 : 2; /* the transverse axes, in order */
+    static const int stride[3] = {16, 4, 1};
+    const int sa = stride[A], sb = stride[Bx], sc = stride[Cx];
+    const double *C = &B->c[0][0][0];
+    double M[4][SC__LANES], y[SC__LANES], z[SC__LANES], acc[SC__LANES];
+    for (int l = 0; l < SC__LANES; l++) {
+        double h = L->half[l] * dp[A], xa = L->f[A][l] - h, xb = L->f[A][l] + h;
+        double d = xb - xa, m = xa + xb, q2 = xa * xa + xb * xb;
+        M[0][l] = d;
+        M[1][l] = 0.5 * d * m;
+        M[2][l] = d * (q2 + xa * xb) * (1.0 / 3.0);
+        M[3][l] = 0.25 * d * m * q2;
+        y[l] = L->f[Bx][l];
+        z[l] = L->f[Cx][l];
+        acc[l] = 0;
+    }
+    for (int j = ob - 1; j >= 0; j--) {
+        double hz[SC__LANES];
+        for (int l = 0; l < SC__LANES; l++)
+            hz[l] = 0;
+        for (int k = oc - 1; k >= 0; k--) {
+            double e[SC__LANES];
+            for (int l = 0; l < SC__LANES; l++)
+                e[l] = 0;
+            for (int i = 0; i < oa; i++) {
+                double cijk = C[i * sa + j * sb + k * sc];
+                for (int l = 0; l < SC__LANES; l++)
+                    e[l] += cijk * M[i][l];
+            }
+            for (int l = 0; l < SC__LANES; l++)
+                hz[l] = hz[l] * z[l] + e[l];
+        }
+        for (int l = 0; l < SC__LANES; l++)
+            acc[l] = acc[l] * y[l] + hz[l];
+    }
+    for (int l = 0; l < SC__LANES; l++)
+        out[l] = acc[l] / dp[A];
+}
+
+static inline void sc__lanes_flush(const sc__power_block *B, const int o[3], int G, int along,
                                    const double dp[3], sc__lanes *L, double *tau)
 {
     double t[SC__LANES];
+    if (along >= 0) {
+        const int Bx = along == 0 ? 1 : 0, Cx = along == 2 ? 1 : 2;
+        if (o[0] == 4 && o[1] == 4 && o[2] == 4)
+            sc__lanes_tau_along(B, 4, 4, 4, along, dp, L, t);
+        else
+            sc__lanes_tau_along(B, o[along], o[Bx], o[Cx], along, dp, L, t);
+    } else
 #ifdef SC__CUBIC_VECTOR
     if (o[0] == 4 && o[1] == 4 && o[2] == 4) {
         sc__lanes_tau444(B, L, (L->n + 3) / 4, dp, t);
@@ -336,6 +393,14 @@ static void sc__cellcast_tile_k(const sc__cellcast_view *v, sc__cellcast_scratch
         }
         s->sa[p] = r.sa;
         s->sb[p] = r.sb;
+        /* the cells of the axes the ray runs parallel to (as the walk
+         * takes them: floor, clamped into D), for rays along one axis */
+        for (int a = 0, t = 0; a < 3 && t < 2; a++)
+            if (r.dp[a] == 0) {
+                int k = (int)floor(r.p0[a]);
+                s->cellt[t++][p] = k < vol->cell_lo[a] ? vol->cell_lo[a]
+                                   : k > vol->cell_hi[a] ? vol->cell_hi[a] : k;
+            }
         if (!any) { /* the same for every ray of the view */
             memcpy(s->dp, r.dp, sizeof s->dp);
             memcpy(s->inv_dp, r.inv_dp, sizeof s->inv_dp);
@@ -347,6 +412,9 @@ static void sc__cellcast_tile_k(const sc__cellcast_view *v, sc__cellcast_scratch
     if (any) {
         const double *dp = s->dp, *inv_dp = s->inv_dp;
         const int parallel_axis = dp[0] == 0 || dp[1] == 0 || dp[2] == 0;
+        /* rays along one axis: the closed-form kernel */
+        const int along = (dp[1] == 0 && dp[2] == 0) ? 0 : (dp[0] == 0 && dp[2] == 0) ? 1
+                          : (dp[0] == 0 && dp[1] == 0) ? 2 : -1;
         const int C1 = vol->cell_hi[1] - vol->cell_lo[1] + 1;
         const int C2 = vol->cell_hi[2] - vol->cell_lo[2] + 1;
         /* the tile's cells per axis (a margin for rounding), and the
@@ -460,7 +528,22 @@ static void sc__cellcast_tile_k(const sc__cellcast_view *v, sc__cellcast_scratch
                         /* a row of candidates at once (vector lanes over x) */
                         double r0[SC__CELL_TILE], r1[SC__CELL_TILE];
                         const int base = y * tw + px0, nx = px1 - px0 + 1;
-                        if (parallel_axis) {
+                        if (along >= 0) {
+                            /* the ray's transverse cells, found once a
+                             * tile; along A, the walk's plane times */
+                            const int Bx = along == 0 ? 1 : 0, Cx = along == 2 ? 1 : 2;
+                            for (int x = 0; x < nx; x++) {
+                                int p = base + x;
+                                double a0 = s->sa[p], a1 = s->sb[p];
+                                double ti = (pin[along] - s->p0[along][p]) * inv_dp[along];
+                                double to = (pout[along] - s->p0[along][p]) * inv_dp[along];
+                                a0 = hin[along] && ti > a0 ? ti : a0;
+                                a1 = hout[along] && to < a1 ? to : a1;
+                                int same = s->cellt[0][p] == c[Bx] && s->cellt[1][p] == c[Cx];
+                                r0[x] = a0;
+                                r1[x] = same ? a1 : a0;
+                            }
+                        } else if (parallel_axis) {
                             for (int x = 0; x < nx; x++) {
                                 int p = base + x;
                                 double p0[3] = {s->p0[0][p], s->p0[1][p], s->p0[2][p]};
@@ -503,7 +586,7 @@ static void sc__cellcast_tile_k(const sc__cellcast_view *v, sc__cellcast_scratch
                                 segs += SC__LANES;
                                 if (!made)
                                     made = sc__cell_block(v, c, cubic, local, &B);
-                                sc__lanes_flush(&B, vol->o, vol->gauss_n, dp, &L, s->tau);
+                                sc__lanes_flush(&B, vol->o, vol->gauss_n, along, dp, &L, s->tau);
                             }
                         }
                     }
@@ -511,7 +594,7 @@ static void sc__cellcast_tile_k(const sc__cellcast_view *v, sc__cellcast_scratch
                     if (L.n) {
                         if (!made)
                             made = sc__cell_block(v, c, cubic, local, &B);
-                        sc__lanes_flush(&B, vol->o, vol->gauss_n, dp, &L, s->tau);
+                        sc__lanes_flush(&B, vol->o, vol->gauss_n, along, dp, &L, s->tau);
                     }
                 }
         }

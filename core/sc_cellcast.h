@@ -98,6 +98,7 @@ typedef struct sc__cellcast_scratch {
     /* shading: still searching, and the first hit (s, normal) */
     unsigned char searching[SC__CELL_TILE * SC__CELL_TILE];
     double z[SC__CELL_TILE * SC__CELL_TILE], normal[3][SC__CELL_TILE * SC__CELL_TILE];
+    int cellt[2][SC__CELL_TILE * SC__CELL_TILE]; /* rays along one axis: the other two's cells */
     double dp[3], inv_dp[3], d[3], cam_d[3];
     uint64_t segments; /* this worker's count (no shared counter) */
 } sc__cellcast_scratch;

@@ -3,8 +3,9 @@
  * shaded (the paper's headlight, and the default key light with specular
  * and caps), MIP and MinIP; prints medians over several runs, rays/s,
  * segments/s and the ratios the seeing-data targets are stated in.
- *   usage: bench_render [runs=7] [threads=0] [n=121] [size=512] [scene] [tau]
- * tau: only the transparent modes (cells, and rays for the before/after).
+ *   usage: bench_render [runs=7] [threads=0] [n=121] [size=512] [scene] [tau|all] [axis]
+ * tau: only the transparent modes (cells, and rays for the before/after);
+ * axis (+x .. -z): that axis view instead of --dir 1,2,3.
  * scene: blobs (default; 0 = empty space around soft spheres) or dense
  * (blobs + 1: no all-zero cell, so no empty-space skipping). */
 #include <string.h>
@@ -60,6 +61,8 @@ int main(int argc, char **argv)
     sc_camera_desc cd;
     sc_camera_desc_init(&cd, size, size);
     cd.dir[0] = 1, cd.dir[1] = 2, cd.dir[2] = 3;
+    if (argc > 7 && sc_camera_desc_axis(&cd, argv[7]) != 0)
+        return 1;
     if (sc_volume_create(ctx, &vd, &vol) || sc_camera_create(ctx, &cd, vol, &cam) ||
         sc_image_create(ctx, size, size, &img))
         return 1;
@@ -87,8 +90,9 @@ int main(int argc, char **argv)
     if (cpu)
         fclose(cpu);
     printf("machine: %ld cores, %s\n", (long)sysconf(_SC_NPROCESSORS_ONLN), model);
-    printf("scene: %d^3 cubic coefficients (%s), %dx%d, --dir 1,2,3, threads=%d, %d runs\n", n,
-           scene, size, size, threads, runs);
+    printf("scene: %d^3 cubic coefficients (%s), %dx%d, %s%s, threads=%d, %d runs\n", n, scene,
+           size, size, argc > 7 ? "--axis " : "--dir 1,2,3", argc > 7 ? argv[7] : "", threads,
+           runs);
     printf("rays meeting D: %ld, cell segments: %ld\n", rays, segs);
     sc__cellcast_view cv;
     if (sc__cellcast_view_make(vol, cam, NULL, &cv))
