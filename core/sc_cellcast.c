@@ -447,18 +447,12 @@ static void sc__cellcast_tile_k(const sc__cellcast_view *v, sc__cellcast_scratch
         /* the lines of the tile's corner pixels bound its rays */
         double corner[4][3];
         const int cx[4] = {x0, x1 - 1, x0, x1 - 1}, cy[4] = {y0, y0, y1 - 1, y1 - 1};
-        for (int q = 0; q < 4; q++) {
-            double o[3], d[3], smin, rel[3];
-            sc_camera_pixel_ray(v->cam, cx[q], cy[q], o, d, &smin);
-            for (int a = 0; a < 3; a++)
-                rel[a] = o[a] - vol->b[a];
-            sc__mat3_vec(vol->Ainv, rel, corner[q]);
-        }
+        for (int q = 0; q < 4; q++)
+            sc__pixel_p0(vol, v->cam, cx[q], cy[q], corner[q]);
         sc__lanes L;
         memset(&L, 0, sizeof L);
         sc__power_block B;
         double local[64];
-        uint64_t segs = 0;
         for (int i = from[0]; i != to[0]; i += step[0]) {
             /* the slab i of the major axis: its cells on the other two
              * axes from the corner lines at the slab's two planes */
@@ -516,14 +510,8 @@ static void sc__cellcast_tile_k(const sc__cellcast_view *v, sc__cellcast_scratch
                     hb.made = 0;
                     /* the cell's planes: entry and exit per axis, a face
                      * of D replaced by the chord's end (sc__cell_segment) */
-                    double pin[3], pout[3];
-                    int hin[3], hout[3];
-                    for (int a = 0; a < 3; a++) {
-                        pin[a] = dp[a] > 0 ? c[a] : c[a] + 1.0;
-                        pout[a] = dp[a] > 0 ? c[a] + 1.0 : c[a];
-                        hin[a] = pin[a] > vol->lo[a] && pin[a] < vol->hi[a];
-                        hout[a] = pout[a] > vol->lo[a] && pout[a] < vol->hi[a];
-                    }
+                    sc__cell_planes pl;
+                    sc__cell_planes_make(vol, dp, c, &pl);
                     for (int y = py0; y <= py1; y++) {
                         /* a row of candidates at once (vector lanes over x) */
                         double r0[SC__CELL_TILE], r1[SC__CELL_TILE];
@@ -535,10 +523,8 @@ static void sc__cellcast_tile_k(const sc__cellcast_view *v, sc__cellcast_scratch
                             for (int x = 0; x < nx; x++) {
                                 int p = base + x;
                                 double a0 = s->sa[p], a1 = s->sb[p];
-                                double ti = (pin[along] - s->p0[along][p]) * inv_dp[along];
-                                double to = (pout[along] - s->p0[along][p]) * inv_dp[along];
-                                a0 = hin[along] && ti > a0 ? ti : a0;
-                                a1 = hout[along] && to < a1 ? to : a1;
+                                sc__cell_clip_axis(&pl, along, s->p0[along][p], inv_dp[along],
+                                                   &a0, &a1);
                                 int same = s->cellt[0][p] == c[Bx] && s->cellt[1][p] == c[Cx];
                                 r0[x] = a0;
                                 r1[x] = same ? a1 : a0;
@@ -555,12 +541,8 @@ static void sc__cellcast_tile_k(const sc__cellcast_view *v, sc__cellcast_scratch
                             for (int x = 0; x < nx; x++) {
                                 int p = base + x;
                                 double a0 = s->sa[p], a1 = s->sb[p];
-                                for (int a = 0; a < 3; a++) {
-                                    double ti = (pin[a] - s->p0[a][p]) * inv_dp[a];
-                                    double to = (pout[a] - s->p0[a][p]) * inv_dp[a];
-                                    a0 = hin[a] && ti > a0 ? ti : a0;
-                                    a1 = hout[a] && to < a1 ? to : a1;
-                                }
+                                for (int a = 0; a < 3; a++)
+                                    sc__cell_clip_axis(&pl, a, s->p0[a][p], inv_dp[a], &a0, &a1);
                                 r0[x] = a0;
                                 r1[x] = a1;
                             }
@@ -583,14 +565,12 @@ static void sc__cellcast_tile_k(const sc__cellcast_view *v, sc__cellcast_scratch
                             L.pixel[l] = p;
                             L.n += a1 > a0;
                             if (L.n == SC__LANES) {
-                                segs += SC__LANES;
                                 if (!made)
                                     made = sc__cell_block(v, c, cubic, local, &B);
                                 sc__lanes_flush(&B, vol->o, vol->gauss_n, along, dp, &L, s->tau);
                             }
                         }
                     }
-                    segs += (uint64_t)L.n; /* (full groups counted in the flush) */
                     if (L.n) {
                         if (!made)
                             made = sc__cell_block(v, c, cubic, local, &B);
@@ -598,7 +578,6 @@ static void sc__cellcast_tile_k(const sc__cellcast_view *v, sc__cellcast_scratch
                     }
                 }
         }
-        s->segments += segs;
     }
     for (int p = 0; p < n; p++) {
         size_t px = (size_t)(y0 + p / tw) * img->w + (x0 + p % tw);

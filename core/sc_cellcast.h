@@ -51,6 +51,33 @@ typedef struct sc__cellcast_view {
     double rays_per_cell;
 } sc__cellcast_view;
 
+/* Cell c's entry and exit plane on each axis for rays of direction dp;
+ * a plane on D's face is no crossing (the walk's rule, sc_traverse.h). */
+typedef struct sc__cell_planes {
+    double in[3], out[3];
+    int has_in[3], has_out[3];
+} sc__cell_planes;
+
+static inline void sc__cell_planes_make(const sc_volume *vol, const double dp[3], const int c[3],
+                                        sc__cell_planes *pl)
+{
+    for (int a = 0; a < 3; a++) {
+        pl->in[a] = dp[a] > 0 ? c[a] : c[a] + 1.0;
+        pl->out[a] = dp[a] > 0 ? c[a] + 1.0 : c[a];
+        pl->has_in[a] = pl->in[a] > vol->lo[a] && pl->in[a] < vol->hi[a];
+        pl->has_out[a] = pl->out[a] > vol->lo[a] && pl->out[a] < vol->hi[a];
+    }
+}
+
+/* Axis a's planes narrow [*a0, *a1], their times the walk's products. */
+static inline void sc__cell_clip_axis(const sc__cell_planes *pl, int a, double p0a,
+                                      double inv_dpa, double *a0, double *a1)
+{
+    double ti = (pl->in[a] - p0a) * inv_dpa, to = (pl->out[a] - p0a) * inv_dpa;
+    *a0 = pl->has_in[a] && ti > *a0 ? ti : *a0;
+    *a1 = pl->has_out[a] && to < *a1 ? to : *a1;
+}
+
 /* The segment of the ray (p0, dp, inv_dp, [sa, sb]) in cell c, by the
  * walk's rule: 1 and [*s0, *s1] if it has positive length.  An axis the
  * ray runs parallel to holds it in the cell floor(p0), clamped into D. */
@@ -58,9 +85,10 @@ static inline int sc__cell_segment(const sc_volume *vol, const double p0[3], con
                                    const double inv_dp[3], double sa, double sb,
                                    const int c[3], double *s0, double *s1)
 {
+    sc__cell_planes pl;
+    sc__cell_planes_make(vol, dp, c, &pl);
     double a0 = sa, a1 = sb;
     for (int a = 0; a < 3; a++) {
-        double lo = vol->lo[a], hi = vol->hi[a];
         if (dp[a] == 0) {
             int k = (int)floor(p0[a]);
             k = k < vol->cell_lo[a] ? vol->cell_lo[a] : k > vol->cell_hi[a] ? vol->cell_hi[a] : k;
@@ -68,20 +96,16 @@ static inline int sc__cell_segment(const sc_volume *vol, const double p0[3], con
                 return 0;
             continue;
         }
-        double in = dp[a] > 0 ? c[a] : c[a] + 1.0, out = dp[a] > 0 ? c[a] + 1.0 : c[a];
-        if (in > lo && in < hi) {
-            double t = (in - p0[a]) * inv_dp[a];
-            a0 = t > a0 ? t : a0;
-        }
-        if (out > lo && out < hi) {
-            double t = (out - p0[a]) * inv_dp[a];
-            a1 = t < a1 ? t : a1;
-        }
+        sc__cell_clip_axis(&pl, a, p0[a], inv_dp[a], &a0, &a1);
     }
     *s0 = a0;
     *s1 = a1;
     return a1 > a0;
 }
+
+/* Parametric origin (s = 0) of pixel (col, row)'s ray, as sc__ray_setup
+ * computes it (whether or not the ray meets D). */
+void sc__pixel_p0(const sc_volume *vol, const sc_camera *cam, int col, int row, double p0[3]);
 
 /* Set up v (without shading: set rule, hitmax and light for it); 0 if the
  * view is not one the cell path serves (perspective, a degenerate
@@ -100,7 +124,6 @@ typedef struct sc__cellcast_scratch {
     double z[SC__CELL_TILE * SC__CELL_TILE], normal[3][SC__CELL_TILE * SC__CELL_TILE];
     int cellt[2][SC__CELL_TILE * SC__CELL_TILE]; /* rays along one axis: the other two's cells */
     double dp[3], inv_dp[3], d[3], cam_d[3];
-    uint64_t segments; /* this worker's count (no shared counter) */
 } sc__cellcast_scratch;
 
 /* tau and alpha (and with v->rule z, normal and shade) of pixels

@@ -22,10 +22,7 @@ static void sc__power_conv(int o, double m[4][4])
     }
 }
 
-/* Parametric origin (s = 0) of pixel (col, row)'s ray, as sc__ray_setup
- * computes it. */
-static void sc__pixel_p0(const sc_volume *vol, const sc_camera *cam, int col, int row,
-                         double p0[3])
+void sc__pixel_p0(const sc_volume *vol, const sc_camera *cam, int col, int row, double p0[3])
 {
     double o[3], d[3], smin, rel[3];
     sc_camera_pixel_ray(cam, col, row, o, d, &smin);

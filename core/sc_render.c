@@ -205,8 +205,6 @@ sc_status sc__render_path(const sc_volume *vol, const sc_camera *cam, const sc_r
         if (!job.scratch)
             st = SC_OUT_OF_MEMORY;
         else {
-            for (int w = 0; w < nw; w++)
-                job.scratch[w].segments = 0;
             par.count = (size_t)job.tiles;
             par.run = sc__render_cells_task;
         }

@@ -12,9 +12,9 @@ MUTANTS = [
     # the cell-major render: its order, its segments, its lanes; the walk's faces
     ("cells-sweep-order", "core/sc_cellcast.c", "            step[k] = dp[a] < 0 ? -1 : 1;",
      "            step[k] = 1;"),
-    ("cells-face-plane", "core/sc_cellcast.c",
-     "                        hin[a] = pin[a] > vol->lo[a] && pin[a] < vol->hi[a];",
-     "                        hin[a] = 1;"),
+    ("cells-face-plane", "core/sc_cellcast.h",
+     "        pl->has_in[a] = pl->in[a] > vol->lo[a] && pl->in[a] < vol->hi[a];",
+     "        pl->has_in[a] = 1;"),
     ("cells-lane-pixel", "core/sc_cellcast.c", "        tau[L->pixel[l]] += t[l];",
      "        tau[L->pixel[0]] += t[l];"),
     ("walk-face-crossing", "core/sc_traverse.h",

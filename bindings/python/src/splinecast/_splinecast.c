@@ -1299,9 +1299,8 @@ static int Session_init(Session *o, PyObject *args, PyObject *kw)
         PyErr_SetString(Error, "a Session is initialised once");
         return -1;
     }
-    if (!py_progress_parse(progress, &o->progress))
+    if (!py_progress_replace(&o->progress, progress))
         return -1;
-    Py_XINCREF(o->progress.fn);
     so.progress = py_progress_fn(&o->progress);
     so.progress_user = &o->progress;
     if (!guard_init(&o->g))
@@ -2143,9 +2142,8 @@ static int SceneSession_init(SceneSession *o, PyObject *args, PyObject *kw)
         return -1;
     }
     py_progress *pp = &o->progress;
-    if (!py_progress_parse(progress, pp))
+    if (!py_progress_replace(pp, progress))
         return -1;
-    Py_XINCREF(pp->fn);
     so.progress = py_progress_fn(pp);
     so.progress_user = pp;
     so.mode = (sc_update_mode)mode;
