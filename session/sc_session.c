@@ -258,6 +258,10 @@ static sc_status sc__session_start(sc_context *ctx, const sc_session_opts *opts,
         return SC_OUT_OF_MEMORY;
     s->ctx = ctx;
     s->opts = *opts;
+    /* a batch's progress: the footprints [0, 1/2], the shading [1/2, 1]
+     * (the footprints all of it without shading) */
+    const double spans[4] = {0.0, opts->shading ? 0.5 : 1.0, 0.5, 0.5};
+    memcpy(s->spans, spans, sizeof spans);
     sc_volume_desc d = *vd;
     d.copy_coeffs = 1;
     if (!sc__builder_init(&s->bd, ctx, 8 * 8 * 8))
@@ -679,10 +683,7 @@ sc_status sc__session_apply(sc_session *s, size_t nc, int alone)
      * small) */
     int single = alone && nc == 1 && s->nviews == 1 && s->views[0].store && !s->progress &&
                  !s->opts.shading;
-    if (s->spans_set)
-        sc__batch_phase(s, s->spans[0], s->spans[1], (double)nc * s->nviews);
-    else
-        sc__batch_phase(s, 0.0, s->opts.shading ? 0.5 : 1.0, (double)nc * s->nviews);
+    sc__batch_phase(s, s->spans[0], s->spans[1], (double)nc * s->nviews);
     sc_status st = SC_OK;
     int v = 0;
     for (; v < s->nviews && st == SC_OK; v++) {
@@ -734,10 +735,7 @@ sc_status sc__session_commit(sc_session *s, size_t nc)
         double rays = 0;
         for (int v = 0; v < s->nviews; v++)
             rays += (double)s->views[v].ntouched;
-        if (s->spans_set)
-            sc__batch_phase(s, s->spans[2], s->spans[3], rays);
-        else
-            sc__batch_phase(s, 0.5, 0.5, rays);
+        sc__batch_phase(s, s->spans[2], s->spans[3], rays);
         for (int v = 0; v < s->nviews; v++)
             if (sc__reshade(s, &s->views[v], ch, nc) != SC_OK) {
                 sc__commit_undo(s, nc);
@@ -820,7 +818,6 @@ void sc__session_batch_spans(sc_session *s, sc_progress_fn progress, void *user,
 {
     s->progress = progress;
     s->progress_user = user;
-    s->spans_set = 1;
     s->spans[0] = a0;
     s->spans[1] = as;
     s->spans[2] = s0;

@@ -78,10 +78,8 @@ struct sc_session {
     sc__batch_progress bp;
     sc_progress_fn progress; /* of edits and brushes (sc_session_set_progress) */
     void *progress_user;
-    /* where the footprints and the shading report in [0, 1]: base and
-     * share of each; spans_set = 0: the footprints [0, 1/2] and the
-     * shading [1/2, 1] (all footprints without shading) */
-    int spans_set;
+    /* where a batch's footprints and shading report in [0, 1]: base and
+     * share of each (a scene's batch sets its patches' own) */
     double spans[4];
 };
 
