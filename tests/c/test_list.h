@@ -67,7 +67,9 @@
     X(cell_segments_equal_walk)   \
     X(cell_render_matches_rays)   \
     X(cell_render_threads_and_fallbacks) \
-    X(cell_shading_equals_rays)
+    X(cell_shading_equals_rays)   \
+    X(fptable_weights_match_exact) \
+    X(fptable_error_converges)
 
 #define TEST_DECLARE(name) void test_##name(void);
 TEST_LIST(TEST_DECLARE)

@@ -1,0 +1,93 @@
+/* sc_fptable.h -- the footprint table of an orthographic view (see
+ * sc_fptable.c).  Internal. */
+#ifndef SC_FPTABLE_H
+#define SC_FPTABLE_H
+
+#include "sc_internal.h"
+
+/* How the table gives F between its nodes. */
+enum {
+    SC__FPT_GRID = 0, /* F sampled s nodes a pixel, interpolated */
+    SC__FPT_AXIS = 1  /* rays along one parametric axis: F in closed form */
+};
+
+#define SC__FPT_TAPS_MAX 4
+
+typedef struct sc__fptable {
+    sc_context *ctx;
+    int kind;
+    int s;     /* nodes per pixel (grid) */
+    int taps;  /* interpolation points per axis: 2 linear, 4 cubic */
+    int o[3];
+    int gauss_n;
+    /* Geometry, in parametric units: ex, ey the step of one pixel across
+     * and down the image, dp the step of one world unit along the rays.
+     * A parametric point p projects to continuous pixel coordinates
+     * (gx . p + gx0, gy . p + gy0) (pixel col's centre is col + 0.5). */
+    double ex[3], ey[3], dp[3];
+    double gx[3], gy[3], gx0, gy0;
+    double rx, ry;          /* half extents of F's support, pixels */
+    int32_t ilo[3], ihi[3]; /* interior coefficients: [ilo, ihi) per axis */
+    /* Grid: node (n, m) holds F(n / s, m / s) for |n| <= N[0], |m| <= N[1],
+     * kept phase-major: plane (n mod s, m mod s) holds the nodes of one
+     * phase as an NX x NY raster of whole pixels from (X0, Y0), so that
+     * one interpolation tap over a row of pixels reads consecutive
+     * doubles. */
+    int32_t N[2], X0, Y0, NX, NY;
+    double *planes; /* s * s planes of NX * NY, plane (py * s + px) */
+    /* Axis: the parametric axis of the rays, and 1 / |dp[axis]|. */
+    int axis;
+    double inv_len;
+    /* The interpolation's error, measured against exact F at the centres
+     * of node cells (sc__fptable_measure): largest and RMS, and the
+     * largest F, so that err_max / fmax is the table's relative error. */
+    double fmax, err_max, err_rms;
+} sc__fptable;
+
+/* Whether a table can serve this view: orthographic cameras only. */
+int sc__fptable_applies(const sc_camera *cam);
+
+/* The table of vol's geometry (coefficients not read) seen by cam:
+ * kind AXIS when the rays run along one parametric axis, else GRID with
+ * s nodes a pixel and `taps` points of interpolation per axis.  Nodes are
+ * exact (piecewise Gauss-Legendre of one basis function along the ray),
+ * computed on `threads` threads (0: one per CPU). */
+sc_status sc__fptable_make(sc_context *ctx, const sc_volume *vol, const sc_camera *cam, int s,
+                           int taps, int threads, sc__fptable **out);
+/* The geometry alone (no nodes; planes NULL): what a store reader checks
+ * a stored table against. */
+sc_status sc__fptable_geometry(sc_context *ctx, const sc_volume *vol, const sc_camera *cam,
+                               int s, int taps, sc__fptable **out);
+void sc__fptable_destroy(sc__fptable *t);
+
+/* The measured interpolation error, filling fmax, err_max, err_rms. */
+void sc__fptable_measure(sc__fptable *t);
+
+/* Coefficient c's support lies inside D, so that the table gives its
+ * footprint (the others are the boundary shell: exact integration). */
+static inline int sc__fptable_interior(const sc__fptable *t, const int32_t c[3])
+{
+    return c[0] >= t->ilo[0] && c[0] < t->ihi[0] && c[1] >= t->ilo[1] && c[1] < t->ihi[1] &&
+           c[2] >= t->ilo[2] && c[2] < t->ihi[2];
+}
+
+/* F(dx, dy): exact, and as the table gives it. */
+double sc__fptable_exact(const sc__fptable *t, double dx, double dy);
+double sc__fptable_eval(const sc__fptable *t, double dx, double dy);
+
+/* One interior coefficient's footprint: the pixel rectangle [col0, col1)
+ * x [row0, row1) (clipped to the image; empty when col0 >= col1 or row0
+ * >= row1) and what its rows need. */
+typedef struct sc__fpt_coef {
+    int32_t col0, col1, row0, row1;
+    double dx0, dy0; /* F's argument at pixel (0, 0) */
+    double lx[SC__FPT_TAPS_MAX], ly[SC__FPT_TAPS_MAX];
+    int32_t ox[SC__FPT_TAPS_MAX], oy[SC__FPT_TAPS_MAX]; /* whole pixels */
+    int32_t px[SC__FPT_TAPS_MAX], py[SC__FPT_TAPS_MAX]; /* phases */
+} sc__fpt_coef;
+void sc__fptable_coef(const sc__fptable *t, const int32_t c[3], int32_t W, int32_t H,
+                      sc__fpt_coef *fc);
+/* Weights of row `row` of the rectangle into w[0 .. col1 - col0). */
+void sc__fptable_row(const sc__fptable *t, const sc__fpt_coef *fc, int32_t row, double *w);
+
+#endif
