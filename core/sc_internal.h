@@ -98,6 +98,11 @@ struct sc_fit_opts;
 sc_status sc__fit_inplace(sc_context *ctx, double *coeffs, const struct sc_fit_layout *L,
                           const struct sc_fit_opts *opts, int check_finite);
 
+/* A volume of desc's geometry (mesh, orders, domain, placement) with no
+ * coefficients (vol->coeffs NULL): for what depends on geometry alone,
+ * such as footprints. */
+sc_status sc__volume_geometry(sc_context *ctx, const sc_volume_desc *desc, sc_volume **out);
+
 /* Inverse of a 3x3 matrix (row-major); 0 if singular (relative to its
  * row lengths), nearly so, or not finite. */
 int sc__mat3_inverse(const double m[9], double inv[9]);

@@ -79,8 +79,24 @@ static double sc__coeff_limit(const sc_volume *vol)
     return 1e300 / (L > 1 ? L : 1);
 }
 
+/* geometry_only: no coefficients (desc->coeffs may be NULL, and is not
+ * kept or read). */
+static sc_status sc__volume_make(sc_context *ctx, const sc_volume_desc *desc, int geometry_only,
+                                 sc_volume **out);
+
 sc_status sc_volume_create(sc_context *ctx, const sc_volume_desc *desc,
                            sc_volume **out)
+{
+    return sc__volume_make(ctx, desc, 0, out);
+}
+
+sc_status sc__volume_geometry(sc_context *ctx, const sc_volume_desc *desc, sc_volume **out)
+{
+    return sc__volume_make(ctx, desc, 1, out);
+}
+
+static sc_status sc__volume_make(sc_context *ctx, const sc_volume_desc *desc, int geometry_only,
+                                 sc_volume **out)
 {
     if (!out)
         return sc__fail(ctx, SC_INVALID_ARGUMENT, "volume: out is NULL");
@@ -99,7 +115,7 @@ sc_status sc_volume_create(sc_context *ctx, const sc_volume_desc *desc,
     }
     if (desc->domain != SC_DOMAIN_VALID && desc->domain != SC_DOMAIN_FULL)
         return sc__fail(ctx, SC_INVALID_ARGUMENT, "volume: unknown domain %d", (int)desc->domain);
-    if (!desc->coeffs)
+    if (!desc->coeffs && !geometry_only)
         return sc__fail(ctx, SC_INVALID_ARGUMENT, "volume: coeffs is NULL");
     size_t total, bytes;
     if (!sc__mul_size((size_t)desc->dims[0], (size_t)desc->dims[1], &total) ||
@@ -147,6 +163,11 @@ sc_status sc_volume_create(sc_context *ctx, const sc_volume_desc *desc,
     vol->gauss_n = (deg + 2) / 2;
     vol->blocks_inside = vol->domain == SC_DOMAIN_VALID;
     vol->coeff_limit = sc__coeff_limit(vol);
+    if (geometry_only) {
+        vol->coeffs = NULL;
+        *out = vol;
+        return SC_OK;
+    }
     if (desc->copy_coeffs) {
         vol->owned = sc__alloc(ctx, bytes);
         if (!vol->owned) {

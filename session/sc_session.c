@@ -30,6 +30,10 @@ static void sc__view_free(sc_context *ctx, sc__view *v)
     if (v->held)
         sc__cache_put(v->store->cache, v->held);
     sc_camera_destroy(v->cam);
+    if (v->own_table)
+        sc__fptable_destroy(v->table);
+    if (v->own_fp_cam)
+        sc_camera_destroy(v->fp_cam);
     double *planes[7] = {v->shared ? NULL : v->tau, v->shared ? NULL : v->T, v->alpha, v->z,
                          v->normal, v->shade, v->old_value};
     for (int p = 0; p < 7; p++)
@@ -51,6 +55,7 @@ void sc_session_destroy(sc_session *s)
     sc__free(ctx, s->changes);
     sc__free(ctx, s->edits);
     sc__builder_free(&s->bd);
+    sc__free(ctx, s->wrow);
     sc__free(ctx, s);
 }
 
@@ -65,7 +70,43 @@ static sc_status sc__session_check_opts(sc_context *ctx, const sc_session_opts *
     if (o->threads < 0)
         return sc__fail(ctx, SC_INVALID_ARGUMENT, "session: thread count %d is negative",
                         o->threads);
+    if (o->table_nodes < -1 || o->table_nodes > 256)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT,
+                        "session: %d table nodes a pixel (1..256, 0 the default, -1 no table)",
+                        o->table_nodes);
     return SC_OK;
+}
+
+/* Nodes a pixel of a footprint table where the caller gives none. */
+#define SC__TABLE_NODES 16
+
+/* How a view's footprints are found: a table store's table (boundary
+ * integrated in the store's view), a table of its own (an orthographic
+ * storeless view), pages, or exact integration. */
+static sc_status sc__view_footprints(sc_session *s, sc__view *v)
+{
+    sc_status st = SC_OK;
+    if (v->store && v->store->table) {
+        v->table = v->store->table;
+        if ((st = sc_store_camera(v->store, &v->fp_cam)) == SC_OK)
+            v->own_fp_cam = 1;
+    } else if (!v->store) {
+        v->fp_cam = v->cam;
+        if (s->opts.table_nodes >= 0 && sc__fptable_applies(v->cam)) {
+            int nodes = s->opts.table_nodes ? s->opts.table_nodes : SC__TABLE_NODES;
+            st = sc__fptable_make(s->ctx, s->vol, v->cam, nodes, 4, s->opts.threads, &v->table);
+            v->own_table = st == SC_OK;
+        }
+    }
+    if (st == SC_OK && v->table && v->w > s->wrow_cap) {
+        double *w = sc__alloc(s->ctx, (size_t)v->w * sizeof *w);
+        if (!w)
+            return SC_OUT_OF_MEMORY;
+        sc__free(s->ctx, s->wrow);
+        s->wrow = w;
+        s->wrow_cap = v->w;
+    }
+    return st;
 }
 
 /* A view's planes and journal, and its initial image: tau from the store
@@ -87,6 +128,9 @@ static sc_status sc__view_init(sc_session *s, sc__view *v)
         return SC_OUT_OF_MEMORY;
     v->serial = 1;
     v->mirror = v->store ? sc__map_mirrors(&v->map) : 0;
+    sc_status fst = sc__view_footprints(s, v);
+    if (fst != SC_OK)
+        return fst;
     sc_image *img = NULL, *st_img = NULL;
     sc_status st = sc_image_create(ctx, v->w, v->h, &img);
     const int direct = !v->store || s->opts.shading;
@@ -447,47 +491,99 @@ static sc_status sc__apply_store(sc_session *s, sc__view *v, const sc__change *c
     return r;
 }
 
+/* dP times the weights w[0 .. len) on pixels [col0, col0 + len) of row
+ * `row` of the footprints' view, mirrored where the view's map says. */
+static void sc__apply_weights(sc_session *s, sc__view *v, int32_t row, int32_t col0,
+                              int32_t len, const double *restrict w, double dP, int single)
+{
+    const int32_t c0 = v->mirror ? v->w - col0 - len : col0;
+    sc__journal_run(s, v, row, c0, len, single);
+    const int64_t p0 = (int64_t)row * v->w + c0;
+    if (s->opts.mode == SC_UPDATE_TAU) {
+        double *restrict t = v->tau + p0;
+        if (v->mirror)
+            for (int32_t x = 0; x < len; x++)
+                t[len - 1 - x] += dP * w[x];
+        else
+            for (int32_t x = 0; x < len; x++)
+                t[x] += dP * w[x];
+    } else {
+        const double sigma = s->opts.sigma;
+        for (int32_t x = 0; x < len; x++)
+            v->T[v->mirror ? p0 + len - 1 - x : p0 + x] *= exp(-sigma * dP * w[x]);
+    }
+    s->stats.entries += (uint64_t)len;
+}
+
+/* An interior coefficient (c in the footprints' numbering): its
+ * footprint from the table, row by row.  Cannot fail. */
+static void sc__apply_table(sc_session *s, sc__view *v, const int32_t c[3], double dP,
+                            int single)
+{
+    sc__fpt_coef fc;
+    sc__fptable_coef(v->table, c, v->w, v->h, &fc);
+    if (fc.col0 >= fc.col1)
+        return;
+    for (int32_t row = fc.row0; row < fc.row1; row++) {
+        sc__fptable_row(v->table, &fc, row, s->wrow);
+        sc__apply_weights(s, v, row, fc.col0, fc.col1 - fc.col0, s->wrow, dP, single);
+    }
+}
+
 /* Apply the exact entries of one builder list (raster order: runs are
  * maximal stretches of consecutive columns in one row). */
 static void sc__apply_list(sc_session *s, sc__view *v, const sc__list *l, double dP)
 {
-    const double sigma = s->opts.sigma;
+    double w[256];
     for (size_t e = 0; e < l->n;) {
         size_t f = e;
-        while (f + 1 < l->n && l->e[f + 1].row == l->e[e].row &&
+        while (f + 1 < l->n && f + 1 - e < 256 && l->e[f + 1].row == l->e[e].row &&
                l->e[f + 1].col == l->e[f].col + 1)
             f++;
-        int32_t row = l->e[e].row, col0 = l->e[e].col, len = (int32_t)(f - e + 1);
-        sc__journal_run(s, v, row, col0, len, 0);
-        int64_t p0 = (int64_t)row * v->w + col0;
-        for (int32_t x = 0; x < len; x++) {
-            if (s->opts.mode == SC_UPDATE_TAU)
-                v->tau[p0 + x] += dP * l->e[e + x].w;
-            else
-                v->T[p0 + x] *= exp(-sigma * dP * l->e[e + x].w);
-        }
-        s->stats.entries += (uint64_t)len;
+        int32_t len = (int32_t)(f - e + 1);
+        for (int32_t x = 0; x < len; x++)
+            w[x] = l->e[e + x].w;
+        sc__apply_weights(s, v, l->e[e].row, l->e[e].col, len, w, dP, 0);
         e = f + 1;
     }
 }
 
-/* Storeless: exact footprints, integrated now.  Changes (sorted by index)
- * are grouped by 8^3 tiles of the mesh; a tile whose changes are dense in
- * their bounding box is integrated as one brick, otherwise each changed
- * coefficient alone. */
-static sc_status sc__apply_storeless(sc_session *s, sc__view *v, const sc__change *ch, size_t nc)
+/* Footprints found now: from the table for interior coefficients, the
+ * others integrated exactly in fp_cam's view (for g^-1(c) on a store's
+ * mapped view).  The exact ones are grouped by 8^3 tiles of the mesh; a
+ * tile whose changes are dense in their bounding box is integrated as one
+ * brick, otherwise each changed coefficient alone. */
+static sc_status sc__apply_footprints(sc_session *s, sc__view *v, const sc__change *ch,
+                                      size_t nc, int single)
 {
     enum { T = 8 };
-    size_t done = 0;
-    char *used = sc__calloc(s->ctx, nc, 1);
+    if (nc == 0)
+        return SC_OK;
+    /* room for: the changes' footprint indices, which are done */
+    char *used = sc__calloc(s->ctx, nc * (1 + sizeof(int32_t[3])) + 4, 1);
     if (!used)
         return SC_OUT_OF_MEMORY;
+    int32_t (*at)[3] = (int32_t (*)[3])(void *)(used + nc + (4 - nc % 4) % 4);
+    size_t done = 0;
+    for (size_t c = 0; c < nc; c++) {
+        sc__map_coef_inverse(&v->map, s->n, ch[c].ijk, at[c]);
+        if (v->table && sc__fptable_interior(v->table, at[c])) {
+            sc__apply_table(s, v, at[c], ch[c].after - ch[c].before, single);
+            used[c] = 1;
+            if (!sc__batch_tick(s, 1)) {
+                sc__free(s->ctx, used);
+                return SC_CANCELLED;
+            }
+        }
+    }
+    while (done < nc && used[done])
+        done++;
     while (done < nc) {
-        /* the changes in the tile of ch[done] (they are not contiguous in
+        /* the changes in the tile of at[done] (they are not contiguous in
          * index order: scan the rest) */
         int32_t t0[3], c0[3], c1[3];
         for (int a = 0; a < 3; a++) {
-            t0[a] = ch[done].ijk[a] / T * T;
+            t0[a] = at[done][a] / T * T;
             c0[a] = INT32_MAX;
             c1[a] = INT32_MIN;
         }
@@ -495,13 +591,13 @@ static sc_status sc__apply_storeless(sc_session *s, sc__view *v, const sc__chang
         for (size_t c = done; c < nc; c++) {
             int in = !used[c];
             for (int a = 0; a < 3; a++)
-                in &= ch[c].ijk[a] >= t0[a] && ch[c].ijk[a] < t0[a] + T;
+                in &= at[c][a] >= t0[a] && at[c][a] < t0[a] + T;
             if (!in)
                 continue;
             count++;
             for (int a = 0; a < 3; a++) {
-                c0[a] = ch[c].ijk[a] < c0[a] ? ch[c].ijk[a] : c0[a];
-                c1[a] = ch[c].ijk[a] + 1 > c1[a] ? ch[c].ijk[a] + 1 : c1[a];
+                c0[a] = at[c][a] < c0[a] ? at[c][a] : c0[a];
+                c1[a] = at[c][a] + 1 > c1[a] ? at[c][a] + 1 : c1[a];
             }
         }
         int32_t bn[3] = {c1[0] - c0[0], c1[1] - c0[1], c1[2] - c0[2]};
@@ -509,25 +605,25 @@ static sc_status sc__apply_storeless(sc_session *s, sc__view *v, const sc__chang
         int brick = box <= 4 * (int64_t)count;
         sc_status r = SC_OK;
         if (brick)
-            r = sc__brick_footprints(&s->bd, s->vol, v->cam, c0, c1, bn);
+            r = sc__brick_footprints(&s->bd, s->vol, v->fp_cam, c0, c1, bn);
         for (size_t c = done; c < nc && r == SC_OK; c++) {
             int in = !used[c];
             for (int a = 0; a < 3; a++)
-                in &= ch[c].ijk[a] >= t0[a] && ch[c].ijk[a] < t0[a] + T;
+                in &= at[c][a] >= t0[a] && at[c][a] < t0[a] + T;
             if (!in)
                 continue;
             used[c] = 1;
             const sc__list *l;
             if (brick) {
-                uint32_t local = (uint32_t)(((ch[c].ijk[0] - c0[0]) * bn[1] +
-                                             (ch[c].ijk[1] - c0[1])) * bn[2] +
-                                            (ch[c].ijk[2] - c0[2]));
+                uint32_t local = (uint32_t)(((at[c][0] - c0[0]) * bn[1] + (at[c][1] - c0[1])) *
+                                                bn[2] +
+                                            (at[c][2] - c0[2]));
                 l = &s->bd.lists[local];
             } else {
                 int32_t one[3] = {1, 1, 1}, e1[3];
                 for (int a = 0; a < 3; a++)
-                    e1[a] = ch[c].ijk[a] + 1;
-                r = sc__brick_footprints(&s->bd, s->vol, v->cam, ch[c].ijk, e1, one);
+                    e1[a] = at[c][a] + 1;
+                r = sc__brick_footprints(&s->bd, s->vol, v->fp_cam, at[c], e1, one);
                 l = &s->bd.lists[0];
             }
             if (r == SC_OK)
@@ -681,16 +777,16 @@ sc_status sc__session_apply(sc_session *s, size_t nc, int alone)
     /* 3. footprints in every view, journalled (a batch that may yet be
      * cancelled, or fail for room to shade, keeps its journal however
      * small) */
-    int single = alone && nc == 1 && s->nviews == 1 && s->views[0].store && !s->progress &&
-                 !s->opts.shading;
+    int single = alone && nc == 1 && s->nviews == 1 && (s->views[0].store || s->views[0].table) &&
+                 !s->progress && !s->opts.shading;
     sc__batch_phase(s, s->spans[0], s->spans[1], (double)nc * s->nviews);
     sc_status st = SC_OK;
     int v = 0;
     for (; v < s->nviews && st == SC_OK; v++) {
         sc__view *vw = &s->views[v];
         sc__journal_begin(vw);
-        st = vw->store ? sc__apply_store(s, vw, s->changes, nc, single)
-                       : sc__apply_storeless(s, vw, s->changes, nc);
+        st = vw->store && !vw->table ? sc__apply_store(s, vw, s->changes, nc, single)
+                                     : sc__apply_footprints(s, vw, s->changes, nc, single);
     }
     if (st != SC_OK)
         for (int u = 0; u < v; u++)
@@ -925,6 +1021,16 @@ sc_status sc_session_view_dirty(const sc_session *s, int view, sc_rect *dirty)
 const double *sc_session_coeffs(const sc_session *s) { return s->vol->coeffs; }
 
 void sc_session_get_stats(const sc_session *s, sc_session_stats *st) { *st = s->stats; }
+
+sc_status sc_session_view_table(const sc_session *s, int view, sc_table_info *info)
+{
+    if (!s || !info)
+        return SC_INVALID_ARGUMENT;
+    if (view < 0 || view >= s->nviews)
+        return sc__fail(s->ctx, SC_RANGE, "session: view %d of %d", view, s->nviews);
+    sc__fptable_info(s->views[view].table, s->n, info);
+    return SC_OK;
+}
 
 const sc_edit *sc__session_edits(const sc_session *s) { return s->edits; }
 

@@ -4,6 +4,7 @@
 #define SC_SESSION_INTERNAL_H
 
 #include "sc_footprint.h"
+#include "sc_fptable.h"
 #include "sc_store_internal.h"
 #include "splinecast_session.h"
 
@@ -49,6 +50,15 @@ typedef struct sc__view {
     size_t nundo, undo_cap;
     const sc__page *held; /* the last page used, kept pinned between edits
                              (brushes and strokes stay in one brick) */
+    /* The footprint table (orthographic views without pages: storeless,
+     * or on a table store, whose table this borrows) gives the interior
+     * coefficients' footprints; the boundary shell's are integrated
+     * exactly in fp_cam's view (this view's camera, or the store's, whose
+     * map then takes them here). */
+    struct sc__fptable *table;
+    int own_table;
+    sc_camera *fp_cam;
+    int own_fp_cam;
 } sc__view;
 
 #define SC__MAX_VIEWS 64
@@ -73,7 +83,9 @@ struct sc_session {
     size_t changes_cap;
     sc_edit *edits;    /* brush -> edits */
     size_t edits_cap;
-    sc__builder bd;    /* storeless footprints */
+    sc__builder bd;    /* exact footprints */
+    double *wrow;      /* one row of table weights (the widest view's) */
+    int32_t wrow_cap;
     sc_session_stats stats;
     sc__batch_progress bp;
     sc_progress_fn progress; /* of edits and brushes (sc_session_set_progress) */

@@ -53,6 +53,13 @@ typedef struct sc_session_opts {
      * cancels it (SC_CANCELLED, nothing created or added).  May be NULL. */
     sc_progress_fn progress;
     void *progress_user;
+    /* Footprint tables (orthographic views without a store, whose
+     * footprints are otherwise integrated at every edit): nodes a pixel
+     * of the view's table, which then gives every interior coefficient's
+     * footprint (docs/math.md, Footprint tables); 0 = the default (16),
+     * -1 = no table, every footprint integrated exactly.  A view on a
+     * table store uses the store's table. */
+    int table_nodes;
 } sc_session_opts;
 
 /* Defaults for the first `size` bytes of opts; opts->size = size. */
@@ -164,6 +171,10 @@ typedef struct sc_session_stats {
     uint64_t recast;       /* rays cast again for shading */
 } sc_session_stats;
 SC_API void sc_session_get_stats(const sc_session *s, sc_session_stats *st);
+
+/* The footprint table view `view` takes interior footprints from (its
+ * store's, or its own; kind SC_TABLE_NONE if it has none). */
+SC_API sc_status sc_session_view_table(const sc_session *s, int view, sc_table_info *info);
 
 /* Frames of the dirty part only, for an interactive host: *out gets the
  * union of the rectangles view `view`'s batches changed since the last

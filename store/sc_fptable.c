@@ -241,7 +241,9 @@ static sc_status sc__fptable_plane(void *job, size_t task, int worker)
         for (int32_t X = 0; X < t->NX; X++) {
             double dx = (double)((int64_t)(X + t->X0) * t->s + px) / t->s;
             double dy = (double)((int64_t)(Y + t->Y0) * t->s + py) / t->s;
-            pl[(size_t)Y * t->NX + X] = sc__fptable_exact(t, dx, dy);
+            /* F >= 0: a negative node is rounding (a piece's Gauss sum) */
+            double f = sc__fptable_exact(t, dx, dy);
+            pl[(size_t)Y * t->NX + X] = f > 0 ? f : 0;
         }
     return SC_OK;
 }

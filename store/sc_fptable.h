@@ -90,4 +90,11 @@ void sc__fptable_coef(const sc__fptable *t, const int32_t c[3], int32_t W, int32
 /* Weights of row `row` of the rectangle into w[0 .. col1 - col0). */
 void sc__fptable_row(const sc__fptable *t, const sc__fpt_coef *fc, int32_t row, double *w);
 
+/* The table section of a store (sc_store_table.c): its size, its bytes
+ * (allocated from ctx), and the public description. */
+uint64_t sc__fptable_bytes(const sc__fptable *t);
+unsigned char *sc__fptable_encode(sc_context *ctx, const sc__fptable *t, uint64_t *bytes);
+struct sc_table_info;
+void sc__fptable_info(const sc__fptable *t, const int32_t dims[3], struct sc_table_info *ti);
+
 #endif

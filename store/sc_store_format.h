@@ -12,7 +12,7 @@
 #include "sc_internal.h" /* sc__mix64 */
 
 #define SC_STORE_MAGIC "SPLCSTOR"
-#define SC_STORE_VERSION 1u
+#define SC_STORE_VERSION 2u /* the newest this library reads */
 #define SC_SCENE_STORE_MAGIC "SPLCSCNS" /* a scene's stores in one file */
 #define SC_STORE_BOM 0x0A0B0C0Du      /* reads back differently if swapped */
 #define SC_STORE_HEADER_BYTES 1024u   /* CRC32C in the last 4 bytes */
@@ -30,10 +30,15 @@ enum {
     SH_INDEX_OFFSET = 384, SH_BASE_OFFSET = 392, SH_FILE_BYTES = 400,
     SH_ENTRIES = 408, SH_COEFFICIENTS = 416, SH_PAPER_BOUND = 424,
     SH_MAX_WEIGHT = 432, SH_BAKED_CRC = 440, SH_HIST = 448 /* 32 u64 */,
-    SH_WEIGHT_BYTES = 704, SH_INDEX_BYTES = 712, SH_END = 720,
+    SH_WEIGHT_BYTES = 704, SH_INDEX_BYTES = 712, SH_TABLE_OFFSET = 720,
+    SH_TABLE_BYTES = 728, SH_END = 736,
     SH_CRC = SC_STORE_HEADER_BYTES - 4
 };
-enum { SC_STORE_FLAG_BASE = 1u };
+enum { SC_STORE_FLAG_BASE = 1u, SC_STORE_FLAG_TABLE = 2u };
+/* Version 2: a table store (flag TABLE; page stores are still version 1,
+ * so that older readers keep reading them). */
+#define SC_STORE_VERSION_PAGES 1u
+#define SC_STORE_VERSION_TABLE 2u
 
 static inline void sc__put_u32(unsigned char *p, uint32_t v)
 {

@@ -60,6 +60,11 @@ struct sc_store {
     double *base;        /* base tau, or NULL */
     uint32_t baked_crc;
     sc__cache *cache;
+    /* a table store's footprint table (NULL: a page store), and its
+     * view's geometry, in which boundary footprints are integrated */
+    struct sc__fptable *table;
+    sc_volume *geom;
+    sc_camera *geom_cam;
     /* which rays meet D: geometry only, so computed by the first full
      * render and kept (one byte a pixel) */
     pthread_mutex_t alpha_lock;
@@ -159,6 +164,17 @@ sc_status sc__store_render_view_progress(sc_store *s, const sc_view_map *m,
                                          const double *coeffs, int threads,
                                          sc_progress_fn progress, void *progress_user,
                                          sc_image *img);
+
+/* The table section at [off, off + n) of s's file, checked against
+ * geom (the table of the store's view, without nodes), into geom
+ * (sc_store_table.c). */
+struct sc__fptable;
+sc_status sc__fptable_load(sc_store *s, const char *path, uint64_t off, uint64_t n,
+                           struct sc__fptable *geom);
+
+/* sc_store_footprint of a table store, for coefficient c of its region. */
+sc_status sc__table_footprint(sc_store *s, const int32_t c[3], sc_store_entry *out, size_t cap,
+                              size_t *count);
 
 /* SC_OK unless io (NULL: the POSIX one) has a version this library does
  * not know; the message names what. */

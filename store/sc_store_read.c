@@ -5,6 +5,9 @@
  * image. */
 #include "sc_store_internal.h"
 
+#include "sc_fptable.h"
+
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdint.h>
@@ -37,6 +40,7 @@ static sc_status sc__read(sc_store *s, const char *what, void *buf, size_t n, ui
 }
 
 #define SC__BAD(...) sc__fail(ctx, SC_FORMAT, __VA_ARGS__)
+#define SC__BAD_AT(store, ...) sc__fail((store)->ctx, SC_FORMAT, __VA_ARGS__)
 
 /* Decode and check the header fields into s->info and s->grid. */
 static sc_status sc__header_decode(sc_store *s, const unsigned char *h, uint64_t fsize,
@@ -60,6 +64,12 @@ static sc_status sc__header_decode(sc_store *s, const unsigned char *h, uint64_t
     if (sc__get_u32(h + SH_CRC) != sc__crc32c(0, h, SH_CRC))
         return SC__BAD("store: '%s' header checksum mismatch (corrupted)", path);
     uint32_t flags = sc__get_u32(h + SH_FLAGS);
+    const int table = (flags & SC_STORE_FLAG_TABLE) != 0;
+    if (table != (in->version >= SC_STORE_VERSION_TABLE) ||
+        (table && (flags & SC_STORE_FLAG_BASE)) ||
+        (flags & ~(uint32_t)(SC_STORE_FLAG_BASE | SC_STORE_FLAG_TABLE)))
+        return SC__BAD("store: '%s' has flags 0x%x, which its version %u does not allow", path,
+                       flags, in->version);
     for (int a = 0; a < 3; a++) {
         in->dims[a] = (int32_t)sc__get_u32(h + SH_DIMS + 4 * a);
         in->orders[a] = (int32_t)sc__get_u32(h + SH_ORDERS + 4 * a);
@@ -71,8 +81,9 @@ static sc_status sc__header_decode(sc_store *s, const unsigned char *h, uint64_t
         if (in->orders[a] < 1 || in->orders[a] > 4 || in->dims[a] < in->orders[a] ||
             in->brick[a] < 1 || in->brick[a] > 64 || in->editable_lo[a] < 0 ||
             in->editable_hi[a] > in->dims[a] || in->editable_lo[a] >= in->editable_hi[a] ||
-            (int64_t)in->pages[a] != ((int64_t)in->editable_hi[a] - in->editable_lo[a] +
-                                      in->brick[a] - 1) / in->brick[a])
+            (int64_t)in->pages[a] != (table ? 0
+                                            : ((int64_t)in->editable_hi[a] - in->editable_lo[a] +
+                                               in->brick[a] - 1) / in->brick[a]))
             return SC__BAD("store: '%s' has inconsistent mesh, order or page grid on axis %c",
                            path, "ijk"[a]);
         s->grid.lo[a] = in->editable_lo[a];
@@ -128,6 +139,14 @@ static sc_status sc__header_decode(sc_store *s, const unsigned char *h, uint64_t
                        path, (unsigned long long)fsize, (unsigned long long)in->file_bytes);
     in->has_base = (flags & SC_STORE_FLAG_BASE) != 0;
     uint64_t ib = in->page_count * SC_STORE_INDEX_ENTRY + 4;
+    if (table) {
+        uint64_t toff = sc__get_u64(h + SH_TABLE_OFFSET), tb = sc__get_u64(h + SH_TABLE_BYTES);
+        if (toff < SC_STORE_HEADER_BYTES || toff > fsize || fsize - toff < tb ||
+            toff + tb > index_off)
+            return SC__BAD("store: '%s' footprint table lies outside the file", path);
+        if (ci->projection != SC_ORTHOGRAPHIC)
+            return SC__BAD("store: '%s' is a table store of a perspective view", path);
+    }
     uint64_t bb = (uint64_t)ci->width * (uint64_t)ci->height * 8 + 4;
     if (index_off < SC_STORE_HEADER_BYTES || index_off > fsize || fsize - index_off < ib ||
         (in->has_base && (base_off < index_off + ib || base_off > fsize || fsize - base_off < bb)))
@@ -191,6 +210,43 @@ static sc_status sc__base_load(sc_store *s, const char *path, uint64_t base_off)
     }
     sc__free(ctx, bb);
     return st;
+}
+
+/* A table store's view geometry (a volume without coefficients:
+ * footprints depend on geometry alone) and camera, and its table,
+ * checked against the table that view has. */
+static sc_status sc__table_open(sc_store *s, const char *path, uint64_t off, uint64_t n)
+{
+    sc_volume_desc d;
+    sc_store_volume_desc(s, &d);
+    sc_status st = sc__volume_geometry(s->ctx, &d, &s->geom);
+    if (st == SC_OK)
+        st = sc_store_camera(s, &s->geom_cam);
+    sc__fptable *t = NULL;
+    if (st == SC_OK)
+        st = sc__fptable_geometry(s->ctx, s->geom, s->geom_cam, 1, 4, &t);
+    if (st == SC_OK && t->kind == SC__FPT_GRID) {
+        /* the node count is the file's: read it, then the view's extent
+         * for that count */
+        unsigned char head[16];
+        int rc = n >= 16 ? s->io->read_at(s->file, head, 16, off) : EIO;
+        uint32_t nodes = rc ? 0 : sc__get_u32(head + 8);
+        sc__fptable_destroy(t);
+        t = NULL;
+        if (rc || nodes < 1 || nodes > 256)
+            st = SC__BAD_AT(s, "store: '%s' footprint table has %u nodes a pixel (1..256)", path,
+                            nodes);
+        else
+            st = sc__fptable_geometry(s->ctx, s->geom, s->geom_cam, (int)nodes, 4, &t);
+    }
+    if (st == SC_OK)
+        st = sc__fptable_load(s, path, off, n, t);
+    if (st != SC_OK) {
+        sc__fptable_destroy(t);
+        return st;
+    }
+    s->table = t;
+    return SC_OK;
 }
 
 /* ---------------------------------------------------------------------
@@ -317,6 +373,9 @@ sc_status sc__store_open_capped(sc_context *ctx, const char *path,
         st = sc__index_load(s, path, sc__get_u64(h + SH_INDEX_OFFSET));
     if (st == SC_OK && s->info.has_base)
         st = sc__base_load(s, path, sc__get_u64(h + SH_BASE_OFFSET));
+    if (st == SC_OK && (sc__get_u32(h + SH_FLAGS) & SC_STORE_FLAG_TABLE))
+        st = sc__table_open(s, path, sc__get_u64(h + SH_TABLE_OFFSET),
+                            sc__get_u64(h + SH_TABLE_BYTES));
     if (st == SC_OK) {
         sc__cache_source src = {s, s->info.page_count, sc__source_bytes, sc__source_load};
         st = sc__cache_create(ctx, &src,
@@ -342,6 +401,9 @@ void sc_store_close(sc_store *s)
     sc__free(s->ctx, s->index);
     sc__free(s->ctx, s->base);
     sc__free(s->ctx, s->alpha);
+    sc__fptable_destroy(s->table);
+    sc_camera_destroy(s->geom_cam);
+    sc_volume_destroy(s->geom);
     pthread_mutex_destroy(&s->alpha_lock);
     sc__free(s->ctx, s);
 }
@@ -466,6 +528,8 @@ sc_status sc_store_footprint(sc_store *s, int32_t i, int32_t j, int32_t k, sc_st
                         "footprint: coefficient (%d, %d, %d) is outside the store's editable "
                         "region",
                         (int)i, (int)j, (int)k);
+    if (s->table)
+        return sc__table_footprint(s, ijk, out, cap, count);
     const sc__page *pg;
     sc_status st = sc__cache_get(s->cache, s->ctx, page, &pg);
     if (st != SC_OK)

@@ -87,6 +87,30 @@ static sc_status sc__store_alpha(sc_store *s, const double *coeffs)
     return st;
 }
 
+/* A table store's full render is the exact direct render of its view:
+ * as fast as summing pages, and exact where a table interpolates. */
+static sc_status sc__table_store_render(sc_store *s, const double *coeffs, int threads,
+                                        sc_progress_fn progress, void *progress_user,
+                                        sc_image *img)
+{
+    sc_volume_desc d;
+    sc_store_volume_desc(s, &d);
+    d.coeffs = coeffs;
+    d.copy_coeffs = 0;
+    sc_volume *vol = NULL;
+    sc_status st = sc_volume_create(s->ctx, &d, &vol);
+    if (st != SC_OK)
+        return st;
+    sc_render_opts ro;
+    sc_render_opts_init(&ro);
+    ro.threads = threads;
+    ro.progress = progress;
+    ro.progress_user = progress_user;
+    st = sc_render(vol, s->geom_cam, &ro, img);
+    sc_volume_destroy(vol);
+    return st;
+}
+
 sc_status sc_store_render(sc_store *s, const double *coeffs, int threads, sc_image *img)
 {
     return sc__store_render_progress(s, coeffs, threads, NULL, NULL, img);
@@ -121,6 +145,8 @@ sc_status sc__store_render_progress(sc_store *s, const double *coeffs, int threa
                         "store render: the coefficients outside the editable region differ from "
                         "those baked into the store's base image");
 
+    if (s->table)
+        return sc__table_store_render(s, coeffs, threads, progress, progress_user, img);
     sc_status st = sc__store_alpha(s, coeffs);
     if (st != SC_OK)
         return st;

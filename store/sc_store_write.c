@@ -10,6 +10,7 @@
 #include "sc_store_internal.h"
 
 #include "sc_footprint.h"
+#include "sc_fptable.h"
 #include "sc_file.h"
 #include "sc_parallel.h"
 
@@ -276,7 +277,7 @@ static void sc__header_encode(const sc__writer *wr, unsigned char *h, uint64_t i
     const sc_camera_info *ci = &wr->cam->info;
     memset(h, 0, SC_STORE_HEADER_BYTES);
     memcpy(h + SH_MAGIC, SC_STORE_MAGIC, 8);
-    sc__put_u32(h + SH_VERSION, SC_STORE_VERSION);
+    sc__put_u32(h + SH_VERSION, SC_STORE_VERSION_PAGES);
     sc__put_u32(h + SH_BOM, SC_STORE_BOM);
     sc__put_u32(h + SH_HEADER_BYTES, SC_STORE_HEADER_BYTES);
     sc__put_u32(h + SH_FLAGS, base_off ? SC_STORE_FLAG_BASE : 0);
@@ -435,6 +436,14 @@ static sc_status sc__preprocess_check(const sc_volume *vol, const sc_camera *cam
     if (o->threads < 0)
         return sc__fail(ctx, SC_INVALID_ARGUMENT, "preprocess: thread count %d is negative",
                         o->threads);
+    if (o->footprints != SC_FOOTPRINTS_AUTO && o->footprints != SC_FOOTPRINTS_PAGES &&
+        o->footprints != SC_FOOTPRINTS_TABLE)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "preprocess: unknown footprints kind %d",
+                        (int)o->footprints);
+    if (o->table_nodes < 0 || o->table_nodes > 256)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT,
+                        "preprocess: %d table nodes a pixel is outside 1..256 (0: the default)",
+                        o->table_nodes);
     if (o->brick < 1 || o->brick > 64)
         return sc__fail(ctx, SC_INVALID_ARGUMENT, "preprocess: brick edge %d is outside 1..64",
                         o->brick);
@@ -483,6 +492,69 @@ sc_status sc__create_temp(sc_context *ctx, const sc_io *io, const char *path, ch
     return SC_OK;
 }
 
+/* A table store: the header, the view's footprint table, an empty page
+ * index; written beside path and renamed over it. */
+static sc_status sc__preprocess_table(sc__writer *wr, const char *path)
+{
+    const sc_preprocess_opts *opts = wr->opts;
+    sc_context *ctx = wr->vol->ctx;
+    if (opts->progress && !opts->progress(opts->progress_user, 0.0))
+        return sc__fail(ctx, SC_CANCELLED, "preprocess: cancelled by the progress callback");
+    sc__fptable *t = NULL;
+    sc_status st = sc__fptable_make(ctx, wr->vol, wr->cam,
+                                    opts->table_nodes ? opts->table_nodes : 16, 4,
+                                    opts->threads, &t);
+    if (st != SC_OK)
+        return st;
+    uint64_t tb = 0;
+    unsigned char *tbuf = sc__fptable_encode(ctx, t, &tb);
+    size_t plen = strlen(path);
+    char *tmp = sc__alloc(ctx, plen + 40);
+    if (!tbuf || !tmp) {
+        st = SC_OUT_OF_MEMORY;
+        goto out;
+    }
+    if (opts->progress && !opts->progress(opts->progress_user, 0.9)) {
+        st = sc__fail(ctx, SC_CANCELLED, "preprocess: cancelled by the progress callback");
+        goto out;
+    }
+    if ((st = sc__create_temp(ctx, wr->io, path, tmp, plen + 40, &wr->file)) != SC_OK)
+        goto out;
+    wr->maxw = t->fmax;
+    uint64_t index_off = SC_STORE_HEADER_BYTES + tb;
+    unsigned char h[SC_STORE_HEADER_BYTES], crc[4];
+    sc__header_encode(wr, h, index_off, 0, index_off + 4, 0);
+    sc__put_u32(h + SH_VERSION, SC_STORE_VERSION_TABLE);
+    sc__put_u32(h + SH_FLAGS, SC_STORE_FLAG_TABLE);
+    sc__put_u64(h + SH_TABLE_OFFSET, SC_STORE_HEADER_BYTES);
+    sc__put_u64(h + SH_TABLE_BYTES, tb);
+    sc__put_u32(h + SH_CRC, sc__crc32c(0, h, SH_CRC));
+    sc__put_u32(crc, sc__crc32c(0, NULL, 0)); /* the empty page index */
+    int rc = wr->io->write_at(wr->file, tbuf, (size_t)tb, SC_STORE_HEADER_BYTES);
+    if (!rc)
+        rc = wr->io->write_at(wr->file, crc, 4, index_off);
+    if (!rc)
+        rc = wr->io->write_at(wr->file, h, sizeof h, 0);
+    if (!rc)
+        rc = wr->io->sync(wr->file);
+    int crc_close = wr->io->close(wr->file);
+    rc = rc ? rc : crc_close;
+    if (rc)
+        st = sc__fail(ctx, SC_IO, "preprocess: writing '%s': %s", tmp, strerror(rc));
+    else if ((rc = wr->io->rename(wr->io->user, tmp, path)) != 0)
+        st = sc__fail(ctx, SC_IO, "preprocess: renaming '%s' to '%s': %s", tmp, path,
+                      strerror(rc));
+    if (st != SC_OK)
+        wr->io->remove(wr->io->user, tmp);
+    if (st == SC_OK && opts->progress)
+        opts->progress(opts->progress_user, 1.0);
+out:
+    sc__free(ctx, tmp);
+    sc__free(ctx, tbuf);
+    sc__fptable_destroy(t);
+    return st;
+}
+
 sc_status sc_preprocess(const sc_volume *vol, const sc_camera *cam, const char *path,
                         const sc_preprocess_opts *opts)
 {
@@ -506,6 +578,18 @@ sc_status sc_preprocess(const sc_volume *vol, const sc_camera *cam, const char *
     wr.cam = cam;
     wr.opts = opts;
     wr.io = opts->io ? opts->io : sc_io_posix();
+    const int ortho = sc__fptable_applies(cam);
+    if (opts->footprints == SC_FOOTPRINTS_TABLE && !ortho)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT,
+                        "preprocess: a footprint table needs an orthographic view (all rays "
+                        "parallel); a perspective view keeps pages");
+    if (opts->footprints == SC_FOOTPRINTS_TABLE ||
+        (opts->footprints == SC_FOOTPRINTS_AUTO && ortho)) {
+        wr.paper_bound = sc__paper_bound(vol);
+        for (int a = 0; a < 3; a++)
+            wr.grid.pages[a] = 0;
+        return sc__preprocess_table(&wr, path);
+    }
     wr.npages = (uint64_t)wr.grid.pages[0] * wr.grid.pages[1] * wr.grid.pages[2];
     wr.paper_bound = sc__paper_bound(vol);
     wr.next_offset = opts->page_base > SC_STORE_HEADER_BYTES ? opts->page_base

@@ -68,6 +68,13 @@ typedef enum sc_bound_mode {
     SC_BOUND_PAPER = 1  /* delta from the a-priori supremum (paper 2.3) */
 } sc_bound_mode;
 
+/* How a store keeps its footprints (docs/store-format.md). */
+typedef enum sc_footprints {
+    SC_FOOTPRINTS_AUTO = 0,  /* a table for orthographic views, pages otherwise */
+    SC_FOOTPRINTS_PAGES = 1, /* every coefficient's footprint, quantized, in pages */
+    SC_FOOTPRINTS_TABLE = 2  /* the view's footprint table: orthographic views only */
+} sc_footprints;
+
 typedef struct sc_preprocess_opts {
     size_t size; /* set by sc_preprocess_opts_init (see SC_INLINE in splinecast.h) */
     int bits;            /* 4..16 bits per weight (default 8) */
@@ -93,6 +100,14 @@ typedef struct sc_preprocess_opts {
      * left behind.  May be NULL. */
     sc_progress_fn progress;
     void *progress_user;
+    /* A table store holds one footprint for every interior coefficient
+     * of an orthographic view, sampled exactly `table_nodes` times a
+     * pixel (0: 16) and interpolated (docs/math.md, Footprint tables); the
+     * boundary shell's footprints are integrated exactly when edited, and
+     * a full render is a direct render.  bits, bound, seed, brick and
+     * mem_budget then do not apply. */
+    sc_footprints footprints;
+    int table_nodes;
 } sc_preprocess_opts;
 
 /* Defaults for the first `size` bytes of opts; opts->size = size. */
@@ -174,6 +189,24 @@ typedef struct sc_store_info {
 } sc_store_info;
 
 SC_API void sc_store_get_info(const sc_store *store, sc_store_info *info);
+
+/* A footprint table: its kind (none for a page store; grid: nodes sampled
+ * `nodes` times a pixel, interpolated with `taps` points a side; axis:
+ * rays along one parametric axis, closed form and exact), the largest
+ * weight it gives, its interpolation error measured against exact
+ * weights (the largest and RMS at node-cell centres; every weight is
+ * within twice max_error), the extent of one footprint in pixels, its
+ * bytes, and how many coefficients it serves (interior) or leaves to
+ * exact integration (boundary). */
+typedef enum sc_table_kind { SC_TABLE_NONE = 0, SC_TABLE_GRID = 1, SC_TABLE_AXIS = 2 } sc_table_kind;
+typedef struct sc_table_info {
+    sc_table_kind kind;
+    int nodes, taps;
+    double max_weight, max_error, rms_error;
+    double footprint[2];
+    uint64_t bytes, interior, boundary;
+} sc_table_info;
+SC_API sc_status sc_store_table_info(const sc_store *store, sc_table_info *info);
 
 /* The store's view: a camera with exactly the stored frame, and a volume
  * description (dims, orders, domain, placement; coefficients NULL). */

@@ -85,6 +85,7 @@ void test_host_executor(void)
     snprintf(pex, sizeof pex, "executor-ex-%d.scs", (int)getpid());
     sc_preprocess_opts po;
     sc_preprocess_opts_init(&po);
+    po.footprints = SC_FOOTPRINTS_PAGES; /* a page store is what this tests */
     po.threads = 3;
     po.brick = 4;
     CHECK_OK(sc_preprocess(vol, cam, pref, &po));

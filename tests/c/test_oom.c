@@ -212,6 +212,7 @@ static sc_status step_preprocess(oom_case *c)
 {
     sc_preprocess_opts po;
     sc_preprocess_opts_init(&po);
+    po.footprints = SC_FOOTPRINTS_PAGES; /* a page store is what this tests */
     po.threads = 2;
     return sc_preprocess(c->vol, c->cam, c->path, &po);
 }

@@ -241,6 +241,7 @@ static void test_scene_preprocess_faults(void)
     fixture f = setup();
     sc_preprocess_opts po;
     sc_preprocess_opts_init(&po);
+    po.footprints = SC_FOOTPRINTS_PAGES; /* a page store is what this tests */
     po.io = &faulty;
     po.threads = 1;
     calls = 0;
@@ -279,6 +280,7 @@ static void test_scene_session_atomic(void)
     fixture f = setup();
     sc_preprocess_opts po;
     sc_preprocess_opts_init(&po);
+    po.footprints = SC_FOOTPRINTS_PAGES; /* a page store is what this tests */
     po.brick = 2; /* many small pages: a batch reads several */
     CHECK_OK(sc_scene_preprocess(f.scene, f.cam, tpath("s.sss"), &po));
     sc_store_open_opts oo;

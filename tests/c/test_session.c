@@ -34,6 +34,7 @@ static fixture setup(int n, int w, int h, double lo, unsigned long long seed, in
     snprintf(f.path, sizeof f.path, "/tmp/splinecast-session-%d-%llu.scs", (int)getpid(), seed);
     sc_preprocess_opts po;
     sc_preprocess_opts_init(&po);
+    po.footprints = SC_FOOTPRINTS_PAGES; /* a page store is what this tests */
     po.brick = 4;
     if (editable) {
         po.has_editable = 1;
@@ -426,9 +427,15 @@ void test_session_atomic(void)
 void test_session_storeless_vs_store(void)
 {
     fixture f = setup(12, 48, 44, 0, 59, 0, NULL, 0);
-    sc_session *a = NULL, *b = NULL;
+    sc_session *a = NULL, *b = NULL, *c = NULL;
     CHECK_OK(sc_session_create(f.ctx, f.store, sc_volume_coeffs(f.vol), NULL, &a));
-    CHECK_OK(sc_session_create_storeless(f.ctx, f.vol, f.cam, NULL, &b));
+    /* b integrates every footprint exactly; c takes the interior ones
+     * from the view's footprint table */
+    sc_session_opts exact_opts;
+    sc_session_opts_init(&exact_opts);
+    exact_opts.table_nodes = -1;
+    CHECK_OK(sc_session_create_storeless(f.ctx, f.vol, f.cam, &exact_opts, &b));
+    CHECK_OK(sc_session_create_storeless(f.ctx, f.vol, f.cam, NULL, &c));
     size_t np = (size_t)f.w * f.h;
     sc_image *ia = NULL, *ib = NULL, *full = NULL, *prev = NULL;
     CHECK_OK(sc_image_create(f.ctx, f.w, f.h, &ia));
@@ -445,10 +452,12 @@ void test_session_storeless_vs_store(void)
                                           4 + 7 * test_rand(&rs)}, 2.5, 30};
             CHECK_OK(sc_session_brush(a, &br, &ra));
             CHECK_OK(sc_session_brush(b, &br, &rb));
+            CHECK_OK(sc_session_brush(c, &br, NULL));
         } else {
             sc_edit e = random_edit(&rs, n);
             CHECK_OK(sc_session_edit(a, &e, 1, &ra));
             CHECK_OK(sc_session_edit(b, &e, 1, &rb));
+            CHECK_OK(sc_session_edit(c, &e, 1, NULL));
         }
         CHECK_OK(sc_session_image(b, ib));
         for (int y = 0; y < f.h; y++)
@@ -494,6 +503,31 @@ void test_session_storeless_vs_store(void)
     fprintf(stderr, "  storeless vs direct %.3g, store vs direct %.3g (of max tau)\n", exact, quant);
     CHECK(exact < 1e-9);
     CHECK(quant < 5e-3 && quant > 1e-7);
+    /* The table's error is linear in the change: per pixel at most
+     * sum_c |P_c - P0_c| times its weights' bound (twice the measured
+     * estimate, tests/c/test_fptable.c). */
+    {
+        sc_image *ic = NULL;
+        CHECK_OK(sc_image_create(f.ctx, f.w, f.h, &ic));
+        CHECK_OK(sc_session_image(c, ic));
+        sc_table_info ti;
+        CHECK_OK(sc_session_view_table(c, 0, &ti));
+        CHECK(ti.kind == SC_TABLE_GRID && ti.nodes == 16);
+        double moved = 0, tmax = 0, worst = 0;
+        for (size_t x = 0; x < (size_t)12 * 13 * 11; x++)
+            moved += fabs(sc_session_coeffs(c)[x] - sc_volume_coeffs(f.vol)[x]);
+        for (size_t p = 0; p < np; p++) {
+            tmax = fabs(sc_image_tau(full)[p]) > tmax ? fabs(sc_image_tau(full)[p]) : tmax;
+            worst = test_worst(worst, fabs(sc_image_tau(ic)[p] - sc_image_tau(full)[p]));
+        }
+        double bound = 2 * ti.max_error * moved + 1e-12 * tmax;
+        fprintf(stderr, "  table session vs direct %.3g (bound %.3g, weights within %.3g of %.3g)\n",
+                worst, bound, ti.max_error, ti.max_weight);
+        CHECK(worst <= bound);
+        CHECK(worst > 0); /* the table was used: it is not exact */
+        sc_image_destroy(ic);
+    }
+    sc_session_destroy(c);
     sc_volume_destroy(v2);
     sc_image_destroy(ia);
     sc_image_destroy(ib);

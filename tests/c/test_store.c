@@ -72,6 +72,7 @@ static sc_preprocess_opts small_opts(void)
 {
     sc_preprocess_opts o;
     sc_preprocess_opts_init(&o);
+    o.footprints = SC_FOOTPRINTS_PAGES; /* a page store is what this tests */
     o.brick = 4;
     return o;
 }
@@ -696,6 +697,7 @@ void test_store_knot_plane_rays(void)
         const char *path = tpath("knot.scs");
         sc_preprocess_opts po;
         sc_preprocess_opts_init(&po);
+        po.footprints = SC_FOOTPRINTS_PAGES; /* a page store is what this tests */
         po.brick = 2;
         CHECK_OK(sc_preprocess(vol, cam, path, &po));
         sc_store *s = NULL;

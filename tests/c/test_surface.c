@@ -139,6 +139,7 @@ void test_progress_and_cancel(void)
     snprintf(path, sizeof path, "/tmp/splinecast-cancel-%d.scs", (int)getpid());
     sc_preprocess_opts po;
     sc_preprocess_opts_init(&po);
+    po.footprints = SC_FOOTPRINTS_PAGES; /* a page store is what this tests */
     po.brick = 4;
     po.threads = 2;
     CHECK_OK(sc_preprocess(vol, cam, path, &po));
@@ -248,6 +249,7 @@ void test_errors_in_the_callers_context(void)
     snprintf(path, sizeof path, "/tmp/splinecast-ctx-%d.scs", (int)getpid());
     sc_preprocess_opts po;
     sc_preprocess_opts_init(&po);
+    po.footprints = SC_FOOTPRINTS_PAGES; /* a page store is what this tests */
     po.brick = 4;
     CHECK_OK(sc_preprocess(vol, cam, path, &po));
     sc_store *shared = NULL;
@@ -342,6 +344,7 @@ void test_sessions_share_a_small_store(void)
     snprintf(path, sizeof path, "/tmp/splinecast-share-%d.scs", (int)getpid());
     sc_preprocess_opts po;
     sc_preprocess_opts_init(&po);
+    po.footprints = SC_FOOTPRINTS_PAGES; /* a page store is what this tests */
     po.brick = 4;
     CHECK_OK(sc_preprocess(vol, cam, path, &po));
     /* the budget: 4 of the largest page */
@@ -631,6 +634,7 @@ void test_session_edit_progress(void)
      * first tenth and can be cancelled there, leaving no file */
     sc_preprocess_opts po;
     sc_preprocess_opts_init(&po);
+    po.footprints = SC_FOOTPRINTS_PAGES; /* a page store is what this tests */
     po.has_editable = 1;
     for (int a = 0; a < 3; a++) {
         po.editable_lo[a] = 4;

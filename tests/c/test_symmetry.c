@@ -93,6 +93,7 @@ static sc_store *make_store(sc_context *ctx, sc_volume *vol, const sc_camera_des
     CHECK_OK(sc_camera_create(ctx, cd, vol, &cam));
     sc_preprocess_opts po;
     sc_preprocess_opts_init(&po);
+    po.footprints = SC_FOOTPRINTS_PAGES; /* a page store is what this tests */
     po.brick = 4;
     CHECK_OK(sc_preprocess(vol, cam, path, &po));
     sc_camera_destroy(cam);
