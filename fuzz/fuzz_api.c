@@ -146,12 +146,20 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     double mag = 0;
     for (size_t p = 0; p < np; p++)
         mag = fabs(sc_image_tau(full)[p]) > mag ? fabs(sc_image_tau(full)[p]) : mag;
+    /* interior footprints come from the view's table: its bound times
+     * how far the coefficients moved */
+    sc_table_info ti;
+    MUST(sc_session_view_table(s, 0, &ti) == SC_OK);
+    double moved = 0;
+    for (size_t c = 0; c < (size_t)vd.dims[0] * vd.dims[1] * vd.dims[2]; c++)
+        moved += fabs(sc_session_coeffs(s)[c] - vd.coeffs[c]);
+    const double tol = 1e-9 * (1 + mag) * 1e3 + 2 * ti.max_error * moved;
     for (size_t p = 0; p < np; p++) {
-        if (getenv("FUZZ_DEBUG") && !(fabs(sc_image_tau(img)[p] - sc_image_tau(full)[p]) <= 1e-9 * (1 + mag) * 1e3))
+        if (getenv("FUZZ_DEBUG") && !(fabs(sc_image_tau(img)[p] - sc_image_tau(full)[p]) <= tol))
             fprintf(stderr, "dims %d %d %d orders %d %d %d dom %d persp %d pixel %zu/%zu inc %.17g full %.17g A00 %g\n",
                     vd.dims[0], vd.dims[1], vd.dims[2], vd.order[0], vd.order[1], vd.order[2], (int)vd.domain,
                     cd.projection, p, np, sc_image_tau(img)[p], sc_image_tau(full)[p], vd.placement[0]);
-        MUST(fabs(sc_image_tau(img)[p] - sc_image_tau(full)[p]) <= 1e-9 * (1 + mag) * 1e3);
+        MUST(fabs(sc_image_tau(img)[p] - sc_image_tau(full)[p]) <= tol);
     }
     sc_volume_destroy(now);
 out:

@@ -77,9 +77,6 @@ static sc_status sc__session_check_opts(sc_context *ctx, const sc_session_opts *
     return SC_OK;
 }
 
-/* Nodes a pixel of a footprint table where the caller gives none. */
-#define SC__TABLE_NODES 16
-
 /* How a view's footprints are found: a table store's table (boundary
  * integrated in the store's view), a table of its own (an orthographic
  * storeless view), pages, or exact integration. */
@@ -93,18 +90,19 @@ static sc_status sc__view_footprints(sc_session *s, sc__view *v)
     } else if (!v->store) {
         v->fp_cam = v->cam;
         if (s->opts.table_nodes >= 0 && sc__fptable_applies(v->cam)) {
-            int nodes = s->opts.table_nodes ? s->opts.table_nodes : SC__TABLE_NODES;
+            int nodes = s->opts.table_nodes ? s->opts.table_nodes : SC__TABLE_NODES_DEFAULT;
             st = sc__fptable_make(s->ctx, s->vol, v->cam, nodes, 4, s->opts.threads, &v->table);
             v->own_table = st == SC_OK;
         }
     }
-    if (st == SC_OK && v->table && v->w > s->wrow_cap) {
-        double *w = sc__alloc(s->ctx, (size_t)v->w * sizeof *w);
+    size_t need = v->table ? sc__fptable_scratch(v->table) : 0;
+    if (st == SC_OK && need > s->wrow_cap) {
+        double *w = sc__alloc(s->ctx, need * sizeof *w);
         if (!w)
             return SC_OUT_OF_MEMORY;
         sc__free(s->ctx, s->wrow);
         s->wrow = w;
-        s->wrow_cap = v->w;
+        s->wrow_cap = need;
     }
     return st;
 }
@@ -522,12 +520,13 @@ static void sc__apply_table(sc_session *s, sc__view *v, const int32_t c[3], doub
 {
     sc__fpt_coef fc;
     sc__fptable_coef(v->table, c, v->w, v->h, &fc);
-    if (fc.col0 >= fc.col1)
+    if (fc.col0 >= fc.col1 || fc.row0 >= fc.row1)
         return;
-    for (int32_t row = fc.row0; row < fc.row1; row++) {
-        sc__fptable_row(v->table, &fc, row, s->wrow);
-        sc__apply_weights(s, v, row, fc.col0, fc.col1 - fc.col0, s->wrow, dP, single);
-    }
+    sc__fptable_weights(v->table, &fc, s->wrow);
+    const int32_t stride = sc__fptable_stride(&fc);
+    for (int32_t row = fc.row0; row < fc.row1; row++)
+        sc__apply_weights(s, v, row, fc.col0, fc.col1 - fc.col0,
+                          s->wrow + (size_t)(row - fc.row0) * stride, dP, single);
 }
 
 /* Apply the exact entries of one builder list (raster order: runs are
@@ -560,7 +559,13 @@ static sc_status sc__apply_footprints(sc_session *s, sc__view *v, const sc__chan
     if (nc == 0)
         return SC_OK;
     /* room for: the changes' footprint indices, which are done */
-    char *used = sc__calloc(s->ctx, nc * (1 + sizeof(int32_t[3])) + 4, 1);
+    /* (a one-coefficient batch on the stack: the common edit) */
+    union {
+        int32_t align[4];
+        char bytes[16];
+    } stack = {{0, 0, 0, 0}};
+    char *one = stack.bytes;
+    char *used = nc == 1 ? one : sc__calloc(s->ctx, nc * (1 + sizeof(int32_t[3])) + 4, 1);
     if (!used)
         return SC_OUT_OF_MEMORY;
     int32_t (*at)[3] = (int32_t (*)[3])(void *)(used + nc + (4 - nc % 4) % 4);
@@ -571,7 +576,8 @@ static sc_status sc__apply_footprints(sc_session *s, sc__view *v, const sc__chan
             sc__apply_table(s, v, at[c], ch[c].after - ch[c].before, single);
             used[c] = 1;
             if (!sc__batch_tick(s, 1)) {
-                sc__free(s->ctx, used);
+                if (used != one)
+                    sc__free(s->ctx, used);
                 return SC_CANCELLED;
             }
         }
@@ -632,13 +638,15 @@ static sc_status sc__apply_footprints(sc_session *s, sc__view *v, const sc__chan
                 r = SC_CANCELLED;
         }
         if (r != SC_OK) {
-            sc__free(s->ctx, used);
+            if (used != one)
+                sc__free(s->ctx, used);
             return r;
         }
         while (done < nc && used[done])
             done++;
     }
-    sc__free(s->ctx, used);
+    if (used != one)
+        sc__free(s->ctx, used);
     return SC_OK;
 }
 

@@ -84,8 +84,8 @@ struct sc_session {
     sc_edit *edits;    /* brush -> edits */
     size_t edits_cap;
     sc__builder bd;    /* exact footprints */
-    double *wrow;      /* one row of table weights (the widest view's) */
-    int32_t wrow_cap;
+    double *wrow;      /* one footprint's table weights (the largest view's) */
+    size_t wrow_cap;
     sc_session_stats stats;
     sc__batch_progress bp;
     sc_progress_fn progress; /* of edits and brushes (sc_session_set_progress) */

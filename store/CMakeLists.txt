@@ -15,5 +15,6 @@ splinecast_add_objects(splinecast_store)
 # and the accumulation of a page into an image: one copy per instruction
 # set.  The encoding rounds w / delta + dither without contraction, so
 # that every copy writes the same bytes from the same weights.
-splinecast_add_kernels(splinecast_store sc_footprint_kernel.c sc_encode.c sc_accumulate.c)
+splinecast_add_kernels(splinecast_store sc_footprint_kernel.c sc_encode.c sc_accumulate.c
+  sc_fptable_kernel.c)
 set_source_files_properties(sc_encode.c PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

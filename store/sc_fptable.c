@@ -22,6 +22,7 @@
 #include "sc_fptable.h"
 
 #include "sc_basis.h"
+#include "sc_cpu.h"
 #include "sc_parallel.h"
 
 #include <math.h>
@@ -214,7 +215,7 @@ sc_status sc__fptable_geometry(sc_context *ctx, const sc_volume *vol, const sc_c
         t->N[0] = (int32_t)ceil(t->rx * s) + 6;
         t->N[1] = (int32_t)ceil(t->ry * s) + 6;
         t->X0 = sc__floordiv(-t->N[0], s);
-        t->NX = sc__floordiv(t->N[0], s) - t->X0 + 1;
+        t->NX = sc__floordiv(t->N[0], s) - t->X0 + 1 + 8;
         t->Y0 = sc__floordiv(-t->N[1], s);
         t->NY = sc__floordiv(t->N[1], s) - t->Y0 + 1;
     }
@@ -377,4 +378,67 @@ void sc__fptable_row(const sc__fptable *t, const sc__fpt_coef *fc, int32_t row, 
                 dst[x] += f * src[x];
         }
     }
+}
+
+size_t sc__fptable_scratch(const sc__fptable *t)
+{
+    double mx = t->rx, my = t->ry;
+    if (t->kind == SC__FPT_GRID) {
+        mx += 2.0 / t->s;
+        my += 2.0 / t->s;
+    }
+    size_t rows = (size_t)ceil(2 * my) + 2, cols = ((size_t)ceil(2 * mx) + 2 + 7) & ~(size_t)7;
+    return rows * cols;
+}
+
+SC__KERNEL_DECLARE(sc__fptable_kernels, sc__fptable);
+
+/* The axis kind: F is inv_len times one 1-D basis per other axis; a
+ * factor whose argument moves along rows only (or columns only) is
+ * evaluated once a column (a row), else at every pixel. */
+static void sc__axis_weights(const sc__fptable *t, const sc__fpt_coef *fc, double *w)
+{
+    const int32_t len = fc->col1 - fc->col0, stride = sc__fptable_stride(fc);
+    int ax[2], k = 0;
+    for (int a = 0; a < 3; a++)
+        if (a != t->axis)
+            ax[k++] = a;
+    double colf[2][1024];
+    int by_col[2];
+    for (k = 0; k < 2; k++) {
+        int a = ax[k];
+        by_col[k] = t->ey[a] == 0 && len <= 1024;
+        for (int32_t x = 0; by_col[k] && x < len; x++)
+            colf[k][x] = sc__cardinal(t->o[a], 0.5 * t->o[a] + (fc->col0 + x + fc->dx0) * t->ex[a]);
+    }
+    for (int32_t r = fc->row0; r < fc->row1; r++) {
+        double *wr = w + (size_t)(r - fc->row0) * stride, dy = r + fc->dy0;
+        for (int32_t x = 0; x < len; x++)
+            wr[x] = t->inv_len;
+        for (k = 0; k < 2; k++) {
+            int a = ax[k];
+            if (by_col[k]) {
+                for (int32_t x = 0; x < len; x++)
+                    wr[x] *= colf[k][x];
+            } else if (t->ex[a] == 0) {
+                double f = sc__cardinal(t->o[a], 0.5 * t->o[a] + dy * t->ey[a]);
+                for (int32_t x = 0; x < len; x++)
+                    wr[x] *= f;
+            } else {
+                for (int32_t x = 0; x < len; x++)
+                    wr[x] *= sc__cardinal(t->o[a], 0.5 * t->o[a] + (fc->col0 + x + fc->dx0) *
+                                                                     t->ex[a] + dy * t->ey[a]);
+            }
+        }
+    }
+}
+
+void sc__fptable_weights(const sc__fptable *t, const sc__fpt_coef *fc, double *w)
+{
+    if (fc->col0 >= fc->col1 || fc->row0 >= fc->row1)
+        return;
+    if (t->kind == SC__FPT_AXIS)
+        sc__axis_weights(t, fc, w);
+    else
+        SC__KERNEL_PICK(sc__fptable)->grid_weights(t, fc, w);
 }

@@ -12,6 +12,11 @@ enum {
 };
 
 #define SC__FPT_TAPS_MAX 4
+/* Nodes a pixel where the caller gives none: weights within about 1e-9
+ * of the largest for the built-in chair at 512^2 (docs/performance.md,
+ * Footprint tables), so that an incremental image stays within 1e-9 of
+ * a fresh render after edits of any size. */
+#define SC__TABLE_NODES_DEFAULT 64
 
 typedef struct sc__fptable {
     sc_context *ctx;
@@ -33,7 +38,9 @@ typedef struct sc__fptable {
      * phase as an NX x NY raster of whole pixels from (X0, Y0), so that
      * one interpolation tap over a row of pixels reads consecutive
      * doubles. */
-    int32_t N[2], X0, Y0, NX, NY;
+    int32_t N[2], X0, Y0, NX, NY; /* NX has 8 columns past the last
+                                     node, so that rows can be read in
+                                     whole vectors */
     double *planes; /* s * s planes of NX * NY, plane (py * s + px) */
     /* Axis: the parametric axis of the rays, and 1 / |dp[axis]|. */
     int axis;
@@ -89,6 +96,19 @@ void sc__fptable_coef(const sc__fptable *t, const int32_t c[3], int32_t W, int32
                       sc__fpt_coef *fc);
 /* Weights of row `row` of the rectangle into w[0 .. col1 - col0). */
 void sc__fptable_row(const sc__fptable *t, const sc__fpt_coef *fc, int32_t row, double *w);
+/* The whole rectangle: row r (from row0) into w + r * stride, stride =
+ * sc__fptable_stride(fc) (the width rounded up to whole vectors; the
+ * pad holds garbage); w has room for sc__fptable_scratch(t) doubles. */
+static inline int32_t sc__fptable_stride(const sc__fpt_coef *fc)
+{
+    return (fc->col1 - fc->col0 + 7) & ~7;
+}
+size_t sc__fptable_scratch(const sc__fptable *t);
+void sc__fptable_weights(const sc__fptable *t, const sc__fpt_coef *fc, double *w);
+/* The grid kind's sc__fptable_weights: a kernel (sc_fptable_kernel.c). */
+typedef struct sc__fptable_kernels {
+    void (*grid_weights)(const sc__fptable *t, const sc__fpt_coef *fc, double *w);
+} sc__fptable_kernels;
 
 /* The table section of a store (sc_store_table.c): its size, its bytes
  * (allocated from ctx), and the public description. */

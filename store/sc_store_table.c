@@ -157,8 +157,9 @@ sc_status sc__table_footprint(sc_store *s, const int32_t c[3], sc_store_entry *o
         for (int32_t r = fc.row0; r < fc.row1 && fc.col1 > fc.col0; r++) {
             sc__fptable_row(s->table, &fc, r, w);
             for (int32_t x = 0; x < fc.col1 - fc.col0; x++) {
-                if (!(w[x] > 0))
-                    continue; /* the pixels whose ray the coefficient weighs on */
+                if (w[x] == 0)
+                    continue; /* (interpolated: within the table's error of exact, so
+                                 a pixel at the rim may be slightly negative) */
                 if (n < cap && out) {
                     out[n].col = fc.col0 + x;
                     out[n].row = r;

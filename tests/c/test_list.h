@@ -69,7 +69,9 @@
     X(cell_render_threads_and_fallbacks) \
     X(cell_shading_equals_rays)   \
     X(fptable_weights_match_exact) \
-    X(fptable_error_converges)
+    X(fptable_error_converges)    \
+    X(table_store_sessions)       \
+    X(table_store_damage)
 
 #define TEST_DECLARE(name) void test_##name(void);
 TEST_LIST(TEST_DECLARE)

@@ -380,14 +380,19 @@ static void test_scene_session_modes(void)
     fixture f = setup();
     sc_session_opts o;
     sc_session_opts_init(&o);
-    sc_scene_session *st = NULL, *mu = NULL;
+    sc_scene_session *st = NULL, *mu = NULL, *tb = NULL;
+    /* tb takes interior footprints from tables (the default); st and mu
+     * integrate every footprint exactly */
+    CHECK_OK(sc_scene_session_create_storeless(f.ctx, f.scene, f.cam, &o, &tb));
+    o.table_nodes = -1;
     CHECK_OK(sc_scene_session_create_storeless(f.ctx, f.scene, f.cam, &o, &st));
     o.mode = SC_UPDATE_MULTIPLICATIVE;
     o.sigma = 0.01;
     CHECK_OK(sc_scene_session_create_storeless(f.ctx, f.scene, f.cam, &o, &mu));
-    if (!st || !mu) {
+    if (!st || !mu || !tb) {
         sc_scene_session_destroy(st);
         sc_scene_session_destroy(mu);
+        sc_scene_session_destroy(tb);
         teardown(&f);
         return;
     }
@@ -398,10 +403,12 @@ static void test_scene_session_modes(void)
                             test_rand(&seed) * 50};
         CHECK_OK(sc_scene_session_edit(st, &ed, 1, NULL));
         CHECK_OK(sc_scene_session_edit(mu, &ed, 1, NULL));
+        CHECK_OK(sc_scene_session_edit(tb, &ed, 1, NULL));
         sc_brush br = {SC_BRUSH_ADD, {4 + test_rand(&seed) * 6, 4 + test_rand(&seed) * 6, 5}, 3,
                        20};
         CHECK_OK(sc_scene_session_brush(st, &br, NULL));
         CHECK_OK(sc_scene_session_brush(mu, &br, NULL));
+        CHECK_OK(sc_scene_session_brush(tb, &br, NULL));
     }
     sc_image *a = NULL, *b = NULL, *d = NULL;
     CHECK_OK(sc_image_create(f.ctx, 40, 36, &a));
@@ -428,6 +435,18 @@ static void test_scene_session_modes(void)
     fprintf(stderr, "  after 60 edits: tau form %.2g, multiplicative %.2g of max tau %.4g\n",
             e_tau / mx, e_mul / mx, mx);
     CHECK(mx > 100 && e_tau <= 1e-12 * mx && e_mul <= 1e-9 * mx);
+    {
+        sc_image *t = NULL;
+        CHECK_OK(sc_image_create(f.ctx, 40, 36, &t));
+        CHECK_OK(sc_scene_session_image(tb, t));
+        double e_tab = 0;
+        for (int x = 0; x < 40 * 36; x++)
+            e_tab = test_worst(e_tab, fabs(sc_image_tau(t)[x] - sc_image_tau(d)[x]));
+        fprintf(stderr, "  with footprint tables: %.2g of max tau\n", e_tab / mx);
+        CHECK(e_tab <= 1e-9 * mx && e_tab > 0);
+        sc_image_destroy(t);
+    }
+    sc_scene_session_destroy(tb);
     sc_session_stats ss;
     sc_scene_session_get_stats(st, &ss);
     CHECK(ss.edits == 60 && ss.coefficients > 60);
