@@ -90,7 +90,7 @@ static sc_status sc__view_footprints(sc_session *s, sc__view *v)
     } else if (!v->store) {
         v->fp_cam = v->cam;
         if (s->opts.table_nodes >= 0 && sc__fptable_applies(v->cam)) {
-            int nodes = s->opts.table_nodes ? s->opts.table_nodes : SC__TABLE_NODES_DEFAULT;
+            int nodes = s->opts.table_nodes;
             st = sc__fptable_make(s->ctx, s->vol, v->cam, nodes, 4, s->opts.threads, &v->table);
             v->own_table = st == SC_OK;
         }

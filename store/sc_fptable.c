@@ -160,7 +160,7 @@ sc_status sc__fptable_geometry(sc_context *ctx, const sc_volume *vol, const sc_c
     if (!sc__fptable_applies(cam))
         return sc__fail(ctx, SC_INVALID_ARGUMENT,
                         "footprint table: the view is perspective (tables need parallel rays)");
-    if (s < 1 || s > 256 || (taps != 2 && taps != 4))
+    if (s < 0 || s > 256 || (taps != 2 && taps != 4))
         return sc__fail(ctx, SC_INVALID_ARGUMENT,
                         "footprint table: %d nodes a pixel and %d taps (1..256 nodes, 2 or 4 "
                         "taps)",
@@ -211,6 +211,12 @@ sc_status sc__fptable_geometry(sc_context *ctx, const sc_volume *vol, const sc_c
         t->taps = 0;
     } else {
         t->kind = SC__FPT_GRID;
+        if (s == 0) {
+            double across = t->rx < t->ry ? 2 * t->rx : 2 * t->ry;
+            for (s = 1; s < 256 && s * across < SC__TABLE_NODES_ACROSS; s *= 2)
+                ;
+            t->s = s;
+        }
         /* nodes reach every tap of a pixel within rx + 2/s of the centre */
         t->N[0] = (int32_t)ceil(t->rx * s) + 6;
         t->N[1] = (int32_t)ceil(t->ry * s) + 6;
@@ -258,6 +264,7 @@ sc_status sc__fptable_make(sc_context *ctx, const sc_volume *vol, const sc_camer
         return st;
     if (t->kind == SC__FPT_GRID) {
         size_t count;
+        s = t->s; /* the default's, when s was 0 */
         if (!sc__mul_size((size_t)s * s, (size_t)t->NX, &count) ||
             !sc__mul_size(count, (size_t)t->NY, &count) ||
             count > ((size_t)1 << 31)) {

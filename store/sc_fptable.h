@@ -12,11 +12,13 @@ enum {
 };
 
 #define SC__FPT_TAPS_MAX 4
-/* Nodes a pixel where the caller gives none: weights within about 1e-9
- * of the largest for the built-in chair at 512^2 (docs/performance.md,
- * Footprint tables), so that an incremental image stays within 1e-9 of
- * a fresh render after edits of any size. */
-#define SC__TABLE_NODES_DEFAULT 64
+/* Nodes across the narrower side of one footprint when the caller gives
+ * no count: the count a pixel is the power of two (1..256) that reaches
+ * it.  Interpolation error depends on nodes per footprint, not per
+ * pixel: this keeps weights within about 1e-9 of the largest (64 nodes
+ * a pixel on the built-in chair at 512^2, docs/performance.md) and a
+ * table of a few MB whatever the view. */
+#define SC__TABLE_NODES_ACROSS 960
 
 typedef struct sc__fptable {
     sc_context *ctx;
@@ -56,7 +58,7 @@ int sc__fptable_applies(const sc_camera *cam);
 
 /* The table of vol's geometry (coefficients not read) seen by cam:
  * kind AXIS when the rays run along one parametric axis, else GRID with
- * s nodes a pixel and `taps` points of interpolation per axis.  Nodes are
+ * s nodes a pixel (0: from SC__TABLE_NODES_ACROSS) and `taps` points of interpolation per axis.  Nodes are
  * exact (piecewise Gauss-Legendre of one basis function along the ray),
  * computed on `threads` threads (0: one per CPU). */
 sc_status sc__fptable_make(sc_context *ctx, const sc_volume *vol, const sc_camera *cam, int s,

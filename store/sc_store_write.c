@@ -502,7 +502,7 @@ static sc_status sc__preprocess_table(sc__writer *wr, const char *path)
         return sc__fail(ctx, SC_CANCELLED, "preprocess: cancelled by the progress callback");
     sc__fptable *t = NULL;
     sc_status st = sc__fptable_make(ctx, wr->vol, wr->cam,
-                                    opts->table_nodes ? opts->table_nodes : SC__TABLE_NODES_DEFAULT, 4,
+                                    opts->table_nodes, 4,
                                     opts->threads, &t);
     if (st != SC_OK)
         return st;

@@ -118,15 +118,46 @@ static sc_status view_setup(oom_case *c, sc_context *ctx, int axis)
 
 static sc_status base_setup(oom_case *c, sc_context *ctx) { return view_setup(c, ctx, 0); }
 
-static sc_status store_setup_view(oom_case *c, sc_context *ctx, int axis)
+/* Page stores, or table stores with a coarse table (4 nodes a pixel:
+ * the paths are the same as the default's, the sweep stays fast). */
+static sc_preprocess_opts oom_store_opts(int table)
+{
+    sc_preprocess_opts po;
+    sc_preprocess_opts_init(&po);
+    po.footprints = table ? SC_FOOTPRINTS_TABLE : SC_FOOTPRINTS_PAGES;
+    po.table_nodes = 4;
+    return po;
+}
+
+static sc_status store_setup_kind(oom_case *c, sc_context *ctx, int axis, int table)
 {
     sc_status st = view_setup(c, ctx, axis);
+    sc_preprocess_opts po = oom_store_opts(table);
     if (st == SC_OK)
-        st = sc_preprocess(c->vol, c->cam, c->path, NULL);
+        st = sc_preprocess(c->vol, c->cam, c->path, &po);
+    return st;
+}
+
+static sc_status store_setup_view(oom_case *c, sc_context *ctx, int axis)
+{
+    return store_setup_kind(c, ctx, axis, 0);
+}
+
+static sc_status table_session_setup(oom_case *c, sc_context *ctx)
+{
+    sc_status st = store_setup_kind(c, ctx, 0, 1);
+    if (st == SC_OK)
+        st = sc_store_open(ctx, c->path, NULL, &c->store);
+    if (st == SC_OK)
+        st = sc_session_create(ctx, c->store, sc_volume_coeffs(c->vol), NULL, &c->ses);
     return st;
 }
 
 static sc_status store_setup(oom_case *c, sc_context *ctx) { return store_setup_view(c, ctx, 0); }
+static sc_status store_setup_table(oom_case *c, sc_context *ctx)
+{
+    return store_setup_kind(c, ctx, 0, 1);
+}
 
 static sc_status session_setup_view(oom_case *c, sc_context *ctx, int axis)
 {
@@ -151,6 +182,7 @@ static sc_status storeless_setup(oom_case *c, sc_context *ctx)
     sc_session_opts so;
     sc_session_opts_init(&so);
     so.shading = 1;
+    so.table_nodes = 4; /* a coarse footprint table: interior and boundary paths */
     if (st == SC_OK)
         st = sc_session_create_storeless(ctx, c->vol, c->cam, &so, &c->ses);
     return st;
@@ -182,8 +214,9 @@ static sc_status scene_setup(oom_case *c, sc_context *ctx)
 static sc_status scene_store_setup(oom_case *c, sc_context *ctx)
 {
     sc_status st = scene_setup(c, ctx);
+    sc_preprocess_opts po = oom_store_opts(0);
     if (st == SC_OK)
-        st = sc_scene_preprocess(c->scene, c->cam, c->spath, NULL);
+        st = sc_scene_preprocess(c->scene, c->cam, c->spath, &po);
     return st;
 }
 
@@ -214,6 +247,11 @@ static sc_status step_preprocess(oom_case *c)
     sc_preprocess_opts_init(&po);
     po.footprints = SC_FOOTPRINTS_PAGES; /* a page store is what this tests */
     po.threads = 2;
+    return sc_preprocess(c->vol, c->cam, c->path, &po);
+}
+static sc_status step_table_preprocess(oom_case *c)
+{
+    sc_preprocess_opts po = oom_store_opts(1);
     return sc_preprocess(c->vol, c->cam, c->path, &po);
 }
 static sc_status step_store_open_render(oom_case *c)
@@ -286,7 +324,8 @@ static sc_status step_scene_render(oom_case *c)
 }
 static sc_status step_scene_preprocess(oom_case *c)
 {
-    return sc_scene_preprocess(c->scene, c->cam, c->spath, NULL);
+    sc_preprocess_opts po = oom_store_opts(1);
+    return sc_scene_preprocess(c->scene, c->cam, c->spath, &po);
 }
 static sc_status step_scene_session_create(oom_case *c)
 {
@@ -403,6 +442,10 @@ void test_out_of_memory_sweep(void)
         {"render", base_setup, step_render},
         {"image_files", base_setup, step_image_files},
         {"preprocess", base_setup, step_preprocess},
+        {"table_preprocess", base_setup, step_table_preprocess},
+        {"table_store_open_render", store_setup_table, step_store_open_render},
+        {"table_session_edit", table_session_setup, step_session_edit},
+        {"table_session_brush", table_session_setup, step_session_brush},
         {"store_open_render", store_setup, step_store_open_render},
         {"session_create", session_setup, step_session_create},
         {"session_edit", session_setup, step_session_edit},

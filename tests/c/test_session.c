@@ -512,7 +512,7 @@ void test_session_storeless_vs_store(void)
         CHECK_OK(sc_session_image(c, ic));
         sc_table_info ti;
         CHECK_OK(sc_session_view_table(c, 0, &ti));
-        CHECK(ti.kind == SC_TABLE_GRID && ti.nodes == 64);
+        CHECK(ti.kind == SC_TABLE_GRID && sc_test_default_nodes(&ti));
         double moved = 0, tmax = 0, worst = 0;
         for (size_t x = 0; x < (size_t)12 * 13 * 11; x++)
             moved += fabs(sc_session_coeffs(c)[x] - sc_volume_coeffs(f.vol)[x]);

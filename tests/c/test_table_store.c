@@ -89,7 +89,7 @@ void test_table_store_sessions(void)
     sc_table_info ti;
     CHECK_OK(sc_store_table_info(st, &ti));
     CHECK(in.version == 2 && in.page_count == 0);
-    CHECK(ti.kind == SC_TABLE_GRID && ti.nodes == 64 && ti.taps == 4);
+    CHECK(ti.kind == SC_TABLE_GRID && sc_test_default_nodes(&ti) && ti.taps == 4);
     /* valid cubic on 12^3: interior coefficients 3..8 per axis */
     CHECK(ti.interior == 6 * 6 * 6 && ti.boundary == (uint64_t)n * n * n - 216);
     CHECK(ti.max_error > 0 && ti.max_error < 1e-6 * ti.max_weight);

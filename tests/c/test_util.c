@@ -235,3 +235,13 @@ sc_camera *test_oblique_camera(sc_context *ctx, const sc_volume *vol, int32_t w,
     CHECK_OK(sc_camera_create(ctx, &cd, vol, &cam));
     return cam;
 }
+
+#include "splinecast_store.h"
+
+int sc_test_default_nodes(const sc_table_info *ti)
+{
+    double across = ti->footprint[0] < ti->footprint[1] ? ti->footprint[0] : ti->footprint[1];
+    int n = ti->nodes;
+    return n >= 1 && n <= 256 && (n & (n - 1)) == 0 && (n == 256 || n * across >= 960) &&
+           (n == 1 || n / 2 * across < 960);
+}
