@@ -237,7 +237,26 @@ void sc__fptable_destroy(sc__fptable *t)
     sc__free(t->ctx, t);
 }
 
-/* Plane `task` (py * s + px) of the grid, node by node. */
+/* Node (n, m) is kept by the table (inside its planes). */
+static int sc__node_kept(const sc__fptable *t, int64_t n, int64_t m)
+{
+    int32_t X = sc__floordiv(n, t->s), Y = sc__floordiv(m, t->s);
+    return X >= t->X0 && X < t->X0 + t->NX && Y >= t->Y0 && Y < t->Y0 + t->NY;
+}
+
+static double *sc__node_at(const sc__fptable *t, int64_t n, int64_t m)
+{
+    int32_t X = sc__floordiv(n, t->s), Y = sc__floordiv(m, t->s);
+    int32_t px = (int32_t)(n - (int64_t)X * t->s), py = (int32_t)(m - (int64_t)Y * t->s);
+    return t->planes + ((size_t)py * t->s + px) * (size_t)t->NX * t->NY +
+           (size_t)(Y - t->Y0) * t->NX + (size_t)(X - t->X0);
+}
+
+/* Plane `task` (py * s + px) of the grid, node by node.  F vanishes past
+ * rx, ry, and F(-d) = F(d) (the support box and B are symmetric about
+ * its centre): a node whose mirror the table keeps in the upper half is
+ * left to the task of its mirror, which writes both.  Each node has one
+ * writer, so tasks never race. */
 static sc_status sc__fptable_plane(void *job, size_t task, int worker)
 {
     (void)worker;
@@ -246,11 +265,18 @@ static sc_status sc__fptable_plane(void *job, size_t task, int worker)
     double *pl = t->planes + task * (size_t)t->NX * t->NY;
     for (int32_t Y = 0; Y < t->NY; Y++)
         for (int32_t X = 0; X < t->NX; X++) {
-            double dx = (double)((int64_t)(X + t->X0) * t->s + px) / t->s;
-            double dy = (double)((int64_t)(Y + t->Y0) * t->s + py) / t->s;
+            int64_t n = (int64_t)(X + t->X0) * t->s + px, m = (int64_t)(Y + t->Y0) * t->s + py;
+            int lower = m < 0 || (m == 0 && n < 0);
+            if (lower && sc__node_kept(t, -n, -m))
+                continue;
+            double dx = (double)n / t->s, dy = (double)m / t->s, f = 0;
+            if (fabs(dx) <= t->rx && fabs(dy) <= t->ry)
+                f = sc__fptable_exact(t, dx, dy);
             /* F >= 0: a negative node is rounding (a piece's Gauss sum) */
-            double f = sc__fptable_exact(t, dx, dy);
-            pl[(size_t)Y * t->NX + X] = f > 0 ? f : 0;
+            f = f > 0 ? f : 0;
+            pl[(size_t)Y * t->NX + X] = f;
+            if (!lower && (n || m) && sc__node_kept(t, -n, -m))
+                *sc__node_at(t, -n, -m) = f;
         }
     return SC_OK;
 }
