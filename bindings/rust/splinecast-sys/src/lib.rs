@@ -126,6 +126,32 @@ pub struct sc_preprocess_opts {
     pub page_base: u64,
     pub progress: sc_progress_fn,
     pub progress_user: *mut c_void,
+    /// SC_FOOTPRINTS_AUTO (0), _PAGES (1) or _TABLE (2)
+    pub footprints: c_int,
+    pub table_nodes: c_int,
+}
+
+pub const SC_FOOTPRINTS_AUTO: c_int = 0;
+pub const SC_FOOTPRINTS_PAGES: c_int = 1;
+pub const SC_FOOTPRINTS_TABLE: c_int = 2;
+pub const SC_TABLE_NONE: c_int = 0;
+pub const SC_TABLE_GRID: c_int = 1;
+pub const SC_TABLE_AXIS: c_int = 2;
+
+/// A footprint table (splinecast_store.h, sc_table_info).
+#[repr(C)]
+#[derive(Clone, Copy, Default, Debug)]
+pub struct sc_table_info {
+    pub kind: c_int,
+    pub nodes: c_int,
+    pub taps: c_int,
+    pub max_weight: c_double,
+    pub max_error: c_double,
+    pub rms_error: c_double,
+    pub footprint: [c_double; 2],
+    pub bytes: u64,
+    pub interior: u64,
+    pub boundary: u64,
 }
 
 #[repr(C)]
@@ -207,6 +233,9 @@ pub struct sc_session_opts {
     pub threads: c_int,
     pub progress: sc_progress_fn,
     pub progress_user: *mut c_void,
+    /// nodes a pixel of a storeless orthographic view's footprint table (0
+    /// the default, -1 none: every footprint integrated exactly)
+    pub table_nodes: c_int,
 }
 
 /// The iso-surface and its lighting (docs/shading.md).
@@ -341,6 +370,7 @@ extern "C" {
                          opts: *const sc_store_open_opts, out: *mut *mut sc_store) -> sc_status;
     pub fn sc_store_close(store: *mut sc_store);
     pub fn sc_store_get_info(store: *const sc_store, info: *mut sc_store_info);
+    pub fn sc_store_table_info(store: *const sc_store, info: *mut sc_table_info) -> sc_status;
     pub fn sc_store_render(store: *mut sc_store, coeffs: *const c_double, threads: c_int,
                            img: *mut sc_image) -> sc_status;
     pub fn sc_store_render_view(store: *mut sc_store, map: *const sc_view_map,
@@ -384,6 +414,8 @@ extern "C" {
                                map: *const sc_view_map, index: *mut c_int) -> sc_status;
     pub fn sc_session_coeffs(s: *const sc_session) -> *const c_double;
     pub fn sc_session_get_stats(s: *const sc_session, st: *mut sc_session_stats);
+    pub fn sc_session_view_table(s: *const sc_session, view: c_int, info: *mut sc_table_info)
+        -> sc_status;
 }
 
 // ---- scenes (splinecast_scene.h), with the `scenes` feature ----------

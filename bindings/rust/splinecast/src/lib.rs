@@ -59,6 +59,9 @@ pub use scene::*;
 pub use surface::*;
 /// A pixel rectangle [x0, x1) x [y0, y1) (empty when x0 >= x1).
 pub use splinecast_sys::sc_rect as Rect;
+/// A footprint table's description, and its kinds (`kind`).
+pub use splinecast_sys::{sc_table_info as TableInfo, SC_TABLE_AXIS as TABLE_AXIS,
+                         SC_TABLE_GRID as TABLE_GRID};
 
 /// A library error: its status code and message.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -423,7 +426,17 @@ fn render_opts_progress(vol: &Volume, cam: &Camera, opts: &RenderOptions,
     Ok(img)
 }
 
-/// Preprocessing options (see splinecast_store.h).
+/// How a store keeps footprints (docs/store-format.md): `Auto` is a table
+/// for orthographic views and pages otherwise.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Footprints {
+    Auto,
+    Pages,
+    Table,
+}
+
+/// Preprocessing options (see splinecast_store.h).  `table_nodes`: nodes a
+/// pixel of a table store's footprint table (0: the default).
 #[derive(Clone, Debug)]
 pub struct PreprocessOptions {
     pub bits: i32,
@@ -432,12 +445,21 @@ pub struct PreprocessOptions {
     pub threads: i32,
     pub brick: i32,
     pub editable: Option<([i32; 3], [i32; 3])>,
+    pub footprints: Footprints,
+    pub table_nodes: i32,
 }
 
 impl Default for PreprocessOptions {
     fn default() -> Self {
-        PreprocessOptions { bits: 8, paper_bound: false, seed: 1, threads: 0, brick: 8, editable: None }
+        PreprocessOptions { bits: 8, paper_bound: false, seed: 1, threads: 0, brick: 8, editable: None,
+                            footprints: Footprints::Auto, table_nodes: 0 }
     }
+}
+
+/// A footprint table (splinecast_store.h, `sc_table_info`): None for a page
+/// store or a view without one.
+fn table_info(raw: ffi::sc_table_info) -> Option<ffi::sc_table_info> {
+    if raw.kind == ffi::SC_TABLE_NONE { None } else { Some(raw) }
 }
 
 /// Build the weight store of (vol, cam) at path.
@@ -450,6 +472,12 @@ impl PreprocessOptions {
         o.seed = self.seed;
         o.threads = self.threads;
         o.brick = self.brick;
+        o.footprints = match self.footprints {
+            Footprints::Auto => ffi::SC_FOOTPRINTS_AUTO,
+            Footprints::Pages => ffi::SC_FOOTPRINTS_PAGES,
+            Footprints::Table => ffi::SC_FOOTPRINTS_TABLE,
+        };
+        o.table_nodes = self.table_nodes;
         if let Some((lo, hi)) = self.editable {
             o.has_editable = 1;
             o.editable_lo = lo;
@@ -513,6 +541,13 @@ impl Store {
         let mut i = unsafe { std::mem::zeroed() };
         unsafe { ffi::sc_store_get_info(self.raw, &mut i) };
         i
+    }
+
+    /// A table store's footprint table; None for a page store.
+    pub fn table(&self) -> Option<ffi::sc_table_info> {
+        let mut t = ffi::sc_table_info::default();
+        unsafe { ffi::sc_store_table_info(self.raw, &mut t) };
+        table_info(t)
     }
 
     fn map(&self, view: Option<&str>) -> Result<ffi::sc_view_map> {
@@ -662,7 +697,9 @@ impl<'s> Session<'s> {
         Session { raw, ctx, dims, progress: None, _stores: PhantomData }
     }
 
-    /// Storeless: exact footprints integrated at each edit.
+    /// Storeless: footprints found at each edit (from the view's footprint
+    /// table for interior coefficients of an orthographic view, otherwise
+    /// integrated exactly).
     pub fn storeless(vol: &Volume, cam: &Camera, iso: Option<f64>) -> Result<Session<'static>> {
         Session::storeless_lit(vol, cam, iso.map(Surface::at))
     }
@@ -801,6 +838,14 @@ impl<'s> Session<'s> {
         let mut s = ffi::sc_session_stats::default();
         unsafe { ffi::sc_session_get_stats(self.raw, &mut s) };
         s
+    }
+
+    /// The footprint table a view takes interior footprints from (its
+    /// store's, or its own when storeless and orthographic); None if none.
+    pub fn table(&self, view: i32) -> Result<Option<ffi::sc_table_info>> {
+        let mut t = ffi::sc_table_info::default();
+        self.ctx.check(unsafe { ffi::sc_session_view_table(self.raw, view, &mut t) })?;
+        Ok(table_info(t))
     }
 }
 

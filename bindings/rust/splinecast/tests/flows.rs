@@ -25,7 +25,8 @@ fn store_session_and_views() {
     let vol = Volume::new(&p, [10, 10, 10], 4).unwrap();
     let cam = Camera::axis(&vol, "+z", 30, 30).unwrap();
     let path = tmp("s.scs");
-    preprocess(&vol, &cam, &path, &PreprocessOptions { brick: 4, ..Default::default() }).unwrap();
+    let pages = PreprocessOptions { brick: 4, footprints: Footprints::Pages, ..Default::default() };
+    preprocess(&vol, &cam, &path, &pages).unwrap();
     let store = Store::open(&path, 1 << 16).unwrap();
     let info = store.info();
     assert_eq!(info.dims, [10, 10, 10]);
