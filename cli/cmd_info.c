@@ -49,23 +49,46 @@ static void print_store(const char *name, const sc_store *s)
                "fovy %.6g\n",
                c->width, c->height, c->eye[0], c->eye[1], c->eye[2], c->dir[0], c->dir[1],
                c->dir[2], c->fovy_deg);
-    printf("quantization %d bits, bound %s, seed %llu, paper bound %.6g, largest weight %.6g\n",
-           in.bits, in.bound == SC_BOUND_PAPER ? "paper" : "tight", (unsigned long long)in.seed,
-           in.paper_bound, in.max_weight);
+    sc_table_info t;
+    sc_store_table_info(s, &t);
     printf("editable     %d:%d,%d:%d,%d:%d%s\n", in.editable_lo[0], in.editable_hi[0],
            in.editable_lo[1], in.editable_hi[1], in.editable_lo[2], in.editable_hi[2],
            in.has_base ? " (the rest baked into a base image)" : " (the whole mesh)");
-    printf("pages        %llu (%d x %d x %d bricks of %d^3)\n", (unsigned long long)in.page_count,
-           in.pages[0], in.pages[1], in.pages[2], in.brick[0]);
     printf("size         %llu bytes (%.1f MB)\n", (unsigned long long)in.file_bytes,
            in.file_bytes / 1e6);
+    if (t.kind != SC_TABLE_NONE) {
+        /* a table store: the table, and what is left to exact integration */
+        printf("footprints   table\n");
+        if (t.kind == SC_TABLE_AXIS)
+            printf("table        axis view: closed form, exact; %llu bytes\n",
+                   (unsigned long long)t.bytes);
+        else
+            printf("table        %d nodes a pixel, %s interpolation, one footprint of %.1f x "
+                   "%.1f pixels; %llu bytes (%.1f MB) of %llu\n",
+                   t.nodes, t.taps == 4 ? "cubic" : "linear", t.footprint[0], t.footprint[1],
+                   (unsigned long long)t.bytes, t.bytes / 1e6, (unsigned long long)in.file_bytes);
+        printf("table error  largest %.3g, rms %.3g of the largest weight %.6g (every weight "
+               "within %.3g)\n",
+               t.max_error / t.max_weight, t.rms_error / t.max_weight, t.max_weight,
+               2 * t.max_error / t.max_weight);
+        printf("coefficients %llu interior (from the table), %llu on the boundary shell "
+               "(integrated exactly when edited)\n",
+               (unsigned long long)t.interior, (unsigned long long)t.boundary);
+        return;
+    }
+    printf("footprints   pages\n");
+    printf("quantization %d bits, bound %s, seed %llu, paper bound %.6g, largest weight %.6g\n",
+           in.bits, in.bound == SC_BOUND_PAPER ? "paper" : "tight", (unsigned long long)in.seed,
+           in.paper_bound, in.max_weight);
+    printf("pages        %llu (%d x %d x %d bricks of %d^3)\n", (unsigned long long)in.page_count,
+           in.pages[0], in.pages[1], in.pages[2], in.brick[0]);
     printf("entries      %llu over %llu coefficients\n", (unsigned long long)in.entries,
            (unsigned long long)in.coefficients);
     if (in.entries)
         printf("bytes/weight %.3f total (%.3f weights, %.3f pixel indices and offsets)\n",
                (double)in.file_bytes / in.entries, (double)in.weight_bytes / in.entries,
                (double)in.index_bytes / in.entries);
-    printf("footprints   (pixels: coefficients)\n");
+    printf("histogram    footprint pixels: coefficients\n");
     for (int b = 0; b < SC_STORE_HIST_BINS; b++) {
         if (!in.hist[b])
             continue;

@@ -20,13 +20,23 @@ static const char HELP[] =
     "       splinecast preprocess --scene FILE.json [VIEW FLAGS] -o STORE [FLAGS]\n"
     "\n"
     "Store, for the view, every coefficient's footprint (the pixels its weight\n"
-    "reaches) with its weights quantized to --bits bits with error dispersion.\n"
-    "The mesh comes from --coeffs; its values matter only with --editable.\n"
+    "reaches).  An orthographic view gets a table store by default: one footprint\n"
+    "table serves every interior coefficient (its weights within about 1e-9 of\n"
+    "exact), the boundary shell is integrated exactly when edited, and a render\n"
+    "through it is exact.  A perspective view (or --footprints pages) gets pages:\n"
+    "every footprint with its weights quantized to --bits bits with error\n"
+    "dispersion.  The mesh comes from --coeffs; its values matter only with\n"
+    "--editable (pages).\n"
     "With --scene, one store over all the scene's patches (docs/scenes.md), the\n"
     "view framing the whole scene; --editable is then refused.\n"
     "\n"
     "Store:\n"
     "  -o, --output STORE       the store file (written atomically)\n"
+    "  --footprints table|pages the kind of store (default: table for orthographic\n"
+    "                           views, pages for perspective ones)\n"
+    "  --table-nodes N          nodes a pixel of the footprint table, 1..256 (default:\n"
+    "                           as many as put 960 nodes across a footprint)\n"
+    "Pages:\n"
     "  --bits B                 bits per weight, 4..16 (default 8)\n"
     "  --bound tight|paper      quantization bound: the largest weight in each page\n"
     "                           (tight, default) or the a-priori bound of the paper\n"
@@ -88,6 +98,24 @@ int cli_cmd_preprocess(int argc, char **argv)
             if (!val)
                 goto missing;
             scene = val;
+        } else if (!strcmp(f, "--footprints")) {
+            if (val && !strcmp(val, "table"))
+                po.footprints = SC_FOOTPRINTS_TABLE;
+            else if (val && !strcmp(val, "pages"))
+                po.footprints = SC_FOOTPRINTS_PAGES;
+            else {
+                fprintf(stderr, "splinecast preprocess: --footprints %s: expected table or pages\n",
+                        val ? val : "(missing)");
+                return CLI_USAGE;
+            }
+        } else if (!strcmp(f, "--table-nodes")) {
+            if (!val || !cli_parse_list(val, &x, 1) || x != floor(x) || x < 1 || x > 256) {
+                fprintf(stderr,
+                        "splinecast preprocess: --table-nodes %s: expected an integer 1..256\n",
+                        val ? val : "(missing)");
+                return CLI_USAGE;
+            }
+            po.table_nodes = (int)x;
         } else if (!strcmp(f, "--bits")) {
             if (!val || !cli_parse_list(val, &x, 1) || x != floor(x) || x < 4 || x > 16) {
                 fprintf(stderr, "splinecast preprocess: --bits %s: expected an integer 4..16\n",
@@ -211,10 +239,18 @@ int cli_cmd_preprocess(int argc, char **argv)
     }
     sc_store_info in;
     sc_store_get_info(s, &in);
+    sc_table_info t;
+    sc_store_table_info(s, &t);
     sc_store_close(s);
-    printf("wrote %s: %llu entries, %.1f MB, %.3f bytes per weight, %.2f s\n", store,
-           (unsigned long long)in.entries, in.file_bytes / 1e6,
-           in.entries ? (double)in.file_bytes / in.entries : 0.0, dt);
+    if (t.kind != SC_TABLE_NONE)
+        printf("wrote %s: table store (%s), weights within %.3g of the largest, %.1f MB, "
+               "%.2f s\n",
+               store, t.kind == SC_TABLE_AXIS ? "axis view, closed form" : "interpolated",
+               2 * t.max_error / t.max_weight, in.file_bytes / 1e6, dt);
+    else
+        printf("wrote %s: %llu entries, %.1f MB, %.3f bytes per weight, %.2f s\n", store,
+               (unsigned long long)in.entries, in.file_bytes / 1e6,
+               in.entries ? (double)in.file_bytes / in.entries : 0.0, dt);
     rc = CLI_OK;
 done:
     sc_camera_destroy(cam);

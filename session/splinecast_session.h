@@ -57,7 +57,7 @@ typedef struct sc_session_opts {
      * footprints are otherwise integrated at every edit): nodes a pixel
      * of the view's table, which then gives every interior coefficient's
      * footprint (docs/math.md, Footprint tables); 0 = the default (as many
-     * as put 960 nodes across a footprint: 64 on a 121^3 mesh at 512^2),
+     * as put 960 nodes across a footprint: 63 on a 121^3 mesh at 512^2),
      * -1 = no table, every footprint integrated exactly.  A view on a
      * table store uses the store's table. */
     int table_nodes;

@@ -28,6 +28,15 @@
 #include <math.h>
 #include <string.h>
 
+double *sc__fptable_planes_alloc(sc_context *ctx, size_t count)
+{
+    double *p = sc__alloc(ctx, (count + SC__FPT_ROW_SLACK) * sizeof *p);
+    if (p)
+        for (size_t k = 0; k < SC__FPT_ROW_SLACK; k++)
+            p[count + k] = 0;
+    return p;
+}
+
 int sc__fptable_applies(const sc_camera *cam)
 {
     return cam && cam->info.projection == SC_ORTHOGRAPHIC;
@@ -213,15 +222,15 @@ sc_status sc__fptable_geometry(sc_context *ctx, const sc_volume *vol, const sc_c
         t->kind = SC__FPT_GRID;
         if (s == 0) {
             double across = t->rx < t->ry ? 2 * t->rx : 2 * t->ry;
-            for (s = 1; s < 256 && s * across < SC__TABLE_NODES_ACROSS; s *= 2)
-                ;
+            double want = ceil(SC__TABLE_NODES_ACROSS / across);
+            s = !(want >= 1) ? 1 : want > 256 ? 256 : (int)want;
             t->s = s;
         }
         /* nodes reach every tap of a pixel within rx + 2/s of the centre */
         t->N[0] = (int32_t)ceil(t->rx * s) + 6;
         t->N[1] = (int32_t)ceil(t->ry * s) + 6;
         t->X0 = sc__floordiv(-t->N[0], s);
-        t->NX = sc__floordiv(t->N[0], s) - t->X0 + 1 + 8;
+        t->NX = sc__floordiv(t->N[0], s) - t->X0 + 1;
         t->Y0 = sc__floordiv(-t->N[1], s);
         t->NY = sc__floordiv(t->N[1], s) - t->Y0 + 1;
     }
@@ -300,7 +309,7 @@ sc_status sc__fptable_make(sc_context *ctx, const sc_volume *vol, const sc_camer
                             "pixels would take more than 2^31 nodes",
                             s, 2 * t->rx, 2 * t->ry);
         }
-        if (!(t->planes = sc__alloc(ctx, count * sizeof *t->planes))) {
+        if (!(t->planes = sc__fptable_planes_alloc(ctx, count))) {
             sc__fptable_destroy(t);
             return SC_OUT_OF_MEMORY;
         }

@@ -13,8 +13,7 @@ enum {
 
 #define SC__FPT_TAPS_MAX 4
 /* Nodes across the narrower side of one footprint when the caller gives
- * no count: the count a pixel is the power of two (1..256) that reaches
- * it.  Interpolation error depends on nodes per footprint, not per
+ * no count: the count a pixel (1..256) is the least that reaches it.  Interpolation error depends on nodes per footprint, not per
  * pixel: this keeps weights within about 1e-9 of the largest (64 nodes
  * a pixel on the built-in chair at 512^2, docs/performance.md) and a
  * table of a few MB whatever the view. */
@@ -40,10 +39,12 @@ typedef struct sc__fptable {
      * phase as an NX x NY raster of whole pixels from (X0, Y0), so that
      * one interpolation tap over a row of pixels reads consecutive
      * doubles. */
-    int32_t N[2], X0, Y0, NX, NY; /* NX has 8 columns past the last
-                                     node, so that rows can be read in
-                                     whole vectors */
-    double *planes; /* s * s planes of NX * NY, plane (py * s + px) */
+    int32_t N[2], X0, Y0, NX, NY;
+    double *planes; /* s * s planes of NX * NY, plane (py * s + px),
+                       then SC__FPT_ROW_SLACK zeros: rows are read in
+                       whole vectors, past their end into the next row
+                       (into the slack after the last), and what is read
+                       past a footprint's width is never used */
     /* Axis: the parametric axis of the rays, and 1 / |dp[axis]|. */
     int axis;
     double inv_len;
@@ -52,6 +53,10 @@ typedef struct sc__fptable {
      * largest F, so that err_max / fmax is the table's relative error. */
     double fmax, err_max, err_rms;
 } sc__fptable;
+
+#define SC__FPT_ROW_SLACK 8
+/* Room for count nodes and the slack (zeroed); from ctx's allocator. */
+double *sc__fptable_planes_alloc(sc_context *ctx, size_t count);
 
 /* Whether a table can serve this view: orthographic cameras only. */
 int sc__fptable_applies(const sc_camera *cam);

@@ -87,7 +87,7 @@ sc_status sc__fptable_load(sc_store *s, const char *path, uint64_t off, uint64_t
              !(erms >= 0) || !isfinite(erms))
         st = SC__BAD("store: '%s' footprint table has a non-finite or negative measure", path);
     uint64_t nodes = (n - SC__TABLE_HEAD - 4) / 8;
-    if (st == SC_OK && nodes && !(geom->planes = sc__alloc(ctx, (size_t)nodes * 8)))
+    if (st == SC_OK && nodes && !(geom->planes = sc__fptable_planes_alloc(ctx, (size_t)nodes)))
         st = SC_OUT_OF_MEMORY;
     for (uint64_t k = 0; st == SC_OK && k < nodes; k++) {
         double v = sc__get_f64(b + SC__TABLE_HEAD + 8 * k);

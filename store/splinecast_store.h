@@ -102,8 +102,8 @@ typedef struct sc_preprocess_opts {
     void *progress_user;
     /* A table store holds one footprint for every interior coefficient
      * of an orthographic view, sampled exactly `table_nodes` times a
-     * pixel (0: the power of two that puts 960 nodes across a
-     * footprint) and interpolated (docs/math.md, Footprint tables); the
+     * pixel (0: as many as put 960 nodes across a footprint) and
+     * interpolated (docs/math.md, Footprint tables); the
      * boundary shell's footprints are integrated exactly when edited, and
      * a full render is a direct render.  bits, bound, seed, brick and
      * mem_budget then do not apply. */

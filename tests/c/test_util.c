@@ -241,7 +241,6 @@ sc_camera *test_oblique_camera(sc_context *ctx, const sc_volume *vol, int32_t w,
 int sc_test_default_nodes(const sc_table_info *ti)
 {
     double across = ti->footprint[0] < ti->footprint[1] ? ti->footprint[0] : ti->footprint[1];
-    int n = ti->nodes;
-    return n >= 1 && n <= 256 && (n & (n - 1)) == 0 && (n == 256 || n * across >= 960) &&
-           (n == 1 || n / 2 * across < 960);
+    double want = ceil(960 / across);
+    return ti->nodes == (want < 1 ? 1 : want > 256 ? 256 : (int)want);
 }

@@ -81,8 +81,8 @@ int test_dir_entries(const char *dir);
 /* How many entries of dir start with prefix. */
 int test_dir_prefix_count(const char *dir, const char *prefix);
 
-/* A table's node count is the default: the power of two that first puts
- * 960 nodes across the narrower side of a footprint (1..256). */
+/* A table's node count is the default: the least that puts 960 nodes
+ * across the narrower side of a footprint (1..256). */
 struct sc_table_info;
 int sc_test_default_nodes(const struct sc_table_info *ti);
 

@@ -454,15 +454,26 @@ def render(volume: Volume, camera: Camera, iso=None, threads: int = 0, *, iso_be
                            threads, progress))
 
 
+_FOOTPRINTS = {None: 0, "pages": 1, "table": 2}
+
+
 def preprocess(volume: Volume, camera: Camera, path: Union[str, os.PathLike], *, bits: int = 8,
                bound: str = "tight", seed: int = 1, threads: int = 0, brick: int = 8,
                editable: Optional[Sequence[Tuple[int, int]]] = None,
-               mem: Union[int, str, None] = None, progress: Optional[Progress] = None) -> None:
+               mem: Union[int, str, None] = None, progress: Optional[Progress] = None,
+               footprints: Optional[str] = None, table_nodes: int = 0) -> None:
     """Build a weight store (docs/store-format.md); editable=((i0,i1),(j0,j1),(k0,k1)).
-    A cancelled run leaves no file (an existing one stays as it was)."""
+    footprints: "table" (one footprint table for every interior coefficient;
+    orthographic views only), "pages" (every footprint, quantized to `bits`),
+    or None: a table for an orthographic camera, pages otherwise; table_nodes:
+    nodes a pixel of the table (0: the default). A cancelled run leaves no
+    file (an existing one stays as it was)."""
+    if footprints not in _FOOTPRINTS:
+        raise ValueError(f"footprints {footprints!r}: expected 'table', 'pages' or None")
     ed = None if editable is None else tuple(tuple(int(x) for x in r) for r in editable)
     _c.preprocess(volume._raw, camera._raw, os.fspath(path), bits, _BOUNDS[bound], seed,
-                  threads, brick, ed, _bytes(mem), progress)
+                  threads, brick, ed, _bytes(mem), _FOOTPRINTS[footprints], table_nodes,
+                  progress)
 
 
 class Store:
@@ -574,13 +585,23 @@ class Session(_Sculpting):
 
     @classmethod
     def storeless(cls, volume: Volume, camera: Camera, **kw) -> "Session":
-        """Exact footprints integrated at each edit; no store."""
+        """No store: footprints found at each edit, from the view's footprint
+        table for interior coefficients of an orthographic view, otherwise
+        integrated exactly."""
         return cls(None, volume, _camera=camera, **kw)
 
     def set_progress(self, progress: Optional[Progress]) -> None:
         """Progress and cancel of the later edits, brushes and added views
         (None: none). A cancelled edit changes nothing."""
         self._raw.set_progress(progress)
+
+    def table(self, view: int = 0) -> Optional[dict]:
+        """The footprint table view `view` takes interior footprints from
+        (its store's, or its own when storeless and orthographic): kind,
+        nodes, taps, max_weight, max_error (every weight is within twice
+        it), rms_error, footprint, bytes, interior, boundary; None if the
+        view has none."""
+        return self._raw.table(view)
 
     def set(self, indices, values):
         """Set coefficients: indices (n, 3), values (n,). One atomic batch;

@@ -885,13 +885,14 @@ static PyObject *py_preprocess(PyObject *self, PyObject *args)
     unsigned long long seed;
     PyObject *editable, *progress = Py_None;
     Py_ssize_t mem;
-    int bound;
+    int bound, footprints;
     py_progress pp;
-    if (!PyArg_ParseTuple(args, "O!O!siiKiiOn|O", &VolumeType, &vol, &CameraType, &cam, &path,
+    if (!PyArg_ParseTuple(args, "O!O!siiKiiOnii|O", &VolumeType, &vol, &CameraType, &cam, &path,
                           &po.bits, &bound, &seed, &po.threads, &po.brick, &editable, &mem,
-                          &progress) ||
+                          &footprints, &po.table_nodes, &progress) ||
         !py_progress_parse(progress, &pp))
         return NULL;
+    po.footprints = (sc_footprints)footprints;
     po.progress = py_progress_fn(&pp);
     po.progress_user = &pp;
     po.bound = (sc_bound_mode)bound;
@@ -1003,6 +1004,20 @@ static PyObject *Store_close(Store *o, PyObject *unused)
     Py_RETURN_NONE;
 }
 
+/* A footprint table as a dict, or None. */
+static PyObject *table_dict(const sc_table_info *t)
+{
+    if (t->kind == SC_TABLE_NONE)
+        Py_RETURN_NONE;
+    return Py_BuildValue("{s:s,s:i,s:i,s:d,s:d,s:d,s:(dd),s:K,s:K,s:K}", "kind",
+                         t->kind == SC_TABLE_AXIS ? "axis" : "grid", "nodes", t->nodes, "taps",
+                         t->taps, "max_weight", t->max_weight, "max_error", t->max_error,
+                         "rms_error", t->rms_error, "footprint", t->footprint[0], t->footprint[1],
+                         "bytes", (unsigned long long)t->bytes, "interior",
+                         (unsigned long long)t->interior, "boundary",
+                         (unsigned long long)t->boundary);
+}
+
 static PyObject *Store_info(Store *o, PyObject *unused)
 {
     (void)unused;
@@ -1010,12 +1025,19 @@ static PyObject *Store_info(Store *o, PyObject *unused)
         return NULL;
     sc_store_info in;
     sc_store_get_info(o->store, &in);
-    PyObject *hist = PyList_New(SC_STORE_HIST_BINS);
+    sc_table_info ti;
+    sc_store_table_info(o->store, &ti);
+    PyObject *hist = PyList_New(SC_STORE_HIST_BINS), *table = table_dict(&ti);
     for (int b = 0; hist && b < SC_STORE_HIST_BINS; b++)
         PyList_SET_ITEM(hist, b, PyLong_FromUnsignedLongLong(in.hist[b]));
+    if (!hist || !table) {
+        Py_XDECREF(hist);
+        Py_XDECREF(table);
+        return NULL;
+    }
     return Py_BuildValue(
         "{s:I,s:(iii),s:(iii),s:s,s:i,s:s,s:K,s:(iii),s:((ii)(ii)(ii)),s:O,s:K,s:K,s:K,s:K,"
-        "s:K,s:K,s:d,s:d,s:(ii),s:N}",
+        "s:K,s:K,s:d,s:d,s:(ii),s:N,s:s,s:N}",
         "version", in.version, "dims", in.dims[0], in.dims[1], in.dims[2], "orders",
         in.orders[0], in.orders[1], in.orders[2], "domain",
         in.domain == SC_DOMAIN_FULL ? "full" : "valid", "bits", in.bits, "bound",
@@ -1028,7 +1050,7 @@ static PyObject *Store_info(Store *o, PyObject *unused)
         (unsigned long long)in.file_bytes, "weight_bytes", (unsigned long long)in.weight_bytes,
         "index_bytes", (unsigned long long)in.index_bytes, "paper_bound", in.paper_bound,
         "max_weight", in.max_weight, "size", in.camera.width, in.camera.height, "histogram",
-        hist);
+        hist, "footprints", ti.kind == SC_TABLE_NONE ? "pages" : "table", "table", table);
 }
 
 static int parse_map(Store *o, PyObject *map, sc_view_map *m)
@@ -1580,6 +1602,18 @@ static PyObject *session_stats_locked(Session *o, PyObject *unused)
                          "views", sc_session_view_count(o->s));
 }
 
+static PyObject *session_table_locked(Session *o, PyObject *args)
+{
+    int view = 0;
+    if (!PyArg_ParseTuple(args, "|i", &view) || !session_open(o))
+        return NULL;
+    sc_table_info t;
+    sc_status st = sc_session_view_table(o->s, view, &t);
+    if (st != SC_OK)
+        return raise_ctx(o->ctx, st);
+    return table_dict(&t);
+}
+
 static PyObject *session_take_dirty_locked(Session *o, PyObject *args)
 {
     int view = 0;
@@ -1658,6 +1692,7 @@ SESSION_LOCKED(add_view, PyObject *)
 SESSION_LOCKED(add_camera, PyObject *)
 SESSION_LOCKED(stats, PyObject *)
 SESSION_LOCKED(take_dirty, PyObject *)
+SESSION_LOCKED(table, PyObject *)
 SESSION_LOCKED(display, PyObject *)
 SESSION_LOCKED(close, PyObject *)
 SESSION_LOCKED(set_progress, PyObject *)
@@ -1682,6 +1717,8 @@ static PyMethodDef Session_methods[] = {
     {"add_view", (PyCFunction)Session_add_view, METH_VARARGS, "add_view(store, [map]) -> index"},
     {"add_camera", (PyCFunction)Session_add_camera, METH_VARARGS, "add_camera(camera) -> index"},
     {"stats", (PyCFunction)Session_stats, METH_NOARGS, "counters"},
+    {"table", (PyCFunction)Session_table, METH_VARARGS,
+     "table([view]) -> the view's footprint table (dict) or None"},
     {"take_dirty", (PyCFunction)Session_take_dirty, METH_VARARGS,
      "take_dirty([view]) -> (x0, y0, x1, y1) since the last take"},
     {"display", (PyCFunction)Session_display, METH_VARARGS,
