@@ -114,8 +114,10 @@ def temps_of(out):
 
 def start_preprocess(big, out):
     before = temps_of(out)
+    # a page store: long enough to be caught working (a table store is not)
     p = subprocess.Popen([CLI, "preprocess", "--coeffs", str(big), "--dir", "1,2,3", "--size",
-                          "768x768", "-o", str(out)], stdout=subprocess.DEVNULL,
+                          "768x768", "--footprints", "pages", "-o", str(out)],
+                         stdout=subprocess.DEVNULL,
                          stderr=subprocess.PIPE, text=True)
     # wait until its temporary exists: it is working
     t0 = time.time()
@@ -185,8 +187,9 @@ def test_sweep_takes_only_unlocked_old_temporaries(tmp_path, vol, kind):
 
 @pytest.fixture
 def store(tmp_path, vol):
-    s = tmp_path / "v.scs"
-    assert run("preprocess", "--coeffs", vol, "--size", "16x16", "-o", s).returncode == 0
+    s = tmp_path / "v.scs"  # pages: the page cache's budget is tested on it
+    assert run("preprocess", "--coeffs", vol, "--size", "16x16", "--footprints", "pages", "-o",
+               s).returncode == 0
     return s
 
 
@@ -332,7 +335,7 @@ def test_seed_out_of_range_is_refused(tmp_path, vol, seed):
 
 def test_seed_largest_value_is_kept(tmp_path, vol):
     r = run("preprocess", "--coeffs", vol, "--size", "8x8", "--seed", "18446744073709551615",
-            "-o", tmp_path / "s.scs")
+            "--footprints", "pages", "-o", tmp_path / "s.scs")
     assert r.returncode == 0, r.stderr
     assert "seed 18446744073709551615" in run("info", tmp_path / "s.scs").stdout
 

@@ -152,7 +152,7 @@ def test_store_format_and_weights_against_scipy(tmp_path, mesh):
     path, P = mesh
     store = tmp_path / "m.scs"
     r = run("preprocess", "--coeffs", path, "--dir", "1,-2,3", "--size", "20x18", "--brick", "3",
-            "--seed", "12345", "-o", store)
+            "--seed", "12345", "--footprints", "pages", "-o", store)
     assert r.returncode == 0, r.stderr
     info, fps = read_store(store)
     assert info["dims"] == (7, 6, 8) and info["bits"] == 8 and info["seed"] == 12345
@@ -184,7 +184,7 @@ def test_store_render_matches_direct(tmp_path, mesh):
     path, P = mesh
     store = tmp_path / "m.scs"
     assert run("preprocess", "--coeffs", path, "--dir", "2,1,-1", "--size", "32x24", "-o",
-               store, "--threads", "2").returncode == 0
+               store, "--threads", "2", "--footprints", "pages").returncode == 0
     r = run("render", "--store", store, "--coeffs", path, "--out", tmp_path / "s.exr")
     assert r.returncode == 0, r.stderr
     assert run("render", "--coeffs", path, "--dir", "2,1,-1", "--size", "32x24", "--out",
@@ -202,7 +202,8 @@ def test_store_render_matches_direct(tmp_path, mesh):
 def test_info_and_editable(tmp_path, mesh):
     path, P = mesh
     store = tmp_path / "e.scs"
-    r = run("preprocess", "--coeffs", path, "--axis", "-x", "--size", "16x16", "--editable",
+    r = run("preprocess", "--coeffs", path, "--axis", "-x", "--size", "16x16", "--footprints",
+            "pages", "--editable",
             "1:4,2:5,0:8", "--bits", "12", "--bound", "paper", "-o", store)
     assert r.returncode == 0, r.stderr
     r = run("info", store)
@@ -234,7 +235,8 @@ def test_info_and_editable(tmp_path, mesh):
 def test_store_errors(tmp_path, mesh):
     path, P = mesh
     store = tmp_path / "m.scs"
-    assert run("preprocess", "--coeffs", path, "--size", "16x16", "-o", store).returncode == 0
+    assert run("preprocess", "--coeffs", path, "--size", "16x16", "--footprints", "pages", "-o",
+               store).returncode == 0
     b = bytearray(store.read_bytes())
     bad = tmp_path / "bad.scs"
     bad.write_bytes(bytes(b[: len(b) // 2]))
