@@ -165,36 +165,37 @@ def stiff_and_drift(tmp):
                         max_err(Y, (1 - np.exp(-img.tau))))), 6e-8, kind="abs")
     # 10^6 edits: tau accumulation drift against a fresh render; and the
     # multiplicative Eq. 14 against it
-    rng = np.random.default_rng(4)
-    P = rng.uniform(0, 100, (24, 24, 24))
-    vol = sc.Volume(P)
-    cam = vol.camera(64, 64, dir=(1, 2, 3))
-    store = os.path.join(tmp, "drift.scs")
-    sc.preprocess(vol, cam, store)
-    with sc.Store(store, mem="1G") as st, sc.Session(st, P) as s_tau, \
-            sc.Session(st, P, mode="multiplicative", sigma=0.01) as s_mul:
-        for _ in range(1000):
-            ijk = rng.integers(0, 24, (1000, 3))
-            dv = rng.uniform(-1, 1, 1000)
-            s_tau.add(ijk, dv)
-            s_mul.add(ijk, dv)
-        Q = s_tau.coeffs.copy()
-        full = st.render(Q).tau
-        scale = np.abs(full).max()
-        inc = s_tau.image().tau
-        case("stiff", "10^6 edits, tau form: max abs(inc - full) / max tau", 0.0,
-             float(max_err(inc, full) / scale), 1e-9, kind="abs")
-        Tm = np.exp(-0.01 * s_mul.image().tau)
-        Tf = np.exp(-0.01 * full)
-        m = Tf > 1e-300
-        case("stiff", "10^6 edits, multiplicative form: max relative T drift", 0.0,
-             float(max_err(Tm[m], Tf[m]) / Tf[m].max()), 1e-6, kind="abs")
+    for kind in ("pages", "table"):  # (a table store's full render is the direct render)
+        rng = np.random.default_rng(4)
+        P = rng.uniform(0, 100, (24, 24, 24))
+        vol = sc.Volume(P)
+        cam = vol.camera(64, 64, dir=(1, 2, 3))
+        store = os.path.join(tmp, "drift-%s.scs" % kind)
+        sc.preprocess(vol, cam, store, footprints=kind)
+        with sc.Store(store, mem="1G") as st, sc.Session(st, P) as s_tau, \
+                sc.Session(st, P, mode="multiplicative", sigma=0.01) as s_mul:
+            for _ in range(1000):
+                ijk = rng.integers(0, 24, (1000, 3))
+                dv = rng.uniform(-1, 1, 1000)
+                s_tau.add(ijk, dv)
+                s_mul.add(ijk, dv)
+            Q = s_tau.coeffs.copy()
+            full = st.render(Q).tau
+            scale = np.abs(full).max()
+            inc = s_tau.image().tau
+            case("stiff", "10^6 edits on a %s store, tau form: max abs(inc - full) / max tau" % kind,
+                 0.0, float(max_err(inc, full) / scale), 1e-9, kind="abs")
+            Tm = np.exp(-0.01 * s_mul.image().tau)
+            Tf = np.exp(-0.01 * full)
+            m = Tf > 1e-300
+            case("stiff", "10^6 edits on a %s store, multiplicative form: max relative T drift"
+                 % kind, 0.0, float(max_err(Tm[m], Tf[m]) / Tf[m].max()), 1e-6, kind="abs")
     # after underflow the multiplicative form cannot recover; tau does
     P = rng.uniform(0, 100, (10, 10, 10))
     vol = sc.Volume(P)
     cam = vol.camera(24, 24, dir=(1, 2, 3))
     store = os.path.join(tmp, "under.scs")
-    sc.preprocess(vol, cam, store)
+    sc.preprocess(vol, cam, store, footprints="pages")
     with sc.Store(store) as st, sc.Session(st, P) as a, \
             sc.Session(st, P, mode="multiplicative") as b:
         for s in (a, b):
@@ -223,7 +224,7 @@ def quantization(tmp):
     for bits in [4, 16]:
         for bound in ["tight", "paper"]:
             path = os.path.join(tmp, "q%d%s.scs" % (bits, bound))
-            sc.preprocess(vol, cam, path, bits=bits, bound=bound)
+            sc.preprocess(vol, cam, path, bits=bits, bound=bound, footprints="pages")
             with sc.Store(path) as st:
                 info = st.info
                 C = info["paper_bound"] if bound == "paper" else info["max_weight"]
@@ -243,6 +244,42 @@ def quantization(tmp):
                      kind="abs")
                 case("quantization", "%d bits, %s bound: mean error / delta" % (bits, bound), 0.0,
                      float(abs(np.mean(errs))), 5 * 0.5 / math.sqrt(len(errs)), kind="abs")
+
+
+def tables(tmp):
+    """Table stores: interpolated weights of interior coefficients against
+    SciPy within the stated bound (twice the table's measured error), the
+    boundary shell's exact, and nodes a pixel against error."""
+    sc = binding()
+    rng = np.random.default_rng(6)
+    P = rng.uniform(0, 100, (12, 12, 12))
+    vol = sc.Volume(P)
+    lo, hi = ref.domain_box(P.shape, (4, 4, 4), "valid")
+    for direction in [(1, 2, 3), (-1, 0.5, 2)]:
+        cam = vol.camera(48, 40, dir=direction)
+        for nodes in [8, 0]:
+            path = os.path.join(tmp, "t%d.scs" % nodes)
+            sc.preprocess(vol, cam, path, table_nodes=nodes)
+            with sc.Store(path) as st:
+                t = st.info["table"]
+                worst, shell = 0.0, 0.0
+                for (i, j, k) in [(3, 4, 5), (5, 5, 5), (7, 6, 8), (0, 4, 11), (2, 2, 2)]:
+                    rows_, cols, qv, w = st.footprint(i, j, k)
+                    for r, c, ww in list(zip(rows_, cols, w))[::2]:
+                        o, d, smin = cam.ray(int(c), int(r))
+                        ch = ref.clip(lo, hi, o, d, smin)
+                        exact = ref.weights_gauss(P.shape, (4, 4, 4), o, d, *ch)[i, j, k] if ch else 0
+                        err = abs(ww - exact) / t["max_weight"]
+                        if min(i, j, k) >= 3 and max(i, j, k) <= 8:
+                            worst = max(worst, err)
+                        else:
+                            shell = max(shell, err)
+                label = "dir %s, %d nodes a pixel%s" % (
+                    ",".join("%g" % x for x in direction), t["nodes"], " (default)" if not nodes else "")
+                case("tables", label + ": interior weights, max abs(w - exact) / max w", 0.0,
+                     worst, 2 * t["max_error"] / t["max_weight"] + 1e-13, kind="abs")
+                case("tables", label + ": boundary shell (exact), max abs(w - exact) / max w", 0.0,
+                     shell, 1e-12, kind="abs")
 
 
 def write(out):
@@ -276,6 +313,7 @@ def main():
     orders_and_signs()
     stiff_and_drift(tmp)
     quantization(tmp)
+    tables(tmp)
     write(a.out)
     bad = [r for r in rows if not r[7]]
     print("%d cases, %d failed; wrote %s" % (len(rows), len(bad), a.out))

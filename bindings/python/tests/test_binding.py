@@ -75,7 +75,7 @@ def test_store_session_brushes_shading(tmp_path, P):
     vol = sc.Volume(P)
     cam = vol.camera(40, 36, dir=(2, 1, -1))
     path = tmp_path / "s.scs"
-    sc.preprocess(vol, cam, path, bits=8, brick=4)
+    sc.preprocess(vol, cam, path, bits=8, brick=4, footprints="pages")
     with sc.Store(path, mem="64K") as st:
         info = st.info
         assert info["dims"] == (11, 10, 12) and info["entries"] > 0
@@ -222,8 +222,8 @@ def test_scenes_store_and_session(tmp_path):
             np.testing.assert_allclose(img.z, full.z, rtol=1e-9, atol=1e-9)
             np.testing.assert_allclose(img.normal, full.normal, rtol=1e-9, atol=1e-9)
             assert np.isfinite(img.z).sum() > 100
-    # storeless, exact
-    with sc.SceneSession.storeless(scene, cam) as ses:
+    # storeless, exact (no footprint tables)
+    with sc.SceneSession.storeless(scene, cam, table_nodes=-1) as ses:
         ses.add(1, [[4, 3, 2]], [30.0])
         b = B.copy()
         b[4, 3, 2] += 30

@@ -52,12 +52,20 @@ def test_render_and_preprocess(tmp_path, vol):
         sc.render(vol, cam, progress=3)
     path = tmp_path / "v.scs"
     log = Log()
-    sc.preprocess(vol, cam, path, brick=4, editable=((2, 10), (2, 10), (2, 10)), progress=log)
+    sc.preprocess(vol, cam, path, brick=4, editable=((2, 10), (2, 10), (2, 10)), progress=log,
+                  footprints="pages")
     assert log.rose_to_one()
     before = path.read_bytes()
     with pytest.raises(sc.Error, match="base image"):  # cancelled in the base render
         sc.preprocess(vol, cam, path, brick=4, seed=3, editable=((2, 10), (2, 10), (2, 10)),
-                      progress=Log(0.0))
+                      progress=Log(0.0), footprints="pages")
+    # a table store reports too, and a cancel leaves nothing
+    log = Log()
+    sc.preprocess(vol, cam, tmp_path / "t.scs", progress=log)
+    assert log.rose_to_one()
+    with pytest.raises(sc.Error, match="cancelled"):
+        sc.preprocess(vol, cam, tmp_path / "t2.scs", progress=Log(0.0))
+    assert not (tmp_path / "t2.scs").exists()
     assert path.read_bytes() == before
     assert [n for n in os.listdir(tmp_path) if ".tmp" in n] == []
     with sc.Store(path) as st:

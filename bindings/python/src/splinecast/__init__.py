@@ -567,20 +567,23 @@ class Session(_Sculpting):
 
     def __init__(self, store: Optional[Store], coeffs=None, *, iso=None,
                  mode: str = "tau", sigma: float = 1.0, threads: int = 0, _camera=None,
-                 progress: Optional[Progress] = None, **surface):
+                 progress: Optional[Progress] = None, table_nodes: int = 0, **surface):
         """iso, iso_below, caps, light, specular, ambient, diffuse and
         two_sided as in render(); shading follows every edit exactly.
         progress (see Progress) reports the initial render and every later
-        edit, brush and added view, until set_progress replaces it."""
+        edit, brush and added view, until set_progress replaces it.
+        table_nodes (storeless orthographic views): nodes a pixel of the
+        view's footprint table, 0 the default, -1 none (every footprint
+        integrated exactly at each edit)."""
         if store is None:
             shading, sf = _surface(lambda: coeffs.coeffs, iso, **_surface_kw(surface))
             self._raw = _c.Session(None, coeffs._raw, _camera._raw, _MODES[mode], sigma,
-                                   shading, sf, threads, progress)
+                                   shading, sf, threads, progress, table_nodes)
         else:
             arr = np.ascontiguousarray(coeffs, dtype=np.float64)
             shading, sf = _surface(lambda: arr, iso, **_surface_kw(surface))
             self._raw = _c.Session(store._raw, arr, None, _MODES[mode], sigma, shading, sf,
-                                   threads, progress)
+                                   threads, progress, table_nodes)
         self._stores = [store] if store is not None else []
 
     @classmethod
@@ -783,14 +786,14 @@ class SceneSession(_Sculpting):
     def __init__(self, store: Optional[SceneStore], scene: Scene, *,
                  iso=None, mode: str = "tau", sigma: float = 1.0,
                  threads: int = 0, _camera=None, progress: Optional[Progress] = None,
-                 **surface):
+                 table_nodes: int = 0, **surface):
         """progress (see Progress): of the initial render and every later
         edit and brush, until set_progress replaces it."""
         self._shapes = [scene.patch(p)["coeffs"].shape for p in range(len(scene))]
         shading, sf = _surface(scene._values, iso, **_surface_kw(surface))
         self._raw = _c.SceneSession(None if store is None else store._raw, scene._raw,
                                     None if _camera is None else _camera._raw, _MODES[mode],
-                                    sigma, shading, sf, threads, progress)
+                                    sigma, shading, sf, threads, progress, table_nodes)
         self._store = store
 
     @classmethod

@@ -1311,8 +1311,9 @@ static int Session_init(Session *o, PyObject *args, PyObject *kw)
     sc_session_opts_init(&so);
     int mode, shading;
     PyObject *surface, *progress = Py_None;
-    if (!PyArg_ParseTuple(args, "OOOidpO!i|O", &store, &coeffs, &camera, &mode, &so.sigma,
-                          &shading, &PyTuple_Type, &surface, &so.threads, &progress) ||
+    if (!PyArg_ParseTuple(args, "OOOidpO!i|Oi", &store, &coeffs, &camera, &mode, &so.sigma,
+                          &shading, &PyTuple_Type, &surface, &so.threads, &progress,
+                          &so.table_nodes) ||
         !parse_surface(surface, &so.surface))
         return -1;
     so.mode = (sc_update_mode)mode;
@@ -2169,9 +2170,9 @@ static int SceneSession_init(SceneSession *o, PyObject *args, PyObject *kw)
     sc_session_opts_init(&so);
     int mode, shading;
     PyObject *surface, *progress = Py_None;
-    if (!PyArg_ParseTuple(args, "OO!OidpO!i|O", &store, &SceneType, &scene, &camera, &mode,
+    if (!PyArg_ParseTuple(args, "OO!OidpO!i|Oi", &store, &SceneType, &scene, &camera, &mode,
                           &so.sigma, &shading, &PyTuple_Type, &surface, &so.threads,
-                          &progress) ||
+                          &progress, &so.table_nodes) ||
         !parse_surface(surface, &so.surface))
         return -1;
     if (o->ctx || o->g.lock) {
