@@ -1,7 +1,7 @@
 /* bench_table.c -- footprint tables against exact weights and against
  * page stores, on one orthographic view.
  *
- *   bench_table [n W dx,dy,dz nodes,nodes,...]
+ *   bench_table [n W dx,dy,dz nodes,nodes,...]     (nodes 0: the default)
  *
  * Defaults: 121^3 cubic (the built-in chair's mesh), 512x512, direction
  * 1,2,3, nodes 4,8,16,32,64.  For each node count and each interpolation
@@ -198,9 +198,10 @@ int main(int argc, char **argv)
             double emax, erms;
             true_error(ctx, vol, cam, t, 400, &emax, &erms);
             printf("table nodes %-3d %-6s build %7.4f s  %9.3f MB  estimate %.3g  weights: max "
-                   "%.3g rms %.3g (of the largest)\n",
-                   nodes[k], taps == 2 ? "linear" : "cubic", median(tb, 3),
-                   sc__fptable_bytes(t) / 1e6, t->err_max / t->fmax, emax, erms);
+                   "%.3g rms %.3g (of the largest)%s\n",
+                   t->s, taps == 2 ? "linear" : "cubic", median(tb, 3),
+                   sc__fptable_bytes(t) / 1e6, t->err_max / t->fmax, emax, erms,
+                   nodes[k] ? "" : " (the default)");
             sc__fptable_destroy(t);
         }
     for (int k = 0; k < nn; k++) {

@@ -407,7 +407,7 @@ def footprint_tables(face_npy, tmp, runs, out, bench):
     true = {}
     exe = os.path.join(bench, "bench_table") if bench else None
     if exe and os.path.exists(exe):
-        r = subprocess.run([exe, "121", "512", "1,2,3", "4,8,16,32,64"], capture_output=True,
+        r = subprocess.run([exe, "121", "512", "1,2,3", "4,8,16,32,64,0"], capture_output=True,
                            text=True, check=True)
         for line in r.stdout.splitlines():
             m = re.match(r"table nodes (\d+)\s+cubic .*weights: max (\S+) rms (\S+)", line)
@@ -451,7 +451,7 @@ def footprint_tables(face_npy, tmp, runs, out, bench):
             with sc.Session(st, P) as s:
                 e_tau = edited_error(s)
         tm, tr = true.get(t["nodes"], (float("nan"), float("nan")))
-        out.append("| table, %d nodes a pixel%s | %.2f s | %.1f MB | %.2e | %.2e | %.2e | %.2e | "
+        out.append("| table, %d nodes a pixel%s | %.3f s | %.2f MB | %.2e | %.2e | %.2e | %.2e | "
                    "%.2f us | %.0f us |" % (
                        t["nodes"], " (default)" if not nodes else "", t_pre, size / 1e6, tm, tr,
                        t["max_error"] / t["max_weight"], e_tau, u * 1e6, b * 1e6))
@@ -476,6 +476,7 @@ def footprint_tables(face_npy, tmp, runs, out, bench):
         e_tau = edited_error(s)
     out.append("| exact at each edit (storeless, no table) | none | none | 0 | 0 | 0 | %.2e | "
                "%.2f us | |" % (e_tau, u * 1e6))
+    print(out[-1], flush=True)
     out.append("")
     out.append("<!-- footprints:end -->")
 

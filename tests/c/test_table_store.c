@@ -153,6 +153,69 @@ void test_table_store_sessions(void)
     }
     sc_session_destroy(s);
 
+    /* incremental shading on a table store: the touched rays recast, the
+     * same hits as a full shaded render; and an editable region limits
+     * the edits of a table store's sessions */
+    {
+        sc_session_opts so;
+        sc_session_opts_init(&so);
+        so.shading = 1;
+        so.surface.iso = 50;
+        sc_session *sh = NULL;
+        CHECK_OK(sc_session_create(ctx, st, sc_volume_coeffs(vol), &so, &sh));
+        sc_brush br = {SC_BRUSH_ADD, {6, 6, 6}, 2.5, 40};
+        CHECK_OK(sc_session_brush(sh, &br, NULL));
+        sc_volume_desc vd;
+        sc_volume_get_desc(vol, &vd);
+        vd.coeffs = sc_session_coeffs(sh);
+        vd.copy_coeffs = 0;
+        sc_volume *v2 = NULL;
+        CHECK_OK(sc_volume_create(ctx, &vd, &v2));
+        sc_render_opts ro;
+        sc_render_opts_init(&ro);
+        ro.shading = 1;
+        ro.surface = so.surface;
+        sc_image *a = NULL, *b = NULL;
+        CHECK_OK(sc_image_create(ctx, 52, 46, &a));
+        CHECK_OK(sc_image_create(ctx, 52, 46, &b));
+        CHECK_OK(sc_session_image(sh, a));
+        CHECK_OK(sc_render(v2, cam, &ro, b));
+        int hits = 0, same = 1;
+        for (size_t p = 0; p < 52 * 46; p++) {
+            double za = sc_image_z(a)[p], zb = sc_image_z(b)[p];
+            hits += isfinite(zb);
+            same &= za == zb || fabs(za - zb) < 1e-9;
+        }
+        CHECK(hits > 100 && same);
+        sc_image_destroy(a);
+        sc_image_destroy(b);
+        sc_volume_destroy(v2);
+        sc_session_destroy(sh);
+
+        char epath[140];
+        snprintf(epath, sizeof epath, "%s.editable", path);
+        sc_preprocess_opts po;
+        sc_preprocess_opts_init(&po);
+        po.has_editable = 1;
+        for (int a2 = 0; a2 < 3; a2++)
+            po.editable_lo[a2] = 2, po.editable_hi[a2] = 9;
+        CHECK_OK(sc_preprocess(vol, cam, epath, &po));
+        sc_store *es = NULL;
+        CHECK_OK(sc_store_open(ctx, epath, NULL, &es));
+        sc_store_info ei;
+        sc_store_get_info(es, &ei);
+        CHECK(ei.version == 2 && !ei.has_base && ei.editable_lo[0] == 2 && ei.editable_hi[2] == 9);
+        sc_session *e = NULL;
+        CHECK_OK(sc_session_create(ctx, es, sc_volume_coeffs(vol), NULL, &e));
+        sc_edit in_region = {SC_EDIT_ADD, 4, 5, 6, 10}, outside = {SC_EDIT_ADD, 10, 5, 6, 10};
+        CHECK_OK(sc_session_edit(e, &in_region, 1, NULL));
+        CHECK(sc_session_edit(e, &outside, 1, NULL) == SC_RANGE);
+        sc_context_error(ctx, NULL);
+        sc_session_destroy(e);
+        sc_store_close(es);
+        unlink(epath);
+    }
+
     /* the footprint query: interior from the table, boundary exact */
     sc__builder bd;
     CHECK(sc__builder_init(&bd, ctx, 1));
