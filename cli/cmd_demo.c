@@ -23,10 +23,10 @@ static const char HELP[] =
     "N^3 cubic coefficients, default N = 100; 0 = empty, 100 = solid), render it\n"
     "transparent and shaded (iso 50), and write EXR and PNG files into DIR\n"
     "(default splinecast-demo).  Then sculpt it as the paper's Fig. 10 does a\n"
-    "face: preprocess a weight store for the view with an editable region over\n"
-    "the backrest, and grow two horns on the posts with a scripted stroke of\n"
-    "brushes (DIR/horns.txt), writing frames into DIR/frames.  Prints what it\n"
-    "wrote and how long each step took.\n";
+    "face: preprocess a store for the view (a footprint table) with an editable\n"
+    "region over the backrest, and grow two horns on the posts with a scripted\n"
+    "stroke of brushes (DIR/horns.txt), writing frames into DIR/frames.  Prints\n"
+    "what it wrote and how long each step took.\n";
 
 /* Two horns on the backrest posts: brush stamps rising from the top of each
  * post, leaning outwards and thinning.  Design units are the 100^3 mesh. */
@@ -114,10 +114,17 @@ static int demo_sculpt(sc_context *ctx, const char *dir, cli_view *v, sc_volume 
     }
     sc_store_info in;
     sc_store_get_info(s, &in);
-    printf("store: %s, editable %d:%d,%d:%d,%d:%d, %llu weights, %.1f MB, built in %.3f s\n",
-           store, in.editable_lo[0], in.editable_hi[0], in.editable_lo[1], in.editable_hi[1],
-           in.editable_lo[2], in.editable_hi[2], (unsigned long long)in.entries,
-           in.file_bytes / 1e6, t_pre);
+    sc_table_info ti;
+    sc_store_table_info(s, &ti);
+    char kind[96];
+    if (ti.kind != SC_TABLE_NONE)
+        snprintf(kind, sizeof kind, "a footprint table (weights within %.1g of the largest)",
+                 2 * ti.max_error / ti.max_weight);
+    else
+        snprintf(kind, sizeof kind, "%llu weights", (unsigned long long)in.entries);
+    printf("store: %s, editable %d:%d,%d:%d,%d:%d, %s, %.1f MB, built in %.3f s\n", store,
+           in.editable_lo[0], in.editable_hi[0], in.editable_lo[1], in.editable_hi[1],
+           in.editable_lo[2], in.editable_hi[2], kind, in.file_bytes / 1e6, t_pre);
     script_mesh mesh = {{n, n, n}, {0, 0, 0}, {0, 0, 0}};
     memcpy(mesh.lo, in.editable_lo, sizeof mesh.lo);
     memcpy(mesh.hi, in.editable_hi, sizeof mesh.hi);
