@@ -21,8 +21,11 @@ static sc_volume *fpt_volume(sc_context *ctx, int n, const int o[3], sc_domain d
     size_t total = (size_t)n * n * n;
     double *P = calloc(total, sizeof *P);
     vd.coeffs = P;
-    if (sheared) {
+    if (sheared == 1) {
         const double pl[12] = {1.3, 0.4, -0.2, 2.0, -0.3, 0.9, 0.5, -1.0, 0.1, -0.2, 1.6, 0.5};
+        memcpy(vd.placement, pl, sizeof pl);
+    } else if (sheared == 2) { /* unequal scales: an axis view stays one */
+        const double pl[12] = {1.5, 0, 0, 1.0, 0, 0.7, 0, -2.0, 0, 0, 2.5, 0.5};
         memcpy(vd.placement, pl, sizeof pl);
     }
     sc_volume *vol = NULL;
@@ -113,6 +116,8 @@ void test_fptable_weights_match_exact(void)
         {{4, 4, 4}, SC_DOMAIN_VALID, 0, "+z", {0, 0, 0}},
         {{2, 4, 3}, SC_DOMAIN_FULL, 0, "-x", {0, 0, 0}},
         {{1, 1, 1}, SC_DOMAIN_VALID, 0, "+y", {0, 0, 0}},
+        {{4, 3, 4}, SC_DOMAIN_VALID, 2, "-z", {0, 0, 0}},
+        {{3, 4, 2}, SC_DOMAIN_FULL, 2, "+x", {0, 0, 0}},
     };
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
         sc_volume *vol = fpt_volume(ctx, 11, cases[k].o, cases[k].dom, cases[k].sheared);
@@ -133,7 +138,7 @@ void test_fptable_weights_match_exact(void)
         CHECK(worst <= bound);
         CHECK(covered);
         CHECK(checked > 1000);
-        CHECK(t->kind == (cases[k].axis && !cases[k].sheared ? SC__FPT_AXIS : SC__FPT_GRID));
+        CHECK(t->kind == (cases[k].axis && cases[k].sheared != 1 ? SC__FPT_AXIS : SC__FPT_GRID));
         sc__fptable_destroy(t);
         sc_camera_destroy(cam);
         sc_volume_destroy(vol);
