@@ -211,6 +211,15 @@ sc_status sc__fptable_geometry(sc_context *ctx, const sc_volume *vol, const sc_c
         if (t->ihi[a] < t->ilo[a])
             t->ihi[a] = t->ilo[a];
     }
+    if (!(t->rx * (s ? s : 256) < 1e8) || !(t->ry * (s ? s : 256) < 1e8)) {
+        /* (and not finite: a forged placement or frame) */
+        double rx = t->rx, ry = t->ry;
+        sc__free(ctx, t);
+        return sc__fail(ctx, SC_INVALID_ARGUMENT,
+                        "footprint table: one footprint spans %g x %g pixels, too many for a "
+                        "table",
+                        2 * rx, 2 * ry);
+    }
     t->gx0 = sc__dot3(rel, ci->right) / ps + 0.5 * ci->width;
     t->gy0 = -sc__dot3(rel, ci->upv) / ps + 0.5 * ci->height;
     if (moving == 1) {

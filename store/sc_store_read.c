@@ -239,6 +239,13 @@ static sc_status sc__table_open(sc_store *s, const char *path, uint64_t off, uin
         else
             st = sc__fptable_geometry(s->ctx, s->geom, s->geom_cam, (int)nodes, 4, &t);
     }
+    if (st == SC_INVALID_ARGUMENT) { /* the header's view cannot have a table */
+        const char *why = NULL;
+        sc_context_error(s->ctx, &why);
+        char msg[SC__MSG_MAX];
+        snprintf(msg, sizeof msg, "%s", why ? why : "");
+        st = SC__BAD_AT(s, "store: '%s': %s", path, msg);
+    }
     if (st == SC_OK)
         st = sc__fptable_load(s, path, off, n, t);
     if (st != SC_OK) {

@@ -364,6 +364,14 @@ void test_table_store_damage(void)
     sc__put_u32(c + SH_CRC, sc__crc32c(0, c, SH_CRC));
     write_file(bad, c, n);
     expect_refused(ctx, bad, "flags");
+    /* a placement (forged under a recomputed checksum) whose footprint
+     * no table can hold */
+    memcpy(c, b, n);
+    for (int r = 0; r < 3; r++)
+        sc__put_f64(c + SH_PLACEMENT + 8 * (4 * r + r), 1e12);
+    sc__put_u32(c + SH_CRC, sc__crc32c(0, c, SH_CRC));
+    write_file(bad, c, n);
+    expect_refused(ctx, bad, "too many for a table");
     /* the table past the end of the file */
     memcpy(c, b, n);
     sc__put_u64(c + SH_TABLE_BYTES, tb + 100);
