@@ -136,14 +136,24 @@ static void sc__lagrange(int taps, double t, double L[SC__FPT_TAPS_MAX])
     L[3] = (t + 1) * t * (t - 1) / 6;
 }
 
-static double sc__node(const sc__fptable *t, int64_t n, int64_t m)
+/* Node (n, m) is kept by the table (inside its planes). */
+static int sc__node_kept(const sc__fptable *t, int64_t n, int64_t m)
+{
+    int32_t X = sc__floordiv(n, t->s), Y = sc__floordiv(m, t->s);
+    return X >= t->X0 && X < t->X0 + t->NX && Y >= t->Y0 && Y < t->Y0 + t->NY;
+}
+
+static double *sc__node_at(const sc__fptable *t, int64_t n, int64_t m)
 {
     int32_t X = sc__floordiv(n, t->s), Y = sc__floordiv(m, t->s);
     int32_t px = (int32_t)(n - (int64_t)X * t->s), py = (int32_t)(m - (int64_t)Y * t->s);
-    if (X < t->X0 || X >= t->X0 + t->NX || Y < t->Y0 || Y >= t->Y0 + t->NY)
-        return 0;
-    return t->planes[((size_t)py * t->s + px) * (size_t)t->NX * t->NY +
-                     (size_t)(Y - t->Y0) * t->NX + (size_t)(X - t->X0)];
+    return t->planes + ((size_t)py * t->s + px) * (size_t)t->NX * t->NY +
+           (size_t)(Y - t->Y0) * t->NX + (size_t)(X - t->X0);
+}
+
+static double sc__node(const sc__fptable *t, int64_t n, int64_t m)
+{
+    return sc__node_kept(t, n, m) ? *sc__node_at(t, n, m) : 0;
 }
 
 double sc__fptable_eval(const sc__fptable *t, double dx, double dy)
@@ -253,21 +263,6 @@ void sc__fptable_destroy(sc__fptable *t)
         return;
     sc__free(t->ctx, t->planes);
     sc__free(t->ctx, t);
-}
-
-/* Node (n, m) is kept by the table (inside its planes). */
-static int sc__node_kept(const sc__fptable *t, int64_t n, int64_t m)
-{
-    int32_t X = sc__floordiv(n, t->s), Y = sc__floordiv(m, t->s);
-    return X >= t->X0 && X < t->X0 + t->NX && Y >= t->Y0 && Y < t->Y0 + t->NY;
-}
-
-static double *sc__node_at(const sc__fptable *t, int64_t n, int64_t m)
-{
-    int32_t X = sc__floordiv(n, t->s), Y = sc__floordiv(m, t->s);
-    int32_t px = (int32_t)(n - (int64_t)X * t->s), py = (int32_t)(m - (int64_t)Y * t->s);
-    return t->planes + ((size_t)py * t->s + px) * (size_t)t->NX * t->NY +
-           (size_t)(Y - t->Y0) * t->NX + (size_t)(X - t->X0);
 }
 
 /* Plane `task` (py * s + px) of the grid, node by node.  F vanishes past
@@ -401,32 +396,6 @@ void sc__fptable_coef(const sc__fptable *t, const int32_t c[3], int32_t W, int32
         for (int a = 0; a < t->taps; a++) {
             o[a] = sc__floordiv(i0 + a, t->s);
             ph[a] = (int32_t)(i0 + a - (int64_t)o[a] * t->s);
-        }
-    }
-}
-
-void sc__fptable_row(const sc__fptable *t, const sc__fpt_coef *fc, int32_t row, double *w)
-{
-    const int32_t len = fc->col1 - fc->col0;
-    if (t->kind == SC__FPT_AXIS) {
-        const double dy = row + fc->dy0;
-        for (int32_t x = 0; x < len; x++)
-            w[x] = sc__fptable_exact(t, fc->col0 + x + fc->dx0, dy);
-        return;
-    }
-    for (int32_t x = 0; x < len; x++)
-        w[x] = 0;
-    const size_t plane = (size_t)t->NX * t->NY;
-    for (int b = 0; b < t->taps; b++) {
-        const int32_t Y = row + fc->oy[b] - t->Y0;
-        for (int a = 0; a < t->taps; a++) {
-            const double f = fc->ly[b] * fc->lx[a];
-            const double *restrict src = t->planes +
-                                         ((size_t)fc->py[b] * t->s + fc->px[a]) * plane +
-                                         (size_t)Y * t->NX + (fc->col0 + fc->ox[a] - t->X0);
-            double *restrict dst = w;
-            for (int32_t x = 0; x < len; x++)
-                dst[x] += f * src[x];
         }
     }
 }

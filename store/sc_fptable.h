@@ -101,8 +101,6 @@ typedef struct sc__fpt_coef {
 } sc__fpt_coef;
 void sc__fptable_coef(const sc__fptable *t, const int32_t c[3], int32_t W, int32_t H,
                       sc__fpt_coef *fc);
-/* Weights of row `row` of the rectangle into w[0 .. col1 - col0). */
-void sc__fptable_row(const sc__fptable *t, const sc__fpt_coef *fc, int32_t row, double *w);
 /* The whole rectangle: row r (from row0) into w + r * stride, stride =
  * sc__fptable_stride(fc) (the width rounded up to whole vectors; the
  * pad holds garbage); w has room for sc__fptable_scratch(t) doubles. */

@@ -222,23 +222,17 @@ static sc_status sc__table_open(sc_store *s, const char *path, uint64_t off, uin
     sc_status st = sc__volume_geometry(s->ctx, &d, &s->geom);
     if (st == SC_OK)
         st = sc_store_camera(s, &s->geom_cam);
+    /* the node count is the file's (0 for the axis kind: then the view
+     * must be an axis view, which the load checks) */
+    unsigned char head[16];
+    int rc = n >= 16 ? s->io->read_at(s->file, head, 16, off) : EIO;
+    uint32_t nodes = rc ? 0 : sc__get_u32(head + 8);
+    if (st == SC_OK && (rc || nodes > 256))
+        st = SC__BAD_AT(s, "store: '%s' footprint table has %u nodes a pixel (0..256)", path,
+                        nodes);
     sc__fptable *t = NULL;
     if (st == SC_OK)
-        st = sc__fptable_geometry(s->ctx, s->geom, s->geom_cam, 1, 4, &t);
-    if (st == SC_OK && t->kind == SC__FPT_GRID) {
-        /* the node count is the file's: read it, then the view's extent
-         * for that count */
-        unsigned char head[16];
-        int rc = n >= 16 ? s->io->read_at(s->file, head, 16, off) : EIO;
-        uint32_t nodes = rc ? 0 : sc__get_u32(head + 8);
-        sc__fptable_destroy(t);
-        t = NULL;
-        if (rc || nodes < 1 || nodes > 256)
-            st = SC__BAD_AT(s, "store: '%s' footprint table has %u nodes a pixel (1..256)", path,
-                            nodes);
-        else
-            st = sc__fptable_geometry(s->ctx, s->geom, s->geom_cam, (int)nodes, 4, &t);
-    }
+        st = sc__fptable_geometry(s->ctx, s->geom, s->geom_cam, (int)nodes, 4, &t);
     if (st == SC_INVALID_ARGUMENT) { /* the header's view cannot have a table */
         const char *why = NULL;
         sc_context_error(s->ctx, &why);

@@ -151,11 +151,12 @@ sc_status sc__table_footprint(sc_store *s, const int32_t c[3], sc_store_entry *o
     if (sc__fptable_interior(s->table, c)) {
         sc__fpt_coef fc;
         sc__fptable_coef(s->table, c, W, H, &fc);
-        double *w = fc.col1 > fc.col0 ? sc__alloc(s->ctx, (size_t)(fc.col1 - fc.col0) * 8) : NULL;
-        if (fc.col1 > fc.col0 && !w)
+        double *all = sc__alloc(s->ctx, sc__fptable_scratch(s->table) * sizeof *all);
+        if (!all)
             return SC_OUT_OF_MEMORY;
+        sc__fptable_weights(s->table, &fc, all);
         for (int32_t r = fc.row0; r < fc.row1 && fc.col1 > fc.col0; r++) {
-            sc__fptable_row(s->table, &fc, r, w);
+            const double *w = all + (size_t)(r - fc.row0) * sc__fptable_stride(&fc);
             for (int32_t x = 0; x < fc.col1 - fc.col0; x++) {
                 if (w[x] == 0)
                     continue; /* (interpolated: within the table's error of exact, so
@@ -169,7 +170,7 @@ sc_status sc__table_footprint(sc_store *s, const int32_t c[3], sc_store_entry *o
                 n++;
             }
         }
-        sc__free(s->ctx, w);
+        sc__free(s->ctx, all);
     } else {
         sc__builder bd;
         if (!sc__builder_init(&bd, s->ctx, 1))

@@ -69,7 +69,7 @@ static void true_error(sc_context *ctx, const sc_volume *vol, const sc_camera *c
     sc__builder bd;
     if (!sc__builder_init(&bd, ctx, 1))
         die(ctx, "builder");
-    double *w = malloc((size_t)W * sizeof *w), *img = calloc((size_t)W * H, sizeof *img);
+    double *w = malloc(sc__fptable_scratch(t) * sizeof *w), *img = calloc((size_t)W * H, sizeof *img);
     double m = 0, s2 = 0;
     size_t n = 0;
     unsigned long long save = rs;
@@ -84,10 +84,10 @@ static void true_error(sc_context *ctx, const sc_volume *vol, const sc_camera *c
             die(ctx, "exact footprint");
         sc__fpt_coef fc;
         sc__fptable_coef(t, c, W, H, &fc);
-        for (int32_t r = fc.row0; r < fc.row1; r++) {
-            sc__fptable_row(t, &fc, r, w);
-            memcpy(img + (size_t)r * W + fc.col0, w, (size_t)(fc.col1 - fc.col0) * sizeof *w);
-        }
+        sc__fptable_weights(t, &fc, w);
+        for (int32_t r = fc.row0; r < fc.row1; r++)
+            memcpy(img + (size_t)r * W + fc.col0, w + (size_t)(r - fc.row0) * sc__fptable_stride(&fc),
+                   (size_t)(fc.col1 - fc.col0) * sizeof *w);
         for (size_t e = 0; e < bd.lists[0].n; e++)
             img[(size_t)bd.lists[0].e[e].row * W + bd.lists[0].e[e].col] -= bd.lists[0].e[e].w;
         for (int32_t r = fc.row0; r < fc.row1; r++)

@@ -61,7 +61,7 @@ static double fpt_worst(sc_context *ctx, const sc_volume *vol, const sc_camera *
     sc__builder bd;
     CHECK(sc__builder_init(&bd, ctx, (uint32_t)(n[0] * n[1] * n[2])));
     CHECK_OK(sc__brick_footprints(&bd, vol, cam, c0, c1, bn));
-    double *tab = malloc((size_t)W * H * sizeof *tab), *w = malloc((size_t)W * sizeof *w);
+    double *tab = malloc((size_t)W * H * sizeof *tab), *w = malloc(sc__fptable_scratch(t) * sizeof *w);
     double worst = 0;
     *covered = 1;
     *checked = 0;
@@ -73,10 +73,11 @@ static double fpt_worst(sc_context *ctx, const sc_volume *vol, const sc_camera *
                 sc__fpt_coef fc;
                 sc__fptable_coef(t, c, W, H, &fc);
                 memset(tab, 0, (size_t)W * H * sizeof *tab);
-                for (int32_t r = fc.row0; r < fc.row1; r++) {
-                    sc__fptable_row(t, &fc, r, w);
-                    memcpy(tab + (size_t)r * W + fc.col0, w, (size_t)(fc.col1 - fc.col0) * sizeof *w);
-                }
+                sc__fptable_weights(t, &fc, w);
+                for (int32_t r = fc.row0; r < fc.row1; r++)
+                    memcpy(tab + (size_t)r * W + fc.col0,
+                           w + (size_t)(r - fc.row0) * sc__fptable_stride(&fc),
+                           (size_t)(fc.col1 - fc.col0) * sizeof *w);
                 const sc__list *l = &bd.lists[(i * n[1] + j) * n[2] + k];
                 /* exact entries: inside the rectangle, and matched */
                 for (size_t e = 0; e < l->n; e++) {
