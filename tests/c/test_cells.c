@@ -46,20 +46,6 @@ static sc_volume *cells_volume(sc_context *ctx, int n, const int o[3], sc_domain
     return vol;
 }
 
-static sc_camera *cells_camera(sc_context *ctx, const sc_volume *vol, int w, int h,
-                               const char *axis, const double dir[3])
-{
-    sc_camera_desc cd;
-    sc_camera_desc_init(&cd, w, h);
-    if (axis)
-        CHECK(sc_camera_desc_axis(&cd, axis) == 0);
-    else
-        memcpy(cd.dir, dir, sizeof cd.dir);
-    sc_camera *cam = NULL;
-    CHECK_OK(sc_camera_create(ctx, &cd, vol, &cam));
-    return cam;
-}
-
 /* The walk's segments of pixel (col, row), as the ray path makes them. */
 static size_t walk_segments(const sc_volume *vol, const sc_camera *cam, int col, int row,
                             double *s0, double *s1, int (*cell)[3], size_t cap)
@@ -105,7 +91,7 @@ void test_cell_segments_equal_walk(void)
                 sc_volume *vol = cells_volume(ctx, 9, ORDERS[oi], dom ? SC_DOMAIN_FULL
                                                                       : SC_DOMAIN_VALID,
                                               0, (oi + ax) % 2, 40 + oi);
-                sc_camera *cam = cells_camera(ctx, vol, 37, 29, AXES[ax], DIR);
+                sc_camera *cam = test_camera(ctx, vol, 37, 29, AXES[ax], DIR);
                 sc__cellcast_view v;
                 CHECK(sc__cellcast_view_make(vol, cam, NULL, &v));
                 for (int row = 0; row < 29; row++)
@@ -148,7 +134,7 @@ void test_cell_render_matches_rays(void)
                     sc_volume *vol = cells_volume(ctx, n, ORDERS[oi],
                                                   dom ? SC_DOMAIN_FULL : SC_DOMAIN_VALID, kind,
                                                   (oi + kind) % 2, 70 + 3 * oi + kind);
-                    sc_camera *cam = cells_camera(ctx, vol, 70, 60, AXES[ax], DIR);
+                    sc_camera *cam = test_camera(ctx, vol, 70, 60, AXES[ax], DIR);
                     sc_image *a = NULL, *b = NULL;
                     CHECK_OK(sc_image_create(ctx, 70, 60, &a));
                     CHECK_OK(sc_image_create(ctx, 70, 60, &b));
@@ -210,7 +196,7 @@ void test_cell_render_threads_and_fallbacks(void)
     sc_context *ctx = sc_context_create(NULL);
     const int o[3] = {4, 4, 4};
     sc_volume *vol = cells_volume(ctx, 20, o, SC_DOMAIN_VALID, 1, 1, 91);
-    sc_camera *cam = cells_camera(ctx, vol, 150, 130, NULL, DIR);
+    sc_camera *cam = test_camera(ctx, vol, 150, 130, NULL, DIR);
     sc_image *ref = NULL, *img = NULL;
     CHECK_OK(sc_image_create(ctx, 150, 130, &ref));
     CHECK_OK(sc_image_create(ctx, 150, 130, &img));
@@ -241,7 +227,7 @@ void test_cell_render_threads_and_fallbacks(void)
     if (wide)
         CHECK(memcmp(sc_image_tau(ref), sc_image_tau(img), bytes) == 0);
     /* a small image: under 2.5 rays a cell, the default is the ray path */
-    sc_camera *small = cells_camera(ctx, vol, 24, 20, NULL, DIR);
+    sc_camera *small = test_camera(ctx, vol, 24, 20, NULL, DIR);
     CHECK(sc__cellcast_view_make(vol, small, NULL, &v) && v.rays_per_cell < 2.5);
     CHECK(sc__render_path_default(&v, &ro) == SC__RENDER_RAYS);
     /* extrema and perspective: forced cells are the ray path, bit for bit */
@@ -293,7 +279,7 @@ void test_cell_shading_equals_rays(void)
                 sc_domain dom = (oi + variant) % 2 ? SC_DOMAIN_FULL : SC_DOMAIN_VALID;
                 sc_volume *vol = cells_volume(ctx, n, ORDERS[oi], dom, kind, (oi + kind) % 2,
                                               110 + 5 * oi + kind);
-                sc_camera *cam = cells_camera(ctx, vol, 80, 70, variant ? "-z" : NULL, DIR);
+                sc_camera *cam = test_camera(ctx, vol, 80, 70, variant ? "-z" : NULL, DIR);
                 sc_render_opts ro;
                 sc_render_opts_init(&ro);
                 ro.shading = 1;

@@ -35,20 +35,6 @@ static sc_volume *fpt_volume(sc_context *ctx, int n, const int o[3], sc_domain d
     return vol;
 }
 
-static sc_camera *fpt_camera(sc_context *ctx, const sc_volume *vol, int w, int h,
-                             const char *axis, const double dir[3])
-{
-    sc_camera_desc cd;
-    sc_camera_desc_init(&cd, w, h);
-    if (axis)
-        CHECK_OK(sc_camera_desc_axis(&cd, axis));
-    else
-        memcpy(cd.dir, dir, sizeof cd.dir);
-    sc_camera *cam = NULL;
-    CHECK_OK(sc_camera_create(ctx, &cd, vol, &cam));
-    return cam;
-}
-
 /* The largest |table - exact| over every interior coefficient's pixels,
  * relative to the table's largest weight; *covered 0 if an exact entry
  * fell outside the table's rectangle. */
@@ -122,7 +108,7 @@ void test_fptable_weights_match_exact(void)
     };
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
         sc_volume *vol = fpt_volume(ctx, 11, cases[k].o, cases[k].dom, cases[k].sheared);
-        sc_camera *cam = fpt_camera(ctx, vol, 56, 48, cases[k].axis, cases[k].dir);
+        sc_camera *cam = test_camera(ctx, vol, 56, 48, cases[k].axis, cases[k].dir);
         sc__fptable *t = NULL;
         CHECK_OK(sc__fptable_make(ctx, vol, cam, 16, 4, 2, &t));
         if (!t)
@@ -155,7 +141,7 @@ void test_fptable_error_converges(void)
     const int o[3] = {4, 4, 4};
     sc_volume *vol = fpt_volume(ctx, 12, o, SC_DOMAIN_VALID, 0);
     const double dir[3] = {1, 2, 3};
-    sc_camera *cam = fpt_camera(ctx, vol, 64, 64, NULL, dir);
+    sc_camera *cam = test_camera(ctx, vol, 64, 64, NULL, dir);
     for (int taps = 2; taps <= 4; taps += 2) {
         double prev = 0;
         for (int s = 4; s <= 16; s *= 2) {

@@ -244,3 +244,17 @@ int sc_test_default_nodes(const sc_table_info *ti)
     double want = ceil(960 / across);
     return ti->nodes == (want < 1 ? 1 : want > 256 ? 256 : (int)want);
 }
+
+sc_camera *test_camera(sc_context *ctx, const sc_volume *vol, int w, int h, const char *axis,
+                       const double dir[3])
+{
+    sc_camera_desc cd;
+    sc_camera_desc_init(&cd, w, h);
+    if (axis)
+        CHECK_OK(sc_camera_desc_axis(&cd, axis));
+    else
+        memcpy(cd.dir, dir, sizeof cd.dir);
+    sc_camera *cam = NULL;
+    CHECK_OK(sc_camera_create(ctx, &cd, vol, &cam));
+    return cam;
+}

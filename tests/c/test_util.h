@@ -81,6 +81,11 @@ int test_dir_entries(const char *dir);
 /* How many entries of dir start with prefix. */
 int test_dir_prefix_count(const char *dir, const char *prefix);
 
+/* A camera of w x h framing vol: an axis view ("+x" .. "-z"), or
+ * orthographic along dir when axis is NULL. */
+sc_camera *test_camera(sc_context *ctx, const sc_volume *vol, int w, int h, const char *axis,
+                       const double dir[3]);
+
 /* A table's node count is the default: the least that puts 960 nodes
  * across the narrower side of a footprint (1..256). */
 struct sc_table_info;
