@@ -11,6 +11,9 @@ if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(splinecast_core PRIVATE -ffp-contract=fast)
   # Histogram edges as products and sums, the way other tools compute them.
   set_source_files_properties(sc_values.c PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+  # The display blend as written, so that a client blending the same
+  # doubles (sc_session_view_display_planes) gets the same bits.
+  set_source_files_properties(sc_image.c PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 endif()
 splinecast_add_objects(splinecast_core)
 # The ray walk with its segment integration, and the cell-major render:

@@ -87,6 +87,47 @@ static double sc__clamp01(double v)
     return v > 0 ? (v < 1 ? v : 1) : 0; /* NaN goes to 0 */
 }
 
+/* One pixel's display inputs: the gray value y and t = exp(-sigma tau). */
+typedef struct sc__gray_rule {
+    double sigma, lo, scale;
+    int ext, windowed;
+} sc__gray_rule;
+
+static void sc__gray_rule_make(const sc__display_planes *pl, const sc_display *display,
+                               sc__gray_rule *g)
+{
+    g->sigma = display->sigma;
+    g->ext = pl->ext != NULL;
+    double lo = display->window[0], hi = display->window[1];
+    g->windowed = lo < hi && isfinite(lo) && isfinite(hi);
+    if (g->ext && !g->windowed) { /* the extremum over its range in the whole image */
+        lo = pl->ext_lo;
+        hi = pl->ext_hi;
+    }
+    g->lo = lo;
+    g->scale = hi > lo ? 1.0 / (hi - lo) : 0.0;
+}
+
+static double sc__gray(const sc__display_planes *pl, const sc__gray_rule *g, size_t x,
+                       double *tp)
+{
+    double tau = pl->tau ? pl->tau[x]
+                 : pl->T[x] > 0 ? -log(pl->T[x]) / pl->tau_sigma : INFINITY;
+    double alpha = pl->alpha ? pl->alpha[x] : 1.0;
+    double e = g->sigma * tau;
+    if (isnan(e)) /* 0 * inf: no density (sigma 0) is transparent */
+        e = g->sigma == 0 ? 0 : INFINITY;
+    double t = exp(-e), y;
+    if (g->ext)
+        y = alpha > 0 ? (pl->ext[x] - g->lo) * g->scale : 0.0;
+    else if (g->windowed)
+        y = (tau - g->lo) * g->scale;
+    else
+        y = 1.0 - t;
+    *tp = t;
+    return sc__clamp01(y);
+}
+
 void sc__display_rect(const sc__display_planes *pl, const sc_display *display,
                       const sc_rect *r, float *T, float *Y, float *rgb)
 {
@@ -95,34 +136,15 @@ void sc__display_rect(const sc__display_planes *pl, const sc_display *display,
         sc_display_init(&defaults);
         display = &defaults;
     }
-    const double sigma = display->sigma, blend = display->blend;
-    const int ext = pl->ext != NULL;
-    double lo = display->window[0], hi = display->window[1];
-    const int windowed = lo < hi && isfinite(lo) && isfinite(hi);
-    if (ext && !windowed) { /* the extremum over its range in the whole image */
-        lo = pl->ext_lo;
-        hi = pl->ext_hi;
-    }
-    const double scale = hi > lo ? 1.0 / (hi - lo) : 0.0;
+    const double blend = display->blend;
+    sc__gray_rule g;
+    sc__gray_rule_make(pl, display, &g);
     const int32_t rw = r->x1 - r->x0;
     for (int32_t row = r->y0; row < r->y1; row++)
         for (int32_t col = r->x0; col < r->x1; col++) {
             size_t x = (size_t)row * (size_t)pl->w + (size_t)col;
             size_t o = (size_t)(row - r->y0) * (size_t)rw + (size_t)(col - r->x0);
-            double tau = pl->tau ? pl->tau[x]
-                         : pl->T[x] > 0 ? -log(pl->T[x]) / pl->tau_sigma : INFINITY;
-            double alpha = pl->alpha ? pl->alpha[x] : 1.0;
-            double e = sigma * tau;
-            if (isnan(e)) /* 0 * inf: no density (sigma 0) is transparent */
-                e = sigma == 0 ? 0 : INFINITY;
-            double t = exp(-e), y;
-            if (ext)
-                y = alpha > 0 ? (pl->ext[x] - lo) * scale : 0.0;
-            else if (windowed)
-                y = (tau - lo) * scale;
-            else
-                y = 1.0 - t;
-            y = sc__clamp01(y);
+            double t, y = sc__gray(pl, &g, x, &t);
             if (T)
                 T[o] = (float)t;
             if (Y)
@@ -135,6 +157,29 @@ void sc__display_rect(const sc__display_planes *pl, const sc_display *display,
                     rgb[3 * o + c] = (float)sc__clamp01(v);
                 }
             }
+        }
+}
+
+void sc__display_rect_planes(const sc__display_planes *pl, const sc_display *display,
+                             const sc_rect *r, double *Y, double *S)
+{
+    sc_display defaults;
+    if (!display) {
+        sc_display_init(&defaults);
+        display = &defaults;
+    }
+    sc__gray_rule g;
+    sc__gray_rule_make(pl, display, &g);
+    const int32_t rw = r->x1 - r->x0;
+    for (int32_t row = r->y0; row < r->y1; row++)
+        for (int32_t col = r->x0; col < r->x1; col++) {
+            size_t x = (size_t)row * (size_t)pl->w + (size_t)col;
+            size_t o = (size_t)(row - r->y0) * (size_t)rw + (size_t)(col - r->x0);
+            double t;
+            if (Y)
+                Y[o] = sc__gray(pl, &g, x, &t);
+            if (S)
+                S[o] = pl->shade && isfinite(pl->z[x]) ? pl->shade[x] : NAN;
         }
 }
 

@@ -166,6 +166,11 @@ typedef struct sc__display_planes {
 } sc__display_planes;
 void sc__display_rect(const sc__display_planes *pl, const sc_display *display,
                       const sc_rect *r, float *T, float *Y, float *rgb);
+/* The two doubles every RGB value is blended from (sc_session_view_
+ * display_planes): the gray value y before rounding, and the shade where
+ * a surface was hit (NaN elsewhere, and everywhere without shading). */
+void sc__display_rect_planes(const sc__display_planes *pl, const sc_display *display,
+                             const sc_rect *r, double *Y, double *S);
 
 int sc__cpu_count(void);
 

@@ -49,6 +49,7 @@ void sc_session_destroy(sc_session *s)
     if (!s)
         return;
     sc_context *ctx = s->ctx;
+    sc__history_free(s);
     for (int v = 0; v < s->nviews; v++)
         sc__view_free(ctx, &s->views[v]);
     sc_volume_destroy(s->vol);
@@ -251,6 +252,7 @@ sc_status sc_session_add_view(sc_session *s, sc_store *store, const sc_view_map 
     if (index)
         *index = s->nviews;
     s->nviews++;
+    sc__history_clear(s); /* its records do not cover the new view */
     return SC_OK;
 }
 
@@ -278,6 +280,7 @@ sc_status sc_session_add_camera(sc_session *s, const sc_camera *cam, int *index)
     if (index)
         *index = s->nviews;
     s->nviews++;
+    sc__history_clear(s); /* its records do not cover the new view */
     return SC_OK;
 }
 
@@ -786,7 +789,7 @@ sc_status sc__session_apply(sc_session *s, size_t nc, int alone)
      * cancelled, or fail for room to shade, keeps its journal however
      * small) */
     int single = alone && nc == 1 && s->nviews == 1 && (s->views[0].store || s->views[0].table) &&
-                 !s->progress && !s->opts.shading;
+                 !s->progress && !s->opts.shading && !s->history;
     sc__batch_phase(s, s->spans[0], s->spans[1], (double)nc * s->nviews);
     sc_status st = SC_OK;
     int v = 0;
@@ -954,6 +957,7 @@ sc_status sc_session_edit(sc_session *s, const sc_edit *edits, size_t n, sc_rect
         sc__session_rollback(s);
         return st;
     }
+    sc__history_record(s, nc);
     if (s->progress)
         s->progress(s->progress_user, 1.0); /* done: too late to cancel */
     /* (a one-coefficient batch keeps no journal, but its rectangle) */
@@ -1068,15 +1072,15 @@ void sc_session_take_dirty(sc_session *s, int view, sc_rect *out)
     v->pending = none;
 }
 
-sc_status sc_session_view_display(const sc_session *s, int view, const sc_rect *rect,
-                                  const sc_display *display, float *T, float *Y, float *rgb)
+/* The view, rectangle and planes of a display call, checked. */
+static sc_status sc__display_args(const sc_session *s, int view, const sc_rect *rect,
+                                  const sc_display *display, sc_rect *r,
+                                  sc__display_planes *pl)
 {
-    if (!s)
-        return SC_INVALID_ARGUMENT;
     if (view < 0 || view >= s->nviews)
         return sc__fail(s->ctx, SC_RANGE, "session display: view %d of %d", view, s->nviews);
     const sc__view *v = &s->views[view];
-    sc_rect r = {0, 0, v->w, v->h};
+    *r = (sc_rect){0, 0, v->w, v->h};
     if (rect) {
         if (rect->x0 < 0 || rect->y0 < 0 || rect->x1 > v->w || rect->y1 > v->h ||
             rect->x0 > rect->x1 || rect->y0 > rect->y1)
@@ -1084,16 +1088,41 @@ sc_status sc_session_view_display(const sc_session *s, int view, const sc_rect *
                             "session display: rectangle [%d, %d) x [%d, %d) is not inside the "
                             "%dx%d view", (int)rect->x0, (int)rect->x1, (int)rect->y0,
                             (int)rect->y1, (int)v->w, (int)v->h);
-        r = *rect;
+        *r = *rect;
     }
     if (display && !(display->sigma >= 0 && isfinite(display->sigma)))
         return sc__fail(s->ctx, SC_INVALID_ARGUMENT,
                         "session display: sigma %g: a rectangle has no image-wide automatic "
                         "sigma; give a finite sigma >= 0", display->sigma);
-    sc__display_planes pl = {v->w, s->opts.mode == SC_UPDATE_TAU ? v->tau : NULL,
-                             s->opts.mode == SC_UPDATE_TAU ? NULL : v->T, s->opts.sigma,
-                             v->alpha, s->opts.shading ? v->z : NULL,
-                             s->opts.shading ? v->shade : NULL, NULL, 0, 0};
-    sc__display_rect(&pl, display, &r, T, Y, rgb);
+    *pl = (sc__display_planes){v->w, s->opts.mode == SC_UPDATE_TAU ? v->tau : NULL,
+                               s->opts.mode == SC_UPDATE_TAU ? NULL : v->T, s->opts.sigma,
+                               v->alpha, s->opts.shading ? v->z : NULL,
+                               s->opts.shading ? v->shade : NULL, NULL, 0, 0};
     return SC_OK;
+}
+
+sc_status sc_session_view_display(const sc_session *s, int view, const sc_rect *rect,
+                                  const sc_display *display, float *T, float *Y, float *rgb)
+{
+    if (!s)
+        return SC_INVALID_ARGUMENT;
+    sc_rect r;
+    sc__display_planes pl;
+    sc_status st = sc__display_args(s, view, rect, display, &r, &pl);
+    if (st == SC_OK)
+        sc__display_rect(&pl, display, &r, T, Y, rgb);
+    return st;
+}
+
+sc_status sc_session_view_display_planes(const sc_session *s, int view, const sc_rect *rect,
+                                         const sc_display *display, double *Y, double *S)
+{
+    if (!s)
+        return SC_INVALID_ARGUMENT;
+    sc_rect r;
+    sc__display_planes pl;
+    sc_status st = sc__display_args(s, view, rect, display, &r, &pl);
+    if (st == SC_OK)
+        sc__display_rect_planes(&pl, display, &r, Y, S);
+    return st;
 }

@@ -93,7 +93,16 @@ struct sc_session {
     /* where a batch's footprints and shading report in [0, 1]: base and
      * share of each (a scene's batch sets its patches' own) */
     double spans[4];
+    struct sc__history *history; /* undo and redo (sc_history.c), NULL: off */
 };
+
+/* Undo and redo (sc_history.c): record a batch just committed by
+ * sc_session_edit (its journal and shading undo still in hand); forget
+ * every record (views were added: the records do not cover them); free. */
+typedef struct sc__history sc__history;
+void sc__history_record(sc_session *s, size_t nc);
+void sc__history_clear(sc_session *s);
+void sc__history_free(sc_session *s);
 
 /* A batch of several sessions (a scene's patches) reports into one
  * progress: this session's footprints into [a0, a0 + as], its shading

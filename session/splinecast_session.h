@@ -192,6 +192,45 @@ SC_API sc_status sc_session_view_display(const sc_session *s, int view, const sc
                                          const sc_display *display, float *T, float *Y,
                                          float *rgb);
 
+/* What sc_session_view_display blends, in double precision, for a host
+ * that colours on its own (a viewer blending on the client): Y the gray
+ * value before its rounding to float, S the shade where the ray met the
+ * surface and NaN elsewhere (everywhere without shading); each may be
+ * NULL.  RGB is then, per channel, clamp01(blend * color * S + (1 - blend)
+ * * Y) where S is a number, clamp01((1 - blend) * Y) where it is NaN in a
+ * shaded view, and Y without shading: the expression evaluated as
+ * written, in doubles (the library does not contract it), gives the bits
+ * sc_session_view_display rounds to float. */
+SC_API sc_status sc_session_view_display_planes(const sc_session *s, int view,
+                                                const sc_rect *rect, const sc_display *display,
+                                                double *Y, double *S);
+
+/* Undo and redo.  With a history budget (bytes, 0 = none, the default),
+ * every successful sc_session_edit or sc_session_brush is recorded: the
+ * values it wrote, before and after, in the coefficients and in every
+ * view's planes.  sc_session_undo writes the befores of the last step
+ * back and sc_session_redo the afters again, so the session returns to
+ * the same bits (the same image, shading included, and coefficients),
+ * not to a recomputation.  A step is one batch, or every batch between
+ * sc_session_step_begin and sc_session_step_end (a stroke of stamps;
+ * undo and redo end an open step).  A new batch forgets what redo could
+ * have applied.  Over the budget the oldest steps are forgotten; a step
+ * larger than the budget forgets all and cannot be undone itself.
+ * Adding a view forgets the history (its records do not cover that
+ * view).  Undo or redo with nothing to do: SC_RANGE; without a history:
+ * SC_INVALID_ARGUMENT.  *dirty (may be NULL) gets view 0's changed
+ * rectangle, and every view's pending rectangle grows as after an edit. */
+SC_API sc_status sc_session_set_history(sc_session *s, size_t max_bytes);
+SC_API void sc_session_step_begin(sc_session *s);
+SC_API void sc_session_step_end(sc_session *s);
+SC_API sc_status sc_session_undo(sc_session *s, sc_rect *dirty);
+SC_API sc_status sc_session_redo(sc_session *s, sc_rect *dirty);
+typedef struct sc_history_info {
+    int64_t undo_steps, redo_steps; /* steps undo and redo can take now */
+    size_t bytes, max_bytes;        /* held, and the budget */
+} sc_history_info;
+SC_API void sc_session_get_history(const sc_session *s, sc_history_info *info);
+
 #ifdef __cplusplus
 }
 #endif

@@ -3,7 +3,7 @@
 add_executable(test_core c/test_main.c c/test_util.c c/test_core.c c/test_store.c
   c/test_session.c c/test_symmetry.c c/test_surface.c c/test_cpu.c c/test_oom.c
   c/test_cache.c c/test_abi.c c/test_executor.c c/test_cells.c
-  c/test_fptable.c c/test_table_store.c)
+  c/test_fptable.c c/test_table_store.c c/test_history.c)
 target_include_directories(test_core PRIVATE c ${PROJECT_SOURCE_DIR}/core ${PROJECT_SOURCE_DIR}/store
   ${PROJECT_SOURCE_DIR}/session)
 target_link_libraries(test_core PRIVATE splinecast_static m)

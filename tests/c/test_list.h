@@ -71,7 +71,9 @@
     X(fptable_weights_match_exact) \
     X(fptable_error_converges)    \
     X(table_store_sessions)       \
-    X(table_store_damage)
+    X(table_store_damage)         \
+    X(session_history)            \
+    X(session_display_planes)
 
 #define TEST_DECLARE(name) void test_##name(void);
 TEST_LIST(TEST_DECLARE)
