@@ -60,11 +60,17 @@ if(Python_Development.Module_FOUND)
     LIBRARY_OUTPUT_DIRECTORY ${SC_PYPKG}/splinecast)
   # The Python files follow their sources at every build, not only when
   # the extension relinks.
-  set(SC_PYINIT ${PROJECT_SOURCE_DIR}/bindings/python/src/splinecast/__init__.py)
-  add_custom_command(OUTPUT ${SC_PYPKG}/splinecast/__init__.py
-    COMMAND ${CMAKE_COMMAND} -E copy ${SC_PYINIT} ${SC_PYPKG}/splinecast/__init__.py
-    DEPENDS ${SC_PYINIT})
-  add_custom_target(splinecast_pyfiles ALL DEPENDS ${SC_PYPKG}/splinecast/__init__.py)
+  set(SC_PYSRC ${PROJECT_SOURCE_DIR}/bindings/python/src/splinecast)
+  file(GLOB_RECURSE SC_PYFILES RELATIVE ${SC_PYSRC} CONFIGURE_DEPENDS
+    ${SC_PYSRC}/*.py ${SC_PYSRC}/*.html ${SC_PYSRC}/*.js ${SC_PYSRC}/*.css)
+  set(SC_PYOUT "")
+  foreach(f IN LISTS SC_PYFILES)
+    add_custom_command(OUTPUT ${SC_PYPKG}/splinecast/${f}
+      COMMAND ${CMAKE_COMMAND} -E copy ${SC_PYSRC}/${f} ${SC_PYPKG}/splinecast/${f}
+      DEPENDS ${SC_PYSRC}/${f})
+    list(APPEND SC_PYOUT ${SC_PYPKG}/splinecast/${f})
+  endforeach()
+  add_custom_target(splinecast_pyfiles ALL DEPENDS ${SC_PYOUT})
   add_test(NAME python_binding
     COMMAND ${Python_EXECUTABLE} -m pytest -q ${PROJECT_SOURCE_DIR}/bindings/python/tests)
   set_tests_properties(python_binding PROPERTIES ENVIRONMENT

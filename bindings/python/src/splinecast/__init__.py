@@ -78,6 +78,16 @@ def percentiles(values, p: Sequence[float]) -> list:
                           [float(x) for x in p])
 
 
+def auto_sigma(tau, alpha) -> float:
+    """The CLI's automatic display scale, 1 / (3 mean |tau|) over the pixels
+    whose ray meets D (alpha > 0, tau finite), summed in pixel order as the
+    CLI sums it, so that the two agree to the bit."""
+    m = (np.asarray(alpha) > 0) & np.isfinite(tau)
+    v = np.abs(np.asarray(tau)[m])
+    t = float(np.cumsum(v)[-1]) if v.size else 0.0  # sequential, not pairwise
+    return int(m.sum()) / (3.0 * t) if 0 < t < np.inf else 1.0
+
+
 def _surface(values, iso, iso_below, caps: bool, light, specular, ambient, diffuse,
              two_sided: bool):
     """(shading, surface tuple) from the keyword arguments that the
@@ -175,9 +185,7 @@ class Image:
     def _sigma(self, sigma: Optional[float]) -> float:
         if sigma is not None:
             return float(sigma)
-        m = (self.alpha > 0) & np.isfinite(self.tau)
-        t = np.abs(self.tau[m]).sum()
-        return m.sum() / (3.0 * t) if 0 < t < np.inf else 1.0
+        return auto_sigma(self.tau, self.alpha)
 
     def display(self, sigma: Optional[float] = None, blend: float = 0.7, *,
                 window: Optional[Tuple[float, float]] = None, color: Vec3 = (1, 1, 1)):
@@ -230,6 +238,7 @@ class Volume:
             raise ValueError("domain must be 'valid' or 'full'")
         pl = None if placement is None else [float(x) for x in np.asarray(placement).ravel()]
         self.coeffs = arr  # borrowed by the C volume: keep it alive here
+        self.order, self.domain = tuple(int(o) for o in order), domain
         self._placement = pl if pl is not None else [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0]
         self._raw = _c.Volume(arr, tuple(order), _DOMAINS[domain], pl)
 
@@ -667,6 +676,67 @@ class Session(_Sculpting):
         h, w = max(y1 - y0, 0), max(x1 - x0, 0)
         return (np.frombuffer(Y, np.float32).reshape(h, w),
                 np.frombuffer(rgb, np.float32).reshape(h, w, 3))
+
+    def display_planes(self, rect=None, view: int = 0, *, sigma: float = 1.0, window=None):
+        """(Y, S) float64 arrays of rect, shape (h, w): what display() blends,
+        before any rounding, for a client that colours on its own. Y is the
+        gray value; S the shade where the ray met the surface, NaN elsewhere
+        (everywhere without shading). Per channel, RGB = clip(blend * color
+        * S + (1 - blend) * Y) where S is a number, clip((1 - blend) * Y)
+        where not in a shaded view, Y without shading: evaluated as written
+        in doubles, then rounded to float32, the bits of display()."""
+        if rect is None:
+            h, w = self.image(view).tau.shape
+            rect = (0, 0, w, h)
+        x0, y0, x1, y1 = (int(v) for v in rect)
+        lo, hi = window if window is not None else (0.0, 0.0)
+        Y, S = self._raw.display_planes(view, (x0, y0, x1, y1), float(sigma),
+                                        (float(lo), float(hi)))
+        h, w = max(y1 - y0, 0), max(x1 - x0, 0)
+        return (np.frombuffer(Y, np.float64).reshape(h, w),
+                np.frombuffer(S, np.float64).reshape(h, w))
+
+    def set_history(self, size: Union[int, str, None]) -> None:
+        """Keep an undo history of at most size bytes (an int or "256M";
+        0 or None: none, the default). Undo and redo then write back the
+        recorded values: the session returns to the same bits."""
+        self._raw.set_history(_bytes(size) if size else 0)
+
+    def begin_step(self) -> None:
+        """The edits and brushes from here to end_step are one undo step (a
+        stroke); undo and redo end an open step."""
+        self._raw.step(True)
+
+    def end_step(self) -> None:
+        self._raw.step(False)
+
+    def step(self):
+        """begin_step and end_step as a context manager."""
+        import contextlib  # noqa: PLC0415
+
+        @contextlib.contextmanager
+        def _step():
+            self.begin_step()
+            try:
+                yield self
+            finally:
+                self.end_step()
+
+        return _step()
+
+    def undo(self) -> Tuple[int, int, int, int]:
+        """Undo the last step; returns view 0's changed rectangle. Raises
+        Error with nothing to undo, or without a history."""
+        return self._raw.undo_redo(True)
+
+    def redo(self) -> Tuple[int, int, int, int]:
+        """Redo the step undo last took back."""
+        return self._raw.undo_redo(False)
+
+    @property
+    def history(self) -> dict:
+        """{"undo": steps, "redo": steps, "bytes": held, "max_bytes": budget}."""
+        return self._raw.history()
 
 
 # ---------------------------------------------------------------------------

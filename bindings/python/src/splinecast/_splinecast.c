@@ -1659,6 +1659,88 @@ static PyObject *session_display_locked(Session *o, PyObject *args)
     return Py_BuildValue("(NN)", Y, rgb);
 }
 
+/* display_planes(view, (x0, y0, x1, y1), sigma, (lo, hi)) -> (Y, S)
+ * float64 bytes of the rectangle (sc_session_view_display_planes). */
+static PyObject *session_display_planes_locked(Session *o, PyObject *args)
+{
+    int view;
+    sc_rect r;
+    sc_display d;
+    sc_display_init(&d);
+    if (!PyArg_ParseTuple(args, "i(iiii)d(dd)", &view, &r.x0, &r.y0, &r.x1, &r.y1, &d.sigma,
+                          &d.window[0], &d.window[1]) ||
+        !session_open(o))
+        return NULL;
+    size_t n = r.x1 > r.x0 && r.y1 > r.y0 ? (size_t)(r.x1 - r.x0) * (size_t)(r.y1 - r.y0) : 0;
+    PyObject *Y = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)(n * 8));
+    PyObject *S = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)(n * 8));
+    if (!Y || !S) {
+        Py_XDECREF(Y);
+        Py_XDECREF(S);
+        return NULL;
+    }
+    sc_status st;
+    Py_BEGIN_ALLOW_THREADS
+    st = sc_session_view_display_planes(o->s, view, &r, &d, (double *)PyBytes_AS_STRING(Y),
+                                        (double *)PyBytes_AS_STRING(S));
+    Py_END_ALLOW_THREADS
+    if (st != SC_OK) {
+        Py_DECREF(Y);
+        Py_DECREF(S);
+        return raise_ctx(o->ctx, st);
+    }
+    return Py_BuildValue("(NN)", Y, S);
+}
+
+static PyObject *session_set_history_locked(Session *o, PyObject *args)
+{
+    unsigned long long bytes;
+    if (!PyArg_ParseTuple(args, "K", &bytes) || !session_open(o))
+        return NULL;
+    sc_status st = sc_session_set_history(o->s, (size_t)bytes);
+    if (st != SC_OK)
+        return raise_ctx(o->ctx, st);
+    Py_RETURN_NONE;
+}
+
+/* step(1) begins a step, step(0) ends it. */
+static PyObject *session_step_locked(Session *o, PyObject *args)
+{
+    int begin;
+    if (!PyArg_ParseTuple(args, "p", &begin) || !session_open(o))
+        return NULL;
+    if (begin)
+        sc_session_step_begin(o->s);
+    else
+        sc_session_step_end(o->s);
+    Py_RETURN_NONE;
+}
+
+/* undo_redo(1) undoes a step, undo_redo(0) redoes one -> dirty. */
+static PyObject *session_undo_redo_locked(Session *o, PyObject *args)
+{
+    int undo;
+    if (!PyArg_ParseTuple(args, "p", &undo) || !session_open(o))
+        return NULL;
+    sc_rect r;
+    sc_status st = undo ? sc_session_undo(o->s, &r) : sc_session_redo(o->s, &r);
+    if (st != SC_OK)
+        return raise_ctx(o->ctx, st);
+    return Py_BuildValue("(iiii)", (int)r.x0, (int)r.y0, (int)r.x1, (int)r.y1);
+}
+
+static PyObject *session_history_locked(Session *o, PyObject *unused)
+{
+    (void)unused;
+    if (!session_open(o))
+        return NULL;
+    sc_history_info h;
+    sc_session_get_history(o->s, &h);
+    return Py_BuildValue("{s:L,s:L,s:K,s:K}", "undo", (long long)h.undo_steps, "redo",
+                         (long long)h.redo_steps, "bytes", (unsigned long long)h.bytes,
+                         "max_bytes", (unsigned long long)h.max_bytes);
+}
+
 /* set_progress(callable or None): of the later long calls. */
 static PyObject *session_set_progress_locked(Session *o, PyObject *fn)
 {
@@ -1695,6 +1777,11 @@ SESSION_LOCKED(stats, PyObject *)
 SESSION_LOCKED(take_dirty, PyObject *)
 SESSION_LOCKED(table, PyObject *)
 SESSION_LOCKED(display, PyObject *)
+SESSION_LOCKED(display_planes, PyObject *)
+SESSION_LOCKED(set_history, PyObject *)
+SESSION_LOCKED(step, PyObject *)
+SESSION_LOCKED(undo_redo, PyObject *)
+SESSION_LOCKED(history, PyObject *)
 SESSION_LOCKED(close, PyObject *)
 SESSION_LOCKED(set_progress, PyObject *)
 #undef SESSION_LOCKED
@@ -1724,6 +1811,14 @@ static PyMethodDef Session_methods[] = {
      "take_dirty([view]) -> (x0, y0, x1, y1) since the last take"},
     {"display", (PyCFunction)Session_display, METH_VARARGS,
      "display(view, rect, sigma, blend, window, color) -> (Y, RGB) bytes of the rectangle"},
+    {"display_planes", (PyCFunction)Session_display_planes, METH_VARARGS,
+     "display_planes(view, rect, sigma, window) -> (Y, S) float64 bytes of the rectangle"},
+    {"set_history", (PyCFunction)Session_set_history, METH_VARARGS,
+     "set_history(bytes): undo budget (0: none)"},
+    {"step", (PyCFunction)Session_step, METH_VARARGS, "step(begin): begin or end an undo step"},
+    {"undo_redo", (PyCFunction)Session_undo_redo, METH_VARARGS,
+     "undo_redo(undo) -> dirty: undo (True) or redo (False) one step"},
+    {"history", (PyCFunction)Session_history, METH_NOARGS, "undo and redo steps, bytes"},
     {"close", (PyCFunction)Session_close, METH_NOARGS, "release the session"},
     {"set_progress", (PyCFunction)Session_set_progress, METH_O,
      "set_progress(callable or None): progress and cancel of later edits and views"},

@@ -1,0 +1,212 @@
+"""The viewer's command line: the volume, the view flags of `splinecast
+render` (same names, same defaults), and the server's own flags."""
+from __future__ import annotations
+
+import argparse
+import ipaddress
+import os
+from dataclasses import dataclass, field
+from typing import Optional
+
+import numpy as np
+
+from .. import Error, Volume, load_volume
+
+AXES = ("+x", "-x", "+y", "-y", "+z", "-z")
+
+
+def _floats(n: int, what: str):
+    def parse(text: str):
+        try:
+            vals = tuple(float(x) for x in text.split(","))
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{what}: {n} numbers separated by commas") from None
+        if len(vals) != n or not all(np.isfinite(vals)):
+            raise argparse.ArgumentTypeError(f"{what}: {n} finite numbers separated by commas")
+        return vals
+    return parse
+
+
+def _size(text: str):
+    try:
+        w, h = (int(x) for x in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError("--size: WxH, e.g. 512x512") from None
+    if not (1 <= w <= 8192 and 1 <= h <= 8192):
+        raise argparse.ArgumentTypeError("--size: each side 1..8192")
+    return w, h
+
+
+def _level(text: str):
+    if text == "auto":
+        return "auto"
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError("a number or 'auto'") from None
+
+
+def _order(text: str):
+    try:
+        o = tuple(int(x) for x in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError("--order: O or Ou,Ov,Ow") from None
+    if len(o) == 1:
+        o = o * 3
+    if len(o) != 3 or not all(1 <= x <= 4 for x in o):
+        raise argparse.ArgumentTypeError("--order: each 1..4")
+    return o
+
+
+def parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="python -m splinecast.viewer",
+        description="An interactive viewer in the browser: orbit, pan, zoom and sculpt a "
+                    "volume, driven by a session (docs/viewer.md). Prints "
+                    "'viewer: http://127.0.0.1:PORT/?token=TOKEN' first.")
+    p.add_argument("volume", help="coefficients (.npy) or a volume file (.json, from "
+                                  "'splinecast fit')")
+    g = p.add_argument_group("volume (as in render)")
+    g.add_argument("--order", type=_order, default=(4, 4, 4))
+    g.add_argument("--domain", choices=("valid", "full"), default="valid")
+    g.add_argument("--placement", type=_floats(12, "--placement"))
+    g = p.add_argument_group("camera (as in render; orthographic unless --eye)")
+    g.add_argument("--axis", choices=AXES)
+    g.add_argument("--dir", type=_floats(3, "--dir"))
+    g.add_argument("--center", type=_floats(3, "--center"))
+    g.add_argument("--pixel-size", type=float)
+    g.add_argument("--eye", type=_floats(3, "--eye"))
+    g.add_argument("--target", type=_floats(3, "--target"))
+    g.add_argument("--fovy", type=float, default=40.0)
+    g.add_argument("--up", type=_floats(3, "--up"))
+    g.add_argument("--size", type=_size, default=(512, 512))
+    g.add_argument("--frame", default="domain",
+                   help="domain or content[=LEVEL], as in render")
+    g.add_argument("--zoom", type=float, default=1.0)
+    g = p.add_argument_group("surface and display (as in render)")
+    g.add_argument("--iso", type=_level)
+    g.add_argument("--iso-below", type=_level)
+    g.add_argument("--caps", choices=("on", "off"), default="on")
+    g.add_argument("--light", default=None, help="dx,dy,dz or head")
+    g.add_argument("--specular", default=None, help="K[,EXP]")
+    g.add_argument("--two-sided", action="store_true")
+    g.add_argument("--color", type=_floats(3, "--color"), default=(1.0, 1.0, 1.0))
+    g.add_argument("--blend", type=float, default=0.7)
+    g.add_argument("--sigma", type=_level, default="auto")
+    g.add_argument("--window", type=_floats(2, "--window"))
+    g.add_argument("--threads", type=int, default=0)
+    g = p.add_argument_group("sessions")
+    g.add_argument("--store", help="a weight store whose view is the first one shown")
+    g.add_argument("--mem", default=None, help="the store's page cache budget (e.g. 256M)")
+    g.add_argument("--views", default="",
+                   help="more views side by side, kept current by every edit: axes such as "
+                        "+x,-y (through the store's symmetry when it serves them)")
+    g.add_argument("--out-coeffs", help="where Save writes the coefficients (.npy, atomically; "
+                                        "default: VOLUME's name with -edited.npy, in the "
+                                        "current directory)")
+    g.add_argument("--history", default="512M", help="undo budget (default 512M; 0: no undo)")
+    g = p.add_argument_group("server")
+    g.add_argument("--host", default="127.0.0.1")
+    g.add_argument("--allow-remote", action="store_true",
+                   help="needed for a --host other than loopback")
+    g.add_argument("--port", type=int, default=0, help="0: any free port")
+    g.add_argument("--no-browser", action="store_true")
+    g.add_argument("--token", default=None, help=argparse.SUPPRESS)  # tests fix it
+    return p
+
+
+@dataclass
+class Options:
+    args: argparse.Namespace
+    volume: Volume
+    extra_axes: list = field(default_factory=list)
+    out_coeffs: str = ""
+
+
+def _check_host(args, p):
+    try:
+        loop = ipaddress.ip_address(args.host).is_loopback
+    except ValueError:
+        loop = args.host == "localhost"
+    if not loop and not args.allow_remote:
+        p.error(f"--host {args.host}: not a loopback address; anyone who can reach it and "
+                f"learns the token can edit and save; give --allow-remote to mean it")
+    return loop
+
+
+def parse(argv=None) -> Options:
+    p = parser()
+    a = p.parse_args(argv)
+    a.loopback = _check_host(a, p)
+    if a.iso is not None and a.iso_below is not None:
+        p.error("give --iso or --iso-below, not both")
+    if not 0 <= a.blend <= 1:
+        p.error("--blend: 0..1")
+    if a.window is not None and not a.window[0] < a.window[1]:
+        p.error("--window: LO,HI with LO < HI")
+    if a.sigma != "auto" and not a.sigma >= 0:
+        p.error("--sigma: a number >= 0 or auto")
+    if not 0 <= a.port <= 65535:
+        p.error("--port: 0..65535")
+    extra = [x for x in a.views.split(",") if x]
+    for x in extra:
+        if x not in AXES:
+            p.error(f"--views: {x!r} is not one of {', '.join(AXES)}")
+    path = a.volume
+    if not os.path.isfile(path):
+        p.error(f"{path}: no such file")
+    try:
+        if path.endswith(".json"):
+            import json  # noqa: PLC0415
+            with open(path, "rb") as f:
+                if "patches" in json.loads(f.read().decode("utf-8")):
+                    p.error(f"{path}: a scene; the viewer shows one volume (scenes are not "
+                            f"supported yet)")
+            vol = load_volume(path)
+        else:
+            vol = Volume(np.load(path, allow_pickle=False), a.order, a.domain, a.placement)
+    except (OSError, ValueError, KeyError, Error) as e:
+        p.error(f"{path}: {e}")
+    out = a.out_coeffs or os.path.splitext(os.path.basename(path))[0] + "-edited.npy"
+    if os.path.abspath(out) == os.path.abspath(path):
+        p.error(f"--out-coeffs {out}: that is the input; choose another file")
+    if a.store and os.path.abspath(out) == os.path.abspath(a.store):
+        p.error(f"--out-coeffs {out}: that is the store; choose another file")
+    return Options(a, vol, extra, out)
+
+
+def camera_kwargs(a, vol: Volume) -> dict:
+    """The camera of the flags, as Volume.camera keywords."""
+    kw = dict(axis=a.axis, dir=a.dir, up=a.up, center=a.center, pixel_size=a.pixel_size,
+              eye=a.eye, target=a.target, fovy=a.fovy, zoom=a.zoom)
+    if a.frame != "domain":
+        name, _, level = a.frame.partition("=")
+        if name != "content":
+            raise Error(f"--frame {a.frame}: domain or content[=LEVEL]")
+        kw["frame"] = "content"
+        lvl = a.iso if a.iso is not None else a.iso_below
+        if level:
+            kw["frame_level"] = float(level)
+        elif isinstance(lvl, float):
+            kw["frame_level"] = lvl
+        kw["frame_below"] = a.iso_below is not None
+    return kw
+
+
+def surface_kwargs(a) -> dict:
+    """The session's surface keywords from the flags (None: no shading)."""
+    light = a.light
+    if light is not None and light != "head":
+        light = _floats(3, "--light")(light)
+    spec = None
+    if a.specular is not None:
+        v = [float(x) for x in a.specular.split(",")]
+        spec = v[0] if len(v) == 1 else (v[0], v[1])
+    kw = dict(caps=a.caps == "on", light=light, specular=spec, two_sided=a.two_sided)
+    if a.iso_below is not None:
+        kw["iso_below"] = a.iso_below
+    return kw
+
+
+def level(a) -> Optional[object]:
+    return a.iso if a.iso_below is None else None
