@@ -10,13 +10,20 @@ PY=python3
 PIP="$PY -m pip install -q --disable-pip-version-check"
 # The independent references: SciPy, the OpenEXR package, nibabel (NIfTI),
 # tifffile (TIFF), dask (chunked arrays), scikit-image (Otsu's threshold).
-PYDEPS="numpy scipy pytest OpenEXR scikit-build-core nibabel tifffile dask zarr pillow scikit-image"
-if ! $PY -c "import numpy, scipy, pytest, OpenEXR, scikit_build_core, nibabel, tifffile, dask, zarr, PIL, skimage" 2>/dev/null; then
+# The viewer's server (aiohttp) and its browser tests: Playwright for Python
+# driving Debian's chromium (Playwright's own browser downloads are not used).
+PYDEPS="numpy scipy pytest OpenEXR scikit-build-core nibabel tifffile dask zarr pillow scikit-image aiohttp playwright"
+if ! $PY -c "import numpy, scipy, pytest, OpenEXR, scikit_build_core, nibabel, tifffile, dask, zarr, PIL, skimage, aiohttp, playwright" 2>/dev/null; then
   $PIP $PYDEPS || $PIP --break-system-packages $PYDEPS
 fi
 # The Python package as users install it (scikit-build-core, this checkout);
 # the tests themselves import the copy CMake builds in build/python.
 $PIP --no-build-isolation ./bindings/python || $PIP --break-system-packages --no-build-isolation ./bindings/python
+if ! command -v chromium >/dev/null; then
+  SUDO=""; [ "$(id -u)" != 0 ] && SUDO=sudo
+  $SUDO apt-get update -qq
+  $SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null
+fi
 # The Rust binding's tests need cargo (rustup's, or Debian's).
 export PATH="$HOME/.cargo/bin:$PATH"
 if ! command -v cargo >/dev/null; then

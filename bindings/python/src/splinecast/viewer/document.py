@@ -127,8 +127,13 @@ class Document:
         self._z = None  # view 0's z plane for picking, None when stale
         self.camera = cam
         self._build(cam, np.ascontiguousarray(self.volume.coeffs, dtype=np.float64))
-        img = self.session.image(0)
-        self.sigma = auto_sigma(img.tau, img.alpha) if a.sigma == "auto" else float(a.sigma)
+        # each view's display scale, as render computes it for that view (auto:
+        # from its first image), kept through later turns and edits
+        self.sigmas = []
+        for v in range(len(self.views())):
+            img = self.session.image(v)
+            self.sigmas.append(auto_sigma(img.tau, img.alpha) if a.sigma == "auto"
+                               else float(a.sigma))
         self.stroke: Optional[List[Stamp]] = None
         self.stroke_args = None
         self.strokes = 0
@@ -191,7 +196,7 @@ class Document:
         return {"type": "state", "views": [{"width": w, "height": h, "shaded": self.shaded,
                                             "label": "main" if i == 0 else self.extra_axes[i - 1]}
                                            for i, (w, h) in enumerate(self.views())],
-                "blend": self.blend, "color": list(self.color), "sigma": self.sigma,
+                "blend": self.blend, "color": list(self.color), "sigma": self.sigmas[0],
                 "iso": self.iso if not isinstance(self.iso, str) else None,
                 "undo": hist["undo"], "redo": hist["redo"], "strokes": self.strokes,
                 "on_store": self.on_store, "out_coeffs": os.path.basename(self.out_coeffs)}
@@ -203,7 +208,7 @@ class Document:
         """One binary frame: the header, then Y and (shaded) S of rect."""
         s = session or self.session
         x0, y0, x1, y1 = rect
-        Y, S = s.display_planes(rect, view, sigma=self.sigma, window=self.window)
+        Y, S = s.display_planes(rect, view, sigma=self.sigmas[view], window=self.window)
         w, h = size or ((self.width, self.height) if view == 0 else self.views()[view])
         shade = self.shaded
         head = FRAME.pack(1, flags | (FLAG_SHADE if shade else 0), view, x0, y0, x1, y1, w, h,
@@ -311,7 +316,7 @@ class Document:
         return self.full_frames(seq)
 
     def set_sigma(self, sigma: float, seq: int) -> List[bytes]:
-        self.sigma = sigma
+        self.sigmas = [sigma] * len(self.sigmas)
         return self.full_frames(seq)
 
     # -- files ------------------------------------------------------------

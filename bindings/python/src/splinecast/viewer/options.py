@@ -134,9 +134,27 @@ def _check_host(args, p):
     return loop
 
 
+def _joined(p: argparse.ArgumentParser, argv):
+    """argv with each value flag joined to its value (--axis=-y), so that
+    values starting with '-' (-y, -1,0,2) read as they do for render."""
+    takes = {s for act in p._actions if act.option_strings and act.nargs is None
+             and not isinstance(act, (argparse._StoreTrueAction, argparse._HelpAction))
+             for s in act.option_strings}
+    out, i = [], 0
+    while i < len(argv):
+        if argv[i] in takes and i + 1 < len(argv):
+            out.append(f"{argv[i]}={argv[i + 1]}")
+            i += 2
+        else:
+            out.append(argv[i])
+            i += 1
+    return out
+
+
 def parse(argv=None) -> Options:
+    import sys  # noqa: PLC0415
     p = parser()
-    a = p.parse_args(argv)
+    a = p.parse_args(_joined(p, list(sys.argv[1:] if argv is None else argv)))
     a.loopback = _check_host(a, p)
     if a.iso is not None and a.iso_below is not None:
         p.error("give --iso or --iso-below, not both")

@@ -377,6 +377,10 @@ window.splinecastViewer = {
   redo: () => request({ type: "redo" }),
   save: () => request({ type: "save" }),
   setMode(m) { mode = m; $("mode").value = m; repaintAll(); },
+  // Resolves once no request is in flight and no turn or stroke is going on.
+  async idle() {
+    while (pending.size || turning || turn || stroke) await new Promise((r) => setTimeout(r, 5));
+  },
   state: () => state,
   lastStroke: () => lastStroke,
   resetStats() { latencies.length = 0; frames = 0; },

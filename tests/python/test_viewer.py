@@ -1,0 +1,396 @@
+"""The browser viewer (python -m splinecast.viewer), in a real browser:
+Debian's chromium driven by Playwright.  The canvas against `splinecast
+render --png` byte for byte, strokes against `splinecast sculpt`, exact
+undo, the token, Host and Origin checks, malformed messages, and one
+orbit and one stroke with the real mouse."""
+import asyncio
+import json
+import os
+import select
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from cli import run_ok
+
+aiohttp = pytest.importorskip("aiohttp")
+pw = pytest.importorskip("playwright.sync_api")
+CHROMIUM = shutil.which("chromium")
+pytestmark = pytest.mark.skipif(CHROMIUM is None, reason="Debian's chromium is not installed")
+
+VIEW = ["--iso", "50", "--dir", "1,2,3", "--size", "160x128", "--blend", "0.6",
+        "--color", "1,0.8,0.6"]
+
+
+@pytest.fixture(scope="module")
+def chair(tmp_path_factory):
+    """The built-in chair at 40^3 (from `splinecast demo`)."""
+    d = tmp_path_factory.mktemp("chair")
+    run_ok("demo", "--mesh", "40", "--size", "64x64", "--out-dir", str(d / "demo"))
+    path = d / "chair.npy"
+    shutil.copy(d / "demo" / "chair.npy", path)
+    return path
+
+
+class Viewer:
+    """A viewer process; its URL from the first line it prints."""
+
+    def __init__(self, args, cwd):
+        env = dict(os.environ)
+        self.proc = subprocess.Popen([sys.executable, "-m", "splinecast.viewer", *args,
+                                      "--no-browser"], cwd=cwd, env=env, text=True,
+                                     stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        ready, _, _ = select.select([self.proc.stdout], [], [], 60)
+        line = self.proc.stdout.readline() if ready else ""
+        if not line.startswith("viewer: http://127.0.0.1:"):
+            self.proc.kill()
+            raise AssertionError(f"first line {line!r}; stderr: {self.proc.stderr.read()}")
+        self.url = line.split(" ", 1)[1].strip()
+        self.base, self.token = self.url.split("/?token=")
+        self.port = int(self.base.rsplit(":", 1)[1])
+
+    def close(self):
+        self.proc.terminate()
+        try:
+            self.proc.wait(10)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+
+
+@pytest.fixture(scope="module")
+def browser():
+    with pw.sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
+        yield b
+        b.close()
+
+
+def open_page(browser, viewer):
+    page = browser.new_page(viewport={"width": 900, "height": 500})
+    errors = []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    page.goto(viewer.url)
+    page.evaluate("window.splinecastViewer.ready()")
+    page.errors = errors
+    return page
+
+
+def canvas(page, cid="view"):
+    """The canvas's RGBA bytes as (h, w, 4)."""
+    w, h, data = page.evaluate("""(id) => { const c = document.getElementById(id);
+        const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+        return [c.width, c.height, Array.from(d)]; }""", cid)
+    return np.array(data, dtype=np.uint8).reshape(h, w, 4)
+
+
+def png_rgb(path):
+    from PIL import Image  # noqa: PLC0415
+    return np.array(Image.open(path).convert("RGB"))
+
+
+@pytest.mark.parametrize("flags", [
+    VIEW,
+    ["--axis", "-y", "--size", "128x96"],                       # transparent, auto sigma
+    ["--dir", "-1,0.5,2", "--size", "120x100", "--window", "0,40"],
+    ["--iso", "auto", "--dir", "2,-1,1", "--light", "head", "--size", "100x100",
+     "--frame", "content", "--zoom", "1.3"],
+], ids=["shaded", "transparent", "window", "headlight"])
+def test_canvas_equals_render_png(chair, tmp_path, browser, flags):
+    v = Viewer([str(chair), *flags], tmp_path)
+    try:
+        page = open_page(browser, v)
+        got = canvas(page)
+        run_ok("render", "--coeffs", str(chair), *flags, "--png", str(tmp_path / "r.png"))
+        want = png_rgb(tmp_path / "r.png")
+        assert got.shape[:2] == want.shape[:2]
+        assert (got[..., 3] == 255).all()
+        diff = int((got[..., :3] != want).sum())
+        assert diff == 0, f"{diff} channel values differ from render --png"
+        assert want.max() > 0 and len(np.unique(want)) > 10  # not a blank image
+        assert not page.errors
+        page.close()
+    finally:
+        v.close()
+
+
+def test_stroke_save_undo_redo(chair, tmp_path, browser):
+    """A scripted stroke changes pixels around it; the coefficients saved
+    equal the same brushes through `splinecast sculpt`; undo returns the
+    canvas to the same bytes, redo to the stroke's; a side view follows."""
+    v = Viewer([str(chair), *VIEW, "--views", "+x", "--out-coeffs", "saved.npy"], tmp_path)
+    try:
+        page = open_page(browser, v)
+        sv = "window.splinecastViewer"
+        before, side0 = canvas(page), canvas(page, "view1")
+        run_ok("render", "--coeffs", str(chair), "--iso", "50", "--axis", "+x", "--size",
+            "160x128", "--blend", "0.6", "--color", "1,0.8,0.6", "--png",
+            str(tmp_path / "side.png"))
+        assert (side0[..., :3] == png_rgb(tmp_path / "side.png")).all()
+        pts = [[70 + 3 * i, 60 + i] for i in range(6)]
+        stamps = page.evaluate(f"{sv}.stroke('add', {json.dumps(pts)}, 2.5, 40)")
+        assert len(stamps) == len(pts)
+        after = canvas(page)
+        changed = np.argwhere((after != before).any(axis=2))
+        assert len(changed) > 20
+        # the change lies around the stroke's points
+        lo, hi = changed.min(axis=0), changed.max(axis=0)
+        assert lo[1] <= 70 <= hi[1] and lo[0] <= 60 <= hi[0]
+        assert (canvas(page, "view1") != side0).any(), "the side view did not follow"
+        stats = page.evaluate(f"{sv}.stats()")
+        assert stats["frames"] >= 2 and stats["p50_latency_ms"] is not None
+        # a second stroke, then save
+        stamps2 = page.evaluate(f"{sv}.stroke('smooth', [[90, 70], [92, 71]], 3, 0.5)")
+        page.evaluate(f"{sv}.save()")
+        saved = np.load(tmp_path / "saved.npy")
+        script = tmp_path / "s.txt"
+        script.write_text("".join(
+            f"brush {s['op']} {s['center'][0]!r} {s['center'][1]!r} {s['center'][2]!r} "
+            f"{s['radius']!r} {s['amount']!r}\n" for s in stamps + stamps2))
+        run_ok("sculpt", "--coeffs", str(chair), *VIEW, "--edits", str(script),
+            "--frames", str(tmp_path / "frames"), "--out-coeffs", str(tmp_path / "cli.npy"))
+        cli = np.load(tmp_path / "cli.npy")
+        assert saved.dtype == cli.dtype and saved.shape == cli.shape
+        assert np.array_equal(saved, cli)
+        assert not np.array_equal(saved, np.load(chair))
+        # undo: the same bytes as before each stroke; redo: as after
+        two = canvas(page)
+        page.evaluate(f"{sv}.undo()")
+        page.evaluate(f"{sv}.idle()")
+        assert (canvas(page) == after).all()
+        page.evaluate(f"{sv}.undo()")
+        page.evaluate(f"{sv}.idle()")
+        assert (canvas(page) == before).all()
+        assert (canvas(page, "view1") == side0).all()
+        page.evaluate(f"{sv}.redo()")
+        page.evaluate(f"{sv}.redo()")
+        page.evaluate(f"{sv}.idle()")
+        assert (canvas(page) == two).all()
+        with pytest.raises(pw.Error, match="nothing to redo"):
+            page.evaluate(f"{sv}.redo()")
+        # blend changes on the page alone, from the same planes
+        page.evaluate(f"{sv}.setMode('transparent')")
+        assert (canvas(page) != two).any()
+        assert not page.errors
+        page.close()
+    finally:
+        v.close()
+
+
+def test_real_mouse_orbit_and_stroke(chair, tmp_path, browser):
+    v = Viewer([str(chair), *VIEW], tmp_path)
+    try:
+        page = open_page(browser, v)
+        sv = "window.splinecastViewer"
+        box = page.locator("#view").bounding_box()
+        x, y = box["x"] + 80, box["y"] + 64
+        before = canvas(page)
+        page.mouse.move(x, y)
+        page.mouse.down()
+        for i in range(1, 6):
+            page.mouse.move(x + 6 * i, y + 2 * i)
+        page.mouse.up()
+        page.evaluate(f"{sv}.idle()")
+        turned = canvas(page)
+        assert (turned != before).mean() > 0.01, "the orbit did not turn the view"
+        assert page.evaluate(f"{sv}.state().undo") == 0
+        page.check("input[value=sculpt]")
+        x, y = box["x"] + 80, box["y"] + 60
+        page.mouse.move(x, y)
+        page.mouse.down()
+        for i in range(1, 5):
+            page.mouse.move(x + 3 * i, y + i)
+        page.mouse.up()
+        page.evaluate(f"{sv}.idle()")
+        assert len(page.evaluate(f"{sv}.lastStroke()")) >= 1
+        assert (canvas(page) != turned).any()
+        assert page.evaluate(f"{sv}.state().undo") == 1
+        shot = os.environ.get("SPLINECAST_VIEWER_SCREENSHOT")
+        page.screenshot(path=shot or str(tmp_path / "viewer.png"))
+        assert not page.errors
+        page.close()
+    finally:
+        v.close()
+
+
+def arun(coro):
+    """asyncio.run on a thread of its own (Playwright's sync API keeps an
+    event loop running on this one)."""
+    from concurrent.futures import ThreadPoolExecutor  # noqa: PLC0415
+    with ThreadPoolExecutor(1) as ex:
+        return ex.submit(asyncio.run, coro).result()
+
+
+def ws_exchange(v, origin, messages, host=None):
+    """Open the WebSocket (token, Origin as given) and send messages; the
+    replies (text as dicts, binary as lengths) up to each 'done', 'ready' or
+    'error'."""
+    async def go():
+        headers = {"Origin": origin} if origin else {}
+        if host:
+            headers["Host"] = host
+        async with aiohttp.ClientSession() as cs:
+            async with cs.ws_connect(f"{v.base}/ws?token={v.token}", headers=headers) as ws:
+                out = []
+                async def until_end():
+                    got = []
+                    while True:
+                        m = await asyncio.wait_for(ws.receive(), 30)
+                        if m.type == aiohttp.WSMsgType.BINARY:
+                            got.append(len(m.data))
+                            continue
+                        d = json.loads(m.data)
+                        got.append(d)
+                        if d["type"] in ("done", "ready", "error"):
+                            return got
+                out.append(await until_end())  # the greeting
+                for msg in messages:
+                    if isinstance(msg, bytes):
+                        await ws.send_bytes(msg)
+                    else:
+                        await ws.send_str(msg)
+                    out.append(await until_end())
+                return out
+    return arun(go())
+
+
+def http_status(url, headers=None):
+    async def go():
+        async with aiohttp.ClientSession() as cs:
+            async with cs.get(url, headers=headers or {}, allow_redirects=False) as r:
+                return r.status
+    return arun(go())
+
+
+def test_token_host_and_origin(chair, tmp_path):
+    v = Viewer([str(chair), "--size", "64x48"], tmp_path)
+    try:
+        good = f"{v.base}/?token={v.token}"
+        assert http_status(good) == 200
+        assert http_status(f"{v.base}/") == 403
+        assert http_status(f"{v.base}/?token=wrong") == 403
+        assert http_status(f"{v.base}/static/viewer.js") == 403
+        assert http_status(f"{v.base}/static/viewer.js?token={v.token}") == 200
+        assert http_status(f"{v.base}/static/options.py?token={v.token}") == 404
+        assert http_status(good, {"Origin": "http://evil.example"}) == 403
+        assert http_status(good, {"Host": f"evil.example:{v.port}"}) == 403
+        with pytest.raises(aiohttp.WSServerHandshakeError) as e:
+            ws_exchange(v, "http://evil.example", [])
+        assert e.value.status == 403
+        with pytest.raises(aiohttp.WSServerHandshakeError):
+            ws_exchange(v, None, [])  # a WebSocket must name its Origin
+        async def no_token():
+            async with aiohttp.ClientSession() as cs:
+                async with cs.ws_connect(f"{v.base}/ws", headers={"Origin": v.base}):
+                    pass
+        with pytest.raises(aiohttp.WSServerHandshakeError):
+            arun(no_token())
+    finally:
+        v.close()
+
+
+def test_malformed_messages_answered(chair, tmp_path):
+    v = Viewer([str(chair), "--size", "64x48", "--iso", "50"], tmp_path)
+    try:
+        bad = ["not json", "[1, 2]", json.dumps({"type": "launch"}),
+               json.dumps({"type": "stamp", "x": "a", "y": 1}),
+               json.dumps({"type": "stamp", "x": 1}),
+               json.dumps({"type": "stroke_begin", "op": "add", "radius": -1, "amount": 1}),
+               json.dumps({"type": "stroke_begin", "op": "add", "radius": 1e400, "amount": 1}),
+               json.dumps({"type": "turn", "yaw": 1, "path": "/etc/passwd"}),
+               json.dumps({"type": "save", "id": -3}),
+               json.dumps({"type": "set_sigma", "sigma": float("nan")}),
+               json.dumps({"type": "stamp", "x": 1, "y": 1, "id": 4}),  # no stroke begun
+               json.dumps({"type": "undo", "id": 5}),                   # nothing to undo
+               b"\x00\x01"]
+        good = json.dumps({"type": "hello", "id": 9})
+        replies = ws_exchange(v, v.base, bad + [good])
+        for msg, r in zip(bad, replies[1:-1]):
+            assert r[-1]["type"] == "error", (msg[:40], r)
+            assert r[-1]["error"]
+        last = replies[-1]
+        assert last[-1] == {"type": "ready", "id": 9}
+        assert last[0]["type"] == "state" and 40 + 64 * 48 * 16 in last  # Y and S
+        # a message past the size limit closes that socket (1009), and the
+        # server goes on serving new ones
+        async def too_large():
+            async with aiohttp.ClientSession() as cs:
+                async with cs.ws_connect(f"{v.base}/ws?token={v.token}",
+                                         headers={"Origin": v.base}) as ws:
+                    while True:  # the greeting: state, frames, ready
+                        m = await ws.receive()
+                        if m.type == aiohttp.WSMsgType.TEXT and \
+                                json.loads(m.data)["type"] == "ready":
+                            break
+                    await ws.send_str("x" * 70000)
+                    m = await asyncio.wait_for(ws.receive(), 30)
+                    return m.type, ws.close_code
+        kind, code = arun(too_large())
+        assert kind in (aiohttp.WSMsgType.CLOSE, aiohttp.WSMsgType.CLOSED) and code == 1009
+        again = ws_exchange(v, v.base, [good])
+        assert again[-1][-1] == {"type": "ready", "id": 9}
+    finally:
+        v.close()
+
+
+def test_command_line_refusals(chair, tmp_path):
+    def fails(*args):
+        r = subprocess.run([sys.executable, "-m", "splinecast.viewer", str(chair), *args,
+                            "--no-browser"], cwd=tmp_path, capture_output=True, text=True,
+                           timeout=60)
+        assert r.returncode != 0
+        return r.stderr
+    assert "not a loopback address" in fails("--host", "0.0.0.0")
+    assert "that is the input" in fails("--out-coeffs", str(chair))
+    assert "--views" in fails("--views", "+w")
+    scene = tmp_path / "scene.json"
+    scene.write_text(json.dumps({"patches": []}))
+    r = subprocess.run([sys.executable, "-m", "splinecast.viewer", str(scene), "--no-browser"],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode != 0 and "scene" in r.stderr
+
+
+def _png_byte(v):
+    """The PNG writer's quantization with numpy's IEEE single arithmetic:
+    v clamped in double, rounded to float32, then (uint8)(v * 255f + 0.5f)."""
+    v = np.clip(np.nan_to_num(np.asarray(v, np.float64), nan=0.0), 0, 1).astype(np.float32)
+    return (v * np.float32(255) + np.float32(0.5)).astype(np.uint8)
+
+
+def test_page_colouring_against_numpy(chair, tmp_path, browser):
+    """The page's colouring (colour.js) on values chosen at the 8-bit
+    boundaries, against the same rule in numpy's float32 and float64:
+    where a double, a single and a shortcut would round differently."""
+    rng = np.random.default_rng(3)
+    k = rng.integers(0, 255, 4000)
+    edge = (k + 0.5) / 255.0  # each nudged by a few float32 ulps either side
+    near = np.concatenate([np.nextafter(edge.astype(np.float32), np.float32(t)).astype(np.float64)
+                           for t in (0, 1)] + [edge, edge * (1 + 1e-9), edge * (1 - 1e-9)])
+    vals = np.concatenate([near, rng.uniform(-0.1, 1.1, 20000), [np.nan, np.inf, -np.inf, 0, 1]])
+    Y = rng.uniform(0, 1, 20000)
+    S = np.where(rng.uniform(size=20000) < 0.2, np.nan, rng.uniform(0, 1.4, 20000))
+    blend, color = 0.65, [1.0, 0.8, 0.3]
+    v = Viewer([str(chair), "--size", "32x32"], tmp_path)
+    try:
+        page = open_page(browser, v)
+        got = page.evaluate("""async ([vals, Y, S, blend, color]) => {
+            const m = await import('./static/colour.js');
+            const bytes = vals.map((x) => m.byteOf(x === null ? NaN : x));
+            const n = Y.length, rgba = new Uint8ClampedArray(4 * n);
+            const y = Float64Array.from(Y), s = Float64Array.from(S, (x) => x === null ? NaN : x);
+            m.colourRect(rgba, n, y, s, 0, 0, n, 1, true, blend, color);
+            return [bytes, Array.from(rgba)]; }""",
+            [[None if not np.isfinite(x) and np.isnan(x) else float(x) for x in vals],
+             Y.tolist(), [None if np.isnan(x) else float(x) for x in S], blend, color])
+        page.close()
+    finally:
+        v.close()
+    bytes_, rgba = np.array(got[0], np.uint8), np.array(got[1], np.uint8).reshape(-1, 4)
+    assert np.array_equal(bytes_, _png_byte(vals))
+    lit = ~np.isnan(S)
+    for c in range(3):
+        want = np.where(lit, blend * color[c] * np.nan_to_num(S) + (1 - blend) * Y,
+                        (1 - blend) * Y)
+        assert np.array_equal(rgba[:, c], _png_byte(want)), c
