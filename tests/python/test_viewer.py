@@ -68,8 +68,8 @@ def browser():
         b.close()
 
 
-def open_page(browser, viewer):
-    page = browser.new_page(viewport={"width": 900, "height": 500})
+def open_page(browser, viewer, viewport=None):
+    page = browser.new_page(viewport=viewport or {"width": 900, "height": 500})
     errors = []
     page.on("pageerror", lambda e: errors.append(str(e)))
     page.goto(viewer.url)
@@ -180,12 +180,16 @@ def test_stroke_save_undo_redo(chair, tmp_path, browser):
 
 
 def test_real_mouse_orbit_and_stroke(chair, tmp_path, browser):
-    v = Viewer([str(chair), *VIEW], tmp_path)
+    """One orbit and one stroke with Playwright's mouse; the screenshot is
+    the page as a user sees it (docs/images/viewer.png comes from here,
+    with SPLINECAST_VIEWER_SCREENSHOT set)."""
+    v = Viewer([str(chair), "--iso", "50", "--dir", "0.55,-0.45,-1", "--size", "360x300",
+                "--views", "+x"], tmp_path)
     try:
-        page = open_page(browser, v)
+        page = open_page(browser, v, {"width": 1000, "height": 460})
         sv = "window.splinecastViewer"
         box = page.locator("#view").bounding_box()
-        x, y = box["x"] + 80, box["y"] + 64
+        x, y = box["x"] + 170, box["y"] + 150
         before = canvas(page)
         page.mouse.move(x, y)
         page.mouse.down()
@@ -197,11 +201,13 @@ def test_real_mouse_orbit_and_stroke(chair, tmp_path, browser):
         assert (turned != before).mean() > 0.01, "the orbit did not turn the view"
         assert page.evaluate(f"{sv}.state().undo") == 0
         page.check("input[value=sculpt]")
-        x, y = box["x"] + 80, box["y"] + 60
+        # a stroke across the middle of the chair, where the surface is
+        z = page.evaluate("window.splinecastViewer.state().views[0]")
+        x, y = box["x"] + z["width"] // 2 - 20, box["y"] + z["height"] // 2
         page.mouse.move(x, y)
         page.mouse.down()
-        for i in range(1, 5):
-            page.mouse.move(x + 3 * i, y + i)
+        for i in range(1, 9):
+            page.mouse.move(x + 5 * i, y + i)
         page.mouse.up()
         page.evaluate(f"{sv}.idle()")
         assert len(page.evaluate(f"{sv}.lastStroke()")) >= 1

@@ -256,3 +256,53 @@ def test_dirty_rectangle_frames(P):
             assert np.array_equal(rgb, rgball[y0:y1, x0:x1])
         with pytest.raises(sc.Error, match="not inside"):
             s.display((40, 30, 49, 40), sigma=1.0)
+
+
+def test_undo_redo_exact_and_display_planes(P):
+    """Undo returns the session to the same bits (planes and coefficients),
+    redo to the bits after; a stroke (step) undoes whole; display_planes
+    blended by its documented rule in numpy gives display()'s floats."""
+    vol = sc.Volume(P)
+    cam = vol.camera(30, 26, dir=(1, 2, 3))
+    with sc.Session.storeless(vol, cam, iso=52) as s:
+        with pytest.raises(sc.Error, match="no history"):
+            s.undo()
+        s.set_history("16M")
+        assert s.history["undo"] == 0 and s.history["max_bytes"] == 16 << 20
+        img0, c0 = s.image(), np.array(s.coeffs)
+        with s.step():
+            s.brush("add", (6, 6, 7), 2.5, 30)
+            s.brush("sub", (7, 6, 6), 2.0, 10)
+        s.add1(5, 5, 5, 12.0)
+        img2, c2 = s.image(), np.array(s.coeffs)
+        assert s.history == {"undo": 2, "redo": 0, "bytes": s.history["bytes"],
+                             "max_bytes": 16 << 20}
+        s.undo()
+        r = s.undo()
+        assert r[0] < r[2]
+        img, c = s.image(), np.array(s.coeffs)
+        for name in ("tau", "z", "normal", "shade"):
+            assert np.array_equal(getattr(img, name), getattr(img0, name)), name
+        assert np.array_equal(c, c0)
+        with pytest.raises(sc.Error, match="nothing to undo"):
+            s.undo()
+        s.redo()
+        s.redo()
+        img = s.image()
+        for name in ("tau", "z", "normal", "shade"):
+            assert np.array_equal(getattr(img, name), getattr(img2, name)), name
+        assert np.array_equal(np.array(s.coeffs), c2)
+        # display planes: the documented blend, then float32, is display()'s
+        rect, blend, color = (3, 2, 27, 25), 0.6, (1.0, 0.7, 0.4)
+        Y, S = s.display_planes(rect, sigma=0.02)
+        Yf, rgb = s.display(rect, sigma=0.02, blend=blend, color=color)
+        assert np.array_equal(Y.astype(np.float32), Yf)
+        lit = ~np.isnan(S)
+        assert 0 < lit.sum() < lit.size
+        for ch in range(3):
+            v = np.where(lit, blend * color[ch] * np.nan_to_num(S) + (1 - blend) * Y,
+                         (1 - blend) * Y)
+            assert np.array_equal(np.clip(v, 0, 1).astype(np.float32), rgb[..., ch])
+        s.set_history(0)
+        with pytest.raises(sc.Error, match="no history"):
+            s.redo()

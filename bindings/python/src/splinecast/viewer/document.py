@@ -204,13 +204,13 @@ class Document:
     # -- frames -----------------------------------------------------------
 
     def frame(self, view: int, rect, seq: int = 0, session: Optional[Session] = None,
-              flags: int = 0, size=None) -> bytes:
+              flags: int = 0, size=None, shade: Optional[bool] = None) -> bytes:
         """One binary frame: the header, then Y and (shaded) S of rect."""
         s = session or self.session
         x0, y0, x1, y1 = rect
         Y, S = s.display_planes(rect, view, sigma=self.sigmas[view], window=self.window)
         w, h = size or ((self.width, self.height) if view == 0 else self.views()[view])
-        shade = self.shaded
+        shade = self.shaded if shade is None else shade
         head = FRAME.pack(1, flags | (FLAG_SHADE if shade else 0), view, x0, y0, x1, y1, w, h,
                           seq & 0xFFFFFFFF, 0, 0)
         return head + Y.tobytes() + (S.tobytes() if shade else b"")
@@ -292,14 +292,21 @@ class Document:
         self.spec.pan(pan[0], pan[1], self.width, self.height)
         self.spec.zoom(zoom)
 
-    def preview(self, seq: int) -> bytes:
-        """A direct render of the turned view at 1/PREVIEW_SCALE resolution."""
+    def preview(self, seq: int, surface: bool = True) -> bytes:
+        """A direct render of the turned view at 1/PREVIEW_SCALE resolution;
+        without the surface (the page shows only the transparent image) when
+        surface is False, which halves its cost."""
         pw, ph = max(1, self.width // PREVIEW_SCALE), max(1, self.height // PREVIEW_SCALE)
         vol = self.pick_volume
         cam = self.spec.camera(vol, pw, ph, PREVIEW_SCALE)
-        with Session.storeless(vol, cam, table_nodes=-1, **self._session_kw()) as s:
+        kw = self._session_kw()
+        shade = surface and self.shaded
+        if not shade:
+            kw["iso"] = None
+            kw.pop("iso_below", None)
+        with Session.storeless(vol, cam, table_nodes=-1, **kw) as s:
             return self.frame(0, (0, 0, pw, ph), seq, session=s, flags=FLAG_PREVIEW,
-                              size=(pw, ph))
+                              size=(pw, ph), shade=shade)
 
     def settle(self, seq: int) -> List[bytes]:
         """The turned view at full resolution, with its new session."""

@@ -85,7 +85,8 @@ SCHEMAS: Dict[str, Dict[str, tuple]] = {
     "undo": {},
     "redo": {},
     "turn": {"yaw": (_number(-360, 360), 0.0), "pitch": (_number(-360, 360), 0.0),
-             "pan": (_pair(-1e5, 1e5), (0.0, 0.0)), "zoom": (_number(1e-3, 1e3), 1.0)},
+             "pan": (_pair(-1e5, 1e5), (0.0, 0.0)), "zoom": (_number(1e-3, 1e3), 1.0),
+             "surface": (_choice((True, False)), True)},
     "settle": {},
     "set_iso": {"iso": (_optional(_number(-1e300, 1e300)),)},
     "set_sigma": {"sigma": (_number(0, 1e300),)},
@@ -266,7 +267,7 @@ class Server:
             await self._broadcast(await self._call(d.undo, kind == "redo", mid))
         elif kind == "turn":
             await self._call(d.turn, m["yaw"], m["pitch"], m["pan"], m["zoom"])
-            await ws.send_bytes(await self._call(d.preview, mid))
+            await ws.send_bytes(await self._call(d.preview, mid, m["surface"]))
         elif kind == "settle":
             await self._broadcast(await self._call(d.settle, mid))
         elif kind == "set_iso":

@@ -20,6 +20,7 @@ const pending = new Map(); // id -> {resolve, reject}
 let readyResolve;
 const readyPromise = new Promise((r) => { readyResolve = r; });
 let frames = 0;
+let previews = 0;          // preview frames painted
 const latencies = [];      // edit-to-paint, ms, of applied stamps
 let recentFrames = [];     // paint times, for fps
 
@@ -122,6 +123,7 @@ function paint(buf) {
     view.ctx.imageSmoothingEnabled = true;
     view.ctx.drawImage(off, 0, 0, view.W, view.H);
     view.previewing = true;
+    previews++;
   } else {
     for (let r = 0; r < hh; r++) { // into the view's planes
       view.Y.set(Y.subarray(r * w, (r + 1) * w), (y0 + r) * view.W + x0);
@@ -213,8 +215,11 @@ let lastStroke = [];
 
 // -- orbit, pan, zoom -------------------------------------------------------
 
-let turn = null; // {yaw, pitch, pan, zoom} accumulated while a preview is in flight
+let turn = null;  // {yaw, pitch, pan, zoom} accumulated since the last request
+let inflight = 0; // turn requests on their way: two, so that the server
+                  // renders the next preview while this one travels and paints
 let turning = false;
+const MAX_INFLIGHT = 2;
 
 function turnBy(d) {
   turn = turn || { yaw: 0, pitch: 0, pan: [0, 0], zoom: 1 };
@@ -223,23 +228,25 @@ function turnBy(d) {
   turn.pan[0] += (d.pan || [0, 0])[0];
   turn.pan[1] += (d.pan || [0, 0])[1];
   turn.zoom *= d.zoom || 1;
-  if (!turning) turnPump();
+  turnPump();
 }
 
-async function turnPump() {
-  turning = true;
-  try {
-    while (turn) {
-      const t = turn;
-      turn = null;
-      t.yaw = Math.max(-360, Math.min(360, t.yaw));
-      t.pitch = Math.max(-360, Math.min(360, t.pitch));
-      await request({ type: "turn", ...t });
-    }
-  } catch (e) {
-    say(`turn: ${e.message}`, true);
-  } finally {
-    turning = false;
+function turnPump() {
+  while (turn && inflight < MAX_INFLIGHT) {
+    const t = turn;
+    turn = null;
+    t.yaw = Math.max(-360, Math.min(360, t.yaw));
+    t.pitch = Math.max(-360, Math.min(360, t.pitch));
+    t.zoom = Math.max(1e-3, Math.min(1e3, t.zoom));
+    inflight++;
+    turning = true;
+    request({ type: "turn", ...t, surface: mode !== "transparent" && $("preview").value === "surface" })
+      .catch((e) => say(`turn: ${e.message}`, true))
+      .finally(() => {
+        inflight--;
+        turning = inflight > 0;
+        turnPump();
+      });
   }
 }
 
@@ -371,6 +378,19 @@ window.splinecastViewer = {
   async turn(yaw, pitch, pan = [0, 0], zoom = 1) {
     turnBy({ yaw, pitch, pan, zoom });
     while (turning || turn) await new Promise((r) => setTimeout(r, 2));
+  },
+  // A drag as the mouse makes one: a turn every `every` ms for `ms` ms
+  // (not waiting for frames); resolves to the previews painted a second.
+  async drag(yawPerStep, pitchPerStep, ms, every = 16) {
+    const f0 = previews, t0 = performance.now();
+    while (performance.now() - t0 < ms) {
+      turnBy({ yaw: yawPerStep, pitch: pitchPerStep });
+      await new Promise((r) => setTimeout(r, every));
+    }
+    while (turning || turn) await new Promise((r) => setTimeout(r, 2));
+    const fps = (previews - f0) / ((performance.now() - t0) / 1e3);
+    await settle();
+    return fps;
   },
   settle,
   undo: () => request({ type: "undo" }),
