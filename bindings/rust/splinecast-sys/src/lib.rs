@@ -308,6 +308,15 @@ pub struct sc_session_stats {
     pub recast: u64,
 }
 
+#[repr(C)]
+#[derive(Clone, Copy, Default, Debug, PartialEq, Eq)]
+pub struct sc_history_info {
+    pub undo_steps: i64,
+    pub redo_steps: i64,
+    pub bytes: usize,
+    pub max_bytes: usize,
+}
+
 extern "C" {
     pub fn sc_status_string(status: sc_status) -> *const c_char;
     pub fn sc_context_create(allocator: *const c_void) -> *mut sc_context;
@@ -416,6 +425,15 @@ extern "C" {
     pub fn sc_session_get_stats(s: *const sc_session, st: *mut sc_session_stats);
     pub fn sc_session_view_table(s: *const sc_session, view: c_int, info: *mut sc_table_info)
         -> sc_status;
+    pub fn sc_session_view_display_planes(s: *const sc_session, view: c_int,
+                                          rect: *const sc_rect, display: *const sc_display,
+                                          y: *mut c_double, s_: *mut c_double) -> sc_status;
+    pub fn sc_session_set_history(s: *mut sc_session, max_bytes: usize) -> sc_status;
+    pub fn sc_session_step_begin(s: *mut sc_session);
+    pub fn sc_session_step_end(s: *mut sc_session);
+    pub fn sc_session_undo(s: *mut sc_session, dirty: *mut sc_rect) -> sc_status;
+    pub fn sc_session_redo(s: *mut sc_session, dirty: *mut sc_rect) -> sc_status;
+    pub fn sc_session_get_history(s: *const sc_session, info: *mut sc_history_info);
 }
 
 // ---- scenes (splinecast_scene.h), with the `scenes` feature ----------

@@ -59,6 +59,8 @@ pub use scene::*;
 pub use surface::*;
 /// A pixel rectangle [x0, x1) x [y0, y1) (empty when x0 >= x1).
 pub use splinecast_sys::sc_rect as Rect;
+/// Undo and redo counts of a session ([`Session::history`]).
+pub use splinecast_sys::sc_history_info as HistoryInfo;
 /// A footprint table's description, and its kinds (`kind`).
 pub use splinecast_sys::{sc_table_info as TableInfo, SC_TABLE_AXIS as TABLE_AXIS,
                          SC_TABLE_GRID as TABLE_GRID};
@@ -826,6 +828,58 @@ impl<'s> Session<'s> {
                                          rgb.as_mut_ptr())
         })?;
         Ok((y, rgb))
+    }
+
+    /// What [`Session::display`] blends, in doubles, for a host that
+    /// colours on its own: the gray value Y and the shade S where the ray
+    /// met the surface (NaN elsewhere, everywhere without shading).  Per
+    /// channel, RGB = clamp01(blend color S + (1 - blend) Y) where S is a
+    /// number, clamp01((1 - blend) Y) where not in a shaded view, Y without
+    /// shading: evaluated as written, then rounded to f32, the bits of
+    /// [`Session::display`].
+    pub fn display_planes(&self, view: i32, rect: ffi::sc_rect, sigma: f64,
+                          window: Option<(f64, f64)>) -> Result<(Vec<f64>, Vec<f64>)> {
+        let w = (rect.x1 - rect.x0).max(0) as usize;
+        let h = (rect.y1 - rect.y0).max(0) as usize;
+        let (mut y, mut s) = (vec![0f64; w * h], vec![0f64; w * h]);
+        let d = Display { sigma, window, ..Display::default() }.raw();
+        self.ctx.check(unsafe {
+            ffi::sc_session_view_display_planes(self.raw, view, &rect, &d, y.as_mut_ptr(),
+                                                s.as_mut_ptr())
+        })?;
+        Ok((y, s))
+    }
+
+    /// Keep an undo history of at most `max_bytes` (0: none, the default).
+    /// Undo and redo then write the recorded values back: the session
+    /// returns to the same bits (docs/sessions.md, Undo and redo).
+    pub fn set_history(&mut self, max_bytes: usize) -> Result<()> {
+        self.ctx.check(unsafe { ffi::sc_session_set_history(self.raw, max_bytes) })
+    }
+    /// The edits and brushes until [`Session::end_step`] are one undo step.
+    pub fn begin_step(&mut self) {
+        unsafe { ffi::sc_session_step_begin(self.raw) }
+    }
+    pub fn end_step(&mut self) {
+        unsafe { ffi::sc_session_step_end(self.raw) }
+    }
+    /// Undo the last step; view 0's changed rectangle.
+    pub fn undo(&mut self) -> Result<ffi::sc_rect> {
+        let mut r = ffi::sc_rect::default();
+        self.ctx.check(unsafe { ffi::sc_session_undo(self.raw, &mut r) })?;
+        Ok(r)
+    }
+    /// Redo the step undo last took back.
+    pub fn redo(&mut self) -> Result<ffi::sc_rect> {
+        let mut r = ffi::sc_rect::default();
+        self.ctx.check(unsafe { ffi::sc_session_redo(self.raw, &mut r) })?;
+        Ok(r)
+    }
+    /// Undo and redo steps available, bytes held and the budget.
+    pub fn history(&self) -> HistoryInfo {
+        let mut h = ffi::sc_history_info::default();
+        unsafe { ffi::sc_session_get_history(self.raw, &mut h) };
+        h
     }
 
     /// The current coefficients (borrowed until the next edit).

@@ -1,0 +1,60 @@
+//! Exact undo and redo through the Rust API: after undo the image planes
+//! and the coefficients have the bits they had before the step, after redo
+//! the bits after it; and the display's double planes blend to display().
+mod common;
+use common::values;
+use splinecast::*;
+
+fn planes(s: &Session) -> Vec<Vec<f64>> {
+    let img = s.image(0).unwrap();
+    vec![img.tau().to_vec(), img.z().to_vec(), img.normal().to_vec(), img.shade().to_vec(),
+         s.coeffs().to_vec()]
+}
+
+fn same(a: &[Vec<f64>], b: &[Vec<f64>]) -> bool {
+    a.iter().zip(b).all(|(x, y)| x.iter().zip(y).all(|(p, q)| p.to_bits() == q.to_bits()))
+}
+
+#[test]
+fn undo_and_redo_return_to_the_same_bits() {
+    let n = 12;
+    let p = values(n * n * n, 5);
+    let vol = Volume::new(&p, [12, 12, 12], 4).unwrap();
+    let spec = CameraSpec { width: 30, height: 28, dir: Some([1.0, 2.0, 3.0]), ..Default::default() };
+    let cam = Camera::new(&vol, &spec).unwrap();
+    let mut s = Session::storeless(&vol, &cam, Some(52.0)).unwrap();
+    assert!(s.undo().is_err(), "no history yet");
+    s.set_history(8 << 20).unwrap();
+    let before = planes(&s);
+    s.begin_step();
+    s.brush(BrushOp::Add, [6.0, 6.0, 6.0], 2.5, 30.0).unwrap();
+    s.brush(BrushOp::Smooth, [6.5, 6.0, 5.5], 2.0, 0.5).unwrap();
+    s.end_step();
+    let after = planes(&s);
+    assert!(!same(&before, &after));
+    assert_eq!(s.history().undo_steps, 1);
+    let r = s.undo().unwrap();
+    assert!(r.x0 < r.x1);
+    assert!(same(&planes(&s), &before));
+    assert!(s.undo().is_err(), "nothing more to undo");
+    s.redo().unwrap();
+    assert!(same(&planes(&s), &after));
+    let h = s.history();
+    assert_eq!((h.undo_steps, h.redo_steps, h.max_bytes), (1, 0, 8 << 20));
+
+    let rect = Rect { x0: 2, y0: 3, x1: 27, y1: 25 };
+    let (y, sh) = s.display_planes(0, rect, 0.02, None).unwrap();
+    let d = Display { sigma: 0.02, blend: 0.55, color: [1.0, 0.5, 0.25], ..Display::default() };
+    let (yf, rgb) = s.display(0, rect, &d).unwrap();
+    let mut lit = 0;
+    for i in 0..y.len() {
+        assert_eq!(y[i] as f32, yf[i]);
+        lit += !sh[i].is_nan() as usize;
+        for c in 0..3 {
+            let v = if sh[i].is_nan() { (1.0 - d.blend) * y[i] }
+                    else { d.blend * d.color[c] * sh[i] + (1.0 - d.blend) * y[i] };
+            assert_eq!(v.clamp(0.0, 1.0) as f32, rgb[3 * i + c]);
+        }
+    }
+    assert!(lit > 0 && lit < y.len());
+}
