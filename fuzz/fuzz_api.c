@@ -131,12 +131,71 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     sc_session_opts_init(&so);
     if (sc_session_create_storeless(ctx, vol, cam, &so, &s) != SC_OK)
         goto out;
-    for (int e = 0; e < 6 && b.n; e++) {
+    /* edits with undo and redo under a budget that may drop steps: each
+     * undo or redo that succeeds returns to the recorded state's bits */
+    const size_t nc = (size_t)vd.dims[0] * vd.dims[1] * vd.dims[2];
+    enum { MAX_STATES = 16 };
+    double *states[MAX_STATES] = {0}; /* coefficients then tau, after k steps */
+    int nstates = 1, cursor = 0;
+    MUST(sc_session_set_history(s, take(&b, 2) ? (size_t)1 << 20 : 64 * (1 + take(&b, 64))) ==
+         SC_OK);
+    for (int k = 0; k < MAX_STATES; k++)
+        MUST((states[k] = malloc((nc + np) * sizeof(double))) != NULL);
+#define SNAP(k)                                                                           \
+    do {                                                                                  \
+        memcpy(states[k], sc_session_coeffs(s), nc * sizeof(double));                    \
+        MUST(sc_session_image(s, img) == SC_OK);                                          \
+        memcpy(states[k] + nc, sc_image_tau(img), np * sizeof(double));                   \
+    } while (0)
+#define SAME(k)                                                                           \
+    do {                                                                                  \
+        MUST(!memcmp(states[k], sc_session_coeffs(s), nc * sizeof(double)));             \
+        MUST(sc_session_image(s, img) == SC_OK);                                          \
+        MUST(!memcmp(states[k] + nc, sc_image_tau(img), np * sizeof(double)));           \
+    } while (0)
+    SNAP(0);
+    for (int e = 0; e < 10 && b.n; e++) {
+        unsigned what = take(&b, 4);
+        if (what == 2) {
+            sc_status st = sc_session_undo(s, NULL);
+            MUST(st == SC_OK || st == SC_RANGE);
+            if (st == SC_OK) {
+                MUST(cursor > 0);
+                cursor--;
+                SAME(cursor);
+            }
+            continue;
+        }
+        if (what == 3) {
+            sc_status st = sc_session_redo(s, NULL);
+            MUST(st == SC_OK || st == SC_RANGE);
+            MUST((st == SC_OK) == (cursor + 1 < nstates));
+            if (st == SC_OK) {
+                cursor++;
+                SAME(cursor);
+            }
+            continue;
+        }
         sc_edit ed = {take(&b, 2) ? SC_EDIT_ADD : SC_EDIT_SET, (int32_t)take(&b, (unsigned)vd.dims[0]),
                       (int32_t)take(&b, (unsigned)vd.dims[1]), (int32_t)take(&b, (unsigned)vd.dims[2]),
                       takef(&b, -100, 100)};
+        /* a batch that changes nothing is not recorded: neither a step */
+        double was = sc_session_coeffs(s)[((size_t)ed.i * vd.dims[1] + ed.j) * vd.dims[2] + ed.k];
+        int changes = (ed.op == SC_EDIT_ADD ? was + ed.value : ed.value) != was;
         MUST(sc_session_edit(s, &ed, 1, NULL) == SC_OK);
+        if (changes && cursor + 1 < MAX_STATES) {
+            cursor++;
+            nstates = cursor + 1; /* the redo branch is gone */
+            SNAP(cursor);
+        } else if (changes) { /* no room to follow: stop checking undo */
+            sc_session_set_history(s, 0);
+            break;
+        }
     }
+#undef SNAP
+#undef SAME
+    for (int k = 0; k < MAX_STATES; k++)
+        free(states[k]);
     MUST(sc_session_image(s, img) == SC_OK);
     sc_volume_desc v2 = vd;
     v2.coeffs = sc_session_coeffs(s);
