@@ -301,6 +301,8 @@ def test_malformed_messages_answered(chair, tmp_path):
     v = Viewer([str(chair), "--size", "64x48", "--iso", "50"], tmp_path)
     try:
         bad = ["not json", "[1, 2]", json.dumps({"type": "launch"}),
+               json.dumps({"type": {"a": 1}}), json.dumps({"type": ["undo"]}),
+               json.dumps({"type": "turn", "surface": 1}),
                json.dumps({"type": "stamp", "x": "a", "y": 1}),
                json.dumps({"type": "stamp", "x": 1}),
                json.dumps({"type": "stroke_begin", "op": "add", "radius": -1, "amount": 1}),
@@ -400,3 +402,51 @@ def test_page_colouring_against_numpy(chair, tmp_path, browser):
         want = np.where(lit, blend * color[c] * np.nan_to_num(S) + (1 - blend) * Y,
                         (1 - blend) * Y)
         assert np.array_equal(rgba[:, c], _png_byte(want)), c
+
+
+def test_schema_refuses_everything_else():
+    """Random messages: validate() returns a checked dict or raises
+    BadMessage, never anything else, and what it returns is in range."""
+    from splinecast.viewer.server import SCHEMAS, BadMessage, validate  # noqa: PLC0415
+    rng = np.random.default_rng(11)
+    atoms = [None, True, False, 0, -1, 2 ** 31, 1e400, -1e308, 0.5, "", "add", "surface",
+             [], [1, 2], [1, "a"], {}, {"a": 1}, float("nan"), "x" * 10]
+    accepted = 0
+    for _ in range(4000):
+        kind = str(rng.choice(list(SCHEMAS) + ["nope"]))
+        fields = list(SCHEMAS.get(kind, {})) + ["id", "path", "type"]
+        msg = {"type": kind}
+        for f in rng.choice(fields, size=rng.integers(0, len(fields) + 1)):
+            msg[str(f)] = atoms[rng.integers(len(atoms))]
+        text = json.dumps(msg) if rng.uniform() < 0.95 else json.dumps(msg)[:-1]
+        try:
+            out = validate(text)
+        except BadMessage:
+            continue
+        accepted += 1
+        assert out["type"] in SCHEMAS and 0 <= out["id"] < 2 ** 31
+        for k, v in out.items():
+            if isinstance(v, float):
+                assert np.isfinite(v)
+    assert accepted > 0
+
+
+def test_orbit_keeps_a_frame(chair):
+    """Turning the view keeps an orthonormal camera frame; four quarter
+    turns come back to the start; pan moves the centre by pixels."""
+    import splinecast as sc  # noqa: PLC0415
+    from splinecast.viewer import ViewSpec  # noqa: PLC0415
+    vol = sc.Volume(np.load(chair))
+    spec = ViewSpec(vol.camera(64, 48, dir=(1, 2, 3)).info)
+    d0, u0, c0 = spec.dir.copy(), spec.up.copy(), spec.center.copy()
+    for _ in range(4):
+        spec.orbit(90, 0)
+    assert np.allclose(spec.dir, d0, atol=1e-12) and np.allclose(spec.up, u0, atol=1e-12)
+    spec.orbit(33, -17)
+    frame = np.array([spec.dir, spec.up, spec.right])
+    assert np.allclose(frame @ frame.T, np.eye(3), atol=1e-12)
+    cam = spec.camera(vol, 64, 48)
+    info = cam.info
+    assert np.allclose(info["dir"], spec.dir, atol=1e-12)
+    spec.pan(10, 0, 64, 48)
+    assert np.isclose(np.linalg.norm(spec.center - c0), 10 * spec.pixel_size)

@@ -20,7 +20,7 @@ def main(argv=None) -> None:
     except (Error, OSError, ValueError) as e:
         sys.exit(f"splinecast.viewer: {e}")
     try:
-        srv = Server(doc, a.host, a.port, a.token, a.loopback)
+        srv = Server(doc, a.host, a.port, loopback=a.loopback)
     except OSError as e:
         doc.close()
         sys.exit(f"splinecast.viewer: cannot listen on {a.host}:{a.port}: {e.strerror}")

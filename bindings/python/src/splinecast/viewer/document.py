@@ -19,7 +19,7 @@ from typing import List, Optional, Tuple
 
 import numpy as np
 
-from .. import Error, Session, Store, Volume, _bytes, auto_sigma
+from .. import Error, Session, Store, Volume, _bytes, auto_sigma, otsu
 from .options import Options, camera_kwargs, level, surface_kwargs
 
 # kind (1 = frame), flags, view, x0, y0, x1, y1, width, height, seq, pad, pad
@@ -112,6 +112,12 @@ class Document:
         self.history = _bytes(a.history) if a.history not in ("0", "") else 0
         self.iso = level(a)
         self.surface = surface_kwargs(a)
+        # "auto" becomes its number once (Otsu's threshold, as render prints
+        # it), so that every session and preview after uses the same level
+        if self.iso == "auto":
+            self.iso = otsu(self.volume.coeffs)
+        if self.surface.get("iso_below") == "auto":
+            self.surface["iso_below"] = otsu(self.volume.coeffs)
         self.blend, self.color, self.window = a.blend, tuple(a.color), a.window
         self.store: Optional[Store] = Store(a.store, mem=a.mem) if a.store else None
         if self.store is not None:
@@ -197,7 +203,7 @@ class Document:
                                             "label": "main" if i == 0 else self.extra_axes[i - 1]}
                                            for i, (w, h) in enumerate(self.views())],
                 "blend": self.blend, "color": list(self.color), "sigma": self.sigmas[0],
-                "iso": self.iso if not isinstance(self.iso, str) else None,
+                "iso": self.iso,
                 "undo": hist["undo"], "redo": hist["redo"], "strokes": self.strokes,
                 "on_store": self.on_store, "out_coeffs": os.path.basename(self.out_coeffs)}
 

@@ -111,7 +111,6 @@ def parser() -> argparse.ArgumentParser:
                    help="needed for a --host other than loopback")
     g.add_argument("--port", type=int, default=0, help="0: any free port")
     g.add_argument("--no-browser", action="store_true")
-    g.add_argument("--token", default=None, help=argparse.SUPPRESS)  # tests fix it
     return p
 
 

@@ -52,7 +52,8 @@ def _number(lo: float, hi: float) -> Callable:
 
 def _choice(options) -> Callable:
     def check(name, v):
-        if v not in options:
+        # the same type too: 1 is not True, and a list is never hashed
+        if not any(type(v) is type(o) and v == o for o in options):
             raise BadMessage(f"{name}: one of {', '.join(map(str, options))}")
         return v
     return check
@@ -107,7 +108,7 @@ def validate(text) -> dict:
     if not isinstance(msg, dict):
         raise BadMessage("a message is a JSON object")
     kind = msg.get("type")
-    if kind not in SCHEMAS:
+    if not isinstance(kind, str) or kind not in SCHEMAS:
         raise BadMessage(f"type {kind!r}: one of {', '.join(SCHEMAS)}")
     mid = msg.get("id", 0)
     if isinstance(mid, bool) or not isinstance(mid, int) or not 0 <= mid < 2 ** 31:
@@ -229,9 +230,12 @@ class Server:
                     continue
                 try:
                     await self._handle(ws, m)
-                except (Error, ValueError) as e:
+                except (ConnectionError, asyncio.CancelledError):
+                    raise
+                except Exception as e:  # noqa: BLE001 -- reported, and the server goes on
+                    what = str(e) if isinstance(e, (Error, ValueError, OSError)) else repr(e)
                     await ws.send_str(json.dumps({"type": "error", "id": m["id"],
-                                                  "request": m["type"], "error": str(e)}))
+                                                  "request": m["type"], "error": what}))
         finally:
             self.sockets.discard(ws)
         return ws
