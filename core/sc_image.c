@@ -183,22 +183,50 @@ void sc__display_rect_planes(const sc__display_planes *pl, const sc_display *dis
         }
 }
 
+/* The display planes of a whole image (the extremum's range over it). */
+static void sc__image_planes(const sc_image *img, sc__display_planes *pl)
+{
+    size_t n = (size_t)img->w * img->h;
+    *pl = (sc__display_planes){img->w, img->tau, NULL, 1.0, img->alpha,
+                               img->has_shading ? img->z : NULL,
+                               img->has_shading ? img->shade : NULL,
+                               img->has_extremum ? img->ext : NULL, INFINITY, -INFINITY};
+    if (pl->ext)
+        for (size_t x = 0; x < n; x++)
+            if (img->alpha[x] > 0) {
+                pl->ext_lo = img->ext[x] < pl->ext_lo ? img->ext[x] : pl->ext_lo;
+                pl->ext_hi = img->ext[x] > pl->ext_hi ? img->ext[x] : pl->ext_hi;
+            }
+}
+
 void sc_image_display(const sc_image *img, const sc_display *display, float *T, float *Y,
                       float *rgb)
 {
-    size_t n = (size_t)img->w * img->h;
-    sc__display_planes pl = {img->w, img->tau, NULL, 1.0, img->alpha,
-                             img->has_shading ? img->z : NULL,
-                             img->has_shading ? img->shade : NULL,
-                             img->has_extremum ? img->ext : NULL, INFINITY, -INFINITY};
-    if (pl.ext)
-        for (size_t x = 0; x < n; x++)
-            if (img->alpha[x] > 0) {
-                pl.ext_lo = img->ext[x] < pl.ext_lo ? img->ext[x] : pl.ext_lo;
-                pl.ext_hi = img->ext[x] > pl.ext_hi ? img->ext[x] : pl.ext_hi;
-            }
+    sc__display_planes pl;
+    sc__image_planes(img, &pl);
     sc_rect all = {0, 0, img->w, img->h};
     sc__display_rect(&pl, display, &all, T, Y, rgb);
+}
+
+sc_status sc_image_display_planes(const sc_image *img, const sc_display *display,
+                                  const sc_rect *rect, double *Y, double *S)
+{
+    if (!img)
+        return SC_INVALID_ARGUMENT;
+    sc_rect r = {0, 0, img->w, img->h};
+    if (rect) {
+        if (rect->x0 < 0 || rect->y0 < 0 || rect->x1 > img->w || rect->y1 > img->h ||
+            rect->x0 > rect->x1 || rect->y0 > rect->y1)
+            return sc__fail(img->ctx, SC_RANGE,
+                            "image display: rectangle [%d, %d) x [%d, %d) is not inside the "
+                            "%dx%d image", (int)rect->x0, (int)rect->x1, (int)rect->y0,
+                            (int)rect->y1, (int)img->w, (int)img->h);
+        r = *rect;
+    }
+    sc__display_planes pl;
+    sc__image_planes(img, &pl);
+    sc__display_rect_planes(&pl, display, &r, Y, S);
+    return SC_OK;
 }
 
 void sc_image_derive(const sc_image *img, double sigma, double blend, float *T, float *Y,

@@ -382,6 +382,15 @@ typedef struct sc_rect {
     int32_t x0, y0, x1, y1;
 } sc_rect;
 
+/* What sc_image_display blends, in doubles, for a host that colours on
+ * its own, over rect (NULL: the whole image) into rect-sized outputs: Y
+ * the gray value before its rounding to float, S the shade where a
+ * surface was hit and NaN elsewhere (everywhere without shading); either
+ * may be NULL.  The blend is sc_session_view_display_planes' (the
+ * session header).  SC_RANGE for a rectangle outside the image. */
+SC_API sc_status sc_image_display_planes(const sc_image *img, const sc_display *display,
+                                         const sc_rect *rect, double *Y, double *S);
+
 /* Progress callback: fraction done in [0, 1]; return 0 to cancel.  Called
  * from the calling thread only. */
 typedef int (*sc_progress_fn)(void *user, double fraction);

@@ -260,6 +260,17 @@ void test_session_display_planes(void)
         }
         CHECK(bad == 0);
         CHECK(shading ? lit > 20 && lit < (int)n : lit == 0);
+        /* an image's planes are the session's (the same rule, copied) */
+        sc_image *img = NULL;
+        CHECK_OK(sc_image_create(ctx, 48, 40, &img));
+        CHECK_OK(sc_session_image(s, img));
+        double *Y2 = malloc(n * sizeof(double)), *S2 = malloc(n * sizeof(double));
+        CHECK_OK(sc_image_display_planes(img, &d, &r, Y2, S2));
+        CHECK(!memcmp(Y, Y2, n * sizeof(double)) && !memcmp(S, S2, n * sizeof(double)));
+        sc_rect out = {0, 0, 49, 40};
+        CHECK(sc_image_display_planes(img, &d, &out, Y2, S2) == SC_RANGE);
+        free(Y2), free(S2);
+        sc_image_destroy(img);
         d.sigma = -1;
         CHECK(sc_session_view_display_planes(s, 0, &r, &d, Y, S) == SC_INVALID_ARGUMENT);
         r.x1 = 49;

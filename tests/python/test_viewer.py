@@ -353,11 +353,16 @@ def test_command_line_refusals(chair, tmp_path):
     assert "not a loopback address" in fails("--host", "0.0.0.0")
     assert "that is the input" in fails("--out-coeffs", str(chair))
     assert "--views" in fails("--views", "+w")
+    shutil.copy(chair, tmp_path / "c.npy")
     scene = tmp_path / "scene.json"
-    scene.write_text(json.dumps({"patches": []}))
+    scene.write_text(json.dumps({"patches": [{"coeffs": "c.npy"}]}))
+    r = subprocess.run([sys.executable, "-m", "splinecast.viewer", str(scene), "--views", "+x",
+                        "--no-browser"], capture_output=True, text=True, timeout=60)
+    assert r.returncode != 0 and "one view" in r.stderr
+    scene.write_text(json.dumps({"patches": [{"coeffs": "missing.npy"}]}))
     r = subprocess.run([sys.executable, "-m", "splinecast.viewer", str(scene), "--no-browser"],
                        capture_output=True, text=True, timeout=60)
-    assert r.returncode != 0 and "scene" in r.stderr
+    assert r.returncode != 0 and "missing.npy" in r.stderr
 
 
 def _png_byte(v):
@@ -450,3 +455,50 @@ def test_orbit_keeps_a_frame(chair):
     assert np.allclose(info["dir"], spec.dir, atol=1e-12)
     spec.pan(10, 0, 64, 48)
     assert np.isclose(np.linalg.norm(spec.center - c0), 10 * spec.pixel_size)
+
+
+def test_scene_of_patches(chair, tmp_path, browser):
+    """A scene of two placed patches: the canvas equals `render --scene
+    --png`; a stroke's coefficients equal `sculpt --scene`'s (one 1-D array
+    in the global numbering); undo is refused, naming why."""
+    import splinecast as sc  # noqa: PLC0415
+    if not sc.have_scenes:
+        pytest.skip("built without scenes")
+    blob = np.fromfunction(lambda i, j, k: 100 * np.exp(-((i - 7) ** 2 + (j - 7) ** 2 +
+                                                          (k - 7) ** 2) / 12), (15, 15, 15))
+    np.save(tmp_path / "blob.npy", blob)
+    shutil.copy(chair, tmp_path / "chair.npy")
+    (tmp_path / "scene.json").write_text(json.dumps({"patches": [
+        {"coeffs": "chair.npy"},
+        {"coeffs": "blob.npy", "placement": {"scale": [1.5, 1.5, 1.5],
+                                             "translate": [30, 5, 20]}}]}))
+    flags = ["--iso", "50", "--dir", "1,2,3", "--size", "150x120"]
+    v = Viewer([str(tmp_path / "scene.json"), *flags, "--out-coeffs", "scene-out.npy"],
+               tmp_path)
+    try:
+        page = open_page(browser, v)
+        sv = "window.splinecastViewer"
+        before = canvas(page)
+        run_ok("render", "--scene", str(tmp_path / "scene.json"), *flags, "--png",
+               str(tmp_path / "r.png"))
+        assert (before[..., :3] == png_rgb(tmp_path / "r.png")).all()
+        assert page.evaluate(f"{sv}.state().scene")
+        stamps = page.evaluate(f"{sv}.stroke('add', [[70, 60], [74, 61], [78, 62]], 2.5, 40)")
+        assert stamps and (canvas(page) != before).any()
+        page.evaluate(f"{sv}.save()")
+        script = tmp_path / "s.txt"
+        script.write_text("".join(
+            f"brush {s['op']} {s['center'][0]!r} {s['center'][1]!r} {s['center'][2]!r} "
+            f"{s['radius']!r} {s['amount']!r}\n" for s in stamps))
+        run_ok("sculpt", "--scene", str(tmp_path / "scene.json"), *flags, "--edits",
+               str(script), "--frames", str(tmp_path / "frames"), "--out-coeffs",
+               str(tmp_path / "cli.npy"))
+        saved, cli = np.load(tmp_path / "scene-out.npy"), np.load(tmp_path / "cli.npy")
+        assert saved.shape == cli.shape == (40 ** 3 + 15 ** 3,)
+        assert np.array_equal(saved, cli)
+        with pytest.raises(pw.Error, match="no history"):
+            page.evaluate(f"{sv}.undo()")
+        assert not page.errors
+        page.close()
+    finally:
+        v.close()

@@ -197,6 +197,18 @@ class Image:
                 np.frombuffer(Y, np.float32).reshape(h, w),
                 np.frombuffer(rgb, np.float32).reshape(h, w, 3))
 
+    def display_planes(self, rect=None, sigma: Optional[float] = None, *, window=None):
+        """(Y, S) float64 arrays of rect (x0, y0, x1, y1; None: all), what
+        display() blends before any rounding (Session.display_planes has the
+        rule); sigma None = the CLI's auto."""
+        h, w = self.tau.shape
+        x0, y0, x1, y1 = (0, 0, w, h) if rect is None else (int(v) for v in rect)
+        _, _, win, _ = self._display(sigma, 0.7, window, (1, 1, 1))
+        Y, S = self._raw.display_planes((x0, y0, x1, y1), self._sigma(sigma), win)
+        hh, ww = max(y1 - y0, 0), max(x1 - x0, 0)
+        return (np.frombuffer(Y, np.float64).reshape(hh, ww),
+                np.frombuffer(S, np.float64).reshape(hh, ww))
+
     def write_exr(self, path: Union[str, os.PathLike], sigma: Optional[float] = None,
                   blend: float = 0.7, *, window: Optional[Tuple[float, float]] = None,
                   color: Vec3 = (1, 1, 1)) -> None:

@@ -398,6 +398,34 @@ static PyObject *Image_derive(Image *o, PyObject *args)
     return Py_BuildValue("(NNN)", T, Y, rgb);
 }
 
+/* display_planes((x0, y0, x1, y1), sigma, (lo, hi)) -> (Y, S) float64
+ * bytes of the rectangle (sc_image_display_planes). */
+static PyObject *Image_display_planes(Image *o, PyObject *args)
+{
+    sc_rect r;
+    sc_display d;
+    sc_display_init(&d);
+    if (!PyArg_ParseTuple(args, "(iiii)d(dd)", &r.x0, &r.y0, &r.x1, &r.y1, &d.sigma,
+                          &d.window[0], &d.window[1]))
+        return NULL;
+    size_t n = r.x1 > r.x0 && r.y1 > r.y0 ? (size_t)(r.x1 - r.x0) * (size_t)(r.y1 - r.y0) : 0;
+    PyObject *Y = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)(n * 8));
+    PyObject *S = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)(n * 8));
+    if (!Y || !S) {
+        Py_XDECREF(Y);
+        Py_XDECREF(S);
+        return NULL;
+    }
+    sc_status st = sc_image_display_planes(o->img, &d, &r, (double *)PyBytes_AS_STRING(Y),
+                                           (double *)PyBytes_AS_STRING(S));
+    if (st != SC_OK) {
+        Py_DECREF(Y);
+        Py_DECREF(S);
+        return raise_ctx(o->ctx, st);
+    }
+    return Py_BuildValue("(NN)", Y, S);
+}
+
 static PyObject *Image_write(Image *o, PyObject *args)
 {
     const char *kind, *path;
@@ -430,6 +458,8 @@ static PyMethodDef Image_methods[] = {
     {"plane", (PyCFunction)Image_plane, METH_O, "plane(name) -> buffer over that plane"},
     {"derive", (PyCFunction)Image_derive, METH_VARARGS, "derive(sigma, blend) -> (T, Y, rgb) bytes"},
     {"write", (PyCFunction)Image_write, METH_VARARGS, "write(kind, path, sigma, blend)"},
+    {"display_planes", (PyCFunction)Image_display_planes, METH_VARARGS,
+     "display_planes(rect, sigma, window) -> (Y, S) float64 bytes of the rectangle"},
     {"has_shading", (PyCFunction)Image_has_shading, METH_NOARGS, "whether z/normal/shade are set"},
     {"has_extremum", (PyCFunction)Image_has_extremum, METH_NOARGS,
      "1 (maximum), -1 (minimum) or 0: what the extremum planes hold"},

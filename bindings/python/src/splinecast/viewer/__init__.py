@@ -10,7 +10,8 @@ kept current by every edit.  Needs aiohttp (pip install splinecast[viewer]).
 
 From Python: serve(options) runs the same server; Document is what it
 shows and edits, without the web."""
-from .document import Document, ViewSpec  # noqa: F401
+from .camera import ViewSpec  # noqa: F401
+from .document import Document  # noqa: F401
 from .options import parse  # noqa: F401
 
 

@@ -10,7 +10,7 @@ from typing import Optional
 
 import numpy as np
 
-from .. import Error, Volume, load_volume
+from .. import Error, Scene, Volume, have_scenes, load_volume
 
 AXES = ("+x", "-x", "+y", "-y", "+z", "-z")
 
@@ -64,8 +64,8 @@ def parser() -> argparse.ArgumentParser:
         description="An interactive viewer in the browser: orbit, pan, zoom and sculpt a "
                     "volume, driven by a session (docs/viewer.md). Prints "
                     "'viewer: http://127.0.0.1:PORT/?token=TOKEN' first.")
-    p.add_argument("volume", help="coefficients (.npy) or a volume file (.json, from "
-                                  "'splinecast fit')")
+    p.add_argument("volume", help="coefficients (.npy), a volume file (.json, from "
+                                  "'splinecast fit') or a scene of patches (.json)")
     g = p.add_argument_group("volume (as in render)")
     g.add_argument("--order", type=_order, default=(4, 4, 4))
     g.add_argument("--domain", choices=("valid", "full"), default="valid")
@@ -117,7 +117,8 @@ def parser() -> argparse.ArgumentParser:
 @dataclass
 class Options:
     args: argparse.Namespace
-    volume: Volume
+    volume: Optional[Volume]
+    scene: Optional[Scene] = None
     extra_axes: list = field(default_factory=list)
     out_coeffs: str = ""
 
@@ -172,14 +173,22 @@ def parse(argv=None) -> Options:
     path = a.volume
     if not os.path.isfile(path):
         p.error(f"{path}: no such file")
+    vol = scene = None
     try:
         if path.endswith(".json"):
             import json  # noqa: PLC0415
             with open(path, "rb") as f:
-                if "patches" in json.loads(f.read().decode("utf-8")):
-                    p.error(f"{path}: a scene; the viewer shows one volume (scenes are not "
-                            f"supported yet)")
-            vol = load_volume(path)
+                is_scene = "patches" in json.loads(f.read().decode("utf-8"))
+            if is_scene:
+                if not have_scenes:
+                    p.error(f"{path}: a scene, and this splinecast was built without scenes")
+                if extra:
+                    p.error("--views: a scene session keeps one view")
+                if a.frame != "domain":
+                    p.error("--frame: a scene's camera frames all its patches")
+                scene = Scene(path)
+            else:
+                vol = load_volume(path)
         else:
             vol = Volume(np.load(path, allow_pickle=False), a.order, a.domain, a.placement)
     except (OSError, ValueError, KeyError, Error) as e:
@@ -189,10 +198,10 @@ def parse(argv=None) -> Options:
         p.error(f"--out-coeffs {out}: that is the input; choose another file")
     if a.store and os.path.abspath(out) == os.path.abspath(a.store):
         p.error(f"--out-coeffs {out}: that is the store; choose another file")
-    return Options(a, vol, extra, out)
+    return Options(a, vol, scene, extra, out)
 
 
-def camera_kwargs(a, vol: Volume) -> dict:
+def camera_kwargs(a) -> dict:
     """The camera of the flags, as Volume.camera keywords."""
     kw = dict(axis=a.axis, dir=a.dir, up=a.up, center=a.center, pixel_size=a.pixel_size,
               eye=a.eye, target=a.target, fovy=a.fovy, zoom=a.zoom)
