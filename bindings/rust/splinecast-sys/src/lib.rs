@@ -425,6 +425,9 @@ extern "C" {
     pub fn sc_session_get_stats(s: *const sc_session, st: *mut sc_session_stats);
     pub fn sc_session_view_table(s: *const sc_session, view: c_int, info: *mut sc_table_info)
         -> sc_status;
+    pub fn sc_image_display_planes(img: *const sc_image, display: *const sc_display,
+                                   rect: *const sc_rect, y: *mut c_double, s_: *mut c_double)
+                                   -> sc_status;
     pub fn sc_session_view_display_planes(s: *const sc_session, view: c_int,
                                           rect: *const sc_rect, display: *const sc_display,
                                           y: *mut c_double, s_: *mut c_double) -> sc_status;

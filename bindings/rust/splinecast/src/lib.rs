@@ -348,6 +348,19 @@ impl Image {
         };
         (t, y, rgb)
     }
+    /// What [`Image::display`] blends, in doubles, over `rect`: the gray
+    /// value Y and the shade S (NaN where no surface was hit); the rule is
+    /// [`Session::display_planes`]'.
+    pub fn display_planes(&self, rect: Rect, d: &Display) -> Result<(Vec<f64>, Vec<f64>)> {
+        let w = (rect.x1 - rect.x0).max(0) as usize;
+        let h = (rect.y1 - rect.y0).max(0) as usize;
+        let (mut y, mut s) = (vec![0f64; w * h], vec![0f64; w * h]);
+        let raw = d.raw();
+        self.ctx.check(unsafe {
+            ffi::sc_image_display_planes(self.raw, &raw, &rect, y.as_mut_ptr(), s.as_mut_ptr())
+        })?;
+        Ok((y, s))
+    }
     /// OpenEXR with the channels the README lists, as the CLI writes.
     pub fn write_exr(&self, path: &Path, sigma: f64, blend: f64) -> Result<()> {
         self.write_exr_with(path, &Display { sigma, blend, ..Display::default() })

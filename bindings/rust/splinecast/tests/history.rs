@@ -57,4 +57,9 @@ fn undo_and_redo_return_to_the_same_bits() {
         }
     }
     assert!(lit > 0 && lit < y.len());
+    // an image's planes are the session's
+    let img = s.image(0).unwrap();
+    let (y2, s2) = img.display_planes(rect, &d).unwrap();
+    assert!(y.iter().zip(&y2).all(|(a, b)| a.to_bits() == b.to_bits()));
+    assert!(sh.iter().zip(&s2).all(|(a, b)| a.to_bits() == b.to_bits()));
 }
