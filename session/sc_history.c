@@ -118,15 +118,16 @@ void sc__history_clear(sc_session *s)
 
 static size_t sc__align8(size_t n) { return (n + 7) & ~(size_t)7; }
 
-void sc__history_record(sc_session *s, size_t nc)
+sc_status sc__history_record(sc_session *s, size_t nc)
 {
     sc__history *h = s->history;
     if (!h)
-        return;
+        return SC_OK;
     uint64_t step = h->open ? h->steps : ++h->steps;
-    sc__drop_redo(s->ctx, h);
-    if (step == h->lost)
-        return;
+    if (step == h->lost) {
+        sc__drop_redo(s->ctx, h);
+        return SC_OK;
+    }
     size_t bytes = sc__align8(sizeof(sc__hist_rec) + (size_t)s->nviews * sizeof(sc__hist_view)) +
                    nc * sizeof(sc__change);
     for (int k = 0; k < s->nviews; k++) {
@@ -135,12 +136,21 @@ void sc__history_record(sc_session *s, size_t nc)
         if (s->opts.shading)
             bytes += v->nundo * sizeof(sc__hist_shade);
     }
-    sc__hist_rec *r = bytes <= h->max_bytes ? sc__alloc(s->ctx, bytes) : NULL;
-    if (!r) { /* too large, or no memory: this step cannot be undone */
+    if (bytes > h->max_bytes) { /* too large to keep: this step cannot be undone */
+        sc__drop_redo(s->ctx, h);
         sc__history_clear(s);
         h->lost = step;
-        return;
+        return SC_OK;
     }
+    sc__hist_rec *r = sc__alloc(s->ctx, bytes);
+    if (!r) { /* the caller undoes the batch: the history stays as it was */
+        if (!h->open)
+            h->steps--;
+        return sc__fail(s->ctx, SC_OUT_OF_MEMORY,
+                        "edit: no memory for its undo record (%zu bytes); nothing changed",
+                        bytes);
+    }
+    sc__drop_redo(s->ctx, h); /* a new batch: what redo would have applied goes */
     r->step = step;
     r->bytes = bytes;
     r->nc = nc;
@@ -193,6 +203,7 @@ void sc__history_record(sc_session *s, size_t nc)
             break;
         }
     }
+    return SC_OK;
 }
 
 static void sc__rect_union(sc_rect *a, const sc_rect *b)

@@ -957,7 +957,11 @@ sc_status sc_session_edit(sc_session *s, const sc_edit *edits, size_t n, sc_rect
         sc__session_rollback(s);
         return st;
     }
-    sc__history_record(s, nc);
+    if ((st = sc__history_record(s, nc)) != SC_OK) {
+        sc__session_uncommit(s, nc);
+        sc__session_rollback(s);
+        return st;
+    }
     if (s->progress)
         s->progress(s->progress_user, 1.0); /* done: too late to cancel */
     /* (a one-coefficient batch keeps no journal, but its rectangle) */

@@ -97,10 +97,12 @@ struct sc_session {
 };
 
 /* Undo and redo (sc_history.c): record a batch just committed by
- * sc_session_edit (its journal and shading undo still in hand); forget
- * every record (views were added: the records do not cover them); free. */
+ * sc_session_edit (its journal and shading undo still in hand), or fail
+ * (no memory: the caller then undoes the batch; the history is as it
+ * was); forget every record (views were added: the records do not cover
+ * them); free. */
 typedef struct sc__history sc__history;
-void sc__history_record(sc_session *s, size_t nc);
+sc_status sc__history_record(sc_session *s, size_t nc);
 void sc__history_clear(sc_session *s);
 void sc__history_free(sc_session *s);
 

@@ -214,8 +214,10 @@ SC_API sc_status sc_session_view_display_planes(const sc_session *s, int view,
  * not to a recomputation.  A step is one batch, or every batch between
  * sc_session_step_begin and sc_session_step_end (a stroke of stamps;
  * undo and redo end an open step).  A new batch forgets what redo could
- * have applied.  Over the budget the oldest steps are forgotten; a step
- * larger than the budget forgets all and cannot be undone itself.
+ * have applied; a batch that changes nothing is no step.  Over the budget
+ * the oldest steps are forgotten; a step larger than the budget forgets
+ * all and cannot be undone itself.  A batch whose record finds no memory
+ * fails whole (SC_OUT_OF_MEMORY, nothing changed).
  * Adding a view forgets the history (its records do not cover that
  * view).  Undo or redo with nothing to do: SC_RANGE; without a history:
  * SC_INVALID_ARGUMENT.  *dirty (may be NULL) gets view 0's changed

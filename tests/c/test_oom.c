@@ -292,6 +292,22 @@ static sc_status step_session_brush(oom_case *c)
         st = sc_session_image(c->ses, c->img);
     return st;
 }
+/* A brush recorded for undo, then undone: the image as before. */
+static sc_status history_setup(oom_case *c, sc_context *ctx)
+{
+    sc_status st = storeless_setup(c, ctx);
+    if (st == SC_OK)
+        st = sc_session_set_history(c->ses, (size_t)1 << 20);
+    return st;
+}
+static sc_status step_brush_undo(oom_case *c)
+{
+    sc_brush b = {SC_BRUSH_ADD, {6, 6, 6}, 2.5, 20};
+    sc_status st = sc_session_brush(c->ses, &b, NULL);
+    if (st == SC_OK)
+        st = sc_session_undo(c->ses, NULL); /* recorded whenever the brush held */
+    return st;
+}
 /* An axis view's store serves the other five through the symmetry rule. */
 static sc_status axis_session_setup(oom_case *c, sc_context *ctx)
 {
@@ -451,6 +467,7 @@ void test_out_of_memory_sweep(void)
         {"session_edit", session_setup, step_session_edit},
         {"session_brush", session_setup, step_session_brush},
         {"storeless_brush", storeless_setup, step_session_brush},
+        {"history_brush_undo", history_setup, step_brush_undo},
         {"multi_view", axis_session_setup, step_add_view},
 #ifdef SPLINECAST_HAVE_SCENES
         {"scene_render", scene_setup, step_scene_render},
