@@ -129,7 +129,7 @@ static double sc__gray(const sc__display_planes *pl, const sc__gray_rule *g, siz
 }
 
 void sc__display_rect(const sc__display_planes *pl, const sc_display *display,
-                      const sc_rect *r, float *T, float *Y, float *rgb)
+                      const sc_rect *r, const sc__display_out *out)
 {
     sc_display defaults;
     if (!display) {
@@ -145,42 +145,37 @@ void sc__display_rect(const sc__display_planes *pl, const sc_display *display,
             size_t x = (size_t)row * (size_t)pl->w + (size_t)col;
             size_t o = (size_t)(row - r->y0) * (size_t)rw + (size_t)(col - r->x0);
             double t, y = sc__gray(pl, &g, x, &t);
-            if (T)
-                T[o] = (float)t;
-            if (Y)
-                Y[o] = (float)y;
-            if (rgb) {
-                int lit = pl->shade && isfinite(pl->z[x]);
+            int lit = pl->shade && isfinite(pl->z[x]);
+            if (out->T)
+                out->T[o] = (float)t;
+            if (out->Y)
+                out->Y[o] = (float)y;
+            if (out->Yd)
+                out->Yd[o] = y;
+            if (out->S)
+                out->S[o] = lit ? pl->shade[x] : NAN;
+            if (out->rgb)
                 for (int c = 0; c < 3; c++) {
                     double v = lit ? blend * display->color[c] * pl->shade[x] + (1.0 - blend) * y
                                    : pl->shade ? (1.0 - blend) * y : y;
-                    rgb[3 * o + c] = (float)sc__clamp01(v);
+                    out->rgb[3 * o + c] = (float)sc__clamp01(v);
                 }
-            }
         }
 }
 
-void sc__display_rect_planes(const sc__display_planes *pl, const sc_display *display,
-                             const sc_rect *r, double *Y, double *S)
+sc_status sc__rect_in(sc_context *ctx, const char *what, const sc_rect *rect, int32_t w,
+                      int32_t h, sc_rect *out)
 {
-    sc_display defaults;
-    if (!display) {
-        sc_display_init(&defaults);
-        display = &defaults;
-    }
-    sc__gray_rule g;
-    sc__gray_rule_make(pl, display, &g);
-    const int32_t rw = r->x1 - r->x0;
-    for (int32_t row = r->y0; row < r->y1; row++)
-        for (int32_t col = r->x0; col < r->x1; col++) {
-            size_t x = (size_t)row * (size_t)pl->w + (size_t)col;
-            size_t o = (size_t)(row - r->y0) * (size_t)rw + (size_t)(col - r->x0);
-            double t;
-            if (Y)
-                Y[o] = sc__gray(pl, &g, x, &t);
-            if (S)
-                S[o] = pl->shade && isfinite(pl->z[x]) ? pl->shade[x] : NAN;
-        }
+    *out = (sc_rect){0, 0, w, h};
+    if (!rect)
+        return SC_OK;
+    if (rect->x0 < 0 || rect->y0 < 0 || rect->x1 > w || rect->y1 > h || rect->x0 > rect->x1 ||
+        rect->y0 > rect->y1)
+        return sc__fail(ctx, SC_RANGE, "%s: rectangle [%d, %d) x [%d, %d) is not inside the %dx%d "
+                        "image", what, (int)rect->x0, (int)rect->x1, (int)rect->y0,
+                        (int)rect->y1, (int)w, (int)h);
+    *out = *rect;
+    return SC_OK;
 }
 
 /* The display planes of a whole image (the extremum's range over it). */
@@ -205,7 +200,7 @@ void sc_image_display(const sc_image *img, const sc_display *display, float *T, 
     sc__display_planes pl;
     sc__image_planes(img, &pl);
     sc_rect all = {0, 0, img->w, img->h};
-    sc__display_rect(&pl, display, &all, T, Y, rgb);
+    sc__display_rect(&pl, display, &all, &(sc__display_out){T, Y, rgb, NULL, NULL});
 }
 
 sc_status sc_image_display_planes(const sc_image *img, const sc_display *display,
@@ -213,19 +208,13 @@ sc_status sc_image_display_planes(const sc_image *img, const sc_display *display
 {
     if (!img)
         return SC_INVALID_ARGUMENT;
-    sc_rect r = {0, 0, img->w, img->h};
-    if (rect) {
-        if (rect->x0 < 0 || rect->y0 < 0 || rect->x1 > img->w || rect->y1 > img->h ||
-            rect->x0 > rect->x1 || rect->y0 > rect->y1)
-            return sc__fail(img->ctx, SC_RANGE,
-                            "image display: rectangle [%d, %d) x [%d, %d) is not inside the "
-                            "%dx%d image", (int)rect->x0, (int)rect->x1, (int)rect->y0,
-                            (int)rect->y1, (int)img->w, (int)img->h);
-        r = *rect;
-    }
+    sc_rect r;
+    sc_status st = sc__rect_in(img->ctx, "image display", rect, img->w, img->h, &r);
+    if (st != SC_OK)
+        return st;
     sc__display_planes pl;
     sc__image_planes(img, &pl);
-    sc__display_rect_planes(&pl, display, &r, Y, S);
+    sc__display_rect(&pl, display, &r, &(sc__display_out){NULL, NULL, NULL, Y, S});
     return SC_OK;
 }
 

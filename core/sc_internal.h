@@ -164,13 +164,21 @@ typedef struct sc__display_planes {
     const double *alpha, *z, *shade, *ext;
     double ext_lo, ext_hi;
 } sc__display_planes;
+/* Its outputs, each NULL or rectangle-sized: T, Y and RGB (interleaved)
+ * as floats; and the two doubles every RGB value is blended from
+ * (sc_session_view_display_planes): Yd the gray value before rounding, S
+ * the shade where a surface was hit (NaN elsewhere, and everywhere
+ * without shading). */
+typedef struct sc__display_out {
+    float *T, *Y, *rgb;
+    double *Yd, *S;
+} sc__display_out;
 void sc__display_rect(const sc__display_planes *pl, const sc_display *display,
-                      const sc_rect *r, float *T, float *Y, float *rgb);
-/* The two doubles every RGB value is blended from (sc_session_view_
- * display_planes): the gray value y before rounding, and the shade where
- * a surface was hit (NaN elsewhere, and everywhere without shading). */
-void sc__display_rect_planes(const sc__display_planes *pl, const sc_display *display,
-                             const sc_rect *r, double *Y, double *S);
+                      const sc_rect *r, const sc__display_out *out);
+/* *out = rect (NULL: all of w x h), or SC_RANGE naming `what` if rect is
+ * not inside w x h. */
+sc_status sc__rect_in(sc_context *ctx, const char *what, const sc_rect *rect, int32_t w,
+                      int32_t h, sc_rect *out);
 
 int sc__cpu_count(void);
 

@@ -93,18 +93,6 @@ static void sc__drop_oldest(sc_context *ctx, sc__history *h)
     }
 }
 
-void sc__history_free(sc_session *s)
-{
-    sc__history *h = s->history;
-    if (!h)
-        return;
-    h->cur = h->tail;
-    while (h->head)
-        sc__drop_oldest(s->ctx, h);
-    sc__free(s->ctx, h);
-    s->history = NULL;
-}
-
 void sc__history_clear(sc_session *s)
 {
     sc__history *h = s->history;
@@ -114,6 +102,13 @@ void sc__history_clear(sc_session *s)
     while (h->head)
         sc__drop_oldest(s->ctx, h);
     h->lost = h->open ? h->steps : 0;
+}
+
+void sc__history_free(sc_session *s)
+{
+    sc__history_clear(s);
+    sc__free(s->ctx, s->history);
+    s->history = NULL;
 }
 
 static size_t sc__align8(size_t n) { return (n + 7) & ~(size_t)7; }

@@ -1084,16 +1084,9 @@ static sc_status sc__display_args(const sc_session *s, int view, const sc_rect *
     if (view < 0 || view >= s->nviews)
         return sc__fail(s->ctx, SC_RANGE, "session display: view %d of %d", view, s->nviews);
     const sc__view *v = &s->views[view];
-    *r = (sc_rect){0, 0, v->w, v->h};
-    if (rect) {
-        if (rect->x0 < 0 || rect->y0 < 0 || rect->x1 > v->w || rect->y1 > v->h ||
-            rect->x0 > rect->x1 || rect->y0 > rect->y1)
-            return sc__fail(s->ctx, SC_RANGE,
-                            "session display: rectangle [%d, %d) x [%d, %d) is not inside the "
-                            "%dx%d view", (int)rect->x0, (int)rect->x1, (int)rect->y0,
-                            (int)rect->y1, (int)v->w, (int)v->h);
-        *r = *rect;
-    }
+    sc_status st = sc__rect_in(s->ctx, "session display", rect, v->w, v->h, r);
+    if (st != SC_OK)
+        return st;
     if (display && !(display->sigma >= 0 && isfinite(display->sigma)))
         return sc__fail(s->ctx, SC_INVALID_ARGUMENT,
                         "session display: sigma %g: a rectangle has no image-wide automatic "
@@ -1105,8 +1098,8 @@ static sc_status sc__display_args(const sc_session *s, int view, const sc_rect *
     return SC_OK;
 }
 
-sc_status sc_session_view_display(const sc_session *s, int view, const sc_rect *rect,
-                                  const sc_display *display, float *T, float *Y, float *rgb)
+static sc_status sc__session_display(const sc_session *s, int view, const sc_rect *rect,
+                                     const sc_display *display, const sc__display_out *out)
 {
     if (!s)
         return SC_INVALID_ARGUMENT;
@@ -1114,19 +1107,18 @@ sc_status sc_session_view_display(const sc_session *s, int view, const sc_rect *
     sc__display_planes pl;
     sc_status st = sc__display_args(s, view, rect, display, &r, &pl);
     if (st == SC_OK)
-        sc__display_rect(&pl, display, &r, T, Y, rgb);
+        sc__display_rect(&pl, display, &r, out);
     return st;
+}
+
+sc_status sc_session_view_display(const sc_session *s, int view, const sc_rect *rect,
+                                  const sc_display *display, float *T, float *Y, float *rgb)
+{
+    return sc__session_display(s, view, rect, display, &(sc__display_out){T, Y, rgb, NULL, NULL});
 }
 
 sc_status sc_session_view_display_planes(const sc_session *s, int view, const sc_rect *rect,
                                          const sc_display *display, double *Y, double *S)
 {
-    if (!s)
-        return SC_INVALID_ARGUMENT;
-    sc_rect r;
-    sc__display_planes pl;
-    sc_status st = sc__display_args(s, view, rect, display, &r, &pl);
-    if (st == SC_OK)
-        sc__display_rect_planes(&pl, display, &r, Y, S);
-    return st;
+    return sc__session_display(s, view, rect, display, &(sc__display_out){NULL, NULL, NULL, Y, S});
 }

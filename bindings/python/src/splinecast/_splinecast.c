@@ -378,6 +378,25 @@ static int parse_display(PyObject *args, int skip, sc_display *d, const char **k
                             &d->window[1], &d->color[0], &d->color[1], &d->color[2]);
 }
 
+/* A rectangle's pixel count (0 when empty). */
+static size_t rect_pixels(const sc_rect *r)
+{
+    return r->x1 > r->x0 && r->y1 > r->y0 ? (size_t)(r->x1 - r->x0) * (size_t)(r->y1 - r->y0)
+                                          : 0;
+}
+
+/* Two new bytes objects of na and nb bytes; 0 (neither kept) on failure. */
+static int new_bytes_pair(size_t na, size_t nb, PyObject **a, PyObject **b)
+{
+    *a = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)na);
+    *b = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)nb);
+    if (*a && *b)
+        return 1;
+    Py_XDECREF(*a);
+    Py_XDECREF(*b);
+    return 0;
+}
+
 static PyObject *Image_derive(Image *o, PyObject *args)
 {
     sc_display d;
@@ -408,14 +427,10 @@ static PyObject *Image_display_planes(Image *o, PyObject *args)
     if (!PyArg_ParseTuple(args, "(iiii)d(dd)", &r.x0, &r.y0, &r.x1, &r.y1, &d.sigma,
                           &d.window[0], &d.window[1]))
         return NULL;
-    size_t n = r.x1 > r.x0 && r.y1 > r.y0 ? (size_t)(r.x1 - r.x0) * (size_t)(r.y1 - r.y0) : 0;
-    PyObject *Y = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)(n * 8));
-    PyObject *S = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)(n * 8));
-    if (!Y || !S) {
-        Py_XDECREF(Y);
-        Py_XDECREF(S);
+    size_t n = rect_pixels(&r);
+    PyObject *Y, *S;
+    if (!new_bytes_pair(n * 8, n * 8, &Y, &S))
         return NULL;
-    }
     sc_status st = sc_image_display_planes(o->img, &d, &r, (double *)PyBytes_AS_STRING(Y),
                                            (double *)PyBytes_AS_STRING(S));
     if (st != SC_OK) {
@@ -1668,14 +1683,10 @@ static PyObject *session_display_locked(Session *o, PyObject *args)
                           &d.color[1], &d.color[2]) ||
         !session_open(o))
         return NULL;
-    size_t n = r.x1 > r.x0 && r.y1 > r.y0 ? (size_t)(r.x1 - r.x0) * (size_t)(r.y1 - r.y0) : 0;
-    PyObject *Y = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)(n * 4));
-    PyObject *rgb = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)(n * 12));
-    if (!Y || !rgb) {
-        Py_XDECREF(Y);
-        Py_XDECREF(rgb);
+    size_t n = rect_pixels(&r);
+    PyObject *Y, *rgb;
+    if (!new_bytes_pair(n * 4, n * 12, &Y, &rgb))
         return NULL;
-    }
     sc_status st;
     Py_BEGIN_ALLOW_THREADS
     st = sc_session_view_display(o->s, view, &r, &d, NULL, (float *)PyBytes_AS_STRING(Y),
@@ -1701,14 +1712,10 @@ static PyObject *session_display_planes_locked(Session *o, PyObject *args)
                           &d.window[0], &d.window[1]) ||
         !session_open(o))
         return NULL;
-    size_t n = r.x1 > r.x0 && r.y1 > r.y0 ? (size_t)(r.x1 - r.x0) * (size_t)(r.y1 - r.y0) : 0;
-    PyObject *Y = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)(n * 8));
-    PyObject *S = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)(n * 8));
-    if (!Y || !S) {
-        Py_XDECREF(Y);
-        Py_XDECREF(S);
+    size_t n = rect_pixels(&r);
+    PyObject *Y, *S;
+    if (!new_bytes_pair(n * 8, n * 8, &Y, &S))
         return NULL;
-    }
     sc_status st;
     Py_BEGIN_ALLOW_THREADS
     st = sc_session_view_display_planes(o->s, view, &r, &d, (double *)PyBytes_AS_STRING(Y),
