@@ -502,3 +502,31 @@ def test_scene_of_patches(chair, tmp_path, browser):
         page.close()
     finally:
         v.close()
+
+
+def test_store_view_and_its_symmetry(chair, tmp_path, browser):
+    """--store: the first view is the store's (the canvas equals `render
+    --store --png`), and a side view the store's symmetry serves comes
+    through it; a stroke then reaches both."""
+    store = tmp_path / "chair.scs"
+    run_ok("preprocess", "--coeffs", str(chair), "--axis", "+z", "--size", "120x120",
+           "-o", str(store))
+    v = Viewer([str(chair), "--store", str(store), "--iso", "50", "--views", "-x"], tmp_path)
+    try:
+        page = open_page(browser, v)
+        sv = "window.splinecastViewer"
+        st = page.evaluate(f"{sv}.state()")
+        assert st["on_store"] and [x["label"] for x in st["views"]] == ["main", "-x"]
+        run_ok("render", "--store", str(store), "--coeffs", str(chair), "--iso", "50",
+               "--png", str(tmp_path / "r.png"))
+        assert (canvas(page)[..., :3] == png_rgb(tmp_path / "r.png")).all()
+        run_ok("render", "--store", str(store), "--coeffs", str(chair), "--iso", "50",
+               "--as-axis", "-x", "--png", str(tmp_path / "x.png"))
+        side = canvas(page, "view1")
+        assert (side[..., :3] == png_rgb(tmp_path / "x.png")).all()
+        stamps = page.evaluate(f"{sv}.stroke('add', [[60, 60], [62, 60]], 3, 40)")
+        assert stamps and (canvas(page, "view1") != side).any()
+        assert not page.errors
+        page.close()
+    finally:
+        v.close()
