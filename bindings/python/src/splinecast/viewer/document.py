@@ -210,7 +210,7 @@ class Document:
         if not shade:
             kw["iso"] = None
             kw.pop("iso_below", None)
-        img = self.subject.preview(cam, self.live.coeffs(), kw)
+        img = self.subject.preview(cam, self.live, kw)
         Y, S = img.display_planes((0, 0, pw, ph), self.sigmas[0], window=self.window)
         return self._frame(0, (0, 0, pw, ph), seq, Y, S, FLAG_PREVIEW, (pw, ph), shade)
 

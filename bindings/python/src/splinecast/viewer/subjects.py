@@ -116,8 +116,9 @@ class VolumeSubject:
             raise
         return VolumeLive(s, self._volume_of(s.coeffs), sizes)
 
-    def preview(self, cam, coeffs: List[np.ndarray], kw: dict):
-        return render(self._volume_of(coeffs[0]), cam, **kw)
+    def preview(self, cam, live: VolumeLive, kw: dict):
+        """A direct render of the live coefficients (borrowed, not copied)."""
+        return render(live.pick, cam, **kw)
 
     def close(self):
         if self.store is not None:
@@ -133,6 +134,7 @@ class SceneLive:
         self.patches = patches  # (volume over the session's coefficients, patch)
         self._img = None
         self._dirty = (0, 0, 0, 0)
+        self.scene = None  # a Scene of the current coefficients, for previews
 
     def _image(self):
         if self._img is None:
@@ -159,7 +161,7 @@ class SceneLive:
 
     def brush(self, op, at, radius, amount):
         r = self.s.brush(op, at, radius, amount)
-        self._img = None
+        self._img = self.scene = None
         if r[0] < r[2] and r[1] < r[3]:
             d = self._dirty
             self._dirty = r if d[0] >= d[2] else (min(d[0], r[0]), min(d[1], r[1]),
@@ -225,8 +227,12 @@ class SceneSubject:
                 for k, p in enumerate(self.patch)]
         return SceneLive(s, vols, size)
 
-    def preview(self, cam, coeffs, kw):
-        return self._scene_of(coeffs).render(cam, **kw)
+    def preview(self, cam, live: SceneLive, kw):
+        """A direct render of the live coefficients: a scene of them, made
+        once until the next edit (a turn makes many previews)."""
+        if live.scene is None:
+            live.scene = self._scene_of(live.coeffs())
+        return live.scene.render(cam, **kw)
 
     def close(self):
         if self.store is not None:
