@@ -3,7 +3,7 @@ add_library(splinecast_core OBJECT
   sc_context.c sc_opts.c sc_cpu.c sc_parallel.c sc_basis.c sc_volume.c sc_camera.c sc_traverse.c
   sc_iso.c sc_shade.c sc_values.c sc_cellmax.c sc_kernels.c sc_ray.c sc_render.c
   sc_cellcast_view.c
-  sc_image.c sc_npy.c sc_file.c sc_fit.c sc_dtype.c)
+  sc_image.c sc_npy.c sc_file.c sc_fit.c sc_dtype.c sc_color.c)
 target_include_directories(splinecast_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 set_target_properties(splinecast_core PROPERTIES C_VISIBILITY_PRESET hidden)
 if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")

@@ -338,3 +338,64 @@ void sc__block_eval(const double *P, ptrdiff_t si, ptrdiff_t sj,
         grad[2] = gw;
     }
 }
+
+double sc__poly_eval(const double *Q, int deg, double t) { return sc__horner(Q, deg, t); }
+
+typedef struct sc__sign_search {
+    const double *Q;
+    int deg, max, n;
+    double *t;
+} sc__sign_search;
+
+/* Bisection between q > 0 at one end and q <= 0 at the other (pos_lo
+ * says which is at lo). */
+static double sc__bisect_pos(const double *Q, int deg, double lo, double hi, int pos_lo)
+{
+    for (int it = 0; it < 200; it++) {
+        double mid = 0.5 * (lo + hi);
+        if (mid <= lo || mid >= hi)
+            break;
+        if ((sc__horner(Q, deg, mid) > 0) == pos_lo)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    return 0.5 * (lo + hi);
+}
+
+/* b: Bernstein coefficients of Q on [t0, t1]; appends the points where
+ * q > 0 begins or ends. */
+static void sc__sign_rec(sc__sign_search *x, const double *b, double t0, double t1, int depth)
+{
+    int n = x->deg, changes = 0;
+    for (int k = 1; k <= n; k++)
+        changes += (b[k] > 0) != (b[k - 1] > 0);
+    if (!changes || x->n >= x->max)
+        return; /* all > 0 or all <= 0 (convex hull): no change inside */
+    int p0 = sc__horner(x->Q, n, t0) > 0, p1 = sc__horner(x->Q, n, t1) > 0;
+    if (changes == 1 && p0 != p1) {
+        x->t[x->n++] = sc__bisect_pos(x->Q, n, t0, t1, p0);
+        return;
+    }
+    if (depth >= 52 || !(t1 - t0 > 1e-15)) { /* resolved to rounding */
+        if (p0 != p1)
+            x->t[x->n++] = 0.5 * (t0 + t1);
+        return;
+    }
+    double left[SC_MAX_DEGREE + 1], right[SC_MAX_DEGREE + 1];
+    sc__split_half(b, n, left, right);
+    double tm = 0.5 * (t0 + t1);
+    sc__sign_rec(x, left, t0, tm, depth + 1);
+    sc__sign_rec(x, right, tm, t1, depth + 1);
+}
+
+int sc__poly_sign_changes(const double *Q, int deg, double *t, int max)
+{
+    if (deg == 0)
+        return 0;
+    double B[SC_MAX_DEGREE + 1];
+    sc__to_bernstein(Q, deg, B);
+    sc__sign_search x = {Q, deg, max, 0, t};
+    sc__sign_rec(&x, B, 0.0, 1.0, 0);
+    return x.n;
+}

@@ -33,6 +33,15 @@ int sc__seg_first_hit(const double *P, ptrdiff_t si, ptrdiff_t sj,
 int sc__seg_max(const double *P, ptrdiff_t si, ptrdiff_t sj, const int o[3],
                 const double f0[3], const double L[3], double sign, double *best, double *t);
 
+/* The points of (0, 1) where the monomial Q (degree deg) passes between
+ * q > 0 and q <= 0, increasing, into t[0..max); returns their count (a
+ * tangency is none).  Isolated on Bernstein coefficients, as the first
+ * hit, and pinned by bisection. */
+int sc__poly_sign_changes(const double *Q, int deg, double *t, int max);
+
+/* Q at t (Horner). */
+double sc__poly_eval(const double *Q, int deg, double t);
+
 /* q and its parametric gradient at local point f of a block. */
 void sc__block_eval(const double *P, ptrdiff_t si, ptrdiff_t sj,
                     const int o[3], const double f[3], double *q,

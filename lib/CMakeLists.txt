@@ -57,6 +57,7 @@ add_library(splinecast::splinecast_static ALIAS splinecast_static)
 
 if(SPLINECAST_INSTALL)
   set(SC_HEADERS ${PROJECT_SOURCE_DIR}/core/splinecast.h ${PROJECT_SOURCE_DIR}/core/splinecast_fit.h
+    ${PROJECT_SOURCE_DIR}/core/splinecast_color.h
     ${PROJECT_SOURCE_DIR}/store/splinecast_store.h ${PROJECT_SOURCE_DIR}/session/splinecast_session.h
     ${PROJECT_SOURCE_DIR}/image/splinecast_image.h)
   if(SPLINECAST_SCENES)

@@ -56,7 +56,8 @@ from . import _splinecast as _c
 Error = _c.Error
 __all__ = ["Error", "Volume", "Camera", "Image", "Store", "Session", "render", "preprocess", "fit",
            "load", "load_volume", "Samples", "have_nifti", "have_tiff", "otsu", "percentiles",
-           "Scene", "SceneStore", "SceneSession", "have_scenes", "have_embree", "cpu_path"]
+           "Scene", "SceneStore", "SceneSession", "have_scenes", "have_embree", "cpu_path",
+           "render_color", "transfer", "COLORMAPS"]
 
 _DOMAINS = {"valid": 0, "full": 1}
 _BOUNDS = {"tight": 0, "paper": 1}
@@ -473,6 +474,79 @@ def render(volume: Volume, camera: Camera, iso=None, threads: int = 0, *, iso_be
                            ambient, diffuse, two_sided)
     return Image(_c.render(volume._raw, camera._raw, shading, sf, _extremum(mip, minip),
                            threads, progress))
+
+
+COLORMAPS = ("viridis", "ct", "gray")
+
+
+def transfer(colormap, values=None, lo=None, hi=None):
+    """A transfer function as (q, rgb, opacity): colormap a built-in name
+    (COLORMAPS; spread over [lo, hi], by default the range of values), a
+    path to a JSON ({"points": [[q, r, g, b], ...], "opacity": k}) or CSV
+    (lines q,r,g,b) file, or such a list of points."""
+    opacity = 1.0
+    if isinstance(colormap, str) and colormap in COLORMAPS:
+        if lo is None or hi is None:
+            v = np.asarray(values)
+            lo = float(v.min()) if lo is None else lo
+            hi = float(v.max()) if hi is None else hi
+        if not lo < hi:
+            raise Error(f"colormap {colormap}: the value range {lo:g}..{hi:g} is empty; give "
+                        f"one (lo < hi)")
+        q, rgb = _c.colormap(colormap, float(lo), float(hi))
+        return np.frombuffer(q, np.float64), np.frombuffer(rgb, np.float64).reshape(-1, 3), 1.0
+    if isinstance(colormap, (str, os.PathLike)):
+        path = os.fspath(colormap)
+        if not os.path.isfile(path):
+            raise Error(f"colormap {path}: neither a built-in map ({', '.join(COLORMAPS)}) "
+                        f"nor a file")
+        with open(path, "rb") as f:
+            text = f.read().decode("utf-8")
+        if path.endswith(".json"):
+            import json  # noqa: PLC0415
+            d = json.loads(text, object_pairs_hook=_no_duplicates)
+            pts, opacity = d["points"], float(d.get("opacity", 1.0))
+        else:
+            pts = [[float(x) for x in line.split(",")] for line in text.splitlines()
+                   if line.strip() and not line.lstrip().startswith("#")]
+    else:
+        pts = colormap
+    pts = np.asarray(pts, dtype=np.float64)
+    if pts.ndim != 2 or pts.shape[1] != 4:
+        raise Error("colormap points: rows of q, r, g, b")
+    return np.ascontiguousarray(pts[:, 0]), np.ascontiguousarray(pts[:, 1:]), opacity
+
+
+def render_color(volume: Volume, camera: Camera, *, colormap=None, color_volume=None,
+                 value_range=None, sigma: float = 1.0, tol: float = 1e-6, background=(0.0, 0.0, 0.0),
+                 threads: int = 0, max_pieces: int = 100000,
+                 progress: Optional[Progress] = None):
+    """Emission-absorption render (docs/math.md, Colour): (rgba, err) float64
+    arrays of shape (h, w, 4) and (h, w). colormap: see transfer() (range
+    value_range (lo, hi) places a built-in one); or color_volume: RGB coefficients of
+    shape volume.coeffs.shape + (3,), on the volume's mesh. tol: the
+    emission's relative tolerance; err: each pixel's error estimate."""
+    info = camera.info
+    h, w = info["height"], info["width"]
+    if (colormap is None) == (color_volume is None):
+        raise ValueError("give colormap or color_volume")
+    if colormap is not None:
+        lo, hi = value_range if value_range is not None else (None, None)
+        q, rgb, opacity = transfer(colormap, volume.coeffs, lo, hi)
+        args = (q, np.ascontiguousarray(rgb), opacity, None)
+    else:
+        cv = np.asarray(color_volume, dtype=np.float64)
+        if cv.shape != volume.coeffs.shape + (3,):
+            raise ValueError(f"color_volume: shape {cv.shape}, expected "
+                             f"{volume.coeffs.shape + (3,)}")
+        chans = tuple(Volume(np.ascontiguousarray(cv[..., c]), volume.order, volume.domain,
+                             volume.placement.ravel()) for c in range(3))
+        args = (None, None, 1.0, tuple(c._raw for c in chans))
+    rgba, err = _c.render_color(volume._raw, camera._raw, float(sigma), float(tol),
+                                tuple(float(b) for b in background), *args, threads,
+                                int(max_pieces), progress)
+    return (np.frombuffer(rgba, np.float64).reshape(h, w, 4),
+            np.frombuffer(err, np.float64).reshape(h, w))
 
 
 _FOOTPRINTS = {None: 0, "pages": 1, "table": 2}

@@ -23,6 +23,7 @@
 #include <Python.h>
 
 #include "splinecast.h"
+#include "splinecast_color.h"
 #include "splinecast_fit.h"
 #include "splinecast_samples.h"
 #include "splinecast_image.h"
@@ -917,6 +918,110 @@ static PyObject *py_render(PyObject *self, PyObject *args)
         return raise_call(vol->ctx, st, &pp);
     }
     return (PyObject *)img;
+}
+
+/* render_color(vol, cam, sigma, tol, (br, bg, bb), tf_q, tf_rgb, opacity,
+ * colour volumes (3-tuple or None), threads, max_pieces[, progress]) ->
+ * (rgba bytes, err bytes); tf_q / tf_rgb float64 buffers, or None with
+ * colour volumes. */
+static PyObject *py_render_color(PyObject *self, PyObject *args)
+{
+    (void)self;
+    Volume *vol;
+    Camera *cam;
+    sc_color_opts co;
+    sc_color_opts_init(&co);
+    PyObject *tfq, *tfrgb, *cvols, *progress = Py_None;
+    double opacity;
+    long long pieces;
+    py_progress pp;
+    if (!PyArg_ParseTuple(args, "O!O!dd(ddd)OOdOiL|O", &VolumeType, &vol, &CameraType, &cam,
+                          &co.sigma, &co.tol, &co.background[0], &co.background[1],
+                          &co.background[2], &tfq, &tfrgb, &opacity, &cvols, &co.threads,
+                          &pieces, &progress) ||
+        !py_progress_parse(progress, &pp))
+        return NULL;
+    co.max_pieces = pieces;
+    Py_buffer bq = {0}, brgb = {0};
+    sc_transfer tf;
+    if (tfq != Py_None) {
+        if (PyObject_GetBuffer(tfq, &bq, PyBUF_C_CONTIGUOUS) != 0)
+            return NULL;
+        if (PyObject_GetBuffer(tfrgb, &brgb, PyBUF_C_CONTIGUOUS) != 0) {
+            PyBuffer_Release(&bq);
+            return NULL;
+        }
+        tf.n = (int32_t)(bq.len / 8);
+        tf.q = bq.buf;
+        tf.rgb = brgb.buf;
+        tf.opacity = opacity;
+        if (brgb.len != 3 * bq.len) {
+            PyBuffer_Release(&bq);
+            PyBuffer_Release(&brgb);
+            PyErr_SetString(PyExc_ValueError, "transfer function: three colours a point");
+            return NULL;
+        }
+        co.transfer = &tf;
+    } else {
+        if (!PyTuple_Check(cvols) || PyTuple_Size(cvols) != 3) {
+            PyErr_SetString(PyExc_ValueError, "colour volume: three Volume channels");
+            return NULL;
+        }
+        for (int c = 0; c < 3; c++) {
+            PyObject *v = PyTuple_GET_ITEM(cvols, c);
+            if (!PyObject_TypeCheck(v, &VolumeType)) {
+                PyErr_SetString(PyExc_TypeError, "colour volume: three Volume channels");
+                return NULL;
+            }
+            co.color[c] = ((Volume *)v)->vol;
+        }
+    }
+    co.progress = py_progress_fn(&pp);
+    co.progress_user = &pp;
+    sc_camera_info ci;
+    sc_camera_get_info(cam->cam, &ci);
+    size_t n = (size_t)ci.width * ci.height;
+    PyObject *rgba, *err;
+    if (!new_bytes_pair(n * 32, n * 8, &rgba, &err)) {
+        PyBuffer_Release(&bq);
+        PyBuffer_Release(&brgb);
+        return NULL;
+    }
+    sc_status st;
+    Py_BEGIN_ALLOW_THREADS
+    st = sc_render_color(vol->vol, cam->cam, &co, (double *)PyBytes_AS_STRING(rgba),
+                         (double *)PyBytes_AS_STRING(err));
+    Py_END_ALLOW_THREADS
+    if (bq.obj)
+        PyBuffer_Release(&bq);
+    if (brgb.obj)
+        PyBuffer_Release(&brgb);
+    if (st != SC_OK) {
+        Py_DECREF(rgba);
+        Py_DECREF(err);
+        return raise_call(vol->ctx, st, &pp);
+    }
+    return Py_BuildValue("(NN)", rgba, err);
+}
+
+/* colormap(name, lo, hi) -> (q bytes, rgb bytes) or None if unknown. */
+static PyObject *py_colormap(PyObject *self, PyObject *args)
+{
+    (void)self;
+    const char *name;
+    double lo, hi;
+    if (!PyArg_ParseTuple(args, "sdd", &name, &lo, &hi))
+        return NULL;
+    double q[64], rgb[192];
+    int32_t n = sc_colormap(name, lo, hi, q, rgb, 64);
+    if (n == 0)
+        Py_RETURN_NONE;
+    if (n < 0) {
+        PyErr_Format(PyExc_ValueError, "colormap %s: give a finite range lo < hi", name);
+        return NULL;
+    }
+    return Py_BuildValue("(y#y#)", (const char *)q, (Py_ssize_t)(8 * n), (const char *)rgb,
+                         (Py_ssize_t)(24 * n));
 }
 
 static PyObject *py_preprocess(PyObject *self, PyObject *args)
@@ -2846,6 +2951,10 @@ static PyTypeObject SamplesFileType = {
 
 static PyMethodDef module_methods[] = {
     {"make_camera", py_make_camera, METH_VARARGS, "the camera of docs/math.md, Cameras"},
+    {"colormap", py_colormap, METH_VARARGS, "colormap(name, lo, hi) -> (q, rgb) bytes or None"},
+    {"render_color", py_render_color, METH_VARARGS,
+     "render_color(vol, cam, sigma, tol, background, tf_q, tf_rgb, opacity, colour, threads, "
+     "max_pieces[, progress]) -> (rgba, err) bytes"},
     {"render", py_render, METH_VARARGS,
      "render(volume, camera, shading, surface, extremum, threads)"},
     {"otsu", py_otsu, METH_VARARGS, "otsu(float64 buffer) -> Otsu's threshold"},

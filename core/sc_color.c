@@ -1,0 +1,397 @@
+/* sc_color.c -- emission and absorption along each ray (splinecast_color.h).
+ *
+ * Per cell segment: q as its exact polynomial in t in [0, 1]
+ * (sc__seg_poly), split where it passes between > 0 and <= 0 (only the
+ * positive pieces absorb and emit); on each positive piece tau(t) is the
+ * running depth plus h times q's antiderivative, exact, and the emission
+ * integral is adaptive Gauss-Kronrod (7-15).  Front to back, so the order
+ * along the ray is the model's: mirroring a view changes the colours. */
+#include "splinecast_color.h"
+
+#include "sc_internal.h"
+#include "sc_iso.h"
+#include "sc_parallel.h"
+#include "sc_segment.h"
+#include "sc_traverse.h"
+
+#include <math.h>
+#include <string.h>
+
+/* QUADPACK's 15-point Kronrod nodes (positive half, the centre last), its
+ * weights, and the weights of the embedded 7-point Gauss rule (the odd
+ * Kronrod nodes and the centre). */
+static const double XGK[8] = {
+    0.991455371120812639206854697526329, 0.949107912342758524526189684047851,
+    0.864864423359769072789712788640926, 0.741531185599394439863864773280788,
+    0.586087235467691130294144845693013, 0.405845151377397166906606412076961,
+    0.207784955007898467600689403773245, 0.0};
+static const double WGK[8] = {
+    0.022935322010529224963732008058970, 0.063092092629978553290700663189204,
+    0.104790010322250183839876322541518, 0.140653259715525918745189590510238,
+    0.169004726639267902826583426598550, 0.190350578064785409913256402421014,
+    0.204432940075298892414161999234649, 0.209482141084727828012999174891714};
+static const double WG[4] = {
+    0.129484966168869693270611432679082, 0.279705391489276667901467771423780,
+    0.381830050505118944950369775488975, 0.417959183673469387755102040816327};
+
+#define SC__MAX_DEPTH 40
+#define SC__MAX_CHANGES (SC_MAX_DEGREE + 1)
+
+void sc_color_opts_init_sized(sc_color_opts *opts, size_t size)
+{
+    sc_color_opts d;
+    memset(&d, 0, sizeof d);
+    d.sigma = 1;
+    d.tol = 1e-6;
+    d.max_pieces = 100000;
+    sc__opts_init_sized(opts, size, &d, sizeof d);
+}
+
+void sc_transfer_eval(const sc_transfer *tf, double q, double rgb[3])
+{
+    const int32_t n = tf->n;
+    int32_t k;
+    if (!(q > tf->q[0])) { /* below the first point (and NaN) */
+        k = 0;
+    } else if (q >= tf->q[n - 1]) {
+        k = n - 1;
+    } else {
+        int32_t lo = 0, hi = n - 1; /* q[lo] < q <= q[hi] */
+        while (hi - lo > 1) {
+            int32_t mid = (lo + hi) / 2;
+            if (tf->q[mid] < q)
+                lo = mid;
+            else
+                hi = mid;
+        }
+        double f = (q - tf->q[lo]) / (tf->q[hi] - tf->q[lo]);
+        for (int c = 0; c < 3; c++)
+            rgb[c] = tf->rgb[3 * lo + c] + f * (tf->rgb[3 * hi + c] - tf->rgb[3 * lo + c]);
+        return;
+    }
+    memcpy(rgb, tf->rgb + 3 * k, 3 * sizeof(double));
+}
+
+/* Built-in colour maps on [0, 1], evenly spaced control points.
+ * viridis: 17 points sampled from the viridis map (Smith and van der
+ * Walt, 2015, public domain); ct: black, soft tissue's red, bone's ivory,
+ * white; gray: black to white. */
+static const double SC__VIRIDIS[17][3] = {
+    {0.2670, 0.0049, 0.3294}, {0.2823, 0.0950, 0.4173}, {0.2788, 0.1755, 0.4834},
+    {0.2590, 0.2515, 0.5247}, {0.2297, 0.3224, 0.5457}, {0.1994, 0.3876, 0.5546},
+    {0.1727, 0.4488, 0.5579}, {0.1490, 0.5081, 0.5573}, {0.1276, 0.5669, 0.5506},
+    {0.1206, 0.6258, 0.5335}, {0.1579, 0.6838, 0.5017}, {0.2461, 0.7389, 0.4520},
+    {0.3692, 0.7889, 0.3829}, {0.5160, 0.8312, 0.2943}, {0.6785, 0.8637, 0.1895},
+    {0.8456, 0.8873, 0.0997}, {0.9932, 0.9062, 0.1439}};
+static const double SC__CT[5][3] = {
+    {0, 0, 0}, {0.55, 0.22, 0.14}, {0.85, 0.55, 0.38}, {0.96, 0.92, 0.80}, {1, 1, 1}};
+static const double SC__GRAY[2][3] = {{0, 0, 0}, {1, 1, 1}};
+
+int32_t sc_colormap(const char *name, double lo, double hi, double *q, double *rgb, int32_t cap)
+{
+    const double(*m)[3];
+    int32_t n;
+    if (!name)
+        return 0;
+    if (!strcmp(name, "viridis"))
+        m = SC__VIRIDIS, n = 17;
+    else if (!strcmp(name, "ct"))
+        m = SC__CT, n = 5;
+    else if (!strcmp(name, "gray"))
+        m = SC__GRAY, n = 2;
+    else
+        return 0;
+    if (!(lo < hi) || !isfinite(lo) || !isfinite(hi) || cap < n)
+        return -n;
+    for (int32_t k = 0; k < n; k++) {
+        q[k] = lo + (hi - lo) * k / (n - 1);
+        memcpy(rgb + 3 * k, m[k], 3 * sizeof(double));
+    }
+    return n;
+}
+
+/* One positive piece's integrand: q, tau = base + h A(t), the colour. */
+typedef struct sc__emit {
+    const double *Q, *A; /* q and its antiderivative (from t = 0), monomial */
+    int deg;
+    double base, h, sigma;
+    const sc_transfer *tf;
+    const double *CQ[3]; /* the colour volume's channels, or NULL */
+    int cdeg[3];
+} sc__emit;
+
+static void sc__emit_at(const sc__emit *e, double t, double out[3])
+{
+    double q = sc__poly_eval(e->Q, e->deg, t);
+    if (!(q > 0)) { /* a piece's end, rounded past its root */
+        out[0] = out[1] = out[2] = 0;
+        return;
+    }
+    double tau = e->base + e->h * sc__poly_eval(e->A, e->deg + 1, t);
+    double w = e->sigma * q * exp(-e->sigma * tau) * e->h;
+    double c[3];
+    if (e->tf)
+        sc_transfer_eval(e->tf, q, c);
+    else
+        for (int k = 0; k < 3; k++)
+            c[k] = sc__poly_eval(e->CQ[k], e->cdeg[k], t);
+    for (int k = 0; k < 3; k++)
+        out[k] = c[k] * w;
+}
+
+/* Gauss-Kronrod on [a, b]: K15 into res, max over channels |K15 - G7|. */
+static double sc__gk(const sc__emit *e, double a, double b, double res[3])
+{
+    double mid = 0.5 * (a + b), half = 0.5 * (b - a);
+    double fc[3], k[3], g[3];
+    sc__emit_at(e, mid, fc);
+    for (int c = 0; c < 3; c++) {
+        k[c] = WGK[7] * fc[c];
+        g[c] = WG[3] * fc[c];
+    }
+    for (int j = 0; j < 7; j++) {
+        double f1[3], f2[3];
+        sc__emit_at(e, mid - half * XGK[j], f1);
+        sc__emit_at(e, mid + half * XGK[j], f2);
+        for (int c = 0; c < 3; c++) {
+            k[c] += WGK[j] * (f1[c] + f2[c]);
+            if (j & 1)
+                g[c] += WG[j / 2] * (f1[c] + f2[c]);
+        }
+    }
+    double err = 0;
+    for (int c = 0; c < 3; c++) {
+        res[c] = half * k[c];
+        double d = fabs(half * (k[c] - g[c]));
+        err = d > err ? d : err;
+    }
+    return err;
+}
+
+/* Adaptive: [a, b] to within tol (absolute); adds into sum and *err,
+ * counting pieces against *budget. */
+static void sc__adapt(const sc__emit *e, double a, double b, double tol, int depth,
+                      int64_t *budget, double sum[3], double *err)
+{
+    double r[3];
+    double est = sc__gk(e, a, b, r);
+    (*budget)--;
+    if (est <= tol || depth >= SC__MAX_DEPTH || *budget <= 0 || !(b - a > 1e-15)) {
+        for (int c = 0; c < 3; c++)
+            sum[c] += r[c];
+        *err += est;
+        return;
+    }
+    double m = 0.5 * (a + b);
+    sc__adapt(e, a, m, 0.5 * tol, depth + 1, budget, sum, err);
+    sc__adapt(e, m, b, 0.5 * tol, depth + 1, budget, sum, err);
+}
+
+typedef struct sc__color_job {
+    const sc_volume *vol;
+    const sc_camera *cam;
+    const sc_color_opts *o;
+    double sigma;       /* with the transfer function's opacity */
+    double cmax;        /* the largest colour anywhere (|c|) */
+    double *rgba, *err;
+    int32_t w, h;
+} sc__color_job;
+
+/* The largest |value| of a block (a colour channel's bound in a cell). */
+static double sc__block_absmax(const double *P, ptrdiff_t si, ptrdiff_t sj, const int o[3])
+{
+    double m = 0;
+    for (int a = 0; a < o[0]; a++)
+        for (int b = 0; b < o[1]; b++)
+            for (int c = 0; c < o[2]; c++) {
+                double v = fabs(P[a * si + b * sj + c]);
+                m = v > m ? v : m;
+            }
+    return m;
+}
+
+static void sc__color_pixel(const sc__color_job *job, int32_t col, int32_t row, double out[4],
+                            double *err_out)
+{
+    const sc_volume *vol = job->vol;
+    const sc_color_opts *o = job->o;
+    const double *B = o->background;
+    double org[3], dir[3], smin, I[3] = {0, 0, 0}, err = 0, tau = 0;
+    sc_camera_pixel_ray(job->cam, col, row, org, dir, &smin);
+    sc__ray r;
+    if (sc__ray_setup(vol, org, dir, smin, &r) == 1) {
+        sc__walker w;
+        sc__walker_init(&w, vol, &r);
+        sc__segment seg;
+        int64_t budget = o->max_pieces;
+        while (sc__walker_next(&w, &seg)) {
+            double f0[3], L[3], Q[SC_MAX_DEGREE + 1], A[SC_MAX_DEGREE + 2], local[64];
+            double h = seg.s1 - seg.s0;
+            for (int a = 0; a < 3; a++) {
+                f0[a] = (r.p0[a] - seg.cell[a]) + seg.s0 * r.dp[a];
+                L[a] = h * r.dp[a];
+            }
+            ptrdiff_t si, sj;
+            const double *P = sc__block(vol, seg.cell, local, &si, &sj);
+            int deg = sc__seg_poly(P, si, sj, vol->o, f0, L, Q);
+            A[0] = 0;
+            for (int k = 0; k <= deg; k++)
+                A[k + 1] = Q[k] / (k + 1);
+            double cuts[SC__MAX_CHANGES + 2];
+            int nc = sc__poly_sign_changes(Q, deg, cuts + 1, SC__MAX_CHANGES);
+            cuts[0] = 0;
+            cuts[nc + 1] = 1;
+            sc__emit e = {Q, A, deg, 0, h, job->sigma, o->transfer, {NULL, NULL, NULL}, {0, 0, 0}};
+            double CQ[3][SC_MAX_DEGREE + 1], cm = job->cmax;
+            if (!o->transfer) {
+                cm = 0;
+                for (int c = 0; c < 3; c++) {
+                    double lc[64];
+                    ptrdiff_t ci, cj;
+                    const double *Pc = sc__block(o->color[c], seg.cell, lc, &ci, &cj);
+                    e.cdeg[c] = sc__seg_poly(Pc, ci, cj, vol->o, f0, L, CQ[c]);
+                    e.CQ[c] = CQ[c];
+                    double m = sc__block_absmax(Pc, ci, cj, vol->o);
+                    cm = m > cm ? m : cm; /* the convex hull bounds each channel */
+                }
+            }
+            for (int p = 0; p <= nc; p++) {
+                double ta = cuts[p], tb = cuts[p + 1];
+                if (!(tb > ta) || !(sc__poly_eval(Q, deg, 0.5 * (ta + tb)) > 0))
+                    continue; /* q <= 0: no density */
+                e.base = tau - h * sc__poly_eval(A, deg + 1, ta);
+                double tau_b = e.base + h * sc__poly_eval(A, deg + 1, tb);
+                double Ta = exp(-job->sigma * tau), Tb = exp(-job->sigma * tau_b);
+                double share = o->tol * (Ta - Tb) * cm; /* this piece's part of the tolerance */
+                if (Ta > 0 && cm > 0)
+                    sc__adapt(&e, ta, tb, share, 0, &budget, I, &err);
+                tau = tau_b > tau ? tau_b : tau;
+            }
+            /* what is left can add at most T (cmax + B) <= a hundredth of the tolerance */
+            double T = exp(-job->sigma * tau);
+            double left = T * (job->cmax + fmax(fabs(B[0]), fmax(fabs(B[1]), fabs(B[2]))));
+            double big = fmax(fabs(I[0]), fmax(fabs(I[1]), fabs(I[2])));
+            if (T == 0 || left <= 0.01 * o->tol * big) {
+                err += T * job->cmax;
+                break;
+            }
+        }
+    }
+    double T = exp(-job->sigma * tau);
+    for (int c = 0; c < 3; c++)
+        out[c] = I[c] + B[c] * T;
+    out[3] = 1 - T;
+    if (err_out)
+        *err_out = err;
+}
+
+static sc_status sc__color_row(void *p, size_t task, int worker)
+{
+    (void)worker;
+    const sc__color_job *job = p;
+    int32_t row = (int32_t)task;
+    for (int32_t col = 0; col < job->w; col++) {
+        size_t x = (size_t)row * job->w + col;
+        sc__color_pixel(job, col, row, job->rgba + 4 * x, job->err ? job->err + x : NULL);
+    }
+    return SC_OK;
+}
+
+/* The options checked: a transfer function of increasing finite values
+ * and finite colours, or a colour volume on the volume's mesh. */
+static sc_status sc__color_check(const sc_volume *vol, const sc_color_opts *o, double *cmax)
+{
+    sc_context *ctx = vol->ctx;
+    if (!(o->sigma >= 0 && isfinite(o->sigma)))
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "color render: sigma %g: a finite number >= 0",
+                        o->sigma);
+    if (!(o->tol > 0 && o->tol < 1))
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "color render: tol %g: in (0, 1)", o->tol);
+    for (int c = 0; c < 3; c++)
+        if (!isfinite(o->background[c]))
+            return sc__fail(ctx, SC_INVALID_ARGUMENT, "color render: background is not finite");
+    if (o->max_pieces < 1)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "color render: max_pieces must be >= 1");
+    *cmax = 0;
+    const sc_transfer *tf = o->transfer;
+    if (tf) {
+        if (o->color[0])
+            return sc__fail(ctx, SC_INVALID_ARGUMENT,
+                            "color render: give a transfer function or a colour volume, not both");
+        if (tf->n < 1 || tf->n > 4096 || !tf->q || !tf->rgb)
+            return sc__fail(ctx, SC_INVALID_ARGUMENT,
+                            "color render: a transfer function has 1..4096 control points");
+        if (!(tf->opacity > 0 && isfinite(tf->opacity)))
+            return sc__fail(ctx, SC_INVALID_ARGUMENT,
+                            "color render: transfer opacity %g: a finite number > 0 (1: sigma "
+                            "as given)", tf->opacity);
+        for (int32_t k = 0; k < tf->n; k++) {
+            if (!isfinite(tf->q[k]) || (k && !(tf->q[k] > tf->q[k - 1])))
+                return sc__fail(ctx, SC_INVALID_ARGUMENT,
+                                "color render: transfer point %d: values must be finite and "
+                                "increasing", (int)k);
+            for (int c = 0; c < 3; c++) {
+                double v = tf->rgb[3 * k + c];
+                if (!isfinite(v))
+                    return sc__fail(ctx, SC_INVALID_ARGUMENT,
+                                    "color render: transfer point %d: colour is not finite",
+                                    (int)k);
+                *cmax = fabs(v) > *cmax ? fabs(v) : *cmax;
+            }
+        }
+        return SC_OK;
+    }
+    for (int c = 0; c < 3; c++) {
+        const sc_volume *cv = o->color[c];
+        if (!cv)
+            return sc__fail(ctx, SC_INVALID_ARGUMENT,
+                            "color render: no emission: give a transfer function or a colour "
+                            "volume of three channels");
+        int same = cv->domain == vol->domain;
+        for (int a = 0; a < 3; a++)
+            same &= cv->n[a] == vol->n[a] && cv->o[a] == vol->o[a];
+        for (int k = 0; k < 9; k++)
+            same &= cv->A[k] == vol->A[k];
+        for (int k = 0; k < 3; k++)
+            same &= cv->b[k] == vol->b[k];
+        if (!same)
+            return sc__fail(ctx, SC_INVALID_ARGUMENT,
+                            "color render: colour channel %d is not on the volume's mesh (dims, "
+                            "orders, domain and placement must match)", c);
+        size_t n = (size_t)vol->n[0] * vol->n[1] * vol->n[2];
+        for (size_t x = 0; x < n; x++) {
+            double v = fabs(cv->coeffs[x]);
+            if (!isfinite(v))
+                return sc__fail(ctx, SC_INVALID_ARGUMENT,
+                                "color render: colour channel %d has a coefficient that is not "
+                                "finite", c);
+            *cmax = v > *cmax ? v : *cmax;
+        }
+    }
+    return SC_OK;
+}
+
+sc_status sc_render_color(const sc_volume *vol, const sc_camera *cam, const sc_color_opts *opts,
+                          double *rgba, double *err)
+{
+    if (!vol || !cam || !opts || !rgba)
+        return sc__fail(vol ? vol->ctx : NULL, SC_INVALID_ARGUMENT,
+                        "color render: volume, camera, options or output is NULL");
+    sc_color_opts o;
+    sc_color_opts_init(&o);
+    sc_status st = sc__opts_take(vol->ctx, "color options", opts, &o, sizeof o);
+    if (st != SC_OK)
+        return st;
+    sc__color_job job = {vol, cam, &o, o.sigma, 0, rgba, err, 0, 0};
+    if ((st = sc__color_check(vol, &o, &job.cmax)) != SC_OK)
+        return st;
+    if (o.transfer)
+        job.sigma *= o.transfer->opacity;
+    sc_camera_info ci;
+    sc_camera_get_info(cam, &ci);
+    job.w = ci.width;
+    job.h = ci.height;
+    sc__parallel par = {(size_t)job.h, o.threads, sc__color_row, &job, o.progress,
+                        o.progress_user, "color render"};
+    return sc__parallel_for(vol->ctx, &par);
+}

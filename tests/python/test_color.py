@@ -1,0 +1,187 @@
+"""Emission-absorption colour (docs/math.md, Colour) against closed forms
+and mpmath: a constant slab, a linear ramp, a smooth random volume with a
+piecewise-linear transfer function at sampled pixels (mpmath quadrature
+split at every knot crossing and every crossing of a control value), a
+colour volume of three equal channels against the transfer function of
+those values, clamped negative density, and order dependence."""
+import math
+
+import mpmath as mp
+import numpy as np
+import pytest
+
+import reference as ref
+import splinecast as sc
+
+
+def chord(vol_shape, cam, col, row, order=(4, 4, 4), domain="valid"):
+    o, d, smin = cam.ray(col, row)
+    lo, hi = ref.domain_box(vol_shape, order, domain)
+    return o, d, ref.clip(lo, hi, o, d, smin)
+
+
+@pytest.mark.parametrize("view", [dict(axis="+z"), dict(dir=(1, 2, 3)),
+                                  dict(eye=(40, -30, 25))])
+def test_constant_slab_closed_form(view):
+    """q = q0 in D (partition of unity), colour c: I = c (1 - exp(-sigma q0
+    L)) + B exp(-sigma q0 L) over the chord length L."""
+    q0, sigma, c, B = 2.5, 0.07, (0.3, 0.6, 0.9), (0.1, 0.2, 0.05)
+    vol = sc.Volume(np.full((9, 10, 11), q0))
+    cam = vol.camera(24, 20, **view)
+    rgba, err = sc.render_color(vol, cam, colormap=[[0, *c], [5, *c]], sigma=sigma,
+                                background=B, tol=1e-10)
+    worst, hit = 0.0, 0
+    for row in range(20):
+        for col in range(24):
+            o, d, ch = chord(vol.coeffs.shape, cam, col, row)
+            L = ch[1] - ch[0] if ch else 0.0
+            T = math.exp(-sigma * q0 * L)
+            want = [ci * (1 - T) + bi * T for ci, bi in zip(c, B)] + [1 - T]
+            worst = max(worst, float(np.abs(rgba[row, col] - want).max()))
+            hit += L > 0
+    assert hit > 10 and worst < 1e-12, worst
+    assert err.max() < 1e-12
+
+
+def test_linear_ramp_closed_form():
+    """Coefficients a + b (i + 2) make q = a + b u exactly (cubic splines
+    reproduce linear functions); along +x, tau = a L + b (u1^2 - u0^2) / 2
+    and a constant colour gives I = c (1 - exp(-sigma tau))."""
+    a, b, sigma, c = 1.0, 0.5, 0.05, (0.8, 0.4, 0.2)
+    i = np.arange(12)[:, None, None]
+    P = np.broadcast_to(a + b * (i + 2.0), (12, 8, 8)).copy()
+    vol = sc.Volume(P)
+    cam = vol.camera(10, 10, axis="+x")
+    rgba, _ = sc.render_color(vol, cam, colormap=[[0, *c], [100, *c]], sigma=sigma, tol=1e-10)
+    u0, u1 = 3.0, 12.0  # the valid domain along u
+    tau = a * (u1 - u0) + b * (u1 ** 2 - u0 ** 2) / 2
+    T = math.exp(-sigma * tau)
+    assert np.abs(rgba[5, 5, :3] - np.array(c) * (1 - T)).max() < 1e-13
+    assert abs(rgba[5, 5, 3] - (1 - T)) < 1e-13
+
+
+def mp_pixel(P, o, d, ch, sigma, tf_q, tf_rgb, dps=30):
+    """The pixel by mpmath: q per knot segment as its exact polynomial
+    (degree 9, through 10 Chebyshev points of SciPy's q), tau exact from
+    it, the emission by mpmath.quad split at every crossing of a control
+    value. Colour R, G, B (no background)."""
+    mp.mp.dps = dps
+    n, order = P.shape, (4, 4, 4)
+    pts = ref.breakpoints(o, d, ch[0], ch[1])
+    tau = mp.mpf(0)
+    out = [mp.mpf(0)] * 3
+    nodes = np.cos(np.pi * (np.arange(10) + 0.5) / 10)
+
+    def tf(q):
+        k = int(np.searchsorted(tf_q, float(q)))
+        if k <= 0:
+            return [mp.mpf(x) for x in tf_rgb[0]]
+        if k >= len(tf_q):
+            return [mp.mpf(x) for x in tf_rgb[-1]]
+        f = (q - tf_q[k - 1]) / (tf_q[k] - tf_q[k - 1])
+        return [tf_rgb[k - 1][j] + f * (tf_rgb[k][j] - tf_rgb[k - 1][j]) for j in range(3)]
+
+    for s0, s1 in zip(pts[:-1], pts[1:]):
+        if not s1 > s0:
+            continue
+        s = 0.5 * (s0 + s1) + 0.5 * (s1 - s0) * nodes
+        B = [ref.design(o[k] + s * d[k], n[k], order[k]) for k in range(3)]
+        qs = np.einsum("ijk,pi,pj,pk->p", P, B[0], B[1], B[2])
+        # the degree-9 polynomial in x in [-1, 1] through them, in mpmath
+        V = mp.matrix([[mp.mpf(x) ** k for k in range(10)] for x in nodes])
+        coef = mp.lu_solve(V, mp.matrix([mp.mpf(v) for v in qs]))
+        h = mp.mpf(s1 - s0) / 2
+        q = lambda x: mp.polyval(list(reversed(list(coef))), x)
+        anti = [mp.mpf(0)] + [coef[k] / (k + 1) for k in range(10)]
+        A = lambda x: mp.polyval(list(reversed(anti)), x)
+        base = tau - h * A(-1)
+        cuts = {mp.mpf(-1), mp.mpf(1)}
+        for qk in tf_q:  # where c(q) has its kinks
+            poly = list(reversed(list(coef)))
+            poly[-1] -= qk
+            for r in mp.polyroots(poly, maxsteps=200, extraprec=60, error=False):
+                if abs(mp.im(r)) < 1e-20 and -1 < mp.re(r) < 1:
+                    cuts.add(mp.re(r))
+        cuts = sorted(cuts)
+        for j in range(3):
+            f = lambda x, j=j: tf(q(x))[j] * sigma * q(x) * mp.exp(-sigma * (base + h * A(x))) * h
+            out[j] += sum(mp.quad(f, [x0, x1]) for x0, x1 in zip(cuts[:-1], cuts[1:]))
+        tau = base + h * A(1)
+    return [float(v) for v in out], float(tau)
+
+
+def test_against_mpmath_with_a_transfer_function():
+    """A smooth random volume (positive, so no clamping) with viridis over
+    its range: sampled pixels against mpmath within the requested
+    tolerance, and the error estimate there."""
+    rng = np.random.default_rng(5)
+    P = 20 + 60 * rng.uniform(size=(9, 9, 9))
+    vol = sc.Volume(P)
+    cam = vol.camera(20, 18, dir=(1, -2, 1.5))
+    sigma = 0.01
+    q, rgb, _ = sc.transfer("viridis", P)
+    for tol in (1e-4, 1e-8):
+        img, err = sc.render_color(vol, cam, colormap="viridis", sigma=sigma, tol=tol)
+        for col, row in ((10, 9), (6, 7), (13, 11)):
+            o, d, ch = chord(P.shape, cam, col, row)
+            assert ch is not None
+            want, tau = mp_pixel(P, o, d, ch, sigma, q, rgb)
+            got = img[row, col, :3]
+            scale = max(want)
+            assert abs(img[row, col, 3] - (1 - math.exp(-sigma * tau))) < 1e-13
+            assert np.abs(got - want).max() <= tol * scale * 2 + 1e-15, (tol, got, want)
+            assert np.abs(got - want).max() <= 10 * err[row, col] + 1e-15
+
+
+def test_color_volume_of_equal_channels_is_the_transfer_function():
+    """Three channels equal to a linear map of q's coefficients give the
+    colour a*q + b everywhere, which the transfer function [(lo, a lo +
+    b), (hi, a hi + b)] gives over [lo, hi]: the two renders agree."""
+    rng = np.random.default_rng(2)
+    P = 10 + 50 * rng.uniform(size=(8, 9, 10))
+    vol = sc.Volume(P)
+    cam = vol.camera(16, 14, dir=(2, 1, -1))
+    k = 1.0 / 60
+    cv = np.stack([k * P, 0.5 * k * P, 0.25 * k * P], axis=-1)
+    a, _ = sc.render_color(vol, cam, color_volume=cv, sigma=0.02, tol=1e-10)
+    lo, hi = 0.0, 100.0
+    tf = [[lo, k * lo, 0.5 * k * lo, 0.25 * k * lo], [hi, k * hi, 0.5 * k * hi, 0.25 * k * hi]]
+    b, _ = sc.render_color(vol, cam, colormap=tf, sigma=0.02, tol=1e-10)
+    assert np.abs(a - b).max() < 1e-9 * np.abs(b).max()
+
+
+def test_negative_density_clamped_and_order_dependent():
+    """A ringing volume (negative values) renders finite, and the clamped
+    density is what absorbs: all-negative coefficients emit nothing and
+    let the background through.  Mirroring the view direction changes the
+    colour image (emission is ordered), not the alpha."""
+    rng = np.random.default_rng(8)
+    P = rng.uniform(-40, 60, (9, 9, 9))
+    vol = sc.Volume(P)
+    q, rgb = [-50, 0, 60], [[1, 0, 0], [0, 1, 0], [0, 0, 1]]
+    tf = [[a, *c] for a, c in zip(q, rgb)]
+    fwd, _ = sc.render_color(vol, vol.camera(16, 16, axis="+z"), colormap=tf, sigma=0.05)
+    back, _ = sc.render_color(vol, vol.camera(16, 16, axis="-z"), colormap=tf, sigma=0.05)
+    assert np.isfinite(fwd).all() and np.isfinite(back).all()
+    # the -z view sees the same rays from the other end: columns mirrored
+    assert np.abs(fwd[..., 3] - back[:, ::-1, 3]).max() < 1e-12
+    assert np.abs(fwd[..., :3] - back[:, ::-1, :3]).max() > 1e-3
+    neg = sc.Volume(-np.abs(P) - 1)
+    img, _ = sc.render_color(neg, neg.camera(8, 8, axis="+x"), colormap=tf,
+                             background=(0.2, 0.3, 0.4))
+    assert np.abs(img[..., :3] - [0.2, 0.3, 0.4]).max() == 0 and np.abs(img[..., 3]).max() == 0
+
+
+def test_refusals():
+    vol = sc.Volume(np.ones((6, 6, 6)))
+    cam = vol.camera(4, 4)
+    with pytest.raises(sc.Error, match="increasing"):
+        sc.render_color(vol, cam, colormap=[[1, 0, 0, 0], [1, 1, 1, 1]])
+    with pytest.raises(sc.Error, match="tol"):
+        sc.render_color(vol, cam, colormap="gray", value_range=(0, 1), tol=0)
+    with pytest.raises(sc.Error, match="range"):
+        sc.render_color(vol, cam, colormap="gray")  # a constant volume has no range
+    with pytest.raises(ValueError, match="color_volume"):
+        sc.render_color(vol, cam, color_volume=np.ones((6, 6, 5, 3)))
+    with pytest.raises(sc.Error, match="neither a built-in"):
+        sc.render_color(vol, cam, colormap="nosuchmap")
