@@ -595,7 +595,7 @@ sc_status cli_load_volume(sc_context *ctx, const cli_view *v, sc_volume **vol, d
 
 /* auto sigma: 1 / (3 mean tau) over the pixels whose ray meets D, so that
  * thin parts stay visible and dense ones do not all saturate. */
-static double cli__display_sigma(const cli_view *v, sc_image *img)
+double cli_display_sigma(const cli_view *v, sc_image *img)
 {
     if (v->sigma > 0)
         return v->sigma;
@@ -632,7 +632,7 @@ static int cli__write_image(sc_context *ctx, const char *cmd, const cli_view *v,
 {
     sc_display disp;
     sc_display_init(&disp);
-    disp.sigma = cli__display_sigma(v, img);
+    disp.sigma = cli_display_sigma(v, img);
     disp.blend = v->blend;
     memcpy(disp.window, v->window, sizeof disp.window);
     memcpy(disp.color, v->color, sizeof disp.color);

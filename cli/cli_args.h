@@ -126,6 +126,9 @@ sc_status cli_open_store(sc_context *ctx, const char *path, size_t mem, const ch
  * *path set to go on, else the exit status (help printed, or bad usage). */
 int cli_store_argument(int argc, char **argv, const char *cmd, const char *help,
                        const char **path);
+/* The display sigma: --sigma, or auto, 1 / (3 mean tau) over the pixels
+ * of img whose ray meets D. */
+double cli_display_sigma(const cli_view *v, sc_image *img);
 /* Parse a byte count: 1048576, 64K, 64M, 2G. */
 int cli_parse_bytes(const char *s, size_t *out);
 /* Render, write --out/--png; prints what it wrote. */

@@ -2,6 +2,7 @@
 #include "cli_args.h"
 #include "cli_commands.h"
 #include "cli_paths.h"
+#include "render_color.h"
 
 #ifdef SPLINECAST_HAVE_SCENES
 #include "cli_scene.h"
@@ -135,18 +136,27 @@ int cli_cmd_render(int argc, char **argv)
 {
     cli_view v;
     cli_view_init(&v, "render", CLI_GROUPS_ALL);
+    cli_color color;
+    cli_color_init(&color);
     const char *store = NULL, *as_axis = NULL, *as_map = NULL, *scene = NULL;
     sc_ray_setup setup = SC_RAY_SETUP_AUTO;
     size_t mem = 0; /* the library default: min(store size, RAM / 4) */
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
             fputs(HELP, stdout);
+            fputs(CLI_COLOR_HELP, stdout);
+            fputs("\n", stdout);
             cli_view_help(stdout, v.accept);
             return CLI_OK;
         }
         int k = cli_view_flag(&v, argc, argv, &i);
         if (k < 0)
             return CLI_USAGE;
+        if (k == 0 && (k = cli_color_flag(&color, argc, argv, &i)) != 0) {
+            if (k < 0)
+                return CLI_USAGE;
+            continue;
+        }
         if (k == 0 && (!strcmp(argv[i], "--scene") || !strcmp(argv[i], "--ray-setup"))) {
             if (i + 1 >= argc) {
                 fprintf(stderr, "splinecast render: %s needs a value\n", argv[i]);
@@ -217,6 +227,11 @@ int cli_cmd_render(int argc, char **argv)
                     v.geometry_flag);
             return CLI_USAGE;
         }
+        if (color.flag) {
+            fprintf(stderr, "splinecast render: colour (%s) takes one volume, not a scene "
+                            "(not yet)\n", color.flag);
+            return CLI_USAGE;
+        }
         if (as_axis || as_map) {
             fprintf(stderr, "splinecast render: --as-axis and --as take single-volume stores, "
                             "not scenes\n");
@@ -235,6 +250,18 @@ int cli_cmd_render(int argc, char **argv)
     if (!v.out && !v.png) {
         fprintf(stderr, "splinecast render: give --out FILE.exr and/or --png FILE.png\n");
         return CLI_USAGE;
+    }
+    if (color.flag) { /* emission and absorption */
+        if (!color.colormap) {
+            fprintf(stderr, "splinecast render: %s needs --colormap\n", color.flag);
+            return CLI_USAGE;
+        }
+        if (store || v.shading || v.extremum || v.window[0] < v.window[1]) {
+            fprintf(stderr, "splinecast render: --colormap renders emission and absorption "
+                            "directly: not with --store, --iso, --mip/--minip or --window\n");
+            return CLI_USAGE;
+        }
+        return cli_render_color(&v, &color);
     }
     if (store) {
         if (v.geometry_flag) {

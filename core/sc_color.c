@@ -14,6 +14,7 @@
 #include "sc_segment.h"
 #include "sc_traverse.h"
 
+#include <float.h>
 #include <math.h>
 #include <string.h>
 
@@ -36,6 +37,7 @@ static const double WG[4] = {
 
 #define SC__MAX_DEPTH 40
 #define SC__MAX_CHANGES (SC_MAX_DEGREE + 1)
+#define SC__MAX_CUTS 512 /* sign changes and kinks in one segment */
 
 void sc_color_opts_init_sized(sc_color_opts *opts, size_t size)
 {
@@ -110,6 +112,36 @@ int32_t sc_colormap(const char *name, double lo, double hi, double *q, double *r
     return n;
 }
 
+/* Where q crosses a transfer function's control values (c(q) has a kink
+ * there, which Gauss-Kronrod would neither resolve nor see in its
+ * estimate): only the values inside q's bounds on the segment are
+ * searched.  Appends up to max points of (0, 1); returns their count. */
+static int sc__kinks(const sc_transfer *tf, const double *Q, int deg, double *t, int max)
+{
+    double lo, hi, R[SC_MAX_DEGREE + 1];
+    sc__poly_bounds(Q, deg, &lo, &hi);
+    int n = 0;
+    memcpy(R, Q, (deg + 1) * sizeof *R);
+    for (int32_t k = 0; k < tf->n && n < max; k++) {
+        if (!(tf->q[k] > lo && tf->q[k] < hi))
+            continue;
+        R[0] = Q[0] - tf->q[k];
+        n += sc__poly_sign_changes(R, deg, t + n, max - n);
+    }
+    return n;
+}
+
+static void sc__sort(double *a, int n)
+{
+    for (int i = 1; i < n; i++) { /* insertion: a handful of points */
+        double v = a[i];
+        int j = i - 1;
+        for (; j >= 0 && a[j] > v; j--)
+            a[j + 1] = a[j];
+        a[j + 1] = v;
+    }
+}
+
 /* One positive piece's integrand: q, tau = base + h A(t), the colour. */
 typedef struct sc__emit {
     const double *Q, *A; /* q and its antiderivative (from t = 0), monomial */
@@ -176,7 +208,11 @@ static void sc__adapt(const sc__emit *e, double a, double b, double tol, int dep
     double r[3];
     double est = sc__gk(e, a, b, r);
     (*budget)--;
-    if (est <= tol || depth >= SC__MAX_DEPTH || *budget <= 0 || !(b - a > 1e-15)) {
+    /* rounding bounds what an estimate can show: below it, bisection
+     * cannot improve the result */
+    double mag = fmax(fabs(r[0]), fmax(fabs(r[1]), fabs(r[2])));
+    if (est <= tol || est <= 64 * DBL_EPSILON * mag || depth >= SC__MAX_DEPTH || *budget <= 0 ||
+        !(b - a > 1e-15)) {
         for (int c = 0; c < 3; c++)
             sum[c] += r[c];
         *err += est;
@@ -237,10 +273,13 @@ static void sc__color_pixel(const sc__color_job *job, int32_t col, int32_t row, 
             A[0] = 0;
             for (int k = 0; k <= deg; k++)
                 A[k + 1] = Q[k] / (k + 1);
-            double cuts[SC__MAX_CHANGES + 2];
+            double cuts[SC__MAX_CUTS + 2];
             int nc = sc__poly_sign_changes(Q, deg, cuts + 1, SC__MAX_CHANGES);
+            if (o->transfer)
+                nc += sc__kinks(o->transfer, Q, deg, cuts + 1 + nc, SC__MAX_CUTS - nc);
             cuts[0] = 0;
             cuts[nc + 1] = 1;
+            sc__sort(cuts + 1, nc);
             sc__emit e = {Q, A, deg, 0, h, job->sigma, o->transfer, {NULL, NULL, NULL}, {0, 0, 0}};
             double CQ[3][SC_MAX_DEGREE + 1], cm = job->cmax;
             if (!o->transfer) {
@@ -262,7 +301,9 @@ static void sc__color_pixel(const sc__color_job *job, int32_t col, int32_t row, 
                 e.base = tau - h * sc__poly_eval(A, deg + 1, ta);
                 double tau_b = e.base + h * sc__poly_eval(A, deg + 1, tb);
                 double Ta = exp(-job->sigma * tau), Tb = exp(-job->sigma * tau_b);
-                double share = o->tol * (Ta - Tb) * cm; /* this piece's part of the tolerance */
+                /* this piece's part of the tolerance: the light it absorbs (at
+                 * least T's rounding), times the largest colour it can emit */
+                double share = o->tol * fmax(Ta - Tb, 4 * DBL_EPSILON * Ta) * cm;
                 if (Ta > 0 && cm > 0)
                     sc__adapt(&e, ta, tb, share, 0, &budget, I, &err);
                 tau = tau_b > tau ? tau_b : tau;

@@ -399,3 +399,14 @@ int sc__poly_sign_changes(const double *Q, int deg, double *t, int max)
     sc__sign_rec(&x, B, 0.0, 1.0, 0);
     return x.n;
 }
+
+void sc__poly_bounds(const double *Q, int deg, double *lo, double *hi)
+{
+    double B[SC_MAX_DEGREE + 1] = {Q[0]};
+    sc__to_bernstein(Q, deg, B);
+    *lo = *hi = B[0];
+    for (int k = 1; k <= deg; k++) {
+        *lo = B[k] < *lo ? B[k] : *lo;
+        *hi = B[k] > *hi ? B[k] : *hi;
+    }
+}

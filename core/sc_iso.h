@@ -39,6 +39,10 @@ int sc__seg_max(const double *P, ptrdiff_t si, ptrdiff_t sj, const int o[3],
  * hit, and pinned by bisection. */
 int sc__poly_sign_changes(const double *Q, int deg, double *t, int max);
 
+/* Bounds of Q on [0, 1]: its Bernstein coefficients' least and largest
+ * (the convex hull). */
+void sc__poly_bounds(const double *Q, int deg, double *lo, double *hi);
+
 /* Q at t (Horner). */
 double sc__poly_eval(const double *Q, int deg, double t);
 

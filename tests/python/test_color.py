@@ -185,3 +185,38 @@ def test_refusals():
         sc.render_color(vol, cam, color_volume=np.ones((6, 6, 5, 3)))
     with pytest.raises(sc.Error, match="neither a built-in"):
         sc.render_color(vol, cam, colormap="nosuchmap")
+
+
+def test_cli_colormap_exr_png(tmp_path):
+    """splinecast render --colormap FILE.csv on a constant slab: EXR R G B A
+    and error against the closed form; PNG its 8-bit preview; bad maps and
+    combinations refused, naming why."""
+    from PIL import Image  # noqa: PLC0415
+
+    from cli import channels, run, run_ok  # noqa: PLC0415
+    q0, sigma, c, B = 3.0, 0.05, (0.2, 0.5, 0.8), (0.1, 0.1, 0.2)
+    np.save(tmp_path / "c.npy", np.full((8, 9, 10), q0))
+    (tmp_path / "map.csv").write_text("# q,r,g,b\n0,%g,%g,%g\n10,%g,%g,%g\n" % (c + c))
+    flags = ["render", "--coeffs", tmp_path / "c.npy", "--axis", "+y", "--size", "20x16",
+             "--colormap", tmp_path / "map.csv", "--sigma", sigma, "--background",
+             ",".join(map(str, B)), "--tol", "1e-9"]
+    run_ok(*flags, "--out", tmp_path / "c.exr", "--png", tmp_path / "c.png")
+    ch = channels(tmp_path / "c.exr")
+    assert {"R", "G", "B", "A", "error"} <= set(ch)
+    L = 9 - 3  # the valid domain along v
+    T = math.exp(-sigma * q0 * L)
+    for name, want in zip("RGB", [ci * (1 - T) + bi * T for ci, bi in zip(c, B)]):
+        assert np.abs(ch[name][8, 10] - want) < 1e-6  # EXR stores float32
+    assert abs(ch["A"][8, 10] - (1 - T)) < 1e-6 and ch["error"].max() < 1e-9
+    png = np.array(Image.open(tmp_path / "c.png").convert("RGB"))
+    assert np.abs(png[8, 10] / 255.0 - [ch[n][8, 10] for n in "RGB"]).max() <= 0.5 / 255 + 1e-6
+    (tmp_path / "bad.csv").write_text("0,1,1,1\n1,2\n")
+    r = run(*flags[:-6], "--colormap", tmp_path / "bad.csv", "--png", tmp_path / "b.png")
+    assert r.returncode == 2 and "bad.csv:2" in r.stderr
+    r = run(*flags, "--iso", "1", "--png", tmp_path / "b.png")
+    assert r.returncode == 2 and "--colormap" in r.stderr
+    r = run(*flags[:-2], "--tol", "0", "--png", tmp_path / "b.png")
+    assert r.returncode == 2 and "--tol" in r.stderr
+    r = run(*flags[:-8], "--colormap", "nosuch", "--png", tmp_path / "b.png")
+    assert r.returncode == 2 and "not a built-in map" in r.stderr
+    assert not (tmp_path / "b.png").exists()

@@ -1,0 +1,249 @@
+/* render_color.c -- see render_color.h. */
+#include "render_color.h"
+
+#include "cli_commands.h"
+#include "splinecast_color.h"
+#include "splinecast_image.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+const char CLI_COLOR_HELP[] =
+    "Colour (emission and absorption, docs/math.md):\n"
+    "  --colormap NAME|FILE.csv emit the colour of a transfer function of q: viridis,\n"
+    "                           ct or gray (spread over --color-range), or a CSV file\n"
+    "                           of q,r,g,b lines ('#' comments), increasing q\n"
+    "  --color-range LO,HI      where a built-in map spreads (default: the\n"
+    "                           coefficients' min..max)\n"
+    "  --background r,g,b       seen through the volume (default 0,0,0)\n"
+    "  --tol T                  relative tolerance of the emission (default 1e-6);\n"
+    "                           EXR channels R G B A and error (the estimate a pixel)\n";
+
+void cli_color_init(cli_color *c)
+{
+    memset(c, 0, sizeof *c);
+    c->tol = 1e-6;
+}
+
+int cli_color_flag(cli_color *c, int argc, char **argv, int *i)
+{
+    const char *f = argv[*i];
+    if (strcmp(f, "--colormap") && strcmp(f, "--color-range") && strcmp(f, "--background") &&
+        strcmp(f, "--tol"))
+        return 0;
+    if (*i + 1 >= argc) {
+        fprintf(stderr, "splinecast render: %s needs a value\n", f);
+        return -1;
+    }
+    const char *val = argv[++*i];
+    c->flag = f;
+    if (!strcmp(f, "--colormap")) {
+        c->colormap = val;
+    } else if (!strcmp(f, "--color-range")) {
+        if (!cli_parse_list(val, c->range, 2) || !(c->range[0] < c->range[1])) {
+            fprintf(stderr, "splinecast render: --color-range %s: LO,HI with LO < HI\n", val);
+            return -1;
+        }
+    } else if (!strcmp(f, "--background")) {
+        if (!cli_parse_list(val, c->background, 3)) {
+            fprintf(stderr, "splinecast render: --background %s: three numbers r,g,b\n", val);
+            return -1;
+        }
+    } else {
+        char *end;
+        errno = 0;
+        c->tol = strtod(val, &end);
+        if (*end || errno || !(c->tol > 0 && c->tol < 1)) {
+            fprintf(stderr, "splinecast render: --tol %s: a number in (0, 1)\n", val);
+            return -1;
+        }
+    }
+    return 1;
+}
+
+/* A CSV transfer function: lines q,r,g,b; '#' comments, blank lines. */
+static int read_csv(const char *path, double **q, double **rgb, int32_t *n)
+{
+    FILE *f = fopen(path, "r");
+    if (!f) {
+        fprintf(stderr, "splinecast render: --colormap %s: not a built-in map (viridis, ct, "
+                        "gray) and cannot be read: %s\n", path, strerror(errno));
+        return 0;
+    }
+    int32_t cap = 64, cnt = 0, line = 0;
+    *q = malloc(cap * sizeof **q);
+    *rgb = malloc(3 * cap * sizeof **rgb);
+    char buf[512];
+    int ok = *q && *rgb;
+    while (ok && fgets(buf, sizeof buf, f)) {
+        line++;
+        char *s = buf;
+        while (*s == ' ' || *s == '\t')
+            s++;
+        if (*s == '#' || *s == '\n' || *s == '\r' || !*s)
+            continue;
+        s[strcspn(s, "\r\n")] = 0;
+        double x[4];
+        if (!cli_parse_list(s, x, 4)) {
+            fprintf(stderr, "splinecast render: %s:%d: expected q,r,g,b\n", path, (int)line);
+            ok = 0;
+            break;
+        }
+        if (cnt == 4096) {
+            fprintf(stderr, "splinecast render: %s: more than 4096 points\n", path);
+            ok = 0;
+            break;
+        }
+        if (cnt == cap) {
+            cap *= 2;
+            double *nq = realloc(*q, cap * sizeof **q), *nr = realloc(*rgb, 3 * cap * sizeof **rgb);
+            if (nq)
+                *q = nq;
+            if (nr)
+                *rgb = nr;
+            if (!nq || !nr) {
+                fprintf(stderr, "splinecast render: out of memory\n");
+                ok = 0;
+                break;
+            }
+        }
+        (*q)[cnt] = x[0];
+        memcpy(*rgb + 3 * cnt, x + 1, 3 * sizeof(double));
+        cnt++;
+    }
+    fclose(f);
+    if (ok && cnt == 0) {
+        fprintf(stderr, "splinecast render: %s: no control points\n", path);
+        ok = 0;
+    }
+    *n = cnt;
+    return ok;
+}
+
+int cli_render_color(cli_view *v, const cli_color *c)
+{
+    sc_context *ctx = sc_context_create(NULL);
+    if (!ctx) {
+        fprintf(stderr, "splinecast render: out of memory\n");
+        return CLI_FAIL;
+    }
+    sc_volume *vol = NULL;
+    sc_camera *cam = NULL;
+    double *data = NULL, *q = NULL, *rgb = NULL, *rgba = NULL, *err = NULL;
+    float *planes = NULL;
+    int rc = CLI_USAGE;
+    int32_t n = 0;
+    if (cli_load_volume(ctx, v, &vol, &data) != SC_OK) {
+        cli_report(ctx, "render");
+        goto done;
+    }
+    if (!cli_view_resolve(ctx, "render", v, vol))
+        goto done;
+    double qb[64], rb[192];
+    double lo = c->range[0], hi = c->range[1];
+    if (!(lo < hi)) { /* the coefficients' range */
+        sc_volume_desc vd;
+        sc_volume_get_desc(vol, &vd);
+        size_t cnt = (size_t)vd.dims[0] * vd.dims[1] * vd.dims[2];
+        lo = INFINITY, hi = -INFINITY;
+        for (size_t x = 0; x < cnt; x++) {
+            lo = vd.coeffs[x] < lo ? vd.coeffs[x] : lo;
+            hi = vd.coeffs[x] > hi ? vd.coeffs[x] : hi;
+        }
+    }
+    int32_t nb = sc_colormap(c->colormap, lo, hi, qb, rb, 64);
+    if (nb < 0) {
+        fprintf(stderr, "splinecast render: --colormap %s: the value range %g..%g is empty; give "
+                        "--color-range LO,HI\n", c->colormap, lo, hi);
+        goto done;
+    }
+    if (nb == 0 && !read_csv(c->colormap, &q, &rgb, &n))
+        goto done;
+    sc_transfer tf = {nb ? nb : n, nb ? qb : q, nb ? rb : rgb, 1.0};
+    if (sc_camera_create(ctx, &v->cam, vol, &cam) != SC_OK) {
+        cli_report(ctx, "render");
+        goto done;
+    }
+    size_t np = (size_t)v->cam.width * v->cam.height;
+    rgba = malloc(4 * np * sizeof *rgba);
+    err = malloc(np * sizeof *err);
+    planes = malloc(5 * np * sizeof *planes);
+    if (!rgba || !err || !planes) {
+        fprintf(stderr, "splinecast render: out of memory for a %dx%d colour image\n",
+                (int)v->cam.width, (int)v->cam.height);
+        rc = CLI_FAIL;
+        goto done;
+    }
+    sc_color_opts co;
+    sc_color_opts_init(&co);
+    co.threads = v->threads;
+    co.sigma = v->sigma;
+    if (!(co.sigma > 0)) { /* auto, as the gray display's: from a transparent render */
+        sc_image *img = NULL;
+        sc_render_opts ro;
+        sc_render_opts_init(&ro);
+        ro.threads = v->threads;
+        if (sc_image_create(ctx, v->cam.width, v->cam.height, &img) != SC_OK ||
+            sc_render(vol, cam, &ro, img) != SC_OK) {
+            sc_image_destroy(img);
+            cli_report(ctx, "render");
+            goto done;
+        }
+        co.sigma = cli_display_sigma(v, img);
+        sc_image_destroy(img);
+        fprintf(stderr, "render: sigma auto = %.6g\n", co.sigma);
+    }
+    co.tol = c->tol;
+    memcpy(co.background, c->background, sizeof co.background);
+    co.transfer = &tf;
+    if (sc_render_color(vol, cam, &co, rgba, err) != SC_OK) {
+        cli_report(ctx, "render");
+        goto done;
+    }
+    double worst = 0;
+    for (size_t x = 0; x < np; x++) {
+        for (int k = 0; k < 4; k++)
+            planes[k * np + x] = (float)rgba[4 * x + k];
+        planes[4 * np + x] = (float)err[x];
+        worst = err[x] > worst ? err[x] : worst;
+    }
+    rc = CLI_FAIL;
+    if (v->out) {
+        sc_exr_channel ch[5] = {{"R", planes}, {"G", planes + np}, {"B", planes + 2 * np},
+                                {"A", planes + 3 * np}, {"error", planes + 4 * np}};
+        if (sc_exr_write(ctx, v->out, v->cam.width, v->cam.height, ch, 5) != SC_OK) {
+            cli_report(ctx, "render");
+            goto done;
+        }
+        printf("wrote %s\n", v->out);
+    }
+    if (v->png) {
+        float *px = malloc(3 * np * sizeof *px);
+        if (!px) {
+            fprintf(stderr, "splinecast render: out of memory\n");
+            goto done;
+        }
+        for (size_t x = 0; x < np; x++)
+            for (int k = 0; k < 3; k++)
+                px[3 * x + k] = (float)rgba[4 * x + k];
+        sc_status st = sc_png_write(ctx, v->png, v->cam.width, v->cam.height, 3, px);
+        free(px);
+        if (st != SC_OK) {
+            cli_report(ctx, "render");
+            goto done;
+        }
+        printf("wrote %s\n", v->png);
+    }
+    fprintf(stderr, "render: colour, tolerance %g, largest error estimate %.3g\n", c->tol, worst);
+    rc = CLI_OK;
+done:
+    free(q), free(rgb), free(rgba), free(err), free(planes);
+    sc_camera_destroy(cam);
+    sc_volume_destroy(vol);
+    sc_free(ctx, data);
+    sc_context_destroy(ctx);
+    return rc;
+}
