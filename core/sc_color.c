@@ -11,6 +11,7 @@
 #include "sc_internal.h"
 #include "sc_iso.h"
 #include "sc_parallel.h"
+#include "sc_raycast.h"
 #include "sc_segment.h"
 #include "sc_traverse.h"
 
@@ -118,16 +119,17 @@ int32_t sc_colormap(const char *name, double lo, double hi, double *q, double *r
  * searched.  Appends up to max points of (0, 1); returns their count. */
 static int sc__kinks(const sc_transfer *tf, const double *Q, int deg, double *t, int max)
 {
-    double lo, hi, R[SC_MAX_DEGREE + 1];
-    sc__poly_bounds(Q, deg, &lo, &hi);
-    int n = 0;
-    memcpy(R, Q, (deg + 1) * sizeof *R);
-    for (int32_t k = 0; k < tf->n && n < max; k++) {
-        if (!(tf->q[k] > lo && tf->q[k] < hi))
-            continue;
-        R[0] = Q[0] - tf->q[k];
-        n += sc__poly_sign_changes(R, deg, t + n, max - n);
+    double B[SC_MAX_DEGREE + 1] = {Q[0]}, lo, hi;
+    sc__poly_bernstein(Q, deg, B);
+    lo = hi = B[0];
+    for (int k = 1; k <= deg; k++) {
+        lo = B[k] < lo ? B[k] : lo;
+        hi = B[k] > hi ? B[k] : hi;
     }
+    int n = 0;
+    for (int32_t k = 0; k < tf->n && n < max; k++)
+        if (tf->q[k] > lo && tf->q[k] < hi)
+            n += sc__poly_level_crossings(Q, B, deg, tf->q[k], t + n, max - n);
     return n;
 }
 
@@ -200,13 +202,54 @@ static double sc__gk(const sc__emit *e, double a, double b, double res[3])
     return err;
 }
 
+/* The 7-point Kronrod rule with its embedded 3-point Gauss rule: the
+ * first try on a piece (the integrand is smooth between kinks: one K7 is
+ * often within the tolerance); K15 where it is not. */
+static const double XK7[4] = {0.960491268708020283423507092629080,
+                              0.774596669241483377035853079956480,
+                              0.434243749346802558002071502844628, 0.0};
+static const double WK7[4] = {0.104656226026467265193823857192073,
+                              0.268488089868333440728569280666710,
+                              0.401397414775962222905051818618432,
+                              0.450916538658474142345110087045571};
+static const double WG3[2] = {0.555555555555555555555555555555556,
+                              0.888888888888888888888888888888889};
+
+static double sc__gk7(const sc__emit *e, double a, double b, double res[3])
+{
+    double mid = 0.5 * (a + b), half = 0.5 * (b - a);
+    double fc[3], k[3], g[3];
+    sc__emit_at(e, mid, fc);
+    for (int c = 0; c < 3; c++) {
+        k[c] = WK7[3] * fc[c];
+        g[c] = WG3[1] * fc[c];
+    }
+    for (int j = 0; j < 3; j++) {
+        double f1[3], f2[3];
+        sc__emit_at(e, mid - half * XK7[j], f1);
+        sc__emit_at(e, mid + half * XK7[j], f2);
+        for (int c = 0; c < 3; c++) {
+            k[c] += WK7[j] * (f1[c] + f2[c]);
+            if (j == 1)
+                g[c] += WG3[0] * (f1[c] + f2[c]);
+        }
+    }
+    double err = 0;
+    for (int c = 0; c < 3; c++) {
+        res[c] = half * k[c];
+        double d = fabs(half * (k[c] - g[c]));
+        err = d > err ? d : err;
+    }
+    return err;
+}
+
 /* Adaptive: [a, b] to within tol (absolute); adds into sum and *err,
  * counting pieces against *budget. */
 static void sc__adapt(const sc__emit *e, double a, double b, double tol, int depth,
                       int64_t *budget, double sum[3], double *err)
 {
     double r[3];
-    double est = sc__gk(e, a, b, r);
+    double est = depth == 0 ? sc__gk7(e, a, b, r) : sc__gk(e, a, b, r);
     (*budget)--;
     /* rounding bounds what an estimate can show: below it, bisection
      * cannot improve the result */
@@ -231,94 +274,128 @@ typedef struct sc__color_job {
     double cmax;        /* the largest colour anywhere (|c|) */
     double *rgba, *err;
     int32_t w, h;
+    /* per cell of D (C order): upper bounds of q and of -q, and of each
+     * colour channel's |value| (sc__cellmax_build) */
+    float *qmax, *qneg, *cabs[3];
+    int C[3];
 } sc__color_job;
 
-/* The largest |value| of a block (a colour channel's bound in a cell). */
-static double sc__block_absmax(const double *P, ptrdiff_t si, ptrdiff_t sj, const int o[3])
+static size_t sc__cell_index(const sc__color_job *job, const int cell[3])
 {
-    double m = 0;
-    for (int a = 0; a < o[0]; a++)
-        for (int b = 0; b < o[1]; b++)
-            for (int c = 0; c < o[2]; c++) {
-                double v = fabs(P[a * si + b * sj + c]);
-                m = v > m ? v : m;
-            }
-    return m;
+    const sc_volume *v = job->vol;
+    return ((size_t)(cell[0] - v->cell_lo[0]) * job->C[1] + (size_t)(cell[1] - v->cell_lo[1])) *
+               job->C[2] + (size_t)(cell[2] - v->cell_lo[2]);
+}
+
+/* One cell segment of a ray: its positive pieces absorbed exactly and
+ * their emission added into I, the estimate into *err; *tau and *T (=
+ * exp(-sigma tau)) carried along the ray. */
+static void sc__color_segment(const sc__color_job *job, const sc__ray *r, const sc__segment *seg,
+                              double *tau, double *T, double I[3], double *err, int64_t *budget)
+{
+    const sc_volume *vol = job->vol;
+    const sc_color_opts *o = job->o;
+    size_t ci = sc__cell_index(job, seg->cell);
+    double qhi = job->qmax[ci], qlo = -(double)job->qneg[ci]; /* the convex hull's */
+    if (qhi <= 0)
+        return; /* q <= 0 in the whole cell: empty */
+    double local[64];
+    ptrdiff_t si, sj;
+    const double *P = sc__block(vol, seg->cell, local, &si, &sj);
+    double f0[3], L[3], Q[SC_MAX_DEGREE + 1], A[SC_MAX_DEGREE + 2];
+    double h = seg->s1 - seg->s0;
+    for (int a = 0; a < 3; a++) {
+        f0[a] = (r->p0[a] - seg->cell[a]) + seg->s0 * r->dp[a];
+        L[a] = h * r->dp[a];
+    }
+    int deg = sc__seg_poly(P, si, sj, vol->o, f0, L, Q);
+    A[0] = 0;
+    for (int k = 0; k <= deg; k++)
+        A[k + 1] = Q[k] / (k + 1);
+    const sc_transfer *tf = o->transfer;
+    /* a colour that is one constant over q's range in the cell (past the
+     * map's ends, or between equal points) emits c (T_a - T_b) exactly */
+    int flat = 0;
+    double flat_c[3] = {0, 0, 0};
+    if (tf) {
+        double c0[3], c1[3];
+        sc_transfer_eval(tf, qlo, c0);
+        sc_transfer_eval(tf, qhi, c1);
+        int32_t inner = 0;
+        for (int32_t k = 0; k < tf->n; k++)
+            inner += tf->q[k] > qlo && tf->q[k] < qhi;
+        flat = !inner && c0[0] == c1[0] && c0[1] == c1[1] && c0[2] == c1[2];
+        memcpy(flat_c, c0, sizeof flat_c);
+    }
+    double cuts[SC__MAX_CUTS + 2];
+    /* with q >= 0 in the cell the clamped density is q itself: no cuts */
+    int nc = qlo >= 0 ? 0 : sc__poly_sign_changes(Q, deg, cuts + 1, SC__MAX_CHANGES);
+    if (tf && !flat)
+        nc += sc__kinks(tf, Q, deg, cuts + 1 + nc, SC__MAX_CUTS - nc);
+    cuts[0] = 0;
+    cuts[nc + 1] = 1;
+    sc__sort(cuts + 1, nc);
+    sc__emit e = {Q, A, deg, 0, h, job->sigma, tf, {NULL, NULL, NULL}, {0, 0, 0}};
+    double CQ[3][SC_MAX_DEGREE + 1], cm = job->cmax;
+    if (!tf) {
+        cm = 0;
+        for (int c = 0; c < 3; c++) {
+            double lc[64];
+            ptrdiff_t pi, pj;
+            const double *Pc = sc__block(o->color[c], seg->cell, lc, &pi, &pj);
+            e.cdeg[c] = sc__seg_poly(Pc, pi, pj, vol->o, f0, L, CQ[c]);
+            e.CQ[c] = CQ[c];
+            double m = job->cabs[c][ci]; /* the convex hull bounds each channel */
+            cm = m > cm ? m : cm;
+        }
+    }
+    for (int p = 0; p <= nc; p++) {
+        double ta = cuts[p], tb = cuts[p + 1];
+        if (!(tb > ta) || (qlo < 0 && !(sc__poly_eval(Q, deg, 0.5 * (ta + tb)) > 0)))
+            continue; /* q <= 0: no density */
+        e.base = *tau - h * sc__poly_eval(A, deg + 1, ta);
+        double tau_b = e.base + h * sc__poly_eval(A, deg + 1, tb);
+        tau_b = tau_b > *tau ? tau_b : *tau;
+        double Ta = *T, Tb = exp(-job->sigma * tau_b);
+        if (flat) {
+            for (int c = 0; c < 3; c++)
+                I[c] += flat_c[c] * (Ta - Tb);
+        } else if (Ta > 0 && cm > 0) {
+            /* this piece's part of the tolerance: the light it absorbs (at
+             * least T's rounding), times the largest colour it can emit */
+            double share = o->tol * fmax(Ta - Tb, 4 * DBL_EPSILON * Ta) * cm;
+            sc__adapt(&e, ta, tb, share, 0, budget, I, err);
+        }
+        *tau = tau_b;
+        *T = Tb;
+    }
 }
 
 static void sc__color_pixel(const sc__color_job *job, int32_t col, int32_t row, double out[4],
                             double *err_out)
 {
     const sc_volume *vol = job->vol;
-    const sc_color_opts *o = job->o;
-    const double *B = o->background;
-    double org[3], dir[3], smin, I[3] = {0, 0, 0}, err = 0, tau = 0;
+    const double *B = job->o->background;
+    const double bmax = fmax(fabs(B[0]), fmax(fabs(B[1]), fabs(B[2])));
+    double org[3], dir[3], smin, I[3] = {0, 0, 0}, err = 0, tau = 0, T = 1;
     sc_camera_pixel_ray(job->cam, col, row, org, dir, &smin);
     sc__ray r;
     if (sc__ray_setup(vol, org, dir, smin, &r) == 1) {
         sc__walker w;
         sc__walker_init(&w, vol, &r);
         sc__segment seg;
-        int64_t budget = o->max_pieces;
+        int64_t budget = job->o->max_pieces;
         while (sc__walker_next(&w, &seg)) {
-            double f0[3], L[3], Q[SC_MAX_DEGREE + 1], A[SC_MAX_DEGREE + 2], local[64];
-            double h = seg.s1 - seg.s0;
-            for (int a = 0; a < 3; a++) {
-                f0[a] = (r.p0[a] - seg.cell[a]) + seg.s0 * r.dp[a];
-                L[a] = h * r.dp[a];
-            }
-            ptrdiff_t si, sj;
-            const double *P = sc__block(vol, seg.cell, local, &si, &sj);
-            int deg = sc__seg_poly(P, si, sj, vol->o, f0, L, Q);
-            A[0] = 0;
-            for (int k = 0; k <= deg; k++)
-                A[k + 1] = Q[k] / (k + 1);
-            double cuts[SC__MAX_CUTS + 2];
-            int nc = sc__poly_sign_changes(Q, deg, cuts + 1, SC__MAX_CHANGES);
-            if (o->transfer)
-                nc += sc__kinks(o->transfer, Q, deg, cuts + 1 + nc, SC__MAX_CUTS - nc);
-            cuts[0] = 0;
-            cuts[nc + 1] = 1;
-            sc__sort(cuts + 1, nc);
-            sc__emit e = {Q, A, deg, 0, h, job->sigma, o->transfer, {NULL, NULL, NULL}, {0, 0, 0}};
-            double CQ[3][SC_MAX_DEGREE + 1], cm = job->cmax;
-            if (!o->transfer) {
-                cm = 0;
-                for (int c = 0; c < 3; c++) {
-                    double lc[64];
-                    ptrdiff_t ci, cj;
-                    const double *Pc = sc__block(o->color[c], seg.cell, lc, &ci, &cj);
-                    e.cdeg[c] = sc__seg_poly(Pc, ci, cj, vol->o, f0, L, CQ[c]);
-                    e.CQ[c] = CQ[c];
-                    double m = sc__block_absmax(Pc, ci, cj, vol->o);
-                    cm = m > cm ? m : cm; /* the convex hull bounds each channel */
-                }
-            }
-            for (int p = 0; p <= nc; p++) {
-                double ta = cuts[p], tb = cuts[p + 1];
-                if (!(tb > ta) || !(sc__poly_eval(Q, deg, 0.5 * (ta + tb)) > 0))
-                    continue; /* q <= 0: no density */
-                e.base = tau - h * sc__poly_eval(A, deg + 1, ta);
-                double tau_b = e.base + h * sc__poly_eval(A, deg + 1, tb);
-                double Ta = exp(-job->sigma * tau), Tb = exp(-job->sigma * tau_b);
-                /* this piece's part of the tolerance: the light it absorbs (at
-                 * least T's rounding), times the largest colour it can emit */
-                double share = o->tol * fmax(Ta - Tb, 4 * DBL_EPSILON * Ta) * cm;
-                if (Ta > 0 && cm > 0)
-                    sc__adapt(&e, ta, tb, share, 0, &budget, I, &err);
-                tau = tau_b > tau ? tau_b : tau;
-            }
-            /* what is left can add at most T (cmax + B) <= a hundredth of the tolerance */
-            double T = exp(-job->sigma * tau);
-            double left = T * (job->cmax + fmax(fabs(B[0]), fmax(fabs(B[1]), fabs(B[2]))));
+            sc__color_segment(job, &r, &seg, &tau, &T, I, &err, &budget);
+            /* what is left can add at most T (cmax + |B|): stop once that is
+             * a hundredth of the tolerance of the light so far */
             double big = fmax(fabs(I[0]), fmax(fabs(I[1]), fabs(I[2])));
-            if (T == 0 || left <= 0.01 * o->tol * big) {
+            if (T == 0 || T * (job->cmax + bmax) <= 0.01 * job->o->tol * big) {
                 err += T * job->cmax;
                 break;
             }
         }
     }
-    double T = exp(-job->sigma * tau);
     for (int c = 0; c < 3; c++)
         out[c] = I[c] + B[c] * T;
     out[3] = 1 - T;
@@ -423,7 +500,7 @@ sc_status sc_render_color(const sc_volume *vol, const sc_camera *cam, const sc_c
     sc_status st = sc__opts_take(vol->ctx, "color options", opts, &o, sizeof o);
     if (st != SC_OK)
         return st;
-    sc__color_job job = {vol, cam, &o, o.sigma, 0, rgba, err, 0, 0};
+    sc__color_job job = {vol, cam, &o, o.sigma, 0, rgba, err, 0, 0, NULL, NULL, {NULL}, {0}};
     if ((st = sc__color_check(vol, &o, &job.cmax)) != SC_OK)
         return st;
     if (o.transfer)
@@ -432,7 +509,23 @@ sc_status sc_render_color(const sc_volume *vol, const sc_camera *cam, const sc_c
     sc_camera_get_info(cam, &ci);
     job.w = ci.width;
     job.h = ci.height;
-    sc__parallel par = {(size_t)job.h, o.threads, sc__color_row, &job, o.progress,
-                        o.progress_user, "color render"};
-    return sc__parallel_for(vol->ctx, &par);
+    for (int a = 0; a < 3; a++)
+        job.C[a] = vol->cell_hi[a] - vol->cell_lo[a] + 1;
+    job.qmax = sc__cellmax_build(vol, 0, 1.0);
+    job.qneg = sc__cellmax_build(vol, 0, -1.0);
+    int ok = job.qmax && job.qneg;
+    for (int c = 0; c < 3 && ok && !o.transfer; c++)
+        ok = (job.cabs[c] = sc__cellmax_build(o.color[c], 1, 1.0)) != NULL;
+    if (!ok)
+        st = sc__fail(vol->ctx, SC_OUT_OF_MEMORY, "color render: out of memory for cell bounds");
+    else {
+        sc__parallel par = {(size_t)job.h, o.threads, sc__color_row, &job, o.progress,
+                            o.progress_user, "color render"};
+        st = sc__parallel_for(vol->ctx, &par);
+    }
+    sc__free(vol->ctx, job.qmax);
+    sc__free(vol->ctx, job.qneg);
+    for (int c = 0; c < 3; c++)
+        sc__free(vol->ctx, job.cabs[c]);
+    return st;
 }

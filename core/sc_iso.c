@@ -400,13 +400,27 @@ int sc__poly_sign_changes(const double *Q, int deg, double *t, int max)
     return x.n;
 }
 
-void sc__poly_bounds(const double *Q, int deg, double *lo, double *hi)
+void sc__poly_bernstein(const double *Q, int deg, double *B) { sc__to_bernstein(Q, deg, B); }
+
+int sc__poly_level_crossings(const double *Q, const double *B, int deg, double level, double *t,
+                             int max)
 {
-    double B[SC_MAX_DEGREE + 1] = {Q[0]};
-    sc__to_bernstein(Q, deg, B);
-    *lo = *hi = B[0];
-    for (int k = 1; k <= deg; k++) {
-        *lo = B[k] < *lo ? B[k] : *lo;
-        *hi = B[k] > *hi ? B[k] : *hi;
+    if (deg == 0)
+        return 0;
+    /* Q - level: by the partition of unity, the Bernstein coefficients
+     * shift by level too */
+    double R[SC_MAX_DEGREE + 1], S[SC_MAX_DEGREE + 1];
+    int above = 0, below = 0;
+    for (int k = 0; k <= deg; k++) {
+        S[k] = B[k] - level;
+        above |= S[k] > 0;
+        below |= S[k] <= 0;
     }
+    if (!above || !below)
+        return 0; /* all on one side (convex hull): no crossing */
+    memcpy(R, Q, (deg + 1) * sizeof *R);
+    R[0] -= level;
+    sc__sign_search x = {R, deg, max, 0, t};
+    sc__sign_rec(&x, S, 0.0, 1.0, 0);
+    return x.n;
 }

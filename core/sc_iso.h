@@ -39,9 +39,11 @@ int sc__seg_max(const double *P, ptrdiff_t si, ptrdiff_t sj, const int o[3],
  * hit, and pinned by bisection. */
 int sc__poly_sign_changes(const double *Q, int deg, double *t, int max);
 
-/* Bounds of Q on [0, 1]: its Bernstein coefficients' least and largest
- * (the convex hull). */
-void sc__poly_bounds(const double *Q, int deg, double *lo, double *hi);
+/* Q's Bernstein coefficients on [0, 1]; and the crossings of level
+ * (q - level as sc__poly_sign_changes), from those coefficients. */
+void sc__poly_bernstein(const double *Q, int deg, double *B);
+int sc__poly_level_crossings(const double *Q, const double *B, int deg, double level, double *t,
+                             int max);
 
 /* Q at t (Horner). */
 double sc__poly_eval(const double *Q, int deg, double t);

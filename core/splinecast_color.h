@@ -15,9 +15,11 @@
  * tau(s) the running optical depth of the clamped density, exact (each
  * cell segment's polynomial is split at its sign changes and integrated
  * in closed form), B the background.  The outer integral has no closed
- * form: each positive piece of a segment is integrated by the 15-point
- * Gauss-Kronrod rule with its embedded 7-point Gauss rule, bisected until
- * the estimate |K15 - G7| is within the piece's share of the tolerance:
+ * form: each positive piece of a segment (split also where q crosses a
+ * transfer function's control values, its kinks) is integrated by the
+ * 7-point Kronrod rule, and its halves by the 15-point one, each with its
+ * embedded Gauss rule, bisected until the estimate |K - G| is within the
+ * piece's share of the tolerance:
  * tol times the light the piece absorbs (exp(-sigma tau) at its ends, a
  * difference known exactly) times the largest colour it can emit.  The
  * estimates, summed, are each pixel's error estimate.
