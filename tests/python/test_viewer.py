@@ -63,7 +63,10 @@ class Viewer:
 @pytest.fixture(scope="module")
 def browser():
     with pw.sync_playwright() as p:
-        b = p.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
+        # the browser without what a sanitizer run preloads into Python
+        env = {k: v for k, v in os.environ.items() if k not in ("LD_PRELOAD", "ASAN_OPTIONS")}
+        b = p.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"], env=env,
+                              timeout=60000)
         yield b
         b.close()
 
