@@ -6,7 +6,7 @@
  * running depth plus h times q's antiderivative, exact, and the emission
  * integral is adaptive Gauss-Kronrod (7-15).  Front to back, so the order
  * along the ray is the model's: mirroring a view changes the colours. */
-#include "splinecast_color.h"
+#include "sc_color.h"
 
 #include "sc_internal.h"
 #include "sc_iso.h"
@@ -266,35 +266,21 @@ static void sc__adapt(const sc__emit *e, double a, double b, double tol, int dep
     sc__adapt(e, m, b, 0.5 * tol, depth + 1, budget, sum, err);
 }
 
-typedef struct sc__color_job {
-    const sc_volume *vol;
-    const sc_camera *cam;
-    const sc_color_opts *o;
-    double sigma;       /* with the transfer function's opacity */
-    double cmax;        /* the largest colour anywhere (|c|) */
-    double *rgba, *err;
-    int32_t w, h;
-    /* per cell of D (C order): upper bounds of q and of -q, and of each
-     * colour channel's |value| (sc__cellmax_build) */
-    float *qmax, *qneg, *cabs[3];
-    int C[3];
-} sc__color_job;
-
-static size_t sc__cell_index(const sc__color_job *job, const int cell[3])
+static size_t sc__cell_index(const sc__color_field *f, const int cell[3])
 {
-    const sc_volume *v = job->vol;
-    return ((size_t)(cell[0] - v->cell_lo[0]) * job->C[1] + (size_t)(cell[1] - v->cell_lo[1])) *
-               job->C[2] + (size_t)(cell[2] - v->cell_lo[2]);
+    const sc_volume *v = f->vol;
+    return ((size_t)(cell[0] - v->cell_lo[0]) * f->C[1] + (size_t)(cell[1] - v->cell_lo[1])) *
+               f->C[2] + (size_t)(cell[2] - v->cell_lo[2]);
 }
 
 /* One cell segment of a ray: its positive pieces absorbed exactly and
  * their emission added into I, the estimate into *err; *tau and *T (=
  * exp(-sigma tau)) carried along the ray. */
-static void sc__color_segment(const sc__color_job *job, const sc__ray *r, const sc__segment *seg,
+static void sc__color_segment(const sc__color_field *job, const sc__ray *r, const sc__segment *seg,
                               double *tau, double *T, double I[3], double *err, int64_t *budget)
 {
     const sc_volume *vol = job->vol;
-    const sc_color_opts *o = job->o;
+    const sc_color_opts *o = &job->o;
     size_t ci = sc__cell_index(job, seg->cell);
     double qhi = job->qmax[ci], qlo = -(double)job->qneg[ci]; /* the convex hull's */
     if (qhi <= 0)
@@ -371,26 +357,26 @@ static void sc__color_segment(const sc__color_job *job, const sc__ray *r, const 
     }
 }
 
-static void sc__color_pixel(const sc__color_job *job, int32_t col, int32_t row, double out[4],
-                            double *err_out)
+void sc__color_pixel(const sc__color_field *job, const sc_camera *cam, int32_t col, int32_t row,
+                     double out[4], double *err_out)
 {
     const sc_volume *vol = job->vol;
-    const double *B = job->o->background;
+    const double *B = job->o.background;
     const double bmax = fmax(fabs(B[0]), fmax(fabs(B[1]), fabs(B[2])));
     double org[3], dir[3], smin, I[3] = {0, 0, 0}, err = 0, tau = 0, T = 1;
-    sc_camera_pixel_ray(job->cam, col, row, org, dir, &smin);
+    sc_camera_pixel_ray(cam, col, row, org, dir, &smin);
     sc__ray r;
     if (sc__ray_setup(vol, org, dir, smin, &r) == 1) {
         sc__walker w;
         sc__walker_init(&w, vol, &r);
         sc__segment seg;
-        int64_t budget = job->o->max_pieces;
+        int64_t budget = job->o.max_pieces;
         while (sc__walker_next(&w, &seg)) {
             sc__color_segment(job, &r, &seg, &tau, &T, I, &err, &budget);
             /* what is left can add at most T (cmax + |B|): stop once that is
              * a hundredth of the tolerance of the light so far */
             double big = fmax(fabs(I[0]), fmax(fabs(I[1]), fabs(I[2])));
-            if (T == 0 || T * (job->cmax + bmax) <= 0.01 * job->o->tol * big) {
+            if (T == 0 || T * (job->cmax + bmax) <= 0.01 * job->o.tol * big) {
                 err += T * job->cmax;
                 break;
             }
@@ -403,6 +389,13 @@ static void sc__color_pixel(const sc__color_job *job, int32_t col, int32_t row, 
         *err_out = err;
 }
 
+typedef struct sc__color_job {
+    const sc__color_field *f;
+    const sc_camera *cam;
+    double *rgba, *err;
+    int32_t w;
+} sc__color_job;
+
 static sc_status sc__color_row(void *p, size_t task, int worker)
 {
     (void)worker;
@@ -410,7 +403,8 @@ static sc_status sc__color_row(void *p, size_t task, int worker)
     int32_t row = (int32_t)task;
     for (int32_t col = 0; col < job->w; col++) {
         size_t x = (size_t)row * job->w + col;
-        sc__color_pixel(job, col, row, job->rgba + 4 * x, job->err ? job->err + x : NULL);
+        sc__color_pixel(job->f, job->cam, col, row, job->rgba + 4 * x,
+                        job->err ? job->err + x : NULL);
     }
     return SC_OK;
 }
@@ -489,43 +483,122 @@ static sc_status sc__color_check(const sc_volume *vol, const sc_color_opts *o, d
     return SC_OK;
 }
 
+/* Bounds of a cell's block: the largest value of P and of -P (0 where
+ * coefficients are missing), rounded up to float as sc__cellmax_build's. */
+static float sc__round_up(double v)
+{
+    float f = (float)v;
+    return (double)f < v ? nextafterf(f, INFINITY) : f;
+}
+
+void sc__color_field_refresh(sc__color_field *f, const int32_t ijk[3])
+{
+    const sc_volume *vol = f->vol;
+    int lo[3], hi[3];
+    for (int a = 0; a < 3; a++) { /* the cells whose blocks hold it */
+        lo[a] = ijk[a] > vol->cell_lo[a] ? ijk[a] : vol->cell_lo[a];
+        hi[a] = ijk[a] + vol->o[a] - 1 < vol->cell_hi[a] ? ijk[a] + vol->o[a] - 1 : vol->cell_hi[a];
+    }
+    int cell[3];
+    for (cell[0] = lo[0]; cell[0] <= hi[0]; cell[0]++)
+        for (cell[1] = lo[1]; cell[1] <= hi[1]; cell[1]++)
+            for (cell[2] = lo[2]; cell[2] <= hi[2]; cell[2]++) {
+                double local[64], M = -INFINITY, N = -INFINITY;
+                ptrdiff_t si, sj;
+                const double *P = sc__block(vol, cell, local, &si, &sj);
+                for (int a = 0; a < vol->o[0]; a++)
+                    for (int b = 0; b < vol->o[1]; b++)
+                        for (int c = 0; c < vol->o[2]; c++) {
+                            double v = P[a * si + b * sj + c];
+                            M = v > M ? v : M;
+                            N = -v > N ? -v : N;
+                        }
+                if (P == local) {
+                    M = M > 0 ? M : 0;
+                    N = N > 0 ? N : 0;
+                }
+                size_t x = sc__cell_index(f, cell);
+                f->qmax[x] = sc__round_up(M);
+                f->qneg[x] = sc__round_up(N);
+            }
+}
+
+sc_status sc__color_field_make(const sc_volume *vol, const sc_color_opts *opts, int own,
+                               sc__color_field *f)
+{
+    memset(f, 0, sizeof *f);
+    if (!vol || !opts)
+        return sc__fail(vol ? vol->ctx : NULL, SC_INVALID_ARGUMENT,
+                        "color: volume or options is NULL");
+    f->vol = vol;
+    sc_color_opts_init(&f->o);
+    sc_status st = sc__opts_take(vol->ctx, "color options", opts, &f->o, sizeof f->o);
+    if (st != SC_OK)
+        return st;
+    if ((st = sc__color_check(vol, &f->o, &f->cmax)) != SC_OK)
+        return st;
+    f->sigma = f->o.sigma;
+    if (f->o.transfer) {
+        f->tf = *f->o.transfer;
+        f->sigma *= f->tf.opacity;
+        if (own) { /* a session outlives the caller's arrays */
+            f->tf_q = sc__alloc(vol->ctx, (size_t)f->tf.n * sizeof(double));
+            f->tf_rgb = sc__alloc(vol->ctx, 3 * (size_t)f->tf.n * sizeof(double));
+            if (!f->tf_q || !f->tf_rgb) {
+                sc__color_field_free(f);
+                return sc__fail(vol->ctx, SC_OUT_OF_MEMORY, "color: out of memory");
+            }
+            memcpy(f->tf_q, f->tf.q, (size_t)f->tf.n * sizeof(double));
+            memcpy(f->tf_rgb, f->tf.rgb, 3 * (size_t)f->tf.n * sizeof(double));
+            f->tf.q = f->tf_q;
+            f->tf.rgb = f->tf_rgb;
+        }
+        f->o.transfer = &f->tf;
+    }
+    for (int a = 0; a < 3; a++)
+        f->C[a] = vol->cell_hi[a] - vol->cell_lo[a] + 1;
+    f->qmax = sc__cellmax_build(vol, 0, 1.0);
+    f->qneg = sc__cellmax_build(vol, 0, -1.0);
+    int ok = f->qmax && f->qneg;
+    for (int c = 0; c < 3 && ok && !f->o.transfer; c++)
+        ok = (f->cabs[c] = sc__cellmax_build(f->o.color[c], 1, 1.0)) != NULL;
+    if (!ok) {
+        sc__color_field_free(f);
+        return sc__fail(vol->ctx, SC_OUT_OF_MEMORY, "color: out of memory for cell bounds");
+    }
+    return SC_OK;
+}
+
+void sc__color_field_free(sc__color_field *f)
+{
+    if (!f->vol)
+        return;
+    sc_context *ctx = f->vol->ctx;
+    sc__free(ctx, f->qmax);
+    sc__free(ctx, f->qneg);
+    for (int c = 0; c < 3; c++)
+        sc__free(ctx, f->cabs[c]);
+    sc__free(ctx, f->tf_q);
+    sc__free(ctx, f->tf_rgb);
+    memset(f, 0, sizeof *f);
+}
+
 sc_status sc_render_color(const sc_volume *vol, const sc_camera *cam, const sc_color_opts *opts,
                           double *rgba, double *err)
 {
     if (!vol || !cam || !opts || !rgba)
         return sc__fail(vol ? vol->ctx : NULL, SC_INVALID_ARGUMENT,
                         "color render: volume, camera, options or output is NULL");
-    sc_color_opts o;
-    sc_color_opts_init(&o);
-    sc_status st = sc__opts_take(vol->ctx, "color options", opts, &o, sizeof o);
+    sc__color_field f;
+    sc_status st = sc__color_field_make(vol, opts, 0, &f);
     if (st != SC_OK)
         return st;
-    sc__color_job job = {vol, cam, &o, o.sigma, 0, rgba, err, 0, 0, NULL, NULL, {NULL}, {0}};
-    if ((st = sc__color_check(vol, &o, &job.cmax)) != SC_OK)
-        return st;
-    if (o.transfer)
-        job.sigma *= o.transfer->opacity;
     sc_camera_info ci;
     sc_camera_get_info(cam, &ci);
-    job.w = ci.width;
-    job.h = ci.height;
-    for (int a = 0; a < 3; a++)
-        job.C[a] = vol->cell_hi[a] - vol->cell_lo[a] + 1;
-    job.qmax = sc__cellmax_build(vol, 0, 1.0);
-    job.qneg = sc__cellmax_build(vol, 0, -1.0);
-    int ok = job.qmax && job.qneg;
-    for (int c = 0; c < 3 && ok && !o.transfer; c++)
-        ok = (job.cabs[c] = sc__cellmax_build(o.color[c], 1, 1.0)) != NULL;
-    if (!ok)
-        st = sc__fail(vol->ctx, SC_OUT_OF_MEMORY, "color render: out of memory for cell bounds");
-    else {
-        sc__parallel par = {(size_t)job.h, o.threads, sc__color_row, &job, o.progress,
-                            o.progress_user, "color render"};
-        st = sc__parallel_for(vol->ctx, &par);
-    }
-    sc__free(vol->ctx, job.qmax);
-    sc__free(vol->ctx, job.qneg);
-    for (int c = 0; c < 3; c++)
-        sc__free(vol->ctx, job.cabs[c]);
+    sc__color_job job = {&f, cam, rgba, err, ci.width};
+    sc__parallel par = {(size_t)ci.height, f.o.threads, sc__color_row, &job, f.o.progress,
+                        f.o.progress_user, "color render"};
+    st = sc__parallel_for(vol->ctx, &par);
+    sc__color_field_free(&f);
     return st;
 }

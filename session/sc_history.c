@@ -243,6 +243,20 @@ static void sc__rec_write(sc_session *s, const sc__hist_rec *r, int undo, sc_rec
     }
 }
 
+/* Colour after a record was written: the bounds around its changes, then
+ * the rays of its pixels, from the coefficients now. */
+static void sc__rec_color(sc_session *s, const sc__hist_rec *r)
+{
+    if (!s->color)
+        return;
+    sc__color_update(s, r->coefs, r->nc, 0);
+    for (int k = 0; k < r->nviews; k++) {
+        const sc__hist_view *hv = &r->views[k];
+        for (size_t t = 0; t < hv->npix; t++)
+            sc__color_update_pixels(s, k, &hv->pix[t].p, 1);
+    }
+}
+
 static sc_status sc__history_move(sc_session *s, int undo, sc_rect *dirty)
 {
     const char *what = undo ? "undo" : "redo";
@@ -261,6 +275,7 @@ static sc_status sc__history_move(sc_session *s, int undo, sc_rect *dirty)
     uint64_t step = r->step;
     while (r && r->step == step) {
         sc__rec_write(s, r, undo, rects);
+        sc__rec_color(s, r);
         h->cur = undo ? r->prev : r;
         r = undo ? r->prev : r->next;
     }

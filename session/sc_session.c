@@ -50,6 +50,7 @@ void sc_session_destroy(sc_session *s)
         return;
     sc_context *ctx = s->ctx;
     sc__history_free(s);
+    sc__color_free(s);
     for (int v = 0; v < s->nviews; v++)
         sc__view_free(ctx, &s->views[v]);
     sc_volume_destroy(s->vol);
@@ -253,6 +254,10 @@ sc_status sc_session_add_view(sc_session *s, sc_store *store, const sc_view_map 
         *index = s->nviews;
     s->nviews++;
     sc__history_clear(s); /* its records do not cover the new view */
+    if ((st = sc__color_add_view(s, s->nviews - 1)) != SC_OK) {
+        sc__view_free(ctx, &s->views[--s->nviews]);
+        return st;
+    }
     return SC_OK;
 }
 
@@ -281,6 +286,10 @@ sc_status sc_session_add_camera(sc_session *s, const sc_camera *cam, int *index)
         *index = s->nviews;
     s->nviews++;
     sc__history_clear(s); /* its records do not cover the new view */
+    if ((st = sc__color_add_view(s, s->nviews - 1)) != SC_OK) {
+        sc__view_free(ctx, &s->views[--s->nviews]);
+        return st;
+    }
     return SC_OK;
 }
 
@@ -789,7 +798,7 @@ sc_status sc__session_apply(sc_session *s, size_t nc, int alone)
      * cancelled, or fail for room to shade, keeps its journal however
      * small) */
     int single = alone && nc == 1 && s->nviews == 1 && (s->views[0].store || s->views[0].table) &&
-                 !s->progress && !s->opts.shading && !s->history;
+                 !s->progress && !s->opts.shading && !s->history && !s->color;
     sc__batch_phase(s, s->spans[0], s->spans[1], (double)nc * s->nviews);
     sc_status st = SC_OK;
     int v = 0;
@@ -962,6 +971,7 @@ sc_status sc_session_edit(sc_session *s, const sc_edit *edits, size_t n, sc_rect
         sc__session_rollback(s);
         return st;
     }
+    sc__color_update(s, s->changes, nc, 1);
     if (s->progress)
         s->progress(s->progress_user, 1.0); /* done: too late to cancel */
     /* (a one-coefficient batch keeps no journal, but its rectangle) */

@@ -94,6 +94,7 @@ struct sc_session {
      * share of each (a scene's batch sets its patches' own) */
     double spans[4];
     struct sc__history *history; /* undo and redo (sc_history.c), NULL: off */
+    struct sc__session_color *color; /* coloured images (sc_session_color.c), NULL: off */
 };
 
 /* Undo and redo (sc_history.c): record a batch just committed by
@@ -105,6 +106,16 @@ typedef struct sc__history sc__history;
 sc_status sc__history_record(sc_session *s, size_t nc);
 void sc__history_clear(sc_session *s);
 void sc__history_free(sc_session *s);
+
+/* Colour (sc_session_color.c): after a committed batch, the cells'
+ * bounds around its changes and (from_journal) the rays of the touched
+ * pixels of every view; the rays of given pixels of view k (undo); the
+ * planes of a view just added; free. */
+typedef struct sc__session_color sc__session_color;
+void sc__color_update(sc_session *s, const sc__change *ch, size_t nc, int from_journal);
+void sc__color_update_pixels(sc_session *s, int k, const int64_t *pixels, size_t n);
+sc_status sc__color_add_view(sc_session *s, int k);
+void sc__color_free(sc_session *s);
 
 /* A batch of several sessions (a scene's patches) reports into one
  * progress: this session's footprints into [a0, a0 + as], its shading

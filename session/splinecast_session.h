@@ -24,6 +24,7 @@
 #define SPLINECAST_SESSION_H
 
 #include "splinecast.h"
+#include "splinecast_color.h"
 #include "splinecast_store.h"
 
 #ifdef __cplusplus
@@ -232,6 +233,20 @@ typedef struct sc_history_info {
     size_t bytes, max_bytes;        /* held, and the budget */
 } sc_history_info;
 SC_API void sc_session_get_history(const sc_session *s, sc_history_info *info);
+
+/* Colour (emission and absorption, splinecast_color.h): with options,
+ * the session keeps every view's coloured image as well (R, G, B, A and
+ * an error estimate a pixel), rendered now; after each edit, undo or
+ * redo it integrates again the rays whose tau changed.  A pixel's colour
+ * is a function of the coefficients along its ray only, so each pixel
+ * has the bits sc_render_color gives the current coefficients.  The
+ * options are copied (the transfer function too).  NULL turns colour
+ * off.  Scene sessions do not colour. */
+SC_API sc_status sc_session_set_color(sc_session *s, const sc_color_opts *opts);
+/* rect (NULL: all) of view's coloured image: rgba 4 doubles a pixel, err
+ * 1 (either may be NULL), row-major, rect-sized. */
+SC_API sc_status sc_session_view_color(const sc_session *s, int view, const sc_rect *rect,
+                                       double *rgba, double *err);
 
 #ifdef __cplusplus
 }

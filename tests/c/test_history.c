@@ -283,3 +283,72 @@ void test_session_display_planes(void)
     sc_volume_destroy(vol);
     sc_context_destroy(ctx);
 }
+
+/* Colour in C (so that the sanitizer runs cover it): a constant slab
+ * against its closed form, and a coloured session after brushes and an
+ * undo with the bits of sc_render_color for its coefficients. */
+void test_color_render_and_session(void)
+{
+    sc_context *ctx = sc_context_create(NULL);
+    sc_volume *slab = test_volume(ctx, 9, 9, 9, 4, 4, 4, SC_DOMAIN_VALID, 2.0, 2.0, 1);
+    sc_camera_desc cd;
+    sc_camera_desc_init(&cd, 8, 8);
+    CHECK_OK(sc_camera_desc_axis(&cd, "+z"));
+    sc_camera *axis = NULL;
+    CHECK_OK(sc_camera_create(ctx, &cd, slab, &axis));
+    double q[2] = {0, 10}, rgb[6] = {0.3, 0.6, 0.9, 0.3, 0.6, 0.9}, out[4 * 64], err[64];
+    sc_transfer tf = {2, q, rgb, 1.0};
+    sc_color_opts co;
+    sc_color_opts_init(&co);
+    co.sigma = 0.1;
+    co.transfer = &tf;
+    co.background[2] = 0.5;
+    CHECK_OK(sc_render_color(slab, axis, &co, out, err));
+    double T = exp(-0.1 * 2.0 * 6.0); /* q = 2 over the valid depth 6 */
+    double *px = out + 4 * (4 * 8 + 4);
+    CHECK_CLOSE(px[0], 0.3 * (1 - T), 1e-12, 0);
+    CHECK_CLOSE(px[2], 0.9 * (1 - T) + 0.5 * T, 1e-12, 0);
+    CHECK_CLOSE(px[3], 1 - T, 1e-12, 0);
+    tf.q = (double[2]){1, 1}; /* not increasing */
+    CHECK(sc_render_color(slab, axis, &co, out, err) == SC_INVALID_ARGUMENT);
+
+    sc_volume *vol = test_volume(ctx, 12, 12, 12, 4, 4, 4, SC_DOMAIN_VALID, 5, 90, 3);
+    sc_camera *cam = test_oblique_camera(ctx, vol, 24, 20);
+    double q3[3] = {0, 50, 100}, rgb3[9] = {0, 0, 0.5, 1, 0.4, 0, 1, 1, 1};
+    sc_transfer tf3 = {3, q3, rgb3, 1.0};
+    co.transfer = &tf3;
+    co.sigma = 0.02;
+    sc_session_opts so;
+    sc_session_opts_init(&so);
+    sc_session *s = NULL;
+    CHECK_OK(sc_session_create_storeless(ctx, vol, cam, &so, &s));
+    CHECK_OK(sc_session_set_history(s, 1 << 22));
+    CHECK_OK(sc_session_set_color(s, &co));
+    unsigned long long rs = 4;
+    for (int k = 0; k < 5; k++) {
+        sc_brush b = random_brush(&rs, 12);
+        CHECK_OK(sc_session_brush(s, &b, NULL));
+    }
+    CHECK_OK(sc_session_undo(s, NULL));
+    size_t np = 24 * 20;
+    double *a = malloc(4 * np * sizeof(double)), *b = malloc(4 * np * sizeof(double));
+    CHECK_OK(sc_session_view_color(s, 0, NULL, a, NULL));
+    sc_volume_desc vd;
+    sc_volume_get_desc(vol, &vd);
+    vd.coeffs = sc_session_coeffs(s);
+    vd.copy_coeffs = 0;
+    sc_volume *now = NULL;
+    CHECK_OK(sc_volume_create(ctx, &vd, &now));
+    CHECK_OK(sc_render_color(now, cam, &co, b, NULL));
+    CHECK(!memcmp(a, b, 4 * np * sizeof(double)));
+    CHECK_OK(sc_session_set_color(s, NULL));
+    CHECK(sc_session_view_color(s, 0, NULL, a, NULL) == SC_INVALID_ARGUMENT);
+    free(a), free(b);
+    sc_volume_destroy(now);
+    sc_session_destroy(s);
+    sc_camera_destroy(cam);
+    sc_camera_destroy(axis);
+    sc_volume_destroy(vol);
+    sc_volume_destroy(slab);
+    sc_context_destroy(ctx);
+}

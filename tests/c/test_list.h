@@ -73,7 +73,8 @@
     X(table_store_sessions)       \
     X(table_store_damage)         \
     X(session_history)            \
-    X(session_display_planes)
+    X(session_display_planes)     \
+    X(color_render_and_session)
 
 #define TEST_DECLARE(name) void test_##name(void);
 TEST_LIST(TEST_DECLARE)

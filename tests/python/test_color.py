@@ -220,3 +220,43 @@ def test_cli_colormap_exr_png(tmp_path):
     r = run(*flags[:-8], "--colormap", "nosuch", "--png", tmp_path / "b.png")
     assert r.returncode == 2 and "not a built-in map" in r.stderr
     assert not (tmp_path / "b.png").exists()
+
+
+def test_colored_session_equals_full_renders():
+    """A coloured session after random brushes (and undo, redo, a side
+    view) has the bits of render_color for its current coefficients:
+    each ray touched by an edit is integrated again, front to back."""
+    rng = np.random.default_rng(12)
+    P = 10 + 70 * rng.uniform(size=(14, 15, 13))
+    vol = sc.Volume(P)
+    cam = vol.camera(40, 36, dir=(1, 2, -3))
+    side = vol.camera(30, 30, axis="+x")
+    kw = dict(colormap="ct", value_range=(0, 150), sigma=0.015, background=(0.1, 0, 0.2))
+
+    def full(c, camera):
+        return sc.render_color(sc.Volume(np.array(c)), camera, **kw)
+
+    with sc.Session.storeless(vol, cam, iso=60) as s:
+        s.set_history("64M")
+        s.set_color(**kw)
+        s.add_camera(side)
+        a, e = s.color_image()
+        assert np.array_equal(a, full(s.coeffs, cam)[0])
+        for k in range(12):
+            op = ("add", "sub", "smooth", "set")[k % 4]
+            amt = 0.5 if op == "smooth" else 40
+            s.brush(op, tuple(rng.uniform(3, 11, 3)), rng.uniform(1.5, 3.5), amt)
+        for view, camera in ((0, cam), (1, side)):
+            got, err = s.color_image(view)
+            want, werr = full(s.coeffs, camera)
+            assert np.array_equal(got, want) and np.array_equal(err, werr), view
+        s.undo()
+        s.undo()
+        assert np.array_equal(s.color_image(1)[0], full(s.coeffs, side)[0])
+        s.redo()
+        assert np.array_equal(s.color_image(0)[0], full(s.coeffs, cam)[0])
+        sub = s.color_image(0, (5, 6, 20, 30))[0]
+        assert np.array_equal(sub, s.color_image(0)[0][6:30, 5:20])
+        s.set_color(None)
+        with pytest.raises(sc.Error, match="no colour"):
+            s.color_image()

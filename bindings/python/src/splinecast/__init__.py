@@ -517,6 +517,24 @@ def transfer(colormap, values=None, lo=None, hi=None):
     return np.ascontiguousarray(pts[:, 0]), np.ascontiguousarray(pts[:, 1:]), opacity
 
 
+def _emission(volume: Volume, colormap, color_volume, value_range):
+    """The emission arguments of the extension (tf_q, tf_rgb, opacity,
+    colour channels) and the Volumes they borrow (keep them alive)."""
+    if (colormap is None) == (color_volume is None):
+        raise ValueError("give colormap or color_volume")
+    if colormap is not None:
+        lo, hi = value_range if value_range is not None else (None, None)
+        q, rgb, opacity = transfer(colormap, volume.coeffs, lo, hi)
+        return (q, np.ascontiguousarray(rgb), opacity, None), ()
+    cv = np.asarray(color_volume, dtype=np.float64)
+    if cv.shape != volume.coeffs.shape + (3,):
+        raise ValueError(f"color_volume: shape {cv.shape}, expected "
+                         f"{volume.coeffs.shape + (3,)}")
+    chans = tuple(Volume(np.ascontiguousarray(cv[..., c]), volume.order, volume.domain,
+                         volume.placement.ravel()) for c in range(3))
+    return (None, None, 1.0, tuple(c._raw for c in chans)), chans
+
+
 def render_color(volume: Volume, camera: Camera, *, colormap=None, color_volume=None,
                  value_range=None, sigma: float = 1.0, tol: float = 1e-6, background=(0.0, 0.0, 0.0),
                  threads: int = 0, max_pieces: int = 100000,
@@ -528,20 +546,7 @@ def render_color(volume: Volume, camera: Camera, *, colormap=None, color_volume=
     emission's relative tolerance; err: each pixel's error estimate."""
     info = camera.info
     h, w = info["height"], info["width"]
-    if (colormap is None) == (color_volume is None):
-        raise ValueError("give colormap or color_volume")
-    if colormap is not None:
-        lo, hi = value_range if value_range is not None else (None, None)
-        q, rgb, opacity = transfer(colormap, volume.coeffs, lo, hi)
-        args = (q, np.ascontiguousarray(rgb), opacity, None)
-    else:
-        cv = np.asarray(color_volume, dtype=np.float64)
-        if cv.shape != volume.coeffs.shape + (3,):
-            raise ValueError(f"color_volume: shape {cv.shape}, expected "
-                             f"{volume.coeffs.shape + (3,)}")
-        chans = tuple(Volume(np.ascontiguousarray(cv[..., c]), volume.order, volume.domain,
-                             volume.placement.ravel()) for c in range(3))
-        args = (None, None, 1.0, tuple(c._raw for c in chans))
+    args, _ = _emission(volume, colormap, color_volume, value_range)
     rgba, err = _c.render_color(volume._raw, camera._raw, float(sigma), float(tol),
                                 tuple(float(b) for b in background), *args, threads,
                                 int(max_pieces), progress)
@@ -670,6 +675,8 @@ class Session(_Sculpting):
         table_nodes (storeless orthographic views): nodes a pixel of the
         view's footprint table, 0 the default, -1 none (every footprint
         integrated exactly at each edit)."""
+        self._volume = coeffs if store is None else None
+        self._color_keep = ()
         if store is None:
             shading, sf = _surface(lambda: coeffs.coeffs, iso, **_surface_kw(surface))
             self._raw = _c.Session(None, coeffs._raw, _camera._raw, _MODES[mode], sigma,
@@ -781,6 +788,44 @@ class Session(_Sculpting):
         h, w = max(y1 - y0, 0), max(x1 - x0, 0)
         return (np.frombuffer(Y, np.float64).reshape(h, w),
                 np.frombuffer(S, np.float64).reshape(h, w))
+
+    def set_color(self, colormap=None, *, color_volume=None, value_range=None,
+                  sigma: float = 1.0, tol: float = 1e-6, background=(0.0, 0.0, 0.0),
+                  threads: int = 0, max_pieces: int = 100000) -> None:
+        """Keep a coloured image of every view as well (render_color's
+        options); each edit, undo and redo integrates again the rays whose
+        tau changed, so color_image() has render_color's bits for the
+        current coefficients (storeless and table-store sessions; on a page
+        store, rays whose weights quantized to zero keep their colour).
+        set_color(None) turns it off."""
+        if colormap is None and color_volume is None:
+            self._raw.set_color(None)
+            self._color_keep = ()
+            return
+        vol = self._volume_like()
+        args, keep = _emission(vol, colormap, color_volume, value_range)
+        self._raw.set_color(float(sigma), float(tol), tuple(float(b) for b in background), *args,
+                            threads, int(max_pieces))
+        self._color_keep = keep  # the colour channels the C session reads
+
+    def color_image(self, view: int = 0, rect=None):
+        """(rgba, err) float64 arrays of rect (None: the whole view)."""
+        if rect is None:
+            h, w = self.image(view).tau.shape
+            rect = (0, 0, w, h)
+        x0, y0, x1, y1 = (int(v) for v in rect)
+        rgba, err = self._raw.color(view, (x0, y0, x1, y1))
+        hh, ww = max(y1 - y0, 0), max(x1 - x0, 0)
+        return (np.frombuffer(rgba, np.float64).reshape(hh, ww, 4),
+                np.frombuffer(err, np.float64).reshape(hh, ww))
+
+    def _volume_like(self) -> "Volume":
+        """A Volume over the current coefficients with the session's mesh
+        (for ranges and shapes)."""
+        if self._volume is None:
+            raise Error("set_color: this session was made from a store; give value_range "
+                        "and the colour volume's mesh through a storeless session")
+        return self._volume
 
     def set_history(self, size: Union[int, str, None]) -> None:
         """Keep an undo history of at most size bytes (an int or "256M";

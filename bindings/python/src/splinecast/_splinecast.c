@@ -1834,6 +1834,91 @@ static PyObject *session_display_planes_locked(Session *o, PyObject *args)
     return Py_BuildValue("(NN)", Y, S);
 }
 
+/* set_color(None) or set_color(sigma, tol, background, tf_q, tf_rgb,
+ * opacity, colour volumes, threads, max_pieces). */
+static PyObject *session_set_color_locked(Session *o, PyObject *args)
+{
+    if (!session_open(o))
+        return NULL;
+    if (PyTuple_Size(args) == 1 && PyTuple_GET_ITEM(args, 0) == Py_None) {
+        sc_status st = sc_session_set_color(o->s, NULL);
+        if (st != SC_OK)
+            return raise_ctx(o->ctx, st);
+        Py_RETURN_NONE;
+    }
+    sc_color_opts co;
+    sc_color_opts_init(&co);
+    PyObject *tfq, *tfrgb, *cvols;
+    double opacity;
+    long long pieces;
+    if (!PyArg_ParseTuple(args, "dd(ddd)OOdOiL", &co.sigma, &co.tol, &co.background[0],
+                          &co.background[1], &co.background[2], &tfq, &tfrgb, &opacity, &cvols,
+                          &co.threads, &pieces))
+        return NULL;
+    co.max_pieces = pieces;
+    Py_buffer bq = {0}, brgb = {0};
+    sc_transfer tf;
+    if (tfq != Py_None) {
+        if (PyObject_GetBuffer(tfq, &bq, PyBUF_C_CONTIGUOUS) != 0)
+            return NULL;
+        if (PyObject_GetBuffer(tfrgb, &brgb, PyBUF_C_CONTIGUOUS) != 0) {
+            PyBuffer_Release(&bq);
+            return NULL;
+        }
+        tf.n = (int32_t)(bq.len / 8);
+        tf.q = bq.buf;
+        tf.rgb = brgb.buf;
+        tf.opacity = opacity;
+        co.transfer = &tf;
+    } else {
+        if (!PyTuple_Check(cvols) || PyTuple_Size(cvols) != 3) {
+            PyErr_SetString(PyExc_ValueError, "colour volume: three Volume channels");
+            return NULL;
+        }
+        for (int c = 0; c < 3; c++) {
+            PyObject *v = PyTuple_GET_ITEM(cvols, c);
+            if (!PyObject_TypeCheck(v, &VolumeType)) {
+                PyErr_SetString(PyExc_TypeError, "colour volume: three Volume channels");
+                return NULL;
+            }
+            co.color[c] = ((Volume *)v)->vol;
+        }
+    }
+    sc_status st;
+    Py_BEGIN_ALLOW_THREADS
+    st = sc_session_set_color(o->s, &co);
+    Py_END_ALLOW_THREADS
+    if (bq.obj)
+        PyBuffer_Release(&bq);
+    if (brgb.obj)
+        PyBuffer_Release(&brgb);
+    if (st != SC_OK)
+        return raise_ctx(o->ctx, st);
+    Py_RETURN_NONE;
+}
+
+/* color(view, (x0, y0, x1, y1)) -> (rgba, err) bytes of the rectangle. */
+static PyObject *session_color_locked(Session *o, PyObject *args)
+{
+    int view;
+    sc_rect r;
+    if (!PyArg_ParseTuple(args, "i(iiii)", &view, &r.x0, &r.y0, &r.x1, &r.y1) ||
+        !session_open(o))
+        return NULL;
+    size_t n = rect_pixels(&r);
+    PyObject *rgba, *err;
+    if (!new_bytes_pair(n * 32, n * 8, &rgba, &err))
+        return NULL;
+    sc_status st = sc_session_view_color(o->s, view, &r, (double *)PyBytes_AS_STRING(rgba),
+                                         (double *)PyBytes_AS_STRING(err));
+    if (st != SC_OK) {
+        Py_DECREF(rgba);
+        Py_DECREF(err);
+        return raise_ctx(o->ctx, st);
+    }
+    return Py_BuildValue("(NN)", rgba, err);
+}
+
 static PyObject *session_set_history_locked(Session *o, PyObject *args)
 {
     unsigned long long bytes;
@@ -1924,6 +2009,8 @@ SESSION_LOCKED(set_history, PyObject *)
 SESSION_LOCKED(step, PyObject *)
 SESSION_LOCKED(undo_redo, PyObject *)
 SESSION_LOCKED(history, PyObject *)
+SESSION_LOCKED(set_color, PyObject *)
+SESSION_LOCKED(color, PyObject *)
 SESSION_LOCKED(close, PyObject *)
 SESSION_LOCKED(set_progress, PyObject *)
 #undef SESSION_LOCKED
@@ -1961,6 +2048,11 @@ static PyMethodDef Session_methods[] = {
     {"undo_redo", (PyCFunction)Session_undo_redo, METH_VARARGS,
      "undo_redo(undo) -> dirty: undo (True) or redo (False) one step"},
     {"history", (PyCFunction)Session_history, METH_NOARGS, "undo and redo steps, bytes"},
+    {"set_color", (PyCFunction)Session_set_color, METH_VARARGS,
+     "set_color(None) or set_color(sigma, tol, background, tf_q, tf_rgb, opacity, colour, "
+     "threads, max_pieces)"},
+    {"color", (PyCFunction)Session_color, METH_VARARGS,
+     "color(view, rect) -> (rgba, err) bytes of the rectangle"},
     {"close", (PyCFunction)Session_close, METH_NOARGS, "release the session"},
     {"set_progress", (PyCFunction)Session_set_progress, METH_O,
      "set_progress(callable or None): progress and cancel of later edits and views"},

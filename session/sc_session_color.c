@@ -1,0 +1,157 @@
+/* sc_session_color.c -- coloured sessions (sc_session_set_color).
+ *
+ * A pixel's colour is a function of the coefficients along its ray only,
+ * computed front to back (sc__color_pixel), so after an edit the session
+ * integrates again exactly the rays whose tau changed (the journal's
+ * touched pixels), once the cells' bounds around the changed coefficients
+ * are brought up to date: every pixel then has the bits a full coloured
+ * render of the new coefficients gives it.  Undo and redo do the same for
+ * the pixels and coefficients they write back. */
+#include "sc_session_internal.h"
+
+#include "sc_color.h"
+#include "sc_parallel.h"
+
+#include <string.h>
+
+struct sc__session_color {
+    sc__color_field field;
+    double *rgba[SC__MAX_VIEWS], *err[SC__MAX_VIEWS];
+    int nviews;
+};
+
+typedef struct sc__color_task {
+    const sc__session_color *c;
+    const sc_camera *cam;
+    int32_t w;
+    double *rgba, *err;
+    const int64_t *pixels; /* NULL: all, in order */
+    size_t n;
+} sc__color_task;
+
+#define SC__COLOR_CHUNK 64
+
+static sc_status sc__color_chunk(void *p, size_t task, int worker)
+{
+    (void)worker;
+    const sc__color_task *t = p;
+    size_t end = (task + 1) * SC__COLOR_CHUNK < t->n ? (task + 1) * SC__COLOR_CHUNK : t->n;
+    for (size_t i = task * SC__COLOR_CHUNK; i < end; i++) {
+        int64_t x = t->pixels ? t->pixels[i] : (int64_t)i;
+        sc__color_pixel(&t->c->field, t->cam, (int32_t)(x % t->w), (int32_t)(x / t->w),
+                        t->rgba + 4 * x, t->err + x);
+    }
+    return SC_OK;
+}
+
+/* Integrate the rays of pixels (n of them; NULL: every pixel) of view k. */
+static void sc__color_rays(sc_session *s, int k, const int64_t *pixels, size_t n)
+{
+    sc__session_color *c = s->color;
+    const sc__view *v = &s->views[k];
+    sc__color_task t = {c, v->cam, v->w, c->rgba[k], c->err[k], pixels, n};
+    size_t chunks = (n + SC__COLOR_CHUNK - 1) / SC__COLOR_CHUNK;
+    sc__parallel par = {chunks, c->field.o.threads, sc__color_chunk, &t, NULL, NULL, "color"};
+    if (sc__parallel_for(s->ctx, &par) != SC_OK) /* no thread to be had: here, then */
+        for (size_t i = 0; i < chunks; i++)
+            sc__color_chunk(&t, i, 0);
+}
+
+static sc_status sc__color_view_planes(sc_session *s, int k)
+{
+    sc__session_color *c = s->color;
+    size_t np = (size_t)s->views[k].w * s->views[k].h;
+    c->rgba[k] = sc__alloc(s->ctx, 4 * np * sizeof(double));
+    c->err[k] = sc__alloc(s->ctx, np * sizeof(double));
+    if (!c->rgba[k] || !c->err[k])
+        return sc__fail(s->ctx, SC_OUT_OF_MEMORY, "session color: no memory for a %dx%d view",
+                        (int)s->views[k].w, (int)s->views[k].h);
+    c->nviews = k + 1;
+    sc__color_rays(s, k, NULL, np);
+    return SC_OK;
+}
+
+void sc__color_free(sc_session *s)
+{
+    sc__session_color *c = s->color;
+    if (!c)
+        return;
+    for (int k = 0; k < SC__MAX_VIEWS; k++) {
+        sc__free(s->ctx, c->rgba[k]);
+        sc__free(s->ctx, c->err[k]);
+    }
+    sc__color_field_free(&c->field);
+    sc__free(s->ctx, c);
+    s->color = NULL;
+}
+
+sc_status sc_session_set_color(sc_session *s, const sc_color_opts *opts)
+{
+    if (!s)
+        return SC_INVALID_ARGUMENT;
+    sc__color_free(s);
+    if (!opts)
+        return SC_OK;
+    sc__session_color *c = sc__calloc(s->ctx, 1, sizeof *c);
+    if (!c)
+        return sc__fail(s->ctx, SC_OUT_OF_MEMORY, "session color: out of memory");
+    sc_status st = sc__color_field_make(s->vol, opts, 1, &c->field);
+    if (st != SC_OK) {
+        sc__free(s->ctx, c);
+        return st;
+    }
+    s->color = c;
+    for (int k = 0; k < s->nviews && st == SC_OK; k++)
+        st = sc__color_view_planes(s, k);
+    if (st != SC_OK)
+        sc__color_free(s);
+    return st;
+}
+
+sc_status sc__color_add_view(sc_session *s, int k)
+{
+    return s->color ? sc__color_view_planes(s, k) : SC_OK;
+}
+
+void sc__color_update(sc_session *s, const sc__change *ch, size_t nc, int from_journal)
+{
+    if (!s->color)
+        return;
+    for (size_t i = 0; i < nc; i++)
+        sc__color_field_refresh(&s->color->field, ch[i].ijk);
+    if (from_journal)
+        for (int k = 0; k < s->nviews; k++)
+            sc__color_rays(s, k, s->views[k].touched, s->views[k].ntouched);
+}
+
+void sc__color_update_pixels(sc_session *s, int k, const int64_t *pixels, size_t n)
+{
+    if (s->color)
+        sc__color_rays(s, k, pixels, n);
+}
+
+sc_status sc_session_view_color(const sc_session *s, int view, const sc_rect *rect, double *rgba,
+                                double *err)
+{
+    if (!s)
+        return SC_INVALID_ARGUMENT;
+    if (!s->color)
+        return sc__fail(s->ctx, SC_INVALID_ARGUMENT,
+                        "session color: the session has no colour (sc_session_set_color)");
+    if (view < 0 || view >= s->nviews)
+        return sc__fail(s->ctx, SC_RANGE, "session color: view %d of %d", view, s->nviews);
+    const sc__view *v = &s->views[view];
+    sc_rect r;
+    sc_status st = sc__rect_in(s->ctx, "session color", rect, v->w, v->h, &r);
+    if (st != SC_OK)
+        return st;
+    int32_t rw = r.x1 - r.x0;
+    for (int32_t row = r.y0; row < r.y1; row++) {
+        size_t from = (size_t)row * v->w + r.x0, to = (size_t)(row - r.y0) * rw;
+        if (rgba)
+            memcpy(rgba + 4 * to, s->color->rgba[view] + 4 * from, 4 * (size_t)rw * sizeof(double));
+        if (err)
+            memcpy(err + to, s->color->err[view] + from, (size_t)rw * sizeof(double));
+    }
+    return SC_OK;
+}
