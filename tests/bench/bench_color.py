@@ -46,6 +46,29 @@ def main():
             times[tol].append(time.perf_counter() - t0)
             err = np.abs(out[..., :3] - ref[..., :3]).max(axis=2)
             errors[tol] = (err.max(), est.max(), float((est + 1e-15 >= err).mean()))
+    # a coloured session: 5^3 brushes (radius 3.1) on the chair's surface
+    z = sc.render(vol, cam, iso=50).z
+    hits = np.argwhere(np.isfinite(z))
+    rng = np.random.default_rng(3)
+    brush_times = []
+    with sc.Session.storeless(vol, cam, iso=50) as s:
+        s.set_color(**kw, tol=1e-6)
+        for k in range(60):
+            r, c = hits[rng.integers(len(hits))]
+            o, d, _ = cam.ray(int(c), int(r))
+            at = tuple(np.array(o) + z[r, c] * np.array(d))
+            t0 = time.perf_counter()
+            s.brush("add" if k % 2 == 0 else "sub", at, 3.1, 8)
+            brush_times.append(time.perf_counter() - t0)
+        plain = []
+        s.set_color(None)
+        for k in range(60):
+            r, c = hits[rng.integers(len(hits))]
+            o, d, _ = cam.ray(int(c), int(r))
+            at = tuple(np.array(o) + z[r, c] * np.array(d))
+            t0 = time.perf_counter()
+            s.brush("add" if k % 2 == 0 else "sub", at, 3.1, 8)
+            plain.append(time.perf_counter() - t0)
     tr = float(np.median(transparent))
     print(f"colour benchmark: chair {mesh}^3 at {size}x{size}, ct map, sigma {sigma:.4g}")
     print(f"transparent render   {tr:.3f} s")
@@ -55,6 +78,9 @@ def main():
         t = float(np.median(times[tol]))
         e, m, ok = errors[tol]
         print(f"{tol:8.0e} {t:8.3f} {t / tr:14.1f} {e:10.2e} {m:13.2e} {ok:17.1%}")
+    print(f"coloured session, 5^3 brush (radius 3.1), shaded: p50 "
+          f"{np.median(brush_times) * 1e3:.1f} ms, p99 {np.percentile(brush_times, 99) * 1e3:.1f} "
+          f"ms; the same brushes without colour: p50 {np.median(plain) * 1e3:.2f} ms")
 
 
 if __name__ == "__main__":

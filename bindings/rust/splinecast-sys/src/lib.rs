@@ -309,6 +309,31 @@ pub struct sc_session_stats {
 }
 
 #[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct sc_transfer {
+    pub n: i32,
+    pub q: *const c_double,
+    pub rgb: *const c_double,
+    pub opacity: c_double,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct sc_color_opts {
+    /// the struct's size, set by the init function
+    pub size: usize,
+    pub threads: c_int,
+    pub sigma: c_double,
+    pub tol: c_double,
+    pub background: [c_double; 3],
+    pub transfer: *const sc_transfer,
+    pub color: [*const sc_volume; 3],
+    pub max_pieces: i64,
+    pub progress: sc_progress_fn,
+    pub progress_user: *mut c_void,
+}
+
+#[repr(C)]
 #[derive(Clone, Copy, Default, Debug, PartialEq, Eq)]
 pub struct sc_history_info {
     pub undo_steps: i64,
@@ -425,6 +450,14 @@ extern "C" {
     pub fn sc_session_get_stats(s: *const sc_session, st: *mut sc_session_stats);
     pub fn sc_session_view_table(s: *const sc_session, view: c_int, info: *mut sc_table_info)
         -> sc_status;
+    pub fn sc_color_opts_init_sized(opts: *mut sc_color_opts, size: usize);
+    pub fn sc_render_color(vol: *const sc_volume, cam: *const sc_camera, opts: *const sc_color_opts,
+                           rgba: *mut c_double, err: *mut c_double) -> sc_status;
+    pub fn sc_colormap(name: *const c_char, lo: c_double, hi: c_double, q: *mut c_double,
+                       rgb: *mut c_double, cap: i32) -> i32;
+    pub fn sc_session_set_color(s: *mut sc_session, opts: *const sc_color_opts) -> sc_status;
+    pub fn sc_session_view_color(s: *const sc_session, view: c_int, rect: *const sc_rect,
+                                 rgba: *mut c_double, err: *mut c_double) -> sc_status;
     pub fn sc_image_display_planes(img: *const sc_image, display: *const sc_display,
                                    rect: *const sc_rect, y: *mut c_double, s_: *mut c_double)
                                    -> sc_status;
@@ -534,6 +567,15 @@ pub use scenes::*;
 /// `opts` must point to writable memory for one `sc_render_opts`.
 pub unsafe fn sc_render_opts_init(opts: *mut sc_render_opts) {
     sc_render_opts_init_sized(opts, std::mem::size_of::<sc_render_opts>())
+}
+
+/// Defaults for `opts`, sized as this crate declares the struct (the C
+/// header's `sc_color_opts_init` is inline, so it is not a symbol).
+///
+/// # Safety
+/// `opts` must point to writable memory for one `sc_color_opts`.
+pub unsafe fn sc_color_opts_init(opts: *mut sc_color_opts) {
+    sc_color_opts_init_sized(opts, std::mem::size_of::<sc_color_opts>())
 }
 
 /// Defaults for `opts`, sized as this crate declares the struct (the C

@@ -410,6 +410,81 @@ impl Drop for Image {
 unsafe impl Send for Image {}
 unsafe impl Sync for Image {}
 
+/// A transfer function (docs/math.md, Colour): colours at increasing
+/// values of q, linear between them, constant past the ends; `opacity`
+/// scales sigma.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Transfer {
+    pub q: Vec<f64>,
+    pub rgb: Vec<[f64; 3]>,
+    pub opacity: f64,
+}
+
+impl Transfer {
+    /// A built-in map ("viridis", "ct", "gray") spread over [lo, hi].
+    pub fn builtin(name: &str, lo: f64, hi: f64) -> Option<Transfer> {
+        let c = CString::new(name).ok()?;
+        let (mut q, mut rgb) = (vec![0f64; 64], vec![0f64; 192]);
+        let n = unsafe { ffi::sc_colormap(c.as_ptr(), lo, hi, q.as_mut_ptr(), rgb.as_mut_ptr(), 64) };
+        if n <= 0 {
+            return None;
+        }
+        q.truncate(n as usize);
+        let rgb = (0..n as usize).map(|k| [rgb[3 * k], rgb[3 * k + 1], rgb[3 * k + 2]]).collect();
+        Some(Transfer { q, rgb, opacity: 1.0 })
+    }
+}
+
+/// How a coloured render integrates: absorption scale, the emission's
+/// relative tolerance, the background, threads (0: one per CPU).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ColorOptions {
+    pub sigma: f64,
+    pub tol: f64,
+    pub background: [f64; 3],
+    pub threads: i32,
+}
+
+impl Default for ColorOptions {
+    fn default() -> ColorOptions {
+        ColorOptions { sigma: 1.0, tol: 1e-6, background: [0.0; 3], threads: 0 }
+    }
+}
+
+/// The C options for `tf` (whose arrays must outlive their use).
+fn color_raw(tf: &Transfer, flat: &[f64], o: &ColorOptions, raw_tf: &mut ffi::sc_transfer)
+             -> ffi::sc_color_opts {
+    let mut co = unsafe {
+        let mut co = std::mem::MaybeUninit::<ffi::sc_color_opts>::zeroed();
+        ffi::sc_color_opts_init(co.as_mut_ptr());
+        co.assume_init()
+    };
+    *raw_tf = ffi::sc_transfer { n: tf.q.len() as i32, q: tf.q.as_ptr(), rgb: flat.as_ptr(),
+                                 opacity: tf.opacity };
+    co.sigma = o.sigma;
+    co.tol = o.tol;
+    co.background = o.background;
+    co.threads = o.threads;
+    co.transfer = raw_tf;
+    co
+}
+
+/// Emission-absorption render: RGBA (4 a pixel: I and 1 - exp(-sigma
+/// tau(L))) and each pixel's error estimate, row-major.
+pub fn render_color(vol: &Volume, cam: &Camera, tf: &Transfer, o: &ColorOptions)
+                    -> Result<(Vec<f64>, Vec<f64>)> {
+    let info = cam.info();
+    let n = info.width as usize * info.height as usize;
+    let (mut rgba, mut err) = (vec![0f64; 4 * n], vec![0f64; n]);
+    let flat: Vec<f64> = tf.rgb.iter().flatten().copied().collect();
+    let mut raw_tf = ffi::sc_transfer { n: 0, q: ptr::null(), rgb: ptr::null(), opacity: 1.0 };
+    let co = color_raw(tf, &flat, o, &mut raw_tf);
+    vol.ctx.check(unsafe {
+        ffi::sc_render_color(vol.raw, cam.raw, &co, rgba.as_mut_ptr(), err.as_mut_ptr())
+    })?;
+    Ok((rgba, err))
+}
+
 /// Direct exact render; `iso` turns the shaded iso-surface on (default
 /// lighting).
 pub fn render(vol: &Volume, cam: &Camera, iso: Option<f64>) -> Result<Image> {
@@ -861,6 +936,33 @@ impl<'s> Session<'s> {
                                                 s.as_mut_ptr())
         })?;
         Ok((y, s))
+    }
+
+    /// Keep every view's coloured image as well (docs/sessions.md): each
+    /// edit, undo and redo integrates again the rays whose tau changed, so
+    /// [`Session::color`] has [`render_color`]'s bits.  None turns it off.
+    /// The transfer function is copied.
+    pub fn set_color(&mut self, color: Option<(&Transfer, &ColorOptions)>) -> Result<()> {
+        match color {
+            None => self.ctx.check(unsafe { ffi::sc_session_set_color(self.raw, ptr::null()) }),
+            Some((tf, o)) => {
+                let flat: Vec<f64> = tf.rgb.iter().flatten().copied().collect();
+                let mut raw_tf =
+                    ffi::sc_transfer { n: 0, q: ptr::null(), rgb: ptr::null(), opacity: 1.0 };
+                let co = color_raw(tf, &flat, o, &mut raw_tf);
+                self.ctx.check(unsafe { ffi::sc_session_set_color(self.raw, &co) })
+            }
+        }
+    }
+    /// RGBA and error estimates of `rect` of view `view`'s coloured image.
+    pub fn color(&self, view: i32, rect: Rect) -> Result<(Vec<f64>, Vec<f64>)> {
+        let w = (rect.x1 - rect.x0).max(0) as usize;
+        let h = (rect.y1 - rect.y0).max(0) as usize;
+        let (mut rgba, mut err) = (vec![0f64; 4 * w * h], vec![0f64; w * h]);
+        self.ctx.check(unsafe {
+            ffi::sc_session_view_color(self.raw, view, &rect, rgba.as_mut_ptr(), err.as_mut_ptr())
+        })?;
+        Ok((rgba, err))
     }
 
     /// Keep an undo history of at most `max_bytes` (0: none, the default).

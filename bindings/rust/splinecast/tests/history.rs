@@ -63,3 +63,37 @@ fn undo_and_redo_return_to_the_same_bits() {
     assert!(y.iter().zip(&y2).all(|(a, b)| a.to_bits() == b.to_bits()));
     assert!(sh.iter().zip(&s2).all(|(a, b)| a.to_bits() == b.to_bits()));
 }
+
+#[test]
+fn colour_render_and_session() {
+    // a constant slab against its closed form
+    let slab = vec![2.0f64; 9 * 9 * 9];
+    let vol = Volume::new(&slab, [9, 9, 9], 4).unwrap();
+    let spec = CameraSpec { width: 8, height: 8, axis: Some("+z".into()), ..Default::default() };
+    let cam = Camera::new(&vol, &spec).unwrap();
+    let tf = Transfer { q: vec![0.0, 10.0], rgb: vec![[0.3, 0.6, 0.9]; 2], opacity: 1.0 };
+    let o = ColorOptions { sigma: 0.1, ..Default::default() };
+    let (rgba, _) = render_color(&vol, &cam, &tf, &o).unwrap();
+    let t = (-0.1f64 * 2.0 * 6.0).exp();
+    let px = &rgba[4 * (4 * 8 + 4)..4 * (4 * 8 + 4) + 4];
+    assert!((px[1] - 0.6 * (1.0 - t)).abs() < 1e-12 && (px[3] - (1.0 - t)).abs() < 1e-12);
+    assert!(Transfer::builtin("nosuch", 0.0, 1.0).is_none());
+    let vir = Transfer::builtin("viridis", 0.0, 100.0).unwrap();
+    assert_eq!(vir.q.len(), 17);
+    // a coloured session has render_color's bits after a brush
+    let n = 12;
+    let p = values(n * n * n, 9);
+    let vol = Volume::new(&p, [12, 12, 12], 4).unwrap();
+    let spec = CameraSpec { width: 20, height: 18, dir: Some([1.0, 2.0, 3.0]), ..Default::default() };
+    let cam = Camera::new(&vol, &spec).unwrap();
+    let mut s = Session::storeless(&vol, &cam, None).unwrap();
+    let o = ColorOptions { sigma: 0.02, ..Default::default() };
+    s.set_color(Some((&vir, &o))).unwrap();
+    s.brush(BrushOp::Add, [6.0, 6.0, 6.0], 2.5, 30.0).unwrap();
+    let (got, _) = s.color(0, Rect { x0: 0, y0: 0, x1: 20, y1: 18 }).unwrap();
+    let now = s.coeffs().to_vec();
+    let vol2 = Volume::new(&now, [12, 12, 12], 4).unwrap();
+    let (want, _) = render_color(&vol2, &cam, &vir, &o).unwrap();
+    assert!(got.iter().zip(&want).all(|(a, b)| a.to_bits() == b.to_bits()));
+}
+
