@@ -533,3 +533,28 @@ def test_store_view_and_its_symmetry(chair, tmp_path, browser):
         page.close()
     finally:
         v.close()
+
+
+def test_colour_view(chair, tmp_path, browser):
+    """--colormap: the canvas is `render --colormap --png` byte for byte;
+    a stroke recolours the rays it touched (the session's colour), and
+    undo returns the same bytes."""
+    flags = ["--colormap", "ct", "--dir", "1,2,3", "--size", "120x100", "--background",
+             "0.1,0.1,0.2"]
+    v = Viewer([str(chair), *flags], tmp_path)
+    try:
+        page = open_page(browser, v)
+        sv = "window.splinecastViewer"
+        assert page.evaluate(f"{sv}.state().color")
+        before = canvas(page)
+        run_ok("render", "--coeffs", str(chair), *flags, "--png", str(tmp_path / "c.png"))
+        assert (before[..., :3] == png_rgb(tmp_path / "c.png")).all()
+        stamps = page.evaluate(f"{sv}.stroke('add', [[60, 50], [63, 51]], 2.5, 60)")
+        assert stamps and (canvas(page) != before).any()
+        page.evaluate(f"{sv}.undo()")
+        page.evaluate(f"{sv}.idle()")
+        assert (canvas(page) == before).all()
+        assert not page.errors
+        page.close()
+    finally:
+        v.close()

@@ -27,6 +27,7 @@ from .subjects import SceneSubject, VolumeSubject
 FRAME = struct.Struct("<BBHiiiiiiIII")
 FLAG_SHADE = 1    # an S plane follows Y
 FLAG_PREVIEW = 2  # a low-resolution preview of a view being turned
+FLAG_COLOR = 4    # R, G, B doubles (interleaved) instead of Y and S
 PREVIEW_SCALE = 2  # preview side = view side / 2 (a 512^2 view previews at 256^2)
 
 
@@ -77,6 +78,15 @@ class Document:
             img = self.live.image(v)
             self.sigmas.append(auto_sigma(img.tau, img.alpha) if a.sigma == "auto"
                                else float(a.sigma))
+        # colour: emission and absorption, as render --colormap (the main
+        # view's sigma for every view)
+        self.colormap = a.colormap
+        self._color_kw = None
+        if self.colormap is not None:
+            self._color_kw = dict(colormap=self.colormap, value_range=a.color_range,
+                                  sigma=self.sigmas[0], tol=a.tol, background=tuple(a.background),
+                                  threads=self.threads)
+            self.live.s.set_color(**self._color_kw)
         self.stroke: Optional[List[Stamp]] = None
         self.stroke_args = None
         self.strokes = 0
@@ -96,6 +106,8 @@ class Document:
         self.live = self.subject.open(cam, coeffs, self._session_kw(), self.on_store,
                                       (self.width, self.height))
         self.camera = cam
+        if getattr(self, "_color_kw", None):
+            self.live.s.set_color(**self._color_kw)
         if old is not None:
             old.close()
 
@@ -112,7 +124,8 @@ class Document:
                 "blend": self.blend, "color": list(self.color), "sigma": self.sigmas[0],
                 "iso": self.iso, "undo": hist["undo"], "redo": hist["redo"],
                 "strokes": self.strokes, "on_store": self.on_store,
-                "scene": self.subject.scene, "out_coeffs": os.path.basename(self.out_coeffs)}
+                "scene": self.subject.scene, "color": self.colormap is not None,
+                "out_coeffs": os.path.basename(self.out_coeffs)}
 
     # -- frames -----------------------------------------------------------
 
@@ -124,7 +137,14 @@ class Document:
         return head + Y.tobytes() + (S.tobytes() if shade else b"")
 
     def frame(self, view: int, rect, seq: int = 0) -> bytes:
-        """One binary frame: the header, then Y and (shaded) S of rect."""
+        """One binary frame: the header, then Y and (shaded) S of rect; or,
+        coloured, its R, G, B."""
+        if self.colormap is not None:
+            rgb = self.live.color(view, rect)
+            x0, y0, x1, y1 = rect
+            w, h = self.views()[view]
+            head = FRAME.pack(1, FLAG_COLOR, view, x0, y0, x1, y1, w, h, seq & 0xFFFFFFFF, 0, 0)
+            return head + rgb.tobytes()
         Y, S = self.live.planes(view, rect, self.sigmas[view], self.window)
         return self._frame(view, rect, seq, Y, S, 0, self.views()[view], self.shaded)
 

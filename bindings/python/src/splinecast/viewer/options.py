@@ -95,6 +95,12 @@ def parser() -> argparse.ArgumentParser:
     g.add_argument("--sigma", type=_level, default="auto")
     g.add_argument("--window", type=_floats(2, "--window"))
     g.add_argument("--threads", type=int, default=0)
+    g = p.add_argument_group("colour (as in render: emission and absorption)")
+    g.add_argument("--colormap", help="viridis, ct, gray, or a CSV / JSON file of control points")
+    g.add_argument("--color-range", type=_floats(2, "--color-range"),
+                   help="LO,HI where a built-in map spreads (default: the coefficients' range)")
+    g.add_argument("--background", type=_floats(3, "--background"), default=(0.0, 0.0, 0.0))
+    g.add_argument("--tol", type=float, default=1e-6)
     g = p.add_argument_group("sessions")
     g.add_argument("--store", help="a weight store whose view is the first one shown")
     g.add_argument("--mem", default=None, help="the store's page cache budget (e.g. 256M)")
@@ -164,6 +170,13 @@ def parse(argv=None) -> Options:
         p.error("--window: LO,HI with LO < HI")
     if a.sigma != "auto" and not a.sigma >= 0:
         p.error("--sigma: a number >= 0 or auto")
+    if a.colormap is not None and (a.iso is not None or a.iso_below is not None or a.window):
+        p.error("--colormap renders emission and absorption: not with --iso, --iso-below or "
+                "--window")
+    if a.colormap is not None and (a.store or a.views):
+        p.error("--colormap: the coloured viewer takes one storeless view (no --store, --views)")
+    if not 0 < a.tol < 1:
+        p.error("--tol: a number in (0, 1)")
     if not 0 <= a.port <= 65535:
         p.error("--port: 0..65535")
     extra = [x for x in a.views.split(",") if x]
@@ -180,6 +193,8 @@ def parse(argv=None) -> Options:
             with open(path, "rb") as f:
                 is_scene = "patches" in json.loads(f.read().decode("utf-8"))
             if is_scene:
+                if a.colormap is not None:
+                    p.error("--colormap: scenes do not colour yet")
                 if not have_scenes:
                     p.error(f"{path}: a scene, and this splinecast was built without scenes")
                 if extra:

@@ -23,6 +23,11 @@ class VolumeLive:
     def planes(self, view, rect, sigma, window):
         return self.s.display_planes(rect, view, sigma=sigma, window=window)
 
+    def color(self, view, rect):
+        """R, G, B doubles of rect, interleaved (a coloured session)."""
+        rgba, _ = self.s.color_image(view, rect)
+        return np.ascontiguousarray(rgba[..., :3])
+
     def take_dirty(self, view):
         return self.s.take_dirty(view)
 

@@ -41,3 +41,18 @@ export function colourRect(rgba, W, Y, S, x0, y0, w, h, shaded, blend, color) {
     }
   }
 }
+
+// A coloured frame (emission and absorption): rgb holds R, G, B doubles a
+// pixel of the rectangle (x0, y0, w, h), quantized as the PNG writer does.
+export function colourRGB(rgba, W, rgb, x0, y0, w, h) {
+  for (let r = 0; r < h; r++) {
+    for (let c = 0; c < w; c++) {
+      const i = 3 * (r * w + c), o = 4 * ((y0 + r) * W + x0 + c);
+      rgba[o] = byteOf(rgb[i]);
+      rgba[o + 1] = byteOf(rgb[i + 1]);
+      rgba[o + 2] = byteOf(rgb[i + 2]);
+      rgba[o + 3] = 255;
+    }
+  }
+}
+

@@ -3,12 +3,12 @@
 // into orbit / pan / zoom or brush strokes.  window.splinecastViewer is the
 // surface automation drives: ready(), stats(), stroke(...), which run the
 // same code the mouse does.
-import { colourRect } from "./colour.js";
+import { colourRect, colourRGB } from "./colour.js";
 
 const $ = (id) => document.getElementById(id);
 const token = new URLSearchParams(location.search).get("token") || "";
 const HEADER = 40; // bytes: kind, flags, view, x0, y0, x1, y1, width, height, seq, pad
-const FLAG_SHADE = 1, FLAG_PREVIEW = 2;
+const FLAG_SHADE = 1, FLAG_PREVIEW = 2, FLAG_COLOR = 4;
 const DEG_PER_PIXEL = 0.4;
 
 let state = null;          // the server's last state message
@@ -110,10 +110,18 @@ function paint(buf) {
   const x1 = h.getInt32(12, true), y1 = h.getInt32(16, true);
   const W = h.getInt32(20, true), H = h.getInt32(24, true);
   const w = x1 - x0, hh = y1 - y0, n = w * hh;
-  const Y = new Float64Array(buf, HEADER, n);
-  const S = flags & FLAG_SHADE ? new Float64Array(buf, HEADER + 8 * n, n) : null;
   const view = views[vi];
   if (!view) return;
+  if (flags & FLAG_COLOR) { // emission and absorption: R, G, B a pixel
+    const rgb = new Float64Array(buf, HEADER, 3 * n);
+    colourRGB(view.image.data, view.W, rgb, x0, y0, w, hh);
+    view.ctx.putImageData(view.image, 0, 0, x0, y0, w, hh);
+    frames++;
+    recentFrames.push(performance.now());
+    return;
+  }
+  const Y = new Float64Array(buf, HEADER, n);
+  const S = flags & FLAG_SHADE ? new Float64Array(buf, HEADER + 8 * n, n) : null;
   if (flags & FLAG_PREVIEW) { // a low-resolution frame of the view being turned
     const off = new OffscreenCanvas(W, H);
     const octx = off.getContext("2d");
@@ -142,6 +150,7 @@ function paint(buf) {
 }
 
 function repaintAll() {
+  if (state && state.color) return; // a coloured view has no blend to change
   for (const v of views) {
     if (!v) continue;
     colourRect(v.image.data, v.W, v.Y, v.S, 0, 0, v.W, v.H, v.shaded, currentBlend(),
