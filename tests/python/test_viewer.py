@@ -545,7 +545,7 @@ def test_colour_view(chair, tmp_path, browser):
     try:
         page = open_page(browser, v)
         sv = "window.splinecastViewer"
-        assert page.evaluate(f"{sv}.state().color")
+        assert page.evaluate(f"{sv}.state().colored")
         before = canvas(page)
         run_ok("render", "--coeffs", str(chair), *flags, "--png", str(tmp_path / "c.png"))
         assert (before[..., :3] == png_rgb(tmp_path / "c.png")).all()

@@ -124,7 +124,7 @@ class Document:
                 "blend": self.blend, "color": list(self.color), "sigma": self.sigmas[0],
                 "iso": self.iso, "undo": hist["undo"], "redo": hist["redo"],
                 "strokes": self.strokes, "on_store": self.on_store,
-                "scene": self.subject.scene, "color": self.colormap is not None,
+                "scene": self.subject.scene, "colored": self.colormap is not None,
                 "out_coeffs": os.path.basename(self.out_coeffs)}
 
     # -- frames -----------------------------------------------------------

@@ -150,7 +150,7 @@ function paint(buf) {
 }
 
 function repaintAll() {
-  if (state && state.color) return; // a coloured view has no blend to change
+  if (state && state.colored) return; // a coloured view has no blend to change
   for (const v of views) {
     if (!v) continue;
     colourRect(v.image.data, v.W, v.Y, v.S, 0, 0, v.W, v.H, v.shaded, currentBlend(),
