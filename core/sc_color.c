@@ -173,35 +173,6 @@ static void sc__emit_at(const sc__emit *e, double t, double out[3])
         out[k] = c[k] * w;
 }
 
-/* Gauss-Kronrod on [a, b]: K15 into res, max over channels |K15 - G7|. */
-static double sc__gk(const sc__emit *e, double a, double b, double res[3])
-{
-    double mid = 0.5 * (a + b), half = 0.5 * (b - a);
-    double fc[3], k[3], g[3];
-    sc__emit_at(e, mid, fc);
-    for (int c = 0; c < 3; c++) {
-        k[c] = WGK[7] * fc[c];
-        g[c] = WG[3] * fc[c];
-    }
-    for (int j = 0; j < 7; j++) {
-        double f1[3], f2[3];
-        sc__emit_at(e, mid - half * XGK[j], f1);
-        sc__emit_at(e, mid + half * XGK[j], f2);
-        for (int c = 0; c < 3; c++) {
-            k[c] += WGK[j] * (f1[c] + f2[c]);
-            if (j & 1)
-                g[c] += WG[j / 2] * (f1[c] + f2[c]);
-        }
-    }
-    double err = 0;
-    for (int c = 0; c < 3; c++) {
-        res[c] = half * k[c];
-        double d = fabs(half * (k[c] - g[c]));
-        err = d > err ? d : err;
-    }
-    return err;
-}
-
 /* The 7-point Kronrod rule with its embedded 3-point Gauss rule: the
  * first try on a piece (the integrand is smooth between kinks: one K7 is
  * often within the tolerance); K15 where it is not. */
@@ -215,23 +186,28 @@ static const double WK7[4] = {0.104656226026467265193823857192073,
 static const double WG3[2] = {0.555555555555555555555555555555556,
                               0.888888888888888888888888888888889};
 
-static double sc__gk7(const sc__emit *e, double a, double b, double res[3])
+/* A Kronrod rule of 2m + 1 points on [a, b] (X, WK: its m positive nodes
+ * and weights, then the centre's; WG: the embedded Gauss rule's weights,
+ * on the odd nodes and the centre): K into res, the largest |K - G| over
+ * the channels returned. */
+static double sc__kronrod(const sc__emit *e, double a, double b, int m, const double *X,
+                          const double *WK, const double *WG_, double res[3])
 {
     double mid = 0.5 * (a + b), half = 0.5 * (b - a);
     double fc[3], k[3], g[3];
     sc__emit_at(e, mid, fc);
     for (int c = 0; c < 3; c++) {
-        k[c] = WK7[3] * fc[c];
-        g[c] = WG3[1] * fc[c];
+        k[c] = WK[m] * fc[c];
+        g[c] = WG_[m / 2] * fc[c];
     }
-    for (int j = 0; j < 3; j++) {
+    for (int j = 0; j < m; j++) {
         double f1[3], f2[3];
-        sc__emit_at(e, mid - half * XK7[j], f1);
-        sc__emit_at(e, mid + half * XK7[j], f2);
+        sc__emit_at(e, mid - half * X[j], f1);
+        sc__emit_at(e, mid + half * X[j], f2);
         for (int c = 0; c < 3; c++) {
-            k[c] += WK7[j] * (f1[c] + f2[c]);
-            if (j == 1)
-                g[c] += WG3[0] * (f1[c] + f2[c]);
+            k[c] += WK[j] * (f1[c] + f2[c]);
+            if (j & 1)
+                g[c] += WG_[j / 2] * (f1[c] + f2[c]);
         }
     }
     double err = 0;
@@ -249,7 +225,8 @@ static void sc__adapt(const sc__emit *e, double a, double b, double tol, int dep
                       int64_t *budget, double sum[3], double *err)
 {
     double r[3];
-    double est = depth == 0 ? sc__gk7(e, a, b, r) : sc__gk(e, a, b, r);
+    double est = depth == 0 ? sc__kronrod(e, a, b, 3, XK7, WK7, WG3, r)
+                            : sc__kronrod(e, a, b, 7, XGK, WGK, WG, r);
     (*budget)--;
     /* rounding bounds what an estimate can show: below it, bisection
      * cannot improve the result */

@@ -50,25 +50,23 @@ def main():
     z = sc.render(vol, cam, iso=50).z
     hits = np.argwhere(np.isfinite(z))
     rng = np.random.default_rng(3)
-    brush_times = []
+
+    def brushes(s, n=60):
+        times = []
+        for k in range(n):
+            r, c = hits[rng.integers(len(hits))]
+            o, d, _ = cam.ray(int(c), int(r))
+            at = tuple(np.array(o) + z[r, c] * np.array(d))
+            t0 = time.perf_counter()
+            s.brush("add" if k % 2 == 0 else "sub", at, 3.1, 8)
+            times.append(time.perf_counter() - t0)
+        return times
+
     with sc.Session.storeless(vol, cam, iso=50) as s:
         s.set_color(**kw, tol=1e-6)
-        for k in range(60):
-            r, c = hits[rng.integers(len(hits))]
-            o, d, _ = cam.ray(int(c), int(r))
-            at = tuple(np.array(o) + z[r, c] * np.array(d))
-            t0 = time.perf_counter()
-            s.brush("add" if k % 2 == 0 else "sub", at, 3.1, 8)
-            brush_times.append(time.perf_counter() - t0)
-        plain = []
+        brush_times = brushes(s)
         s.set_color(None)
-        for k in range(60):
-            r, c = hits[rng.integers(len(hits))]
-            o, d, _ = cam.ray(int(c), int(r))
-            at = tuple(np.array(o) + z[r, c] * np.array(d))
-            t0 = time.perf_counter()
-            s.brush("add" if k % 2 == 0 else "sub", at, 3.1, 8)
-            plain.append(time.perf_counter() - t0)
+        plain = brushes(s)
     tr = float(np.median(transparent))
     print(f"colour benchmark: chair {mesh}^3 at {size}x{size}, ct map, sigma {sigma:.4g}")
     print(f"transparent render   {tr:.3f} s")

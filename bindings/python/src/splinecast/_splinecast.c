@@ -920,6 +920,59 @@ static PyObject *py_render(PyObject *self, PyObject *args)
     return (PyObject *)img;
 }
 
+/* The emission of a coloured render from Python: a transfer function
+ * (tf_q, tf_rgb float64 buffers, opacity) or, with tf_q None, a 3-tuple
+ * of colour Volumes; into co (tf and the buffers held until
+ * emission_release).  0 with an exception set on failure. */
+typedef struct emission {
+    sc_transfer tf;
+    Py_buffer q, rgb;
+} emission;
+
+static int emission_parse(PyObject *tfq, PyObject *tfrgb, double opacity, PyObject *cvols,
+                          sc_color_opts *co, emission *e)
+{
+    memset(e, 0, sizeof *e);
+    if (tfq != Py_None) {
+        if (PyObject_GetBuffer(tfq, &e->q, PyBUF_C_CONTIGUOUS) != 0)
+            return 0;
+        if (PyObject_GetBuffer(tfrgb, &e->rgb, PyBUF_C_CONTIGUOUS) != 0) {
+            PyBuffer_Release(&e->q);
+            return 0;
+        }
+        if (e->rgb.len != 3 * e->q.len) {
+            PyBuffer_Release(&e->q);
+            PyBuffer_Release(&e->rgb);
+            PyErr_SetString(PyExc_ValueError, "transfer function: three colours a point");
+            return 0;
+        }
+        e->tf = (sc_transfer){(int32_t)(e->q.len / 8), e->q.buf, e->rgb.buf, opacity};
+        co->transfer = &e->tf;
+        return 1;
+    }
+    if (!PyTuple_Check(cvols) || PyTuple_Size(cvols) != 3) {
+        PyErr_SetString(PyExc_ValueError, "colour volume: three Volume channels");
+        return 0;
+    }
+    for (int c = 0; c < 3; c++) {
+        PyObject *v = PyTuple_GET_ITEM(cvols, c);
+        if (!PyObject_TypeCheck(v, &VolumeType)) {
+            PyErr_SetString(PyExc_TypeError, "colour volume: three Volume channels");
+            return 0;
+        }
+        co->color[c] = ((Volume *)v)->vol;
+    }
+    return 1;
+}
+
+static void emission_release(emission *e)
+{
+    if (e->q.obj)
+        PyBuffer_Release(&e->q);
+    if (e->rgb.obj)
+        PyBuffer_Release(&e->rgb);
+}
+
 /* render_color(vol, cam, sigma, tol, (br, bg, bb), tf_q, tf_rgb, opacity,
  * colour volumes (3-tuple or None), threads, max_pieces[, progress]) ->
  * (rgba bytes, err bytes); tf_q / tf_rgb float64 buffers, or None with
@@ -942,40 +995,9 @@ static PyObject *py_render_color(PyObject *self, PyObject *args)
         !py_progress_parse(progress, &pp))
         return NULL;
     co.max_pieces = pieces;
-    Py_buffer bq = {0}, brgb = {0};
-    sc_transfer tf;
-    if (tfq != Py_None) {
-        if (PyObject_GetBuffer(tfq, &bq, PyBUF_C_CONTIGUOUS) != 0)
-            return NULL;
-        if (PyObject_GetBuffer(tfrgb, &brgb, PyBUF_C_CONTIGUOUS) != 0) {
-            PyBuffer_Release(&bq);
-            return NULL;
-        }
-        tf.n = (int32_t)(bq.len / 8);
-        tf.q = bq.buf;
-        tf.rgb = brgb.buf;
-        tf.opacity = opacity;
-        if (brgb.len != 3 * bq.len) {
-            PyBuffer_Release(&bq);
-            PyBuffer_Release(&brgb);
-            PyErr_SetString(PyExc_ValueError, "transfer function: three colours a point");
-            return NULL;
-        }
-        co.transfer = &tf;
-    } else {
-        if (!PyTuple_Check(cvols) || PyTuple_Size(cvols) != 3) {
-            PyErr_SetString(PyExc_ValueError, "colour volume: three Volume channels");
-            return NULL;
-        }
-        for (int c = 0; c < 3; c++) {
-            PyObject *v = PyTuple_GET_ITEM(cvols, c);
-            if (!PyObject_TypeCheck(v, &VolumeType)) {
-                PyErr_SetString(PyExc_TypeError, "colour volume: three Volume channels");
-                return NULL;
-            }
-            co.color[c] = ((Volume *)v)->vol;
-        }
-    }
+    emission em;
+    if (!emission_parse(tfq, tfrgb, opacity, cvols, &co, &em))
+        return NULL;
     co.progress = py_progress_fn(&pp);
     co.progress_user = &pp;
     sc_camera_info ci;
@@ -983,8 +1005,7 @@ static PyObject *py_render_color(PyObject *self, PyObject *args)
     size_t n = (size_t)ci.width * ci.height;
     PyObject *rgba, *err;
     if (!new_bytes_pair(n * 32, n * 8, &rgba, &err)) {
-        PyBuffer_Release(&bq);
-        PyBuffer_Release(&brgb);
+        emission_release(&em);
         return NULL;
     }
     sc_status st;
@@ -992,10 +1013,7 @@ static PyObject *py_render_color(PyObject *self, PyObject *args)
     st = sc_render_color(vol->vol, cam->cam, &co, (double *)PyBytes_AS_STRING(rgba),
                          (double *)PyBytes_AS_STRING(err));
     Py_END_ALLOW_THREADS
-    if (bq.obj)
-        PyBuffer_Release(&bq);
-    if (brgb.obj)
-        PyBuffer_Release(&brgb);
+    emission_release(&em);
     if (st != SC_OK) {
         Py_DECREF(rgba);
         Py_DECREF(err);
@@ -1856,42 +1874,14 @@ static PyObject *session_set_color_locked(Session *o, PyObject *args)
                           &co.threads, &pieces))
         return NULL;
     co.max_pieces = pieces;
-    Py_buffer bq = {0}, brgb = {0};
-    sc_transfer tf;
-    if (tfq != Py_None) {
-        if (PyObject_GetBuffer(tfq, &bq, PyBUF_C_CONTIGUOUS) != 0)
-            return NULL;
-        if (PyObject_GetBuffer(tfrgb, &brgb, PyBUF_C_CONTIGUOUS) != 0) {
-            PyBuffer_Release(&bq);
-            return NULL;
-        }
-        tf.n = (int32_t)(bq.len / 8);
-        tf.q = bq.buf;
-        tf.rgb = brgb.buf;
-        tf.opacity = opacity;
-        co.transfer = &tf;
-    } else {
-        if (!PyTuple_Check(cvols) || PyTuple_Size(cvols) != 3) {
-            PyErr_SetString(PyExc_ValueError, "colour volume: three Volume channels");
-            return NULL;
-        }
-        for (int c = 0; c < 3; c++) {
-            PyObject *v = PyTuple_GET_ITEM(cvols, c);
-            if (!PyObject_TypeCheck(v, &VolumeType)) {
-                PyErr_SetString(PyExc_TypeError, "colour volume: three Volume channels");
-                return NULL;
-            }
-            co.color[c] = ((Volume *)v)->vol;
-        }
-    }
+    emission em;
+    if (!emission_parse(tfq, tfrgb, opacity, cvols, &co, &em))
+        return NULL;
     sc_status st;
     Py_BEGIN_ALLOW_THREADS
     st = sc_session_set_color(o->s, &co);
     Py_END_ALLOW_THREADS
-    if (bq.obj)
-        PyBuffer_Release(&bq);
-    if (brgb.obj)
-        PyBuffer_Release(&brgb);
+    emission_release(&em);
     if (st != SC_OK)
         return raise_ctx(o->ctx, st);
     Py_RETURN_NONE;
