@@ -823,8 +823,8 @@ class Session(_Sculpting):
         """A Volume over the current coefficients with the session's mesh
         (for ranges and shapes)."""
         if self._volume is None:
-            raise Error("set_color: this session was made from a store; give value_range "
-                        "and the colour volume's mesh through a storeless session")
+            raise Error("set_color: from Python, colour takes a storeless session (a store "
+                        "session does not hold the Volume the options are checked against)")
         return self._volume
 
     def set_history(self, size: Union[int, str, None]) -> None:
