@@ -468,13 +468,13 @@ static float sc__round_up(double v)
     return (double)f < v ? nextafterf(f, INFINITY) : f;
 }
 
-void sc__color_field_refresh(sc__color_field *f, const int32_t ijk[3])
+void sc__color_field_refresh(sc__color_field *f, const int32_t clo[3], const int32_t chi[3])
 {
     const sc_volume *vol = f->vol;
     int lo[3], hi[3];
-    for (int a = 0; a < 3; a++) { /* the cells whose blocks hold it */
-        lo[a] = ijk[a] > vol->cell_lo[a] ? ijk[a] : vol->cell_lo[a];
-        hi[a] = ijk[a] + vol->o[a] - 1 < vol->cell_hi[a] ? ijk[a] + vol->o[a] - 1 : vol->cell_hi[a];
+    for (int a = 0; a < 3; a++) { /* the cells whose blocks hold any of them */
+        lo[a] = clo[a] > vol->cell_lo[a] ? clo[a] : vol->cell_lo[a];
+        hi[a] = chi[a] + vol->o[a] - 1 < vol->cell_hi[a] ? chi[a] + vol->o[a] - 1 : vol->cell_hi[a];
     }
     int cell[3];
     for (cell[0] = lo[0]; cell[0] <= hi[0]; cell[0]++)

@@ -24,9 +24,10 @@ typedef struct sc__color_field {
 sc_status sc__color_field_make(const sc_volume *vol, const sc_color_opts *opts, int own,
                                sc__color_field *f);
 void sc__color_field_free(sc__color_field *f);
-/* The bounds of the cells whose blocks hold coefficient ijk, from the
- * volume's coefficients now (after an edit). */
-void sc__color_field_refresh(sc__color_field *f, const int32_t ijk[3]);
+/* The bounds of the cells whose blocks hold any coefficient of the box
+ * clo..chi (inclusive), from the volume's coefficients now (after an
+ * edit): each cell once, however many of its coefficients changed. */
+void sc__color_field_refresh(sc__color_field *f, const int32_t clo[3], const int32_t chi[3]);
 /* One pixel of cam: rgba[4] and its estimate (err may be NULL).  A
  * function of the coefficients along the ray only: the same bits from a
  * render or a session. */

@@ -20,7 +20,7 @@
 
 #include <string.h>
 
-typedef struct sc__hist_pix {
+typedef struct sc__hist_pix { /* p first: sc__rec_color reads it in place */
     int64_t p;
     double before, after;
 } sc__hist_pix;
@@ -250,11 +250,8 @@ static void sc__rec_color(sc_session *s, const sc__hist_rec *r)
     if (!s->color)
         return;
     sc__color_update(s, r->coefs, r->nc, 0);
-    for (int k = 0; k < r->nviews; k++) {
-        const sc__hist_view *hv = &r->views[k];
-        for (size_t t = 0; t < hv->npix; t++)
-            sc__color_update_pixels(s, k, &hv->pix[t].p, 1);
-    }
+    for (int k = 0; k < r->nviews; k++) /* one call a view, over the records' p */
+        sc__color_update_pixels(s, k, r->views[k].pix, sizeof(sc__hist_pix), r->views[k].npix);
 }
 
 static sc_status sc__history_move(sc_session *s, int undo, sc_rect *dirty)

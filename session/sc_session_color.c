@@ -25,7 +25,8 @@ typedef struct sc__color_task {
     const sc_camera *cam;
     int32_t w;
     double *rgba, *err;
-    const int64_t *pixels; /* NULL: all, in order */
+    const char *pixels;    /* the first pixel's int64 index; NULL: all, in order */
+    size_t stride;         /* bytes from one index to the next */
     size_t n;
 } sc__color_task;
 
@@ -37,19 +38,22 @@ static sc_status sc__color_chunk(void *p, size_t task, int worker)
     const sc__color_task *t = p;
     size_t end = (task + 1) * SC__COLOR_CHUNK < t->n ? (task + 1) * SC__COLOR_CHUNK : t->n;
     for (size_t i = task * SC__COLOR_CHUNK; i < end; i++) {
-        int64_t x = t->pixels ? t->pixels[i] : (int64_t)i;
+        int64_t x = (int64_t)i;
+        if (t->pixels)
+            memcpy(&x, t->pixels + i * t->stride, sizeof x);
         sc__color_pixel(&t->c->field, t->cam, (int32_t)(x % t->w), (int32_t)(x / t->w),
                         t->rgba + 4 * x, t->err + x);
     }
     return SC_OK;
 }
 
-/* Integrate the rays of pixels (n of them; NULL: every pixel) of view k. */
-static void sc__color_rays(sc_session *s, int k, const int64_t *pixels, size_t n)
+/* Integrate the rays of n pixels of view k, whose int64 indices stand
+ * stride bytes apart from pixels (NULL: every pixel). */
+static void sc__color_rays(sc_session *s, int k, const void *pixels, size_t stride, size_t n)
 {
     sc__session_color *c = s->color;
     const sc__view *v = &s->views[k];
-    sc__color_task t = {c, v->cam, v->w, c->rgba[k], c->err[k], pixels, n};
+    sc__color_task t = {c, v->cam, v->w, c->rgba[k], c->err[k], pixels, stride, n};
     size_t chunks = (n + SC__COLOR_CHUNK - 1) / SC__COLOR_CHUNK;
     sc__parallel par = {chunks, c->field.o.threads, sc__color_chunk, &t, NULL, NULL, "color"};
     if (sc__parallel_for(s->ctx, &par) != SC_OK) /* no thread to be had: here, then */
@@ -67,7 +71,7 @@ static sc_status sc__color_view_planes(sc_session *s, int k)
         return sc__fail(s->ctx, SC_OUT_OF_MEMORY, "session color: no memory for a %dx%d view",
                         (int)s->views[k].w, (int)s->views[k].h);
     c->nviews = k + 1;
-    sc__color_rays(s, k, NULL, np);
+    sc__color_rays(s, k, NULL, 0, np);
     return SC_OK;
 }
 
@@ -115,19 +119,26 @@ sc_status sc__color_add_view(sc_session *s, int k)
 
 void sc__color_update(sc_session *s, const sc__change *ch, size_t nc, int from_journal)
 {
-    if (!s->color)
+    if (!s->color || !nc)
         return;
-    for (size_t i = 0; i < nc; i++)
-        sc__color_field_refresh(&s->color->field, ch[i].ijk);
+    int32_t lo[3], hi[3]; /* the box of the changed coefficients */
+    memcpy(lo, ch[0].ijk, sizeof lo);
+    memcpy(hi, ch[0].ijk, sizeof hi);
+    for (size_t i = 1; i < nc; i++)
+        for (int a = 0; a < 3; a++) {
+            lo[a] = ch[i].ijk[a] < lo[a] ? ch[i].ijk[a] : lo[a];
+            hi[a] = ch[i].ijk[a] > hi[a] ? ch[i].ijk[a] : hi[a];
+        }
+    sc__color_field_refresh(&s->color->field, lo, hi);
     if (from_journal)
         for (int k = 0; k < s->nviews; k++)
-            sc__color_rays(s, k, s->views[k].touched, s->views[k].ntouched);
+            sc__color_rays(s, k, s->views[k].touched, sizeof(int64_t), s->views[k].ntouched);
 }
 
-void sc__color_update_pixels(sc_session *s, int k, const int64_t *pixels, size_t n)
+void sc__color_update_pixels(sc_session *s, int k, const void *pixels, size_t stride, size_t n)
 {
     if (s->color)
-        sc__color_rays(s, k, pixels, n);
+        sc__color_rays(s, k, pixels, stride, n);
 }
 
 sc_status sc_session_view_color(const sc_session *s, int view, const sc_rect *rect, double *rgba,

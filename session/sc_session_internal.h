@@ -109,11 +109,12 @@ void sc__history_free(sc_session *s);
 
 /* Colour (sc_session_color.c): after a committed batch, the cells'
  * bounds around its changes and (from_journal) the rays of the touched
- * pixels of every view; the rays of given pixels of view k (undo); the
+ * pixels of every view; the rays of n pixels of view k whose int64
+ * indices stand stride bytes apart (undo's records); the
  * planes of a view just added; free. */
 typedef struct sc__session_color sc__session_color;
 void sc__color_update(sc_session *s, const sc__change *ch, size_t nc, int from_journal);
-void sc__color_update_pixels(sc_session *s, int k, const int64_t *pixels, size_t n);
+void sc__color_update_pixels(sc_session *s, int k, const void *pixels, size_t stride, size_t n);
 sc_status sc__color_add_view(sc_session *s, int k);
 void sc__color_free(sc_session *s);
 

@@ -130,7 +130,6 @@ function paint(buf) {
     octx.putImageData(img, 0, 0);
     view.ctx.imageSmoothingEnabled = true;
     view.ctx.drawImage(off, 0, 0, view.W, view.H);
-    view.previewing = true;
     previews++;
   } else {
     for (let r = 0; r < hh; r++) { // into the view's planes
@@ -138,9 +137,6 @@ function paint(buf) {
       if (S) view.S.set(S.subarray(r * w, (r + 1) * w), (y0 + r) * view.W + x0);
     }
     view.shaded = !!S;
-    if (view.previewing) { // the whole view comes back: repaint all of it
-      view.previewing = false;
-    }
     colourRect(view.image.data, view.W, view.Y, view.S, x0, y0, w, hh, view.shaded,
                currentBlend(), state.color);
     view.ctx.putImageData(view.image, 0, 0, x0, y0, w, hh);
