@@ -3,29 +3,15 @@ from docs/store-format.md (Table stores): nodes against SciPy quadrature,
 interpolated weights against SciPy reference weights within the stated
 bound, and sculpting on a table store against direct renders."""
 import math
-import os
 import struct
-import subprocess
 
 import numpy as np
-import OpenEXR
 import pytest
 
 import reference as ref
+from cli import run, tau_of
 from splinecast_ctypes import Volume
 from test_store import crc32c
-
-CLI = os.environ.get("SPLINECAST_CLI", "splinecast")
-
-
-def run(*args):
-    return subprocess.run([CLI, *map(str, args)], capture_output=True, text=True)
-
-
-def tau_of(path):
-    with OpenEXR.File(str(path), separate_channels=True) as f:
-        return np.array(f.channels()["tau"].pixels, dtype=np.float64)
-
 
 def read_table_store(path):
     """Header fields and the table, as the format document says."""
