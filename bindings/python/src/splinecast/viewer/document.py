@@ -139,12 +139,9 @@ class Document:
     def frame(self, view: int, rect, seq: int = 0) -> bytes:
         """One binary frame: the header, then Y and (shaded) S of rect; or,
         coloured, its R, G, B."""
-        if self.colormap is not None:
-            rgb = self.live.color(view, rect)
-            x0, y0, x1, y1 = rect
-            w, h = self.views()[view]
-            head = FRAME.pack(1, FLAG_COLOR, view, x0, y0, x1, y1, w, h, seq & 0xFFFFFFFF, 0, 0)
-            return head + rgb.tobytes()
+        if self.colormap is not None:  # R, G, B in place of Y, no S
+            return self._frame(view, rect, seq, self.live.color(view, rect), None, FLAG_COLOR,
+                               self.views()[view], False)
         Y, S = self.live.planes(view, rect, self.sigmas[view], self.window)
         return self._frame(view, rect, seq, Y, S, 0, self.views()[view], self.shaded)
 
