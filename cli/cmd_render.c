@@ -252,13 +252,19 @@ int cli_cmd_render(int argc, char **argv)
         return CLI_USAGE;
     }
     if (color.flag) { /* emission and absorption */
-        if (!color.colormap) {
-            fprintf(stderr, "splinecast render: %s needs --colormap\n", color.flag);
+        if (color.colormap && color.color_volume) {
+            fprintf(stderr, "splinecast render: give --colormap or --color-volume, not both\n");
+            return CLI_USAGE;
+        }
+        if (!color.colormap && !color.color_volume) {
+            fprintf(stderr, "splinecast render: %s needs one of --colormap and --color-volume\n",
+                    color.flag);
             return CLI_USAGE;
         }
         if (store || v.shading || v.extremum || v.window[0] < v.window[1]) {
-            fprintf(stderr, "splinecast render: --colormap renders emission and absorption "
-                            "directly: not with --store, --iso, --mip/--minip or --window\n");
+            fprintf(stderr, "splinecast render: %s renders emission and absorption directly: "
+                            "not with --store, --iso, --mip/--minip or --window\n",
+                    color.colormap ? "--colormap" : "--color-volume");
             return CLI_USAGE;
         }
         return cli_render_color(&v, &color);

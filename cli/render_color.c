@@ -16,6 +16,8 @@ const char CLI_COLOR_HELP[] =
     "  --colormap NAME|FILE.csv emit the colour of a transfer function of q: viridis,\n"
     "                           ct or gray (spread over --color-range), or a CSV file\n"
     "                           of q,r,g,b lines ('#' comments), increasing q\n"
+    "  --color-volume RGB.npy   or emit a colour volume: R, G, B coefficients on the\n"
+    "                           volume's mesh, an array of shape (nu, nv, nw, 3)\n"
     "  --color-range LO,HI      where a built-in map spreads (default: the\n"
     "                           coefficients' min..max)\n"
     "  --background r,g,b       seen through the volume (default 0,0,0)\n"
@@ -31,8 +33,8 @@ void cli_color_init(cli_color *c)
 int cli_color_flag(cli_color *c, int argc, char **argv, int *i)
 {
     const char *f = argv[*i];
-    if (strcmp(f, "--colormap") && strcmp(f, "--color-range") && strcmp(f, "--background") &&
-        strcmp(f, "--tol"))
+    if (strcmp(f, "--colormap") && strcmp(f, "--color-volume") && strcmp(f, "--color-range") &&
+        strcmp(f, "--background") && strcmp(f, "--tol"))
         return 0;
     if (*i + 1 >= argc) {
         fprintf(stderr, "splinecast render: %s needs a value\n", f);
@@ -42,6 +44,8 @@ int cli_color_flag(cli_color *c, int argc, char **argv, int *i)
     c->flag = f;
     if (!strcmp(f, "--colormap")) {
         c->colormap = val;
+    } else if (!strcmp(f, "--color-volume")) {
+        c->color_volume = val;
     } else if (!strcmp(f, "--color-range")) {
         if (!cli_parse_list(val, c->range, 2) || !(c->range[0] < c->range[1])) {
             fprintf(stderr, "splinecast render: --color-range %s: LO,HI with LO < HI\n", val);
@@ -123,6 +127,41 @@ static int read_csv(const char *path, double **q, double **rgb, int32_t *n)
     return ok;
 }
 
+/* The colour volume at path: three volumes on vol's mesh, borrowing the
+ * channel planes *data (release with sc_free after them).  0 (after
+ * printing why) on failure. */
+static int cli_color_volume(sc_context *ctx, const char *path, const sc_volume *vol,
+                            const sc_volume *chan[3], double **data)
+{
+    int64_t dims[3];
+    if (sc_npy_read_channels(ctx, path, 3, data, dims) != SC_OK) {
+        cli_report(ctx, "render --color-volume");
+        return 0;
+    }
+    sc_volume_desc vd;
+    sc_volume_get_desc(vol, &vd);
+    for (int a = 0; a < 3; a++)
+        if (dims[a] != vd.dims[a]) {
+            fprintf(stderr, "splinecast render: --color-volume %s: shape (%lld, %lld, %lld, 3), "
+                            "but the volume's mesh is (%d, %d, %d)\n", path, (long long)dims[0],
+                    (long long)dims[1], (long long)dims[2], (int)vd.dims[0], (int)vd.dims[1],
+                    (int)vd.dims[2]);
+            return 0;
+        }
+    size_t N = (size_t)dims[0] * dims[1] * dims[2];
+    vd.copy_coeffs = 0;
+    for (int k = 0; k < 3; k++) {
+        sc_volume *cv = NULL;
+        vd.coeffs = *data + k * N;
+        if (sc_volume_create(ctx, &vd, &cv) != SC_OK) {
+            cli_report(ctx, "render --color-volume");
+            return 0;
+        }
+        chan[k] = cv;
+    }
+    return 1;
+}
+
 int cli_render_color(cli_view *v, const cli_color *c)
 {
     sc_context *ctx = sc_context_create(NULL);
@@ -132,6 +171,8 @@ int cli_render_color(cli_view *v, const cli_color *c)
     }
     sc_volume *vol = NULL;
     sc_camera *cam = NULL;
+    const sc_volume *chan[3] = {NULL, NULL, NULL};
+    double *cdata = NULL;
     double *data = NULL, *q = NULL, *rgb = NULL, *rgba = NULL, *err = NULL;
     float *planes = NULL;
     int rc = CLI_USAGE;
@@ -143,26 +184,35 @@ int cli_render_color(cli_view *v, const cli_color *c)
     if (!cli_view_resolve(ctx, "render", v, vol))
         goto done;
     double qb[64], rb[192];
-    double lo = c->range[0], hi = c->range[1];
-    if (!(lo < hi)) { /* the coefficients' range */
-        sc_volume_desc vd;
-        sc_volume_get_desc(vol, &vd);
-        size_t cnt = (size_t)vd.dims[0] * vd.dims[1] * vd.dims[2];
-        lo = INFINITY, hi = -INFINITY;
-        for (size_t x = 0; x < cnt; x++) {
-            lo = vd.coeffs[x] < lo ? vd.coeffs[x] : lo;
-            hi = vd.coeffs[x] > hi ? vd.coeffs[x] : hi;
+    int32_t nb = 0;
+    sc_transfer tf = {0, NULL, NULL, 1.0};
+    if (c->color_volume) {
+        if (!cli_color_volume(ctx, c->color_volume, vol, chan, &cdata))
+            goto done;
+    } else {
+        double lo = c->range[0], hi = c->range[1];
+        if (!(lo < hi)) { /* the coefficients' range */
+            sc_volume_desc vd;
+            sc_volume_get_desc(vol, &vd);
+            size_t cnt = (size_t)vd.dims[0] * vd.dims[1] * vd.dims[2];
+            lo = INFINITY, hi = -INFINITY;
+            for (size_t x = 0; x < cnt; x++) {
+                lo = vd.coeffs[x] < lo ? vd.coeffs[x] : lo;
+                hi = vd.coeffs[x] > hi ? vd.coeffs[x] : hi;
+            }
         }
+        nb = sc_colormap(c->colormap, lo, hi, qb, rb, 64);
+        if (nb < 0) {
+            fprintf(stderr, "splinecast render: --colormap %s: the value range %g..%g is empty; "
+                            "give --color-range LO,HI\n", c->colormap, lo, hi);
+            goto done;
+        }
+        if (nb == 0 && !read_csv(c->colormap, &q, &rgb, &n))
+            goto done;
+        tf.n = nb ? nb : n;
+        tf.q = nb ? qb : q;
+        tf.rgb = nb ? rb : rgb;
     }
-    int32_t nb = sc_colormap(c->colormap, lo, hi, qb, rb, 64);
-    if (nb < 0) {
-        fprintf(stderr, "splinecast render: --colormap %s: the value range %g..%g is empty; give "
-                        "--color-range LO,HI\n", c->colormap, lo, hi);
-        goto done;
-    }
-    if (nb == 0 && !read_csv(c->colormap, &q, &rgb, &n))
-        goto done;
-    sc_transfer tf = {nb ? nb : n, nb ? qb : q, nb ? rb : rgb, 1.0};
     if (sc_camera_create(ctx, &v->cam, vol, &cam) != SC_OK) {
         cli_report(ctx, "render");
         goto done;
@@ -198,7 +248,10 @@ int cli_render_color(cli_view *v, const cli_color *c)
     }
     co.tol = c->tol;
     memcpy(co.background, c->background, sizeof co.background);
-    co.transfer = &tf;
+    if (c->color_volume)
+        memcpy(co.color, chan, sizeof chan);
+    else
+        co.transfer = &tf;
     if (sc_render_color(vol, cam, &co, rgba, err) != SC_OK) {
         cli_report(ctx, "render");
         goto done;
@@ -242,6 +295,9 @@ int cli_render_color(cli_view *v, const cli_color *c)
 done:
     free(q), free(rgb), free(rgba), free(err), free(planes);
     sc_camera_destroy(cam);
+    for (int k = 0; k < 3; k++)
+        sc_volume_destroy((sc_volume *)chan[k]);
+    sc_free(ctx, cdata);
     sc_volume_destroy(vol);
     sc_free(ctx, data);
     sc_context_destroy(ctx);

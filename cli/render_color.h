@@ -7,6 +7,7 @@
 
 typedef struct cli_color {
     const char *colormap;   /* a built-in name or a CSV file of q,r,g,b lines */
+    const char *color_volume; /* or a .npy of RGB coefficients, shape mesh + (3,) */
     double range[2];        /* where a built-in map spreads (unset: lo >= hi) */
     double background[3];
     double tol;

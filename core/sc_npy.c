@@ -44,12 +44,14 @@ typedef struct sc__npy_hdr {
     sc__dtype type;
     int fortran;
     int64_t dims[3];
+    int channels; /* a 4-D array's last dimension; 0 for 3-D */
 } sc__npy_hdr;
 
 /* Parse the header from the first avail bytes of a file of size bytes
- * (avail <= size), checking the data length against size. */
-static sc_status sc__npy_header(sc_context *ctx, const char *name, const unsigned char *b,
-                                size_t avail, size_t size, sc__npy_hdr *hd)
+ * (avail <= size), checking the data length against size.  channels 0:
+ * a 3-D array; else a 4-D one whose last dimension is channels. */
+static sc_status sc__npy_header_of(sc_context *ctx, const char *name, const unsigned char *b,
+                                   size_t avail, size_t size, int channels, sc__npy_hdr *hd)
 {
     if (avail < 10 || size < 10 || memcmp(b, "\x93NUMPY", 6) != 0)
         return sc__fail(ctx, SC_FORMAT, "%s: not a .npy file (bad magic)", name);
@@ -128,15 +130,18 @@ static sc_status sc__npy_header(sc_context *ctx, const char *name, const unsigne
             return sc__fail(ctx, SC_FORMAT, "%s: too many dimensions", name);
         shape[nd++] = x;
     }
-    if (nd != 3) {
+    if (nd != (channels ? 4 : 3) || (channels && shape[3] != channels)) {
         char buf[160];
         int w = snprintf(buf, sizeof buf, "(");
         for (int i = 0; i < nd && w < 120; i++)
             w += snprintf(buf + w, sizeof buf - w, i ? ", %lld" : "%lld", (long long)shape[i]);
         snprintf(buf + w, sizeof buf - w, nd == 1 ? ",)" : ")");
+        if (channels)
+            return sc__fail(ctx, SC_FORMAT, "%s: shape %s is not 4-D with a last dimension of %d",
+                            name, buf, channels);
         return sc__fail(ctx, SC_FORMAT, "%s: shape %s is not 3-D", name, buf);
     }
-    size_t count = 1;
+    size_t count = channels ? (size_t)channels : 1;
     for (int i = 0; i < 3; i++) {
         if (shape[i] <= 0)
             return sc__fail(ctx, SC_FORMAT, "%s: shape has an empty dimension", name);
@@ -159,7 +164,14 @@ static sc_status sc__npy_header(sc_context *ctx, const char *name, const unsigne
     hd->type = type;
     hd->fortran = fortran;
     hd->count = count;
+    hd->channels = channels;
     return SC_OK;
+}
+
+static sc_status sc__npy_header(sc_context *ctx, const char *name, const unsigned char *b,
+                                size_t avail, size_t size, sc__npy_hdr *hd)
+{
+    return sc__npy_header_of(ctx, name, b, avail, size, 0, hd);
 }
 
 /* Reading from memory (sc_npy_parse) or a stream, for sc__read_array. */
@@ -243,9 +255,36 @@ sc_status sc__npy_inspect(sc_context *ctx, const char *path, sc__npy_info *out)
     return st;
 }
 
+/* The data after the header: a 3-D array in C order; a 4-D one as
+ * channel planes (channel c's (i, j, k) at c N + (i n1 + j) n2 + k).  In
+ * C order a 4-D array is the 3-D one (n0 n1, n2, channels) with strides
+ * (n2, 1, N); in Fortran order each channel is a 3-D Fortran array after
+ * the one before.  0, or -1 on a short read. */
+static int sc__npy_data(sc__read_fn read, void *user, const sc__npy_hdr *hd, double *out,
+                        unsigned char *buf, size_t bufsize)
+{
+    ptrdiff_t st3[3];
+    sc__npy_strides(hd, st3);
+    if (!hd->channels)
+        return sc__read_array(read, user, &hd->type, hd->dims, hd->fortran, out, st3, buf,
+                              bufsize);
+    size_t N = (size_t)(hd->dims[0] * hd->dims[1] * hd->dims[2]);
+    if (hd->fortran) {
+        for (int c = 0; c < hd->channels; c++)
+            if (sc__read_array(read, user, &hd->type, hd->dims, 1, out + c * N, st3, buf,
+                               bufsize) != 0)
+                return -1;
+        return 0;
+    }
+    int64_t d[3] = {hd->dims[0] * hd->dims[1], hd->dims[2], hd->channels};
+    ptrdiff_t st[3] = {(ptrdiff_t)hd->dims[2], 1, (ptrdiff_t)N};
+    return sc__read_array(read, user, &hd->type, d, 0, out, st, buf, bufsize);
+}
+
 /* Reads the header, then the data in chunks straight into the result: the
  * peak is the array plus one chunk, not twice the file. */
-sc_status sc_npy_read(sc_context *ctx, const char *path, double **data, int64_t dims[3])
+static sc_status sc__npy_load(sc_context *ctx, const char *path, int channels, double **data,
+                              int64_t dims[3])
 {
     if (!path)
         return sc__fail(ctx, SC_INVALID_ARGUMENT, "npy: path is NULL");
@@ -280,15 +319,12 @@ sc_status sc_npy_read(sc_context *ctx, const char *path, double **data, int64_t 
     memset(&hd, 0, sizeof hd);
     if (fread(buf, 1, first, f) != first)
         st = sc__fail(ctx, SC_IO, "%s: read error", path);
-    else if ((st = sc__npy_header(ctx, path, buf, first, size, &hd)) == SC_OK &&
+    else if ((st = sc__npy_header_of(ctx, path, buf, first, size, channels, &hd)) == SC_OK &&
              !(out = sc__alloc(ctx, hd.count * sizeof(double))))
         st = SC_OUT_OF_MEMORY;
     if (st == SC_OK && fseek(f, (long)hd.offset, SEEK_SET) != 0)
         st = sc__fail(ctx, SC_IO, "%s: seek error", path);
-    ptrdiff_t st3[3];
-    sc__npy_strides(&hd, st3);
-    if (st == SC_OK && sc__read_array(sc__file_read, f, &hd.type, hd.dims, hd.fortran, out, st3,
-                                      buf, CHUNK) != 0)
+    if (st == SC_OK && sc__npy_data(sc__file_read, f, &hd, out, buf, CHUNK) != 0)
         st = sc__fail(ctx, SC_IO, "%s: read error", path);
     fclose(f);
     sc__free(ctx, buf);
@@ -299,6 +335,20 @@ sc_status sc_npy_read(sc_context *ctx, const char *path, double **data, int64_t 
     memcpy(dims, hd.dims, sizeof hd.dims);
     *data = out;
     return SC_OK;
+}
+
+sc_status sc_npy_read(sc_context *ctx, const char *path, double **data, int64_t dims[3])
+{
+    return sc__npy_load(ctx, path, 0, data, dims);
+}
+
+sc_status sc_npy_read_channels(sc_context *ctx, const char *path, int channels, double **data,
+                               int64_t dims[3])
+{
+    if (channels < 1 || channels > 64)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "%s: channels %d: 1..64", path ? path : "npy",
+                        channels);
+    return sc__npy_load(ctx, path, channels, data, dims);
 }
 
 static int sc__write_all(int fd, const void *p, size_t n)

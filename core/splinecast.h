@@ -555,6 +555,12 @@ SC_API sc_status sc_percentiles(sc_context *ctx, const double *values, size_t n,
  * message names the file and the problem. */
 SC_API sc_status sc_npy_read(sc_context *ctx, const char *path,
                              double **data, int64_t dims[3]);
+/* Read a 4-D .npy of shape dims + (channels,) (types, versions and orders
+ * as sc_npy_read) into channel planes: channel c's element (i, j, k) at
+ * data[c N + (i dims[1] + j) dims[2] + k], N = dims[0] dims[1] dims[2].
+ * Colour volumes are such arrays, channels 3. */
+SC_API sc_status sc_npy_read_channels(sc_context *ctx, const char *path, int channels,
+                                      double **data, int64_t dims[3]);
 /* The shape of a .npy (its header checked as sc_npy_read checks it, the
  * data not read). */
 SC_API sc_status sc_npy_shape(sc_context *ctx, const char *path, int64_t dims[3]);

@@ -222,6 +222,51 @@ def test_cli_colormap_exr_png(tmp_path):
     assert not (tmp_path / "b.png").exists()
 
 
+def test_cli_color_volume(tmp_path):
+    """splinecast render --color-volume RGB.npy: a constant-density slab
+    with a colour volume of constant channels against the closed form, in
+    C and Fortran order and as float32; a random colour volume as
+    render_color gives it; wrong shapes and flag mixes refused."""
+    from cli import channels, run, run_ok  # noqa: PLC0415
+    q0, sigma, c = 3.0, 0.05, (0.2, 0.5, 0.8)
+    np.save(tmp_path / "c.npy", np.full((8, 9, 10), q0))
+    cv = np.empty((8, 9, 10, 3))
+    cv[...] = c
+    np.save(tmp_path / "rgb.npy", cv)
+    np.save(tmp_path / "rgbf.npy", np.asfortranarray(cv.astype(np.float32)))
+    flags = ["render", "--coeffs", tmp_path / "c.npy", "--axis", "+y", "--size", "20x16",
+             "--sigma", sigma, "--tol", "1e-9"]
+    T = math.exp(-sigma * q0 * (9 - 3))
+    for f in ("rgb.npy", "rgbf.npy"):
+        run_ok(*flags, "--color-volume", tmp_path / f, "--out", tmp_path / "c.exr")
+        ch = channels(tmp_path / "c.exr")
+        for name, want in zip("RGB", c):
+            assert abs(ch[name][8, 10] - want * (1 - T)) < 1e-6
+        assert abs(ch["A"][8, 10] - (1 - T)) < 1e-6
+    rng = np.random.default_rng(5)
+    P = rng.uniform(0, 4, (8, 9, 10))
+    rgb = rng.uniform(0, 1, (8, 9, 10, 3))
+    np.save(tmp_path / "p.npy", P)
+    np.save(tmp_path / "rand.npy", rgb)
+    run_ok("render", "--coeffs", tmp_path / "p.npy", "--size", "24x20", "--sigma", "0.2",
+           "--color-volume", tmp_path / "rand.npy", "--out", tmp_path / "r.exr")
+    vol = sc.Volume(P)
+    want, _ = sc.render_color(vol, vol.camera(24, 20), color_volume=rgb, sigma=0.2)
+    ch = channels(tmp_path / "r.exr")
+    for k, name in enumerate("RGBA"):
+        assert np.array_equal(ch[name], want[..., k].astype(np.float32))
+    np.save(tmp_path / "short.npy", rgb[:, :, :9])
+    for extra, msg in ((["--color-volume", tmp_path / "c.npy"], "not 4-D"),
+                       (["--color-volume", tmp_path / "short.npy"], "mesh is (8, 9, 10)"),
+                       (["--color-volume", tmp_path / "rgb.npy", "--colormap", "ct"],
+                        "not both"),
+                       (["--color-volume", tmp_path / "rgb.npy", "--iso", "1"], "--color-volume"),
+                       (["--background", "0,0,0"], "one of --colormap and --color-volume")):
+        r = run(*flags, *extra, "--png", tmp_path / "b.png")
+        assert r.returncode == 2 and msg in r.stderr, (extra, r.stderr)
+    assert not (tmp_path / "b.png").exists()
+
+
 def test_colored_session_equals_full_renders():
     """A coloured session after random brushes (and undo, redo, a side
     view) has the bits of render_color for its current coefficients:

@@ -451,20 +451,26 @@ impl Default for ColorOptions {
     }
 }
 
-/// The C options for `tf` (whose arrays must outlive their use).
-fn color_raw(tf: &Transfer, flat: &[f64], o: &ColorOptions, raw_tf: &mut ffi::sc_transfer)
-             -> ffi::sc_color_opts {
+/// The C options of `o`, no emission set yet.
+fn color_opts(o: &ColorOptions) -> ffi::sc_color_opts {
     let mut co = unsafe {
         let mut co = std::mem::MaybeUninit::<ffi::sc_color_opts>::zeroed();
         ffi::sc_color_opts_init(co.as_mut_ptr());
         co.assume_init()
     };
-    *raw_tf = ffi::sc_transfer { n: tf.q.len() as i32, q: tf.q.as_ptr(), rgb: flat.as_ptr(),
-                                 opacity: tf.opacity };
     co.sigma = o.sigma;
     co.tol = o.tol;
     co.background = o.background;
     co.threads = o.threads;
+    co
+}
+
+/// The C options for `tf` (whose arrays must outlive their use).
+fn color_raw(tf: &Transfer, flat: &[f64], o: &ColorOptions, raw_tf: &mut ffi::sc_transfer)
+             -> ffi::sc_color_opts {
+    let mut co = color_opts(o);
+    *raw_tf = ffi::sc_transfer { n: tf.q.len() as i32, q: tf.q.as_ptr(), rgb: flat.as_ptr(),
+                                 opacity: tf.opacity };
     co.transfer = raw_tf;
     co
 }
@@ -479,6 +485,23 @@ pub fn render_color(vol: &Volume, cam: &Camera, tf: &Transfer, o: &ColorOptions)
     let flat: Vec<f64> = tf.rgb.iter().flatten().copied().collect();
     let mut raw_tf = ffi::sc_transfer { n: 0, q: ptr::null(), rgb: ptr::null(), opacity: 1.0 };
     let co = color_raw(tf, &flat, o, &mut raw_tf);
+    vol.ctx.check(unsafe {
+        ffi::sc_render_color(vol.raw, cam.raw, &co, rgba.as_mut_ptr(), err.as_mut_ptr())
+    })?;
+    Ok((rgba, err))
+}
+
+/// Emission-absorption render with a colour volume: `rgb` holds the R, G
+/// and B channels as volumes on `vol`'s mesh (dims, orders, domain and
+/// placement equal); the emitted colour is their value along the ray.
+/// Returns (rgba, error estimate) as [`render_color`].
+pub fn render_color_volume(vol: &Volume, cam: &Camera, rgb: [&Volume; 3], o: &ColorOptions)
+                           -> Result<(Vec<f64>, Vec<f64>)> {
+    let info = cam.info();
+    let n = info.width as usize * info.height as usize;
+    let (mut rgba, mut err) = (vec![0f64; 4 * n], vec![0f64; n]);
+    let mut co = color_opts(o);
+    co.color = [rgb[0].raw as *const _, rgb[1].raw as *const _, rgb[2].raw as *const _];
     vol.ctx.check(unsafe {
         ffi::sc_render_color(vol.raw, cam.raw, &co, rgba.as_mut_ptr(), err.as_mut_ptr())
     })?;

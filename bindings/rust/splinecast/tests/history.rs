@@ -78,6 +78,17 @@ fn colour_render_and_session() {
     let px = &rgba[4 * (4 * 8 + 4)..4 * (4 * 8 + 4) + 4];
     assert!((px[1] - 0.6 * (1.0 - t)).abs() < 1e-12 && (px[3] - (1.0 - t)).abs() < 1e-12);
     assert!(Transfer::builtin("nosuch", 0.0, 1.0).is_none());
+    // a colour volume of three constant channels on the slab: the same
+    // closed form c (1 - T), channel by channel
+    let data: Vec<Vec<f64>> = [0.3, 0.6, 0.9].iter().map(|&c| vec![c; 9 * 9 * 9]).collect();
+    let chans: Vec<Volume> = data.iter().map(|d| Volume::new(d, [9, 9, 9], 4).unwrap()).collect();
+    let (rgba, _) = render_color_volume(&vol, &cam, [&chans[0], &chans[1], &chans[2]], &o).unwrap();
+    for (k, c) in [0.3, 0.6, 0.9].iter().enumerate() {
+        assert!((rgba[4 * (4 * 8 + 4) + k] - c * (1.0 - t)).abs() < 1e-12);
+    }
+    let wrong = vec![0.5; 10 * 9 * 9];
+    let other = Volume::new(&wrong, [10, 9, 9], 4).unwrap();
+    assert!(render_color_volume(&vol, &cam, [&chans[0], &other, &chans[2]], &o).is_err());
     let vir = Transfer::builtin("viridis", 0.0, 100.0).unwrap();
     assert_eq!(vir.q.len(), 17);
     // a coloured session has render_color's bits after a brush
