@@ -75,6 +75,27 @@ void sc_transfer_eval(const sc_transfer *tf, double q, double rgb[3])
     memcpy(rgb, tf->rgb + 3 * k, 3 * sizeof(double));
 }
 
+/* d c / d q at q: the slope of the control interval q lies in (q[k] <= q
+ * < q[k + 1]); 0 past the ends, where the colour is constant. */
+static void sc__transfer_slope(const sc_transfer *tf, double q, double beta[3])
+{
+    const int32_t n = tf->n;
+    beta[0] = beta[1] = beta[2] = 0;
+    if (!(q >= tf->q[0]) || q >= tf->q[n - 1])
+        return;
+    int32_t lo = 0, hi = n - 1; /* q[lo] <= q < q[hi] */
+    while (hi - lo > 1) {
+        int32_t mid = (lo + hi) / 2;
+        if (tf->q[mid] <= q)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    double dq = tf->q[hi] - tf->q[lo];
+    for (int c = 0; c < 3; c++)
+        beta[c] = (tf->rgb[3 * hi + c] - tf->rgb[3 * lo + c]) / dq;
+}
+
 /* Built-in colour maps on [0, 1], evenly spaced control points.
  * viridis: 17 points sampled from the viridis map (Smith and van der
  * Walt, 2015, public domain); ct: black, soft tissue's red, bone's ivory,
@@ -152,6 +173,11 @@ typedef struct sc__emit {
     const sc_transfer *tf;
     const double *CQ[3]; /* the colour volume's channels, or NULL */
     int cdeg[3];
+    /* nc 1: between two control points, where the colour is linear in q,
+     * only scale (q - qm) times the absorbed light's density is integrated
+     * (docs/math.md); nc 3: the colour itself, channel by channel */
+    int nc;
+    double qm, scale;
 } sc__emit;
 
 static void sc__emit_at(const sc__emit *e, double t, double out[3])
@@ -163,6 +189,10 @@ static void sc__emit_at(const sc__emit *e, double t, double out[3])
     }
     double tau = e->base + e->h * sc__poly_eval(e->A, e->deg + 1, t);
     double w = e->sigma * q * exp(-e->sigma * tau) * e->h;
+    if (e->nc == 1) {
+        out[0] = e->scale * (q - e->qm) * w;
+        return;
+    }
     double c[3];
     if (e->tf)
         sc_transfer_eval(e->tf, q, c);
@@ -195,8 +225,9 @@ static double sc__kronrod(const sc__emit *e, double a, double b, int m, const do
 {
     double mid = 0.5 * (a + b), half = 0.5 * (b - a);
     double fc[3], k[3], g[3];
+    const int nc = e->nc;
     sc__emit_at(e, mid, fc);
-    for (int c = 0; c < 3; c++) {
+    for (int c = 0; c < nc; c++) {
         k[c] = WK[m] * fc[c];
         g[c] = WG_[m / 2] * fc[c];
     }
@@ -204,14 +235,14 @@ static double sc__kronrod(const sc__emit *e, double a, double b, int m, const do
         double f1[3], f2[3];
         sc__emit_at(e, mid - half * X[j], f1);
         sc__emit_at(e, mid + half * X[j], f2);
-        for (int c = 0; c < 3; c++) {
+        for (int c = 0; c < nc; c++) {
             k[c] += WK[j] * (f1[c] + f2[c]);
             if (j & 1)
                 g[c] += WG_[j / 2] * (f1[c] + f2[c]);
         }
     }
     double err = 0;
-    for (int c = 0; c < 3; c++) {
+    for (int c = 0; c < nc; c++) {
         res[c] = half * k[c];
         double d = fabs(half * (k[c] - g[c]));
         err = d > err ? d : err;
@@ -230,10 +261,10 @@ static void sc__adapt(const sc__emit *e, double a, double b, double tol, int dep
     (*budget)--;
     /* rounding bounds what an estimate can show: below it, bisection
      * cannot improve the result */
-    double mag = fmax(fabs(r[0]), fmax(fabs(r[1]), fabs(r[2])));
+    double mag = e->nc == 1 ? fabs(r[0]) : fmax(fabs(r[0]), fmax(fabs(r[1]), fabs(r[2])));
     if (est <= tol || est <= 64 * DBL_EPSILON * mag || depth >= SC__MAX_DEPTH || *budget <= 0 ||
         !(b - a > 1e-15)) {
-        for (int c = 0; c < 3; c++)
+        for (int c = 0; c < e->nc; c++)
             sum[c] += r[c];
         *err += est;
         return;
@@ -298,7 +329,7 @@ static void sc__color_segment(const sc__color_field *job, const sc__ray *r, cons
     cuts[0] = 0;
     cuts[nc + 1] = 1;
     sc__sort(cuts + 1, nc);
-    sc__emit e = {Q, A, deg, 0, h, job->sigma, tf, {NULL, NULL, NULL}, {0, 0, 0}};
+    sc__emit e = {Q, A, deg, 0, h, job->sigma, tf, {NULL, NULL, NULL}, {0, 0, 0}, 3, 0, 0};
     double CQ[3][SC_MAX_DEGREE + 1], cm = job->cmax;
     if (!tf) {
         cm = 0;
@@ -327,43 +358,185 @@ static void sc__color_segment(const sc__color_field *job, const sc__ray *r, cons
             /* this piece's part of the tolerance: the light it absorbs (at
              * least T's rounding), times the largest colour it can emit */
             double share = o->tol * fmax(Ta - Tb, 4 * DBL_EPSILON * Ta) * cm;
-            sc__adapt(&e, ta, tb, share, 0, budget, I, err);
+            if (tf) {
+                /* between kinks c = c(qm) + beta (q - qm): c(qm) (Ta - Tb)
+                 * exactly, and beta times one integral of (q - qm) */
+                double qm = sc__poly_eval(Q, deg, 0.5 * (ta + tb)), cq[3], beta[3], bmax = 0;
+                sc_transfer_eval(tf, qm, cq);
+                sc__transfer_slope(tf, qm, beta);
+                for (int c = 0; c < 3; c++) {
+                    I[c] += cq[c] * (Ta - Tb);
+                    bmax = fmax(bmax, fabs(beta[c]));
+                }
+                if (bmax > 0) {
+                    double J[3] = {0, 0, 0}; /* one channel used */
+                    e.nc = 1, e.qm = qm, e.scale = bmax;
+                    sc__adapt(&e, ta, tb, share, 0, budget, J, err);
+                    for (int c = 0; c < 3; c++)
+                        I[c] += beta[c] / bmax * J[0];
+                }
+            } else {
+                sc__adapt(&e, ta, tb, share, 0, budget, I, err);
+            }
         }
         *tau = tau_b;
         *T = Tb;
     }
 }
 
+/* The light so far and what it implies: T = exp(-sigma tau); the output. */
+static void sc__color_out(const sc__color_field *f, const sc__color_state *st, int stopped,
+                          double out[4], double *err_out)
+{
+    const double *B = f->o.background;
+    double T = exp(-f->sigma * st->tau);
+    for (int c = 0; c < 3; c++)
+        out[c] = st->I[c] + B[c] * T;
+    out[3] = 1 - T;
+    if (err_out) /* an early stop's tail: at most T c_max more light */
+        *err_out = st->err + (stopped ? T * f->cmax : 0);
+}
+
+/* Whether a ray may stop with this state: what is left can add at most
+ * T (c_max + |B|); stop once that is a hundredth of the tolerance of the
+ * light so far. */
+static int sc__color_done(const sc__color_field *f, const sc__color_state *st, double T)
+{
+    const double *B = f->o.background;
+    double bmax = fmax(fabs(B[0]), fmax(fabs(B[1]), fabs(B[2])));
+    double big = fmax(fabs(st->I[0]), fmax(fabs(st->I[1]), fabs(st->I[2])));
+    return T == 0 || T * (f->cmax + bmax) <= 0.01 * f->o.tol * big;
+}
+
+/* The stride of a ray's marks: about its segment count over the marks,
+ * from the chord's length in cells (geometry only, so every integration
+ * of the ray agrees). */
+static int32_t sc__marks_stride(const sc__ray *r)
+{
+    double n = 1;
+    for (int a = 0; a < 3; a++)
+        n += ceil(fabs(r->dp[a]) * (r->sb - r->sa));
+    double k = ceil(n / SC__COLOR_MARKS);
+    return k < 1 ? 1 : k > 1e9 ? 1000000000 : (int32_t)k;
+}
+
+static int sc__cell_in(const int cell[3], const int32_t lo[3], const int32_t hi[3])
+{
+    return cell[0] >= lo[0] && cell[0] <= hi[0] && cell[1] >= lo[1] && cell[1] <= hi[1] &&
+           cell[2] >= lo[2] && cell[2] <= hi[2];
+}
+
+/* The state at a point past an edit's box, from its old value o there:
+ * beyond the box q is as before and tau is shifted by d, so every later
+ * piece's light and estimate scale by g = exp(-sigma d); base is the new
+ * state, and at the old one, where the two integrations meet. */
+static sc__color_state sc__color_rescale(const sc__color_state *base, const sc__color_state *at,
+                                         const sc__color_state *o, double d, double g)
+{
+    sc__color_state r;
+    for (int c = 0; c < 3; c++)
+        r.I[c] = base->I[c] + g * (o->I[c] - at->I[c]);
+    r.tau = o->tau + d;
+    r.err = base->err + g * (o->err - at->err);
+    return r;
+}
+
+/* Integrate r's segments with index >= from, st being the state before
+ * segment from (those before are only stepped over), into mk's end,
+ * reached and stopped, and with marks (then K is the ray's stride) its
+ * marks.  With old (the marks of the integration before an edit), the
+ * segments from resume_at (a multiple of K past the edit's box) on are
+ * not integrated: their marks and the end come from old, rescaled, and
+ * integration goes on only if the old ray had stopped and now may not. */
+static void sc__color_walk(const sc__color_field *f, const sc__ray *r, int32_t from,
+                           sc__color_state st, int marks, sc__color_marks *mk,
+                           const sc__color_marks *old, int32_t resume_at)
+{
+    sc__walker w;
+    sc__walker_init(&w, f->vol, r);
+    sc__segment seg;
+    int64_t budget = f->o.max_pieces;
+    int32_t K = marks ? sc__marks_stride(r) : 1, idx = 0;
+    double T = exp(-f->sigma * st.tau);
+    while (sc__walker_next(&w, &seg)) {
+        if (old && idx == resume_at) {
+            const sc__color_state *at = &old->at[idx / K], base = st;
+            double d = st.tau - at->tau, g = exp(-f->sigma * d);
+            for (int32_t m = idx / K; m < SC__COLOR_MARKS && m * K < old->reached; m++)
+                mk->at[m] = sc__color_rescale(&base, at, &old->at[m], d, g);
+            st = sc__color_rescale(&base, at, &old->end, d, g);
+            T = exp(-f->sigma * st.tau);
+            if (!old->stopped || sc__color_done(f, &st, T)) {
+                mk->end = st;
+                mk->reached = old->reached;
+                mk->stopped = old->stopped;
+                return;
+            }
+            from = old->reached; /* it stopped, and now it may not: on from there */
+            old = NULL;
+        }
+        if (idx < from) {
+            idx++;
+            continue;
+        }
+        if (marks && idx % K == 0 && idx / K < SC__COLOR_MARKS)
+            mk->at[idx / K] = st;
+        sc__color_segment(f, r, &seg, &st.tau, &T, st.I, &st.err, &budget);
+        idx++;
+        if (sc__color_done(f, &st, T)) {
+            mk->end = st, mk->reached = idx, mk->stopped = 1;
+            return;
+        }
+    }
+    mk->end = st, mk->reached = idx, mk->stopped = 0;
+}
+
+void sc__color_ray(const sc__color_field *f, const sc_camera *cam, int32_t col, int32_t row,
+                   sc__color_marks *mk, const int32_t box_lo[3], const int32_t box_hi[3],
+                   double out[4], double *err_out)
+{
+    double org[3], dir[3], smin;
+    sc__color_state zero = {{0, 0, 0}, 0, 0};
+    sc__color_marks local;
+    sc_camera_pixel_ray(cam, col, row, org, dir, &smin);
+    sc__ray r;
+    if (sc__ray_setup(f->vol, org, dir, smin, &r) != 1) {
+        mk = mk ? mk : &local;
+        mk->end = zero, mk->reached = 0, mk->stopped = 0;
+    } else if (!mk || !box_lo) { /* the whole ray, front to back */
+        int marks = mk != NULL;
+        mk = mk ? mk : &local;
+        sc__color_walk(f, &r, 0, zero, marks, mk, NULL, 0);
+    } else {
+        /* An edit inside the cells box_lo..box_hi: find the first and last
+         * segment there; integrate from the mark before the first to the
+         * mark after the last, and take the rest from the old marks. */
+        sc__walker w;
+        sc__walker_init(&w, f->vol, &r);
+        sc__segment seg = {0, 0, {0, 0, 0}};
+        int32_t idx = 0, e = -1, x = -1;
+        while (sc__walker_next(&w, &seg)) {
+            if (sc__cell_in(seg.cell, box_lo, box_hi)) {
+                e = e < 0 ? idx : e;
+                x = idx;
+            }
+            idx++;
+        }
+        if (e >= 0 && e < mk->reached) { /* else it stopped before the box: as it was */
+            int32_t K = sc__marks_stride(&r), m0 = e / K, mj = x / K + 1;
+            sc__color_marks old = *mk;
+            int resume = mj < SC__COLOR_MARKS && mj * K < old.reached;
+            sc__color_walk(f, &r, m0 * K, old.at[m0], 1, mk, resume ? &old : NULL,
+                           resume ? mj * K : 0);
+        }
+    }
+    sc__color_out(f, &mk->end, mk->stopped, out, err_out);
+}
+
 void sc__color_pixel(const sc__color_field *job, const sc_camera *cam, int32_t col, int32_t row,
                      double out[4], double *err_out)
 {
-    const sc_volume *vol = job->vol;
-    const double *B = job->o.background;
-    const double bmax = fmax(fabs(B[0]), fmax(fabs(B[1]), fabs(B[2])));
-    double org[3], dir[3], smin, I[3] = {0, 0, 0}, err = 0, tau = 0, T = 1;
-    sc_camera_pixel_ray(cam, col, row, org, dir, &smin);
-    sc__ray r;
-    if (sc__ray_setup(vol, org, dir, smin, &r) == 1) {
-        sc__walker w;
-        sc__walker_init(&w, vol, &r);
-        sc__segment seg;
-        int64_t budget = job->o.max_pieces;
-        while (sc__walker_next(&w, &seg)) {
-            sc__color_segment(job, &r, &seg, &tau, &T, I, &err, &budget);
-            /* what is left can add at most T (cmax + |B|): stop once that is
-             * a hundredth of the tolerance of the light so far */
-            double big = fmax(fabs(I[0]), fmax(fabs(I[1]), fabs(I[2])));
-            if (T == 0 || T * (job->cmax + bmax) <= 0.01 * job->o.tol * big) {
-                err += T * job->cmax;
-                break;
-            }
-        }
-    }
-    for (int c = 0; c < 3; c++)
-        out[c] = I[c] + B[c] * T;
-    out[3] = 1 - T;
-    if (err_out)
-        *err_out = err;
+    sc__color_ray(job, cam, col, row, NULL, NULL, NULL, out, err_out);
 }
 
 typedef struct sc__color_job {

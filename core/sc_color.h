@@ -28,6 +28,32 @@ void sc__color_field_free(sc__color_field *f);
  * clo..chi (inclusive), from the volume's coefficients now (after an
  * edit): each cell once, however many of its coefficients changed. */
 void sc__color_field_refresh(sc__color_field *f, const int32_t clo[3], const int32_t chi[3]);
+/* A ray's state between two segments: the light emitted so far, the
+ * depth tau, and the error estimate (without an early stop's tail). */
+typedef struct sc__color_state {
+    double I[3], tau, err;
+} sc__color_state;
+
+/* A session's marks on one ray: the state before segment m K (K: the
+ * ray's stride, about a SC__COLOR_MARKS-th of its segments) for each m
+ * with m K < reached, and the state at the end.  reached: the segments
+ * integrated (all of the chord's, or up to an early stop). */
+#define SC__COLOR_MARKS 8
+typedef struct sc__color_marks {
+    sc__color_state at[SC__COLOR_MARKS];
+    sc__color_state end;
+    int32_t reached, stopped;
+} sc__color_marks;
+
+/* One pixel of cam into out[4] and *err (NULL: not wanted).  mk NULL:
+ * the whole ray.  mk without a box: the whole ray, recording its marks.
+ * mk and a box of cells (inclusive) holding every cell whose q changed
+ * since mk was recorded: only from the mark before the box to the mark
+ * after it, the rest rescaled from mk (equal to the whole ray's within
+ * the tolerance, not to the bit), and mk brought up to date. */
+void sc__color_ray(const sc__color_field *f, const sc_camera *cam, int32_t col, int32_t row,
+                   sc__color_marks *mk, const int32_t box_lo[3], const int32_t box_hi[3],
+                   double out[4], double *err);
 /* One pixel of cam: rgba[4] and its estimate (err may be NULL).  A
  * function of the coefficients along the ray only: the same bits from a
  * render or a session. */

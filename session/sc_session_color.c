@@ -1,12 +1,15 @@
 /* sc_session_color.c -- coloured sessions (sc_session_set_color).
  *
  * A pixel's colour is a function of the coefficients along its ray only,
- * computed front to back (sc__color_pixel), so after an edit the session
- * integrates again exactly the rays whose tau changed (the journal's
- * touched pixels), once the cells' bounds around the changed coefficients
- * are brought up to date: every pixel then has the bits a full coloured
- * render of the new coefficients gives it.  Undo and redo do the same for
- * the pixels and coefficients they write back. */
+ * computed front to back, so after an edit only the rays whose tau
+ * changed (the journal's touched pixels) can change, and on each only
+ * from the edit's box on.  Every ray keeps marks: its state at eight
+ * points along it (sc__color_marks).  An edit integrates a touched ray
+ * from the mark before the box to the mark after it; past that q is as
+ * before and tau is shifted by a constant, so the rest of the light is
+ * the old one times exp(-sigma shift).  The result equals a full coloured
+ * render within the tolerance.  Undo and redo integrate their rays whole,
+ * so that they give back the bits the ray had (a full render's). */
 #include "sc_session_internal.h"
 
 #include "sc_color.h"
@@ -17,7 +20,9 @@
 struct sc__session_color {
     sc__color_field field;
     double *rgba[SC__MAX_VIEWS], *err[SC__MAX_VIEWS];
+    sc__color_marks *marks[SC__MAX_VIEWS];
     int nviews;
+    int32_t box_lo[3], box_hi[3]; /* the cells whose q the last edit changed */
 };
 
 typedef struct sc__color_task {
@@ -25,6 +30,8 @@ typedef struct sc__color_task {
     const sc_camera *cam;
     int32_t w;
     double *rgba, *err;
+    sc__color_marks *marks;
+    const int32_t *box_lo, *box_hi; /* NULL: whole rays */
     const char *pixels;    /* the first pixel's int64 index; NULL: all, in order */
     size_t stride;         /* bytes from one index to the next */
     size_t n;
@@ -41,19 +48,26 @@ static sc_status sc__color_chunk(void *p, size_t task, int worker)
         int64_t x = (int64_t)i;
         if (t->pixels)
             memcpy(&x, t->pixels + i * t->stride, sizeof x);
-        sc__color_pixel(&t->c->field, t->cam, (int32_t)(x % t->w), (int32_t)(x / t->w),
-                        t->rgba + 4 * x, t->err + x);
+        sc__color_ray(&t->c->field, t->cam, (int32_t)(x % t->w), (int32_t)(x / t->w),
+                      t->marks + x, t->box_lo, t->box_hi, t->rgba + 4 * x, t->err + x);
     }
     return SC_OK;
 }
 
 /* Integrate the rays of n pixels of view k, whose int64 indices stand
- * stride bytes apart from pixels (NULL: every pixel). */
-static void sc__color_rays(sc_session *s, int k, const void *pixels, size_t stride, size_t n)
+ * stride bytes apart from pixels (NULL: every pixel); edit: only from
+ * the last edit's box on (else whole). */
+static void sc__color_rays(sc_session *s, int k, const void *pixels, size_t stride, size_t n,
+                           int edit)
 {
     sc__session_color *c = s->color;
     const sc__view *v = &s->views[k];
-    sc__color_task t = {c, v->cam, v->w, c->rgba[k], c->err[k], pixels, stride, n};
+    sc__color_task t = {c,         v->cam,
+                        v->w,      c->rgba[k],
+                        c->err[k], c->marks[k],
+                        edit ? c->box_lo : NULL, edit ? c->box_hi : NULL,
+                        pixels,    stride,
+                        n};
     size_t chunks = (n + SC__COLOR_CHUNK - 1) / SC__COLOR_CHUNK;
     sc__parallel par = {chunks, c->field.o.threads, sc__color_chunk, &t, NULL, NULL, "color"};
     if (sc__parallel_for(s->ctx, &par) != SC_OK) /* no thread to be had: here, then */
@@ -67,11 +81,14 @@ static sc_status sc__color_view_planes(sc_session *s, int k)
     size_t np = (size_t)s->views[k].w * s->views[k].h;
     c->rgba[k] = sc__alloc(s->ctx, 4 * np * sizeof(double));
     c->err[k] = sc__alloc(s->ctx, np * sizeof(double));
-    if (!c->rgba[k] || !c->err[k])
-        return sc__fail(s->ctx, SC_OUT_OF_MEMORY, "session color: no memory for a %dx%d view",
-                        (int)s->views[k].w, (int)s->views[k].h);
+    c->marks[k] = sc__alloc(s->ctx, np * sizeof(sc__color_marks));
+    if (!c->rgba[k] || !c->err[k] || !c->marks[k])
+        return sc__fail(s->ctx, SC_OUT_OF_MEMORY,
+                        "session color: no memory for a %dx%d view (%zu bytes a pixel)",
+                        (int)s->views[k].w, (int)s->views[k].h,
+                        5 * sizeof(double) + sizeof(sc__color_marks));
     c->nviews = k + 1;
-    sc__color_rays(s, k, NULL, 0, np);
+    sc__color_rays(s, k, NULL, 0, np, 0);
     return SC_OK;
 }
 
@@ -83,6 +100,7 @@ void sc__color_free(sc_session *s)
     for (int k = 0; k < SC__MAX_VIEWS; k++) {
         sc__free(s->ctx, c->rgba[k]);
         sc__free(s->ctx, c->err[k]);
+        sc__free(s->ctx, c->marks[k]);
     }
     sc__color_field_free(&c->field);
     sc__free(s->ctx, c);
@@ -130,15 +148,20 @@ void sc__color_update(sc_session *s, const sc__change *ch, size_t nc, int from_j
             hi[a] = ch[i].ijk[a] > hi[a] ? ch[i].ijk[a] : hi[a];
         }
     sc__color_field_refresh(&s->color->field, lo, hi);
+    const sc_volume *vol = s->vol;
+    for (int a = 0; a < 3; a++) { /* the cells whose blocks hold them */
+        s->color->box_lo[a] = lo[a];
+        s->color->box_hi[a] = hi[a] + vol->o[a] - 1;
+    }
     if (from_journal)
         for (int k = 0; k < s->nviews; k++)
-            sc__color_rays(s, k, s->views[k].touched, sizeof(int64_t), s->views[k].ntouched);
+            sc__color_rays(s, k, s->views[k].touched, sizeof(int64_t), s->views[k].ntouched, 1);
 }
 
 void sc__color_update_pixels(sc_session *s, int k, const void *pixels, size_t stride, size_t n)
 {
     if (s->color)
-        sc__color_rays(s, k, pixels, stride, n);
+        sc__color_rays(s, k, pixels, stride, n, 0);
 }
 
 sc_status sc_session_view_color(const sc_session *s, int view, const sc_rect *rect, double *rgba,

@@ -286,7 +286,8 @@ void test_session_display_planes(void)
 
 /* Colour in C (so that the sanitizer runs cover it): a constant slab
  * against its closed form, and a coloured session after brushes and an
- * undo with the bits of sc_render_color for its coefficients. */
+ * undo equal to sc_render_color for its coefficients (to rounding: an edit
+ * rescales the light past its box from the rays' marks). */
 void test_color_render_and_session(void)
 {
     sc_context *ctx = sc_context_create(NULL);
@@ -340,7 +341,10 @@ void test_color_render_and_session(void)
     sc_volume *now = NULL;
     CHECK_OK(sc_volume_create(ctx, &vd, &now));
     CHECK_OK(sc_render_color(now, cam, &co, b, NULL));
-    CHECK(!memcmp(a, b, 4 * np * sizeof(double)));
+    double worst = 0; /* marks and rescaling: rounding only */
+    for (size_t x = 0; x < 4 * np; x++)
+        worst = fabs(a[x] - b[x]) > worst ? fabs(a[x] - b[x]) : worst;
+    CHECK(worst < 1e-13);
     CHECK_OK(sc_session_set_color(s, NULL));
     CHECK(sc_session_view_color(s, 0, NULL, a, NULL) == SC_INVALID_ARGUMENT);
     free(a), free(b);

@@ -269,8 +269,11 @@ def test_cli_color_volume(tmp_path):
 
 def test_colored_session_equals_full_renders():
     """A coloured session after random brushes (and undo, redo, a side
-    view) has the bits of render_color for its current coefficients:
-    each ray touched by an edit is integrated again, front to back."""
+    view) equals render_color for its current coefficients: an edit
+    integrates each touched ray from the mark before its box to the mark
+    after it and rescales the rest, which agrees to rounding (far inside
+    the tolerance); undo integrates its rays whole and gives back the
+    bits the pixels had."""
     rng = np.random.default_rng(12)
     P = 10 + 70 * rng.uniform(size=(14, 15, 13))
     vol = sc.Volume(P)
@@ -281,25 +284,35 @@ def test_colored_session_equals_full_renders():
     def full(c, camera):
         return sc.render_color(sc.Volume(np.array(c)), camera, **kw)
 
+    def close(got, want):  # far below tol 1e-6 of colours <= 1: rounding only
+        return np.abs(got[0] - want[0]).max() < 1e-13 and np.abs(got[1] - want[1]).max() < 1e-13
+
     with sc.Session.storeless(vol, cam, iso=60) as s:
         s.set_history("64M")
         s.set_color(**kw)
         s.add_camera(side)
         a, e = s.color_image()
         assert np.array_equal(a, full(s.coeffs, cam)[0])
+        s.brush("add", (7, 7, 6), 2.5, 40)
+        assert not np.array_equal(s.color_image()[0], a)
+        s.undo()  # whole rays again: the same bits as before the brush
+        assert np.array_equal(s.color_image()[0], a) and np.array_equal(s.color_image()[1], e)
+        moved = 0
         for k in range(12):
             op = ("add", "sub", "smooth", "set")[k % 4]
             amt = 0.5 if op == "smooth" else 40
+            before = s.color_image(0)[0]
             s.brush(op, tuple(rng.uniform(3, 11, 3)), rng.uniform(1.5, 3.5), amt)
+            moved += np.abs(s.color_image(0)[0] - before).max() > 1e-3
+            assert close(s.color_image(0), full(s.coeffs, cam)), k
+        assert moved >= 8  # the brushes changed colours far beyond the bound
         for view, camera in ((0, cam), (1, side)):
-            got, err = s.color_image(view)
-            want, werr = full(s.coeffs, camera)
-            assert np.array_equal(got, want) and np.array_equal(err, werr), view
+            assert close(s.color_image(view), full(s.coeffs, camera)), view
         s.undo()
         s.undo()
-        assert np.array_equal(s.color_image(1)[0], full(s.coeffs, side)[0])
+        assert close(s.color_image(1), full(s.coeffs, side))
         s.redo()
-        assert np.array_equal(s.color_image(0)[0], full(s.coeffs, cam)[0])
+        assert close(s.color_image(0), full(s.coeffs, cam))
         sub = s.color_image(0, (5, 6, 20, 30))[0]
         assert np.array_equal(sub, s.color_image(0)[0][6:30, 5:20])
         s.set_color(None)

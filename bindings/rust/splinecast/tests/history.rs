@@ -91,7 +91,7 @@ fn colour_render_and_session() {
     assert!(render_color_volume(&vol, &cam, [&chans[0], &other, &chans[2]], &o).is_err());
     let vir = Transfer::builtin("viridis", 0.0, 100.0).unwrap();
     assert_eq!(vir.q.len(), 17);
-    // a coloured session has render_color's bits after a brush
+    // a coloured session equals render_color after a brush (to rounding)
     let n = 12;
     let p = values(n * n * n, 9);
     let vol = Volume::new(&p, [12, 12, 12], 4).unwrap();
@@ -105,6 +105,6 @@ fn colour_render_and_session() {
     let now = s.coeffs().to_vec();
     let vol2 = Volume::new(&now, [12, 12, 12], 4).unwrap();
     let (want, _) = render_color(&vol2, &cam, &vir, &o).unwrap();
-    assert!(got.iter().zip(&want).all(|(a, b)| a.to_bits() == b.to_bits()));
+    assert!(got.iter().zip(&want).all(|(a, b)| (a - b).abs() < 1e-13));
 }
 
