@@ -4,7 +4,7 @@ target_include_directories(splinecast_demo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(splinecast_demo PUBLIC m)
 
 add_executable(splinecast_cli main.c cli_args.c cli_interrupt.c cli_paths.c cmd_render.c render_color.c cmd_demo.c
-  cmd_preprocess.c cmd_info.c cmd_sculpt.c cmd_views.c edit_script.c sculpt.c sculpt_outputs.c)
+  cmd_preprocess.c cmd_merge.c cmd_info.c cmd_sculpt.c cmd_views.c edit_script.c sculpt.c sculpt_outputs.c)
 set_target_properties(splinecast_cli PROPERTIES OUTPUT_NAME splinecast)
 target_link_libraries(splinecast_cli PRIVATE splinecast_demo splinecast_static)
 target_sources(splinecast_cli PRIVATE cli_geometry.c)

@@ -5,6 +5,7 @@
 int cli_cmd_render(int argc, char **argv);
 int cli_cmd_demo(int argc, char **argv);
 int cli_cmd_preprocess(int argc, char **argv);
+int cli_cmd_merge(int argc, char **argv);
 int cli_cmd_info(int argc, char **argv);
 int cli_cmd_sculpt(int argc, char **argv);
 int cli_cmd_views(int argc, char **argv);

@@ -46,6 +46,10 @@ static const char HELP[] =
     "  --editable i0:i1,j0:j1,k0:k1\n"
     "                           store only these coefficients (half-open ranges); the\n"
     "                           others are baked into a base image from --coeffs\n"
+    "  --shard K/N              write part K of N (1 <= K <= N) in place of the store:\n"
+    "                           a contiguous range of the pages, balanced by their\n"
+    "                           estimated entries; 'splinecast merge' joins the N parts\n"
+    "                           into the store byte for byte (page stores only)\n"
     "\n";
 
 /* "i0:i1,j0:j1,k0:k1" */
@@ -160,6 +164,18 @@ int cli_cmd_preprocess(int argc, char **argv)
                         val ? val : "(missing)");
                 return CLI_USAGE;
             }
+        } else if (!strcmp(f, "--shard")) {
+            int k = 0, n = 0, used = 0;
+            if (!val || sscanf(val, "%d/%d%n", &k, &n, &used) != 2 || val[used] || n < 1 ||
+                n > 65536 || k < 1 || k > n) {
+                fprintf(stderr, "splinecast preprocess: --shard %s: expected K/N with 1 <= K <= "
+                                "N <= 65536\n", val ? val : "(missing)");
+                return CLI_USAGE;
+            }
+            po.shard_index = k;
+            po.shard_count = n;
+            if (po.footprints == SC_FOOTPRINTS_AUTO)
+                po.footprints = SC_FOOTPRINTS_PAGES; /* parts are of page stores */
         } else if (!strcmp(f, "--editable")) {
             if (!val || !parse_editable(val, po.editable_lo, po.editable_hi)) {
                 fprintf(stderr,
@@ -195,6 +211,10 @@ int cli_cmd_preprocess(int argc, char **argv)
     if (!cli_outputs_ok("preprocess", inputs, 3, &store, 1))
         return CLI_USAGE;
     po.threads = v.threads;
+    if (scene && po.shard_count) {
+        fprintf(stderr, "splinecast preprocess: --shard is for a volume's store, not a scene's\n");
+        return CLI_USAGE;
+    }
     if (scene) {
 #ifdef SPLINECAST_HAVE_SCENES
         return cli_scene_preprocess(&v, scene, store, &po);
@@ -230,6 +250,16 @@ int cli_cmd_preprocess(int argc, char **argv)
     if (st != SC_OK) {
         cli_report(ctx, "preprocess");
         rc = st == SC_INVALID_ARGUMENT || st == SC_RANGE ? CLI_USAGE : CLI_FAIL;
+        goto done;
+    }
+    if (po.shard_count) {
+        uint64_t first = 0, count = 0;
+        sc_preprocess_shard_pages(vol, cam, &po, po.shard_index, po.shard_count, &first, &count);
+        printf("wrote %s: part %d of %d, pages %llu..%llu (%llu pages), %.2f s\n", store,
+               po.shard_index, po.shard_count, (unsigned long long)first,
+               (unsigned long long)(first + count) - (count ? 1 : 0), (unsigned long long)count,
+               dt);
+        rc = CLI_OK;
         goto done;
     }
     sc_store *s = NULL;

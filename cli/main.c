@@ -19,7 +19,8 @@ static const char USAGE[] =
     "              volume file\n"
     "  render      render a volume (or a scene of patches) to OpenEXR / PNG, directly\n"
     "              or through a store\n"
-    "  preprocess  build a weight store for one view\n"
+    "  preprocess  build a weight store for one view (or one shard of it)\n"
+    "  merge       join a store's shards into the store, or into a manifest\n"
     "  info        describe a store\n"
     "  views       list the views a store serves through the symmetry rule\n"
     "  sculpt      apply an edit script through a store (or storeless), write frames\n"
@@ -64,6 +65,8 @@ static int run(int argc, char **argv)
         return cli_cmd_render(argc - 1, argv + 1);
     if (!strcmp(argv[1], "preprocess"))
         return cli_cmd_preprocess(argc - 1, argv + 1);
+    if (!strcmp(argv[1], "merge"))
+        return cli_cmd_merge(argc - 1, argv + 1);
     if (!strcmp(argv[1], "sculpt"))
         return cli_cmd_sculpt(argc - 1, argv + 1);
     if (!strcmp(argv[1], "views"))

@@ -3,7 +3,7 @@
 add_library(splinecast_store OBJECT
   sc_crc32c.c sc_io_posix.c sc_footprint.c sc_store_kernels.c sc_store_write.c
   sc_store_read.c sc_page_cache.c sc_store_render.c sc_symmetry.c sc_fptable.c
-  sc_store_table.c)
+  sc_store_table.c sc_store_parts.c)
 target_include_directories(splinecast_store PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
   ${PROJECT_SOURCE_DIR}/core)
 set_target_properties(splinecast_store PROPERTIES C_VISIBILITY_PRESET hidden)

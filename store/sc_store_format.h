@@ -14,6 +14,8 @@
 #define SC_STORE_MAGIC "SPLCSTOR"
 #define SC_STORE_VERSION 2u /* the newest this library reads */
 #define SC_SCENE_STORE_MAGIC "SPLCSCNS" /* a scene's stores in one file */
+#define SC_PART_MAGIC "SPLCPART"        /* one shard's pages (a store's part) */
+#define SC_MANIFEST_MAGIC "SPLCMANI"    /* a store as a list of its parts */
 #define SC_STORE_BOM 0x0A0B0C0Du      /* reads back differently if swapped */
 #define SC_STORE_HEADER_BYTES 1024u   /* CRC32C in the last 4 bytes */
 #define SC_STORE_INDEX_ENTRY 32u      /* offset, size, crc, entries, delta */
@@ -32,6 +34,9 @@ enum {
     SH_MAX_WEIGHT = 432, SH_BAKED_CRC = 440, SH_HIST = 448 /* 32 u64 */,
     SH_WEIGHT_BYTES = 704, SH_INDEX_BYTES = 712, SH_TABLE_OFFSET = 720,
     SH_TABLE_BYTES = 728, SH_END = 736,
+    /* a part's header only (zero in a store's) */
+    SH_PART_INDEX = 736, SH_PART_COUNT = 740, SH_PART_FIRST = 744, SH_PART_PAGES = 752,
+    SH_PART_BYTES = 760,
     SH_CRC = SC_STORE_HEADER_BYTES - 4
 };
 enum { SC_STORE_FLAG_BASE = 1u, SC_STORE_FLAG_TABLE = 2u };

@@ -69,6 +69,9 @@ struct sc_store {
      * render and kept (one byte a pixel) */
     pthread_mutex_t alpha_lock;
     unsigned char *alpha;
+    /* a manifest's parts, read as the merged store (io and file are
+     * theirs), or NULL */
+    struct sc__parts *parts;
 };
 
 /* Index entry fields of page p. */

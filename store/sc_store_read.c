@@ -4,6 +4,7 @@
  * them, so that a bad file gives an error, never a crash or a wrong
  * image. */
 #include "sc_store_internal.h"
+#include "sc_store_parts.h"
 
 #include "sc_fptable.h"
 
@@ -352,6 +353,19 @@ sc_status sc__store_open_capped(sc_context *ctx, const char *path,
     uint64_t fsize = 0;
     unsigned char h[SC_STORE_HEADER_BYTES];
     sc_status st = SC_OK;
+    /* a manifest: its parts, read as the one file they merge into */
+    if (s->io->size(s->file, &fsize) == 0 && fsize >= 8 && s->io->read_at(s->file, h, 8, 0) == 0 &&
+        !memcmp(h, SC_MANIFEST_MAGIC, 8)) {
+        s->io->close(s->file);
+        s->file = NULL;
+        st = sc__manifest_open(ctx, s->io, path, &s->parts);
+        if (st != SC_OK) {
+            sc_store_close(s);
+            return st;
+        }
+        s->io = sc__parts_io(s->parts);
+        s->file = sc__parts_file(s->parts);
+    }
     if ((rc = s->io->size(s->file, &fsize)) != 0)
         st = sc__fail(ctx, SC_IO, "store: cannot stat '%s': %s", path, strerror(rc));
     else if (fsize < SC_STORE_HEADER_BYTES)
@@ -363,6 +377,11 @@ sc_status sc__store_open_capped(sc_context *ctx, const char *path,
                            (unsigned long long)fsize);
     else if ((st = sc__read(s, "the header", h, sizeof h, 0)) != SC_OK)
         ;
+    else if (memcmp(h, SC_PART_MAGIC, 8) == 0)
+        st = sc__fail(ctx, SC_UNSUPPORTED,
+                      "store: '%s' is part %u of %u of a store: merge the parts (splinecast "
+                      "merge, sc_store_merge) or open a manifest of them",
+                      path, sc__get_u32(h + SH_PART_INDEX), sc__get_u32(h + SH_PART_COUNT));
     else if (memcmp(h, SC_SCENE_STORE_MAGIC, 8) == 0)
         st = sc__fail(ctx, SC_UNSUPPORTED,
                       "store: '%s' is the store of a scene of patches; open it as a scene store "
@@ -405,6 +424,7 @@ void sc_store_close(sc_store *s)
     sc__fptable_destroy(s->table);
     sc_camera_destroy(s->geom_cam);
     sc_volume_destroy(s->geom);
+    sc__parts_close(s->parts);
     pthread_mutex_destroy(&s->alpha_lock);
     sc__free(s->ctx, s);
 }

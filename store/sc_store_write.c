@@ -109,7 +109,9 @@ typedef struct sc__writer {
     const sc_camera *cam;
     const sc_preprocess_opts *opts;
     sc__grid grid;
-    uint64_t npages;
+    uint64_t npages;      /* pages this file holds: first .. first + npages - 1 */
+    uint64_t first, total; /* of the view's total pages (a part: its range) */
+    int part_k, part_n;   /* a part: shard part_k of part_n; 0: a whole store */
     double paper_bound;
     const sc_io *io;
     void *file;
@@ -159,7 +161,7 @@ static void sc__write_ready(sc__writer *wr)
         int rc = wr->io->write_at(wr->file, po->buf, po->size, wr->next_offset);
         if (rc) {
             sc__writer_fail(wr, SC_IO, "preprocess: writing page %llu: %s",
-                            (unsigned long long)b, strerror(rc));
+                            (unsigned long long)(wr->first + b), strerror(rc));
             return;
         }
         unsigned char *ix = wr->index + b * SC_STORE_INDEX_ENTRY;
@@ -214,6 +216,7 @@ static sc_status sc__writer_task(void *p, size_t task, int worker)
         return stop;
 
     int32_t c0[3], c1[3], bn[3];
+    b += wr->first; /* the page's number in the view (a part holds a range) */
     sc__grid_page_box(&wr->grid, b, c0, c1);
     for (int a = 0; a < 3; a++)
         bn[a] = c1[a] - c0[a];
@@ -234,6 +237,7 @@ static sc_status sc__writer_task(void *p, size_t task, int worker)
         sc__writer_fail(wr, st, "preprocess: out of memory building page %llu",
                         (unsigned long long)b);
     } else {
+        b -= wr->first;
         wr->slots[b % wr->nslots] = po;
         wr->slot_full[b % wr->nslots] = 1;
         wr->held_bytes += po.size;
@@ -308,7 +312,7 @@ static void sc__header_encode(const sc__writer *wr, unsigned char *h, uint64_t i
     sc__put_f64(h + SH_CAMERA + 8 * 15, ci->pixel_size);
     sc__put_f64(h + SH_CAMERA + 8 * 16, ci->half_diagonal);
     sc__put_f64(h + SH_CAMERA + 8 * 17, ci->fovy_deg);
-    sc__put_u64(h + SH_PAGE_COUNT, wr->npages);
+    sc__put_u64(h + SH_PAGE_COUNT, wr->total);
     sc__put_u64(h + SH_INDEX_OFFSET, index_off);
     sc__put_u64(h + SH_BASE_OFFSET, base_off);
     sc__put_u64(h + SH_FILE_BYTES, file_bytes);
@@ -410,6 +414,15 @@ static sc_status sc__write_tail(sc__writer *wr, const double *base, uint32_t bak
     if (!rc) {
         unsigned char h[SC_STORE_HEADER_BYTES];
         sc__header_encode(wr, h, index_off, base_off, end, baked_crc);
+        if (wr->part_n) { /* a part: its own magic, and which pages it holds */
+            memcpy(h + SH_MAGIC, SC_PART_MAGIC, 8);
+            sc__put_u32(h + SH_PART_INDEX, (uint32_t)wr->part_k);
+            sc__put_u32(h + SH_PART_COUNT, (uint32_t)wr->part_n);
+            sc__put_u64(h + SH_PART_FIRST, wr->first);
+            sc__put_u64(h + SH_PART_PAGES, wr->npages);
+            sc__put_u64(h + SH_PART_BYTES, index_off - SC_STORE_HEADER_BYTES);
+            sc__put_u32(h + SH_CRC, sc__crc32c(0, h, SH_CRC));
+        }
         rc = wr->io->write_at(wr->file, h, sizeof h, 0);
     }
     if (!rc)
@@ -555,6 +568,97 @@ out:
     return st;
 }
 
+/* A page's work, estimated from geometry: its coefficients times the
+ * pixels that can see its middle coefficient's support (clipped to D),
+ * plus one for the page itself. */
+static double sc__page_estimate(const sc_volume *vol, const sc_camera *cam, const sc__grid *g,
+                                uint64_t page)
+{
+    int32_t c0[3], c1[3], px[2], py[2];
+    sc__grid_page_box(g, page, c0, c1);
+    double lo[3], hi[3], ncoef = 1;
+    for (int a = 0; a < 3; a++) {
+        int32_t m = (c0[a] + c1[a] - 1) / 2;
+        double dlo = vol->domain == SC_DOMAIN_VALID ? vol->o[a] - 1 : 0;
+        double dhi = vol->domain == SC_DOMAIN_VALID ? vol->n[a] : vol->n[a] + vol->o[a] - 1;
+        lo[a] = m > dlo ? m : dlo;
+        hi[a] = m + vol->o[a] < dhi ? m + vol->o[a] : dhi;
+        if (!(hi[a] > lo[a]))
+            return 1;
+        ncoef *= c1[a] - c0[a];
+    }
+    if (!sc__box_pixels(vol, cam, lo, hi, px, py))
+        return 1;
+    return 1 + ncoef * (double)(px[1] - px[0] + 1) * (double)(py[1] - py[0] + 1);
+}
+
+/* Shard k of n: the pages whose estimated work, summed in page order
+ * before them, is in [(k - 1) / n, k / n) of the whole. */
+static sc_status sc__shard_range(const sc_volume *vol, const sc_camera *cam, const sc__grid *g,
+                                 uint64_t npages, int k, int n, uint64_t *first, uint64_t *count)
+{
+    double *cum = sc__alloc(vol->ctx, (size_t)(npages + 1) * sizeof *cum);
+    if (!cum)
+        return SC_OUT_OF_MEMORY;
+    cum[0] = 0;
+    for (uint64_t p = 0; p < npages; p++)
+        cum[p + 1] = cum[p] + sc__page_estimate(vol, cam, g, p);
+    uint64_t at[2];
+    for (int e = 0; e < 2; e++) {
+        int kk = k - 1 + e;
+        if (kk == 0 || kk == n) {
+            at[e] = kk == 0 ? 0 : npages;
+            continue;
+        }
+        double goal = cum[npages] * kk / n;
+        uint64_t lo = 0, hi = npages; /* the first p with cum[p] >= goal */
+        while (lo < hi) {
+            uint64_t mid = lo + (hi - lo) / 2;
+            if (cum[mid] >= goal)
+                hi = mid;
+            else
+                lo = mid + 1;
+        }
+        at[e] = lo;
+    }
+    sc__free(vol->ctx, cum);
+    *first = at[0];
+    *count = at[1] - at[0];
+    return SC_OK;
+}
+
+static sc_status sc__shard_check(sc_context *ctx, int k, int n)
+{
+    if (n < 0 || n > 65536 || (n > 0 && (k < 1 || k > n)) || (n == 0 && k != 0))
+        return sc__fail(ctx, SC_INVALID_ARGUMENT,
+                        "preprocess: shard %d of %d: K/N with 1 <= K <= N <= 65536", k, n);
+    return SC_OK;
+}
+
+sc_status sc_preprocess_shard_pages(const sc_volume *vol, const sc_camera *cam,
+                                    const sc_preprocess_opts *opts, int shard_index,
+                                    int shard_count, uint64_t *first, uint64_t *count)
+{
+    if (!vol || !first || !count)
+        return sc__fail(vol ? vol->ctx : NULL, SC_INVALID_ARGUMENT,
+                        "preprocess shard pages: volume or output is NULL");
+    sc_context *ctx = vol->ctx;
+    sc_preprocess_opts o;
+    sc_preprocess_opts_init(&o);
+    sc_status st = sc__opts_take(ctx, "preprocess options", opts, &o, sizeof o);
+    if (st != SC_OK)
+        return st;
+    if ((st = sc__shard_check(ctx, shard_index, shard_count)) != SC_OK)
+        return st;
+    if (shard_count < 1)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "preprocess shard pages: no shard given");
+    sc__grid g;
+    if ((st = sc__preprocess_check(vol, cam, "shard", &o, &g)) != SC_OK)
+        return st;
+    uint64_t np = (uint64_t)g.pages[0] * g.pages[1] * g.pages[2];
+    return sc__shard_range(vol, cam, &g, np, shard_index, shard_count, first, count);
+}
+
 sc_status sc_preprocess(const sc_volume *vol, const sc_camera *cam, const char *path,
                         const sc_preprocess_opts *opts)
 {
@@ -579,6 +683,16 @@ sc_status sc_preprocess(const sc_volume *vol, const sc_camera *cam, const char *
     wr.opts = opts;
     wr.io = opts->io ? opts->io : sc_io_posix();
     const int ortho = sc__fptable_applies(cam);
+    if ((st = sc__shard_check(ctx, opts->shard_index, opts->shard_count)) != SC_OK)
+        return st;
+    if (opts->shard_count && (opts->footprints == SC_FOOTPRINTS_TABLE ||
+                              (opts->footprints == SC_FOOTPRINTS_AUTO && ortho)))
+        return sc__fail(ctx, SC_INVALID_ARGUMENT,
+                        "preprocess: a table store is one footprint table, with no pages to "
+                        "shard; shards need page footprints (--footprints pages)");
+    if (opts->shard_count && opts->page_base > SC_STORE_HEADER_BYTES)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT,
+                        "preprocess: a part's pages start right after its header (no page_base)");
     if (opts->footprints == SC_FOOTPRINTS_TABLE && !ortho)
         return sc__fail(ctx, SC_INVALID_ARGUMENT,
                         "preprocess: a footprint table needs an orthographic view (all rays "
@@ -590,28 +704,41 @@ sc_status sc_preprocess(const sc_volume *vol, const sc_camera *cam, const char *
             wr.grid.pages[a] = 0;
         return sc__preprocess_table(&wr, path);
     }
-    wr.npages = (uint64_t)wr.grid.pages[0] * wr.grid.pages[1] * wr.grid.pages[2];
+    wr.total = wr.npages = (uint64_t)wr.grid.pages[0] * wr.grid.pages[1] * wr.grid.pages[2];
+    if (opts->shard_count) {
+        wr.part_k = opts->shard_index;
+        wr.part_n = opts->shard_count;
+        if ((st = sc__shard_range(vol, cam, &wr.grid, wr.total, wr.part_k, wr.part_n, &wr.first,
+                                  &wr.npages)) != SC_OK)
+            return st;
+    }
     wr.paper_bound = sc__paper_bound(vol);
     wr.next_offset = opts->page_base > SC_STORE_HEADER_BYTES ? opts->page_base
                                                              : SC_STORE_HEADER_BYTES;
-    int nthreads = sc__parallel_workers(opts->threads, (size_t)wr.npages);
+    int nthreads = sc__parallel_workers(opts->threads, (size_t)(wr.npages ? wr.npages : 1));
     wr.nslots = 2 * (uint64_t)nthreads;
 
     /* The base image is a direct render: about a tenth of the pages' work
      * (docs/performance.md), so it reports into the first tenth. */
     double *base = NULL;
     uint32_t baked_crc = 0;
-    double base_share = opts->has_editable ? 0.1 : 0.0;
+    /* A part: only the first carries the base image; every part records
+     * the coefficients it was baked from, so that parts of other values
+     * do not merge. */
+    int with_base = opts->has_editable && wr.part_k <= 1;
+    double base_share = with_base ? 0.1 : 0.0;
     sc__progress_span base_span = {opts->progress, opts->progress_user, 0.0, base_share};
-    if (opts->has_editable &&
+    if (with_base &&
         (st = sc__base_image(&wr, opts->progress ? &base_span : NULL, &base, &baked_crc)) !=
             SC_OK)
         return st;
+    if (opts->has_editable && !with_base)
+        baked_crc = sc__baked_crc(vol->n, wr.grid.lo, wr.grid.hi, vol->coeffs);
 
     /* A temporary name beside the target, so that rename is atomic. */
     size_t plen = strlen(path);
     char *tmp = sc__alloc(ctx, plen + 40);
-    wr.index = sc__calloc(ctx, wr.npages, SC_STORE_INDEX_ENTRY);
+    wr.index = sc__calloc(ctx, wr.npages ? wr.npages : 1, SC_STORE_INDEX_ENTRY);
     wr.slots = sc__calloc(ctx, wr.nslots, sizeof *wr.slots);
     wr.slot_full = sc__calloc(ctx, wr.nslots, sizeof *wr.slot_full);
     sc__builder *bds = sc__calloc(ctx, (size_t)nthreads, sizeof *bds);

@@ -109,7 +109,21 @@ typedef struct sc_preprocess_opts {
      * mem_budget then do not apply. */
     sc_footprints footprints;
     int table_nodes;
+    /* Shards (docs/store-format.md, Parts): shard_count N > 0 writes, in
+     * place of a store, part shard_index K (1..N): a contiguous range of
+     * the pages, balanced over the N parts by their estimated entries
+     * (geometry only), with the view's header.  sc_store_merge joins the
+     * N parts into the store byte for byte; a manifest of them opens as
+     * that store.  Page stores only; with an editable region part 1
+     * carries the base image.  0 (default): the whole store. */
+    int shard_index, shard_count;
 } sc_preprocess_opts;
+
+/* The pages [*first, *first + *count) that shard K of N of (vol, cam)
+ * with opts holds (as sc_preprocess with shard_index K, shard_count N). */
+SC_API sc_status sc_preprocess_shard_pages(const sc_volume *vol, const sc_camera *cam,
+                                           const sc_preprocess_opts *opts, int shard_index,
+                                           int shard_count, uint64_t *first, uint64_t *count);
 
 /* Defaults for the first `size` bytes of opts; opts->size = size. */
 SC_API void sc_preprocess_opts_init_sized(sc_preprocess_opts *opts, size_t size);
@@ -125,6 +139,30 @@ SC_INLINE void sc_preprocess_opts_init(sc_preprocess_opts *opts)
 SC_API sc_status sc_preprocess(const sc_volume *vol, const sc_camera *cam,
                                const char *path,
                                const sc_preprocess_opts *opts);
+
+/* Merging parts (preprocess with shard_count N): the N part files into
+ * one store at out, byte for byte the store sc_preprocess writes without
+ * shards; or with manifest = 1 a manifest listing them (they stay where
+ * they are; relative to out's directory where they lie under it), which
+ * sc_store_open opens as that store.  Refused, naming the file and why: a
+ * missing, duplicated, overlapping or foreign part (another view, mesh,
+ * bit depth, seed, coefficients of the base image, shard count), a gap in
+ * the page ranges, a corrupt or truncated part (every page's checksum is
+ * checked while merging).  out is written under a temporary name and
+ * renamed; it may not be one of the parts. */
+typedef struct sc_store_merge_opts {
+    size_t size;      /* set by sc_store_merge_opts_init */
+    int manifest;     /* 1: write a manifest instead of the store */
+    const sc_io *io;  /* NULL: sc_io_posix() */
+} sc_store_merge_opts;
+
+SC_API void sc_store_merge_opts_init_sized(sc_store_merge_opts *opts, size_t size);
+SC_INLINE void sc_store_merge_opts_init(sc_store_merge_opts *opts)
+{
+    sc_store_merge_opts_init_sized(opts, sizeof *opts);
+}
+SC_API sc_status sc_store_merge(sc_context *ctx, const char *const *parts, int nparts,
+                                const char *out, const sc_store_merge_opts *opts);
 
 /* ======================================================================
  * 3. Opening a store
@@ -152,7 +190,8 @@ SC_INLINE void sc_store_open_opts_init(sc_store_open_opts *opts)
     sc_store_open_opts_init_sized(opts, sizeof *opts);
 }
 
-/* Open and check a store: header and index checksums, version, sizes.
+/* Open and check a store (or a manifest of its parts, as that store):
+ * header and index checksums, version, sizes.
  * A foreign, truncated, corrupted or future-version file gets
  * SC_FORMAT with a message saying which; pages are checked as they are
  * read.  The store keeps using ctx for its errors. */

@@ -87,6 +87,8 @@ def mp_pixel(P, o, d, ch, sigma, tf_q, tf_rgb, dps=30):
         s = 0.5 * (s0 + s1) + 0.5 * (s1 - s0) * nodes
         B = [ref.design(o[k] + s * d[k], n[k], order[k]) for k in range(3)]
         qs = np.einsum("ijk,pi,pj,pk->p", P, B[0], B[1], B[2])
+        if not np.any(qs):  # zero at 10 points: q is 0 on the segment
+            continue
         # the degree-9 polynomial in x in [-1, 1] through them, in mpmath
         V = mp.matrix([[mp.mpf(x) ** k for k in range(10)] for x in nodes])
         coef = mp.lu_solve(V, mp.matrix([mp.mpf(v) for v in qs]))
