@@ -163,18 +163,18 @@ static const struct {
     const char *what;
 } SC__VIEW_FIELDS[] = {
     {SH_VERSION, 12, "format version"},
-    {SH_DIMS, 24, "mesh dimensions or orders"},
+    {SH_DIMS, 24, "mesh or orders"},
     {SH_DOMAIN, 4, "domain"},
     {SH_BITS, 4, "bits per weight"},
     {SH_BOUND, 4, "bound mode"},
     {SH_BRICK, 12, "brick"},
     {SH_SEED, 8, "dither seed"},
     {SH_PLACEMENT, 96, "placement"},
-    {SH_PROJECTION, 160, "camera or image size"},
+    {SH_PROJECTION, 160, "camera or image"},
     {SH_EDIT_LO, 24, "editable region"},
     {SH_PAGES, 24, "page grid"},
     {SH_PAPER_BOUND, 8, "paper bound"},
-    {SH_BAKED_CRC, 4, "coefficients outside the editable region (the base image's)"},
+    {SH_BAKED_CRC, 4, "base image (the coefficients outside the editable region)"},
     {SH_PART_COUNT, 4, "shard count"},
 };
 
@@ -282,9 +282,8 @@ static sc_status sc__parts_assemble(sc__parts *ps, const char *who)
             if (memcmp(ps->p[i].h + SC__VIEW_FIELDS[f].off, p0->h + SC__VIEW_FIELDS[f].off,
                        (size_t)SC__VIEW_FIELDS[f].len))
                 return sc__fail(ctx, SC_INVALID_ARGUMENT,
-                                "%s: '%s' is a part of another store than '%s': the %s differ%s",
-                                who, ps->p[i].path, p0->path, SC__VIEW_FIELDS[f].what,
-                                strchr(SC__VIEW_FIELDS[f].what, ' ') ? "" : "s");
+                                "%s: '%s' is a part of another store than '%s' (a different %s)",
+                                who, ps->p[i].path, p0->path, SC__VIEW_FIELDS[f].what);
     uint32_t N = p0->n;
     uint64_t total = sc__get_u64(p0->h + SH_PAGE_COUNT);
     for (int i = 0; i < ps->n; i++)
