@@ -354,8 +354,13 @@ sc_status sc__store_open_capped(sc_context *ctx, const char *path,
     unsigned char h[SC_STORE_HEADER_BYTES];
     sc_status st = SC_OK;
     /* a manifest: its parts, read as the one file they merge into */
-    if (s->io->size(s->file, &fsize) == 0 && fsize >= 8 && s->io->read_at(s->file, h, 8, 0) == 0 &&
-        !memcmp(h, SC_MANIFEST_MAGIC, 8)) {
+    if (s->io->size(s->file, &fsize) == 0 && fsize >= 8) {
+        if ((rc = s->io->read_at(s->file, h, 8, 0)) != 0) {
+            sc_store_close(s);
+            return sc__fail(ctx, SC_IO, "store: reading '%s': %s", path, strerror(rc));
+        }
+    }
+    if (fsize >= 8 && !memcmp(h, SC_MANIFEST_MAGIC, 8)) {
         s->io->close(s->file);
         s->file = NULL;
         st = sc__manifest_open(ctx, s->io, path, &s->parts);

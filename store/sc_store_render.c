@@ -24,6 +24,7 @@
 typedef struct sc__srender {
     sc_store *s;
     const double *coeffs;
+    uint64_t first, count; /* the pages summed */
     double *acc[SC__GROUPS];
     unsigned char **buf; /* a reused page buffer per worker */
     size_t *cap;
@@ -36,8 +37,9 @@ static sc_status sc__srender_group(void *p, size_t g, int worker)
 {
     sc__srender *job = p;
     sc_store *s = job->s;
-    const uint64_t np = s->info.page_count;
-    for (uint64_t page = np * g / SC__GROUPS; page < np * (g + 1) / SC__GROUPS; page++) {
+    const uint64_t np = job->count;
+    for (uint64_t page = job->first + np * g / SC__GROUPS;
+         page < job->first + np * (g + 1) / SC__GROUPS; page++) {
         sc__page pg;
         sc_status st = sc__page_load(s, s->ctx, page, &job->buf[worker], &job->cap[worker], &pg);
         if (st != SC_OK)
@@ -111,6 +113,10 @@ static sc_status sc__table_store_render(sc_store *s, const double *coeffs, int t
     return st;
 }
 
+static sc_status sc__pages_sum(sc_store *s, const double *coeffs, uint64_t first, uint64_t count,
+                               int threads, sc_progress_fn progress, void *progress_user,
+                               double *acc);
+
 sc_status sc_store_render(sc_store *s, const double *coeffs, int threads, sc_image *img)
 {
     return sc__store_render_progress(s, coeffs, threads, NULL, NULL, img);
@@ -159,31 +165,7 @@ sc_status sc__store_render_progress(sc_store *s, const double *coeffs, int threa
     else
         memset(tau, 0, np * sizeof *tau);
 
-    sc__srender job;
-    memset(&job, 0, sizeof job);
-    job.s = s;
-    job.coeffs = coeffs;
-    int workers = sc__parallel_workers(threads, SC__GROUPS);
-    for (int g = 0; g < SC__GROUPS; g++)
-        if (!(job.acc[g] = sc__calloc(ctx, np, sizeof(double))))
-            st = SC_OUT_OF_MEMORY;
-    if (!(job.buf = sc__calloc(ctx, (size_t)workers, sizeof *job.buf)) ||
-        !(job.cap = sc__calloc(ctx, (size_t)workers, sizeof *job.cap)))
-        st = SC_OUT_OF_MEMORY;
-    if (st == SC_OK) {
-        sc__parallel par = {SC__GROUPS, threads, sc__srender_group, &job, progress, progress_user,
-                            "store render"};
-        st = sc__parallel_for(ctx, &par);
-    }
-    for (int w = 0; job.buf && w < workers; w++)
-        sc__free(ctx, job.buf[w]);
-    sc__free(ctx, job.buf);
-    sc__free(ctx, job.cap);
-    for (int g = 0; g < SC__GROUPS && st == SC_OK; g++)
-        for (size_t x = 0; x < np; x++)
-            tau[x] += job.acc[g][x];
-    for (int g = 0; g < SC__GROUPS; g++)
-        sc__free(ctx, job.acc[g]);
+    st = sc__pages_sum(s, coeffs, 0, s->info.page_count, threads, progress, progress_user, tau);
     if (st == SC_OK) {
         memcpy(img->tau, tau, np * sizeof *tau);
         for (size_t x = 0; x < np; x++)
@@ -192,4 +174,67 @@ sc_status sc__store_render_progress(sc_store *s, const double *coeffs, int threa
     }
     sc__free(ctx, tau);
     return st;
+}
+
+/* The pages' sums added into acc (np pixels), grouped as a full render
+ * groups them, the groups added in order. */
+static sc_status sc__pages_sum(sc_store *s, const double *coeffs, uint64_t first, uint64_t count,
+                               int threads, sc_progress_fn progress, void *progress_user,
+                               double *acc)
+{
+    sc_context *ctx = s->ctx;
+    size_t np = (size_t)s->info.camera.width * s->info.camera.height;
+    sc__srender job;
+    memset(&job, 0, sizeof job);
+    job.s = s;
+    job.coeffs = coeffs;
+    job.first = first;
+    job.count = count;
+    sc_status st = SC_OK;
+    int workers = sc__parallel_workers(threads, SC__GROUPS);
+    for (int g = 0; g < SC__GROUPS; g++)
+        if (!(job.acc[g] = sc__calloc(ctx, np, sizeof(double))))
+            st = SC_OUT_OF_MEMORY;
+    if (!(job.buf = sc__calloc(ctx, (size_t)workers, sizeof *job.buf)) ||
+        !(job.cap = sc__calloc(ctx, (size_t)workers, sizeof *job.cap)))
+        st = SC_OUT_OF_MEMORY;
+    if (st == SC_OK) {
+        sc__parallel par = {SC__GROUPS, threads, sc__srender_group, &job, progress,
+                            progress_user, "store render"};
+        st = sc__parallel_for(ctx, &par);
+    }
+    for (int w = 0; job.buf && w < workers; w++)
+        sc__free(ctx, job.buf[w]);
+    sc__free(ctx, job.buf);
+    sc__free(ctx, job.cap);
+    for (int g = 0; g < SC__GROUPS && st == SC_OK; g++)
+        for (size_t x = 0; x < np; x++)
+            acc[x] += job.acc[g][x];
+    for (int g = 0; g < SC__GROUPS; g++)
+        sc__free(ctx, job.acc[g]);
+    return st;
+}
+
+sc_status sc_store_render_pages(sc_store *s, const double *coeffs, uint64_t first,
+                                uint64_t count, int threads, double *tau)
+{
+    if (!s)
+        return SC_INVALID_ARGUMENT;
+    sc_context *ctx = s->ctx;
+    if (!coeffs || !tau)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "store render pages: coefficients or output is "
+                                                  "NULL");
+    if (s->table)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT,
+                        "store render pages: a table store has no pages (render it whole, or "
+                        "directly)");
+    if (first > s->info.page_count || count > s->info.page_count - first)
+        return sc__fail(ctx, SC_RANGE, "store render pages: pages %llu..+%llu of %llu",
+                        (unsigned long long)first, (unsigned long long)count,
+                        (unsigned long long)s->info.page_count);
+    if (threads < 0)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "store render pages: thread count %d is "
+                                                  "negative", threads);
+    memset(tau, 0, (size_t)s->info.camera.width * s->info.camera.height * sizeof *tau);
+    return sc__pages_sum(s, coeffs, first, count, threads, NULL, NULL, tau);
 }

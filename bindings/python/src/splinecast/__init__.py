@@ -57,7 +57,7 @@ Error = _c.Error
 __all__ = ["Error", "Volume", "Camera", "Image", "Store", "Session", "render", "preprocess", "fit",
            "load", "load_volume", "Samples", "have_nifti", "have_tiff", "otsu", "percentiles",
            "Scene", "SceneStore", "SceneSession", "have_scenes", "have_embree", "cpu_path",
-           "render_color", "transfer", "COLORMAPS"]
+           "render_color", "transfer", "COLORMAPS", "merge", "shard_pages"]
 
 _DOMAINS = {"valid": 0, "full": 1}
 _BOUNDS = {"tight": 0, "paper": 1}
@@ -561,19 +561,41 @@ def preprocess(volume: Volume, camera: Camera, path: Union[str, os.PathLike], *,
                bound: str = "tight", seed: int = 1, threads: int = 0, brick: int = 8,
                editable: Optional[Sequence[Tuple[int, int]]] = None,
                mem: Union[int, str, None] = None, progress: Optional[Progress] = None,
-               footprints: Optional[str] = None, table_nodes: int = 0) -> None:
+               footprints: Optional[str] = None, table_nodes: int = 0,
+               shard: Optional[Tuple[int, int]] = None) -> None:
     """Build a weight store (docs/store-format.md); editable=((i0,i1),(j0,j1),(k0,k1)).
     footprints: "table" (one footprint table for every interior coefficient;
     orthographic views only), "pages" (every footprint, quantized to `bits`),
     or None: a table for an orthographic camera, pages otherwise; table_nodes:
-    nodes a pixel of the table (0: the default). A cancelled run leaves no
-    file (an existing one stays as it was)."""
+    nodes a pixel of the table (0: the default). shard (K, N): write part K
+    of N (1 <= K <= N) instead, a balanced range of the pages (page stores;
+    merge() joins the N parts into the store byte for byte). A cancelled run
+    leaves no file (an existing one stays as it was)."""
     if footprints not in _FOOTPRINTS:
         raise ValueError(f"footprints {footprints!r}: expected 'table', 'pages' or None")
     ed = None if editable is None else tuple(tuple(int(x) for x in r) for r in editable)
+    k, n = (0, 0) if shard is None else (int(shard[0]), int(shard[1]))
+    if shard is not None and footprints is None:
+        footprints = "pages"  # parts are of page stores
     _c.preprocess(volume._raw, camera._raw, os.fspath(path), bits, _BOUNDS[bound], seed,
-                  threads, brick, ed, _bytes(mem), _FOOTPRINTS[footprints], table_nodes,
+                  threads, brick, ed, _bytes(mem), _FOOTPRINTS[footprints], table_nodes, k, n,
                   progress)
+
+
+def shard_pages(volume: Volume, camera: Camera, shard: Tuple[int, int], *, brick: int = 8,
+                editable=None) -> Tuple[int, int]:
+    """(first, count): the pages part K of N holds (preprocess's split)."""
+    ed = None if editable is None else tuple(tuple(int(x) for x in r) for r in editable)
+    return _c.shard_pages(volume._raw, camera._raw, int(brick), ed, int(shard[0]), int(shard[1]))
+
+
+def merge(parts: Sequence[Union[str, os.PathLike]], out: Union[str, os.PathLike], *,
+          manifest: bool = False) -> None:
+    """Join preprocess's parts into the store at out (byte for byte the
+    store preprocess writes without shards), or with manifest=True write a
+    manifest of them, which Store() opens as that store (docs/store-format.md,
+    Parts and manifests). Bad sets of parts raise Error naming the file."""
+    _c.merge([os.fspath(p) for p in parts], os.fspath(out), bool(manifest))
 
 
 class Store:
@@ -604,6 +626,15 @@ class Store:
         """Full render from the store; view: an axis ('-x') or a map ('-y,x,z:reversed')."""
         arr = np.ascontiguousarray(coeffs, dtype=np.float64)
         return Image(self._raw.render(arr, threads, view, progress))
+
+    def render_pages(self, coeffs, first: int, count: int, threads: int = 0) -> np.ndarray:
+        """tau (H, W) of pages [first, first + count) alone, without the base
+        image: partial images of a partition of the pages add up to render's
+        tau less the base (to rounding). Page stores only."""
+        arr = np.ascontiguousarray(coeffs, dtype=np.float64)
+        cam = self._raw.camera(None).info()
+        tau = self._raw.render_pages(arr, int(first), int(count), int(threads))
+        return np.frombuffer(tau, np.float64).reshape(cam["height"], cam["width"])
 
     def footprint(self, i: int, j: int, k: int):
         """(rows, cols, qv, weights) arrays of coefficient (i, j, k)."""

@@ -1055,9 +1055,10 @@ static PyObject *py_preprocess(PyObject *self, PyObject *args)
     Py_ssize_t mem;
     int bound, footprints;
     py_progress pp;
-    if (!PyArg_ParseTuple(args, "O!O!siiKiiOnii|O", &VolumeType, &vol, &CameraType, &cam, &path,
+    if (!PyArg_ParseTuple(args, "O!O!siiKiiOniiii|O", &VolumeType, &vol, &CameraType, &cam, &path,
                           &po.bits, &bound, &seed, &po.threads, &po.brick, &editable, &mem,
-                          &footprints, &po.table_nodes, &progress) ||
+                          &footprints, &po.table_nodes, &po.shard_index, &po.shard_count,
+                          &progress) ||
         !py_progress_parse(progress, &pp))
         return NULL;
     po.footprints = (sc_footprints)footprints;
@@ -1256,6 +1257,45 @@ static PyObject *Store_camera(Store *o, PyObject *args)
     return camera_kept(cam, (PyObject *)o);
 }
 
+static PyObject *Store_render_pages(Store *o, PyObject *args)
+{
+    PyObject *coeffs;
+    unsigned long long first, count;
+    int threads = 0;
+    if (!PyArg_ParseTuple(args, "OKK|i", &coeffs, &first, &count, &threads) || !store_open(o))
+        return NULL;
+    Py_buffer b;
+    if (!get_coeffs(coeffs, &b, 0))
+        return NULL;
+    sc_store_info in;
+    sc_store_get_info(o->store, &in);
+    if (b.shape[0] != in.dims[0] || b.shape[1] != in.dims[1] || b.shape[2] != in.dims[2]) {
+        PyBuffer_Release(&b);
+        PyErr_Format(PyExc_ValueError, "coefficients of shape (%zd, %zd, %zd); the store's mesh is %dx%dx%d",
+                     b.shape[0], b.shape[1], b.shape[2], in.dims[0], in.dims[1], in.dims[2]);
+        return NULL;
+    }
+    size_t np = (size_t)in.camera.width * in.camera.height;
+    PyObject *out = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)(np * sizeof(double)));
+    if (!out) {
+        PyBuffer_Release(&b);
+        return NULL;
+    }
+    double *tau = (double *)PyBytes_AS_STRING(out);
+    sc_status st;
+    o->busy++;
+    Py_BEGIN_ALLOW_THREADS
+    st = sc_store_render_pages(o->store, b.buf, first, count, threads, tau);
+    Py_END_ALLOW_THREADS
+    o->busy--;
+    PyBuffer_Release(&b);
+    if (st != SC_OK) {
+        Py_DECREF(out);
+        return raise_ctx(o->ctx, st);
+    }
+    return out;
+}
+
 static PyObject *Store_render(Store *o, PyObject *args)
 {
     PyObject *coeffs, *map = Py_None, *progress = Py_None;
@@ -1395,6 +1435,8 @@ static PyMethodDef Store_methods[] = {
     {"info", (PyCFunction)Store_info, METH_NOARGS, "what the header says"},
     {"camera", (PyCFunction)Store_camera, METH_VARARGS, "camera([map]) -> Camera"},
     {"render", (PyCFunction)Store_render, METH_VARARGS, "render(coeffs, threads, map) -> Image"},
+    {"render_pages", (PyCFunction)Store_render_pages, METH_VARARGS,
+     "render_pages(coeffs, first, count, threads) -> tau bytes (no base image)"},
     {"footprint", (PyCFunction)Store_footprint, METH_VARARGS, "footprint(i, j, k) -> bytes"},
     {"views", (PyCFunction)Store_views, METH_NOARGS, "the maps the store serves"},
     {"map_axis", (PyCFunction)Store_map_axis, METH_O, "map_axis(axis) -> map"},
@@ -3031,7 +3073,79 @@ static PyTypeObject SamplesFileType = {
 
 /* ---- module ------------------------------------------------------ */
 
+static PyObject *py_merge(PyObject *self, PyObject *args)
+{
+    (void)self;
+    PyObject *seq;
+    const char *out;
+    int manifest;
+    if (!PyArg_ParseTuple(args, "Osp", &seq, &out, &manifest))
+        return NULL;
+    PyObject *fast = PySequence_Fast(seq, "parts: a sequence of paths");
+    if (!fast)
+        return NULL;
+    Py_ssize_t n = PySequence_Fast_GET_SIZE(fast);
+    const char **paths = PyMem_Calloc((size_t)n + 1, sizeof *paths);
+    if (!paths) {
+        Py_DECREF(fast);
+        return PyErr_NoMemory();
+    }
+    for (Py_ssize_t i = 0; i < n; i++)
+        if (!(paths[i] = PyUnicode_AsUTF8(PySequence_Fast_GET_ITEM(fast, i)))) {
+            PyMem_Free(paths);
+            Py_DECREF(fast);
+            return NULL;
+        }
+    sc_context *ctx = sc_context_create(NULL);
+    if (!ctx) {
+        PyMem_Free(paths);
+        Py_DECREF(fast);
+        return PyErr_NoMemory();
+    }
+    sc_store_merge_opts mo;
+    sc_store_merge_opts_init(&mo);
+    mo.manifest = manifest;
+    sc_status st;
+    Py_BEGIN_ALLOW_THREADS
+    st = sc_store_merge(ctx, paths, (int)n, out, &mo);
+    Py_END_ALLOW_THREADS
+    PyObject *r = st == SC_OK ? (Py_INCREF(Py_None), Py_None) : raise_ctx(ctx, st);
+    sc_context_destroy(ctx);
+    PyMem_Free(paths);
+    Py_DECREF(fast);
+    return r;
+}
+
+static PyObject *py_shard_pages(PyObject *self, PyObject *args)
+{
+    (void)self;
+    Volume *vol;
+    Camera *cam;
+    int brick, k, n, has_ed;
+    sc_preprocess_opts po;
+    sc_preprocess_opts_init(&po);
+    PyObject *editable;
+    if (!PyArg_ParseTuple(args, "O!O!iOii", &VolumeType, &vol, &CameraType, &cam, &brick,
+                          &editable, &k, &n))
+        return NULL;
+    po.brick = brick;
+    has_ed = editable != Py_None;
+    if (has_ed && !PyArg_ParseTuple(editable, "(ii)(ii)(ii)", &po.editable_lo[0],
+                                    &po.editable_hi[0], &po.editable_lo[1], &po.editable_hi[1],
+                                    &po.editable_lo[2], &po.editable_hi[2]))
+        return NULL;
+    po.has_editable = has_ed;
+    uint64_t first = 0, count = 0;
+    sc_status st = sc_preprocess_shard_pages(vol->vol, cam->cam, &po, k, n, &first, &count);
+    if (st != SC_OK)
+        return raise_ctx(vol->ctx, st);
+    return Py_BuildValue("KK", (unsigned long long)first, (unsigned long long)count);
+}
+
 static PyMethodDef module_methods[] = {
+    {"merge", py_merge, METH_VARARGS, "merge(parts, out, manifest)"},
+    {"shard_pages", py_shard_pages, METH_VARARGS,
+     "shard_pages(volume, camera, brick, editable, k, n) -> (first, count)"},
     {"make_camera", py_make_camera, METH_VARARGS, "the camera of docs/math.md, Cameras"},
     {"colormap", py_colormap, METH_VARARGS, "colormap(name, lo, hi) -> (q, rgb) bytes or None"},
     {"render_color", py_render_color, METH_VARARGS,
