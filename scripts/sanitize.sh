@@ -16,13 +16,16 @@ export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
 # Python cannot be instrumented; the library and the CLI are.  Leak
 # reports would be Python's own, so leaks are checked by the C tests.
 # The browser viewer's tests are left out: a browser does not start with
-# the sanitizer runtimes preloaded (they run in scripts/test.sh).
+# the sanitizer runtimes preloaded; so are the Dask tests, whose cluster
+# of worker processes would start under them too (both run in
+# scripts/test.sh).
 ASAN_RT=$(gcc -print-file-name=libasan.so)
 UBSAN_RT=$(gcc -print-file-name=libubsan.so)
 SPLINECAST_LIB="$PWD/build-asan/lib/libsplinecast.so" \
 SPLINECAST_CLI="$PWD/build-asan/cli/splinecast" \
 LD_PRELOAD="$ASAN_RT $UBSAN_RT" ASAN_OPTIONS=detect_leaks=0 \
-  python3 -m pytest -q tests/python --ignore=tests/python/test_viewer.py
+  python3 -m pytest -q tests/python --ignore=tests/python/test_viewer.py \
+    --ignore=tests/python/test_dask.py
 # ThreadSanitizer: the tests whose threads share objects (the pool, the
 # host's executor, sessions of many threads on one store with a budget of
 # four pages, concurrent renders and preprocessing), each kernel path's

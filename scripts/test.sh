@@ -9,11 +9,12 @@ bash scripts/setup.sh
 PY=python3
 PIP="$PY -m pip install -q --disable-pip-version-check"
 # The independent references: SciPy, the OpenEXR package, nibabel (NIfTI),
-# tifffile (TIFF), dask (chunked arrays), scikit-image (Otsu's threshold).
+# tifffile (TIFF), dask (chunked arrays; dask.distributed's LocalCluster for
+# splinecast.dask), mpmath (colour references), scikit-image (Otsu's threshold).
 # The viewer's server (aiohttp) and its browser tests: Playwright for Python
 # driving Debian's chromium (Playwright's own browser downloads are not used).
-PYDEPS="numpy scipy pytest OpenEXR scikit-build-core nibabel tifffile dask zarr pillow scikit-image aiohttp playwright"
-if ! $PY -c "import numpy, scipy, pytest, OpenEXR, scikit_build_core, nibabel, tifffile, dask, zarr, PIL, skimage, aiohttp, playwright" 2>/dev/null; then
+PYDEPS="numpy scipy pytest OpenEXR scikit-build-core nibabel tifffile dask distributed zarr pillow scikit-image aiohttp playwright mpmath"
+if ! $PY -c "import numpy, scipy, pytest, OpenEXR, scikit_build_core, nibabel, tifffile, dask, dask.distributed, zarr, PIL, skimage, aiohttp, playwright, mpmath" 2>/dev/null; then
   $PIP $PYDEPS || $PIP --break-system-packages $PYDEPS
 fi
 # The Python package as users install it (scikit-build-core, this checkout);

@@ -216,7 +216,8 @@ static sc_status sc__pages_sum(sc_store *s, const double *coeffs, uint64_t first
 }
 
 sc_status sc_store_render_pages(sc_store *s, const double *coeffs, uint64_t first,
-                                uint64_t count, int threads, double *tau)
+                                uint64_t count, int with_base, int threads, double *tau,
+                                double *alpha)
 {
     if (!s)
         return SC_INVALID_ARGUMENT;
@@ -235,6 +236,23 @@ sc_status sc_store_render_pages(sc_store *s, const double *coeffs, uint64_t firs
     if (threads < 0)
         return sc__fail(ctx, SC_INVALID_ARGUMENT, "store render pages: thread count %d is "
                                                   "negative", threads);
-    memset(tau, 0, (size_t)s->info.camera.width * s->info.camera.height * sizeof *tau);
+    size_t np = (size_t)s->info.camera.width * s->info.camera.height;
+    if (alpha) {
+        sc_status st = sc__store_alpha(s, coeffs);
+        if (st != SC_OK)
+            return st;
+        for (size_t x = 0; x < np; x++)
+            alpha[x] = s->alpha[x];
+    }
+    if (with_base && s->base) {
+        const int32_t *n = s->info.dims;
+        if (sc__baked_crc(n, s->grid.lo, s->grid.hi, coeffs) != s->baked_crc)
+            return sc__fail(ctx, SC_INVALID_ARGUMENT,
+                            "store render pages: the coefficients outside the editable region "
+                            "differ from those baked into the store's base image");
+        memcpy(tau, s->base, np * sizeof *tau);
+    } else {
+        memset(tau, 0, np * sizeof *tau);
+    }
     return sc__pages_sum(s, coeffs, first, count, threads, NULL, NULL, tau);
 }

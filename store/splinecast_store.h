@@ -287,13 +287,15 @@ SC_API sc_status sc_store_footprint(sc_store *store, int32_t i, int32_t j,
  * threads: 0 = one per CPU; the result never depends on it. */
 SC_API sc_status sc_store_render(sc_store *store, const double *coeffs,
                                  int threads, sc_image *img);
-/* The optical depth of pages [first, first + count) alone (no base
- * image): W*H doubles into tau.  Partial images of any partition of the
- * pages add up to the full render's tau less the base (to rounding), so
- * that parts of a store can be rendered on different machines.  Page
- * stores only. */
+/* The optical depth of pages [first, first + count) alone, plus the base
+ * image with with_base: W*H doubles into tau.  Partial images of any
+ * partition of the pages, one with the base, add up to the full render's
+ * tau (to rounding), so that parts of a store can be rendered on
+ * different machines.  alpha (may be NULL): 1 where a pixel's ray meets
+ * D, as sc_store_render's.  Page stores only. */
 SC_API sc_status sc_store_render_pages(sc_store *store, const double *coeffs, uint64_t first,
-                                       uint64_t count, int threads, double *tau);
+                                       uint64_t count, int with_base, int threads, double *tau,
+                                       double *alpha);
 
 /* ======================================================================
  * 5. Symmetric views

@@ -168,6 +168,16 @@ class Image:
         self.extremum = np.asarray(raw.plane("extremum"))
         self.extremum_s = np.asarray(raw.plane("extremum_s"))
 
+    @classmethod
+    def from_planes(cls, tau, alpha) -> "Image":
+        """A transparent image from tau and alpha (H, W) arrays, e.g. partial
+        images summed (splinecast.dask): displayed and written as a render's."""
+        t = np.ascontiguousarray(tau, dtype=np.float64)
+        a = np.ascontiguousarray(alpha, dtype=np.float64)
+        if t.ndim != 2 or a.shape != t.shape:
+            raise ValueError("tau and alpha: (H, W) arrays of one shape")
+        return cls(_c.image_from(t.shape[1], t.shape[0], t.tobytes(), a.tobytes()))
+
     @property
     def has_shading(self) -> bool:
         return self._raw.has_shading()
@@ -627,14 +637,19 @@ class Store:
         arr = np.ascontiguousarray(coeffs, dtype=np.float64)
         return Image(self._raw.render(arr, threads, view, progress))
 
-    def render_pages(self, coeffs, first: int, count: int, threads: int = 0) -> np.ndarray:
-        """tau (H, W) of pages [first, first + count) alone, without the base
-        image: partial images of a partition of the pages add up to render's
-        tau less the base (to rounding). Page stores only."""
+    def render_pages(self, coeffs, first: int, count: int, *, base: bool = False,
+                     threads: int = 0) -> Tuple[np.ndarray, np.ndarray]:
+        """(tau, alpha) (H, W): tau of pages [first, first + count) alone (with
+        base, plus the base image); partial images of a partition of the
+        pages, one with the base, add up to render's tau (to rounding). alpha:
+        render's. Page stores only."""
         arr = np.ascontiguousarray(coeffs, dtype=np.float64)
         cam = self._raw.camera(None).info()
-        tau = self._raw.render_pages(arr, int(first), int(count), int(threads))
-        return np.frombuffer(tau, np.float64).reshape(cam["height"], cam["width"])
+        tau, alpha = self._raw.render_pages(arr, int(first), int(count), bool(base),
+                                            int(threads))
+        shape = (cam["height"], cam["width"])
+        return (np.frombuffer(tau, np.float64).reshape(shape),
+                np.frombuffer(alpha, np.float64).reshape(shape))
 
     def footprint(self, i: int, j: int, k: int):
         """(rows, cols, qv, weights) arrays of coefficient (i, j, k)."""

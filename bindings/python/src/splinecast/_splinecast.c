@@ -188,13 +188,24 @@ static void guard_leave(guard *g)
     PyThread_release_lock(g->lock);
 }
 
+/* A native float64 format: "d", or "d" with a native byte order mark
+ * (numpy's memory maps of .npy files say "<d"). */
+static int native_double(const char *f)
+{
+    const uint16_t one = 1;
+    int little = *(const unsigned char *)&one == 1;
+    if (f && (f[0] == '@' || f[0] == '=' || f[0] == (little ? '<' : '>')))
+        f++;
+    return f && !strcmp(f, "d");
+}
+
 /* A C-contiguous float64 buffer of 3 dims (the caller releases it). */
 static int get_coeffs(PyObject *obj, Py_buffer *view, int writable)
 {
     if (PyObject_GetBuffer(obj, view, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | PyBUF_ND |
                                           (writable ? PyBUF_WRITABLE : 0)) != 0)
         return 0;
-    if (view->ndim != 3 || view->itemsize != 8 || !view->format || strcmp(view->format, "d") != 0) {
+    if (view->ndim != 3 || view->itemsize != 8 || !native_double(view->format)) {
         PyBuffer_Release(view);
         PyErr_SetString(PyExc_TypeError,
                         "coefficients must be a C-contiguous float64 array of shape (nu, nv, nw)");
@@ -1261,8 +1272,9 @@ static PyObject *Store_render_pages(Store *o, PyObject *args)
 {
     PyObject *coeffs;
     unsigned long long first, count;
-    int threads = 0;
-    if (!PyArg_ParseTuple(args, "OKK|i", &coeffs, &first, &count, &threads) || !store_open(o))
+    int threads = 0, with_base = 0;
+    if (!PyArg_ParseTuple(args, "OKK|pi", &coeffs, &first, &count, &with_base, &threads) ||
+        !store_open(o))
         return NULL;
     Py_buffer b;
     if (!get_coeffs(coeffs, &b, 0))
@@ -1277,23 +1289,27 @@ static PyObject *Store_render_pages(Store *o, PyObject *args)
     }
     size_t np = (size_t)in.camera.width * in.camera.height;
     PyObject *out = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)(np * sizeof(double)));
-    if (!out) {
+    PyObject *al = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)(np * sizeof(double)));
+    if (!out || !al) {
+        Py_XDECREF(out);
+        Py_XDECREF(al);
         PyBuffer_Release(&b);
         return NULL;
     }
-    double *tau = (double *)PyBytes_AS_STRING(out);
+    double *tau = (double *)PyBytes_AS_STRING(out), *alpha = (double *)PyBytes_AS_STRING(al);
     sc_status st;
     o->busy++;
     Py_BEGIN_ALLOW_THREADS
-    st = sc_store_render_pages(o->store, b.buf, first, count, threads, tau);
+    st = sc_store_render_pages(o->store, b.buf, first, count, with_base, threads, tau, alpha);
     Py_END_ALLOW_THREADS
     o->busy--;
     PyBuffer_Release(&b);
     if (st != SC_OK) {
         Py_DECREF(out);
+        Py_DECREF(al);
         return raise_ctx(o->ctx, st);
     }
-    return out;
+    return Py_BuildValue("NN", out, al);
 }
 
 static PyObject *Store_render(Store *o, PyObject *args)
@@ -1436,7 +1452,7 @@ static PyMethodDef Store_methods[] = {
     {"camera", (PyCFunction)Store_camera, METH_VARARGS, "camera([map]) -> Camera"},
     {"render", (PyCFunction)Store_render, METH_VARARGS, "render(coeffs, threads, map) -> Image"},
     {"render_pages", (PyCFunction)Store_render_pages, METH_VARARGS,
-     "render_pages(coeffs, first, count, threads) -> tau bytes (no base image)"},
+     "render_pages(coeffs, first, count, with_base, threads) -> (tau, alpha) bytes"},
     {"footprint", (PyCFunction)Store_footprint, METH_VARARGS, "footprint(i, j, k) -> bytes"},
     {"views", (PyCFunction)Store_views, METH_NOARGS, "the maps the store serves"},
     {"map_axis", (PyCFunction)Store_map_axis, METH_O, "map_axis(axis) -> map"},
@@ -3073,6 +3089,34 @@ static PyTypeObject SamplesFileType = {
 
 /* ---- module ------------------------------------------------------ */
 
+/* An Image from tau and alpha planes (h*w doubles each): a transparent
+ * image assembled elsewhere (partial images summed), to display and write
+ * as a render's. */
+static PyObject *py_image_from(PyObject *self, PyObject *args)
+{
+    (void)self;
+    int w, h;
+    Py_buffer t, a;
+    if (!PyArg_ParseTuple(args, "iiy*y*", &w, &h, &t, &a))
+        return NULL;
+    PyObject *r = NULL;
+    size_t np = (size_t)w * (size_t)h;
+    if (w < 1 || h < 1 || (size_t)t.len != np * sizeof(double) ||
+        (size_t)a.len != np * sizeof(double)) {
+        PyErr_SetString(PyExc_ValueError, "image_from: tau and alpha of h*w doubles each");
+    } else {
+        Image *img = image_new(w, h);
+        if (img) {
+            memcpy(sc_image_tau(img->img), t.buf, np * sizeof(double));
+            memcpy(sc_image_alpha(img->img), a.buf, np * sizeof(double));
+            r = (PyObject *)img;
+        }
+    }
+    PyBuffer_Release(&t);
+    PyBuffer_Release(&a);
+    return r;
+}
+
 static PyObject *py_merge(PyObject *self, PyObject *args)
 {
     (void)self;
@@ -3144,6 +3188,7 @@ static PyObject *py_shard_pages(PyObject *self, PyObject *args)
 
 static PyMethodDef module_methods[] = {
     {"merge", py_merge, METH_VARARGS, "merge(parts, out, manifest)"},
+    {"image_from", py_image_from, METH_VARARGS, "image_from(w, h, tau, alpha) -> Image"},
     {"shard_pages", py_shard_pages, METH_VARARGS,
      "shard_pages(volume, camera, brick, editable, k, n) -> (first, count)"},
     {"make_camera", py_make_camera, METH_VARARGS, "the camera of docs/math.md, Cameras"},

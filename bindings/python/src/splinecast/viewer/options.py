@@ -11,31 +11,7 @@ from typing import Optional
 import numpy as np
 
 from .. import Error, Scene, Volume, have_scenes, load_volume
-
-AXES = ("+x", "-x", "+y", "-y", "+z", "-z")
-
-
-def _floats(n: int, what: str):
-    def parse(text: str):
-        try:
-            vals = tuple(float(x) for x in text.split(","))
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{what}: {n} numbers separated by commas") from None
-        if len(vals) != n or not all(np.isfinite(vals)):
-            raise argparse.ArgumentTypeError(f"{what}: {n} finite numbers separated by commas")
-        return vals
-    return parse
-
-
-def _size(text: str):
-    try:
-        w, h = (int(x) for x in text.lower().split("x"))
-    except ValueError:
-        raise argparse.ArgumentTypeError("--size: WxH, e.g. 512x512") from None
-    if not (1 <= w <= 8192 and 1 <= h <= 8192):
-        raise argparse.ArgumentTypeError("--size: each side 1..8192")
-    return w, h
-
+from .._flags import AXES, _floats, _joined, _order, _size
 
 def _level(text: str):
     if text == "auto":
@@ -44,18 +20,6 @@ def _level(text: str):
         return float(text)
     except ValueError:
         raise argparse.ArgumentTypeError("a number or 'auto'") from None
-
-
-def _order(text: str):
-    try:
-        o = tuple(int(x) for x in text.split(","))
-    except ValueError:
-        raise argparse.ArgumentTypeError("--order: O or Ou,Ov,Ow") from None
-    if len(o) == 1:
-        o = o * 3
-    if len(o) != 3 or not all(1 <= x <= 4 for x in o):
-        raise argparse.ArgumentTypeError("--order: each 1..4")
-    return o
 
 
 def parser() -> argparse.ArgumentParser:
@@ -138,23 +102,6 @@ def _check_host(args, p):
         p.error(f"--host {args.host}: not a loopback address; anyone who can reach it and "
                 f"learns the token can edit and save; give --allow-remote to mean it")
     return loop
-
-
-def _joined(p: argparse.ArgumentParser, argv):
-    """argv with each value flag joined to its value (--axis=-y), so that
-    values starting with '-' (-y, -1,0,2) read as they do for render."""
-    takes = {s for act in p._actions if act.option_strings and act.nargs is None
-             and not isinstance(act, (argparse._StoreTrueAction, argparse._HelpAction))
-             for s in act.option_strings}
-    out, i = [], 0
-    while i < len(argv):
-        if argv[i] in takes and i + 1 < len(argv):
-            out.append(f"{argv[i]}={argv[i + 1]}")
-            i += 2
-        else:
-            out.append(argv[i])
-            i += 1
-    return out
 
 
 def parse(argv=None) -> Options:
