@@ -129,6 +129,18 @@ pub struct sc_preprocess_opts {
     /// SC_FOOTPRINTS_AUTO (0), _PAGES (1) or _TABLE (2)
     pub footprints: c_int,
     pub table_nodes: c_int,
+    /// part shard_index (1..shard_count) of shard_count; 0, 0: the store
+    pub shard_index: c_int,
+    pub shard_count: c_int,
+}
+
+#[repr(C)]
+pub struct sc_store_merge_opts {
+    /// the struct's size, set by the init function (the C header's rule for
+    /// option structs that grow)
+    pub size: usize,
+    pub manifest: c_int,
+    pub io: *const sc_io,
 }
 
 pub const SC_FOOTPRINTS_AUTO: c_int = 0;
@@ -400,6 +412,16 @@ extern "C" {
     pub fn sc_preprocess(vol: *const sc_volume, cam: *const sc_camera, path: *const c_char,
                          opts: *const sc_preprocess_opts) -> sc_status;
     pub fn sc_store_open_opts_init_sized(opts: *mut sc_store_open_opts, size: usize);
+    pub fn sc_store_merge_opts_init_sized(opts: *mut sc_store_merge_opts, size: usize);
+    pub fn sc_store_merge(ctx: *mut sc_context, parts: *const *const c_char, nparts: c_int,
+                          out: *const c_char, opts: *const sc_store_merge_opts) -> sc_status;
+    pub fn sc_preprocess_shard_pages(vol: *const sc_volume, cam: *const sc_camera,
+                                     opts: *const sc_preprocess_opts, shard_index: c_int,
+                                     shard_count: c_int, first: *mut u64, count: *mut u64)
+                                     -> sc_status;
+    pub fn sc_store_render_pages(store: *mut sc_store, coeffs: *const c_double, first: u64,
+                                 count: u64, with_base: c_int, threads: c_int,
+                                 tau: *mut c_double, alpha: *mut c_double) -> sc_status;
     pub fn sc_store_open(ctx: *mut sc_context, path: *const c_char,
                          opts: *const sc_store_open_opts, out: *mut *mut sc_store) -> sc_status;
     pub fn sc_store_close(store: *mut sc_store);
@@ -594,6 +616,13 @@ pub unsafe fn sc_preprocess_opts_init(opts: *mut sc_preprocess_opts) {
 /// `opts` must point to writable memory for one `sc_store_open_opts`.
 pub unsafe fn sc_store_open_opts_init(opts: *mut sc_store_open_opts) {
     sc_store_open_opts_init_sized(opts, std::mem::size_of::<sc_store_open_opts>())
+}
+
+/// `sc_store_merge_opts_init` (inline in the header).
+/// # Safety
+/// `opts` must point to writable memory for one `sc_store_merge_opts`.
+pub unsafe fn sc_store_merge_opts_init(opts: *mut sc_store_merge_opts) {
+    sc_store_merge_opts_init_sized(opts, std::mem::size_of::<sc_store_merge_opts>())
 }
 
 /// Defaults for `opts`, sized as this crate declares the struct (the C

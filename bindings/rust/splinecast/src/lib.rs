@@ -560,13 +560,31 @@ pub struct PreprocessOptions {
     pub editable: Option<([i32; 3], [i32; 3])>,
     pub footprints: Footprints,
     pub table_nodes: i32,
+    /// Some((k, n)): write part k (1..=n) of n instead of the store, a
+    /// balanced range of its pages ([`merge`] joins the parts; page
+    /// stores only)
+    pub shard: Option<(i32, i32)>,
 }
 
 impl Default for PreprocessOptions {
     fn default() -> Self {
         PreprocessOptions { bits: 8, paper_bound: false, seed: 1, threads: 0, brick: 8, editable: None,
-                            footprints: Footprints::Auto, table_nodes: 0 }
+                            footprints: Footprints::Auto, table_nodes: 0, shard: None }
     }
+}
+
+/// Join preprocess's parts into the store at `out` (byte for byte the store
+/// preprocess writes without shards), or with `manifest` write a manifest
+/// of them, which [`Store::open`] opens as that store.
+pub fn merge(parts: &[&Path], out: &Path, manifest: bool) -> Result<()> {
+    let ctx = Ctx::new()?;
+    let owned: Vec<CString> = parts.iter().map(|p| cpath(p)).collect::<Result<_>>()?;
+    let ptrs: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
+    let o = cpath(out)?;
+    let mut mo = ffi::sc_store_merge_opts { size: 0, manifest: 0, io: ptr::null() };
+    unsafe { ffi::sc_store_merge_opts_init(&mut mo) };
+    mo.manifest = manifest as c_int;
+    ctx.check(unsafe { ffi::sc_store_merge(ctx.0, ptrs.as_ptr(), ptrs.len() as c_int, o.as_ptr(), &mo) })
 }
 
 /// A footprint table (splinecast_store.h, `sc_table_info`): None for a page
@@ -591,6 +609,10 @@ impl PreprocessOptions {
             Footprints::Table => ffi::SC_FOOTPRINTS_TABLE,
         };
         o.table_nodes = self.table_nodes;
+        if let Some((k, n)) = self.shard {
+            o.shard_index = k;
+            o.shard_count = n;
+        }
         if let Some((lo, hi)) = self.editable {
             o.has_editable = 1;
             o.editable_lo = lo;

@@ -139,3 +139,29 @@ fn dirty_rectangle_frames() {
     let outside = Rect { x0: 30, y0: 20, x1: 37, y1: 30 };
     assert!(s.display(0, outside, &disp).err().unwrap().message.contains("not inside"));
 }
+
+#[test]
+fn shards_merge_and_manifest() {
+    let p = coeffs(12, 21);
+    let vol = Volume::new(&p, [12, 12, 12], 4).unwrap();
+    let cam = Camera::axis(&vol, "+y", 24, 24).unwrap();
+    let pages = PreprocessOptions { brick: 4, footprints: Footprints::Pages, ..Default::default() };
+    let whole = tmp("whole.scs");
+    preprocess(&vol, &cam, &whole, &pages).unwrap();
+    let parts: Vec<std::path::PathBuf> = (1..=3).map(|k| tmp(&format!("part{k}of3.scp"))).collect();
+    for (k, part) in parts.iter().enumerate() {
+        let po = PreprocessOptions { shard: Some((k as i32 + 1, 3)), ..pages.clone() };
+        preprocess(&vol, &cam, part, &po).unwrap();
+    }
+    let refs: Vec<&std::path::Path> = parts.iter().map(|p| p.as_path()).collect();
+    let merged = tmp("merged.scs");
+    merge(&refs, &merged, false).unwrap();
+    assert_eq!(std::fs::read(&merged).unwrap(), std::fs::read(&whole).unwrap());
+    let set = tmp("set.scm");
+    merge(&refs, &set, true).unwrap();
+    let a = Store::open(&set, 0).unwrap().render(&p, None).unwrap();
+    let b = Store::open(&whole, 0).unwrap().render(&p, None).unwrap();
+    assert!(a.tau().iter().zip(b.tau()).all(|(x, y)| x.to_bits() == y.to_bits()));
+    let e = merge(&refs[..2], &tmp("short.scs"), false).unwrap_err();
+    assert!(e.message.contains("missing"), "{}", e.message);
+}
