@@ -567,14 +567,10 @@ void cli_progress_done(cli_progress *p)
         fprintf(stderr, "\r%80s\r", "");
 }
 
-sc_status cli_load_volume(sc_context *ctx, const cli_view *v, sc_volume **vol, double **data_out)
+/* A volume of v's mesh, order, domain and placement over data (dims, borrowed). */
+static sc_status cli__volume_over(sc_context *ctx, const cli_view *v, const int64_t dims[3],
+                                  double *data, sc_volume **vol)
 {
-    double *data;
-    *data_out = NULL;
-    int64_t dims[3];
-    sc_status st = sc_npy_read(ctx, v->coeffs, &data, dims);
-    if (st != SC_OK)
-        return st;
     sc_volume_desc vd;
     sc_volume_desc_init(&vd);
     for (int a = 0; a < 3; a++) {
@@ -585,11 +581,43 @@ sc_status cli_load_volume(sc_context *ctx, const cli_view *v, sc_volume **vol, d
     memcpy(vd.placement, v->placement, sizeof vd.placement);
     vd.coeffs = data;
     vd.copy_coeffs = 0; /* borrowed: one copy of a large mesh, not two */
-    st = sc_volume_create(ctx, &vd, vol);
+    return sc_volume_create(ctx, &vd, vol);
+}
+
+sc_status cli_load_volume(sc_context *ctx, const cli_view *v, sc_volume **vol, double **data_out)
+{
+    double *data;
+    *data_out = NULL;
+    int64_t dims[3];
+    sc_status st = sc_npy_read(ctx, v->coeffs, &data, dims);
+    if (st != SC_OK)
+        return st;
+    st = cli__volume_over(ctx, v, dims, data, vol);
     if (st != SC_OK)
         sc_free(ctx, data);
     else
         *data_out = data;
+    return st;
+}
+
+sc_status cli_load_geometry(sc_context *ctx, const cli_view *v, sc_volume **vol, double **zeros)
+{
+    *zeros = NULL;
+    int64_t dims[3];
+    sc_status st = sc_npy_shape(ctx, v->coeffs, dims);
+    if (st != SC_OK)
+        return st;
+    size_t n = (size_t)dims[0] * (size_t)dims[1] * (size_t)dims[2];
+    /* calloc's large blocks are fresh zero pages: untouched, they cost no
+     * memory, and reading them maps the shared zero page */
+    double *z = calloc(n, sizeof *z);
+    if (!z)
+        return SC_OUT_OF_MEMORY;
+    st = cli__volume_over(ctx, v, dims, z, vol);
+    if (st != SC_OK)
+        free(z);
+    else
+        *zeros = z;
     return st;
 }
 

@@ -108,6 +108,10 @@ void cli_progress_done(cli_progress *p);
 /* Load the coefficients named by v->coeffs and create the volume, which
  * borrows them: sc_free(ctx, *data) after destroying the volume. */
 sc_status cli_load_volume(sc_context *ctx, const cli_view *v, sc_volume **vol, double **data);
+/* The same mesh, placement and orders with zero coefficients, from the
+ * .npy's header alone (its values are not read): for work on geometry
+ * only.  Release *zeros with free() after the volume. */
+sc_status cli_load_geometry(sc_context *ctx, const cli_view *v, sc_volume **vol, double **zeros);
 /* Write img to out (EXR) and/or png (either may be NULL) with v's display
  * settings; prints what it wrote. */
 int cli_write_image(sc_context *ctx, const char *cmd, const cli_view *v, sc_image *img,

@@ -26,7 +26,8 @@ static const char HELP[] =
     "through it is exact.  A perspective view (or --footprints pages) gets pages:\n"
     "every footprint with its weights quantized to --bits bits with error\n"
     "dispersion.  The mesh comes from --coeffs; its values matter only with\n"
-    "--editable (pages).\n"
+    "--editable (pages) and --frame content: without them only the .npy's header\n"
+    "is read, so a mesh larger than memory preprocesses too.\n"
     "With --scene, one store over all the scene's patches (docs/scenes.md), the\n"
     "view framing the whole scene; --editable is then refused.\n"
     "\n"
@@ -228,9 +229,15 @@ int cli_cmd_preprocess(int argc, char **argv)
         return CLI_FAIL;
     sc_volume *vol = NULL;
     sc_camera *cam = NULL;
-    double *data = NULL;
+    double *data = NULL, *zeros = NULL;
     int rc = CLI_FAIL;
-    if (cli_load_volume(ctx, &v, &vol, &data) == SC_OK && !cli_view_resolve(ctx, "preprocess", &v, vol)) {
+    /* The values matter only for the base image of an editable region and
+     * for framing the content: else the mesh is read from the header alone
+     * (a mesh larger than memory preprocesses in the memory of its pages) */
+    sc_status lst = po.has_editable || v.frame_content
+                        ? cli_load_volume(ctx, &v, &vol, &data)
+                        : cli_load_geometry(ctx, &v, &vol, &zeros);
+    if (lst == SC_OK && !cli_view_resolve(ctx, "preprocess", &v, vol)) {
         rc = CLI_USAGE;
         goto done;
     }
@@ -286,6 +293,7 @@ done:
     sc_camera_destroy(cam);
     sc_volume_destroy(vol);
     sc_free(ctx, data);
+    free(zeros);
     sc_context_destroy(ctx);
     return rc;
 }
