@@ -27,7 +27,7 @@ static const char HELP[] =
     "every footprint with its weights quantized to --bits bits with error\n"
     "dispersion.  The mesh comes from --coeffs; its values matter only with\n"
     "--editable (pages) and --frame content: without them only the .npy's header\n"
-    "is read, so a mesh larger than memory preprocesses too.\n"
+    "is read (the values are never loaded).\n"
     "With --scene, one store over all the scene's patches (docs/scenes.md), the\n"
     "view framing the whole scene; --editable is then refused.\n"
     "\n"
