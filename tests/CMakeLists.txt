@@ -135,13 +135,14 @@ target_link_libraries(bench_table PRIVATE splinecast_static splinecast_demo)
 
 # The fuzz harnesses on their seed corpora and on every input that once
 # crashed them (fuzz/regressions), as plain programs.
-foreach(h npy store script api)
+foreach(h npy store script api manifest)
   add_executable(regress_${h} ${PROJECT_SOURCE_DIR}/fuzz/fuzz_${h}.c ${PROJECT_SOURCE_DIR}/fuzz/regress_main.c)
   target_link_libraries(regress_${h} PRIVATE splinecast_static m)
   file(GLOB inputs ${PROJECT_SOURCE_DIR}/fuzz/corpus/${h}/* ${PROJECT_SOURCE_DIR}/fuzz/regressions/${h}/*)
   add_test(NAME fuzz_regress_${h} COMMAND regress_${h} ${inputs})
 endforeach()
 target_include_directories(regress_store PRIVATE ${PROJECT_SOURCE_DIR}/store)
+target_include_directories(regress_manifest PRIVATE ${PROJECT_SOURCE_DIR}/store)
 target_sources(regress_script PRIVATE ${PROJECT_SOURCE_DIR}/cli/edit_script.c)
 target_include_directories(regress_script PRIVATE ${PROJECT_SOURCE_DIR}/cli)
 if(TARGET splinecast_scene)
