@@ -77,7 +77,7 @@ struct oom_case {
     sc_scene_session *sses;
 #endif
     sc_context *ctx;
-    char path[96], spath[96], exr[96], png[96];
+    char path[96], spath[96], exr[96], png[96], part[2][96];
 };
 
 static void oom_teardown(oom_case *c)
@@ -265,6 +265,38 @@ static sc_status step_store_open_render(oom_case *c)
     sc_store_close(s);
     return st;
 }
+/* Two parts of the page store (shards 1/2 and 2/2); with manifest, a
+ * manifest of them at path. */
+static sc_status parts_setup_kind(oom_case *c, sc_context *ctx, int manifest)
+{
+    sc_status st = view_setup(c, ctx, 0);
+    sc_preprocess_opts po = oom_store_opts(0);
+    po.shard_count = 2;
+    for (int k = 0; k < 2 && st == SC_OK; k++) {
+        snprintf(c->part[k], sizeof c->part[k], "%s/%s.part%d", oom_dir, c->name, k + 1);
+        po.shard_index = k + 1;
+        st = sc_preprocess(c->vol, c->cam, c->part[k], &po);
+    }
+    if (st == SC_OK && manifest) {
+        const char *parts[2] = {c->part[0], c->part[1]};
+        sc_store_merge_opts mo;
+        sc_store_merge_opts_init(&mo);
+        mo.manifest = 1;
+        st = sc_store_merge(ctx, parts, 2, c->path, &mo);
+    }
+    return st;
+}
+static sc_status parts_setup(oom_case *c, sc_context *ctx) { return parts_setup_kind(c, ctx, 0); }
+static sc_status manifest_setup(oom_case *c, sc_context *ctx)
+{
+    return parts_setup_kind(c, ctx, 1);
+}
+static sc_status step_merge(oom_case *c)
+{
+    const char *parts[2] = {c->part[0], c->part[1]};
+    return sc_store_merge(c->ctx, parts, 2, c->path, NULL);
+}
+
 static sc_status step_session_create(oom_case *c)
 {
     sc_volume_desc vd;
@@ -441,6 +473,9 @@ static void oom_run(oom_case *c)
     remove(c->spath);
     remove(c->exr);
     remove(c->png);
+    for (int k = 0; k < 2; k++)
+        if (c->part[k][0])
+            remove(c->part[k]);
     /* no temporary file left by any failed write */
     CHECK(test_dir_entries(oom_dir) == entries);
     if (getenv("SC_OOM_VERBOSE"))
@@ -463,6 +498,8 @@ void test_out_of_memory_sweep(void)
         {"table_session_edit", table_session_setup, step_session_edit},
         {"table_session_brush", table_session_setup, step_session_brush},
         {"store_open_render", store_setup, step_store_open_render},
+        {"merge", parts_setup, step_merge},
+        {"manifest_open_render", manifest_setup, step_store_open_render},
         {"session_create", session_setup, step_session_create},
         {"session_edit", session_setup, step_session_edit},
         {"session_brush", session_setup, step_session_brush},
