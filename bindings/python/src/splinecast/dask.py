@@ -12,14 +12,14 @@ From Python, with a dask.distributed Client:
   run again by Dask, and a part is only ever seen whole (each is written
   under a temporary name and renamed).
 - render(client, store, coeffs): partial tau images of fixed page ranges on
-  the workers, summed in a fixed order: the result does not depend on the
-  number of workers.
+  the workers, summed pairwise on the workers in a fixed tree: the result
+  does not depend on the number of workers.
 - render_direct(client, coeffs, ...): the exact direct render of a volume
   held as a dask.array (or a Zarr array) that need not fit one machine:
   each chunk's cells are integrated where the chunk is, with the order - 1
   coefficients before it from its neighbours (dask.array.overlap), partial
-  tau summed in chunk order, iso hits merged by nearest (sort-last
-  compositing).
+  tau summed in a fixed tree over the chunks, iso hits merged by nearest
+  (sort-last compositing).
 
 Needs dask[distributed] (pip install splinecast[dask])."""
 from __future__ import annotations
@@ -113,6 +113,25 @@ def preprocess(client, coeffs, out, *, size=(512, 512), view: Optional[dict] = N
 # ---------------------------------------------------------------------
 
 
+def _tree_sum(client, parts: list):
+    """The sum of the futures' arrays, added pairwise on the workers in a
+    fixed tree over their order (((0 + 1) + (2 + 3)) + ...): the same sum
+    whatever the number of workers, and each level moves one image a pair
+    instead of every image to the client."""
+    level = list(parts)
+    while len(level) > 1:
+        nxt = [client.submit(np.add, level[i], level[i + 1], pure=False)
+               for i in range(0, len(level) - 1, 2)]
+        if len(level) % 2:
+            nxt.append(level[-1])
+        level = nxt
+    return level[0].result()
+
+
+def _pick(pair, which: int):
+    return pair[which]
+
+
 def _pages_task(store: str, coeffs, first: int, count: int, base: bool):
     P = np.load(os.fspath(coeffs), mmap_mode="c") if isinstance(coeffs, (str, os.PathLike)) \
         else coeffs
@@ -124,7 +143,7 @@ def _pages_task(store: str, coeffs, first: int, count: int, base: bool):
 def render(client, store, coeffs, *, pieces: int = 16) -> sc.Image:
     """tau of a page store (or a manifest) for coeffs, as `pieces` partial
     images of fixed page ranges computed on the workers (the first with the
-    base image) and summed in page order on the client.  coeffs: a .npy path
+    base image) and summed on them in a fixed tree.  coeffs: a .npy path
     every worker can read, or an array (sent once)."""
     store = os.fspath(store)
     with sc.Store(store) as st:
@@ -140,10 +159,9 @@ def render(client, store, coeffs, *, pieces: int = 16) -> sc.Image:
     cuts = [pages * i // pieces for i in range(pieces + 1)]
     futures = [client.submit(_pages_task, store, ref, cuts[i], cuts[i + 1] - cuts[i], i == 0,
                              pure=False) for i in range(pieces)]
-    tau = alpha = None
-    for part, a in client.gather(futures):  # in page order, whatever finished first
-        tau = part.copy() if tau is None else tau + part
-        alpha = a if a is not None else alpha
+    taus = [client.submit(_pick, f, 0, pure=False) for f in futures]
+    tau = _tree_sum(client, taus)  # in page order, whatever finished first
+    alpha = client.submit(_pick, futures[0], 1, pure=False).result()
     assert tau.shape == (cam["height"], cam["width"])
     return sc.Image.from_planes(tau, alpha)
 
@@ -195,7 +213,7 @@ def render_direct(client, coeffs, *, size=(512, 512), view: Optional[dict] = Non
     Volume.camera would frame for the whole volume.  Returns tau (H, W),
     alpha, and with iso the nearest hit's z, normal and shade, as numpy
     arrays.  Equal to the single-machine render to rounding (tau summed in
-    chunk order)."""
+    a fixed tree over the chunks)."""
     import dask  # noqa: PLC0415
     import dask.array as da  # noqa: PLC0415
     arr = coeffs if isinstance(coeffs, da.Array) else da.from_zarr(coeffs) \
@@ -226,20 +244,25 @@ def render_direct(client, coeffs, *, size=(512, 512), view: Optional[dict] = Non
             trim.append(before + c)  # the halo after the chunk is not its cells'
         tasks.append(dask.delayed(_chunk_task)(blocks[idx], tuple(lo), tuple(trim), meta))
     parts = client.compute(tasks)
-    results = client.gather(parts)
-    tau = None
-    for r in results:  # chunk order
-        tau = r["tau"].copy() if tau is None else tau + r["tau"]
+    tau = _tree_sum(client, [client.submit(dict.get, p, "tau", pure=False) for p in parts])
     proxy = _frame_proxy(meta["dims"], o, placement)
     cam = _camera(proxy, size, meta["view"])
     out = {"tau": tau, "alpha": np.array(sc.render(proxy, cam).alpha)}
     if iso is not None:  # sort-last compositing: the nearest hit wins
-        z = np.stack([r["z"] for r in results])
-        win = np.argmin(np.where(np.isfinite(z), z, np.inf), axis=0)
-        pick = lambda k: np.take_along_axis(np.stack([r[k] for r in results]),  # noqa: E731
-                                            win[None, ..., None] if k == "normal" else
-                                            win[None], axis=0)[0]
-        out.update(z=pick("z"), normal=pick("normal"), shade=pick("shade"))
+        hit = client.submit(_nearest, *parts, pure=False).result()
+        out.update(hit)
+    return out
+
+
+def _nearest(*results) -> dict:
+    """Per pixel, the hit of the chunk with the smallest finite z."""
+    z = np.stack([r["z"] for r in results])
+    win = np.argmin(np.where(np.isfinite(z), z, np.inf), axis=0)
+    out = {}
+    for k in ("z", "normal", "shade"):
+        a = np.stack([r[k] for r in results])
+        at = win[None, ..., None] if k == "normal" else win[None]
+        out[k] = np.take_along_axis(a, at, axis=0)[0]
     return out
 
 
