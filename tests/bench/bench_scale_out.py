@@ -54,17 +54,18 @@ def main():
             t0 = time.perf_counter()
             client.submit(int, 0, pure=False).result()
             trip.append(time.perf_counter() - t0)
-        local, dask2, dask4 = [], [], []
+        local, dask2, dask4, dask2m = [], [], [], []
         for r in range(runs):
             t0 = time.perf_counter()
             subprocess.run([cli, "preprocess", "--coeffs", npy, *view, "--threads", "2", "-o",
                             os.path.join(d, "whole.scs")], check=True, capture_output=True)
             local.append(time.perf_counter() - t0)
-            for n, acc in ((2, dask2), (4, dask4)):
+            for n, acc, manifest in ((2, dask2, False), (4, dask4, False), (2, dask2m, True)):
                 t0 = time.perf_counter()
-                sd.preprocess(client, npy, os.path.join(d, f"m{n}.scs"), size=(size, size),
+                sd.preprocess(client, npy, os.path.join(d, f"m{n}.scm" if manifest else
+                                                        f"m{n}.scs"), size=(size, size),
                               view=dict(dir=(0.55, -0.45, -1)), shards=n, threads=1,
-                              parts_dir=os.path.join(d, f"parts{n}"))
+                              parts_dir=os.path.join(d, f"parts{n}"), manifest=manifest)
                 acc.append(time.perf_counter() - t0)
         same = all(open(os.path.join(d, f"m{n}.scs"), "rb").read()
                    == open(os.path.join(d, "whole.scs"), "rb").read() for n in (2, 4))
@@ -73,6 +74,8 @@ def main():
               f"{med(local):.2f} s; Dask 2 shards {med(dask2):.2f} s "
               f"({med(dask2) / med(local):.3f}x), 4 shards {med(dask4):.2f} s "
               f"({med(dask4) / med(local):.3f}x); merged stores identical: {same}")
+        print(f"   2 shards and a manifest instead of the merge: {med(dask2m):.2f} s "
+              f"({med(dask2m) / med(local):.3f}x)")
         print(f"   an empty task's round trip: {med(trip) * 1e3:.2f} ms (median of 50)")
         # merge from the page cache
         parts = sorted(os.path.join(d, "parts4", f) for f in os.listdir(os.path.join(d, "parts4"))
