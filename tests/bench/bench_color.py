@@ -18,10 +18,9 @@ import numpy as np
 import splinecast as sc
 
 
-def main():
-    mesh = int(sys.argv[1]) if len(sys.argv) > 1 else 121
-    size = int(sys.argv[2]) if len(sys.argv) > 2 else 512
-    runs = int(sys.argv[3]) if len(sys.argv) > 3 else 3
+def chair_scene(mesh: int, size: int):
+    """The benchmarks' colour scene: (P, volume, camera, sigma), the chair at
+    mesh^3 seen obliquely at size^2, sigma the transparent display's auto."""
     d = tempfile.mkdtemp()
     subprocess.run([os.environ.get("SPLINECAST_CLI", "splinecast"), "demo", "--mesh", str(mesh),
                     "--size", "64x64", "--out-dir", d], check=True, capture_output=True)
@@ -29,7 +28,14 @@ def main():
     vol = sc.Volume(P)
     cam = vol.camera(size, size, dir=(0.55, -0.45, -1))
     img = sc.render(vol, cam)
-    sigma = sc.auto_sigma(img.tau, img.alpha)
+    return P, vol, cam, sc.auto_sigma(img.tau, img.alpha)
+
+
+def main():
+    mesh = int(sys.argv[1]) if len(sys.argv) > 1 else 121
+    size = int(sys.argv[2]) if len(sys.argv) > 2 else 512
+    runs = int(sys.argv[3]) if len(sys.argv) > 3 else 3
+    P, vol, cam, sigma = chair_scene(mesh, size)
     kw = dict(colormap="ct", value_range=(0, 100), sigma=sigma)
     ref, _ = sc.render_color(vol, cam, tol=1e-13, **kw)
     tols = (1e-2, 1e-4, 1e-6, 1e-8, 1e-10)

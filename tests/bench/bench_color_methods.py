@@ -20,9 +20,7 @@ slow).  Run:
   python3 tests/bench/bench_color_methods.py [MESH] [SIZE] [RUNS] [PIXELS]
 (with PYTHONPATH=build/python and SPLINECAST_CLI=build/cli/splinecast)."""
 import os
-import subprocess
 import sys
-import tempfile
 import time
 
 import numpy as np
@@ -32,6 +30,7 @@ import splinecast as sc
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "python"))
 import reference as ref  # noqa: E402
+from bench_color import chair_scene  # noqa: E402
 from test_color import mp_pixel  # noqa: E402
 
 
@@ -141,14 +140,7 @@ def main():
     size = int(sys.argv[2]) if len(sys.argv) > 2 else 512
     runs = int(sys.argv[3]) if len(sys.argv) > 3 else 3
     npix = int(sys.argv[4]) if len(sys.argv) > 4 else 8
-    d = tempfile.mkdtemp()
-    subprocess.run([os.environ.get("SPLINECAST_CLI", "splinecast"), "demo", "--mesh", str(mesh),
-                    "--size", "64x64", "--out-dir", d], check=True, capture_output=True)
-    P = np.load(os.path.join(d, "chair.npy"))
-    vol = sc.Volume(P)
-    cam = vol.camera(size, size, dir=(0.55, -0.45, -1))
-    img = sc.render(vol, cam)
-    sigma = sc.auto_sigma(img.tau, img.alpha)
+    P, vol, cam, sigma = chair_scene(mesh, size)
     tq, trgb, _ = sc.transfer("ct", P, 0, 100)
     trgb = np.asarray(trgb)
     kw = dict(colormap="ct", value_range=(0, 100), sigma=sigma)

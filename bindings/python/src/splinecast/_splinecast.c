@@ -1268,6 +1268,22 @@ static PyObject *Store_camera(Store *o, PyObject *args)
     return camera_kept(cam, (PyObject *)o);
 }
 
+/* coeffs as a buffer of the store's mesh (released by the caller), and
+ * the store's info; 0 with the error set. */
+static int store_coeffs(Store *o, PyObject *coeffs, Py_buffer *b, sc_store_info *in)
+{
+    if (!get_coeffs(coeffs, b, 0))
+        return 0;
+    sc_store_get_info(o->store, in);
+    if (b->shape[0] != in->dims[0] || b->shape[1] != in->dims[1] || b->shape[2] != in->dims[2]) {
+        PyErr_Format(PyExc_ValueError, "coefficients of shape (%zd, %zd, %zd); the store's mesh is %dx%dx%d",
+                     b->shape[0], b->shape[1], b->shape[2], in->dims[0], in->dims[1], in->dims[2]);
+        PyBuffer_Release(b);
+        return 0;
+    }
+    return 1;
+}
+
 static PyObject *Store_render_pages(Store *o, PyObject *args)
 {
     PyObject *coeffs;
@@ -1277,16 +1293,9 @@ static PyObject *Store_render_pages(Store *o, PyObject *args)
         !store_open(o))
         return NULL;
     Py_buffer b;
-    if (!get_coeffs(coeffs, &b, 0))
-        return NULL;
     sc_store_info in;
-    sc_store_get_info(o->store, &in);
-    if (b.shape[0] != in.dims[0] || b.shape[1] != in.dims[1] || b.shape[2] != in.dims[2]) {
-        PyBuffer_Release(&b);
-        PyErr_Format(PyExc_ValueError, "coefficients of shape (%zd, %zd, %zd); the store's mesh is %dx%dx%d",
-                     b.shape[0], b.shape[1], b.shape[2], in.dims[0], in.dims[1], in.dims[2]);
+    if (!store_coeffs(o, coeffs, &b, &in))
         return NULL;
-    }
     size_t np = (size_t)in.camera.width * in.camera.height;
     PyObject *out = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)(np * sizeof(double)));
     PyObject *al = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)(np * sizeof(double)));
@@ -1330,16 +1339,9 @@ static PyObject *Store_render(Store *o, PyObject *args)
     ro.progress = py_progress_fn(&pp);
     ro.progress_user = &pp;
     Py_buffer b;
-    if (!get_coeffs(coeffs, &b, 0))
-        return NULL;
     sc_store_info in;
-    sc_store_get_info(o->store, &in);
-    if (b.shape[0] != in.dims[0] || b.shape[1] != in.dims[1] || b.shape[2] != in.dims[2]) {
-        PyBuffer_Release(&b);
-        PyErr_Format(PyExc_ValueError, "coefficients of shape (%zd, %zd, %zd); the store's mesh is %dx%dx%d",
-                     b.shape[0], b.shape[1], b.shape[2], in.dims[0], in.dims[1], in.dims[2]);
+    if (!store_coeffs(o, coeffs, &b, &in))
         return NULL;
-    }
     Image *img = image_new(in.camera.width, in.camera.height);
     if (!img) {
         PyBuffer_Release(&b);
