@@ -58,3 +58,24 @@ def _joined(p: argparse.ArgumentParser, argv):
             out.append(argv[i])
             i += 1
     return out
+
+
+def add_volume_flags(g) -> None:
+    """render's volume flags: --order, --domain, --placement."""
+    g.add_argument("--order", type=_order, default=(4, 4, 4))
+    g.add_argument("--domain", choices=("valid", "full"), default="valid")
+    g.add_argument("--placement", type=_floats(12, "--placement"))
+
+
+def add_camera_flags(g) -> None:
+    """render's camera flags (orthographic unless --eye), less --frame."""
+    g.add_argument("--axis", choices=AXES)
+    g.add_argument("--dir", type=_floats(3, "--dir"))
+    g.add_argument("--center", type=_floats(3, "--center"))
+    g.add_argument("--pixel-size", type=float)
+    g.add_argument("--eye", type=_floats(3, "--eye"))
+    g.add_argument("--target", type=_floats(3, "--target"))
+    g.add_argument("--fovy", type=float, default=40.0)
+    g.add_argument("--up", type=_floats(3, "--up"))
+    g.add_argument("--size", type=_size, default=(512, 512))
+    g.add_argument("--zoom", type=float, default=1.0)

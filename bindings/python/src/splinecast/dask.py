@@ -34,7 +34,7 @@ import numpy as np
 
 import splinecast as sc
 
-from ._flags import AXES, _floats, _joined, _order, _size
+from ._flags import _joined, add_camera_flags, add_volume_flags
 
 # ---------------------------------------------------------------------
 # the volume and camera on a worker
@@ -312,19 +312,8 @@ def parser(subs: Optional[dict] = None) -> argparse.ArgumentParser:
     pre.add_argument("--shards", type=int, required=True)
     pre.add_argument("--manifest", action="store_true", help="write a manifest of the parts")
     pre.add_argument("--parts-dir", help="where the parts go (default: OUTPUT.parts)")
-    pre.add_argument("--order", type=_order, default=(4, 4, 4))
-    pre.add_argument("--domain", choices=("valid", "full"), default="valid")
-    pre.add_argument("--placement", type=_floats(12, "--placement"))
-    pre.add_argument("--size", type=_size, default=(512, 512))
-    pre.add_argument("--axis", choices=AXES)
-    pre.add_argument("--dir", type=_floats(3, "--dir"))
-    pre.add_argument("--up", type=_floats(3, "--up"))
-    pre.add_argument("--center", type=_floats(3, "--center"))
-    pre.add_argument("--pixel-size", type=float)
-    pre.add_argument("--eye", type=_floats(3, "--eye"))
-    pre.add_argument("--target", type=_floats(3, "--target"))
-    pre.add_argument("--fovy", type=float, default=40.0)
-    pre.add_argument("--zoom", type=float, default=1.0)
+    add_volume_flags(pre)
+    add_camera_flags(pre)
     pre.add_argument("--bits", type=int, default=8)
     pre.add_argument("--bound", choices=("tight", "paper"), default="tight")
     pre.add_argument("--seed", type=int, default=1)

@@ -11,7 +11,7 @@ from typing import Optional
 import numpy as np
 
 from .. import Error, Scene, Volume, have_scenes, load_volume
-from .._flags import AXES, _floats, _joined, _order, _size
+from .._flags import AXES, _floats, _joined, add_camera_flags, add_volume_flags
 
 def _level(text: str):
     if text == "auto":
@@ -30,23 +30,11 @@ def parser() -> argparse.ArgumentParser:
                     "'viewer: http://127.0.0.1:PORT/?token=TOKEN' first.")
     p.add_argument("volume", help="coefficients (.npy), a volume file (.json, from "
                                   "'splinecast fit') or a scene of patches (.json)")
-    g = p.add_argument_group("volume (as in render)")
-    g.add_argument("--order", type=_order, default=(4, 4, 4))
-    g.add_argument("--domain", choices=("valid", "full"), default="valid")
-    g.add_argument("--placement", type=_floats(12, "--placement"))
+    add_volume_flags(p.add_argument_group("volume (as in render)"))
     g = p.add_argument_group("camera (as in render; orthographic unless --eye)")
-    g.add_argument("--axis", choices=AXES)
-    g.add_argument("--dir", type=_floats(3, "--dir"))
-    g.add_argument("--center", type=_floats(3, "--center"))
-    g.add_argument("--pixel-size", type=float)
-    g.add_argument("--eye", type=_floats(3, "--eye"))
-    g.add_argument("--target", type=_floats(3, "--target"))
-    g.add_argument("--fovy", type=float, default=40.0)
-    g.add_argument("--up", type=_floats(3, "--up"))
-    g.add_argument("--size", type=_size, default=(512, 512))
+    add_camera_flags(g)
     g.add_argument("--frame", default="domain",
                    help="domain or content[=LEVEL], as in render")
-    g.add_argument("--zoom", type=float, default=1.0)
     g = p.add_argument_group("surface and display (as in render)")
     g.add_argument("--iso", type=_level)
     g.add_argument("--iso-below", type=_level)
