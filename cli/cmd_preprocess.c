@@ -262,10 +262,13 @@ int cli_cmd_preprocess(int argc, char **argv)
     if (po.shard_count) {
         uint64_t first = 0, count = 0;
         sc_preprocess_shard_pages(vol, cam, &po, po.shard_index, po.shard_count, &first, &count);
-        printf("wrote %s: part %d of %d, pages %llu..%llu (%llu pages), %.2f s\n", store,
-               po.shard_index, po.shard_count, (unsigned long long)first,
-               (unsigned long long)(first + count) - (count ? 1 : 0), (unsigned long long)count,
-               dt);
+        if (count)
+            printf("wrote %s: part %d of %d, pages %llu..%llu (%llu pages), %.2f s\n", store,
+                   po.shard_index, po.shard_count, (unsigned long long)first,
+                   (unsigned long long)(first + count - 1), (unsigned long long)count, dt);
+        else
+            printf("wrote %s: part %d of %d, no pages (the split left this shard empty), "
+                   "%.2f s\n", store, po.shard_index, po.shard_count, dt);
         rc = CLI_OK;
         goto done;
     }

@@ -98,6 +98,8 @@ static int sc__pv_read(void *file, void *buf, size_t n, uint64_t off)
         }
         if (rc)
             return rc;
+        if (take == 0)
+            return EIO; /* no part holds the byte (a layout the checks let through) */
         out += take;
         off += take;
         n -= take;
@@ -307,11 +309,15 @@ static sc_status sc__parts_assemble(sc__parts *ps, const char *who)
                             (unsigned long long)(next - 1));
         next = pt->first + pt->count;
     }
-    if (next != total || (uint32_t)ps->n != N)
+    if (next != total)
         return sc__fail(ctx, SC_INVALID_ARGUMENT,
                         "%s: pages %llu..%llu are missing: no part holds them (%d of %u shards "
                         "given)", who, (unsigned long long)next,
                         (unsigned long long)(total ? total - 1 : 0), ps->n, N);
+    if ((uint32_t)ps->n != N) /* the pages are all there: an empty shard is missing */
+        return sc__fail(ctx, SC_INVALID_ARGUMENT,
+                        "%s: %d of %u shards given (the missing ones hold no pages, but a store "
+                        "is all N of its parts)", who, ps->n, N);
     /* layout, index, base image */
     uint64_t at = SC_STORE_HEADER_BYTES;
     ps->base_part = -1;

@@ -227,3 +227,28 @@ def test_preprocess_reads_the_mesh_not_its_values(tmp_path, mesh):
     r = run("preprocess", "--coeffs", tmp_path / "nan.npy", *flags, "--editable",
             "0:5,0:5,0:5", "-o", tmp_path / "c.scs")
     assert r.returncode == 2 and "(3, 4, 5) is NaN" in r.stderr
+
+
+def test_more_shards_than_pages(tmp_path):
+    """A split that leaves shards empty: they are still parts, the merged
+    store and the manifest are the store, and an empty one is still
+    required."""
+    rng = np.random.default_rng(6)
+    np.save(tmp_path / "c.npy", rng.uniform(0, 9, (6, 5, 7)))
+    flags = ["--coeffs", tmp_path / "c.npy", "--size", "6x5", "--dir", "1,2,3", "--footprints",
+             "pages", "--brick", "4"]
+    run_ok("preprocess", *flags, "-o", tmp_path / "w.scs")
+    parts = [tmp_path / f"p{k}" for k in range(1, 7)]
+    outs = [run_ok("preprocess", *flags, "--shard", f"{k}/6", "-o", p).stdout
+            for k, p in enumerate(parts, 1)]
+    assert any("no pages" in o for o in outs)
+    run_ok("merge", "-o", tmp_path / "m.scs", *parts)
+    assert (tmp_path / "m.scs").read_bytes() == (tmp_path / "w.scs").read_bytes()
+    run_ok("merge", "--manifest", "-o", tmp_path / "s.scm", *parts)
+    for n in ("w.scs", "s.scm"):
+        run_ok("render", "--store", tmp_path / n, "--coeffs", tmp_path / "c.npy", "--out",
+               tmp_path / f"{n}.exr")
+    assert (tmp_path / "w.scs.exr").read_bytes() == (tmp_path / "s.scm.exr").read_bytes()
+    empty = next(p for p, o in zip(parts, outs) if "no pages" in o)
+    r = run("merge", "-o", tmp_path / "x.scs", *[p for p in parts if p != empty])
+    assert r.returncode == 2 and "5 of 6 shards given" in r.stderr
