@@ -230,9 +230,17 @@ static sc_status sc__part_read(sc__parts *ps, sc__part *pt, const char *who)
     pt->header_crc = sc__get_u32(h + SH_CRC);
     uint64_t total = sc__get_u64(h + SH_PAGE_COUNT);
     if (pt->k < 1 || pt->k > pt->n || pt->first > total || pt->count > total - pt->first ||
-        pt->index_off != SC_STORE_HEADER_BYTES + pt->bytes ||
+        pt->index_off != SC_STORE_HEADER_BYTES + pt->bytes || pt->index_off > pt->size ||
         pt->count > (pt->size - pt->index_off) / SC_STORE_INDEX_ENTRY)
         return sc__fail(ctx, SC_FORMAT, "%s: part '%s' is corrupt: inconsistent page range",
+                        who, path);
+    /* then the index and its CRC, and only for a base image its W*H
+     * doubles and CRC: nothing else */
+    uint64_t end = pt->index_off + pt->count * SC_STORE_INDEX_ENTRY + 4;
+    uint64_t img = (uint64_t)sc__get_u32(h + SH_WIDTH) * sc__get_u32(h + SH_HEIGHT) * 8 + 4;
+    int base = (sc__get_u32(h + SH_FLAGS) & SC_STORE_FLAG_BASE) != 0;
+    if (base ? pt->base_off != end || pt->size - end != img : pt->size != end || pt->base_off)
+        return sc__fail(ctx, SC_FORMAT, "%s: part '%s' is corrupt: its sections do not fill it",
                         who, path);
     return SC_OK;
 }
@@ -633,7 +641,6 @@ static sc_status sc__write_merged(sc__parts *ps, const sc_io *io, void *file)
         return SC_OUT_OF_MEMORY;
     sc_status st = SC_OK;
     int rc = io->write_at(file, ps->header, SC_STORE_HEADER_BYTES, 0);
-    uint64_t page = 0;
     for (int i = 0; i < ps->n && !rc && st == SC_OK; i++) {
         const sc__part *pt = &ps->p[i];
         /* whole pages a chunk (a page larger than the chunk goes alone) */
@@ -670,7 +677,6 @@ static sc_status sc__write_merged(sc__parts *ps, const sc_io *io, void *file)
             if (b != buf)
                 sc__free(ctx, b);
             in += bytes;
-            page += e1 - e;
             e = e1;
         }
     }
