@@ -59,9 +59,8 @@ def _camera(vol: sc.Volume, size, view: dict) -> sc.Camera:
     return vol.camera(int(size[0]), int(size[1]), **view)
 
 
-def _part_task(spec: dict, part: str, k: int, n: int) -> Tuple[str, int]:
-    vol = _geometry(spec["dims"], spec["order"], spec["domain"], spec["placement"],
-                    spec["coeffs"] if spec["editable"] is not None else None)
+def _part_task(spec: dict, coeffs, part: str, k: int, n: int) -> Tuple[str, int]:
+    vol = _geometry(spec["dims"], spec["order"], spec["domain"], spec["placement"], coeffs)
     cam = _camera(vol, spec["size"], spec["view"])
     sc.preprocess(vol, cam, part, shard=(k, n), threads=spec["threads"], bits=spec["bits"],
                   bound=spec["bound"], seed=spec["seed"], brick=spec["brick"],
@@ -92,14 +91,15 @@ def preprocess(client, coeffs, out, *, size=(512, 512), view: Optional[dict] = N
     parts_dir = os.fspath(parts_dir) if parts_dir is not None else out + ".parts"
     os.makedirs(parts_dir, exist_ok=True)
     spec = dict(dims=_shape_of(coeffs), order=order, domain=domain, placement=placement,
-                coeffs=coeffs if editable is not None else None, editable=editable,
-                size=tuple(size), view=dict(view or {}), threads=threads, bits=bits,
-                bound=bound, seed=seed, brick=brick)
-    if spec["coeffs"] is not None and not isinstance(coeffs, (str, os.PathLike)):
-        spec["coeffs"] = np.ascontiguousarray(coeffs, dtype=np.float64)
+                editable=editable, size=tuple(size), view=dict(view or {}), threads=threads,
+                bits=bits, bound=bound, seed=seed, brick=brick)
+    values = None  # the values go to the workers only for an editable region's base image
+    if editable is not None:
+        values = os.fspath(coeffs) if isinstance(coeffs, (str, os.PathLike)) else \
+            client.scatter(np.ascontiguousarray(coeffs, dtype=np.float64), broadcast=True)
     base = os.path.join(parts_dir, os.path.basename(out))
     tag = uuid.uuid4().hex[:8]
-    futures = [client.submit(_part_task, spec, f"{base}.part{k}of{shards}", k, shards,
+    futures = [client.submit(_part_task, spec, values, f"{base}.part{k}of{shards}", k, shards,
                              key=f"splinecast-part-{k}-of-{shards}-{tag}", retries=retries,
                              pure=False)
                for k in range(1, shards + 1)]
