@@ -417,7 +417,8 @@ static int32_t sc__marks_stride(const sc__ray *r)
     for (int a = 0; a < 3; a++)
         n += ceil(fabs(r->dp[a]) * (r->sb - r->sa));
     double k = ceil(n / SC__COLOR_MARKS);
-    return k < 1 ? 1 : k > 1e9 ? 1000000000 : (int32_t)k;
+    const double top = INT32_MAX / (SC__COLOR_MARKS + 1); /* m K stays an int32 */
+    return k < 1 ? 1 : k > top ? (int32_t)top : (int32_t)k;
 }
 
 static int sc__cell_in(const int cell[3], const int32_t lo[3], const int32_t hi[3])
