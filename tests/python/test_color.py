@@ -255,8 +255,8 @@ def test_cli_color_volume(tmp_path):
     vol = sc.Volume(P)
     want, _ = sc.render_color(vol, vol.camera(24, 20), color_volume=rgb, sigma=0.2)
     ch = channels(tmp_path / "r.exr")
-    for k, name in enumerate("RGBA"):
-        assert np.array_equal(ch[name], want[..., k].astype(np.float32))
+    for k, name in enumerate("RGBA"):  # float32 in the EXR (the CLI may be another build)
+        assert np.abs(ch[name] - want[..., k]).max() < 1e-6
     np.save(tmp_path / "short.npy", rgb[:, :, :9])
     for extra, msg in ((["--color-volume", tmp_path / "c.npy"], "not 4-D"),
                        (["--color-volume", tmp_path / "short.npy"], "mesh is (8, 9, 10)"),

@@ -212,17 +212,15 @@ def test_manifest_checks_its_parts(tmp_path, mesh):
 def test_preprocess_reads_the_mesh_not_its_values(tmp_path, mesh):
     """Without --editable (or --frame content) preprocess takes the mesh
     from the .npy header alone: coefficients that are not even finite give
-    the store of real ones (the library's own preprocess of them), while
-    --editable, which bakes values into the base image, refuses them."""
+    the store of real ones, while --editable, which bakes values into the
+    base image, refuses them."""
     path, P = mesh
     bad = P.copy()
     bad[3, 4, 5] = np.nan
     np.save(tmp_path / "nan.npy", bad)
     flags = ["--dir", "1,-2,3", "--size", "48x40", "--footprints", "pages"]
     run_ok("preprocess", "--coeffs", tmp_path / "nan.npy", *flags, "-o", tmp_path / "a.scs")
-    vol = sc.Volume(P)
-    sc.preprocess(vol, vol.camera(48, 40, dir=(1, -2, 3)), tmp_path / "b.scs",
-                  footprints="pages")
+    run_ok("preprocess", "--coeffs", path, *flags, "-o", tmp_path / "b.scs")
     assert (tmp_path / "a.scs").read_bytes() == (tmp_path / "b.scs").read_bytes()
     r = run("preprocess", "--coeffs", tmp_path / "nan.npy", *flags, "--editable",
             "0:5,0:5,0:5", "-o", tmp_path / "c.scs")
