@@ -356,6 +356,17 @@ def test_command_line_refusals(chair, tmp_path):
     assert "not a loopback address" in fails("--host", "0.0.0.0")
     assert "that is the input" in fails("--out-coeffs", str(chair))
     assert "--views" in fails("--views", "+w")
+    rgb = tmp_path / "rgb.npy"
+    np.save(rgb, np.zeros((3, 4, 5, 3)))
+    assert "expected" in fails("--color-volume", str(rgb))
+    np.save(rgb, np.zeros(np.load(chair).shape + (3,)))
+    assert "not both" in fails("--color-volume", str(rgb), "--colormap", "ct")
+    assert "not with --iso" in fails("--color-volume", str(rgb), "--iso", "50")
+    bad = np.zeros(np.load(chair).shape + (3,))
+    bad[1, 2, 3, 1] = np.nan
+    np.save(rgb, bad)
+    assert "not finite" in fails("--color-volume", str(rgb))
+    assert "--color-volume" in fails("--color-volume", str(tmp_path / "missing.npy"))
     shutil.copy(chair, tmp_path / "c.npy")
     scene = tmp_path / "scene.json"
     scene.write_text(json.dumps({"patches": [{"coeffs": "c.npy"}]}))
@@ -535,12 +546,25 @@ def test_store_view_and_its_symmetry(chair, tmp_path, browser):
         v.close()
 
 
-def test_colour_view(chair, tmp_path, browser):
-    """--colormap: the canvas is `render --colormap --png` byte for byte;
-    a stroke recolours the rays it touched (the session's colour), and
-    undo returns the same bytes."""
-    flags = ["--colormap", "ct", "--dir", "1,2,3", "--size", "120x100", "--background",
-             "0.1,0.1,0.2"]
+@pytest.fixture(scope="module")
+def chair_rgb(chair, tmp_path_factory):
+    """A colour volume on the chair's mesh: three different smooth channels,
+    stored in Fortran order as float32 (the viewer reads any real dtype)."""
+    P = np.load(chair)
+    i, j, k = np.meshgrid(*(np.linspace(0, 1, n) for n in P.shape), indexing="ij")
+    rgb = np.stack([0.2 + 0.8 * i, 0.5 + 0.5 * np.sin(3 * j), 1 - 0.7 * k * i], axis=-1)
+    path = tmp_path_factory.mktemp("rgb") / "rgb.npy"
+    np.save(path, np.asfortranarray(rgb.astype(np.float32)))
+    return path
+
+
+@pytest.mark.parametrize("emission", ["colormap", "color-volume"])
+def test_colour_view(chair, chair_rgb, tmp_path, browser, emission):
+    """--colormap and --color-volume: the canvas is `render --colormap
+    --png` (or --color-volume) byte for byte; a stroke recolours the rays it
+    touched (the session's colour), and undo returns the same bytes."""
+    how = ["--colormap", "ct"] if emission == "colormap" else ["--color-volume", str(chair_rgb)]
+    flags = [*how, "--dir", "1,2,3", "--size", "120x100", "--background", "0.1,0.1,0.2"]
     v = Viewer([str(chair), *flags], tmp_path)
     try:
         page = open_page(browser, v)

@@ -80,10 +80,11 @@ class Document:
                                else float(a.sigma))
         # colour: emission and absorption, as render --colormap (the main
         # view's sigma for every view)
-        self.colormap = a.colormap
+        self.colored = a.colored
         self._color_kw = None
-        if self.colormap is not None:
-            self._color_kw = dict(colormap=self.colormap, value_range=a.color_range,
+        if self.colored:
+            self._color_kw = dict(colormap=a.colormap, color_volume=a.color_volume,
+                                  value_range=a.color_range,
                                   sigma=self.sigmas[0], tol=a.tol, background=tuple(a.background),
                                   threads=self.threads)
             self.live.s.set_color(**self._color_kw)
@@ -124,7 +125,7 @@ class Document:
                 "blend": self.blend, "color": list(self.color), "sigma": self.sigmas[0],
                 "iso": self.iso, "undo": hist["undo"], "redo": hist["redo"],
                 "strokes": self.strokes, "on_store": self.on_store,
-                "scene": self.subject.scene, "colored": self.colormap is not None,
+                "scene": self.subject.scene, "colored": self.colored,
                 "out_coeffs": os.path.basename(self.out_coeffs)}
 
     # -- frames -----------------------------------------------------------
@@ -139,7 +140,7 @@ class Document:
     def frame(self, view: int, rect, seq: int = 0) -> bytes:
         """One binary frame: the header, then Y and (shaded) S of rect; or,
         coloured, its R, G, B."""
-        if self.colormap is not None:  # R, G, B in place of Y, no S
+        if self.colored:  # R, G, B in place of Y, no S
             return self._frame(view, rect, seq, self.live.color(view, rect), None, FLAG_COLOR,
                                self.views()[view], False)
         Y, S = self.live.planes(view, rect, self.sigmas[view], self.window)

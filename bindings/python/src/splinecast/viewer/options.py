@@ -49,6 +49,8 @@ def parser() -> argparse.ArgumentParser:
     g.add_argument("--threads", type=int, default=0)
     g = p.add_argument_group("colour (as in render: emission and absorption)")
     g.add_argument("--colormap", help="viridis, ct, gray, or a CSV / JSON file of control points")
+    g.add_argument("--color-volume", metavar="RGB.npy",
+                   help="emission from RGB coefficients on VOLUME's mesh, shape (nu, nv, nw, 3)")
     g.add_argument("--color-range", type=_floats(2, "--color-range"),
                    help="LO,HI where a built-in map spreads (default: the coefficients' range)")
     g.add_argument("--background", type=_floats(3, "--background"), default=(0.0, 0.0, 0.0))
@@ -105,11 +107,15 @@ def parse(argv=None) -> Options:
         p.error("--window: LO,HI with LO < HI")
     if a.sigma != "auto" and not a.sigma >= 0:
         p.error("--sigma: a number >= 0 or auto")
-    if a.colormap is not None and (a.iso is not None or a.iso_below is not None or a.window):
-        p.error("--colormap renders emission and absorption: not with --iso, --iso-below or "
+    if a.colormap is not None and a.color_volume is not None:
+        p.error("give --colormap or --color-volume, not both")
+    emission = "--colormap" if a.colormap is not None else "--color-volume"
+    a.colored = a.colormap is not None or a.color_volume is not None
+    if a.colored and (a.iso is not None or a.iso_below is not None or a.window):
+        p.error(f"{emission} renders emission and absorption: not with --iso, --iso-below or "
                 "--window")
-    if a.colormap is not None and (a.store or a.views):
-        p.error("--colormap: the coloured viewer takes one storeless view (no --store, --views)")
+    if a.colored and (a.store or a.views):
+        p.error(f"{emission}: the coloured viewer takes one storeless view (no --store, --views)")
     if not 0 < a.tol < 1:
         p.error("--tol: a number in (0, 1)")
     if not 0 <= a.port <= 65535:
@@ -128,8 +134,8 @@ def parse(argv=None) -> Options:
             with open(path, "rb") as f:
                 is_scene = "patches" in json.loads(f.read().decode("utf-8"))
             if is_scene:
-                if a.colormap is not None:
-                    p.error("--colormap: scenes do not colour yet")
+                if a.colored:
+                    p.error(f"{emission}: scenes do not colour yet")
                 if not have_scenes:
                     p.error(f"{path}: a scene, and this splinecast was built without scenes")
                 if extra:
@@ -143,12 +149,32 @@ def parse(argv=None) -> Options:
             vol = Volume(np.load(path, allow_pickle=False), a.order, a.domain, a.placement)
     except (OSError, ValueError, KeyError, Error) as e:
         p.error(f"{path}: {e}")
+    if a.color_volume is not None:
+        a.color_volume = _color_volume(p, a.color_volume, vol)
     out = a.out_coeffs or os.path.splitext(os.path.basename(path))[0] + "-edited.npy"
     if os.path.abspath(out) == os.path.abspath(path):
         p.error(f"--out-coeffs {out}: that is the input; choose another file")
     if a.store and os.path.abspath(out) == os.path.abspath(a.store):
         p.error(f"--out-coeffs {out}: that is the store; choose another file")
     return Options(a, vol, scene, extra, out)
+
+
+def _color_volume(p, path, vol):
+    """--color-volume's coefficients, checked against the volume's mesh."""
+    try:
+        rgb = np.load(path, mmap_mode="r", allow_pickle=False)
+    except (OSError, ValueError) as e:
+        p.error(f"--color-volume {path}: {e}")
+    want = tuple(vol.coeffs.shape) + (3,)
+    if rgb.shape != want:
+        p.error(f"--color-volume {path}: shape {rgb.shape}, expected {want} (VOLUME's "
+                f"coefficients and 3 channels)")
+    if not np.issubdtype(rgb.dtype, np.number) or np.issubdtype(rgb.dtype, np.complexfloating):
+        p.error(f"--color-volume {path}: dtype {rgb.dtype} is not a real number type")
+    rgb = np.asarray(rgb, dtype=np.float64)
+    if not np.isfinite(rgb).all():
+        p.error(f"--color-volume {path}: a coefficient is not finite")
+    return rgb
 
 
 def camera_kwargs(a) -> dict:
