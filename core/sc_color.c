@@ -19,23 +19,6 @@
 #include <math.h>
 #include <string.h>
 
-/* QUADPACK's 15-point Kronrod nodes (positive half, the centre last), its
- * weights, and the weights of the embedded 7-point Gauss rule (the odd
- * Kronrod nodes and the centre). */
-static const double XGK[8] = {
-    0.991455371120812639206854697526329, 0.949107912342758524526189684047851,
-    0.864864423359769072789712788640926, 0.741531185599394439863864773280788,
-    0.586087235467691130294144845693013, 0.405845151377397166906606412076961,
-    0.207784955007898467600689403773245, 0.0};
-static const double WGK[8] = {
-    0.022935322010529224963732008058970, 0.063092092629978553290700663189204,
-    0.104790010322250183839876322541518, 0.140653259715525918745189590510238,
-    0.169004726639267902826583426598550, 0.190350578064785409913256402421014,
-    0.204432940075298892414161999234649, 0.209482141084727828012999174891714};
-static const double WG[4] = {
-    0.129484966168869693270611432679082, 0.279705391489276667901467771423780,
-    0.381830050505118944950369775488975, 0.417959183673469387755102040816327};
-
 #define SC__MAX_DEPTH 40
 #define SC__MAX_CHANGES (SC_MAX_DEGREE + 1)
 #define SC__MAX_CUTS 512 /* sign changes and kinks in one segment */
@@ -170,7 +153,6 @@ typedef struct sc__emit {
     const double *Q, *A; /* q and its antiderivative (from t = 0), monomial */
     int deg;
     double base, h, sigma;
-    const sc_transfer *tf;
     const double *CQ[3]; /* the colour volume's channels, or NULL */
     int cdeg[3];
     /* nc 1: between two control points, where the colour is linear in q,
@@ -180,71 +162,141 @@ typedef struct sc__emit {
     double qm, scale;
 } sc__emit;
 
-static void sc__emit_at(const sc__emit *e, double t, double out[3])
+/* exp(x) for x <= 0, in plain arithmetic that vectorises (libm's exp is
+ * one call a node): x = k ln 2 + r with |r| <= ln 2 / 2 (Cody and Waite's
+ * two-part ln 2), exp(r) by its Taylor series to r^13 (truncation below
+ * 1e-17), 2^k put into the exponent bits.  Within 2 ulp of exp; 0 below
+ * -708, where 2^k would be subnormal (light below 1e-307 of the ray's). */
+static inline double sc__exp_neg(double x)
 {
-    double q = sc__poly_eval(e->Q, e->deg, t);
-    if (!(q > 0)) { /* a piece's end, rounded past its root */
-        out[0] = out[1] = out[2] = 0;
-        return;
-    }
-    double tau = e->base + e->h * sc__poly_eval(e->A, e->deg + 1, t);
-    double w = e->sigma * q * exp(-e->sigma * tau) * e->h;
-    if (e->nc == 1) {
-        out[0] = e->scale * (q - e->qm) * w;
-        return;
-    }
-    double c[3];
-    if (e->tf)
-        sc_transfer_eval(e->tf, q, c);
-    else
-        for (int k = 0; k < 3; k++)
-            c[k] = sc__poly_eval(e->CQ[k], e->cdeg[k], t);
-    for (int k = 0; k < 3; k++)
-        out[k] = c[k] * w;
+    const double shift = 0x1.8p52; /* adding it rounds x / ln 2 to an integer */
+    double kf = x * 1.44269504088896338700 + shift, k = kf - shift;
+    double r = (x - k * 6.93147180369123816490e-01) - k * 1.90821492927058770002e-10;
+    double p = 1.0 / 6227020800.0;
+    p = p * r + 1.0 / 479001600.0;
+    p = p * r + 1.0 / 39916800.0;
+    p = p * r + 1.0 / 3628800.0;
+    p = p * r + 1.0 / 362880.0;
+    p = p * r + 1.0 / 40320.0;
+    p = p * r + 1.0 / 5040.0;
+    p = p * r + 1.0 / 720.0;
+    p = p * r + 1.0 / 120.0;
+    p = p * r + 1.0 / 24.0;
+    p = p * r + 1.0 / 6.0;
+    p = p * r + 0.5;
+    p = p * r + 1.0;
+    p = p * r + 1.0;
+    uint64_t bits;
+    memcpy(&bits, &kf, sizeof bits); /* k in the low bits, two's complement */
+    bits = (bits + 1023) << 52;
+    double scale;
+    memcpy(&scale, &bits, sizeof scale);
+    return x < -708.0 ? 0.0 : p * scale;
 }
 
-/* The 7-point Kronrod rule with its embedded 3-point Gauss rule: the
- * first try on a piece (the integrand is smooth between kinks: one K7 is
- * often within the tolerance); K15 where it is not. */
-static const double XK7[4] = {0.960491268708020283423507092629080,
-                              0.774596669241483377035853079956480,
-                              0.434243749346802558002071502844628, 0.0};
-static const double WK7[4] = {0.104656226026467265193823857192073,
-                              0.268488089868333440728569280666710,
-                              0.401397414775962222905051818618432,
-                              0.450916538658474142345110087045571};
-static const double WG3[2] = {0.555555555555555555555555555555556,
-                              0.888888888888888888888888888888889};
+/* The Kronrod rules in lanes: nodes on [-1, 1], the Kronrod weights and
+ * the embedded Gauss rule's (0 off its nodes), padded with zero weights
+ * at the centre.  K7 (with G3) is the first try on a piece: the integrand
+ * is smooth between kinks, and one K7 is often within the tolerance; K15
+ * (with G7) where it is not. */
+#define SC__K7_X 0.960491268708020283423507092629080, 0.774596669241483377035853079956480, \
+                 0.434243749346802558002071502844628
+#define SC__K7_W 0.104656226026467265193823857192073, 0.268488089868333440728569280666710, \
+                 0.401397414775962222905051818618432
+static const double K7X[8] = {-0.960491268708020283423507092629080,
+                              -0.774596669241483377035853079956480,
+                              -0.434243749346802558002071502844628, SC__K7_X, 0, 0};
+static const double K7W[8] = {SC__K7_W, SC__K7_W, 0.450916538658474142345110087045571, 0};
+static const double K7G[8] = {0, 0.555555555555555555555555555555556, 0,
+                              0, 0.555555555555555555555555555555556, 0,
+                              0.888888888888888888888888888888889, 0};
+/* K15 (with G7) from QUADPACK's halves: the negative nodes, the positive,
+ * the centre, one zero-weight pad. */
+static const double K15X[16] = {
+    -0.991455371120812639206854697526329, -0.949107912342758524526189684047851,
+    -0.864864423359769072789712788640926, -0.741531185599394439863864773280788,
+    -0.586087235467691130294144845693013, -0.405845151377397166906606412076961,
+    -0.207784955007898467600689403773245, 0.991455371120812639206854697526329,
+    0.949107912342758524526189684047851, 0.864864423359769072789712788640926,
+    0.741531185599394439863864773280788, 0.586087235467691130294144845693013,
+    0.405845151377397166906606412076961, 0.207784955007898467600689403773245,
+    0.0, 0.0};
+static const double K15W[16] = {
+    0.022935322010529224963732008058970, 0.063092092629978553290700663189204,
+    0.104790010322250183839876322541518, 0.140653259715525918745189590510238,
+    0.169004726639267902826583426598550, 0.190350578064785409913256402421014,
+    0.204432940075298892414161999234649, 0.022935322010529224963732008058970,
+    0.063092092629978553290700663189204, 0.104790010322250183839876322541518,
+    0.140653259715525918745189590510238, 0.169004726639267902826583426598550,
+    0.190350578064785409913256402421014, 0.204432940075298892414161999234649,
+    0.209482141084727828012999174891714, 0.0};
+static const double K15G[16] = {
+    0.0, 0.129484966168869693270611432679082,
+    0.0, 0.279705391489276667901467771423780,
+    0.0, 0.381830050505118944950369775488975,
+    0.0, 0.0,
+    0.129484966168869693270611432679082, 0.0,
+    0.279705391489276667901467771423780, 0.0,
+    0.381830050505118944950369775488975, 0.0,
+    0.417959183673469387755102040816327, 0.0};
 
-/* A Kronrod rule of 2m + 1 points on [a, b] (X, WK: its m positive nodes
- * and weights, then the centre's; WG: the embedded Gauss rule's weights,
- * on the odd nodes and the centre): K into res, the largest |K - G| over
- * the channels returned. */
-static double sc__kronrod(const sc__emit *e, double a, double b, int m, const double *X,
+/* c (monomial, degree deg) at n points t, lane by lane. */
+static inline void sc__horner_lanes(const double *c, int deg, const double *t, double *out, int n)
+{
+    for (int l = 0; l < n; l++)
+        out[l] = c[deg];
+    for (int k = deg - 1; k >= 0; k--)
+        for (int l = 0; l < n; l++)
+            out[l] = out[l] * t[l] + c[k];
+}
+
+/* The emission density at N nodes t (w: sigma q exp(-sigma tau) h, the
+ * absorbed light's; f: what the channels integrate). */
+static inline void sc__emit_lanes(const sc__emit *e, const double *t, int N, double f[3][16])
+{
+    double q[16], A[16], w[16];
+    const double sigma = e->sigma, h = e->h, base = e->base;
+    sc__horner_lanes(e->Q, e->deg, t, q, N);
+    sc__horner_lanes(e->A, e->deg + 1, t, A, N);
+    for (int l = 0; l < N; l++) {
+        /* q <= 0 only at a piece's end, rounded past its root */
+        double x = sc__exp_neg(-sigma * (base + h * A[l]));
+        w[l] = q[l] > 0 ? sigma * q[l] * x * h : 0.0;
+    }
+    if (e->nc == 1) {
+        for (int l = 0; l < N; l++)
+            f[0][l] = e->scale * (q[l] - e->qm) * w[l];
+        return;
+    }
+    for (int c = 0; c < 3; c++) {
+        sc__horner_lanes(e->CQ[c], e->cdeg[c], t, f[c], N);
+        for (int l = 0; l < N; l++)
+            f[c][l] *= w[l];
+    }
+}
+
+/* A Kronrod rule in N lanes (X, WK, WG: nodes, weights, embedded Gauss
+ * weights) on [a, b]: K into res, the largest |K - G| over the channels
+ * returned. */
+static double sc__kronrod(const sc__emit *e, double a, double b, int N, const double *X,
                           const double *WK, const double *WG_, double res[3])
 {
-    double mid = 0.5 * (a + b), half = 0.5 * (b - a);
-    double fc[3], k[3], g[3];
-    const int nc = e->nc;
-    sc__emit_at(e, mid, fc);
-    for (int c = 0; c < nc; c++) {
-        k[c] = WK[m] * fc[c];
-        g[c] = WG_[m / 2] * fc[c];
-    }
-    for (int j = 0; j < m; j++) {
-        double f1[3], f2[3];
-        sc__emit_at(e, mid - half * X[j], f1);
-        sc__emit_at(e, mid + half * X[j], f2);
-        for (int c = 0; c < nc; c++) {
-            k[c] += WK[j] * (f1[c] + f2[c]);
-            if (j & 1)
-                g[c] += WG_[j / 2] * (f1[c] + f2[c]);
-        }
-    }
+    double mid = 0.5 * (a + b), half = 0.5 * (b - a), t[16], f[3][16];
+    for (int l = 0; l < N; l++)
+        t[l] = mid + half * X[l];
+    if (N == 8)
+        sc__emit_lanes(e, t, 8, f);
+    else
+        sc__emit_lanes(e, t, 16, f);
     double err = 0;
-    for (int c = 0; c < nc; c++) {
-        res[c] = half * k[c];
-        double d = fabs(half * (k[c] - g[c]));
+    for (int c = 0; c < e->nc; c++) {
+        double k = 0, g = 0;
+        for (int l = 0; l < N; l++) {
+            k += WK[l] * f[c][l];
+            g += WG_[l] * f[c][l];
+        }
+        res[c] = half * k;
+        double d = fabs(half * (k - g));
         err = d > err ? d : err;
     }
     return err;
@@ -256,8 +308,8 @@ static void sc__adapt(const sc__emit *e, double a, double b, double tol, int dep
                       int64_t *budget, double sum[3], double *err)
 {
     double r[3];
-    double est = depth == 0 ? sc__kronrod(e, a, b, 3, XK7, WK7, WG3, r)
-                            : sc__kronrod(e, a, b, 7, XGK, WGK, WG, r);
+    double est = depth == 0 ? sc__kronrod(e, a, b, 8, K7X, K7W, K7G, r)
+                            : sc__kronrod(e, a, b, 16, K15X, K15W, K15G, r);
     (*budget)--;
     /* rounding bounds what an estimate can show: below it, bisection
      * cannot improve the result */
@@ -329,7 +381,7 @@ static void sc__color_segment(const sc__color_field *job, const sc__ray *r, cons
     cuts[0] = 0;
     cuts[nc + 1] = 1;
     sc__sort(cuts + 1, nc);
-    sc__emit e = {Q, A, deg, 0, h, job->sigma, tf, {NULL, NULL, NULL}, {0, 0, 0}, 3, 0, 0};
+    sc__emit e = {Q, A, deg, 0, h, job->sigma, {NULL, NULL, NULL}, {0, 0, 0}, 3, 0, 0};
     double CQ[3][SC_MAX_DEGREE + 1], cm = job->cmax;
     if (!tf) {
         cm = 0;
@@ -408,23 +460,37 @@ static int sc__color_done(const sc__color_field *f, const sc__color_state *st, d
     return T == 0 || T * (f->cmax + bmax) <= 0.01 * f->o.tol * big;
 }
 
-/* The stride of a ray's marks: about its segment count over the marks,
- * from the chord's length in cells (geometry only, so every integration
- * of the ray agrees). */
-static int32_t sc__marks_stride(const sc__ray *r)
+/* Where mark m lies on r (geometry only: every integration of the ray
+ * agrees). */
+static double sc__mark_s(const sc__ray *r, int32_t m)
 {
-    double n = 1;
-    for (int a = 0; a < 3; a++)
-        n += ceil(fabs(r->dp[a]) * (r->sb - r->sa));
-    double k = ceil(n / SC__COLOR_MARKS);
-    const double top = INT32_MAX / (SC__COLOR_MARKS + 1); /* m K stays an int32 */
-    return k < 1 ? 1 : k > top ? (int32_t)top : (int32_t)k;
+    return r->sa + (r->sb - r->sa) * ((double)m / SC__COLOR_MARKS);
 }
 
-static int sc__cell_in(const int cell[3], const int32_t lo[3], const int32_t hi[3])
+static size_t sc__box_index(const sc__color_field *f, const int cell[3])
 {
-    return cell[0] >= lo[0] && cell[0] <= hi[0] && cell[1] >= lo[1] && cell[1] <= hi[1] &&
-           cell[2] >= lo[2] && cell[2] <= hi[2];
+    const sc_volume *v = f->vol;
+    return ((size_t)((cell[0] - v->cell_lo[0]) / SC__COLOR_BOX) * f->M[1] +
+            (size_t)((cell[1] - v->cell_lo[1]) / SC__COLOR_BOX)) * f->M[2] +
+           (size_t)((cell[2] - v->cell_lo[2]) / SC__COLOR_BOX);
+}
+
+/* Where r leaves the occupancy box of cell: the first of the box's exit
+ * planes, each at the walk's own crossing time (m - p0) / dp, so that a
+ * walk started there goes on with the segments of the walk through D. */
+static double sc__box_exit(const sc__color_field *f, const sc__ray *r, const int cell[3])
+{
+    const sc_volume *v = f->vol;
+    double s = r->sb;
+    for (int a = 0; a < 3; a++) {
+        if (r->dp[a] == 0)
+            continue;
+        int b0 = v->cell_lo[a] + (cell[a] - v->cell_lo[a]) / SC__COLOR_BOX * SC__COLOR_BOX;
+        double face = r->dp[a] > 0 ? (double)(b0 + SC__COLOR_BOX) : (double)b0;
+        double t = (face - r->p0[a]) * r->inv_dp[a];
+        s = t < s ? t : s;
+    }
+    return s;
 }
 
 /* The state at a point past an edit's box, from its old value o there:
@@ -442,54 +508,98 @@ static sc__color_state sc__color_rescale(const sc__color_state *base, const sc__
     return r;
 }
 
-/* Integrate r's segments with index >= from, st being the state before
- * segment from (those before are only stepped over), into mk's end,
- * reached and stopped, and with marks (then K is the ray's stride) its
- * marks.  With old (the marks of the integration before an edit), the
- * segments from resume_at (a multiple of K past the edit's box) on are
- * not integrated: their marks and the end come from old, rescaled, and
- * integration goes on only if the old ray had stopped and now may not. */
-static void sc__color_walk(const sc__color_field *f, const sc__ray *r, int32_t from,
-                           sc__color_state st, int marks, sc__color_marks *mk,
-                           const sc__color_marks *old, int32_t resume_at)
+/* A walk's place: the state, the next mark to record, and what is not
+ * integrated (segments that start before from). */
+typedef struct sc__walk {
+    sc__color_state st;
+    double T, from;
+    int32_t next;
+} sc__walk;
+
+/* The marks from old's mark m on and its end, moved onto the new state
+ * at mark m (x->st); 1 if that ends the ray as old had ended, 0 if old had
+ * stopped early and now may not (the walk goes on from old's stop). */
+static int sc__color_resume(const sc__color_field *f, sc__walk *x, sc__color_marks *mk,
+                            const sc__color_marks *old, int32_t m)
 {
+    const sc__color_state *at = &old->at[m], base = x->st;
+    double d = base.tau - at->tau, g = exp(-f->sigma * d);
+    for (int32_t k = m; k < old->nmarks; k++)
+        mk->at[k] = sc__color_rescale(&base, at, &old->at[k], d, g);
+    x->st = sc__color_rescale(&base, at, &old->end, d, g);
+    x->T = exp(-f->sigma * x->st.tau);
+    x->next = old->nmarks;
+    if (!old->stopped || sc__color_done(f, &x->st, x->T)) {
+        mk->end = x->st;
+        mk->nmarks = old->nmarks;
+        mk->reach = old->reach;
+        mk->stopped = old->stopped;
+        return 1;
+    }
+    x->from = old->reach;
+    return 0;
+}
+
+/* Integrate r's segments that start at or after x->from (the state
+ * before them x->st, marks from x->next on), into mk.  Segments with
+ * nothing to integrate cost one look-up: a box of cells with q <= 0
+ * throughout, or wholly before from, is stepped over at once, the walk
+ * started again at the box's exit (the same segments after it).  With
+ * old (the marks before an edit), from old's mark resume_m on (past the
+ * edit's box) the marks and the end are old's, rescaled. */
+static void sc__color_walk(const sc__color_field *f, const sc__ray *r, sc__walk x,
+                           sc__color_marks *mk, const sc__color_marks *old, int32_t resume_m)
+{
+    sc__ray cur = *r;
     sc__walker w;
-    sc__walker_init(&w, f->vol, r);
+    sc__walker_init(&w, f->vol, &cur);
     sc__segment seg;
     int64_t budget = f->o.max_pieces;
-    int32_t K = marks ? sc__marks_stride(r) : 1, idx = 0;
-    double T = exp(-f->sigma * st.tau);
+    double mark_s = x.next < SC__COLOR_MARKS ? sc__mark_s(r, x.next) : INFINITY;
+    double resume_s = old ? sc__mark_s(r, resume_m) : INFINITY;
     while (sc__walker_next(&w, &seg)) {
-        if (old && idx == resume_at) {
-            const sc__color_state *at = &old->at[idx / K], base = st;
-            double d = st.tau - at->tau, g = exp(-f->sigma * d);
-            for (int32_t m = idx / K; m < SC__COLOR_MARKS && m * K < old->reached; m++)
-                mk->at[m] = sc__color_rescale(&base, at, &old->at[m], d, g);
-            st = sc__color_rescale(&base, at, &old->end, d, g);
-            T = exp(-f->sigma * st.tau);
-            if (!old->stopped || sc__color_done(f, &st, T)) {
-                mk->end = st;
-                mk->reached = old->reached;
-                mk->stopped = old->stopped;
-                return;
+        size_t ci = sc__cell_index(f, seg.cell);
+        if (seg.s0 < x.from || f->qmax[ci] <= 0) {
+            /* nothing to integrate in this cell: step over the rest of
+             * its box if that has none either (q <= 0 there, or the box
+             * ends before from) */
+            int occupied = f->occ[sc__box_index(f, seg.cell)];
+            if (occupied && !(seg.s0 < x.from))
+                continue;
+            double e = sc__box_exit(f, r, seg.cell);
+            if (occupied && e > x.from)
+                continue;
+            if (!(e < r->sb))
+                break; /* the chord ends in this box */
+            if (e > seg.s1) { /* the walk from the box's exit on */
+                cur.sa = e;
+                sc__walker_init(&w, f->vol, &cur);
             }
-            from = old->reached; /* it stopped, and now it may not: on from there */
-            old = NULL;
-        }
-        if (idx < from) {
-            idx++;
             continue;
         }
-        if (marks && idx % K == 0 && idx / K < SC__COLOR_MARKS)
-            mk->at[idx / K] = st;
-        sc__color_segment(f, r, &seg, &st.tau, &T, st.I, &st.err, &budget);
-        idx++;
-        if (sc__color_done(f, &st, T)) {
-            mk->end = st, mk->reached = idx, mk->stopped = 1;
+        if (seg.s0 >= resume_s) {
+            if (sc__color_resume(f, &x, mk, old, resume_m))
+                return;
+            old = NULL, resume_s = INFINITY;
+            mark_s = x.next < SC__COLOR_MARKS ? sc__mark_s(r, x.next) : INFINITY;
+            if (seg.s0 < x.from)
+                continue;
+        }
+        while (seg.s0 >= mark_s) { /* the marks this segment passed */
+            mk->at[x.next++] = x.st;
+            mark_s = x.next < SC__COLOR_MARKS ? sc__mark_s(r, x.next) : INFINITY;
+        }
+        sc__color_segment(f, r, &seg, &x.st.tau, &x.T, x.st.I, &x.st.err, &budget);
+        if (sc__color_done(f, &x.st, x.T)) {
+            mk->end = x.st, mk->nmarks = x.next, mk->reach = seg.s1, mk->stopped = 1;
             return;
         }
     }
-    mk->end = st, mk->reached = idx, mk->stopped = 0;
+    if (old && sc__color_resume(f, &x, mk, old, resume_m))
+        return; /* (old ended as the ray: no stop after its mark) */
+    while (x.next < SC__COLOR_MARKS)
+        mk->at[x.next++] = x.st;
+    mk->end = x.st, mk->nmarks = SC__COLOR_MARKS, mk->reach = r->sb, mk->stopped = 0;
 }
 
 void sc__color_ray(const sc__color_field *f, const sc_camera *cam, int32_t col, int32_t row,
@@ -497,38 +607,35 @@ void sc__color_ray(const sc__color_field *f, const sc_camera *cam, int32_t col, 
                    double out[4], double *err_out)
 {
     double org[3], dir[3], smin;
-    sc__color_state zero = {{0, 0, 0}, 0, 0};
     sc__color_marks local;
+    sc__walk start = {{{0, 0, 0}, 0, 0}, 1, -INFINITY, 0};
     sc_camera_pixel_ray(cam, col, row, org, dir, &smin);
     sc__ray r;
     if (sc__ray_setup(f->vol, org, dir, smin, &r) != 1) {
         mk = mk ? mk : &local;
-        mk->end = zero, mk->reached = 0, mk->stopped = 0;
+        memset(mk, 0, sizeof *mk);
     } else if (!mk || !box_lo) { /* the whole ray, front to back */
-        int marks = mk != NULL;
         mk = mk ? mk : &local;
-        sc__color_walk(f, &r, 0, zero, marks, mk, NULL, 0);
+        sc__color_walk(f, &r, start, mk, NULL, 0);
     } else {
-        /* An edit inside the cells box_lo..box_hi: find the first and last
-         * segment there; integrate from the mark before the first to the
-         * mark after the last, and take the rest from the old marks. */
-        sc__walker w;
-        sc__walker_init(&w, f->vol, &r);
-        sc__segment seg = {0, 0, {0, 0, 0}};
-        int32_t idx = 0, e = -1, x = -1;
-        while (sc__walker_next(&w, &seg)) {
-            if (sc__cell_in(seg.cell, box_lo, box_hi)) {
-                e = e < 0 ? idx : e;
-                x = idx;
-            }
-            idx++;
-        }
-        if (e >= 0 && e < mk->reached) { /* else it stopped before the box: as it was */
-            int32_t K = sc__marks_stride(&r), m0 = e / K, mj = x / K + 1;
+        /* An edit inside the cells box_lo..box_hi, met on [e, x]: every
+         * segment before e is as it was, and so is q from x on.  Integrate
+         * from the last mark at or before e (one the ray reached) to the
+         * first at or after x, and take the rest from the old marks. */
+        double lo[3], hi[3];
+        for (int a = 0; a < 3; a++)
+            lo[a] = box_lo[a], hi[a] = box_hi[a] + 1.0;
+        sc__ray b;
+        if (sc__ray_clip_box(&r, lo, hi, &b) && !(mk->stopped && b.sa >= mk->reach)) {
+            int32_t m0 = 0, mj = 0;
+            while (m0 + 1 < mk->nmarks && sc__mark_s(&r, m0 + 1) <= b.sa)
+                m0++;
+            while (mj < SC__COLOR_MARKS && sc__mark_s(&r, mj) < b.sb)
+                mj++;
             sc__color_marks old = *mk;
-            int resume = mj < SC__COLOR_MARKS && mj * K < old.reached;
-            sc__color_walk(f, &r, m0 * K, old.at[m0], 1, mk, resume ? &old : NULL,
-                           resume ? mj * K : 0);
+            sc__walk x = {old.at[m0], exp(-f->sigma * old.at[m0].tau), sc__mark_s(&r, m0), m0};
+            int resume = mj < old.nmarks;
+            sc__color_walk(f, &r, x, mk, resume ? &old : NULL, resume ? mj : 0);
         }
     }
     sc__color_out(f, &mk->end, mk->stopped, out, err_out);
@@ -642,6 +749,28 @@ static float sc__round_up(double v)
     return (double)f < v ? nextafterf(f, INFINITY) : f;
 }
 
+/* The occupancy of the boxes blo..bhi (inclusive) from the cells' bounds. */
+static void sc__color_occupancy(sc__color_field *f, const int blo[3], const int bhi[3])
+{
+    const sc_volume *vol = f->vol;
+    int b[3];
+    for (b[0] = blo[0]; b[0] <= bhi[0]; b[0]++)
+        for (b[1] = blo[1]; b[1] <= bhi[1]; b[1]++)
+            for (b[2] = blo[2]; b[2] <= bhi[2]; b[2]++) {
+                int lo[3], hi[3], cell[3], any = 0;
+                for (int a = 0; a < 3; a++) {
+                    lo[a] = vol->cell_lo[a] + b[a] * SC__COLOR_BOX;
+                    hi[a] = lo[a] + SC__COLOR_BOX - 1 < vol->cell_hi[a] ? lo[a] + SC__COLOR_BOX - 1
+                                                                        : vol->cell_hi[a];
+                }
+                for (cell[0] = lo[0]; cell[0] <= hi[0] && !any; cell[0]++)
+                    for (cell[1] = lo[1]; cell[1] <= hi[1] && !any; cell[1]++)
+                        for (cell[2] = lo[2]; cell[2] <= hi[2] && !any; cell[2]++)
+                            any = f->qmax[sc__cell_index(f, cell)] > 0;
+                f->occ[((size_t)b[0] * f->M[1] + b[1]) * f->M[2] + b[2]] = (unsigned char)any;
+            }
+}
+
 void sc__color_field_refresh(sc__color_field *f, const int32_t clo[3], const int32_t chi[3])
 {
     const sc_volume *vol = f->vol;
@@ -672,6 +801,12 @@ void sc__color_field_refresh(sc__color_field *f, const int32_t clo[3], const int
                 f->qmax[x] = sc__round_up(M);
                 f->qneg[x] = sc__round_up(N);
             }
+    int blo[3], bhi[3];
+    for (int a = 0; a < 3; a++) {
+        blo[a] = (lo[a] - vol->cell_lo[a]) / SC__COLOR_BOX;
+        bhi[a] = (hi[a] - vol->cell_lo[a]) / SC__COLOR_BOX;
+    }
+    sc__color_occupancy(f, blo, bhi);
 }
 
 sc_status sc__color_field_make(const sc_volume *vol, const sc_color_opts *opts, int own,
@@ -710,13 +845,21 @@ sc_status sc__color_field_make(const sc_volume *vol, const sc_color_opts *opts, 
         f->C[a] = vol->cell_hi[a] - vol->cell_lo[a] + 1;
     f->qmax = sc__cellmax_build(vol, 0, 1.0);
     f->qneg = sc__cellmax_build(vol, 0, -1.0);
-    int ok = f->qmax && f->qneg;
+    size_t boxes = 1;
+    for (int a = 0; a < 3; a++) {
+        f->M[a] = (f->C[a] + SC__COLOR_BOX - 1) / SC__COLOR_BOX;
+        boxes *= (size_t)f->M[a];
+    }
+    f->occ = sc__alloc(vol->ctx, boxes);
+    int ok = f->qmax && f->qneg && f->occ;
     for (int c = 0; c < 3 && ok && !f->o.transfer; c++)
         ok = (f->cabs[c] = sc__cellmax_build(f->o.color[c], 1, 1.0)) != NULL;
     if (!ok) {
         sc__color_field_free(f);
         return sc__fail(vol->ctx, SC_OUT_OF_MEMORY, "color: out of memory for cell bounds");
     }
+    int blo[3] = {0, 0, 0}, bhi[3] = {f->M[0] - 1, f->M[1] - 1, f->M[2] - 1};
+    sc__color_occupancy(f, blo, bhi);
     return SC_OK;
 }
 
@@ -727,6 +870,7 @@ void sc__color_field_free(sc__color_field *f)
     sc_context *ctx = f->vol->ctx;
     sc__free(ctx, f->qmax);
     sc__free(ctx, f->qneg);
+    sc__free(ctx, f->occ);
     for (int c = 0; c < 3; c++)
         sc__free(ctx, f->cabs[c]);
     sc__free(ctx, f->tf_q);

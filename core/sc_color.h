@@ -18,7 +18,13 @@ typedef struct sc__color_field {
     double sigma, cmax;
     float *qmax, *qneg, *cabs[3];
     int C[3];
+    /* occupancy: 1 where a box of SC__COLOR_BOX^3 cells has a cell with
+     * q > 0 somewhere (qmax > 0), so that a ray steps over the others at
+     * once; M boxes per axis */
+    unsigned char *occ;
+    int M[3];
 } sc__color_field;
+#define SC__COLOR_BOX 8
 
 /* Check opts and build the bounds (own: copy the transfer function). */
 sc_status sc__color_field_make(const sc_volume *vol, const sc_color_opts *opts, int own,
@@ -26,7 +32,8 @@ sc_status sc__color_field_make(const sc_volume *vol, const sc_color_opts *opts, 
 void sc__color_field_free(sc__color_field *f);
 /* The bounds of the cells whose blocks hold any coefficient of the box
  * clo..chi (inclusive), from the volume's coefficients now (after an
- * edit): each cell once, however many of its coefficients changed. */
+ * edit): each cell once, however many of its coefficients changed; and
+ * the occupancy of their boxes. */
 void sc__color_field_refresh(sc__color_field *f, const int32_t clo[3], const int32_t chi[3]);
 /* A ray's state between two segments: the light emitted so far, the
  * depth tau, and the error estimate (without an early stop's tail). */
@@ -34,15 +41,16 @@ typedef struct sc__color_state {
     double I[3], tau, err;
 } sc__color_state;
 
-/* A session's marks on one ray: the state before segment m K (K: the
- * ray's stride, about a SC__COLOR_MARKS-th of its segments) for each m
- * with m K < reached, and the state at the end.  reached: the segments
- * integrated (all of the chord's, or up to an early stop). */
+/* A session's marks on one ray: at[m] is the state after every segment
+ * that starts before s_m = sa + m (sb - sa) / SC__COLOR_MARKS (at[0]: none),
+ * for the nmarks marks the integration passed; end, the state at the end
+ * or at an early stop (stopped), reach the s where it ended. */
 #define SC__COLOR_MARKS 8
 typedef struct sc__color_marks {
     sc__color_state at[SC__COLOR_MARKS];
     sc__color_state end;
-    int32_t reached, stopped;
+    double reach;
+    int32_t nmarks, stopped;
 } sc__color_marks;
 
 /* One pixel of cam into out[4] and *err (NULL: not wanted).  mk NULL:

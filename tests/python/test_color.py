@@ -320,3 +320,39 @@ def test_colored_session_equals_full_renders():
         s.set_color(None)
         with pytest.raises(sc.Error, match="no colour"):
             s.color_image()
+
+
+def test_sparse_volume_steps_over_empty_boxes():
+    """Two blobs in a volume that is zero elsewhere: the walk steps over
+    boxes of cells with q <= 0 at once and starts again at their exits.
+    Pixels whose rays cross empty boxes and both blobs against mpmath; a
+    coloured session that brushes material into an empty box and the
+    material out of a blob against render_color."""
+    rng = np.random.default_rng(21)
+    P = np.zeros((36, 30, 28))
+    P[3:10, 4:11, 4:11] = 30 + 40 * rng.uniform(size=(7, 7, 7))
+    P[24:31, 19:26, 17:24] = 20 + 50 * rng.uniform(size=(7, 7, 7))
+    vol = sc.Volume(P)
+    cam = vol.camera(22, 20, dir=(20.0, 15.0, 13.0))
+    sigma = 0.02
+    q, rgb, _ = sc.transfer("viridis", P)
+    img, _ = sc.render_color(vol, cam, colormap="viridis", sigma=sigma, tol=1e-9)
+    tau = sc.render(vol, cam).tau
+    picks = np.argsort(tau.ravel())[::-1][:2]
+    for p in picks:
+        row, col = divmod(int(p), 22)
+        o, d, ch = chord(P.shape, cam, col, row)
+        want, t = mp_pixel(P, o, d, ch, sigma, q, rgb)
+        assert abs(img[row, col, 3] - (1 - math.exp(-sigma * t))) < 1e-13
+        assert np.abs(img[row, col, :3] - want).max() <= 2e-9 * max(want) + 1e-15
+    kw = dict(colormap="viridis", value_range=(0, 80), sigma=sigma)
+    with sc.Session.storeless(vol, cam) as s:
+        s.set_color(**kw)
+        for op, at, amount in (("add", (17, 14, 14), 50), ("set", (6, 7, 7), 0),
+                               ("add", (30, 8, 5), 30)):
+            before = s.color_image()[0]
+            s.brush(op, at, 3.0, amount)
+            got = s.color_image()[0]
+            want, _ = sc.render_color(sc.Volume(np.array(s.coeffs)), cam, **kw)
+            assert np.abs(got - before).max() > 1e-3, op
+            assert np.abs(got - want).max() < 1e-13, op
