@@ -16,6 +16,6 @@ if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
   set_source_files_properties(sc_image.c PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 endif()
 splinecast_add_objects(splinecast_core)
-# The ray walk with its segment integration, and the cell-major render:
-# one copy per instruction set.
-splinecast_add_kernels(splinecast_core sc_raycast.c sc_cellcast.c)
+# The ray walk with its segment integration, the cell-major render and
+# the coloured integration along a ray: one copy per instruction set.
+splinecast_add_kernels(splinecast_core sc_raycast.c sc_cellcast.c sc_color_ray.c)

@@ -3,6 +3,7 @@
 #ifndef SC_COLOR_H
 #define SC_COLOR_H
 
+#include "sc_internal.h"
 #include "splinecast_color.h"
 
 /* What every ray of a coloured render reads: the volume, the options
@@ -25,6 +26,14 @@ typedef struct sc__color_field {
     int M[3];
 } sc__color_field;
 #define SC__COLOR_BOX 8
+
+/* The index of a cell of D in the field's per-cell arrays. */
+static inline size_t sc__color_cell(const sc__color_field *f, const int cell[3])
+{
+    const sc_volume *v = f->vol;
+    return ((size_t)(cell[0] - v->cell_lo[0]) * f->C[1] + (size_t)(cell[1] - v->cell_lo[1])) *
+               f->C[2] + (size_t)(cell[2] - v->cell_lo[2]);
+}
 
 /* Check opts and build the bounds (own: copy the transfer function). */
 sc_status sc__color_field_make(const sc_volume *vol, const sc_color_opts *opts, int own,
@@ -62,6 +71,14 @@ typedef struct sc__color_marks {
 void sc__color_ray(const sc__color_field *f, const sc_camera *cam, int32_t col, int32_t row,
                    sc__color_marks *mk, const int32_t box_lo[3], const int32_t box_hi[3],
                    double out[4], double *err);
+/* sc__color_ray, one copy per instruction set (sc_cpu.h); sc__color_ray
+ * dispatches to the process's table. */
+typedef struct sc__color_kernels {
+    void (*ray)(const sc__color_field *f, const sc_camera *cam, int32_t col, int32_t row,
+                sc__color_marks *mk, const int32_t box_lo[3], const int32_t box_hi[3],
+                double out[4], double *err);
+} sc__color_kernels;
+
 /* One pixel of cam: rgba[4] and its estimate (err may be NULL).  A
  * function of the coefficients along the ray only: the same bits from a
  * render or a session. */

@@ -1,24 +1,11 @@
 /* sc_iso.c -- see sc_iso.h. */
 #include "sc_iso.h"
+#include "sc_segpoly.h"
 
 #include "sc_basis.h"
 
 #include <math.h>
 #include <string.h>
-
-/* p(t) of a piece c (in the local coordinate f) along f = f0 + L t. */
-static void sc__compose(const double c[4], int deg, double f0, double L,
-                        double out[4])
-{
-    double r[4] = {c[deg], 0, 0, 0};
-    for (int n = deg - 1; n >= 0; n--) {
-        /* r = r * (f0 + L t) + c[n] */
-        for (int k = deg - n; k >= 1; k--)
-            r[k] = r[k] * f0 + r[k - 1] * L;
-        r[0] = r[0] * f0 + c[n];
-    }
-    memcpy(out, r, sizeof r);
-}
 
 static double sc__horner(const double *a, int deg, double t)
 {
@@ -111,43 +98,6 @@ static int sc__first_root(const sc__poly_root *pr, const double *b, double t0,
     if (sc__first_root(pr, left, t0, tm, depth + 1, out))
         return 1;
     return sc__first_root(pr, right, tm, t1, depth + 1, out);
-}
-
-/* The body of sc__seg_poly for orders ou, ov, ow; inlined with constant
- * orders (the cubic case) the compiler unrolls and vectorises it.  The
- * block is contracted along w, then v, then u: 4 + 7 + 10 coefficients. */
-static inline __attribute__((always_inline)) int
-sc__seg_poly_orders(const double *P, ptrdiff_t si, ptrdiff_t sj, int ou, int ov, int ow,
-                    const double f0[3], const double L[3], double Q[SC_MAX_DEGREE + 1])
-{
-    double U[SC_MAX_ORDER][4], V[SC_MAX_ORDER][4], Wp[SC_MAX_ORDER][4];
-    for (int r = 0; r < ou; r++)
-        sc__compose(SC_PIECE[ou - 1][r], ou - 1, f0[0], L[0], U[r]);
-    for (int r = 0; r < ov; r++)
-        sc__compose(SC_PIECE[ov - 1][r], ov - 1, f0[1], L[1], V[r]);
-    for (int r = 0; r < ow; r++)
-        sc__compose(SC_PIECE[ow - 1][r], ow - 1, f0[2], L[2], Wp[r]);
-    const int du = ou - 1, dv = ov - 1, dw = ow - 1;
-    const int deg = du + dv + dw;
-    for (int k = 0; k <= SC_MAX_DEGREE; k++)
-        Q[k] = 0;
-    for (int a = 0; a < ou; a++) {
-        double G[7] = {0, 0, 0, 0, 0, 0, 0}; /* degree dv + dw <= 6 */
-        for (int b = 0; b < ov; b++) {
-            const double *row = P + a * si + b * sj;
-            double F[4] = {0, 0, 0, 0};
-            for (int c = 0; c < ow; c++)
-                for (int m = 0; m <= dw; m++)
-                    F[m] += row[c] * Wp[c][m];
-            for (int m = 0; m <= dw; m++)
-                for (int l = 0; l <= dv; l++)
-                    G[m + l] += F[m] * V[b][l];
-        }
-        for (int m = 0; m <= dv + dw; m++)
-            for (int l = 0; l <= du; l++)
-                Q[m + l] += G[m] * U[a][l];
-    }
-    return deg;
 }
 
 int sc__seg_poly(const double *P, ptrdiff_t si, ptrdiff_t sj, const int o[3],
@@ -347,18 +297,40 @@ typedef struct sc__sign_search {
     double *t;
 } sc__sign_search;
 
-/* Bisection between q > 0 at one end and q <= 0 at the other (pos_lo
- * says which is at lo). */
+/* The point between q > 0 at one end and q <= 0 at the other (pos_lo
+ * says which is at lo), to 1e-14 in t: regula falsi with the Illinois
+ * modification (the end kept twice has its value halved), a bisection
+ * where a step would leave the bracket or three steps have not shrunk it
+ * to a quarter.  A few evaluations where bisection takes 50; the bracket
+ * is kept by the sign test, so the point is bisection's to the stopping
+ * width (a cut moved by 1e-14 changes a piece's integral by far less
+ * than rounding). */
 static double sc__bisect_pos(const double *Q, int deg, double lo, double hi, int pos_lo)
 {
-    for (int it = 0; it < 200; it++) {
-        double mid = 0.5 * (lo + hi);
-        if (mid <= lo || mid >= hi)
+    double flo = sc__horner(Q, deg, lo), fhi = sc__horner(Q, deg, hi), w3 = hi - lo;
+    int side = 0; /* the end the last step replaced: +1 lo, -1 hi */
+    for (int it = 0; it < 200 && hi - lo > 1e-14; it++) {
+        if (it % 3 == 0)
+            w3 = hi - lo;
+        double x = flo != fhi ? (lo * fhi - hi * flo) / (fhi - flo) : 0.5 * (lo + hi);
+        if (!(x > lo && x < hi) || (it % 3 == 2 && hi - lo > 0.25 * w3)) {
+            x = 0.5 * (lo + hi); /* outside, or too slow: bisect */
+            side = 0;
+        }
+        if (x <= lo || x >= hi)
             break;
-        if ((sc__horner(Q, deg, mid) > 0) == pos_lo)
-            lo = mid;
-        else
-            hi = mid;
+        double fx = sc__horner(Q, deg, x);
+        if ((fx > 0) == pos_lo) {
+            lo = x, flo = fx;
+            if (side == 1)
+                fhi *= 0.5;
+            side = 1;
+        } else {
+            hi = x, fhi = fx;
+            if (side == -1)
+                flo *= 0.5;
+            side = -1;
+        }
     }
     return 0.5 * (lo + hi);
 }

@@ -1,11 +1,13 @@
 /* sc_kernels.c -- the core's kernel entry points: each calls the copy of
  * the kernel compiled for the instruction set this process uses. */
 #include "sc_cellcast.h"
+#include "sc_color.h"
 #include "sc_cpu.h"
 #include "sc_raycast.h"
 
 SC__KERNEL_DECLARE(sc__raycast_kernels, sc__raycast);
 SC__KERNEL_DECLARE(sc__cellcast_kernels, sc__cellcast);
+SC__KERNEL_DECLARE(sc__color_kernels, sc__colorcast);
 
 void sc__cellcast_tile(const sc__cellcast_view *v, sc__cellcast_scratch *s, int x0, int y0,
                        int x1, int y1, sc_image *img)
@@ -26,4 +28,11 @@ int sc__trace_hit(const sc_volume *vol, const sc__ray *r, const sc__hit_rule *ru
 {
     return SC__KERNEL_PICK(sc__raycast)->trace_hit(vol, r, rule, s_entry, s_from, s_stop, s,
                                                    normal);
+}
+
+void sc__color_ray(const sc__color_field *f, const sc_camera *cam, int32_t col, int32_t row,
+                   sc__color_marks *mk, const int32_t box_lo[3], const int32_t box_hi[3],
+                   double out[4], double *err)
+{
+    SC__KERNEL_PICK(sc__colorcast)->ray(f, cam, col, row, mk, box_lo, box_hi, out, err);
 }

@@ -1,6 +1,7 @@
 /* test_core.c -- unit tests of the core: basis, exact weights, traversal
  * on extreme rays, iso-surface, rendering, cameras, errors, .npy. */
 #include "sc_basis.h"
+#include "sc_iso.h"
 #include "test_list.h"
 #include "test_util.h"
 
@@ -781,4 +782,54 @@ void test_custom_allocator(void)
     sc_volume_destroy(vol);
     sc_context_destroy(ctx);
     CHECK(c.allocs > 5 && c.allocs == c.frees);
+}
+
+/* The cut points of the colour integrator: sign changes and level
+ * crossings of monomial polynomials on (0, 1) against their closed-form
+ * roots, steep and flat ones (a ninth power, a near-double root) among
+ * them, to 1e-13. */
+void test_poly_roots_pinned(void)
+{
+    /* (t - a)(t - b)(t - c) (1 + t^2) as monomial coefficients */
+    const double r[3] = {0.13, 0.5, 0.871};
+    double Q[SC_MAX_DEGREE + 1] = {1}, t[16];
+    int deg = 0;
+    const double f[5][2] = {{-r[0], 1}, {-r[1], 1}, {-r[2], 1}, {1, 0}, {0, 0}};
+    for (int k = 0; k < 3; k++) { /* multiply by (t - r_k) */
+        for (int j = deg + 1; j >= 0; j--)
+            Q[j] = (j <= deg ? Q[j] * f[k][0] : 0) + (j > 0 ? Q[j - 1] * f[k][1] : 0);
+        deg++;
+    }
+    for (int j = deg + 2; j >= 0; j--) /* times 1 + t^2 */
+        Q[j] = (j <= deg ? Q[j] : 0) + (j >= 2 ? Q[j - 2] : 0);
+    deg += 2;
+    int n = sc__poly_sign_changes(Q, deg, t, 16);
+    CHECK(n == 3);
+    for (int k = 0; k < n && k < 3; k++)
+        CHECK(fabs(t[k] - r[k]) < 1e-13);
+    /* t^9 crosses each level L at L^(1/9); (t - 0.37)^9 + 0 at 0.37 */
+    double P9[SC_MAX_DEGREE + 1] = {0}, B[SC_MAX_DEGREE + 1];
+    P9[9] = 1;
+    sc__poly_bernstein(P9, 9, B);
+    const double levels[3] = {1e-6, 0.2, 0.999};
+    for (int k = 0; k < 3; k++) {
+        CHECK(sc__poly_level_crossings(P9, B, 9, levels[k], t, 16) == 1);
+        CHECK(fabs(t[0] - pow(levels[k], 1.0 / 9)) < 1e-13);
+    }
+    double S9[SC_MAX_DEGREE + 1];
+    for (int j = 0; j <= 9; j++) /* (t - 0.37)^9 by the binomial theorem */
+        S9[j] = pow(-0.37, 9 - j) * (j == 0 || j == 9 ? 1 : j == 1 || j == 8 ? 9
+                                      : j == 2 || j == 7 ? 36 : j == 3 || j == 6 ? 84 : 126);
+    n = sc__poly_sign_changes(S9, 9, t, 16);
+    CHECK(n == 1 && fabs(t[0] - 0.37) < 2e-2); /* flat to 1e-17 within 1.3e-2 of it */
+    /* a near-double root: (t - 0.4)(t - 0.4 - 1e-6): two changes, in
+     * order, each where the rounded coefficients put it (the quadratic
+     * formula in long double) to the 1e-10 that q's rounding near a root
+     * of slope 1e-6 allows */
+    double D[3] = {0.4 * (0.4 + 1e-6), -(0.8 + 1e-6), 1};
+    long double disc = sqrtl((long double)D[1] * D[1] - 4.0L * D[0] * D[2]);
+    long double x0 = (-(long double)D[1] - disc) / 2, x1 = (-(long double)D[1] + disc) / 2;
+    n = sc__poly_sign_changes(D, 2, t, 16);
+    CHECK(n == 2 && t[0] < t[1]);
+    CHECK(fabsl(t[0] - x0) < 1e-10L && fabsl(t[1] - x1) < 1e-10L);
 }

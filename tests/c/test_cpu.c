@@ -7,6 +7,7 @@
 #include "test_list.h"
 #include "test_util.h"
 
+#include "sc_color.h"
 #include "sc_cpu.h"
 #include "sc_footprint.h"
 #include "sc_raycast.h"
@@ -18,6 +19,7 @@
 
 SC__KERNEL_DECLARE(sc__raycast_kernels, sc__raycast);
 SC__KERNEL_DECLARE(sc__footprint_kernels, sc__footprint);
+SC__KERNEL_DECLARE(sc__color_kernels, sc__colorcast);
 
 /* The copies this build has and this CPU runs, generic first. */
 static int cpu_tables(const sc__raycast_kernels *rk[SC__CPU_COUNT],
@@ -161,6 +163,64 @@ void test_cpu_paths_agree(void)
     sc_camera_destroy(cam);
     sc_volume_destroy(pos);
     sc_volume_destroy(mix);
+    sc_context_destroy(ctx);
+}
+
+/* The coloured integration along each ray, every copy on the same
+ * pixels (a transfer function with kinks inside the volume's range, and
+ * a density that stops some rays early): within 1e-13 of the colours'
+ * scale. */
+void test_cpu_color_paths_agree(void)
+{
+    const sc__color_kernels *ck[SC__CPU_COUNT] = {&sc__colorcast_generic};
+    const sc__raycast_kernels *rk[SC__CPU_COUNT];
+    const sc__footprint_kernels *fk[SC__CPU_COUNT];
+    const char *names[SC__CPU_COUNT];
+    int nk = cpu_tables(rk, fk, names);
+    for (int k = 1; k < nk; k++)
+#if defined(SC_KERNELS_MULTI)
+        ck[k] = !strcmp(names[k], "avx2") ? &sc__colorcast_avx2 : &sc__colorcast_avx512;
+#else
+        ck[k] = &sc__colorcast_generic;
+#endif
+    sc_context *ctx = sc_context_create(NULL);
+    sc_volume *vol = test_volume(ctx, 14, 13, 12, 4, 4, 4, SC_DOMAIN_VALID, -0.2, 1.0, 13);
+    sc_camera_desc cd;
+    sc_camera_desc_init(&cd, 40, 36);
+    cd.dir[0] = 1;
+    cd.dir[1] = -2;
+    cd.dir[2] = 3;
+    sc_camera *cam = NULL;
+    CHECK_OK(sc_camera_create(ctx, &cd, vol, &cam));
+    const double tq[4] = {0, 0.3, 0.6, 1.0};
+    const double trgb[12] = {0, 0, 0, 0.9, 0.2, 0.1, 0.2, 0.8, 0.3, 1, 1, 1};
+    sc_transfer tf = {4, tq, trgb, 1.0};
+    sc_color_opts o;
+    sc_color_opts_init(&o);
+    o.transfer = &tf;
+    o.sigma = 0.8;
+    o.tol = 1e-9;
+    sc__color_field f;
+    CHECK_OK(sc__color_field_make(vol, &o, 0, &f));
+    double worst = 0, lit = 0;
+    for (int32_t row = 0; row < cd.height; row++)
+        for (int32_t col = 0; col < cd.width; col++) {
+            double ref[4], got[4];
+            ck[0]->ray(&f, cam, col, row, NULL, NULL, NULL, ref, NULL);
+            lit += ref[3] > 0.5;
+            for (int k = 1; k < nk; k++) {
+                ck[k]->ray(&f, cam, col, row, NULL, NULL, NULL, got, NULL);
+                for (int c = 0; c < 4; c++)
+                    worst = test_worst(worst, fabs(got[c] - ref[c]));
+            }
+        }
+    CHECK(lit > 100);
+    if (!(worst <= SC_CPU_TOL))
+        fprintf(stderr, "cpu paths: colour %.3g\n", worst);
+    CHECK(worst <= SC_CPU_TOL);
+    sc__color_field_free(&f);
+    sc_camera_destroy(cam);
+    sc_volume_destroy(vol);
     sc_context_destroy(ctx);
 }
 

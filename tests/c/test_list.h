@@ -55,6 +55,7 @@
     X(errors_in_the_callers_context) \
     X(sessions_share_a_small_store) \
     X(cpu_paths_agree)            \
+    X(cpu_color_paths_agree)      \
     X(cpu_path_reported)          \
     X(out_of_memory_sweep)        \
     X(page_cache_alone)           \
@@ -74,7 +75,8 @@
     X(table_store_damage)         \
     X(session_history)            \
     X(session_display_planes)     \
-    X(color_render_and_session)
+    X(color_render_and_session)   \
+    X(poly_roots_pinned)
 
 #define TEST_DECLARE(name) void test_##name(void);
 TEST_LIST(TEST_DECLARE)

@@ -1,0 +1,582 @@
+/* sc_color_ray.c -- emission and absorption along one ray (sc_color.h).
+ * A kernel source: compiled once per instruction set (sc_cpu.h), each
+ * copy exporting its table, so that the segment polynomials and the
+ * quadrature's lanes get the widest vectors and FMA the CPU has.
+ *
+ * Per cell segment: q as its exact polynomial in t in [0, 1], split where
+ * it passes between > 0 and <= 0 (only the positive pieces absorb and
+ * emit); on each positive piece tau(t) is the running depth plus h times
+ * q's antiderivative, exact, and the emission integral is adaptive
+ * Gauss-Kronrod (7-15).  Front to back, so the order along the ray is the
+ * model's: mirroring a view changes the colours. */
+#include "sc_color.h"
+
+#include "sc_cpu.h"
+#include "sc_internal.h"
+#include "sc_iso.h"
+#include "sc_segment.h"
+#include "sc_segpoly.h"
+#include "sc_traverse.h"
+
+#include <float.h>
+#include <math.h>
+#include <string.h>
+
+#define SC__MAX_DEPTH 40
+#define SC__MAX_CHANGES (SC_MAX_DEGREE + 1)
+#define SC__MAX_CUTS 512 /* sign changes and kinks in one segment */
+
+/* d c / d q at q: the slope of the control interval q lies in (q[k] <= q
+ * < q[k + 1]); 0 past the ends, where the colour is constant. */
+static void sc__transfer_slope(const sc_transfer *tf, double q, double beta[3])
+{
+    const int32_t n = tf->n;
+    beta[0] = beta[1] = beta[2] = 0;
+    if (!(q >= tf->q[0]) || q >= tf->q[n - 1])
+        return;
+    int32_t lo = 0, hi = n - 1; /* q[lo] <= q < q[hi] */
+    while (hi - lo > 1) {
+        int32_t mid = (lo + hi) / 2;
+        if (tf->q[mid] <= q)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    double dq = tf->q[hi] - tf->q[lo];
+    for (int c = 0; c < 3; c++)
+        beta[c] = (tf->rgb[3 * hi + c] - tf->rgb[3 * lo + c]) / dq;
+}
+
+/* Where q crosses a transfer function's control values (c(q) has a kink
+ * there, which Gauss-Kronrod would neither resolve nor see in its
+ * estimate): only the values inside q's bounds on the segment are
+ * searched.  Appends up to max points of (0, 1); returns their count. */
+static int sc__kinks(const sc_transfer *tf, const double *Q, int deg, double *t, int max)
+{
+    double B[SC_MAX_DEGREE + 1] = {Q[0]}, lo, hi;
+    sc__poly_bernstein(Q, deg, B);
+    lo = hi = B[0];
+    for (int k = 1; k <= deg; k++) {
+        lo = B[k] < lo ? B[k] : lo;
+        hi = B[k] > hi ? B[k] : hi;
+    }
+    int n = 0;
+    for (int32_t k = 0; k < tf->n && n < max; k++)
+        if (tf->q[k] > lo && tf->q[k] < hi)
+            n += sc__poly_level_crossings(Q, B, deg, tf->q[k], t + n, max - n);
+    return n;
+}
+
+static void sc__sort(double *a, int n)
+{
+    for (int i = 1; i < n; i++) { /* insertion: a handful of points */
+        double v = a[i];
+        int j = i - 1;
+        for (; j >= 0 && a[j] > v; j--)
+            a[j + 1] = a[j];
+        a[j + 1] = v;
+    }
+}
+
+/* One positive piece's integrand: q, tau = base + h A(t), the colour. */
+typedef struct sc__emit {
+    const double *Q, *A; /* q and its antiderivative (from t = 0), monomial */
+    int deg;
+    double base, h, sigma;
+    const double *CQ[3]; /* the colour volume's channels, or NULL */
+    int cdeg[3];
+    /* nc 1: between two control points, where the colour is linear in q,
+     * only scale (q - qm) times the absorbed light's density is integrated
+     * (docs/math.md); nc 3: the colour itself, channel by channel */
+    int nc;
+    double qm, scale;
+} sc__emit;
+
+/* exp(x) for x <= 0, in plain arithmetic that vectorises (libm's exp is
+ * one call a node): x = k ln 2 + r with |r| <= ln 2 / 2 (Cody and Waite's
+ * two-part ln 2), exp(r) by its Taylor series to r^13 (truncation below
+ * 1e-17), 2^k put into the exponent bits.  Within 2 ulp of exp; 0 below
+ * -708, where 2^k would be subnormal (light below 1e-307 of the ray's). */
+static inline double sc__exp_neg(double x)
+{
+    const double shift = 0x1.8p52; /* adding it rounds x / ln 2 to an integer */
+    double kf = x * 1.44269504088896338700 + shift, k = kf - shift;
+    double r = (x - k * 6.93147180369123816490e-01) - k * 1.90821492927058770002e-10;
+    double p = 1.0 / 6227020800.0;
+    p = p * r + 1.0 / 479001600.0;
+    p = p * r + 1.0 / 39916800.0;
+    p = p * r + 1.0 / 3628800.0;
+    p = p * r + 1.0 / 362880.0;
+    p = p * r + 1.0 / 40320.0;
+    p = p * r + 1.0 / 5040.0;
+    p = p * r + 1.0 / 720.0;
+    p = p * r + 1.0 / 120.0;
+    p = p * r + 1.0 / 24.0;
+    p = p * r + 1.0 / 6.0;
+    p = p * r + 0.5;
+    p = p * r + 1.0;
+    p = p * r + 1.0;
+    uint64_t bits;
+    memcpy(&bits, &kf, sizeof bits); /* k in the low bits, two's complement */
+    bits = (bits + 1023) << 52;
+    double scale;
+    memcpy(&scale, &bits, sizeof scale);
+    return x < -708.0 ? 0.0 : p * scale;
+}
+
+/* The Kronrod rules in lanes: nodes on [-1, 1], the Kronrod weights and
+ * the embedded Gauss rule's (0 off its nodes), padded with zero weights
+ * at the centre.  K7 (with G3) is the first try on a piece: the integrand
+ * is smooth between kinks, and one K7 is often within the tolerance; K15
+ * (with G7) where it is not. */
+#define SC__K7_X 0.960491268708020283423507092629080, 0.774596669241483377035853079956480, \
+                 0.434243749346802558002071502844628
+#define SC__K7_W 0.104656226026467265193823857192073, 0.268488089868333440728569280666710, \
+                 0.401397414775962222905051818618432
+static const double K7X[8] = {-0.960491268708020283423507092629080,
+                              -0.774596669241483377035853079956480,
+                              -0.434243749346802558002071502844628, SC__K7_X, 0, 0};
+static const double K7W[8] = {SC__K7_W, SC__K7_W, 0.450916538658474142345110087045571, 0};
+static const double K7G[8] = {0, 0.555555555555555555555555555555556, 0,
+                              0, 0.555555555555555555555555555555556, 0,
+                              0.888888888888888888888888888888889, 0};
+/* K15 (with G7) from QUADPACK's halves: the negative nodes, the positive,
+ * the centre, one zero-weight pad. */
+static const double K15X[16] = {
+    -0.991455371120812639206854697526329, -0.949107912342758524526189684047851,
+    -0.864864423359769072789712788640926, -0.741531185599394439863864773280788,
+    -0.586087235467691130294144845693013, -0.405845151377397166906606412076961,
+    -0.207784955007898467600689403773245, 0.991455371120812639206854697526329,
+    0.949107912342758524526189684047851, 0.864864423359769072789712788640926,
+    0.741531185599394439863864773280788, 0.586087235467691130294144845693013,
+    0.405845151377397166906606412076961, 0.207784955007898467600689403773245,
+    0.0, 0.0};
+static const double K15W[16] = {
+    0.022935322010529224963732008058970, 0.063092092629978553290700663189204,
+    0.104790010322250183839876322541518, 0.140653259715525918745189590510238,
+    0.169004726639267902826583426598550, 0.190350578064785409913256402421014,
+    0.204432940075298892414161999234649, 0.022935322010529224963732008058970,
+    0.063092092629978553290700663189204, 0.104790010322250183839876322541518,
+    0.140653259715525918745189590510238, 0.169004726639267902826583426598550,
+    0.190350578064785409913256402421014, 0.204432940075298892414161999234649,
+    0.209482141084727828012999174891714, 0.0};
+static const double K15G[16] = {
+    0.0, 0.129484966168869693270611432679082,
+    0.0, 0.279705391489276667901467771423780,
+    0.0, 0.381830050505118944950369775488975,
+    0.0, 0.0,
+    0.129484966168869693270611432679082, 0.0,
+    0.279705391489276667901467771423780, 0.0,
+    0.381830050505118944950369775488975, 0.0,
+    0.417959183673469387755102040816327, 0.0};
+
+/* c (monomial, degree deg) at n points t, lane by lane. */
+static inline void sc__horner_lanes(const double *c, int deg, const double *t, double *out, int n)
+{
+    for (int l = 0; l < n; l++)
+        out[l] = c[deg];
+    for (int k = deg - 1; k >= 0; k--)
+        for (int l = 0; l < n; l++)
+            out[l] = out[l] * t[l] + c[k];
+}
+
+/* The emission density at N nodes t (w: sigma q exp(-sigma tau) h, the
+ * absorbed light's; f: what the channels integrate). */
+static inline void sc__emit_lanes(const sc__emit *e, const double *t, int N, double f[3][16])
+{
+    double q[16], A[16], w[16];
+    const double sigma = e->sigma, h = e->h, base = e->base;
+    sc__horner_lanes(e->Q, e->deg, t, q, N);
+    sc__horner_lanes(e->A, e->deg + 1, t, A, N);
+    for (int l = 0; l < N; l++) {
+        /* q <= 0 only at a piece's end, rounded past its root */
+        double x = sc__exp_neg(-sigma * (base + h * A[l]));
+        w[l] = q[l] > 0 ? sigma * q[l] * x * h : 0.0;
+    }
+    if (e->nc == 1) {
+        for (int l = 0; l < N; l++)
+            f[0][l] = e->scale * (q[l] - e->qm) * w[l];
+        return;
+    }
+    for (int c = 0; c < 3; c++) {
+        sc__horner_lanes(e->CQ[c], e->cdeg[c], t, f[c], N);
+        for (int l = 0; l < N; l++)
+            f[c][l] *= w[l];
+    }
+}
+
+/* A Kronrod rule in N lanes (X, WK, WG: nodes, weights, embedded Gauss
+ * weights) on [a, b]: K into res, the largest |K - G| over the channels
+ * returned. */
+static double sc__kronrod(const sc__emit *e, double a, double b, int N, const double *X,
+                          const double *WK, const double *WG_, double res[3])
+{
+    double mid = 0.5 * (a + b), half = 0.5 * (b - a), t[16], f[3][16];
+    for (int l = 0; l < N; l++)
+        t[l] = mid + half * X[l];
+    if (N == 8)
+        sc__emit_lanes(e, t, 8, f);
+    else
+        sc__emit_lanes(e, t, 16, f);
+    double err = 0;
+    for (int c = 0; c < e->nc; c++) {
+        double k = 0, g = 0;
+        for (int l = 0; l < N; l++) {
+            k += WK[l] * f[c][l];
+            g += WG_[l] * f[c][l];
+        }
+        res[c] = half * k;
+        double d = fabs(half * (k - g));
+        err = d > err ? d : err;
+    }
+    return err;
+}
+
+/* Adaptive: [a, b] to within tol (absolute); adds into sum and *err,
+ * counting pieces against *budget. */
+static void sc__adapt(const sc__emit *e, double a, double b, double tol, int depth,
+                      int64_t *budget, double sum[3], double *err)
+{
+    double r[3];
+    double est = depth == 0 ? sc__kronrod(e, a, b, 8, K7X, K7W, K7G, r)
+                            : sc__kronrod(e, a, b, 16, K15X, K15W, K15G, r);
+    (*budget)--;
+    /* rounding bounds what an estimate can show: below it, bisection
+     * cannot improve the result */
+    double mag = e->nc == 1 ? fabs(r[0]) : fmax(fabs(r[0]), fmax(fabs(r[1]), fabs(r[2])));
+    if (est <= tol || est <= 64 * DBL_EPSILON * mag || depth >= SC__MAX_DEPTH || *budget <= 0 ||
+        !(b - a > 1e-15)) {
+        for (int c = 0; c < e->nc; c++)
+            sum[c] += r[c];
+        *err += est;
+        return;
+    }
+    double m = 0.5 * (a + b);
+    sc__adapt(e, a, m, 0.5 * tol, depth + 1, budget, sum, err);
+    sc__adapt(e, m, b, 0.5 * tol, depth + 1, budget, sum, err);
+}
+
+/* sc__seg_poly in this copy's instruction set: the cubic case in vectors
+ * where AVX2 makes them one register, else with constant orders. */
+static int sc__color_seg_poly(const double *P, ptrdiff_t si, ptrdiff_t sj, const int o[3],
+                              const double f0[3], const double L[3], double Q[SC_MAX_DEGREE + 1])
+{
+#if defined(__GNUC__) && defined(__AVX2__)
+    if (o[0] == 4 && o[1] == 4 && o[2] == 4)
+        return sc__seg_poly_444v(P, si, sj, f0, L, Q);
+#endif
+    if (o[0] == 4 && o[1] == 4 && o[2] == 4)
+        return sc__seg_poly_orders(P, si, sj, 4, 4, 4, f0, L, Q);
+    return sc__seg_poly_orders(P, si, sj, o[0], o[1], o[2], f0, L, Q);
+}
+
+/* One cell segment of a ray: its positive pieces absorbed exactly and
+ * their emission added into I, the estimate into *err; *tau and *T (=
+ * exp(-sigma tau)) carried along the ray. */
+static void sc__color_segment(const sc__color_field *job, const sc__ray *r, const sc__segment *seg,
+                              double *tau, double *T, double I[3], double *err, int64_t *budget)
+{
+    const sc_volume *vol = job->vol;
+    const sc_color_opts *o = &job->o;
+    size_t ci = sc__color_cell(job, seg->cell);
+    double qhi = job->qmax[ci], qlo = -(double)job->qneg[ci]; /* the convex hull's */
+    if (qhi <= 0)
+        return; /* q <= 0 in the whole cell: empty */
+    double local[64];
+    ptrdiff_t si, sj;
+    const double *P = sc__block(vol, seg->cell, local, &si, &sj);
+    double f0[3], L[3], Q[SC_MAX_DEGREE + 1], A[SC_MAX_DEGREE + 2];
+    double h = seg->s1 - seg->s0;
+    for (int a = 0; a < 3; a++) {
+        f0[a] = (r->p0[a] - seg->cell[a]) + seg->s0 * r->dp[a];
+        L[a] = h * r->dp[a];
+    }
+    int deg = sc__color_seg_poly(P, si, sj, vol->o, f0, L, Q);
+    A[0] = 0;
+    for (int k = 0; k <= deg; k++)
+        A[k + 1] = Q[k] / (k + 1);
+    const sc_transfer *tf = o->transfer;
+    /* a colour that is one constant over q's range in the cell (past the
+     * map's ends, or between equal points) emits c (T_a - T_b) exactly */
+    int flat = 0;
+    double flat_c[3] = {0, 0, 0};
+    if (tf) {
+        double c0[3], c1[3];
+        sc_transfer_eval(tf, qlo, c0);
+        sc_transfer_eval(tf, qhi, c1);
+        int32_t inner = 0;
+        for (int32_t k = 0; k < tf->n; k++)
+            inner += tf->q[k] > qlo && tf->q[k] < qhi;
+        flat = !inner && c0[0] == c1[0] && c0[1] == c1[1] && c0[2] == c1[2];
+        memcpy(flat_c, c0, sizeof flat_c);
+    }
+    double cuts[SC__MAX_CUTS + 2];
+    /* with q >= 0 in the cell the clamped density is q itself: no cuts */
+    int nc = qlo >= 0 ? 0 : sc__poly_sign_changes(Q, deg, cuts + 1, SC__MAX_CHANGES);
+    if (tf && !flat)
+        nc += sc__kinks(tf, Q, deg, cuts + 1 + nc, SC__MAX_CUTS - nc);
+    cuts[0] = 0;
+    cuts[nc + 1] = 1;
+    sc__sort(cuts + 1, nc);
+    sc__emit e = {Q, A, deg, 0, h, job->sigma, {NULL, NULL, NULL}, {0, 0, 0}, 3, 0, 0};
+    double CQ[3][SC_MAX_DEGREE + 1], cm = job->cmax;
+    if (!tf) {
+        cm = 0;
+        for (int c = 0; c < 3; c++) {
+            double lc[64];
+            ptrdiff_t pi, pj;
+            const double *Pc = sc__block(o->color[c], seg->cell, lc, &pi, &pj);
+            e.cdeg[c] = sc__color_seg_poly(Pc, pi, pj, vol->o, f0, L, CQ[c]);
+            e.CQ[c] = CQ[c];
+            double m = job->cabs[c][ci]; /* the convex hull bounds each channel */
+            cm = m > cm ? m : cm;
+        }
+    }
+    for (int p = 0; p <= nc; p++) {
+        double ta = cuts[p], tb = cuts[p + 1];
+        if (!(tb > ta) || (qlo < 0 && !(sc__poly_eval(Q, deg, 0.5 * (ta + tb)) > 0)))
+            continue; /* q <= 0: no density */
+        e.base = *tau - h * sc__poly_eval(A, deg + 1, ta);
+        double tau_b = e.base + h * sc__poly_eval(A, deg + 1, tb);
+        tau_b = tau_b > *tau ? tau_b : *tau;
+        double Ta = *T, Tb = exp(-job->sigma * tau_b);
+        if (flat) {
+            for (int c = 0; c < 3; c++)
+                I[c] += flat_c[c] * (Ta - Tb);
+        } else if (Ta > 0 && cm > 0) {
+            /* this piece's part of the tolerance: the light it absorbs (at
+             * least T's rounding), times the largest colour it can emit */
+            double share = o->tol * fmax(Ta - Tb, 4 * DBL_EPSILON * Ta) * cm;
+            if (tf) {
+                /* between kinks c = c(qm) + beta (q - qm): c(qm) (Ta - Tb)
+                 * exactly, and beta times one integral of (q - qm) */
+                double qm = sc__poly_eval(Q, deg, 0.5 * (ta + tb)), cq[3], beta[3], bmax = 0;
+                sc_transfer_eval(tf, qm, cq);
+                sc__transfer_slope(tf, qm, beta);
+                for (int c = 0; c < 3; c++) {
+                    I[c] += cq[c] * (Ta - Tb);
+                    bmax = fmax(bmax, fabs(beta[c]));
+                }
+                if (bmax > 0) {
+                    double J[3] = {0, 0, 0}; /* one channel used */
+                    e.nc = 1, e.qm = qm, e.scale = bmax;
+                    sc__adapt(&e, ta, tb, share, 0, budget, J, err);
+                    for (int c = 0; c < 3; c++)
+                        I[c] += beta[c] / bmax * J[0];
+                }
+            } else {
+                sc__adapt(&e, ta, tb, share, 0, budget, I, err);
+            }
+        }
+        *tau = tau_b;
+        *T = Tb;
+    }
+}
+
+/* The light so far and what it implies: T = exp(-sigma tau); the output. */
+static void sc__color_out(const sc__color_field *f, const sc__color_state *st, int stopped,
+                          double out[4], double *err_out)
+{
+    const double *B = f->o.background;
+    double T = exp(-f->sigma * st->tau);
+    for (int c = 0; c < 3; c++)
+        out[c] = st->I[c] + B[c] * T;
+    out[3] = 1 - T;
+    if (err_out) /* an early stop's tail: at most T c_max more light */
+        *err_out = st->err + (stopped ? T * f->cmax : 0);
+}
+
+/* Whether a ray may stop with this state: what is left can add at most
+ * T (c_max + |B|); stop once that is a hundredth of the tolerance of the
+ * light so far. */
+static int sc__color_done(const sc__color_field *f, const sc__color_state *st, double T)
+{
+    const double *B = f->o.background;
+    double bmax = fmax(fabs(B[0]), fmax(fabs(B[1]), fabs(B[2])));
+    double big = fmax(fabs(st->I[0]), fmax(fabs(st->I[1]), fabs(st->I[2])));
+    return T == 0 || T * (f->cmax + bmax) <= 0.01 * f->o.tol * big;
+}
+
+/* Where mark m lies on r (geometry only: every integration of the ray
+ * agrees). */
+static double sc__mark_s(const sc__ray *r, int32_t m)
+{
+    return r->sa + (r->sb - r->sa) * ((double)m / SC__COLOR_MARKS);
+}
+
+static size_t sc__box_index(const sc__color_field *f, const int cell[3])
+{
+    const sc_volume *v = f->vol;
+    return ((size_t)((cell[0] - v->cell_lo[0]) / SC__COLOR_BOX) * f->M[1] +
+            (size_t)((cell[1] - v->cell_lo[1]) / SC__COLOR_BOX)) * f->M[2] +
+           (size_t)((cell[2] - v->cell_lo[2]) / SC__COLOR_BOX);
+}
+
+/* Where r leaves the occupancy box of cell: the first of the box's exit
+ * planes, each at the walk's own crossing time (m - p0) / dp, so that a
+ * walk started there goes on with the segments of the walk through D. */
+static double sc__box_exit(const sc__color_field *f, const sc__ray *r, const int cell[3])
+{
+    const sc_volume *v = f->vol;
+    double s = r->sb;
+    for (int a = 0; a < 3; a++) {
+        if (r->dp[a] == 0)
+            continue;
+        int b0 = v->cell_lo[a] + (cell[a] - v->cell_lo[a]) / SC__COLOR_BOX * SC__COLOR_BOX;
+        double face = r->dp[a] > 0 ? (double)(b0 + SC__COLOR_BOX) : (double)b0;
+        double t = (face - r->p0[a]) * r->inv_dp[a];
+        s = t < s ? t : s;
+    }
+    return s;
+}
+
+/* The state at a point past an edit's box, from its old value o there:
+ * beyond the box q is as before and tau is shifted by d, so every later
+ * piece's light and estimate scale by g = exp(-sigma d); base is the new
+ * state, and at the old one, where the two integrations meet. */
+static sc__color_state sc__color_rescale(const sc__color_state *base, const sc__color_state *at,
+                                         const sc__color_state *o, double d, double g)
+{
+    sc__color_state r;
+    for (int c = 0; c < 3; c++)
+        r.I[c] = base->I[c] + g * (o->I[c] - at->I[c]);
+    r.tau = o->tau + d;
+    r.err = base->err + g * (o->err - at->err);
+    return r;
+}
+
+/* A walk's place: the state, the next mark to record, and what is not
+ * integrated (segments that start before from). */
+typedef struct sc__walk {
+    sc__color_state st;
+    double T, from;
+    int32_t next;
+} sc__walk;
+
+/* The marks from old's mark m on and its end, moved onto the new state
+ * at mark m (x->st); 1 if that ends the ray as old had ended, 0 if old had
+ * stopped early and now may not (the walk goes on from old's stop). */
+static int sc__color_resume(const sc__color_field *f, sc__walk *x, sc__color_marks *mk,
+                            const sc__color_marks *old, int32_t m)
+{
+    const sc__color_state *at = &old->at[m], base = x->st;
+    double d = base.tau - at->tau, g = exp(-f->sigma * d);
+    for (int32_t k = m; k < old->nmarks; k++)
+        mk->at[k] = sc__color_rescale(&base, at, &old->at[k], d, g);
+    x->st = sc__color_rescale(&base, at, &old->end, d, g);
+    x->T = exp(-f->sigma * x->st.tau);
+    x->next = old->nmarks;
+    if (!old->stopped || sc__color_done(f, &x->st, x->T)) {
+        mk->end = x->st;
+        mk->nmarks = old->nmarks;
+        mk->reach = old->reach;
+        mk->stopped = old->stopped;
+        return 1;
+    }
+    x->from = old->reach;
+    return 0;
+}
+
+/* Integrate r's segments that start at or after x->from (the state
+ * before them x->st, marks from x->next on), into mk.  Segments with
+ * nothing to integrate cost one look-up: a box of cells with q <= 0
+ * throughout, or wholly before from, is stepped over at once, the walk
+ * started again at the box's exit (the same segments after it).  With
+ * old (the marks before an edit), from old's mark resume_m on (past the
+ * edit's box) the marks and the end are old's, rescaled. */
+static void sc__color_walk(const sc__color_field *f, const sc__ray *r, sc__walk x,
+                           sc__color_marks *mk, const sc__color_marks *old, int32_t resume_m)
+{
+    sc__ray cur = *r;
+    sc__walker w;
+    sc__walker_init(&w, f->vol, &cur);
+    sc__segment seg;
+    int64_t budget = f->o.max_pieces;
+    double mark_s = x.next < SC__COLOR_MARKS ? sc__mark_s(r, x.next) : INFINITY;
+    double resume_s = old ? sc__mark_s(r, resume_m) : INFINITY;
+    while (sc__walker_next(&w, &seg)) {
+        size_t ci = sc__color_cell(f, seg.cell);
+        if (seg.s0 < x.from || f->qmax[ci] <= 0) {
+            /* nothing to integrate in this cell: step over the rest of
+             * its box if that has none either (q <= 0 there, or the box
+             * ends before from) */
+            int occupied = f->occ[sc__box_index(f, seg.cell)];
+            if (occupied && !(seg.s0 < x.from))
+                continue;
+            double e = sc__box_exit(f, r, seg.cell);
+            if (occupied && e > x.from)
+                continue;
+            if (!(e < r->sb))
+                break; /* the chord ends in this box */
+            if (e > seg.s1) { /* the walk from the box's exit on */
+                cur.sa = e;
+                sc__walker_init(&w, f->vol, &cur);
+            }
+            continue;
+        }
+        if (seg.s0 >= resume_s) {
+            if (sc__color_resume(f, &x, mk, old, resume_m))
+                return;
+            old = NULL, resume_s = INFINITY;
+            mark_s = x.next < SC__COLOR_MARKS ? sc__mark_s(r, x.next) : INFINITY;
+            if (seg.s0 < x.from)
+                continue;
+        }
+        while (seg.s0 >= mark_s) { /* the marks this segment passed */
+            mk->at[x.next++] = x.st;
+            mark_s = x.next < SC__COLOR_MARKS ? sc__mark_s(r, x.next) : INFINITY;
+        }
+        sc__color_segment(f, r, &seg, &x.st.tau, &x.T, x.st.I, &x.st.err, &budget);
+        if (sc__color_done(f, &x.st, x.T)) {
+            mk->end = x.st, mk->nmarks = x.next, mk->reach = seg.s1, mk->stopped = 1;
+            return;
+        }
+    }
+    if (old && sc__color_resume(f, &x, mk, old, resume_m))
+        return; /* (old ended as the ray: no stop after its mark) */
+    while (x.next < SC__COLOR_MARKS)
+        mk->at[x.next++] = x.st;
+    mk->end = x.st, mk->nmarks = SC__COLOR_MARKS, mk->reach = r->sb, mk->stopped = 0;
+}
+
+static void sc__color_ray_k(const sc__color_field *f, const sc_camera *cam, int32_t col,
+                            int32_t row, sc__color_marks *mk, const int32_t box_lo[3],
+                            const int32_t box_hi[3], double out[4], double *err_out)
+{
+    double org[3], dir[3], smin;
+    sc__color_marks local;
+    sc__walk start = {{{0, 0, 0}, 0, 0}, 1, -INFINITY, 0};
+    sc_camera_pixel_ray(cam, col, row, org, dir, &smin);
+    sc__ray r;
+    if (sc__ray_setup(f->vol, org, dir, smin, &r) != 1) {
+        mk = mk ? mk : &local;
+        memset(mk, 0, sizeof *mk);
+    } else if (!mk || !box_lo) { /* the whole ray, front to back */
+        mk = mk ? mk : &local;
+        sc__color_walk(f, &r, start, mk, NULL, 0);
+    } else {
+        /* An edit inside the cells box_lo..box_hi, met on [e, x]: every
+         * segment before e is as it was, and so is q from x on.  Integrate
+         * from the last mark at or before e (one the ray reached) to the
+         * first at or after x, and take the rest from the old marks. */
+        double lo[3], hi[3];
+        for (int a = 0; a < 3; a++)
+            lo[a] = box_lo[a], hi[a] = box_hi[a] + 1.0;
+        sc__ray b;
+        if (sc__ray_clip_box(&r, lo, hi, &b) && !(mk->stopped && b.sa >= mk->reach)) {
+            int32_t m0 = 0, mj = 0;
+            while (m0 + 1 < mk->nmarks && sc__mark_s(&r, m0 + 1) <= b.sa)
+                m0++;
+            while (mj < SC__COLOR_MARKS && sc__mark_s(&r, mj) < b.sb)
+                mj++;
+            sc__color_marks old = *mk;
+            sc__walk x = {old.at[m0], exp(-f->sigma * old.at[m0].tau), sc__mark_s(&r, m0), m0};
+            int resume = mj < old.nmarks;
+            sc__color_walk(f, &r, x, mk, resume ? &old : NULL, resume ? mj : 0);
+        }
+    }
+    sc__color_out(f, &mk->end, mk->stopped, out, err_out);
+}
+
+
+const sc__color_kernels SC__KERNEL_TABLE(sc__colorcast) = {sc__color_ray_k};
