@@ -252,6 +252,26 @@ void sc__color_field_refresh(sc__color_field *f, const int32_t clo[3], const int
     sc__color_occupancy(f, blo, bhi);
 }
 
+/* One of the field's per-cell bounds (tasks 0, 1: q and -q; 2..4: the
+ * colour channels' |value|), built side by side: each is a pass over the
+ * whole mesh. */
+static sc_status sc__color_bounds_task(void *p, size_t task, int worker)
+{
+    (void)worker;
+    sc__color_field *f = p;
+    const sc_volume *v = task < 2 ? f->vol : f->o.color[task - 2];
+    float *b = sc__cellmax_build(v, task >= 2, task == 1 ? -1.0 : 1.0);
+    if (!b)
+        return sc__fail(f->vol->ctx, SC_OUT_OF_MEMORY, "color: out of memory for cell bounds");
+    if (task == 0)
+        f->qmax = b;
+    else if (task == 1)
+        f->qneg = b;
+    else
+        f->cabs[task - 2] = b;
+    return SC_OK;
+}
+
 sc_status sc__color_field_make(const sc_volume *vol, const sc_color_opts *opts, int own,
                                sc__color_field *f)
 {
@@ -286,18 +306,19 @@ sc_status sc__color_field_make(const sc_volume *vol, const sc_color_opts *opts, 
     }
     for (int a = 0; a < 3; a++)
         f->C[a] = vol->cell_hi[a] - vol->cell_lo[a] + 1;
-    f->qmax = sc__cellmax_build(vol, 0, 1.0);
-    f->qneg = sc__cellmax_build(vol, 0, -1.0);
+    sc__parallel par = {f->o.transfer ? 2 : 5, f->o.threads, sc__color_bounds_task, f, NULL,
+                        NULL, "color"};
+    if ((st = sc__parallel_for(vol->ctx, &par)) != SC_OK) {
+        sc__color_field_free(f);
+        return st;
+    }
     size_t boxes = 1;
     for (int a = 0; a < 3; a++) {
         f->M[a] = (f->C[a] + SC__COLOR_BOX - 1) / SC__COLOR_BOX;
         boxes *= (size_t)f->M[a];
     }
     f->occ = sc__alloc(vol->ctx, boxes);
-    int ok = f->qmax && f->qneg && f->occ;
-    for (int c = 0; c < 3 && ok && !f->o.transfer; c++)
-        ok = (f->cabs[c] = sc__cellmax_build(f->o.color[c], 1, 1.0)) != NULL;
-    if (!ok) {
+    if (!f->occ) {
         sc__color_field_free(f);
         return sc__fail(vol->ctx, SC_OUT_OF_MEMORY, "color: out of memory for cell bounds");
     }

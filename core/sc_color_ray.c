@@ -51,10 +51,39 @@ static void sc__transfer_slope(const sc_transfer *tf, double q, double beta[3])
  * there, which Gauss-Kronrod would neither resolve nor see in its
  * estimate): only the values inside q's bounds on the segment are
  * searched.  Appends up to max points of (0, 1); returns their count. */
+/* Monomial to Bernstein coefficients on [0, 1] for degree 9 (the cubic
+ * case): B_k = sum_j C(k, j) / C(9, j) Q_j, the ratios tabulated (the
+ * general conversion divides 45 times). */
+static const double SC__BERN9[10][10] = {
+    {1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+    {1.0, 0.1111111111111111, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+    {1.0, 0.2222222222222222, 0.027777777777777776, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+    {1.0, 0.3333333333333333, 0.08333333333333333, 0.011904761904761904, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+    {1.0, 0.4444444444444444, 0.16666666666666666, 0.047619047619047616, 0.007936507936507936, 0.0, 0.0, 0.0, 0.0, 0.0},
+    {1.0, 0.5555555555555556, 0.2777777777777778, 0.11904761904761904, 0.03968253968253968, 0.007936507936507936, 0.0, 0.0, 0.0, 0.0},
+    {1.0, 0.6666666666666666, 0.4166666666666667, 0.23809523809523808, 0.11904761904761904, 0.047619047619047616, 0.011904761904761904, 0.0, 0.0, 0.0},
+    {1.0, 0.7777777777777778, 0.5833333333333334, 0.4166666666666667, 0.2777777777777778, 0.16666666666666666, 0.08333333333333333, 0.027777777777777776, 0.0, 0.0},
+    {1.0, 0.8888888888888888, 0.7777777777777778, 0.6666666666666666, 0.5555555555555556, 0.4444444444444444, 0.3333333333333333, 0.2222222222222222, 0.1111111111111111, 0.0},
+    {1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0}};
+
+static void sc__bernstein(const double *Q, int deg, double *B)
+{
+    if (deg != 9) {
+        sc__poly_bernstein(Q, deg, B);
+        return;
+    }
+    for (int k = 0; k <= 9; k++) {
+        double s = 0;
+        for (int j = 0; j <= k; j++)
+            s += SC__BERN9[k][j] * Q[j];
+        B[k] = s;
+    }
+}
+
 static int sc__kinks(const sc_transfer *tf, const double *Q, int deg, double *t, int max)
 {
     double B[SC_MAX_DEGREE + 1] = {Q[0]}, lo, hi;
-    sc__poly_bernstein(Q, deg, B);
+    sc__bernstein(Q, deg, B);
     lo = hi = B[0];
     for (int k = 1; k <= deg; k++) {
         lo = B[k] < lo ? B[k] : lo;
@@ -495,14 +524,15 @@ static void sc__color_walk(const sc__color_field *f, const sc__ray *r, sc__walk 
     double mark_s = x.next < SC__COLOR_MARKS ? sc__mark_s(r, x.next) : INFINITY;
     double resume_s = old ? sc__mark_s(r, resume_m) : INFINITY;
     while (sc__walker_next(&w, &seg)) {
-        size_t ci = sc__color_cell(f, seg.cell);
-        if (seg.s0 < x.from || f->qmax[ci] <= 0) {
-            /* nothing to integrate in this cell: step over the rest of
-             * its box if that has none either (q <= 0 there, or the box
-             * ends before from) */
-            int occupied = f->occ[sc__box_index(f, seg.cell)];
-            if (occupied && !(seg.s0 < x.from))
-                continue;
+        /* the box's occupancy first: one byte in a small array, where
+         * the cell's bound would be a cache miss */
+        int occupied = f->occ[sc__box_index(f, seg.cell)], before = seg.s0 < x.from;
+        if (occupied && !before) {
+            if (!(f->qmax[sc__color_cell(f, seg.cell)] > 0))
+                continue; /* q <= 0 in this cell */
+        } else {
+            /* nothing to integrate in the rest of the box either (q <= 0
+             * throughout, or it ends before from): step over it */
             double e = sc__box_exit(f, r, seg.cell);
             if (occupied && e > x.from)
                 continue;
