@@ -47,10 +47,6 @@ static void sc__transfer_slope(const sc_transfer *tf, double q, double beta[3])
         beta[c] = (tf->rgb[3 * hi + c] - tf->rgb[3 * lo + c]) / dq;
 }
 
-/* Where q crosses a transfer function's control values (c(q) has a kink
- * there, which Gauss-Kronrod would neither resolve nor see in its
- * estimate): only the values inside q's bounds on the segment are
- * searched.  Appends up to max points of (0, 1); returns their count. */
 /* Monomial to Bernstein coefficients on [0, 1] for degree 9 (the cubic
  * case): B_k = sum_j C(k, j) / C(9, j) Q_j, the ratios tabulated (the
  * general conversion divides 45 times). */
@@ -80,6 +76,10 @@ static void sc__bernstein(const double *Q, int deg, double *B)
     }
 }
 
+/* Where q crosses a transfer function's control values (c(q) has a kink
+ * there, which Gauss-Kronrod would neither resolve nor see in its
+ * estimate): only the values inside q's bounds on the segment are
+ * searched.  Appends up to max points of (0, 1); returns their count. */
 static int sc__kinks(const sc_transfer *tf, const double *Q, int deg, double *t, int max)
 {
     double B[SC_MAX_DEGREE + 1] = {Q[0]}, lo, hi;
@@ -89,10 +89,15 @@ static int sc__kinks(const sc_transfer *tf, const double *Q, int deg, double *t,
         lo = B[k] < lo ? B[k] : lo;
         hi = B[k] > hi ? B[k] : hi;
     }
+    /* a value q passes by no more than Q's rounding is not a kink there:
+     * c(q) is then off its linear branch by at most slope times that */
+    double noise = 64 * DBL_EPSILON * fmax(fabs(lo), fabs(hi));
     int n = 0;
-    for (int32_t k = 0; k < tf->n && n < max; k++)
-        if (tf->q[k] > lo && tf->q[k] < hi)
-            n += sc__poly_level_crossings(Q, B, deg, tf->q[k], t + n, max - n);
+    for (int32_t k = 0; k < tf->n && n < max; k++) {
+        double v = tf->q[k], d = fmax(noise, 64 * DBL_EPSILON * fabs(v));
+        if (v - d > lo && v + d < hi)
+            n += sc__poly_level_crossings(Q, B, deg, v, t + n, max - n);
+    }
     return n;
 }
 

@@ -4,6 +4,7 @@
 
 #include "sc_basis.h"
 
+#include <float.h>
 #include <math.h>
 #include <string.h>
 
@@ -298,41 +299,44 @@ typedef struct sc__sign_search {
 } sc__sign_search;
 
 /* The point between q > 0 at one end and q <= 0 at the other (pos_lo
- * says which is at lo), to 1e-14 in t: regula falsi with the Illinois
- * modification (the end kept twice has its value halved), a bisection
- * where a step would leave the bracket or three steps have not shrunk it
- * to a quarter.  A few evaluations where bisection takes 50; the bracket
- * is kept by the sign test, so the point is bisection's to the stopping
- * width (a cut moved by 1e-14 changes a piece's integral by far less
- * than rounding). */
+ * says which is at lo): Newton's method kept inside the bracket
+ * (Numerical Recipes' rtsafe), bisecting where a step would leave it or
+ * not halve the step before; the bracket is kept by the sign test.  It
+ * stops at 1e-14 in t, or where |q| is within q's rounding (4 eps of
+ * sum |Q_k| t^k), where the sign says nothing more: at a tangency or a
+ * multiple root (q flat at a map's end value) that is soon, where
+ * bisection would go on for 50 steps.  A cut anywhere in that band moves
+ * a piece's integral by far less than rounding. */
 static double sc__bisect_pos(const double *Q, int deg, double lo, double hi, int pos_lo)
 {
-    double flo = sc__horner(Q, deg, lo), fhi = sc__horner(Q, deg, hi), w3 = hi - lo;
-    int side = 0; /* the end the last step replaced: +1 lo, -1 hi */
-    for (int it = 0; it < 200 && hi - lo > 1e-14; it++) {
-        if (it % 3 == 0)
-            w3 = hi - lo;
-        double x = flo != fhi ? (lo * fhi - hi * flo) / (fhi - flo) : 0.5 * (lo + hi);
-        if (!(x > lo && x < hi) || (it % 3 == 2 && hi - lo > 0.25 * w3)) {
-            x = 0.5 * (lo + hi); /* outside, or too slow: bisect */
-            side = 0;
+    double x = 0.5 * (lo + hi), dx_old = hi - lo, dx = dx_old;
+    for (int it = 0; it < 100; it++) {
+        double f = Q[deg], df = 0, ab = fabs(Q[deg]), ax = fabs(x);
+        for (int n = deg - 1; n >= 0; n--) { /* q, q' and the bound at x */
+            df = df * x + f;
+            f = f * x + Q[n];
+            ab = ab * ax + fabs(Q[n]);
         }
-        if (x <= lo || x >= hi)
-            break;
-        double fx = sc__horner(Q, deg, x);
-        if ((fx > 0) == pos_lo) {
-            lo = x, flo = fx;
-            if (side == 1)
-                fhi *= 0.5;
-            side = 1;
+        if (fabs(f) <= 4 * DBL_EPSILON * ab)
+            return x;
+        if ((f > 0) == pos_lo)
+            lo = x;
+        else
+            hi = x;
+        double nx = df != 0 ? x - f / df : x;
+        if (!(nx > lo && nx < hi) || fabs(2 * f) > fabs(dx_old * df)) {
+            dx_old = dx; /* out of the bracket, or too slow: bisect */
+            dx = 0.5 * (hi - lo);
+            nx = lo + dx;
         } else {
-            hi = x, fhi = fx;
-            if (side == -1)
-                flo *= 0.5;
-            side = -1;
+            dx_old = dx;
+            dx = nx - x;
         }
+        if (fabs(dx) < 1e-14 || hi - lo < 1e-14 || nx == x)
+            return nx;
+        x = nx;
     }
-    return 0.5 * (lo + hi);
+    return x;
 }
 
 /* b: Bernstein coefficients of Q on [t0, t1]; appends the points where

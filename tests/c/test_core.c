@@ -824,12 +824,12 @@ void test_poly_roots_pinned(void)
     CHECK(n == 1 && fabs(t[0] - 0.37) < 2e-2); /* flat to 1e-17 within 1.3e-2 of it */
     /* a near-double root: (t - 0.4)(t - 0.4 - 1e-6): two changes, in
      * order, each where the rounded coefficients put it (the quadratic
-     * formula in long double) to the 1e-10 that q's rounding near a root
-     * of slope 1e-6 allows */
+     * formula in long double) to the band where |q| is within its rounding
+     * and the sign says no more (4 eps sum |Q_k| t^k / |q'|: 3e-10 here) */
     double D[3] = {0.4 * (0.4 + 1e-6), -(0.8 + 1e-6), 1};
     long double disc = sqrtl((long double)D[1] * D[1] - 4.0L * D[0] * D[2]);
     long double x0 = (-(long double)D[1] - disc) / 2, x1 = (-(long double)D[1] + disc) / 2;
     n = sc__poly_sign_changes(D, 2, t, 16);
     CHECK(n == 2 && t[0] < t[1]);
-    CHECK(fabsl(t[0] - x0) < 1e-10L && fabsl(t[1] - x1) < 1e-10L);
+    CHECK(fabsl(t[0] - x0) < 1e-9L && fabsl(t[1] - x1) < 1e-9L);
 }
