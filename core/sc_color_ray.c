@@ -26,25 +26,48 @@
 #define SC__MAX_CHANGES (SC_MAX_DEGREE + 1)
 #define SC__MAX_CUTS 512 /* sign changes and kinks in one segment */
 
-/* d c / d q at q: the slope of the control interval q lies in (q[k] <= q
- * < q[k + 1]); 0 past the ends, where the colour is constant. */
-static void sc__transfer_slope(const sc_transfer *tf, double q, double beta[3])
+static inline double sc__max(double a, double b) { return a > b ? a : b; }
+
+/* The first control point with q[k] > v (strict) or q[k] >= v: n if none. */
+static int32_t sc__tf_after(const sc_transfer *tf, double v, int strict)
+{
+    int32_t lo = 0, hi = tf->n;
+    while (lo < hi) {
+        int32_t mid = (lo + hi) / 2;
+        if (strict ? tf->q[mid] > v : tf->q[mid] >= v)
+            hi = mid;
+        else
+            lo = mid + 1;
+    }
+    return lo;
+}
+
+/* The colour at q and d c / d q there, from the control interval q lies
+ * in (q[k] <= q < q[k + 1]); past the ends the end colours, slope 0. */
+static void sc__transfer_at(const sc_transfer *tf, double q, double c[3], double beta[3])
 {
     const int32_t n = tf->n;
-    beta[0] = beta[1] = beta[2] = 0;
-    if (!(q >= tf->q[0]) || q >= tf->q[n - 1])
+    int32_t k = sc__tf_after(tf, q, 1) - 1; /* q[k] <= q < q[k + 1] */
+    if (k < 0 || k >= n - 1 || !(q == q)) {
+        const double *e = tf->rgb + 3 * (k >= n - 1 ? n - 1 : 0);
+        for (int j = 0; j < 3; j++)
+            c[j] = e[j], beta[j] = 0;
         return;
-    int32_t lo = 0, hi = n - 1; /* q[lo] <= q < q[hi] */
-    while (hi - lo > 1) {
-        int32_t mid = (lo + hi) / 2;
-        if (tf->q[mid] <= q)
-            lo = mid;
-        else
-            hi = mid;
     }
-    double dq = tf->q[hi] - tf->q[lo];
-    for (int c = 0; c < 3; c++)
-        beta[c] = (tf->rgb[3 * hi + c] - tf->rgb[3 * lo + c]) / dq;
+    double dq = tf->q[k + 1] - tf->q[k], f = (q - tf->q[k]) / dq;
+    for (int j = 0; j < 3; j++) {
+        double c0 = tf->rgb[3 * k + j], c1 = tf->rgb[3 * k + 3 + j];
+        c[j] = c0 + f * (c1 - c0);
+        beta[j] = (c1 - c0) / dq;
+    }
+}
+
+static inline double sc__horner_at(const double *c, int deg, double t)
+{
+    double v = c[deg];
+    for (int k = deg - 1; k >= 0; k--)
+        v = v * t + c[k];
+    return v;
 }
 
 /* Monomial to Bernstein coefficients on [0, 1] for degree 9 (the cubic
@@ -91,10 +114,11 @@ static int sc__kinks(const sc_transfer *tf, const double *Q, int deg, double *t,
     }
     /* a value q passes by no more than Q's rounding is not a kink there:
      * c(q) is then off its linear branch by at most slope times that */
-    double noise = 64 * DBL_EPSILON * fmax(fabs(lo), fabs(hi));
+    double noise = 64 * DBL_EPSILON * sc__max(fabs(lo), fabs(hi));
     int n = 0;
-    for (int32_t k = 0; k < tf->n && n < max; k++) {
-        double v = tf->q[k], d = fmax(noise, 64 * DBL_EPSILON * fabs(v));
+    int32_t end = sc__tf_after(tf, hi, 0);
+    for (int32_t k = sc__tf_after(tf, lo, 1); k < end && n < max; k++) {
+        double v = tf->q[k], d = sc__max(noise, 64 * DBL_EPSILON * fabs(v));
         if (v - d > lo && v + d < hi)
             n += sc__poly_level_crossings(Q, B, deg, v, t + n, max - n);
     }
@@ -277,7 +301,7 @@ static void sc__adapt(const sc__emit *e, double a, double b, double tol, int dep
     (*budget)--;
     /* rounding bounds what an estimate can show: below it, bisection
      * cannot improve the result */
-    double mag = e->nc == 1 ? fabs(r[0]) : fmax(fabs(r[0]), fmax(fabs(r[1]), fabs(r[2])));
+    double mag = e->nc == 1 ? fabs(r[0]) : sc__max(fabs(r[0]), sc__max(fabs(r[1]), fabs(r[2])));
     if (est <= tol || est <= 64 * DBL_EPSILON * mag || depth >= SC__MAX_DEPTH || *budget <= 0 ||
         !(b - a > 1e-15)) {
         for (int c = 0; c < e->nc; c++)
@@ -334,15 +358,12 @@ static void sc__color_segment(const sc__color_field *job, const sc__ray *r, cons
      * map's ends, or between equal points) emits c (T_a - T_b) exactly */
     int flat = 0;
     double flat_c[3] = {0, 0, 0};
-    if (tf) {
-        double c0[3], c1[3];
-        sc_transfer_eval(tf, qlo, c0);
+    if (tf && sc__tf_after(tf, qhi, 0) <= sc__tf_after(tf, qlo, 1)) {
+        /* no control value strictly inside (qlo, qhi) */
+        double c1[3];
+        sc_transfer_eval(tf, qlo, flat_c);
         sc_transfer_eval(tf, qhi, c1);
-        int32_t inner = 0;
-        for (int32_t k = 0; k < tf->n; k++)
-            inner += tf->q[k] > qlo && tf->q[k] < qhi;
-        flat = !inner && c0[0] == c1[0] && c0[1] == c1[1] && c0[2] == c1[2];
-        memcpy(flat_c, c0, sizeof flat_c);
+        flat = flat_c[0] == c1[0] && flat_c[1] == c1[1] && flat_c[2] == c1[2];
     }
     double cuts[SC__MAX_CUTS + 2];
     /* with q >= 0 in the cell the clamped density is q itself: no cuts */
@@ -368,10 +389,10 @@ static void sc__color_segment(const sc__color_field *job, const sc__ray *r, cons
     }
     for (int p = 0; p <= nc; p++) {
         double ta = cuts[p], tb = cuts[p + 1];
-        if (!(tb > ta) || (qlo < 0 && !(sc__poly_eval(Q, deg, 0.5 * (ta + tb)) > 0)))
+        if (!(tb > ta) || (qlo < 0 && !(sc__horner_at(Q, deg, 0.5 * (ta + tb)) > 0)))
             continue; /* q <= 0: no density */
-        e.base = *tau - h * sc__poly_eval(A, deg + 1, ta);
-        double tau_b = e.base + h * sc__poly_eval(A, deg + 1, tb);
+        e.base = *tau - h * sc__horner_at(A, deg + 1, ta);
+        double tau_b = e.base + h * sc__horner_at(A, deg + 1, tb);
         tau_b = tau_b > *tau ? tau_b : *tau;
         double Ta = *T, Tb = exp(-job->sigma * tau_b);
         if (flat) {
@@ -380,16 +401,15 @@ static void sc__color_segment(const sc__color_field *job, const sc__ray *r, cons
         } else if (Ta > 0 && cm > 0) {
             /* this piece's part of the tolerance: the light it absorbs (at
              * least T's rounding), times the largest colour it can emit */
-            double share = o->tol * fmax(Ta - Tb, 4 * DBL_EPSILON * Ta) * cm;
+            double share = o->tol * sc__max(Ta - Tb, 4 * DBL_EPSILON * Ta) * cm;
             if (tf) {
                 /* between kinks c = c(qm) + beta (q - qm): c(qm) (Ta - Tb)
                  * exactly, and beta times one integral of (q - qm) */
-                double qm = sc__poly_eval(Q, deg, 0.5 * (ta + tb)), cq[3], beta[3], bmax = 0;
-                sc_transfer_eval(tf, qm, cq);
-                sc__transfer_slope(tf, qm, beta);
+                double qm = sc__horner_at(Q, deg, 0.5 * (ta + tb)), cq[3], beta[3], bmax = 0;
+                sc__transfer_at(tf, qm, cq, beta);
                 for (int c = 0; c < 3; c++) {
                     I[c] += cq[c] * (Ta - Tb);
-                    bmax = fmax(bmax, fabs(beta[c]));
+                    bmax = sc__max(bmax, fabs(beta[c]));
                 }
                 if (bmax > 0) {
                     double J[3] = {0, 0, 0}; /* one channel used */
@@ -426,8 +446,8 @@ static void sc__color_out(const sc__color_field *f, const sc__color_state *st, i
 static int sc__color_done(const sc__color_field *f, const sc__color_state *st, double T)
 {
     const double *B = f->o.background;
-    double bmax = fmax(fabs(B[0]), fmax(fabs(B[1]), fabs(B[2])));
-    double big = fmax(fabs(st->I[0]), fmax(fabs(st->I[1]), fabs(st->I[2])));
+    double bmax = sc__max(fabs(B[0]), sc__max(fabs(B[1]), fabs(B[2])));
+    double big = sc__max(fabs(st->I[0]), sc__max(fabs(st->I[1]), fabs(st->I[2])));
     return T == 0 || T * (f->cmax + bmax) <= 0.01 * f->o.tol * big;
 }
 
