@@ -240,8 +240,10 @@ SC_API void sc_session_get_history(const sc_session *s, sc_history_info *info);
  * redo it integrates again the rays whose tau changed.  A pixel's colour
  * is a function of the coefficients along its ray only, so each pixel
  * has the bits sc_render_color gives the current coefficients.  The
- * options are copied (the transfer function too).  NULL turns colour
- * off.  Scene sessions do not colour. */
+ * options are copied (the transfer function too); a colour volume's
+ * channels are borrowed, and must outlive the session's colour (until
+ * NULL here, or the session's destruction).  NULL turns colour off.
+ * Scene sessions do not colour. */
 SC_API sc_status sc_session_set_color(sc_session *s, const sc_color_opts *opts);
 /* rect (NULL: all) of view's coloured image: rgba 4 doubles a pixel, err
  * 1 (either may be NULL), row-major, rect-sized. */

@@ -55,9 +55,10 @@ def main():
     # a coloured session: 5^3 brushes (radius 3.1) on the chair's surface
     z = sc.render(vol, cam, iso=50).z
     hits = np.argwhere(np.isfinite(z))
-    rng = np.random.default_rng(3)
 
     def brushes(s, n=60):
+        """n brushes at the same surface points in every call."""
+        rng = np.random.default_rng(3)
         times = []
         for k in range(n):
             r, c = hits[rng.integers(len(hits))]
@@ -68,11 +69,15 @@ def main():
             times.append(time.perf_counter() - t0)
         return times
 
-    with sc.Session.storeless(vol, cam, iso=50) as s:
-        s.set_color(**kw, tol=1e-6)
-        brush_times = brushes(s)
-        s.set_color(None)
-        plain = brushes(s)
+    # the viewer's coloured session (storeless, no shading), then with the
+    # iso-surface shaded as well; each against the same brushes without colour
+    sessions = {}
+    for name, skw in (("unshaded", {}), ("shaded", {"iso": 50})):
+        with sc.Session.storeless(vol, cam, **skw) as s:
+            s.set_color(**kw, tol=1e-6)
+            colored = brushes(s)
+            s.set_color(None)
+            sessions[name] = (colored, brushes(s))
     tr = float(np.median(transparent))
     print(f"colour benchmark: chair {mesh}^3 at {size}x{size}, ct map, sigma {sigma:.4g}")
     print(f"transparent render   {tr:.3f} s")
@@ -82,9 +87,10 @@ def main():
         t = float(np.median(times[tol]))
         e, m, ok = errors[tol]
         print(f"{tol:8.0e} {t:8.3f} {t / tr:14.1f} {e:10.2e} {m:13.2e} {ok:17.1%}")
-    print(f"coloured session, 5^3 brush (radius 3.1), shaded: p50 "
-          f"{np.median(brush_times) * 1e3:.1f} ms, p99 {np.percentile(brush_times, 99) * 1e3:.1f} "
-          f"ms; the same brushes without colour: p50 {np.median(plain) * 1e3:.2f} ms")
+    for name, (colored, plain) in sessions.items():
+        print(f"coloured session, 5^3 brush (radius 3.1), {name}: p50 "
+              f"{np.median(colored) * 1e3:.1f} ms, p99 {np.percentile(colored, 99) * 1e3:.1f} "
+              f"ms; the same brushes without colour: p50 {np.median(plain) * 1e3:.2f} ms")
 
 
 if __name__ == "__main__":

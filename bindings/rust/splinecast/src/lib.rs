@@ -835,24 +835,24 @@ impl<'s> Session<'s> {
     /// Storeless: footprints found at each edit (from the view's footprint
     /// table for interior coefficients of an orthographic view, otherwise
     /// integrated exactly).
-    pub fn storeless(vol: &Volume, cam: &Camera, iso: Option<f64>) -> Result<Session<'static>> {
+    pub fn storeless(vol: &Volume, cam: &Camera, iso: Option<f64>) -> Result<Session<'s>> {
         Session::storeless_lit(vol, cam, iso.map(Surface::at))
     }
 
     /// Storeless, with a surface lit as `surface` says.
     pub fn storeless_lit(vol: &Volume, cam: &Camera, surface: Option<Surface>)
-                         -> Result<Session<'static>> {
+                         -> Result<Session<'s>> {
         Session::without_store(vol, cam, surface, None)
     }
 
     /// [`Session::storeless_lit`], its initial render reporting to `progress`.
     pub fn storeless_with_progress(vol: &Volume, cam: &Camera, surface: Option<Surface>,
-                                   progress: Progress) -> Result<Session<'static>> {
+                                   progress: Progress) -> Result<Session<'s>> {
         Session::without_store(vol, cam, surface, Some(progress))
     }
 
     fn without_store(vol: &Volume, cam: &Camera, surface: Option<Surface>,
-                     progress: Option<Progress>) -> Result<Session<'static>> {
+                     progress: Option<Progress>) -> Result<Session<'s>> {
         let ctx = Ctx::new()?;
         let mut o = session_opts(surface);
         let mut raw = ptr::null_mut();
@@ -998,6 +998,15 @@ impl<'s> Session<'s> {
                 self.ctx.check(unsafe { ffi::sc_session_set_color(self.raw, &co) })
             }
         }
+    }
+    /// Colour as [`Session::set_color`], the emission from a colour volume
+    /// (R, G, B volumes on the session's mesh, as [`render_color_volume`]).
+    /// The session reads them at every edit, so they are borrowed for its
+    /// lifetime; edits change the density, the colours stay.
+    pub fn set_color_volume(&mut self, rgb: [&'s Volume; 3], o: &ColorOptions) -> Result<()> {
+        let mut co = color_opts(o);
+        co.color = [rgb[0].raw as *const _, rgb[1].raw as *const _, rgb[2].raw as *const _];
+        self.ctx.check(unsafe { ffi::sc_session_set_color(self.raw, &co) })
     }
     /// RGBA and error estimates of `rect` of view `view`'s coloured image.
     pub fn color(&self, view: i32, rect: Rect) -> Result<(Vec<f64>, Vec<f64>)> {

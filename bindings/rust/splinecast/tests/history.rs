@@ -106,5 +106,23 @@ fn colour_render_and_session() {
     let vol2 = Volume::new(&now, [12, 12, 12], 4).unwrap();
     let (want, _) = render_color(&vol2, &cam, &vir, &o).unwrap();
     assert!(got.iter().zip(&want).all(|(a, b)| (a - b).abs() < 1e-13));
+    // with a colour volume (smooth, unequal channels): after a brush the
+    // session equals render_color_volume of its coefficients; a volume off
+    // the mesh is refused
+    let cdata: Vec<Vec<f64>> = (0..3).map(|c| {
+        (0..n * n * n).map(|x| 0.2 + 0.1 * c as f64 + 0.6 * ((x % n) as f64 / n as f64)).collect()
+    }).collect();
+    let cv: Vec<Volume> = cdata.iter().map(|d| Volume::new(d, [12, 12, 12], 4).unwrap()).collect();
+    let mut s = Session::storeless(&vol, &cam, None).unwrap();
+    assert!(s.set_color_volume([&cv[0], &other, &cv[2]], &o).is_err());
+    s.set_color_volume([&cv[0], &cv[1], &cv[2]], &o).unwrap();
+    s.brush(BrushOp::Sub, [5.0, 7.0, 6.0], 2.5, 20.0).unwrap();
+    let (got, _) = s.color(0, Rect { x0: 0, y0: 0, x1: 20, y1: 18 }).unwrap();
+    let now = s.coeffs().to_vec();
+    let vol3 = Volume::new(&now, [12, 12, 12], 4).unwrap();
+    let (want, _) = render_color_volume(&vol3, &cam, [&cv[0], &cv[1], &cv[2]], &o).unwrap();
+    assert!(got.iter().zip(&want).all(|(a, b)| (a - b).abs() < 1e-13));
+    let (first, _) = render_color_volume(&vol, &cam, [&cv[0], &cv[1], &cv[2]], &o).unwrap();
+    assert!(got.iter().zip(&first).any(|(a, b)| (a - b).abs() > 1e-6));
 }
 
