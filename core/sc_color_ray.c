@@ -570,6 +570,10 @@ static void sc__color_walk(const sc__color_field *f, const sc__ray *r, sc__walk 
             continue;
         }
         if (seg.s0 >= resume_s) {
+            /* the marks between the box and resume_m, passed over empty
+             * cells: the state now (no light has changed it since) */
+            while (x.next < resume_m)
+                mk->at[x.next++] = x.st;
             if (sc__color_resume(f, &x, mk, old, resume_m))
                 return;
             old = NULL, resume_s = INFINITY;
@@ -587,8 +591,12 @@ static void sc__color_walk(const sc__color_field *f, const sc__ray *r, sc__walk 
             return;
         }
     }
-    if (old && sc__color_resume(f, &x, mk, old, resume_m))
-        return; /* (old ended as the ray: no stop after its mark) */
+    if (old) {
+        while (x.next < resume_m)
+            mk->at[x.next++] = x.st;
+        if (sc__color_resume(f, &x, mk, old, resume_m))
+            return; /* (old ended as the ray: no stop after its mark) */
+    }
     while (x.next < SC__COLOR_MARKS)
         mk->at[x.next++] = x.st;
     mk->end = x.st, mk->nmarks = SC__COLOR_MARKS, mk->reach = r->sb, mk->stopped = 0;

@@ -4,7 +4,7 @@
 if(NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "SPLINECAST_FUZZ needs clang (libFuzzer)")
 endif()
-foreach(h npy store script api manifest)
+foreach(h npy store script api manifest color)
   add_executable(fuzz_${h} fuzz_${h}.c)
   target_link_options(fuzz_${h} PRIVATE -fsanitize=fuzzer)
   target_link_libraries(fuzz_${h} PRIVATE splinecast_static)

@@ -13,8 +13,8 @@ fi
 CC=clang cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DSPLINECAST_FUZZ=ON -DBUILD_TESTING=OFF -DSPLINECAST_CLI=OFF -DSPLINECAST_WITH_EMBREE=OFF -DSPLINECAST_NATIVE=OFF >/dev/null
 cmake --build build-fuzz --target fuzz_npy fuzz_store fuzz_script fuzz_api fuzz_scene \
-  fuzz_scene_store fuzz_manifest
-for h in npy store script api scene scene_store manifest; do
+  fuzz_scene_store fuzz_manifest fuzz_color
+for h in npy store script api scene scene_store manifest color; do
   work=build-fuzz/corpus-$h
   rm -rf "$work" && mkdir -p "$work" && cp fuzz/corpus/$h/* "$work"/
   echo "fuzz_$h: ${SECONDS_EACH} s"

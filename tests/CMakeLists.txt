@@ -135,7 +135,7 @@ target_link_libraries(bench_table PRIVATE splinecast_static splinecast_demo)
 
 # The fuzz harnesses on their seed corpora and on every input that once
 # crashed them (fuzz/regressions), as plain programs.
-foreach(h npy store script api manifest)
+foreach(h npy store script api manifest color)
   add_executable(regress_${h} ${PROJECT_SOURCE_DIR}/fuzz/fuzz_${h}.c ${PROJECT_SOURCE_DIR}/fuzz/regress_main.c)
   target_link_libraries(regress_${h} PRIVATE splinecast_static m)
   file(GLOB inputs ${PROJECT_SOURCE_DIR}/fuzz/corpus/${h}/* ${PROJECT_SOURCE_DIR}/fuzz/regressions/${h}/*)

@@ -348,11 +348,15 @@ def test_sparse_volume_steps_over_empty_boxes():
     kw = dict(colormap="viridis", value_range=(0, 80), sigma=sigma)
     with sc.Session.storeless(vol, cam) as s:
         s.set_color(**kw)
+        # material into an empty box; a blob emptied whole (the marks
+        # inside it then lie on empty cells); the blob behind it edited
+        # (its rays start from those marks); material where the first was
         for op, at, amount in (("add", (17, 14, 14), 50), ("set", (6, 7, 7), 0),
+                               ("set", (6, 7, 7), 0), ("add", (27, 22, 20), 40),
+                               ("sub", (27, 22, 20), 25), ("add", (6, 7, 7), 60),
                                ("add", (30, 8, 5), 30)):
             before = s.color_image()[0]
-            s.brush(op, at, 3.0, amount)
+            s.brush(op, at, 4.5 if op == "set" else 3.0, amount)
             got = s.color_image()[0]
             want, _ = sc.render_color(sc.Volume(np.array(s.coeffs)), cam, **kw)
-            assert np.abs(got - before).max() > 1e-3, op
-            assert np.abs(got - want).max() < 1e-13, op
+            assert np.abs(got - want).max() < 1e-13, (op, at)
