@@ -3,6 +3,7 @@
  * coefficients are >= 0; weights positive and their sum with P equal to
  * tau; a storeless session's incremental image equals a fresh render
  * after the edits. */
+#include "fuzz_bytes.h"
 #include "splinecast_session.h"
 
 #include <math.h>
@@ -10,27 +11,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <stdio.h>
-
-typedef struct bytes {
-    const uint8_t *p;
-    size_t n;
-} bytes;
-
-static unsigned take(bytes *b, unsigned mod)
-{
-    unsigned v = 0;
-    if (b->n) {
-        v = *b->p++;
-        b->n--;
-    }
-    return mod ? v % mod : v;
-}
-
-static double takef(bytes *b, double lo, double hi)
-{
-    unsigned v = take(b, 0) | take(b, 0) << 8;
-    return lo + (hi - lo) * (v / 65535.0);
-}
 
 #define MUST(c)      \
     do {             \

@@ -5,7 +5,9 @@
  * outputs finite, alpha in [0, 1], the estimate >= 0, the light within
  * what the map can emit; a storeless coloured session after random edits
  * (some emptying or filling a whole block) equals sc_render_color of its
- * coefficients, and undo gives back the bits it had. */
+ * coefficients (within the two error estimates where an adaptive choice
+ * falls the other way), and undoing a first edit gives back its bits. */
+#include "fuzz_bytes.h"
 #include "splinecast_color.h"
 #include "splinecast_session.h"
 
@@ -14,27 +16,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-
-typedef struct bytes {
-    const uint8_t *p;
-    size_t n;
-} bytes;
-
-static unsigned take(bytes *b, unsigned mod)
-{
-    unsigned v = 0;
-    if (b->n) {
-        v = *b->p++;
-        b->n--;
-    }
-    return mod ? v % mod : v;
-}
-
-static double takef(bytes *b, double lo, double hi)
-{
-    unsigned v = take(b, 0) | take(b, 0) << 8;
-    return lo + (hi - lo) * (v / 65535.0);
-}
 
 #define MUST(c)                                                        \
     do {                                                               \
