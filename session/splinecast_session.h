@@ -237,9 +237,11 @@ SC_API void sc_session_get_history(const sc_session *s, sc_history_info *info);
 /* Colour (emission and absorption, splinecast_color.h): with options,
  * the session keeps every view's coloured image as well (R, G, B, A and
  * an error estimate a pixel), rendered now; after each edit, undo or
- * redo it integrates again the rays whose tau changed.  A pixel's colour
- * is a function of the coefficients along its ray only, so each pixel
- * has the bits sc_render_color gives the current coefficients.  The
+ * redo it integrates again the rays whose tau changed (an edit from the
+ * mark before its box, rescaling the light past it; undo and redo whole
+ * rays), so each pixel equals what sc_render_color gives the current
+ * coefficients to rounding, or within the two error estimates where an
+ * adaptive choice falls the other way (docs/sessions.md).  The
  * options are copied (the transfer function too); a colour volume's
  * channels are borrowed, and must outlive the session's colour (until
  * NULL here, or the session's destruction).  NULL turns colour off.

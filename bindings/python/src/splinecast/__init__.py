@@ -839,11 +839,14 @@ class Session(_Sculpting):
                   sigma: float = 1.0, tol: float = 1e-6, background=(0.0, 0.0, 0.0),
                   threads: int = 0, max_pieces: int = 100000) -> None:
         """Keep a coloured image of every view as well (render_color's
-        options); each edit, undo and redo integrates again the rays whose
-        tau changed, so color_image() has render_color's bits for the
-        current coefficients (storeless and table-store sessions; on a page
-        store, rays whose weights quantized to zero keep their colour).
-        set_color(None) turns it off."""
+        options, or color_volume= RGB coefficients on the mesh, kept by the
+        session); each edit integrates again the rays whose tau changed,
+        from the mark before the edit's box, so color_image() equals
+        render_color of the current coefficients to rounding (within the
+        two error estimates where an adaptive choice falls the other way);
+        undo and redo integrate their rays whole (storeless and table-store
+        sessions; on a page store, rays whose weights quantized to zero
+        keep their colour). set_color(None) turns it off."""
         if colormap is None and color_volume is None:
             self._raw.set_color(None)
             self._color_keep = ()

@@ -985,8 +985,10 @@ impl<'s> Session<'s> {
 
     /// Keep every view's coloured image as well (docs/sessions.md): each
     /// edit, undo and redo integrates again the rays whose tau changed, so
-    /// [`Session::color`] has [`render_color`]'s bits.  None turns it off.
-    /// The transfer function is copied.
+    /// [`Session::color`] equals [`render_color`] of the current
+    /// coefficients to rounding (within the two error estimates where an
+    /// adaptive choice falls the other way).  None turns it off.  The
+    /// transfer function is copied.
     pub fn set_color(&mut self, color: Option<(&Transfer, &ColorOptions)>) -> Result<()> {
         match color {
             None => self.ctx.check(unsafe { ffi::sc_session_set_color(self.raw, ptr::null()) }),
