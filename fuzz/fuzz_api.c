@@ -4,6 +4,7 @@
  * tau; a storeless session's incremental image equals a fresh render
  * after the edits. */
 #include "fuzz_bytes.h"
+#include "fuzz_view.h"
 #include "splinecast_session.h"
 
 #include <math.h>
@@ -52,19 +53,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         goto out; /* a placement can be singular: refused, fine */
     sc_camera_desc cd;
     sc_camera_desc_init(&cd, 1 + (int)take(&b, 12), 1 + (int)take(&b, 12));
-    if (take(&b, 3) == 0) {
-        cd.projection = SC_PERSPECTIVE;
-        for (int a = 0; a < 3; a++)
-            cd.eye[a] = takef(&b, -50, 50) * vd.placement[0] + vd.placement[3];
-        cd.fovy_deg = takef(&b, 5, 120);
-    } else {
-        for (int a = 0; a < 3; a++)
-            cd.dir[a] = takef(&b, -1, 1);
-        if (take(&b, 4) == 0) { /* along an axis, exactly */
-            memset(cd.dir, 0, sizeof cd.dir);
-            cd.dir[take(&b, 3)] = take(&b, 2) ? 1 : -1;
-        }
-    }
+    take_view(&b, &cd, vd.placement, 3, 50, 1);
     if (sc_camera_create(ctx, &cd, vol, &cam) != SC_OK)
         goto out;
     if (sc_image_create(ctx, cd.width, cd.height, &img) != SC_OK ||

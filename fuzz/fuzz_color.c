@@ -8,6 +8,7 @@
  * coefficients (within the two error estimates where an adaptive choice
  * falls the other way), and undoing a first edit gives back its bits. */
 #include "fuzz_bytes.h"
+#include "fuzz_view.h"
 #include "splinecast_color.h"
 #include "splinecast_session.h"
 
@@ -92,19 +93,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         goto out; /* a singular placement: refused, fine */
     sc_camera_desc cd;
     sc_camera_desc_init(&cd, 1 + (int)take(&b, 10), 1 + (int)take(&b, 10));
-    if (take(&b, 4) == 0) {
-        cd.projection = SC_PERSPECTIVE;
-        for (int a = 0; a < 3; a++)
-            cd.eye[a] = takef(&b, -60, 60) * vd.placement[0];
-        cd.fovy_deg = takef(&b, 5, 120);
-    } else {
-        for (int a = 0; a < 3; a++)
-            cd.dir[a] = takef(&b, -1, 1);
-        if (take(&b, 4) == 0) { /* along an axis, exactly */
-            memset(cd.dir, 0, sizeof cd.dir);
-            cd.dir[take(&b, 3)] = take(&b, 2) ? 1 : -1;
-        }
-    }
+    take_view(&b, &cd, vd.placement, 4, 60, 0);
     if (sc_camera_create(ctx, &cd, vol, &cam) != SC_OK)
         goto out;
     /* the emission: a transfer function (increasing, or now and then
