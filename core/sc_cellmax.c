@@ -3,44 +3,61 @@
 #include "sc_raycast.h"
 
 #include <math.h>
+#include <string.h>
 
-/* Running max over the o-wide block window along one axis.  src has
- * extents ext[3]; along `axis` it has n coefficients and becomes C cells
- * starting at cell c0.  Windows that leave [0, n) also take 0.  Each line
- * is first copied (signed, or its magnitude) into a buffer padded with
- * those zeros, so that the windows read it without a test. */
-static void sc__max_pass(const double *src, const int ext[3], int axis, int n, int o,
-                         int c0, int C, int use_abs, double sign, double *dst, double *line)
+/* Running max along z, the contiguous axis: each of the rows lines of n
+ * coefficients (signed, or their magnitude) becomes C cells from cell c0,
+ * the o-wide block window of each.  Windows that leave [0, n) also take
+ * 0: each line is first copied into a buffer padded with those zeros, so
+ * that the windows read it without a test. */
+static void sc__max_rows(const double *src, size_t rows, int n, int o, int c0, int C,
+                         int use_abs, double sign, double *dst, double *line)
 {
-    int e[3] = {ext[0], ext[1], ext[2]};
-    e[axis] = C;
-    ptrdiff_t sstride = axis == 2 ? 1 : axis == 1 ? ext[2] : (ptrdiff_t)ext[1] * ext[2];
-    ptrdiff_t dstride = axis == 2 ? 1 : axis == 1 ? e[2] : (ptrdiff_t)e[1] * e[2];
-    int oth[2], on = 0;
-    for (int a = 0; a < 3; a++)
-        if (a != axis)
-            oth[on++] = a;
-    /* line[j] holds coefficient j + lo0, for j in [0, span): the window of
-     * every cell, zeros outside [0, n) */
-    const int lo0 = c0 - o + 1, span = C + o - 1;
-    for (int x = 0; x < ext[oth[0]]; x++)
-        for (int y = 0; y < ext[oth[1]]; y++) {
-            int idx[3];
-            idx[oth[0]] = x;
-            idx[oth[1]] = y;
-            idx[axis] = 0;
-            ptrdiff_t sb = ((ptrdiff_t)idx[0] * ext[1] + idx[1]) * ext[2] + idx[2];
-            ptrdiff_t db = ((ptrdiff_t)idx[0] * e[1] + idx[1]) * e[2] + idx[2];
-            for (int j = 0; j < span; j++) {
-                int i = j + lo0;
-                double v = (i < 0 || i >= n) ? 0.0 : sign * src[sb + i * sstride];
-                line[j] = use_abs ? fabs(v) : v;
+    const int lo0 = c0 - o + 1, span = C + o - 1; /* line[j]: coefficient j + lo0 */
+    for (size_t r = 0; r < rows; r++) {
+        const double *s = src + r * (size_t)n;
+        for (int j = 0; j < span; j++) {
+            int i = j + lo0;
+            double v = (i < 0 || i >= n) ? 0.0 : sign * s[i];
+            line[j] = use_abs ? fabs(v) : v;
+        }
+        double *d = dst + r * (size_t)C;
+        for (int c = 0; c < C; c++) {
+            double m = line[c];
+            for (int k = 1; k < o; k++)
+                m = line[c + k] > m ? line[c + k] : m;
+            d[c] = m;
+        }
+    }
+}
+
+/* Running max along a strided axis: src is outer blocks of n planes of
+ * inner contiguous values; dst outer blocks of C planes, plane c the max
+ * of its window's planes (0 among them where the window leaves [0, n)).
+ * The inner loop runs over contiguous values, so it vectorises. */
+static void sc__max_planes(const double *src, size_t outer, int n, size_t inner, int o, int c0,
+                           int C, double *dst)
+{
+    for (size_t b = 0; b < outer; b++)
+        for (int c = 0; c < C; c++) {
+            double *d = dst + (b * (size_t)C + (size_t)c) * inner;
+            int i0 = c + c0 - o + 1, first = 1;
+            if (i0 < 0 || i0 + o > n) { /* the window takes a padding 0 */
+                memset(d, 0, inner * sizeof *d);
+                first = 0;
             }
-            for (int c = 0; c < C; c++) {
-                double m = line[c];
-                for (int k = 1; k < o; k++)
-                    m = line[c + k] > m ? line[c + k] : m;
-                dst[db + c * dstride] = m;
+            for (int k = 0; k < o; k++) {
+                int i = i0 + k;
+                if (i < 0 || i >= n)
+                    continue;
+                const double *s = src + (b * (size_t)n + (size_t)i) * inner;
+                if (first) {
+                    memcpy(d, s, inner * sizeof *d);
+                    first = 0;
+                    continue;
+                }
+                for (size_t x = 0; x < inner; x++)
+                    d[x] = s[x] > d[x] ? s[x] : d[x];
             }
         }
 }
@@ -51,17 +68,14 @@ float *sc__cellmax_build(const sc_volume *vol, int use_abs, double sign)
     int C[3];
     for (int a = 0; a < 3; a++)
         C[a] = vol->cell_hi[a] - vol->cell_lo[a] + 1;
-    int e0[3] = {vol->n[0], vol->n[1], vol->n[2]};
-    int e1[3] = {vol->n[0], vol->n[1], C[2]};
-    int e2[3] = {vol->n[0], C[1], C[2]};
-    double *t1 = sc__calloc(ctx, (size_t)e1[0] * e1[1] * e1[2], sizeof(double));
-    double *t2 = sc__calloc(ctx, (size_t)e2[0] * e2[1] * e2[2], sizeof(double));
-    double *t3 = sc__calloc(ctx, (size_t)C[0] * C[1] * C[2], sizeof(double));
-    float *out = sc__calloc(ctx, (size_t)C[0] * C[1] * C[2], sizeof(float));
-    int longest = 0;
-    for (int a = 0; a < 3; a++)
-        longest = C[a] + vol->o[a] - 1 > longest ? C[a] + vol->o[a] - 1 : longest;
-    double *line = sc__calloc(ctx, (size_t)longest, sizeof(double));
+    const size_t n0 = (size_t)vol->n[0], n1 = (size_t)vol->n[1];
+    const size_t c1 = (size_t)C[1], c2 = (size_t)C[2], total = (size_t)C[0] * c1 * c2;
+    /* every element of each is written, so none is cleared */
+    double *t1 = sc__alloc(ctx, n0 * n1 * c2 * sizeof(double));
+    double *t2 = sc__alloc(ctx, n0 * c1 * c2 * sizeof(double));
+    double *t3 = sc__alloc(ctx, total * sizeof(double));
+    float *out = sc__alloc(ctx, total * sizeof(float));
+    double *line = sc__alloc(ctx, ((size_t)C[2] + (size_t)vol->o[2]) * sizeof(double));
     if (!t1 || !t2 || !t3 || !out || !line) {
         sc__free(ctx, t1);
         sc__free(ctx, t2);
@@ -70,11 +84,10 @@ float *sc__cellmax_build(const sc_volume *vol, int use_abs, double sign)
         sc__free(ctx, line);
         return NULL;
     }
-    sc__max_pass(vol->coeffs, e0, 2, vol->n[2], vol->o[2], vol->cell_lo[2], C[2], use_abs,
+    sc__max_rows(vol->coeffs, n0 * n1, vol->n[2], vol->o[2], vol->cell_lo[2], C[2], use_abs,
                  use_abs ? 1.0 : sign, t1, line);
-    sc__max_pass(t1, e1, 1, vol->n[1], vol->o[1], vol->cell_lo[1], C[1], 0, 1.0, t2, line);
-    sc__max_pass(t2, e2, 0, vol->n[0], vol->o[0], vol->cell_lo[0], C[0], 0, 1.0, t3, line);
-    size_t total = (size_t)C[0] * C[1] * C[2];
+    sc__max_planes(t1, n0, vol->n[1], c2, vol->o[1], vol->cell_lo[1], C[1], t2);
+    sc__max_planes(t2, 1, vol->n[0], c1 * c2, vol->o[0], vol->cell_lo[0], C[0], t3);
     for (size_t x = 0; x < total; x++) {
         float f = (float)t3[x];
         if ((double)f < t3[x])

@@ -192,7 +192,8 @@ static float sc__round_up(double v)
     return (double)f < v ? nextafterf(f, INFINITY) : f;
 }
 
-/* The occupancy of the boxes blo..bhi (inclusive) from the cells' bounds. */
+/* The occupancy of the boxes blo..bhi (inclusive), and their cells'
+ * bits, from the cells' bounds. */
 static void sc__color_occupancy(sc__color_field *f, const int blo[3], const int bhi[3])
 {
     const sc_volume *vol = f->vol;
@@ -206,10 +207,18 @@ static void sc__color_occupancy(sc__color_field *f, const int blo[3], const int 
                     hi[a] = lo[a] + SC__COLOR_BOX - 1 < vol->cell_hi[a] ? lo[a] + SC__COLOR_BOX - 1
                                                                         : vol->cell_hi[a];
                 }
-                for (cell[0] = lo[0]; cell[0] <= hi[0] && !any; cell[0]++)
-                    for (cell[1] = lo[1]; cell[1] <= hi[1] && !any; cell[1]++)
-                        for (cell[2] = lo[2]; cell[2] <= hi[2] && !any; cell[2]++)
-                            any = f->qmax[sc__color_cell(f, cell)] > 0;
+                for (cell[0] = lo[0]; cell[0] <= hi[0]; cell[0]++)
+                    for (cell[1] = lo[1]; cell[1] <= hi[1]; cell[1]++)
+                        for (cell[2] = lo[2]; cell[2] <= hi[2]; cell[2]++) {
+                            size_t ci = sc__color_cell(f, cell);
+                            uint64_t bit = (uint64_t)1 << (ci & 63);
+                            if (f->qmax[ci] > 0) {
+                                f->pos[ci >> 6] |= bit;
+                                any = 1;
+                            } else {
+                                f->pos[ci >> 6] &= ~bit;
+                            }
+                        }
                 f->occ[((size_t)b[0] * f->M[1] + b[1]) * f->M[2] + b[2]] = (unsigned char)any;
             }
 }
@@ -317,8 +326,10 @@ sc_status sc__color_field_make(const sc_volume *vol, const sc_color_opts *opts, 
         f->M[a] = (f->C[a] + SC__COLOR_BOX - 1) / SC__COLOR_BOX;
         boxes *= (size_t)f->M[a];
     }
+    size_t cells = (size_t)f->C[0] * f->C[1] * f->C[2];
     f->occ = sc__alloc(vol->ctx, boxes);
-    if (!f->occ) {
+    f->pos = sc__calloc(vol->ctx, (cells + 63) / 64, sizeof(uint64_t));
+    if (!f->occ || !f->pos) {
         sc__color_field_free(f);
         return sc__fail(vol->ctx, SC_OUT_OF_MEMORY, "color: out of memory for cell bounds");
     }
@@ -335,6 +346,7 @@ void sc__color_field_free(sc__color_field *f)
     sc__free(ctx, f->qmax);
     sc__free(ctx, f->qneg);
     sc__free(ctx, f->occ);
+    sc__free(ctx, f->pos);
     for (int c = 0; c < 3; c++)
         sc__free(ctx, f->cabs[c]);
     sc__free(ctx, f->tf_q);

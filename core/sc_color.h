@@ -24,6 +24,9 @@ typedef struct sc__color_field {
      * once; M boxes per axis */
     unsigned char *occ;
     int M[3];
+    /* a bit a cell, set where qmax > 0: the walk's test for an empty cell
+     * reads this small array, not the cell's bound */
+    uint64_t *pos;
 } sc__color_field;
 #define SC__COLOR_BOX 8
 
@@ -33,6 +36,12 @@ static inline size_t sc__color_cell(const sc__color_field *f, const int cell[3])
     const sc_volume *v = f->vol;
     return ((size_t)(cell[0] - v->cell_lo[0]) * f->C[1] + (size_t)(cell[1] - v->cell_lo[1])) *
                f->C[2] + (size_t)(cell[2] - v->cell_lo[2]);
+}
+
+/* Whether q > 0 may hold in cell number ci (sc__color_cell). */
+static inline int sc__color_pos(const sc__color_field *f, size_t ci)
+{
+    return (int)((f->pos[ci >> 6] >> (ci & 63)) & 1);
 }
 
 /* Check opts and build the bounds (own: copy the transfer function). */

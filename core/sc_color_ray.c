@@ -150,38 +150,6 @@ typedef struct sc__emit {
     double qm, scale;
 } sc__emit;
 
-/* exp(x) for x <= 0, in plain arithmetic that vectorises (libm's exp is
- * one call a node): x = k ln 2 + r with |r| <= ln 2 / 2 (Cody and Waite's
- * two-part ln 2), exp(r) by its Taylor series to r^13 (truncation below
- * 1e-17), 2^k put into the exponent bits.  Within 2 ulp of exp; 0 below
- * -708, where 2^k would be subnormal (light below 1e-307 of the ray's). */
-static inline double sc__exp_neg(double x)
-{
-    const double shift = 0x1.8p52; /* adding it rounds x / ln 2 to an integer */
-    double kf = x * 1.44269504088896338700 + shift, k = kf - shift;
-    double r = (x - k * 6.93147180369123816490e-01) - k * 1.90821492927058770002e-10;
-    double p = 1.0 / 6227020800.0;
-    p = p * r + 1.0 / 479001600.0;
-    p = p * r + 1.0 / 39916800.0;
-    p = p * r + 1.0 / 3628800.0;
-    p = p * r + 1.0 / 362880.0;
-    p = p * r + 1.0 / 40320.0;
-    p = p * r + 1.0 / 5040.0;
-    p = p * r + 1.0 / 720.0;
-    p = p * r + 1.0 / 120.0;
-    p = p * r + 1.0 / 24.0;
-    p = p * r + 1.0 / 6.0;
-    p = p * r + 0.5;
-    p = p * r + 1.0;
-    p = p * r + 1.0;
-    uint64_t bits;
-    memcpy(&bits, &kf, sizeof bits); /* k in the low bits, two's complement */
-    bits = (bits + 1023) << 52;
-    double scale;
-    memcpy(&scale, &bits, sizeof scale);
-    return x < -708.0 ? 0.0 : p * scale;
-}
-
 /* The Kronrod rules in lanes: nodes on [-1, 1], the Kronrod weights and
  * the embedded Gauss rule's (0 off its nodes), padded with zero weights
  * at the centre.  K7 (with G3) is the first try on a piece: the integrand
@@ -228,63 +196,111 @@ static const double K15G[16] = {
     0.381830050505118944950369775488975, 0.0,
     0.417959183673469387755102040816327, 0.0};
 
-/* c (monomial, degree deg) at n points t, lane by lane. */
-static inline void sc__horner_lanes(const double *c, int deg, const double *t, double *out, int n)
+/* The quadrature's nodes in vectors of 8 lanes (GCC/Clang vector types:
+ * one register with AVX-512, two with AVX2, four with SSE2), so that every
+ * node's arithmetic, the exp and the weighted sums are vector operations
+ * whatever the copy's instruction set. */
+/* (-Wpsabi: these vectors never cross a call between copies) */
+#pragma GCC diagnostic ignored "-Wpsabi"
+typedef double sc__v8 __attribute__((vector_size(64)));
+typedef long long sc__v8i __attribute__((vector_size(64)));
+
+/* exp(x) for x <= 0 in every lane, in plain arithmetic (libm's exp is one
+ * call a node): x = k ln 2 + r with |r| <= ln 2 / 2 (Cody and Waite's
+ * two-part ln 2), exp(r) by its Taylor series to r^13 (truncation below
+ * 1e-17), 2^k put into the exponent bits.  Within 2 ulp of exp; 0 below
+ * -708, where 2^k would be subnormal (light below 1e-307 of the ray's). */
+static inline __attribute__((always_inline)) sc__v8 sc__exp_neg(sc__v8 x)
 {
-    for (int l = 0; l < n; l++)
-        out[l] = c[deg];
-    for (int k = deg - 1; k >= 0; k--)
-        for (int l = 0; l < n; l++)
-            out[l] = out[l] * t[l] + c[k];
+    const double shift = 0x1.8p52; /* adding it rounds x / ln 2 to an integer */
+    sc__v8 kf = x * 1.44269504088896338700 + shift, k = kf - shift;
+    sc__v8 r = (x - k * 6.93147180369123816490e-01) - k * 1.90821492927058770002e-10;
+    sc__v8 p = r * (1.0 / 6227020800.0) + 1.0 / 479001600.0;
+    p = p * r + 1.0 / 39916800.0;
+    p = p * r + 1.0 / 3628800.0;
+    p = p * r + 1.0 / 362880.0;
+    p = p * r + 1.0 / 40320.0;
+    p = p * r + 1.0 / 5040.0;
+    p = p * r + 1.0 / 720.0;
+    p = p * r + 1.0 / 120.0;
+    p = p * r + 1.0 / 24.0;
+    p = p * r + 1.0 / 6.0;
+    p = p * r + 0.5;
+    p = p * r + 1.0;
+    p = p * r + 1.0;
+    /* k in kf's low bits, two's complement: 2^k's exponent field */
+    sc__v8i bits = ((sc__v8i)kf + 1023) << 52;
+    sc__v8 v = p * (sc__v8)bits;
+    return (sc__v8)((sc__v8i)v & (sc__v8i)(x >= -708.0));
 }
 
-/* The emission density at N nodes t (w: sigma q exp(-sigma tau) h, the
- * absorbed light's; f: what the channels integrate). */
-static inline void sc__emit_lanes(const sc__emit *e, const double *t, int N, double f[3][16])
+/* c (monomial, degree deg) at the 8 lanes of t; the cubic case's degrees
+ * (9 and 10) with constant bounds, unrolled. */
+static inline __attribute__((always_inline)) sc__v8 sc__horner_deg(const double *c, int deg,
+                                                                    sc__v8 t)
 {
-    double q[16], A[16], w[16];
-    const double sigma = e->sigma, h = e->h, base = e->base;
-    sc__horner_lanes(e->Q, e->deg, t, q, N);
-    sc__horner_lanes(e->A, e->deg + 1, t, A, N);
-    for (int l = 0; l < N; l++) {
-        /* q <= 0 only at a piece's end, rounded past its root */
-        double x = sc__exp_neg(-sigma * (base + h * A[l]));
-        w[l] = q[l] > 0 ? sigma * q[l] * x * h : 0.0;
-    }
+    sc__v8 v = t * 0 + c[deg];
+    for (int k = deg - 1; k >= 0; k--)
+        v = v * t + c[k];
+    return v;
+}
+
+static inline __attribute__((always_inline)) sc__v8 sc__horner8(const double *c, int deg, sc__v8 t)
+{
+    if (deg == 9)
+        return sc__horner_deg(c, 9, t);
+    if (deg == 10)
+        return sc__horner_deg(c, 10, t);
+    return sc__horner_deg(c, deg, t);
+}
+
+static inline __attribute__((always_inline)) double sc__hsum8(sc__v8 v)
+{
+    return ((v[0] + v[4]) + (v[2] + v[6])) + ((v[1] + v[5]) + (v[3] + v[7]));
+}
+
+/* The emission density at 8 nodes t (w: sigma q exp(-sigma tau) h, the
+ * absorbed light's; f: what the channels integrate). */
+static inline __attribute__((always_inline)) void sc__emit8(const sc__emit *e, sc__v8 t, sc__v8 f[3])
+{
+    const double sigma = e->sigma, h = e->h;
+    sc__v8 q = sc__horner8(e->Q, e->deg, t), A = sc__horner8(e->A, e->deg + 1, t);
+    sc__v8 x = sc__exp_neg((A * h + e->base) * -sigma);
+    /* q <= 0 only at a piece's end, rounded past its root */
+    sc__v8 w = (sc__v8)((sc__v8i)(q * x * (sigma * h)) & (sc__v8i)(q > 0));
     if (e->nc == 1) {
-        for (int l = 0; l < N; l++)
-            f[0][l] = e->scale * (q[l] - e->qm) * w[l];
+        f[0] = (q - e->qm) * w * e->scale;
         return;
     }
-    for (int c = 0; c < 3; c++) {
-        sc__horner_lanes(e->CQ[c], e->cdeg[c], t, f[c], N);
-        for (int l = 0; l < N; l++)
-            f[c][l] *= w[l];
-    }
+    for (int c = 0; c < 3; c++)
+        f[c] = sc__horner8(e->CQ[c], e->cdeg[c], t) * w;
 }
 
-/* A Kronrod rule in N lanes (X, WK, WG: nodes, weights, embedded Gauss
- * weights) on [a, b]: K into res, the largest |K - G| over the channels
- * returned. */
-static double sc__kronrod(const sc__emit *e, double a, double b, int N, const double *X,
-                          const double *WK, const double *WG_, double res[3])
+/* A Kronrod rule in V vectors of lanes (X, WK, WG: nodes, weights,
+ * embedded Gauss weights, 8 V each) on [a, b]: K into res, the largest
+ * |K - G| over the channels returned. */
+static inline __attribute__((always_inline)) double
+sc__kronrod(const sc__emit *e, double a, double b, int V, const double *X, const double *WK,
+            const double *WG_, double res[3])
 {
-    double mid = 0.5 * (a + b), half = 0.5 * (b - a), t[16], f[3][16];
-    for (int l = 0; l < N; l++)
-        t[l] = mid + half * X[l];
-    if (N == 8)
-        sc__emit_lanes(e, t, 8, f);
-    else
-        sc__emit_lanes(e, t, 16, f);
+    double mid = 0.5 * (a + b), half = 0.5 * (b - a);
+    sc__v8 k[3] = {{0}, {0}, {0}}, g[3] = {{0}, {0}, {0}};
+    for (int v = 0; v < V; v++) {
+        sc__v8 x, wk, wg, f[3];
+        memcpy(&x, X + 8 * v, sizeof x);
+        memcpy(&wk, WK + 8 * v, sizeof wk);
+        memcpy(&wg, WG_ + 8 * v, sizeof wg);
+        sc__emit8(e, x * half + mid, f);
+        for (int c = 0; c < e->nc; c++) {
+            k[c] += wk * f[c];
+            g[c] += wg * f[c];
+        }
+    }
     double err = 0;
     for (int c = 0; c < e->nc; c++) {
-        double k = 0, g = 0;
-        for (int l = 0; l < N; l++) {
-            k += WK[l] * f[c][l];
-            g += WG_[l] * f[c][l];
-        }
-        res[c] = half * k;
-        double d = fabs(half * (k - g));
+        double kc = sc__hsum8(k[c]), gc = sc__hsum8(g[c]);
+        res[c] = half * kc;
+        double d = fabs(half * (kc - gc));
         err = d > err ? d : err;
     }
     return err;
@@ -296,8 +312,8 @@ static void sc__adapt(const sc__emit *e, double a, double b, double tol, int dep
                       int64_t *budget, double sum[3], double *err)
 {
     double r[3];
-    double est = depth == 0 ? sc__kronrod(e, a, b, 8, K7X, K7W, K7G, r)
-                            : sc__kronrod(e, a, b, 16, K15X, K15W, K15G, r);
+    double est = depth == 0 ? sc__kronrod(e, a, b, 1, K7X, K7W, K7G, r)
+                            : sc__kronrod(e, a, b, 2, K15X, K15W, K15G, r);
     (*budget)--;
     /* rounding bounds what an estimate can show: below it, bisection
      * cannot improve the result */
@@ -350,16 +366,18 @@ static void sc__color_segment(const sc__color_field *job, const sc__ray *r, cons
         L[a] = h * r->dp[a];
     }
     int deg = sc__color_seg_poly(P, si, sj, vol->o, f0, L, Q);
+    static const double inv[SC_MAX_DEGREE + 1] = {1.0, 1.0 / 2, 1.0 / 3, 1.0 / 4, 1.0 / 5,
+                                                   1.0 / 6, 1.0 / 7, 1.0 / 8, 1.0 / 9, 1.0 / 10};
     A[0] = 0;
     for (int k = 0; k <= deg; k++)
-        A[k + 1] = Q[k] / (k + 1);
+        A[k + 1] = Q[k] * inv[k];
     const sc_transfer *tf = o->transfer;
     /* a colour that is one constant over q's range in the cell (past the
      * map's ends, or between equal points) emits c (T_a - T_b) exactly */
-    int flat = 0;
+    int flat = 0, inner = tf && sc__tf_after(tf, qhi, 0) > sc__tf_after(tf, qlo, 1);
     double flat_c[3] = {0, 0, 0};
-    if (tf && sc__tf_after(tf, qhi, 0) <= sc__tf_after(tf, qlo, 1)) {
-        /* no control value strictly inside (qlo, qhi) */
+    if (tf && !inner) {
+        /* no control value strictly inside (qlo, qhi): no kink either */
         double c1[3];
         sc_transfer_eval(tf, qlo, flat_c);
         sc_transfer_eval(tf, qhi, c1);
@@ -368,7 +386,7 @@ static void sc__color_segment(const sc__color_field *job, const sc__ray *r, cons
     double cuts[SC__MAX_CUTS + 2];
     /* with q >= 0 in the cell the clamped density is q itself: no cuts */
     int nc = qlo >= 0 ? 0 : sc__poly_sign_changes(Q, deg, cuts + 1, SC__MAX_CHANGES);
-    if (tf && !flat)
+    if (inner)
         nc += sc__kinks(tf, Q, deg, cuts + 1 + nc, SC__MAX_CUTS - nc);
     cuts[0] = 0;
     cuts[nc + 1] = 1;
@@ -391,7 +409,7 @@ static void sc__color_segment(const sc__color_field *job, const sc__ray *r, cons
         double ta = cuts[p], tb = cuts[p + 1];
         if (!(tb > ta) || (qlo < 0 && !(sc__horner_at(Q, deg, 0.5 * (ta + tb)) > 0)))
             continue; /* q <= 0: no density */
-        e.base = *tau - h * sc__horner_at(A, deg + 1, ta);
+        e.base = ta == 0 ? *tau : *tau - h * sc__horner_at(A, deg + 1, ta);
         double tau_b = e.base + h * sc__horner_at(A, deg + 1, tb);
         tau_b = tau_b > *tau ? tau_b : *tau;
         double Ta = *T, Tb = exp(-job->sigma * tau_b);
@@ -553,7 +571,7 @@ static void sc__color_walk(const sc__color_field *f, const sc__ray *r, sc__walk 
          * the cell's bound would be a cache miss */
         int occupied = f->occ[sc__box_index(f, seg.cell)], before = seg.s0 < x.from;
         if (occupied && !before) {
-            if (!(f->qmax[sc__color_cell(f, seg.cell)] > 0))
+            if (!sc__color_pos(f, sc__color_cell(f, seg.cell)))
                 continue; /* q <= 0 in this cell */
         } else {
             /* nothing to integrate in the rest of the box either (q <= 0

@@ -4,6 +4,7 @@
  * with sheared placements and axis views, images identical for any thread
  * count, the fallbacks, and both against the independent reference. */
 #include "sc_cellcast.h"
+#include "sc_raycast.h"
 #include "sc_cpu.h"
 #include "sc_traverse.h"
 #include "test_util.h"
@@ -308,5 +309,65 @@ void test_cell_shading_equals_rays(void)
             }
     fprintf(stderr, "  %ld of %ld pixels hit, every hit the walk's\n", hits, pixels);
     CHECK(hits > pixels / 10 && hits < pixels);
+    sc_context_destroy(ctx);
+}
+
+/* The per-cell coefficient bounds (signed, negated, magnitude) against
+ * the max over each cell's block by brute force, zeros standing for
+ * coefficients past the mesh (the full domain's edge cells), rounded up
+ * to float: every order, both domains, uneven extents. */
+void test_cell_bounds_brute_force(void)
+{
+    sc_context *ctx = sc_context_create(NULL);
+    unsigned long long s = 41;
+    long cells = 0;
+    for (int it = 0; it < 24; it++) {
+        int n[3], o[3];
+        for (int a = 0; a < 3; a++) {
+            o[a] = 1 + (int)(4 * test_rand(&s));
+            n[a] = o[a] + (int)(7 * test_rand(&s));
+        }
+        sc_domain dom = it % 2 ? SC_DOMAIN_FULL : SC_DOMAIN_VALID;
+        sc_volume *vol = test_volume(ctx, n[0], n[1], n[2], o[0], o[1], o[2], dom, -3, 2, 7 + it);
+        if (!vol)
+            break;
+        for (int kind = 0; kind < 3; kind++) {
+            double sign = kind == 1 ? -1.0 : 1.0;
+            float *b = sc__cellmax_build(vol, kind == 2, sign);
+            CHECK(b != NULL);
+            if (!b)
+                break;
+            size_t x = 0;
+            int c[3];
+            for (c[0] = vol->cell_lo[0]; c[0] <= vol->cell_hi[0]; c[0]++)
+                for (c[1] = vol->cell_lo[1]; c[1] <= vol->cell_hi[1]; c[1]++)
+                    for (c[2] = vol->cell_lo[2]; c[2] <= vol->cell_hi[2]; c[2]++, x++) {
+                        double m = -INFINITY;
+                        int k[3];
+                        for (k[0] = 0; k[0] < o[0]; k[0]++)
+                            for (k[1] = 0; k[1] < o[1]; k[1]++)
+                                for (k[2] = 0; k[2] < o[2]; k[2]++) {
+                                    int i[3], in = 1;
+                                    for (int a = 0; a < 3; a++) {
+                                        i[a] = c[a] - o[a] + 1 + k[a];
+                                        in = in && i[a] >= 0 && i[a] < n[a];
+                                    }
+                                    double v = in ? vol->coeffs[((size_t)i[0] * n[1] + i[1]) *
+                                                                    n[2] + i[2]] : 0.0;
+                                    v = kind == 2 ? fabs(v) : sign * v;
+                                    m = v > m ? v : m;
+                                }
+                        float f = (float)m;
+                        if ((double)f < m)
+                            f = nextafterf(f, INFINITY);
+                        CHECK(b[x] == f);
+                        cells++;
+                    }
+            sc__free(ctx, b);
+        }
+        sc_volume_destroy(vol);
+    }
+    fprintf(stderr, "  %ld cell bounds checked\n", cells);
+    CHECK(cells > 1000);
     sc_context_destroy(ctx);
 }

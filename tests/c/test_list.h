@@ -69,6 +69,7 @@
     X(cell_render_matches_rays)   \
     X(cell_render_threads_and_fallbacks) \
     X(cell_shading_equals_rays)   \
+    X(cell_bounds_brute_force)    \
     X(fptable_weights_match_exact) \
     X(fptable_error_converges)    \
     X(table_store_sessions)       \
