@@ -28,6 +28,15 @@
 
 static inline double sc__max(double a, double b) { return a > b ? a : b; }
 
+/* Vectors of 8 doubles (GCC/Clang vector types: one register with
+ * AVX-512, two with AVX2, four with SSE2), so that the quadrature's nodes,
+ * their exp and weighted sums, and the Bernstein conversion are vector
+ * operations whatever the copy's instruction set.  (-Wpsabi: they never
+ * cross a call between copies.) */
+#pragma GCC diagnostic ignored "-Wpsabi"
+typedef double sc__v8 __attribute__((vector_size(64)));
+typedef long long sc__v8i __attribute__((vector_size(64)));
+
 /* The first control point with q[k] > v (strict) or q[k] >= v: n if none. */
 static int32_t sc__tf_after(const sc_transfer *tf, double v, int strict)
 {
@@ -71,19 +80,21 @@ static inline double sc__horner_at(const double *c, int deg, double t)
 }
 
 /* Monomial to Bernstein coefficients on [0, 1] for degree 9 (the cubic
- * case): B_k = sum_j C(k, j) / C(9, j) Q_j, the ratios tabulated (the
- * general conversion divides 45 times). */
-static const double SC__BERN9[10][10] = {
-    {1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
-    {1.0, 0.1111111111111111, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
-    {1.0, 0.2222222222222222, 0.027777777777777776, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
-    {1.0, 0.3333333333333333, 0.08333333333333333, 0.011904761904761904, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
-    {1.0, 0.4444444444444444, 0.16666666666666666, 0.047619047619047616, 0.007936507936507936, 0.0, 0.0, 0.0, 0.0, 0.0},
-    {1.0, 0.5555555555555556, 0.2777777777777778, 0.11904761904761904, 0.03968253968253968, 0.007936507936507936, 0.0, 0.0, 0.0, 0.0},
-    {1.0, 0.6666666666666666, 0.4166666666666667, 0.23809523809523808, 0.11904761904761904, 0.047619047619047616, 0.011904761904761904, 0.0, 0.0, 0.0},
-    {1.0, 0.7777777777777778, 0.5833333333333334, 0.4166666666666667, 0.2777777777777778, 0.16666666666666666, 0.08333333333333333, 0.027777777777777776, 0.0, 0.0},
-    {1.0, 0.8888888888888888, 0.7777777777777778, 0.6666666666666666, 0.5555555555555556, 0.4444444444444444, 0.3333333333333333, 0.2222222222222222, 0.1111111111111111, 0.0},
-    {1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0}};
+ * case): B_k = sum_j C(k, j) / C(9, j) Q_j, the ratios tabulated by
+ * column (the general conversion divides 45 times) and summed as vectors
+ * over k. */
+#define SC__B9(a, b, c, d, e, f, g, h, i, j) {a, b, c, d, e, f, g, h, i, j, 0, 0, 0, 0, 0, 0}
+static const double SC__BERN9[10][16] = {
+    SC__B9(1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0),
+    SC__B9(0.0, 1.0 / 9, 2.0 / 9, 3.0 / 9, 4.0 / 9, 5.0 / 9, 6.0 / 9, 7.0 / 9, 8.0 / 9, 1.0),
+    SC__B9(0, 0, 1.0 / 36, 3.0 / 36, 6.0 / 36, 10.0 / 36, 15.0 / 36, 21.0 / 36, 28.0 / 36, 1.0),
+    SC__B9(0, 0, 0, 1.0 / 84, 4.0 / 84, 10.0 / 84, 20.0 / 84, 35.0 / 84, 56.0 / 84, 1.0),
+    SC__B9(0, 0, 0, 0, 1.0 / 126, 5.0 / 126, 15.0 / 126, 35.0 / 126, 70.0 / 126, 1.0),
+    SC__B9(0, 0, 0, 0, 0, 1.0 / 126, 6.0 / 126, 21.0 / 126, 56.0 / 126, 1.0),
+    SC__B9(0, 0, 0, 0, 0, 0, 1.0 / 84, 7.0 / 84, 28.0 / 84, 1.0),
+    SC__B9(0, 0, 0, 0, 0, 0, 0, 1.0 / 36, 8.0 / 36, 1.0),
+    SC__B9(0, 0, 0, 0, 0, 0, 0, 0, 1.0 / 9, 1.0),
+    SC__B9(0, 0, 0, 0, 0, 0, 0, 0, 0, 1.0)};
 
 static void sc__bernstein(const double *Q, int deg, double *B)
 {
@@ -91,12 +102,16 @@ static void sc__bernstein(const double *Q, int deg, double *B)
         sc__poly_bernstein(Q, deg, B);
         return;
     }
-    for (int k = 0; k <= 9; k++) {
-        double s = 0;
-        for (int j = 0; j <= k; j++)
-            s += SC__BERN9[k][j] * Q[j];
-        B[k] = s;
+    sc__v8 lo = {0}, hi = {0};
+    for (int j = 0; j <= 9; j++) {
+        sc__v8 c0, c1;
+        memcpy(&c0, SC__BERN9[j], sizeof c0);
+        memcpy(&c1, SC__BERN9[j] + 8, sizeof c1);
+        lo += Q[j] * c0;
+        hi += Q[j] * c1;
     }
+    memcpy(B, &lo, sizeof lo);
+    B[8] = hi[0], B[9] = hi[1];
 }
 
 /* Where q crosses a transfer function's control values (c(q) has a kink
@@ -196,14 +211,6 @@ static const double K15G[16] = {
     0.381830050505118944950369775488975, 0.0,
     0.417959183673469387755102040816327, 0.0};
 
-/* The quadrature's nodes in vectors of 8 lanes (GCC/Clang vector types:
- * one register with AVX-512, two with AVX2, four with SSE2), so that every
- * node's arithmetic, the exp and the weighted sums are vector operations
- * whatever the copy's instruction set. */
-/* (-Wpsabi: these vectors never cross a call between copies) */
-#pragma GCC diagnostic ignored "-Wpsabi"
-typedef double sc__v8 __attribute__((vector_size(64)));
-typedef long long sc__v8i __attribute__((vector_size(64)));
 
 /* exp(x) for x <= 0 in every lane, in plain arithmetic (libm's exp is one
  * call a node): x = k ln 2 + r with |r| <= ln 2 / 2 (Cody and Waite's
@@ -306,20 +313,37 @@ sc__kronrod(const sc__emit *e, double a, double b, int V, const double *X, const
     return err;
 }
 
+/* Whether a rule's result r with estimate est on [a, b] stands: within
+ * tol, or at what rounding lets an estimate show (bisection cannot improve
+ * it), or the depth, the budget or the interval's width is spent. */
+static inline int sc__settled(const sc__emit *e, const double r[3], double est, double tol,
+                              int depth, int64_t budget, double a, double b)
+{
+    double mag = e->nc == 1 ? fabs(r[0]) : sc__max(fabs(r[0]), sc__max(fabs(r[1]), fabs(r[2])));
+    return est <= tol || est <= 64 * DBL_EPSILON * mag || depth >= SC__MAX_DEPTH || budget <= 0 ||
+           !(b - a > 1e-15);
+}
+
 /* Adaptive: [a, b] to within tol (absolute); adds into sum and *err,
- * counting pieces against *budget. */
+ * counting rules applied against *budget.  A piece gets K7 first; where
+ * its estimate (against G3, loose) is over, K15 on the whole piece, and
+ * only where that is over too, halves with K15. */
 static void sc__adapt(const sc__emit *e, double a, double b, double tol, int depth,
                       int64_t *budget, double sum[3], double *err)
 {
-    double r[3];
-    double est = depth == 0 ? sc__kronrod(e, a, b, 1, K7X, K7W, K7G, r)
-                            : sc__kronrod(e, a, b, 2, K15X, K15W, K15G, r);
-    (*budget)--;
-    /* rounding bounds what an estimate can show: below it, bisection
-     * cannot improve the result */
-    double mag = e->nc == 1 ? fabs(r[0]) : sc__max(fabs(r[0]), sc__max(fabs(r[1]), fabs(r[2])));
-    if (est <= tol || est <= 64 * DBL_EPSILON * mag || depth >= SC__MAX_DEPTH || *budget <= 0 ||
-        !(b - a > 1e-15)) {
+    double r[3], est;
+    if (depth == 0) {
+        est = sc__kronrod(e, a, b, 1, K7X, K7W, K7G, r);
+        (*budget)--;
+        if (!sc__settled(e, r, est, tol, depth, *budget, a, b)) {
+            est = sc__kronrod(e, a, b, 2, K15X, K15W, K15G, r);
+            (*budget)--;
+        }
+    } else {
+        est = sc__kronrod(e, a, b, 2, K15X, K15W, K15G, r);
+        (*budget)--;
+    }
+    if (sc__settled(e, r, est, tol, depth, *budget, a, b)) {
         for (int c = 0; c < e->nc; c++)
             sum[c] += r[c];
         *err += est;
@@ -356,16 +380,23 @@ static void sc__color_segment(const sc__color_field *job, const sc__ray *r, cons
     double qhi = job->qmax[ci], qlo = -(double)job->qneg[ci]; /* the convex hull's */
     if (qhi <= 0)
         return; /* q <= 0 in the whole cell: empty */
-    double local[64];
-    ptrdiff_t si, sj;
-    const double *P = sc__block(vol, seg->cell, local, &si, &sj);
     double f0[3], L[3], Q[SC_MAX_DEGREE + 1], A[SC_MAX_DEGREE + 2];
     double h = seg->s1 - seg->s0;
     for (int a = 0; a < 3; a++) {
         f0[a] = (r->p0[a] - seg->cell[a]) + seg->s0 * r->dp[a];
         L[a] = h * r->dp[a];
     }
-    int deg = sc__color_seg_poly(P, si, sj, vol->o, f0, L, Q);
+    int deg = 0;
+    if (qlo == qhi) {
+        /* every coefficient of the block is qhi (a padded block would have
+         * a 0 among them): q is that constant, the basis summing to 1 */
+        Q[0] = qhi;
+    } else {
+        double local[64];
+        ptrdiff_t si, sj;
+        const double *P = sc__block(vol, seg->cell, local, &si, &sj);
+        deg = sc__color_seg_poly(P, si, sj, vol->o, f0, L, Q);
+    }
     static const double inv[SC_MAX_DEGREE + 1] = {1.0, 1.0 / 2, 1.0 / 3, 1.0 / 4, 1.0 / 5,
                                                    1.0 / 6, 1.0 / 7, 1.0 / 8, 1.0 / 9, 1.0 / 10};
     A[0] = 0;
@@ -429,7 +460,7 @@ static void sc__color_segment(const sc__color_field *job, const sc__ray *r, cons
                     I[c] += cq[c] * (Ta - Tb);
                     bmax = sc__max(bmax, fabs(beta[c]));
                 }
-                if (bmax > 0) {
+                if (bmax > 0 && deg > 0) { /* (q constant: q - qm = 0) */
                     double J[3] = {0, 0, 0}; /* one channel used */
                     e.nc = 1, e.qm = qm, e.scale = bmax;
                     sc__adapt(&e, ta, tb, share, 0, budget, J, err);
