@@ -268,14 +268,15 @@ static inline __attribute__((always_inline)) double sc__hsum8(sc__v8 v)
 
 /* The emission density at 8 nodes t (w: sigma q exp(-sigma tau) h, the
  * absorbed light's; f: what the channels integrate). */
-static inline __attribute__((always_inline)) void sc__emit8(const sc__emit *e, sc__v8 t, sc__v8 f[3])
+static inline __attribute__((always_inline)) void sc__emit8(const sc__emit *e, int nc, sc__v8 t,
+                                                            sc__v8 f[3])
 {
     const double sigma = e->sigma, h = e->h;
     sc__v8 q = sc__horner8(e->Q, e->deg, t), A = sc__horner8(e->A, e->deg + 1, t);
     sc__v8 x = sc__exp_neg((A * h + e->base) * -sigma);
     /* q <= 0 only at a piece's end, rounded past its root */
     sc__v8 w = (sc__v8)((sc__v8i)(q * x * (sigma * h)) & (sc__v8i)(q > 0));
-    if (e->nc == 1) {
+    if (nc == 1) {
         f[0] = (q - e->qm) * w * e->scale;
         return;
     }
@@ -284,11 +285,12 @@ static inline __attribute__((always_inline)) void sc__emit8(const sc__emit *e, s
 }
 
 /* A Kronrod rule in V vectors of lanes (X, WK, WG: nodes, weights,
- * embedded Gauss weights, 8 V each) on [a, b]: K into res, the largest
+ * embedded Gauss weights, 8 V each) on [a, b] for nc channels (constant
+ * where inlined, so the sums stay in registers): K into res, the largest
  * |K - G| over the channels returned. */
 static inline __attribute__((always_inline)) double
-sc__kronrod(const sc__emit *e, double a, double b, int V, const double *X, const double *WK,
-            const double *WG_, double res[3])
+sc__kronrod_nc(const sc__emit *e, int nc, double a, double b, int V, const double *X,
+               const double *WK, const double *WG_, double res[3])
 {
     double mid = 0.5 * (a + b), half = 0.5 * (b - a);
     sc__v8 k[3] = {{0}, {0}, {0}}, g[3] = {{0}, {0}, {0}};
@@ -297,20 +299,29 @@ sc__kronrod(const sc__emit *e, double a, double b, int V, const double *X, const
         memcpy(&x, X + 8 * v, sizeof x);
         memcpy(&wk, WK + 8 * v, sizeof wk);
         memcpy(&wg, WG_ + 8 * v, sizeof wg);
-        sc__emit8(e, x * half + mid, f);
-        for (int c = 0; c < e->nc; c++) {
+        sc__emit8(e, nc, x * half + mid, f);
+        for (int c = 0; c < nc; c++) {
             k[c] += wk * f[c];
             g[c] += wg * f[c];
         }
     }
     double err = 0;
-    for (int c = 0; c < e->nc; c++) {
+    for (int c = 0; c < nc; c++) {
         double kc = sc__hsum8(k[c]), gc = sc__hsum8(g[c]);
         res[c] = half * kc;
         double d = fabs(half * (kc - gc));
         err = d > err ? d : err;
     }
     return err;
+}
+
+static double sc__kronrod(const sc__emit *e, double a, double b, int V, const double *X,
+                          const double *WK, const double *WG_, double res[3])
+{
+    if (e->nc == 1)
+        return V == 1 ? sc__kronrod_nc(e, 1, a, b, 1, X, WK, WG_, res)
+                      : sc__kronrod_nc(e, 1, a, b, 2, X, WK, WG_, res);
+    return sc__kronrod_nc(e, 3, a, b, V, X, WK, WG_, res);
 }
 
 /* Whether a rule's result r with estimate est on [a, b] stands: within
@@ -500,11 +511,57 @@ static int sc__color_done(const sc__color_field *f, const sc__color_state *st, d
     return T == 0 || T * (f->cmax + bmax) <= 0.01 * f->o.tol * big;
 }
 
-/* Where mark m lies on r (geometry only: every integration of the ray
- * agrees). */
-static double sc__mark_s(const sc__ray *r, int32_t m)
+/* Where marks may go, while a ray's first whole integration runs: the
+ * start and the state before every stride-th non-empty segment, up to
+ * SC__MARK_CANDS of them; when full, every other one is dropped and the
+ * stride doubled, so that they stay evenly spread over the segments. */
+#define SC__MARK_CANDS 64
+typedef struct sc__mark_cands {
+    double s[SC__MARK_CANDS];
+    sc__color_state st[SC__MARK_CANDS];
+    int n;
+    int64_t seen, stride;
+} sc__mark_cands;
+
+static void sc__cands_add(sc__mark_cands *c, double s0, const sc__color_state *st)
 {
-    return r->sa + (r->sb - r->sa) * ((double)m / SC__COLOR_MARKS);
+    if (c->seen++ % c->stride)
+        return;
+    if (c->n == SC__MARK_CANDS) {
+        for (int i = 0; 2 * i < SC__MARK_CANDS; i++) {
+            c->s[i] = c->s[2 * i];
+            c->st[i] = c->st[2 * i];
+        }
+        c->n = SC__MARK_CANDS / 2;
+        c->stride *= 2;
+        if ((c->seen - 1) % c->stride)
+            return;
+    }
+    c->s[c->n] = s0;
+    c->st[c->n++] = *st;
+}
+
+/* Marks 1.. from the candidates, evenly by index (each of the first ones
+ * where there are fewer than marks), the rest at INFINITY with the state
+ * at the end; nmarks: all of them, or those placed when the ray stopped
+ * early (the later ones not passed). */
+static void sc__marks_place(sc__color_marks *mk, const sc__mark_cands *c,
+                            const sc__color_state *end, int stopped)
+{
+    const int n = c->n, K = SC__COLOR_MARKS - 1;
+    int placed = 1;
+    for (int m = 1; m < SC__COLOR_MARKS; m++) {
+        int i = n >= K ? (m - 1) * n / K : m - 1;
+        if (i < n) {
+            mk->s[m] = c->s[i];
+            mk->at[m] = c->st[i];
+            placed = m + 1;
+        } else {
+            mk->s[m] = INFINITY;
+            mk->at[m] = *end;
+        }
+    }
+    mk->nmarks = stopped ? placed : SC__COLOR_MARKS;
 }
 
 static size_t sc__box_index(const sc__color_field *f, const int cell[3])
@@ -581,25 +638,36 @@ static int sc__color_resume(const sc__color_field *f, sc__walk *x, sc__color_mar
 }
 
 /* Integrate r's segments that start at or after x->from (the state
- * before them x->st, marks from x->next on), into mk.  Segments with
- * nothing to integrate cost one look-up: a box of cells with q <= 0
- * throughout, or wholly before from, is stepped over at once, the walk
- * started again at the box's exit (the same segments after it).  With
- * old (the marks before an edit), from old's mark resume_m on (past the
- * edit's box) the marks and the end are old's, rescaled. */
+ * before them x->st, marks from x->next on), into mk.  The walk starts at
+ * from, one of the walk's own crossing times (a mark's position), so its
+ * segments are the whole walk's.  Segments with nothing to integrate cost
+ * one look-up: a box of cells with q <= 0 throughout is stepped over at
+ * once, the walk started again at the box's exit (the same segments after
+ * it).  place: a whole integration for a session, which places the
+ * marks (mk->s); mk->nmarks 0 and not place: a render's, without marks.
+ * With old (the marks before an edit), from old's mark resume_m
+ * on (past the edit's box) the marks and the end are old's, rescaled. */
 static void sc__color_walk(const sc__color_field *f, const sc__ray *r, sc__walk x,
-                           sc__color_marks *mk, const sc__color_marks *old, int32_t resume_m)
+                           sc__color_marks *mk, const sc__color_marks *old, int32_t resume_m,
+                           int place)
 {
-    sc__ray cur = *r;
     sc__walker w;
-    sc__walker_init(&w, f->vol, &cur);
-    sc__segment seg;
+    sc__walker_start(&w, f->vol->lo, f->vol->hi, r, x.from > r->sa ? x.from : r->sa);
+    sc__segment seg = {0, 0, {0, 0, 0}}; /* (set by each step) */
     int64_t budget = f->o.max_pieces;
-    double mark_s = x.next < SC__COLOR_MARKS ? sc__mark_s(r, x.next) : INFINITY;
-    double resume_s = old ? sc__mark_s(r, resume_m) : INFINITY;
+    sc__mark_cands cands;
+    cands.n = 0, cands.seen = 0, cands.stride = 1;
+    if (place) {
+        mk->s[0] = r->sa;
+        mk->at[0] = x.st;
+    }
+    if (place || !mk->nmarks) /* placed at the end, or none wanted */
+        x.next = SC__COLOR_MARKS;
+    double mark_s = x.next < SC__COLOR_MARKS ? mk->s[x.next] : INFINITY;
+    double resume_s = old ? old->s[resume_m] : INFINITY;
     while (sc__walker_next(&w, &seg)) {
-        /* the box's occupancy first: one byte in a small array, where
-         * the cell's bound would be a cache miss */
+        /* the box's occupancy first: one byte in a small array, then the
+         * cell's bit, where the cell's bound would be a cache miss */
         int occupied = f->occ[sc__box_index(f, seg.cell)], before = seg.s0 < x.from;
         if (occupied && !before) {
             if (!sc__color_pos(f, sc__color_cell(f, seg.cell)))
@@ -612,10 +680,8 @@ static void sc__color_walk(const sc__color_field *f, const sc__ray *r, sc__walk 
                 continue;
             if (!(e < r->sb))
                 break; /* the chord ends in this box */
-            if (e > seg.s1) { /* the walk from the box's exit on */
-                cur.sa = e;
-                sc__walker_init(&w, f->vol, &cur);
-            }
+            if (e > seg.s1) /* the walk from the box's exit on */
+                sc__walker_start(&w, f->vol->lo, f->vol->hi, r, e);
             continue;
         }
         if (seg.s0 >= resume_s) {
@@ -626,17 +692,23 @@ static void sc__color_walk(const sc__color_field *f, const sc__ray *r, sc__walk 
             if (sc__color_resume(f, &x, mk, old, resume_m))
                 return;
             old = NULL, resume_s = INFINITY;
-            mark_s = x.next < SC__COLOR_MARKS ? sc__mark_s(r, x.next) : INFINITY;
+            mark_s = x.next < SC__COLOR_MARKS ? mk->s[x.next] : INFINITY;
             if (seg.s0 < x.from)
                 continue;
         }
+        if (place)
+            sc__cands_add(&cands, seg.s0, &x.st);
         while (seg.s0 >= mark_s) { /* the marks this segment passed */
             mk->at[x.next++] = x.st;
-            mark_s = x.next < SC__COLOR_MARKS ? sc__mark_s(r, x.next) : INFINITY;
+            mark_s = x.next < SC__COLOR_MARKS ? mk->s[x.next] : INFINITY;
         }
         sc__color_segment(f, r, &seg, &x.st.tau, &x.T, x.st.I, &x.st.err, &budget);
         if (sc__color_done(f, &x.st, x.T)) {
-            mk->end = x.st, mk->nmarks = x.next, mk->reach = seg.s1, mk->stopped = 1;
+            mk->end = x.st, mk->reach = seg.s1, mk->stopped = 1;
+            if (place)
+                sc__marks_place(mk, &cands, &x.st, 1);
+            else
+                mk->nmarks = x.next;
             return;
         }
     }
@@ -646,6 +718,8 @@ static void sc__color_walk(const sc__color_field *f, const sc__ray *r, sc__walk 
         if (sc__color_resume(f, &x, mk, old, resume_m))
             return; /* (old ended as the ray: no stop after its mark) */
     }
+    if (place)
+        sc__marks_place(mk, &cands, &x.st, 0);
     while (x.next < SC__COLOR_MARKS)
         mk->at[x.next++] = x.st;
     mk->end = x.st, mk->nmarks = SC__COLOR_MARKS, mk->reach = r->sb, mk->stopped = 0;
@@ -664,8 +738,9 @@ static void sc__color_ray_k(const sc__color_field *f, const sc_camera *cam, int3
         mk = mk ? mk : &local;
         memset(mk, 0, sizeof *mk);
     } else if (!mk || !box_lo) { /* the whole ray, front to back */
+        local.nmarks = 0; /* a render's ray: no marks */
+        sc__color_walk(f, &r, start, mk ? mk : &local, NULL, 0, mk != NULL);
         mk = mk ? mk : &local;
-        sc__color_walk(f, &r, start, mk, NULL, 0);
     } else {
         /* An edit inside the cells box_lo..box_hi, met on [e, x]: every
          * segment before e is as it was, and so is q from x on.  Integrate
@@ -677,14 +752,14 @@ static void sc__color_ray_k(const sc__color_field *f, const sc_camera *cam, int3
         sc__ray b;
         if (sc__ray_clip_box(&r, lo, hi, &b) && !(mk->stopped && b.sa >= mk->reach)) {
             int32_t m0 = 0, mj = 0;
-            while (m0 + 1 < mk->nmarks && sc__mark_s(&r, m0 + 1) <= b.sa)
+            while (m0 + 1 < mk->nmarks && mk->s[m0 + 1] <= b.sa)
                 m0++;
-            while (mj < SC__COLOR_MARKS && sc__mark_s(&r, mj) < b.sb)
+            while (mj < SC__COLOR_MARKS && mk->s[mj] < b.sb)
                 mj++;
             sc__color_marks old = *mk;
-            sc__walk x = {old.at[m0], exp(-f->sigma * old.at[m0].tau), sc__mark_s(&r, m0), m0};
+            sc__walk x = {old.at[m0], exp(-f->sigma * old.at[m0].tau), old.s[m0], m0};
             int resume = mj < old.nmarks;
-            sc__color_walk(f, &r, x, mk, resume ? &old : NULL, resume ? mj : 0);
+            sc__color_walk(f, &r, x, mk, resume ? &old : NULL, resume ? mj : 0, 0);
         }
     }
     sc__color_out(f, &mk->end, mk->stopped, out, err_out);

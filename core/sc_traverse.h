@@ -57,6 +57,57 @@ void sc__walker_init(sc__walker *w, const sc_volume *vol, const sc__ray *r);
  * and crossings inside the box are those of the walk through D. */
 void sc__walker_init_box(sc__walker *w, const double lo[3], const double hi[3],
                          const sc__ray *r);
+/* sc__walker_init_box from s (in the chord, and one of the walk's own
+ * crossing times or sa: a walk started again there goes on with the
+ * whole walk's segments).  Inline, so that a kernel copy restarting its
+ * walks gets floor and ceil as instructions. */
+static inline double sc__plane_time(const sc__ray *r, int a, double m)
+{
+    return (m - r->p0[a]) * r->inv_dp[a];
+}
+
+static inline void sc__walker_start(sc__walker *w, const double lo[3], const double hi[3],
+                                    const sc__ray *r, double sa)
+{
+    w->ray = r;
+    w->cur = sa;
+    for (int a = 0; a < 3; a++) {
+        w->cell_lo[a] = (int)lo[a];
+        w->cell_hi[a] = (int)hi[a] - 1;
+        if (r->dp[a] == 0) {
+            w->step[a] = 0;
+            w->m[a] = 0;
+            w->m_end[a] = 1;
+            w->next_t[a] = INFINITY;
+            w->cell[a] = (int)floor(r->p0[a]); /* in a knot plane: the upper cell */
+            continue;
+        }
+        double pa = r->p0[a] + sa * r->dp[a];
+        double st = r->dp[a] > 0 ? 1.0 : -1.0;
+        double m = st > 0 ? floor(pa) + 1 : ceil(pa) - 1;
+        /* Rounding in pa may leave the first plane at or behind sa. */
+        while (sc__plane_time(r, a, m) <= sa)
+            m += st;
+        /* ... or put one plane ahead of a skipped one. */
+        while (sc__plane_time(r, a, m - st) > sa)
+            m -= st;
+        /* D's own faces are crossed only at sa and sb. */
+        if (st > 0 && m < lo[a] + 1)
+            m = lo[a] + 1;
+        if (st < 0 && m > hi[a] - 1)
+            m = hi[a] - 1;
+        w->step[a] = st;
+        w->m[a] = m;
+        w->m_end[a] = st > 0 ? hi[a] : lo[a];
+        /* past the last interior plane already: none is crossed */
+        int beyond = st > 0 ? m >= hi[a] : m <= lo[a];
+        w->next_t[a] = beyond ? INFINITY : sc__plane_time(r, a, m);
+        /* The cell before plane m, so that the cell and the crossings
+         * agree by construction, whatever the rounding near sa. */
+        w->cell[a] = st > 0 ? (int)m - 1 : (int)m;
+    }
+}
+
 /* Clip a set-up ray's chord to the box [lo, hi]; 1 and *out if a chord of
  * positive length is left, else 0. */
 int sc__ray_clip_box(const sc__ray *r, const double lo[3], const double hi[3],
