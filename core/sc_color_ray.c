@@ -496,8 +496,11 @@ static void sc__color_out(const sc__color_field *f, const sc__color_state *st, i
     for (int c = 0; c < 3; c++)
         out[c] = st->I[c] + B[c] * T;
     out[3] = 1 - T;
-    if (err_out) /* an early stop's tail: at most T c_max more light */
-        *err_out = st->err + (stopped ? T * f->cmax : 0);
+    /* an early stop's tail: at most T c_max more light, and the
+     * background's share frozen at B T where the chord's end has B T_end */
+    double bmax = sc__max(fabs(B[0]), sc__max(fabs(B[1]), fabs(B[2])));
+    if (err_out)
+        *err_out = st->err + (stopped ? T * (f->cmax + bmax) : 0);
 }
 
 /* Whether a ray may stop with this state: what is left can add at most

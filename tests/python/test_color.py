@@ -43,6 +43,33 @@ def test_constant_slab_closed_form(view):
     assert err.max() < 1e-12
 
 
+def test_early_stop_estimate_covers_the_background():
+    """A dense slab stops its rays early: the light left past the stop
+    (colour c, at most c_max) and the background's share that the stop
+    freezes (B T_stop where the chord's end has B T_end) are both in the
+    estimate, against the closed form, with a background far from the
+    colour (negative in one channel, larger than c_max in another)."""
+    q0, sigma, c, B = 3.0, 0.6, (0.2, 0.1, 0.25), (-0.9, 0.8, 0.05)
+    vol = sc.Volume(np.full((9, 10, 11), q0))
+    cam = vol.camera(24, 20, dir=(1, 2, 3))
+    rgba, err = sc.render_color(vol, cam, colormap=[[0, *c], [5, *c]], sigma=sigma,
+                                background=B, tol=1e-2)
+    stopped, covered = 0, 0
+    for row in range(20):
+        for col in range(24):
+            o, d, ch = chord(vol.coeffs.shape, cam, col, row)
+            if not ch:
+                continue
+            T = math.exp(-sigma * q0 * (ch[1] - ch[0]))
+            want = [ci * (1 - T) + bi * T for ci, bi in zip(c, B)]
+            e = float(np.abs(rgba[row, col, :3] - want).max())
+            stopped += e > 1e-13  # only an early stop leaves more than rounding
+            covered += e <= err[row, col] + 1e-15
+    assert stopped > 10, stopped
+    assert covered == sum(1 for row in range(20) for col in range(24)
+                          if chord(vol.coeffs.shape, cam, col, row)[2]), covered
+
+
 def test_linear_ramp_closed_form():
     """Coefficients a + b (i + 2) make q = a + b u exactly (cubic splines
     reproduce linear functions); along +x, tau = a L + b (u1^2 - u0^2) / 2
