@@ -64,39 +64,68 @@ static void sc__max_planes(const double *src, size_t outer, int n, size_t inner,
 
 float *sc__cellmax_build(const sc_volume *vol, int use_abs, double sign)
 {
+    /* Plane by plane along x: each coefficient plane's z and y windows
+     * into a ring of the last o[0] planes, each cell plane the max of its
+     * window's ring planes, so that the working set is a few planes (in
+     * cache) and the mesh is read once. */
     sc_context *ctx = vol->ctx;
     int C[3];
     for (int a = 0; a < 3; a++)
         C[a] = vol->cell_hi[a] - vol->cell_lo[a] + 1;
-    const size_t n0 = (size_t)vol->n[0], n1 = (size_t)vol->n[1];
-    const size_t c1 = (size_t)C[1], c2 = (size_t)C[2], total = (size_t)C[0] * c1 * c2;
-    /* every element of each is written, so none is cleared */
-    double *t1 = sc__alloc(ctx, n0 * n1 * c2 * sizeof(double));
-    double *t2 = sc__alloc(ctx, n0 * c1 * c2 * sizeof(double));
-    double *t3 = sc__alloc(ctx, total * sizeof(double));
-    float *out = sc__alloc(ctx, total * sizeof(float));
+    const int n0 = vol->n[0], o0 = vol->o[0], c00 = vol->cell_lo[0];
+    const size_t n1 = (size_t)vol->n[1], n2 = (size_t)vol->n[2];
+    const size_t plane = (size_t)C[1] * C[2], total = (size_t)C[0] * plane;
+    double *rows = sc__alloc(ctx, n1 * (size_t)C[2] * sizeof(double));
+    double *ring = sc__alloc(ctx, (size_t)o0 * plane * sizeof(double));
+    double *acc = sc__alloc(ctx, plane * sizeof(double));
     double *line = sc__alloc(ctx, ((size_t)C[2] + (size_t)vol->o[2]) * sizeof(double));
-    if (!t1 || !t2 || !t3 || !out || !line) {
-        sc__free(ctx, t1);
-        sc__free(ctx, t2);
-        sc__free(ctx, t3);
-        sc__free(ctx, out);
+    float *out = sc__alloc(ctx, total * sizeof(float));
+    if (!rows || !ring || !acc || !line || !out) {
+        sc__free(ctx, rows);
+        sc__free(ctx, ring);
+        sc__free(ctx, acc);
         sc__free(ctx, line);
+        sc__free(ctx, out);
         return NULL;
     }
-    sc__max_rows(vol->coeffs, n0 * n1, vol->n[2], vol->o[2], vol->cell_lo[2], C[2], use_abs,
-                 use_abs ? 1.0 : sign, t1, line);
-    sc__max_planes(t1, n0, vol->n[1], c2, vol->o[1], vol->cell_lo[1], C[1], t2);
-    sc__max_planes(t2, 1, vol->n[0], c1 * c2, vol->o[0], vol->cell_lo[0], C[0], t3);
-    for (size_t x = 0; x < total; x++) {
-        float f = (float)t3[x];
-        if ((double)f < t3[x])
-            f = nextafterf(f, INFINITY);
-        out[x] = f;
+    int next = 0; /* the next coefficient plane to put in the ring */
+    for (int c = 0; c < C[0]; c++) {
+        const int i0 = c + c00 - o0 + 1; /* the window: planes i0 .. i0 + o0 - 1 */
+        for (; next < n0 && next <= i0 + o0 - 1; next++) {
+            sc__max_rows(vol->coeffs + (size_t)next * n1 * n2, n1, vol->n[2], vol->o[2],
+                         vol->cell_lo[2], C[2], use_abs, use_abs ? 1.0 : sign, rows, line);
+            sc__max_planes(rows, 1, vol->n[1], (size_t)C[2], vol->o[1], vol->cell_lo[1], C[1],
+                           ring + (size_t)(next % o0) * plane);
+        }
+        int first = 1;
+        if (i0 < 0 || i0 + o0 > n0) { /* the window takes a padding 0 */
+            memset(acc, 0, plane * sizeof *acc);
+            first = 0;
+        }
+        for (int k = 0; k < o0; k++) {
+            int i = i0 + k;
+            if (i < 0 || i >= n0)
+                continue;
+            const double *s = ring + (size_t)(i % o0) * plane;
+            if (first) {
+                memcpy(acc, s, plane * sizeof *acc);
+                first = 0;
+                continue;
+            }
+            for (size_t x = 0; x < plane; x++)
+                acc[x] = s[x] > acc[x] ? s[x] : acc[x];
+        }
+        float *o = out + (size_t)c * plane;
+        for (size_t x = 0; x < plane; x++) {
+            float f = (float)acc[x];
+            if ((double)f < acc[x])
+                f = nextafterf(f, INFINITY);
+            o[x] = f;
+        }
     }
-    sc__free(ctx, t1);
-    sc__free(ctx, t2);
-    sc__free(ctx, t3);
+    sc__free(ctx, rows);
+    sc__free(ctx, ring);
+    sc__free(ctx, acc);
     sc__free(ctx, line);
     return out;
 }
