@@ -349,6 +349,29 @@ def test_colored_session_equals_full_renders():
             s.color_image()
 
 
+def test_session_marks_on_long_rays():
+    """Rays through 147 non-empty cells, more than the marks' candidates
+    hold (every other one dropped twice as they fill): brushes at the
+    front, the middle and the back, one emptying a stretch and one
+    filling a stretch it had emptied, each leave the session equal to a
+    full render to rounding."""
+    rng = np.random.default_rng(5)
+    P = 10 + 70 * rng.uniform(size=(8, 9, 150))
+    vol = sc.Volume(P)
+    cam = vol.camera(16, 18, axis="+z")
+    kw = dict(colormap="ct", value_range=(0, 150), sigma=0.0005, background=(0.2, 0.1, 0))
+    with sc.Session.storeless(vol, cam) as s:
+        s.set_color(**kw)
+        for op, z, amt in (("add", 8, 40), ("sub", 75, 30), ("set", 140, 0), ("set", 60, 0),
+                           ("add", 60, 90), ("smooth", 30, 0.5)):
+            before = s.color_image()[0]
+            s.brush(op, (4, 4.5, z), 3.0, amt)
+            got, gerr = s.color_image()
+            want, werr = sc.render_color(sc.Volume(np.array(s.coeffs)), cam, **kw)
+            assert np.abs(got - before).max() > 1e-4, (op, z)
+            assert np.abs(got - want).max() < 1e-13 and np.abs(gerr - werr).max() < 1e-13, (op, z)
+
+
 def test_sparse_volume_steps_over_empty_boxes():
     """Two blobs in a volume that is zero elsewhere: the walk steps over
     boxes of cells with q <= 0 at once and starts again at their exits.
