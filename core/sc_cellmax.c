@@ -1,6 +1,8 @@
 /* sc_cellmax.c -- per-cell bounds of the coefficients (see sc_raycast.h):
- * three separable running-max passes over the mesh. */
+ * separable running-max passes, plane by plane along x. */
 #include "sc_raycast.h"
+
+#include "sc_basis.h"
 
 #include <math.h>
 #include <string.h>
@@ -31,34 +33,35 @@ static void sc__max_rows(const double *src, size_t rows, int n, int o, int c0, i
     }
 }
 
+/* d = the max over the planes of a window (nw of them, each inner values)
+ * and, where the window leaves the mesh (pad), 0. */
+static void sc__max_window(double *d, size_t inner, const double *const *win, int nw, int pad)
+{
+    if (pad || nw == 0)
+        memset(d, 0, inner * sizeof *d);
+    else
+        memcpy(d, win[0], inner * sizeof *d);
+    for (int k = pad ? 0 : 1; k < nw; k++) {
+        const double *s = win[k];
+        for (size_t x = 0; x < inner; x++) /* contiguous: it vectorises */
+            d[x] = s[x] > d[x] ? s[x] : d[x];
+    }
+}
+
 /* Running max along a strided axis: src is outer blocks of n planes of
  * inner contiguous values; dst outer blocks of C planes, plane c the max
- * of its window's planes (0 among them where the window leaves [0, n)).
- * The inner loop runs over contiguous values, so it vectorises. */
+ * of its window's planes (0 among them where the window leaves [0, n)). */
 static void sc__max_planes(const double *src, size_t outer, int n, size_t inner, int o, int c0,
                            int C, double *dst)
 {
     for (size_t b = 0; b < outer; b++)
         for (int c = 0; c < C; c++) {
-            double *d = dst + (b * (size_t)C + (size_t)c) * inner;
-            int i0 = c + c0 - o + 1, first = 1;
-            if (i0 < 0 || i0 + o > n) { /* the window takes a padding 0 */
-                memset(d, 0, inner * sizeof *d);
-                first = 0;
-            }
-            for (int k = 0; k < o; k++) {
-                int i = i0 + k;
-                if (i < 0 || i >= n)
-                    continue;
-                const double *s = src + (b * (size_t)n + (size_t)i) * inner;
-                if (first) {
-                    memcpy(d, s, inner * sizeof *d);
-                    first = 0;
-                    continue;
-                }
-                for (size_t x = 0; x < inner; x++)
-                    d[x] = s[x] > d[x] ? s[x] : d[x];
-            }
+            const double *win[SC_MAX_ORDER];
+            int i0 = c + c0 - o + 1, nw = 0;
+            for (int i = i0 < 0 ? 0 : i0; i < i0 + o && i < n; i++)
+                win[nw++] = src + (b * (size_t)n + (size_t)i) * inner;
+            sc__max_window(dst + (b * (size_t)C + (size_t)c) * inner, inner, win, nw,
+                           i0 < 0 || i0 + o > n);
         }
 }
 
@@ -97,24 +100,11 @@ float *sc__cellmax_build(const sc_volume *vol, int use_abs, double sign)
             sc__max_planes(rows, 1, vol->n[1], (size_t)C[2], vol->o[1], vol->cell_lo[1], C[1],
                            ring + (size_t)(next % o0) * plane);
         }
-        int first = 1;
-        if (i0 < 0 || i0 + o0 > n0) { /* the window takes a padding 0 */
-            memset(acc, 0, plane * sizeof *acc);
-            first = 0;
-        }
-        for (int k = 0; k < o0; k++) {
-            int i = i0 + k;
-            if (i < 0 || i >= n0)
-                continue;
-            const double *s = ring + (size_t)(i % o0) * plane;
-            if (first) {
-                memcpy(acc, s, plane * sizeof *acc);
-                first = 0;
-                continue;
-            }
-            for (size_t x = 0; x < plane; x++)
-                acc[x] = s[x] > acc[x] ? s[x] : acc[x];
-        }
+        const double *win[SC_MAX_ORDER];
+        int nw = 0;
+        for (int i = i0 < 0 ? 0 : i0; i < i0 + o0 && i < n0; i++)
+            win[nw++] = ring + (size_t)(i % o0) * plane;
+        sc__max_window(acc, plane, win, nw, i0 < 0 || i0 + o0 > n0);
         float *o = out + (size_t)c * plane;
         for (size_t x = 0; x < plane; x++) {
             float f = (float)acc[x];

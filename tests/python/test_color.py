@@ -20,25 +20,31 @@ def chord(vol_shape, cam, col, row, order=(4, 4, 4), domain="valid"):
     return o, d, ref.clip(lo, hi, o, d, smin)
 
 
+def slab_closed_form(shape, cam, q0, sigma, c, B):
+    """The constant slab's pixels, row by row: (row, col, rgba wanted),
+    I = c (1 - exp(-sigma q0 L)) + B exp(-sigma q0 L) over the chord
+    length L (0 for a ray that misses)."""
+    for row in range(cam.info["height"]):
+        for col in range(cam.info["width"]):
+            o, d, ch = chord(shape, cam, col, row)
+            L = ch[1] - ch[0] if ch else 0.0
+            T = math.exp(-sigma * q0 * L)
+            yield row, col, L, [ci * (1 - T) + bi * T for ci, bi in zip(c, B)] + [1 - T]
+
+
 @pytest.mark.parametrize("view", [dict(axis="+z"), dict(dir=(1, 2, 3)),
                                   dict(eye=(40, -30, 25))])
 def test_constant_slab_closed_form(view):
-    """q = q0 in D (partition of unity), colour c: I = c (1 - exp(-sigma q0
-    L)) + B exp(-sigma q0 L) over the chord length L."""
+    """q = q0 in D (partition of unity), colour c: the closed form."""
     q0, sigma, c, B = 2.5, 0.07, (0.3, 0.6, 0.9), (0.1, 0.2, 0.05)
     vol = sc.Volume(np.full((9, 10, 11), q0))
     cam = vol.camera(24, 20, **view)
     rgba, err = sc.render_color(vol, cam, colormap=[[0, *c], [5, *c]], sigma=sigma,
                                 background=B, tol=1e-10)
     worst, hit = 0.0, 0
-    for row in range(20):
-        for col in range(24):
-            o, d, ch = chord(vol.coeffs.shape, cam, col, row)
-            L = ch[1] - ch[0] if ch else 0.0
-            T = math.exp(-sigma * q0 * L)
-            want = [ci * (1 - T) + bi * T for ci, bi in zip(c, B)] + [1 - T]
-            worst = max(worst, float(np.abs(rgba[row, col] - want).max()))
-            hit += L > 0
+    for row, col, L, want in slab_closed_form(vol.coeffs.shape, cam, q0, sigma, c, B):
+        worst = max(worst, float(np.abs(rgba[row, col] - want).max()))
+        hit += L > 0
     assert hit > 10 and worst < 1e-12, worst
     assert err.max() < 1e-12
 
@@ -54,20 +60,14 @@ def test_early_stop_estimate_covers_the_background():
     cam = vol.camera(24, 20, dir=(1, 2, 3))
     rgba, err = sc.render_color(vol, cam, colormap=[[0, *c], [5, *c]], sigma=sigma,
                                 background=B, tol=1e-2)
-    stopped, covered = 0, 0
-    for row in range(20):
-        for col in range(24):
-            o, d, ch = chord(vol.coeffs.shape, cam, col, row)
-            if not ch:
-                continue
-            T = math.exp(-sigma * q0 * (ch[1] - ch[0]))
-            want = [ci * (1 - T) + bi * T for ci, bi in zip(c, B)]
-            e = float(np.abs(rgba[row, col, :3] - want).max())
-            stopped += e > 1e-13  # only an early stop leaves more than rounding
-            covered += e <= err[row, col] + 1e-15
+    stopped, covered, hit = 0, 0, 0
+    for row, col, L, want in slab_closed_form(vol.coeffs.shape, cam, q0, sigma, c, B):
+        e = float(np.abs(rgba[row, col, :3] - want[:3]).max())
+        hit += L > 0
+        stopped += e > 1e-13  # only an early stop leaves more than rounding
+        covered += L > 0 and e <= err[row, col] + 1e-15
     assert stopped > 10, stopped
-    assert covered == sum(1 for row in range(20) for col in range(24)
-                          if chord(vol.coeffs.shape, cam, col, row)[2]), covered
+    assert covered == hit, (covered, hit)
 
 
 def test_linear_ramp_closed_form():
