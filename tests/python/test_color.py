@@ -87,6 +87,45 @@ def test_linear_ramp_closed_form():
     assert abs(rgba[5, 5, 3] - (1 - T)) < 1e-13
 
 
+@pytest.mark.parametrize("sigma, tol", [(0.002, 1e-10), (0.08, 1e-12)])
+def test_linear_ramp_through_kinks_against_mpmath(sigma, tol):
+    """q = a + b u along +x (the ramp above, steeper) through a map with a
+    sharp turn of its slope at q = 50 and its end at q = 100: each cell
+    holding one control value has a kink inside, which the integrator must
+    split at. Against mpmath's quadrature of the exact integrand split at
+    the kinks, with light absorbed slowly and strongly (the second makes
+    one 7-point rule too coarse on a cell): the error within the tolerance
+    and within the estimate."""
+    a, b = 1.0, 10.0
+    i = np.arange(14)[:, None, None]
+    P = np.broadcast_to(a + b * (i + 2.0), (14, 8, 8)).copy()
+    vol = sc.Volume(P)
+    cam = vol.camera(10, 10, axis="+x")
+    tf_q, tf_rgb = [0, 50, 100], [[0, 0, 0], [1, 0.2, 0], [0.1, 0.9, 0.3]]
+    rgba, err = sc.render_color(vol, cam, colormap=[[q, *c] for q, c in zip(tf_q, tf_rgb)],
+                                sigma=sigma, tol=tol)
+    mp.mp.dps = 30
+    u0, u1 = mp.mpf(3), mp.mpf(14)  # the valid domain along u
+    q = lambda u: a + b * u
+    tau = lambda u: a * (u - u0) + b * (u ** 2 - u0 ** 2) / 2
+
+    def c(u, j):
+        v = q(u)
+        if v >= 100:
+            return mp.mpf(tf_rgb[2][j])
+        k = 0 if v < 50 else 1
+        f = (v - tf_q[k]) / (tf_q[k + 1] - tf_q[k])
+        return tf_rgb[k][j] + f * (tf_rgb[k + 1][j] - tf_rgb[k][j])
+
+    cuts = [u0, (mp.mpf(50) - a) / b, (mp.mpf(100) - a) / b, u1]
+    want = [sum(mp.quad(lambda u: c(u, j) * sigma * q(u) * mp.exp(-sigma * tau(u)), [x0, x1])
+                for x0, x1 in zip(cuts[:-1], cuts[1:])) for j in range(3)]
+    got = rgba[5, 5, :3]
+    e = max(abs(float(g - w)) for g, w in zip(got, want))
+    assert e <= tol * max(abs(float(w)) for w in want), (e, err[5, 5])
+    assert e <= err[5, 5] + 1e-16, (e, err[5, 5])
+
+
 def mp_pixel(P, o, d, ch, sigma, tf_q, tf_rgb, dps=30):
     """The pixel by mpmath: q per knot segment as its exact polynomial
     (degree 9, through 10 Chebyshev points of SciPy's q), tau exact from
