@@ -31,6 +31,29 @@ def chair_scene(mesh: int, size: int):
     return P, vol, cam, sc.auto_sigma(img.tau, img.alpha)
 
 
+def chair_surface(vol, cam):
+    """Where the benchmarks' brushes go: the iso-50 depth of each pixel,
+    and the pixels that hit."""
+    z = sc.render(vol, cam, iso=50).z
+    return z, np.argwhere(np.isfinite(z))
+
+
+def surface_brushes(s, cam, surface, n=60):
+    """n 5^3 brushes (radius 3.1, alternately adding and taking 8) at the
+    same surface points in every call: their times in seconds."""
+    z, hits = surface
+    rng = np.random.default_rng(3)
+    times = []
+    for k in range(n):
+        r, c = hits[rng.integers(len(hits))]
+        o, d, _ = cam.ray(int(c), int(r))
+        at = tuple(np.array(o) + z[r, c] * np.array(d))
+        t0 = time.perf_counter()
+        s.brush("add" if k % 2 == 0 else "sub", at, 3.1, 8)
+        times.append(time.perf_counter() - t0)
+    return times
+
+
 def main():
     mesh = int(sys.argv[1]) if len(sys.argv) > 1 else 121
     size = int(sys.argv[2]) if len(sys.argv) > 2 else 512
@@ -53,21 +76,10 @@ def main():
             err = np.abs(out[..., :3] - ref[..., :3]).max(axis=2)
             errors[tol] = (err.max(), est.max(), float((est + 1e-15 >= err).mean()))
     # a coloured session: 5^3 brushes (radius 3.1) on the chair's surface
-    z = sc.render(vol, cam, iso=50).z
-    hits = np.argwhere(np.isfinite(z))
+    surface = chair_surface(vol, cam)
 
-    def brushes(s, n=60):
-        """n brushes at the same surface points in every call."""
-        rng = np.random.default_rng(3)
-        times = []
-        for k in range(n):
-            r, c = hits[rng.integers(len(hits))]
-            o, d, _ = cam.ray(int(c), int(r))
-            at = tuple(np.array(o) + z[r, c] * np.array(d))
-            t0 = time.perf_counter()
-            s.brush("add" if k % 2 == 0 else "sub", at, 3.1, 8)
-            times.append(time.perf_counter() - t0)
-        return times
+    def brushes(s):
+        return surface_brushes(s, cam, surface)
 
     # the viewer's coloured session (storeless, no shading), then with the
     # iso-surface shaded as well; each against the same brushes without colour

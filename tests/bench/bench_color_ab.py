@@ -19,7 +19,7 @@ import json, os, sys, time
 sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[1])))
 import numpy as np
 import splinecast as sc
-from bench_color import chair_scene
+from bench_color import chair_scene, chair_surface, surface_brushes
 th = int(sys.argv[2])
 clock = time.process_time if th == 1 else time.perf_counter
 P, vol, cam, sigma = chair_scene(121, 512)
@@ -29,22 +29,12 @@ c, t = [], []
 for _ in range(3):
     t0 = clock(); sc.render(vol, cam, threads=th); t.append(clock() - t0)
     t0 = clock(); sc.render_color(vol, cam, tol=1e-6, threads=th, **kw); c.append(clock() - t0)
-z = sc.render(vol, cam, iso=50).z
-hits = np.argwhere(np.isfinite(z))
+surface = chair_surface(vol, cam)
 brush = []
 for skw in ({}, {"iso": 50}):
     with sc.Session.storeless(vol, cam, **skw) as s:
         s.set_color(**kw, tol=1e-6, threads=th)
-        rng = np.random.default_rng(3)
-        ts = []
-        for k in range(60):
-            r, col = hits[rng.integers(len(hits))]
-            o, d, _ = cam.ray(int(col), int(r))
-            at = tuple(np.array(o) + z[r, col] * np.array(d))
-            t0 = time.perf_counter()
-            s.brush("add" if k % 2 == 0 else "sub", at, 3.1, 8)
-            ts.append(time.perf_counter() - t0)
-        brush.append(float(np.median(ts)))
+        brush.append(float(np.median(surface_brushes(s, cam, surface))))
 print(json.dumps([float(np.median(c)), float(np.median(t))] + brush))
 '''
 
