@@ -63,10 +63,11 @@ typedef struct sc__color_state {
  * that starts before s[m], for the nmarks marks the integration passed;
  * end, the state at the end or at an early stop (stopped), reach the s
  * where it ended.  s[0] is the chord's start (at[0]: none); the others
- * are placed by the ray's first whole integration, evenly among the
- * starts of its non-empty segments (INFINITY where it had too few), and
- * stay where they are through edits: positions of the ray's geometry, so
- * every later integration records its marks at the same points. */
+ * are placed by each whole integration of the ray (the first, undo and
+ * redo), evenly among the starts of its non-empty segments (INFINITY
+ * where it had too few), and stay where they are through edits:
+ * positions of the ray's geometry, so every later integration records
+ * its marks at the same points. */
 #define SC__COLOR_MARKS 8
 typedef struct sc__color_marks {
     sc__color_state at[SC__COLOR_MARKS];
