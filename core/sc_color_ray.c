@@ -71,12 +71,23 @@ static void sc__transfer_at(const sc_transfer *tf, double q, double c[3], double
     }
 }
 
-static inline double sc__horner_at(const double *c, int deg, double t)
+static inline double sc__horner_loop(const double *c, int deg, double t)
 {
     double v = c[deg];
     for (int k = deg - 1; k >= 0; k--)
         v = v * t + c[k];
     return v;
+}
+
+/* c at t; the cubic case's degrees (9 and 10) with constant bounds,
+ * unrolled (a loop of unknown length costs three instructions a step). */
+static inline double sc__horner_at(const double *c, int deg, double t)
+{
+    if (deg == 9)
+        return sc__horner_loop(c, 9, t);
+    if (deg == 10)
+        return sc__horner_loop(c, 10, t);
+    return sc__horner_loop(c, deg, t);
 }
 
 /* Monomial to Bernstein coefficients on [0, 1] for degree 9 (the cubic
@@ -370,7 +381,10 @@ static void sc__adapt(const sc__emit *e, double a, double b, double tol, int dep
 static int sc__color_seg_poly(const double *P, ptrdiff_t si, ptrdiff_t sj, const int o[3],
                               const double f0[3], const double L[3], double Q[SC_MAX_DEGREE + 1])
 {
-#if defined(__GNUC__) && defined(__AVX2__)
+#if defined(__GNUC__) && defined(__AVX512F__)
+    if (o[0] == 4 && o[1] == 4 && o[2] == 4)
+        return sc__seg_poly_444w(P, si, sj, f0, L, Q);
+#elif defined(__GNUC__) && defined(__AVX2__)
     if (o[0] == 4 && o[1] == 4 && o[2] == 4)
         return sc__seg_poly_444v(P, si, sj, f0, L, Q);
 #endif
@@ -567,12 +581,14 @@ static void sc__marks_place(sc__color_marks *mk, const sc__mark_cands *c,
     mk->nmarks = stopped ? placed : SC__COLOR_MARKS;
 }
 
+/* (The offsets are >= 0: unsigned, so that / is a shift.) */
 static size_t sc__box_index(const sc__color_field *f, const int cell[3])
 {
     const sc_volume *v = f->vol;
-    return ((size_t)((cell[0] - v->cell_lo[0]) / SC__COLOR_BOX) * f->M[1] +
-            (size_t)((cell[1] - v->cell_lo[1]) / SC__COLOR_BOX)) * f->M[2] +
-           (size_t)((cell[2] - v->cell_lo[2]) / SC__COLOR_BOX);
+    unsigned b[3];
+    for (int a = 0; a < 3; a++)
+        b[a] = (unsigned)(cell[a] - v->cell_lo[a]) / SC__COLOR_BOX;
+    return ((size_t)b[0] * (size_t)f->M[1] + b[1]) * (size_t)f->M[2] + b[2];
 }
 
 /* Where r leaves the occupancy box of cell: the first of the box's exit

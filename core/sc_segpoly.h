@@ -141,6 +141,52 @@ static inline int sc__seg_poly_444v(const double *P, ptrdiff_t si, ptrdiff_t sj,
             Q[m + l] += k[l][m];
     return 9;
 }
+
+#if defined(__AVX512F__)
+/* The same with AVX-512: each G_a (degree 6) is one 8-wide vector, the
+ * products' shifts by l powers are lane shuffles (zeros shifted in), and
+ * Q's first 8 powers one vector: no scalar adds of the 4-wide version's
+ * partial sums, which were most of its instructions. */
+typedef double sc__pv8 __attribute__((vector_size(64)));
+
+static inline int sc__seg_poly_444w(const double *P, ptrdiff_t si, ptrdiff_t sj,
+                                    const double f0[3], const double L[3],
+                                    double Q[SC_MAX_DEGREE + 1])
+{
+    double U[4][4], V[4][4];
+    sc__pv4 Wv[4];
+    sc__pieces_444v(f0[0], L[0], U);
+    sc__pieces_444v(f0[1], L[1], V);
+    sc__pieces_444v(f0[2], L[2], Wv);
+    const sc__pv4 z4 = {0, 0, 0, 0};
+    const sc__pv8 z8 = {0, 0, 0, 0, 0, 0, 0, 0};
+    sc__pv8 K[4] = {z8, z8, z8, z8}; /* K_l = sum_a U_a[l] G_a */
+    for (int a = 0; a < 4; a++) {
+        sc__pv4 H[4] = {z4, z4, z4, z4}; /* H_l = sum_b V_b[l] F_ab */
+        for (int b = 0; b < 4; b++) {
+            const double *row = P + a * si + b * sj;
+            sc__pv4 F = row[0] * Wv[0] + row[1] * Wv[1] + row[2] * Wv[2] + row[3] * Wv[3];
+            for (int l = 0; l < 4; l++)
+                H[l] += V[b][l] * F;
+        }
+        /* G_a = sum_l t^l H_l: H_l in powers l .. l + 3 */
+        sc__pv8 G = __builtin_shufflevector(H[0], z4, 0, 1, 2, 3, 4, 4, 4, 4) +
+                    __builtin_shufflevector(H[1], z4, 4, 0, 1, 2, 3, 4, 4, 4) +
+                    __builtin_shufflevector(H[2], z4, 4, 4, 0, 1, 2, 3, 4, 4) +
+                    __builtin_shufflevector(H[3], z4, 4, 4, 4, 0, 1, 2, 3, 4);
+        for (int l = 0; l < 4; l++)
+            K[l] += U[a][l] * G;
+    }
+    /* Q = sum_l t^l K_l; K_l's powers 0..6 (lane 7 is 0) go to l .. l + 6 */
+    sc__pv8 lo = K[0] + __builtin_shufflevector(K[1], z8, 8, 0, 1, 2, 3, 4, 5, 6) +
+                 __builtin_shufflevector(K[2], z8, 8, 8, 0, 1, 2, 3, 4, 5) +
+                 __builtin_shufflevector(K[3], z8, 8, 8, 8, 0, 1, 2, 3, 4);
+    memcpy(Q, &lo, sizeof lo);
+    Q[8] = K[2][6] + K[3][5];
+    Q[9] = K[3][6]; /* (SC_MAX_DEGREE is 9) */
+    return 9;
+}
+#endif
 #pragma GCC diagnostic pop
 #endif
 
