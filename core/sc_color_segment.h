@@ -1,0 +1,536 @@
+/* sc_color_segment.h -- the colour integrator's work on one cell segment
+ * of a ray (not public): static functions, included by the colour kernel
+ * sources (sc_color_ray.c walks rays, sc_color_cells.c sweeps a tile's
+ * cells), each compiled once per instruction set (sc_cpu.h), so that the
+ * segment polynomials and the quadrature's lanes get the widest vectors
+ * and FMA the CPU has, and both drivers integrate a segment with the same
+ * instructions (the same bits).
+ *
+ * Per cell segment: q as its exact polynomial in t in [0, 1], split where
+ * it passes between > 0 and <= 0 (only the positive pieces absorb and
+ * emit); on each positive piece tau(t) is the running depth plus h times
+ * q's antiderivative, exact, and the emission integral is adaptive
+ * Gauss-Kronrod (7-15).  A ray's segments are integrated front to back,
+ * so the order along the ray is the model's: mirroring a view changes the
+ * colours. */
+#ifndef SC_COLOR_SEGMENT_H
+#define SC_COLOR_SEGMENT_H
+
+#include "sc_color.h"
+#include "sc_internal.h"
+#include "sc_iso.h"
+#include "sc_segment.h"
+#include "sc_segpoly.h"
+#include "sc_traverse.h"
+
+#include <float.h>
+#include <math.h>
+#include <string.h>
+
+#define SC__MAX_DEPTH 40
+#define SC__MAX_CHANGES (SC_MAX_DEGREE + 1)
+#define SC__MAX_CUTS 512 /* sign changes and kinks in one segment */
+
+static inline double sc__max(double a, double b) { return a > b ? a : b; }
+
+/* Vectors of 8 doubles (GCC/Clang vector types: one register with
+ * AVX-512, two with AVX2, four with SSE2), so that the quadrature's nodes,
+ * their exp and weighted sums, and the Bernstein conversion are vector
+ * operations whatever the copy's instruction set.  (-Wpsabi: they never
+ * cross a call between copies.) */
+#pragma GCC diagnostic ignored "-Wpsabi"
+typedef double sc__v8 __attribute__((vector_size(64)));
+typedef long long sc__v8i __attribute__((vector_size(64)));
+
+/* The first control point with q[k] > v (strict) or q[k] >= v: n if none. */
+static int32_t sc__tf_after(const sc_transfer *tf, double v, int strict)
+{
+    int32_t lo = 0, hi = tf->n;
+    while (lo < hi) {
+        int32_t mid = (lo + hi) / 2;
+        if (strict ? tf->q[mid] > v : tf->q[mid] >= v)
+            hi = mid;
+        else
+            lo = mid + 1;
+    }
+    return lo;
+}
+
+/* The colour at q and d c / d q there, from the control interval q lies
+ * in (q[k] <= q < q[k + 1]); past the ends the end colours, slope 0. */
+static void sc__transfer_at(const sc_transfer *tf, double q, double c[3], double beta[3])
+{
+    const int32_t n = tf->n;
+    int32_t k = sc__tf_after(tf, q, 1) - 1; /* q[k] <= q < q[k + 1] */
+    if (k < 0 || k >= n - 1 || !(q == q)) {
+        const double *e = tf->rgb + 3 * (k >= n - 1 ? n - 1 : 0);
+        for (int j = 0; j < 3; j++)
+            c[j] = e[j], beta[j] = 0;
+        return;
+    }
+    double dq = tf->q[k + 1] - tf->q[k], f = (q - tf->q[k]) / dq;
+    for (int j = 0; j < 3; j++) {
+        double c0 = tf->rgb[3 * k + j], c1 = tf->rgb[3 * k + 3 + j];
+        c[j] = c0 + f * (c1 - c0);
+        beta[j] = (c1 - c0) / dq;
+    }
+}
+
+static inline double sc__horner_loop(const double *c, int deg, double t)
+{
+    double v = c[deg];
+    for (int k = deg - 1; k >= 0; k--)
+        v = v * t + c[k];
+    return v;
+}
+
+/* c at t; the cubic case's degrees (9 and 10) with constant bounds,
+ * unrolled (a loop of unknown length costs three instructions a step). */
+static inline double sc__horner_at(const double *c, int deg, double t)
+{
+    if (deg == 9)
+        return sc__horner_loop(c, 9, t);
+    if (deg == 10)
+        return sc__horner_loop(c, 10, t);
+    return sc__horner_loop(c, deg, t);
+}
+
+/* Monomial to Bernstein coefficients on [0, 1] for degree 9 (the cubic
+ * case): B_k = sum_j C(k, j) / C(9, j) Q_j, the ratios tabulated by
+ * column (the general conversion divides 45 times) and summed as vectors
+ * over k. */
+#define SC__B9(a, b, c, d, e, f, g, h, i, j) {a, b, c, d, e, f, g, h, i, j, 0, 0, 0, 0, 0, 0}
+static const double SC__BERN9[10][16] = {
+    SC__B9(1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0),
+    SC__B9(0.0, 1.0 / 9, 2.0 / 9, 3.0 / 9, 4.0 / 9, 5.0 / 9, 6.0 / 9, 7.0 / 9, 8.0 / 9, 1.0),
+    SC__B9(0, 0, 1.0 / 36, 3.0 / 36, 6.0 / 36, 10.0 / 36, 15.0 / 36, 21.0 / 36, 28.0 / 36, 1.0),
+    SC__B9(0, 0, 0, 1.0 / 84, 4.0 / 84, 10.0 / 84, 20.0 / 84, 35.0 / 84, 56.0 / 84, 1.0),
+    SC__B9(0, 0, 0, 0, 1.0 / 126, 5.0 / 126, 15.0 / 126, 35.0 / 126, 70.0 / 126, 1.0),
+    SC__B9(0, 0, 0, 0, 0, 1.0 / 126, 6.0 / 126, 21.0 / 126, 56.0 / 126, 1.0),
+    SC__B9(0, 0, 0, 0, 0, 0, 1.0 / 84, 7.0 / 84, 28.0 / 84, 1.0),
+    SC__B9(0, 0, 0, 0, 0, 0, 0, 1.0 / 36, 8.0 / 36, 1.0),
+    SC__B9(0, 0, 0, 0, 0, 0, 0, 0, 1.0 / 9, 1.0),
+    SC__B9(0, 0, 0, 0, 0, 0, 0, 0, 0, 1.0)};
+
+static void sc__bernstein(const double *Q, int deg, double *B)
+{
+    if (deg != 9) {
+        sc__poly_bernstein(Q, deg, B);
+        return;
+    }
+    sc__v8 lo = {0}, hi = {0};
+    for (int j = 0; j <= 9; j++) {
+        sc__v8 c0, c1;
+        memcpy(&c0, SC__BERN9[j], sizeof c0);
+        memcpy(&c1, SC__BERN9[j] + 8, sizeof c1);
+        lo += Q[j] * c0;
+        hi += Q[j] * c1;
+    }
+    memcpy(B, &lo, sizeof lo);
+    B[8] = hi[0], B[9] = hi[1];
+}
+
+/* Where q crosses a transfer function's control values (c(q) has a kink
+ * there, which Gauss-Kronrod would neither resolve nor see in its
+ * estimate): only the values inside q's bounds on the segment are
+ * searched.  Appends up to max points of (0, 1); returns their count. */
+static int sc__kinks(const sc_transfer *tf, const double *Q, int deg, double *t, int max)
+{
+    double B[SC_MAX_DEGREE + 1] = {Q[0]}, lo, hi;
+    sc__bernstein(Q, deg, B);
+    lo = hi = B[0];
+    for (int k = 1; k <= deg; k++) {
+        lo = B[k] < lo ? B[k] : lo;
+        hi = B[k] > hi ? B[k] : hi;
+    }
+    /* a value q passes by no more than Q's rounding is not a kink there:
+     * c(q) is then off its linear branch by at most slope times that */
+    double noise = 64 * DBL_EPSILON * sc__max(fabs(lo), fabs(hi));
+    int n = 0;
+    int32_t end = sc__tf_after(tf, hi, 0);
+    for (int32_t k = sc__tf_after(tf, lo, 1); k < end && n < max; k++) {
+        double v = tf->q[k], d = sc__max(noise, 64 * DBL_EPSILON * fabs(v));
+        if (v - d > lo && v + d < hi)
+            n += sc__poly_level_crossings(Q, B, deg, v, t + n, max - n);
+    }
+    return n;
+}
+
+static void sc__sort(double *a, int n)
+{
+    for (int i = 1; i < n; i++) { /* insertion: a handful of points */
+        double v = a[i];
+        int j = i - 1;
+        for (; j >= 0 && a[j] > v; j--)
+            a[j + 1] = a[j];
+        a[j + 1] = v;
+    }
+}
+
+/* One positive piece's integrand: q, tau = base + h A(t), the colour. */
+typedef struct sc__emit {
+    const double *Q, *A; /* q and its antiderivative (from t = 0), monomial */
+    int deg;
+    double base, h, sigma;
+    const double *CQ[3]; /* the colour volume's channels, or NULL */
+    int cdeg[3];
+    /* nc 1: between two control points, where the colour is linear in q,
+     * only scale (q - qm) times the absorbed light's density is integrated
+     * (docs/math.md); nc 3: the colour itself, channel by channel */
+    int nc;
+    double qm, scale;
+} sc__emit;
+
+/* The Kronrod rules in lanes: nodes on [-1, 1], the Kronrod weights and
+ * the embedded Gauss rule's (0 off its nodes), padded with zero weights
+ * at the centre.  K7 (with G3) is the first try on a piece: the integrand
+ * is smooth between kinks, and one K7 is often within the tolerance; K15
+ * (with G7) where it is not. */
+#define SC__K7_X 0.960491268708020283423507092629080, 0.774596669241483377035853079956480, \
+                 0.434243749346802558002071502844628
+#define SC__K7_W 0.104656226026467265193823857192073, 0.268488089868333440728569280666710, \
+                 0.401397414775962222905051818618432
+static const double K7X[8] = {-0.960491268708020283423507092629080,
+                              -0.774596669241483377035853079956480,
+                              -0.434243749346802558002071502844628, SC__K7_X, 0, 0};
+static const double K7W[8] = {SC__K7_W, SC__K7_W, 0.450916538658474142345110087045571, 0};
+static const double K7G[8] = {0, 0.555555555555555555555555555555556, 0,
+                              0, 0.555555555555555555555555555555556, 0,
+                              0.888888888888888888888888888888889, 0};
+/* K15 (with G7) from QUADPACK's halves: the negative nodes, the positive,
+ * the centre, one zero-weight pad. */
+static const double K15X[16] = {
+    -0.991455371120812639206854697526329, -0.949107912342758524526189684047851,
+    -0.864864423359769072789712788640926, -0.741531185599394439863864773280788,
+    -0.586087235467691130294144845693013, -0.405845151377397166906606412076961,
+    -0.207784955007898467600689403773245, 0.991455371120812639206854697526329,
+    0.949107912342758524526189684047851, 0.864864423359769072789712788640926,
+    0.741531185599394439863864773280788, 0.586087235467691130294144845693013,
+    0.405845151377397166906606412076961, 0.207784955007898467600689403773245,
+    0.0, 0.0};
+static const double K15W[16] = {
+    0.022935322010529224963732008058970, 0.063092092629978553290700663189204,
+    0.104790010322250183839876322541518, 0.140653259715525918745189590510238,
+    0.169004726639267902826583426598550, 0.190350578064785409913256402421014,
+    0.204432940075298892414161999234649, 0.022935322010529224963732008058970,
+    0.063092092629978553290700663189204, 0.104790010322250183839876322541518,
+    0.140653259715525918745189590510238, 0.169004726639267902826583426598550,
+    0.190350578064785409913256402421014, 0.204432940075298892414161999234649,
+    0.209482141084727828012999174891714, 0.0};
+static const double K15G[16] = {
+    0.0, 0.129484966168869693270611432679082,
+    0.0, 0.279705391489276667901467771423780,
+    0.0, 0.381830050505118944950369775488975,
+    0.0, 0.0,
+    0.129484966168869693270611432679082, 0.0,
+    0.279705391489276667901467771423780, 0.0,
+    0.381830050505118944950369775488975, 0.0,
+    0.417959183673469387755102040816327, 0.0};
+
+
+/* exp(x) for x <= 0 in every lane, in plain arithmetic (libm's exp is one
+ * call a node): x = k ln 2 + r with |r| <= ln 2 / 2 (Cody and Waite's
+ * two-part ln 2), exp(r) by its Taylor series to r^13 (truncation below
+ * 1e-17), 2^k put into the exponent bits.  Within 2 ulp of exp; 0 below
+ * -708, where 2^k would be subnormal (light below 1e-307 of the ray's). */
+static inline __attribute__((always_inline)) sc__v8 sc__exp_neg(sc__v8 x)
+{
+    const double shift = 0x1.8p52; /* adding it rounds x / ln 2 to an integer */
+    sc__v8 kf = x * 1.44269504088896338700 + shift, k = kf - shift;
+    sc__v8 r = (x - k * 6.93147180369123816490e-01) - k * 1.90821492927058770002e-10;
+    sc__v8 p = r * (1.0 / 6227020800.0) + 1.0 / 479001600.0;
+    p = p * r + 1.0 / 39916800.0;
+    p = p * r + 1.0 / 3628800.0;
+    p = p * r + 1.0 / 362880.0;
+    p = p * r + 1.0 / 40320.0;
+    p = p * r + 1.0 / 5040.0;
+    p = p * r + 1.0 / 720.0;
+    p = p * r + 1.0 / 120.0;
+    p = p * r + 1.0 / 24.0;
+    p = p * r + 1.0 / 6.0;
+    p = p * r + 0.5;
+    p = p * r + 1.0;
+    p = p * r + 1.0;
+    /* k in kf's low bits, two's complement: 2^k's exponent field */
+    sc__v8i bits = ((sc__v8i)kf + 1023) << 52;
+    sc__v8 v = p * (sc__v8)bits;
+    return (sc__v8)((sc__v8i)v & (sc__v8i)(x >= -708.0));
+}
+
+/* c (monomial, degree deg) at the 8 lanes of t; the cubic case's degrees
+ * (9 and 10) with constant bounds, unrolled. */
+static inline __attribute__((always_inline)) sc__v8 sc__horner_deg(const double *c, int deg,
+                                                                    sc__v8 t)
+{
+    sc__v8 v = t * 0 + c[deg];
+    for (int k = deg - 1; k >= 0; k--)
+        v = v * t + c[k];
+    return v;
+}
+
+static inline __attribute__((always_inline)) sc__v8 sc__horner8(const double *c, int deg, sc__v8 t)
+{
+    if (deg == 9)
+        return sc__horner_deg(c, 9, t);
+    if (deg == 10)
+        return sc__horner_deg(c, 10, t);
+    return sc__horner_deg(c, deg, t);
+}
+
+static inline __attribute__((always_inline)) double sc__hsum8(sc__v8 v)
+{
+    return ((v[0] + v[4]) + (v[2] + v[6])) + ((v[1] + v[5]) + (v[3] + v[7]));
+}
+
+/* The emission density at 8 nodes t (w: sigma q exp(-sigma tau) h, the
+ * absorbed light's; f: what the channels integrate). */
+static inline __attribute__((always_inline)) void sc__emit8(const sc__emit *e, int nc, sc__v8 t,
+                                                            sc__v8 f[3])
+{
+    const double sigma = e->sigma, h = e->h;
+    sc__v8 q = sc__horner8(e->Q, e->deg, t), A = sc__horner8(e->A, e->deg + 1, t);
+    sc__v8 x = sc__exp_neg((A * h + e->base) * -sigma);
+    /* q <= 0 only at a piece's end, rounded past its root */
+    sc__v8 w = (sc__v8)((sc__v8i)(q * x * (sigma * h)) & (sc__v8i)(q > 0));
+    if (nc == 1) {
+        f[0] = (q - e->qm) * w * e->scale;
+        return;
+    }
+    for (int c = 0; c < 3; c++)
+        f[c] = sc__horner8(e->CQ[c], e->cdeg[c], t) * w;
+}
+
+/* A Kronrod rule in V vectors of lanes (X, WK, WG: nodes, weights,
+ * embedded Gauss weights, 8 V each) on [a, b] for nc channels (constant
+ * where inlined, so the sums stay in registers): K into res, the largest
+ * |K - G| over the channels returned. */
+static inline __attribute__((always_inline)) double
+sc__kronrod_nc(const sc__emit *e, int nc, double a, double b, int V, const double *X,
+               const double *WK, const double *WG_, double res[3])
+{
+    double mid = 0.5 * (a + b), half = 0.5 * (b - a);
+    sc__v8 k[3] = {{0}, {0}, {0}}, g[3] = {{0}, {0}, {0}};
+    for (int v = 0; v < V; v++) {
+        sc__v8 x, wk, wg, f[3];
+        memcpy(&x, X + 8 * v, sizeof x);
+        memcpy(&wk, WK + 8 * v, sizeof wk);
+        memcpy(&wg, WG_ + 8 * v, sizeof wg);
+        sc__emit8(e, nc, x * half + mid, f);
+        for (int c = 0; c < nc; c++) {
+            k[c] += wk * f[c];
+            g[c] += wg * f[c];
+        }
+    }
+    double err = 0;
+    for (int c = 0; c < nc; c++) {
+        double kc = sc__hsum8(k[c]), gc = sc__hsum8(g[c]);
+        res[c] = half * kc;
+        double d = fabs(half * (kc - gc));
+        err = d > err ? d : err;
+    }
+    return err;
+}
+
+static double sc__kronrod(const sc__emit *e, double a, double b, int V, const double *X,
+                          const double *WK, const double *WG_, double res[3])
+{
+    if (e->nc == 1)
+        return V == 1 ? sc__kronrod_nc(e, 1, a, b, 1, X, WK, WG_, res)
+                      : sc__kronrod_nc(e, 1, a, b, 2, X, WK, WG_, res);
+    return sc__kronrod_nc(e, 3, a, b, V, X, WK, WG_, res);
+}
+
+/* Whether a rule's result r with estimate est on [a, b] stands: within
+ * tol, or at what rounding lets an estimate show (bisection cannot improve
+ * it), or the depth, the budget or the interval's width is spent. */
+static inline int sc__settled(const sc__emit *e, const double r[3], double est, double tol,
+                              int depth, int64_t budget, double a, double b)
+{
+    double mag = e->nc == 1 ? fabs(r[0]) : sc__max(fabs(r[0]), sc__max(fabs(r[1]), fabs(r[2])));
+    return est <= tol || est <= 64 * DBL_EPSILON * mag || depth >= SC__MAX_DEPTH || budget <= 0 ||
+           !(b - a > 1e-15);
+}
+
+/* Adaptive: [a, b] to within tol (absolute); adds into sum and *err,
+ * counting rules applied against *budget.  A piece gets K7 first; where
+ * its estimate (against G3, loose) is over, K15 on the whole piece, and
+ * only where that is over too, halves with K15. */
+static void sc__adapt(const sc__emit *e, double a, double b, double tol, int depth,
+                      int64_t *budget, double sum[3], double *err)
+{
+    double r[3], est;
+    if (depth == 0) {
+        est = sc__kronrod(e, a, b, 1, K7X, K7W, K7G, r);
+        (*budget)--;
+        if (!sc__settled(e, r, est, tol, depth, *budget, a, b)) {
+            est = sc__kronrod(e, a, b, 2, K15X, K15W, K15G, r);
+            (*budget)--;
+        }
+    } else {
+        est = sc__kronrod(e, a, b, 2, K15X, K15W, K15G, r);
+        (*budget)--;
+    }
+    if (sc__settled(e, r, est, tol, depth, *budget, a, b)) {
+        for (int c = 0; c < e->nc; c++)
+            sum[c] += r[c];
+        *err += est;
+        return;
+    }
+    double m = 0.5 * (a + b);
+    sc__adapt(e, a, m, 0.5 * tol, depth + 1, budget, sum, err);
+    sc__adapt(e, m, b, 0.5 * tol, depth + 1, budget, sum, err);
+}
+
+/* sc__seg_poly in this copy's instruction set: the cubic case in vectors
+ * where AVX2 makes them one register, else with constant orders. */
+static int sc__color_seg_poly(const double *P, ptrdiff_t si, ptrdiff_t sj, const int o[3],
+                              const double f0[3], const double L[3], double Q[SC_MAX_DEGREE + 1])
+{
+#if defined(__GNUC__) && defined(__AVX512F__)
+    if (o[0] == 4 && o[1] == 4 && o[2] == 4)
+        return sc__seg_poly_444w(P, si, sj, f0, L, Q);
+#elif defined(__GNUC__) && defined(__AVX2__)
+    if (o[0] == 4 && o[1] == 4 && o[2] == 4)
+        return sc__seg_poly_444v(P, si, sj, f0, L, Q);
+#endif
+    if (o[0] == 4 && o[1] == 4 && o[2] == 4)
+        return sc__seg_poly_orders(P, si, sj, 4, 4, 4, f0, L, Q);
+    return sc__seg_poly_orders(P, si, sj, o[0], o[1], o[2], f0, L, Q);
+}
+
+/* One cell segment of a ray: its positive pieces absorbed exactly and
+ * their emission added into I, the estimate into *err; *tau and *T (=
+ * exp(-sigma tau)) carried along the ray. */
+static void sc__color_segment(const sc__color_field *job, const sc__ray *r, const sc__segment *seg,
+                              double *tau, double *T, double I[3], double *err, int64_t *budget)
+{
+    const sc_volume *vol = job->vol;
+    const sc_color_opts *o = &job->o;
+    size_t ci = sc__color_cell(job, seg->cell);
+    double qhi = job->qmax[ci], qlo = -(double)job->qneg[ci]; /* the convex hull's */
+    if (qhi <= 0)
+        return; /* q <= 0 in the whole cell: empty */
+    double f0[3], L[3], Q[SC_MAX_DEGREE + 1], A[SC_MAX_DEGREE + 2];
+    double h = seg->s1 - seg->s0;
+    for (int a = 0; a < 3; a++) {
+        f0[a] = (r->p0[a] - seg->cell[a]) + seg->s0 * r->dp[a];
+        L[a] = h * r->dp[a];
+    }
+    int deg = 0;
+    if (qlo == qhi) {
+        /* every coefficient of the block is qhi (a padded block would have
+         * a 0 among them): q is that constant, the basis summing to 1 */
+        Q[0] = qhi;
+    } else {
+        double local[64];
+        ptrdiff_t si, sj;
+        const double *P = sc__block(vol, seg->cell, local, &si, &sj);
+        deg = sc__color_seg_poly(P, si, sj, vol->o, f0, L, Q);
+    }
+    static const double inv[SC_MAX_DEGREE + 1] = {1.0, 1.0 / 2, 1.0 / 3, 1.0 / 4, 1.0 / 5,
+                                                   1.0 / 6, 1.0 / 7, 1.0 / 8, 1.0 / 9, 1.0 / 10};
+    A[0] = 0;
+    for (int k = 0; k <= deg; k++)
+        A[k + 1] = Q[k] * inv[k];
+    const sc_transfer *tf = o->transfer;
+    /* a colour that is one constant over q's range in the cell (past the
+     * map's ends, or between equal points) emits c (T_a - T_b) exactly */
+    int flat = 0, inner = tf && sc__tf_after(tf, qhi, 0) > sc__tf_after(tf, qlo, 1);
+    double flat_c[3] = {0, 0, 0};
+    if (tf && !inner) {
+        /* no control value strictly inside (qlo, qhi): no kink either */
+        double c1[3];
+        sc_transfer_eval(tf, qlo, flat_c);
+        sc_transfer_eval(tf, qhi, c1);
+        flat = flat_c[0] == c1[0] && flat_c[1] == c1[1] && flat_c[2] == c1[2];
+    }
+    double cuts[SC__MAX_CUTS + 2];
+    /* with q >= 0 in the cell the clamped density is q itself: no cuts */
+    int nc = qlo >= 0 ? 0 : sc__poly_sign_changes(Q, deg, cuts + 1, SC__MAX_CHANGES);
+    if (inner)
+        nc += sc__kinks(tf, Q, deg, cuts + 1 + nc, SC__MAX_CUTS - nc);
+    cuts[0] = 0;
+    cuts[nc + 1] = 1;
+    sc__sort(cuts + 1, nc);
+    sc__emit e = {Q, A, deg, 0, h, job->sigma, {NULL, NULL, NULL}, {0, 0, 0}, 3, 0, 0};
+    double CQ[3][SC_MAX_DEGREE + 1], cm = job->cmax;
+    if (!tf) {
+        cm = 0;
+        for (int c = 0; c < 3; c++) {
+            double lc[64];
+            ptrdiff_t pi, pj;
+            const double *Pc = sc__block(o->color[c], seg->cell, lc, &pi, &pj);
+            e.cdeg[c] = sc__color_seg_poly(Pc, pi, pj, vol->o, f0, L, CQ[c]);
+            e.CQ[c] = CQ[c];
+            double m = job->cabs[c][ci]; /* the convex hull bounds each channel */
+            cm = m > cm ? m : cm;
+        }
+    }
+    for (int p = 0; p <= nc; p++) {
+        double ta = cuts[p], tb = cuts[p + 1];
+        if (!(tb > ta) || (qlo < 0 && !(sc__horner_at(Q, deg, 0.5 * (ta + tb)) > 0)))
+            continue; /* q <= 0: no density */
+        e.base = ta == 0 ? *tau : *tau - h * sc__horner_at(A, deg + 1, ta);
+        double tau_b = e.base + h * sc__horner_at(A, deg + 1, tb);
+        tau_b = tau_b > *tau ? tau_b : *tau;
+        double Ta = *T, Tb = exp(-job->sigma * tau_b);
+        if (flat) {
+            for (int c = 0; c < 3; c++)
+                I[c] += flat_c[c] * (Ta - Tb);
+        } else if (Ta > 0 && cm > 0) {
+            /* this piece's part of the tolerance: the light it absorbs (at
+             * least T's rounding), times the largest colour it can emit */
+            double share = o->tol * sc__max(Ta - Tb, 4 * DBL_EPSILON * Ta) * cm;
+            if (tf) {
+                /* between kinks c = c(qm) + beta (q - qm): c(qm) (Ta - Tb)
+                 * exactly, and beta times one integral of (q - qm) */
+                double qm = sc__horner_at(Q, deg, 0.5 * (ta + tb)), cq[3], beta[3], bmax = 0;
+                sc__transfer_at(tf, qm, cq, beta);
+                for (int c = 0; c < 3; c++) {
+                    I[c] += cq[c] * (Ta - Tb);
+                    bmax = sc__max(bmax, fabs(beta[c]));
+                }
+                if (bmax > 0 && deg > 0) { /* (q constant: q - qm = 0) */
+                    double J[3] = {0, 0, 0}; /* one channel used */
+                    e.nc = 1, e.qm = qm, e.scale = bmax;
+                    sc__adapt(&e, ta, tb, share, 0, budget, J, err);
+                    for (int c = 0; c < 3; c++)
+                        I[c] += beta[c] / bmax * J[0];
+                }
+            } else {
+                sc__adapt(&e, ta, tb, share, 0, budget, I, err);
+            }
+        }
+        *tau = tau_b;
+        *T = Tb;
+    }
+}
+
+/* The light so far and what it implies: T = exp(-sigma tau); the output. */
+static void sc__color_out(const sc__color_field *f, const sc__color_state *st, int stopped,
+                          double out[4], double *err_out)
+{
+    const double *B = f->o.background;
+    double T = exp(-f->sigma * st->tau);
+    for (int c = 0; c < 3; c++)
+        out[c] = st->I[c] + B[c] * T;
+    out[3] = 1 - T;
+    /* an early stop's tail: at most T c_max more light, and the
+     * background's share frozen at B T where the chord's end has B T_end */
+    double bmax = sc__max(fabs(B[0]), sc__max(fabs(B[1]), fabs(B[2])));
+    if (err_out)
+        *err_out = st->err + (stopped ? T * (f->cmax + bmax) : 0);
+}
+
+/* Whether a ray may stop with this state: what is left can add at most
+ * T (c_max + |B|); stop once that is a hundredth of the tolerance of the
+ * light so far. */
+static int sc__color_done(const sc__color_field *f, const sc__color_state *st, double T)
+{
+    const double *B = f->o.background;
+    double bmax = sc__max(fabs(B[0]), sc__max(fabs(B[1]), fabs(B[2])));
+    double big = sc__max(fabs(st->I[0]), sc__max(fabs(st->I[1]), fabs(st->I[2])));
+    return T == 0 || T * (f->cmax + bmax) <= 0.01 * f->o.tol * big;
+}
+
+#endif
