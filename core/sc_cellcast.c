@@ -295,8 +295,6 @@ static inline void sc__lanes_flush(const sc__power_block *B, const int o[3], int
     L->n = 0;
 }
 
-static inline int sc__floor_i(double x) { return (int)floor(x); }
-
 /* The B-spline block of the cell being swept, fetched at its first hit
  * search (the power form is for tau only). */
 typedef struct sc__hit_block {
@@ -417,68 +415,19 @@ static void sc__cellcast_tile_k(const sc__cellcast_view *v, sc__cellcast_scratch
                           : (dp[0] == 0 && dp[1] == 0) ? 2 : -1;
         const int C1 = vol->cell_hi[1] - vol->cell_lo[1] + 1;
         const int C2 = vol->cell_hi[2] - vol->cell_lo[2] + 1;
-        /* the tile's cells per axis (a margin for rounding), and the
-         * sweep's bounds and directions */
-        int clo[3], chi[3], step[3], from[3], to[3];
-        for (int a = 0; a < 3; a++) {
-            clo[a] = sc__floor_i(ext_lo[a] - 1e-9);
-            chi[a] = sc__floor_i(ext_hi[a] + 1e-9);
-            clo[a] = clo[a] < vol->cell_lo[a] ? vol->cell_lo[a] : clo[a];
-            chi[a] = chi[a] > vol->cell_hi[a] ? vol->cell_hi[a] : chi[a];
-        }
-        for (int k = 0; k < 3; k++) {
-            int a = v->axis[k];
-            step[k] = dp[a] < 0 ? -1 : 1;
-            from[k] = step[k] > 0 ? clo[a] : chi[a];
-            to[k] = step[k] > 0 ? chi[a] + 1 : clo[a] - 1;
-        }
-        const int A0 = v->axis[0], A1 = v->axis[1], A2 = v->axis[2];
-        /* pixel coordinates of a cell's corner, and the spread over the
-         * cell of each (the positive and negative parts of pix) */
-        double spread_lo[2], spread_hi[2];
-        for (int r = 0; r < 2; r++) {
-            spread_lo[r] = spread_hi[r] = 0;
-            for (int a = 0; a < 3; a++) {
-                double m = v->pix[r][a];
-                spread_lo[r] += m < 0 ? m : 0;
-                spread_hi[r] += m > 0 ? m : 0;
-            }
-        }
-        /* the lines of the tile's corner pixels bound its rays */
-        double corner[4][3];
-        const int cx[4] = {x0, x1 - 1, x0, x1 - 1}, cy[4] = {y0, y0, y1 - 1, y1 - 1};
-        for (int q = 0; q < 4; q++)
-            sc__pixel_p0(vol, v->cam, cx[q], cy[q], corner[q]);
+        sc__sweep sw;
+        sc__sweep_make(v, x0, y0, x1, y1, ext_lo, ext_hi, dp, &sw);
+        const int A0 = sw.axis[0], A1 = sw.axis[1], A2 = sw.axis[2];
         sc__lanes L;
         memset(&L, 0, sizeof L);
         sc__power_block B;
         double local[64];
-        for (int i = from[0]; i != to[0]; i += step[0]) {
-            /* the slab i of the major axis: its cells on the other two
-             * axes from the corner lines at the slab's two planes */
-            int lo1 = INT32_MAX, hi1 = INT32_MIN, lo2 = INT32_MAX, hi2 = INT32_MIN;
-            for (int q = 0; q < 4; q++)
-                for (int e = 0; e < 2; e++) {
-                    double t = (i + e - corner[q][A0]) * inv_dp[A0];
-                    int c1 = sc__floor_i(corner[q][A1] + t * dp[A1] - 1e-9 * (1 + fabs(t)));
-                    int d1 = sc__floor_i(corner[q][A1] + t * dp[A1] + 1e-9 * (1 + fabs(t)));
-                    int c2 = sc__floor_i(corner[q][A2] + t * dp[A2] - 1e-9 * (1 + fabs(t)));
-                    int d2 = sc__floor_i(corner[q][A2] + t * dp[A2] + 1e-9 * (1 + fabs(t)));
-                    lo1 = c1 < lo1 ? c1 : lo1;
-                    hi1 = d1 > hi1 ? d1 : hi1;
-                    lo2 = c2 < lo2 ? c2 : lo2;
-                    hi2 = d2 > hi2 ? d2 : hi2;
-                }
-            lo1 = lo1 < clo[A1] ? clo[A1] : lo1;
-            hi1 = hi1 > chi[A1] ? chi[A1] : hi1;
-            lo2 = lo2 < clo[A2] ? clo[A2] : lo2;
-            hi2 = hi2 > chi[A2] ? chi[A2] : hi2;
-            if (lo1 > hi1 || lo2 > hi2)
+        for (int i = sw.from[0]; i != sw.to[0]; i += sw.step[0]) {
+            int f1, t1, f2, t2;
+            if (!sc__sweep_slab(&sw, dp, inv_dp, i, &f1, &t1, &f2, &t2))
                 continue;
-            int f1 = step[1] > 0 ? lo1 : hi1, t1 = step[1] > 0 ? hi1 + 1 : lo1 - 1;
-            int f2 = step[2] > 0 ? lo2 : hi2, t2 = step[2] > 0 ? hi2 + 1 : lo2 - 1;
-            for (int j = f1; j != t1; j += step[1])
-                for (int k = f2; k != t2; k += step[2]) {
+            for (int j = f1; j != t1; j += sw.step[1])
+                for (int k = f2; k != t2; k += sw.step[2]) {
                     int c[3];
                     c[A0] = i;
                     c[A1] = j;
@@ -493,18 +442,8 @@ static void sc__cellcast_tile_k(const sc__cellcast_view *v, sc__cellcast_scratch
                     if (zero && !(search && hlevel <= 0))
                         continue;
                     /* the pixels whose rays can cross the cell */
-                    double rel[3];
-                    for (int a = 0; a < 3; a++)
-                        rel[a] = c[a] - v->P00[a];
-                    double pc = sc__dot3(v->pix[0], rel), pr = sc__dot3(v->pix[1], rel);
-                    int px0 = (int)ceil(pc + spread_lo[0] - 1e-6) - x0;
-                    int px1 = (int)floor(pc + spread_hi[0] + 1e-6) - x0;
-                    int py0 = (int)ceil(pr + spread_lo[1] - 1e-6) - y0;
-                    int py1 = (int)floor(pr + spread_hi[1] + 1e-6) - y0;
-                    px0 = px0 < 0 ? 0 : px0;
-                    py0 = py0 < 0 ? 0 : py0;
-                    px1 = px1 > tw - 1 ? tw - 1 : px1;
-                    py1 = py1 > y1 - y0 - 1 ? y1 - y0 - 1 : py1;
+                    int px0, px1, py0, py1;
+                    sc__sweep_pixels(v, &sw, c, &px0, &px1, &py0, &py1);
                     int made = 0;
                     sc__hit_block hb;
                     hb.made = 0;

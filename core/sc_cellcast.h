@@ -107,6 +107,108 @@ static inline int sc__cell_segment(const sc_volume *vol, const double p0[3], con
  * computes it (whether or not the ray meets D). */
 void sc__pixel_p0(const sc_volume *vol, const sc_camera *cam, int col, int row, double p0[3]);
 
+/* A tile's sweep: its cells per axis (clo..chi, from the extent of its
+ * rays' chords, a margin for rounding), the sweep's order (axis[k]
+ * outermost first, each from[k] to to[k] by step[k], the direction the
+ * rays travel), and what bounds the pixels a cell's rays can come from:
+ * the lines of the tile's corner pixels and the spread of pixel
+ * coordinates over a cell. */
+typedef struct sc__sweep {
+    int clo[3], chi[3];
+    int step[3], from[3], to[3], axis[3];
+    double spread_lo[2], spread_hi[2];
+    double corner[4][3];
+    int x0, y0, tw, th;
+} sc__sweep;
+
+static inline int sc__floor_i(double x) { return (int)floor(x); }
+
+static inline void sc__sweep_make(const sc__cellcast_view *v, int x0, int y0, int x1, int y1,
+                                  const double ext_lo[3], const double ext_hi[3],
+                                  const double dp[3], sc__sweep *sw)
+{
+    const sc_volume *vol = v->vol;
+    for (int a = 0; a < 3; a++) {
+        int lo = sc__floor_i(ext_lo[a] - 1e-9), hi = sc__floor_i(ext_hi[a] + 1e-9);
+        sw->clo[a] = lo < vol->cell_lo[a] ? vol->cell_lo[a] : lo;
+        sw->chi[a] = hi > vol->cell_hi[a] ? vol->cell_hi[a] : hi;
+    }
+    for (int k = 0; k < 3; k++) {
+        int a = v->axis[k];
+        sw->axis[k] = a;
+        sw->step[k] = dp[a] < 0 ? -1 : 1;
+        sw->from[k] = sw->step[k] > 0 ? sw->clo[a] : sw->chi[a];
+        sw->to[k] = sw->step[k] > 0 ? sw->chi[a] + 1 : sw->clo[a] - 1;
+    }
+    for (int r = 0; r < 2; r++) {
+        sw->spread_lo[r] = sw->spread_hi[r] = 0;
+        for (int a = 0; a < 3; a++) {
+            double m = v->pix[r][a];
+            sw->spread_lo[r] += m < 0 ? m : 0;
+            sw->spread_hi[r] += m > 0 ? m : 0;
+        }
+    }
+    const int cx[4] = {x0, x1 - 1, x0, x1 - 1}, cy[4] = {y0, y0, y1 - 1, y1 - 1};
+    for (int q = 0; q < 4; q++)
+        sc__pixel_p0(vol, v->cam, cx[q], cy[q], sw->corner[q]);
+    sw->x0 = x0;
+    sw->y0 = y0;
+    sw->tw = x1 - x0;
+    sw->th = y1 - y0;
+}
+
+/* Slab i of the sweep's outermost axis: its cells on the other two axes,
+ * from the corner lines at the slab's two planes, in sweep order (j from
+ * *f1 to *t1, k from *f2 to *t2, by step[1] and step[2]); 0 if none. */
+static inline int sc__sweep_slab(const sc__sweep *sw, const double dp[3], const double inv_dp[3],
+                                 int i, int *f1, int *t1, int *f2, int *t2)
+{
+    const int A0 = sw->axis[0], A1 = sw->axis[1], A2 = sw->axis[2];
+    int lo1 = INT32_MAX, hi1 = INT32_MIN, lo2 = INT32_MAX, hi2 = INT32_MIN;
+    for (int q = 0; q < 4; q++)
+        for (int e = 0; e < 2; e++) {
+            const double *cq = sw->corner[q];
+            double t = (i + e - cq[A0]) * inv_dp[A0], m = 1e-9 * (1 + fabs(t));
+            int c1 = sc__floor_i(cq[A1] + t * dp[A1] - m), d1 = sc__floor_i(cq[A1] + t * dp[A1] + m);
+            int c2 = sc__floor_i(cq[A2] + t * dp[A2] - m), d2 = sc__floor_i(cq[A2] + t * dp[A2] + m);
+            lo1 = c1 < lo1 ? c1 : lo1;
+            hi1 = d1 > hi1 ? d1 : hi1;
+            lo2 = c2 < lo2 ? c2 : lo2;
+            hi2 = d2 > hi2 ? d2 : hi2;
+        }
+    lo1 = lo1 < sw->clo[A1] ? sw->clo[A1] : lo1;
+    hi1 = hi1 > sw->chi[A1] ? sw->chi[A1] : hi1;
+    lo2 = lo2 < sw->clo[A2] ? sw->clo[A2] : lo2;
+    hi2 = hi2 > sw->chi[A2] ? sw->chi[A2] : hi2;
+    if (lo1 > hi1 || lo2 > hi2)
+        return 0;
+    *f1 = sw->step[1] > 0 ? lo1 : hi1;
+    *t1 = sw->step[1] > 0 ? hi1 + 1 : lo1 - 1;
+    *f2 = sw->step[2] > 0 ? lo2 : hi2;
+    *t2 = sw->step[2] > 0 ? hi2 + 1 : lo2 - 1;
+    return 1;
+}
+
+/* The tile's pixels (relative to its corner, inclusive) whose rays can
+ * cross cell c: the cell's shadow, a margin for rounding, clipped. */
+static inline void sc__sweep_pixels(const sc__cellcast_view *v, const sc__sweep *sw,
+                                    const int c[3], int *px0, int *px1, int *py0, int *py1)
+{
+    double rel[3];
+    for (int a = 0; a < 3; a++)
+        rel[a] = c[a] - v->P00[a];
+    double pc = sc__dot3(v->pix[0], rel), pr = sc__dot3(v->pix[1], rel);
+    int x0 = (int)ceil(pc + sw->spread_lo[0] - 1e-6) - sw->x0;
+    int x1 = (int)floor(pc + sw->spread_hi[0] + 1e-6) - sw->x0;
+    int y0 = (int)ceil(pr + sw->spread_lo[1] - 1e-6) - sw->y0;
+    int y1 = (int)floor(pr + sw->spread_hi[1] + 1e-6) - sw->y0;
+    *px0 = x0 < 0 ? 0 : x0;
+    *py0 = y0 < 0 ? 0 : y0;
+    *px1 = x1 > sw->tw - 1 ? sw->tw - 1 : x1;
+    *py1 = y1 > sw->th - 1 ? sw->th - 1 : y1;
+}
+
+
 /* Set up v (without shading: set rule, hitmax and light for it); 0 if the
  * view is not one the cell path serves (perspective, a degenerate
  * direction). */
