@@ -18,4 +18,5 @@ endif()
 splinecast_add_objects(splinecast_core)
 # The ray walk with its segment integration, the cell-major render and
 # the coloured integration along a ray: one copy per instruction set.
-splinecast_add_kernels(splinecast_core sc_raycast.c sc_cellcast.c sc_color_ray.c)
+splinecast_add_kernels(splinecast_core sc_raycast.c sc_cellcast.c sc_color_ray.c
+  sc_color_cells.c)

@@ -354,8 +354,40 @@ void sc__color_field_free(sc__color_field *f)
     memset(f, 0, sizeof *f);
 }
 
+/* A tile of the cell path (sc_color_cells.c). */
+typedef struct sc__color_tiles {
+    const sc__color_field *f;
+    const sc__cellcast_view *v;
+    sc__color_scratch *scratch; /* one a worker */
+    double *rgba, *err;
+    int32_t w, h;
+    int tiles_x;
+} sc__color_tiles;
+
+static sc_status sc__color_tile_task(void *p, size_t tile, int worker)
+{
+    const sc__color_tiles *t = p;
+    int x0 = (int)(tile % (size_t)t->tiles_x) * SC__CELL_TILE;
+    int y0 = (int)(tile / (size_t)t->tiles_x) * SC__CELL_TILE;
+    int x1 = x0 + SC__CELL_TILE < t->w ? x0 + SC__CELL_TILE : t->w;
+    int y1 = y0 + SC__CELL_TILE < t->h ? y0 + SC__CELL_TILE : t->h;
+    sc__color_tile(t->f, t->v, &t->scratch[worker], x0, y0, x1, y1, t->rgba, t->err, t->w);
+    return SC_OK;
+}
+
+/* Below this many rays through a cell the sweep's work per cell (the
+ * tile's frustum is swept whole) costs more than the walks it replaces
+ * (docs/performance.md, "Coloured volumes"). */
+#define SC__COLOR_CELLS_MIN_RAYS 1.0
+
 sc_status sc_render_color(const sc_volume *vol, const sc_camera *cam, const sc_color_opts *opts,
                           double *rgba, double *err)
+{
+    return sc__render_color_path(vol, cam, opts, rgba, err, SC__RENDER_AUTO);
+}
+
+sc_status sc__render_color_path(const sc_volume *vol, const sc_camera *cam,
+                                const sc_color_opts *opts, double *rgba, double *err, int path)
 {
     if (!vol || !cam || !opts || !rgba)
         return sc__fail(vol ? vol->ctx : NULL, SC_INVALID_ARGUMENT,
@@ -366,11 +398,34 @@ sc_status sc_render_color(const sc_volume *vol, const sc_camera *cam, const sc_c
         return st;
     sc_camera_info ci;
     sc_camera_get_info(cam, &ci);
+    sc__cellcast_view v;
+    int have_cells = sc__cellcast_view_make(vol, cam, NULL, &v);
+    if (path == SC__RENDER_AUTO)
+        path = have_cells && v.rays_per_cell >= SC__COLOR_CELLS_MIN_RAYS ? SC__RENDER_CELLS
+                                                                         : SC__RENDER_RAYS;
+    if (!have_cells)
+        path = SC__RENDER_RAYS; /* perspective: what the cell path does not serve */
     sc__color_job job = {&f, cam, rgba, err, ci.width};
     sc__parallel par = {(size_t)ci.height, f.o.threads, sc__color_row, &job, f.o.progress,
                         f.o.progress_user, "color render"};
+    sc__color_tiles tiles = {&f, &v, NULL, rgba, err, ci.width, ci.height,
+                             (ci.width + SC__CELL_TILE - 1) / SC__CELL_TILE};
+    if (path == SC__RENDER_CELLS) {
+        size_t count = (size_t)tiles.tiles_x * ((ci.height + SC__CELL_TILE - 1) / SC__CELL_TILE);
+        int nw = sc__parallel_workers(f.o.threads, count);
+        tiles.scratch = sc__alloc(vol->ctx, (size_t)nw * sizeof *tiles.scratch);
+        if (!tiles.scratch) {
+            sc__color_field_free(&f);
+            return sc__fail(vol->ctx, SC_OUT_OF_MEMORY,
+                            "color render: no memory for %d tiles' scratch (%zu bytes each)", nw,
+                            sizeof *tiles.scratch);
+        }
+        par.count = count;
+        par.run = sc__color_tile_task;
+        par.job = &tiles;
+    }
     st = sc__parallel_for(vol->ctx, &par);
+    sc__free(vol->ctx, tiles.scratch);
     sc__color_field_free(&f);
     return st;
 }
-

@@ -3,6 +3,7 @@
 #ifndef SC_COLOR_H
 #define SC_COLOR_H
 
+#include "sc_cellcast.h"
 #include "sc_internal.h"
 #include "splinecast_color.h"
 
@@ -99,5 +100,31 @@ typedef struct sc__color_kernels {
  * render or a session. */
 void sc__color_pixel(const sc__color_field *f, const sc_camera *cam, int32_t col, int32_t row,
                      double out[4], double *err);
+
+/* The coloured render cell by cell (sc_color_cells.c), for orthographic
+ * views: a tile's pixels [x0, x1) x [y0, y1) of a width-wide image into
+ * rgba (4 a pixel) and err (may be NULL), the ray path's bits.  Per-worker
+ * scratch: */
+typedef struct sc__color_scratch {
+    double p0[3][SC__CELL_TILE * SC__CELL_TILE];
+    double sa[SC__CELL_TILE * SC__CELL_TILE], sb[SC__CELL_TILE * SC__CELL_TILE];
+    sc__color_state st[SC__CELL_TILE * SC__CELL_TILE];
+    double T[SC__CELL_TILE * SC__CELL_TILE];
+    int64_t budget[SC__CELL_TILE * SC__CELL_TILE];
+    unsigned char live[SC__CELL_TILE * SC__CELL_TILE], stopped[SC__CELL_TILE * SC__CELL_TILE];
+    double dp[3], inv_dp[3];
+} sc__color_scratch;
+void sc__color_tile(const sc__color_field *f, const sc__cellcast_view *v, sc__color_scratch *s,
+                    int x0, int y0, int x1, int y1, double *rgba, double *err, int32_t width);
+typedef struct sc__color_cells_kernels {
+    void (*tile)(const sc__color_field *f, const sc__cellcast_view *v, sc__color_scratch *s,
+                 int x0, int y0, int x1, int y1, double *rgba, double *err, int32_t width);
+} sc__color_cells_kernels;
+
+/* sc_render_color with its path chosen (SC__RENDER_AUTO, _RAYS or _CELLS
+ * of sc_cellcast.h; CELLS falls back to rays where it does not serve:
+ * perspective), for the tests and benchmarks. */
+sc_status sc__render_color_path(const sc_volume *vol, const sc_camera *cam,
+                                const sc_color_opts *opts, double *rgba, double *err, int path);
 
 #endif

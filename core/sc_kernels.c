@@ -8,6 +8,7 @@
 SC__KERNEL_DECLARE(sc__raycast_kernels, sc__raycast);
 SC__KERNEL_DECLARE(sc__cellcast_kernels, sc__cellcast);
 SC__KERNEL_DECLARE(sc__color_kernels, sc__colorcast);
+SC__KERNEL_DECLARE(sc__color_cells_kernels, sc__colorcells);
 
 void sc__cellcast_tile(const sc__cellcast_view *v, sc__cellcast_scratch *s, int x0, int y0,
                        int x1, int y1, sc_image *img)
@@ -35,4 +36,10 @@ void sc__color_ray(const sc__color_field *f, const sc_camera *cam, int32_t col, 
                    double out[4], double *err)
 {
     SC__KERNEL_PICK(sc__colorcast)->ray(f, cam, col, row, mk, box_lo, box_hi, out, err);
+}
+
+void sc__color_tile(const sc__color_field *f, const sc__cellcast_view *v, sc__color_scratch *s,
+                    int x0, int y0, int x1, int y1, double *rgba, double *err, int32_t width)
+{
+    SC__KERNEL_PICK(sc__colorcells)->tile(f, v, s, x0, y0, x1, y1, rgba, err, width);
 }

@@ -4,6 +4,7 @@
  * with sheared placements and axis views, images identical for any thread
  * count, the fallbacks, and both against the independent reference. */
 #include "sc_cellcast.h"
+#include "sc_color.h"
 #include "sc_raycast.h"
 #include "sc_cpu.h"
 #include "sc_traverse.h"
@@ -369,5 +370,116 @@ void test_cell_bounds_brute_force(void)
     }
     fprintf(stderr, "  %ld cell bounds checked\n", cells);
     CHECK(cells > 1000);
+    sc_context_destroy(ctx);
+}
+
+/* The coloured render cell by cell is the ray path's, bit for bit (the
+ * same segments, in ray order, integrated by the same code from the same
+ * state): colour and estimate over orders, domains, data with negative and
+ * empty cells, placements, axis and oblique views, an opacity at which
+ * rays stop early, a background, a colour volume, and any thread count;
+ * forced onto a perspective view, it is the ray path. */
+static void color_both_paths(sc_context *ctx, const sc_volume *vol, const sc_camera *cam,
+                             const sc_color_opts *o, int w, int h, int *stopped)
+{
+    size_t np = (size_t)w * h;
+    double *ca = malloc(4 * np * sizeof *ca), *cb = malloc(4 * np * sizeof *cb);
+    double *ea = malloc(np * sizeof *ea), *eb = malloc(np * sizeof *eb);
+    CHECK_OK(sc__render_color_path(vol, cam, o, ca, ea, SC__RENDER_CELLS));
+    CHECK_OK(sc__render_color_path(vol, cam, o, cb, eb, SC__RENDER_RAYS));
+    CHECK(memcmp(ca, cb, 4 * np * sizeof *ca) == 0);
+    CHECK(memcmp(ea, eb, np * sizeof *ea) == 0);
+    double lit = 0;
+    for (size_t x = 0; x < np; x++) {
+        lit += ca[4 * x + 3] > 0.05;
+        /* an early stop leaves a tail estimate of T (c_max + |B|) */
+        *stopped += ca[4 * x + 3] > 1 - 1e-6;
+    }
+    CHECK(lit > np / 20.0);
+    (void)ctx;
+    free(ca);
+    free(cb);
+    free(ea);
+    free(eb);
+}
+
+void test_cell_color_equals_rays(void)
+{
+    sc_context *ctx = sc_context_create(NULL);
+    const double tq[4] = {0, 30, 60, 100};
+    const double trgb[12] = {0, 0, 0, 0.9, 0.2, 0.1, 0.2, 0.8, 0.3, 1, 1, 1};
+    sc_transfer tf = {4, tq, trgb, 1.0};
+    int stopped = 0, cases = 0;
+    for (int oi = 0; oi < 2; oi++)
+        for (int kind = 0; kind < 3; kind++)
+            for (int ax = 0; ax < 4; ax++) {
+                int n = 14, dom = (oi + ax) % 2, sheared = (kind + ax) % 2;
+                sc_volume *vol = cells_volume(ctx, n, ORDERS[oi],
+                                              dom ? SC_DOMAIN_FULL : SC_DOMAIN_VALID, kind,
+                                              sheared, 300 + 7 * oi + 3 * kind + ax);
+                sc_camera *cam = test_camera(ctx, vol, 90, 70, AXES[ax], DIR);
+                sc_color_opts o;
+                sc_color_opts_init(&o);
+                o.transfer = &tf;
+                o.tol = ax == 1 ? 1e-9 : 1e-6;
+                o.sigma = kind == 2 ? 0.5 : 0.004; /* dense sparse blobs stop rays */
+                o.background[0] = 0.1, o.background[2] = -0.2;
+                o.threads = 1 + (ax % 2);
+                color_both_paths(ctx, vol, cam, &o, 90, 70, &stopped);
+                cases++;
+                if (oi == 0 && kind == 0 && (ax == 0 || ax == 3)) { /* a colour volume */
+                    sc_volume *ch[3];
+                    for (int c = 0; c < 3; c++)
+                        ch[c] = cells_volume(ctx, n, ORDERS[oi],
+                                             dom ? SC_DOMAIN_FULL : SC_DOMAIN_VALID, c == 1,
+                                             sheared, 400 + c);
+                    o.transfer = NULL;
+                    for (int c = 0; c < 3; c++)
+                        o.color[c] = ch[c];
+                    o.sigma = 0.01;
+                    color_both_paths(ctx, vol, cam, &o, 90, 70, &stopped);
+                    for (int c = 0; c < 3; c++)
+                        sc_volume_destroy(ch[c]);
+                }
+                sc_camera_destroy(cam);
+                sc_volume_destroy(vol);
+            }
+    fprintf(stderr, "  colour cells vs rays: %d views bit for bit, %d pixels stopped early\n",
+            cases, stopped);
+    CHECK(stopped > 1000);
+    /* any thread count: the same bytes */
+    const int o3[3] = {4, 4, 4};
+    sc_volume *vol = cells_volume(ctx, 20, o3, SC_DOMAIN_VALID, 0, 1, 91);
+    sc_camera *cam = test_camera(ctx, vol, 150, 130, NULL, DIR);
+    size_t np = 150 * 130;
+    double *ref = malloc(4 * np * sizeof *ref), *got = malloc(4 * np * sizeof *got);
+    sc_color_opts o;
+    sc_color_opts_init(&o);
+    o.transfer = &tf;
+    o.sigma = 0.002;
+    o.threads = 1;
+    CHECK_OK(sc__render_color_path(vol, cam, &o, ref, NULL, SC__RENDER_CELLS));
+    for (int t = 2; t <= 3; t++) {
+        o.threads = t;
+        CHECK_OK(sc_render_color(vol, cam, &o, got, NULL)); /* the default: cells here */
+        CHECK(memcmp(ref, got, 4 * np * sizeof *ref) == 0);
+    }
+    /* perspective: forced cells are the rays */
+    sc_camera_desc cd;
+    sc_camera_desc_init(&cd, 150, 130);
+    cd.projection = SC_PERSPECTIVE;
+    cd.eye[0] = 40, cd.eye[1] = 35, cd.eye[2] = -30;
+    cd.flags |= SC_CAMERA_HAS_TARGET;
+    cd.target[0] = cd.target[1] = cd.target[2] = 10;
+    sc_camera *persp = NULL;
+    CHECK_OK(sc_camera_create(ctx, &cd, vol, &persp));
+    CHECK_OK(sc__render_color_path(vol, persp, &o, ref, NULL, SC__RENDER_CELLS));
+    CHECK_OK(sc__render_color_path(vol, persp, &o, got, NULL, SC__RENDER_RAYS));
+    CHECK(memcmp(ref, got, 4 * np * sizeof *ref) == 0);
+    sc_camera_destroy(persp);
+    free(ref);
+    free(got);
+    sc_camera_destroy(cam);
+    sc_volume_destroy(vol);
     sc_context_destroy(ctx);
 }

@@ -70,6 +70,7 @@
     X(cell_render_threads_and_fallbacks) \
     X(cell_shading_equals_rays)   \
     X(cell_bounds_brute_force)    \
+    X(cell_color_equals_rays)     \
     X(fptable_weights_match_exact) \
     X(fptable_error_converges)    \
     X(table_store_sessions)       \
