@@ -376,9 +376,17 @@ static sc_status sc__color_tile_task(void *p, size_t tile, int worker)
 }
 
 /* Below this many rays through a cell the sweep's work per cell (the
- * tile's frustum is swept whole) costs more than the walks it replaces
- * (docs/performance.md, "Coloured volumes"). */
-#define SC__COLOR_CELLS_MIN_RAYS 1.0
+ * tile's frustum is swept whole) costs more than the walks it replaces:
+ * on the chair at 121^3 (tests/bench/bench_color_cells.c, 1 and 2
+ * threads) cells / rays took 1.04-1.07 at 0.85 rays a cell, 0.63-0.95 at
+ * 1.92 and 0.76-0.89 at 13.6 (512x512); docs/performance.md. */
+#define SC__COLOR_CELLS_MIN_RAYS 1.5
+
+int sc__color_path_default(const sc__cellcast_view *v)
+{
+    return v && v->rays_per_cell >= SC__COLOR_CELLS_MIN_RAYS ? SC__RENDER_CELLS
+                                                             : SC__RENDER_RAYS;
+}
 
 sc_status sc_render_color(const sc_volume *vol, const sc_camera *cam, const sc_color_opts *opts,
                           double *rgba, double *err)
@@ -401,8 +409,7 @@ sc_status sc__render_color_path(const sc_volume *vol, const sc_camera *cam,
     sc__cellcast_view v;
     int have_cells = sc__cellcast_view_make(vol, cam, NULL, &v);
     if (path == SC__RENDER_AUTO)
-        path = have_cells && v.rays_per_cell >= SC__COLOR_CELLS_MIN_RAYS ? SC__RENDER_CELLS
-                                                                         : SC__RENDER_RAYS;
+        path = sc__color_path_default(have_cells ? &v : NULL);
     if (!have_cells)
         path = SC__RENDER_RAYS; /* perspective: what the cell path does not serve */
     sc__color_job job = {&f, cam, rgba, err, ci.width};

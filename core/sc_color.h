@@ -124,6 +124,9 @@ typedef struct sc__color_cells_kernels {
 /* sc_render_color with its path chosen (SC__RENDER_AUTO, _RAYS or _CELLS
  * of sc_cellcast.h; CELLS falls back to rays where it does not serve:
  * perspective), for the tests and benchmarks. */
+/* The path SC__RENDER_AUTO takes for view v (NULL: the cell path cannot
+ * serve it). */
+int sc__color_path_default(const sc__cellcast_view *v);
 sc_status sc__render_color_path(const sc_volume *vol, const sc_camera *cam,
                                 const sc_color_opts *opts, double *rgba, double *err, int path);
 

@@ -461,9 +461,18 @@ void test_cell_color_equals_rays(void)
     CHECK_OK(sc__render_color_path(vol, cam, &o, ref, NULL, SC__RENDER_CELLS));
     for (int t = 2; t <= 3; t++) {
         o.threads = t;
-        CHECK_OK(sc_render_color(vol, cam, &o, got, NULL)); /* the default: cells here */
+        CHECK_OK(sc_render_color(vol, cam, &o, got, NULL));
         CHECK(memcmp(ref, got, 4 * np * sizeof *ref) == 0);
     }
+    /* the default: cells with enough rays through a cell, else rays */
+    sc__cellcast_view v;
+    CHECK(sc__cellcast_view_make(vol, cam, NULL, &v) && v.rays_per_cell > 10);
+    CHECK(sc__color_path_default(&v) == SC__RENDER_CELLS);
+    sc_camera *small = test_camera(ctx, vol, 24, 20, NULL, DIR);
+    CHECK(sc__cellcast_view_make(vol, small, NULL, &v) && v.rays_per_cell < 1);
+    CHECK(sc__color_path_default(&v) == SC__RENDER_RAYS);
+    CHECK(sc__color_path_default(NULL) == SC__RENDER_RAYS);
+    sc_camera_destroy(small);
     /* perspective: forced cells are the rays */
     sc_camera_desc cd;
     sc_camera_desc_init(&cd, 150, 130);
