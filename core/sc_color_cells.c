@@ -65,6 +65,7 @@ static void sc__color_tile_k(const sc__color_field *f, const sc__cellcast_view *
         sc__sweep_make(v, x0, y0, x1, y1, ext_lo, ext_hi, dp, &sw);
         const int A0 = sw.axis[0], A1 = sw.axis[1], A2 = sw.axis[2];
         sc__ray r;
+        sc__color_cellinfo cell; /* what every ray through the cell shares */
         memcpy(r.dp, dp, sizeof r.dp);
         memcpy(r.inv_dp, inv_dp, sizeof r.inv_dp);
         for (int i = sw.from[0]; i != sw.to[0] && live > 0; i += sw.step[0]) {
@@ -77,7 +78,8 @@ static void sc__color_tile_k(const sc__color_field *f, const sc__cellcast_view *
                     seg.cell[A0] = i;
                     seg.cell[A1] = j;
                     seg.cell[A2] = k;
-                    if (!sc__color_pos(f, sc__color_cell(f, seg.cell)))
+                    if (!sc__color_pos(f, sc__color_cell(f, seg.cell)) ||
+                        !sc__color_cell_make(f, seg.cell, &cell))
                         continue; /* q <= 0 in the cell: the walk skips it too */
                     int px0, px1, py0, py1;
                     sc__sweep_pixels(v, &sw, seg.cell, &px0, &px1, &py0, &py1);
@@ -104,8 +106,8 @@ static void sc__color_tile_k(const sc__color_field *f, const sc__cellcast_view *
                             seg.s0 = a0;
                             seg.s1 = a1;
                             sc__color_state *st = &s->st[p];
-                            sc__color_segment(f, &r, &seg, &st->tau, &s->T[p], st->I, &st->err,
-                                              &s->budget[p]);
+                            sc__color_segment(f, &cell, &r, &seg, &st->tau, &s->T[p], st->I,
+                                              &st->err, &s->budget[p]);
                             if (sc__color_done(f, st, s->T[p])) { /* the walk's early stop */
                                 s->live[p] = 0;
                                 s->stopped[p] = 1;

@@ -158,6 +158,7 @@ static void sc__color_walk(const sc__color_field *f, const sc__ray *r, sc__walk 
     sc__walker w;
     sc__walker_start(&w, f->vol->lo, f->vol->hi, r, x.from > r->sa ? x.from : r->sa);
     sc__segment seg = {0, 0, {0, 0, 0}}; /* (set by each step) */
+    sc__color_cellinfo cell;
     int64_t budget = f->o.max_pieces;
     sc__mark_cands cands;
     cands.n = 0, cands.seen = 0, cands.stride = 1;
@@ -206,7 +207,8 @@ static void sc__color_walk(const sc__color_field *f, const sc__ray *r, sc__walk 
             mk->at[x.next++] = x.st;
             mark_s = x.next < SC__COLOR_MARKS ? mk->s[x.next] : INFINITY;
         }
-        sc__color_segment(f, r, &seg, &x.st.tau, &x.T, x.st.I, &x.st.err, &budget);
+        if (sc__color_cell_make(f, seg.cell, &cell))
+            sc__color_segment(f, &cell, r, &seg, &x.st.tau, &x.T, x.st.I, &x.st.err, &budget);
         if (sc__color_done(f, &x.st, x.T)) {
             mk->end = x.st, mk->reach = seg.s1, mk->stopped = 1;
             if (place)

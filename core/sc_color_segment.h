@@ -398,18 +398,73 @@ static int sc__color_seg_poly(const double *P, ptrdiff_t si, ptrdiff_t sj, const
     return sc__seg_poly_orders(P, si, sj, o[0], o[1], o[2], f0, L, Q);
 }
 
-/* One cell segment of a ray: its positive pieces absorbed exactly and
- * their emission added into I, the estimate into *err; *tau and *T (=
- * exp(-sigma tau)) carried along the ray. */
-static void sc__color_segment(const sc__color_field *job, const sc__ray *r, const sc__segment *seg,
-                              double *tau, double *T, double I[3], double *err, int64_t *budget)
+/* What a segment's integration needs of its cell, the same for every
+ * ray through it (a tile's sweep makes it once a cell): the bounds of q
+ * (the convex hull's), whether a control value of the map lies strictly
+ * inside them (a kink may be crossed), else whether the map is one colour
+ * over them (and which), the largest colour it can emit, and the blocks
+ * of q and of a colour volume's channels. */
+typedef struct sc__color_cellinfo {
+    int cell[3];
+    double qhi, qlo;
+    int inner, flat;
+    double flat_c[3], cm;
+    const double *P, *Pc[3];
+    ptrdiff_t si, sj, pi[3], pj[3];
+    double local[64], lc[3][64]; /* padded blocks */
+} sc__color_cellinfo;
+
+/* c for cell; 0 if q <= 0 in the whole cell (nothing to integrate). */
+static inline int sc__color_cell_make(const sc__color_field *job, const int cell[3],
+                                      sc__color_cellinfo *c)
 {
     const sc_volume *vol = job->vol;
     const sc_color_opts *o = &job->o;
-    size_t ci = sc__color_cell(job, seg->cell);
-    double qhi = job->qmax[ci], qlo = -(double)job->qneg[ci]; /* the convex hull's */
-    if (qhi <= 0)
-        return; /* q <= 0 in the whole cell: empty */
+    size_t ci = sc__color_cell(job, cell);
+    c->qhi = job->qmax[ci];
+    c->qlo = -(double)job->qneg[ci];
+    if (c->qhi <= 0)
+        return 0;
+    memcpy(c->cell, cell, sizeof c->cell);
+    /* every coefficient of a block with qlo == qhi is qhi (a padded block
+     * would have a 0 among them): q is that constant, the basis summing
+     * to 1, and its block is not read */
+    c->P = c->qlo == c->qhi ? NULL : sc__block(vol, cell, c->local, &c->si, &c->sj);
+    const sc_transfer *tf = o->transfer;
+    /* a colour that is one constant over q's range in the cell (past the
+     * map's ends, or between equal points) emits c (T_a - T_b) exactly */
+    c->flat = 0;
+    c->inner = tf && sc__tf_after(tf, c->qhi, 0) > sc__tf_after(tf, c->qlo, 1);
+    c->flat_c[0] = c->flat_c[1] = c->flat_c[2] = 0;
+    if (tf && !c->inner) {
+        /* no control value strictly inside (qlo, qhi): no kink either */
+        double c1[3];
+        sc_transfer_eval(tf, c->qlo, c->flat_c);
+        sc_transfer_eval(tf, c->qhi, c1);
+        c->flat = c->flat_c[0] == c1[0] && c->flat_c[1] == c1[1] && c->flat_c[2] == c1[2];
+    }
+    c->cm = job->cmax;
+    if (!tf) {
+        c->cm = 0;
+        for (int k = 0; k < 3; k++) {
+            c->Pc[k] = sc__block(o->color[k], cell, c->lc[k], &c->pi[k], &c->pj[k]);
+            double m = job->cabs[k][ci]; /* the convex hull bounds each channel */
+            c->cm = m > c->cm ? m : c->cm;
+        }
+    }
+    return 1;
+}
+
+/* One cell segment of a ray in cell cl (sc__color_cell_make): its positive
+ * pieces absorbed exactly and their emission added into I, the estimate
+ * into *err; *tau and *T (= exp(-sigma tau)) carried along the ray. */
+static void sc__color_segment(const sc__color_field *job, const sc__color_cellinfo *cl,
+                              const sc__ray *r, const sc__segment *seg, double *tau, double *T,
+                              double I[3], double *err, int64_t *budget)
+{
+    const sc_volume *vol = job->vol;
+    const sc_color_opts *o = &job->o;
+    const double qlo = cl->qlo;
     double f0[3], L[3], Q[SC_MAX_DEGREE + 1], A[SC_MAX_DEGREE + 2];
     double h = seg->s1 - seg->s0;
     for (int a = 0; a < 3; a++) {
@@ -417,55 +472,33 @@ static void sc__color_segment(const sc__color_field *job, const sc__ray *r, cons
         L[a] = h * r->dp[a];
     }
     int deg = 0;
-    if (qlo == qhi) {
-        /* every coefficient of the block is qhi (a padded block would have
-         * a 0 among them): q is that constant, the basis summing to 1 */
-        Q[0] = qhi;
-    } else {
-        double local[64];
-        ptrdiff_t si, sj;
-        const double *P = sc__block(vol, seg->cell, local, &si, &sj);
-        deg = sc__color_seg_poly(P, si, sj, vol->o, f0, L, Q);
-    }
+    if (!cl->P)
+        Q[0] = cl->qhi; /* a constant block */
+    else
+        deg = sc__color_seg_poly(cl->P, cl->si, cl->sj, vol->o, f0, L, Q);
     static const double inv[SC_MAX_DEGREE + 1] = {1.0, 1.0 / 2, 1.0 / 3, 1.0 / 4, 1.0 / 5,
                                                    1.0 / 6, 1.0 / 7, 1.0 / 8, 1.0 / 9, 1.0 / 10};
     A[0] = 0;
     for (int k = 0; k <= deg; k++)
         A[k + 1] = Q[k] * inv[k];
     const sc_transfer *tf = o->transfer;
-    /* a colour that is one constant over q's range in the cell (past the
-     * map's ends, or between equal points) emits c (T_a - T_b) exactly */
-    int flat = 0, inner = tf && sc__tf_after(tf, qhi, 0) > sc__tf_after(tf, qlo, 1);
-    double flat_c[3] = {0, 0, 0};
-    if (tf && !inner) {
-        /* no control value strictly inside (qlo, qhi): no kink either */
-        double c1[3];
-        sc_transfer_eval(tf, qlo, flat_c);
-        sc_transfer_eval(tf, qhi, c1);
-        flat = flat_c[0] == c1[0] && flat_c[1] == c1[1] && flat_c[2] == c1[2];
-    }
+    const int flat = cl->flat;
+    const double *flat_c = cl->flat_c;
     double cuts[SC__MAX_CUTS + 2];
     /* with q >= 0 in the cell the clamped density is q itself: no cuts */
     int nc = qlo >= 0 ? 0 : sc__poly_sign_changes(Q, deg, cuts + 1, SC__MAX_CHANGES);
-    if (inner)
+    if (cl->inner)
         nc += sc__kinks(tf, Q, deg, cuts + 1 + nc, SC__MAX_CUTS - nc);
     cuts[0] = 0;
     cuts[nc + 1] = 1;
     sc__sort(cuts + 1, nc);
     sc__emit e = {Q, A, deg, 0, h, job->sigma, {NULL, NULL, NULL}, {0, 0, 0}, 3, 0, 0};
-    double CQ[3][SC_MAX_DEGREE + 1], cm = job->cmax;
-    if (!tf) {
-        cm = 0;
-        for (int c = 0; c < 3; c++) {
-            double lc[64];
-            ptrdiff_t pi, pj;
-            const double *Pc = sc__block(o->color[c], seg->cell, lc, &pi, &pj);
-            e.cdeg[c] = sc__color_seg_poly(Pc, pi, pj, vol->o, f0, L, CQ[c]);
-            e.CQ[c] = CQ[c];
-            double m = job->cabs[c][ci]; /* the convex hull bounds each channel */
-            cm = m > cm ? m : cm;
+    double CQ[3][SC_MAX_DEGREE + 1], cm = cl->cm;
+    if (!tf)
+        for (int k = 0; k < 3; k++) {
+            e.cdeg[k] = sc__color_seg_poly(cl->Pc[k], cl->pi[k], cl->pj[k], vol->o, f0, L, CQ[k]);
+            e.CQ[k] = CQ[k];
         }
-    }
     for (int p = 0; p <= nc; p++) {
         double ta = cuts[p], tb = cuts[p + 1];
         if (!(tb > ta) || (qlo < 0 && !(sc__horner_at(Q, deg, 0.5 * (ta + tb)) > 0)))

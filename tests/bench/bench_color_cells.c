@@ -4,8 +4,9 @@
  * sigma 0.00118, what the transparent display's auto gives there) at
  * several image sizes: the rays through a cell, the median times of the
  * ray walk and the cell sweep (the same image, bit for bit), their ratio,
- * and the transparent render's time, rounds interleaved.  It is what
- * sets the default path's threshold (sc_color.c).
+ * and the transparent render's time, rounds interleaved; then the
+ * fastest run of each, the least disturbed by other load on a shared
+ * machine.  It is what sets the default path's threshold (sc_color.c).
  *   usage: bench_color_cells [runs=5] [threads=0] [n=121] */
 #include "bench_util.h"
 #include "demo_scene.h"
@@ -45,8 +46,9 @@ int main(int argc, char **argv)
     o.threads = threads;
     printf("machine: %ld cores; chair %d^3, ct map, tol 1e-6, threads=%d, medians of %d\n",
            sysconf(_SC_NPROCESSORS_ONLN), n, threads, runs);
-    printf("%6s %12s %9s %9s %12s %13s %14s\n", "size", "rays/cell", "rays s", "cells s",
-           "cells/rays", "transparent s", "cells/transp.");
+    printf("%6s %10s %8s %8s %11s %11s %13s | fastest: %8s %8s %11s %13s\n", "size",
+           "rays/cell", "rays s", "cells s", "cells/rays", "transp. s", "cells/transp.",
+           "cells s", "transp.", "cells/rays", "cells/transp.");
     static const int sizes[] = {48, 96, 128, 192, 256, 512};
     for (size_t si = 0; si < sizeof sizes / sizeof *sizes; si++) {
         int size = sizes[si];
@@ -86,8 +88,10 @@ int main(int argc, char **argv)
             return 1;
         }
         double mr = median(t[0], runs), mc = median(t[1], runs), mt = median(t[2], runs);
-        printf("%6d %12.2f %9.4f %9.4f %12.2f %13.4f %14.2f\n", size, v.rays_per_cell, mr, mc,
-               mc / mr, mt, mc / mt);
+        /* (median sorts: the fastest is the first) */
+        printf("%6d %10.2f %8.4f %8.4f %11.2f %11.4f %13.2f | fastest: %8.4f %8.4f %11.2f "
+               "%13.2f\n", size, v.rays_per_cell, mr, mc, mc / mr, mt, mc / mt, t[1][0], t[2][0],
+               t[1][0] / t[0][0], t[1][0] / t[2][0]);
         free(a);
         free(b);
         sc_image_destroy(img);
