@@ -6,9 +6,13 @@
  * what the map can emit; a storeless coloured session after random edits
  * (some emptying or filling a whole block) equals sc_render_color of its
  * coefficients (within the two error estimates where an adaptive choice
- * falls the other way), and undoing a first edit gives back its bits. */
+ * falls the other way), and undoing a first edit gives back its bits;
+ * and the render's two paths, the tile sweep and the ray walk, give the
+ * same bytes (the sweep serves orthographic views; forced onto a
+ * perspective one it is the walk). */
 #include "fuzz_bytes.h"
 #include "fuzz_view.h"
+#include "sc_color.h"
 #include "splinecast_color.h"
 #include "splinecast_session.h"
 
@@ -149,6 +153,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     }
     MUST(st == SC_OK);
     check_image(rgba, err, np, cmax, o.background);
+    MUST(sc__render_color_path(vol, cam, &o, want, werr, SC__RENDER_CELLS) == SC_OK);
+    MUST(!memcmp(want, rgba, 4 * np * sizeof *want) && !memcmp(werr, err, np * sizeof *err));
+    MUST(sc__render_color_path(vol, cam, &o, want, werr, SC__RENDER_RAYS) == SC_OK);
+    MUST(!memcmp(want, rgba, 4 * np * sizeof *want) && !memcmp(werr, err, np * sizeof *err));
     /* a coloured session: edits (single coefficients, and whole blocks
      * set to zero or to a value, emptying boxes or filling empty ones),
      * then it equals render_color of its coefficients */
