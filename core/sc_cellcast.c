@@ -368,10 +368,9 @@ static void sc__cellcast_tile_k(const sc__cellcast_view *v, sc__cellcast_scratch
     int any = 0;
     double ext_lo[3] = {INFINITY, INFINITY, INFINITY}, ext_hi[3] = {-INFINITY, -INFINITY, -INFINITY};
     for (int p = 0; p < n; p++) {
-        double o[3], d[3], smin;
-        sc_camera_pixel_ray(v->cam, x0 + p % tw, y0 + p / tw, o, d, &smin);
+        double d[3];
         sc__ray r;
-        s->inside[p] = sc__ray_setup(vol, o, d, smin, &r) == 1;
+        s->inside[p] = sc__tile_ray(vol, v->cam, x0 + p % tw, y0 + p / tw, &r, d, ext_lo, ext_hi);
         s->tau[p] = 0;
         s->searching[p] = s->inside[p] && shading;
         s->z[p] = INFINITY;
@@ -382,13 +381,8 @@ static void sc__cellcast_tile_k(const sc__cellcast_view *v, sc__cellcast_scratch
                 s->p0[a][p] = 0;
             continue;
         }
-        for (int a = 0; a < 3; a++) {
+        for (int a = 0; a < 3; a++)
             s->p0[a][p] = r.p0[a];
-            double e0 = r.p0[a] + r.sa * r.dp[a], e1 = r.p0[a] + r.sb * r.dp[a];
-            double l = e0 < e1 ? e0 : e1, h = e0 < e1 ? e1 : e0;
-            ext_lo[a] = l < ext_lo[a] ? l : ext_lo[a];
-            ext_hi[a] = h > ext_hi[a] ? h : ext_hi[a];
-        }
         s->sa[p] = r.sa;
         s->sb[p] = r.sb;
         /* the cells of the axes the ray runs parallel to (as the walk

@@ -22,6 +22,7 @@
 
 #include "sc_internal.h"
 #include "sc_shade.h"
+#include "sc_traverse.h"
 
 #include <math.h>
 
@@ -106,6 +107,25 @@ static inline int sc__cell_segment(const sc_volume *vol, const double p0[3], con
 /* Parametric origin (s = 0) of pixel (col, row)'s ray, as sc__ray_setup
  * computes it (whether or not the ray meets D). */
 void sc__pixel_p0(const sc_volume *vol, const sc_camera *cam, int col, int row, double p0[3]);
+
+/* Pixel (col, row)'s ray as the walk sets it up (*r; d: the camera's
+ * direction, unnormalised), and its chord's parametric extent added to
+ * [ext_lo, ext_hi]; 0 if it misses D (nothing added). */
+static inline int sc__tile_ray(const sc_volume *vol, const sc_camera *cam, int col, int row,
+                               sc__ray *r, double d[3], double ext_lo[3], double ext_hi[3])
+{
+    double o[3], smin;
+    sc_camera_pixel_ray(cam, col, row, o, d, &smin);
+    if (sc__ray_setup(vol, o, d, smin, r) != 1)
+        return 0;
+    for (int a = 0; a < 3; a++) {
+        double e0 = r->p0[a] + r->sa * r->dp[a], e1 = r->p0[a] + r->sb * r->dp[a];
+        double l = e0 < e1 ? e0 : e1, h = e0 < e1 ? e1 : e0;
+        ext_lo[a] = l < ext_lo[a] ? l : ext_lo[a];
+        ext_hi[a] = h > ext_hi[a] ? h : ext_hi[a];
+    }
+    return 1;
+}
 
 /* A tile's sweep: its cells per axis (clo..chi, from the extent of its
  * rays' chords, a margin for rounding), the sweep's order (axis[k]

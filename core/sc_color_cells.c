@@ -30,10 +30,9 @@ static void sc__color_tile_k(const sc__color_field *f, const sc__cellcast_view *
     int any = 0, live = 0; /* rays still integrating */
     double ext_lo[3] = {INFINITY, INFINITY, INFINITY}, ext_hi[3] = {-INFINITY, -INFINITY, -INFINITY};
     for (int p = 0; p < n; p++) {
-        double o[3], d[3], smin;
-        sc_camera_pixel_ray(v->cam, x0 + p % tw, y0 + p / tw, o, d, &smin);
+        double d[3];
         sc__ray r;
-        int inside = sc__ray_setup(vol, o, d, smin, &r) == 1;
+        int inside = sc__tile_ray(vol, v->cam, x0 + p % tw, y0 + p / tw, &r, d, ext_lo, ext_hi);
         memset(&s->st[p], 0, sizeof s->st[p]);
         s->T[p] = 1;
         s->budget[p] = f->o.max_pieces;
@@ -41,13 +40,8 @@ static void sc__color_tile_k(const sc__color_field *f, const sc__cellcast_view *
         s->stopped[p] = 0;
         if (!inside)
             continue;
-        for (int a = 0; a < 3; a++) {
+        for (int a = 0; a < 3; a++)
             s->p0[a][p] = r.p0[a];
-            double e0 = r.p0[a] + r.sa * r.dp[a], e1 = r.p0[a] + r.sb * r.dp[a];
-            double l = e0 < e1 ? e0 : e1, h = e0 < e1 ? e1 : e0;
-            ext_lo[a] = l < ext_lo[a] ? l : ext_lo[a];
-            ext_hi[a] = h > ext_hi[a] ? h : ext_hi[a];
-        }
         s->sa[p] = r.sa;
         s->sb[p] = r.sb;
         if (!any) { /* the same for every ray of the view */

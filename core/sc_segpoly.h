@@ -95,6 +95,22 @@ static inline void sc__pieces_444v(double f, double L, void *out)
     memcpy(out, r, sizeof r);
 }
 
+/* Row a of the block: H_l = sum_b V_b[l] F_ab, F_ab = sum_c P_abc W_c
+ * (the cubic along w of each row, then its products with the v pieces,
+ * power l of t apart). */
+static inline void sc__rows_444v(const double *P, ptrdiff_t si, ptrdiff_t sj, int a,
+                                 const double V[4][4], const sc__pv4 Wv[4], sc__pv4 H[4])
+{
+    for (int l = 0; l < 4; l++)
+        H[l] = (sc__pv4){0, 0, 0, 0};
+    for (int b = 0; b < 4; b++) {
+        const double *row = P + a * si + b * sj;
+        sc__pv4 F = row[0] * Wv[0] + row[1] * Wv[1] + row[2] * Wv[2] + row[3] * Wv[3];
+        for (int l = 0; l < 4; l++)
+            H[l] += V[b][l] * F;
+    }
+}
+
 static inline int sc__seg_poly_444v(const double *P, ptrdiff_t si, ptrdiff_t sj,
                                     const double f0[3], const double L[3],
                                     double Q[SC_MAX_DEGREE + 1])
@@ -106,13 +122,8 @@ static inline int sc__seg_poly_444v(const double *P, ptrdiff_t si, ptrdiff_t sj,
     sc__pieces_444v(f0[2], L[2], Wv);
     double G[4][8];
     for (int a = 0; a < 4; a++) {
-        sc__pv4 H[4] = {{0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}};
-        for (int b = 0; b < 4; b++) {
-            const double *row = P + a * si + b * sj;
-            sc__pv4 F = row[0] * Wv[0] + row[1] * Wv[1] + row[2] * Wv[2] + row[3] * Wv[3];
-            for (int l = 0; l < 4; l++)
-                H[l] += V[b][l] * F;
-        }
+        sc__pv4 H[4];
+        sc__rows_444v(P, si, sj, a, (const double(*)[4])V, Wv, H);
         double h[4][4];
         memcpy(h, H, sizeof h);
         for (int k = 0; k < 8; k++)
@@ -162,13 +173,8 @@ static inline int sc__seg_poly_444w(const double *P, ptrdiff_t si, ptrdiff_t sj,
     const sc__pv8 z8 = {0, 0, 0, 0, 0, 0, 0, 0};
     sc__pv8 K[4] = {z8, z8, z8, z8}; /* K_l = sum_a U_a[l] G_a */
     for (int a = 0; a < 4; a++) {
-        sc__pv4 H[4] = {z4, z4, z4, z4}; /* H_l = sum_b V_b[l] F_ab */
-        for (int b = 0; b < 4; b++) {
-            const double *row = P + a * si + b * sj;
-            sc__pv4 F = row[0] * Wv[0] + row[1] * Wv[1] + row[2] * Wv[2] + row[3] * Wv[3];
-            for (int l = 0; l < 4; l++)
-                H[l] += V[b][l] * F;
-        }
+        sc__pv4 H[4];
+        sc__rows_444v(P, si, sj, a, (const double(*)[4])V, Wv, H);
         /* G_a = sum_l t^l H_l: H_l in powers l .. l + 3 */
         sc__pv8 G = __builtin_shufflevector(H[0], z4, 0, 1, 2, 3, 4, 4, 4, 4) +
                     __builtin_shufflevector(H[1], z4, 4, 0, 1, 2, 3, 4, 4, 4) +

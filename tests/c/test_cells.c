@@ -182,6 +182,21 @@ void test_cell_render_matches_rays(void)
     sc_context_destroy(ctx);
 }
 
+/* A perspective view of the tests' 20^3 volume at 150x130, which the cell
+ * path does not serve. */
+static sc_camera *perspective_camera(sc_context *ctx, const sc_volume *vol)
+{
+    sc_camera_desc cd;
+    sc_camera_desc_init(&cd, 150, 130);
+    cd.projection = SC_PERSPECTIVE;
+    cd.eye[0] = 40, cd.eye[1] = 35, cd.eye[2] = -30;
+    cd.flags |= SC_CAMERA_HAS_TARGET;
+    cd.target[0] = cd.target[1] = cd.target[2] = 10;
+    sc_camera *persp = NULL;
+    CHECK_OK(sc_camera_create(ctx, &cd, vol, &persp));
+    return persp;
+}
+
 /* The cell path's image is the same bytes for any thread count and a
  * host's executor; forced onto what it does not serve (perspective,
  * shading) it is the ray path itself; and the default picks cells only
@@ -243,14 +258,7 @@ void test_cell_render_threads_and_fallbacks(void)
     CHECK_OK(sc__render_path(vol, cam, &so, s2, SC__RENDER_RAYS));
     CHECK(memcmp(sc_image_tau(s1), sc_image_tau(s2), bytes) == 0);
     CHECK(memcmp(sc_image_extremum(s1), sc_image_extremum(s2), bytes) == 0);
-    sc_camera_desc cd;
-    sc_camera_desc_init(&cd, 150, 130);
-    cd.projection = SC_PERSPECTIVE;
-    cd.eye[0] = 40, cd.eye[1] = 35, cd.eye[2] = -30;
-    cd.flags |= SC_CAMERA_HAS_TARGET;
-    cd.target[0] = cd.target[1] = cd.target[2] = 10;
-    sc_camera *persp = NULL;
-    CHECK_OK(sc_camera_create(ctx, &cd, vol, &persp));
+    sc_camera *persp = perspective_camera(ctx, vol);
     CHECK(!sc__cellcast_view_make(vol, persp, NULL, &v));
     CHECK_OK(sc__render_path(vol, persp, &ro, s1, SC__RENDER_CELLS));
     CHECK_OK(sc__render_path(vol, persp, &ro, s2, SC__RENDER_RAYS));
@@ -474,14 +482,7 @@ void test_cell_color_equals_rays(void)
     CHECK(sc__color_path_default(NULL) == SC__RENDER_RAYS);
     sc_camera_destroy(small);
     /* perspective: forced cells are the rays */
-    sc_camera_desc cd;
-    sc_camera_desc_init(&cd, 150, 130);
-    cd.projection = SC_PERSPECTIVE;
-    cd.eye[0] = 40, cd.eye[1] = 35, cd.eye[2] = -30;
-    cd.flags |= SC_CAMERA_HAS_TARGET;
-    cd.target[0] = cd.target[1] = cd.target[2] = 10;
-    sc_camera *persp = NULL;
-    CHECK_OK(sc_camera_create(ctx, &cd, vol, &persp));
+    sc_camera *persp = perspective_camera(ctx, vol);
     CHECK_OK(sc__render_color_path(vol, persp, &o, ref, NULL, SC__RENDER_CELLS));
     CHECK_OK(sc__render_color_path(vol, persp, &o, got, NULL, SC__RENDER_RAYS));
     CHECK(memcmp(ref, got, 4 * np * sizeof *ref) == 0);
