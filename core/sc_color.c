@@ -377,10 +377,10 @@ static sc_status sc__color_tile_task(void *p, size_t tile, int worker)
 
 /* Below this many rays through a cell the sweep's work per cell (the
  * tile's frustum is swept whole) costs more than the walks it replaces:
- * on the chair at 121^3 (tests/bench/bench_color_cells.c, 1 and 2
- * threads) cells / rays took 1.04-1.07 at 0.85 rays a cell, 0.63-0.95 at
- * 1.92 and 0.76-0.89 at 13.6 (512x512); docs/performance.md. */
-#define SC__COLOR_CELLS_MIN_RAYS 1.5
+ * on the chair at 121^3 (tests/bench/bench_color_cells.c, 2 threads, an
+ * idle machine) cells / rays took 1.10 at 0.85 and at 1.92 rays a cell,
+ * 0.85 at 3.41 and 0.70 at 13.6 (512x512); docs/performance.md. */
+#define SC__COLOR_CELLS_MIN_RAYS 2.5
 
 int sc__color_path_default(const sc__cellcast_view *v)
 {
