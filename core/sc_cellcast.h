@@ -235,6 +235,17 @@ static inline void sc__sweep_pixels(const sc__cellcast_view *v, const sc__sweep 
 int sc__cellcast_view_make(const sc_volume *vol, const sc_camera *cam, const float *absmax,
                            sc__cellcast_view *v);
 
+/* Tile number tile of a w x h image cut into SC__CELL_TILE squares,
+ * tiles_x a row: its pixels [*x0, *x1) x [*y0, *y1). */
+static inline void sc__cell_tile_rect(size_t tile, int tiles_x, int w, int h, int *x0, int *y0,
+                                      int *x1, int *y1)
+{
+    *x0 = (int)(tile % (size_t)tiles_x) * SC__CELL_TILE;
+    *y0 = (int)(tile / (size_t)tiles_x) * SC__CELL_TILE;
+    *x1 = *x0 + SC__CELL_TILE < w ? *x0 + SC__CELL_TILE : w;
+    *y1 = *y0 + SC__CELL_TILE < h ? *y0 + SC__CELL_TILE : h;
+}
+
 /* Per-worker scratch for one tile. */
 typedef struct sc__cellcast_scratch {
     double p0[3][SC__CELL_TILE * SC__CELL_TILE];

@@ -367,10 +367,8 @@ typedef struct sc__color_tiles {
 static sc_status sc__color_tile_task(void *p, size_t tile, int worker)
 {
     const sc__color_tiles *t = p;
-    int x0 = (int)(tile % (size_t)t->tiles_x) * SC__CELL_TILE;
-    int y0 = (int)(tile / (size_t)t->tiles_x) * SC__CELL_TILE;
-    int x1 = x0 + SC__CELL_TILE < t->w ? x0 + SC__CELL_TILE : t->w;
-    int y1 = y0 + SC__CELL_TILE < t->h ? y0 + SC__CELL_TILE : t->h;
+    int x0, y0, x1, y1;
+    sc__cell_tile_rect(tile, t->tiles_x, t->w, t->h, &x0, &y0, &x1, &y1);
     sc__color_tile(t->f, t->v, &t->scratch[worker], x0, y0, x1, y1, t->rgba, t->err, t->w);
     return SC_OK;
 }

@@ -112,7 +112,6 @@ typedef struct sc__color_scratch {
     double T[SC__CELL_TILE * SC__CELL_TILE];
     int64_t budget[SC__CELL_TILE * SC__CELL_TILE];
     unsigned char live[SC__CELL_TILE * SC__CELL_TILE], stopped[SC__CELL_TILE * SC__CELL_TILE];
-    double dp[3], inv_dp[3];
 } sc__color_scratch;
 void sc__color_tile(const sc__color_field *f, const sc__cellcast_view *v, sc__color_scratch *s,
                     int x0, int y0, int x1, int y1, double *rgba, double *err, int32_t width);

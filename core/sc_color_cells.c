@@ -28,6 +28,7 @@ static void sc__color_tile_k(const sc__color_field *f, const sc__cellcast_view *
     const int tw = x1 - x0, n = tw * (y1 - y0);
     /* 1. the tile's rays, as the walk sets them up */
     int any = 0, live = 0; /* rays still integrating */
+    double dp[3] = {0, 0, 0}, inv_dp[3] = {0, 0, 0}; /* the same for every ray of the view */
     double ext_lo[3] = {INFINITY, INFINITY, INFINITY}, ext_hi[3] = {-INFINITY, -INFINITY, -INFINITY};
     for (int p = 0; p < n; p++) {
         double d[3];
@@ -44,16 +45,15 @@ static void sc__color_tile_k(const sc__color_field *f, const sc__cellcast_view *
             s->p0[a][p] = r.p0[a];
         s->sa[p] = r.sa;
         s->sb[p] = r.sb;
-        if (!any) { /* the same for every ray of the view */
-            memcpy(s->dp, r.dp, sizeof s->dp);
-            memcpy(s->inv_dp, r.inv_dp, sizeof s->inv_dp);
+        if (!any) {
+            memcpy(dp, r.dp, sizeof dp);
+            memcpy(inv_dp, r.inv_dp, sizeof inv_dp);
         }
         any = 1;
         live++;
     }
     /* 2. the sweep: each cell with q > 0 somewhere, its rays in turn */
     if (any) {
-        const double *dp = s->dp, *inv_dp = s->inv_dp;
         const int parallel_axis = dp[0] == 0 || dp[1] == 0 || dp[2] == 0;
         sc__sweep sw;
         sc__sweep_make(v, x0, y0, x1, y1, ext_lo, ext_hi, dp, &sw);

@@ -86,10 +86,8 @@ static sc_status sc__render_cells_task(void *p, size_t tile, int worker)
 {
     sc__render_job *job = p;
     const sc_image *img = job->img;
-    int tx = (int)tile % job->tiles_x, ty = (int)tile / job->tiles_x;
-    int x0 = tx * SC__CELL_TILE, y0 = ty * SC__CELL_TILE;
-    int x1 = x0 + SC__CELL_TILE < img->w ? x0 + SC__CELL_TILE : img->w;
-    int y1 = y0 + SC__CELL_TILE < img->h ? y0 + SC__CELL_TILE : img->h;
+    int x0, y0, x1, y1;
+    sc__cell_tile_rect(tile, job->tiles_x, img->w, img->h, &x0, &y0, &x1, &y1);
     sc__cellcast_tile(job->cells, &job->scratch[worker], x0, y0, x1, y1, job->img);
     return SC_OK;
 }

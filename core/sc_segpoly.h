@@ -98,6 +98,15 @@ static inline void sc__pieces_444v(double f, double L, void *out)
 /* Row a of the block: H_l = sum_b V_b[l] F_ab, F_ab = sum_c P_abc W_c
  * (the cubic along w of each row, then its products with the v pieces,
  * power l of t apart). */
+/* The u, v and w pieces along the segment (f0 + L t). */
+static inline void sc__pieces3_444v(const double f0[3], const double L[3], double U[4][4],
+                                    double V[4][4], sc__pv4 Wv[4])
+{
+    sc__pieces_444v(f0[0], L[0], U);
+    sc__pieces_444v(f0[1], L[1], V);
+    sc__pieces_444v(f0[2], L[2], Wv);
+}
+
 static inline void sc__rows_444v(const double *P, ptrdiff_t si, ptrdiff_t sj, int a,
                                  const double V[4][4], const sc__pv4 Wv[4], sc__pv4 H[4])
 {
@@ -117,9 +126,7 @@ static inline int sc__seg_poly_444v(const double *P, ptrdiff_t si, ptrdiff_t sj,
 {
     double U[4][4], V[4][4];
     sc__pv4 Wv[4];
-    sc__pieces_444v(f0[0], L[0], U);
-    sc__pieces_444v(f0[1], L[1], V);
-    sc__pieces_444v(f0[2], L[2], Wv);
+    sc__pieces3_444v(f0, L, U, V, Wv);
     double G[4][8];
     for (int a = 0; a < 4; a++) {
         sc__pv4 H[4];
@@ -166,9 +173,7 @@ static inline int sc__seg_poly_444w(const double *P, ptrdiff_t si, ptrdiff_t sj,
 {
     double U[4][4], V[4][4];
     sc__pv4 Wv[4];
-    sc__pieces_444v(f0[0], L[0], U);
-    sc__pieces_444v(f0[1], L[1], V);
-    sc__pieces_444v(f0[2], L[2], Wv);
+    sc__pieces3_444v(f0, L, U, V, Wv);
     const sc__pv4 z4 = {0, 0, 0, 0};
     const sc__pv8 z8 = {0, 0, 0, 0, 0, 0, 0, 0};
     sc__pv8 K[4] = {z8, z8, z8, z8}; /* K_l = sum_a U_a[l] G_a */

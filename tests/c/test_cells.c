@@ -387,8 +387,8 @@ void test_cell_bounds_brute_force(void)
  * empty cells, placements, axis and oblique views, an opacity at which
  * rays stop early, a background, a colour volume, and any thread count;
  * forced onto a perspective view, it is the ray path. */
-static void color_both_paths(sc_context *ctx, const sc_volume *vol, const sc_camera *cam,
-                             const sc_color_opts *o, int w, int h, int *stopped)
+static void color_both_paths(const sc_volume *vol, const sc_camera *cam, const sc_color_opts *o,
+                             int w, int h, int *stopped)
 {
     size_t np = (size_t)w * h;
     double *ca = malloc(4 * np * sizeof *ca), *cb = malloc(4 * np * sizeof *cb);
@@ -404,7 +404,6 @@ static void color_both_paths(sc_context *ctx, const sc_volume *vol, const sc_cam
         *stopped += ca[4 * x + 3] > 1 - 1e-6;
     }
     CHECK(lit > np / 20.0);
-    (void)ctx;
     free(ca);
     free(cb);
     free(ea);
@@ -433,7 +432,7 @@ void test_cell_color_equals_rays(void)
                 o.sigma = kind == 2 ? 0.5 : 0.004; /* dense sparse blobs stop rays */
                 o.background[0] = 0.1, o.background[2] = -0.2;
                 o.threads = 1 + (ax % 2);
-                color_both_paths(ctx, vol, cam, &o, 90, 70, &stopped);
+                color_both_paths(vol, cam, &o, 90, 70, &stopped);
                 cases++;
                 if (oi == 0 && kind == 0 && (ax == 0 || ax == 3)) { /* a colour volume */
                     sc_volume *ch[3];
@@ -445,7 +444,7 @@ void test_cell_color_equals_rays(void)
                     for (int c = 0; c < 3; c++)
                         o.color[c] = ch[c];
                     o.sigma = 0.01;
-                    color_both_paths(ctx, vol, cam, &o, 90, 70, &stopped);
+                    color_both_paths(vol, cam, &o, 90, 70, &stopped);
                     for (int c = 0; c < 3; c++)
                         sc_volume_destroy(ch[c]);
                 }
