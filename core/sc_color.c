@@ -193,34 +193,38 @@ static float sc__round_up(double v)
 }
 
 /* The occupancy of the boxes blo..bhi (inclusive), and their cells'
- * bits, from the cells' bounds. */
+ * bits, from the cells' bounds: row by row along z (contiguous), each
+ * row's bits and the boxes it crosses set from its run of bounds. */
 static void sc__color_occupancy(sc__color_field *f, const int blo[3], const int bhi[3])
 {
-    const sc_volume *vol = f->vol;
-    int b[3];
-    for (b[0] = blo[0]; b[0] <= bhi[0]; b[0]++)
-        for (b[1] = blo[1]; b[1] <= bhi[1]; b[1]++)
-            for (b[2] = blo[2]; b[2] <= bhi[2]; b[2]++) {
-                int lo[3], hi[3], cell[3], any = 0;
-                for (int a = 0; a < 3; a++) {
-                    lo[a] = vol->cell_lo[a] + b[a] * SC__COLOR_BOX;
-                    hi[a] = lo[a] + SC__COLOR_BOX - 1 < vol->cell_hi[a] ? lo[a] + SC__COLOR_BOX - 1
-                                                                        : vol->cell_hi[a];
+    int lo[3], hi[3];
+    for (int a = 0; a < 3; a++) { /* the boxes' cells, offsets from cell_lo */
+        lo[a] = blo[a] * SC__COLOR_BOX;
+        hi[a] = (bhi[a] + 1) * SC__COLOR_BOX - 1 < f->C[a] - 1 ? (bhi[a] + 1) * SC__COLOR_BOX - 1
+                                                               : f->C[a] - 1;
+    }
+    for (int b0 = blo[0]; b0 <= bhi[0]; b0++)
+        for (int b1 = blo[1]; b1 <= bhi[1]; b1++)
+            memset(f->occ + ((size_t)b0 * f->M[1] + b1) * f->M[2] + blo[2], 0,
+                   (size_t)(bhi[2] - blo[2] + 1));
+    for (int x = lo[0]; x <= hi[0]; x++)
+        for (int y = lo[1]; y <= hi[1]; y++) {
+            size_t row = ((size_t)x * f->C[1] + y) * f->C[2];
+            unsigned char *occ = f->occ + ((size_t)(x / SC__COLOR_BOX) * f->M[1] +
+                                           (size_t)(y / SC__COLOR_BOX)) * f->M[2];
+            for (int z0 = lo[2]; z0 <= hi[2]; z0 += SC__COLOR_BOX) {
+                int z1 = z0 + SC__COLOR_BOX - 1 < hi[2] ? z0 + SC__COLOR_BOX - 1 : hi[2];
+                int any = 0;
+                for (int z = z0; z <= z1; z++) {
+                    size_t ci = row + (size_t)z;
+                    uint64_t bit = (uint64_t)1 << (ci & 63);
+                    int p = f->qmax[ci] > 0;
+                    f->pos[ci >> 6] = p ? f->pos[ci >> 6] | bit : f->pos[ci >> 6] & ~bit;
+                    any |= p;
                 }
-                for (cell[0] = lo[0]; cell[0] <= hi[0]; cell[0]++)
-                    for (cell[1] = lo[1]; cell[1] <= hi[1]; cell[1]++)
-                        for (cell[2] = lo[2]; cell[2] <= hi[2]; cell[2]++) {
-                            size_t ci = sc__color_cell(f, cell);
-                            uint64_t bit = (uint64_t)1 << (ci & 63);
-                            if (f->qmax[ci] > 0) {
-                                f->pos[ci >> 6] |= bit;
-                                any = 1;
-                            } else {
-                                f->pos[ci >> 6] &= ~bit;
-                            }
-                        }
-                f->occ[((size_t)b[0] * f->M[1] + b[1]) * f->M[2] + b[2]] = (unsigned char)any;
+                occ[z0 / SC__COLOR_BOX] |= (unsigned char)any;
             }
+        }
 }
 
 void sc__color_field_refresh(sc__color_field *f, const int32_t clo[3], const int32_t chi[3])
