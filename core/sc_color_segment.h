@@ -132,12 +132,13 @@ static void sc__bernstein(const double *Q, int deg, double *B)
 
 /* Where q crosses a transfer function's control values (c(q) has a kink
  * there, which Gauss-Kronrod would neither resolve nor see in its
- * estimate): only the values inside q's bounds on the segment are
- * searched.  Appends up to max points of (0, 1); returns their count. */
-static int sc__kinks(const sc_transfer *tf, const double *Q, int deg, double *t, int max)
+ * estimate): only the values inside q's bounds on the segment (from B,
+ * its Bernstein coefficients) are searched.  Appends up to max points of
+ * (0, 1); returns their count. */
+static int sc__kinks(const sc_transfer *tf, const double *Q, const double *B, int deg, double *t,
+                     int max)
 {
-    double B[SC_MAX_DEGREE + 1] = {Q[0]}, lo, hi;
-    sc__bernstein(Q, deg, B);
+    double lo, hi;
     lo = hi = B[0];
     for (int k = 1; k <= deg; k++) {
         lo = B[k] < lo ? B[k] : lo;
@@ -484,11 +485,13 @@ static void sc__color_segment(const sc__color_field *job, const sc__color_cellin
     const sc_transfer *tf = o->transfer;
     const int flat = cl->flat;
     const double *flat_c = cl->flat_c;
-    double cuts[SC__MAX_CUTS + 2];
+    double cuts[SC__MAX_CUTS + 2], B[SC_MAX_DEGREE + 1] = {Q[0]};
+    if (qlo < 0 || cl->inner) /* both searches start from q's Bernstein form */
+        sc__bernstein(Q, deg, B);
     /* with q >= 0 in the cell the clamped density is q itself: no cuts */
-    int nc = qlo >= 0 ? 0 : sc__poly_sign_changes(Q, deg, cuts + 1, SC__MAX_CHANGES);
+    int nc = qlo >= 0 ? 0 : sc__poly_level_crossings(Q, B, deg, 0, cuts + 1, SC__MAX_CHANGES);
     if (cl->inner)
-        nc += sc__kinks(tf, Q, deg, cuts + 1 + nc, SC__MAX_CUTS - nc);
+        nc += sc__kinks(tf, Q, B, deg, cuts + 1 + nc, SC__MAX_CUTS - nc);
     cuts[0] = 0;
     cuts[nc + 1] = 1;
     sc__sort(cuts + 1, nc);

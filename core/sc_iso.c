@@ -299,17 +299,19 @@ typedef struct sc__sign_search {
 } sc__sign_search;
 
 /* The point between q > 0 at one end and q <= 0 at the other (pos_lo
- * says which is at lo): Newton's method kept inside the bracket
- * (Numerical Recipes' rtsafe), bisecting where a step would leave it or
- * not halve the step before; the bracket is kept by the sign test.  It
+ * says which is at lo): Newton's method from x (inside the bracket) kept
+ * inside it (Numerical Recipes' rtsafe), bisecting where a step would
+ * leave it or not halve the step before; the bracket is kept by the sign
+ * test.  It
  * stops at 1e-14 in t, or where |q| is within q's rounding (4 eps of
  * sum |Q_k| t^k), where the sign says nothing more: at a tangency or a
  * multiple root (q flat at a map's end value) that is soon, where
  * bisection would go on for 50 steps.  A cut anywhere in that band moves
  * a piece's integral by far less than rounding. */
-static double sc__bisect_pos(const double *Q, int deg, double lo, double hi, int pos_lo)
+static double sc__bisect_pos(const double *Q, int deg, double lo, double hi, int pos_lo,
+                             double x)
 {
-    double x = 0.5 * (lo + hi), dx_old = hi - lo, dx = dx_old;
+    double dx_old = hi - lo, dx = dx_old;
     for (int it = 0; it < 100; it++) {
         double f = Q[deg], df = 0, ab = fabs(Q[deg]), ax = fabs(x);
         for (int n = deg - 1; n >= 0; n--) { /* q, q' and the bound at x */
@@ -343,14 +345,22 @@ static double sc__bisect_pos(const double *Q, int deg, double lo, double hi, int
  * q > 0 begins or ends. */
 static void sc__sign_rec(sc__sign_search *x, const double *b, double t0, double t1, int depth)
 {
-    int n = x->deg, changes = 0;
+    int n = x->deg, changes = 0, at = 0;
     for (int k = 1; k <= n; k++)
-        changes += (b[k] > 0) != (b[k - 1] > 0);
+        if ((b[k] > 0) != (b[k - 1] > 0))
+            changes++, at = k;
     if (!changes || x->n >= x->max)
         return; /* all > 0 or all <= 0 (convex hull): no change inside */
     int p0 = sc__horner(x->Q, n, t0) > 0, p1 = sc__horner(x->Q, n, t1) > 0;
     if (changes == 1 && p0 != p1) {
-        x->t[x->n++] = sc__bisect_pos(x->Q, n, t0, t1, p0);
+        /* Newton from where the control polygon crosses 0: for the
+         * nearly linear q of one cell, close to the root already (the
+         * midpoint costs two or three more steps) */
+        double u = (at - 1 + b[at - 1] / (b[at - 1] - b[at])) / n;
+        double x0 = t0 + u * (t1 - t0);
+        if (!(x0 > t0 && x0 < t1))
+            x0 = 0.5 * (t0 + t1);
+        x->t[x->n++] = sc__bisect_pos(x->Q, n, t0, t1, p0, x0);
         return;
     }
     if (depth >= 52 || !(t1 - t0 > 1e-15)) { /* resolved to rounding */
