@@ -316,6 +316,22 @@ sc_status sc__color_field_make(const sc_volume *vol, const sc_color_opts *opts, 
             f->tf.rgb = f->tf_rgb;
         }
         f->o.transfer = &f->tf;
+        if (f->tf.n > 1 &&
+            !(f->tf_iv = sc__alloc(vol->ctx, (size_t)(f->tf.n - 1) * sizeof *f->tf_iv))) {
+            sc__color_field_free(f);
+            return sc__fail(vol->ctx, SC_OUT_OF_MEMORY, "color: out of memory");
+        }
+        for (int32_t k = 0; k + 1 < f->tf.n; k++) {
+            sc__tf_interval *iv = &f->tf_iv[k];
+            double dq = f->tf.q[k + 1] - f->tf.q[k];
+            iv->bmax = 0;
+            for (int c = 0; c < 3; c++) {
+                iv->slope[c] = (f->tf.rgb[3 * k + 3 + c] - f->tf.rgb[3 * k + c]) / dq;
+                iv->bmax = fabs(iv->slope[c]) > iv->bmax ? fabs(iv->slope[c]) : iv->bmax;
+            }
+            for (int c = 0; c < 3; c++)
+                iv->ratio[c] = iv->bmax > 0 ? iv->slope[c] / iv->bmax : 0;
+        }
     }
     for (int a = 0; a < 3; a++)
         f->C[a] = vol->cell_hi[a] - vol->cell_lo[a] + 1;
@@ -355,6 +371,7 @@ void sc__color_field_free(sc__color_field *f)
         sc__free(ctx, f->cabs[c]);
     sc__free(ctx, f->tf_q);
     sc__free(ctx, f->tf_rgb);
+    sc__free(ctx, f->tf_iv);
     memset(f, 0, sizeof *f);
 }
 

@@ -12,11 +12,19 @@
  * session's), sigma with the map's opacity, the largest colour, and
  * per-cell bounds of q, -q and each colour channel's |value| (cells of D
  * in C order). */
+/* Control interval k of a map (q[k] <= q < q[k + 1]): each channel's
+ * slope, the largest |slope|, and each slope over that, so that a piece
+ * of a segment divides by nothing. */
+typedef struct sc__tf_interval {
+    double slope[3], bmax, ratio[3];
+} sc__tf_interval;
+
 typedef struct sc__color_field {
     const sc_volume *vol;
     sc_color_opts o;
     sc_transfer tf;
     double *tf_q, *tf_rgb;
+    sc__tf_interval *tf_iv; /* the map's n - 1 intervals */
     double sigma, cmax;
     float *qmax, *qneg, *cabs[3];
     int C[3];

@@ -56,24 +56,26 @@ static int32_t sc__tf_after(const sc_transfer *tf, double v, int strict)
     return lo;
 }
 
-/* The colour at q and d c / d q there, from the control interval q lies
- * in (q[k] <= q < q[k + 1]); past the ends the end colours, slope 0. */
-static void sc__transfer_at(const sc_transfer *tf, double q, double c[3], double beta[3])
+/* The colour at q, from the control interval q lies in (q[k] <= q <
+ * q[k + 1]), and that interval (*iv); past the ends the end colours and
+ * NULL (slope 0). */
+static void sc__transfer_at(const sc__color_field *f, double q, double c[3],
+                            const sc__tf_interval **iv)
 {
+    const sc_transfer *tf = &f->tf;
     const int32_t n = tf->n;
     int32_t k = sc__tf_after(tf, q, 1) - 1; /* q[k] <= q < q[k + 1] */
     if (k < 0 || k >= n - 1 || !(q == q)) {
         const double *e = tf->rgb + 3 * (k >= n - 1 ? n - 1 : 0);
         for (int j = 0; j < 3; j++)
-            c[j] = e[j], beta[j] = 0;
+            c[j] = e[j];
+        *iv = NULL;
         return;
     }
-    double dq = tf->q[k + 1] - tf->q[k], f = (q - tf->q[k]) / dq;
-    for (int j = 0; j < 3; j++) {
-        double c0 = tf->rgb[3 * k + j], c1 = tf->rgb[3 * k + 3 + j];
-        c[j] = c0 + f * (c1 - c0);
-        beta[j] = (c1 - c0) / dq;
-    }
+    *iv = &f->tf_iv[k];
+    double d = q - tf->q[k];
+    for (int j = 0; j < 3; j++)
+        c[j] = tf->rgb[3 * k + j] + d * (*iv)->slope[j];
 }
 
 static inline double sc__horner_loop(const double *c, int deg, double t)
@@ -84,14 +86,25 @@ static inline double sc__horner_loop(const double *c, int deg, double t)
     return v;
 }
 
-/* c at t; the cubic case's degrees (9 and 10) with constant bounds,
- * unrolled (a loop of unknown length costs three instructions a step). */
+/* c at t.  The cubic case's degrees (9 and 10) by Estrin's scheme: pairs,
+ * then pairs of pairs by t^2, t^4, t^8, so that the longest chain is 5
+ * multiply-adds where Horner's is 10 (these evaluations wait on nothing
+ * else, so their latency is their cost). */
+#define SC__ESTRIN9(c, t, t2, t4, t8)                                                        \
+    ((((c)[0] + (c)[1] * (t)) + ((c)[2] + (c)[3] * (t)) * (t2)) +                            \
+     (((c)[4] + (c)[5] * (t)) + ((c)[6] + (c)[7] * (t)) * (t2)) * (t4) +                     \
+     ((c)[8] + (c)[9] * (t)) * (t8))
+#define SC__ESTRIN10(c, t, t2, t4, t8)                                                       \
+    ((((c)[0] + (c)[1] * (t)) + ((c)[2] + (c)[3] * (t)) * (t2)) +                            \
+     (((c)[4] + (c)[5] * (t)) + ((c)[6] + (c)[7] * (t)) * (t2)) * (t4) +                     \
+     (((c)[8] + (c)[9] * (t)) + (c)[10] * (t2)) * (t8))
+
 static inline double sc__horner_at(const double *c, int deg, double t)
 {
-    if (deg == 9)
-        return sc__horner_loop(c, 9, t);
-    if (deg == 10)
-        return sc__horner_loop(c, 10, t);
+    if (deg == 9 || deg == 10) {
+        double t2 = t * t, t4 = t2 * t2, t8 = t4 * t4;
+        return deg == 9 ? SC__ESTRIN9(c, t, t2, t4, t8) : SC__ESTRIN10(c, t, t2, t4, t8);
+    }
     return sc__horner_loop(c, deg, t);
 }
 
@@ -239,19 +252,13 @@ static inline __attribute__((always_inline)) sc__v8 sc__exp_neg(sc__v8 x)
     const double shift = 0x1.8p52; /* adding it rounds x / ln 2 to an integer */
     sc__v8 kf = x * 1.44269504088896338700 + shift, k = kf - shift;
     sc__v8 r = (x - k * 6.93147180369123816490e-01) - k * 1.90821492927058770002e-10;
-    sc__v8 p = r * (1.0 / 6227020800.0) + 1.0 / 479001600.0;
-    p = p * r + 1.0 / 39916800.0;
-    p = p * r + 1.0 / 3628800.0;
-    p = p * r + 1.0 / 362880.0;
-    p = p * r + 1.0 / 40320.0;
-    p = p * r + 1.0 / 5040.0;
-    p = p * r + 1.0 / 720.0;
-    p = p * r + 1.0 / 120.0;
-    p = p * r + 1.0 / 24.0;
-    p = p * r + 1.0 / 6.0;
-    p = p * r + 0.5;
-    p = p * r + 1.0;
-    p = p * r + 1.0;
+    /* 1 + r + r^2 T(r), T by Estrin's scheme (chains of 6, not 13) */
+    sc__v8 r2 = r * r, r4 = r2 * r2, r8 = r4 * r4;
+    sc__v8 b0 = (r * (1.0 / 6) + 0.5) + (r * (1.0 / 120) + 1.0 / 24) * r2;
+    sc__v8 b1 = (r * (1.0 / 5040) + 1.0 / 720) + (r * (1.0 / 362880) + 1.0 / 40320) * r2;
+    sc__v8 b2 = (r * (1.0 / 39916800) + 1.0 / 3628800) +
+                (r * (1.0 / 6227020800.0) + 1.0 / 479001600) * r2;
+    sc__v8 p = (r + r2 * ((b0 + b1 * r4) + b2 * r8)) + 1.0;
     /* k in kf's low bits, two's complement: 2^k's exponent field */
     sc__v8i bits = ((sc__v8i)kf + 1023) << 52;
     sc__v8 v = p * (sc__v8)bits;
@@ -271,10 +278,10 @@ static inline __attribute__((always_inline)) sc__v8 sc__horner_deg(const double 
 
 static inline __attribute__((always_inline)) sc__v8 sc__horner8(const double *c, int deg, sc__v8 t)
 {
-    if (deg == 9)
-        return sc__horner_deg(c, 9, t);
-    if (deg == 10)
-        return sc__horner_deg(c, 10, t);
+    if (deg == 9 || deg == 10) {
+        sc__v8 t2 = t * t, t4 = t2 * t2, t8 = t4 * t4;
+        return deg == 9 ? SC__ESTRIN9(c, t, t2, t4, t8) : SC__ESTRIN10(c, t, t2, t4, t8);
+    }
     return sc__horner_deg(c, deg, t);
 }
 
@@ -504,7 +511,8 @@ static void sc__color_segment(const sc__color_field *job, const sc__color_cellin
         }
     for (int p = 0; p <= nc; p++) {
         double ta = cuts[p], tb = cuts[p + 1];
-        if (!(tb > ta) || (qlo < 0 && !(sc__horner_at(Q, deg, 0.5 * (ta + tb)) > 0)))
+        double qm = sc__horner_at(Q, deg, 0.5 * (ta + tb)); /* the piece's middle */
+        if (!(tb > ta) || (qlo < 0 && !(qm > 0)))
             continue; /* q <= 0: no density */
         e.base = ta == 0 ? *tau : *tau - h * sc__horner_at(A, deg + 1, ta);
         double tau_b = e.base + h * sc__horner_at(A, deg + 1, tb);
@@ -520,18 +528,17 @@ static void sc__color_segment(const sc__color_field *job, const sc__color_cellin
             if (tf) {
                 /* between kinks c = c(qm) + beta (q - qm): c(qm) (Ta - Tb)
                  * exactly, and beta times one integral of (q - qm) */
-                double qm = sc__horner_at(Q, deg, 0.5 * (ta + tb)), cq[3], beta[3], bmax = 0;
-                sc__transfer_at(tf, qm, cq, beta);
-                for (int c = 0; c < 3; c++) {
+                double cq[3];
+                const sc__tf_interval *iv;
+                sc__transfer_at(job, qm, cq, &iv);
+                for (int c = 0; c < 3; c++)
                     I[c] += cq[c] * (Ta - Tb);
-                    bmax = sc__max(bmax, fabs(beta[c]));
-                }
-                if (bmax > 0 && deg > 0) { /* (q constant: q - qm = 0) */
+                if (iv && iv->bmax > 0 && deg > 0) { /* (q constant: q - qm = 0) */
                     double J[3] = {0, 0, 0}; /* one channel used */
-                    e.nc = 1, e.qm = qm, e.scale = bmax;
+                    e.nc = 1, e.qm = qm, e.scale = iv->bmax;
                     sc__adapt(&e, ta, tb, share, 0, budget, J, err);
                     for (int c = 0; c < 3; c++)
-                        I[c] += beta[c] / bmax * J[0];
+                        I[c] += iv->ratio[c] * J[0];
                 }
             } else {
                 sc__adapt(&e, ta, tb, share, 0, budget, I, err);
