@@ -299,6 +299,9 @@ sc_status sc__color_field_make(const sc_volume *vol, const sc_color_opts *opts, 
         return st;
     if ((st = sc__color_check(vol, &f->o, &f->cmax)) != SC_OK)
         return st;
+    const double *B = f->o.background;
+    double bmax = fabs(B[0]) > fabs(B[1]) ? fabs(B[0]) : fabs(B[1]);
+    f->tail = f->cmax + (fabs(B[2]) > bmax ? fabs(B[2]) : bmax);
     f->sigma = f->o.sigma;
     if (f->o.transfer) {
         f->tf = *f->o.transfer;

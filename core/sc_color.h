@@ -26,6 +26,7 @@ typedef struct sc__color_field {
     double *tf_q, *tf_rgb;
     sc__tf_interval *tf_iv; /* the map's n - 1 intervals */
     double sigma, cmax;
+    double tail; /* cmax + max |B|: what light a ray's rest can add, over T */
     float *qmax, *qneg, *cabs[3];
     int C[3];
     /* occupancy: 1 where a box of SC__COLOR_BOX^3 cells has a cell with

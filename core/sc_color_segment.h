@@ -285,9 +285,17 @@ static inline __attribute__((always_inline)) sc__v8 sc__horner8(const double *c,
     return sc__horner_deg(c, deg, t);
 }
 
-static inline __attribute__((always_inline)) double sc__hsum8(sc__v8 v)
+/* The sums of a's lanes and of b's, both at once (three shuffles and
+ * adds, not three each), each as ((0 + 4) + (2 + 6)) + ((1 + 5) + (3 + 7)). */
+static inline __attribute__((always_inline)) void sc__hsum8x2(sc__v8 a, sc__v8 b, double *sa,
+                                                              double *sb)
 {
-    return ((v[0] + v[4]) + (v[2] + v[6])) + ((v[1] + v[5]) + (v[3] + v[7]));
+    sc__v8 t = __builtin_shufflevector(a, b, 0, 1, 2, 3, 8, 9, 10, 11) +
+               __builtin_shufflevector(a, b, 4, 5, 6, 7, 12, 13, 14, 15);
+    sc__v8 u = t + __builtin_shufflevector(t, t, 2, 3, 0, 1, 6, 7, 4, 5);
+    sc__v8 v = u + __builtin_shufflevector(u, u, 1, 0, 3, 2, 5, 4, 7, 6);
+    *sa = v[0];
+    *sb = v[4];
 }
 
 /* The emission density at 8 nodes t (w: sigma q exp(-sigma tau) h, the
@@ -331,7 +339,8 @@ sc__kronrod_nc(const sc__emit *e, int nc, double a, double b, int V, const doubl
     }
     double err = 0;
     for (int c = 0; c < nc; c++) {
-        double kc = sc__hsum8(k[c]), gc = sc__hsum8(g[c]);
+        double kc, gc;
+        sc__hsum8x2(k[c], g[c], &kc, &gc);
         res[c] = half * kc;
         double d = fabs(half * (kc - gc));
         err = d > err ? d : err;
@@ -560,9 +569,8 @@ static void sc__color_out(const sc__color_field *f, const sc__color_state *st, i
     out[3] = 1 - T;
     /* an early stop's tail: at most T c_max more light, and the
      * background's share frozen at B T where the chord's end has B T_end */
-    double bmax = sc__max(fabs(B[0]), sc__max(fabs(B[1]), fabs(B[2])));
     if (err_out)
-        *err_out = st->err + (stopped ? T * (f->cmax + bmax) : 0);
+        *err_out = st->err + (stopped ? T * f->tail : 0);
 }
 
 /* Whether a ray may stop with this state: what is left can add at most
@@ -570,10 +578,8 @@ static void sc__color_out(const sc__color_field *f, const sc__color_state *st, i
  * light so far. */
 static int sc__color_done(const sc__color_field *f, const sc__color_state *st, double T)
 {
-    const double *B = f->o.background;
-    double bmax = sc__max(fabs(B[0]), sc__max(fabs(B[1]), fabs(B[2])));
     double big = sc__max(fabs(st->I[0]), sc__max(fabs(st->I[1]), fabs(st->I[2])));
-    return T == 0 || T * (f->cmax + bmax) <= 0.01 * f->o.tol * big;
+    return T == 0 || T * f->tail <= 0.01 * f->o.tol * big;
 }
 
 #endif
