@@ -1,8 +1,10 @@
 /* sc_parallel.c -- see sc_parallel.h. */
 #include "sc_parallel.h"
 
+#include <errno.h>
 #include <pthread.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 
 typedef struct sc__pool {
@@ -52,7 +54,11 @@ static void *sc__pool_main(void *arg)
  * cost 30-600 us on this kind of shared machine (85 us at the median),
  * where an interactive edit takes 2 ms.  One call at a time has them;
  * another call that overlaps it (from a second host thread, or a task's
- * own call) starts threads of its own, as every call did before. */
+ * own call) starts threads of its own, as every call did before.  After
+ * SC__KEPT_IDLE_S seconds without a call they all leave, so that a host
+ * with many contexts (the Python binding makes one an object) does not
+ * keep threads for the ones it no longer uses. */
+#define SC__KEPT_IDLE_S 1
 typedef struct sc__kept_worker {
     struct sc__workers *w;
     int id;
@@ -61,11 +67,11 @@ typedef struct sc__kept_worker {
 
 typedef struct sc__workers {
     pthread_mutex_t m;
-    pthread_cond_t wake, idle;
-    pthread_t t[SC__MAX_WORKERS];
+    pthread_cond_t wake, idle, gone;
     sc__kept_worker k[SC__MAX_WORKERS];
-    int started;        /* threads running, ids 1..started */
+    int started;        /* threads running (detached), ids 1..started */
     int busy, quit;
+    int retire;         /* idle too long: all are leaving */
     unsigned long gen;  /* the number of the call: a new one wakes them */
     sc__pool *pool;     /* its tasks */
     int wanted, active; /* ids 1..wanted take part; of them, still working */
@@ -78,9 +84,17 @@ static void *sc__kept_main(void *arg)
     sc__workers *w = k->w;
     pthread_mutex_lock(&w->m);
     for (;;) {
-        while (!w->quit && w->gen == k->seen)
-            pthread_cond_wait(&w->wake, &w->m);
-        if (w->quit)
+        while (!w->quit && !w->retire && w->gen == k->seen) {
+            struct timespec until;
+            clock_gettime(CLOCK_REALTIME, &until);
+            until.tv_sec += SC__KEPT_IDLE_S;
+            if (pthread_cond_timedwait(&w->wake, &w->m, &until) == ETIMEDOUT && !w->busy &&
+                w->gen == k->seen) {
+                w->retire = 1;
+                pthread_cond_broadcast(&w->wake);
+            }
+        }
+        if (w->quit || w->retire)
             break;
         k->seen = w->gen;
         if (k->id > w->wanted)
@@ -92,7 +106,11 @@ static void *sc__kept_main(void *arg)
         if (--w->active == 0)
             pthread_cond_signal(&w->idle);
     }
-    pthread_mutex_unlock(&w->m);
+    if (--w->started == 0) {
+        w->retire = 0;
+        pthread_cond_broadcast(&w->gone);
+    }
+    pthread_mutex_unlock(&w->m); /* (w is not touched after this) */
     return NULL;
 }
 
@@ -109,17 +127,18 @@ static sc__workers *sc__workers_get(sc_context *ctx)
     if (!w && (w = ctx->alloc.alloc(ctx->alloc.user, sizeof *w)) != NULL) {
         memset(w, 0, sizeof *w);
         w->pid = getpid();
-        int ok = pthread_mutex_init(&w->m, NULL) == 0;
-        if (ok && pthread_cond_init(&w->wake, NULL) != 0) {
-            pthread_mutex_destroy(&w->m);
-            ok = 0;
-        }
-        if (ok && pthread_cond_init(&w->idle, NULL) != 0) {
-            pthread_cond_destroy(&w->wake);
-            pthread_mutex_destroy(&w->m);
-            ok = 0;
-        }
-        if (!ok) {
+        int made = 0; /* of the lock and the three conditions */
+        made += pthread_mutex_init(&w->m, NULL) == 0;
+        made += made == 1 && pthread_cond_init(&w->wake, NULL) == 0;
+        made += made == 2 && pthread_cond_init(&w->idle, NULL) == 0;
+        made += made == 3 && pthread_cond_init(&w->gone, NULL) == 0;
+        if (made < 4) {
+            if (made > 2)
+                pthread_cond_destroy(&w->idle);
+            if (made > 1)
+                pthread_cond_destroy(&w->wake);
+            if (made > 0)
+                pthread_mutex_destroy(&w->m);
             ctx->alloc.free(ctx->alloc.user, w);
             w = NULL;
         }
@@ -139,17 +158,28 @@ static int sc__workers_begin(sc__workers *w, sc__pool *pool, int n)
         pthread_mutex_unlock(&w->m);
         return 0;
     }
+    while (w->retire) /* idle ones leaving: let them go, then start anew */
+        pthread_cond_wait(&w->gone, &w->m);
     w->busy = 1;
     w->gen++;
-    while (w->started < n - 1) {
+    pthread_attr_t attr;
+    int detached = pthread_attr_init(&attr) == 0;
+    if (detached && pthread_attr_setdetachstate(&attr, PTHREAD_CREATE_DETACHED) != 0) {
+        pthread_attr_destroy(&attr);
+        detached = 0;
+    }
+    while (detached && w->started < n - 1) {
         sc__kept_worker *k = &w->k[w->started];
         k->w = w;
         k->id = w->started + 1;
         k->seen = w->gen - 1; /* so that it takes part in this call */
-        if (pthread_create(&w->t[w->started], NULL, sc__kept_main, k) != 0)
+        pthread_t t;
+        if (pthread_create(&t, &attr, sc__kept_main, k) != 0)
             break;
         w->started++;
     }
+    if (detached)
+        pthread_attr_destroy(&attr);
     w->pool = pool;
     w->wanted = w->active = n - 1 < w->started ? n - 1 : w->started;
     pthread_cond_broadcast(&w->wake);
@@ -173,16 +203,15 @@ void sc__workers_stop(sc_context *ctx)
 {
     sc__workers *w = ctx->workers;
     ctx->workers = NULL;
-    if (!w)
-        return;
-    if (w->pid != getpid()) /* a fork's child: no threads to stop */
+    if (!w || w->pid != getpid()) /* (a fork's child: no threads to stop) */
         return;
     pthread_mutex_lock(&w->m);
     w->quit = 1;
     pthread_cond_broadcast(&w->wake);
+    while (w->started > 0)
+        pthread_cond_wait(&w->gone, &w->m);
     pthread_mutex_unlock(&w->m);
-    for (int t = 0; t < w->started; t++)
-        pthread_join(w->t[t], NULL);
+    pthread_cond_destroy(&w->gone);
     pthread_cond_destroy(&w->idle);
     pthread_cond_destroy(&w->wake);
     pthread_mutex_destroy(&w->m);

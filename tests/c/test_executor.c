@@ -4,16 +4,18 @@
  * and store bytes; progress and cancel work through them; a runner that
  * skips its tasks is reported, not trusted.  And the library's own
  * threads, kept by the context between calls: calls of other thread
- * counts, two host threads' calls at once, and a fork's child all give
- * the one-thread image. */
+ * counts, two host threads' calls at once, a fork's child and a call
+ * after they have left all give the one-thread image. */
 #include "test_list.h"
 #include "test_util.h"
 
 #include "splinecast_store.h"
 
+#include <dirent.h>
 #include <pthread.h>
 #include <string.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 typedef struct runner {
@@ -140,6 +142,23 @@ void test_host_executor(void)
     sc_context_destroy(ctx);
 }
 
+/* The process's threads (Linux: /proc/self/task); -1 where not known. */
+static int thread_count(void)
+{
+#if defined(__linux__)
+    DIR *d = opendir("/proc/self/task");
+    if (!d)
+        return -1;
+    int n = 0;
+    for (struct dirent *e; (e = readdir(d)) != NULL;)
+        n += e->d_name[0] != '.';
+    closedir(d);
+    return n;
+#else
+    return -1;
+#endif
+}
+
 typedef struct host_call {
     sc_context *ctx;
     const sc_volume *vol;
@@ -207,8 +226,18 @@ void test_kept_threads(void)
     CHECK(pid > 0 && waitpid(pid, &status, 0) == pid);
     CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
 #endif
-    /* and the parent's still serve it */
+    /* and the parent's still serve it; after a second and a half without
+     * a call they have left (idle for a second), and the next call starts
+     * them again */
     host_call h = {ctx, vol, cam, tau, 2, 2, 0};
+    host_renders(&h);
+    CHECK(!h.bad);
+    /* 3 kept (the calls above asked for up to 4 threads), and this one
+     * (and any of a sanitizer's own) */
+    int kept = thread_count();
+    struct timespec pause = {1, 500000000};
+    nanosleep(&pause, NULL);
+    CHECK(kept == -1 || (kept >= 4 && thread_count() == kept - 3));
     host_renders(&h);
     CHECK(!h.bad);
     sc_image_destroy(ref);
