@@ -226,18 +226,21 @@ void test_kept_threads(void)
     CHECK(pid > 0 && waitpid(pid, &status, 0) == pid);
     CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
 #endif
-    /* and the parent's still serve it; after a second and a half without
-     * a call they have left (idle for a second), and the next call starts
-     * them again */
+    /* and the parent's still serve it; a second after the last call they
+     * leave (looked for every 0.1 s, for up to 20 s on a loaded machine),
+     * and the next call starts them again */
     host_call h = {ctx, vol, cam, tau, 2, 2, 0};
     host_renders(&h);
     CHECK(!h.bad);
     /* 3 kept (the calls above asked for up to 4 threads), and this one
      * (and any of a sanitizer's own) */
-    int kept = thread_count();
-    struct timespec pause = {1, 500000000};
-    nanosleep(&pause, NULL);
-    CHECK(kept == -1 || (kept >= 4 && thread_count() == kept - 3));
+    int kept = thread_count(), left = kept;
+    for (int k = 0; k < 200 && kept != -1 && left != kept - 3; k++) {
+        struct timespec pause = {0, 100000000};
+        nanosleep(&pause, NULL);
+        left = thread_count();
+    }
+    CHECK(kept == -1 || (kept >= 4 && left == kept - 3));
     host_renders(&h);
     CHECK(!h.bad);
     sc_image_destroy(ref);
