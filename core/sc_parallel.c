@@ -154,12 +154,15 @@ static sc__workers *sc__workers_get(sc_context *ctx)
 static int sc__workers_begin(sc__workers *w, sc__pool *pool, int n)
 {
     pthread_mutex_lock(&w->m);
-    if (w->busy) {
-        pthread_mutex_unlock(&w->m);
-        return 0;
+    for (;;) { /* (busy is looked at again after each wait) */
+        if (w->busy) {
+            pthread_mutex_unlock(&w->m);
+            return 0;
+        }
+        if (!w->retire)
+            break;
+        pthread_cond_wait(&w->gone, &w->m); /* idle ones leaving: let them go, then anew */
     }
-    while (w->retire) /* idle ones leaving: let them go, then start anew */
-        pthread_cond_wait(&w->gone, &w->m);
     w->busy = 1;
     w->gen++;
     pthread_attr_t attr;
