@@ -308,17 +308,44 @@ typedef struct sc__sign_search {
  * multiple root (q flat at a map's end value) that is soon, where
  * bisection would go on for 50 steps.  A cut anywhere in that band moves
  * a piece's integral by far less than rounding. */
+#define SC__PAIRS4(c, x, x2) (((c)[0] + (c)[1] * (x)) + ((c)[2] + (c)[3] * (x)) * (x2))
+
+/* q, q' and the bound sum |Q_k| |x|^k at x: for the cubic case's degree
+ * 9 by Estrin's scheme on Q, its derivative's coefficients D and |Q| A
+ * (three chains of 4 multiply-adds: each Newton step waits on them),
+ * else by Horner's. */
+static void sc__eval_newton(const double *Q, const double *D, const double *A, int deg, double x,
+                            double *f, double *df, double *ab)
+{
+    double ax = fabs(x);
+    if (deg == 9) {
+        double x2 = x * x, x4 = x2 * x2, x8 = x4 * x4;
+        *f = SC__PAIRS4(Q, x, x2) + SC__PAIRS4(Q + 4, x, x2) * x4 + (Q[8] + Q[9] * x) * x8;
+        *df = SC__PAIRS4(D, x, x2) + SC__PAIRS4(D + 4, x, x2) * x4 + D[8] * x8;
+        *ab = SC__PAIRS4(A, ax, x2) + SC__PAIRS4(A + 4, ax, x2) * x4 + (A[8] + A[9] * ax) * x8;
+        return;
+    }
+    double v = Q[deg], d = 0, b = A[deg];
+    for (int n = deg - 1; n >= 0; n--) {
+        d = d * x + v;
+        v = v * x + Q[n];
+        b = b * ax + A[n];
+    }
+    *f = v, *df = d, *ab = b;
+}
+
 static double sc__bisect_pos(const double *Q, int deg, double lo, double hi, int pos_lo,
                              double x)
 {
     double dx_old = hi - lo, dx = dx_old;
+    double D[SC_MAX_DEGREE + 1], A[SC_MAX_DEGREE + 1];
+    for (int k = 0; k <= deg; k++) {
+        D[k] = k < deg ? (k + 1) * Q[k + 1] : 0;
+        A[k] = fabs(Q[k]);
+    }
     for (int it = 0; it < 100; it++) {
-        double f = Q[deg], df = 0, ab = fabs(Q[deg]), ax = fabs(x);
-        for (int n = deg - 1; n >= 0; n--) { /* q, q' and the bound at x */
-            df = df * x + f;
-            f = f * x + Q[n];
-            ab = ab * ax + fabs(Q[n]);
-        }
+        double f, df, ab;
+        sc__eval_newton(Q, D, A, deg, x, &f, &df, &ab);
         if (fabs(f) <= 4 * DBL_EPSILON * ab)
             return x;
         if ((f > 0) == pos_lo)
