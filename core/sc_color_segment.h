@@ -42,9 +42,22 @@ static inline double sc__max(double a, double b) { return a > b ? a : b; }
 typedef double sc__v8 __attribute__((vector_size(64)));
 typedef long long sc__v8i __attribute__((vector_size(64)));
 
-/* The first control point with q[k] > v (strict) or q[k] >= v: n if none. */
+/* The first control point with q[k] > v (strict) or q[k] >= v: n if none
+ * (and for a NaN).  The points are sorted, so for the few of a usual map
+ * that is a count, without a branch to mispredict (a segment asks up to
+ * five times); a binary search for more. */
 static int32_t sc__tf_after(const sc_transfer *tf, double v, int strict)
 {
+    if (tf->n <= 32 && v == v) {
+        int32_t c = 0;
+        if (strict)
+            for (int32_t k = 0; k < tf->n; k++)
+                c += tf->q[k] <= v;
+        else
+            for (int32_t k = 0; k < tf->n; k++)
+                c += tf->q[k] < v;
+        return c;
+    }
     int32_t lo = 0, hi = tf->n;
     while (lo < hi) {
         int32_t mid = (lo + hi) / 2;
