@@ -329,7 +329,9 @@ sc_status sc__color_field_make(const sc_volume *vol, const sc_color_opts *opts, 
             double dq = f->tf.q[k + 1] - f->tf.q[k];
             iv->bmax = 0;
             for (int c = 0; c < 3; c++) {
-                iv->slope[c] = (f->tf.rgb[3 * k + 3 + c] - f->tf.rgb[3 * k + c]) / dq;
+                /* (an interval between equal points holds no q: never read) */
+                iv->slope[c] =
+                    dq > 0 ? (f->tf.rgb[3 * k + 3 + c] - f->tf.rgb[3 * k + c]) / dq : 0;
                 iv->bmax = fabs(iv->slope[c]) > iv->bmax ? fabs(iv->slope[c]) : iv->bmax;
             }
             for (int c = 0; c < 3; c++)
