@@ -226,21 +226,22 @@ void test_kept_threads(void)
     CHECK(pid > 0 && waitpid(pid, &status, 0) == pid);
     CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
 #endif
-    /* and the parent's still serve it; a second after the last call they
-     * leave (looked for every 0.1 s, for up to 20 s on a loaded machine),
+    /* and the parent's serve it again (new ones, if those had left while
+     * the child ran); a call with 4 threads keeps 3, and a second after
+     * it they leave (looked for every 0.1 s, for up to 20 s on a loaded
+     * machine; the count also has this thread, any of a sanitizer's own,
+     * and those of earlier tests' contexts, which can only leave too),
      * and the next call starts them again */
-    host_call h = {ctx, vol, cam, tau, 2, 2, 0};
+    host_call h = {ctx, vol, cam, tau, 4, 1, 0};
     host_renders(&h);
     CHECK(!h.bad);
-    /* 3 kept (the calls above asked for up to 4 threads), and this one
-     * (and any of a sanitizer's own) */
     int kept = thread_count(), left = kept;
-    for (int k = 0; k < 200 && kept != -1 && left != kept - 3; k++) {
+    for (int k = 0; k < 200 && kept != -1 && left > kept - 3; k++) {
         struct timespec pause = {0, 100000000};
         nanosleep(&pause, NULL);
         left = thread_count();
     }
-    CHECK(kept == -1 || (kept >= 4 && left == kept - 3));
+    CHECK(kept == -1 || (kept >= 4 && left <= kept - 3));
     host_renders(&h);
     CHECK(!h.bad);
     sc_image_destroy(ref);
