@@ -124,9 +124,13 @@ static inline double sc__horner_at(const double *c, int deg, double t)
 /* Monomial to Bernstein coefficients on [0, 1] for degree 9 (the cubic
  * case): B_k = sum_j C(k, j) / C(9, j) Q_j, the ratios tabulated by
  * column (the general conversion divides 45 times) and summed as vectors
- * over k. */
-#define SC__B9(a, b, c, d, e, f, g, h, i, j) {a, b, c, d, e, f, g, h, i, j, 0, 0, 0, 0, 0, 0}
-static const double SC__BERN9[10][16] = {
+ * over k: three of 4 lanes, each one register with AVX2 (8-lane vectors
+ * of a table's rows times a scalar, GCC 12 splats through the stack
+ * where AVX-512 is missing: store-forwarding stalls, 11% of a coloured
+ * render on an AVX2 machine). */
+typedef double sc__v4 __attribute__((vector_size(32)));
+#define SC__B9(a, b, c, d, e, f, g, h, i, j) {a, b, c, d, e, f, g, h, i, j, 0, 0}
+static const double SC__BERN9[10][12] = {
     SC__B9(1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0),
     SC__B9(0.0, 1.0 / 9, 2.0 / 9, 3.0 / 9, 4.0 / 9, 5.0 / 9, 6.0 / 9, 7.0 / 9, 8.0 / 9, 1.0),
     SC__B9(0, 0, 1.0 / 36, 3.0 / 36, 6.0 / 36, 10.0 / 36, 15.0 / 36, 21.0 / 36, 28.0 / 36, 1.0),
@@ -144,16 +148,20 @@ static void sc__bernstein(const double *Q, int deg, double *B)
         sc__poly_bernstein(Q, deg, B);
         return;
     }
-    sc__v8 lo = {0}, hi = {0};
+    sc__v4 b0 = {0}, b1 = {0}, b2 = {0};
     for (int j = 0; j <= 9; j++) {
-        sc__v8 c0, c1;
+        sc__v4 c0, c1, c2;
         memcpy(&c0, SC__BERN9[j], sizeof c0);
-        memcpy(&c1, SC__BERN9[j] + 8, sizeof c1);
-        lo += Q[j] * c0;
-        hi += Q[j] * c1;
+        memcpy(&c1, SC__BERN9[j] + 4, sizeof c1);
+        memcpy(&c2, SC__BERN9[j] + 8, sizeof c2);
+        const double q = Q[j];
+        b0 += q * c0;
+        b1 += q * c1;
+        b2 += q * c2;
     }
-    memcpy(B, &lo, sizeof lo);
-    B[8] = hi[0], B[9] = hi[1];
+    memcpy(B, &b0, sizeof b0);
+    memcpy(B + 4, &b1, sizeof b1);
+    B[8] = b2[0], B[9] = b2[1];
 }
 
 /* Where q crosses a transfer function's control values (c(q) has a kink
