@@ -207,6 +207,11 @@ typedef struct sc__emit {
     const double *Q, *A; /* q and its antiderivative (from t = 0), monomial */
     int deg;
     double base, h, sigma;
+    /* where the piece absorbs little (sigma (tau_b - tau_a) <= 1/4):
+     * exp(-sigma tau) as Ta exp(-sigma (tau - tau_a)), the second by its
+     * series, rel = h A(ta) (0: not so) */
+    int near;
+    double Ta, rel;
     const double *CQ[3]; /* the colour volume's channels, or NULL */
     int cdeg[3];
     /* nc 1: between two control points, where the colour is linear in q,
@@ -286,6 +291,19 @@ static inline __attribute__((always_inline)) sc__v8 sc__exp_neg(sc__v8 x)
     return (sc__v8)((sc__v8i)v & (sc__v8i)(x >= -708.0));
 }
 
+/* exp(-d) for 0 <= d <= 1/4 (and a little below 0, from rounding) by
+ * its Taylor series to d^12 (truncation below 3e-18 relative), by
+ * Estrin's scheme: no range reduction, half the operations of
+ * sc__exp_neg, for pieces that absorb little of the light. */
+static inline __attribute__((always_inline)) sc__v8 sc__exp_near(sc__v8 d)
+{
+    sc__v8 d2 = d * d, d4 = d2 * d2, d8 = d4 * d4;
+    sc__v8 p0 = (1.0 - d) + (0.5 - d * (1.0 / 6)) * d2;
+    sc__v8 p1 = (1.0 / 24 - d * (1.0 / 120)) + (1.0 / 720 - d * (1.0 / 5040)) * d2;
+    sc__v8 p2 = (1.0 / 40320 - d * (1.0 / 362880)) + (1.0 / 3628800 - d * (1.0 / 39916800)) * d2;
+    return (p0 + p1 * d4) + (p2 + d4 * (1.0 / 479001600)) * d8;
+}
+
 /* c (monomial, degree deg) at the 8 lanes of t; the cubic case's degrees
  * (9 and 10) with constant bounds, unrolled. */
 static inline __attribute__((always_inline)) sc__v8 sc__horner_deg(const double *c, int deg,
@@ -326,7 +344,8 @@ static inline __attribute__((always_inline)) void sc__emit8(const sc__emit *e, i
 {
     const double sigma = e->sigma, h = e->h;
     sc__v8 q = sc__horner8(e->Q, e->deg, t), A = sc__horner8(e->A, e->deg + 1, t);
-    sc__v8 x = sc__exp_neg((A * h + e->base) * -sigma);
+    sc__v8 x = e->near ? e->Ta * sc__exp_near((A * h - e->rel) * sigma)
+                       : sc__exp_neg((A * h + e->base) * -sigma);
     /* q <= 0 only at a piece's end, rounded past its root */
     sc__v8 w = (sc__v8)((sc__v8i)(q * x * (sigma * h)) & (sc__v8i)(q > 0));
     if (nc == 1) {
@@ -532,7 +551,7 @@ static void sc__color_segment(const sc__color_field *job, const sc__color_cellin
     cuts[0] = 0;
     cuts[nc + 1] = 1;
     sc__sort(cuts + 1, nc);
-    sc__emit e = {Q, A, deg, 0, h, job->sigma, {NULL, NULL, NULL}, {0, 0, 0}, 3, 0, 0};
+    sc__emit e = {Q, A, deg, 0, h, job->sigma, 0, 0, 0, {NULL, NULL, NULL}, {0, 0, 0}, 3, 0, 0};
     double CQ[3][SC_MAX_DEGREE + 1], cm = cl->cm;
     if (!tf)
         for (int k = 0; k < 3; k++) {
@@ -544,10 +563,13 @@ static void sc__color_segment(const sc__color_field *job, const sc__color_cellin
         double qm = sc__horner_at(Q, deg, 0.5 * (ta + tb)); /* the piece's middle */
         if (!(tb > ta) || (qlo < 0 && !(qm > 0)))
             continue; /* q <= 0: no density */
-        e.base = ta == 0 ? *tau : *tau - h * sc__horner_at(A, deg + 1, ta);
+        e.rel = ta == 0 ? 0 : h * sc__horner_at(A, deg + 1, ta);
+        e.base = *tau - e.rel;
         double tau_b = e.base + h * sc__horner_at(A, deg + 1, tb);
         tau_b = tau_b > *tau ? tau_b : *tau;
         double Ta = *T, Tb = exp(-job->sigma * tau_b);
+        e.near = job->sigma * (tau_b - *tau) <= 0.25;
+        e.Ta = Ta;
         if (flat) {
             for (int c = 0; c < 3; c++)
                 I[c] += flat_c[c] * (Ta - Tb);
