@@ -60,6 +60,7 @@ void sc_context_destroy(sc_context *ctx)
 {
     if (!ctx)
         return;
+    sc__workers_stop(ctx);
     pthread_mutex_destroy(&ctx->lock);
     sc_allocator a = ctx->alloc;
     a.free(a.user, ctx);

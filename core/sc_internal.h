@@ -19,7 +19,11 @@ struct sc_context {
     char err_msg[SC__MSG_MAX];
     char out_msg[SC__MSG_MAX]; /* message handed out by sc_context_error */
     sc_executor executor;      /* run == NULL: the library's own threads */
+    struct sc__workers *workers; /* those threads, kept between calls (sc_parallel.c) */
 };
+
+/* Stop and join the context's kept threads (sc_context_destroy). */
+void sc__workers_stop(sc_context *ctx);
 
 /* Record an error (only the first one until read) and return code, so
  * that callers can write `return sc__fail(ctx, SC_RANGE, "...", ...)`. */

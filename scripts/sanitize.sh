@@ -26,8 +26,8 @@ SPLINECAST_CLI="$PWD/build-asan/cli/splinecast" \
 LD_PRELOAD="$ASAN_RT $UBSAN_RT" ASAN_OPTIONS=detect_leaks=0 \
   python3 -m pytest -q tests/python --ignore=tests/python/test_viewer.py \
     --ignore=tests/python/test_dask.py
-# ThreadSanitizer: the tests whose threads share objects (the pool, the
-# host's executor, sessions of many threads on one store with a budget of
+# ThreadSanitizer: the tests whose threads share objects (the pool and its
+# kept threads, the host's executor, sessions of many threads on one store with a budget of
 # four pages, concurrent renders and preprocessing), each kernel path's
 # default once.  TSan reports make a test fail (halt_on_error).
 cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSPLINECAST_TSAN=ON \
@@ -35,5 +35,5 @@ cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSPLINECAST
 cmake --build build-tsan --target test_core
 TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 build-tsan/tests/test_core \
   sessions_share_a_small_store host_executor render_threads_identical store_threads_identical \
-  errors_in_the_callers_context session_create_progress progress_and_cancel
+  errors_in_the_callers_context session_create_progress progress_and_cancel kept_threads
 echo "sanitizers: clean"

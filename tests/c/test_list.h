@@ -61,6 +61,7 @@
     X(page_cache_alone)           \
     X(option_structs_grow)        \
     X(host_executor)              \
+    X(kept_threads)               \
     X(session_create_progress)    \
     X(session_dirty_frames)       \
     X(session_edit_progress)      \

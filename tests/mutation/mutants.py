@@ -83,6 +83,10 @@ MUTANTS = [
     ("cpu-forced-ignored", "core/sc_cpu.c", "        sc__cpu_chosen = (sc__cpu)found;", "        (void)0;"),
     ("opts-read-past-size", "core/sc_opts.c", "    memcpy(dst, src, size);", "    memcpy(dst, src, full);"),
     ("pool-first-failure", "core/sc_parallel.c", "        if (st != SC_OK && pool->stop == SC_OK)", "        if (0)"),
+    ("kept-end-waits", "core/sc_parallel.c",
+     "    while (w->active > 0)\n        pthread_cond_wait(&w->idle, &w->m);", "    (void)0;"),
+    ("kept-leave-idle", "core/sc_parallel.c",
+     "                w->retire = 1;\n", "                (void)0;\n"),
     ("dirty-union", "session/sc_session.c", "            p->x1 = v->dirty.x1 > p->x1 ? v->dirty.x1 : p->x1;",
      "            p->x1 = v->dirty.x1;"),
     # the cell-major render: its order, its segments, its lanes; the walk's faces
