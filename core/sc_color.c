@@ -87,7 +87,7 @@ int32_t sc_colormap(const char *name, double lo, double hi, double *q, double *r
 void sc__color_pixel(const sc__color_field *job, const sc_camera *cam, int32_t col, int32_t row,
                      double out[4], double *err_out)
 {
-    sc__color_ray(job, cam, col, row, NULL, NULL, NULL, out, err_out);
+    sc__color_ray(job, cam, col, row, NULL, NULL, out, err_out);
 }
 
 typedef struct sc__color_job {

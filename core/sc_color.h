@@ -87,21 +87,30 @@ typedef struct sc__color_marks {
     int32_t nmarks, stopped;
 } sc__color_marks;
 
+/* The cells an edit changed: a box of cells (inclusive) holding every
+ * cell whose q changed, and a bit a cell of the box (C order over the
+ * box, bit i of word i / 64) set where it did; bits NULL: any cell of the
+ * box may have.  (A spherical brush changes about half its box's cells,
+ * the box's corners not, and a ray is integrated again only from the
+ * mark before its first changed cell to the mark after its last.) */
+typedef struct sc__color_edit {
+    int32_t lo[3], hi[3];
+    const uint64_t *bits;
+} sc__color_edit;
+
 /* One pixel of cam into out[4] and *err (NULL: not wanted).  mk NULL:
- * the whole ray.  mk without a box: the whole ray, recording its marks.
- * mk and a box of cells (inclusive) holding every cell whose q changed
- * since mk was recorded: only from the mark before the box to the mark
- * after it, the rest rescaled from mk (equal to the whole ray's within
+ * the whole ray.  mk without an edit: the whole ray, recording its marks.
+ * mk and an edit (the cells whose q changed since mk was recorded): only
+ * from the mark before the ray's first changed cell to the mark after
+ * its last, the rest rescaled from mk (equal to the whole ray's within
  * the tolerance, not to the bit), and mk brought up to date. */
 void sc__color_ray(const sc__color_field *f, const sc_camera *cam, int32_t col, int32_t row,
-                   sc__color_marks *mk, const int32_t box_lo[3], const int32_t box_hi[3],
-                   double out[4], double *err);
+                   sc__color_marks *mk, const sc__color_edit *edit, double out[4], double *err);
 /* sc__color_ray, one copy per instruction set (sc_cpu.h); sc__color_ray
  * dispatches to the process's table. */
 typedef struct sc__color_kernels {
     void (*ray)(const sc__color_field *f, const sc_camera *cam, int32_t col, int32_t row,
-                sc__color_marks *mk, const int32_t box_lo[3], const int32_t box_hi[3],
-                double out[4], double *err);
+                sc__color_marks *mk, const sc__color_edit *edit, double out[4], double *err);
 } sc__color_kernels;
 
 /* One pixel of cam: rgba[4] and its estimate (err may be NULL).  A

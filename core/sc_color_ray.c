@@ -231,9 +231,38 @@ static void sc__color_walk(const sc__color_field *f, const sc__ray *r, sc__walk 
     mk->end = x.st, mk->nmarks = SC__COLOR_MARKS, mk->reach = r->sb, mk->stopped = 0;
 }
 
+/* Where b (r clipped to the edit's box) meets the edit's changed cells:
+ * [*e, *x] from the first one's start to the last one's end; 0 if none
+ * (q is as it was all along the ray). */
+static int sc__edit_span(const sc__color_edit *edit, const double lo[3], const double hi[3],
+                         const sc__ray *b, double *e, double *x)
+{
+    if (!edit->bits) {
+        *e = b->sa, *x = b->sb;
+        return 1;
+    }
+    const int64_t ny = (int64_t)edit->hi[1] - edit->lo[1] + 1,
+                  nz = (int64_t)edit->hi[2] - edit->lo[2] + 1;
+    sc__walker w;
+    sc__walker_init_box(&w, lo, hi, b);
+    sc__segment seg;
+    int found = 0;
+    while (sc__walker_next(&w, &seg)) {
+        int64_t i = (((int64_t)seg.cell[0] - edit->lo[0]) * ny + (seg.cell[1] - edit->lo[1])) * nz +
+                    (seg.cell[2] - edit->lo[2]);
+        if (!((edit->bits[i >> 6] >> (i & 63)) & 1))
+            continue;
+        if (!found)
+            *e = seg.s0;
+        *x = seg.s1;
+        found = 1;
+    }
+    return found;
+}
+
 static void sc__color_ray_k(const sc__color_field *f, const sc_camera *cam, int32_t col,
-                            int32_t row, sc__color_marks *mk, const int32_t box_lo[3],
-                            const int32_t box_hi[3], double out[4], double *err_out)
+                            int32_t row, sc__color_marks *mk, const sc__color_edit *edit,
+                            double out[4], double *err_out)
 {
     double org[3], dir[3], smin;
     sc__color_marks local;
@@ -243,24 +272,27 @@ static void sc__color_ray_k(const sc__color_field *f, const sc_camera *cam, int3
     if (sc__ray_setup(f->vol, org, dir, smin, &r) != 1) {
         mk = mk ? mk : &local;
         memset(mk, 0, sizeof *mk);
-    } else if (!mk || !box_lo) { /* the whole ray, front to back */
+    } else if (!mk || !edit) { /* the whole ray, front to back */
         local.nmarks = 0; /* a render's ray: no marks */
         sc__color_walk(f, &r, start, mk ? mk : &local, NULL, 0, mk != NULL);
         mk = mk ? mk : &local;
     } else {
-        /* An edit inside the cells box_lo..box_hi, met on [e, x]: every
+        /* An edit whose changed cells the ray meets on [e, x]: every
          * segment before e is as it was, and so is q from x on.  Integrate
          * from the last mark at or before e (one the ray reached) to the
          * first at or after x, and take the rest from the old marks. */
-        double lo[3], hi[3];
-        for (int a = 0; a < 3; a++)
-            lo[a] = box_lo[a], hi[a] = box_hi[a] + 1.0;
+        double lo[3], hi[3], e, x;
+        for (int a = 0; a < 3; a++) { /* the box's cells inside D */
+            lo[a] = edit->lo[a] > f->vol->lo[a] ? edit->lo[a] : f->vol->lo[a];
+            hi[a] = edit->hi[a] + 1.0 < f->vol->hi[a] ? edit->hi[a] + 1.0 : f->vol->hi[a];
+        }
         sc__ray b;
-        if (sc__ray_clip_box(&r, lo, hi, &b) && !(mk->stopped && b.sa >= mk->reach)) {
+        if (sc__ray_clip_box(&r, lo, hi, &b) && sc__edit_span(edit, lo, hi, &b, &e, &x) &&
+            !(mk->stopped && e >= mk->reach)) {
             int32_t m0 = 0, mj = 0;
-            while (m0 + 1 < mk->nmarks && mk->s[m0 + 1] <= b.sa)
+            while (m0 + 1 < mk->nmarks && mk->s[m0 + 1] <= e)
                 m0++;
-            while (mj < SC__COLOR_MARKS && mk->s[mj] < b.sb)
+            while (mj < SC__COLOR_MARKS && mk->s[mj] < x)
                 mj++;
             sc__color_marks old = *mk;
             sc__walk x = {old.at[m0], exp(-f->sigma * old.at[m0].tau), old.s[m0], m0};

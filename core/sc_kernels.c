@@ -32,10 +32,9 @@ int sc__trace_hit(const sc_volume *vol, const sc__ray *r, const sc__hit_rule *ru
 }
 
 void sc__color_ray(const sc__color_field *f, const sc_camera *cam, int32_t col, int32_t row,
-                   sc__color_marks *mk, const int32_t box_lo[3], const int32_t box_hi[3],
-                   double out[4], double *err)
+                   sc__color_marks *mk, const sc__color_edit *edit, double out[4], double *err)
 {
-    SC__KERNEL_PICK(sc__colorcast)->ray(f, cam, col, row, mk, box_lo, box_hi, out, err);
+    SC__KERNEL_PICK(sc__colorcast)->ray(f, cam, col, row, mk, edit, out, err);
 }
 
 void sc__color_tile(const sc__color_field *f, const sc__cellcast_view *v, sc__color_scratch *s,

@@ -7,7 +7,10 @@
  * points along it (sc__color_marks).  An edit integrates a touched ray
  * from the mark before the box to the mark after it; past that q is as
  * before and tau is shifted by a constant, so the rest of the light is
- * the old one times exp(-sigma shift).  The result equals a full coloured
+ * the old one times exp(-sigma shift).  The box is the changed cells'
+ * (a bit a cell of the edit's box): a ray through a brush's box is
+ * integrated from the mark before the first cell it meets whose q
+ * changed, not from the box's face.  The result equals a full coloured
  * render within the tolerance.  Undo and redo integrate their rays whole,
  * so that they give back the bits the ray had (a full render's). */
 #include "sc_session_internal.h"
@@ -22,7 +25,9 @@ struct sc__session_color {
     double *rgba[SC__MAX_VIEWS], *err[SC__MAX_VIEWS];
     sc__color_marks *marks[SC__MAX_VIEWS];
     int nviews;
-    int32_t box_lo[3], box_hi[3]; /* the cells whose q the last edit changed */
+    sc__color_edit edit; /* the cells whose q the last edit changed */
+    uint64_t *bits;      /* edit.bits' words (NULL: none), bits_words of them */
+    size_t bits_words;
 };
 
 typedef struct sc__color_task {
@@ -31,7 +36,7 @@ typedef struct sc__color_task {
     int32_t w;
     double *rgba, *err;
     sc__color_marks *marks;
-    const int32_t *box_lo, *box_hi; /* NULL: whole rays */
+    const sc__color_edit *edit; /* NULL: whole rays */
     const char *pixels;    /* the first pixel's int64 index; NULL: all, in order */
     size_t stride;         /* bytes from one index to the next */
     size_t n;
@@ -49,7 +54,7 @@ static sc_status sc__color_chunk(void *p, size_t task, int worker)
         if (t->pixels)
             memcpy(&x, t->pixels + i * t->stride, sizeof x);
         sc__color_ray(&t->c->field, t->cam, (int32_t)(x % t->w), (int32_t)(x / t->w),
-                      t->marks + x, t->box_lo, t->box_hi, t->rgba + 4 * x, t->err + x);
+                      t->marks + x, t->edit, t->rgba + 4 * x, t->err + x);
     }
     return SC_OK;
 }
@@ -62,12 +67,8 @@ static void sc__color_rays(sc_session *s, int k, const void *pixels, size_t stri
 {
     sc__session_color *c = s->color;
     const sc__view *v = &s->views[k];
-    sc__color_task t = {c,         v->cam,
-                        v->w,      c->rgba[k],
-                        c->err[k], c->marks[k],
-                        edit ? c->box_lo : NULL, edit ? c->box_hi : NULL,
-                        pixels,    stride,
-                        n};
+    sc__color_task t = {c,      v->cam, v->w,   c->rgba[k], c->err[k], c->marks[k],
+                        edit ? &c->edit : NULL, pixels, stride, n};
     size_t chunks = (n + SC__COLOR_CHUNK - 1) / SC__COLOR_CHUNK;
     sc__parallel par = {chunks, c->field.o.threads, sc__color_chunk, &t, NULL, NULL, "color"};
     if (sc__parallel_for(s->ctx, &par) != SC_OK) /* no thread to be had: here, then */
@@ -103,6 +104,7 @@ void sc__color_free(sc_session *s)
         sc__free(s->ctx, c->marks[k]);
     }
     sc__color_field_free(&c->field);
+    sc__free(s->ctx, c->bits);
     sc__free(s->ctx, c);
     s->color = NULL;
 }
@@ -135,6 +137,41 @@ sc_status sc__color_add_view(sc_session *s, int k)
     return s->color ? sc__color_view_planes(s, k) : SC_OK;
 }
 
+/* edit.bits for the changes ch (edit's box set, cells of it): each
+ * coefficient's o^3 cells.  Where that is more work than it can save (a
+ * box of more than 2^24 cells, or more changes than cells) or the words
+ * cannot be had, bits NULL: the whole box. */
+static void sc__color_mark_cells(sc_session *s, const sc__change *ch, size_t nc, size_t cells)
+{
+    sc__session_color *c = s->color;
+    const sc_volume *vol = s->vol;
+    c->edit.bits = NULL;
+    if (cells > ((size_t)1 << 24) || nc > cells)
+        return;
+    size_t words = (cells + 63) / 64;
+    if (words > c->bits_words) {
+        uint64_t *b = sc__alloc(s->ctx, words * sizeof *b);
+        if (!b)
+            return;
+        sc__free(s->ctx, c->bits);
+        c->bits = b;
+        c->bits_words = words;
+    }
+    memset(c->bits, 0, words * sizeof *c->bits);
+    const int64_t ny = (int64_t)c->edit.hi[1] - c->edit.lo[1] + 1,
+                  nz = (int64_t)c->edit.hi[2] - c->edit.lo[2] + 1;
+    for (size_t i = 0; i < nc; i++)
+        for (int a = 0; a < vol->o[0]; a++)
+            for (int b = 0; b < vol->o[1]; b++)
+                for (int d = 0; d < vol->o[2]; d++) {
+                    int64_t x = (((int64_t)ch[i].ijk[0] + a - c->edit.lo[0]) * ny +
+                                 (ch[i].ijk[1] + b - c->edit.lo[1])) * nz +
+                                (ch[i].ijk[2] + d - c->edit.lo[2]);
+                    c->bits[x >> 6] |= (uint64_t)1 << (x & 63);
+                }
+    c->edit.bits = c->bits;
+}
+
 void sc__color_update(sc_session *s, const sc__change *ch, size_t nc, int from_journal)
 {
     if (!s->color || !nc)
@@ -147,12 +184,16 @@ void sc__color_update(sc_session *s, const sc__change *ch, size_t nc, int from_j
             lo[a] = ch[i].ijk[a] < lo[a] ? ch[i].ijk[a] : lo[a];
             hi[a] = ch[i].ijk[a] > hi[a] ? ch[i].ijk[a] : hi[a];
         }
-    sc__color_field_refresh(&s->color->field, lo, hi);
+    sc__session_color *c = s->color;
+    sc__color_field_refresh(&c->field, lo, hi);
     const sc_volume *vol = s->vol;
+    size_t cells = 1;
     for (int a = 0; a < 3; a++) { /* the cells whose blocks hold them */
-        s->color->box_lo[a] = lo[a];
-        s->color->box_hi[a] = hi[a] + vol->o[a] - 1;
+        c->edit.lo[a] = lo[a];
+        c->edit.hi[a] = hi[a] + vol->o[a] - 1;
+        cells *= (size_t)(c->edit.hi[a] - c->edit.lo[a] + 1);
     }
+    sc__color_mark_cells(s, ch, nc, cells);
     if (from_journal)
         for (int k = 0; k < s->nviews; k++)
             sc__color_rays(s, k, s->views[k].touched, sizeof(int64_t), s->views[k].ntouched, 1);

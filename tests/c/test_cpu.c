@@ -206,10 +206,10 @@ void test_cpu_color_paths_agree(void)
     for (int32_t row = 0; row < cd.height; row++)
         for (int32_t col = 0; col < cd.width; col++) {
             double ref[4], got[4];
-            ck[0]->ray(&f, cam, col, row, NULL, NULL, NULL, ref, NULL);
+            ck[0]->ray(&f, cam, col, row, NULL, NULL, ref, NULL);
             lit += ref[3] > 0.5;
             for (int k = 1; k < nk; k++) {
-                ck[k]->ray(&f, cam, col, row, NULL, NULL, NULL, got, NULL);
+                ck[k]->ray(&f, cam, col, row, NULL, NULL, got, NULL);
                 for (int c = 0; c < 4; c++)
                     worst = test_worst(worst, fabs(got[c] - ref[c]));
             }

@@ -220,6 +220,14 @@ MUTANTS = [
      "    return v && v->rays_per_cell >= SC__COLOR_CELLS_MIN_RAYS ? SC__RENDER_CELLS",
      "    return v && v->rays_per_cell <= SC__COLOR_CELLS_MIN_RAYS ? SC__RENDER_CELLS"),
     ("segpoly-wide-top", "core/sc_segpoly.h", "    Q[8] = K[2][6] + K[3][5];", "    Q[8] = K[2][6];"),
+    # a coloured edit's changed cells (2026-12-22)
+    ("color-edit-span-end", "core/sc_color_ray.c", "        *x = seg.s1;", "        *x = seg.s0;"),
+    ("color-edit-cell-bits", "session/sc_session_color.c",
+     "                    int64_t x = (((int64_t)ch[i].ijk[0] + a - c->edit.lo[0]) * ny +",
+     "                    int64_t x = (((int64_t)ch[i].ijk[0] + (a & 1) - c->edit.lo[0]) * ny +"),
+    ("color-near-exp", "core/sc_color_segment.h",
+     "    sc__v8 p0 = (1.0 - d) + (0.5 - d * (1.0 / 6)) * d2;",
+     "    sc__v8 p0 = (1.0 - d) + (0.5 - d * (1.0 / 5)) * d2;"),
     # image
     ("png-rounding", "image/sc_png.c", "px[x] = (unsigned char)(v * 255.0f + 0.5f);", "px[x] = (unsigned char)(v * 254.0f + 0.5f);"),
     ("exr-range", "image/sc_image_files.c", "if (isfinite(t[x]) && fabs(t[x]) > FLT_MAX) {", "if (0) {"),
