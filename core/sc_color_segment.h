@@ -292,7 +292,7 @@ static inline __attribute__((always_inline)) sc__v8 sc__exp_neg(sc__v8 x)
 }
 
 /* exp(-d) for 0 <= d <= 1/4 (and a little below 0, from rounding) by
- * its Taylor series to d^12 (truncation below 3e-18 relative), by
+ * its Taylor series to d^12 (truncation below 4e-18 relative), by
  * Estrin's scheme: no range reduction, half the operations of
  * sc__exp_neg, for pieces that absorb little of the light. */
 static inline __attribute__((always_inline)) sc__v8 sc__exp_near(sc__v8 d)
