@@ -281,18 +281,18 @@ static void sc__color_ray_k(const sc__color_field *f, const sc_camera *cam, int3
          * segment before e is as it was, and so is q from x on.  Integrate
          * from the last mark at or before e (one the ray reached) to the
          * first at or after x, and take the rest from the old marks. */
-        double lo[3], hi[3], e, x;
+        double lo[3], hi[3], e, x_end;
         for (int a = 0; a < 3; a++) { /* the box's cells inside D */
             lo[a] = edit->lo[a] > f->vol->lo[a] ? edit->lo[a] : f->vol->lo[a];
             hi[a] = edit->hi[a] + 1.0 < f->vol->hi[a] ? edit->hi[a] + 1.0 : f->vol->hi[a];
         }
         sc__ray b;
-        if (sc__ray_clip_box(&r, lo, hi, &b) && sc__edit_span(edit, lo, hi, &b, &e, &x) &&
+        if (sc__ray_clip_box(&r, lo, hi, &b) && sc__edit_span(edit, lo, hi, &b, &e, &x_end) &&
             !(mk->stopped && e >= mk->reach)) {
             int32_t m0 = 0, mj = 0;
             while (m0 + 1 < mk->nmarks && mk->s[m0 + 1] <= e)
                 m0++;
-            while (mj < SC__COLOR_MARKS && mk->s[mj] < x)
+            while (mj < SC__COLOR_MARKS && mk->s[mj] < x_end)
                 mj++;
             sc__color_marks old = *mk;
             sc__walk x = {old.at[m0], exp(-f->sigma * old.at[m0].tau), old.s[m0], m0};

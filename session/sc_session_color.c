@@ -187,11 +187,13 @@ void sc__color_update(sc_session *s, const sc__change *ch, size_t nc, int from_j
     sc__session_color *c = s->color;
     sc__color_field_refresh(&c->field, lo, hi);
     const sc_volume *vol = s->vol;
-    size_t cells = 1;
+    size_t cells = 1; /* (at most 2^24 + 1 counts: no overflow) */
     for (int a = 0; a < 3; a++) { /* the cells whose blocks hold them */
         c->edit.lo[a] = lo[a];
         c->edit.hi[a] = hi[a] + vol->o[a] - 1;
-        cells *= (size_t)(c->edit.hi[a] - c->edit.lo[a] + 1);
+        size_t n = (size_t)(c->edit.hi[a] - c->edit.lo[a] + 1);
+        cells = cells > ((size_t)1 << 24) || n > ((size_t)1 << 24) ? ((size_t)1 << 24) + 1
+                                                                   : cells * n;
     }
     sc__color_mark_cells(s, ch, nc, cells);
     if (from_journal)
