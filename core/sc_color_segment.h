@@ -124,11 +124,10 @@ static inline double sc__horner_at(const double *c, int deg, double t)
 /* Monomial to Bernstein coefficients on [0, 1] for degree 9 (the cubic
  * case): B_k = sum_j C(k, j) / C(9, j) Q_j, the ratios tabulated by
  * column (the general conversion divides 45 times) and summed as vectors
- * over k: three of 4 lanes, each one register with AVX2 (8-lane vectors
- * of a table's rows times a scalar, GCC 12 splats through the stack
- * where AVX-512 is missing: store-forwarding stalls, 11% of a coloured
- * render on an AVX2 machine). */
-typedef double sc__v4 __attribute__((vector_size(32)));
+ * over k: three of 4 lanes (sc_segpoly.h's sc__pv4), each one register
+ * with AVX2.  (For 8-lane vectors of a table's rows times a scalar, GCC
+ * 12 splats through the stack where AVX-512 is missing: store-forwarding
+ * stalls, 11% of a coloured render on an AVX2 machine.) */
 #define SC__B9(a, b, c, d, e, f, g, h, i, j) {a, b, c, d, e, f, g, h, i, j, 0, 0}
 static const double SC__BERN9[10][12] = {
     SC__B9(1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0),
@@ -148,9 +147,9 @@ static void sc__bernstein(const double *Q, int deg, double *B)
         sc__poly_bernstein(Q, deg, B);
         return;
     }
-    sc__v4 b0 = {0}, b1 = {0}, b2 = {0};
+    sc__pv4 b0 = {0}, b1 = {0}, b2 = {0};
     for (int j = 0; j <= 9; j++) {
-        sc__v4 c0, c1, c2;
+        sc__pv4 c0, c1, c2;
         memcpy(&c0, SC__BERN9[j], sizeof c0);
         memcpy(&c1, SC__BERN9[j] + 4, sizeof c1);
         memcpy(&c2, SC__BERN9[j] + 8, sizeof c2);
