@@ -12,8 +12,9 @@ if(TARGET splinecast_scene)
 endif()
 # One CTest entry per registered test (ctest -R core.NAME runs one), read
 # from the list the binary is built from; and the whole list again with
-# the kernels forced to each instruction set this machine can run
-# (SPLINECAST_CPU), so that every path is tested here.
+# the kernels forced to each instruction set of the build (SPLINECAST_CPU),
+# so that every path this machine can run is tested here; a path it cannot
+# run is refused, and that entry tests the refusal only.
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/c/test_list.h SC_TEST_LIST)
 string(REGEX MATCHALL "\n +X\\([a-z0-9_]+\\)" SC_TEST_ITEMS "${SC_TEST_LIST}")
 foreach(item IN LISTS SC_TEST_ITEMS)
