@@ -380,6 +380,21 @@ void sc__color_field_free(sc__color_field *f)
     memset(f, 0, sizeof *f);
 }
 
+/* The light so far and what it implies: T = exp(-sigma tau); the output. */
+void sc__color_out(const sc__color_field *f, const sc__color_state *st, int stopped,
+                          double out[4], double *err_out)
+{
+    const double *B = f->o.background;
+    double T = exp(-f->sigma * st->tau);
+    for (int c = 0; c < 3; c++)
+        out[c] = st->I[c] + B[c] * T;
+    out[3] = 1 - T;
+    /* an early stop's tail: at most T c_max more light, and the
+     * background's share frozen at B T where the chord's end has B T_end */
+    if (err_out)
+        *err_out = st->err + (stopped ? T * f->tail : 0);
+}
+
 /* A tile of the cell path (sc_color_cells.c). */
 typedef struct sc__color_tiles {
     const sc__color_field *f;

@@ -69,6 +69,18 @@ typedef struct sc__color_state {
     double I[3], tau, err;
 } sc__color_state;
 
+/* A ray's output from its state at its end (or at an early stop:
+ * stopped): rgba = I + B T and 1 - T, T = exp(-sigma tau); *err (NULL:
+ * not wanted) the estimate, with an early stop's tail. */
+void sc__color_out(const sc__color_field *f, const sc__color_state *st, int stopped,
+                   double out[4], double *err);
+/* The chord of the ray (org, dir, smin) through f's volume, integrated
+ * front to back on from *st (the light before it: a scene's patches
+ * nearer the eye), *st its state after; 1 if the ray may stop there (what
+ * is left cannot matter), else 0 (also when the ray misses the volume,
+ * *st as it was). */
+int sc__color_chord(const sc__color_field *f, const double org[3], const double dir[3],
+                    double smin, sc__color_state *st);
 /* A session's marks on one ray: at[m] is the state after every segment
  * that starts before s[m], for the nmarks marks the integration passed;
  * end, the state at the end or at an early stop (stopped), reach the s
@@ -111,6 +123,8 @@ void sc__color_ray(const sc__color_field *f, const sc_camera *cam, int32_t col, 
 typedef struct sc__color_kernels {
     void (*ray)(const sc__color_field *f, const sc_camera *cam, int32_t col, int32_t row,
                 sc__color_marks *mk, const sc__color_edit *edit, double out[4], double *err);
+    int (*chord)(const sc__color_field *f, const double org[3], const double dir[3],
+                 double smin, sc__color_state *st);
 } sc__color_kernels;
 
 /* One pixel of cam: rgba[4] and its estimate (err may be NULL).  A

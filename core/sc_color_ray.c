@@ -303,5 +303,18 @@ static void sc__color_ray_k(const sc__color_field *f, const sc_camera *cam, int3
     sc__color_out(f, &mk->end, mk->stopped, out, err_out);
 }
 
+static int sc__color_chord_k(const sc__color_field *f, const double org[3], const double dir[3],
+                             double smin, sc__color_state *st)
+{
+    sc__ray r;
+    if (sc__ray_setup(f->vol, org, dir, smin, &r) != 1)
+        return 0;
+    sc__color_marks mk;
+    mk.nmarks = 0; /* a render's ray: no marks */
+    sc__walk x = {*st, exp(-f->sigma * st->tau), -INFINITY, 0};
+    sc__color_walk(f, &r, x, &mk, NULL, 0, 0);
+    *st = mk.end;
+    return mk.stopped;
+}
 
-const sc__color_kernels SC__KERNEL_TABLE(sc__colorcast) = {sc__color_ray_k};
+const sc__color_kernels SC__KERNEL_TABLE(sc__colorcast) = {sc__color_ray_k, sc__color_chord_k};

@@ -299,12 +299,6 @@ static int sc__candidates(const sc_scene *s, int embree, const double o[3], cons
 #endif
 }
 
-static int sc__interval_cmp(const void *a, const void *b)
-{
-    const sc_scene_interval *x = a, *y = b;
-    return (x->s0 > y->s0) - (x->s0 < y->s0);
-}
-
 /* Measured (tests/bench/bench_scene.c): for 2 patches testing each costs
  * 0.06 us a ray against Embree's 0.10; for 100, 2.0 us against 0.10. */
 #define SC__EMBREE_FROM 8
@@ -315,27 +309,26 @@ static int sc__use_embree(const sc_scene *s, sc_ray_setup setup)
            (setup == SC_RAY_SETUP_AUTO && s->n >= SC__EMBREE_FROM && sc_scene_have_embree());
 }
 
-sc_status sc_scene_ray_intervals(const sc_scene *s, const double o[3], const double d[3], double smin,
-                                 sc_ray_setup setup, sc_scene_interval *out, size_t cap,
-                                 size_t *count)
+sc_context *sc__scene_context(const sc_scene *s) { return s->ctx; }
+
+sc_status sc__scene_ray_setup(const sc_scene *s, sc_ray_setup setup, const char *what,
+                              int *embree)
 {
-    if (!s || !o || !d || !count)
-        return sc__fail(s ? s->ctx : NULL, SC_INVALID_ARGUMENT, "scene intervals: NULL argument");
-    *count = 0;
-    int embree = sc__use_embree(s, setup);
+    *embree = sc__use_embree(s, setup);
     if (setup == SC_RAY_SETUP_EMBREE && !sc_scene_have_embree())
-        return sc__fail(s->ctx, SC_UNSUPPORTED, "scene intervals: built without Embree");
+        return sc__fail(s->ctx, SC_UNSUPPORTED,
+                        "%s: built without Embree (-DSPLINECAST_WITH_EMBREE=OFF); use the plain "
+                        "ray set-up", what);
 #ifdef SPLINECAST_HAVE_EMBREE
-    if (embree) {
-        sc_status st = sc__rtc_build((sc_scene *)s);
-        if (st != SC_OK)
-            return st;
-    }
+    if (*embree)
+        return sc__rtc_build((sc_scene *)s);
 #endif
-    /* one call a ray: no allocation unless the scene is large */
-    int small[256], *list = small;
-    if (s->n > 256 && !(list = sc__alloc(s->ctx, sizeof *list * (size_t)s->n)))
-        return SC_OUT_OF_MEMORY;
+    return SC_OK;
+}
+
+size_t sc__scene_chords(const sc_scene *s, int embree, const double o[3], const double d[3],
+                        double smin, int *list, sc_scene_interval *out, size_t cap)
+{
     double dn = sqrt(sc__dot3(d, d));
     double du[3] = {d[0] / dn, d[1] / dn, d[2] / dn};
     int m = sc__candidates(s, embree, o, du, list);
@@ -351,11 +344,36 @@ sc_status sc_scene_ray_intervals(const sc_scene *s, const double o[3], const dou
         }
         n++;
     }
+    if (out) /* (stable for equal entries: the candidates are in index order) */
+        for (size_t i = 1; i < (n < cap ? n : cap); i++) {
+            sc_scene_interval v = out[i];
+            size_t j = i;
+            for (; j > 0 && out[j - 1].s0 > v.s0; j--)
+                out[j] = out[j - 1];
+            out[j] = v;
+        }
+    return n;
+}
+
+sc_status sc_scene_ray_intervals(const sc_scene *s, const double o[3], const double d[3], double smin,
+                                 sc_ray_setup setup, sc_scene_interval *out, size_t cap,
+                                 size_t *count)
+{
+    if (!s || !o || !d || !count)
+        return sc__fail(s ? s->ctx : NULL, SC_INVALID_ARGUMENT, "scene intervals: NULL argument");
+    *count = 0;
+    int embree;
+    sc_status st = sc__scene_ray_setup(s, setup, "scene intervals", &embree);
+    if (st != SC_OK)
+        return st;
+    /* one call a ray: no allocation unless the scene is large */
+    int small[256], *list = small;
+    if (s->n > 256 && !(list = sc__alloc(s->ctx, sizeof *list * (size_t)s->n)))
+        return SC_OUT_OF_MEMORY;
+    size_t n = sc__scene_chords(s, embree, o, d, smin, list, out, cap);
     if (list != small)
         sc__free(s->ctx, list);
     *count = n;
-    if (out)
-        qsort(out, n < cap ? n : cap, sizeof *out, sc__interval_cmp);
     if (n > cap)
         return sc__fail(s->ctx, SC_RANGE, "scene intervals: %zu do not fit in %zu", n, cap);
     return SC_OK;
@@ -461,18 +479,10 @@ sc_status sc_scene_render(const sc_scene *s, const sc_camera *cam, const sc_rend
         if (st != SC_OK)
             return st;
     }
-    int embree = sc__use_embree(s, setup);
-    if (setup == SC_RAY_SETUP_EMBREE && !sc_scene_have_embree())
-        return sc__fail(ctx, SC_UNSUPPORTED,
-                        "scene render: built without Embree (-DSPLINECAST_WITH_EMBREE=OFF); use the "
-                        "plain ray set-up");
-#ifdef SPLINECAST_HAVE_EMBREE
-    if (embree) {
-        sc_status st = sc__rtc_build((sc_scene *)s);
-        if (st != SC_OK)
-            return st;
-    }
-#endif
+    int embree;
+    sc_status setup_st = sc__scene_ray_setup(s, setup, "scene render", &embree);
+    if (setup_st != SC_OK)
+        return setup_st;
     sc__scene_job job;
     memset(&job, 0, sizeof job);
     job.s = s;

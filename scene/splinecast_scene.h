@@ -25,6 +25,7 @@
 #define SPLINECAST_SCENE_H
 
 #include "splinecast.h"
+#include "splinecast_color.h"
 #include "splinecast_session.h"
 #include "splinecast_store.h"
 
@@ -79,6 +80,18 @@ typedef enum sc_ray_setup {
  * Deterministic for any thread count and either ray set-up. */
 SC_API sc_status sc_scene_render(const sc_scene *scene, const sc_camera *cam, const sc_render_opts *opts,
                                  sc_ray_setup setup, sc_image *img);
+
+/* Render the scene in colour (splinecast_color.h's model and outputs): a
+ * ray's chords in the patches it crosses are integrated front to back,
+ * each from the light the nearer ones left, with opts' transfer function,
+ * sigma and background for every patch (a colour volume is one volume's
+ * mesh: SC_UNSUPPORTED).  The patches' placed domains may touch but not
+ * overlap (SC_UNSUPPORTED, naming two that do): where two overlap their
+ * light would have to be integrated together.  Deterministic for any
+ * thread count and either ray set-up. */
+SC_API sc_status sc_scene_render_color(const sc_scene *scene, const sc_camera *cam,
+                                       const sc_color_opts *opts, sc_ray_setup setup,
+                                       double *rgba, double *err);
 
 /* Every patch interval along one ray (origin + s dir, s >= smin), sorted
  * by entry: what the ray set-up finds, each chord exact in its patch.

@@ -734,6 +734,12 @@ static void test_scene_session_edit_progress(void)
     teardown(&f);
 }
 
+/* test_scene_color.c */
+void test_scene_color_closed_form(void);
+void test_scene_color_split_volume(void);
+void test_scene_color_one_patch(void);
+void test_scene_color_refusals(void);
+
 int main(void)
 {
     snprintf(dir, sizeof dir, "/tmp/splinecast-scene-XXXXXX");
@@ -754,6 +760,10 @@ int main(void)
         {"scene_ray_intervals", test_scene_ray_intervals},
         {"scene_render_progress_and_cancel", test_scene_render_progress_and_cancel},
         {"scene_session_dirty", test_scene_session_dirty},
+        {"scene_color_closed_form", test_scene_color_closed_form},
+        {"scene_color_split_volume", test_scene_color_split_volume},
+        {"scene_color_one_patch", test_scene_color_one_patch},
+        {"scene_color_refusals", test_scene_color_refusals},
     };
     int failed = 0;
     for (size_t t = 0; t < sizeof tests / sizeof tests[0]; t++) {

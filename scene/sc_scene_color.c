@@ -1,0 +1,172 @@
+/* sc_scene_color.c -- scenes in colour (sc_scene_render_color): each
+ * ray's chords in the patches it crosses, integrated front to back, each
+ * from the light the nearer ones left (emission and absorption depend on
+ * the order along the ray, unlike tau).  The patches' domains must not
+ * share a volume: there the light of two patches would have to be
+ * integrated together, which is not built. */
+#include "splinecast_scene.h"
+
+#include "sc_color.h"
+#include "sc_internal.h"
+#include "sc_parallel.h"
+#include "sc_scene_internal.h"
+
+#include <math.h>
+#include <string.h>
+
+/* The 8 corners of v's placed domain. */
+static void sc__domain_corners(const sc_volume *v, double c[8][3])
+{
+    for (int k = 0; k < 8; k++) {
+        double p[3] = {k & 1 ? v->hi[0] : v->lo[0], k & 2 ? v->hi[1] : v->lo[1],
+                       k & 4 ? v->hi[2] : v->lo[2]};
+        for (int r = 0; r < 3; r++)
+            c[k][r] = v->A[3 * r] * p[0] + v->A[3 * r + 1] * p[1] + v->A[3 * r + 2] * p[2] +
+                      v->b[r];
+    }
+}
+
+static void sc__cross(const double a[3], const double b[3], double out[3])
+{
+    out[0] = a[1] * b[2] - a[2] * b[1];
+    out[1] = a[2] * b[0] - a[0] * b[2];
+    out[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+/* Whether the placed domains of a and b share a volume (touching faces,
+ * edges or corners do not): two parallelepipeds are apart exactly when
+ * one of their faces' normals or one cross product of an edge of each
+ * separates their corners (the separating axis theorem), here with a
+ * margin of 1e-9 of their extent along it for rounding. */
+static int sc__domains_overlap(const sc_volume *a, const sc_volume *b)
+{
+    double ca[8][3], cb[8][3], ea[3][3], eb[3][3], axes[15][3];
+    sc__domain_corners(a, ca);
+    sc__domain_corners(b, cb);
+    for (int e = 0; e < 3; e++)
+        for (int r = 0; r < 3; r++) { /* edge e: corner 0 to corner 1 << e */
+            ea[e][r] = ca[1 << e][r] - ca[0][r];
+            eb[e][r] = cb[1 << e][r] - cb[0][r];
+        }
+    int n = 0;
+    for (int e = 0; e < 3; e++) {
+        sc__cross(ea[(e + 1) % 3], ea[(e + 2) % 3], axes[n++]);
+        sc__cross(eb[(e + 1) % 3], eb[(e + 2) % 3], axes[n++]);
+    }
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            sc__cross(ea[i], eb[j], axes[n++]);
+    for (int k = 0; k < n; k++) {
+        const double *x = axes[k];
+        double len = sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+        if (!(len > 0))
+            continue; /* parallel edges: no axis */
+        double alo = INFINITY, ahi = -INFINITY, blo = INFINITY, bhi = -INFINITY;
+        for (int c = 0; c < 8; c++) {
+            double pa = (ca[c][0] * x[0] + ca[c][1] * x[1] + ca[c][2] * x[2]) / len;
+            double pb = (cb[c][0] * x[0] + cb[c][1] * x[1] + cb[c][2] * x[2]) / len;
+            alo = pa < alo ? pa : alo, ahi = pa > ahi ? pa : ahi;
+            blo = pb < blo ? pb : blo, bhi = pb > bhi ? pb : bhi;
+        }
+        double lo = alo < blo ? alo : blo, hi = ahi > bhi ? ahi : bhi;
+        double margin = 1e-9 * (hi - lo);
+        if (ahi <= blo + margin || bhi <= alo + margin)
+            return 0;
+    }
+    return 1;
+}
+
+typedef struct sc__scene_color_job {
+    const sc_scene *s;
+    const sc_camera *cam;
+    const sc__color_field *fields; /* one a patch */
+    double *rgba, *err;
+    int32_t w;
+    int embree, n;
+    int *lists;                  /* a candidate per patch, per worker */
+    sc_scene_interval *chords;   /* a chord per patch, per worker */
+} sc__scene_color_job;
+
+static sc_status sc__scene_color_row(void *p, size_t task, int worker)
+{
+    const sc__scene_color_job *job = p;
+    int *list = job->lists + (size_t)worker * (size_t)job->n;
+    sc_scene_interval *chords = job->chords + (size_t)worker * (size_t)job->n;
+    int32_t row = (int32_t)task;
+    for (int32_t col = 0; col < job->w; col++) {
+        size_t px = (size_t)row * job->w + col;
+        double o[3], d[3], smin;
+        sc_camera_pixel_ray(job->cam, col, row, o, d, &smin);
+        size_t m = sc__scene_chords(job->s, job->embree, o, d, smin, list, chords,
+                                    (size_t)job->n);
+        sc__color_state st = {{0, 0, 0}, 0, 0};
+        int stopped = 0;
+        /* by entry: a chord that meets the one before it only where their
+         * domains touch (rounding, or a ray in a shared face) follows it */
+        for (size_t c = 0; c < m && !stopped; c++)
+            stopped = sc__color_chord(&job->fields[chords[c].patch], o, d, smin, &st);
+        /* (sigma, the map and the background are every field's) */
+        sc__color_out(&job->fields[0], &st, stopped, job->rgba + 4 * px,
+                      job->err ? job->err + px : NULL);
+    }
+    return SC_OK;
+}
+
+sc_status sc_scene_render_color(const sc_scene *s, const sc_camera *cam,
+                                const sc_color_opts *opts, sc_ray_setup setup, double *rgba,
+                                double *err)
+{
+    if (!s || !cam || !opts || !rgba)
+        return sc__fail(s ? sc__scene_context(s) : NULL, SC_INVALID_ARGUMENT,
+                        "scene color: scene, camera, options or output is NULL");
+    sc_context *ctx = sc__scene_context(s);
+    const int n = sc_scene_patch_count(s);
+    if (!n)
+        return sc__fail(ctx, SC_INVALID_ARGUMENT, "scene color: the scene is empty");
+    sc_color_opts o;
+    sc_color_opts_init(&o);
+    sc_status st = sc__opts_take(ctx, "scene color options", opts, &o, sizeof o);
+    if (st != SC_OK)
+        return st;
+    if (o.color[0] || o.color[1] || o.color[2] || !o.transfer)
+        return sc__fail(ctx, SC_UNSUPPORTED,
+                        "scene color: a scene takes a transfer function (colour volumes are "
+                        "one volume's mesh)");
+    for (int a = 0; a < n; a++) {
+        if ((st = sc_volume_check_coeffs(sc_scene_patch(s, a))) != SC_OK)
+            return st;
+        for (int b = a + 1; b < n; b++)
+            if (sc__domains_overlap(sc_scene_patch(s, a), sc_scene_patch(s, b)))
+                return sc__fail(ctx, SC_UNSUPPORTED,
+                                "scene color: patches %d and %d overlap (their placed domains "
+                                "share a volume); in colour, patches may touch but not overlap",
+                                a, b);
+    }
+    sc__scene_color_job job;
+    memset(&job, 0, sizeof job);
+    if ((st = sc__scene_ray_setup(s, setup, "scene color", &job.embree)) != SC_OK)
+        return st;
+    sc_camera_info ci;
+    sc_camera_get_info(cam, &ci);
+    sc__color_field *fields = sc__calloc(ctx, (size_t)n, sizeof *fields);
+    int workers = sc__parallel_workers(o.threads, (size_t)ci.height);
+    job.lists = sc__alloc(ctx, (size_t)workers * (size_t)n * sizeof *job.lists);
+    job.chords = sc__alloc(ctx, (size_t)workers * (size_t)n * sizeof *job.chords);
+    if (!fields || !job.lists || !job.chords)
+        st = sc__fail(ctx, SC_OUT_OF_MEMORY, "scene color: out of memory for %d patches", n);
+    for (int p = 0; p < n && st == SC_OK; p++)
+        st = sc__color_field_make(sc_scene_patch(s, p), &o, 0, &fields[p]);
+    if (st == SC_OK) {
+        job.s = s, job.cam = cam, job.fields = fields;
+        job.rgba = rgba, job.err = err, job.w = ci.width, job.n = n;
+        sc__parallel par = {(size_t)ci.height, o.threads, sc__scene_color_row, &job, o.progress,
+                            o.progress_user, "scene color"};
+        st = sc__parallel_for(ctx, &par);
+    }
+    for (int p = 0; fields && p < n; p++)
+        sc__color_field_free(&fields[p]);
+    sc__free(ctx, fields);
+    sc__free(ctx, job.lists);
+    sc__free(ctx, job.chords);
+    return st;
+}

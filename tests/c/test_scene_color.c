@@ -1,0 +1,261 @@
+/* test_scene_color.c -- scenes in colour: two touching slabs of constant
+ * density and colour against the closed form of light crossing one then
+ * the other (and the mirrored view, which must differ); a volume split
+ * into two patches at a knot against the whole volume's render; a
+ * one-patch scene bit for bit against sc_render_color; threads and ray
+ * set-ups; overlapping patches and colour volumes refused. */
+#include "splinecast_scene.h"
+#include "test_util.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* A patch of constant coefficients v (6^3, cubic: the valid domain is
+ * [3, 6]^3, q = v there) placed with its domain at world x in [x0, x0 + 3],
+ * y, z in [0, 3]. */
+static void add_slab(sc_scene *s, double v, double x0)
+{
+    double P[6 * 6 * 6];
+    for (int i = 0; i < 6 * 6 * 6; i++)
+        P[i] = v;
+    sc_volume_desc d;
+    sc_volume_desc_init(&d);
+    d.dims[0] = d.dims[1] = d.dims[2] = 6;
+    d.coeffs = P;
+    double pl[12] = {1, 0, 0, x0 - 3, 0, 1, 0, -3, 0, 0, 1, -3};
+    memcpy(d.placement, pl, sizeof pl);
+    CHECK_OK(sc_scene_add_patch(s, &d, NULL));
+}
+
+/* Light through slab a (q = 2, red end of the map) then b (q = 8, blue
+ * end), each 3 long: I = c_a (1 - E_a) + E_a c_b (1 - E_b) + B E_a E_b,
+ * E = exp(-sigma q 3); seen from the other side, b first. */
+void test_scene_color_closed_form(void)
+{
+    sc_context *ctx = sc_context_create(NULL);
+    sc_scene *s = NULL;
+    CHECK_OK(sc_scene_create(ctx, &s));
+    add_slab(s, 2, 0);
+    add_slab(s, 8, 3);
+    const double tq[2] = {0, 10}, trgb[6] = {1, 0, 0, 0, 0, 1}, sigma = 0.1;
+    sc_transfer tf = {2, tq, trgb, 1.0};
+    sc_color_opts o;
+    sc_color_opts_init(&o);
+    o.transfer = &tf;
+    o.sigma = sigma;
+    o.tol = 1e-10;
+    o.background[0] = 0.25, o.background[1] = 0.5, o.background[2] = 0.125;
+    const double ca[3] = {0.8, 0, 0.2}, cb[3] = {0.2, 0, 0.8}; /* the map at 2 and 8 */
+    const double Ea = exp(-sigma * 2 * 3), Eb = exp(-sigma * 8 * 3);
+    int inside = 0, outside = 0;
+    for (int side = 0; side < 2; side++) {
+        sc_camera_desc cd;
+        sc_camera_desc_init(&cd, 24, 20);
+        cd.dir[0] = side ? -1 : 1, cd.dir[1] = 0, cd.dir[2] = 0;
+        sc_camera *cam = NULL;
+        CHECK_OK(sc_scene_camera(s, &cd, &cam));
+        double rgba[24 * 20 * 4], err[24 * 20];
+        CHECK_OK(sc_scene_render_color(s, cam, &o, SC_RAY_SETUP_PLAIN, rgba, err));
+        const double *c1 = side ? cb : ca, *c2 = side ? ca : cb;
+        const double E1 = side ? Eb : Ea, E2 = side ? Ea : Eb;
+        for (int row = 0; row < 20; row++)
+            for (int col = 0; col < 24; col++) {
+                double org[3], dir[3], smin;
+                sc_camera_pixel_ray(cam, col, row, org, dir, &smin);
+                const double *px = rgba + 4 * (row * 24 + col);
+                double y = org[1], z = org[2];
+                if (y > 0.01 && y < 2.99 && z > 0.01 && z < 2.99) {
+                    inside++;
+                    for (int c = 0; c < 3; c++) {
+                        double want = c1[c] * (1 - E1) + E1 * c2[c] * (1 - E2) +
+                                      o.background[c] * E1 * E2;
+                        CHECK_CLOSE(px[c], want, 0, 1e-12);
+                    }
+                    CHECK_CLOSE(px[3], 1 - E1 * E2, 0, 1e-13);
+                } else if (y < -0.01 || y > 3.01 || z < -0.01 || z > 3.01) {
+                    outside++; /* the background alone */
+                    for (int c = 0; c < 3; c++)
+                        CHECK(px[c] == o.background[c]);
+                    CHECK(px[3] == 0 && err[row * 24 + col] == 0);
+                }
+            }
+        sc_camera_destroy(cam);
+    }
+    CHECK(inside > 100 && outside > 0);
+    /* the order matters: red in front is redder than blue in front */
+    CHECK(ca[0] * (1 - Ea) + Ea * cb[0] * (1 - Eb) > cb[0] * (1 - Eb) + Eb * ca[0] * (1 - Ea));
+    sc_scene_destroy(s);
+    sc_context_destroy(ctx);
+}
+
+/* One random volume, whole and as two patches split at the knot x = 7
+ * (the second with its own coefficients from i = 4, placed 4 along): the
+ * same q everywhere, so the same colours within the estimates. */
+void test_scene_color_split_volume(void)
+{
+    sc_context *ctx = sc_context_create(NULL);
+    sc_volume *whole = test_volume(ctx, 12, 9, 8, 4, 4, 4, SC_DOMAIN_VALID, -20, 100, 11);
+    sc_volume_desc d;
+    sc_volume_get_desc(whole, &d);
+    sc_scene *s = NULL;
+    CHECK_OK(sc_scene_create(ctx, &s));
+    const int m = 7, n0 = 12, n12 = 9 * 8;
+    double *P = malloc(sizeof *P * (size_t)n0 * n12);
+    sc_volume_desc part = d;
+    part.coeffs = P;
+    part.dims[0] = m; /* i in [0, 7): domain x in [3, 7] */
+    memcpy(P, d.coeffs, sizeof *P * (size_t)m * n12);
+    CHECK_OK(sc_scene_add_patch(s, &part, NULL));
+    part.dims[0] = n0 - (m - 3); /* i in [4, 12): local [3, 8], placed at [7, 12] */
+    memcpy(P, d.coeffs + (size_t)(m - 3) * n12, sizeof *P * (size_t)part.dims[0] * n12);
+    part.placement[3] += m - 3;
+    CHECK_OK(sc_scene_add_patch(s, &part, NULL));
+    free(P);
+    double vq[32], vrgb[96];
+    int32_t nt = sc_colormap("viridis", 0, 100, vq, vrgb, 32);
+    CHECK(nt > 2);
+    sc_transfer tf = {nt, vq, vrgb, 1.0};
+    sc_color_opts o;
+    sc_color_opts_init(&o);
+    o.transfer = &tf;
+    o.sigma = 0.02;
+    o.tol = 1e-8;
+    o.background[2] = 0.5;
+    const int W = 36, H = 30;
+    for (int view = 0; view < 2; view++) {
+        sc_camera_desc cd;
+        sc_camera_desc_init(&cd, W, H);
+        cd.dir[0] = view ? -1 : 1, cd.dir[1] = view ? 0.3 : 2, cd.dir[2] = view ? 0.2 : 3;
+        cd.projection = view ? SC_PERSPECTIVE : SC_ORTHOGRAPHIC;
+        sc_camera *cam = NULL;
+        CHECK_OK(sc_camera_create(ctx, &cd, whole, &cam));
+        double *a = malloc(sizeof *a * 4 * W * H), *b = malloc(sizeof *b * 4 * W * H);
+        double *ea = malloc(sizeof *ea * W * H), *eb = malloc(sizeof *eb * W * H);
+        CHECK_OK(sc_render_color(whole, cam, &o, a, ea));
+        CHECK_OK(sc_scene_render_color(s, cam, &o, SC_RAY_SETUP_AUTO, b, eb));
+        double worst = 0, lit = 0;
+        for (int p = 0; p < W * H; p++)
+            for (int c = 0; c < 4; c++) {
+                double diff = fabs(a[4 * p + c] - b[4 * p + c]);
+                double allow = (c < 3 ? ea[p] + eb[p] : 0) + 1e-12;
+                CHECK(diff <= allow);
+                worst = diff > worst ? diff : worst;
+                lit = a[4 * p + 3] > lit ? a[4 * p + 3] : lit;
+            }
+        CHECK(lit > 0.2); /* the view sees the volume */
+        /* the same bits for any thread count and either ray set-up */
+        o.threads = 1;
+        CHECK_OK(sc_scene_render_color(s, cam, &o, SC_RAY_SETUP_PLAIN, a, ea));
+        o.threads = 2;
+        CHECK(memcmp(a, b, sizeof *a * 4 * W * H) == 0 && memcmp(ea, eb, sizeof *ea * W * H) == 0);
+        if (sc_scene_have_embree()) {
+            CHECK_OK(sc_scene_render_color(s, cam, &o, SC_RAY_SETUP_EMBREE, a, ea));
+            CHECK(memcmp(a, b, sizeof *a * 4 * W * H) == 0);
+        }
+        o.threads = 0;
+        free(a), free(b), free(ea), free(eb);
+        sc_camera_destroy(cam);
+    }
+    sc_scene_destroy(s);
+    sc_volume_destroy(whole);
+    sc_context_destroy(ctx);
+}
+
+/* A scene of one patch is that volume: its colour render's bits, on
+ * either path of sc_render_color. */
+void test_scene_color_one_patch(void)
+{
+    sc_context *ctx = sc_context_create(NULL);
+    sc_volume *v = test_volume(ctx, 10, 11, 9, 4, 4, 3, SC_DOMAIN_VALID, -10, 100, 12);
+    sc_volume_desc d;
+    sc_volume_get_desc(v, &d);
+    const double c = cos(0.4), sn = sin(0.4);
+    double pl[12] = {1.5 * c, -2 * sn, 0, 3, 1.5 * sn, 2 * c, 0, 2, 0, 0, 1, 4};
+    memcpy(d.placement, pl, sizeof pl);
+    sc_volume *placed = NULL;
+    CHECK_OK(sc_volume_create(ctx, &d, &placed));
+    sc_scene *s = NULL;
+    CHECK_OK(sc_scene_create(ctx, &s));
+    CHECK_OK(sc_scene_add_patch(s, &d, NULL));
+    double tq[8], trgb[24];
+    int32_t nt = sc_colormap("ct", 0, 100, tq, trgb, 8);
+    sc_transfer tf = {nt, tq, trgb, 1.0};
+    sc_color_opts o;
+    sc_color_opts_init(&o);
+    o.transfer = &tf;
+    o.sigma = 0.03;
+    sc_camera *cam = test_oblique_camera(ctx, placed, 32, 28);
+    double a[32 * 28 * 4], b[32 * 28 * 4], ea[32 * 28], eb[32 * 28];
+    CHECK_OK(sc_render_color(placed, cam, &o, a, ea));
+    CHECK_OK(sc_scene_render_color(s, cam, &o, SC_RAY_SETUP_PLAIN, b, eb));
+    CHECK(memcmp(a, b, sizeof a) == 0 && memcmp(ea, eb, sizeof ea) == 0);
+    sc_camera_destroy(cam);
+    sc_scene_destroy(s);
+    sc_volume_destroy(placed);
+    sc_volume_destroy(v);
+    sc_context_destroy(ctx);
+}
+
+static int said(sc_context *ctx, const char *what)
+{
+    const char *msg = NULL;
+    sc_context_error(ctx, &msg);
+    if (msg && strstr(msg, what))
+        return 1;
+    fprintf(stderr, "  expected '%s' in '%s'\n", what, msg ? msg : "(none)");
+    return 0;
+}
+
+/* What a coloured scene refuses, with its reason: patches that overlap
+ * (not ones that touch, along a face or an edge), colour volumes, no map. */
+void test_scene_color_refusals(void)
+{
+    sc_context *ctx = sc_context_create(NULL);
+    const double tq[2] = {0, 10}, trgb[6] = {1, 0, 0, 0, 0, 1};
+    sc_transfer tf = {2, tq, trgb, 1.0};
+    sc_color_opts o;
+    sc_color_opts_init(&o);
+    o.transfer = &tf;
+    double rgba[8 * 8 * 4];
+    static const double at[][2] = {{3, 0}, {2.5, 0}, {3, 3}, {2.999, 0}};
+    for (int k = 0; k < 4; k++) { /* touching a face, overlapping, an edge, a sliver */
+        sc_scene *s = NULL;
+        CHECK_OK(sc_scene_create(ctx, &s));
+        add_slab(s, 2, 0);
+        double P[6 * 6 * 6];
+        for (int i = 0; i < 6 * 6 * 6; i++)
+            P[i] = 8;
+        sc_volume_desc d;
+        sc_volume_desc_init(&d);
+        d.dims[0] = d.dims[1] = d.dims[2] = 6;
+        d.coeffs = P;
+        double pl[12] = {1, 0, 0, at[k][0] - 3, 0, 1, 0, at[k][1] - 3, 0, 0, 1, -3};
+        memcpy(d.placement, pl, sizeof pl);
+        CHECK_OK(sc_scene_add_patch(s, &d, NULL));
+        sc_camera_desc cd;
+        sc_camera_desc_init(&cd, 8, 8);
+        sc_camera *cam = NULL;
+        CHECK_OK(sc_scene_camera(s, &cd, &cam));
+        sc_status st = sc_scene_render_color(s, cam, &o, SC_RAY_SETUP_PLAIN, rgba, NULL);
+        if (k == 1 || k == 3)
+            CHECK(st == SC_UNSUPPORTED && said(ctx, "patches 0 and 1 overlap"));
+        else
+            CHECK_OK(st);
+        if (k == 0) {
+            sc_color_opts none = o;
+            none.transfer = NULL;
+            CHECK(sc_scene_render_color(s, cam, &none, SC_RAY_SETUP_PLAIN, rgba, NULL) ==
+                  SC_UNSUPPORTED && said(ctx, "transfer function"));
+            sc_color_opts vol = o;
+            vol.color[0] = vol.color[1] = vol.color[2] = sc_scene_patch(s, 0);
+            CHECK(sc_scene_render_color(s, cam, &vol, SC_RAY_SETUP_PLAIN, rgba, NULL) ==
+                  SC_UNSUPPORTED && said(ctx, "colour volumes"));
+            CHECK(sc_scene_render_color(s, cam, &o, SC_RAY_SETUP_PLAIN, NULL, NULL) ==
+                  SC_INVALID_ARGUMENT && said(ctx, "NULL"));
+        }
+        sc_camera_destroy(cam);
+        sc_scene_destroy(s);
+    }
+    sc_context_destroy(ctx);
+}
