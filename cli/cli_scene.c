@@ -2,6 +2,7 @@
 #include "cli_scene.h"
 
 #include "edit_script.h"
+#include "render_color.h"
 #include "cli_paths.h"
 #include "sculpt.h"
 #include "sculpt_outputs.h"
@@ -174,6 +175,88 @@ done:
     sc_image_destroy(img);
     sc_camera_destroy(cam);
     sc_scene_store_close(store);
+    sc_scene_destroy(scene);
+    sc_context_destroy(ctx);
+    return rc;
+}
+
+int cli_scene_render_color(const cli_view *view, const char *scene_path,
+                           const cli_color *c, sc_ray_setup setup)
+{
+    cli_view vv = *view, *v = &vv;
+    sc_context *ctx = sc_context_create(NULL);
+    if (!ctx)
+        return CLI_FAIL;
+    int rc = CLI_USAGE;
+    sc_scene *scene = NULL;
+    sc_camera *cam = NULL;
+    double *all = NULL, *rgba = NULL, *err = NULL;
+    cli_transfer t;
+    memset(&t, 0, sizeof t);
+    if (scene_and_camera(ctx, v, scene_path, NULL, 0, &scene, NULL, &cam) != SC_OK)
+        goto fail;
+    const char *out[] = {v->out, v->png};
+    if (!scene_outputs_ok("render", scene, scene_path, NULL, out, 2) ||
+        !cli_scene_resolve(v, "render", scene, ctx))
+        goto done;
+    size_t n;
+    if (!(all = scene_values(scene, &n))) {
+        fprintf(stderr, "splinecast render: out of memory\n");
+        rc = CLI_FAIL;
+        goto done;
+    }
+    if (!cli_transfer_make(c, all, n, &t))
+        goto done;
+    sc_camera_info ci;
+    sc_camera_get_info(cam, &ci);
+    size_t np = (size_t)ci.width * ci.height;
+    rgba = malloc(4 * np * sizeof *rgba);
+    err = malloc(np * sizeof *err);
+    if (!rgba || !err) {
+        fprintf(stderr, "splinecast render: out of memory for a %dx%d colour image\n",
+                (int)ci.width, (int)ci.height);
+        rc = CLI_FAIL;
+        goto done;
+    }
+    sc_color_opts co;
+    sc_color_opts_init(&co);
+    co.threads = v->threads;
+    co.sigma = v->sigma;
+    co.tol = c->tol;
+    memcpy(co.background, c->background, sizeof co.background);
+    co.transfer = &t.tf;
+    double t0 = cli_now();
+    if (!(co.sigma > 0)) { /* auto, as the gray display's: from the transparent render */
+        sc_image *img = NULL;
+        sc_render_opts ro;
+        sc_render_opts_init(&ro);
+        ro.threads = v->threads;
+        if (sc_image_create(ctx, ci.width, ci.height, &img) != SC_OK ||
+            sc_scene_render(scene, cam, &ro, setup, img) != SC_OK) {
+            sc_image_destroy(img);
+            goto fail;
+        }
+        co.sigma = cli_display_sigma(v, img);
+        sc_image_destroy(img);
+        fprintf(stderr, "render: sigma auto = %.6g\n", co.sigma);
+    }
+    sc_status st = sc_scene_render_color(scene, cam, &co, setup, rgba, err);
+    double dt = cli_now() - t0;
+    if (st != SC_OK) {
+        rc = st == SC_UNSUPPORTED || st == SC_INVALID_ARGUMENT ? CLI_USAGE : CLI_FAIL;
+        goto fail;
+    }
+    rc = cli_color_write(ctx, v, ci.width, ci.height, rgba, err, c->tol);
+    if (rc == CLI_OK)
+        fprintf(stderr, "render: %dx%d, %d patches, in colour, in %.3f s\n", (int)ci.width,
+                (int)ci.height, sc_scene_patch_count(scene), dt);
+    goto done;
+fail:
+    cli_report(ctx, "render");
+done:
+    cli_transfer_free(&t);
+    free(all), free(rgba), free(err);
+    sc_camera_destroy(cam);
     sc_scene_destroy(scene);
     sc_context_destroy(ctx);
     return rc;

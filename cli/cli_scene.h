@@ -11,6 +11,12 @@
 int cli_scene_render(const cli_view *v, const char *scene, const char *store, size_t mem,
                      sc_ray_setup setup);
 
+/* render --scene F --colormap M: emission and absorption through the
+ * patches (a transfer function; patches may touch, not overlap). */
+struct cli_color;
+int cli_scene_render_color(const cli_view *v, const char *scene, const struct cli_color *c,
+                           sc_ray_setup setup);
+
 /* --iso auto over every patch's coefficients (printed); --frame content
  * is refused for scenes.  0 after printing why. */
 int cli_scene_resolve(cli_view *v, const char *cmd, const sc_scene *scene, sc_context *ctx);

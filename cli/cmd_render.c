@@ -26,7 +26,8 @@ static const char HELP[] =
     "\n"
     "Scene (several placed patches, docs/scenes.md):\n"
     "  --scene FILE.json        render a scene instead of --coeffs; with --store,\n"
-    "                           a scene store made by 'preprocess --scene'\n"
+    "                           a scene store made by 'preprocess --scene'; with\n"
+    "                           --colormap, in colour (patches may touch, not overlap)\n"
     "  --ray-setup auto|plain|embree\n"
     "                           how rays find their patches (auto: Embree from 8\n"
     "                           patches on, when built with it)\n"
@@ -44,15 +45,18 @@ static const char HELP[] =
     "                           optionally with :reversed (rays the other way)\n"
     "\n";
 
-/* render --scene [--store]: cli_scene.c, when built with scenes. */
+/* render --scene [--store] [--colormap]: cli_scene.c, when built with
+ * scenes. */
 static int render_scene(const cli_view *v, const char *path, const char *store, size_t mem,
-                        sc_ray_setup setup)
+                        sc_ray_setup setup, const cli_color *color)
 {
 #ifndef SPLINECAST_HAVE_SCENES
-    (void)v, (void)path, (void)store, (void)mem, (void)setup;
+    (void)v, (void)path, (void)store, (void)mem, (void)setup, (void)color;
     fprintf(stderr, "splinecast render: built without scenes (-DSPLINECAST_SCENES=OFF)\n");
     return CLI_USAGE;
 #else
+    if (color)
+        return cli_scene_render_color(v, path, color, setup);
     return cli_scene_render(v, path, store, mem, setup);
 #endif
 }
@@ -227,9 +231,14 @@ int cli_cmd_render(int argc, char **argv)
                     v.geometry_flag);
             return CLI_USAGE;
         }
-        if (color.flag) {
-            fprintf(stderr, "splinecast render: colour (%s) takes one volume, not a scene "
-                            "(not yet)\n", color.flag);
+        if (color.flag && (!color.colormap || color.color_volume)) {
+            fprintf(stderr, "splinecast render: %s: a scene in colour takes --colormap (a "
+                            "colour volume is one volume's mesh)\n", color.flag);
+            return CLI_USAGE;
+        }
+        if (color.flag && (store || v.shading || v.extremum || v.window[0] < v.window[1])) {
+            fprintf(stderr, "splinecast render: --colormap renders emission and absorption "
+                            "directly: not with --store, --iso, --mip/--minip or --window\n");
             return CLI_USAGE;
         }
         if (as_axis || as_map) {
@@ -241,7 +250,7 @@ int cli_cmd_render(int argc, char **argv)
             fprintf(stderr, "splinecast render: give --out FILE.exr and/or --png FILE.png\n");
             return CLI_USAGE;
         }
-        return render_scene(&v, scene, store, mem, setup);
+        return render_scene(&v, scene, store, mem, setup, color.flag ? &color : NULL);
     }
     if (!v.coeffs) {
         fprintf(stderr, "splinecast render: --coeffs FILE.npy (or --scene FILE.json) is required\n");

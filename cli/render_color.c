@@ -162,6 +162,86 @@ static int cli_color_volume(sc_context *ctx, const char *path, const sc_volume *
     return 1;
 }
 
+int cli_transfer_make(const cli_color *c, const double *values, size_t n, cli_transfer *t)
+{
+    memset(t, 0, sizeof *t);
+    t->tf.opacity = 1.0;
+    double lo = c->range[0], hi = c->range[1];
+    if (!(lo < hi)) { /* the coefficients' range */
+        lo = INFINITY, hi = -INFINITY;
+        for (size_t x = 0; x < n; x++) {
+            lo = values[x] < lo ? values[x] : lo;
+            hi = values[x] > hi ? values[x] : hi;
+        }
+    }
+    int32_t nb = sc_colormap(c->colormap, lo, hi, t->qb, t->rb, 64), nc = 0;
+    if (nb < 0) {
+        fprintf(stderr, "splinecast render: --colormap %s: the value range %g..%g is empty; "
+                        "give --color-range LO,HI\n", c->colormap, lo, hi);
+        return 0;
+    }
+    if (nb == 0 && !read_csv(c->colormap, &t->q, &t->rgb, &nc)) {
+        cli_transfer_free(t);
+        return 0;
+    }
+    t->tf.n = nb ? nb : nc;
+    t->tf.q = nb ? t->qb : t->q;
+    t->tf.rgb = nb ? t->rb : t->rgb;
+    return 1;
+}
+
+void cli_transfer_free(cli_transfer *t)
+{
+    free(t->q);
+    free(t->rgb);
+    t->q = t->rgb = NULL;
+}
+
+int cli_color_write(sc_context *ctx, const cli_view *v, int32_t w, int32_t h,
+                    const double *rgba, const double *err, double tol)
+{
+    size_t np = (size_t)w * h;
+    float *planes = malloc(5 * np * sizeof *planes);
+    if (!planes) {
+        fprintf(stderr, "splinecast render: out of memory for a %dx%d colour image\n", (int)w,
+                (int)h);
+        return CLI_FAIL;
+    }
+    double worst = 0;
+    for (size_t x = 0; x < np; x++) {
+        for (int k = 0; k < 4; k++)
+            planes[k * np + x] = (float)rgba[4 * x + k];
+        planes[4 * np + x] = (float)err[x];
+        worst = err[x] > worst ? err[x] : worst;
+    }
+    int rc = CLI_FAIL;
+    if (v->out) {
+        sc_exr_channel ch[5] = {{"R", planes}, {"G", planes + np}, {"B", planes + 2 * np},
+                                {"A", planes + 3 * np}, {"error", planes + 4 * np}};
+        if (sc_exr_write(ctx, v->out, w, h, ch, 5) != SC_OK) {
+            cli_report(ctx, "render");
+            goto done;
+        }
+        printf("wrote %s\n", v->out);
+    }
+    if (v->png) {
+        /* (the EXR's planes are done with: the PNG's pixels go over them) */
+        for (size_t x = 0; x < np; x++)
+            for (int k = 0; k < 3; k++)
+                planes[3 * x + k] = (float)rgba[4 * x + k];
+        if (sc_png_write(ctx, v->png, w, h, 3, planes) != SC_OK) {
+            cli_report(ctx, "render");
+            goto done;
+        }
+        printf("wrote %s\n", v->png);
+    }
+    fprintf(stderr, "render: colour, tolerance %g, largest error estimate %.3g\n", tol, worst);
+    rc = CLI_OK;
+done:
+    free(planes);
+    return rc;
+}
+
 int cli_render_color(cli_view *v, const cli_color *c)
 {
     sc_context *ctx = sc_context_create(NULL);
@@ -173,45 +253,24 @@ int cli_render_color(cli_view *v, const cli_color *c)
     sc_camera *cam = NULL;
     const sc_volume *chan[3] = {NULL, NULL, NULL};
     double *cdata = NULL;
-    double *data = NULL, *q = NULL, *rgb = NULL, *rgba = NULL, *err = NULL;
-    float *planes = NULL;
+    double *data = NULL, *rgba = NULL, *err = NULL;
+    cli_transfer t;
+    memset(&t, 0, sizeof t);
     int rc = CLI_USAGE;
-    int32_t n = 0;
     if (cli_load_volume(ctx, v, &vol, &data) != SC_OK) {
         cli_report(ctx, "render");
         goto done;
     }
     if (!cli_view_resolve(ctx, "render", v, vol))
         goto done;
-    double qb[64], rb[192];
-    int32_t nb = 0;
-    sc_transfer tf = {0, NULL, NULL, 1.0};
     if (c->color_volume) {
         if (!cli_color_volume(ctx, c->color_volume, vol, chan, &cdata))
             goto done;
     } else {
-        double lo = c->range[0], hi = c->range[1];
-        if (!(lo < hi)) { /* the coefficients' range */
-            sc_volume_desc vd;
-            sc_volume_get_desc(vol, &vd);
-            size_t cnt = (size_t)vd.dims[0] * vd.dims[1] * vd.dims[2];
-            lo = INFINITY, hi = -INFINITY;
-            for (size_t x = 0; x < cnt; x++) {
-                lo = vd.coeffs[x] < lo ? vd.coeffs[x] : lo;
-                hi = vd.coeffs[x] > hi ? vd.coeffs[x] : hi;
-            }
-        }
-        nb = sc_colormap(c->colormap, lo, hi, qb, rb, 64);
-        if (nb < 0) {
-            fprintf(stderr, "splinecast render: --colormap %s: the value range %g..%g is empty; "
-                            "give --color-range LO,HI\n", c->colormap, lo, hi);
+        sc_volume_desc vd;
+        sc_volume_get_desc(vol, &vd);
+        if (!cli_transfer_make(c, vd.coeffs, (size_t)vd.dims[0] * vd.dims[1] * vd.dims[2], &t))
             goto done;
-        }
-        if (nb == 0 && !read_csv(c->colormap, &q, &rgb, &n))
-            goto done;
-        tf.n = nb ? nb : n;
-        tf.q = nb ? qb : q;
-        tf.rgb = nb ? rb : rgb;
     }
     if (sc_camera_create(ctx, &v->cam, vol, &cam) != SC_OK) {
         cli_report(ctx, "render");
@@ -220,8 +279,7 @@ int cli_render_color(cli_view *v, const cli_color *c)
     size_t np = (size_t)v->cam.width * v->cam.height;
     rgba = malloc(4 * np * sizeof *rgba);
     err = malloc(np * sizeof *err);
-    planes = malloc(5 * np * sizeof *planes);
-    if (!rgba || !err || !planes) {
+    if (!rgba || !err) {
         fprintf(stderr, "splinecast render: out of memory for a %dx%d colour image\n",
                 (int)v->cam.width, (int)v->cam.height);
         rc = CLI_FAIL;
@@ -251,49 +309,15 @@ int cli_render_color(cli_view *v, const cli_color *c)
     if (c->color_volume)
         memcpy(co.color, chan, sizeof chan);
     else
-        co.transfer = &tf;
+        co.transfer = &t.tf;
     if (sc_render_color(vol, cam, &co, rgba, err) != SC_OK) {
         cli_report(ctx, "render");
         goto done;
     }
-    double worst = 0;
-    for (size_t x = 0; x < np; x++) {
-        for (int k = 0; k < 4; k++)
-            planes[k * np + x] = (float)rgba[4 * x + k];
-        planes[4 * np + x] = (float)err[x];
-        worst = err[x] > worst ? err[x] : worst;
-    }
-    rc = CLI_FAIL;
-    if (v->out) {
-        sc_exr_channel ch[5] = {{"R", planes}, {"G", planes + np}, {"B", planes + 2 * np},
-                                {"A", planes + 3 * np}, {"error", planes + 4 * np}};
-        if (sc_exr_write(ctx, v->out, v->cam.width, v->cam.height, ch, 5) != SC_OK) {
-            cli_report(ctx, "render");
-            goto done;
-        }
-        printf("wrote %s\n", v->out);
-    }
-    if (v->png) {
-        float *px = malloc(3 * np * sizeof *px);
-        if (!px) {
-            fprintf(stderr, "splinecast render: out of memory\n");
-            goto done;
-        }
-        for (size_t x = 0; x < np; x++)
-            for (int k = 0; k < 3; k++)
-                px[3 * x + k] = (float)rgba[4 * x + k];
-        sc_status st = sc_png_write(ctx, v->png, v->cam.width, v->cam.height, 3, px);
-        free(px);
-        if (st != SC_OK) {
-            cli_report(ctx, "render");
-            goto done;
-        }
-        printf("wrote %s\n", v->png);
-    }
-    fprintf(stderr, "render: colour, tolerance %g, largest error estimate %.3g\n", c->tol, worst);
-    rc = CLI_OK;
+    rc = cli_color_write(ctx, v, v->cam.width, v->cam.height, rgba, err, c->tol);
 done:
-    free(q), free(rgb), free(rgba), free(err), free(planes);
+    cli_transfer_free(&t);
+    free(rgba), free(err);
     sc_camera_destroy(cam);
     for (int k = 0; k < 3; k++)
         sc_volume_destroy((sc_volume *)chan[k]);

@@ -4,6 +4,7 @@
 #define RENDER_COLOR_H
 
 #include "cli_args.h"
+#include "splinecast_color.h"
 
 typedef struct cli_color {
     const char *colormap;   /* a built-in name or a CSV file of q,r,g,b lines */
@@ -20,6 +21,21 @@ void cli_color_init(cli_color *c);
 int cli_color_flag(cli_color *c, int argc, char **argv, int *i);
 /* Help for the colour flags. */
 extern const char CLI_COLOR_HELP[];
+/* A transfer function from c's --colormap: a built-in map over c's
+ * --color-range, else over values[0..n)'s min..max; or a CSV file.  tf
+ * may point into t: release with cli_transfer_free.  0 after printing
+ * why. */
+typedef struct cli_transfer {
+    sc_transfer tf;
+    double qb[64], rb[192]; /* a built-in map's points */
+    double *q, *rgb;        /* a CSV file's (malloc'd) */
+} cli_transfer;
+int cli_transfer_make(const cli_color *c, const double *values, size_t n, cli_transfer *t);
+void cli_transfer_free(cli_transfer *t);
+/* The colour image (rgba 4 a pixel, err one) into v->out (EXR: R G B A
+ * error) and v->png; the largest estimate reported.  A CLI status. */
+int cli_color_write(sc_context *ctx, const cli_view *v, int32_t w, int32_t h,
+                    const double *rgba, const double *err, double tol);
 /* Render v's volume in colour and write v->out / v->png. */
 int cli_render_color(cli_view *v, const cli_color *c);
 

@@ -989,6 +989,25 @@ class Scene:
         return Image(self._raw.render(camera._raw, shading, sf, _extremum(mip, minip), threads,
                                       _SETUPS[ray_setup], progress))
 
+    def render_color(self, camera: Camera, *, colormap, value_range=None, sigma: float = 1.0,
+                     tol: float = 1e-6, background=(0.0, 0.0, 0.0), threads: int = 0,
+                     max_pieces: int = 100000, ray_setup: str = "auto",
+                     progress: Optional[Progress] = None):
+        """Emission and absorption through the patches, as render_color()
+        (a transfer function: see transfer(); a built-in one over all
+        patches' values unless value_range): each ray's chords in the
+        patches front to back. Patches may touch but not overlap."""
+        info = camera.info
+        h, w = info["height"], info["width"]
+        lo, hi = value_range if value_range is not None else (None, None)
+        q, rgb, opacity = transfer(colormap, self._values(), lo, hi)
+        rgba, err = self._raw.render_color(camera._raw, float(sigma), float(tol),
+                                           tuple(float(b) for b in background), q,
+                                           np.ascontiguousarray(rgb), opacity, threads,
+                                           int(max_pieces), _SETUPS[ray_setup], progress)
+        return (np.frombuffer(rgba, np.float64).reshape(h, w, 4),
+                np.frombuffer(err, np.float64).reshape(h, w))
+
     def preprocess(self, camera: Camera, path: Union[str, os.PathLike], *, bits: int = 8,
                    bound: str = "tight", seed: int = 1, threads: int = 0, brick: int = 8,
                    mem: Union[int, str, None] = None,

@@ -984,6 +984,51 @@ static void emission_release(emission *e)
         PyBuffer_Release(&e->rgb);
 }
 
+/* A coloured render of what (a volume or a scene, through fn) into new
+ * (rgba bytes, err bytes), the GIL released; em released.  busy (may be
+ * NULL) counts the call in flight on its object. */
+typedef sc_status (*color_fn)(const void *what, const sc_camera *cam, const sc_color_opts *co,
+                              int setup, double *rgba, double *err);
+
+static PyObject *color_images(sc_context *ctx, color_fn fn, const void *what, int setup,
+                              Camera *cam, sc_color_opts *co, emission *em, py_progress *pp,
+                              int *busy)
+{
+    co->progress = py_progress_fn(pp);
+    co->progress_user = pp;
+    sc_camera_info ci;
+    sc_camera_get_info(cam->cam, &ci);
+    size_t n = (size_t)ci.width * ci.height;
+    PyObject *rgba, *err;
+    if (!new_bytes_pair(n * 32, n * 8, &rgba, &err)) {
+        emission_release(em);
+        return NULL;
+    }
+    sc_status st;
+    if (busy)
+        ++*busy;
+    Py_BEGIN_ALLOW_THREADS
+    st = fn(what, cam->cam, co, setup, (double *)PyBytes_AS_STRING(rgba),
+            (double *)PyBytes_AS_STRING(err));
+    Py_END_ALLOW_THREADS
+    if (busy)
+        --*busy;
+    emission_release(em);
+    if (st != SC_OK) {
+        Py_DECREF(rgba);
+        Py_DECREF(err);
+        return raise_call(ctx, st, pp);
+    }
+    return Py_BuildValue("(NN)", rgba, err);
+}
+
+static sc_status volume_color(const void *vol, const sc_camera *cam, const sc_color_opts *co,
+                              int setup, double *rgba, double *err)
+{
+    (void)setup;
+    return sc_render_color(vol, cam, co, rgba, err);
+}
+
 /* render_color(vol, cam, sigma, tol, (br, bg, bb), tf_q, tf_rgb, opacity,
  * colour volumes (3-tuple or None), threads, max_pieces[, progress]) ->
  * (rgba bytes, err bytes); tf_q / tf_rgb float64 buffers, or None with
@@ -1009,28 +1054,7 @@ static PyObject *py_render_color(PyObject *self, PyObject *args)
     emission em;
     if (!emission_parse(tfq, tfrgb, opacity, cvols, &co, &em))
         return NULL;
-    co.progress = py_progress_fn(&pp);
-    co.progress_user = &pp;
-    sc_camera_info ci;
-    sc_camera_get_info(cam->cam, &ci);
-    size_t n = (size_t)ci.width * ci.height;
-    PyObject *rgba, *err;
-    if (!new_bytes_pair(n * 32, n * 8, &rgba, &err)) {
-        emission_release(&em);
-        return NULL;
-    }
-    sc_status st;
-    Py_BEGIN_ALLOW_THREADS
-    st = sc_render_color(vol->vol, cam->cam, &co, (double *)PyBytes_AS_STRING(rgba),
-                         (double *)PyBytes_AS_STRING(err));
-    Py_END_ALLOW_THREADS
-    emission_release(&em);
-    if (st != SC_OK) {
-        Py_DECREF(rgba);
-        Py_DECREF(err);
-        return raise_call(vol->ctx, st, &pp);
-    }
-    return Py_BuildValue("(NN)", rgba, err);
+    return color_images(vol->ctx, volume_color, vol->vol, 0, cam, &co, &em, &pp, NULL);
 }
 
 /* colormap(name, lo, hi) -> (q bytes, rgb bytes) or None if unknown. */
@@ -2271,6 +2295,40 @@ static PyObject *Scene_render(Scene *o, PyObject *args)
     return (PyObject *)img;
 }
 
+static sc_status scene_color(const void *scene, const sc_camera *cam, const sc_color_opts *co,
+                             int setup, double *rgba, double *err)
+{
+    return sc_scene_render_color(scene, cam, co, (sc_ray_setup)setup, rgba, err);
+}
+
+/* render_color(cam, sigma, tol, (br, bg, bb), tf_q, tf_rgb, opacity,
+ * threads, max_pieces, setup[, progress]) -> (rgba bytes, err bytes). */
+static PyObject *Scene_render_color(Scene *o, PyObject *args)
+{
+    Camera *cam;
+    sc_color_opts co;
+    sc_color_opts_init(&co);
+    PyObject *tfq, *tfrgb, *progress = Py_None;
+    double opacity;
+    long long pieces;
+    int setup;
+    py_progress pp;
+    if (!PyArg_ParseTuple(args, "O!dd(ddd)OOdiLi|O", &CameraType, &cam, &co.sigma, &co.tol,
+                          &co.background[0], &co.background[1], &co.background[2], &tfq,
+                          &tfrgb, &opacity, &co.threads, &pieces, &setup, &progress) ||
+        !py_progress_parse(progress, &pp))
+        return NULL;
+    co.max_pieces = pieces;
+    emission em;
+    if (tfq == Py_None) {
+        PyErr_SetString(PyExc_ValueError, "a scene in colour takes a transfer function");
+        return NULL;
+    }
+    if (!emission_parse(tfq, tfrgb, opacity, Py_None, &co, &em))
+        return NULL;
+    return color_images(o->ctx, scene_color, o->scene, setup, cam, &co, &em, &pp, &o->busy);
+}
+
 /* preprocess(camera, path, bits, bound, seed, threads, brick, mem) */
 static PyObject *Scene_preprocess(Scene *o, PyObject *args)
 {
@@ -2309,6 +2367,9 @@ static PyMethodDef Scene_methods[] = {
     {"count", (PyCFunction)Scene_count, METH_NOARGS, "the number of patches"},
     {"patch", (PyCFunction)Scene_patch, METH_VARARGS, "patch(p) -> (coeffs, orders, domain, placement)"},
     {"camera", (PyCFunction)Scene_camera, METH_VARARGS, "a camera framing the scene"},
+    {"render_color", (PyCFunction)Scene_render_color, METH_VARARGS,
+     "render_color(cam, sigma, tol, background, tf_q, tf_rgb, opacity, threads, max_pieces, "
+     "setup[, progress]) -> (rgba, err)"},
     {"render", (PyCFunction)Scene_render, METH_VARARGS,
      "render(camera, shading, surface, extremum, threads, setup)"},
     {"preprocess", (PyCFunction)Scene_preprocess, METH_VARARGS, "one store over all patches"},

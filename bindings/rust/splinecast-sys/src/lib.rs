@@ -541,6 +541,9 @@ mod scenes {
         pub fn sc_scene_render(scene: *const sc_scene, cam: *const sc_camera,
                                opts: *const sc_render_opts, setup: c_int, img: *mut sc_image)
             -> sc_status;
+        pub fn sc_scene_render_color(scene: *const sc_scene, cam: *const sc_camera,
+                                     opts: *const sc_color_opts, setup: c_int, rgba: *mut f64,
+                                     err: *mut f64) -> sc_status;
         pub fn sc_scene_have_embree() -> c_int;
         pub fn sc_scene_preprocess(scene: *const sc_scene, cam: *const sc_camera,
                                    path: *const c_char, opts: *const sc_preprocess_opts)

@@ -144,3 +144,40 @@ fn scene_progress_and_cancel() {
     drop(st);
     std::fs::remove_file(&path).ok();
 }
+
+/// A patch of 6^3 constant coefficients p (cubic: q = p[0] on its valid
+/// domain [3, 6]^3) placed with its domain at world x in [x0, x0 + 3],
+/// y, z in [0, 3].
+fn slab(p: &[f64], x0: f64) -> Volume<'_> {
+    let pl = [1.0, 0.0, 0.0, x0 - 3.0, 0.0, 1.0, 0.0, -3.0, 0.0, 0.0, 1.0, -3.0];
+    Volume::with(p, [6, 6, 6], [4, 4, 4], false, Some(pl)).unwrap()
+}
+
+#[test]
+fn scene_in_colour_front_to_back() {
+    // slab a (q = 2) then b (q = 8), touching at x = 3: through a first,
+    // I = c_a (1 - E_a) + E_a c_b (1 - E_b), E = exp(-sigma q 3)
+    let (two, eight, five) = (vec![2.0; 216], vec![8.0; 216], vec![5.0; 216]);
+    let mut s = Scene::new().unwrap();
+    s.add(&slab(&two, 0.0)).unwrap();
+    s.add(&slab(&eight, 3.0)).unwrap();
+    let tf = Transfer { q: vec![0.0, 10.0], rgb: vec![[1.0, 0.0, 0.0], [0.0, 0.0, 1.0]], opacity: 1.0 };
+    let o = ColorOptions { sigma: 0.1, tol: 1e-10, ..Default::default() };
+    let (ea, eb) = ((-0.6f64).exp(), (-2.4f64).exp());
+    let (ra, rb) = (0.8, 0.2); // the map's red at 2 and at 8
+    for (dir, want) in [(1.0, ra * (1.0 - ea) + ea * rb * (1.0 - eb)),
+                        (-1.0, rb * (1.0 - eb) + eb * ra * (1.0 - ea))] {
+        let spec = CameraSpec { width: 9, height: 9, dir: Some([dir, 0.0, 0.0]), ..Default::default() };
+        let cam = s.camera(&spec).unwrap();
+        let (rgba, err) = s.render_color(&cam, &tf, &o, RaySetup::Plain).unwrap();
+        let c = 4 * (4 * 9 + 4); // the centre pixel: its ray crosses both slabs
+        assert!((rgba[c] - want).abs() < 1e-12, "{} vs {}", rgba[c], want);
+        assert!((rgba[c + 3] - (1.0 - ea * eb)).abs() < 1e-13);
+        assert!(err[4 * 9 + 4] < 1e-10);
+    }
+    // overlapping patches are refused, naming them
+    s.add(&slab(&five, 1.5)).unwrap();
+    let cam = s.camera(&CameraSpec { width: 4, height: 4, ..Default::default() }).unwrap();
+    let e = s.render_color(&cam, &tf, &o, RaySetup::Plain).unwrap_err();
+    assert!(e.message.contains("patches 0 and 2 overlap"), "{}", e.message);
+}

@@ -1,0 +1,113 @@
+"""Scenes in colour: two touching patches of random coefficients against
+mpmath along sampled rays (the light of the nearer patch, then the farther
+one's dimmed by the nearer one's depth), the mirrored view differs, the CLI
+equals the binding, and overlapping patches or colour volumes are refused."""
+import json
+import math
+
+import numpy as np
+import pytest
+
+import reference as ref
+import splinecast as sc
+from test_color import mp_pixel
+
+pytestmark = pytest.mark.skipif(not sc.have_scenes, reason="built without scenes")
+
+SIGMA = 0.012
+
+
+def two_touching(tmp_path=None):
+    """Patch a's domain at world [0, 5] x [0, 4] x [0, 4], patch b's at
+    [5, 9] x [0, 4] x [0, 4] (translations only): they share the face x = 5."""
+    rng = np.random.default_rng(21)
+    A = 20 + 60 * rng.uniform(size=(8, 7, 7))
+    B = 30 + 50 * rng.uniform(size=(7, 7, 7))
+    ta, tb = np.array([-3.0, -3, -3]), np.array([2.0, -3, -3])
+
+    def pl(t):
+        return [1, 0, 0, t[0], 0, 1, 0, t[1], 0, 0, 1, t[2]]
+    if tmp_path is not None:
+        np.save(tmp_path / "a.npy", A)
+        np.save(tmp_path / "b.npy", B)
+        scene = {"patches": [{"coeffs": "a.npy", "placement": pl(ta)},
+                             {"coeffs": "b.npy", "placement": pl(tb)}]}
+        (tmp_path / "two.json").write_text(json.dumps(scene))
+    scene = sc.Scene([sc.Volume(A, 4, "valid", pl(ta)), sc.Volume(B, 4, "valid", pl(tb))])
+    return scene, [(A, ta), (B, tb)]
+
+
+def reference_pixel(patches, cam, col, row, q, rgb, background):
+    """mpmath: each patch's chord in the order the ray meets them, the
+    farther one's light times exp(-sigma tau) of the nearer ones."""
+    o, d, smin = cam.ray(col, row)
+    chords = []
+    for P, t in patches:
+        lo, hi = ref.domain_box(P.shape, (4, 4, 4), "valid")
+        ch = ref.clip(lo, hi, np.array(o) - t, d, smin)
+        if ch is not None:
+            chords.append((ch[0], P, np.array(o) - t, ch))
+    chords.sort(key=lambda c: c[0])
+    out, tau = np.zeros(3), 0.0
+    for _, P, ol, ch in chords:
+        light, t = mp_pixel(P, ol, d, ch, SIGMA, q, rgb)
+        out += math.exp(-SIGMA * tau) * np.array(light)
+        tau += t
+    return out + np.array(background) * math.exp(-SIGMA * tau), tau, len(chords)
+
+
+def test_two_touching_patches_against_mpmath():
+    scene, patches = two_touching()
+    values = np.concatenate([P.ravel() for P, _ in patches])
+    q, rgb, _ = sc.transfer("viridis", values)
+    bg = (0.1, 0.0, 0.3)
+    tol = 1e-8
+    images = {}
+    for side in (1, -1):
+        cam = scene.camera(24, 20, dir=(side, 0.3 * side, 0.2))
+        img, err = scene.render_color(cam, colormap="viridis", sigma=SIGMA, tol=tol,
+                                      background=bg, ray_setup="plain")
+        images[side] = img
+        both = 0
+        pixels = ((12, 10), (8, 9)) if side == 1 else ((12, 10),)  # (mpmath: 10 s a pixel)
+        for col, row in pixels:
+            want, tau, n = reference_pixel(patches, cam, col, row, q, rgb, bg)
+            both += n == 2
+            got = img[row, col]
+            assert abs(got[3] - (1 - math.exp(-SIGMA * tau))) < 1e-13
+            assert np.abs(got[:3] - want).max() <= 2 * tol * np.abs(want).max() + 1e-15, \
+                (side, col, row, got, want)
+            assert np.abs(got[:3] - want).max() <= 10 * err[row, col] + 1e-15
+        assert both == len(pixels)  # the sampled rays cross the shared face
+    # front to back: the view from the other side is another image (only
+    # 1 - T, the depth's, is the same along the same lines)
+    assert np.abs(images[1][..., :3] - images[-1][..., :3]).max() > 1e-2
+
+
+def test_cli_scene_colour_equals_binding_and_refusals(tmp_path):
+    from cli import channels, run, run_ok  # noqa: PLC0415
+    scene, _ = two_touching(tmp_path)
+    flags = ["render", "--scene", tmp_path / "two.json", "--dir", "1,0.3,0.2", "--size",
+             "24x20", "--colormap", "ct", "--sigma", SIGMA, "--background", "0,0.2,0"]
+    r = run_ok(*flags, "--out", tmp_path / "c.exr", "--png", tmp_path / "c.png")
+    assert "2 patches, in colour" in r.stderr, r.stderr
+    ch = channels(tmp_path / "c.exr")
+    cam = scene.camera(24, 20, dir=(1, 0.3, 0.2))
+    img, err = scene.render_color(cam, colormap="ct", sigma=SIGMA, background=(0, 0.2, 0))
+    for k, name in enumerate("RGBA"):
+        assert np.abs(ch[name] - img[..., k]).max() < 1e-6  # float32 channels
+    assert np.abs(ch["error"] - err).max() < 1e-9 and (img[..., 3] > 0.3).sum() > 50
+    # refused, naming why, and nothing written
+    r = run(*flags[:7], "--color-volume", tmp_path / "a.npy", "--out", tmp_path / "x.exr")
+    assert r.returncode == 2 and "takes --colormap" in r.stderr, r.stderr
+    r = run(*flags, "--iso", "50", "--out", tmp_path / "x.exr")
+    assert r.returncode == 2 and "--colormap" in r.stderr
+    over = json.loads((tmp_path / "two.json").read_text())
+    over["patches"][1]["placement"][3] = 1.0  # b's domain from x = 4: inside a's
+    (tmp_path / "over.json").write_text(json.dumps(over))
+    r = run("render", "--scene", tmp_path / "over.json", "--colormap", "ct", "--out",
+            tmp_path / "x.exr")
+    assert r.returncode == 2 and "patches 0 and 1 overlap" in r.stderr, r.stderr
+    assert not (tmp_path / "x.exr").exists()
+    with pytest.raises(sc.Error, match="overlap"):
+        sc.Scene(tmp_path / "over.json").render_color(cam, colormap="ct")
