@@ -228,6 +228,17 @@ MUTANTS = [
     ("color-near-exp", "core/sc_color_segment.h",
      "    sc__v8 p0 = (1.0 - d) + (0.5 - d * (1.0 / 6)) * d2;",
      "    sc__v8 p0 = (1.0 - d) + (0.5 - d * (1.0 / 5)) * d2;"),
+    # scenes in colour: chords by entry, the nearer patches' depth carried,
+    # touching domains let through
+    ("scene-chords-order", "scene/sc_scene.c",
+     "            for (; j > 0 && out[j - 1].s0 > v.s0; j--)",
+     "            for (; j > 0 && out[j - 1].s0 < v.s0; j--)"),
+    ("scene-color-carry", "core/sc_color_ray.c",
+     "    sc__walk x = {*st, exp(-f->sigma * st->tau), -INFINITY, 0};",
+     "    sc__walk x = {*st, 1, -INFINITY, 0};"),
+    ("scene-overlap-margin", "scene/sc_scene_color.c",
+     "        if (ahi <= blo + margin || bhi <= alo + margin)",
+     "        if (ahi < blo - margin || bhi < alo - margin)"),
     # image
     ("png-rounding", "image/sc_png.c", "px[x] = (unsigned char)(v * 255.0f + 0.5f);", "px[x] = (unsigned char)(v * 254.0f + 0.5f);"),
     ("exr-range", "image/sc_image_files.c", "if (isfinite(t[x]) && fabs(t[x]) > FLT_MAX) {", "if (0) {"),
