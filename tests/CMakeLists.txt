@@ -165,6 +165,7 @@ if(TARGET splinecast_scene)
 endif()
 if(TARGET splinecast_scene)
   add_executable(bench_scene bench/bench_scene.c)
+  target_include_directories(bench_scene PRIVATE ${PROJECT_SOURCE_DIR}/core)
   target_link_libraries(bench_scene PRIVATE splinecast_static splinecast_demo m)
 endif()
 

@@ -8,8 +8,16 @@
  *       the 2-patch scene against its body alone, same camera, in one
  *       run: preprocessing, store size, full render from the store, and
  *       session updates (pages resident), each with the ratio scene/body;
- *       stores are written in DIR */
+ *       stores are written in DIR
+ *   bench_scene color [RUNS]
+ *       the chair at 121^3 in colour (ct map, tol 1e-6, 512x512, 2
+ *       threads) as one volume (its default path, the cell sweep, and
+ *       its ray path, which a scene's rays take) and as a scene of two
+ *       patches split at a knot (touching at x = 60): times, ratios, and
+ *       the largest difference against the two estimates */
 #include "demo_scene.h"
+#include "sc_cellcast.h"
+#include "sc_color.h"
 #include "splinecast_scene.h"
 
 #include <unistd.h>
@@ -323,8 +331,90 @@ static int stores(const char *dir, int runs)
     return 0;
 }
 
+static int color(int runs)
+{
+    const int n = 121, m = 60, plane = n * n;
+    sc_context *ctx = sc_context_create(NULL);
+    double *P = malloc(sizeof *P * (size_t)n * plane);
+    demo_chair(n, P);
+    sc_volume_desc d;
+    sc_volume_desc_init(&d);
+    d.dims[0] = d.dims[1] = d.dims[2] = n;
+    d.coeffs = P;
+    sc_volume *whole = NULL;
+    if (sc_volume_create(ctx, &d, &whole) != SC_OK)
+        die(ctx, "volume");
+    sc_scene *s = NULL;
+    sc_scene_create(ctx, &s);
+    sc_volume_desc part = d; /* i < m: x in [3, m]; i >= m - 3: placed at [m, n] */
+    part.dims[0] = m;
+    if (sc_scene_add_patch(s, &part, NULL) != SC_OK)
+        die(ctx, "patch 0");
+    part.dims[0] = n - (m - 3);
+    part.coeffs = P + (size_t)(m - 3) * plane;
+    part.placement[3] += m - 3;
+    if (sc_scene_add_patch(s, &part, NULL) != SC_OK)
+        die(ctx, "patch 1");
+    sc_camera_desc cd;
+    sc_camera_desc_init(&cd, 512, 512);
+    cd.dir[0] = 0.55, cd.dir[1] = -0.45, cd.dir[2] = -1;
+    sc_camera *cam = NULL;
+    if (sc_camera_create(ctx, &cd, whole, &cam) != SC_OK)
+        die(ctx, "camera");
+    double tq[8], trgb[24];
+    int32_t nt = sc_colormap("ct", 0, 100, tq, trgb, 8);
+    sc_transfer tf = {nt, tq, trgb, 1.0};
+    sc_color_opts o;
+    sc_color_opts_init(&o);
+    o.transfer = &tf;
+    o.sigma = 0.00118;
+    o.threads = 2;
+    size_t np = 512 * 512;
+    double *a = malloc(sizeof *a * 4 * np), *b = malloc(sizeof *b * 4 * np);
+    double *ea = malloc(sizeof *ea * np), *eb = malloc(sizeof *eb * np);
+    double *tv = malloc(sizeof *tv * runs), *ts = malloc(sizeof *ts * runs);
+    double *tr = malloc(sizeof *tr * runs);
+    for (int r = 0; r < runs; r++) { /* alternated, so that all see the same machine */
+        double t0 = now();
+        if (sc__render_color_path(whole, cam, &o, a, ea, SC__RENDER_RAYS) != SC_OK)
+            die(ctx, "volume colour, rays");
+        tr[r] = now() - t0;
+        t0 = now();
+        if (sc_render_color(whole, cam, &o, a, ea) != SC_OK)
+            die(ctx, "volume colour");
+        tv[r] = now() - t0;
+        t0 = now();
+        if (sc_scene_render_color(s, cam, &o, SC_RAY_SETUP_AUTO, b, eb) != SC_OK)
+            die(ctx, "scene colour");
+        ts[r] = now() - t0;
+    }
+    double worst = 0, over = 0;
+    for (size_t p = 0; p < np; p++)
+        for (int c = 0; c < 3; c++) {
+            double diff = fabs(a[4 * p + c] - b[4 * p + c]);
+            worst = diff > worst ? diff : worst;
+            double r = diff / (ea[p] + eb[p] + 1e-300);
+            over = r > over ? r : over;
+        }
+    double mv = median(tv, runs), ms = median(ts, runs), mr = median(tr, runs);
+    printf("colour, chair 121^3, 512x512, 2 threads, medians of %d\n", runs);
+    printf("  one volume, default (cells) %8.3f s\n", mv);
+    printf("  one volume, rays            %8.3f s\n", mr);
+    printf("  two patches (scene, rays)   %8.3f s   %.2f x rays, %.2f x default\n", ms,
+           ms / mr, ms / mv);
+    printf("  largest difference %.3g; at most %.3g of the two estimates' sum\n", worst, over);
+    free(a), free(b), free(ea), free(eb), free(tv), free(ts), free(tr), free(P);
+    sc_camera_destroy(cam);
+    sc_scene_destroy(s);
+    sc_volume_destroy(whole);
+    sc_context_destroy(ctx);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
+    if (argc >= 2 && !strcmp(argv[1], "color"))
+        return color(argc > 2 ? atoi(argv[2]) : 5);
     if (argc >= 3 && !strcmp(argv[1], "stores"))
         return stores(argv[2], argc > 3 ? atoi(argv[3]) : 3);
     int runs = argc > 1 ? atoi(argv[1]) : 5;
