@@ -135,7 +135,8 @@ def parse(argv=None) -> Options:
                 is_scene = "patches" in json.loads(f.read().decode("utf-8"))
             if is_scene:
                 if a.colored:
-                    p.error(f"{emission}: scenes do not colour yet")
+                    p.error(f"{emission}: a scene's session does not colour (a still image in "
+                            "colour: splinecast render --scene FILE --colormap MAP)")
                 if not have_scenes:
                     p.error(f"{path}: a scene, and this splinecast was built without scenes")
                 if extra:
