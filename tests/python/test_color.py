@@ -164,15 +164,28 @@ def mp_pixel(P, o, d, ch, sigma, tf_q, tf_rgb, dps=30):
         A = lambda x: mp.polyval(list(reversed(anti)), x)
         base = tau - h * A(-1)
         cuts = {mp.mpf(-1), mp.mpf(1)}
+        # |q(x) - coef[0]| <= sum |coef[k]| on [-1, 1]: a control value
+        # past that bound is not crossed (and needs no roots)
+        reach = sum(abs(coef[k]) for k in range(1, 10))
         for qk in tf_q:  # where c(q) has its kinks
+            if abs(qk - coef[0]) > reach:
+                continue
             poly = list(reversed(list(coef)))
             poly[-1] -= qk
             for r in mp.polyroots(poly, maxsteps=200, extraprec=60, error=False):
                 if abs(mp.im(r)) < 1e-20 and -1 < mp.re(r) < 1:
                     cuts.add(mp.re(r))
         cuts = sorted(cuts)
+        seen = {}  # the three channels' quadratures share their nodes
+
+        def emitted(x):
+            if x not in seen:
+                qx = q(x)
+                w = sigma * qx * mp.exp(-sigma * (base + h * A(x))) * h
+                seen[x] = [c * w for c in tf(qx)]
+            return seen[x]
         for j in range(3):
-            f = lambda x, j=j: tf(q(x))[j] * sigma * q(x) * mp.exp(-sigma * (base + h * A(x))) * h
+            f = lambda x, j=j: emitted(x)[j]
             out[j] += sum(mp.quad(f, [x0, x1]) for x0, x1 in zip(cuts[:-1], cuts[1:]))
         tau = base + h * A(1)
     return [float(v) for v in out], float(tau)
