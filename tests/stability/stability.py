@@ -358,6 +358,48 @@ def color_sessions():
                  float(np.abs(got - want).max()), 1e-12, kind="abs")
 
 
+def color_scenes():
+    """Light through a row of touching patches (constant slabs, each 3
+    long, their colours alternating) against the closed form of front-to-
+    back compositing in mpmath: I = sum_k T_(k-1) c_k (1 - E_k) + B T_n,
+    thin (every ray runs through) and dense (rays stop early, the rest
+    within the estimate), from both ends."""
+    sc = binding()
+    import mpmath as mp  # noqa: PLC0415
+    if not sc.have_scenes:
+        return
+    tq = [[0, 1, 0, 0], [100, 0, 0, 1]]  # red at 0 to blue at 100
+    for n, sigma in ((40, 0.002), (40, 0.5)):
+        values = [10.0 + 80.0 * (k % 2) for k in range(n)]
+        vols = [sc.Volume(np.full((6, 6, 6), v), 4, "valid",
+                          [1, 0, 0, 3 * k - 3, 0, 1, 0, -3, 0, 0, 1, -3])
+                for k, v in enumerate(values)]
+        scene = sc.Scene(vols)
+        bg = (0.2, 0.1, 0.05)
+        for side in (1, -1):
+            cam = scene.camera(8, 8, dir=(side, 0, 0))
+            img, err = scene.render_color(cam, colormap=tq, sigma=sigma, tol=1e-10,
+                                          background=bg, ray_setup="plain")
+            mp.mp.dps = 40
+            order = values if side == 1 else values[::-1]
+            want, T = [mp.mpf(0)] * 3, mp.mpf(1)
+            for v in order:
+                E = mp.exp(-mp.mpf(sigma) * v * 3)
+                c = [mp.mpf(1) - mp.mpf(v) / 100, mp.mpf(0), mp.mpf(v) / 100]
+                want = [w + T * ci * (1 - E) for w, ci in zip(want, c)]
+                T *= E
+            want = [float(w + T * b) for w, b in zip(want, bg)]
+            got = img[4, 4, :3]  # the centre ray runs along the row
+            label = "through" if sigma < 0.01 else "stopping early"
+            case("color scenes", f"{n} touching slabs, sigma {sigma} ({label}), from the "
+                 f"{'front' if side == 1 else 'back'}: max abs(I - closed form)", 0.0,
+                 float(np.abs(got - want).max()), 1e-12, kind="abs")
+            if sigma > 0.01:
+                case("color scenes", f"{n} slabs, sigma {sigma}, from the "
+                     f"{'front' if side == 1 else 'back'}: error past the estimate (I's rounding)", 0.0,
+                     max(0.0, float(np.abs(got - want).max() - err[4, 4])), 1e-15, kind="abs")
+
+
 def partitions():
     """tau is additive over any partition of D into cells: the chunks'
     sub-volumes (with the order - 1 coefficients before each), placed where
@@ -424,6 +466,7 @@ def main():
     tables(tmp)
     undo(tmp)
     color_sessions()
+    color_scenes()
     partitions()
     write(a.out)
     bad = [r for r in rows if not r[7]]
