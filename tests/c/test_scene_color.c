@@ -197,6 +197,13 @@ void test_scene_color_one_patch(void)
     sc_context_destroy(ctx);
 }
 
+static int cancel_at(void *user, double f)
+{
+    int *calls = user; /* calls[0]: made; calls[1]: the one that cancels */
+    (void)f;
+    return ++calls[0] != calls[1];
+}
+
 static int said(sc_context *ctx, const char *what)
 {
     const char *msg = NULL;
@@ -208,7 +215,8 @@ static int said(sc_context *ctx, const char *what)
 }
 
 /* What a coloured scene refuses, with its reason: patches that overlap
- * (not ones that touch, along a face or an edge), colour volumes, no map. */
+ * (not ones that touch, along a face or an edge), colour volumes, no map;
+ * and its progress, which cancels. */
 void test_scene_color_refusals(void)
 {
     sc_context *ctx = sc_context_create(NULL);
@@ -243,6 +251,16 @@ void test_scene_color_refusals(void)
         else
             CHECK_OK(st);
         if (k == 0) {
+            /* progress through the pool: reported, and a 0 cancels */
+            int calls[2] = {0, -1};
+            sc_color_opts watched = o;
+            watched.progress = cancel_at;
+            watched.progress_user = calls;
+            CHECK_OK(sc_scene_render_color(s, cam, &watched, SC_RAY_SETUP_PLAIN, rgba, NULL));
+            CHECK(calls[0] >= 1);
+            calls[0] = 0, calls[1] = 1;
+            CHECK(sc_scene_render_color(s, cam, &watched, SC_RAY_SETUP_PLAIN, rgba, NULL) ==
+                  SC_CANCELLED && said(ctx, "cancel"));
             sc_color_opts none = o;
             none.transfer = NULL;
             CHECK(sc_scene_render_color(s, cam, &none, SC_RAY_SETUP_PLAIN, rgba, NULL) ==
