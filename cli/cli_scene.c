@@ -180,6 +180,19 @@ done:
     return rc;
 }
 
+/* A scene, its camera and ray set-up, for its transparent render. */
+typedef struct scene_view {
+    const sc_scene *scene;
+    const sc_camera *cam;
+    sc_ray_setup setup;
+} scene_view;
+
+static sc_status scene_tau(const void *job, const sc_render_opts *ro, sc_image *img)
+{
+    const scene_view *sv = job;
+    return sc_scene_render(sv->scene, sv->cam, ro, sv->setup, img);
+}
+
 int cli_scene_render_color(const cli_view *view, const char *scene_path,
                            const cli_color *c, sc_ray_setup setup)
 {
@@ -209,37 +222,12 @@ int cli_scene_render_color(const cli_view *view, const char *scene_path,
         goto done;
     sc_camera_info ci;
     sc_camera_get_info(cam, &ci);
-    size_t np = (size_t)ci.width * ci.height;
-    rgba = malloc(4 * np * sizeof *rgba);
-    err = malloc(np * sizeof *err);
-    if (!rgba || !err) {
-        fprintf(stderr, "splinecast render: out of memory for a %dx%d colour image\n",
-                (int)ci.width, (int)ci.height);
-        rc = CLI_FAIL;
-        goto done;
-    }
     sc_color_opts co;
-    sc_color_opts_init(&co);
-    co.threads = v->threads;
-    co.sigma = v->sigma;
-    co.tol = c->tol;
-    memcpy(co.background, c->background, sizeof co.background);
-    co.transfer = &t.tf;
     double t0 = cli_now();
-    if (!(co.sigma > 0)) { /* auto, as the gray display's: from the transparent render */
-        sc_image *img = NULL;
-        sc_render_opts ro;
-        sc_render_opts_init(&ro);
-        ro.threads = v->threads;
-        if (sc_image_create(ctx, ci.width, ci.height, &img) != SC_OK ||
-            sc_scene_render(scene, cam, &ro, setup, img) != SC_OK) {
-            sc_image_destroy(img);
-            goto fail;
-        }
-        co.sigma = cli_display_sigma(v, img);
-        sc_image_destroy(img);
-        fprintf(stderr, "render: sigma auto = %.6g\n", co.sigma);
-    }
+    scene_view sv = {scene, cam, setup};
+    if (!cli_color_setup(ctx, v, c, ci.width, ci.height, scene_tau, &sv, &rgba, &err, &co, &rc))
+        goto done;
+    co.transfer = &t.tf;
     sc_status st = sc_scene_render_color(scene, cam, &co, setup, rgba, err);
     double dt = cli_now() - t0;
     if (st != SC_OK) {

@@ -242,6 +242,58 @@ done:
     return rc;
 }
 
+int cli_color_setup(sc_context *ctx, const cli_view *v, const cli_color *c, int32_t w,
+                    int32_t h, cli_tau_render tau, const void *job, double **rgba,
+                    double **err, sc_color_opts *co, int *rc)
+{
+    size_t np = (size_t)w * h;
+    *rgba = malloc(4 * np * sizeof **rgba);
+    *err = malloc(np * sizeof **err);
+    if (!*rgba || !*err) {
+        fprintf(stderr, "splinecast render: out of memory for a %dx%d colour image\n", (int)w,
+                (int)h);
+        *rc = CLI_FAIL;
+        return 0;
+    }
+    sc_color_opts_init(co);
+    co->threads = v->threads;
+    co->sigma = v->sigma;
+    co->tol = c->tol;
+    memcpy(co->background, c->background, sizeof co->background);
+    if (co->sigma > 0)
+        return 1;
+    /* auto, as the gray display's: from the transparent render */
+    sc_image *img = NULL;
+    sc_render_opts ro;
+    sc_render_opts_init(&ro);
+    ro.threads = v->threads;
+    sc_status st = sc_image_create(ctx, w, h, &img);
+    if (st == SC_OK)
+        st = tau(job, &ro, img);
+    if (st != SC_OK) {
+        sc_image_destroy(img);
+        cli_report(ctx, "render");
+        *rc = st == SC_UNSUPPORTED || st == SC_INVALID_ARGUMENT ? CLI_USAGE : CLI_FAIL;
+        return 0;
+    }
+    co->sigma = cli_display_sigma(v, img);
+    sc_image_destroy(img);
+    fprintf(stderr, "render: sigma auto = %.6g\n", co->sigma);
+    return 1;
+}
+
+/* A volume and its camera, for its transparent render. */
+typedef struct volume_view {
+    const sc_volume *vol;
+    const sc_camera *cam;
+} volume_view;
+
+static sc_status volume_tau(const void *job, const sc_render_opts *ro, sc_image *img)
+{
+    const volume_view *vv = job;
+    return sc_render(vv->vol, vv->cam, ro, img);
+}
+
 int cli_render_color(cli_view *v, const cli_color *c)
 {
     sc_context *ctx = sc_context_create(NULL);
@@ -276,36 +328,10 @@ int cli_render_color(cli_view *v, const cli_color *c)
         cli_report(ctx, "render");
         goto done;
     }
-    size_t np = (size_t)v->cam.width * v->cam.height;
-    rgba = malloc(4 * np * sizeof *rgba);
-    err = malloc(np * sizeof *err);
-    if (!rgba || !err) {
-        fprintf(stderr, "splinecast render: out of memory for a %dx%d colour image\n",
-                (int)v->cam.width, (int)v->cam.height);
-        rc = CLI_FAIL;
-        goto done;
-    }
     sc_color_opts co;
-    sc_color_opts_init(&co);
-    co.threads = v->threads;
-    co.sigma = v->sigma;
-    if (!(co.sigma > 0)) { /* auto, as the gray display's: from a transparent render */
-        sc_image *img = NULL;
-        sc_render_opts ro;
-        sc_render_opts_init(&ro);
-        ro.threads = v->threads;
-        if (sc_image_create(ctx, v->cam.width, v->cam.height, &img) != SC_OK ||
-            sc_render(vol, cam, &ro, img) != SC_OK) {
-            sc_image_destroy(img);
-            cli_report(ctx, "render");
-            goto done;
-        }
-        co.sigma = cli_display_sigma(v, img);
-        sc_image_destroy(img);
-        fprintf(stderr, "render: sigma auto = %.6g\n", co.sigma);
-    }
-    co.tol = c->tol;
-    memcpy(co.background, c->background, sizeof co.background);
+    if (!cli_color_setup(ctx, v, c, v->cam.width, v->cam.height, volume_tau,
+                         &(volume_view){vol, cam}, &rgba, &err, &co, &rc))
+        goto done;
     if (c->color_volume)
         memcpy(co.color, chan, sizeof chan);
     else

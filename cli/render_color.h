@@ -32,6 +32,15 @@ typedef struct cli_transfer {
 } cli_transfer;
 int cli_transfer_make(const cli_color *c, const double *values, size_t n, cli_transfer *t);
 void cli_transfer_free(cli_transfer *t);
+/* A transparent render of job (a volume's or a scene's) into img. */
+typedef sc_status (*cli_tau_render)(const void *job, const sc_render_opts *ro, sc_image *img);
+/* The colour image's buffers for w x h pixels (malloc'd: *rgba 4 a pixel,
+ * *err one) and the options of c with v's threads and sigma; sigma auto
+ * (v's unset) as the gray display's, from tau(job)'s render.  0 after
+ * printing why, *rc the CLI status. */
+int cli_color_setup(sc_context *ctx, const cli_view *v, const cli_color *c, int32_t w,
+                    int32_t h, cli_tau_render tau, const void *job, double **rgba,
+                    double **err, sc_color_opts *co, int *rc);
 /* The colour image (rgba 4 a pixel, err one) into v->out (EXR: R G B A
  * error) and v->png; the largest estimate reported.  A CLI status. */
 int cli_color_write(sc_context *ctx, const cli_view *v, int32_t w, int32_t h,

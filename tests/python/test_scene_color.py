@@ -97,6 +97,10 @@ def test_cli_scene_colour_equals_binding_and_refusals(tmp_path):
     for k, name in enumerate("RGBA"):
         assert np.abs(ch[name] - img[..., k]).max() < 1e-6  # float32 channels
     assert np.abs(ch["error"] - err).max() < 1e-9 and (img[..., 3] > 0.3).sum() > 50
+    # sigma auto: the gray display's, from the scene's transparent render
+    auto = [f for f in flags if f not in ("--sigma", SIGMA)]
+    r = run_ok(*auto, "--out", tmp_path / "auto.exr")
+    assert "sigma auto = " in r.stderr and "2 patches, in colour" in r.stderr, r.stderr
     # refused, naming why, and nothing written
     r = run(*flags[:7], "--color-volume", tmp_path / "a.npy", "--out", tmp_path / "x.exr")
     assert r.returncode == 2 and "takes --colormap" in r.stderr, r.stderr

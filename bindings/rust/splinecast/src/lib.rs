@@ -475,20 +475,28 @@ fn color_raw(tf: &Transfer, flat: &[f64], o: &ColorOptions, raw_tf: &mut ffi::sc
     co
 }
 
-/// Emission-absorption render: RGBA (4 a pixel: I and 1 - exp(-sigma
-/// tau(L))) and each pixel's error estimate, row-major.
-pub fn render_color(vol: &Volume, cam: &Camera, tf: &Transfer, o: &ColorOptions)
-                    -> Result<(Vec<f64>, Vec<f64>)> {
+/// A coloured render of `cam`'s pixels with `tf` through `call` (the C
+/// options, the rgba and error buffers): (rgba, error estimate).
+pub(crate) fn color_images(cam: &Camera, tf: &Transfer, o: &ColorOptions,
+                           call: impl FnOnce(&ffi::sc_color_opts, *mut f64, *mut f64) -> Result<()>)
+                           -> Result<(Vec<f64>, Vec<f64>)> {
     let info = cam.info();
     let n = info.width as usize * info.height as usize;
     let (mut rgba, mut err) = (vec![0f64; 4 * n], vec![0f64; n]);
     let flat: Vec<f64> = tf.rgb.iter().flatten().copied().collect();
     let mut raw_tf = ffi::sc_transfer { n: 0, q: ptr::null(), rgb: ptr::null(), opacity: 1.0 };
     let co = color_raw(tf, &flat, o, &mut raw_tf);
-    vol.ctx.check(unsafe {
-        ffi::sc_render_color(vol.raw, cam.raw, &co, rgba.as_mut_ptr(), err.as_mut_ptr())
-    })?;
+    call(&co, rgba.as_mut_ptr(), err.as_mut_ptr())?;
     Ok((rgba, err))
+}
+
+/// Emission-absorption render: RGBA (4 a pixel: I and 1 - exp(-sigma
+/// tau(L))) and each pixel's error estimate, row-major.
+pub fn render_color(vol: &Volume, cam: &Camera, tf: &Transfer, o: &ColorOptions)
+                    -> Result<(Vec<f64>, Vec<f64>)> {
+    color_images(cam, tf, o, |co, rgba, err| {
+        vol.ctx.check(unsafe { ffi::sc_render_color(vol.raw, cam.raw, co, rgba, err) })
+    })
 }
 
 /// Emission-absorption render with a colour volume: `rgb` holds the R, G

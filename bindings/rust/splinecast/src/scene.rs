@@ -109,17 +109,11 @@ impl Scene {
     /// error naming two that do).
     pub fn render_color(&self, cam: &Camera, tf: &Transfer, o: &ColorOptions, setup: RaySetup)
                         -> Result<(Vec<f64>, Vec<f64>)> {
-        let info = cam.info();
-        let n = info.width as usize * info.height as usize;
-        let (mut rgba, mut err) = (vec![0f64; 4 * n], vec![0f64; n]);
-        let flat: Vec<f64> = tf.rgb.iter().flatten().copied().collect();
-        let mut raw_tf = ffi::sc_transfer { n: 0, q: ptr::null(), rgb: ptr::null(), opacity: 1.0 };
-        let co = color_raw(tf, &flat, o, &mut raw_tf);
-        self.ctx.check(unsafe {
-            ffi::sc_scene_render_color(self.raw, cam.raw, &co, setup as c_int, rgba.as_mut_ptr(),
-                                       err.as_mut_ptr())
-        })?;
-        Ok((rgba, err))
+        color_images(cam, tf, o, |co, rgba, err| {
+            self.ctx.check(unsafe {
+                ffi::sc_scene_render_color(self.raw, cam.raw, co, setup as c_int, rgba, err)
+            })
+        })
     }
 
     /// One store over all patches for `cam` (no editable region).
