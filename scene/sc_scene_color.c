@@ -132,16 +132,29 @@ sc_status sc_scene_render_color(const sc_scene *s, const sc_camera *cam,
         return sc__fail(ctx, SC_UNSUPPORTED,
                         "scene color: a scene takes a transfer function (colour volumes are "
                         "one volume's mesh)");
-    for (int a = 0; a < n; a++) {
-        if ((st = sc_volume_check_coeffs(sc_scene_patch(s, a))) != SC_OK)
-            return st;
-        for (int b = a + 1; b < n; b++)
-            if (sc__domains_overlap(sc_scene_patch(s, a), sc_scene_patch(s, b)))
-                return sc__fail(ctx, SC_UNSUPPORTED,
-                                "scene color: patches %d and %d overlap (their placed domains "
-                                "share a volume); in colour, patches may touch but not overlap",
-                                a, b);
+    /* the world boxes first: most pairs of a large scene are apart there */
+    double *box = sc__alloc(ctx, (size_t)n * 6 * sizeof *box);
+    if (!box)
+        return sc__fail(ctx, SC_OUT_OF_MEMORY, "scene color: out of memory for %d patches", n);
+    for (int a = 0; a < n; a++)
+        sc_volume_domain_box(sc_scene_patch(s, a), NULL, NULL, box + 6 * a, box + 6 * a + 3);
+    for (int a = 0; a < n && st == SC_OK; a++) {
+        st = sc_volume_check_coeffs(sc_scene_patch(s, a));
+        for (int b = a + 1; b < n && st == SC_OK; b++) {
+            const double *p = box + 6 * a, *q = box + 6 * b;
+            int apart = 0;
+            for (int k = 0; k < 3; k++)
+                apart |= p[3 + k] <= q[k] || q[3 + k] <= p[k];
+            if (!apart && sc__domains_overlap(sc_scene_patch(s, a), sc_scene_patch(s, b)))
+                st = sc__fail(ctx, SC_UNSUPPORTED,
+                              "scene color: patches %d and %d overlap (their placed domains "
+                              "share a volume); in colour, patches may touch but not overlap",
+                              a, b);
+        }
     }
+    sc__free(ctx, box);
+    if (st != SC_OK)
+        return st;
     sc__scene_color_job job;
     memset(&job, 0, sizeof job);
     if ((st = sc__scene_ray_setup(s, setup, "scene color", &job.embree)) != SC_OK)

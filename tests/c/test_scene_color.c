@@ -275,5 +275,38 @@ void test_scene_color_refusals(void)
         sc_camera_destroy(cam);
         sc_scene_destroy(s);
     }
+    /* turned 45 degrees about z, side by side along their own x: their
+     * world boxes overlap, so only the separating axes tell a shared face
+     * (3 apart) from an overlap (2.9 apart) */
+    for (int k = 0; k < 2; k++) {
+        sc_scene *s = NULL;
+        CHECK_OK(sc_scene_create(ctx, &s));
+        const double c = sqrt(0.5), step = k ? 2.9 : 3.0;
+        double P[6 * 6 * 6];
+        for (int i = 0; i < 6 * 6 * 6; i++)
+            P[i] = 4;
+        for (int p = 0; p < 2; p++) {
+            sc_volume_desc d;
+            sc_volume_desc_init(&d);
+            d.dims[0] = d.dims[1] = d.dims[2] = 6;
+            d.coeffs = P;
+            /* world = R (x - 3 + p step, y - 3, z - 3) */
+            double x0 = p * step - 3, y0 = -3;
+            double pl[12] = {c, -c, 0, c * x0 - c * y0, c, c, 0, c * x0 + c * y0, 0, 0, 1, -3};
+            memcpy(d.placement, pl, sizeof pl);
+            CHECK_OK(sc_scene_add_patch(s, &d, NULL));
+        }
+        sc_camera_desc cd;
+        sc_camera_desc_init(&cd, 8, 8);
+        sc_camera *cam = NULL;
+        CHECK_OK(sc_scene_camera(s, &cd, &cam));
+        sc_status st = sc_scene_render_color(s, cam, &o, SC_RAY_SETUP_PLAIN, rgba, NULL);
+        if (k)
+            CHECK(st == SC_UNSUPPORTED && said(ctx, "patches 0 and 1 overlap"));
+        else
+            CHECK_OK(st);
+        sc_camera_destroy(cam);
+        sc_scene_destroy(s);
+    }
     sc_context_destroy(ctx);
 }
