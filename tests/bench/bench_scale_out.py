@@ -9,7 +9,10 @@ of 2 single-threaded worker processes on this machine:
 3. the chunked direct render of the chair at DMESH^3 (default 256) at
    DSIZE^2 (default 1024), a Zarr array of 2 chunks that the workers read
    themselves, against the local 2-thread render; the bytes moved for the
-   partial images.
+   partial images;
+4. the chunked colour render (`render_color_direct`, ct map over 0..100,
+   tolerance 1e-6) of the chair at MESH^3 at SIZE^2 from a Zarr array of 2
+   chunks, against the local 2-thread `render_color`.
 
 Medians of RUNS (default 3) interleaved runs.  Run:
   python3 tests/bench/bench_scale_out.py [MESH] [SIZE] [DMESH] [DSIZE] [RUNS]
@@ -110,6 +113,31 @@ def main():
         print(f"3. direct render {dmesh}^3 at {dsize}^2: local 2 threads {med(tl):.2f} s; Dask "
               f"2 chunks on 2 workers {med(td):.2f} s ({med(td) / med(tl):.3f}x); "
               f"largest difference {rel:.1e} of max tau; partial images moved {moved:.0f} MB")
+        # the chunked colour render
+        P = np.load(npy)
+        z = zarr.open(os.path.join(d, "s.zarr"), mode="w", shape=P.shape,
+                      chunks=(mesh // 2 + 1, mesh, mesh), dtype="f8")
+        z[:] = P
+        vol = sc.Volume(P)
+        cam = vol.camera(size, size, dir=(0.55, -0.45, -1))
+        img = sc.render(vol, cam, threads=2)
+        kw = dict(colormap="ct", value_range=(0, 100), sigma=sc.auto_sigma(img.tau, img.alpha),
+                  tol=1e-6)
+        tl, td = [], []
+        for _ in range(runs):
+            t0 = time.perf_counter()
+            ref, eref = sc.render_color(vol, cam, threads=2, **kw)
+            tl.append(time.perf_counter() - t0)
+            t0 = time.perf_counter()
+            out, eout = sd.render_color_direct(client, da.from_zarr(os.path.join(d, "s.zarr")),
+                                               size=(size, size), view=dict(dir=(0.55, -0.45, -1)),
+                                               **kw)
+            td.append(time.perf_counter() - t0)
+        off = float((np.abs(out[..., :3] - ref[..., :3]).max(axis=2) / (eref + eout + 1e-300)).max())
+        print(f"4. colour render {mesh}^3 at {size}^2: local 2 threads {med(tl):.2f} s; Dask "
+              f"2 chunks on 2 workers {med(td):.2f} s ({med(td) / med(tl):.3f}x); largest "
+              f"difference {off:.1e} of the two estimates; partial images moved "
+              f"{2 * size * size * 5 * 8 / 1e6:.0f} MB")
 
 
 if __name__ == "__main__":

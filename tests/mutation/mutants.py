@@ -79,6 +79,12 @@ MUTANTS = [
     ("dask-halo", "bindings/python/src/splinecast/dask.py",
      "            before = min(o[a] - 1, s)  # overlap() adds none before the first chunk",
      "            before = 0"),
+    ("dask-color-order", "bindings/python/src/splinecast/dask.py",
+     "    jobs = sorted(_chunks(arr, o), key=lambda c: float(np.dot(np.sign(dp), c[0])))",
+     "    jobs = sorted(_chunks(arr, o), key=lambda c: float(np.dot(np.sign(-dp), c[0])))"),
+    ("dask-over-transmittance", "bindings/python/src/splinecast/dask.py",
+     "    return If + Tf[..., None] * Ib, Tf * Tb, ef + Tf * eb",
+     "    return If + Ib, Tf * Tb, ef + Tf * eb"),
     # release quality: kernel dispatch, growable options, the pool, dirty frames
     ("cpu-forced-ignored", "core/sc_cpu.c", "        sc__cpu_chosen = (sc__cpu)found;", "        (void)0;"),
     ("opts-read-past-size", "core/sc_opts.c", "    memcpy(dst, src, size);", "    memcpy(dst, src, full);"),

@@ -115,6 +115,37 @@ def test_direct_render_of_zarr_and_refusals(cluster, mesh, tmp_path):
         sd.render_direct(client, da.from_array(P, chunks=(2, 28, 26)), size=(8, 8), view=VIEW)
 
 
+@pytest.mark.parametrize("chunks", [(10, 14, 13), (3, 28, 9)])
+def test_color_render_of_chunks_equals_local(cluster, mesh, chunks):
+    """Colour over chunks composited front to back on the workers equals
+    render_color of the whole within the two estimates, from views whose
+    directions' signs differ (the chunks' order differs); with a
+    placement; a perspective view refused."""
+    _, client = cluster
+    _, P = mesh
+    A = da.from_array(P, chunks=chunks)
+    kw = dict(colormap="viridis", sigma=0.02, background=(0.1, 0.2, 0.0))
+    for view, placement in ((VIEW, None), (dict(dir=(-1, 0.5, -2)), None), (dict(axis="+z"), None),
+                            (VIEW, [0.5, 0, 0, 3, 0, 1.5, 0.2, -1, 0, 0, 1, 2])):
+        vol = sc.Volume(P, placement=placement)
+        cam = vol.camera(40, 36, **view)
+        want, ew = sc.render_color(vol, cam, **kw)
+        got, eg = sd.render_color_direct(client, A, size=(40, 36), view=view,
+                                         placement=placement, **kw)
+        assert got.shape == want.shape and (want[..., 3] > 0.3).sum() > 100
+        assert np.all(np.abs(got - want).max(axis=2) <= ew + eg + 1e-12), (chunks, view)
+        # alpha: exact, but where a ray stops early (in the whole, or in a
+        # chunk) each freezes T at its stop, so within the larger T left
+        left = np.maximum(1 - got[..., 3], 1 - want[..., 3])
+        assert np.all(np.abs(got[..., 3] - want[..., 3]) <= np.minimum(left, 1e-6) + 1e-12)
+    # the order matters: composited back to front the image is another
+    got, _ = sd.render_color_direct(client, A, size=(40, 36), view=VIEW, **kw)
+    back, _ = sc.render_color(sc.Volume(P), sc.Volume(P).camera(40, 36, dir=(-1, -2, -3)), **kw)
+    assert np.abs(got[..., :3] - back[:, ::-1, :3]).max() > 1e-2
+    with pytest.raises(ValueError, match="orthographic"):
+        sd.render_color_direct(client, A, size=(8, 8), view=dict(eye=(70, -50, 40)), **kw)
+
+
 def test_worker_killed_mid_preprocess(mesh, tmp_path):
     """A worker killed while it writes a part: Dask runs the task again on
     a worker that is alive, and the merged store is still the local one."""

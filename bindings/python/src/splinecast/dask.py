@@ -20,6 +20,9 @@ From Python, with a dask.distributed Client:
   coefficients before it from its neighbours (dask.array.overlap), partial
   tau summed in a fixed tree over the chunks, iso hits merged by nearest
   (sort-last compositing).
+- render_color_direct(client, coeffs, colormap=...): the same in colour,
+  each chunk's light integrated alone and the chunks composited front to
+  back (orthographic views).
 
 Needs dask[distributed] (pip install splinecast[dask])."""
 from __future__ import annotations
@@ -186,10 +189,9 @@ def _frame_proxy(dims, order, placement) -> sc.Volume:
                      np.hstack([A2, b2[:, None]]).ravel())
 
 
-def _chunk_task(block: np.ndarray, lo: tuple, trim: tuple, meta: dict) -> dict:
-    """One chunk's cells: its coefficients with order - 1 before them (the
-    overlap; the overlap after them trimmed off), placed where they are in
-    the whole, rendered on the whole's camera."""
+def _chunk_view(block: np.ndarray, lo: tuple, trim: tuple, meta: dict):
+    """A chunk's volume (its coefficients from lo, trim of them, placed
+    where they are in the whole) and the whole's camera."""
     sub = np.ascontiguousarray(block[tuple(slice(0, t) for t in trim)], dtype=np.float64)
     o = meta["order"]
     pl = np.eye(3, 4) if meta["placement"] is None else \
@@ -198,11 +200,56 @@ def _chunk_task(block: np.ndarray, lo: tuple, trim: tuple, meta: dict) -> dict:
     b2 = b + A @ np.asarray(lo, float)
     vol = sc.Volume(sub, o, "valid", np.hstack([A, b2[:, None]]).ravel())
     cam = _camera(_frame_proxy(meta["dims"], o, meta["placement"]), meta["size"], meta["view"])
+    return vol, cam
+
+
+def _chunk_task(block: np.ndarray, lo: tuple, trim: tuple, meta: dict) -> dict:
+    """One chunk's cells: its coefficients with order - 1 before them (the
+    overlap; the overlap after them trimmed off), placed where they are in
+    the whole, rendered on the whole's camera."""
+    vol, cam = _chunk_view(block, lo, trim, meta)
     img = sc.render(vol, cam, iso=meta["iso"], threads=meta["threads"])
     out = {"tau": np.array(img.tau)}
     if meta["iso"] is not None:
         out.update(z=np.array(img.z), normal=np.array(img.normal), shade=np.array(img.shade))
     return out
+
+
+def _dask_array(coeffs, o):
+    """coeffs as a 3-D dask.array whose chunks hold the halo (order - 1
+    along each axis) that each chunk takes from the one before."""
+    import dask.array as da  # noqa: PLC0415
+    arr = coeffs if isinstance(coeffs, da.Array) else da.from_zarr(coeffs) \
+        if not isinstance(coeffs, np.ndarray) else da.from_array(coeffs)
+    if arr.ndim != 3:
+        raise ValueError("coeffs: a 3-D array")
+    for a in range(3):
+        if min(arr.chunks[a]) < o[a] - 1:
+            raise ValueError(f"coeffs: chunks of at least {o[a] - 1} along axis {a} (the "
+                             f"halo a chunk takes from the one before)")
+    return arr
+
+
+def _chunks(arr, o):
+    """(index, delayed block with its halo, lo, trim) for every chunk that
+    owns cells of D: its coefficients from lo on, trim of them (the order -
+    1 before it included, the halo after it not)."""
+    import dask.array as da  # noqa: PLC0415
+    depth = {a: o[a] - 1 for a in range(3)}
+    halo = da.overlap.overlap(arr, depth=depth, boundary="none")
+    starts = [np.concatenate([[0], np.cumsum(arr.chunks[a])[:-1]]) for a in range(3)]
+    blocks = halo.to_delayed()
+    for idx in np.ndindex(*blocks.shape):
+        lo, trim = [], []
+        if any(int(starts[a][idx[a]]) + int(arr.chunks[a][idx[a]]) <= o[a] - 1
+               for a in range(3)):
+            continue  # before D's first cell: the chunk owns no cells
+        for a in range(3):
+            s, c = int(starts[a][idx[a]]), int(arr.chunks[a][idx[a]])
+            before = min(o[a] - 1, s)  # overlap() adds none before the first chunk
+            lo.append(s - before)
+            trim.append(before + c)  # the halo after the chunk is not its cells'
+        yield idx, blocks[idx], tuple(lo), tuple(trim)
 
 
 def render_direct(client, coeffs, *, size=(512, 512), view: Optional[dict] = None,
@@ -215,34 +262,12 @@ def render_direct(client, coeffs, *, size=(512, 512), view: Optional[dict] = Non
     arrays.  Equal to the single-machine render to rounding (tau summed in
     a fixed tree over the chunks)."""
     import dask  # noqa: PLC0415
-    import dask.array as da  # noqa: PLC0415
-    arr = coeffs if isinstance(coeffs, da.Array) else da.from_zarr(coeffs) \
-        if not isinstance(coeffs, np.ndarray) else da.from_array(coeffs)
     o = (order,) * 3 if np.isscalar(order) else tuple(order)
-    if arr.ndim != 3:
-        raise ValueError("coeffs: a 3-D array")
-    for a in range(3):
-        if min(arr.chunks[a]) < o[a] - 1:
-            raise ValueError(f"coeffs: chunks of at least {o[a] - 1} along axis {a} (the "
-                             f"halo a chunk takes from the one before)")
+    arr = _dask_array(coeffs, o)
     meta = dict(dims=tuple(arr.shape), order=o, placement=placement, size=tuple(size),
                 view=dict(view or {}), iso=iso, threads=threads)
-    depth = {a: o[a] - 1 for a in range(3)}
-    halo = da.overlap.overlap(arr, depth=depth, boundary="none")
-    starts = [np.concatenate([[0], np.cumsum(arr.chunks[a])[:-1]]) for a in range(3)]
-    blocks = halo.to_delayed()
-    tasks = []
-    for idx in np.ndindex(*blocks.shape):
-        lo, trim = [], []
-        if any(int(starts[a][idx[a]]) + int(arr.chunks[a][idx[a]]) <= o[a] - 1
-               for a in range(3)):
-            continue  # before D's first cell: the chunk owns no cells
-        for a in range(3):
-            s, c = int(starts[a][idx[a]]), int(arr.chunks[a][idx[a]])
-            before = min(o[a] - 1, s)  # overlap() adds none before the first chunk
-            lo.append(s - before)
-            trim.append(before + c)  # the halo after the chunk is not its cells'
-        tasks.append(dask.delayed(_chunk_task)(blocks[idx], tuple(lo), tuple(trim), meta))
+    tasks = [dask.delayed(_chunk_task)(block, lo, trim, meta)
+             for _, block, lo, trim in _chunks(arr, o)]
     parts = client.compute(tasks)
     tau = _tree_sum(client, [client.submit(dict.get, p, "tau", pure=False) for p in parts])
     proxy = _frame_proxy(meta["dims"], o, placement)
@@ -252,6 +277,79 @@ def render_direct(client, coeffs, *, size=(512, 512), view: Optional[dict] = Non
         hit = client.submit(_nearest, *parts, pure=False).result()
         out.update(hit)
     return out
+
+
+def _color_chunk_task(block: np.ndarray, lo: tuple, trim: tuple, meta: dict) -> tuple:
+    """A chunk's light from the eye's side of it, as if nothing were in
+    front (no background): (I, T, err) images."""
+    vol, cam = _chunk_view(block, lo, trim, meta)
+    rgba, err = sc.render_color(vol, cam, colormap=meta["points"], sigma=meta["sigma"],
+                                tol=meta["tol"], threads=meta["threads"])
+    return np.array(rgba[..., :3]), 1.0 - np.array(rgba[..., 3]), np.array(err)
+
+
+def _over(front: tuple, back: tuple) -> tuple:
+    """front's light, then back's seen through it: (I_f + T_f I_b, T_f T_b,
+    e_f + T_f e_b).  Associative: any pairing of an ordered list gives the
+    list's light."""
+    If, Tf, ef = front
+    Ib, Tb, eb = back
+    return If + Tf[..., None] * Ib, Tf * Tb, ef + Tf * eb
+
+
+def render_color_direct(client, coeffs, *, colormap, value_range=None, sigma: float = 1.0,
+                        tol: float = 1e-6, background=(0.0, 0.0, 0.0), size=(512, 512),
+                        view: Optional[dict] = None, order=4, placement=None,
+                        threads: int = 1) -> tuple:
+    """The emission-absorption render (render_color) of coeffs held as a
+    dask.array or a Zarr array, chunk by chunk on the workers: (rgba,
+    err) as render_color returns them.  A chunk's light from a state
+    with depth tau in front of it is exp(-sigma tau) times its light from
+    none, so each chunk is integrated alone and the chunks are composited
+    front to back (the 'over' operator, pairwise on the workers).  Every
+    ray meets the chunks of the grid in an order that grows along each
+    axis with the view's direction: one order serves every ray of an
+    orthographic view (a perspective view is refused).  A built-in map
+    spreads over the whole array's range unless value_range."""
+    import dask  # noqa: PLC0415
+    o = (order,) * 3 if np.isscalar(order) else tuple(order)
+    arr = _dask_array(coeffs, o)
+    proxy = _frame_proxy(tuple(arr.shape), o, placement)
+    cam = _camera(proxy, size, dict(view or {}))
+    info = cam.info
+    if info["projection"] != "orthographic":
+        raise ValueError("colour over chunks: an orthographic view (a perspective view's rays "
+                         "meet the chunks in more than one order)")
+    if isinstance(colormap, str) and colormap in sc.COLORMAPS and value_range is None:
+        lo, hi = client.compute([arr.min(), arr.max()], sync=True)
+        value_range = (float(lo), float(hi))
+    lo, hi = value_range if value_range is not None else (None, None)
+    q, rgb, opacity = sc.transfer(colormap, None, lo, hi)
+    if opacity != 1.0:  # (a map file's opacity scales sigma, as render_color does)
+        sigma = float(sigma) * opacity
+    points = np.hstack([np.asarray(q)[:, None], np.asarray(rgb)])
+    meta = dict(dims=tuple(arr.shape), order=o, placement=placement, size=tuple(size),
+                view=dict(view or {}), points=points, sigma=float(sigma), tol=float(tol),
+                threads=threads)
+    # the chunks' order along every ray: the grid index along each axis,
+    # signed by the view's direction in the volume's coordinates
+    pl = np.eye(3, 4) if placement is None else np.asarray(placement, float).reshape(3, 4)
+    dp = np.linalg.solve(pl[:, :3], np.asarray(info["dir"], float))
+    jobs = sorted(_chunks(arr, o), key=lambda c: float(np.dot(np.sign(dp), c[0])))
+    tasks = [dask.delayed(_color_chunk_task)(block, lo, trim, meta)
+             for _, block, lo, trim in jobs]
+    level = client.compute(tasks)
+    while len(level) > 1:  # pairwise, in order: ((0 over 1) over (2 over 3)) ...
+        nxt = [client.submit(_over, level[i], level[i + 1], pure=False)
+               for i in range(0, len(level) - 1, 2)]
+        if len(level) % 2:
+            nxt.append(level[-1])
+        level = nxt
+    I, T, err = level[0].result()
+    rgba = np.empty(I.shape[:2] + (4,))
+    rgba[..., :3] = I + T[..., None] * np.asarray(background, float)
+    rgba[..., 3] = 1.0 - T
+    return rgba, err
 
 
 def _nearest(*results) -> dict:
