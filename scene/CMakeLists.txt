@@ -2,7 +2,7 @@
 # sessions; the only layer that uses Embree (optional) and cJSON (scene
 # files).
 add_library(splinecast_scene OBJECT sc_scene.c sc_scene_file.c sc_scene_store.c
-  sc_scene_session.c sc_scene_color.c)
+  sc_scene_session.c sc_scene_color.c sc_scene_session_color.c)
 target_include_directories(splinecast_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
   PRIVATE ${PROJECT_SOURCE_DIR}/core ${PROJECT_SOURCE_DIR}/store
   ${PROJECT_SOURCE_DIR}/session)

@@ -81,7 +81,7 @@ void sc_scene_destroy(sc_scene *s)
     sc__free(s->ctx, s);
 }
 
-sc_status sc_scene_add_patch(sc_scene *s, const sc_volume_desc *desc, int *index)
+static sc_status sc__scene_add(sc_scene *s, const sc_volume_desc *desc, int copy, int *index)
 {
     if (!s || !desc)
         return sc__fail(s ? s->ctx : NULL, SC_INVALID_ARGUMENT, "scene: NULL argument");
@@ -105,7 +105,7 @@ sc_status sc_scene_add_patch(sc_scene *s, const sc_volume_desc *desc, int *index
         s->cap = nc;
     }
     sc_volume_desc d = *desc;
-    d.copy_coeffs = 1;
+    d.copy_coeffs = copy;
     sc_volume *v = NULL;
     sc_status st = sc_volume_create(s->ctx, &d, &v);
     if (st != SC_OK)
@@ -120,6 +120,16 @@ sc_status sc_scene_add_patch(sc_scene *s, const sc_volume_desc *desc, int *index
         *index = s->n;
     s->patches[s->n++] = v;
     return SC_OK;
+}
+
+sc_status sc_scene_add_patch(sc_scene *s, const sc_volume_desc *desc, int *index)
+{
+    return sc__scene_add(s, desc, 1, index);
+}
+
+sc_status sc__scene_add_borrowed(sc_scene *s, const sc_volume_desc *desc)
+{
+    return sc__scene_add(s, desc, 0, NULL);
 }
 
 int sc_scene_patch_count(const sc_scene *s) { return s->n; }

@@ -3,7 +3,8 @@
  * from the light the nearer ones left (emission and absorption depend on
  * the order along the ray, unlike tau).  The patches' domains must not
  * share a volume: there the light of two patches would have to be
- * integrated together, which is not built. */
+ * integrated together, which is not built.  Scene sessions keep one
+ * sc__scene_color and integrate again the rays an edit touched. */
 #include "splinecast_scene.h"
 
 #include "sc_color.h"
@@ -12,6 +13,7 @@
 #include "sc_scene_internal.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <string.h>
 
 /* The 8 corners of v's placed domain. */
@@ -76,49 +78,21 @@ static int sc__domains_overlap(const sc_volume *a, const sc_volume *b)
     return 1;
 }
 
-typedef struct sc__scene_color_job {
+struct sc__scene_color {
     const sc_scene *s;
-    const sc_camera *cam;
-    const sc__color_field *fields; /* one a patch */
-    double *rgba, *err;
-    int32_t w;
-    int embree, n;
-    int *lists;                  /* a candidate per patch, per worker */
-    sc_scene_interval *chords;   /* a chord per patch, per worker */
-} sc__scene_color_job;
+    sc_context *ctx;
+    sc__color_field *fields; /* one a patch */
+    int n, embree, workers, threads;
+    sc_progress_fn progress;
+    void *progress_user;
+    int *lists;                /* a candidate per patch, per worker */
+    sc_scene_interval *chords; /* a chord per patch, per worker */
+};
 
-static sc_status sc__scene_color_row(void *p, size_t task, int worker)
+sc_status sc__scene_color_make(const sc_scene *s, const sc_color_opts *opts, sc_ray_setup setup,
+                               int own, sc__scene_color **out)
 {
-    const sc__scene_color_job *job = p;
-    int *list = job->lists + (size_t)worker * (size_t)job->n;
-    sc_scene_interval *chords = job->chords + (size_t)worker * (size_t)job->n;
-    int32_t row = (int32_t)task;
-    for (int32_t col = 0; col < job->w; col++) {
-        size_t px = (size_t)row * job->w + col;
-        double o[3], d[3], smin;
-        sc_camera_pixel_ray(job->cam, col, row, o, d, &smin);
-        size_t m = sc__scene_chords(job->s, job->embree, o, d, smin, list, chords,
-                                    (size_t)job->n);
-        sc__color_state st = {{0, 0, 0}, 0, 0};
-        int stopped = 0;
-        /* by entry: a chord that meets the one before it only where their
-         * domains touch (rounding, or a ray in a shared face) follows it */
-        for (size_t c = 0; c < m && !stopped; c++)
-            stopped = sc__color_chord(&job->fields[chords[c].patch], o, d, smin, &st);
-        /* (sigma, the map and the background are every field's) */
-        sc__color_out(&job->fields[0], &st, stopped, job->rgba + 4 * px,
-                      job->err ? job->err + px : NULL);
-    }
-    return SC_OK;
-}
-
-sc_status sc_scene_render_color(const sc_scene *s, const sc_camera *cam,
-                                const sc_color_opts *opts, sc_ray_setup setup, double *rgba,
-                                double *err)
-{
-    if (!s || !cam || !opts || !rgba)
-        return sc__fail(s ? sc__scene_context(s) : NULL, SC_INVALID_ARGUMENT,
-                        "scene color: scene, camera, options or output is NULL");
+    *out = NULL;
     sc_context *ctx = sc__scene_context(s);
     const int n = sc_scene_patch_count(s);
     if (!n)
@@ -155,31 +129,134 @@ sc_status sc_scene_render_color(const sc_scene *s, const sc_camera *cam,
     sc__free(ctx, box);
     if (st != SC_OK)
         return st;
-    sc__scene_color_job job;
-    memset(&job, 0, sizeof job);
-    if ((st = sc__scene_ray_setup(s, setup, "scene color", &job.embree)) != SC_OK)
+    int embree = 0;
+    if ((st = sc__scene_ray_setup(s, setup, "scene color", &embree)) != SC_OK)
         return st;
-    sc_camera_info ci;
-    sc_camera_get_info(cam, &ci);
-    sc__color_field *fields = sc__calloc(ctx, (size_t)n, sizeof *fields);
-    int workers = sc__parallel_workers(o.threads, (size_t)ci.height);
-    job.lists = sc__alloc(ctx, (size_t)workers * (size_t)n * sizeof *job.lists);
-    job.chords = sc__alloc(ctx, (size_t)workers * (size_t)n * sizeof *job.chords);
-    if (!fields || !job.lists || !job.chords)
+    sc__scene_color *c = sc__calloc(ctx, 1, sizeof *c);
+    if (!c)
+        return sc__fail(ctx, SC_OUT_OF_MEMORY, "scene color: out of memory");
+    c->s = s, c->ctx = ctx, c->n = n, c->embree = embree, c->threads = o.threads;
+    c->progress = o.progress, c->progress_user = o.progress_user;
+    /* as many workers as any call can have (a host's executor's included) */
+    c->workers = sc__parallel_workers(o.threads, SIZE_MAX);
+    c->fields = sc__calloc(ctx, (size_t)n, sizeof *c->fields);
+    c->lists = sc__alloc(ctx, (size_t)c->workers * (size_t)n * sizeof *c->lists);
+    c->chords = sc__alloc(ctx, (size_t)c->workers * (size_t)n * sizeof *c->chords);
+    if (!c->fields || !c->lists || !c->chords)
         st = sc__fail(ctx, SC_OUT_OF_MEMORY, "scene color: out of memory for %d patches", n);
     for (int p = 0; p < n && st == SC_OK; p++)
-        st = sc__color_field_make(sc_scene_patch(s, p), &o, 0, &fields[p]);
-    if (st == SC_OK) {
-        job.s = s, job.cam = cam, job.fields = fields;
-        job.rgba = rgba, job.err = err, job.w = ci.width, job.n = n;
-        sc__parallel par = {(size_t)ci.height, o.threads, sc__scene_color_row, &job, o.progress,
-                            o.progress_user, "scene color"};
-        st = sc__parallel_for(ctx, &par);
+        st = sc__color_field_make(sc_scene_patch(s, p), &o, own, &c->fields[p]);
+    if (st != SC_OK) {
+        sc__scene_color_free(c);
+        return st;
     }
-    for (int p = 0; fields && p < n; p++)
-        sc__color_field_free(&fields[p]);
-    sc__free(ctx, fields);
-    sc__free(ctx, job.lists);
-    sc__free(ctx, job.chords);
+    *out = c;
+    return SC_OK;
+}
+
+void sc__scene_color_free(sc__scene_color *c)
+{
+    if (!c)
+        return;
+    for (int p = 0; c->fields && p < c->n; p++)
+        sc__color_field_free(&c->fields[p]);
+    sc__free(c->ctx, c->fields);
+    sc__free(c->ctx, c->lists);
+    sc__free(c->ctx, c->chords);
+    sc__free(c->ctx, c);
+}
+
+void sc__scene_color_refresh(sc__scene_color *c, int patch, const int32_t lo[3],
+                             const int32_t hi[3])
+{
+    sc__color_field_refresh(&c->fields[patch], lo, hi);
+}
+
+/* One pixel: every chord of its ray, by entry, from the nearer ones'
+ * light. */
+static void sc__scene_color_one(const sc__scene_color *c, const sc_camera *cam, int worker,
+                                int32_t col, int32_t row, double out[4], double *err)
+{
+    int *list = c->lists + (size_t)worker * (size_t)c->n;
+    sc_scene_interval *chords = c->chords + (size_t)worker * (size_t)c->n;
+    double o[3], d[3], smin;
+    sc_camera_pixel_ray(cam, col, row, o, d, &smin);
+    size_t m = sc__scene_chords(c->s, c->embree, o, d, smin, list, chords, (size_t)c->n);
+    sc__color_state st = {{0, 0, 0}, 0, 0};
+    int stopped = 0;
+    /* by entry: a chord that meets the one before it only where their
+     * domains touch (rounding, or a ray in a shared face) follows it */
+    for (size_t k = 0; k < m && !stopped; k++)
+        stopped = sc__color_chord(&c->fields[chords[k].patch], o, d, smin, &st);
+    /* (sigma, the map and the background are every field's) */
+    sc__color_out(&c->fields[0], &st, stopped, out, err);
+}
+
+typedef struct sc__scene_color_job {
+    const sc__scene_color *c;
+    const sc_camera *cam;
+    double *rgba, *err;
+    int32_t w;
+    const int64_t *pixels; /* NULL: every row */
+    size_t n;
+} sc__scene_color_job;
+
+#define SC__SCENE_COLOR_CHUNK 64
+
+static sc_status sc__scene_color_task(void *p, size_t task, int worker)
+{
+    const sc__scene_color_job *job = p;
+    if (!job->pixels) { /* task: a row */
+        for (int32_t col = 0; col < job->w; col++) {
+            size_t px = task * (size_t)job->w + (size_t)col;
+            sc__scene_color_one(job->c, job->cam, worker, col, (int32_t)task, job->rgba + 4 * px,
+                                job->err ? job->err + px : NULL);
+        }
+        return SC_OK;
+    }
+    size_t end = (task + 1) * SC__SCENE_COLOR_CHUNK;
+    end = end < job->n ? end : job->n;
+    for (size_t i = task * SC__SCENE_COLOR_CHUNK; i < end; i++) {
+        int64_t x = job->pixels[i];
+        sc__scene_color_one(job->c, job->cam, worker, (int32_t)(x % job->w),
+                            (int32_t)(x / job->w), job->rgba + 4 * x, job->err ? job->err + x : NULL);
+    }
+    return SC_OK;
+}
+
+sc_status sc__scene_color_pixels(const sc__scene_color *c, const sc_camera *cam,
+                                 const int64_t *pixels, size_t n, int report, double *rgba,
+                                 double *err)
+{
+    sc_camera_info ci;
+    sc_camera_get_info(cam, &ci);
+    sc__scene_color_job job = {c, cam, rgba, err, ci.width, pixels, n};
+    size_t tasks = pixels ? (n + SC__SCENE_COLOR_CHUNK - 1) / SC__SCENE_COLOR_CHUNK
+                          : (size_t)ci.height;
+    sc__parallel par = {tasks, c->threads, sc__scene_color_task, &job,
+                        report ? c->progress : NULL, report ? c->progress_user : NULL,
+                        "scene color"};
+    sc_status st = sc__parallel_for(c->ctx, &par);
+    if (st != SC_OK && !report) { /* no thread to be had: here, then */
+        for (size_t t = 0; t < tasks; t++)
+            sc__scene_color_task(&job, t, 0);
+        st = SC_OK;
+    }
+    return st;
+}
+
+sc_status sc_scene_render_color(const sc_scene *s, const sc_camera *cam,
+                                const sc_color_opts *opts, sc_ray_setup setup, double *rgba,
+                                double *err)
+{
+    if (!s || !cam || !opts || !rgba)
+        return sc__fail(s ? sc__scene_context(s) : NULL, SC_INVALID_ARGUMENT,
+                        "scene color: scene, camera, options or output is NULL");
+    sc__scene_color *c;
+    sc_status st = sc__scene_color_make(s, opts, setup, 0, &c);
+    if (st != SC_OK)
+        return st;
+    st = sc__scene_color_pixels(c, cam, NULL, 0, 1, rgba, err);
+    sc__scene_color_free(c);
     return st;
 }

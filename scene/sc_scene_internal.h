@@ -21,4 +21,41 @@ sc_status sc__scene_ray_setup(const sc_scene *scene, sc_ray_setup setup, const c
 size_t sc__scene_chords(const sc_scene *scene, int embree, const double o[3], const double d[3],
                         double smin, int *list, sc_scene_interval *out, size_t cap);
 
+/* Add a patch that borrows desc->coeffs (the caller keeps them alive; a
+ * scene session's view of its patch sessions' coefficients). */
+sc_status sc__scene_add_borrowed(sc_scene *scene, const sc_volume_desc *desc);
+
+/* Colour over a scene (sc_scene_color.c): its options checked (a transfer
+ * function; patches that do not overlap), one colour field a patch (own:
+ * its transfer function copied, for a session that outlives opts). */
+typedef struct sc__scene_color sc__scene_color;
+sc_status sc__scene_color_make(const sc_scene *scene, const sc_color_opts *opts,
+                               sc_ray_setup setup, int own, sc__scene_color **out);
+void sc__scene_color_free(sc__scene_color *c);
+/* Patch's bounds again for the coefficients lo..hi (inclusive), after
+ * they changed. */
+void sc__scene_color_refresh(sc__scene_color *c, int patch, const int32_t lo[3],
+                             const int32_t hi[3]);
+/* The whole rays of n pixels of cam (their indices; NULL: every pixel)
+ * into rgba (4 a pixel) and err (may be NULL), indexed by pixel.  report:
+ * with the options' progress and cancel; else it cannot fail (without a
+ * thread to be had, on the caller's). */
+sc_status sc__scene_color_pixels(const sc__scene_color *c, const sc_camera *cam,
+                                 const int64_t *pixels, size_t n, int report, double *rgba,
+                                 double *err);
+
+/* A scene session's coloured image (sc_scene_session_color.c): made from
+ * its patch sessions (the first one's view) with opts, the whole image
+ * integrated; after a committed batch (nchanges[p] changes in patch p,
+ * their journals in hand), the rays it touched again; a rectangle of it
+ * read. */
+typedef struct sc__scene_session_color sc__scene_session_color;
+sc_status sc__scene_session_color_make(sc_context *ctx, sc_session *const *patch, int n,
+                                       const sc_color_opts *opts, sc__scene_session_color **out);
+void sc__scene_session_color_free(sc__scene_session_color *sc);
+void sc__scene_session_color_update(sc__scene_session_color *sc, sc_session *const *patch, int n,
+                                    const size_t *nchanges);
+sc_status sc__scene_session_color_read(const sc__scene_session_color *sc, const sc_rect *rect,
+                                       double *rgba, double *err);
+
 #endif

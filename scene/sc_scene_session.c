@@ -13,8 +13,9 @@
 #include "splinecast_scene.h"
 
 #include "sc_internal.h"
-#include "sc_session_internal.h"
 #include "sc_parallel.h"
+#include "sc_scene_internal.h"
+#include "sc_session_internal.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -42,6 +43,7 @@ struct sc_scene_session {
     uint64_t edits;
     sc_progress_fn progress; /* of edits (sc_scene_session_set_progress) */
     void *progress_user;
+    sc__scene_session_color *color; /* sc_scene_session_set_color; NULL: off */
 };
 
 void sc_scene_session_destroy(sc_scene_session *ss)
@@ -49,6 +51,7 @@ void sc_scene_session_destroy(sc_scene_session *ss)
     if (!ss)
         return;
     sc_context *ctx = ss->ctx;
+    sc__scene_session_color_free(ss->color);
     for (int p = 0; p < ss->n && ss->patch; p++)
         sc_session_destroy(ss->patch[p]);
     double *planes[] = {ss->value, ss->alpha, ss->z, ss->normal, ss->shade};
@@ -334,7 +337,9 @@ static sc_status sc__scene_batch(sc_scene_session *ss, const sc__parts *pt, sc_r
     for (int p = 0; p < ss->n; p++) {
         if (!ss->nchanges[p])
             continue;
-        sc_status st = sc__session_apply(ss->patch[p], ss->nchanges[p], parts == 1);
+        /* (colour reads every touched ray from the journal: kept even for
+         * one coefficient) */
+        sc_status st = sc__session_apply(ss->patch[p], ss->nchanges[p], parts == 1 && !ss->color);
         if (st != SC_OK) {
             for (int q = p - 1; q >= 0; q--)
                 if (ss->nchanges[q])
@@ -372,6 +377,8 @@ static sc_status sc__scene_batch(sc_scene_session *ss, const sc__parts *pt, sc_r
         }
     }
     ss->edits++;
+    if (ss->color)
+        sc__scene_session_color_update(ss->color, ss->patch, ss->n, ss->nchanges);
     if (d.x0 < d.x1) {
         if (ss->opts.shading)
             sc__merge_shading(ss, d.x0, d.y0, d.x1, d.y1);
@@ -527,6 +534,33 @@ const double *sc_scene_session_coeffs(const sc_scene_session *ss, int patch, siz
     if (count)
         *count = (size_t)s->n[0] * s->n[1] * s->n[2];
     return sc_session_coeffs(s);
+}
+
+sc_status sc_scene_session_set_color(sc_scene_session *ss, const sc_color_opts *opts)
+{
+    if (!ss)
+        return SC_INVALID_ARGUMENT;
+    sc__scene_session_color *c = NULL;
+    if (opts) {
+        sc_status st = sc__scene_session_color_make(ss->ctx, ss->patch, ss->n, opts, &c);
+        if (st != SC_OK)
+            return st;
+    }
+    sc__scene_session_color_free(ss->color);
+    ss->color = c;
+    return SC_OK;
+}
+
+sc_status sc_scene_session_color(const sc_scene_session *ss, const sc_rect *rect, double *rgba,
+                                 double *err)
+{
+    if (!ss)
+        return SC_INVALID_ARGUMENT;
+    if (!ss->color)
+        return sc__fail(ss->ctx, SC_INVALID_ARGUMENT,
+                        "scene session color: the session has no colour "
+                        "(sc_scene_session_set_color)");
+    return sc__scene_session_color_read(ss->color, rect, rgba, err);
 }
 
 void sc_scene_session_get_stats(const sc_scene_session *ss, sc_session_stats *st)

@@ -193,6 +193,21 @@ SC_API int sc_scene_session_patch_count(const sc_scene_session *ss);
  * until the next edit), NULL if there is no such patch; *count (may be
  * NULL) gets their number. */
 SC_API const double *sc_scene_session_coeffs(const sc_scene_session *ss, int patch, size_t *count);
+/* Colour (splinecast_color.h's model, as sc_scene_render_color): with
+ * options, the session keeps a coloured image of its view, integrated in
+ * full now and, after every edit or brush, again on the rays whose tau it
+ * changed (each whole, through every patch it crosses), so each pixel
+ * equals what sc_scene_render_color gives the current coefficients.  A
+ * transfer function only (a colour volume: SC_UNSUPPORTED), patches that
+ * do not overlap (SC_UNSUPPORTED, naming two that do); opts' progress
+ * reports this first integration only.  NULL turns colour off.  On
+ * failure the colour the session had stays. */
+SC_API sc_status sc_scene_session_set_color(sc_scene_session *ss, const sc_color_opts *opts);
+/* The coloured image's pixels in rect (NULL: all): rgba (4 a pixel, R G
+ * B A) and err (the error estimates), either may be NULL; rows of the
+ * rectangle's width.  SC_INVALID_ARGUMENT without colour. */
+SC_API sc_status sc_scene_session_color(const sc_scene_session *ss, const sc_rect *rect,
+                                        double *rgba, double *err);
 /* Statistics summed over patches (edits: calls that changed something). */
 SC_API void sc_scene_session_get_stats(const sc_scene_session *ss, sc_session_stats *st);
 

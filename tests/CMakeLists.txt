@@ -34,7 +34,8 @@ endforeach()
 
 # Scene stores and sessions: a program of its own, linking the scene layer.
 if(TARGET splinecast_scene)
-  add_executable(test_scene c/test_scene.c c/test_scene_color.c c/test_util.c)
+  add_executable(test_scene c/test_scene.c c/test_scene_color.c c/test_scene_session_color.c
+    c/test_util.c)
   target_include_directories(test_scene PRIVATE c)
   target_link_libraries(test_scene PRIVATE splinecast_static m)
   add_test(NAME scene COMMAND test_scene)

@@ -739,6 +739,8 @@ void test_scene_color_closed_form(void);
 void test_scene_color_split_volume(void);
 void test_scene_color_one_patch(void);
 void test_scene_color_refusals(void);
+/* test_scene_session_color.c */
+void test_scene_session_color(void);
 
 int main(void)
 {
@@ -764,6 +766,7 @@ int main(void)
         {"scene_color_split_volume", test_scene_color_split_volume},
         {"scene_color_one_patch", test_scene_color_one_patch},
         {"scene_color_refusals", test_scene_color_refusals},
+        {"scene_session_color", test_scene_session_color},
     };
     int failed = 0;
     for (size_t t = 0; t < sizeof tests / sizeof tests[0]; t++) {
