@@ -245,6 +245,14 @@ MUTANTS = [
     ("scene-overlap-margin", "scene/sc_scene_color.c",
      "        if (ahi <= blo + margin || bhi <= alo + margin)",
      "        if (ahi < blo - margin || bhi < alo - margin)"),
+    # scene sessions in colour: the journal kept, the colour updated, the
+    # changed patches' bounds refreshed
+    ("scene-session-color-journal", "scene/sc_scene_session.c",
+     "parts == 1 && !ss->color);", "parts == 1);"),
+    ("scene-session-color-update", "scene/sc_scene_session.c",
+     "    if (ss->color)\n        sc__scene_session_color_update(", "    if (0)\n        sc__scene_session_color_update("),
+    ("scene-session-color-refresh", "scene/sc_scene_session_color.c",
+     "        sc__scene_color_refresh(sc->c, p, lo, hi);", "        (void)lo, (void)hi;"),
     # image
     ("png-rounding", "image/sc_png.c", "px[x] = (unsigned char)(v * 255.0f + 0.5f);", "px[x] = (unsigned char)(v * 254.0f + 0.5f);"),
     ("exr-range", "image/sc_image_files.c", "if (isfinite(t[x]) && fabs(t[x]) > FLT_MAX) {", "if (0) {"),
