@@ -115,3 +115,52 @@ def test_cli_scene_colour_equals_binding_and_refusals(tmp_path):
     assert not (tmp_path / "x.exr").exists()
     with pytest.raises(sc.Error, match="overlap"):
         sc.Scene(tmp_path / "over.json").render_color(cam, colormap="ct")
+
+
+def test_scene_session_in_colour_follows_edits():
+    """A storeless scene session in colour: after a brush across the shared
+    face and an edit, color_image() is Scene.render_color of the current
+    coefficients, and a pixel whose ray crosses both patches matches mpmath;
+    refusals keep the colour, None turns it off."""
+    scene, patches = two_touching()
+    cam = scene.camera(24, 20, dir=(1, 0.3, 0.2))
+    values = np.concatenate([P.ravel() for P, _ in patches])
+    lo, hi = float(values.min()), float(values.max()) + 40
+    q, rgb, _ = sc.transfer("viridis", values, lo, hi)
+    bg, tol = (0.1, 0.0, 0.3), 1e-8
+    with sc.SceneSession.storeless(scene, cam, table_nodes=-1) as ses:
+        with pytest.raises(sc.Error, match="no colour"):
+            ses.color_image()
+        ses.set_color("viridis", value_range=(lo, hi), sigma=SIGMA, tol=tol, background=bg)
+        before, _ = ses.color_image()
+        ses.brush("add", (5.0, 2.0, 2.0), 1.5, 40.0)  # the shared face, both patches
+        ses.add(1, [[3, 3, 3]], [-15.0])
+        got, err = ses.color_image()
+        a, b = ses.coeffs(0).copy(), ses.coeffs(1).copy()
+        assert (a != patches[0][0]).sum() > 3 and (b != patches[1][0]).sum() > 3
+        now = sc.Scene([sc.Volume(a, 4, "valid", scene.patch(0)["placement"]),
+                        sc.Volume(b, 4, "valid", scene.patch(1)["placement"])])
+        full, full_err = now.render_color(cam, colormap="viridis", value_range=(lo, hi),
+                                          sigma=SIGMA, tol=tol, background=bg,
+                                          ray_setup="plain")
+        np.testing.assert_array_equal(got, full)
+        np.testing.assert_array_equal(err, full_err)
+        changed = np.abs(got - before).max(axis=2) > 1e-9
+        assert 5 < changed.sum() < changed.size  # the edits' rays only
+        # a changed pixel against mpmath, on the edited coefficients
+        rows, cols = np.nonzero(changed)
+        col, row = int(cols[len(cols) // 2]), int(rows[len(rows) // 2])
+        want, tau, n = reference_pixel([(a, patches[0][1]), (b, patches[1][1])], cam, col, row,
+                                       q, rgb, bg)
+        assert n == 2, (col, row)
+        assert np.abs(got[row, col, :3] - want).max() <= 2 * tol * np.abs(want).max() + 1e-15
+        # a rectangle reads the same pixels
+        part, _ = ses.color_image((3, 4, 17, 12))
+        np.testing.assert_array_equal(part, got[4:12, 3:17])
+        # refusals keep the colour
+        with pytest.raises(sc.Error):
+            ses.set_color("viridis", sigma=-1.0)
+        np.testing.assert_array_equal(ses.color_image()[0], got)
+        ses.set_color(None)
+        with pytest.raises(sc.Error, match="no colour"):
+            ses.color_image()

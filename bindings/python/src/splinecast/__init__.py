@@ -1094,3 +1094,33 @@ class SceneSession(_Sculpting):
     def coeffs(self, patch: int) -> np.ndarray:
         """Read-only view of patch's current coefficients."""
         return np.asarray(self._raw.coeffs_plane(patch)).reshape(self._shapes[patch])
+
+    def set_color(self, colormap=None, *, value_range=None, sigma: float = 1.0,
+                  tol: float = 1e-6, background=(0.0, 0.0, 0.0), threads: int = 0,
+                  max_pieces: int = 100000) -> None:
+        """Keep a coloured image of the view as well (Scene.render_color's
+        options; a built-in map spans the patches' current values unless
+        value_range); each edit and brush integrates again, whole, the rays
+        whose tau it changed, so color_image() equals Scene.render_color of
+        the current coefficients. Patches may touch but not overlap. On
+        failure the colour the session had stays; set_color(None) turns it
+        off."""
+        if colormap is None:
+            self._raw.set_color(None)
+            return
+        values = np.concatenate([self.coeffs(p).ravel() for p in range(len(self._shapes))])
+        lo, hi = value_range if value_range is not None else (None, None)
+        q, rgb, opacity = transfer(colormap, values, lo, hi)
+        self._raw.set_color(float(sigma), float(tol), tuple(float(b) for b in background), q,
+                            np.ascontiguousarray(rgb), opacity, threads, int(max_pieces))
+
+    def color_image(self, rect=None):
+        """(rgba, err) float64 arrays of rect (None: the whole view)."""
+        if rect is None:
+            h, w = self.image().tau.shape
+            rect = (0, 0, w, h)
+        x0, y0, x1, y1 = (int(v) for v in rect)
+        rgba, err = self._raw.color((x0, y0, x1, y1))
+        hh, ww = max(y1 - y0, 0), max(x1 - x0, 0)
+        return (np.frombuffer(rgba, np.float64).reshape(hh, ww, 4),
+                np.frombuffer(err, np.float64).reshape(hh, ww))

@@ -2801,6 +2801,65 @@ static PyObject *scene_session_stats_locked(SceneSession *o, PyObject *unused)
                          "patches", sc_scene_session_patch_count(o->s));
 }
 
+/* set_color(None) or set_color(sigma, tol, background, tf_q, tf_rgb,
+ * opacity, threads, max_pieces). */
+static PyObject *scene_session_set_color_locked(SceneSession *o, PyObject *args)
+{
+    if (!scene_session_open(o))
+        return NULL;
+    if (PyTuple_Size(args) == 1 && PyTuple_GET_ITEM(args, 0) == Py_None) {
+        sc_status st = sc_scene_session_set_color(o->s, NULL);
+        if (st != SC_OK)
+            return raise_ctx(o->ctx, st);
+        Py_RETURN_NONE;
+    }
+    sc_color_opts co;
+    sc_color_opts_init(&co);
+    PyObject *tfq, *tfrgb;
+    double opacity;
+    long long pieces;
+    if (!PyArg_ParseTuple(args, "dd(ddd)OOdiL", &co.sigma, &co.tol, &co.background[0],
+                          &co.background[1], &co.background[2], &tfq, &tfrgb, &opacity,
+                          &co.threads, &pieces))
+        return NULL;
+    co.max_pieces = pieces;
+    emission em;
+    if (tfq == Py_None) {
+        PyErr_SetString(PyExc_ValueError, "a scene in colour takes a transfer function");
+        return NULL;
+    }
+    if (!emission_parse(tfq, tfrgb, opacity, Py_None, &co, &em))
+        return NULL;
+    sc_status st;
+    Py_BEGIN_ALLOW_THREADS
+    st = sc_scene_session_set_color(o->s, &co);
+    Py_END_ALLOW_THREADS
+    emission_release(&em);
+    if (st != SC_OK)
+        return raise_ctx(o->ctx, st);
+    Py_RETURN_NONE;
+}
+
+/* color((x0, y0, x1, y1)) -> (rgba, err) bytes of the rectangle. */
+static PyObject *scene_session_color_locked(SceneSession *o, PyObject *args)
+{
+    sc_rect r;
+    if (!PyArg_ParseTuple(args, "(iiii)", &r.x0, &r.y0, &r.x1, &r.y1) || !scene_session_open(o))
+        return NULL;
+    size_t n = rect_pixels(&r);
+    PyObject *rgba, *err;
+    if (!new_bytes_pair(n * 32, n * 8, &rgba, &err))
+        return NULL;
+    sc_status st = sc_scene_session_color(o->s, &r, (double *)PyBytes_AS_STRING(rgba),
+                                          (double *)PyBytes_AS_STRING(err));
+    if (st != SC_OK) {
+        Py_DECREF(rgba);
+        Py_DECREF(err);
+        return raise_ctx(o->ctx, st);
+    }
+    return Py_BuildValue("(NN)", rgba, err);
+}
+
 static PyObject *scene_session_set_progress_locked(SceneSession *o, PyObject *fn)
 {
     if (!scene_session_open(o) || !py_progress_replace(&o->progress, fn))
@@ -2833,6 +2892,8 @@ SCENE_SESSION_LOCKED(coeffs)
 SCENE_SESSION_LOCKED(stats)
 SCENE_SESSION_LOCKED(close)
 SCENE_SESSION_LOCKED(set_progress)
+SCENE_SESSION_LOCKED(set_color)
+SCENE_SESSION_LOCKED(color)
 #undef SCENE_SESSION_LOCKED
 
 static PyMethodDef SceneSession_methods[] = {
@@ -2846,6 +2907,11 @@ static PyMethodDef SceneSession_methods[] = {
     {"close", (PyCFunction)SceneSession_close, METH_NOARGS, "release the session"},
     {"set_progress", (PyCFunction)SceneSession_set_progress, METH_O,
      "set_progress(callable or None): progress and cancel of later edits"},
+    {"set_color", (PyCFunction)SceneSession_set_color, METH_VARARGS,
+     "set_color(None) or set_color(sigma, tol, background, tf_q, tf_rgb, opacity, threads, "
+     "max_pieces)"},
+    {"color", (PyCFunction)SceneSession_color, METH_VARARGS,
+     "color(rect) -> (rgba, err) bytes of the rectangle"},
     {NULL, NULL, 0, NULL}};
 
 static PyTypeObject SceneSessionType = {
