@@ -580,6 +580,10 @@ mod scenes {
         pub fn sc_scene_session_coeffs(s: *const sc_scene_session, patch: c_int,
                                        count: *mut usize) -> *const c_double;
         pub fn sc_scene_session_get_stats(s: *const sc_scene_session, st: *mut sc_session_stats);
+        pub fn sc_scene_session_set_color(s: *mut sc_scene_session, opts: *const sc_color_opts)
+            -> sc_status;
+        pub fn sc_scene_session_color(s: *const sc_scene_session, rect: *const sc_rect,
+                                      rgba: *mut c_double, err: *mut c_double) -> sc_status;
     }
 }
 #[cfg(feature = "scenes")]

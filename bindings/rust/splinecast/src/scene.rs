@@ -309,6 +309,42 @@ impl<'s> SceneSession<'s> {
         unsafe { ffi::sc_scene_session_get_stats(self.raw, &mut s) };
         s
     }
+
+    /// Keep a coloured image of the view as well ([`Scene::render_color`]'s
+    /// model): each edit and brush integrates again, whole, the rays whose
+    /// tau it changed, so [`SceneSession::color`] equals
+    /// [`Scene::render_color`] of the current coefficients.  Patches may
+    /// touch but not overlap; on failure the colour the session had stays.
+    /// None turns it off.  The transfer function is copied.
+    pub fn set_color(&mut self, color: Option<(&Transfer, &ColorOptions)>) -> Result<()> {
+        match color {
+            None => self.ctx.check(unsafe {
+                ffi::sc_scene_session_set_color(self.raw, std::ptr::null())
+            }),
+            Some((tf, o)) => {
+                let flat: Vec<f64> = tf.rgb.iter().flatten().copied().collect();
+                let mut raw_tf = ffi::sc_transfer {
+                    n: 0,
+                    q: std::ptr::null(),
+                    rgb: std::ptr::null(),
+                    opacity: 1.0,
+                };
+                let co = color_raw(tf, &flat, o, &mut raw_tf);
+                self.ctx.check(unsafe { ffi::sc_scene_session_set_color(self.raw, &co) })
+            }
+        }
+    }
+
+    /// RGBA (4 a pixel) and error estimates of `rect` of the coloured image.
+    pub fn color(&self, rect: Rect) -> Result<(Vec<f64>, Vec<f64>)> {
+        let w = (rect.x1 - rect.x0).max(0) as usize;
+        let h = (rect.y1 - rect.y0).max(0) as usize;
+        let (mut rgba, mut err) = (vec![0f64; 4 * w * h], vec![0f64; w * h]);
+        self.ctx.check(unsafe {
+            ffi::sc_scene_session_color(self.raw, &rect, rgba.as_mut_ptr(), err.as_mut_ptr())
+        })?;
+        Ok((rgba, err))
+    }
 }
 
 impl Drop for SceneSession<'_> {

@@ -181,3 +181,44 @@ fn scene_in_colour_front_to_back() {
     let e = s.render_color(&cam, &tf, &o, RaySetup::Plain).unwrap_err();
     assert!(e.message.contains("patches 0 and 2 overlap"), "{}", e.message);
 }
+
+#[test]
+fn scene_session_in_colour_follows_edits() {
+    // the two slabs of scene_in_colour_front_to_back; setting every
+    // coefficient of b to 4 makes its closed form c(4) (1 - exp(-sigma 4 3))
+    let (two, eight, four) = (vec![2.0; 216], vec![8.0; 216], vec![4.0; 216]);
+    let mut s = Scene::new().unwrap();
+    s.add(&slab(&two, 0.0)).unwrap();
+    s.add(&slab(&eight, 3.0)).unwrap();
+    let tf = Transfer { q: vec![0.0, 10.0], rgb: vec![[1.0, 0.0, 0.0], [0.0, 0.0, 1.0]], opacity: 1.0 };
+    let o = ColorOptions { sigma: 0.1, tol: 1e-10, ..Default::default() };
+    let spec = CameraSpec { width: 9, height: 9, dir: Some([1.0, 0.0, 0.0]), ..Default::default() };
+    let cam = s.camera(&spec).unwrap();
+    let all = Rect { x0: 0, y0: 0, x1: 9, y1: 9 };
+    let mut ses = SceneSession::storeless(&s, &cam, None).unwrap();
+    assert!(ses.color(all).is_err()); // no colour yet
+    ses.set_color(Some((&tf, &o))).unwrap();
+    let mut edits = Vec::new();
+    for i in 0..6 {
+        for j in 0..6 {
+            for k in 0..6 {
+                edits.push((1, Edit::Set(i, j, k, 4.0)));
+            }
+        }
+    }
+    ses.edit(&edits).unwrap();
+    let (rgba, err) = ses.color(all).unwrap();
+    let (ea, e4) = ((-0.6f64).exp(), (-1.2f64).exp());
+    let want = 0.8 * (1.0 - ea) + ea * 0.6 * (1.0 - e4);
+    let c = 4 * (4 * 9 + 4);
+    assert!((rgba[c] - want).abs() < 1e-12, "{} vs {}", rgba[c], want);
+    assert!((rgba[c + 3] - (1.0 - ea * e4)).abs() < 1e-13);
+    let mut now = Scene::new().unwrap();
+    now.add(&slab(&two, 0.0)).unwrap();
+    now.add(&slab(&four, 3.0)).unwrap();
+    let (full, full_err) = now.render_color(&cam, &tf, &o, RaySetup::Auto).unwrap();
+    assert_eq!(rgba, full);
+    assert_eq!(err, full_err);
+    ses.set_color(None).unwrap();
+    assert!(ses.color(all).is_err());
+}
