@@ -3,7 +3,10 @@
  * loads a scene or fails with a message naming the file.  A scene that
  * loads is rendered in colour at 4x4 (its patches' placements as the
  * bytes made them): finite pixels with alpha in [0, 1], or a refusal
- * with a message (overlapping patches, a camera that cannot frame it). */
+ * with a message (overlapping patches, a camera that cannot frame it).
+ * One it renders is also a storeless scene session in colour: after a
+ * brush placed by the bytes, its colour is sc_scene_render_color of its
+ * coefficients, to the bit. */
 #include "splinecast_scene.h"
 
 #include <math.h>
@@ -15,6 +18,60 @@
 #include <unistd.h>
 
 static char dir[64];
+
+#define MUST(c)                                                        \
+    do {                                                               \
+        if (!(c)) {                                                    \
+            if (getenv("FUZZ_DEBUG"))                                  \
+                fprintf(stderr, "fuzz_scene.c:%d: %s\n", __LINE__, #c); \
+            abort();                                                   \
+        }                                                              \
+    } while (0)
+
+/* A brush somewhere in the scene's world (from the bytes), in a coloured
+ * scene session, against a render of the coefficients it leaves. */
+static void colored_session(sc_context *ctx, const sc_scene *s, const sc_camera *cam,
+                            const sc_color_opts *o, const uint8_t *data, size_t size)
+{
+    sc_session_opts so;
+    sc_session_opts_init(&so);
+    so.threads = 1;
+    sc_scene_session *ss = NULL;
+    if (sc_scene_session_create_storeless(ctx, s, cam, &so, &ss) != SC_OK) {
+        const char *msg = NULL;
+        MUST(sc_context_error(ctx, &msg) != SC_OK && msg && *msg);
+        return;
+    }
+    MUST(sc_scene_session_set_color(ss, o) == SC_OK);
+    uint32_t h = 2166136261u; /* FNV-1a of the bytes: where the brush goes */
+    for (size_t i = 0; i < size; i++)
+        h = (h ^ data[i]) * 16777619u;
+    double lo[3], hi[3]; /* in a patch's world box */
+    sc_volume_domain_box(sc_scene_patch(s, (int)(h >> 24) % sc_scene_patch_count(s)), NULL, NULL,
+                         lo, hi);
+    sc_brush b = {SC_BRUSH_ADD, {0, 0, 0}, 1.5, 3.0};
+    for (int a = 0; a < 3; a++)
+        b.center[a] = lo[a] + (hi[a] - lo[a]) * ((h >> (8 * a)) & 255) / 255.0;
+    sc_rect r;
+    if (sc_scene_session_brush(ss, &b, &r) != SC_OK) {
+        const char *msg = NULL;
+        MUST(sc_context_error(ctx, &msg) != SC_OK && msg && *msg);
+    }
+    sc_scene *now = NULL;
+    MUST(sc_scene_create(ctx, &now) == SC_OK);
+    for (int p = 0; p < sc_scene_patch_count(s); p++) {
+        sc_volume_desc d;
+        sc_volume_get_desc(sc_scene_patch(s, p), &d);
+        d.coeffs = sc_scene_session_coeffs(ss, p, NULL);
+        MUST(sc_scene_add_patch(now, &d, NULL) == SC_OK);
+    }
+    double want[4 * 16], we[16], got[4 * 16], ge[16];
+    MUST(sc_scene_render_color(now, cam, o, SC_RAY_SETUP_PLAIN, want, we) == SC_OK);
+    MUST(sc_scene_session_color(ss, NULL, got, ge) == SC_OK);
+    MUST(!memcmp(want, got, sizeof want) && !memcmp(we, ge, sizeof we));
+    sc_scene_destroy(now);
+    sc_scene_session_destroy(ss);
+}
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
@@ -66,6 +123,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                         !isfinite(rgba[4 * p + 2]) || !(rgba[4 * p + 3] >= 0) ||
                         !(rgba[4 * p + 3] <= 1) || !(err[p] >= 0))
                         abort();
+                colored_session(ctx, s, cam, &o, data, size);
             } else {
                 const char *msg = NULL;
                 if (sc_context_error(ctx, &msg) == SC_OK || !msg || !*msg)
