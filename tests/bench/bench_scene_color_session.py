@@ -1,6 +1,7 @@
 """A coloured scene session against a coloured volume session: the chair
-at MESH^3 (default 121) split at a knot into two touching patches
-(i < 60 and i >= 57, the second placed 57 on), both sessions storeless at
+at MESH^3 (default 121) split at a knot along AXIS (x, y or z; default x)
+into two touching patches (index < 60 and >= 57, the second placed 57
+on), both sessions storeless at
 SIZE^2 (default 512), `ct` over 0..100, tol 1e-6, sigma the transparent
 display's auto; the same 60 5^3 brushes on the chair's surface in each,
 alternated brush by brush so that both see the same machine. p50 and p99
@@ -8,7 +9,7 @@ of each, their ratio, the same brushes without colour, and the largest differenc
 coloured images after the strokes (the scene's pixels are integrated
 whole, the volume's from the mark before the edit's box).
 
-Run: python3 tests/bench/bench_scene_color_session.py [MESH] [SIZE]
+Run: python3 tests/bench/bench_scene_color_session.py [MESH] [SIZE] [AXIS]
 (with PYTHONPATH=build/python:tests/bench and SPLINECAST_CLI=build/cli/splinecast)."""
 import sys
 import time
@@ -37,12 +38,15 @@ def main():
     mesh = int(sys.argv[1]) if len(sys.argv) > 1 else 121
     size = int(sys.argv[2]) if len(sys.argv) > 2 else 512
     P, vol, cam, sigma = chair_scene(mesh, size)
+    axis = "xyz".index(sys.argv[3]) if len(sys.argv) > 3 else 0
     m = mesh // 2
     pl = vol.placement.astype(float)
     far = pl.copy()
-    far[0, 3] += m - 3
-    scene = sc.Scene([sc.Volume(np.ascontiguousarray(P[:m]), 4, "valid", pl.ravel()),
-                      sc.Volume(np.ascontiguousarray(P[m - 3:]), 4, "valid", far.ravel())])
+    far[axis, 3] += m - 3
+    near_part = np.ascontiguousarray(np.take(P, range(m), axis=axis))
+    far_part = np.ascontiguousarray(np.take(P, range(m - 3, mesh), axis=axis))
+    scene = sc.Scene([sc.Volume(near_part, 4, "valid", pl.ravel()),
+                      sc.Volume(far_part, 4, "valid", far.ravel())])
     kw = dict(value_range=(0, 100), sigma=sigma, tol=1e-6)
     z, hits = chair_surface(vol, cam)
     tv, ts, uv, us = [], [], [], []
@@ -61,7 +65,8 @@ def main():
         stroke(sv, ss, uv, us, cam, z, hits)  # the same brushes, no colour
     diff = np.abs(a[..., :3] - b[..., :3]).max(axis=2)
     pv, ps = np.median(tv), np.median(ts)
-    print(f"coloured sessions: chair {mesh}^3 at {size}x{size}, ct map, tol 1e-6, "
+    print(f"coloured sessions: chair {mesh}^3 (split along {'xyz'[axis]}) at {size}x{size}, "
+          f"ct map, tol 1e-6, "
           f"sigma {sigma:.4g}, 60 5^3 brushes (radius 3.1)")
     print(f"  set_color (every ray): volume {first_v:.2f} s, scene of 2 patches {first_s:.2f} s")
     print(f"  volume session  brush p50 {pv * 1e3:7.1f} ms  p99 {np.percentile(tv, 99) * 1e3:7.1f} ms")

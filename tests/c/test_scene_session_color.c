@@ -141,6 +141,25 @@ void test_scene_session_color(void)
     check_against_render(ctx, ss, s, cam, &o, got);
     sc_scene_session_destroy(ss);
     sc_camera_destroy(cam);
+    /* nearly along x and opaque: rays stop in patch 0 before patch 1, and
+     * brushes behind the stop change nothing; then one in front */
+    cd.dir[0] = 1, cd.dir[1] = 0.3, cd.dir[2] = 0.2;
+    CHECK_OK(sc_scene_camera(s, &cd, &cam));
+    CHECK_OK(sc_scene_session_create_storeless(ctx, s, cam, &so, &ss));
+    sc_color_opts opaque = o;
+    opaque.sigma = 1.5;
+    opaque.tol = 1e-6;
+    CHECK_OK(sc_scene_session_set_color(ss, &opaque));
+    check_against_render(ctx, ss, s, cam, &opaque, before);
+    sc_brush lift = {SC_BRUSH_ADD, {14, 5.5, 5.5}, 1.5, 120}; /* (patch 1 only) */
+    CHECK_OK(sc_scene_session_brush(ss, &lift, NULL));
+    check_against_render(ctx, ss, s, cam, &opaque, got);
+    sc_brush front = {SC_BRUSH_SUB, {6, 5.5, 5.5}, 2, 60};
+    CHECK_OK(sc_scene_session_brush(ss, &front, NULL));
+    CHECK_OK(sc_scene_session_brush(ss, &lift, NULL));
+    check_against_render(ctx, ss, s, cam, &opaque, got);
+    sc_scene_session_destroy(ss);
+    sc_camera_destroy(cam);
     sc_scene_destroy(s);
     /* overlapping patches: a session, but not in colour */
     s = two_patches(ctx, 0.5);
