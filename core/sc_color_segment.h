@@ -511,51 +511,56 @@ static inline int sc__color_cell_make(const sc__color_field *job, const int cell
     return 1;
 }
 
-/* One cell segment of a ray in cell cl (sc__color_cell_make): its positive
- * pieces absorbed exactly and their emission added into I, the estimate
- * into *err; *tau and *T (= exp(-sigma tau)) carried along the ray. */
-static void sc__color_segment(const sc__color_field *job, const sc__color_cellinfo *cl,
-                              const sc__ray *r, const sc__segment *seg, double *tau, double *T,
-                              double I[3], double *err, int64_t *budget)
+/* A piece of a ray on which q is the polynomial Q (degree deg, in t in
+ * [0, 1] over its length h), with qlo <= q: its positive pieces absorbed
+ * exactly and their emission added into I, the estimate into *err; *tau
+ * and *T (= exp(-sigma tau)) carried along the ray.  inner: a control
+ * value of the map may lie inside q's range (kinks to find); flat: the
+ * colour is flat_c over that range; cm the largest colour it can emit; CQ
+ * and cdeg the colour volume's channels (no transfer function). */
+typedef struct sc__color_piece {
+    const double *Q;
+    int deg;
+    double qlo, h;
+    int inner, flat;
+    const double *flat_c;
+    double cm;
+    const double *CQ[3];
+    int cdeg[3];
+} sc__color_piece;
+
+static inline void sc__color_poly(const sc__color_field *job, const sc__color_piece *pc,
+                                  double *tau, double *T, double I[3], double *err,
+                                  int64_t *budget)
 {
-    const sc_volume *vol = job->vol;
     const sc_color_opts *o = &job->o;
-    const double qlo = cl->qlo;
-    double f0[3], L[3], Q[SC_MAX_DEGREE + 1], A[SC_MAX_DEGREE + 2];
-    double h = seg->s1 - seg->s0;
-    for (int a = 0; a < 3; a++) {
-        f0[a] = (r->p0[a] - seg->cell[a]) + seg->s0 * r->dp[a];
-        L[a] = h * r->dp[a];
-    }
-    int deg = 0;
-    if (!cl->P)
-        Q[0] = cl->qhi; /* a constant block */
-    else
-        deg = sc__color_seg_poly(cl->P, cl->si, cl->sj, vol->o, f0, L, Q);
+    const double *Q = pc->Q, qlo = pc->qlo, h = pc->h;
+    const int deg = pc->deg;
+    double A[SC_MAX_DEGREE + 2];
     static const double inv[SC_MAX_DEGREE + 1] = {1.0, 1.0 / 2, 1.0 / 3, 1.0 / 4, 1.0 / 5,
                                                    1.0 / 6, 1.0 / 7, 1.0 / 8, 1.0 / 9, 1.0 / 10};
     A[0] = 0;
     for (int k = 0; k <= deg; k++)
         A[k + 1] = Q[k] * inv[k];
     const sc_transfer *tf = o->transfer;
-    const int flat = cl->flat;
-    const double *flat_c = cl->flat_c;
+    const int flat = pc->flat;
+    const double *flat_c = pc->flat_c;
     double cuts[SC__MAX_CUTS + 2], B[SC_MAX_DEGREE + 1] = {Q[0]};
-    if (qlo < 0 || cl->inner) /* both searches start from q's Bernstein form */
+    if (qlo < 0 || pc->inner) /* both searches start from q's Bernstein form */
         sc__bernstein(Q, deg, B);
     /* with q >= 0 in the cell the clamped density is q itself: no cuts */
     int nc = qlo >= 0 ? 0 : sc__poly_level_crossings(Q, B, deg, 0, cuts + 1, SC__MAX_CHANGES);
-    if (cl->inner)
+    if (pc->inner)
         nc += sc__kinks(tf, Q, B, deg, cuts + 1 + nc, SC__MAX_CUTS - nc);
     cuts[0] = 0;
     cuts[nc + 1] = 1;
     sc__sort(cuts + 1, nc);
     sc__emit e = {Q, A, deg, 0, h, job->sigma, 0, 0, 0, {NULL, NULL, NULL}, {0, 0, 0}, 3, 0, 0};
-    double CQ[3][SC_MAX_DEGREE + 1], cm = cl->cm;
+    double cm = pc->cm;
     if (!tf)
         for (int k = 0; k < 3; k++) {
-            e.cdeg[k] = sc__color_seg_poly(cl->Pc[k], cl->pi[k], cl->pj[k], vol->o, f0, L, CQ[k]);
-            e.CQ[k] = CQ[k];
+            e.cdeg[k] = pc->cdeg[k];
+            e.CQ[k] = pc->CQ[k];
         }
     for (int p = 0; p <= nc; p++) {
         double ta = cuts[p], tb = cuts[p + 1];
@@ -598,6 +603,35 @@ static void sc__color_segment(const sc__color_field *job, const sc__color_cellin
         *tau = tau_b;
         *T = Tb;
     }
+}
+
+/* One cell segment of a ray in cell cl (sc__color_cell_make): its positive
+ * pieces absorbed exactly and their emission added into I, the estimate
+ * into *err; *tau and *T (= exp(-sigma tau)) carried along the ray. */
+static void sc__color_segment(const sc__color_field *job, const sc__color_cellinfo *cl,
+                              const sc__ray *r, const sc__segment *seg, double *tau, double *T,
+                              double I[3], double *err, int64_t *budget)
+{
+    const sc_volume *vol = job->vol;
+    double f0[3], L[3], Q[SC_MAX_DEGREE + 1], CQ[3][SC_MAX_DEGREE + 1];
+    double h = seg->s1 - seg->s0;
+    for (int a = 0; a < 3; a++) {
+        f0[a] = (r->p0[a] - seg->cell[a]) + seg->s0 * r->dp[a];
+        L[a] = h * r->dp[a];
+    }
+    int deg = 0;
+    if (!cl->P)
+        Q[0] = cl->qhi; /* a constant block */
+    else
+        deg = sc__color_seg_poly(cl->P, cl->si, cl->sj, vol->o, f0, L, Q);
+    sc__color_piece pc = {Q, deg, cl->qlo, h, cl->inner, cl->flat, cl->flat_c, cl->cm,
+                          {NULL, NULL, NULL}, {0, 0, 0}};
+    if (!job->o.transfer)
+        for (int k = 0; k < 3; k++) {
+            pc.cdeg[k] = sc__color_seg_poly(cl->Pc[k], cl->pi[k], cl->pj[k], vol->o, f0, L, CQ[k]);
+            pc.CQ[k] = CQ[k];
+        }
+    sc__color_poly(job, &pc, tau, T, I, err, budget);
 }
 
 /* Whether a ray may stop with this state: what is left can add at most
