@@ -118,6 +118,27 @@ typedef struct sc__color_edit {
  * the tolerance, not to the bit), and mk brought up to date. */
 void sc__color_ray(const sc__color_field *f, const sc_camera *cam, int32_t col, int32_t row,
                    sc__color_marks *mk, const sc__color_edit *edit, double out[4], double *err);
+/* Where the chords of nf fields (a scene's patches whose domains
+ * overlap) share a ray, their volumes' q add: the ray through all of them
+ * integrated as one, front to back from *st, with q the sum of the fields
+ * that hold each point, on pieces cut at every field's knots (sigma, the
+ * transfer function, the tolerance and max_pieces, for all of them
+ * together, from f[0]; a transfer function only).  scratch: nf members.
+ * As sc__color_chord: 1 if the ray may stop there, *st its state after. */
+typedef struct sc__color_member {
+    const sc__color_field *f;
+    sc__ray r;
+    sc__walker w;
+    sc__segment seg;
+    int have;  /* seg is the field's segment at or after the piece */
+    int fresh; /* seg's cell is not in P yet */
+    const double *P;
+    ptrdiff_t si, sj;
+    double qhi, qlo;
+    double local[64];
+} sc__color_member;
+int sc__color_chords(const sc__color_field *const *f, int nf, sc__color_member *scratch,
+                     const double org[3], const double dir[3], double smin, sc__color_state *st);
 /* sc__color_ray, one copy per instruction set (sc_cpu.h); sc__color_ray
  * dispatches to the process's table. */
 typedef struct sc__color_kernels {
@@ -125,6 +146,8 @@ typedef struct sc__color_kernels {
                 sc__color_marks *mk, const sc__color_edit *edit, double out[4], double *err);
     int (*chord)(const sc__color_field *f, const double org[3], const double dir[3],
                  double smin, sc__color_state *st);
+    int (*chords)(const sc__color_field *const *f, int nf, sc__color_member *scratch,
+                  const double org[3], const double dir[3], double smin, sc__color_state *st);
 } sc__color_kernels;
 
 /* One pixel of cam: rgba[4] and its estimate (err may be NULL).  A

@@ -317,4 +317,99 @@ static int sc__color_chord_k(const sc__color_field *f, const double org[3], cons
     return mk.stopped;
 }
 
-const sc__color_kernels SC__KERNEL_TABLE(sc__colorcast) = {sc__color_ray_k, sc__color_chord_k};
+/* The piece [pos, pos + h] of m's current segment: its polynomial into Q
+ * (added), its bounds into *qhi, *qlo. */
+static int sc__member_poly(sc__color_member *m, double pos, double h, double *Q, double *qhi,
+                           double *qlo)
+{
+    const sc_volume *vol = m->f->vol;
+    if (m->fresh) {
+        size_t ci = sc__color_cell(m->f, m->seg.cell);
+        m->qhi = m->f->qmax[ci];
+        m->qlo = -(double)m->f->qneg[ci];
+        m->P = sc__block(vol, m->seg.cell, m->local, &m->si, &m->sj);
+        m->fresh = 0;
+    }
+    double f0[3], L[3], q[SC_MAX_DEGREE + 1];
+    for (int a = 0; a < 3; a++) {
+        f0[a] = (m->r.p0[a] - m->seg.cell[a]) + pos * m->r.dp[a];
+        L[a] = h * m->r.dp[a];
+    }
+    int deg = sc__color_seg_poly(m->P, m->si, m->sj, vol->o, f0, L, q);
+    for (int k = 0; k <= deg; k++)
+        Q[k] += q[k];
+    *qhi += m->qhi;
+    *qlo += m->qlo;
+    return deg;
+}
+
+static int sc__color_chords_k(const sc__color_field *const *f, int nf, sc__color_member *mb,
+                              const double org[3], const double dir[3], double smin,
+                              sc__color_state *st)
+{
+    const sc__color_field *job = f[0];
+    const sc_transfer *tf = job->o.transfer;
+    int n = 0;
+    for (int i = 0; i < nf; i++) {
+        sc__color_member *m = &mb[n];
+        if (sc__ray_setup(f[i]->vol, org, dir, smin, &m->r) != 1)
+            continue;
+        m->f = f[i];
+        sc__walker_init(&m->w, f[i]->vol, &m->r);
+        m->have = sc__walker_next(&m->w, &m->seg);
+        m->fresh = 1;
+        n += m->have;
+    }
+    double pos = INFINITY, T = exp(-job->sigma * st->tau);
+    for (int i = 0; i < n; i++)
+        pos = mb[i].seg.s0 < pos ? mb[i].seg.s0 : pos;
+    int64_t budget = job->o.max_pieces;
+    for (;;) {
+        /* the piece from pos to the next knot or chord end of any field */
+        double next = INFINITY;
+        int active = 0;
+        for (int i = 0; i < n; i++) {
+            sc__color_member *m = &mb[i];
+            while (m->have && m->seg.s1 <= pos) {
+                m->have = sc__walker_next(&m->w, &m->seg);
+                m->fresh = 1;
+            }
+            if (!m->have)
+                continue;
+            double e = m->seg.s0 > pos ? m->seg.s0 : m->seg.s1;
+            next = e < next ? e : next;
+            active += m->seg.s0 <= pos;
+        }
+        if (next == INFINITY)
+            return 0;
+        double h = next - pos;
+        if (active && h > 0) {
+            double Q[SC_MAX_DEGREE + 1] = {0}, qhi = 0, qlo = 0;
+            int deg = 0;
+            for (int i = 0; i < n; i++)
+                if (mb[i].have && mb[i].seg.s0 <= pos) {
+                    int d = sc__member_poly(&mb[i], pos, h, Q, &qhi, &qlo);
+                    deg = d > deg ? d : deg;
+                }
+            if (qhi > 0) {
+                /* as sc__color_cell_make, for the sum's bounds */
+                double flat_c[3] = {0, 0, 0}, c1[3];
+                int inner = sc__tf_after(tf, qhi, 0) > sc__tf_after(tf, qlo, 1), flat = 0;
+                if (!inner) {
+                    sc_transfer_eval(tf, qlo, flat_c);
+                    sc_transfer_eval(tf, qhi, c1);
+                    flat = flat_c[0] == c1[0] && flat_c[1] == c1[1] && flat_c[2] == c1[2];
+                }
+                sc__color_piece pc = {Q, deg, qlo, h, inner, flat, flat_c, job->cmax,
+                                      {NULL, NULL, NULL}, {0, 0, 0}};
+                sc__color_poly(job, &pc, &st->tau, &T, st->I, &st->err, &budget);
+                if (sc__color_done(job, st, T))
+                    return 1;
+            }
+        }
+        pos = next;
+    }
+}
+
+const sc__color_kernels SC__KERNEL_TABLE(sc__colorcast) = {sc__color_ray_k, sc__color_chord_k,
+                                                           sc__color_chords_k};

@@ -43,6 +43,12 @@ int sc__color_chord(const sc__color_field *f, const double org[3], const double 
     return SC__KERNEL_PICK(sc__colorcast)->chord(f, org, dir, smin, st);
 }
 
+int sc__color_chords(const sc__color_field *const *f, int nf, sc__color_member *scratch,
+                     const double org[3], const double dir[3], double smin, sc__color_state *st)
+{
+    return SC__KERNEL_PICK(sc__colorcast)->chords(f, nf, scratch, org, dir, smin, st);
+}
+
 void sc__color_tile(const sc__color_field *f, const sc__cellcast_view *v, sc__color_scratch *s,
                     int x0, int y0, int x1, int y1, double *rgba, double *err, int32_t width)
 {

@@ -1,10 +1,12 @@
 /* sc_scene_color.c -- scenes in colour (sc_scene_render_color): each
  * ray's chords in the patches it crosses, integrated front to back, each
  * from the light the nearer ones left (emission and absorption depend on
- * the order along the ray, unlike tau).  The patches' domains must not
- * share a volume: there the light of two patches would have to be
- * integrated together, which is not built.  Scene sessions keep one
- * sc__scene_color and integrate again the rays an edit touched. */
+ * the order along the ray, unlike tau).  Where the domains of patches
+ * share a volume, their q add there (as their tau does), and the chords
+ * of such patches that share a span of the ray are integrated as one
+ * (sc__color_chords): the scene's q is the sum, its colour the map of the
+ * sum.  Scene sessions keep one sc__scene_color and integrate again the
+ * rays an edit touched. */
 #include "splinecast_scene.h"
 
 #include "sc_color.h"
@@ -87,6 +89,14 @@ struct sc__scene_color {
     void *progress_user;
     int *lists;                /* a candidate per patch, per worker */
     sc_scene_interval *chords; /* a chord per patch, per worker */
+    /* patches whose domains overlap: npairs pairs; patch p's partners are
+     * partner[partner_off[p] .. partner_off[p + 1]) */
+    size_t npairs;
+    size_t *partner_off;
+    int *partner;
+    int group_cap; /* the most patches one group of chords can hold */
+    const sc__color_field **group; /* group_cap a worker */
+    sc__color_member *members;     /* group_cap a worker */
 };
 
 sc_status sc__scene_color_make(const sc_scene *s, const sc_color_opts *opts, sc_ray_setup setup,
@@ -106,12 +116,15 @@ sc_status sc__scene_color_make(const sc_scene *s, const sc_color_opts *opts, sc_
         return sc__fail(ctx, SC_UNSUPPORTED,
                         "scene color: a scene takes a transfer function (colour volumes are "
                         "one volume's mesh)");
-    /* the world boxes first: most pairs of a large scene are apart there */
+    /* the pairs whose domains overlap, the world boxes first: most pairs
+     * of a large scene are apart there */
     double *box = sc__alloc(ctx, (size_t)n * 6 * sizeof *box);
     if (!box)
         return sc__fail(ctx, SC_OUT_OF_MEMORY, "scene color: out of memory for %d patches", n);
     for (int a = 0; a < n; a++)
         sc_volume_domain_box(sc_scene_patch(s, a), NULL, NULL, box + 6 * a, box + 6 * a + 3);
+    int *pairs = NULL; /* (a, b), a < b */
+    size_t npairs = 0, cap = 0;
     for (int a = 0; a < n && st == SC_OK; a++) {
         st = sc_volume_check_coeffs(sc_scene_patch(s, a));
         for (int b = a + 1; b < n && st == SC_OK; b++) {
@@ -119,30 +132,77 @@ sc_status sc__scene_color_make(const sc_scene *s, const sc_color_opts *opts, sc_
             int apart = 0;
             for (int k = 0; k < 3; k++)
                 apart |= p[3 + k] <= q[k] || q[3 + k] <= p[k];
-            if (!apart && sc__domains_overlap(sc_scene_patch(s, a), sc_scene_patch(s, b)))
-                st = sc__fail(ctx, SC_UNSUPPORTED,
-                              "scene color: patches %d and %d overlap (their placed domains "
-                              "share a volume); in colour, patches may touch but not overlap",
-                              a, b);
+            if (apart || !sc__domains_overlap(sc_scene_patch(s, a), sc_scene_patch(s, b)))
+                continue;
+            if (npairs == cap) {
+                cap = cap ? 2 * cap : 16;
+                int *g = sc__alloc(ctx, 2 * cap * sizeof *g);
+                if (!g) {
+                    st = sc__fail(ctx, SC_OUT_OF_MEMORY,
+                                  "scene color: out of memory for the overlapping pairs");
+                    break;
+                }
+                if (npairs)
+                    memcpy(g, pairs, 2 * npairs * sizeof *g);
+                sc__free(ctx, pairs);
+                pairs = g;
+            }
+            pairs[2 * npairs] = a, pairs[2 * npairs + 1] = b;
+            npairs++;
         }
     }
     sc__free(ctx, box);
-    if (st != SC_OK)
+    if (st != SC_OK) {
+        sc__free(ctx, pairs);
         return st;
+    }
     int embree = 0;
     if ((st = sc__scene_ray_setup(s, setup, "scene color", &embree)) != SC_OK)
         return st;
     sc__scene_color *c = sc__calloc(ctx, 1, sizeof *c);
-    if (!c)
+    if (!c) {
+        sc__free(ctx, pairs);
         return sc__fail(ctx, SC_OUT_OF_MEMORY, "scene color: out of memory");
+    }
     c->s = s, c->ctx = ctx, c->n = n, c->embree = embree, c->threads = o.threads;
+    c->npairs = npairs;
     c->progress = o.progress, c->progress_user = o.progress_user;
     /* as many workers as any call can have (a host's executor's included) */
     c->workers = sc__parallel_workers(o.threads, SIZE_MAX);
     c->fields = sc__calloc(ctx, (size_t)n, sizeof *c->fields);
     c->lists = sc__alloc(ctx, (size_t)c->workers * (size_t)n * sizeof *c->lists);
     c->chords = sc__alloc(ctx, (size_t)c->workers * (size_t)n * sizeof *c->chords);
-    if (!c->fields || !c->lists || !c->chords)
+    if (npairs) {
+        /* each patch's partners; a group of overlapping chords holds at most
+         * npairs + 1 patches (each joins through a pair) */
+        c->group_cap = npairs + 1 < (size_t)n ? (int)npairs + 1 : n;
+        c->partner_off = sc__calloc(ctx, (size_t)n + 1, sizeof *c->partner_off);
+        c->partner = sc__alloc(ctx, 2 * npairs * sizeof *c->partner);
+        c->group = sc__alloc(ctx, (size_t)c->workers * c->group_cap * sizeof *c->group);
+        c->members = sc__alloc(ctx, (size_t)c->workers * c->group_cap * sizeof *c->members);
+        if (c->partner_off && c->partner) {
+            for (size_t k = 0; k < 2 * npairs; k++)
+                c->partner_off[pairs[k] + 1]++;
+            for (int p = 0; p < n; p++)
+                c->partner_off[p + 1] += c->partner_off[p];
+            size_t *fill = sc__alloc(ctx, (size_t)n * sizeof *fill);
+            if (fill) {
+                memcpy(fill, c->partner_off, (size_t)n * sizeof *fill);
+                for (size_t k = 0; k < npairs; k++) {
+                    int a = pairs[2 * k], b = pairs[2 * k + 1];
+                    c->partner[fill[a]++] = b;
+                    c->partner[fill[b]++] = a;
+                }
+                sc__free(ctx, fill);
+            } else {
+                sc__free(ctx, c->partner);
+                c->partner = NULL;
+            }
+        }
+    }
+    sc__free(ctx, pairs);
+    if (!c->fields || !c->lists || !c->chords ||
+        (npairs && (!c->partner_off || !c->partner || !c->group || !c->members)))
         st = sc__fail(ctx, SC_OUT_OF_MEMORY, "scene color: out of memory for %d patches", n);
     for (int p = 0; p < n && st == SC_OK; p++)
         st = sc__color_field_make(sc_scene_patch(s, p), &o, own, &c->fields[p]);
@@ -163,6 +223,10 @@ void sc__scene_color_free(sc__scene_color *c)
     sc__free(c->ctx, c->fields);
     sc__free(c->ctx, c->lists);
     sc__free(c->ctx, c->chords);
+    sc__free(c->ctx, c->partner_off);
+    sc__free(c->ctx, c->partner);
+    sc__free(c->ctx, c->group);
+    sc__free(c->ctx, c->members);
     sc__free(c->ctx, c);
 }
 
@@ -170,6 +234,18 @@ void sc__scene_color_refresh(sc__scene_color *c, int patch, const int32_t lo[3],
                              const int32_t hi[3])
 {
     sc__color_field_refresh(&c->fields[patch], lo, hi);
+}
+
+/* Whether chord j's patch overlaps the patch of one of chords k..j-1. */
+static int sc__joins(const sc__scene_color *c, const sc_scene_interval *chords, size_t k,
+                     size_t j)
+{
+    int pj = chords[j].patch;
+    for (size_t i = k; i < j; i++)
+        for (size_t x = c->partner_off[pj]; x < c->partner_off[pj + 1]; x++)
+            if (c->partner[x] == chords[i].patch)
+                return 1;
+    return 0;
 }
 
 /* One pixel: every chord of its ray, by entry, from the nearer ones'
@@ -185,9 +261,30 @@ static void sc__scene_color_one(const sc__scene_color *c, const sc_camera *cam, 
     sc__color_state st = {{0, 0, 0}, 0, 0};
     int stopped = 0;
     /* by entry: a chord that meets the one before it only where their
-     * domains touch (rounding, or a ray in a shared face) follows it */
-    for (size_t k = 0; k < m && !stopped; k++)
-        stopped = sc__color_chord(&c->fields[chords[k].patch], o, d, smin, &st);
+     * domains touch (rounding, or a ray in a shared face) follows it; one
+     * that shares a span with a chord before it in a patch its domain
+     * overlaps joins their group, integrated as one */
+    for (size_t k = 0; k < m && !stopped;) {
+        size_t j = k + 1;
+        double end = chords[k].s1;
+        while (c->npairs && j < m &&
+               chords[j].s0 < end - 1e-9 * (fabs(end) + (end - chords[k].s0)) &&
+               sc__joins(c, chords, k, j)) {
+            end = chords[j].s1 > end ? chords[j].s1 : end;
+            j++;
+        }
+        if (j == k + 1) {
+            stopped = sc__color_chord(&c->fields[chords[k].patch], o, d, smin, &st);
+        } else {
+            const sc__color_field **g = c->group + (size_t)worker * c->group_cap;
+            int ng = 0;
+            for (size_t i = k; i < j && ng < c->group_cap; i++)
+                g[ng++] = &c->fields[chords[i].patch];
+            stopped = sc__color_chords(g, ng, c->members + (size_t)worker * c->group_cap, o, d,
+                                       smin, &st);
+        }
+        k = j;
+    }
     /* (sigma, the map and the background are every field's) */
     sc__color_out(&c->fields[0], &st, stopped, out, err);
 }

@@ -739,6 +739,8 @@ void test_scene_color_closed_form(void);
 void test_scene_color_split_volume(void);
 void test_scene_color_one_patch(void);
 void test_scene_color_refusals(void);
+void test_scene_color_overlap_closed_form(void);
+void test_scene_color_overlap_sum(void);
 /* test_scene_session_color.c */
 void test_scene_session_color(void);
 
@@ -766,6 +768,8 @@ int main(void)
         {"scene_color_split_volume", test_scene_color_split_volume},
         {"scene_color_one_patch", test_scene_color_one_patch},
         {"scene_color_refusals", test_scene_color_refusals},
+        {"scene_color_overlap_closed_form", test_scene_color_overlap_closed_form},
+        {"scene_color_overlap_sum", test_scene_color_overlap_sum},
         {"scene_session_color", test_scene_session_color},
     };
     int failed = 0;

@@ -3,7 +3,9 @@
  * the other (and the mirrored view, which must differ); a volume split
  * into two patches at a knot against the whole volume's render; a
  * one-patch scene bit for bit against sc_render_color; threads and ray
- * set-ups; overlapping patches and colour volumes refused. */
+ * set-ups; overlapping slabs (q adds where they overlap) against their
+ * closed form, axis-aligned and turned; two random patches on one mesh
+ * against the volume of their sum; colour volumes refused. */
 #include "splinecast_scene.h"
 #include "test_util.h"
 
@@ -214,9 +216,9 @@ static int said(sc_context *ctx, const char *what)
     return 0;
 }
 
-/* What a coloured scene refuses, with its reason: patches that overlap
- * (not ones that touch, along a face or an edge), colour volumes, no map;
- * and its progress, which cancels. */
+/* Slabs touching along a face, overlapping, touching along an edge, and
+ * overlapping by a sliver all render; what a coloured scene refuses, with
+ * its reason: colour volumes, no map; and its progress, which cancels. */
 void test_scene_color_refusals(void)
 {
     sc_context *ctx = sc_context_create(NULL);
@@ -245,11 +247,7 @@ void test_scene_color_refusals(void)
         sc_camera_desc_init(&cd, 8, 8);
         sc_camera *cam = NULL;
         CHECK_OK(sc_scene_camera(s, &cd, &cam));
-        sc_status st = sc_scene_render_color(s, cam, &o, SC_RAY_SETUP_PLAIN, rgba, NULL);
-        if (k == 1 || k == 3)
-            CHECK(st == SC_UNSUPPORTED && said(ctx, "patches 0 and 1 overlap"));
-        else
-            CHECK_OK(st);
+        CHECK_OK(sc_scene_render_color(s, cam, &o, SC_RAY_SETUP_PLAIN, rgba, NULL));
         if (k == 0) {
             /* progress through the pool: reported, and a 0 cancels */
             int calls[2] = {0, -1};
@@ -275,13 +273,84 @@ void test_scene_color_refusals(void)
         sc_camera_destroy(cam);
         sc_scene_destroy(s);
     }
-    /* turned 45 degrees about z, side by side along their own x: their
-     * world boxes overlap, so only the separating axes tell a shared face
-     * (3 apart) from an overlap (2.9 apart) */
+    sc_context_destroy(ctx);
+}
+
+/* sigma q L's transmittance */
+static double trans(double sigma, double q, double len)
+{
+    return exp(-sigma * q * len);
+}
+
+/* Light through zones of constant q (q[z] over len[z], in order) and the
+ * background, for the map red (q = 0) to blue (q = 10): channel c. */
+static double zones(const double *q, const double *len, int n, double sigma, const double B[3],
+                    int c)
+{
+    double I = 0, T = 1;
+    for (int z = 0; z < n; z++) {
+        double col[3] = {1 - q[z] / 10, 0, q[z] / 10}, E = trans(sigma, q[z], len[z]);
+        I += T * col[c] * (1 - E);
+        T *= E;
+    }
+    return I + T * B[c];
+}
+
+/* Slab a (q = 2, x in [0, 3]) and b (q = 8, x in [1.5, 4.5]) overlap on
+ * [1.5, 3], where q = 10: three zones along x, against their closed form
+ * from both sides (integrated one after the other, as touching patches
+ * are, the light would differ).  Then two slabs of q = 4 turned 45 degrees
+ * about z, 2.9 apart along their own x (an overlap of 0.1 with q = 8)
+ * and 3 apart (touching), seen along that axis. */
+void test_scene_color_overlap_closed_form(void)
+{
+    sc_context *ctx = sc_context_create(NULL);
+    const double tq[2] = {0, 10}, trgb[6] = {1, 0, 0, 0, 0, 1}, sigma = 0.1;
+    sc_transfer tf = {2, tq, trgb, 1.0};
+    sc_color_opts o;
+    sc_color_opts_init(&o);
+    o.transfer = &tf;
+    o.sigma = sigma;
+    o.tol = 1e-10;
+    o.background[0] = 0.25, o.background[1] = 0.5, o.background[2] = 0.125;
+    sc_scene *s = NULL;
+    CHECK_OK(sc_scene_create(ctx, &s));
+    add_slab(s, 2, 0);
+    add_slab(s, 8, 1.5);
+    int inside = 0;
+    for (int side = 0; side < 2; side++) {
+        sc_camera_desc cd;
+        sc_camera_desc_init(&cd, 24, 20);
+        cd.dir[0] = side ? -1 : 1, cd.dir[1] = 0, cd.dir[2] = 0;
+        sc_camera *cam = NULL;
+        CHECK_OK(sc_scene_camera(s, &cd, &cam));
+        double rgba[24 * 20 * 4], err[24 * 20];
+        CHECK_OK(sc_scene_render_color(s, cam, &o, SC_RAY_SETUP_PLAIN, rgba, err));
+        const double qa[3] = {2, 10, 8}, qb[3] = {8, 10, 2}, len[3] = {1.5, 1.5, 1.5};
+        for (int row = 0; row < 20; row++)
+            for (int col = 0; col < 24; col++) {
+                double org[3], dir[3], smin;
+                sc_camera_pixel_ray(cam, col, row, org, dir, &smin);
+                double y = org[1], z = org[2];
+                if (!(y > 0.01 && y < 2.99 && z > 0.01 && z < 2.99))
+                    continue;
+                inside++;
+                const double *px = rgba + 4 * (row * 24 + col);
+                for (int c = 0; c < 3; c++)
+                    CHECK_CLOSE(px[c], zones(side ? qb : qa, len, 3, sigma, o.background, c), 0,
+                                1e-12);
+                CHECK_CLOSE(px[3], 1 - trans(sigma, 2 + 10 + 8, 1.5), 0, 1e-13);
+                CHECK(err[row * 24 + col] < 1e-9);
+            }
+        sc_camera_destroy(cam);
+    }
+    CHECK(inside > 100);
+    sc_scene_destroy(s);
+    /* turned: world = R (x - 3 + p step, y - 3) in x and y, z - 3 */
+    const double c = sqrt(0.5);
     for (int k = 0; k < 2; k++) {
-        sc_scene *s = NULL;
         CHECK_OK(sc_scene_create(ctx, &s));
-        const double c = sqrt(0.5), step = k ? 2.9 : 3.0;
+        const double step = k ? 2.9 : 3.0;
         double P[6 * 6 * 6];
         for (int i = 0; i < 6 * 6 * 6; i++)
             P[i] = 4;
@@ -290,23 +359,91 @@ void test_scene_color_refusals(void)
             sc_volume_desc_init(&d);
             d.dims[0] = d.dims[1] = d.dims[2] = 6;
             d.coeffs = P;
-            /* world = R (x - 3 + p step, y - 3, z - 3) */
             double x0 = p * step - 3, y0 = -3;
             double pl[12] = {c, -c, 0, c * x0 - c * y0, c, c, 0, c * x0 + c * y0, 0, 0, 1, -3};
             memcpy(d.placement, pl, sizeof pl);
             CHECK_OK(sc_scene_add_patch(s, &d, NULL));
         }
         sc_camera_desc cd;
-        sc_camera_desc_init(&cd, 8, 8);
+        sc_camera_desc_init(&cd, 16, 16);
+        cd.dir[0] = c, cd.dir[1] = c, cd.dir[2] = 0; /* along u */
         sc_camera *cam = NULL;
         CHECK_OK(sc_scene_camera(s, &cd, &cam));
-        sc_status st = sc_scene_render_color(s, cam, &o, SC_RAY_SETUP_PLAIN, rgba, NULL);
-        if (k)
-            CHECK(st == SC_UNSUPPORTED && said(ctx, "patches 0 and 1 overlap"));
-        else
-            CHECK_OK(st);
+        double rgba[16 * 16 * 4];
+        CHECK_OK(sc_scene_render_color(s, cam, &o, SC_RAY_SETUP_PLAIN, rgba, NULL));
+        const double q3[3] = {4, 8, 4}, l3[3] = {2.9, 0.1, 2.9}, q2[2] = {4, 4}, l2[2] = {3, 3};
+        int seen = 0;
+        for (int row = 0; row < 16; row++)
+            for (int col = 0; col < 16; col++) {
+                double org[3], dir[3], smin;
+                sc_camera_pixel_ray(cam, col, row, org, dir, &smin);
+                double v = c * (org[1] - org[0]), w = org[2]; /* the patches' y - 3, z - 3 */
+                if (!(v > 0.01 && v < 2.99 && w > 0.01 && w < 2.99))
+                    continue;
+                seen++;
+                for (int ch = 0; ch < 3; ch++)
+                    CHECK_CLOSE(rgba[4 * (row * 16 + col) + ch],
+                                k ? zones(q3, l3, 3, sigma, o.background, ch)
+                                  : zones(q2, l2, 2, sigma, o.background, ch),
+                                0, 1e-12);
+            }
+        CHECK(seen > 20);
         sc_camera_destroy(cam);
         sc_scene_destroy(s);
     }
+    sc_context_destroy(ctx);
+}
+
+/* Two random patches on one mesh and placement: their q adds everywhere,
+ * so the scene is the volume of the summed coefficients, within the two
+ * estimates (the same knots: the sum's pieces are the volume's
+ * segments). */
+void test_scene_color_overlap_sum(void)
+{
+    sc_context *ctx = sc_context_create(NULL);
+    sc_volume *a = test_volume(ctx, 10, 9, 8, 4, 4, 4, SC_DOMAIN_VALID, -30, 60, 41);
+    sc_volume *b = test_volume(ctx, 10, 9, 8, 4, 4, 4, SC_DOMAIN_VALID, -70, 30, 42); /* (q < 0 in places) */
+    sc_volume_desc da, db;
+    sc_volume_get_desc(a, &da);
+    sc_volume_get_desc(b, &db);
+    const size_t n = 10 * 9 * 8;
+    double *P = malloc(sizeof *P * n);
+    for (size_t i = 0; i < n; i++)
+        P[i] = da.coeffs[i] + db.coeffs[i];
+    sc_volume_desc ds = da;
+    ds.coeffs = P;
+    sc_volume *sum = NULL;
+    CHECK_OK(sc_volume_create(ctx, &ds, &sum));
+    sc_scene *s = NULL;
+    CHECK_OK(sc_scene_create(ctx, &s));
+    CHECK_OK(sc_scene_add_patch(s, &da, NULL));
+    CHECK_OK(sc_scene_add_patch(s, &db, NULL));
+    double vq[32], vrgb[96];
+    int32_t nt = sc_colormap("viridis", 10, 100, vq, vrgb, 32); /* (q = 0 no kink) */
+    sc_transfer tf = {nt, vq, vrgb, 1.0};
+    sc_color_opts o;
+    sc_color_opts_init(&o);
+    o.transfer = &tf;
+    o.sigma = 0.03;
+    o.tol = 1e-9;
+    enum { W = 30, H = 26 };
+    static double ra[W * H * 4], rb[W * H * 4], ea[W * H], eb[W * H];
+    sc_camera *cam = test_oblique_camera(ctx, sum, W, H);
+    CHECK_OK(sc_render_color(sum, cam, &o, ra, ea));
+    CHECK_OK(sc_scene_render_color(s, cam, &o, SC_RAY_SETUP_PLAIN, rb, eb));
+    double lit = 0;
+    for (int p = 0; p < W * H; p++) {
+        for (int c = 0; c < 3; c++)
+            CHECK(fabs(ra[4 * p + c] - rb[4 * p + c]) <= ea[p] + eb[p] + 1e-12);
+        CHECK(fabs(ra[4 * p + 3] - rb[4 * p + 3]) <= 1e-12);
+        lit = ra[4 * p + 3] > lit ? ra[4 * p + 3] : lit;
+    }
+    CHECK(lit > 0.2);
+    sc_camera_destroy(cam);
+    free(P);
+    sc_scene_destroy(s);
+    sc_volume_destroy(sum);
+    sc_volume_destroy(b);
+    sc_volume_destroy(a);
     sc_context_destroy(ctx);
 }

@@ -3,7 +3,8 @@
  * both patches, the session's colour equals sc_scene_render_color of a
  * scene made from its current coefficients, bit for bit (its touched rays
  * are integrated whole); the image does change; what is refused leaves
- * the colour the session had. */
+ * the colour the session had; rays that stop in the nearer patch; patches
+ * that overlap. */
 #include "splinecast_scene.h"
 #include "test_util.h"
 
@@ -161,15 +162,25 @@ void test_scene_session_color(void)
     sc_scene_session_destroy(ss);
     sc_camera_destroy(cam);
     sc_scene_destroy(s);
-    /* overlapping patches: a session, but not in colour */
-    s = two_patches(ctx, 0.5);
+    /* patches that overlap by 1.5 (their q adds there): brushes in the
+     * overlap and beside it */
+    s = two_patches(ctx, 1.5);
     CHECK_OK(sc_scene_camera(s, &cd, &cam));
     CHECK_OK(sc_scene_session_create_storeless(ctx, s, cam, &so, &ss));
-    sc_context_error(ctx, NULL); /* (the earlier refusals' messages, read) */
-    CHECK(sc_scene_session_set_color(ss, &o) == SC_UNSUPPORTED);
-    const char *msg = NULL;
-    sc_context_error(ctx, &msg);
-    CHECK(msg && strstr(msg, "patches 0 and 1 overlap"));
+    CHECK_OK(sc_scene_session_set_color(ss, &o));
+    check_against_render(ctx, ss, s, cam, &o, before);
+    static const double over[][5] = {{8.2, 5.5, 5.5, 1.5, 90}, {6, 5, 6, 1.5, 20},
+                                     {11, 5.5, 5, 2, 60}};
+    for (int b = 0; b < 3; b++) {
+        sc_brush br = {b == 1 ? SC_BRUSH_SUB : SC_BRUSH_ADD, {over[b][0], over[b][1], over[b][2]},
+                       over[b][3], over[b][4]};
+        CHECK_OK(sc_scene_session_brush(ss, &br, NULL));
+        check_against_render(ctx, ss, s, cam, &o, got);
+    }
+    size_t changed = 0;
+    for (size_t i = 0; i < W * H * 4; i++)
+        changed += got[i] != before[i];
+    CHECK(changed > 50);
     sc_scene_session_destroy(ss);
     sc_camera_destroy(cam);
     sc_scene_destroy(s);

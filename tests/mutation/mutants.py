@@ -235,16 +235,20 @@ MUTANTS = [
      "    sc__v8 p0 = (1.0 - d) + (0.5 - d * (1.0 / 6)) * d2;",
      "    sc__v8 p0 = (1.0 - d) + (0.5 - d * (1.0 / 5)) * d2;"),
     # scenes in colour: chords by entry, the nearer patches' depth carried,
-    # touching domains let through
+    # a sliver of overlap told from touching
     ("scene-chords-order", "scene/sc_scene.c",
      "            for (; j > 0 && out[j - 1].s0 > v.s0; j--)",
      "            for (; j > 0 && out[j - 1].s0 < v.s0; j--)"),
     ("scene-color-carry", "core/sc_color_ray.c",
      "    sc__walk x = {*st, exp(-f->sigma * st->tau), -INFINITY, 0};",
      "    sc__walk x = {*st, 1, -INFINITY, 0};"),
-    ("scene-overlap-margin", "scene/sc_scene_color.c",
-     "        if (ahi <= blo + margin || bhi <= alo + margin)",
-     "        if (ahi < blo - margin || bhi < alo - margin)"),
+    ("scene-overlap-sliver", "scene/sc_scene_color.c",
+     "        double margin = 1e-9 * (hi - lo);", "        double margin = 0.05 * (hi - lo);"),
+    # overlapping patches in colour: grouped, their q summed with its bounds
+    ("scene-overlap-joins", "scene/sc_scene_color.c",
+     "        while (c->npairs && j < m &&", "        while (0 && j < m &&"),
+    ("scene-overlap-sum", "core/sc_color_ray.c", "        Q[k] += q[k];", "        Q[k] = q[k];"),
+    ("scene-overlap-qlo", "core/sc_color_ray.c", "    *qlo += m->qlo;", "    *qlo += 0;"),
     # scene sessions in colour: the journal kept, the colour updated, the
     # changed patches' bounds refreshed
     ("scene-session-color-journal", "scene/sc_scene_session.c",
