@@ -12,7 +12,7 @@ int cli_scene_render(const cli_view *v, const char *scene, const char *store, si
                      sc_ray_setup setup);
 
 /* render --scene F --colormap M: emission and absorption through the
- * patches (a transfer function; patches may touch, not overlap). */
+ * patches (a transfer function; where patches overlap, their q adds). */
 struct cli_color;
 int cli_scene_render_color(const cli_view *v, const char *scene, const struct cli_color *c,
                            sc_ray_setup setup);

@@ -27,7 +27,7 @@ static const char HELP[] =
     "Scene (several placed patches, docs/scenes.md):\n"
     "  --scene FILE.json        render a scene instead of --coeffs; with --store,\n"
     "                           a scene store made by 'preprocess --scene'; with\n"
-    "                           --colormap, in colour (patches may touch, not overlap)\n"
+    "                           --colormap, in colour (where patches overlap, q adds)\n"
     "  --ray-setup auto|plain|embree\n"
     "                           how rays find their patches (auto: Embree from 8\n"
     "                           patches on, when built with it)\n"

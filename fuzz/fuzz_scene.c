@@ -3,7 +3,7 @@
  * loads a scene or fails with a message naming the file.  A scene that
  * loads is rendered in colour at 4x4 (its patches' placements as the
  * bytes made them): finite pixels with alpha in [0, 1], or a refusal
- * with a message (overlapping patches, a camera that cannot frame it).
+ * with a message (a camera that cannot frame it).
  * One it renders is also a storeless scene session in colour: after a
  * brush placed by the bytes, its colour is sc_scene_render_color of its
  * coefficients, to the bit. */

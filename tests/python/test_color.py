@@ -126,14 +126,16 @@ def test_linear_ramp_through_kinks_against_mpmath(sigma, tol):
     assert e <= err[5, 5] + 1e-16, (e, err[5, 5])
 
 
-def mp_pixel(P, o, d, ch, sigma, tf_q, tf_rgb, dps=30):
+def mp_pixel(P, o, d, ch, sigma, tf_q, tf_rgb, dps=30, parts=None):
     """The pixel by mpmath: q per knot segment as its exact polynomial
     (degree 9, through 10 Chebyshev points of SciPy's q), tau exact from
     it, the emission by mpmath.quad split at every crossing of a control
-    value. Colour R, G, B (no background)."""
+    value. Colour R, G, B (no background). parts: [(P, o), ...], cubic
+    patches on valid domains whose q add (each o the ray's origin in its
+    own coordinates), in place of the one (P, o); ch spans them all."""
     mp.mp.dps = dps
-    n, order = P.shape, (4, 4, 4)
-    pts = ref.breakpoints(o, d, ch[0], ch[1])
+    parts = parts or [(P, o)]
+    pts = sorted(set().union(*(ref.breakpoints(po, d, ch[0], ch[1]) for _, po in parts)))
     tau = mp.mpf(0)
     out = [mp.mpf(0)] * 3
     nodes = np.cos(np.pi * (np.arange(10) + 0.5) / 10)
@@ -151,8 +153,13 @@ def mp_pixel(P, o, d, ch, sigma, tf_q, tf_rgb, dps=30):
         if not s1 > s0:
             continue
         s = 0.5 * (s0 + s1) + 0.5 * (s1 - s0) * nodes
-        B = [ref.design(o[k] + s * d[k], n[k], order[k]) for k in range(3)]
-        qs = np.einsum("ijk,pi,pj,pk->p", P, B[0], B[1], B[2])
+        qs = np.zeros_like(s)
+        for Pp, po in parts:  # (a piece is inside or outside each domain)
+            lo, hi = ref.domain_box(Pp.shape, (4, 4, 4), "valid")
+            mid = np.array(po) + 0.5 * (s0 + s1) * np.array(d)
+            if np.all((lo <= mid) & (mid <= hi)):
+                B = [ref.design(po[k] + s * d[k], Pp.shape[k], 4) for k in range(3)]
+                qs = qs + np.einsum("ijk,pi,pj,pk->p", Pp, B[0], B[1], B[2])
         if not np.any(qs):  # zero at 10 points: q is 0 on the segment
             continue
         # the degree-9 polynomial in x in [-1, 1] through them, in mpmath

@@ -1,7 +1,9 @@
 """Scenes in colour: two touching patches of random coefficients against
 mpmath along sampled rays (the light of the nearer patch, then the farther
 one's dimmed by the nearer one's depth), the mirrored view differs, the CLI
-equals the binding, and overlapping patches or colour volumes are refused."""
+equals the binding, colour volumes are refused; two overlapping patches
+(q adds, knots of each cutting the other's) against mpmath; coloured
+scene sessions after edits."""
 import json
 import math
 
@@ -106,15 +108,59 @@ def test_cli_scene_colour_equals_binding_and_refusals(tmp_path):
     assert r.returncode == 2 and "takes --colormap" in r.stderr, r.stderr
     r = run(*flags, "--iso", "50", "--out", tmp_path / "x.exr")
     assert r.returncode == 2 and "--colormap" in r.stderr
+    assert not (tmp_path / "x.exr").exists()
+    # overlapping patches render (q adds there), the CLI as the binding
     over = json.loads((tmp_path / "two.json").read_text())
     over["patches"][1]["placement"][3] = 1.0  # b's domain from x = 4: inside a's
     (tmp_path / "over.json").write_text(json.dumps(over))
-    r = run("render", "--scene", tmp_path / "over.json", "--colormap", "ct", "--out",
-            tmp_path / "x.exr")
-    assert r.returncode == 2 and "patches 0 and 1 overlap" in r.stderr, r.stderr
-    assert not (tmp_path / "x.exr").exists()
-    with pytest.raises(sc.Error, match="overlap"):
-        sc.Scene(tmp_path / "over.json").render_color(cam, colormap="ct")
+    run_ok("render", "--scene", tmp_path / "over.json", "--dir", "1,0.3,0.2", "--size", "24x20",
+           "--colormap", "ct", "--sigma", SIGMA, "--out", tmp_path / "over.exr")
+    oscene = sc.Scene(tmp_path / "over.json")
+    ocam = oscene.camera(24, 20, dir=(1, 0.3, 0.2))
+    oimg, _ = oscene.render_color(ocam, colormap="ct", sigma=SIGMA)
+    och = channels(tmp_path / "over.exr")
+    for k, name in enumerate("RGBA"):
+        assert np.abs(och[name] - oimg[..., k]).max() < 1e-6
+    assert (oimg[..., 3] > 0.3).sum() > 50
+
+
+def test_overlapping_patches_against_mpmath():
+    """Patch b placed half a cell off a's knots in x and y, overlapping a on
+    x in [3.5, 5]: where both hold a point their q add, on pieces cut at
+    both meshes' knots. Rays through the overlap against mpmath."""
+    rng = np.random.default_rng(23)
+    A = 20 + 60 * rng.uniform(size=(8, 7, 7))
+    B = 30 + 50 * rng.uniform(size=(7, 7, 7))
+    ta, tb = np.array([-3.0, -3, -3]), np.array([0.5, -2.5, -3])
+
+    def pl(t):
+        return [1, 0, 0, t[0], 0, 1, 0, t[1], 0, 0, 1, t[2]]
+    scene = sc.Scene([sc.Volume(A, 4, "valid", pl(ta)), sc.Volume(B, 4, "valid", pl(tb))])
+    q, rgb, _ = sc.transfer("viridis", np.concatenate([A.ravel(), B.ravel()]), 20, 140)
+    cam = scene.camera(24, 20, dir=(1, 0.3, 0.2))
+    bg, tol = (0.1, 0.0, 0.3), 1e-8
+    img, err = scene.render_color(cam, colormap="viridis", value_range=(20, 140), sigma=SIGMA,
+                                  tol=tol, background=bg, ray_setup="plain")
+    checked = 0
+    for col, row in ((12, 10), (9, 11), (15, 8)):
+        o, d, smin = cam.ray(col, row)
+        spans = []
+        for P, t in ((A, ta), (B, tb)):
+            lo, hi = ref.domain_box(P.shape, (4, 4, 4), "valid")
+            spans.append(ref.clip(lo, hi, np.array(o) - t, d, smin))
+        if None in spans or min(spans[0][1], spans[1][1]) - max(spans[0][0], spans[1][0]) < 0.3:
+            continue  # not through the overlap
+        ch = (min(spans[0][0], spans[1][0]), max(spans[0][1], spans[1][1]))
+        light, tau = mp_pixel(None, None, d, ch, SIGMA, q, rgb,
+                              parts=[(A, np.array(o) - ta), (B, np.array(o) - tb)])
+        want = np.array(light) + np.array(bg) * math.exp(-SIGMA * tau)
+        got = img[row, col]
+        assert abs(got[3] - (1 - math.exp(-SIGMA * tau))) < 1e-13
+        assert np.abs(got[:3] - want).max() <= 2 * tol * np.abs(want).max() + 1e-15, \
+            (col, row, got, want)
+        assert np.abs(got[:3] - want).max() <= 10 * err[row, col] + 1e-15
+        checked += 1
+    assert checked >= 2
 
 
 def test_scene_session_in_colour_follows_edits():

@@ -996,7 +996,8 @@ class Scene:
         """Emission and absorption through the patches, as render_color()
         (a transfer function: see transfer(); a built-in one over all
         patches' values unless value_range): each ray's chords in the
-        patches front to back. Patches may touch but not overlap."""
+        patches front to back. Where patches overlap their q adds, and the
+        colour is the map of the sum."""
         info = camera.info
         h, w = info["height"], info["width"]
         lo, hi = value_range if value_range is not None else (None, None)
@@ -1102,7 +1103,7 @@ class SceneSession(_Sculpting):
         options; a built-in map spans the patches' current values unless
         value_range); each edit and brush integrates again, whole, the rays
         whose tau it changed, so color_image() equals Scene.render_color of
-        the current coefficients. Patches may touch but not overlap. On
+        the current coefficients (overlapping patches: q adds). On
         failure the colour the session had stays; set_color(None) turns it
         off."""
         if colormap is None:

@@ -105,8 +105,8 @@ impl Scene {
 
     /// Emission-absorption render through the patches ([`render_color`]'s
     /// model and outputs): each ray's chords front to back, each from the
-    /// light the nearer ones left.  Patches may touch but not overlap (an
-    /// error naming two that do).
+    /// light the nearer ones left.  Where patches overlap their q adds,
+    /// and the colour is the map of the sum.
     pub fn render_color(&self, cam: &Camera, tf: &Transfer, o: &ColorOptions, setup: RaySetup)
                         -> Result<(Vec<f64>, Vec<f64>)> {
         color_images(cam, tf, o, |co, rgba, err| {
@@ -313,8 +313,8 @@ impl<'s> SceneSession<'s> {
     /// Keep a coloured image of the view as well ([`Scene::render_color`]'s
     /// model): each edit and brush integrates again, whole, the rays whose
     /// tau it changed, so [`SceneSession::color`] equals
-    /// [`Scene::render_color`] of the current coefficients.  Patches may
-    /// touch but not overlap; on failure the colour the session had stays.
+    /// [`Scene::render_color`] of the current coefficients (overlapping
+    /// patches: q adds).  On failure the colour the session had stays.
     /// None turns it off.  The transfer function is copied.
     pub fn set_color(&mut self, color: Option<(&Transfer, &ColorOptions)>) -> Result<()> {
         match color {

@@ -175,11 +175,21 @@ fn scene_in_colour_front_to_back() {
         assert!((rgba[c + 3] - (1.0 - ea * eb)).abs() < 1e-13);
         assert!(err[4 * 9 + 4] < 1e-10);
     }
-    // overlapping patches are refused, naming them
+    // a third slab (q = 5) over x in [1.5, 4.5] overlaps both: q adds, four
+    // zones along x of q = 2, 7, 13 (past the map's end: blue) and 8
     s.add(&slab(&five, 1.5)).unwrap();
-    let cam = s.camera(&CameraSpec { width: 4, height: 4, ..Default::default() }).unwrap();
-    let e = s.render_color(&cam, &tf, &o, RaySetup::Plain).unwrap_err();
-    assert!(e.message.contains("patches 0 and 2 overlap"), "{}", e.message);
+    let spec = CameraSpec { width: 9, height: 9, dir: Some([1.0, 0.0, 0.0]), ..Default::default() };
+    let cam = s.camera(&spec).unwrap();
+    let (rgba, _) = s.render_color(&cam, &tf, &o, RaySetup::Plain).unwrap();
+    let (mut red, mut t) = (0.0, 1.0);
+    for q in [2.0f64, 7.0, 13.0, 8.0] {
+        let e = (-0.1 * q * 1.5).exp();
+        red += t * (1.0 - q.min(10.0) / 10.0) * (1.0 - e);
+        t *= e;
+    }
+    let c = 4 * (4 * 9 + 4);
+    assert!((rgba[c] - red).abs() < 1e-12, "{} vs {}", rgba[c], red);
+    assert!((rgba[c + 3] - (1.0 - t)).abs() < 1e-13);
 }
 
 #[test]
