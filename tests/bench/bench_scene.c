@@ -14,7 +14,8 @@
  *       threads) as one volume (its default path, the cell sweep, and
  *       its ray path, which a scene's rays take) and as a scene of two
  *       patches split at a knot (touching at x = 60): times, ratios, and
- *       the largest difference against the two estimates */
+ *       the largest difference against the two estimates; then the body
+ *       at 100^3 alone and with the caption placed on it (overlapping) */
 #include "demo_scene.h"
 #include "sc_cellcast.h"
 #include "sc_color.h"
@@ -403,6 +404,42 @@ static int color(int runs)
     printf("  two patches (scene, rays)   %8.3f s   %.2f x rays, %.2f x default\n", ms,
            ms / mr, ms / mv);
     printf("  largest difference %.3g; at most %.3g of the two estimates' sum\n", worst, over);
+    /* overlapping: the body and the caption placed on it (the caption's q
+     * adds to the body's where they overlap) against the body alone */
+    sc_scene *both = NULL, *alone = NULL;
+    sc_scene_create(ctx, &both);
+    sc_scene_create(ctx, &alone);
+    two_patches(both, 1);
+    sc_volume_desc bd;
+    sc_volume_get_desc(sc_scene_patch(both, 0), &bd);
+    if (sc_scene_add_patch(alone, &bd, NULL) != SC_OK)
+        die(ctx, "body");
+    sc_camera *cam2 = NULL;
+    if (sc_scene_camera(both, &cd, &cam2) != SC_OK)
+        die(ctx, "camera");
+    double *tb = malloc(sizeof *tb * runs), *tc = malloc(sizeof *tc * runs);
+    for (int r = 0; r < runs; r++) {
+        double t0 = now();
+        if (sc_scene_render_color(alone, cam2, &o, SC_RAY_SETUP_AUTO, a, ea) != SC_OK)
+            die(ctx, "body colour");
+        tb[r] = now() - t0;
+        t0 = now();
+        if (sc_scene_render_color(both, cam2, &o, SC_RAY_SETUP_AUTO, b, eb) != SC_OK)
+            die(ctx, "body + caption colour");
+        tc[r] = now() - t0;
+    }
+    size_t differ = 0;
+    for (size_t p = 0; p < np; p++)
+        differ += fabs(a[4 * p + 3] - b[4 * p + 3]) > 1e-12;
+    double mb = median(tb, runs), mc = median(tc, runs);
+    printf("overlapping: body 100^3 + caption 60x20x10 placed on it, same map and camera\n");
+    printf("  body alone (scene)          %8.3f s\n", mb);
+    printf("  body + caption (overlap)    %8.3f s   %.2f x the body's; %zu pixels see the caption\n",
+           mc, mc / mb, differ);
+    free(tb), free(tc);
+    sc_camera_destroy(cam2);
+    sc_scene_destroy(both);
+    sc_scene_destroy(alone);
     free(a), free(b), free(ea), free(eb), free(tv), free(ts), free(tr), free(P);
     sc_camera_destroy(cam);
     sc_scene_destroy(s);
