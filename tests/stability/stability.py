@@ -400,6 +400,44 @@ def color_scenes():
                      max(0.0, float(np.abs(got - want).max() - err[4, 4])), 1e-15, kind="abs")
 
 
+def color_overlaps():
+    """A row of overlapping slabs (each 3 long, one every 1.5, so every
+    point past the first half-slab is in two of them, their q adding):
+    the chords form one group of 40 along the centre ray, against the
+    closed form over the zones in mpmath, thin and dense, from both ends."""
+    sc = binding()
+    import mpmath as mp  # noqa: PLC0415
+    if not sc.have_scenes:
+        return
+    tq = [[0, 1, 0, 0], [100, 0, 0, 1]]  # red at 0 to blue at 100
+    n = 40
+    values = [10.0 + 80.0 * (k % 2) for k in range(n)]
+    vols = [sc.Volume(np.full((6, 6, 6), v), 4, "valid",
+                      [1, 0, 0, 1.5 * k - 3, 0, 1, 0, -3, 0, 0, 1, -3])
+            for k, v in enumerate(values)]
+    scene = sc.Scene(vols)
+    zones = [values[0]] + [values[k - 1] + values[k] for k in range(1, n)] + [values[-1]]
+    bg = (0.2, 0.1, 0.05)
+    for sigma in (0.002, 0.5):
+        for side in (1, -1):
+            cam = scene.camera(8, 8, dir=(side, 0, 0))
+            img, err = scene.render_color(cam, colormap=tq, sigma=sigma, tol=1e-10,
+                                          background=bg, ray_setup="plain")
+            mp.mp.dps = 40
+            want, T = [mp.mpf(0)] * 3, mp.mpf(1)
+            for v in (zones if side == 1 else zones[::-1]):
+                E = mp.exp(-mp.mpf(sigma) * v * mp.mpf(1.5))
+                c = [mp.mpf(1) - mp.mpf(v) / 100, mp.mpf(0), mp.mpf(v) / 100]
+                want = [w + T * ci * (1 - E) for w, ci in zip(want, c)]
+                T *= E
+            want = [float(w + T * b) for w, b in zip(want, bg)]
+            got = img[4, 4, :3]
+            label = "through" if sigma < 0.01 else "stopping early"
+            case("color scenes", f"{n} overlapping slabs (q adds), sigma {sigma} ({label}), from "
+                 f"the {'front' if side == 1 else 'back'}: max abs(I - closed form)", 0.0,
+                 float(np.abs(got - want).max()), 1e-12, kind="abs")
+
+
 def partitions():
     """tau is additive over any partition of D into cells: the chunks'
     sub-volumes (with the order - 1 coefficients before each), placed where
@@ -467,6 +505,7 @@ def main():
     undo(tmp)
     color_sessions()
     color_scenes()
+    color_overlaps()
     partitions()
     write(a.out)
     bad = [r for r in rows if not r[7]]
