@@ -475,3 +475,16 @@ sc_status sc__render_color_path(const sc_volume *vol, const sc_camera *cam,
     sc__color_field_free(&f);
     return st;
 }
+
+void sc__color_rect_copy(const double *all_rgba, const double *all_err, int32_t w,
+                         const sc_rect *r, double *rgba, double *err)
+{
+    int32_t rw = r->x1 - r->x0;
+    for (int32_t row = r->y0; row < r->y1; row++) {
+        size_t from = (size_t)row * w + r->x0, to = (size_t)(row - r->y0) * rw;
+        if (rgba)
+            memcpy(rgba + 4 * to, all_rgba + 4 * from, 4 * (size_t)rw * sizeof(double));
+        if (err)
+            memcpy(err + to, all_err + from, (size_t)rw * sizeof(double));
+    }
+}

@@ -54,6 +54,11 @@ static inline int sc__color_pos(const sc__color_field *f, size_t ci)
     return (int)((f->pos[ci >> 6] >> (ci & 63)) & 1);
 }
 
+/* Rectangle r (inside an image w wide) of a coloured image's planes
+ * (all_rgba: 4 a pixel; all_err) into rgba and err (either may be NULL),
+ * rows of r's width. */
+void sc__color_rect_copy(const double *all_rgba, const double *all_err, int32_t w,
+                         const sc_rect *r, double *rgba, double *err);
 /* Check opts and build the bounds (own: copy the transfer function). */
 sc_status sc__color_field_make(const sc_volume *vol, const sc_color_opts *opts, int own,
                                sc__color_field *f);

@@ -13,6 +13,7 @@
  * coefficients as the sessions edit them. */
 #include "splinecast_scene.h"
 
+#include "sc_color.h"
 #include "sc_internal.h"
 #include "sc_scene_internal.h"
 #include "sc_session_internal.h"
@@ -143,13 +144,6 @@ sc_status sc__scene_session_color_read(const sc__scene_session_color *sc, const 
     sc_status st = sc__rect_in(sc->ctx, "scene session color", rect, sc->w, sc->h, &r);
     if (st != SC_OK)
         return st;
-    int32_t rw = r.x1 - r.x0;
-    for (int32_t row = r.y0; row < r.y1; row++) {
-        size_t from = (size_t)row * sc->w + r.x0, to = (size_t)(row - r.y0) * rw;
-        if (rgba)
-            memcpy(rgba + 4 * to, sc->rgba + 4 * from, 4 * (size_t)rw * sizeof(double));
-        if (err)
-            memcpy(err + to, sc->err + from, (size_t)rw * sizeof(double));
-    }
+    sc__color_rect_copy(sc->rgba, sc->err, sc->w, &r, rgba, err);
     return SC_OK;
 }

@@ -222,13 +222,6 @@ sc_status sc_session_view_color(const sc_session *s, int view, const sc_rect *re
     sc_status st = sc__rect_in(s->ctx, "session color", rect, v->w, v->h, &r);
     if (st != SC_OK)
         return st;
-    int32_t rw = r.x1 - r.x0;
-    for (int32_t row = r.y0; row < r.y1; row++) {
-        size_t from = (size_t)row * v->w + r.x0, to = (size_t)(row - r.y0) * rw;
-        if (rgba)
-            memcpy(rgba + 4 * to, s->color->rgba[view] + 4 * from, 4 * (size_t)rw * sizeof(double));
-        if (err)
-            memcpy(err + to, s->color->err[view] + from, (size_t)rw * sizeof(double));
-    }
+    sc__color_rect_copy(s->color->rgba[view], s->color->err[view], v->w, &r, rgba, err);
     return SC_OK;
 }

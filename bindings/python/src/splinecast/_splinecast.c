@@ -984,6 +984,54 @@ static void emission_release(emission *e)
         PyBuffer_Release(&e->rgb);
 }
 
+/* set_color(sigma, tol, background, tf_q, tf_rgb, opacity, colour
+ * volumes, threads, max_pieces) into co, the buffers it borrows in em;
+ * a scene's has no colour volumes and takes a transfer function. */
+static int set_color_parse(PyObject *args, int scene, sc_color_opts *co, emission *em)
+{
+    sc_color_opts_init(co);
+    PyObject *tfq, *tfrgb, *cvols = Py_None;
+    double opacity;
+    long long pieces;
+    int ok = scene ? PyArg_ParseTuple(args, "dd(ddd)OOdiL", &co->sigma, &co->tol,
+                                      &co->background[0], &co->background[1],
+                                      &co->background[2], &tfq, &tfrgb, &opacity, &co->threads,
+                                      &pieces)
+                   : PyArg_ParseTuple(args, "dd(ddd)OOdOiL", &co->sigma, &co->tol,
+                                      &co->background[0], &co->background[1],
+                                      &co->background[2], &tfq, &tfrgb, &opacity, &cvols,
+                                      &co->threads, &pieces);
+    if (!ok)
+        return 0;
+    co->max_pieces = pieces;
+    if (scene && tfq == Py_None) {
+        PyErr_SetString(PyExc_ValueError, "a scene in colour takes a transfer function");
+        return 0;
+    }
+    return emission_parse(tfq, tfrgb, opacity, cvols, co, em);
+}
+
+/* A coloured image's rectangle read by fn into new (rgba, err) bytes. */
+typedef sc_status (*color_read_fn)(const void *what, int view, const sc_rect *r, double *rgba,
+                                   double *err);
+
+static PyObject *color_rect(sc_context *ctx, color_read_fn fn, const void *what, int view,
+                            const sc_rect *r)
+{
+    size_t n = rect_pixels(r);
+    PyObject *rgba, *err;
+    if (!new_bytes_pair(n * 32, n * 8, &rgba, &err))
+        return NULL;
+    sc_status st = fn(what, view, r, (double *)PyBytes_AS_STRING(rgba),
+                      (double *)PyBytes_AS_STRING(err));
+    if (st != SC_OK) {
+        Py_DECREF(rgba);
+        Py_DECREF(err);
+        return raise_ctx(ctx, st);
+    }
+    return Py_BuildValue("(NN)", rgba, err);
+}
+
 /* A coloured render of what (a volume or a scene, through fn) into new
  * (rgba bytes, err bytes), the GIL released; em released.  busy (may be
  * NULL) counts the call in flight on its object. */
@@ -1949,17 +1997,8 @@ static PyObject *session_set_color_locked(Session *o, PyObject *args)
         Py_RETURN_NONE;
     }
     sc_color_opts co;
-    sc_color_opts_init(&co);
-    PyObject *tfq, *tfrgb, *cvols;
-    double opacity;
-    long long pieces;
-    if (!PyArg_ParseTuple(args, "dd(ddd)OOdOiL", &co.sigma, &co.tol, &co.background[0],
-                          &co.background[1], &co.background[2], &tfq, &tfrgb, &opacity, &cvols,
-                          &co.threads, &pieces))
-        return NULL;
-    co.max_pieces = pieces;
     emission em;
-    if (!emission_parse(tfq, tfrgb, opacity, cvols, &co, &em))
+    if (!set_color_parse(args, 0, &co, &em))
         return NULL;
     sc_status st;
     Py_BEGIN_ALLOW_THREADS
@@ -1971,6 +2010,12 @@ static PyObject *session_set_color_locked(Session *o, PyObject *args)
     Py_RETURN_NONE;
 }
 
+static sc_status session_color_read(const void *s, int view, const sc_rect *r, double *rgba,
+                                    double *err)
+{
+    return sc_session_view_color(s, view, r, rgba, err);
+}
+
 /* color(view, (x0, y0, x1, y1)) -> (rgba, err) bytes of the rectangle. */
 static PyObject *session_color_locked(Session *o, PyObject *args)
 {
@@ -1979,18 +2024,7 @@ static PyObject *session_color_locked(Session *o, PyObject *args)
     if (!PyArg_ParseTuple(args, "i(iiii)", &view, &r.x0, &r.y0, &r.x1, &r.y1) ||
         !session_open(o))
         return NULL;
-    size_t n = rect_pixels(&r);
-    PyObject *rgba, *err;
-    if (!new_bytes_pair(n * 32, n * 8, &rgba, &err))
-        return NULL;
-    sc_status st = sc_session_view_color(o->s, view, &r, (double *)PyBytes_AS_STRING(rgba),
-                                         (double *)PyBytes_AS_STRING(err));
-    if (st != SC_OK) {
-        Py_DECREF(rgba);
-        Py_DECREF(err);
-        return raise_ctx(o->ctx, st);
-    }
-    return Py_BuildValue("(NN)", rgba, err);
+    return color_rect(o->ctx, session_color_read, o->s, view, &r);
 }
 
 static PyObject *session_set_history_locked(Session *o, PyObject *args)
@@ -2814,21 +2848,8 @@ static PyObject *scene_session_set_color_locked(SceneSession *o, PyObject *args)
         Py_RETURN_NONE;
     }
     sc_color_opts co;
-    sc_color_opts_init(&co);
-    PyObject *tfq, *tfrgb;
-    double opacity;
-    long long pieces;
-    if (!PyArg_ParseTuple(args, "dd(ddd)OOdiL", &co.sigma, &co.tol, &co.background[0],
-                          &co.background[1], &co.background[2], &tfq, &tfrgb, &opacity,
-                          &co.threads, &pieces))
-        return NULL;
-    co.max_pieces = pieces;
     emission em;
-    if (tfq == Py_None) {
-        PyErr_SetString(PyExc_ValueError, "a scene in colour takes a transfer function");
-        return NULL;
-    }
-    if (!emission_parse(tfq, tfrgb, opacity, Py_None, &co, &em))
+    if (!set_color_parse(args, 1, &co, &em))
         return NULL;
     sc_status st;
     Py_BEGIN_ALLOW_THREADS
@@ -2840,24 +2861,20 @@ static PyObject *scene_session_set_color_locked(SceneSession *o, PyObject *args)
     Py_RETURN_NONE;
 }
 
+static sc_status scene_session_color_read(const void *s, int view, const sc_rect *r,
+                                          double *rgba, double *err)
+{
+    (void)view;
+    return sc_scene_session_color(s, r, rgba, err);
+}
+
 /* color((x0, y0, x1, y1)) -> (rgba, err) bytes of the rectangle. */
 static PyObject *scene_session_color_locked(SceneSession *o, PyObject *args)
 {
     sc_rect r;
     if (!PyArg_ParseTuple(args, "(iiii)", &r.x0, &r.y0, &r.x1, &r.y1) || !scene_session_open(o))
         return NULL;
-    size_t n = rect_pixels(&r);
-    PyObject *rgba, *err;
-    if (!new_bytes_pair(n * 32, n * 8, &rgba, &err))
-        return NULL;
-    sc_status st = sc_scene_session_color(o->s, &r, (double *)PyBytes_AS_STRING(rgba),
-                                          (double *)PyBytes_AS_STRING(err));
-    if (st != SC_OK) {
-        Py_DECREF(rgba);
-        Py_DECREF(err);
-        return raise_ctx(o->ctx, st);
-    }
-    return Py_BuildValue("(NN)", rgba, err);
+    return color_rect(o->ctx, scene_session_color_read, o->s, 0, &r);
 }
 
 static PyObject *scene_session_set_progress_locked(SceneSession *o, PyObject *fn)
