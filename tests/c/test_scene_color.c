@@ -30,6 +30,22 @@ static void add_slab(sc_scene *s, double v, double x0)
     CHECK_OK(sc_scene_add_patch(s, &d, NULL));
 }
 
+/* The closed forms' options: the map red (q = 0) to blue (q = 10),
+ * tolerance 1e-10, a background of (0.25, 0.5, 0.125). */
+static const double red_blue_q[2] = {0, 10}, red_blue_rgb[6] = {1, 0, 0, 0, 0, 1};
+static const sc_transfer red_blue = {2, red_blue_q, red_blue_rgb, 1.0};
+
+static sc_color_opts red_to_blue(double sigma)
+{
+    sc_color_opts o;
+    sc_color_opts_init(&o);
+    o.transfer = &red_blue;
+    o.sigma = sigma;
+    o.tol = 1e-10;
+    o.background[0] = 0.25, o.background[1] = 0.5, o.background[2] = 0.125;
+    return o;
+}
+
 /* Light through slab a (q = 2, red end of the map) then b (q = 8, blue
  * end), each 3 long: I = c_a (1 - E_a) + E_a c_b (1 - E_b) + B E_a E_b,
  * E = exp(-sigma q 3); seen from the other side, b first. */
@@ -40,14 +56,8 @@ void test_scene_color_closed_form(void)
     CHECK_OK(sc_scene_create(ctx, &s));
     add_slab(s, 2, 0);
     add_slab(s, 8, 3);
-    const double tq[2] = {0, 10}, trgb[6] = {1, 0, 0, 0, 0, 1}, sigma = 0.1;
-    sc_transfer tf = {2, tq, trgb, 1.0};
-    sc_color_opts o;
-    sc_color_opts_init(&o);
-    o.transfer = &tf;
-    o.sigma = sigma;
-    o.tol = 1e-10;
-    o.background[0] = 0.25, o.background[1] = 0.5, o.background[2] = 0.125;
+    const double sigma = 0.1;
+    sc_color_opts o = red_to_blue(sigma);
     const double ca[3] = {0.8, 0, 0.2}, cb[3] = {0.2, 0, 0.8}; /* the map at 2 and 8 */
     const double Ea = exp(-sigma * 2 * 3), Eb = exp(-sigma * 8 * 3);
     int inside = 0, outside = 0;
@@ -305,14 +315,8 @@ static double zones(const double *q, const double *len, int n, double sigma, con
 void test_scene_color_overlap_closed_form(void)
 {
     sc_context *ctx = sc_context_create(NULL);
-    const double tq[2] = {0, 10}, trgb[6] = {1, 0, 0, 0, 0, 1}, sigma = 0.1;
-    sc_transfer tf = {2, tq, trgb, 1.0};
-    sc_color_opts o;
-    sc_color_opts_init(&o);
-    o.transfer = &tf;
-    o.sigma = sigma;
-    o.tol = 1e-10;
-    o.background[0] = 0.25, o.background[1] = 0.5, o.background[2] = 0.125;
+    const double sigma = 0.1;
+    sc_color_opts o = red_to_blue(sigma);
     sc_scene *s = NULL;
     CHECK_OK(sc_scene_create(ctx, &s));
     add_slab(s, 2, 0);

@@ -19,6 +19,11 @@ pytestmark = pytest.mark.skipif(not sc.have_scenes, reason="built without scenes
 SIGMA = 0.012
 
 
+def pl(t):
+    """The placement translating a patch by t."""
+    return [1, 0, 0, t[0], 0, 1, 0, t[1], 0, 0, 1, t[2]]
+
+
 def two_touching(tmp_path=None):
     """Patch a's domain at world [0, 5] x [0, 4] x [0, 4], patch b's at
     [5, 9] x [0, 4] x [0, 4] (translations only): they share the face x = 5."""
@@ -26,9 +31,6 @@ def two_touching(tmp_path=None):
     A = 20 + 60 * rng.uniform(size=(8, 7, 7))
     B = 30 + 50 * rng.uniform(size=(7, 7, 7))
     ta, tb = np.array([-3.0, -3, -3]), np.array([2.0, -3, -3])
-
-    def pl(t):
-        return [1, 0, 0, t[0], 0, 1, 0, t[1], 0, 0, 1, t[2]]
     if tmp_path is not None:
         np.save(tmp_path / "a.npy", A)
         np.save(tmp_path / "b.npy", B)
@@ -132,9 +134,6 @@ def test_overlapping_patches_against_mpmath():
     A = 20 + 60 * rng.uniform(size=(8, 7, 7))
     B = 30 + 50 * rng.uniform(size=(7, 7, 7))
     ta, tb = np.array([-3.0, -3, -3]), np.array([0.5, -2.5, -3])
-
-    def pl(t):
-        return [1, 0, 0, t[0], 0, 1, 0, t[1], 0, 0, 1, t[2]]
     scene = sc.Scene([sc.Volume(A, 4, "valid", pl(ta)), sc.Volume(B, 4, "valid", pl(tb))])
     q, rgb, _ = sc.transfer("viridis", np.concatenate([A.ravel(), B.ravel()]), 20, 140)
     cam = scene.camera(24, 20, dir=(1, 0.3, 0.2))
