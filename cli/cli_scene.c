@@ -328,6 +328,17 @@ static sc_status scene_image(void *s, int view, sc_image *img)
     return sc_scene_session_image(s, img);
 }
 
+static sc_status scene_set_color(void *s, const sc_color_opts *opts)
+{
+    return sc_scene_session_set_color(s, opts);
+}
+
+static sc_status scene_color(void *s, int view, double *rgba, double *err)
+{
+    (void)view; /* (one view) */
+    return sc_scene_session_color(s, NULL, rgba, err);
+}
+
 int cli_scene_sculpt(cli_view *v, const char *scene_path, const cli_sculpt_args *a)
 {
     sc_context *ctx = sc_context_create(NULL);
@@ -344,6 +355,8 @@ int cli_scene_sculpt(cli_view *v, const char *scene_path, const cli_sculpt_args 
     const char **in = NULL;
     size_t nin = 0;
     double *lat = NULL, *all = NULL;
+    cli_transfer tf;
+    memset(&tf, 0, sizeof tf);
     if (scene_and_camera(ctx, v, scene_path, a->store, a->mem, &scene, &store, &cam) != SC_OK)
         goto report;
     int np = sc_scene_patch_count(scene);
@@ -384,9 +397,26 @@ int cli_scene_sculpt(cli_view *v, const char *scene_path, const cli_sculpt_args 
         goto done;
     size_t nlat = 0;
     static const char *const no_suffix[1] = {""};
-    sculpt_target t = {s, scene_apply, scene_views, scene_image};
+    sculpt_target t = {s, scene_apply, scene_views, scene_image, scene_set_color, scene_color};
+    sc_color_opts co;
+    if (a->color) { /* a transfer function over every patch's values */
+        size_t n;
+        if (!(all = scene_values(scene, &n)))
+            goto done;
+        if (!cli_transfer_make(a->color, all, n, &tf)) {
+            rc = CLI_USAGE;
+            goto done;
+        }
+        free(all);
+        all = NULL;
+        sc_color_opts_init(&co);
+        co.transfer = &tf.tf;
+        co.tol = a->color->tol;
+        co.threads = v->threads;
+        memcpy(co.background, a->color->background, sizeof co.background);
+    }
     rc = sculpt_run(ctx, "sculpt", &t, &sc, sculpt_outputs_frame_dir(&outs), a->png, v, no_suffix,
-                    lat, &nlat);
+                    a->color ? &co : NULL, lat, &nlat);
     if (rc == CLI_OK && a->out_coeffs) {
         /* one array in the global numbering: the patches one after another */
         size_t total = 0, count = 0;
@@ -422,6 +452,7 @@ report:
 done:
     if (rc != CLI_OK)
         sculpt_outputs_abort(&outs);
+    cli_transfer_free(&tf);
     free(in);
     free(all);
     free(lat);

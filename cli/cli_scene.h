@@ -36,6 +36,7 @@ typedef struct cli_sculpt_args {
     size_t mem;
     int stats, png;
     sc_session_opts opts;
+    const struct cli_color *color; /* --colormap (NULL: none) */
 } cli_sculpt_args;
 int cli_scene_sculpt(cli_view *v, const char *scene, const cli_sculpt_args *a);
 

@@ -160,8 +160,8 @@ static int demo_sculpt(sc_context *ctx, const char *dir, cli_view *v, sc_volume 
     t0 = cli_now();
     static const char *const no_suffix[1] = {""};
     sculpt_target t = sculpt_session_target(ses);
-    rc = sculpt_run(ctx, "demo", &t, &sc, sculpt_outputs_frame_dir(&outs), 1, v, no_suffix, lat,
-                    &nlat);
+    rc = sculpt_run(ctx, "demo", &t, &sc, sculpt_outputs_frame_dir(&outs), 1, v, no_suffix, NULL,
+                    lat, &nlat);
     double t_all = cli_now() - t0;
     if (rc == CLI_OK && !sculpt_outputs_commit(&outs, "demo"))
         rc = CLI_FAIL;

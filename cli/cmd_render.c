@@ -141,7 +141,7 @@ int cli_cmd_render(int argc, char **argv)
     cli_view v;
     cli_view_init(&v, "render", CLI_GROUPS_ALL);
     cli_color color;
-    cli_color_init(&color);
+    cli_color_init(&color, "render");
     const char *store = NULL, *as_axis = NULL, *as_map = NULL, *scene = NULL;
     sc_ray_setup setup = SC_RAY_SETUP_AUTO;
     size_t mem = 0; /* the library default: min(store size, RAM / 4) */

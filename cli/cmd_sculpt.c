@@ -8,6 +8,7 @@
 #include "sculpt_outputs.h"
 #ifdef SPLINECAST_HAVE_SCENES
 #include "cli_scene.h"
+#include "render_color.h"
 #endif
 
 #include "splinecast_image.h"
@@ -67,6 +68,11 @@ static const char HELP[] =
     "                           store's symmetry (repeatable); its frames are\n"
     "                           NAME_AXIS.exr, e.g. f1_-x.exr\n"
     "(with --iso or --iso-below the shaded iso-surface is kept current)\n"
+    "\n"
+    "With --colormap (or --color-volume, not for scenes) the session keeps the\n"
+    "emission-absorption image current as well, and frames are in colour: EXR\n"
+    "channels R G B A and error, PNG R G B (the colour flags below; sigma auto\n"
+    "as the gray display's, from the first image).\n"
     "\n";
 
 int cli_cmd_sculpt(int argc, char **argv)
@@ -81,11 +87,14 @@ int cli_cmd_sculpt(int argc, char **argv)
     const char *axes[8] = {""};
     sc_session_opts so;
     sc_session_opts_init(&so);
+    cli_color color;
+    cli_color_init(&color, "sculpt");
     for (int i = 1; i < argc; i++) {
         const char *f = argv[i];
         if (!strcmp(f, "--help") || !strcmp(f, "-h")) {
             fputs(HELP, stdout);
             cli_view_help(stdout, v.accept);
+            fputs(CLI_COLOR_HELP, stdout);
             return CLI_OK;
         }
         if (!strcmp(f, "--stats")) {
@@ -97,6 +106,8 @@ int cli_cmd_sculpt(int argc, char **argv)
             continue;
         }
         int k = cli_view_flag(&v, argc, argv, &i);
+        if (k == 0)
+            k = cli_color_flag(&color, argc, argv, &i);
         if (k < 0)
             return CLI_USAGE;
         if (k > 0)
@@ -154,12 +165,25 @@ int cli_cmd_sculpt(int argc, char **argv)
                         "--mip and --minip belong to render\n");
         return CLI_USAGE;
     }
+    if (color.flag) {
+        if (!color.colormap == !color.color_volume) {
+            fprintf(stderr, "splinecast sculpt: %s: give one of --colormap and --color-volume\n",
+                    color.flag);
+            return CLI_USAGE;
+        }
+        if (scene && color.color_volume) {
+            fprintf(stderr, "splinecast sculpt: --color-volume: a scene in colour takes "
+                            "--colormap (a colour volume is one volume's mesh)\n");
+            return CLI_USAGE;
+        }
+    }
     if (scene && edits && !v.out && !(store_path && v.geometry_flag)) {
         so.shading = v.shading;
         so.surface = v.surface; /* --iso auto is resolved on the scene */
         so.threads = v.threads;
 #ifdef SPLINECAST_HAVE_SCENES
-        cli_sculpt_args a = {store_path, edits, frames, out_coeffs, mem, stats, png, so};
+        cli_sculpt_args a = {store_path, edits, frames, out_coeffs, mem, stats, png, so,
+                             color.flag ? &color : NULL};
         return cli_scene_sculpt(&v, scene, &a);
 #else
         fprintf(stderr, "splinecast sculpt: built without scenes (-DSPLINECAST_SCENES=OFF)\n");
@@ -190,7 +214,10 @@ int cli_cmd_sculpt(int argc, char **argv)
     sc_volume *vol = NULL;
     sc_camera *cam = NULL;
     sc_session *s = NULL;
-    double *data = NULL, *lat = NULL;
+    double *data = NULL, *lat = NULL, *cdata = NULL;
+    const sc_volume *chan[3] = {NULL, NULL, NULL};
+    cli_transfer tf;
+    memset(&tf, 0, sizeof tf);
     script sc = {0};
     sculpt_outputs outs = {0};
     script_mesh mesh; /* what the script's indices are checked against */
@@ -236,6 +263,41 @@ int cli_cmd_sculpt(int argc, char **argv)
     if ((rc = sculpt_outputs_begin(&outs, "sculpt", &sc, frames, out_coeffs, 1 + naxes, axes,
                                    png, in, 4)) != CLI_OK)
         goto done;
+    sc_color_opts co;
+    if (color.flag) {
+        sc_color_opts_init(&co);
+        co.tol = color.tol;
+        co.threads = v.threads;
+        memcpy(co.background, color.background, sizeof co.background);
+        if (color.color_volume) {
+            /* on the session's mesh: the store's or the volume's */
+            sc_volume_desc vd;
+            sc_volume_desc_init(&vd);
+            if (store) {
+                sc_store_info si;
+                sc_store_get_info(store, &si);
+                memcpy(vd.dims, si.dims, sizeof vd.dims);
+                memcpy(vd.order, si.orders, sizeof vd.order);
+                vd.domain = si.domain;
+                memcpy(vd.placement, si.placement, sizeof vd.placement);
+            } else {
+                sc_volume_get_desc(vol, &vd);
+            }
+            if (!cli_color_volume(ctx, "sculpt --color-volume", color.color_volume, &vd, chan,
+                                  &cdata)) {
+                rc = CLI_USAGE;
+                goto done;
+            }
+            memcpy(co.color, chan, sizeof chan);
+        } else {
+            if (!cli_transfer_make(&color, data,
+                                   (size_t)mesh.dims[0] * mesh.dims[1] * mesh.dims[2], &tf)) {
+                rc = CLI_USAGE;
+                goto done;
+            }
+            co.transfer = &tf.tf;
+        }
+    }
     rc = CLI_FAIL;
     so.surface = v.surface;
     double t0 = cli_now();
@@ -258,8 +320,8 @@ int cli_cmd_sculpt(int argc, char **argv)
     if (!lat)
         goto done;
     sculpt_target t = sculpt_session_target(s);
-    rc = sculpt_run(ctx, "sculpt", &t, &sc, sculpt_outputs_frame_dir(&outs), png, &v, axes, lat,
-                    &nlat);
+    rc = sculpt_run(ctx, "sculpt", &t, &sc, sculpt_outputs_frame_dir(&outs), png, &v, axes,
+                    color.flag ? &co : NULL, lat, &nlat);
     if (rc == CLI_OK && out_coeffs) {
         int64_t nd[3] = {mesh.dims[0], mesh.dims[1], mesh.dims[2]};
         if (sc_npy_write(ctx, out_coeffs, sc_session_coeffs(s), 3, nd) != SC_OK) {
@@ -284,6 +346,10 @@ done:
     script_free(&sc);
     free(lat);
     sc_session_destroy(s);
+    cli_transfer_free(&tf);
+    for (int k = 0; k < 3; k++)
+        sc_volume_destroy((sc_volume *)chan[k]);
+    sc_free(ctx, cdata);
     sc_camera_destroy(cam);
     sc_volume_destroy(vol);
     sc_store_close(store);

@@ -24,10 +24,11 @@ const char CLI_COLOR_HELP[] =
     "  --tol T                  relative tolerance of the emission (default 1e-6);\n"
     "                           EXR channels R G B A and error (the estimate a pixel)\n";
 
-void cli_color_init(cli_color *c)
+void cli_color_init(cli_color *c, const char *cmd)
 {
     memset(c, 0, sizeof *c);
     c->tol = 1e-6;
+    c->cmd = cmd;
 }
 
 int cli_color_flag(cli_color *c, int argc, char **argv, int *i)
@@ -37,7 +38,7 @@ int cli_color_flag(cli_color *c, int argc, char **argv, int *i)
         strcmp(f, "--background") && strcmp(f, "--tol"))
         return 0;
     if (*i + 1 >= argc) {
-        fprintf(stderr, "splinecast render: %s needs a value\n", f);
+        fprintf(stderr, "splinecast %s: %s needs a value\n", c->cmd, f);
         return -1;
     }
     const char *val = argv[++*i];
@@ -48,12 +49,14 @@ int cli_color_flag(cli_color *c, int argc, char **argv, int *i)
         c->color_volume = val;
     } else if (!strcmp(f, "--color-range")) {
         if (!cli_parse_list(val, c->range, 2) || !(c->range[0] < c->range[1])) {
-            fprintf(stderr, "splinecast render: --color-range %s: LO,HI with LO < HI\n", val);
+            fprintf(stderr, "splinecast %s: --color-range %s: LO,HI with LO < HI\n", c->cmd,
+                    val);
             return -1;
         }
     } else if (!strcmp(f, "--background")) {
         if (!cli_parse_list(val, c->background, 3)) {
-            fprintf(stderr, "splinecast render: --background %s: three numbers r,g,b\n", val);
+            fprintf(stderr, "splinecast %s: --background %s: three numbers r,g,b\n", c->cmd,
+                    val);
             return -1;
         }
     } else {
@@ -61,7 +64,7 @@ int cli_color_flag(cli_color *c, int argc, char **argv, int *i)
         errno = 0;
         c->tol = strtod(val, &end);
         if (*end || errno || !(c->tol > 0 && c->tol < 1)) {
-            fprintf(stderr, "splinecast render: --tol %s: a number in (0, 1)\n", val);
+            fprintf(stderr, "splinecast %s: --tol %s: a number in (0, 1)\n", c->cmd, val);
             return -1;
         }
     }
@@ -69,12 +72,12 @@ int cli_color_flag(cli_color *c, int argc, char **argv, int *i)
 }
 
 /* A CSV transfer function: lines q,r,g,b; '#' comments, blank lines. */
-static int read_csv(const char *path, double **q, double **rgb, int32_t *n)
+static int read_csv(const char *cmd, const char *path, double **q, double **rgb, int32_t *n)
 {
     FILE *f = fopen(path, "r");
     if (!f) {
-        fprintf(stderr, "splinecast render: --colormap %s: not a built-in map (viridis, ct, "
-                        "gray) and cannot be read: %s\n", path, strerror(errno));
+        fprintf(stderr, "splinecast %s: --colormap %s: not a built-in map (viridis, ct, "
+                        "gray) and cannot be read: %s\n", cmd, path, strerror(errno));
         return 0;
     }
     int32_t cap = 64, cnt = 0, line = 0;
@@ -92,12 +95,12 @@ static int read_csv(const char *path, double **q, double **rgb, int32_t *n)
         s[strcspn(s, "\r\n")] = 0;
         double x[4];
         if (!cli_parse_list(s, x, 4)) {
-            fprintf(stderr, "splinecast render: %s:%d: expected q,r,g,b\n", path, (int)line);
+            fprintf(stderr, "splinecast %s: %s:%d: expected q,r,g,b\n", cmd, path, (int)line);
             ok = 0;
             break;
         }
         if (cnt == 4096) {
-            fprintf(stderr, "splinecast render: %s: more than 4096 points\n", path);
+            fprintf(stderr, "splinecast %s: %s: more than 4096 points\n", cmd, path);
             ok = 0;
             break;
         }
@@ -109,7 +112,7 @@ static int read_csv(const char *path, double **q, double **rgb, int32_t *n)
             if (nr)
                 *rgb = nr;
             if (!nq || !nr) {
-                fprintf(stderr, "splinecast render: out of memory\n");
+                fprintf(stderr, "splinecast %s: out of memory\n", cmd);
                 ok = 0;
                 break;
             }
@@ -120,32 +123,28 @@ static int read_csv(const char *path, double **q, double **rgb, int32_t *n)
     }
     fclose(f);
     if (ok && cnt == 0) {
-        fprintf(stderr, "splinecast render: %s: no control points\n", path);
+        fprintf(stderr, "splinecast %s: %s: no control points\n", cmd, path);
         ok = 0;
     }
     *n = cnt;
     return ok;
 }
 
-/* The colour volume at path: three volumes on vol's mesh, borrowing the
- * channel planes *data (release with sc_free after them).  0 (after
- * printing why) on failure. */
-static int cli_color_volume(sc_context *ctx, const char *path, const sc_volume *vol,
-                            const sc_volume *chan[3], double **data)
+int cli_color_volume(sc_context *ctx, const char *cmd, const char *path,
+                     const sc_volume_desc *desc, const sc_volume *chan[3], double **data)
 {
     int64_t dims[3];
     if (sc_npy_read_channels(ctx, path, 3, data, dims) != SC_OK) {
-        cli_report(ctx, "render --color-volume");
+        cli_report(ctx, cmd);
         return 0;
     }
-    sc_volume_desc vd;
-    sc_volume_get_desc(vol, &vd);
+    sc_volume_desc vd = *desc;
     for (int a = 0; a < 3; a++)
         if (dims[a] != vd.dims[a]) {
-            fprintf(stderr, "splinecast render: --color-volume %s: shape (%lld, %lld, %lld, 3), "
-                            "but the volume's mesh is (%d, %d, %d)\n", path, (long long)dims[0],
-                    (long long)dims[1], (long long)dims[2], (int)vd.dims[0], (int)vd.dims[1],
-                    (int)vd.dims[2]);
+            fprintf(stderr, "splinecast %s %s: shape (%lld, %lld, %lld, 3), "
+                            "but the volume's mesh is (%d, %d, %d)\n", cmd, path,
+                    (long long)dims[0], (long long)dims[1], (long long)dims[2], (int)vd.dims[0],
+                    (int)vd.dims[1], (int)vd.dims[2]);
             return 0;
         }
     size_t N = (size_t)dims[0] * dims[1] * dims[2];
@@ -154,7 +153,7 @@ static int cli_color_volume(sc_context *ctx, const char *path, const sc_volume *
         sc_volume *cv = NULL;
         vd.coeffs = *data + k * N;
         if (sc_volume_create(ctx, &vd, &cv) != SC_OK) {
-            cli_report(ctx, "render --color-volume");
+            cli_report(ctx, cmd);
             return 0;
         }
         chan[k] = cv;
@@ -176,11 +175,11 @@ int cli_transfer_make(const cli_color *c, const double *values, size_t n, cli_tr
     }
     int32_t nb = sc_colormap(c->colormap, lo, hi, t->qb, t->rb, 64), nc = 0;
     if (nb < 0) {
-        fprintf(stderr, "splinecast render: --colormap %s: the value range %g..%g is empty; "
-                        "give --color-range LO,HI\n", c->colormap, lo, hi);
+        fprintf(stderr, "splinecast %s: --colormap %s: the value range %g..%g is empty; "
+                        "give --color-range LO,HI\n", c->cmd, c->colormap, lo, hi);
         return 0;
     }
-    if (nb == 0 && !read_csv(c->colormap, &t->q, &t->rgb, &nc)) {
+    if (nb == 0 && !read_csv(c->cmd, c->colormap, &t->q, &t->rgb, &nc)) {
         cli_transfer_free(t);
         return 0;
     }
@@ -197,48 +196,63 @@ void cli_transfer_free(cli_transfer *t)
     t->q = t->rgb = NULL;
 }
 
-int cli_color_write(sc_context *ctx, const cli_view *v, int32_t w, int32_t h,
-                    const double *rgba, const double *err, double tol)
+int cli_color_write_files(sc_context *ctx, const char *cmd, int32_t w, int32_t h,
+                          const double *rgba, const double *err, const char *exr,
+                          const char *png, int print, double *worst)
 {
     size_t np = (size_t)w * h;
     float *planes = malloc(5 * np * sizeof *planes);
     if (!planes) {
-        fprintf(stderr, "splinecast render: out of memory for a %dx%d colour image\n", (int)w,
+        fprintf(stderr, "splinecast %s: out of memory for a %dx%d colour image\n", cmd, (int)w,
                 (int)h);
         return CLI_FAIL;
     }
-    double worst = 0;
+    double most = 0;
     for (size_t x = 0; x < np; x++) {
         for (int k = 0; k < 4; k++)
             planes[k * np + x] = (float)rgba[4 * x + k];
         planes[4 * np + x] = (float)err[x];
-        worst = err[x] > worst ? err[x] : worst;
+        most = err[x] > most ? err[x] : most;
     }
+    if (worst)
+        *worst = most;
     int rc = CLI_FAIL;
-    if (v->out) {
+    if (exr) {
         sc_exr_channel ch[5] = {{"R", planes}, {"G", planes + np}, {"B", planes + 2 * np},
                                 {"A", planes + 3 * np}, {"error", planes + 4 * np}};
-        if (sc_exr_write(ctx, v->out, w, h, ch, 5) != SC_OK) {
-            cli_report(ctx, "render");
+        if (sc_exr_write(ctx, exr, w, h, ch, 5) != SC_OK) {
+            cli_report(ctx, cmd);
             goto done;
         }
-        printf("wrote %s\n", v->out);
+        if (print)
+            printf("wrote %s\n", exr);
     }
-    if (v->png) {
+    if (png) {
         /* (the EXR's planes are done with: the PNG's pixels go over them) */
         for (size_t x = 0; x < np; x++)
             for (int k = 0; k < 3; k++)
                 planes[3 * x + k] = (float)rgba[4 * x + k];
-        if (sc_png_write(ctx, v->png, w, h, 3, planes) != SC_OK) {
-            cli_report(ctx, "render");
+        if (sc_png_write(ctx, png, w, h, 3, planes) != SC_OK) {
+            cli_report(ctx, cmd);
             goto done;
         }
-        printf("wrote %s\n", v->png);
+        if (print)
+            printf("wrote %s\n", png);
     }
-    fprintf(stderr, "render: colour, tolerance %g, largest error estimate %.3g\n", tol, worst);
     rc = CLI_OK;
 done:
     free(planes);
+    return rc;
+}
+
+int cli_color_write(sc_context *ctx, const cli_view *v, int32_t w, int32_t h,
+                    const double *rgba, const double *err, double tol)
+{
+    double worst;
+    int rc = cli_color_write_files(ctx, "render", w, h, rgba, err, v->out, v->png, 1, &worst);
+    if (rc == CLI_OK)
+        fprintf(stderr, "render: colour, tolerance %g, largest error estimate %.3g\n", tol,
+                worst);
     return rc;
 }
 
@@ -315,12 +329,12 @@ int cli_render_color(cli_view *v, const cli_color *c)
     }
     if (!cli_view_resolve(ctx, "render", v, vol))
         goto done;
+    sc_volume_desc vd;
+    sc_volume_get_desc(vol, &vd);
     if (c->color_volume) {
-        if (!cli_color_volume(ctx, c->color_volume, vol, chan, &cdata))
+        if (!cli_color_volume(ctx, "render --color-volume", c->color_volume, &vd, chan, &cdata))
             goto done;
     } else {
-        sc_volume_desc vd;
-        sc_volume_get_desc(vol, &vd);
         if (!cli_transfer_make(c, vd.coeffs, (size_t)vd.dims[0] * vd.dims[1] * vd.dims[2], &t))
             goto done;
     }

@@ -13,9 +13,11 @@ typedef struct cli_color {
     double background[3];
     double tol;
     const char *flag;       /* the last colour flag given, for messages */
+    const char *cmd;        /* the command, for messages ("render") */
 } cli_color;
 
-void cli_color_init(cli_color *c);
+/* Defaults, for command cmd ("render", "sculpt"). */
+void cli_color_init(cli_color *c, const char *cmd);
 /* If argv[*i] is a colour flag, consume it and its value: 1; 0 if it is
  * not one; -1 (after printing why) for a bad value. */
 int cli_color_flag(cli_color *c, int argc, char **argv, int *i);
@@ -45,6 +47,18 @@ int cli_color_setup(sc_context *ctx, const cli_view *v, const cli_color *c, int3
  * error) and v->png; the largest estimate reported.  A CLI status. */
 int cli_color_write(sc_context *ctx, const cli_view *v, int32_t w, int32_t h,
                     const double *rgba, const double *err, double tol);
+/* The same into exr and png (either may be NULL), printing "wrote" lines
+ * if print; *worst (may be NULL) gets the largest estimate.  A CLI
+ * status, after printing why (as cmd). */
+int cli_color_write_files(sc_context *ctx, const char *cmd, int32_t w, int32_t h,
+                          const double *rgba, const double *err, const char *exr,
+                          const char *png, int print, double *worst);
+/* The colour volume at path: three volumes on the mesh of desc (its dims,
+ * orders, domain and placement), borrowing the channel planes *data
+ * (release with sc_free after them).  0 (after printing why, as cmd) on
+ * failure. */
+int cli_color_volume(sc_context *ctx, const char *cmd, const char *path,
+                     const sc_volume_desc *desc, const sc_volume *chan[3], double **data);
 /* Render v's volume in colour and write v->out / v->png. */
 int cli_render_color(cli_view *v, const cli_color *c);
 

@@ -5,6 +5,7 @@
 #include "sculpt.h"
 
 #include "cli_interrupt.h"
+#include "render_color.h"
 #include "sculpt_outputs.h"
 
 #include "splinecast_image.h"
@@ -42,14 +43,25 @@ static sc_status session_image(void *s, int view, sc_image *img)
     return sc_session_view_image(s, view, img);
 }
 
+static sc_status session_set_color(void *s, const sc_color_opts *opts)
+{
+    return sc_session_set_color(s, opts);
+}
+
+static sc_status session_color(void *s, int view, double *rgba, double *err)
+{
+    return sc_session_view_color(s, view, NULL, rgba, err);
+}
+
 sculpt_target sculpt_session_target(sc_session *s)
 {
-    return (sculpt_target){s, session_apply, session_views, session_image};
+    return (sculpt_target){s, session_apply, session_views, session_image, session_set_color,
+                           session_color};
 }
 
 int sculpt_run(sc_context *ctx, const char *cmd, const sculpt_target *t, const script *sc,
                const char *frames, int png, cli_view *v, const char *const *suffix,
-               double *lat_us, size_t *nlat)
+               const sc_color_opts *color, double *lat_us, size_t *nlat)
 {
     int32_t w = v->cam.width, h = v->cam.height;
     sc_image *img = NULL;
@@ -72,6 +84,21 @@ int sculpt_run(sc_context *ctx, const char *cmd, const sculpt_target *t, const s
     }
     *nlat = 0;
     int rc = CLI_OK;
+    double *rgba = NULL, *err = NULL, worst = 0;
+    if (color) {
+        sc_color_opts co = *color;
+        co.sigma = v->sigma;
+        rgba = malloc(4 * (size_t)w * h * sizeof *rgba);
+        err = malloc((size_t)w * h * sizeof *err);
+        if (!rgba || !err) {
+            fprintf(stderr, "splinecast %s: out of memory for a %dx%d colour image\n", cmd,
+                    (int)w, (int)h);
+            rc = CLI_FAIL;
+        } else if (t->set_color(t->session, &co) != SC_OK) {
+            cli_report(ctx, cmd);
+            rc = CLI_USAGE;
+        }
+    }
     for (size_t o = 0; o < sc->n && rc == CLI_OK; o++) {
         const script_op *op = &sc->ops[o];
         if (cli_interrupted()) {
@@ -88,6 +115,18 @@ int sculpt_run(sc_context *ctx, const char *cmd, const sculpt_target *t, const s
                          view ? suffix[view] : "");
                 snprintf(exr, sizeof exr, "%s/%s.exr", frames, name);
                 snprintf(pngp, sizeof pngp, "%s/%s.png", frames, name);
+                if (color) {
+                    double most = 0;
+                    if (t->color(t->session, view, rgba, err) != SC_OK) {
+                        cli_report(ctx, cmd);
+                        rc = CLI_FAIL;
+                        break;
+                    }
+                    rc = cli_color_write_files(ctx, cmd, w, h, rgba, err, exr,
+                                               png ? pngp : NULL, 0, &most);
+                    worst = most > worst ? most : worst;
+                    continue;
+                }
                 if (t->image(t->session, view, img) != SC_OK) {
                     cli_report(ctx, cmd);
                     rc = CLI_FAIL;
@@ -107,6 +146,10 @@ int sculpt_run(sc_context *ctx, const char *cmd, const sculpt_target *t, const s
             rc = CLI_FAIL;
         }
     }
+    if (color && rc == CLI_OK)
+        fprintf(stderr, "%s: colour, sigma %.6g, tolerance %g, largest error estimate in the "
+                        "frames %.3g\n", cmd, v->sigma, color->tol, worst);
+    free(rgba), free(err);
     sc_image_destroy(img);
     return rc;
 }
