@@ -157,8 +157,10 @@ sc_status sc__scene_color_make(const sc_scene *s, const sc_color_opts *opts, sc_
         return st;
     }
     int embree = 0;
-    if ((st = sc__scene_ray_setup(s, setup, "scene color", &embree)) != SC_OK)
+    if ((st = sc__scene_ray_setup(s, setup, "scene color", &embree)) != SC_OK) {
+        sc__free(ctx, pairs);
         return st;
+    }
     sc__scene_color *c = sc__calloc(ctx, 1, sizeof *c);
     if (!c) {
         sc__free(ctx, pairs);
