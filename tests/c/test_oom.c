@@ -383,6 +383,39 @@ static sc_status step_scene_session_create(oom_case *c)
     sc_scene_session_destroy(s);
     return st;
 }
+/* In colour: the two patches overlap (domains [3, 10] and [7, 14] in
+ * x), so the grouped path allocates too. */
+static const double oom_tq[2] = {0, 100}, oom_trgb[6] = {1, 0, 0, 0, 0, 1};
+static const sc_transfer oom_tf = {2, oom_tq, oom_trgb, 1.0};
+
+static sc_color_opts oom_color_opts(void)
+{
+    sc_color_opts o;
+    sc_color_opts_init(&o);
+    o.transfer = &oom_tf;
+    o.sigma = 0.01;
+    o.threads = 2;
+    return o;
+}
+
+static sc_status step_scene_color_render(oom_case *c)
+{
+    sc_color_opts o = oom_color_opts();
+    double rgba[24 * 24 * 4], err[24 * 24];
+    return sc_scene_render_color(c->scene, c->cam, &o, SC_RAY_SETUP_AUTO, rgba, err);
+}
+static sc_status step_scene_session_color(oom_case *c)
+{
+    sc_color_opts o = oom_color_opts();
+    sc_status st = sc_scene_session_set_color(c->sses, &o);
+    sc_brush b = {SC_BRUSH_ADD, {8, 6, 6}, 3.0, 2.0};
+    if (st == SC_OK)
+        st = sc_scene_session_brush(c->sses, &b, NULL);
+    double rgba[24 * 24 * 4];
+    if (st == SC_OK)
+        st = sc_scene_session_color(c->sses, NULL, rgba, NULL);
+    return st;
+}
 static sc_status step_scene_session_brush(oom_case *c)
 {
     sc_brush b = {SC_BRUSH_ADD, {7, 6, 6}, 3.0, 2.0};
@@ -511,6 +544,8 @@ void test_out_of_memory_sweep(void)
         {"scene_preprocess", scene_setup, step_scene_preprocess},
         {"scene_session_create", scene_session_setup, step_scene_session_create},
         {"scene_session_brush", scene_session_setup, step_scene_session_brush},
+        {"scene_color_render", scene_setup, step_scene_color_render},
+        {"scene_session_color", scene_session_setup, step_scene_session_color},
 #endif
     };
     snprintf(oom_dir, sizeof oom_dir, "oom-sweep-%ld", (long)getpid());
