@@ -19,6 +19,7 @@ struct sc_scene {
     sc_context *ctx;
     sc_volume **patches;
     char **sources; /* the file each patch was read from, or NULL */
+    sc_volume **colors; /* 3 a patch: its colour volume's channels, or NULLs */
     int n, cap;
     double wlo[3], whi[3]; /* world bounding box of all domains */
 #ifdef SPLINECAST_HAVE_EMBREE
@@ -68,9 +69,12 @@ void sc_scene_destroy(sc_scene *s)
     for (int p = 0; p < s->n; p++) {
         sc_volume_destroy(s->patches[p]);
         sc__free(s->ctx, s->sources[p]);
+        for (int c = 0; c < 3; c++)
+            sc_volume_destroy(s->colors[3 * p + c]);
     }
     sc__free(s->ctx, s->patches);
     sc__free(s->ctx, s->sources);
+    sc__free(s->ctx, s->colors);
 #ifdef SPLINECAST_HAVE_EMBREE
     if (s->rtc)
         rtcReleaseScene(s->rtc);
@@ -89,19 +93,24 @@ static sc_status sc__scene_add(sc_scene *s, const sc_volume_desc *desc, int copy
         int nc = s->cap ? 2 * s->cap : 8;
         sc_volume **g = sc__alloc(s->ctx, (size_t)nc * sizeof *g);
         char **src = sc__calloc(s->ctx, (size_t)nc, sizeof *src);
-        if (!g || !src) {
+        sc_volume **col = sc__calloc(s->ctx, 3 * (size_t)nc, sizeof *col);
+        if (!g || !src || !col) {
             sc__free(s->ctx, g);
             sc__free(s->ctx, src);
+            sc__free(s->ctx, col);
             return SC_OUT_OF_MEMORY;
         }
         if (s->n) {
             memcpy(g, s->patches, (size_t)s->n * sizeof *g);
             memcpy(src, s->sources, (size_t)s->n * sizeof *src);
+            memcpy(col, s->colors, 3 * (size_t)s->n * sizeof *col);
         }
         sc__free(s->ctx, s->patches);
         sc__free(s->ctx, s->sources);
+        sc__free(s->ctx, s->colors);
         s->patches = g;
         s->sources = src;
+        s->colors = col;
         s->cap = nc;
     }
     sc_volume_desc d = *desc;
@@ -130,6 +139,51 @@ sc_status sc_scene_add_patch(sc_scene *s, const sc_volume_desc *desc, int *index
 sc_status sc__scene_add_borrowed(sc_scene *s, const sc_volume_desc *desc)
 {
     return sc__scene_add(s, desc, 0, NULL);
+}
+
+sc_status sc_scene_set_patch_color(sc_scene *s, int index, const double *const rgb[3])
+{
+    if (!s)
+        return SC_INVALID_ARGUMENT;
+    if (index < 0 || index >= s->n)
+        return sc__fail(s->ctx, SC_RANGE, "scene: patch %d of %d", index, s->n);
+    sc_volume *made[3] = {NULL, NULL, NULL};
+    if (rgb) {
+        sc_volume_desc d;
+        sc_volume_get_desc(s->patches[index], &d);
+        d.copy_coeffs = 1;
+        for (int c = 0; c < 3; c++) {
+            if (!rgb[c]) {
+                for (int k = 0; k < c; k++)
+                    sc_volume_destroy(made[k]);
+                return sc__fail(s->ctx, SC_INVALID_ARGUMENT,
+                                "scene: patch %d: colour channel %d is NULL", index, c);
+            }
+            d.coeffs = rgb[c];
+            sc_status st = sc_volume_create(s->ctx, &d, &made[c]);
+            if (st != SC_OK) {
+                for (int k = 0; k < c; k++)
+                    sc_volume_destroy(made[k]);
+                return st;
+            }
+        }
+    }
+    for (int c = 0; c < 3; c++) {
+        sc_volume_destroy(s->colors[3 * index + c]);
+        s->colors[3 * index + c] = made[c];
+    }
+    return SC_OK;
+}
+
+int sc_scene_patch_has_color(const sc_scene *s, int index)
+{
+    return index >= 0 && index < s->n && s->colors[3 * index] != NULL;
+}
+
+void sc__scene_patch_color(const sc_scene *s, int index, const sc_volume *rgb[3])
+{
+    for (int c = 0; c < 3; c++)
+        rgb[c] = s->colors[3 * index + c];
 }
 
 int sc_scene_patch_count(const sc_scene *s) { return s->n; }

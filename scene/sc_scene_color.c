@@ -112,10 +112,15 @@ sc_status sc__scene_color_make(const sc_scene *s, const sc_color_opts *opts, sc_
     sc_status st = sc__opts_take(ctx, "scene color options", opts, &o, sizeof o);
     if (st != SC_OK)
         return st;
-    if (o.color[0] || o.color[1] || o.color[2] || !o.transfer)
+    if (o.color[0] || o.color[1] || o.color[2])
         return sc__fail(ctx, SC_UNSUPPORTED,
-                        "scene color: a scene takes a transfer function (colour volumes are "
-                        "one volume's mesh)");
+                        "scene color: a colour volume is one volume's mesh: give each patch its "
+                        "own (sc_scene_set_patch_color) and no transfer function");
+    for (int p = 0; p < n && !o.transfer; p++)
+        if (!sc_scene_patch_has_color(s, p))
+            return sc__fail(ctx, SC_INVALID_ARGUMENT,
+                            "scene color: no transfer function, and patch %d has no colour "
+                            "volume (sc_scene_set_patch_color)", p);
     /* the pairs whose domains overlap, the world boxes first: most pairs
      * of a large scene are apart there */
     double *box = sc__alloc(ctx, (size_t)n * 6 * sizeof *box);
@@ -152,6 +157,11 @@ sc_status sc__scene_color_make(const sc_scene *s, const sc_color_opts *opts, sc_
         }
     }
     sc__free(ctx, box);
+    if (st == SC_OK && npairs && !o.transfer)
+        st = sc__fail(ctx, SC_UNSUPPORTED,
+                      "scene color: patches %d and %d overlap (their placed domains share a "
+                      "volume); with colour volumes patches may touch but not overlap (a "
+                      "transfer function takes the map of their summed q)", pairs[0], pairs[1]);
     if (st != SC_OK) {
         sc__free(ctx, pairs);
         return st;
@@ -206,8 +216,19 @@ sc_status sc__scene_color_make(const sc_scene *s, const sc_color_opts *opts, sc_
     if (!c->fields || !c->lists || !c->chords ||
         (npairs && (!c->partner_off || !c->partner || !c->group || !c->members)))
         st = sc__fail(ctx, SC_OUT_OF_MEMORY, "scene color: out of memory for %d patches", n);
+    for (int p = 0; p < n && st == SC_OK; p++) {
+        sc_color_opts po = o; /* (no transfer function: the patch's colour volume) */
+        if (!o.transfer)
+            sc__scene_patch_color(s, p, po.color);
+        st = sc__color_field_make(sc_scene_patch(s, p), &po, own, &c->fields[p]);
+    }
+    /* a ray may stop once what is left cannot matter: what any patch
+     * farther on can emit bounds it (one map: every field's already) */
+    double cmax = 0;
     for (int p = 0; p < n && st == SC_OK; p++)
-        st = sc__color_field_make(sc_scene_patch(s, p), &o, own, &c->fields[p]);
+        cmax = c->fields[p].cmax > cmax ? c->fields[p].cmax : cmax;
+    for (int p = 0; p < n && st == SC_OK; p++)
+        c->fields[p].tail += cmax - c->fields[p].cmax;
     if (st != SC_OK) {
         sc__scene_color_free(c);
         return st;

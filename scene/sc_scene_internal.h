@@ -25,6 +25,9 @@ size_t sc__scene_chords(const sc_scene *scene, int embree, const double o[3], co
  * scene session's view of its patch sessions' coefficients). */
 sc_status sc__scene_add_borrowed(sc_scene *scene, const sc_volume_desc *desc);
 
+/* Patch index's colour channels (NULLs: none). */
+void sc__scene_patch_color(const sc_scene *scene, int index, const sc_volume *rgb[3]);
+
 /* Colour over a scene (sc_scene_color.c): its options checked (a transfer
  * function; patches that do not overlap), one colour field a patch (own:
  * its transfer function copied, for a session that outlives opts). */

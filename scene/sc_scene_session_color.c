@@ -53,6 +53,10 @@ sc_status sc__scene_session_color_make(sc_context *ctx, sc_session *const *patch
                                        const sc_color_opts *opts, sc__scene_session_color **out)
 {
     *out = NULL;
+    if (!opts->transfer && !opts->color[0])
+        return sc__fail(ctx, SC_UNSUPPORTED,
+                        "scene session color: a transfer function only (the patches' colour "
+                        "volumes colour a scene's renders, not its sessions)");
     sc__scene_session_color *sc = sc__calloc(ctx, 1, sizeof *sc);
     if (!sc)
         return sc__fail(ctx, SC_OUT_OF_MEMORY, "scene session color: out of memory");

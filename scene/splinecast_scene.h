@@ -40,6 +40,13 @@ SC_API void sc_scene_destroy(sc_scene *scene);
 
 /* Add a patch (its coefficients are copied); *index may be NULL. */
 SC_API sc_status sc_scene_add_patch(sc_scene *scene, const sc_volume_desc *desc, int *index);
+/* Give patch index a colour volume: its R, G, B coefficients on the
+ * patch's mesh (each as many as its coefficients, in the same order),
+ * copied; NULL takes it away.  A coloured render without a transfer
+ * function emits each patch's colour volume (sc_scene_render_color). */
+SC_API sc_status sc_scene_set_patch_color(sc_scene *scene, int index,
+                                          const double *const rgb[3]);
+SC_API int sc_scene_patch_has_color(const sc_scene *scene, int index);
 SC_API int sc_scene_patch_count(const sc_scene *scene);
 SC_API const sc_volume *sc_scene_patch(const sc_scene *scene, int index);
 /* The file patch index's coefficients were read from by sc_scene_load
@@ -83,12 +90,14 @@ SC_API sc_status sc_scene_render(const sc_scene *scene, const sc_camera *cam, co
 
 /* Render the scene in colour (splinecast_color.h's model and outputs): a
  * ray's chords in the patches it crosses are integrated front to back,
- * each from the light the nearer ones left, with opts' transfer function,
- * sigma and background for every patch (a colour volume is one volume's
- * mesh: SC_UNSUPPORTED).  The patches' placed domains may touch but not
- * overlap (SC_UNSUPPORTED, naming two that do): where two overlap their
- * light would have to be integrated together.  Deterministic for any
- * thread count and either ray set-up. */
+ * each from the light the nearer ones left, with opts' sigma, tolerance
+ * and background for every patch, and its transfer function; without one,
+ * each patch's colour volume (sc_scene_set_patch_color: every patch needs
+ * one; opts' own colour channels are one volume's, SC_UNSUPPORTED here).
+ * Where placed domains overlap, their q add, and the chords that share a
+ * span of a ray are integrated as one, the map taken of the sum (with
+ * colour volumes, overlapping patches are SC_UNSUPPORTED, naming two).
+ * Deterministic for any thread count and either ray set-up. */
 SC_API sc_status sc_scene_render_color(const sc_scene *scene, const sc_camera *cam,
                                        const sc_color_opts *opts, sc_ray_setup setup,
                                        double *rgba, double *err);

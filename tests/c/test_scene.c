@@ -741,6 +741,7 @@ void test_scene_color_one_patch(void);
 void test_scene_color_refusals(void);
 void test_scene_color_overlap_closed_form(void);
 void test_scene_color_overlap_sum(void);
+void test_scene_color_patch_colors(void);
 /* test_scene_session_color.c */
 void test_scene_session_color(void);
 
@@ -770,6 +771,7 @@ int main(void)
         {"scene_color_refusals", test_scene_color_refusals},
         {"scene_color_overlap_closed_form", test_scene_color_overlap_closed_form},
         {"scene_color_overlap_sum", test_scene_color_overlap_sum},
+        {"scene_color_patch_colors", test_scene_color_patch_colors},
         {"scene_session_color", test_scene_session_color},
     };
     int failed = 0;

@@ -272,11 +272,11 @@ void test_scene_color_refusals(void)
             sc_color_opts none = o;
             none.transfer = NULL;
             CHECK(sc_scene_render_color(s, cam, &none, SC_RAY_SETUP_PLAIN, rgba, NULL) ==
-                  SC_UNSUPPORTED && said(ctx, "transfer function"));
-            sc_color_opts vol = o;
+                  SC_INVALID_ARGUMENT && said(ctx, "patch 0 has no colour volume"));
+            sc_color_opts vol = none;
             vol.color[0] = vol.color[1] = vol.color[2] = sc_scene_patch(s, 0);
             CHECK(sc_scene_render_color(s, cam, &vol, SC_RAY_SETUP_PLAIN, rgba, NULL) ==
-                  SC_UNSUPPORTED && said(ctx, "colour volumes"));
+                  SC_UNSUPPORTED && said(ctx, "one volume's mesh"));
             CHECK(sc_scene_render_color(s, cam, &o, SC_RAY_SETUP_PLAIN, NULL, NULL) ==
                   SC_INVALID_ARGUMENT && said(ctx, "NULL"));
         }
@@ -449,5 +449,130 @@ void test_scene_color_overlap_sum(void)
     sc_volume_destroy(sum);
     sc_volume_destroy(b);
     sc_volume_destroy(a);
+    sc_context_destroy(ctx);
+}
+
+/* Patch p of s coloured a constant (r, g, b). */
+static void paint(sc_scene *s, int p, double r, double g, double b)
+{
+    size_t n = 6 * 6 * 6;
+    double *c = malloc(sizeof *c * 3 * n);
+    for (size_t i = 0; i < n; i++)
+        c[i] = r, c[n + i] = g, c[2 * n + i] = b;
+    const double *rgb[3] = {c, c + n, c + 2 * n};
+    CHECK_OK(sc_scene_set_patch_color(s, p, rgb));
+    free(c);
+}
+
+/* Colour volumes, one a patch, without a transfer function: two touching
+ * slabs of constant colour against the closed form from both sides; a dim
+ * dense slab before a bright one (the early stop must count what the
+ * farther patch can emit, not the nearer one's colours); a one-patch
+ * scene bit for bit against sc_render_color with that colour volume; and
+ * what is refused: a patch without colour, overlapping patches. */
+void test_scene_color_patch_colors(void)
+{
+    sc_context *ctx = sc_context_create(NULL);
+    sc_scene *s = NULL;
+    CHECK_OK(sc_scene_create(ctx, &s));
+    add_slab(s, 2, 0);
+    add_slab(s, 8, 3);
+    const double ca[3] = {0.9, 0.3, 0.1}, cb[3] = {0.1, 0.5, 0.8}, sigma = 0.1;
+    paint(s, 0, ca[0], ca[1], ca[2]);
+    paint(s, 1, cb[0], cb[1], cb[2]);
+    CHECK(sc_scene_patch_has_color(s, 1) && !sc_scene_patch_has_color(s, 2));
+    sc_color_opts o = red_to_blue(sigma);
+    o.transfer = NULL;
+    const double Ea = exp(-sigma * 2 * 3), Eb = exp(-sigma * 8 * 3);
+    double rgba[24 * 20 * 4], err[24 * 20];
+    for (int side = 0; side < 2; side++) {
+        sc_camera_desc cd;
+        sc_camera_desc_init(&cd, 24, 20);
+        cd.dir[0] = side ? -1 : 1, cd.dir[1] = 0, cd.dir[2] = 0;
+        sc_camera *cam = NULL;
+        CHECK_OK(sc_scene_camera(s, &cd, &cam));
+        CHECK_OK(sc_scene_render_color(s, cam, &o, SC_RAY_SETUP_PLAIN, rgba, err));
+        const double *c1 = side ? cb : ca, *c2 = side ? ca : cb;
+        const double E1 = side ? Eb : Ea, E2 = side ? Ea : Eb;
+        const double *px = rgba + 4 * (10 * 24 + 12); /* the centre: through both */
+        for (int c = 0; c < 3; c++)
+            CHECK_CLOSE(px[c], c1[c] * (1 - E1) + E1 * c2[c] * (1 - E2) +
+                                   o.background[c] * E1 * E2, 0, 1e-12);
+        CHECK_CLOSE(px[3], 1 - E1 * E2, 0, 1e-13);
+        sc_camera_destroy(cam);
+    }
+    /* dim and dense, then bright: exp(-sigma 2 3) = 1e-4 */
+    paint(s, 0, 0.01, 0.01, 0.01);
+    paint(s, 1, 1e4, 1e4, 1e4);
+    o.sigma = log(1e4) / 6;
+    o.tol = 0.1;
+    o.background[0] = o.background[1] = o.background[2] = 0;
+    sc_camera_desc cd;
+    sc_camera_desc_init(&cd, 24, 20);
+    cd.dir[0] = 1, cd.dir[1] = 0, cd.dir[2] = 0;
+    sc_camera *cam = NULL;
+    CHECK_OK(sc_scene_camera(s, &cd, &cam));
+    CHECK_OK(sc_scene_render_color(s, cam, &o, SC_RAY_SETUP_PLAIN, rgba, err));
+    double want = 0.01 * (1 - 1e-4) + 1e-4 * 1e4 * (1 - exp(-o.sigma * 8 * 3));
+    CHECK_CLOSE(rgba[4 * (10 * 24 + 12)], want, 1e-3, 0);
+    /* a patch without colour; overlapping patches */
+    add_slab(s, 4, 1.5);
+    CHECK(sc_scene_render_color(s, cam, &o, SC_RAY_SETUP_PLAIN, rgba, err) ==
+          SC_INVALID_ARGUMENT && said(ctx, "patch 2 has no colour volume"));
+    paint(s, 2, 1, 1, 1);
+    CHECK(sc_scene_render_color(s, cam, &o, SC_RAY_SETUP_PLAIN, rgba, err) == SC_UNSUPPORTED &&
+          said(ctx, "overlap"));
+    CHECK(sc_scene_set_patch_color(s, 3, NULL) == SC_RANGE && said(ctx, "patch 3 of 3"));
+    CHECK_OK(sc_scene_set_patch_color(s, 2, NULL));
+    CHECK(!sc_scene_patch_has_color(s, 2));
+    /* a transfer function still serves (the colour volumes set aside) */
+    o = red_to_blue(0.1);
+    CHECK_OK(sc_scene_render_color(s, cam, &o, SC_RAY_SETUP_PLAIN, rgba, err));
+    /* scene sessions colour with a transfer function only */
+    sc_session_opts so;
+    sc_session_opts_init(&so);
+    sc_scene_session *ss = NULL;
+    CHECK_OK(sc_scene_session_create_storeless(ctx, s, cam, &so, &ss));
+    sc_color_opts cv = o;
+    cv.transfer = NULL;
+    CHECK(sc_scene_session_set_color(ss, &cv) == SC_UNSUPPORTED &&
+          said(ctx, "transfer function only"));
+    sc_scene_session_destroy(ss);
+    sc_camera_destroy(cam);
+    sc_scene_destroy(s);
+    /* one patch: the volume's render with its colour volume, bit for bit */
+    sc_volume *v = test_volume(ctx, 9, 10, 8, 4, 4, 4, SC_DOMAIN_VALID, -10, 90, 51);
+    sc_volume *ch[3];
+    const double *planes[3];
+    sc_volume_desc d;
+    sc_volume_get_desc(v, &d);
+    for (int c = 0; c < 3; c++) {
+        ch[c] = test_volume(ctx, 9, 10, 8, 4, 4, 4, SC_DOMAIN_VALID, 0, 1, 52 + c);
+        sc_volume_desc dc;
+        sc_volume_get_desc(ch[c], &dc);
+        planes[c] = dc.coeffs;
+    }
+    CHECK_OK(sc_scene_create(ctx, &s));
+    CHECK_OK(sc_scene_add_patch(s, &d, NULL));
+    CHECK_OK(sc_scene_set_patch_color(s, 0, planes));
+    cam = test_oblique_camera(ctx, v, 24, 20);
+    sc_color_opts vo;
+    sc_color_opts_init(&vo);
+    vo.sigma = 0.03;
+    memcpy(vo.color, ch, sizeof ch);
+    static double a[24 * 20 * 4], b[24 * 20 * 4], ea[24 * 20], eb[24 * 20];
+    CHECK_OK(sc_render_color(v, cam, &vo, a, ea));
+    vo.color[0] = vo.color[1] = vo.color[2] = NULL;
+    CHECK_OK(sc_scene_render_color(s, cam, &vo, SC_RAY_SETUP_PLAIN, b, eb));
+    CHECK(memcmp(a, b, sizeof a) == 0 && memcmp(ea, eb, sizeof ea) == 0);
+    double lit = 0;
+    for (int p = 0; p < 24 * 20; p++)
+        lit = a[4 * p + 3] > lit ? a[4 * p + 3] : lit;
+    CHECK(lit > 0.2);
+    sc_camera_destroy(cam);
+    sc_scene_destroy(s);
+    for (int c = 0; c < 3; c++)
+        sc_volume_destroy(ch[c]);
+    sc_volume_destroy(v);
     sc_context_destroy(ctx);
 }

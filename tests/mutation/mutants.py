@@ -249,6 +249,12 @@ MUTANTS = [
      "        while (c->npairs && j < m &&", "        while (0 && j < m &&"),
     ("scene-overlap-sum", "core/sc_color_ray.c", "        Q[k] += q[k];", "        Q[k] = q[k];"),
     ("scene-overlap-qlo", "core/sc_color_ray.c", "    *qlo += m->qlo;", "    *qlo += 0;"),
+    # colour volumes over scenes: the early stop counts the farthest
+    # patch's colours; each patch emits its own
+    ("scene-color-tail", "scene/sc_scene_color.c",
+     "        c->fields[p].tail += cmax - c->fields[p].cmax;", "        (void)cmax;"),
+    ("scene-patch-color", "scene/sc_scene_color.c",
+     "            sc__scene_patch_color(s, p, po.color);", "            sc__scene_patch_color(s, 0, po.color);"),
     # scene sessions in colour: the journal kept, the colour updated, the
     # changed patches' bounds refreshed
     ("scene-session-color-journal", "scene/sc_scene_session.c",
