@@ -37,16 +37,18 @@ static const char **scene_inputs(const sc_scene *scene, const char *scene_path,
                                  const char *store_path, size_t *n)
 {
     int np = sc_scene_patch_count(scene);
-    const char **in = malloc((size_t)(np + 2) * sizeof *in);
+    const char **in = malloc((size_t)(2 * np + 2) * sizeof *in);
     if (!in) {
         fprintf(stderr, "splinecast: out of memory\n");
         return NULL;
     }
     in[0] = scene_path;
     in[1] = store_path;
-    for (int p = 0; p < np; p++)
-        in[2 + p] = sc_scene_patch_source(scene, p);
-    *n = (size_t)np + 2;
+    for (int p = 0; p < np; p++) { /* (NULL where a patch has no colour volume) */
+        in[2 + 2 * p] = sc_scene_patch_source(scene, p);
+        in[3 + 2 * p] = sc_scene_patch_color_source(scene, p);
+    }
+    *n = 2 * (size_t)np + 2;
     return in;
 }
 
@@ -213,13 +215,15 @@ int cli_scene_render_color(const cli_view *view, const char *scene_path,
         !cli_scene_resolve(v, "render", scene, ctx))
         goto done;
     size_t n;
-    if (!(all = scene_values(scene, &n))) {
-        fprintf(stderr, "splinecast render: out of memory\n");
-        rc = CLI_FAIL;
-        goto done;
+    if (!c->patch_colors) {
+        if (!(all = scene_values(scene, &n))) {
+            fprintf(stderr, "splinecast render: out of memory\n");
+            rc = CLI_FAIL;
+            goto done;
+        }
+        if (!cli_transfer_make(c, all, n, &t))
+            goto done;
     }
-    if (!cli_transfer_make(c, all, n, &t))
-        goto done;
     sc_camera_info ci;
     sc_camera_get_info(cam, &ci);
     sc_color_opts co;
@@ -227,7 +231,7 @@ int cli_scene_render_color(const cli_view *view, const char *scene_path,
     scene_view sv = {scene, cam, setup};
     if (!cli_color_setup(ctx, v, c, ci.width, ci.height, scene_tau, &sv, &rgba, &err, &co, &rc))
         goto done;
-    co.transfer = &t.tf;
+    co.transfer = c->patch_colors ? NULL : &t.tf; /* (else each patch's colour volume) */
     sc_status st = sc_scene_render_color(scene, cam, &co, setup, rgba, err);
     double dt = cli_now() - t0;
     if (st != SC_OK) {

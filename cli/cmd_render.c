@@ -28,6 +28,9 @@ static const char HELP[] =
     "  --scene FILE.json        render a scene instead of --coeffs; with --store,\n"
     "                           a scene store made by 'preprocess --scene'; with\n"
     "                           --colormap, in colour (where patches overlap, q adds)\n"
+    "  --patch-colors           with --scene: in colour, each patch emitting its own\n"
+    "                           colour volume (its \"color\" in the scene file; the\n"
+    "                           patches may touch, not overlap)\n"
     "  --ray-setup auto|plain|embree\n"
     "                           how rays find their patches (auto: Embree from 8\n"
     "                           patches on, when built with it)\n"
@@ -156,6 +159,11 @@ int cli_cmd_render(int argc, char **argv)
         int k = cli_view_flag(&v, argc, argv, &i);
         if (k < 0)
             return CLI_USAGE;
+        if (k == 0 && !strcmp(argv[i], "--patch-colors")) {
+            color.patch_colors = 1;
+            color.flag = argv[i];
+            continue;
+        }
         if (k == 0 && (k = cli_color_flag(&color, argc, argv, &i)) != 0) {
             if (k < 0)
                 return CLI_USAGE;
@@ -231,9 +239,10 @@ int cli_cmd_render(int argc, char **argv)
                     v.geometry_flag);
             return CLI_USAGE;
         }
-        if (color.flag && (!color.colormap || color.color_volume)) {
-            fprintf(stderr, "splinecast render: %s: a scene in colour takes --colormap (a "
-                            "colour volume is one volume's mesh)\n", color.flag);
+        if (color.flag && (!color.colormap == !color.patch_colors || color.color_volume)) {
+            fprintf(stderr, "splinecast render: %s: a scene in colour takes --colormap or "
+                            "--patch-colors (a colour volume is one volume's mesh: each "
+                            "patch's is its \"color\" in the scene file)\n", color.flag);
             return CLI_USAGE;
         }
         if (color.flag && (store || v.shading || v.extremum || v.window[0] < v.window[1])) {
@@ -258,6 +267,11 @@ int cli_cmd_render(int argc, char **argv)
     }
     if (!v.out && !v.png) {
         fprintf(stderr, "splinecast render: give --out FILE.exr and/or --png FILE.png\n");
+        return CLI_USAGE;
+    }
+    if (color.patch_colors) {
+        fprintf(stderr, "splinecast render: --patch-colors takes --scene (a volume's colour "
+                        "volume is --color-volume)\n");
         return CLI_USAGE;
     }
     if (color.flag) { /* emission and absorption */

@@ -12,6 +12,7 @@ typedef struct cli_color {
     double range[2];        /* where a built-in map spreads (unset: lo >= hi) */
     double background[3];
     double tol;
+    int patch_colors;       /* --patch-colors: a scene's patches' own colour volumes */
     const char *flag;       /* the last colour flag given, for messages */
     const char *cmd;        /* the command, for messages ("render") */
 } cli_color;

@@ -20,6 +20,7 @@ struct sc_scene {
     sc_volume **patches;
     char **sources; /* the file each patch was read from, or NULL */
     sc_volume **colors; /* 3 a patch: its colour volume's channels, or NULLs */
+    char **color_sources; /* the file each patch's colour volume was read from */
     int n, cap;
     double wlo[3], whi[3]; /* world bounding box of all domains */
 #ifdef SPLINECAST_HAVE_EMBREE
@@ -69,12 +70,14 @@ void sc_scene_destroy(sc_scene *s)
     for (int p = 0; p < s->n; p++) {
         sc_volume_destroy(s->patches[p]);
         sc__free(s->ctx, s->sources[p]);
+        sc__free(s->ctx, s->color_sources[p]);
         for (int c = 0; c < 3; c++)
             sc_volume_destroy(s->colors[3 * p + c]);
     }
     sc__free(s->ctx, s->patches);
     sc__free(s->ctx, s->sources);
     sc__free(s->ctx, s->colors);
+    sc__free(s->ctx, s->color_sources);
 #ifdef SPLINECAST_HAVE_EMBREE
     if (s->rtc)
         rtcReleaseScene(s->rtc);
@@ -94,23 +97,28 @@ static sc_status sc__scene_add(sc_scene *s, const sc_volume_desc *desc, int copy
         sc_volume **g = sc__alloc(s->ctx, (size_t)nc * sizeof *g);
         char **src = sc__calloc(s->ctx, (size_t)nc, sizeof *src);
         sc_volume **col = sc__calloc(s->ctx, 3 * (size_t)nc, sizeof *col);
-        if (!g || !src || !col) {
+        char **csrc = sc__calloc(s->ctx, (size_t)nc, sizeof *csrc);
+        if (!g || !src || !col || !csrc) {
             sc__free(s->ctx, g);
             sc__free(s->ctx, src);
             sc__free(s->ctx, col);
+            sc__free(s->ctx, csrc);
             return SC_OUT_OF_MEMORY;
         }
         if (s->n) {
             memcpy(g, s->patches, (size_t)s->n * sizeof *g);
             memcpy(src, s->sources, (size_t)s->n * sizeof *src);
             memcpy(col, s->colors, 3 * (size_t)s->n * sizeof *col);
+            memcpy(csrc, s->color_sources, (size_t)s->n * sizeof *csrc);
         }
         sc__free(s->ctx, s->patches);
         sc__free(s->ctx, s->sources);
         sc__free(s->ctx, s->colors);
+        sc__free(s->ctx, s->color_sources);
         s->patches = g;
         s->sources = src;
         s->colors = col;
+        s->color_sources = csrc;
         s->cap = nc;
     }
     sc_volume_desc d = *desc;
@@ -172,6 +180,23 @@ sc_status sc_scene_set_patch_color(sc_scene *s, int index, const double *const r
         sc_volume_destroy(s->colors[3 * index + c]);
         s->colors[3 * index + c] = made[c];
     }
+    return SC_OK;
+}
+
+const char *sc_scene_patch_color_source(const sc_scene *s, int index)
+{
+    return index >= 0 && index < s->n ? s->color_sources[index] : NULL;
+}
+
+sc_status sc__scene_set_color_source(sc_scene *s, int index, const char *path)
+{
+    size_t n = strlen(path) + 1;
+    char *copy = sc__alloc(s->ctx, n);
+    if (!copy)
+        return sc__fail(s->ctx, SC_OUT_OF_MEMORY, "scene: out of memory");
+    memcpy(copy, path, n);
+    sc__free(s->ctx, s->color_sources[index]);
+    s->color_sources[index] = copy;
     return SC_OK;
 }
 

@@ -1,12 +1,15 @@
 /* sc_scene_file.c -- scene files (JSON, read with cJSON; docs/scenes.md).
  *
  *   {"patches": [{"coeffs": "a.npy", "order": 4, "domain": "valid",
- *                 "placement": [a11, a12, a13, b1, ..., b3]}
+ *                 "placement": [a11, a12, a13, b1, ..., b3],
+ *                 "color": "rgb.npy"}
  *                 or "placement": {"scale": s | [sx, sy, sz],
  *                                  "rotate_deg": [rx, ry, rz],
  *                                  "translate": [x, y, z]}]}
  *
- * Coefficient paths are relative to the scene file.  The placement form
+ * Coefficient paths are relative to the scene file.  "color" (scenes only)
+ * is the patch's colour volume: R, G, B coefficients on its mesh, an array
+ * of shape (nu, nv, nw, 3).  The placement form
  * maps p to R (S p) + t with R = Rz Ry Rx (degrees, right-handed). */
 #include "splinecast_scene.h"
 
@@ -42,8 +45,8 @@ static int get_vec(const cJSON *j, double *out, int n)
 
 /* Fill desc from patch object p; 0 with why[] on error (key named). */
 static int parse_patch(const cJSON *p, const char *dir, const char *at, sc_context *ctx,
-                       sc_volume_desc *d, double **data, char path[4096], char *why_out,
-                       size_t why_len)
+                       int scene, sc_volume_desc *d, double **data, char path[4096],
+                       char *why_out, size_t why_len)
 {
     char why[512];
     int ok = 1;
@@ -57,9 +60,9 @@ static int parse_patch(const cJSON *p, const char *dir, const char *at, sc_conte
     for (const cJSON *k = p->child; k; k = k->next)
         if (strcmp(k->string, "coeffs") && strcmp(k->string, "order") &&
             strcmp(k->string, "domain") && strcmp(k->string, "placement") &&
-            strcmp(k->string, "source")) {
-            ok = BAD("%s%s: unknown key (coeffs, order, domain, placement, source)", at,
-                     k->string);
+            strcmp(k->string, "source") && !(scene && !strcmp(k->string, "color"))) {
+            ok = BAD("%s%s: unknown key (coeffs, order, domain, placement, source%s)", at,
+                     k->string, scene ? ", color" : "");
             goto out;
         }
     const cJSON *c = cJSON_GetObjectItemCaseSensitive(p, "coeffs");
@@ -293,7 +296,7 @@ sc_status sc_volume_file_load(sc_context *ctx, const char *path, sc_volume_desc 
     char dir[4096], npy[4096], why[600];
     sc__dir_of(path, dir);
     sc_status st = SC_OK;
-    if (!parse_patch(root, dir, "", ctx, desc, coeffs, npy, why, sizeof why))
+    if (!parse_patch(root, dir, "", ctx, 0, desc, coeffs, npy, why, sizeof why))
         st = sc_context_fail(ctx, SC_FORMAT, "%s: %s", path, why);
     else if (source)
         snprintf(source, source_cap, "%s", npy);
@@ -349,6 +352,51 @@ sc_status sc_volume_file_write(sc_context *ctx, const char *path, const char *co
     return err ? sc_context_fail(ctx, SC_IO, "%s: cannot write: %s", path, strerror(err)) : SC_OK;
 }
 
+/* Patch idx's "color": the .npy of its colour volume, shape its mesh
+ * and 3, read and set, its path recorded. */
+static sc_status patch_color(sc_context *ctx, sc_scene *scene, int idx, const cJSON *col,
+                             const char *dir, const char *path, const char *at)
+{
+    if (!cJSON_IsString(col))
+        return sc_context_fail(ctx, SC_FORMAT,
+                               "%s: %scolor: expected the path of a .npy file of shape "
+                               "(nu, nv, nw, 3)", path, at);
+    char cpath[8192];
+    snprintf(cpath, sizeof cpath, "%s%s", col->valuestring[0] == '/' ? "" : dir,
+             col->valuestring);
+    double *planes = NULL;
+    int64_t dims[3];
+    sc_status st = sc_npy_read_channels(ctx, cpath, 3, &planes, dims);
+    if (st != SC_OK) {
+        const char *m = NULL;
+        sc_context_error(ctx, &m);
+        return sc_context_fail(ctx, st == SC_OUT_OF_MEMORY ? st : SC_FORMAT, "%s: %scolor: %s",
+                               path, at, m ? m : "cannot read");
+    }
+    sc_volume_desc d;
+    sc_volume_get_desc(sc_scene_patch(scene, idx), &d);
+    if (dims[0] != d.dims[0] || dims[1] != d.dims[1] || dims[2] != d.dims[2]) {
+        sc_free(ctx, planes);
+        return sc_context_fail(ctx, SC_FORMAT,
+                               "%s: %scolor: shape (%lld, %lld, %lld, 3), but the patch's mesh "
+                               "is (%d, %d, %d)", path, at, (long long)dims[0],
+                               (long long)dims[1], (long long)dims[2], (int)d.dims[0],
+                               (int)d.dims[1], (int)d.dims[2]);
+    }
+    size_t n = (size_t)dims[0] * dims[1] * dims[2];
+    const double *rgb[3] = {planes, planes + n, planes + 2 * n};
+    st = sc_scene_set_patch_color(scene, idx, rgb);
+    sc_free(ctx, planes);
+    if (st == SC_OK)
+        st = sc__scene_set_color_source(scene, idx, cpath);
+    if (st != SC_OK) {
+        const char *m = NULL;
+        sc_context_error(ctx, &m);
+        return sc_context_fail(ctx, st, "%s: %scolor: %s", path, at, m ? m : "invalid");
+    }
+    return SC_OK;
+}
+
 sc_status sc_scene_load(sc_context *ctx, const char *path, sc_scene **out)
 {
     if (!out)
@@ -381,10 +429,12 @@ sc_status sc_scene_load(sc_context *ctx, const char *path, sc_scene **out)
         snprintf(at, sizeof at, "patches[%d].", idx);
         const cJSON *vref = cJSON_GetObjectItemCaseSensitive(p, "volume");
         if (vref) { /* {"volume": "v.json"}: a volume file (from fit) as the patch */
-            if (!cJSON_IsString(vref) || cJSON_GetArraySize(p) != 1) {
+            int keys = cJSON_GetArraySize(p);
+            if (!cJSON_IsString(vref) ||
+                keys != 1 + (cJSON_GetObjectItemCaseSensitive(p, "color") != NULL)) {
                 st = sc_context_fail(ctx, SC_FORMAT,
-                                     "%s: %svolume: expected the path of a volume file, alone",
-                                     path, at);
+                                     "%s: %svolume: expected the path of a volume file, alone "
+                                     "(or with a color)", path, at);
                 break;
             }
             char vpath[8192];
@@ -397,7 +447,7 @@ sc_status sc_scene_load(sc_context *ctx, const char *path, sc_scene **out)
                 st = sc_context_fail(ctx, st, "%s: %svolume: %s", path, at, m ? m : "invalid");
                 break;
             }
-        } else if (!parse_patch(p, dir, at, ctx, &d, &data, source, why, sizeof why)) {
+        } else if (!parse_patch(p, dir, at, ctx, 1, &d, &data, source, why, sizeof why)) {
             st = sc_context_fail(ctx, SC_FORMAT, "%s: %s", path, why);
             break;
         }
@@ -412,6 +462,9 @@ sc_status sc_scene_load(sc_context *ctx, const char *path, sc_scene **out)
             st = sc_context_fail(ctx, st, "%s: patches[%d]: %s", path, idx, m ? m : "invalid");
             break;
         }
+        const cJSON *col = cJSON_GetObjectItemCaseSensitive(p, "color");
+        if (col && (st = patch_color(ctx, scene, idx, col, dir, path, at)) != SC_OK)
+            break;
     }
     if (st != SC_OK)
         sc_scene_destroy(scene);

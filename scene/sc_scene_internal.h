@@ -25,6 +25,8 @@ size_t sc__scene_chords(const sc_scene *scene, int embree, const double o[3], co
  * scene session's view of its patch sessions' coefficients). */
 sc_status sc__scene_add_borrowed(sc_scene *scene, const sc_volume_desc *desc);
 
+/* Record the file patch index's colour volume was read from (copied). */
+sc_status sc__scene_set_color_source(sc_scene *scene, int index, const char *path);
 /* Patch index's colour channels (NULLs: none). */
 void sc__scene_patch_color(const sc_scene *scene, int index, const sc_volume *rgb[3]);
 

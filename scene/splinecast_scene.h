@@ -47,6 +47,9 @@ SC_API sc_status sc_scene_add_patch(sc_scene *scene, const sc_volume_desc *desc,
 SC_API sc_status sc_scene_set_patch_color(sc_scene *scene, int index,
                                           const double *const rgb[3]);
 SC_API int sc_scene_patch_has_color(const sc_scene *scene, int index);
+/* The file patch index's colour volume was read from by sc_scene_load (a
+ * patch's "color"), or NULL. */
+SC_API const char *sc_scene_patch_color_source(const sc_scene *scene, int index);
 SC_API int sc_scene_patch_count(const sc_scene *scene);
 SC_API const sc_volume *sc_scene_patch(const sc_scene *scene, int index);
 /* The file patch index's coefficients were read from by sc_scene_load

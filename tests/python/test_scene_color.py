@@ -209,3 +209,68 @@ def test_scene_session_in_colour_follows_edits():
         ses.set_color(None)
         with pytest.raises(sc.Error, match="no colour"):
             ses.color_image()
+
+
+def test_patch_colour_volumes(tmp_path):
+    """Each patch its own colour volume: a volume and its colour volume
+    split at the knot x = 7 into two touching patches render as the whole
+    volume with its colour volume (within the two estimates); a scene file's
+    "color" through the CLI (--patch-colors) as through the binding; what
+    is refused, and outputs never written over a colour input."""
+    from cli import channels, run, run_ok  # noqa: PLC0415
+    rng = np.random.default_rng(33)
+    P = 10 + 70 * rng.random((12, 9, 8))
+    RGB = rng.random((12, 9, 8, 3))
+    whole = sc.Volume(P)
+    cam = whole.camera(30, 26, dir=(1, 0.4, 0.7))
+    want, werr = sc.render_color(whole, cam, color_volume=RGB, sigma=0.02, tol=1e-9)
+    scene = sc.Scene()
+    scene.add(sc.Volume(np.ascontiguousarray(P[:7])), color=RGB[:7])
+    scene.add(sc.Volume(np.ascontiguousarray(P[4:]), placement=pl([4, 0, 0])), color=RGB[4:])
+    assert scene.has_color(0) and scene.has_color(1)
+    got, gerr = scene.render_color(cam, sigma=0.02, tol=1e-9, ray_setup="plain")
+    assert np.all(np.abs(got[..., :3] - want[..., :3]) <= (werr + gerr)[..., None] + 1e-12)
+    assert np.abs(got[..., 3] - want[..., 3]).max() < 1e-12 and want[..., 3].max() > 0.3
+    # the same scene from a file
+    np.save(tmp_path / "a.npy", P[:7])
+    np.save(tmp_path / "b.npy", P[4:])
+    np.save(tmp_path / "ca.npy", RGB[:7])
+    np.save(tmp_path / "cb.npy", RGB[4:])
+    doc = {"patches": [{"coeffs": "a.npy", "color": "ca.npy"},
+                       {"coeffs": "b.npy", "color": "cb.npy", "placement": pl([4, 0, 0])}]}
+    (tmp_path / "c.json").write_text(json.dumps(doc))
+    fscene = sc.Scene(tmp_path / "c.json")
+    img, _ = fscene.render_color(cam, sigma=0.02, tol=1e-9)
+    np.testing.assert_array_equal(img, got)
+    flags = ["render", "--scene", tmp_path / "c.json", "--dir", "1,0.4,0.7", "--size", "30x26",
+             "--sigma", 0.02, "--tol", 1e-9]
+    run_ok(*flags, "--patch-colors", "--out", tmp_path / "c.exr")
+    ch = channels(tmp_path / "c.exr")
+    for k, name in enumerate("RGBA"):
+        assert np.abs(ch[name] - img[..., k]).max() < 1e-6
+    # refused, naming why
+    r = run(*flags, "--patch-colors", "--colormap", "ct", "--out", tmp_path / "x.exr")
+    assert r.returncode == 2 and "--colormap or --patch-colors" in r.stderr, r.stderr
+    r = run("render", "--coeffs", tmp_path / "a.npy", "--patch-colors", "--out", tmp_path / "x.exr")
+    assert r.returncode == 2 and "--patch-colors takes --scene" in r.stderr, r.stderr
+    before = (tmp_path / "cb.npy").read_bytes()
+    r = run(*flags, "--patch-colors", "--out", tmp_path / "cb.npy")
+    assert r.returncode == 2 and "same file as the input" in r.stderr, r.stderr
+    assert (tmp_path / "cb.npy").read_bytes() == before
+    del doc["patches"][1]["color"]
+    (tmp_path / "half.json").write_text(json.dumps(doc))
+    r = run("render", "--scene", tmp_path / "half.json", "--patch-colors", "--out",
+            tmp_path / "x.exr")
+    assert r.returncode == 2 and "patch 1 has no colour volume" in r.stderr, r.stderr
+    doc["patches"][1]["color"] = "ca.npy"  # patch 0's shape: not patch 1's mesh
+    (tmp_path / "bad.json").write_text(json.dumps(doc))
+    r = run("render", "--scene", tmp_path / "bad.json", "--patch-colors", "--out",
+            tmp_path / "x.exr")
+    assert r.returncode != 0 and "patches[1].color: shape (7, 9, 8, 3)" in r.stderr, r.stderr
+    assert not (tmp_path / "x.exr").exists()
+    # overlapping patches take a transfer function
+    over = sc.Scene()
+    over.add(sc.Volume(P), color=RGB)
+    over.add(sc.Volume(P, placement=pl([2, 0, 0])), color=RGB)
+    with pytest.raises(sc.Error, match="overlap"):
+        over.render_color(cam)

@@ -954,9 +954,29 @@ class Scene:
         else:
             self._raw = _c.Scene(os.fspath(source))
 
-    def add(self, volume: Volume) -> int:
-        """Add a patch (its coefficients are copied); returns its index."""
-        return self._raw.add(volume._raw)
+    def add(self, volume: Volume, color=None) -> int:
+        """Add a patch (its coefficients are copied); returns its index.
+        color: its colour volume, RGB coefficients of shape
+        volume.coeffs.shape + (3,) (copied), for render_color without a
+        colormap."""
+        p = self._raw.add(volume._raw)
+        if color is not None:
+            self.set_color(p, color)
+        return p
+
+    def set_color(self, p: int, color) -> None:
+        """Patch p's colour volume (shape its mesh + (3,)), or None."""
+        if color is None:
+            self._raw.set_color(p, None)
+            return
+        shape = self.patch(p)["coeffs"].shape
+        cv = np.asarray(color, dtype=np.float64)
+        if cv.shape != shape + (3,):
+            raise ValueError(f"color: shape {cv.shape}, expected {shape + (3,)}")
+        self._raw.set_color(p, np.ascontiguousarray(np.moveaxis(cv, -1, 0)))
+
+    def has_color(self, p: int) -> bool:
+        return self._raw.has_color(p)
 
     def __len__(self) -> int:
         return self._raw.count()
@@ -989,23 +1009,30 @@ class Scene:
         return Image(self._raw.render(camera._raw, shading, sf, _extremum(mip, minip), threads,
                                       _SETUPS[ray_setup], progress))
 
-    def render_color(self, camera: Camera, *, colormap, value_range=None, sigma: float = 1.0,
-                     tol: float = 1e-6, background=(0.0, 0.0, 0.0), threads: int = 0,
-                     max_pieces: int = 100000, ray_setup: str = "auto",
+    def render_color(self, camera: Camera, *, colormap=None, value_range=None,
+                     sigma: float = 1.0, tol: float = 1e-6, background=(0.0, 0.0, 0.0),
+                     threads: int = 0, max_pieces: int = 100000, ray_setup: str = "auto",
                      progress: Optional[Progress] = None):
         """Emission and absorption through the patches, as render_color()
         (a transfer function: see transfer(); a built-in one over all
         patches' values unless value_range): each ray's chords in the
         patches front to back. Where patches overlap their q adds, and the
-        colour is the map of the sum."""
+        colour is the map of the sum. colormap None: each patch emits its
+        own colour volume (add(..., color=) or the scene file's "color";
+        every patch needs one, and they may touch, not overlap)."""
         info = camera.info
         h, w = info["height"], info["width"]
-        lo, hi = value_range if value_range is not None else (None, None)
-        q, rgb, opacity = transfer(colormap, self._values(), lo, hi)
+        if colormap is None:
+            q = rgb = None
+            opacity = 1.0
+        else:
+            lo, hi = value_range if value_range is not None else (None, None)
+            q, rgb, opacity = transfer(colormap, self._values(), lo, hi)
+            rgb = np.ascontiguousarray(rgb)
         rgba, err = self._raw.render_color(camera._raw, float(sigma), float(tol),
-                                           tuple(float(b) for b in background), q,
-                                           np.ascontiguousarray(rgb), opacity, threads,
-                                           int(max_pieces), _SETUPS[ray_setup], progress)
+                                           tuple(float(b) for b in background), q, rgb,
+                                           opacity, threads, int(max_pieces),
+                                           _SETUPS[ray_setup], progress)
         return (np.frombuffer(rgba, np.float64).reshape(h, w, 4),
                 np.frombuffer(err, np.float64).reshape(h, w))
 

@@ -2237,6 +2237,53 @@ static PyObject *Scene_add(Scene *o, PyObject *args)
     return PyLong_FromLong(index);
 }
 
+/* set_color(p, rgb planes (3 x the patch's count, float64) or None) */
+static PyObject *Scene_set_color(Scene *o, PyObject *args)
+{
+    int p;
+    PyObject *planes;
+    if (!PyArg_ParseTuple(args, "iO", &p, &planes))
+        return NULL;
+    if (o->busy) {
+        PyErr_SetString(Error, "the scene is being read by another thread: colour it after");
+        return NULL;
+    }
+    if (p < 0 || p >= sc_scene_patch_count(o->scene)) {
+        PyErr_Format(PyExc_IndexError, "patch %d of %d", p, sc_scene_patch_count(o->scene));
+        return NULL;
+    }
+    sc_status st;
+    if (planes == Py_None) {
+        st = sc_scene_set_patch_color(o->scene, p, NULL);
+    } else {
+        Py_buffer b;
+        if (PyObject_GetBuffer(planes, &b, PyBUF_C_CONTIGUOUS) != 0)
+            return NULL;
+        sc_volume_desc d;
+        sc_volume_get_desc(sc_scene_patch(o->scene, p), &d);
+        size_t n = (size_t)d.dims[0] * d.dims[1] * d.dims[2];
+        if ((size_t)b.len != 3 * n * sizeof(double)) {
+            PyBuffer_Release(&b);
+            PyErr_SetString(PyExc_ValueError, "colour: three float64 planes of the patch's mesh");
+            return NULL;
+        }
+        const double *c = b.buf, *rgb[3] = {c, c + n, c + 2 * n};
+        st = sc_scene_set_patch_color(o->scene, p, rgb);
+        PyBuffer_Release(&b);
+    }
+    if (st != SC_OK)
+        return raise_ctx(o->ctx, st);
+    Py_RETURN_NONE;
+}
+
+static PyObject *Scene_has_color(Scene *o, PyObject *args)
+{
+    int p;
+    if (!PyArg_ParseTuple(args, "i", &p))
+        return NULL;
+    return PyBool_FromLong(sc_scene_patch_has_color(o->scene, p));
+}
+
 static PyObject *Scene_count(Scene *o, PyObject *unused)
 {
     (void)unused;
@@ -2354,11 +2401,8 @@ static PyObject *Scene_render_color(Scene *o, PyObject *args)
         return NULL;
     co.max_pieces = pieces;
     emission em;
-    if (tfq == Py_None) {
-        PyErr_SetString(PyExc_ValueError, "a scene in colour takes a transfer function");
-        return NULL;
-    }
-    if (!emission_parse(tfq, tfrgb, opacity, Py_None, &co, &em))
+    memset(&em, 0, sizeof em); /* tf_q None: each patch's colour volume */
+    if (tfq != Py_None && !emission_parse(tfq, tfrgb, opacity, Py_None, &co, &em))
         return NULL;
     return color_images(o->ctx, scene_color, o->scene, setup, cam, &co, &em, &pp, &o->busy);
 }
@@ -2398,6 +2442,9 @@ static PyObject *Scene_preprocess(Scene *o, PyObject *args)
 
 static PyMethodDef Scene_methods[] = {
     {"add", (PyCFunction)Scene_add, METH_VARARGS, "add(volume) -> patch index (copied)"},
+    {"set_color", (PyCFunction)Scene_set_color, METH_VARARGS,
+     "set_color(p, planes or None): patch p's colour volume (copied)"},
+    {"has_color", (PyCFunction)Scene_has_color, METH_VARARGS, "has_color(p)"},
     {"count", (PyCFunction)Scene_count, METH_NOARGS, "the number of patches"},
     {"patch", (PyCFunction)Scene_patch, METH_VARARGS, "patch(p) -> (coeffs, orders, domain, placement)"},
     {"camera", (PyCFunction)Scene_camera, METH_VARARGS, "a camera framing the scene"},
