@@ -8,6 +8,7 @@ use std::os::raw::{c_char, c_double, c_int, c_uint, c_void};
 
 pub type sc_status = c_int;
 pub const SC_OK: sc_status = 0;
+pub const SC_INVALID_ARGUMENT: sc_status = 1;
 pub const SC_RANGE: sc_status = 3;
 pub const SC_CANCELLED: sc_status = 6;
 
@@ -534,6 +535,7 @@ mod scenes {
         pub fn sc_scene_add_patch(scene: *mut sc_scene, desc: *const sc_volume_desc,
                                   index: *mut c_int) -> sc_status;
         pub fn sc_scene_patch_count(scene: *const sc_scene) -> c_int;
+        pub fn sc_scene_patch(scene: *const sc_scene, index: c_int) -> *const sc_volume;
         pub fn sc_scene_load(ctx: *mut sc_context, path: *const c_char, out: *mut *mut sc_scene)
             -> sc_status;
         pub fn sc_scene_camera(scene: *const sc_scene, desc: *const sc_camera_desc,
@@ -582,6 +584,9 @@ mod scenes {
         pub fn sc_scene_session_get_stats(s: *const sc_scene_session, st: *mut sc_session_stats);
         pub fn sc_scene_session_set_color(s: *mut sc_scene_session, opts: *const sc_color_opts)
             -> sc_status;
+        pub fn sc_scene_set_patch_color(scene: *mut sc_scene, index: c_int,
+                                        rgb: *const *const c_double) -> sc_status;
+        pub fn sc_scene_patch_has_color(scene: *const sc_scene, index: c_int) -> c_int;
         pub fn sc_scene_session_color(s: *const sc_scene_session, rect: *const sc_rect,
                                       rgba: *mut c_double, err: *mut c_double) -> sc_status;
     }

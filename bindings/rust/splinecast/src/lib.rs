@@ -452,7 +452,7 @@ impl Default for ColorOptions {
 }
 
 /// The C options of `o`, no emission set yet.
-fn color_opts(o: &ColorOptions) -> ffi::sc_color_opts {
+pub(crate) fn color_opts(o: &ColorOptions) -> ffi::sc_color_opts {
     let mut co = unsafe {
         let mut co = std::mem::MaybeUninit::<ffi::sc_color_opts>::zeroed();
         ffi::sc_color_opts_init(co.as_mut_ptr());

@@ -53,6 +53,38 @@ impl Scene {
         Ok(index)
     }
 
+    /// Give patch `p` a colour volume: its R, G and B coefficients, each
+    /// as many as the patch's and in the same order (copied); None takes it
+    /// away.  [`Scene::render_color_volumes`] emits them.
+    pub fn set_patch_color(&mut self, p: i32, rgb: Option<[&[f64]; 3]>) -> Result<()> {
+        match rgb {
+            None => self.ctx.check(unsafe {
+                ffi::sc_scene_set_patch_color(self.raw, p, std::ptr::null())
+            }),
+            Some(c) => {
+                let want = unsafe { ffi::sc_scene_patch(self.raw, p) };
+                if want.is_null() {
+                    return Err(Error { status: ffi::SC_RANGE,
+                                       message: format!("patch {} of {}", p, self.len()) });
+                }
+                let mut d = unsafe { std::mem::zeroed::<ffi::sc_volume_desc>() };
+                unsafe { ffi::sc_volume_get_desc(want, &mut d) };
+                let n = d.dims.iter().map(|&x| x as usize).product::<usize>();
+                if c.iter().any(|ch| ch.len() != n) {
+                    return Err(Error { status: ffi::SC_INVALID_ARGUMENT,
+                                       message: format!("patch {}: each colour channel has {} \
+                                                         values", p, n) });
+                }
+                let ptrs = [c[0].as_ptr(), c[1].as_ptr(), c[2].as_ptr()];
+                self.ctx.check(unsafe { ffi::sc_scene_set_patch_color(self.raw, p, ptrs.as_ptr()) })
+            }
+        }
+    }
+
+    pub fn patch_has_color(&self, p: i32) -> bool {
+        unsafe { ffi::sc_scene_patch_has_color(self.raw, p) != 0 }
+    }
+
     pub fn len(&self) -> usize {
         unsafe { ffi::sc_scene_patch_count(self.raw) as usize }
     }
@@ -114,6 +146,22 @@ impl Scene {
                 ffi::sc_scene_render_color(self.raw, cam.raw, co, setup as c_int, rgba, err)
             })
         })
+    }
+
+    /// Emission-absorption render through the patches, each emitting its
+    /// own colour volume ([`Scene::set_patch_color`]; every patch needs
+    /// one, and they may touch but not overlap): (rgba, error estimate).
+    pub fn render_color_volumes(&self, cam: &Camera, o: &ColorOptions, setup: RaySetup)
+                                -> Result<(Vec<f64>, Vec<f64>)> {
+        let info = cam.info();
+        let n = info.width as usize * info.height as usize;
+        let (mut rgba, mut err) = (vec![0f64; 4 * n], vec![0f64; n]);
+        let co = color_opts(o);
+        self.ctx.check(unsafe {
+            ffi::sc_scene_render_color(self.raw, cam.raw, &co, setup as c_int, rgba.as_mut_ptr(),
+                                       err.as_mut_ptr())
+        })?;
+        Ok((rgba, err))
     }
 
     /// One store over all patches for `cam` (no editable region).

@@ -232,3 +232,36 @@ fn scene_session_in_colour_follows_edits() {
     ses.set_color(None).unwrap();
     assert!(ses.color(all).is_err());
 }
+
+#[test]
+fn scene_patch_colour_volumes() {
+    // the slabs a (q = 2) then b (q = 8), each emitting its own constant
+    // colour: I = c_a (1 - E_a) + E_a c_b (1 - E_b)
+    let (two, eight) = (vec![2.0; 216], vec![8.0; 216]);
+    let mut s = Scene::new().unwrap();
+    s.add(&slab(&two, 0.0)).unwrap();
+    s.add(&slab(&eight, 3.0)).unwrap();
+    let (ca, cb) = ([0.9, 0.3, 0.1], [0.1, 0.5, 0.8]);
+    for (p, c) in [(0, ca), (1, cb)] {
+        let ch: Vec<Vec<f64>> = c.iter().map(|&v| vec![v; 216]).collect();
+        s.set_patch_color(p, Some([&ch[0], &ch[1], &ch[2]])).unwrap();
+    }
+    assert!(s.patch_has_color(1) && !s.patch_has_color(2));
+    let short = vec![1.0; 10];
+    assert!(s.set_patch_color(0, Some([&short, &short, &short])).is_err());
+    assert!(s.set_patch_color(5, None).is_err());
+    let o = ColorOptions { sigma: 0.1, tol: 1e-10, ..Default::default() };
+    let spec = CameraSpec { width: 9, height: 9, dir: Some([1.0, 0.0, 0.0]), ..Default::default() };
+    let cam = s.camera(&spec).unwrap();
+    let (rgba, _) = s.render_color_volumes(&cam, &o, RaySetup::Plain).unwrap();
+    let (ea, eb) = ((-0.6f64).exp(), (-2.4f64).exp());
+    let c = 4 * (4 * 9 + 4);
+    for k in 0..3 {
+        let want = ca[k] * (1.0 - ea) + ea * cb[k] * (1.0 - eb);
+        assert!((rgba[c + k] - want).abs() < 1e-12, "{} vs {}", rgba[c + k], want);
+    }
+    // a patch without one is refused, naming it
+    s.set_patch_color(1, None).unwrap();
+    let e = s.render_color_volumes(&cam, &o, RaySetup::Plain).unwrap_err();
+    assert!(e.message.contains("patch 1 has no colour volume"), "{}", e.message);
+}
