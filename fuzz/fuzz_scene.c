@@ -6,7 +6,9 @@
  * with a message (a camera that cannot frame it).
  * One it renders is also a storeless scene session in colour: after a
  * brush placed by the bytes, its colour is sc_scene_render_color of its
- * coefficients, to the bit. */
+ * coefficients, to the bit.  Then without a transfer function: the
+ * patches' colour volumes (a scene may name c.npy, p.npy's colours) render
+ * the same way, or are refused with a message. */
 #include "splinecast_scene.h"
 
 #include <math.h>
@@ -27,6 +29,15 @@ static char dir[64];
             abort();                                                   \
         }                                                              \
     } while (0)
+
+/* A 4x4 coloured image's pixels: finite, alpha in [0, 1], the estimate
+ * >= 0. */
+static void check_pixels(const double *rgba, const double *err)
+{
+    for (int p = 0; p < 16; p++)
+        MUST(isfinite(rgba[4 * p]) && isfinite(rgba[4 * p + 1]) && isfinite(rgba[4 * p + 2]) &&
+             rgba[4 * p + 3] >= 0 && rgba[4 * p + 3] <= 1 && err[p] >= 0);
+}
 
 /* A brush somewhere in the scene's world (from the bytes), in a coloured
  * scene session, against a render of the coefficients it leaves. */
@@ -89,6 +100,24 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         char npy[128];
         snprintf(npy, sizeof npy, "%s/p.npy", dir);
         sc_npy_write(ctx, npy, P, 3, dims);
+        /* c.npy: a colour volume for p.npy's mesh, shape (4, 4, 4, 3) */
+        snprintf(npy, sizeof npy, "%s/c.npy", dir);
+        FILE *cf = fopen(npy, "wb");
+        if (!cf)
+            abort();
+        char head[118];
+        int len = snprintf(head, sizeof head,
+                           "{'descr': '<f8', 'fortran_order': False, 'shape': (4, 4, 4, 3), }");
+        memset(head + len, ' ', sizeof head - 1 - len);
+        head[sizeof head - 1] = '\n';
+        unsigned char pre[10] = {0x93, 'N', 'U', 'M', 'P', 'Y', 1, 0, sizeof head, 0};
+        fwrite(pre, 1, sizeof pre, cf);
+        fwrite(head, 1, sizeof head, cf);
+        for (int i = 0; i < 4 * 4 * 4 * 3; i++) {
+            double v = (i * 13 % 7) / 6.0;
+            fwrite(&v, sizeof v, 1, cf);
+        }
+        fclose(cf);
     }
     char path[128];
     snprintf(path, sizeof path, "%s/scene.json", dir);
@@ -118,12 +147,18 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             double rgba[4 * 16], err[16];
             sc_status cs = sc_scene_render_color(s, cam, &o, SC_RAY_SETUP_PLAIN, rgba, err);
             if (cs == SC_OK) {
-                for (int p = 0; p < 16; p++)
-                    if (!isfinite(rgba[4 * p]) || !isfinite(rgba[4 * p + 1]) ||
-                        !isfinite(rgba[4 * p + 2]) || !(rgba[4 * p + 3] >= 0) ||
-                        !(rgba[4 * p + 3] <= 1) || !(err[p] >= 0))
-                        abort();
+                check_pixels(rgba, err);
                 colored_session(ctx, s, cam, &o, data, size);
+            } else {
+                const char *msg = NULL;
+                if (sc_context_error(ctx, &msg) == SC_OK || !msg || !*msg)
+                    abort();
+            }
+            /* the patches' own colour volumes, where every patch has one */
+            o.transfer = NULL;
+            cs = sc_scene_render_color(s, cam, &o, SC_RAY_SETUP_PLAIN, rgba, err);
+            if (cs == SC_OK) {
+                check_pixels(rgba, err);
             } else {
                 const char *msg = NULL;
                 if (sc_context_error(ctx, &msg) == SC_OK || !msg || !*msg)
