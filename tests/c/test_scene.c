@@ -630,7 +630,10 @@ static void test_scene_render_progress_and_cancel(void)
     ro.progress_user = log;
     CHECK_OK(sc_scene_render(f.scene, f.cam, &ro, SC_RAY_SETUP_PLAIN, img));
     CHECK(log[0] == 1.0 && log[1] >= 2);
-    double cancel[3] = {0, 0, 2};
+    /* cancel at the first report: the caller reports after its first turn
+     * whichever thread took the rows (at a later one, a loaded machine may
+     * have let a worker finish them all: the render would end first) */
+    double cancel[3] = {0, 0, 1};
     ro.progress_user = cancel;
     CHECK(sc_scene_render(f.scene, f.cam, &ro, SC_RAY_SETUP_PLAIN, img) == SC_CANCELLED);
     const char *msg = NULL;
@@ -650,7 +653,7 @@ static void test_scene_render_progress_and_cancel(void)
     CHECK_OK(sc_scene_store_render_with(ss, f.scene, &so, img));
     CHECK(slog[0] == 1.0 && slog[1] >= 2);
     CHECK(memcmp(sc_image_tau(img), sc_image_tau(ref), sizeof(double) * (size_t)ci.width * ci.height) == 0);
-    double scancel[3] = {0, 0, 2};
+    double scancel[3] = {0, 0, 1};
     so.progress_user = scancel;
     CHECK(sc_scene_store_render_with(ss, f.scene, &so, img) == SC_CANCELLED);
     sc_context_error(f.ctx, NULL);
