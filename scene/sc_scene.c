@@ -188,16 +188,22 @@ const char *sc_scene_patch_color_source(const sc_scene *s, int index)
     return index >= 0 && index < s->n ? s->color_sources[index] : NULL;
 }
 
-sc_status sc__scene_set_color_source(sc_scene *s, int index, const char *path)
+/* *slot = a copy of path (the one before freed). */
+static sc_status sc__set_path(sc_scene *s, char **slot, const char *path)
 {
     size_t n = strlen(path) + 1;
     char *copy = sc__alloc(s->ctx, n);
     if (!copy)
         return sc__fail(s->ctx, SC_OUT_OF_MEMORY, "scene: out of memory");
     memcpy(copy, path, n);
-    sc__free(s->ctx, s->color_sources[index]);
-    s->color_sources[index] = copy;
+    sc__free(s->ctx, *slot);
+    *slot = copy;
     return SC_OK;
+}
+
+sc_status sc__scene_set_color_source(sc_scene *s, int index, const char *path)
+{
+    return sc__set_path(s, &s->color_sources[index], path);
 }
 
 int sc_scene_patch_has_color(const sc_scene *s, int index)
@@ -225,14 +231,7 @@ const char *sc_scene_patch_source(const sc_scene *s, int index)
 
 sc_status sc__scene_set_source(sc_scene *s, int index, const char *path)
 {
-    size_t n = strlen(path) + 1;
-    char *c = sc__alloc(s->ctx, n);
-    if (!c)
-        return SC_OUT_OF_MEMORY;
-    memcpy(c, path, n);
-    sc__free(s->ctx, s->sources[index]);
-    s->sources[index] = c;
-    return SC_OK;
+    return sc__set_path(s, &s->sources[index], path);
 }
 
 sc_status sc_scene_camera(const sc_scene *s, const sc_camera_desc *desc, sc_camera **out)

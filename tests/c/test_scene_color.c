@@ -30,6 +30,17 @@ static void add_slab(sc_scene *s, double v, double x0)
     CHECK_OK(sc_scene_add_patch(s, &d, NULL));
 }
 
+/* A 24 x 20 view of s along +x (side 0) or -x (side 1). */
+static sc_camera *along_x(const sc_scene *s, int side)
+{
+    sc_camera_desc cd;
+    sc_camera_desc_init(&cd, 24, 20);
+    cd.dir[0] = side ? -1 : 1, cd.dir[1] = 0, cd.dir[2] = 0;
+    sc_camera *cam = NULL;
+    CHECK_OK(sc_scene_camera(s, &cd, &cam));
+    return cam;
+}
+
 /* The closed forms' options: the map red (q = 0) to blue (q = 10),
  * tolerance 1e-10, a background of (0.25, 0.5, 0.125). */
 static const double red_blue_q[2] = {0, 10}, red_blue_rgb[6] = {1, 0, 0, 0, 0, 1};
@@ -62,11 +73,7 @@ void test_scene_color_closed_form(void)
     const double Ea = exp(-sigma * 2 * 3), Eb = exp(-sigma * 8 * 3);
     int inside = 0, outside = 0;
     for (int side = 0; side < 2; side++) {
-        sc_camera_desc cd;
-        sc_camera_desc_init(&cd, 24, 20);
-        cd.dir[0] = side ? -1 : 1, cd.dir[1] = 0, cd.dir[2] = 0;
-        sc_camera *cam = NULL;
-        CHECK_OK(sc_scene_camera(s, &cd, &cam));
+        sc_camera *cam = along_x(s, side);
         double rgba[24 * 20 * 4], err[24 * 20];
         CHECK_OK(sc_scene_render_color(s, cam, &o, SC_RAY_SETUP_PLAIN, rgba, err));
         const double *c1 = side ? cb : ca, *c2 = side ? ca : cb;
@@ -323,11 +330,7 @@ void test_scene_color_overlap_closed_form(void)
     add_slab(s, 8, 1.5);
     int inside = 0;
     for (int side = 0; side < 2; side++) {
-        sc_camera_desc cd;
-        sc_camera_desc_init(&cd, 24, 20);
-        cd.dir[0] = side ? -1 : 1, cd.dir[1] = 0, cd.dir[2] = 0;
-        sc_camera *cam = NULL;
-        CHECK_OK(sc_scene_camera(s, &cd, &cam));
+        sc_camera *cam = along_x(s, side);
         double rgba[24 * 20 * 4], err[24 * 20];
         CHECK_OK(sc_scene_render_color(s, cam, &o, SC_RAY_SETUP_PLAIN, rgba, err));
         const double qa[3] = {2, 10, 8}, qb[3] = {8, 10, 2}, len[3] = {1.5, 1.5, 1.5};
@@ -486,11 +489,7 @@ void test_scene_color_patch_colors(void)
     const double Ea = exp(-sigma * 2 * 3), Eb = exp(-sigma * 8 * 3);
     double rgba[24 * 20 * 4], err[24 * 20];
     for (int side = 0; side < 2; side++) {
-        sc_camera_desc cd;
-        sc_camera_desc_init(&cd, 24, 20);
-        cd.dir[0] = side ? -1 : 1, cd.dir[1] = 0, cd.dir[2] = 0;
-        sc_camera *cam = NULL;
-        CHECK_OK(sc_scene_camera(s, &cd, &cam));
+        sc_camera *cam = along_x(s, side);
         CHECK_OK(sc_scene_render_color(s, cam, &o, SC_RAY_SETUP_PLAIN, rgba, err));
         const double *c1 = side ? cb : ca, *c2 = side ? ca : cb;
         const double E1 = side ? Eb : Ea, E2 = side ? Ea : Eb;
@@ -507,11 +506,7 @@ void test_scene_color_patch_colors(void)
     o.sigma = log(1e4) / 6;
     o.tol = 0.1;
     o.background[0] = o.background[1] = o.background[2] = 0;
-    sc_camera_desc cd;
-    sc_camera_desc_init(&cd, 24, 20);
-    cd.dir[0] = 1, cd.dir[1] = 0, cd.dir[2] = 0;
-    sc_camera *cam = NULL;
-    CHECK_OK(sc_scene_camera(s, &cd, &cam));
+    sc_camera *cam = along_x(s, 0);
     CHECK_OK(sc_scene_render_color(s, cam, &o, SC_RAY_SETUP_PLAIN, rgba, err));
     double want = 0.01 * (1 - 1e-4) + 1e-4 * 1e4 * (1 - exp(-o.sigma * 8 * 3));
     CHECK_CLOSE(rgba[4 * (10 * 24 + 12)], want, 1e-3, 0);
