@@ -405,8 +405,10 @@ int cli_scene_sculpt(cli_view *v, const char *scene_path, const cli_sculpt_args 
     sc_color_opts co;
     if (a->color) { /* a transfer function over every patch's values */
         size_t n;
-        if (!(all = scene_values(scene, &n)))
+        if (!(all = scene_values(scene, &n))) {
+            fprintf(stderr, "splinecast sculpt: out of memory\n");
             goto done;
+        }
         if (!cli_transfer_make(a->color, all, n, &tf)) {
             rc = CLI_USAGE;
             goto done;

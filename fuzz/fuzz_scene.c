@@ -47,6 +47,7 @@ static void colored_session(sc_context *ctx, const sc_scene *s, const sc_camera 
     sc_session_opts so;
     sc_session_opts_init(&so);
     so.threads = 1;
+    so.table_nodes = -1; /* footprints integrated exactly: no table to build each run */
     sc_scene_session *ss = NULL;
     if (sc_scene_session_create_storeless(ctx, s, cam, &so, &ss) != SC_OK) {
         const char *msg = NULL;
