@@ -381,6 +381,16 @@ int cli_scene_sculpt(cli_view *v, const char *scene_path, const cli_sculpt_args 
         rc = CLI_FAIL;
         goto done;
     }
+    /* the script and a colormap's CSV file are inputs too */
+    const char **more = realloc(in, (nin + 2) * sizeof *in);
+    if (!more) {
+        fprintf(stderr, "splinecast sculpt: out of memory\n");
+        rc = CLI_FAIL;
+        goto done;
+    }
+    in = more;
+    in[nin++] = a->edits;
+    in[nin++] = a->color ? a->color->colormap : NULL;
     if ((rc = sculpt_outputs_begin(&outs, "sculpt", &sc, a->frames, a->out_coeffs, 1, NULL,
                                    a->png, in, nin)) != CLI_OK)
         goto done;

@@ -224,8 +224,10 @@ int cli_cmd_render(int argc, char **argv)
     }
     if (!cli_view_finish(&v, "render"))
         return CLI_USAGE;
-    const char *in[] = {v.coeffs, store, scene, v.volume}, *out[] = {v.out, v.png};
-    if (!cli_outputs_ok("render", in, 4, out, 2))
+    /* (a colormap that names a CSV file is an input too) */
+    const char *in[] = {v.coeffs, store, scene, v.volume, color.color_volume, color.colormap},
+               *out[] = {v.out, v.png};
+    if (!cli_outputs_ok("render", in, 6, out, 2))
         return CLI_USAGE;
     if (scene) {
         if (v.coeffs) {

@@ -6,9 +6,9 @@
 #include "edit_script.h"
 #include "sculpt.h"
 #include "sculpt_outputs.h"
+#include "render_color.h"
 #ifdef SPLINECAST_HAVE_SCENES
 #include "cli_scene.h"
-#include "render_color.h"
 #endif
 
 #include "splinecast_image.h"
@@ -259,9 +259,11 @@ int cli_cmd_sculpt(int argc, char **argv)
         fprintf(stderr, "splinecast sculpt: --as-axis needs --store\n");
         goto done;
     }
-    const char *in[] = {v.coeffs, store_path, edits, v.volume};
+    /* (a colormap that names a CSV file is an input too) */
+    const char *in[] = {v.coeffs, store_path, edits, v.volume, color.color_volume,
+                        color.colormap};
     if ((rc = sculpt_outputs_begin(&outs, "sculpt", &sc, frames, out_coeffs, 1 + naxes, axes,
-                                   png, in, 4)) != CLI_OK)
+                                   png, in, 6)) != CLI_OK)
         goto done;
     sc_color_opts co;
     if (color.flag) {

@@ -127,9 +127,25 @@ def test_refusals_write_nothing(tmp_path, mesh):
     r = run("sculpt", "--scene", tmp_path / "s.json", "--edits", tmp_path / "edits.txt",
             "--frames", tmp_path / "f", "--color-volume", tmp_path / "m.npy")
     assert r.returncode == 2 and "takes --colormap" in r.stderr, r.stderr
+    before = (tmp_path / "edits.txt").read_bytes()  # a scene's script is an input too
+    r = run("sculpt", "--scene", tmp_path / "s.json", "--edits", tmp_path / "edits.txt",
+            "--frames", tmp_path / "f", "--colormap", "ct", "--out-coeffs", tmp_path / "edits.txt")
+    assert r.returncode == 2 and "same file as the input" in r.stderr, r.stderr
+    assert (tmp_path / "edits.txt").read_bytes() == before
     r = run(*base, "--colormap", tmp_path / "missing.csv")
     assert r.returncode == 2 and "sculpt: --colormap" in r.stderr, r.stderr
     assert not (tmp_path / "f").exists()
+    # the colour's inputs are never written: a colour volume, a CSV map
+    np.save(tmp_path / "rgb.npy", np.ones(mesh.shape + (3,)))
+    (tmp_path / "map.csv").write_text("0,1,0,0\n100,0,0,1\n")
+    for flag, path in (("--color-volume", "rgb.npy"), ("--colormap", "map.csv")):
+        before = (tmp_path / path).read_bytes()
+        r = run(*base, flag, tmp_path / path, "--out-coeffs", tmp_path / path)
+        assert r.returncode == 2 and "same file as the input" in r.stderr, r.stderr
+        r = run("render", "--coeffs", tmp_path / "m.npy", flag, tmp_path / path, "--png",
+                tmp_path / path)
+        assert r.returncode == 2 and "same file as the input" in r.stderr, r.stderr
+        assert (tmp_path / path).read_bytes() == before
 
 
 def test_store_session_in_colour(tmp_path, mesh):
