@@ -36,6 +36,12 @@ include(GNUInstallDirs)
 
 if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
   add_compile_options(-Wall -Wextra -pedantic)
+  # The colour kernel passes 8-lane vectors to always-inline helpers; GCC's
+  # note that such an argument's ABI changed in GCC 4.6 concerns calls
+  # across objects, which these never are.
+  if(CMAKE_C_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-Wno-psabi)
+  endif()
   if(SPLINECAST_NATIVE)
     add_compile_options(-march=native)
   endif()
