@@ -518,6 +518,56 @@ def test_scene_of_patches(chair, tmp_path, browser):
         v.close()
 
 
+def test_scene_in_colour(chair, tmp_path, browser):
+    """A scene of two placed patches in colour (--colormap): the canvas is
+    `render --scene --colormap --png` byte for byte, and after a stroke it
+    is `sculpt --scene --colormap`'s PNG frame of the same brushes; a colour
+    volume is refused for a scene, naming what it takes."""
+    import splinecast as sc  # noqa: PLC0415
+    if not sc.have_scenes:
+        pytest.skip("built without scenes")
+    blob = np.fromfunction(lambda i, j, k: 100 * np.exp(-((i - 7) ** 2 + (j - 7) ** 2 +
+                                                          (k - 7) ** 2) / 12), (15, 15, 15))
+    np.save(tmp_path / "blob.npy", blob)
+    shutil.copy(chair, tmp_path / "chair.npy")
+    scene = tmp_path / "scene.json"
+    scene.write_text(json.dumps({"patches": [
+        {"coeffs": "chair.npy"},
+        {"coeffs": "blob.npy", "placement": {"scale": [1.5, 1.5, 1.5],
+                                             "translate": [30, 5, 20]}}]}))
+    flags = ["--colormap", "viridis", "--dir", "1,2,3", "--size", "120x100",
+             "--background", "0.1,0.1,0.2"]
+    rgb = tmp_path / "rgb.npy"
+    np.save(rgb, np.zeros(np.load(chair).shape + (3,)))
+    r = subprocess.run([sys.executable, "-m", "splinecast.viewer", str(scene), "--color-volume",
+                        str(rgb), "--no-browser"], capture_output=True, text=True, timeout=60)
+    assert r.returncode != 0 and "takes --colormap" in r.stderr
+    v = Viewer([str(scene), *flags], tmp_path)
+    try:
+        page = open_page(browser, v)
+        sv = "window.splinecastViewer"
+        st = page.evaluate(f"{sv}.state()")
+        assert st["scene"] and st["colored"]
+        before = canvas(page)
+        run_ok("render", "--scene", str(scene), *flags, "--png", str(tmp_path / "r.png"))
+        assert (before[..., :3] == png_rgb(tmp_path / "r.png")).all()
+        stamps = page.evaluate(f"{sv}.stroke('add', [[60, 50], [63, 51]], 2.5, 60)")
+        page.evaluate(f"{sv}.idle()")
+        after = canvas(page)
+        assert stamps and (after != before).any()
+        script = tmp_path / "s.txt"
+        script.write_text("".join(
+            f"brush {s['op']} {s['center'][0]!r} {s['center'][1]!r} {s['center'][2]!r} "
+            f"{s['radius']!r} {s['amount']!r}\n" for s in stamps) + "frame end\n")
+        run_ok("sculpt", "--scene", str(scene), *flags, "--edits", str(script), "--frames",
+               str(tmp_path / "frames"), "--png")
+        assert (after[..., :3] == png_rgb(tmp_path / "frames" / "end.png")).all()
+        assert not page.errors
+        page.close()
+    finally:
+        v.close()
+
+
 def test_store_view_and_its_symmetry(chair, tmp_path, browser):
     """--store: the first view is the store's (the canvas equals `render
     --store --png`), and a side view the store's symmetry serves comes

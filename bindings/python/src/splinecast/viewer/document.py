@@ -83,10 +83,11 @@ class Document:
         self.colored = a.colored
         self._color_kw = None
         if self.colored:
-            self._color_kw = dict(colormap=a.colormap, color_volume=a.color_volume,
-                                  value_range=a.color_range,
+            self._color_kw = dict(colormap=a.colormap, value_range=a.color_range,
                                   sigma=self.sigmas[0], tol=a.tol, background=tuple(a.background),
                                   threads=self.threads)
+            if a.color_volume is not None:  # (volumes only: a scene's options refuse it)
+                self._color_kw["color_volume"] = a.color_volume
             self.live.s.set_color(**self._color_kw)
         self.stroke: Optional[List[Stamp]] = None
         self.stroke_args = None

@@ -134,9 +134,9 @@ def parse(argv=None) -> Options:
             with open(path, "rb") as f:
                 is_scene = "patches" in json.loads(f.read().decode("utf-8"))
             if is_scene:
-                if a.colored:
-                    p.error(f"{emission}: a scene's session does not colour (a still image in "
-                            "colour: splinecast render --scene FILE --colormap MAP)")
+                if a.color_volume is not None:
+                    p.error("--color-volume: a scene in colour takes --colormap (a colour "
+                            "volume is one volume's mesh)")
                 if not have_scenes:
                     p.error(f"{path}: a scene, and this splinecast was built without scenes")
                 if extra:

@@ -149,6 +149,11 @@ class SceneLive:
     def planes(self, view, rect, sigma, window):
         return self._image().display_planes(rect, sigma, window=window)
 
+    def color(self, view, rect):
+        """R, G, B doubles of rect, interleaved (a coloured session)."""
+        rgba, _ = self.s.color_image(rect)
+        return np.ascontiguousarray(rgba[..., :3])
+
     def take_dirty(self, view):
         r, self._dirty = self._dirty, (0, 0, 0, 0)
         return r
