@@ -149,7 +149,10 @@ sc_status sc__scene_add_borrowed(sc_scene *s, const sc_volume_desc *desc)
     return sc__scene_add(s, desc, 0, NULL);
 }
 
-sc_status sc_scene_set_patch_color(sc_scene *s, int index, const double *const rgb[3])
+/* Patch index's colour channels from rgb (NULL: none), copied or
+ * borrowed. */
+static sc_status sc__scene_patch_color_set(sc_scene *s, int index, const double *const rgb[3],
+                                           int copy)
 {
     if (!s)
         return SC_INVALID_ARGUMENT;
@@ -159,7 +162,7 @@ sc_status sc_scene_set_patch_color(sc_scene *s, int index, const double *const r
     if (rgb) {
         sc_volume_desc d;
         sc_volume_get_desc(s->patches[index], &d);
-        d.copy_coeffs = 1;
+        d.copy_coeffs = copy;
         for (int c = 0; c < 3; c++) {
             if (!rgb[c]) {
                 for (int k = 0; k < c; k++)
@@ -181,6 +184,16 @@ sc_status sc_scene_set_patch_color(sc_scene *s, int index, const double *const r
         s->colors[3 * index + c] = made[c];
     }
     return SC_OK;
+}
+
+sc_status sc_scene_set_patch_color(sc_scene *s, int index, const double *const rgb[3])
+{
+    return sc__scene_patch_color_set(s, index, rgb, 1);
+}
+
+sc_status sc__scene_set_patch_color_borrowed(sc_scene *s, int index, const double *const rgb[3])
+{
+    return sc__scene_patch_color_set(s, index, rgb, 0);
 }
 
 const char *sc_scene_patch_color_source(const sc_scene *s, int index)

@@ -25,6 +25,11 @@ size_t sc__scene_chords(const sc_scene *scene, int embree, const double o[3], co
  * scene session's view of its patch sessions' coefficients). */
 sc_status sc__scene_add_borrowed(sc_scene *scene, const sc_volume_desc *desc);
 
+/* Patch index's colour volume borrowing rgb (the caller keeps them alive;
+ * a scene session's copies of its scene's colour volumes). */
+sc_status sc__scene_set_patch_color_borrowed(sc_scene *scene, int index,
+                                             const double *const rgb[3]);
+
 /* Record the file patch index's colour volume was read from (copied). */
 sc_status sc__scene_set_color_source(sc_scene *scene, int index, const char *path);
 /* Patch index's colour channels (NULLs: none). */
@@ -50,13 +55,15 @@ sc_status sc__scene_color_pixels(const sc__scene_color *c, const sc_camera *cam,
                                  double *err);
 
 /* A scene session's coloured image (sc_scene_session_color.c): made from
- * its patch sessions (the first one's view) with opts, the whole image
+ * its patch sessions (the first one's view) and the colour volumes it
+ * keeps (colors: 3 a patch, NULLs where none) with opts, the whole image
  * integrated; after a committed batch (nchanges[p] changes in patch p,
  * their journals in hand), the rays it touched again; a rectangle of it
  * read. */
 typedef struct sc__scene_session_color sc__scene_session_color;
 sc_status sc__scene_session_color_make(sc_context *ctx, sc_session *const *patch, int n,
-                                       const sc_color_opts *opts, sc__scene_session_color **out);
+                                       double *const *colors, const sc_color_opts *opts,
+                                       sc__scene_session_color **out);
 void sc__scene_session_color_free(sc__scene_session_color *sc);
 void sc__scene_session_color_update(sc__scene_session_color *sc, sc_session *const *patch, int n,
                                     const size_t *nchanges);

@@ -44,6 +44,8 @@ struct sc_scene_session {
     sc_progress_fn progress; /* of edits (sc_scene_session_set_progress) */
     void *progress_user;
     sc__scene_session_color *color; /* sc_scene_session_set_color; NULL: off */
+    double **colors; /* the scene's colour volumes, copied: 3 a patch (NULLs: none);
+                        NULL when no patch has one */
 };
 
 void sc_scene_session_destroy(sc_scene_session *ss)
@@ -52,6 +54,9 @@ void sc_scene_session_destroy(sc_scene_session *ss)
         return;
     sc_context *ctx = ss->ctx;
     sc__scene_session_color_free(ss->color);
+    for (int k = 0; ss->colors && k < 3 * ss->n; k++)
+        sc__free(ctx, ss->colors[k]);
+    sc__free(ctx, ss->colors);
     for (int p = 0; p < ss->n && ss->patch; p++)
         sc_session_destroy(ss->patch[p]);
     double *planes[] = {ss->value, ss->alpha, ss->z, ss->normal, ss->shade};
@@ -188,6 +193,33 @@ static sc_status sc__patch_fail(sc_context *ctx, int patch, sc_status st)
     return sc__fail(ctx, st, "patch %d: %s", patch, copy);
 }
 
+/* Copies of the scene's colour volumes (for colour without a transfer
+ * function; edits change the density, not them). */
+static sc_status sc__scene_session_colors(sc_scene_session *ss, const sc_scene *scene)
+{
+    int any = 0;
+    for (int p = 0; p < ss->n; p++)
+        any |= sc_scene_patch_has_color(scene, p);
+    if (!any)
+        return SC_OK;
+    if (!(ss->colors = sc__calloc(ss->ctx, 3 * (size_t)ss->n, sizeof *ss->colors)))
+        return sc__fail(ss->ctx, SC_OUT_OF_MEMORY, "scene session: out of memory");
+    for (int p = 0; p < ss->n; p++) {
+        const sc_volume *rgb[3];
+        sc__scene_patch_color(scene, p, rgb);
+        for (int c = 0; c < 3 && rgb[0]; c++) {
+            sc_volume_desc d;
+            sc_volume_get_desc(rgb[c], &d);
+            size_t m = (size_t)d.dims[0] * d.dims[1] * d.dims[2];
+            if (!(ss->colors[3 * p + c] = sc__alloc(ss->ctx, m * sizeof(double))))
+                return sc__fail(ss->ctx, SC_OUT_OF_MEMORY,
+                                "scene session: out of memory for patch %d's colour volume", p);
+            memcpy(ss->colors[3 * p + c], d.coeffs, m * sizeof(double));
+        }
+    }
+    return SC_OK;
+}
+
 /* Both kinds: on store (its patch stores, its camera), or storeless for
  * cam.  Each patch session hands its planes over as soon as it is made. */
 static sc_status sc__scene_session_open(sc_context *ctx, const sc_scene *scene,
@@ -207,6 +239,8 @@ static sc_status sc__scene_session_open(sc_context *ctx, const sc_scene *scene,
     }
     if (st == SC_OK)
         st = sc__scene_session_planes(ss);
+    if (st == SC_OK)
+        st = sc__scene_session_colors(ss, scene);
     /* each patch's initial render reports its share of the whole */
     sc__progress_span pr = {NULL, NULL, 0.0, 1.0};
     sc_session_opts po;
@@ -542,7 +576,7 @@ sc_status sc_scene_session_set_color(sc_scene_session *ss, const sc_color_opts *
         return SC_INVALID_ARGUMENT;
     sc__scene_session_color *c = NULL;
     if (opts) {
-        sc_status st = sc__scene_session_color_make(ss->ctx, ss->patch, ss->n, opts, &c);
+        sc_status st = sc__scene_session_color_make(ss->ctx, ss->patch, ss->n, ss->colors, opts, &c);
         if (st != SC_OK)
             return st;
     }

@@ -10,7 +10,9 @@
  * from the edit's box; a scene's ray may cross several patches, and it is
  * integrated whole here.)  The patches' domains are a scene that borrows
  * the patch sessions' coefficients, so the colour fields read the
- * coefficients as the sessions edit them. */
+ * coefficients as the sessions edit them; without a transfer function it
+ * borrows the colour volumes the session copied from its scene, which
+ * edits do not change. */
 #include "splinecast_scene.h"
 
 #include "sc_color.h"
@@ -50,13 +52,10 @@ void sc__scene_session_color_free(sc__scene_session_color *sc)
 }
 
 sc_status sc__scene_session_color_make(sc_context *ctx, sc_session *const *patch, int n,
-                                       const sc_color_opts *opts, sc__scene_session_color **out)
+                                       double *const *colors, const sc_color_opts *opts,
+                                       sc__scene_session_color **out)
 {
     *out = NULL;
-    if (!opts->transfer && !opts->color[0])
-        return sc__fail(ctx, SC_UNSUPPORTED,
-                        "scene session color: a transfer function only (the patches' colour "
-                        "volumes colour a scene's renders, not its sessions)");
     sc__scene_session_color *sc = sc__calloc(ctx, 1, sizeof *sc);
     if (!sc)
         return sc__fail(ctx, SC_OUT_OF_MEMORY, "scene session color: out of memory");
@@ -70,6 +69,11 @@ sc_status sc__scene_session_color_make(sc_context *ctx, sc_session *const *patch
         sc_volume_desc d;
         sc_volume_get_desc(patch[p]->vol, &d);
         st = sc__scene_add_borrowed(sc->geom, &d);
+        /* without a transfer function each patch emits its colour volume
+         * (sc__scene_color_make names a patch without one) */
+        if (st == SC_OK && !opts->transfer && colors && colors[3 * p])
+            st = sc__scene_set_patch_color_borrowed(sc->geom, p,
+                                                    (const double *const *)colors + 3 * p);
     }
     if (st == SC_OK)
         st = sc__scene_color_make(sc->geom, opts, SC_RAY_SETUP_AUTO, 1, &sc->c);

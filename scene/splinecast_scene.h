@@ -210,8 +210,11 @@ SC_API const double *sc_scene_session_coeffs(const sc_scene_session *ss, int pat
  * full now and, after every edit or brush, again on the rays whose tau it
  * changed (each whole, through every patch it crosses), so each pixel
  * equals what sc_scene_render_color gives the current coefficients.  A
- * transfer function only (a colour volume: SC_UNSUPPORTED), patches that
- * do not overlap (SC_UNSUPPORTED, naming two that do); opts' progress
+ * transfer function (overlapping patches: the map of their summed q) or,
+ * without one, each patch's colour volume as the scene had it when the
+ * session was created (copied then; edits change the density, not the
+ * colour): every patch needs one, and patches may touch but not overlap.
+ * A single colour volume in opts is SC_UNSUPPORTED.  opts' progress
  * reports this first integration only.  NULL turns colour off.  On
  * failure the colour the session had stays. */
 SC_API sc_status sc_scene_session_set_color(sc_scene_session *ss, const sc_color_opts *opts);

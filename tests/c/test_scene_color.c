@@ -523,15 +523,17 @@ void test_scene_color_patch_colors(void)
     /* a transfer function still serves (the colour volumes set aside) */
     o = red_to_blue(0.1);
     CHECK_OK(sc_scene_render_color(s, cam, &o, SC_RAY_SETUP_PLAIN, rgba, err));
-    /* scene sessions colour with a transfer function only */
+    /* a scene session without a transfer function takes the patches'
+     * colour volumes (tests/c/test_scene_session_color.c): patch 2 has
+     * none now */
     sc_session_opts so;
     sc_session_opts_init(&so);
     sc_scene_session *ss = NULL;
     CHECK_OK(sc_scene_session_create_storeless(ctx, s, cam, &so, &ss));
     sc_color_opts cv = o;
     cv.transfer = NULL;
-    CHECK(sc_scene_session_set_color(ss, &cv) == SC_UNSUPPORTED &&
-          said(ctx, "transfer function only"));
+    CHECK(sc_scene_session_set_color(ss, &cv) == SC_INVALID_ARGUMENT &&
+          said(ctx, "patch 2 has no colour volume"));
     sc_scene_session_destroy(ss);
     sc_camera_destroy(cam);
     sc_scene_destroy(s);

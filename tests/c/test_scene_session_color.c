@@ -39,7 +39,24 @@ static sc_scene *two_patches(sc_context *ctx, double shift)
 /* The session's colour against a render of its coefficients now. */
 static void check_against_render(sc_context *ctx, const sc_scene_session *ss,
                                  const sc_scene *shape, const sc_camera *cam,
+                                 const sc_color_opts *o, double *got);
+
+/* The same, the patches of the reference given the colour volumes rgb
+ * (3 a patch), as the session's scene had them when it was created. */
+static void check_colored(sc_context *ctx, const sc_scene_session *ss, const sc_scene *shape,
+                          const sc_camera *cam, const sc_color_opts *o,
+                          const double *const *rgb, double *got);
+
+static void check_against_render(sc_context *ctx, const sc_scene_session *ss,
+                                 const sc_scene *shape, const sc_camera *cam,
                                  const sc_color_opts *o, double *got)
+{
+    check_colored(ctx, ss, shape, cam, o, NULL, got);
+}
+
+static void check_colored(sc_context *ctx, const sc_scene_session *ss, const sc_scene *shape,
+                          const sc_camera *cam, const sc_color_opts *o,
+                          const double *const *rgb, double *got)
 {
     sc_scene *now = NULL;
     CHECK_OK(sc_scene_create(ctx, &now));
@@ -50,6 +67,8 @@ static void check_against_render(sc_context *ctx, const sc_scene_session *ss,
         d.coeffs = sc_scene_session_coeffs(ss, p, &n);
         CHECK(n == (size_t)d.dims[0] * d.dims[1] * d.dims[2]);
         CHECK_OK(sc_scene_add_patch(now, &d, NULL));
+        if (rgb)
+            CHECK_OK(sc_scene_set_patch_color(now, p, rgb + 3 * p));
     }
     static double want[W * H * 4], we[W * H], ge[W * H];
     CHECK_OK(sc_scene_render_color(now, cam, o, SC_RAY_SETUP_PLAIN, want, we));
@@ -61,6 +80,78 @@ static void check_against_render(sc_context *ctx, const sc_scene_session *ss,
         off += ge[i] != we[i];
     CHECK(off == 0);
     sc_scene_destroy(now);
+}
+
+/* Without a transfer function each patch emits the colour volume its
+ * scene had when the session was made (copied: the scene's may change or
+ * go after): brushes across the seam against renders of the current
+ * coefficients with those colour volumes, bit for bit; a patch without
+ * one, and overlapping patches, are refused and keep the colour. */
+static void test_scene_session_color_volumes(sc_context *ctx)
+{
+    sc_context_error(ctx, NULL); /* (an error read: the next one is kept) */
+    sc_scene *s = two_patches(ctx, 0);
+    sc_volume *ch[6];
+    const double *rgb[6];
+    for (int k = 0; k < 6; k++) {
+        ch[k] = test_volume(ctx, 9, 8, 8, 4, 4, 4, SC_DOMAIN_VALID, 0.1 * (k % 3), 1, 70 + k);
+        rgb[k] = sc_volume_coeffs(ch[k]);
+    }
+    sc_camera_desc cd;
+    sc_camera_desc_init(&cd, W, H);
+    cd.dir[0] = 1, cd.dir[1] = 2, cd.dir[2] = 3;
+    sc_camera *cam = NULL;
+    CHECK_OK(sc_scene_camera(s, &cd, &cam));
+    sc_session_opts so;
+    sc_session_opts_init(&so);
+    so.threads = 2;
+    sc_color_opts o;
+    sc_color_opts_init(&o);
+    o.sigma = 0.02;
+    o.tol = 1e-8;
+    o.threads = 2;
+    o.background[1] = 0.25;
+    sc_scene_session *ss = NULL;
+    /* patch 1 has none yet: refused, naming it */
+    CHECK_OK(sc_scene_set_patch_color(s, 0, rgb));
+    CHECK_OK(sc_scene_session_create_storeless(ctx, s, cam, &so, &ss));
+    const char *msg = NULL;
+    CHECK(sc_scene_session_set_color(ss, &o) == SC_INVALID_ARGUMENT);
+    CHECK(sc_context_error(ctx, &msg) == SC_INVALID_ARGUMENT && strstr(msg, "patch 1"));
+    sc_scene_session_destroy(ss);
+    CHECK_OK(sc_scene_set_patch_color(s, 1, rgb + 3));
+    CHECK_OK(sc_scene_session_create_storeless(ctx, s, cam, &so, &ss));
+    CHECK_OK(sc_scene_set_patch_color(s, 0, NULL)); /* the session's copy stays */
+    CHECK_OK(sc_scene_session_set_color(ss, &o));
+    static double before[W * H * 4], got[W * H * 4];
+    check_colored(ctx, ss, s, cam, &o, rgb, before);
+    static const double at[][5] = {{9, 5.5, 5.5, 1.8, 15}, {12, 6, 5, 1.6, 120},
+                                   {5, 5, 6, 1.5, 15}};
+    for (int b = 0; b < 3; b++) {
+        sc_brush br = {b == 2 ? SC_BRUSH_SUB : SC_BRUSH_ADD, {at[b][0], at[b][1], at[b][2]},
+                       at[b][3], at[b][4]};
+        CHECK_OK(sc_scene_session_brush(ss, &br, NULL));
+        check_colored(ctx, ss, s, cam, &o, rgb, got);
+    }
+    size_t changed = 0;
+    for (size_t i = 0; i < W * H * 4; i++)
+        changed += got[i] != before[i];
+    CHECK(changed > 50);
+    sc_scene_session_destroy(ss);
+    sc_scene_destroy(s);
+    /* overlapping patches with colour volumes: refused */
+    s = two_patches(ctx, 1.5);
+    CHECK_OK(sc_scene_set_patch_color(s, 0, rgb));
+    CHECK_OK(sc_scene_set_patch_color(s, 1, rgb + 3));
+    CHECK_OK(sc_scene_session_create_storeless(ctx, s, cam, &so, &ss));
+    CHECK(sc_scene_session_set_color(ss, &o) == SC_UNSUPPORTED);
+    CHECK(sc_context_error(ctx, &msg) == SC_UNSUPPORTED && strstr(msg, "overlap"));
+    CHECK(sc_scene_session_color(ss, NULL, got, NULL) == SC_INVALID_ARGUMENT);
+    sc_scene_session_destroy(ss);
+    sc_scene_destroy(s);
+    sc_camera_destroy(cam);
+    for (int k = 0; k < 6; k++)
+        sc_volume_destroy(ch[k]);
 }
 
 void test_scene_session_color(void)
@@ -184,5 +275,6 @@ void test_scene_session_color(void)
     sc_scene_session_destroy(ss);
     sc_camera_destroy(cam);
     sc_scene_destroy(s);
+    test_scene_session_color_volumes(ctx);
     sc_context_destroy(ctx);
 }
