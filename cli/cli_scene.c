@@ -413,7 +413,7 @@ int cli_scene_sculpt(cli_view *v, const char *scene_path, const cli_sculpt_args 
     static const char *const no_suffix[1] = {""};
     sculpt_target t = {s, scene_apply, scene_views, scene_image, scene_set_color, scene_color};
     sc_color_opts co;
-    if (a->color) { /* a transfer function over every patch's values */
+    if (a->color && !a->color->patch_colors) { /* a transfer function over all patches' values */
         size_t n;
         if (!(all = scene_values(scene, &n))) {
             fprintf(stderr, "splinecast sculpt: out of memory\n");
@@ -425,8 +425,10 @@ int cli_scene_sculpt(cli_view *v, const char *scene_path, const cli_sculpt_args 
         }
         free(all);
         all = NULL;
+    }
+    if (a->color) { /* (--patch-colors: no transfer function, each patch's colour volume) */
         sc_color_opts_init(&co);
-        co.transfer = &tf.tf;
+        co.transfer = a->color->patch_colors ? NULL : &tf.tf;
         co.tol = a->color->tol;
         co.threads = v->threads;
         memcpy(co.background, a->color->background, sizeof co.background);

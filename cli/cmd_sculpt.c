@@ -58,6 +58,9 @@ static const char HELP[] =
     "                           patches' C-order arrays one after another)\n"
     "  --scene S.json           sculpt a scene of patches (docs/scenes.md); with\n"
     "                           --store, a store made by 'preprocess --scene'\n"
+    "  --patch-colors           with --scene: in colour, each patch emitting its own\n"
+    "                           colour volume (its \"color\" in the scene file;\n"
+    "                           edits change the density, not the colour)\n"
     "  --mode tau|multiplicative  keep tau (default) or the literal Eq. 14 T\n"
     "  --mem SIZE               page cache budget (default: the smaller of\n"
     "                           the store's size and a quarter of RAM)\n"
@@ -69,7 +72,7 @@ static const char HELP[] =
     "                           NAME_AXIS.exr, e.g. f1_-x.exr\n"
     "(with --iso or --iso-below the shaded iso-surface is kept current)\n"
     "\n"
-    "With --colormap (or --color-volume, not for scenes) the session keeps the\n"
+    "With --colormap (or --color-volume; for a scene --patch-colors) the session keeps the\n"
     "emission-absorption image current as well, and frames are in colour: EXR\n"
     "channels R G B A and error, PNG R G B (the colour flags below; sigma auto\n"
     "as the gray display's, from the first image).\n"
@@ -103,6 +106,11 @@ int cli_cmd_sculpt(int argc, char **argv)
         }
         if (!strcmp(f, "--png")) {
             png = 1; /* a switch here: each frame gets NAME.png */
+            continue;
+        }
+        if (!strcmp(f, "--patch-colors")) {
+            color.patch_colors = 1;
+            color.flag = f;
             continue;
         }
         int k = cli_view_flag(&v, argc, argv, &i);
@@ -166,14 +174,20 @@ int cli_cmd_sculpt(int argc, char **argv)
         return CLI_USAGE;
     }
     if (color.flag) {
-        if (!color.colormap == !color.color_volume) {
-            fprintf(stderr, "splinecast sculpt: %s: give one of --colormap and --color-volume\n",
-                    color.flag);
+        if (!!color.colormap + !!color.color_volume + color.patch_colors != 1) {
+            fprintf(stderr, "splinecast sculpt: %s: give one of --colormap, --color-volume and "
+                            "--patch-colors\n", color.flag);
             return CLI_USAGE;
         }
         if (scene && color.color_volume) {
             fprintf(stderr, "splinecast sculpt: --color-volume: a scene in colour takes "
-                            "--colormap (a colour volume is one volume's mesh)\n");
+                            "--colormap or --patch-colors (a colour volume is one volume's "
+                            "mesh: each patch's is its \"color\" in the scene file)\n");
+            return CLI_USAGE;
+        }
+        if (!scene && color.patch_colors) {
+            fprintf(stderr, "splinecast sculpt: --patch-colors takes --scene (a volume's colour "
+                            "volume: --color-volume)\n");
             return CLI_USAGE;
         }
     }

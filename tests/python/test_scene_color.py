@@ -274,3 +274,50 @@ def test_patch_colour_volumes(tmp_path):
     over.add(sc.Volume(P, placement=pl([2, 0, 0])), color=RGB)
     with pytest.raises(sc.Error, match="overlap"):
         over.render_color(cam)
+
+
+def test_scene_session_with_patch_colour_volumes():
+    """A scene session whose patches emit their colour volumes
+    (patch_colors=True): a volume and its colour volume split at the knot
+    x = 7 into two touching patches. Brushes across the seam change both
+    patches' copies of the shared coefficients alike, so the session's
+    colour stays that of a volume session over the whole volume with its
+    colour volume and the same brushes (within the two estimates); it is
+    Scene.render_color of the current coefficients with those colour
+    volumes to the bit; refusals name why."""
+    rng = np.random.default_rng(35)
+    P = 10 + 70 * rng.random((12, 9, 8))
+    RGB = rng.random((12, 9, 8, 3))
+    whole = sc.Volume(P)
+    cam = whole.camera(30, 26, dir=(1, 0.4, 0.7))
+    kw = dict(sigma=0.02, tol=1e-9)
+    scene = sc.Scene()
+    scene.add(sc.Volume(np.ascontiguousarray(P[:7])), color=RGB[:7])
+    scene.add(sc.Volume(np.ascontiguousarray(P[4:]), placement=pl([4, 0, 0])), color=RGB[4:])
+    brushes = [("add", (7.0, 4.5, 4.0), 2.0, 30.0), ("sub", (8.5, 4.0, 5.0), 1.5, 20.0)]
+    with sc.Session.storeless(whole, cam) as vs, \
+            sc.SceneSession.storeless(scene, cam) as ss:
+        vs.set_color(color_volume=RGB, **kw)
+        ss.set_color(patch_colors=True, **kw)
+        before, _ = ss.color_image()
+        for op, at, r, a in brushes:
+            vs.brush(op, at, r, a)
+            ss.brush(op, at, r, a)
+        want, werr = vs.color_image()
+        got, gerr = ss.color_image()
+        assert np.abs(got - before).max() > 1e-3  # the brushes show
+        assert np.all(np.abs(got - want) <= (werr + gerr)[..., None] + 1e-12)
+        a, b = ss.coeffs(0).copy(), ss.coeffs(1).copy()
+        np.testing.assert_array_equal(a[4:], b[:3])  # the shared coefficients alike
+        now = sc.Scene()
+        now.add(sc.Volume(a), color=RGB[:7])
+        now.add(sc.Volume(b, placement=pl([4, 0, 0])), color=RGB[4:])
+        full, full_err = now.render_color(cam, ray_setup="plain", **kw)
+        np.testing.assert_array_equal(got, full)
+        np.testing.assert_array_equal(gerr, full_err)
+        with pytest.raises(ValueError, match="not both"):
+            ss.set_color("viridis", patch_colors=True)
+    bare = sc.Scene([sc.Volume(P)])
+    with sc.SceneSession.storeless(bare, cam) as ss:
+        with pytest.raises(sc.Error, match="patch 0 has no colour volume"):
+            ss.set_color(patch_colors=True)

@@ -1,6 +1,6 @@
 """`splinecast sculpt` in colour: the frames of a coloured session (a
 volume with a transfer function or a colour volume, a scene of
-overlapping patches) against the binding's full coloured render of the
+overlapping patches, a scene of patches with their own colour volumes) against the binding's full coloured render of the
 coefficients the script leaves, and the refusals, which write nothing."""
 import json
 import re
@@ -114,13 +114,58 @@ def test_scene_of_overlapping_patches(tmp_path, mesh):
     assert (f["A"] > 0.3).sum() > 50
 
 
+def test_scene_with_patch_colour_volumes(tmp_path, mesh):
+    """--patch-colors: two touching patches, each with its colour volume
+    (the scene file's "color"); the final frame against Scene.render_color
+    of the coefficients the script leaves, with the same colour volumes."""
+    rng = np.random.default_rng(37)
+    B = 20 + 60 * rng.random((7, 9, 8))
+    np.save(tmp_path / "b.npy", B)
+    ca, cb = rng.random(mesh.shape + (3,)), rng.random(B.shape + (3,))
+    np.save(tmp_path / "ca.npy", ca)
+    np.save(tmp_path / "cb.npy", cb)
+    place = [1, 0, 0, 7, 0, 1, 0, 0, 0, 0, 1, 0]  # domains [0, 7] and [7, 11] along x
+    scene = {"patches": [{"coeffs": "m.npy", "color": "ca.npy"},
+                         {"coeffs": "b.npy", "color": "cb.npy", "placement": place}]}
+    (tmp_path / "s.json").write_text(json.dumps(scene))
+    (tmp_path / "se.txt").write_text("brush add 7 5 5 2 40\npatch 1\nadd 3 3 3 50\n"
+                                     "frame end\n")
+    r = run_ok("sculpt", "--scene", tmp_path / "s.json", "--dir", "1,0.4,0.3", "--size", "36x30",
+               "--edits", tmp_path / "se.txt", "--frames", tmp_path / "f", "--patch-colors",
+               "--out-coeffs", tmp_path / "all.npy")
+    sigma = sigma_of(r.stderr)
+    flat = np.load(tmp_path / "all.npy")
+    a, b = flat[:mesh.size].reshape(mesh.shape), flat[mesh.size:].reshape(B.shape)
+    assert not np.array_equal(a, mesh) and not np.array_equal(b, B)
+    now = sc.Scene()
+    now.add(sc.Volume(a), color=ca)
+    now.add(sc.Volume(b, placement=place), color=cb)
+    cam = now.camera(36, 30, dir=(1, 0.4, 0.3))
+    want, err = now.render_color(cam, sigma=sigma)
+    f = channels(tmp_path / "f" / "end.exr")
+    for k, name in enumerate("RGBA"):  # (a scene session: the render's bits, as float32)
+        assert np.abs(f[name] - want[..., k]).max() < 1e-6, name
+    assert (f["A"] > 0.3).sum() > 50
+    # refused: with a colormap, without --scene, a patch without one
+    base = ["sculpt", "--edits", tmp_path / "se.txt", "--frames", tmp_path / "g"]
+    r = run(*base, "--scene", tmp_path / "s.json", "--patch-colors", "--colormap", "ct")
+    assert r.returncode == 2 and "give one of" in r.stderr, r.stderr
+    r = run(*base, "--coeffs", tmp_path / "m.npy", "--patch-colors")
+    assert r.returncode == 2 and "--patch-colors takes --scene" in r.stderr, r.stderr
+    del scene["patches"][1]["color"]
+    (tmp_path / "half.json").write_text(json.dumps(scene))
+    r = run(*base, "--scene", tmp_path / "half.json", "--patch-colors")
+    assert r.returncode != 0 and "patch 1 has no colour volume" in r.stderr, r.stderr
+    assert not (tmp_path / "g").exists() or not any((tmp_path / "g").iterdir())
+
+
 def test_refusals_write_nothing(tmp_path, mesh):
     base = ["sculpt", "--coeffs", tmp_path / "m.npy", "--edits", tmp_path / "edits.txt",
             "--frames", tmp_path / "f"]
     r = run(*base, "--colormap", "ct", "--color-volume", tmp_path / "m.npy")
-    assert r.returncode == 2 and "one of --colormap and --color-volume" in r.stderr, r.stderr
+    assert r.returncode == 2 and "one of --colormap, --color-volume" in r.stderr, r.stderr
     r = run(*base, "--tol", "1e-5")
-    assert r.returncode == 2 and "one of --colormap and --color-volume" in r.stderr, r.stderr
+    assert r.returncode == 2 and "one of --colormap, --color-volume" in r.stderr, r.stderr
     r = run(*base, "--color-volume", tmp_path / "m.npy")  # 3-D: not (nu, nv, nw, 3)
     assert r.returncode != 0 and "color-volume" in r.stderr, r.stderr
     (tmp_path / "s.json").write_text(json.dumps({"patches": [{"coeffs": "m.npy"}]}))

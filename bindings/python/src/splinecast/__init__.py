@@ -1123,24 +1123,33 @@ class SceneSession(_Sculpting):
         """Read-only view of patch's current coefficients."""
         return np.asarray(self._raw.coeffs_plane(patch)).reshape(self._shapes[patch])
 
-    def set_color(self, colormap=None, *, value_range=None, sigma: float = 1.0,
-                  tol: float = 1e-6, background=(0.0, 0.0, 0.0), threads: int = 0,
-                  max_pieces: int = 100000) -> None:
+    def set_color(self, colormap=None, *, patch_colors: bool = False, value_range=None,
+                  sigma: float = 1.0, tol: float = 1e-6, background=(0.0, 0.0, 0.0),
+                  threads: int = 0, max_pieces: int = 100000) -> None:
         """Keep a coloured image of the view as well (Scene.render_color's
         options; a built-in map spans the patches' current values unless
         value_range); each edit and brush integrates again, whole, the rays
         whose tau it changed, so color_image() equals Scene.render_color of
-        the current coefficients (overlapping patches: q adds). On
-        failure the colour the session had stays; set_color(None) turns it
-        off."""
-        if colormap is None:
+        the current coefficients (overlapping patches: q adds).
+        patch_colors=True instead of a colormap: each patch emits the colour
+        volume its scene had when the session was made (every patch needs
+        one; they may touch, not overlap; edits change the density, not
+        the colour). On failure the colour the session had stays;
+        set_color(None) turns it off."""
+        if colormap is not None and patch_colors:
+            raise ValueError("set_color: a colormap or patch_colors, not both")
+        if colormap is None and not patch_colors:
             self._raw.set_color(None)
             return
-        values = np.concatenate([self.coeffs(p).ravel() for p in range(len(self._shapes))])
-        lo, hi = value_range if value_range is not None else (None, None)
-        q, rgb, opacity = transfer(colormap, values, lo, hi)
+        q = rgb = None
+        opacity = 1.0
+        if colormap is not None:
+            values = np.concatenate([self.coeffs(p).ravel() for p in range(len(self._shapes))])
+            lo, hi = value_range if value_range is not None else (None, None)
+            q, rgb, opacity = transfer(colormap, values, lo, hi)
+            rgb = np.ascontiguousarray(rgb)
         self._raw.set_color(float(sigma), float(tol), tuple(float(b) for b in background), q,
-                            np.ascontiguousarray(rgb), opacity, threads, int(max_pieces))
+                            rgb, opacity, threads, int(max_pieces))
 
     def color_image(self, rect=None):
         """(rgba, err) float64 arrays of rect (None: the whole view)."""

@@ -986,7 +986,7 @@ static void emission_release(emission *e)
 
 /* set_color(sigma, tol, background, tf_q, tf_rgb, opacity, colour
  * volumes, threads, max_pieces) into co, the buffers it borrows in em;
- * a scene's has no colour volumes and takes a transfer function. */
+ * a scene's has no colour volumes argument (tf_q None: each patch's). */
 static int set_color_parse(PyObject *args, int scene, sc_color_opts *co, emission *em)
 {
     sc_color_opts_init(co);
@@ -1004,9 +1004,9 @@ static int set_color_parse(PyObject *args, int scene, sc_color_opts *co, emissio
     if (!ok)
         return 0;
     co->max_pieces = pieces;
-    if (scene && tfq == Py_None) {
-        PyErr_SetString(PyExc_ValueError, "a scene in colour takes a transfer function");
-        return 0;
+    if (scene && tfq == Py_None) { /* each patch's colour volume */
+        memset(em, 0, sizeof *em);
+        return 1;
     }
     return emission_parse(tfq, tfrgb, opacity, cvols, co, em);
 }
