@@ -8,7 +8,8 @@
  * brush placed by the bytes, its colour is sc_scene_render_color of its
  * coefficients, to the bit.  Then without a transfer function: the
  * patches' colour volumes (a scene may name c.npy, p.npy's colours) render
- * the same way, or are refused with a message. */
+ * the same way, or are refused with a message; one that renders is a
+ * session in colour with them too, held to the render the same way. */
 #include "splinecast_scene.h"
 
 #include <math.h>
@@ -20,6 +21,9 @@
 #include <unistd.h>
 
 static char dir[64];
+/* c.npy's channels (the only colour volume a scene that loads can name:
+ * any other file's shape is refused) */
+static double cchan[3][4 * 4 * 4];
 
 #define MUST(c)                                                        \
     do {                                                               \
@@ -40,7 +44,8 @@ static void check_pixels(const double *rgba, const double *err)
 }
 
 /* A brush somewhere in the scene's world (from the bytes), in a coloured
- * scene session, against a render of the coefficients it leaves. */
+ * scene session, against a render of the coefficients it leaves (without
+ * a transfer function, with c.npy as each patch's colour volume). */
 static void colored_session(sc_context *ctx, const sc_scene *s, const sc_camera *cam,
                             const sc_color_opts *o, const uint8_t *data, size_t size)
 {
@@ -76,6 +81,10 @@ static void colored_session(sc_context *ctx, const sc_scene *s, const sc_camera 
         sc_volume_get_desc(sc_scene_patch(s, p), &d);
         d.coeffs = sc_scene_session_coeffs(ss, p, NULL);
         MUST(sc_scene_add_patch(now, &d, NULL) == SC_OK);
+        if (!o->transfer) {
+            const double *rgb[3] = {cchan[0], cchan[1], cchan[2]};
+            MUST(sc_scene_set_patch_color(now, p, rgb) == SC_OK);
+        }
     }
     double want[4 * 16], we[16], got[4 * 16], ge[16];
     MUST(sc_scene_render_color(now, cam, o, SC_RAY_SETUP_PLAIN, want, we) == SC_OK);
@@ -116,6 +125,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         fwrite(head, 1, sizeof head, cf);
         for (int i = 0; i < 4 * 4 * 4 * 3; i++) {
             double v = (i * 13 % 7) / 6.0;
+            cchan[i % 3][i / 3] = v;
             fwrite(&v, sizeof v, 1, cf);
         }
         fclose(cf);
@@ -160,6 +170,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             cs = sc_scene_render_color(s, cam, &o, SC_RAY_SETUP_PLAIN, rgba, err);
             if (cs == SC_OK) {
                 check_pixels(rgba, err);
+                colored_session(ctx, s, cam, &o, data, size);
             } else {
                 const char *msg = NULL;
                 if (sc_context_error(ctx, &msg) == SC_OK || !msg || !*msg)

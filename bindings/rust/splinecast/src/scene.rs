@@ -383,6 +383,16 @@ impl<'s> SceneSession<'s> {
         }
     }
 
+    /// Keep a coloured image with no transfer function: each patch emits
+    /// the colour volume its scene had when the session was made
+    /// ([`Scene::set_patch_color`]; copied then, so edits change the
+    /// density, not the colour).  Every patch needs one, and patches may
+    /// touch, not overlap.  On failure the colour the session had stays.
+    pub fn set_patch_colors(&mut self, o: &ColorOptions) -> Result<()> {
+        let co = color_opts(o);
+        self.ctx.check(unsafe { ffi::sc_scene_session_set_color(self.raw, &co) })
+    }
+
     /// RGBA (4 a pixel) and error estimates of `rect` of the coloured image.
     pub fn color(&self, rect: Rect) -> Result<(Vec<f64>, Vec<f64>)> {
         let w = (rect.x1 - rect.x0).max(0) as usize;

@@ -265,3 +265,48 @@ fn scene_patch_colour_volumes() {
     let e = s.render_color_volumes(&cam, &o, RaySetup::Plain).unwrap_err();
     assert!(e.message.contains("patch 1 has no colour volume"), "{}", e.message);
 }
+
+#[test]
+fn scene_session_with_patch_colour_volumes() {
+    // the slabs a (q = 2) then b (q = 8), each with its constant colour;
+    // after every coefficient of b is set to 4 the session shows the
+    // closed form c_a (1 - E_a) + E_a c_b (1 - exp(-sigma 4 3))
+    let (two, eight) = (vec![2.0; 216], vec![8.0; 216]);
+    let mut s = Scene::new().unwrap();
+    s.add(&slab(&two, 0.0)).unwrap();
+    s.add(&slab(&eight, 3.0)).unwrap();
+    let (ca, cb) = ([0.9, 0.3, 0.1], [0.1, 0.5, 0.8]);
+    let o = ColorOptions { sigma: 0.1, tol: 1e-10, ..Default::default() };
+    let spec = CameraSpec { width: 9, height: 9, dir: Some([1.0, 0.0, 0.0]), ..Default::default() };
+    let cam = s.camera(&spec).unwrap();
+    {
+        // patch 1 without a colour volume: refused, naming it
+        let ch: Vec<Vec<f64>> = ca.iter().map(|&v| vec![v; 216]).collect();
+        s.set_patch_color(0, Some([&ch[0], &ch[1], &ch[2]])).unwrap();
+        let mut ses = SceneSession::storeless(&s, &cam, None).unwrap();
+        let e = ses.set_patch_colors(&o).unwrap_err();
+        assert!(e.message.contains("patch 1 has no colour volume"), "{}", e.message);
+    }
+    let ch: Vec<Vec<f64>> = cb.iter().map(|&v| vec![v; 216]).collect();
+    s.set_patch_color(1, Some([&ch[0], &ch[1], &ch[2]])).unwrap();
+    let mut ses = SceneSession::storeless(&s, &cam, None).unwrap();
+    ses.set_patch_colors(&o).unwrap();
+    let mut edits = Vec::new();
+    for i in 0..6 {
+        for j in 0..6 {
+            for k in 0..6 {
+                edits.push((1, Edit::Set(i, j, k, 4.0)));
+            }
+        }
+    }
+    ses.edit(&edits).unwrap();
+    let all = Rect { x0: 0, y0: 0, x1: 9, y1: 9 };
+    let (rgba, _) = ses.color(all).unwrap();
+    let (ea, e4) = ((-0.6f64).exp(), (-1.2f64).exp());
+    let c = 4 * (4 * 9 + 4);
+    for k in 0..3 {
+        let want = ca[k] * (1.0 - ea) + ea * cb[k] * (1.0 - e4);
+        assert!((rgba[c + k] - want).abs() < 1e-12, "{} vs {}", rgba[c + k], want);
+    }
+    assert!((rgba[c + 3] - (1.0 - ea * e4)).abs() < 1e-13);
+}
