@@ -196,6 +196,13 @@ sc_status sc__scene_set_patch_color_borrowed(sc_scene *s, int index, const doubl
     return sc__scene_patch_color_set(s, index, rgb, 0);
 }
 
+const double *sc_scene_patch_color_coeffs(const sc_scene *s, int index, int c)
+{
+    if (!s || index < 0 || index >= s->n || c < 0 || c > 2 || !s->colors[3 * index + c])
+        return NULL;
+    return sc_volume_coeffs(s->colors[3 * index + c]);
+}
+
 const char *sc_scene_patch_color_source(const sc_scene *s, int index)
 {
     return index >= 0 && index < s->n ? s->color_sources[index] : NULL;

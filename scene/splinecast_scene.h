@@ -47,6 +47,10 @@ SC_API sc_status sc_scene_add_patch(sc_scene *scene, const sc_volume_desc *desc,
 SC_API sc_status sc_scene_set_patch_color(sc_scene *scene, int index,
                                           const double *const rgb[3]);
 SC_API int sc_scene_patch_has_color(const sc_scene *scene, int index);
+/* Patch index's colour channel c (0..2) coefficients, as many as its
+ * coefficients in the same order, owned by the scene and valid until its
+ * colour volume is set again; NULL without one. */
+SC_API const double *sc_scene_patch_color_coeffs(const sc_scene *scene, int index, int c);
 /* The file patch index's colour volume was read from by sc_scene_load (a
  * patch's "color"), or NULL. */
 SC_API const char *sc_scene_patch_color_source(const sc_scene *scene, int index);

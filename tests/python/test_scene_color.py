@@ -228,6 +228,8 @@ def test_patch_colour_volumes(tmp_path):
     scene.add(sc.Volume(np.ascontiguousarray(P[:7])), color=RGB[:7])
     scene.add(sc.Volume(np.ascontiguousarray(P[4:]), placement=pl([4, 0, 0])), color=RGB[4:])
     assert scene.has_color(0) and scene.has_color(1)
+    np.testing.assert_array_equal(scene.patch_color(1), RGB[4:])
+    assert sc.Scene([whole]).patch_color(0) is None
     got, gerr = scene.render_color(cam, sigma=0.02, tol=1e-9, ray_setup="plain")
     assert np.all(np.abs(got[..., :3] - want[..., :3]) <= (werr + gerr)[..., None] + 1e-12)
     assert np.abs(got[..., 3] - want[..., 3]).max() < 1e-12 and want[..., 3].max() > 0.3

@@ -518,11 +518,13 @@ def test_scene_of_patches(chair, tmp_path, browser):
         v.close()
 
 
-def test_scene_in_colour(chair, tmp_path, browser):
-    """A scene of two placed patches in colour (--colormap): the canvas is
-    `render --scene --colormap --png` byte for byte, and after a stroke it
-    is `sculpt --scene --colormap`'s PNG frame of the same brushes; a colour
-    volume is refused for a scene, naming what it takes."""
+@pytest.mark.parametrize("emission", ["colormap", "patch-colors"])
+def test_scene_in_colour(chair, chair_rgb, tmp_path, browser, emission):
+    """A scene of two placed patches in colour (--colormap, or
+    --patch-colors: each patch's colour volume): the canvas is `render
+    --scene --png` with the same flags byte for byte, and after a stroke it
+    is `sculpt --scene`'s PNG frame of the same brushes; a colour volume is
+    refused for a scene, and --patch-colors for a volume, naming why."""
     import splinecast as sc  # noqa: PLC0415
     if not sc.have_scenes:
         pytest.skip("built without scenes")
@@ -530,18 +532,25 @@ def test_scene_in_colour(chair, tmp_path, browser):
                                                           (k - 7) ** 2) / 12), (15, 15, 15))
     np.save(tmp_path / "blob.npy", blob)
     shutil.copy(chair, tmp_path / "chair.npy")
+    np.save(tmp_path / "chair-rgb.npy", np.ascontiguousarray(np.load(chair_rgb), np.float64))
+    i = np.linspace(0, 1, 15)[:, None, None, None]
+    np.save(tmp_path / "blob-rgb.npy", np.broadcast_to(np.concatenate(
+        [1 - i, 0.3 + 0 * i, i], axis=3), (15, 15, 15, 3)).copy())
     scene = tmp_path / "scene.json"
     scene.write_text(json.dumps({"patches": [
-        {"coeffs": "chair.npy"},
-        {"coeffs": "blob.npy", "placement": {"scale": [1.5, 1.5, 1.5],
-                                             "translate": [30, 5, 20]}}]}))
-    flags = ["--colormap", "viridis", "--dir", "1,2,3", "--size", "120x100",
-             "--background", "0.1,0.1,0.2"]
+        {"coeffs": "chair.npy", "color": "chair-rgb.npy"},
+        {"coeffs": "blob.npy", "color": "blob-rgb.npy",  # (apart: colour volumes may not overlap)
+         "placement": {"scale": [1.5, 1.5, 1.5], "translate": [45, 5, 20]}}]}))
+    how = ["--colormap", "viridis"] if emission == "colormap" else ["--patch-colors"]
+    flags = [*how, "--dir", "1,2,3", "--size", "120x100", "--background", "0.1,0.1,0.2"]
     rgb = tmp_path / "rgb.npy"
     np.save(rgb, np.zeros(np.load(chair).shape + (3,)))
     r = subprocess.run([sys.executable, "-m", "splinecast.viewer", str(scene), "--color-volume",
                         str(rgb), "--no-browser"], capture_output=True, text=True, timeout=60)
-    assert r.returncode != 0 and "takes --colormap" in r.stderr
+    assert r.returncode != 0 and "takes --colormap or --patch-colors" in r.stderr
+    r = subprocess.run([sys.executable, "-m", "splinecast.viewer", str(chair), "--patch-colors",
+                        "--no-browser"], capture_output=True, text=True, timeout=60)
+    assert r.returncode != 0 and "--patch-colors takes a scene" in r.stderr
     v = Viewer([str(scene), *flags], tmp_path)
     try:
         page = open_page(browser, v)

@@ -981,6 +981,11 @@ class Scene:
     def __len__(self) -> int:
         return self._raw.count()
 
+    def patch_color(self, p: int):
+        """Patch p's colour volume, shape its mesh + (3,) (a copy), or None."""
+        ch = self._raw.patch_color(p)
+        return None if ch is None else np.stack([np.asarray(c) for c in ch], axis=-1)
+
     def patch(self, p: int) -> dict:
         """Patch p: coeffs (a read-only view), order, domain, placement."""
         buf, order, domain, pl = self._raw.patch(p)

@@ -88,6 +88,8 @@ class Document:
                                   threads=self.threads)
             if a.color_volume is not None:  # (volumes only: a scene's options refuse it)
                 self._color_kw["color_volume"] = a.color_volume
+            if a.patch_colors:  # (scenes only: each patch's colour volume)
+                self._color_kw["patch_colors"] = True
             self.live.s.set_color(**self._color_kw)
         self.stroke: Optional[List[Stamp]] = None
         self.stroke_args = None

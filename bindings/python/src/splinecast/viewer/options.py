@@ -51,6 +51,8 @@ def parser() -> argparse.ArgumentParser:
     g.add_argument("--colormap", help="viridis, ct, gray, or a CSV / JSON file of control points")
     g.add_argument("--color-volume", metavar="RGB.npy",
                    help="emission from RGB coefficients on VOLUME's mesh, shape (nu, nv, nw, 3)")
+    g.add_argument("--patch-colors", action="store_true",
+                   help="a scene: each patch emits its own colour volume (its \"color\")")
     g.add_argument("--color-range", type=_floats(2, "--color-range"),
                    help="LO,HI where a built-in map spreads (default: the coefficients' range)")
     g.add_argument("--background", type=_floats(3, "--background"), default=(0.0, 0.0, 0.0))
@@ -107,10 +109,13 @@ def parse(argv=None) -> Options:
         p.error("--window: LO,HI with LO < HI")
     if a.sigma != "auto" and not a.sigma >= 0:
         p.error("--sigma: a number >= 0 or auto")
-    if a.colormap is not None and a.color_volume is not None:
-        p.error("give --colormap or --color-volume, not both")
-    emission = "--colormap" if a.colormap is not None else "--color-volume"
-    a.colored = a.colormap is not None or a.color_volume is not None
+    given = [f for f, on in (("--colormap", a.colormap is not None),
+                             ("--color-volume", a.color_volume is not None),
+                             ("--patch-colors", a.patch_colors)) if on]
+    if len(given) > 1:
+        p.error(f"give one of {', '.join(given)}, not both")
+    emission = given[0] if given else "--colormap"
+    a.colored = bool(given)
     if a.colored and (a.iso is not None or a.iso_below is not None or a.window):
         p.error(f"{emission} renders emission and absorption: not with --iso, --iso-below or "
                 "--window")
@@ -135,8 +140,9 @@ def parse(argv=None) -> Options:
                 is_scene = "patches" in json.loads(f.read().decode("utf-8"))
             if is_scene:
                 if a.color_volume is not None:
-                    p.error("--color-volume: a scene in colour takes --colormap (a colour "
-                            "volume is one volume's mesh)")
+                    p.error("--color-volume: a scene in colour takes --colormap or "
+                            "--patch-colors (a colour volume is one volume's mesh: each "
+                            "patch's is its \"color\" in the scene file)")
                 if not have_scenes:
                     p.error(f"{path}: a scene, and this splinecast was built without scenes")
                 if extra:
@@ -150,6 +156,8 @@ def parse(argv=None) -> Options:
             vol = Volume(np.load(path, allow_pickle=False), a.order, a.domain, a.placement)
     except (OSError, ValueError, KeyError, Error) as e:
         p.error(f"{path}: {e}")
+    if a.patch_colors and scene is None:
+        p.error("--patch-colors takes a scene (a volume's colour volume: --color-volume)")
     if a.color_volume is not None:
         a.color_volume = _color_volume(p, a.color_volume, vol)
     out = a.out_coeffs or os.path.splitext(os.path.basename(path))[0] + "-edited.npy"

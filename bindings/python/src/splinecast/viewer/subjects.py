@@ -210,6 +210,7 @@ class SceneSubject:
     def __init__(self, scene: Scene, store: Optional[str], mem):
         self.scene0 = scene
         self.patch = [scene.patch(p) for p in range(len(scene))]
+        self.colors = [scene.patch_color(p) for p in range(len(scene))]  # (None: none)
         self.store = SceneStore(store, mem=mem) if store else None
 
     def values(self):
@@ -223,8 +224,11 @@ class SceneSubject:
         return self.store.camera() if self.store is not None else None
 
     def _scene_of(self, coeffs: List[np.ndarray]) -> Scene:
-        return Scene([Volume(c, p["order"], p["domain"], p["placement"])
-                      for c, p in zip(coeffs, self.patch)])
+        """A scene of coeffs, with the patches' colour volumes."""
+        scene = Scene()
+        for c, p, rgb in zip(coeffs, self.patch, self.colors):
+            scene.add(Volume(c, p["order"], p["domain"], p["placement"]), color=rgb)
+        return scene
 
     def initial(self) -> List[np.ndarray]:
         return [np.array(p["coeffs"]) for p in self.patch]
