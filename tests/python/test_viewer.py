@@ -571,6 +571,21 @@ def test_scene_in_colour(chair, chair_rgb, tmp_path, browser, emission):
         run_ok("sculpt", "--scene", str(scene), *flags, "--edits", str(script), "--frames",
                str(tmp_path / "frames"), "--png")
         assert (after[..., :3] == png_rgb(tmp_path / "frames" / "end.png")).all()
+        # an orbit with the mouse: the turned view's new session is in colour
+        # again (a gray preview while turning has R = G = B)
+        page.uncheck("input[value=sculpt]") if page.is_checked("input[value=sculpt]") else None
+        box = page.locator("#view").bounding_box()
+        x, y = box["x"] + 60, box["y"] + 50
+        page.mouse.move(x, y)
+        page.mouse.down()
+        for i in range(1, 6):
+            page.mouse.move(x + 6 * i, y + 2 * i)
+        page.mouse.up()
+        page.evaluate(f"{sv}.idle()")
+        turned = canvas(page)
+        assert (turned != after).mean() > 0.01
+        assert (turned[..., 0] != turned[..., 2]).mean() > 0.05
+        assert page.evaluate(f"{sv}.state().colored")
         assert not page.errors
         page.close()
     finally:

@@ -255,11 +255,19 @@ function turnPump() {
   }
 }
 
+// (settling counts the settles not yet answered, so that idle() waits for
+// one that is still waiting for the turn's last preview)
+let settling = 0;
 async function settle() {
-  while (turning || turn) await new Promise((r) => setTimeout(r, 5));
-  say("rebuilding the session for the new view…");
-  await request({ type: "settle" });
-  say("");
+  settling++;
+  try {
+    while (turning || turn) await new Promise((r) => setTimeout(r, 5));
+    say("rebuilding the session for the new view…");
+    await request({ type: "settle" });
+    say("");
+  } finally {
+    settling--;
+  }
 }
 
 // -- the mouse --------------------------------------------------------------
@@ -404,7 +412,9 @@ window.splinecastViewer = {
   setMode(m) { mode = m; $("mode").value = m; repaintAll(); },
   // Resolves once no request is in flight and no turn or stroke is going on.
   async idle() {
-    while (pending.size || turning || turn || stroke) await new Promise((r) => setTimeout(r, 5));
+    while (pending.size || turning || turn || stroke || settling) {
+      await new Promise((r) => setTimeout(r, 5));
+    }
   },
   state: () => state,
   lastStroke: () => lastStroke,
