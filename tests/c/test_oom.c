@@ -416,6 +416,37 @@ static sc_status step_scene_session_color(oom_case *c)
         st = sc_scene_session_color(c->sses, NULL, rgba, NULL);
     return st;
 }
+/* A scene of one patch emitting its colour volume (the volume's own
+ * coefficients as each channel), a storeless session that copies it, set
+ * in colour without a transfer function, a brush, a read. */
+static sc_status step_scene_session_patch_colors(oom_case *c)
+{
+    sc_scene *s = NULL;
+    sc_scene_session *ss = NULL;
+    sc_volume_desc vd;
+    sc_volume_get_desc(c->vol, &vd);
+    const double *rgb[3] = {vd.coeffs, vd.coeffs, vd.coeffs};
+    sc_status st = sc_scene_create(c->ctx, &s);
+    if (st == SC_OK)
+        st = sc_scene_add_patch(s, &vd, NULL);
+    if (st == SC_OK)
+        st = sc_scene_set_patch_color(s, 0, rgb);
+    if (st == SC_OK)
+        st = sc_scene_session_create_storeless(c->ctx, s, c->cam, NULL, &ss);
+    sc_color_opts o = oom_color_opts();
+    o.transfer = NULL;
+    if (st == SC_OK)
+        st = sc_scene_session_set_color(ss, &o);
+    sc_brush b = {SC_BRUSH_ADD, {8, 6, 6}, 3.0, 2.0};
+    if (st == SC_OK)
+        st = sc_scene_session_brush(ss, &b, NULL);
+    double rgba[24 * 24 * 4];
+    if (st == SC_OK)
+        st = sc_scene_session_color(ss, NULL, rgba, NULL);
+    sc_scene_session_destroy(ss);
+    sc_scene_destroy(s);
+    return st;
+}
 static sc_status step_scene_session_brush(oom_case *c)
 {
     sc_brush b = {SC_BRUSH_ADD, {7, 6, 6}, 3.0, 2.0};
@@ -546,6 +577,7 @@ void test_out_of_memory_sweep(void)
         {"scene_session_brush", scene_session_setup, step_scene_session_brush},
         {"scene_color_render", scene_setup, step_scene_color_render},
         {"scene_session_color", scene_session_setup, step_scene_session_color},
+        {"scene_session_patch_colors", scene_setup, step_scene_session_patch_colors},
 #endif
     };
     snprintf(oom_dir, sizeof oom_dir, "oom-sweep-%ld", (long)getpid());
