@@ -36,6 +36,24 @@ static sc_scene *two_patches(sc_context *ctx, double shift)
     return s;
 }
 
+/* A W x H view of s along (1, 2, 3) (its description in cd). */
+static sc_camera *view_of(const sc_scene *s, sc_camera_desc *cd)
+{
+    sc_camera_desc_init(cd, W, H);
+    cd->dir[0] = 1, cd->dir[1] = 2, cd->dir[2] = 3;
+    sc_camera *cam = NULL;
+    CHECK_OK(sc_scene_camera(s, cd, &cam));
+    return cam;
+}
+
+static sc_session_opts two_threads(void)
+{
+    sc_session_opts so;
+    sc_session_opts_init(&so);
+    so.threads = 2;
+    return so;
+}
+
 /* The session's colour against a render of its coefficients now. */
 static void check_against_render(sc_context *ctx, const sc_scene_session *ss,
                                  const sc_scene *shape, const sc_camera *cam,
@@ -98,13 +116,8 @@ static void test_scene_session_color_volumes(sc_context *ctx)
         rgb[k] = sc_volume_coeffs(ch[k]);
     }
     sc_camera_desc cd;
-    sc_camera_desc_init(&cd, W, H);
-    cd.dir[0] = 1, cd.dir[1] = 2, cd.dir[2] = 3;
-    sc_camera *cam = NULL;
-    CHECK_OK(sc_scene_camera(s, &cd, &cam));
-    sc_session_opts so;
-    sc_session_opts_init(&so);
-    so.threads = 2;
+    sc_camera *cam = view_of(s, &cd);
+    sc_session_opts so = two_threads();
     sc_color_opts o;
     sc_color_opts_init(&o);
     o.sigma = 0.02;
@@ -159,13 +172,8 @@ void test_scene_session_color(void)
     sc_context *ctx = sc_context_create(NULL);
     sc_scene *s = two_patches(ctx, 0);
     sc_camera_desc cd;
-    sc_camera_desc_init(&cd, W, H);
-    cd.dir[0] = 1, cd.dir[1] = 2, cd.dir[2] = 3;
-    sc_camera *cam = NULL;
-    CHECK_OK(sc_scene_camera(s, &cd, &cam));
-    sc_session_opts so;
-    sc_session_opts_init(&so);
-    so.threads = 2;
+    sc_camera *cam = view_of(s, &cd);
+    sc_session_opts so = two_threads();
     sc_scene_session *ss = NULL;
     CHECK_OK(sc_scene_session_create_storeless(ctx, s, cam, &so, &ss));
     static double before[W * H * 4], got[W * H * 4];

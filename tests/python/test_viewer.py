@@ -89,6 +89,17 @@ def canvas(page, cid="view"):
     return np.array(data, dtype=np.uint8).reshape(h, w, 4)
 
 
+def orbit_drag(page, x, y):
+    """An orbit with the real mouse from page point (x, y), 30 pixels right
+    and 10 down, then idle (the turn settled)."""
+    page.mouse.move(x, y)
+    page.mouse.down()
+    for i in range(1, 6):
+        page.mouse.move(x + 6 * i, y + 2 * i)
+    page.mouse.up()
+    page.evaluate("window.splinecastViewer.idle()")
+
+
 def png_rgb(path):
     from PIL import Image  # noqa: PLC0415
     return np.array(Image.open(path).convert("RGB"))
@@ -192,14 +203,8 @@ def test_real_mouse_orbit_and_stroke(chair, tmp_path, browser):
         page = open_page(browser, v, {"width": 1000, "height": 460})
         sv = "window.splinecastViewer"
         box = page.locator("#view").bounding_box()
-        x, y = box["x"] + 170, box["y"] + 150
         before = canvas(page)
-        page.mouse.move(x, y)
-        page.mouse.down()
-        for i in range(1, 6):
-            page.mouse.move(x + 6 * i, y + 2 * i)
-        page.mouse.up()
-        page.evaluate(f"{sv}.idle()")
+        orbit_drag(page, box["x"] + 170, box["y"] + 150)
         turned = canvas(page)
         assert (turned != before).mean() > 0.01, "the orbit did not turn the view"
         assert page.evaluate(f"{sv}.state().undo") == 0
@@ -575,13 +580,7 @@ def test_scene_in_colour(chair, chair_rgb, tmp_path, browser, emission):
         # again (a gray preview while turning has R = G = B)
         page.uncheck("input[value=sculpt]") if page.is_checked("input[value=sculpt]") else None
         box = page.locator("#view").bounding_box()
-        x, y = box["x"] + 60, box["y"] + 50
-        page.mouse.move(x, y)
-        page.mouse.down()
-        for i in range(1, 6):
-            page.mouse.move(x + 6 * i, y + 2 * i)
-        page.mouse.up()
-        page.evaluate(f"{sv}.idle()")
+        orbit_drag(page, box["x"] + 60, box["y"] + 50)
         turned = canvas(page)
         assert (turned != after).mean() > 0.01
         assert (turned[..., 0] != turned[..., 2]).mean() > 0.05

@@ -153,6 +153,19 @@ fn slab(p: &[f64], x0: f64) -> Volume<'_> {
     Volume::with(p, [6, 6, 6], [4, 4, 4], false, Some(pl)).unwrap()
 }
 
+/// Edits setting every coefficient of a 6^3 patch to v.
+fn set_every(patch: i32, v: f64) -> Vec<(i32, Edit)> {
+    let mut edits = Vec::new();
+    for i in 0..6 {
+        for j in 0..6 {
+            for k in 0..6 {
+                edits.push((patch, Edit::Set(i, j, k, v)));
+            }
+        }
+    }
+    edits
+}
+
 #[test]
 fn scene_in_colour_front_to_back() {
     // slab a (q = 2) then b (q = 8), touching at x = 3: through a first,
@@ -208,15 +221,7 @@ fn scene_session_in_colour_follows_edits() {
     let mut ses = SceneSession::storeless(&s, &cam, None).unwrap();
     assert!(ses.color(all).is_err()); // no colour yet
     ses.set_color(Some((&tf, &o))).unwrap();
-    let mut edits = Vec::new();
-    for i in 0..6 {
-        for j in 0..6 {
-            for k in 0..6 {
-                edits.push((1, Edit::Set(i, j, k, 4.0)));
-            }
-        }
-    }
-    ses.edit(&edits).unwrap();
+    ses.edit(&set_every(1, 4.0)).unwrap();
     let (rgba, err) = ses.color(all).unwrap();
     let (ea, e4) = ((-0.6f64).exp(), (-1.2f64).exp());
     let want = 0.8 * (1.0 - ea) + ea * 0.6 * (1.0 - e4);
@@ -291,15 +296,7 @@ fn scene_session_with_patch_colour_volumes() {
     s.set_patch_color(1, Some([&ch[0], &ch[1], &ch[2]])).unwrap();
     let mut ses = SceneSession::storeless(&s, &cam, None).unwrap();
     ses.set_patch_colors(&o).unwrap();
-    let mut edits = Vec::new();
-    for i in 0..6 {
-        for j in 0..6 {
-            for k in 0..6 {
-                edits.push((1, Edit::Set(i, j, k, 4.0)));
-            }
-        }
-    }
-    ses.edit(&edits).unwrap();
+    ses.edit(&set_every(1, 4.0)).unwrap();
     let all = Rect { x0: 0, y0: 0, x1: 9, y1: 9 };
     let (rgba, _) = ses.color(all).unwrap();
     let (ea, e4) = ((-0.6f64).exp(), (-1.2f64).exp());
