@@ -36,6 +36,28 @@ static sc_scene *two_patches(sc_context *ctx, double shift)
     return s;
 }
 
+/* The session's colour against a render of its coefficients now, the
+ * patches of the reference given the colour volumes rgb (3 a patch; NULL:
+ * none), as the session's scene had them when it was created. */
+static void check_colored(sc_context *ctx, const sc_scene_session *ss, const sc_scene *shape,
+                          const sc_camera *cam, const sc_color_opts *o,
+                          const double *const *rgb, double *got);
+
+/* n brushes (x, y, z, radius, amount), brush sub the one that subtracts,
+ * each checked against the render (check_colored) after it. */
+static void brushes_checked(sc_context *ctx, sc_scene_session *ss, const sc_scene *shape,
+                            const sc_camera *cam, const sc_color_opts *o,
+                            const double *const *rgb, const double (*at)[5], int n, int sub,
+                            double *got)
+{
+    for (int b = 0; b < n; b++) {
+        sc_brush br = {b == sub ? SC_BRUSH_SUB : SC_BRUSH_ADD, {at[b][0], at[b][1], at[b][2]},
+                       at[b][3], at[b][4]};
+        CHECK_OK(sc_scene_session_brush(ss, &br, NULL));
+        check_colored(ctx, ss, shape, cam, o, rgb, got);
+    }
+}
+
 /* A W x H view of s along (1, 2, 3) (its description in cd). */
 static sc_camera *view_of(const sc_scene *s, sc_camera_desc *cd)
 {
@@ -55,16 +77,6 @@ static sc_session_opts two_threads(void)
 }
 
 /* The session's colour against a render of its coefficients now. */
-static void check_against_render(sc_context *ctx, const sc_scene_session *ss,
-                                 const sc_scene *shape, const sc_camera *cam,
-                                 const sc_color_opts *o, double *got);
-
-/* The same, the patches of the reference given the colour volumes rgb
- * (3 a patch), as the session's scene had them when it was created. */
-static void check_colored(sc_context *ctx, const sc_scene_session *ss, const sc_scene *shape,
-                          const sc_camera *cam, const sc_color_opts *o,
-                          const double *const *rgb, double *got);
-
 static void check_against_render(sc_context *ctx, const sc_scene_session *ss,
                                  const sc_scene *shape, const sc_camera *cam,
                                  const sc_color_opts *o, double *got)
@@ -140,12 +152,7 @@ static void test_scene_session_color_volumes(sc_context *ctx)
     check_colored(ctx, ss, s, cam, &o, rgb, before);
     static const double at[][5] = {{9, 5.5, 5.5, 1.8, 15}, {12, 6, 5, 1.6, 120},
                                    {5, 5, 6, 1.5, 15}};
-    for (int b = 0; b < 3; b++) {
-        sc_brush br = {b == 2 ? SC_BRUSH_SUB : SC_BRUSH_ADD, {at[b][0], at[b][1], at[b][2]},
-                       at[b][3], at[b][4]};
-        CHECK_OK(sc_scene_session_brush(ss, &br, NULL));
-        check_colored(ctx, ss, s, cam, &o, rgb, got);
-    }
+    brushes_checked(ctx, ss, s, cam, &o, rgb, at, 3, 2, got);
     size_t changed = 0;
     for (size_t i = 0; i < W * H * 4; i++)
         changed += got[i] != before[i];
@@ -270,12 +277,7 @@ void test_scene_session_color(void)
     check_against_render(ctx, ss, s, cam, &o, before);
     static const double over[][5] = {{8.2, 5.5, 5.5, 1.5, 90}, {6, 5, 6, 1.5, 20},
                                      {11, 5.5, 5, 2, 60}};
-    for (int b = 0; b < 3; b++) {
-        sc_brush br = {b == 1 ? SC_BRUSH_SUB : SC_BRUSH_ADD, {over[b][0], over[b][1], over[b][2]},
-                       over[b][3], over[b][4]};
-        CHECK_OK(sc_scene_session_brush(ss, &br, NULL));
-        check_against_render(ctx, ss, s, cam, &o, got);
-    }
+    brushes_checked(ctx, ss, s, cam, &o, NULL, over, 3, 1, got);
     size_t changed = 0;
     for (size_t i = 0; i < W * H * 4; i++)
         changed += got[i] != before[i];

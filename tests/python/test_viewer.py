@@ -476,10 +476,9 @@ def test_orbit_keeps_a_frame(chair):
     assert np.isclose(np.linalg.norm(spec.center - c0), 10 * spec.pixel_size)
 
 
-def test_scene_of_patches(chair, tmp_path, browser):
-    """A scene of two placed patches: the canvas equals `render --scene
-    --png`; a stroke's coefficients equal `sculpt --scene`'s (one 1-D array
-    in the global numbering); undo is refused, naming why."""
+def scene_files(chair, tmp_path):
+    """chair.npy and blob.npy (a Gaussian blob, 15^3) in tmp_path, for a
+    scene of two patches; skips where scenes were not built."""
     import splinecast as sc  # noqa: PLC0415
     if not sc.have_scenes:
         pytest.skip("built without scenes")
@@ -487,6 +486,13 @@ def test_scene_of_patches(chair, tmp_path, browser):
                                                           (k - 7) ** 2) / 12), (15, 15, 15))
     np.save(tmp_path / "blob.npy", blob)
     shutil.copy(chair, tmp_path / "chair.npy")
+
+
+def test_scene_of_patches(chair, tmp_path, browser):
+    """A scene of two placed patches: the canvas equals `render --scene
+    --png`; a stroke's coefficients equal `sculpt --scene`'s (one 1-D array
+    in the global numbering); undo is refused, naming why."""
+    scene_files(chair, tmp_path)
     (tmp_path / "scene.json").write_text(json.dumps({"patches": [
         {"coeffs": "chair.npy"},
         {"coeffs": "blob.npy", "placement": {"scale": [1.5, 1.5, 1.5],
@@ -530,13 +536,7 @@ def test_scene_in_colour(chair, chair_rgb, tmp_path, browser, emission):
     --scene --png` with the same flags byte for byte, and after a stroke it
     is `sculpt --scene`'s PNG frame of the same brushes; a colour volume is
     refused for a scene, and --patch-colors for a volume, naming why."""
-    import splinecast as sc  # noqa: PLC0415
-    if not sc.have_scenes:
-        pytest.skip("built without scenes")
-    blob = np.fromfunction(lambda i, j, k: 100 * np.exp(-((i - 7) ** 2 + (j - 7) ** 2 +
-                                                          (k - 7) ** 2) / 12), (15, 15, 15))
-    np.save(tmp_path / "blob.npy", blob)
-    shutil.copy(chair, tmp_path / "chair.npy")
+    scene_files(chair, tmp_path)
     np.save(tmp_path / "chair-rgb.npy", np.ascontiguousarray(np.load(chair_rgb), np.float64))
     i = np.linspace(0, 1, 15)[:, None, None, None]
     np.save(tmp_path / "blob-rgb.npy", np.broadcast_to(np.concatenate(
