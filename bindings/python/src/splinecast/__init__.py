@@ -983,8 +983,10 @@ class Scene:
 
     def patch_color(self, p: int):
         """Patch p's colour volume, shape its mesh + (3,) (a copy), or None."""
-        ch = self._raw.patch_color(p)
-        return None if ch is None else np.stack([np.asarray(c) for c in ch], axis=-1)
+        raw = self._raw.patch_color(p)
+        if raw is None:
+            return None
+        return np.frombuffer(raw, np.float64).reshape(self.patch(p)["coeffs"].shape + (3,)).copy()
 
     def patch(self, p: int) -> dict:
         """Patch p: coeffs (a read-only view), order, domain, placement."""

@@ -2317,8 +2317,9 @@ static PyObject *Scene_patch(Scene *o, PyObject *args)
     return Py_BuildValue("(N(iii)iN)", buf, d.order[0], d.order[1], d.order[2], (int)d.domain, pl);
 }
 
-/* patch_color(p) -> (r, g, b) read-only views of its colour volume's
- * channels (the patch's mesh), or None. */
+/* patch_color(p) -> bytes of its colour volume, R G B a coefficient in the
+ * patch's C order (a copy: the scene's own go when it is set again), or
+ * None. */
 static PyObject *Scene_patch_color(Scene *o, PyObject *args)
 {
     int p;
@@ -2328,16 +2329,17 @@ static PyObject *Scene_patch_color(Scene *o, PyObject *args)
         Py_RETURN_NONE;
     sc_volume_desc d;
     sc_volume_get_desc(sc_scene_patch(o->scene, p), &d);
-    int dims[3] = {d.dims[0], d.dims[1], d.dims[2]};
-    PyObject *ch[3] = {NULL, NULL, NULL};
-    for (int c = 0; c < 3; c++)
-        if (!(ch[c] = coeffs_plane((PyObject *)o, sc_scene_patch_color_coeffs(o->scene, p, c),
-                                   dims))) {
-            Py_XDECREF(ch[0]);
-            Py_XDECREF(ch[1]);
-            return NULL;
-        }
-    return Py_BuildValue("(NNN)", ch[0], ch[1], ch[2]);
+    size_t m = (size_t)d.dims[0] * d.dims[1] * d.dims[2];
+    PyObject *out = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)(3 * m * sizeof(double)));
+    if (!out)
+        return NULL;
+    double *rgb = (double *)PyBytes_AS_STRING(out);
+    for (int c = 0; c < 3; c++) {
+        const double *ch = sc_scene_patch_color_coeffs(o->scene, p, c);
+        for (size_t i = 0; i < m; i++)
+            rgb[3 * i + c] = ch[i];
+    }
+    return out;
 }
 
 /* camera(width, height, axis, dir, up, center, pixel_size, eye, target,
@@ -2469,7 +2471,7 @@ static PyMethodDef Scene_methods[] = {
      "set_color(p, planes or None): patch p's colour volume (copied)"},
     {"has_color", (PyCFunction)Scene_has_color, METH_VARARGS, "has_color(p)"},
     {"patch_color", (PyCFunction)Scene_patch_color, METH_VARARGS,
-     "patch_color(p) -> (r, g, b) or None"},
+     "patch_color(p) -> bytes (R G B a coefficient) or None"},
     {"count", (PyCFunction)Scene_count, METH_NOARGS, "the number of patches"},
     {"patch", (PyCFunction)Scene_patch, METH_VARARGS, "patch(p) -> (coeffs, orders, domain, placement)"},
     {"camera", (PyCFunction)Scene_camera, METH_VARARGS, "a camera framing the scene"},
