@@ -151,30 +151,22 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             sc_transfer tf = {2, tq, trgb, 1.0};
             sc_color_opts o;
             sc_color_opts_init(&o);
-            o.transfer = &tf;
             o.sigma = 0.1;
             o.threads = 1;
             o.max_pieces = 2000;
-            double rgba[4 * 16], err[16];
-            sc_status cs = sc_scene_render_color(s, cam, &o, SC_RAY_SETUP_PLAIN, rgba, err);
-            if (cs == SC_OK) {
-                check_pixels(rgba, err);
-                colored_session(ctx, s, cam, &o, data, size);
-            } else {
-                const char *msg = NULL;
-                if (sc_context_error(ctx, &msg) == SC_OK || !msg || !*msg)
-                    abort();
-            }
-            /* the patches' own colour volumes, where every patch has one */
-            o.transfer = NULL;
-            cs = sc_scene_render_color(s, cam, &o, SC_RAY_SETUP_PLAIN, rgba, err);
-            if (cs == SC_OK) {
-                check_pixels(rgba, err);
-                colored_session(ctx, s, cam, &o, data, size);
-            } else {
-                const char *msg = NULL;
-                if (sc_context_error(ctx, &msg) == SC_OK || !msg || !*msg)
-                    abort();
+            /* the transfer function, then the patches' own colour volumes
+             * (where every patch has one) */
+            for (int pass = 0; pass < 2; pass++) {
+                o.transfer = pass ? NULL : &tf;
+                double rgba[4 * 16], err[16];
+                if (sc_scene_render_color(s, cam, &o, SC_RAY_SETUP_PLAIN, rgba, err) == SC_OK) {
+                    check_pixels(rgba, err);
+                    colored_session(ctx, s, cam, &o, data, size);
+                } else {
+                    const char *msg = NULL;
+                    if (sc_context_error(ctx, &msg) == SC_OK || !msg || !*msg)
+                        abort();
+                }
             }
             sc_camera_destroy(cam);
         } else {

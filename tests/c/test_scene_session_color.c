@@ -58,6 +58,15 @@ static void brushes_checked(sc_context *ctx, sc_scene_session *ss, const sc_scen
     }
 }
 
+/* How many of two coloured images' W x H x 4 values differ. */
+static size_t values_changed(const double *a, const double *b)
+{
+    size_t n = 0;
+    for (size_t i = 0; i < W * H * 4; i++)
+        n += a[i] != b[i];
+    return n;
+}
+
 /* A W x H view of s along (1, 2, 3) (its description in cd). */
 static sc_camera *view_of(const sc_scene *s, sc_camera_desc *cd)
 {
@@ -153,10 +162,7 @@ static void test_scene_session_color_volumes(sc_context *ctx)
     static const double at[][5] = {{9, 5.5, 5.5, 1.8, 15}, {12, 6, 5, 1.6, 120},
                                    {5, 5, 6, 1.5, 15}};
     brushes_checked(ctx, ss, s, cam, &o, rgb, at, 3, 2, got);
-    size_t changed = 0;
-    for (size_t i = 0; i < W * H * 4; i++)
-        changed += got[i] != before[i];
-    CHECK(changed > 50);
+    CHECK(values_changed(got, before) > 50);
     sc_scene_session_destroy(ss);
     sc_scene_destroy(s);
     /* overlapping patches with colour volumes: refused */
@@ -209,10 +215,7 @@ void test_scene_session_color(void)
         CHECK_OK(sc_scene_session_brush(ss, &br, &dirty));
         check_against_render(ctx, ss, s, cam, &o, got);
         if (b == 0) {
-            size_t changed = 0;
-            for (size_t i = 0; i < W * H * 4; i++)
-                changed += got[i] != before[i];
-            CHECK(changed > 50 && dirty.x0 < dirty.x1);
+            CHECK(values_changed(got, before) > 50 && dirty.x0 < dirty.x1);
         }
     }
     /* one coefficient (a batch that keeps no journal without colour),
@@ -278,10 +281,7 @@ void test_scene_session_color(void)
     static const double over[][5] = {{8.2, 5.5, 5.5, 1.5, 90}, {6, 5, 6, 1.5, 20},
                                      {11, 5.5, 5, 2, 60}};
     brushes_checked(ctx, ss, s, cam, &o, NULL, over, 3, 1, got);
-    size_t changed = 0;
-    for (size_t i = 0; i < W * H * 4; i++)
-        changed += got[i] != before[i];
-    CHECK(changed > 50);
+    CHECK(values_changed(got, before) > 50);
     sc_scene_session_destroy(ss);
     sc_camera_destroy(cam);
     sc_scene_destroy(s);
